@@ -1,0 +1,1 @@
+//! Simulated GP-IB bus (to be written: issue 2).

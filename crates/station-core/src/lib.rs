@@ -1,0 +1,21 @@
+//! The firmware of the contact test station, after J.W. McBride's 1986 automatic test station.
+//!
+//! `#![no_std]`, no heap: capacities are const generics and `heapless` containers; exceeding one is an
+//! `Err`, never a panic. The firmware never reads a clock and never blocks: every entry point takes
+//! `now: Instant`, state machines expose `poll(now, io)` and `poll_at()`, and each poll does bounded work.
+//!
+//! Modules:
+//! - [`time`]: `Instant`/`Duration` (integer nanoseconds).
+//! - [`hal`]: what a board must provide besides embedded-hal pins: force sensor, record sink.
+//! - [`recorder`]: the transient-recorder trait and its settings; [`dl1080`] implements it over GP-IB.
+//! - [`config`]: Experiment 1 and 2 settings.
+#![cfg_attr(not(feature = "std"), no_std)]
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
+
+pub use station_time as time;
+
+pub mod config;
+pub mod dl1080;
+pub mod hal;
+pub mod recorder;
