@@ -1,0 +1,1002 @@
+//! Campaign files: the TOML description of a simulated test campaign, parsed and validated.
+//!
+//! ```
+//! let text = r#"
+//! name = "demo"
+//! experiment = "exp1"
+//! contacts = "rivet"
+//! [rig]
+//! stop_mm = 0.75
+//! force_n = 2.7
+//! [supply]
+//! kind = "dc"
+//! voltage_v = 120
+//! current_a = 12
+//! [sequence]
+//! cycles = 2
+//! mechanical_per_cycle = 5
+//! electrical_per_cycle = 5
+//! "#;
+//! let c = contact_station::campaign::Campaign::parse(text, "demo.toml").unwrap();
+//! assert_eq!(c.sequence.cycles, 2);
+//! assert_eq!(c.stop_mm, vec![0.75]);
+//! ```
+//!
+//! # Contract
+//! - Every key is checked: unknown keys, wrong types, out-of-range values and keys that do not apply to the
+//!   chosen experiment are errors. A [`CampaignError`] names the file, the line and column, the key, the
+//!   offending value and the allowed range.
+//! - Keys that are left out take the documented defaults (docs/campaigns.md), which are the thesis' values.
+
+use serde::de::{self, Deserializer, Visitor};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::ops::Range;
+use toml::Spanned;
+
+/// Which experiment a campaign runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Experiment {
+    /// Experiment 1: d.c. mechanical/electrical bounce cycles.
+    Exp1,
+    /// Experiment 2: a.c. make-only endurance with contact-resistance monitoring.
+    Exp2,
+}
+
+/// Which contact pair is mounted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Contacts {
+    /// Ag/Ni 80/20 overlay rivets on copper.
+    Rivet,
+    /// Copper pivot on a fine-silver-inlaid copper blade.
+    Pivot,
+}
+
+/// Kind of load supply.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SupplyKind {
+    /// Rectified d.c. supply (resistive load).
+    Dc,
+    /// 50 Hz a.c. through the isolating transformer.
+    Ac,
+}
+
+/// The load supply.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Supply {
+    /// d.c. or a.c.
+    pub kind: SupplyKind,
+    /// Open-circuit voltage (d.c.) or r.m.s. voltage (a.c.), volts.
+    pub voltage_v: f64,
+    /// Steady load current (d.c.) or r.m.s. current (a.c.), amperes.
+    pub current_a: f64,
+    /// Mains frequency (a.c.), hertz.
+    pub frequency_hz: f64,
+}
+
+/// The operation sequence.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Sequence {
+    /// Number of cycles (Experiment 1) or make operations (Experiment 2).
+    pub cycles: u32,
+    /// Experiment 1: mechanical operations per cycle.
+    pub mechanical_per_cycle: u16,
+    /// Experiment 1: electrical operations per cycle.
+    pub electrical_per_cycle: u16,
+    /// Experiment 2: record one operation in this many.
+    pub record_every: u32,
+    /// Experiment 2: measure contact resistance every this many operations.
+    pub resistance_every: u32,
+    /// Experiment 1: additional unrecorded operations before each recorded one.
+    pub additional_ops: u16,
+    /// Load on-time after impact, milliseconds.
+    pub load_on_ms: f64,
+    /// Pause between operations, seconds.
+    pub cooldown_s: f64,
+}
+
+/// A fault to inject into the simulation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct FaultInjection {
+    /// What fails.
+    pub kind: FaultKind,
+    /// From which operation number (1-based) on.
+    pub at_op: u32,
+    /// For `bus_errors`: how many transfers fail.
+    pub count: u32,
+}
+
+/// The faults a campaign can inject.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FaultKind {
+    /// The contacts weld: they do not open on the lift.
+    Weld,
+    /// The solenoid does not lift the arm.
+    SolenoidFailure,
+    /// The recorder stops answering on the bus.
+    RecorderSilent,
+    /// Transfers on the bus fail.
+    BusErrors,
+    /// The supply change-over relay sticks in its position.
+    StuckChangeover,
+    /// The load relays stick closed.
+    StuckLoad,
+    /// The operator stops the test.
+    OperatorStop,
+}
+
+impl FaultKind {
+    const NAMES: &'static str =
+        "weld, solenoid_failure, recorder_silent, bus_errors, stuck_changeover, stuck_load, operator_stop";
+
+    fn from_name(s: &str) -> Option<Self> {
+        Some(match s {
+            "weld" => FaultKind::Weld,
+            "solenoid_failure" => FaultKind::SolenoidFailure,
+            "recorder_silent" => FaultKind::RecorderSilent,
+            "bus_errors" => FaultKind::BusErrors,
+            "stuck_changeover" => FaultKind::StuckChangeover,
+            "stuck_load" => FaultKind::StuckLoad,
+            "operator_stop" => FaultKind::OperatorStop,
+            _ => return None,
+        })
+    }
+}
+
+/// A validated campaign.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Campaign {
+    /// Name, used in the summary and the default output directory.
+    pub name: String,
+    /// Which experiment.
+    pub experiment: Experiment,
+    /// Random seed of the simulation.
+    pub seed: u64,
+    /// Which contact pair.
+    pub contacts: Contacts,
+    /// Stop settings h in mm: one value, or one per block of cycles (a sweep).
+    pub stop_mm: Vec<f64>,
+    /// Static contact force F in newtons.
+    pub force_n: f64,
+    /// The load supply.
+    pub supply: Supply,
+    /// The operation sequence.
+    pub sequence: Sequence,
+    /// Operation numbers whose voltage and current traces are kept and plotted.
+    pub trace_ops: Vec<u32>,
+    /// Faults to inject.
+    pub faults: Vec<FaultInjection>,
+}
+
+/// What is wrong with a campaign file, and where.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CampaignError {
+    /// The file.
+    pub file: String,
+    /// 1-based line and column, when known.
+    pub position: Option<(usize, usize)>,
+    /// The key (dotted path), when known.
+    pub key: Option<String>,
+    /// What is wrong, with the value and the allowed range.
+    pub message: String,
+}
+
+impl fmt::Display for CampaignError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file)?;
+        if let Some((line, col)) = self.position {
+            write!(f, ":{line}:{col}")?;
+        }
+        write!(f, ": ")?;
+        if let Some(key) = &self.key {
+            write!(f, "key `{key}`: ")?;
+        }
+        write!(f, "{}", self.message)
+    }
+}
+
+impl std::error::Error for CampaignError {}
+
+/// A number that may be written as a TOML integer or float.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Num(f64);
+
+impl<'de> Deserialize<'de> for Num {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = Num;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a number")
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Num, E> {
+                Ok(Num(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Num, E> {
+                Ok(Num(v as f64))
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Num, E> {
+                Ok(Num(v))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum OneOrMany {
+    One(Num),
+    Many(Vec<Num>),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCampaign {
+    name: Option<Spanned<String>>,
+    experiment: Spanned<String>,
+    seed: Option<Spanned<i64>>,
+    contacts: Option<Spanned<String>>,
+    rig: Option<Spanned<RawRig>>,
+    supply: Option<Spanned<RawSupply>>,
+    sequence: Option<Spanned<RawSequence>>,
+    output: Option<RawOutput>,
+    #[serde(default)]
+    fault: Vec<Spanned<RawFault>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRig {
+    stop_mm: Option<Spanned<OneOrMany>>,
+    force_n: Option<Spanned<Num>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSupply {
+    kind: Option<Spanned<String>>,
+    voltage_v: Option<Spanned<Num>>,
+    current_a: Option<Spanned<Num>>,
+    frequency_hz: Option<Spanned<Num>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSequence {
+    cycles: Option<Spanned<i64>>,
+    mechanical_per_cycle: Option<Spanned<i64>>,
+    electrical_per_cycle: Option<Spanned<i64>>,
+    record_every: Option<Spanned<i64>>,
+    resistance_every: Option<Spanned<i64>>,
+    additional_ops: Option<Spanned<i64>>,
+    load_on_ms: Option<Spanned<Num>>,
+    cooldown_s: Option<Spanned<Num>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawOutput {
+    trace_ops: Option<Spanned<Vec<i64>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFault {
+    kind: Spanned<String>,
+    at_op: Spanned<i64>,
+    count: Option<Spanned<i64>>,
+}
+
+/// Allowed ranges (inclusive), one place for the checks and the docs.
+pub mod limits {
+    /// Stop setting h, mm.
+    pub const STOP_MM: (f64, f64) = (0.1, 5.0);
+    /// Static force F, N.
+    pub const FORCE_N: (f64, f64) = (0.5, 5.0);
+    /// d.c. supply voltage, V.
+    pub const DC_VOLTAGE_V: (f64, f64) = (1.0, 250.0);
+    /// a.c. r.m.s. supply voltage, V.
+    pub const AC_VOLTAGE_V: (f64, f64) = (50.0, 250.0);
+    /// Load current, A (the load relays carry up to 40 A).
+    pub const CURRENT_A: (f64, f64) = (0.1, 40.0);
+    /// Mains frequency, Hz.
+    pub const FREQUENCY_HZ: (f64, f64) = (40.0, 70.0);
+    /// Cycles.
+    pub const CYCLES: (i64, i64) = (1, 1_000_000);
+    /// Operations of one kind per cycle.
+    pub const PER_CYCLE: (i64, i64) = (0, 100);
+    /// record_every / resistance_every.
+    pub const EVERY: (i64, i64) = (1, 1_000_000);
+    /// Additional unrecorded operations.
+    pub const ADDITIONAL_OPS: (i64, i64) = (0, 1_000);
+    /// Load on-time, ms.
+    pub const LOAD_ON_MS: (f64, f64) = (1.0, 2_000.0);
+    /// Cool-down, s.
+    pub const COOLDOWN_S: (f64, f64) = (0.0, 3_600.0);
+    /// How many stop settings a sweep may list.
+    pub const MAX_SWEEP: usize = 100;
+}
+
+struct Ctx<'a> {
+    file: &'a str,
+    text: &'a str,
+}
+
+impl Ctx<'_> {
+    fn position(&self, span: &Range<usize>) -> (usize, usize) {
+        let upto = &self.text[..span.start.min(self.text.len())];
+        let line = upto.matches('\n').count() + 1;
+        let col = upto.len() - upto.rfind('\n').map_or(0, |i| i + 1) + 1;
+        (line, col)
+    }
+
+    fn err(&self, span: Option<Range<usize>>, key: &str, message: String) -> CampaignError {
+        CampaignError {
+            file: self.file.to_string(),
+            position: span.map(|s| self.position(&s)),
+            key: Some(key.to_string()),
+            message,
+        }
+    }
+
+    fn float(
+        &self,
+        v: &Option<Spanned<Num>>,
+        key: &str,
+        range: (f64, f64),
+        default: f64,
+        unit: &str,
+    ) -> Result<f64, CampaignError> {
+        match v {
+            None => Ok(default),
+            Some(s) => {
+                let x = s.get_ref().0;
+                if x.is_finite() && x >= range.0 && x <= range.1 {
+                    Ok(x)
+                } else {
+                    Err(self.err(
+                        Some(s.span()),
+                        key,
+                        format!(
+                            "value {x} is out of range (allowed {} to {} {unit})",
+                            range.0, range.1
+                        ),
+                    ))
+                }
+            }
+        }
+    }
+
+    fn int(
+        &self,
+        v: &Option<Spanned<i64>>,
+        key: &str,
+        range: (i64, i64),
+        default: i64,
+    ) -> Result<i64, CampaignError> {
+        match v {
+            None => Ok(default),
+            Some(s) => {
+                let x = *s.get_ref();
+                if x >= range.0 && x <= range.1 {
+                    Ok(x)
+                } else {
+                    Err(self.err(
+                        Some(s.span()),
+                        key,
+                        format!(
+                            "value {x} is out of range (allowed {} to {})",
+                            range.0, range.1
+                        ),
+                    ))
+                }
+            }
+        }
+    }
+
+    fn choice<T: Copy>(
+        &self,
+        v: &Spanned<String>,
+        key: &str,
+        options: &[(&str, T)],
+    ) -> Result<T, CampaignError> {
+        let s = v.get_ref().as_str();
+        options
+            .iter()
+            .find(|(n, _)| *n == s)
+            .map(|(_, t)| *t)
+            .ok_or_else(|| {
+                let allowed: Vec<String> =
+                    options.iter().map(|(n, _)| format!("\"{n}\"")).collect();
+                self.err(
+                    Some(v.span()),
+                    key,
+                    format!("value \"{s}\" is not one of {}", allowed.join(", ")),
+                )
+            })
+    }
+
+    /// A key that the chosen experiment does not use.
+    fn not_for<T>(
+        &self,
+        v: &Option<Spanned<T>>,
+        key: &str,
+        why: &str,
+    ) -> Result<(), CampaignError> {
+        match v {
+            Some(s) => Err(self.err(Some(s.span()), key, format!("this key {why}; remove it"))),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Campaign {
+    /// Reads and validates a campaign file.
+    pub fn load(path: &std::path::Path) -> Result<Campaign, CampaignError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| CampaignError {
+            file: file.clone(),
+            position: None,
+            key: None,
+            message: format!("cannot read the file: {e}"),
+        })?;
+        Campaign::parse(&text, &file)
+    }
+
+    /// Parses and validates campaign text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Campaign, CampaignError> {
+        let ctx = Ctx { file, text };
+        let raw: RawCampaign = toml::from_str(text).map_err(|e| CampaignError {
+            file: file.to_string(),
+            position: e.span().map(|s| ctx.position(&s)),
+            key: None,
+            message: e.message().trim().to_string(),
+        })?;
+
+        let experiment = ctx.choice(
+            &raw.experiment,
+            "experiment",
+            &[("exp1", Experiment::Exp1), ("exp2", Experiment::Exp2)],
+        )?;
+        let name = match &raw.name {
+            Some(n) => {
+                let s = n.get_ref().trim();
+                let ok = !s.is_empty()
+                    && s.len() <= 80
+                    && s.chars()
+                        .all(|c| c.is_ascii_alphanumeric() || "-_. ".contains(c));
+                if !ok {
+                    return Err(ctx.err(
+                        Some(n.span()),
+                        "name",
+                        format!(
+                            "value \"{}\" is not a valid name (1 to 80 characters: letters, digits, space, - _ .)",
+                            n.get_ref()
+                        ),
+                    ));
+                }
+                s.to_string()
+            }
+            None => match experiment {
+                Experiment::Exp1 => "exp1".to_string(),
+                Experiment::Exp2 => "exp2".to_string(),
+            },
+        };
+        let seed = match &raw.seed {
+            Some(s) if *s.get_ref() < 0 => {
+                return Err(ctx.err(
+                    Some(s.span()),
+                    "seed",
+                    format!(
+                        "value {} is out of range (allowed 0 to {})",
+                        s.get_ref(),
+                        i64::MAX
+                    ),
+                ))
+            }
+            Some(s) => *s.get_ref() as u64,
+            None => 1,
+        };
+        let contacts = match &raw.contacts {
+            Some(c) => ctx.choice(
+                c,
+                "contacts",
+                &[("rivet", Contacts::Rivet), ("pivot", Contacts::Pivot)],
+            )?,
+            None => Contacts::Rivet,
+        };
+
+        // [rig]
+        let (stop_mm, force_n) = match &raw.rig {
+            None => (vec![0.75], 2.7),
+            Some(rig) => {
+                let rig = rig.get_ref();
+                let stops = match &rig.stop_mm {
+                    None => vec![0.75],
+                    Some(s) => {
+                        let values: Vec<f64> = match s.get_ref() {
+                            OneOrMany::One(n) => vec![n.0],
+                            OneOrMany::Many(v) => v.iter().map(|n| n.0).collect(),
+                        };
+                        if values.is_empty() || values.len() > limits::MAX_SWEEP {
+                            return Err(ctx.err(
+                                Some(s.span()),
+                                "rig.stop_mm",
+                                format!(
+                                    "a sweep lists 1 to {} stop settings, not {}",
+                                    limits::MAX_SWEEP,
+                                    values.len()
+                                ),
+                            ));
+                        }
+                        for &x in &values {
+                            if !(x.is_finite() && x >= limits::STOP_MM.0 && x <= limits::STOP_MM.1)
+                            {
+                                return Err(ctx.err(
+                                    Some(s.span()),
+                                    "rig.stop_mm",
+                                    format!(
+                                        "value {x} is out of range (allowed {} to {} mm)",
+                                        limits::STOP_MM.0,
+                                        limits::STOP_MM.1
+                                    ),
+                                ));
+                            }
+                        }
+                        values
+                    }
+                };
+                (
+                    stops,
+                    ctx.float(&rig.force_n, "rig.force_n", limits::FORCE_N, 2.7, "N")?,
+                )
+            }
+        };
+
+        // [supply]
+        let default_kind = match experiment {
+            Experiment::Exp1 => SupplyKind::Dc,
+            Experiment::Exp2 => SupplyKind::Ac,
+        };
+        let supply = match &raw.supply {
+            None => default_supply(default_kind),
+            Some(sp) => {
+                let span = sp.span();
+                let sp = sp.get_ref();
+                let kind = match &sp.kind {
+                    Some(k) => ctx.choice(
+                        k,
+                        "supply.kind",
+                        &[("dc", SupplyKind::Dc), ("ac", SupplyKind::Ac)],
+                    )?,
+                    None => default_kind,
+                };
+                if experiment == Experiment::Exp1 && kind != SupplyKind::Dc {
+                    return Err(ctx.err(
+                        sp.kind.as_ref().map(|k| k.span()).or(Some(span)),
+                        "supply.kind",
+                        "Experiment 1 is the d.c. bounce study: the supply must be \"dc\""
+                            .to_string(),
+                    ));
+                }
+                let d = default_supply(kind);
+                let (vrange, vunit) = match kind {
+                    SupplyKind::Dc => (limits::DC_VOLTAGE_V, "V"),
+                    SupplyKind::Ac => (limits::AC_VOLTAGE_V, "V r.m.s."),
+                };
+                let voltage_v = ctx.float(
+                    &sp.voltage_v,
+                    "supply.voltage_v",
+                    vrange,
+                    d.voltage_v,
+                    vunit,
+                )?;
+                let current_a = ctx.float(
+                    &sp.current_a,
+                    "supply.current_a",
+                    limits::CURRENT_A,
+                    d.current_a,
+                    "A",
+                )?;
+                let frequency_hz = match kind {
+                    SupplyKind::Ac => ctx.float(
+                        &sp.frequency_hz,
+                        "supply.frequency_hz",
+                        limits::FREQUENCY_HZ,
+                        50.0,
+                        "Hz",
+                    )?,
+                    SupplyKind::Dc => {
+                        ctx.not_for(
+                            &sp.frequency_hz,
+                            "supply.frequency_hz",
+                            "applies to an a.c. supply only",
+                        )?;
+                        0.0
+                    }
+                };
+                Supply {
+                    kind,
+                    voltage_v,
+                    current_a,
+                    frequency_hz,
+                }
+            }
+        };
+
+        // [sequence]
+        let empty = RawSequence {
+            cycles: None,
+            mechanical_per_cycle: None,
+            electrical_per_cycle: None,
+            record_every: None,
+            resistance_every: None,
+            additional_ops: None,
+            load_on_ms: None,
+            cooldown_s: None,
+        };
+        let (seq, seq_span) = match &raw.sequence {
+            Some(s) => (s.get_ref(), Some(s.span())),
+            None => (&empty, None),
+        };
+        let sequence = match experiment {
+            Experiment::Exp1 => {
+                ctx.not_for(
+                    &seq.record_every,
+                    "sequence.record_every",
+                    "applies to exp2 only (exp1 records every operation)",
+                )?;
+                ctx.not_for(
+                    &seq.resistance_every,
+                    "sequence.resistance_every",
+                    "applies to exp2 only",
+                )?;
+                let mech = ctx.int(
+                    &seq.mechanical_per_cycle,
+                    "sequence.mechanical_per_cycle",
+                    limits::PER_CYCLE,
+                    5,
+                )?;
+                let elec = ctx.int(
+                    &seq.electrical_per_cycle,
+                    "sequence.electrical_per_cycle",
+                    limits::PER_CYCLE,
+                    5,
+                )?;
+                if mech == 0 && elec == 0 {
+                    return Err(ctx.err(
+                        seq.mechanical_per_cycle.as_ref().map(|s| s.span()).or(seq_span),
+                        "sequence.mechanical_per_cycle",
+                        "a cycle needs at least one operation: mechanical_per_cycle and electrical_per_cycle are both 0"
+                            .to_string(),
+                    ));
+                }
+                Sequence {
+                    cycles: ctx.int(&seq.cycles, "sequence.cycles", limits::CYCLES, 20)? as u32,
+                    mechanical_per_cycle: mech as u16,
+                    electrical_per_cycle: elec as u16,
+                    record_every: 1,
+                    resistance_every: 0,
+                    additional_ops: ctx.int(
+                        &seq.additional_ops,
+                        "sequence.additional_ops",
+                        limits::ADDITIONAL_OPS,
+                        0,
+                    )? as u16,
+                    load_on_ms: ctx.float(
+                        &seq.load_on_ms,
+                        "sequence.load_on_ms",
+                        limits::LOAD_ON_MS,
+                        130.0,
+                        "ms",
+                    )?,
+                    cooldown_s: ctx.float(
+                        &seq.cooldown_s,
+                        "sequence.cooldown_s",
+                        limits::COOLDOWN_S,
+                        90.0,
+                        "s",
+                    )?,
+                }
+            }
+            Experiment::Exp2 => {
+                ctx.not_for(
+                    &seq.mechanical_per_cycle,
+                    "sequence.mechanical_per_cycle",
+                    "applies to exp1 only",
+                )?;
+                ctx.not_for(
+                    &seq.electrical_per_cycle,
+                    "sequence.electrical_per_cycle",
+                    "applies to exp1 only",
+                )?;
+                ctx.not_for(
+                    &seq.additional_ops,
+                    "sequence.additional_ops",
+                    "applies to exp1 only",
+                )?;
+                let cycles = ctx.int(&seq.cycles, "sequence.cycles", limits::CYCLES, 10_000)?;
+                let every = (limits::EVERY.0, cycles);
+                Sequence {
+                    cycles: cycles as u32,
+                    mechanical_per_cycle: 0,
+                    electrical_per_cycle: 0,
+                    record_every: ctx.int(
+                        &seq.record_every,
+                        "sequence.record_every",
+                        every,
+                        50.min(cycles),
+                    )? as u32,
+                    resistance_every: ctx.int(
+                        &seq.resistance_every,
+                        "sequence.resistance_every",
+                        every,
+                        50.min(cycles),
+                    )? as u32,
+                    additional_ops: 0,
+                    load_on_ms: ctx.float(
+                        &seq.load_on_ms,
+                        "sequence.load_on_ms",
+                        limits::LOAD_ON_MS,
+                        130.0,
+                        "ms",
+                    )?,
+                    cooldown_s: ctx.float(
+                        &seq.cooldown_s,
+                        "sequence.cooldown_s",
+                        limits::COOLDOWN_S,
+                        2.0,
+                        "s",
+                    )?,
+                }
+            }
+        };
+
+        let total_ops = total_operations(experiment, &sequence);
+        let mut trace_ops = Vec::new();
+        if let Some(out) = &raw.output {
+            if let Some(t) = &out.trace_ops {
+                for &op in t.get_ref() {
+                    if op < 1 || op as u64 > total_ops {
+                        return Err(ctx.err(
+                            Some(t.span()),
+                            "output.trace_ops",
+                            format!("operation {op} is out of range (allowed 1 to {total_ops})"),
+                        ));
+                    }
+                    trace_ops.push(op as u32);
+                }
+            }
+        }
+
+        let mut faults = Vec::new();
+        for (i, f) in raw.fault.iter().enumerate() {
+            let fr = f.get_ref();
+            let key = |k: &str| format!("fault[{i}].{k}");
+            let kind = FaultKind::from_name(fr.kind.get_ref()).ok_or_else(|| {
+                ctx.err(
+                    Some(fr.kind.span()),
+                    &key("kind"),
+                    format!(
+                        "value \"{}\" is not one of {}",
+                        fr.kind.get_ref(),
+                        FaultKind::NAMES
+                    ),
+                )
+            })?;
+            let at_op = ctx.int(
+                &Some(fr.at_op.clone()),
+                &key("at_op"),
+                (1, total_ops as i64),
+                1,
+            )? as u32;
+            let count = if kind == FaultKind::BusErrors {
+                ctx.int(&fr.count, &key("count"), (1, 1_000_000), 1)? as u32
+            } else {
+                ctx.not_for(
+                    &fr.count,
+                    &key("count"),
+                    "applies to kind = \"bus_errors\" only",
+                )?;
+                0
+            };
+            faults.push(FaultInjection { kind, at_op, count });
+        }
+
+        Ok(Campaign {
+            name,
+            experiment,
+            seed,
+            contacts,
+            stop_mm,
+            force_n,
+            supply,
+            sequence,
+            trace_ops,
+            faults,
+        })
+    }
+
+    /// The number of make operations the campaign performs (recorded or not).
+    pub fn total_operations(&self) -> u64 {
+        total_operations(self.experiment, &self.sequence)
+    }
+}
+
+fn total_operations(experiment: Experiment, s: &Sequence) -> u64 {
+    match experiment {
+        Experiment::Exp1 => {
+            s.cycles as u64
+                * (s.mechanical_per_cycle as u64 + s.electrical_per_cycle as u64)
+                * (1 + s.additional_ops as u64)
+        }
+        Experiment::Exp2 => s.cycles as u64,
+    }
+}
+
+fn default_supply(kind: SupplyKind) -> Supply {
+    match kind {
+        SupplyKind::Dc => Supply {
+            kind,
+            voltage_v: 120.0,
+            current_a: 12.0,
+            frequency_hz: 0.0,
+        },
+        SupplyKind::Ac => Supply {
+            kind,
+            voltage_v: 200.0,
+            current_a: 16.0,
+            frequency_hz: 50.0,
+        },
+    }
+}
+
+/// The built-in default campaign: Experiment 1, cycle mode 2, rivets, 12 A d.c. (thesis Table 5.3's settings).
+pub const DEFAULT_CAMPAIGN: &str = include_str!("../campaigns/default.toml");
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BASE: &str = "experiment = \"exp1\"\n[sequence]\ncycles = 2\n";
+
+    fn err(text: &str) -> CampaignError {
+        Campaign::parse(text, "c.toml").unwrap_err()
+    }
+
+    #[test]
+    fn default_campaign_is_valid() {
+        let c = Campaign::parse(DEFAULT_CAMPAIGN, "default").unwrap();
+        assert_eq!(c.experiment, Experiment::Exp1);
+        assert_eq!(c.contacts, Contacts::Rivet);
+        assert_eq!(c.supply.kind, SupplyKind::Dc);
+        assert_eq!(c.supply.current_a, 12.0);
+        assert_eq!(
+            (
+                c.sequence.mechanical_per_cycle,
+                c.sequence.electrical_per_cycle
+            ),
+            (5, 5)
+        );
+    }
+
+    #[test]
+    fn defaults_are_the_thesis_values() {
+        let c = Campaign::parse(BASE, "c.toml").unwrap();
+        assert_eq!(c.sequence.load_on_ms, 130.0);
+        assert_eq!(c.sequence.cooldown_s, 90.0);
+        assert_eq!(c.supply.voltage_v, 120.0);
+        assert_eq!(c.total_operations(), 20);
+        let c = Campaign::parse("experiment = \"exp2\"\n", "c.toml").unwrap();
+        assert_eq!(c.sequence.cycles, 10_000);
+        assert_eq!(
+            (c.sequence.record_every, c.sequence.resistance_every),
+            (50, 50)
+        );
+        assert_eq!(c.supply.kind, SupplyKind::Ac);
+        assert_eq!(
+            (
+                c.supply.voltage_v,
+                c.supply.current_a,
+                c.supply.frequency_hz
+            ),
+            (200.0, 16.0, 50.0)
+        );
+    }
+
+    #[test]
+    fn out_of_range_names_line_key_value_and_range() {
+        let e = err("experiment = \"exp1\"\n[sequence]\ncycles = 0\n");
+        assert_eq!(e.position, Some((3, 10)));
+        assert_eq!(e.key.as_deref(), Some("sequence.cycles"));
+        let s = e.to_string();
+        assert!(
+            s.starts_with("c.toml:3:10: key `sequence.cycles`: value 0"),
+            "{s}"
+        );
+        assert!(s.contains("allowed 1 to 1000000"), "{s}");
+
+        let e = err("experiment = \"exp1\"\n[rig]\nstop_mm = [0.5, 9]\n");
+        assert_eq!(e.key.as_deref(), Some("rig.stop_mm"));
+        assert!(e.message.contains("value 9"), "{}", e.message);
+        assert_eq!(e.position.map(|p| p.0), Some(3));
+    }
+
+    #[test]
+    fn unknown_keys_and_bad_types_are_refused_with_position() {
+        let e = err("experiment = \"exp1\"\n[rig]\nstop = 1\n");
+        assert_eq!(e.position.map(|p| p.0), Some(3));
+        assert!(e.message.contains("unknown field `stop`"), "{}", e.message);
+        let e = err("experiment = \"exp1\"\n[sequence]\ncycles = \"ten\"\n");
+        assert_eq!(e.position.map(|p| p.0), Some(3));
+        let e = err("experiment = \"exp3\"\n");
+        assert_eq!(e.key.as_deref(), Some("experiment"));
+        assert!(e.message.contains("\"exp1\", \"exp2\""));
+        let e = err("experiment = \"exp1\"\n[sequence\n");
+        assert_eq!(e.position.map(|p| p.0), Some(2));
+    }
+
+    #[test]
+    fn keys_of_the_other_experiment_are_refused() {
+        let e = err("experiment = \"exp1\"\n[sequence]\nrecord_every = 5\n");
+        assert_eq!(e.key.as_deref(), Some("sequence.record_every"));
+        let e = err("experiment = \"exp2\"\n[sequence]\nmechanical_per_cycle = 5\n");
+        assert_eq!(e.key.as_deref(), Some("sequence.mechanical_per_cycle"));
+        let e = err("experiment = \"exp1\"\n[supply]\nkind = \"ac\"\n");
+        assert_eq!(e.key.as_deref(), Some("supply.kind"));
+        let e = err("experiment = \"exp1\"\n[supply]\nfrequency_hz = 50\n");
+        assert_eq!(e.key.as_deref(), Some("supply.frequency_hz"));
+    }
+
+    #[test]
+    fn integers_are_accepted_for_real_values_and_sweeps_parse() {
+        let c = Campaign::parse(
+            "experiment = \"exp1\"\n[rig]\nstop_mm = [1, 0.75, 2]\nforce_n = 3\n",
+            "c.toml",
+        )
+        .unwrap();
+        assert_eq!(c.stop_mm, vec![1.0, 0.75, 2.0]);
+        assert_eq!(c.force_n, 3.0);
+    }
+
+    #[test]
+    fn faults_are_checked() {
+        let c = Campaign::parse(
+            "experiment = \"exp1\"\n[sequence]\ncycles = 2\n[[fault]]\nkind = \"bus_errors\"\nat_op = 3\ncount = 2\n",
+            "c.toml",
+        )
+        .unwrap();
+        assert_eq!(
+            c.faults,
+            vec![FaultInjection {
+                kind: FaultKind::BusErrors,
+                at_op: 3,
+                count: 2
+            }]
+        );
+        let e = err("experiment = \"exp1\"\n[sequence]\ncycles = 2\n[[fault]]\nkind = \"weld\"\nat_op = 21\n");
+        assert_eq!(e.key.as_deref(), Some("fault[0].at_op"));
+        assert!(e.message.contains("allowed 1 to 20"), "{}", e.message);
+        let e = err("experiment = \"exp1\"\n[[fault]]\nkind = \"melt\"\nat_op = 1\n");
+        assert_eq!(e.key.as_deref(), Some("fault[0].kind"));
+    }
+
+    #[test]
+    fn every_shipped_campaign_is_valid() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("campaigns");
+        let mut n = 0;
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                Campaign::load(&path).unwrap_or_else(|e| panic!("{e}"));
+                n += 1;
+            }
+        }
+        assert!(n >= 5, "only {n} campaign files");
+    }
+}

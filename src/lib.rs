@@ -1,0 +1,8 @@
+//! The host side of the contact test station: campaign files, running simulated campaigns and writing
+//! their results. The `station` binary (src/main.rs) is a thin command line over this library.
+//!
+//! - [`campaign`]: the campaign file format, parsed and validated with errors that name file, line and key.
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod campaign;
