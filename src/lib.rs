@@ -2,7 +2,9 @@
 //! their results. The `station` binary (src/main.rs) is a thin command line over this library.
 //!
 //! - [`campaign`]: the campaign file format, parsed and validated with errors that name file, line and key.
+//! - [`plots`]: SVG plots of the results.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod campaign;
+pub mod plots;

@@ -1,0 +1,177 @@
+//! SVG plots of a campaign's results (plotters' SVG backend: no fonts or system libraries needed).
+//!
+//! ```no_run
+//! use contact_station::plots::{xy_plot, Mark, Series};
+//! let s = Series { label: "total bounce".into(), points: vec![(1.0, 2.4), (2.0, 2.3)], mark: Mark::Dots };
+//! xy_plot("bounce.svg".as_ref(), "Bounce", "operation", "ms", &[s]).unwrap();
+//! ```
+//!
+//! # Contract
+//! - Each function writes one complete SVG file or returns an error; a plot with no points is still
+//!   written (axes only) so the set of output files does not depend on the data.
+//! - Non-finite points are left out.
+
+use plotters::prelude::*;
+use std::path::Path;
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mark {
+    /// Small filled circles.
+    Dots,
+    /// A line through the points in order.
+    Line,
+}
+
+/// One named data series.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// (x, y) points.
+    pub points: Vec<(f64, f64)>,
+    /// Dots or line.
+    pub mark: Mark,
+}
+
+/// A plot error (I/O or drawing), as text for the caller to report with the file name.
+pub type PlotError = Box<dyn std::error::Error>;
+
+const COLORS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(80, 80, 80),
+];
+
+fn bounds(series: &[&Series]) -> ((f64, f64), (f64, f64)) {
+    let mut xs = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut ys = (f64::INFINITY, f64::NEG_INFINITY);
+    for s in series {
+        for &(x, y) in &s.points {
+            if x.is_finite() && y.is_finite() {
+                xs = (xs.0.min(x), xs.1.max(x));
+                ys = (ys.0.min(y), ys.1.max(y));
+            }
+        }
+    }
+    let fix = |r: (f64, f64)| {
+        if !r.0.is_finite() {
+            (0.0, 1.0)
+        } else if r.1 - r.0 < 1e-12 {
+            (r.0 - 0.5_f64.max(r.0.abs() * 0.1), r.1 + 0.5_f64.max(r.1.abs() * 0.1))
+        } else {
+            let pad = (r.1 - r.0) * 0.05;
+            (r.0 - pad, r.1 + pad)
+        }
+    };
+    (fix(xs), fix(ys))
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[&Series],
+    color_offset: usize,
+) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    let ((x0, x1), (y0, y1)) = bounds(series);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart.configure_mesh().x_desc(x_label).y_desc(y_label).draw()?;
+    for (i, s) in series.iter().enumerate() {
+        let color = COLORS[(i + color_offset) % COLORS.len()];
+        let pts: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .copied()
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .collect();
+        let drawn = match s.mark {
+            Mark::Dots => chart.draw_series(pts.iter().map(|&p| Circle::new(p, 2, color.filled())))?,
+            Mark::Line => chart.draw_series(LineSeries::new(pts, color.stroke_width(1)))?,
+        };
+        drawn
+            .label(s.label.clone())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 12, y + 4)], color.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    Ok(())
+}
+
+/// One x-y plot of several series into an SVG file.
+pub fn xy_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+) -> Result<(), PlotError> {
+    let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let refs: Vec<&Series> = series.iter().collect();
+    draw_panel(&root, title, x_label, y_label, &refs, 0)?;
+    root.present()?;
+    Ok(())
+}
+
+/// A plot of stacked panels sharing the x axis label (e.g. voltage over current of one operation).
+pub fn stacked_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    panels: &[(&str, Vec<Series>)],
+) -> Result<(), PlotError> {
+    let height = 320 * panels.len().max(1) as u32;
+    let root = SVGBackend::new(path, (900, height)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let areas = root.split_evenly((panels.len().max(1), 1));
+    for (i, ((y_label, series), area)) in panels.iter().zip(areas.iter()).enumerate() {
+        let refs: Vec<&Series> = series.iter().collect();
+        let t = if i == 0 { title } else { "" };
+        draw_panel(area, t, x_label, y_label, &refs, i)?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn writes_an_svg_with_the_series_and_labels() {
+        let dir = std::env::temp_dir().join(format!("plots-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("a.svg");
+        let s = Series {
+            label: "mechanical".into(),
+            points: vec![(1.0, 2.0), (2.0, f64::NAN), (3.0, 2.5)],
+            mark: Mark::Dots,
+        };
+        xy_plot(&p, "Bounce times", "operation", "ms", &[s]).unwrap();
+        let text = std::fs::read_to_string(&p).unwrap();
+        assert!(text.starts_with("<svg"), "{}", &text[..40]);
+        assert!(text.contains("Bounce times") && text.contains("mechanical"));
+        assert_eq!(text.matches("<circle").count(), 2, "NaN point must be left out");
+        let q = dir.join("b.svg");
+        stacked_plot(&q, "Trace", "ms", &[("V", vec![]), ("A", vec![])]).unwrap();
+        assert!(std::fs::read_to_string(&q).unwrap().contains("Trace"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
