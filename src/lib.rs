@@ -3,8 +3,10 @@
 //!
 //! - [`campaign`]: the campaign file format, parsed and validated with errors that name file, line and key.
 //! - [`plots`]: SVG plots of the results.
+//! - [`output`]: the result files (CSV, JSON), written as the campaign runs.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod campaign;
+pub mod output;
 pub mod plots;

@@ -1,0 +1,433 @@
+//! The result files of a campaign, written as it runs.
+//!
+//! | file | one row per | columns |
+//! |---|---|---|
+//! | `operations.csv` | recorded operation | [`OperationRow`] |
+//! | `truth.csv` | recorded operation (same rows) | [`TruthRow`] |
+//! | `cycles.csv` | Experiment 1 cycle | [`CycleRow`] |
+//! | `resistance.csv` | Experiment 2 resistance measurement | [`ResistanceRow`] |
+//! | `faults.csv` | fault the firmware reported | [`FaultRow`] |
+//! | `trace_<op>.csv` | sample of a kept trace | `t_ms,volts,amps` |
+//! | `summary.json` | (one object) | written last, atomically |
+//!
+//! # Contract
+//! - Every CSV row is flushed to the file as soon as it is written, so a run that is killed keeps every
+//!   row it completed, and no row is ever half-written by this process.
+//! - `summary.json` is written to a temporary file and renamed into place: it is either absent (run still
+//!   going, or killed) or complete.
+//! - Numbers are printed with fixed precision, so two runs with the same seed give byte-identical files.
+//!   An absent value (an interval after the last bounce) is an empty field.
+
+use serde::Serialize;
+use std::fs::File;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+/// A number printed with fixed decimals (empty when absent).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fixed<const D: usize>(pub Option<f64>);
+
+impl<const D: usize> Serialize for Fixed<D> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self.0 {
+            Some(v) if v.is_finite() => s.serialize_str(&format!("{v:.D$}")),
+            _ => s.serialize_str(""),
+        }
+    }
+}
+
+/// Shorthand constructors.
+pub fn ms(v: f64) -> Fixed<4> {
+    Fixed(Some(v))
+}
+
+/// One row of `operations.csv` (the firmware's measurement).
+#[derive(Clone, Debug, Serialize)]
+pub struct OperationRow {
+    /// Operation number (1-based, counts unrecorded operations too).
+    pub op: u32,
+    /// Cycle number (1-based).
+    pub cycle: u32,
+    /// `mechanical` or `electrical`.
+    pub kind: &'static str,
+    /// `signal`, `dc` or `ac`.
+    pub supply: &'static str,
+    /// Load current the firmware measured once the contact closed, A.
+    pub current_a: Fixed<3>,
+    /// Stop setting h of the rig for this operation, mm.
+    pub stop_mm: Fixed<3>,
+    /// Static force the firmware read from the load cell, N.
+    pub force_n: Fixed<3>,
+    /// Number of bounces.
+    pub bounces: u32,
+    /// First impact (closed) time, ms.
+    pub i1_ms: Fixed<4>,
+    /// First bounce (open) time, ms.
+    pub b1_ms: Fixed<4>,
+    /// Second impact time, ms.
+    pub i2_ms: Fixed<4>,
+    /// Second bounce time, ms.
+    pub b2_ms: Fixed<4>,
+    /// Third impact time, ms.
+    pub i3_ms: Fixed<4>,
+    /// Third bounce time, ms.
+    pub b3_ms: Fixed<4>,
+    /// Total bounce time T (sum of open intervals), ms.
+    pub total_bounce_ms: Fixed<4>,
+    /// Subsequent bounce time T' = T - B1, ms.
+    pub subsequent_bounce_ms: Fixed<4>,
+    /// First impact to final close, ms.
+    pub duration_ms: Fixed<4>,
+    /// Arc energy sum(v i dt), J.
+    pub arc_energy_j: Fixed<5>,
+    /// Minimum arc voltage, V (empty without an arc).
+    pub vmin_v: Fixed<3>,
+    /// `ok` or the named per-operation status.
+    pub status: String,
+}
+
+/// One row of `truth.csv` (the simulator's ground truth for the same operation).
+#[derive(Clone, Debug, Serialize)]
+pub struct TruthRow {
+    /// Operation number.
+    pub op: u32,
+    /// True impact velocity, m/s.
+    pub impact_velocity_m_s: Fixed<4>,
+    /// True number of bounces.
+    pub true_bounces: u32,
+    /// True first bounce, ms.
+    pub true_first_bounce_ms: Fixed<4>,
+    /// True total bounce, ms.
+    pub true_total_bounce_ms: Fixed<4>,
+    /// True arc energy, J.
+    pub true_arc_energy_j: Fixed<5>,
+    /// True settled contact resistance, mOhm.
+    pub true_resistance_mohm: Fixed<4>,
+}
+
+/// One row of `cycles.csv` (Experiment 1 per-cycle means, ms).
+#[derive(Clone, Debug, Serialize)]
+pub struct CycleRow {
+    /// Cycle number.
+    pub cycle: u32,
+    /// Stop setting of the cycle, mm.
+    pub stop_mm: Fixed<3>,
+    /// Mean mechanical total bounce T_m.
+    pub t_m_ms: Fixed<4>,
+    /// Mean electrical total bounce T_e.
+    pub t_e_ms: Fixed<4>,
+    /// Mean first mechanical bounce t(mb1).
+    pub mb1_ms: Fixed<4>,
+    /// Mean first electrical bounce t(eb1).
+    pub eb1_ms: Fixed<4>,
+    /// Mean subsequent mechanical bounce T'_m.
+    pub tp_m_ms: Fixed<4>,
+    /// Mean subsequent electrical bounce T'_e.
+    pub tp_e_ms: Fixed<4>,
+    /// K = T_e - T_m.
+    pub k_ms: Fixed<4>,
+    /// K1 = t(eb1) - t(mb1).
+    pub k1_ms: Fixed<4>,
+    /// K' = T'_e - T'_m.
+    pub kp_ms: Fixed<4>,
+}
+
+/// One row of `resistance.csv`.
+#[derive(Clone, Debug, Serialize)]
+pub struct ResistanceRow {
+    /// Operation number after which the resistance was measured.
+    pub op: u32,
+    /// Cycle number.
+    pub cycle: u32,
+    /// Four-wire contact volt drop, mV.
+    pub volt_drop_mv: Fixed<4>,
+    /// Pulse current, A.
+    pub current_a: Fixed<3>,
+    /// Contact resistance, mOhm.
+    pub resistance_mohm: Fixed<4>,
+}
+
+/// One row of `faults.csv`.
+#[derive(Clone, Debug, Serialize)]
+pub struct FaultRow {
+    /// Operation number.
+    pub op: u32,
+    /// Cycle number.
+    pub cycle: u32,
+    /// Virtual time of the fault, s.
+    pub time_s: Fixed<6>,
+    /// The named fault.
+    pub fault: String,
+    /// Whether the fault stopped the campaign.
+    pub stopped_campaign: bool,
+}
+
+struct Table {
+    path: PathBuf,
+    w: csv::Writer<File>,
+}
+
+impl Table {
+    /// Creates the file and writes the header line of `T` (taken from serialising a sample row), so
+    /// that even a table with no rows names its columns.
+    fn create<T: Serialize>(dir: &Path, name: &str, sample: &T) -> io::Result<Table> {
+        let path = dir.join(name);
+        let mut scratch = csv::WriterBuilder::new()
+            .has_headers(true)
+            .from_writer(Vec::new());
+        scratch.serialize(sample).map_err(to_io)?;
+        let bytes = scratch
+            .into_inner()
+            .map_err(|e| io::Error::other(e.to_string()))?;
+        let header_end = bytes
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(bytes.len(), |i| i + 1);
+        let mut file = File::create(&path)
+            .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
+        file.write_all(&bytes[..header_end])?;
+        let w = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(file);
+        Ok(Table { path, w })
+    }
+
+    fn row<T: Serialize>(&mut self, row: &T) -> io::Result<()> {
+        self.w
+            .serialize(row)
+            .map_err(|e| io::Error::other(format!("{}: {e}", self.path.display())))?;
+        self.w.flush()
+    }
+}
+
+fn to_io(e: csv::Error) -> io::Error {
+    io::Error::other(e.to_string())
+}
+
+/// The open result files of one run.
+pub struct Results {
+    dir: PathBuf,
+    operations: Table,
+    truth: Table,
+    cycles: Table,
+    resistance: Table,
+    faults: Table,
+}
+
+fn empty_op() -> OperationRow {
+    OperationRow {
+        op: 0,
+        cycle: 0,
+        kind: "",
+        supply: "",
+        current_a: Fixed(None),
+        stop_mm: Fixed(None),
+        force_n: Fixed(None),
+        bounces: 0,
+        i1_ms: Fixed(None),
+        b1_ms: Fixed(None),
+        i2_ms: Fixed(None),
+        b2_ms: Fixed(None),
+        i3_ms: Fixed(None),
+        b3_ms: Fixed(None),
+        total_bounce_ms: Fixed(None),
+        subsequent_bounce_ms: Fixed(None),
+        duration_ms: Fixed(None),
+        arc_energy_j: Fixed(None),
+        vmin_v: Fixed(None),
+        status: String::new(),
+    }
+}
+
+impl Results {
+    /// Creates `dir` (and parents) and the CSV files with their headers.
+    pub fn create(dir: &Path) -> io::Result<Results> {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", dir.display())))?;
+        // A previous run's summary in the same directory must not describe this run's partial files.
+        let _ = std::fs::remove_file(dir.join("summary.json"));
+        let n = Fixed(None);
+        Ok(Results {
+            dir: dir.to_path_buf(),
+            operations: Table::create(dir, "operations.csv", &empty_op())?,
+            truth: Table::create(
+                dir,
+                "truth.csv",
+                &TruthRow {
+                    op: 0,
+                    impact_velocity_m_s: n,
+                    true_bounces: 0,
+                    true_first_bounce_ms: n,
+                    true_total_bounce_ms: n,
+                    true_arc_energy_j: Fixed(None),
+                    true_resistance_mohm: n,
+                },
+            )?,
+            cycles: Table::create(
+                dir,
+                "cycles.csv",
+                &CycleRow {
+                    cycle: 0,
+                    stop_mm: Fixed(None),
+                    t_m_ms: n,
+                    t_e_ms: n,
+                    mb1_ms: n,
+                    eb1_ms: n,
+                    tp_m_ms: n,
+                    tp_e_ms: n,
+                    k_ms: n,
+                    k1_ms: n,
+                    kp_ms: n,
+                },
+            )?,
+            resistance: Table::create(
+                dir,
+                "resistance.csv",
+                &ResistanceRow {
+                    op: 0,
+                    cycle: 0,
+                    volt_drop_mv: n,
+                    current_a: Fixed(None),
+                    resistance_mohm: n,
+                },
+            )?,
+            faults: Table::create(
+                dir,
+                "faults.csv",
+                &FaultRow {
+                    op: 0,
+                    cycle: 0,
+                    time_s: Fixed(None),
+                    fault: String::new(),
+                    stopped_campaign: false,
+                },
+            )?,
+        })
+    }
+
+    /// The output directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Appends a recorded operation and, when known, its truth.
+    pub fn operation(&mut self, row: &OperationRow, truth: Option<&TruthRow>) -> io::Result<()> {
+        self.operations.row(row)?;
+        if let Some(t) = truth {
+            self.truth.row(t)?;
+        }
+        Ok(())
+    }
+
+    /// Appends a cycle's means.
+    pub fn cycle(&mut self, row: &CycleRow) -> io::Result<()> {
+        self.cycles.row(row)
+    }
+
+    /// Appends a resistance measurement.
+    pub fn resistance(&mut self, row: &ResistanceRow) -> io::Result<()> {
+        self.resistance.row(row)
+    }
+
+    /// Appends a fault.
+    pub fn fault(&mut self, row: &FaultRow) -> io::Result<()> {
+        self.faults.row(row)
+    }
+
+    /// Writes one operation's trace as `trace_<op>.csv`.
+    pub fn trace(
+        &self,
+        op: u32,
+        sample_period_s: f64,
+        pretrigger: usize,
+        volts: &[f32],
+        amps: &[f32],
+    ) -> io::Result<PathBuf> {
+        let path = self.dir.join(format!("trace_{op}.csv"));
+        let tmp = self.dir.join(format!(".trace_{op}.csv.tmp"));
+        {
+            let mut w = io::BufWriter::new(File::create(&tmp)?);
+            writeln!(w, "t_ms,volts,amps")?;
+            for (i, (v, a)) in volts.iter().zip(amps).enumerate() {
+                let t_ms = (i as f64 - pretrigger as f64) * sample_period_s * 1e3;
+                writeln!(w, "{t_ms:.4},{v:.3},{a:.3}")?;
+            }
+            w.flush()?;
+        }
+        std::fs::rename(&tmp, &path)?;
+        Ok(path)
+    }
+
+    /// Writes `summary.json` atomically (temporary file, then rename).
+    pub fn summary<T: Serialize>(&self, summary: &T) -> io::Result<PathBuf> {
+        write_atomically(&self.dir.join("summary.json"), |w| {
+            serde_json::to_writer_pretty(&mut *w, summary).map_err(io::Error::other)?;
+            writeln!(w)
+        })
+    }
+}
+
+/// Writes a file through a temporary sibling and a rename, so readers see all of it or none.
+pub fn write_atomically(
+    path: &Path,
+    f: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> io::Result<PathBuf> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp"));
+    {
+        let mut w = io::BufWriter::new(File::create(&tmp)?);
+        f(&mut w)?;
+        w.flush()?;
+    }
+    std::fs::rename(&tmp, path)?;
+    Ok(path.to_path_buf())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn headers_rows_and_summary() {
+        let dir = std::env::temp_dir().join(format!("results-test-{}", std::process::id()));
+        let mut r = Results::create(&dir).unwrap();
+        let mut row = empty_op();
+        row.op = 3;
+        row.kind = "mechanical";
+        row.b1_ms = ms(1.7);
+        row.status = "ok".into();
+        r.operation(&row, None).unwrap();
+        let text = std::fs::read_to_string(dir.join("operations.csv")).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(
+            lines.next().unwrap(),
+            "op,cycle,kind,supply,current_a,stop_mm,force_n,bounces,i1_ms,b1_ms,i2_ms,b2_ms,i3_ms,b3_ms,\
+             total_bounce_ms,subsequent_bounce_ms,duration_ms,arc_energy_j,vmin_v,status"
+        );
+        assert_eq!(
+            lines.next().unwrap(),
+            "3,0,mechanical,,,,,0,,1.7000,,,,,,,,,,ok"
+        );
+        assert_eq!(lines.next(), None);
+        let hdr = std::fs::read_to_string(dir.join("truth.csv")).unwrap();
+        assert!(hdr.starts_with(
+            "op,impact_velocity_m_s,true_bounces,true_first_bounce_ms,true_total_bounce_ms,true_arc_energy_j"
+        ));
+        let res = std::fs::read_to_string(dir.join("resistance.csv")).unwrap();
+        assert_eq!(res, "op,cycle,volt_drop_mv,current_a,resistance_mohm\n");
+        r.summary(&serde_json::json!({"a": 1})).unwrap();
+        assert!(std::fs::read_to_string(dir.join("summary.json"))
+            .unwrap()
+            .contains("\"a\": 1"));
+        assert!(!dir.join(".summary.json.tmp").exists());
+        let p = r.trace(5, 2e-6, 1, &[1.0, 2.0], &[0.5, 0.25]).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(p).unwrap(),
+            "t_ms,volts,amps\n-0.0020,1.000,0.500\n0.0000,2.000,0.250\n"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
