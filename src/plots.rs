@@ -61,7 +61,10 @@ fn bounds(series: &[&Series]) -> ((f64, f64), (f64, f64)) {
         if !r.0.is_finite() {
             (0.0, 1.0)
         } else if r.1 - r.0 < 1e-12 {
-            (r.0 - 0.5_f64.max(r.0.abs() * 0.1), r.1 + 0.5_f64.max(r.1.abs() * 0.1))
+            (
+                r.0 - 0.5_f64.max(r.0.abs() * 0.1),
+                r.1 + 0.5_f64.max(r.1.abs() * 0.1),
+            )
         } else {
             let pad = (r.1 - r.0) * 0.05;
             (r.0 - pad, r.1 + pad)
@@ -88,7 +91,11 @@ where
         .x_label_area_size(40)
         .y_label_area_size(60)
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart.configure_mesh().x_desc(x_label).y_desc(y_label).draw()?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .draw()?;
     for (i, s) in series.iter().enumerate() {
         let color = COLORS[(i + color_offset) % COLORS.len()];
         let pts: Vec<(f64, f64)> = s
@@ -98,7 +105,9 @@ where
             .filter(|(x, y)| x.is_finite() && y.is_finite())
             .collect();
         let drawn = match s.mark {
-            Mark::Dots => chart.draw_series(pts.iter().map(|&p| Circle::new(p, 2, color.filled())))?,
+            Mark::Dots => {
+                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 2, color.filled())))?
+            }
             Mark::Line => chart.draw_series(LineSeries::new(pts, color.stroke_width(1)))?,
         };
         drawn
@@ -168,7 +177,11 @@ mod tests {
         let text = std::fs::read_to_string(&p).unwrap();
         assert!(text.starts_with("<svg"), "{}", &text[..40]);
         assert!(text.contains("Bounce times") && text.contains("mechanical"));
-        assert_eq!(text.matches("<circle").count(), 2, "NaN point must be left out");
+        assert_eq!(
+            text.matches("<circle").count(),
+            2,
+            "NaN point must be left out"
+        );
         let q = dir.join("b.svg");
         stacked_plot(&q, "Trace", "ms", &[("V", vec![]), ("A", vec![])]).unwrap();
         assert!(std::fs::read_to_string(&q).unwrap().contains("Trace"));
