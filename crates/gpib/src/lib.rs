@@ -233,7 +233,11 @@ pub enum Completion {
 /// the contract.
 pub trait Controller: ErrorType {
     /// Makes progress on `op` at time `now`; `WouldBlock` until it completes.
-    fn poll_op(&mut self, now: Instant, op: &mut Operation<'_>) -> nb::Result<Completion, Self::Error>;
+    fn poll_op(
+        &mut self,
+        now: Instant,
+        op: &mut Operation<'_>,
+    ) -> nb::Result<Completion, Self::Error>;
 
     /// When a pending operation may next make progress, if the implementation knows (a hint).
     fn ready_at(&self) -> Option<Instant> {
@@ -242,17 +246,26 @@ pub trait Controller: ErrorType {
 
     /// Pulses IFC: become controller-in-charge and leave every device unaddressed.
     fn interface_clear(&mut self, now: Instant) -> nb::Result<(), Self::Error> {
-        self.poll_op(now, &mut Operation::InterfaceClear).map(|_| ())
+        self.poll_op(now, &mut Operation::InterfaceClear)
+            .map(|_| ())
     }
 
     /// Asserts or releases REN.
     fn remote_enable(&mut self, now: Instant, on: bool) -> nb::Result<(), Self::Error> {
-        self.poll_op(now, &mut Operation::RemoteEnable(on)).map(|_| ())
+        self.poll_op(now, &mut Operation::RemoteEnable(on))
+            .map(|_| ())
     }
 
     /// Sends `data` to the listener `to`, with EOI on the last byte when `eoi`.
-    fn write(&mut self, now: Instant, to: Address, data: &[u8], eoi: bool) -> nb::Result<(), Self::Error> {
-        self.poll_op(now, &mut Operation::Write { to, data, eoi }).map(|_| ())
+    fn write(
+        &mut self,
+        now: Instant,
+        to: Address,
+        data: &[u8],
+        eoi: bool,
+    ) -> nb::Result<(), Self::Error> {
+        self.poll_op(now, &mut Operation::Write { to, data, eoi })
+            .map(|_| ())
     }
 
     /// Reads from the talker `from` into `buf` until `until`.
@@ -265,7 +278,10 @@ pub trait Controller: ErrorType {
     ) -> nb::Result<ReadDone, Self::Error> {
         match self.poll_op(now, &mut Operation::Read { from, buf, until })? {
             Completion::Read(done) => Ok(done),
-            _ => Ok(ReadDone { len: 0, end: ReadEnd::Eoi }),
+            _ => Ok(ReadDone {
+                len: 0,
+                end: ReadEnd::Eoi,
+            }),
         }
     }
 
@@ -279,7 +295,8 @@ pub trait Controller: ErrorType {
 
     /// Selected Device Clear (`Some`) or universal Device Clear (`None`).
     fn device_clear(&mut self, now: Instant, of: Option<Address>) -> nb::Result<(), Self::Error> {
-        self.poll_op(now, &mut Operation::DeviceClear(of)).map(|_| ())
+        self.poll_op(now, &mut Operation::DeviceClear(of))
+            .map(|_| ())
     }
 
     /// Group Execute Trigger to `to`.
@@ -297,7 +314,11 @@ pub trait Controller: ErrorType {
 }
 
 impl<T: Controller + ?Sized> Controller for &mut T {
-    fn poll_op(&mut self, now: Instant, op: &mut Operation<'_>) -> nb::Result<Completion, Self::Error> {
+    fn poll_op(
+        &mut self,
+        now: Instant,
+        op: &mut Operation<'_>,
+    ) -> nb::Result<Completion, Self::Error> {
         T::poll_op(self, now, op)
     }
     fn ready_at(&self) -> Option<Instant> {

@@ -1,1 +1,0 @@
-//! Simulated GP-IB bus (to be written: issue 2).
