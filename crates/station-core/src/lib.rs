@@ -15,7 +15,9 @@
 
 pub use station_time as time;
 
+pub mod analysis;
 pub mod config;
 pub mod dl1080;
 pub mod hal;
+pub mod record;
 pub mod recorder;

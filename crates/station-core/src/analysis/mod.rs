@@ -1,0 +1,386 @@
+//! Trace analysis: the DL1080's two raw 8-bit stores of one make operation turned into bounce times,
+//! arc energy, minimum arc voltage and the settled current; contact volt drop from a resistance record;
+//! per-cycle means and the bounce reductions K, K1, K' of Experiment 1 (thesis 2.4.5, 3.5.2, 5.3).
+//!
+//! The analysis works at the full recorder resolution (all [`SAMPLES`] of both channels). The slice
+//! level is given in contact volts and converted once per call into per-code lookup tables, so the
+//! sample loop is integer work: a table look-up, a compare, and integer sums for the energy and the
+//! current (scaled to volts, amps and joules once at the end).
+//!
+//! # Example
+//! ```
+//! use station_core::analysis::{analyse_make, AnalysisConfig, OpStatus};
+//! use station_core::recorder::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
+//! use station_core::time::Duration;
+//!
+//! // Signal circuit: 2 V open circuit through the 0.125 divider = 0.25 V at the recorder input.
+//! let settings = Settings {
+//!     channels: [ChannelSettings { range_v: 0.5, offset_v: 0.0 }; 2],
+//!     sample_period: Duration::from_micros(2),
+//!     trigger_source: Channel::One,
+//!     trigger_slope: Slope::Falling,
+//!     trigger_level_v: 0.1,
+//!     pretrigger_samples: 100,
+//! };
+//! let open = 128 + 64; // 0.25 V input = 2 V contact
+//! let mut ch1 = [open; SAMPLES];
+//! // impact at sample 100, open again 400..900 (1 ms bounce), final close from 900.
+//! for (k, c) in ch1.iter_mut().enumerate() {
+//!     if (100..400).contains(&k) || k >= 900 {
+//!         *c = 128;
+//!     }
+//! }
+//! let ch2 = [128u8; SAMPLES];
+//! let a = analyse_make(&settings, &ch1, &ch2, &AnalysisConfig::signal()).unwrap();
+//! assert_eq!(a.status, OpStatus::Ok);
+//! assert_eq!(a.bounces, 1);
+//! assert_eq!(a.intervals.as_slice(), &[Duration::from_micros(600), Duration::from_micros(1000)]);
+//! assert_eq!(a.total_bounce, Duration::from_micros(1000));
+//! assert_eq!(a.subsequent_bounce, Duration::ZERO);
+//! ```
+//!
+//! # Contract
+//! - The functions here never panic, for any store contents, any [`Settings`] and any config: settings
+//!   or a config that cannot be used (zero or non-finite range, zero sample period, slice not above the
+//!   hysteresis, ...) give an [`InvalidConfig`] error naming the field.
+//! - Contact state: open while `|v| > slice_v`, closed again once `|v| < slice_v - hysteresis_v`
+//!   (`v` = contact volts = input volts / divider). Both polarities count alike on every supply, so a
+//!   reversed lead does not blind the analysis. Noise whose peak-to-peak span is below `hysteresis_v`
+//!   cannot make a transition.
+//! - Times are whole sample periods: an edge is the index of the first sample in the new state, so a
+//!   measured edge lies within one sample period of the true one, and the intervals of an `Ok`
+//!   analysis sum exactly to its `duration`.
+//! - A make is complete ([`OpStatus::Ok`]) when a closed interval lasts `settle` or reaches the end of
+//!   the record; what follows a settled closure is not part of the make.
+//! - A trace that never shows the contact open, or whose codes do not move at all, is
+//!   [`OpStatus::ZeroTrace`]; open but never closed is [`OpStatus::NoImpact`]; still open at the end of
+//!   the record is [`OpStatus::StillBouncing`], or [`OpStatus::ArcBeyondRecord`] when current still
+//!   flows there. For those the fields hold what was measured up to the end of the record.
+//!
+//! [`SAMPLES`]: crate::recorder::SAMPLES
+//! [`Settings`]: crate::recorder::Settings
+
+mod cycle;
+mod levels;
+mod make;
+mod volt_drop;
+
+pub use cycle::{
+    dc_arc_energy_estimate, min_arc_voltage_estimate, CycleMeans, CycleStats, SideMeans,
+};
+pub use make::{analyse_make, analyse_make_n};
+pub use volt_drop::{volt_drop, VoltDrop, VoltDropError};
+
+use crate::time::Duration;
+use core::fmt;
+
+/// Default capacity of [`MakeAnalysis::intervals`] (16 bounces).
+pub const DEFAULT_INTERVALS: usize = 32;
+
+/// The measurement chain of the rig (thesis 3.4.2.4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Circuit {
+    /// Channel 1 input volts per contact volt in the make position (the 0.125 divider).
+    pub divider: f32,
+    /// The current shunt on channel 2, in ohms (0.1 ohm): amps = input volts / shunt.
+    pub shunt_ohm: f32,
+    /// Channel 1 input volts per contact volt in the probe (resistance) position: 1.0, the four-wire
+    /// contact drop goes to the recorder directly.
+    pub probe_gain: f32,
+}
+
+impl Circuit {
+    /// The rig of the thesis: divider 0.125, shunt 0.1 ohm, probe gain 1.
+    pub const RIG: Circuit = Circuit {
+        divider: 0.125,
+        shunt_ohm: 0.1,
+        probe_gain: 1.0,
+    };
+}
+
+impl Default for Circuit {
+    fn default() -> Self {
+        Circuit::RIG
+    }
+}
+
+/// Which supply fed the contact during the make.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SupplyKind {
+    /// The 2 V / 4 mA signal circuit ("mechanical" operation): no arc is possible.
+    Signal,
+    /// A d.c. load supply ("electrical" operation, Experiment 1).
+    Dc,
+    /// An a.c. load supply (Experiment 2): the arc may go out at a current zero during a bounce.
+    Ac,
+}
+
+/// How to analyse one make transient.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AnalysisConfig {
+    /// The measurement chain.
+    pub circuit: Circuit,
+    /// The supply of this operation.
+    pub supply: SupplyKind,
+    /// Slice level in contact volts: the contact is open while `|v|` is above it.
+    pub slice_v: f32,
+    /// Hysteresis in contact volts: an open contact counts as closed again only below
+    /// `slice_v - hysteresis_v`. `0 <= hysteresis_v < slice_v`.
+    pub hysteresis_v: f32,
+    /// Current (amps) above which an open contact is taken to carry an arc.
+    pub min_arc_current_a: f32,
+    /// A closed interval this long is the final closure (the make is over).
+    pub settle: Duration,
+    /// a.c. only: a "closure" shorter than this during which no current flows is the supply voltage
+    /// passing through zero across an open contact (arc out), not an impact; it stays open.
+    pub ac_zero_window: Duration,
+    /// Samples this close to either end of an open interval are left out of the minimum arc voltage
+    /// (the voltage is still rising from or collapsing to zero there).
+    pub arc_edge_skip: Duration,
+}
+
+impl AnalysisConfig {
+    /// The signal ("mechanical") circuit: 2 V open circuit. Slice 1.0 V, half the open-circuit
+    /// voltage (equal margin to the open and the closed level; the thesis' 0.5 V is meant for load
+    /// circuits), hysteresis 0.3 V.
+    pub const fn signal() -> Self {
+        AnalysisConfig {
+            circuit: Circuit::RIG,
+            supply: SupplyKind::Signal,
+            slice_v: 1.0,
+            hysteresis_v: 0.3,
+            min_arc_current_a: 0.5,
+            settle: Duration::from_millis(5),
+            ac_zero_window: Duration::from_micros(100),
+            arc_edge_skip: Duration::from_micros(8),
+        }
+    }
+
+    /// A d.c. load circuit (120 V, 1-30 A). Slice 5 V, hysteresis 2 V: a third of the minimum arc
+    /// voltage (14-15 V) and far above the melting voltage of a hot closed contact (< 1 V). The 0.5 V
+    /// of the 1985 paper lies below one recorder step at a range that takes the 120 V open circuit
+    /// (15 V at the input, 0.16 V = 1.25 contact volts per step at +-20 V), so it would read noise.
+    pub const fn dc() -> Self {
+        AnalysisConfig {
+            supply: SupplyKind::Dc,
+            slice_v: 5.0,
+            hysteresis_v: 2.0,
+            ..Self::signal()
+        }
+    }
+
+    /// An a.c. load circuit (200-240 V 50 Hz, 16 A): as [`AnalysisConfig::dc`], with the
+    /// current cross-reference of the a.c. analysis.
+    pub const fn ac() -> Self {
+        AnalysisConfig {
+            supply: SupplyKind::Ac,
+            ..Self::dc()
+        }
+    }
+
+    /// The default config for `supply`.
+    pub const fn for_supply(supply: SupplyKind) -> Self {
+        match supply {
+            SupplyKind::Signal => Self::signal(),
+            SupplyKind::Dc => Self::dc(),
+            SupplyKind::Ac => Self::ac(),
+        }
+    }
+}
+
+impl Default for AnalysisConfig {
+    fn default() -> Self {
+        Self::dc()
+    }
+}
+
+/// The outcome of one make analysis (the safety checks of the original software, thesis 3.5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum OpStatus {
+    /// A complete make: impact, bounces, final closure.
+    Ok,
+    /// "Switch not closed": the contact never closed within the record.
+    NoImpact,
+    /// "Switch still bouncing": the contact is open at the end of the record, no arc.
+    StillBouncing,
+    /// "Zero voltage trace": the voltage trace never shows the contact open, or does not move at all.
+    ZeroTrace,
+    /// "Arc continues beyond the recording period": open with current flowing at the end.
+    ArcBeyondRecord,
+    /// A status code this firmware does not know (only from decoding a newer record).
+    Unknown(u8),
+}
+
+impl OpStatus {
+    /// `true` for [`OpStatus::Ok`].
+    pub const fn is_ok(self) -> bool {
+        matches!(self, OpStatus::Ok)
+    }
+}
+
+impl fmt::Display for OpStatus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            OpStatus::Ok => f.write_str("ok"),
+            OpStatus::NoImpact => f.write_str("switch not closed"),
+            OpStatus::StillBouncing => f.write_str("switch still bouncing"),
+            OpStatus::ZeroTrace => f.write_str("zero voltage trace"),
+            OpStatus::ArcBeyondRecord => f.write_str("arc continues beyond the record"),
+            OpStatus::Unknown(c) => write!(f, "unknown status {c}"),
+        }
+    }
+}
+
+/// The measurements of one make transient.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MakeAnalysis<const N: usize = DEFAULT_INTERVALS> {
+    /// What was found.
+    pub status: OpStatus,
+    /// Number of bounces n (open intervals after the first impact).
+    pub bounces: u16,
+    /// Sample index of the first impact (t1), if the contact closed.
+    pub first_impact_index: Option<u16>,
+    /// Sample index where the final closure begins, for [`OpStatus::Ok`].
+    pub final_close_index: Option<u16>,
+    /// I1, B1, I2, B2, ...: alternating closed and open durations after the first impact (the
+    /// first `N`; the totals count them all).
+    pub intervals: heapless::Vec<Duration, N>,
+    /// `true` when there were more than `N` intervals.
+    pub intervals_truncated: bool,
+    /// Total bounce time T: sum of the open intervals.
+    pub total_bounce: Duration,
+    /// Subsequent bounce time T' = T - B1.
+    pub subsequent_bounce: Duration,
+    /// First impact to final closure (to the end of the record when not `Ok`).
+    pub duration: Duration,
+    /// Arc energy: sum of v * i * dt over the samples where the contact is open and current flows
+    /// (including a pre-strike arc before the first impact), joules.
+    pub arc_energy_j: f32,
+    /// Total time of those arc samples.
+    pub arc_duration: Duration,
+    /// Minimum `|v|` of the arc after the first impact, away from the interval edges, volts.
+    pub vmin_v: Option<f32>,
+    /// Steady closed current: mean (a.c.: r.m.s.) over the final closed interval, amps.
+    pub current_a: f32,
+}
+
+impl<const N: usize> MakeAnalysis<N> {
+    /// An analysis with nothing measured yet.
+    pub const fn empty(status: OpStatus) -> Self {
+        MakeAnalysis {
+            status,
+            bounces: 0,
+            first_impact_index: None,
+            final_close_index: None,
+            intervals: heapless::Vec::new(),
+            intervals_truncated: false,
+            total_bounce: Duration::ZERO,
+            subsequent_bounce: Duration::ZERO,
+            duration: Duration::ZERO,
+            arc_energy_j: 0.0,
+            arc_duration: Duration::ZERO,
+            vmin_v: None,
+            current_a: 0.0,
+        }
+    }
+
+    /// Impact (closed) interval `k` (1-based: I1 = `impact(1)`), if recorded.
+    pub fn impact(&self, k: usize) -> Option<Duration> {
+        k.checked_sub(1)
+            .and_then(|i| self.intervals.get(2 * i))
+            .copied()
+    }
+
+    /// Bounce (open) interval `k` (1-based: B1 = `bounce(1)`), if recorded.
+    pub fn bounce(&self, k: usize) -> Option<Duration> {
+        k.checked_sub(1)
+            .and_then(|i| self.intervals.get(2 * i + 1))
+            .copied()
+    }
+
+    /// First bounce time t(b1) = B1, zero when the make did not bounce.
+    pub fn first_bounce(&self) -> Duration {
+        self.bounce(1).unwrap_or(Duration::ZERO)
+    }
+}
+
+/// A settings or config field the analysis cannot work with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct InvalidConfig {
+    /// The field.
+    pub field: &'static str,
+}
+
+impl fmt::Display for InvalidConfig {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "analysis cannot use {}", self.field)
+    }
+}
+
+impl core::error::Error for InvalidConfig {}
+
+fn finite_pos(x: f32) -> bool {
+    x.is_finite() && x > 0.0
+}
+
+impl AnalysisConfig {
+    /// Checks the fields the make analysis uses.
+    pub fn validate(&self) -> Result<(), InvalidConfig> {
+        if !finite_pos(self.circuit.divider) {
+            return Err(InvalidConfig {
+                field: "circuit.divider",
+            });
+        }
+        if !finite_pos(self.circuit.shunt_ohm) {
+            return Err(InvalidConfig {
+                field: "circuit.shunt_ohm",
+            });
+        }
+        if !finite_pos(self.slice_v) {
+            return Err(InvalidConfig { field: "slice_v" });
+        }
+        if !(self.hysteresis_v.is_finite()
+            && self.hysteresis_v >= 0.0
+            && self.hysteresis_v < self.slice_v)
+        {
+            return Err(InvalidConfig {
+                field: "hysteresis_v",
+            });
+        }
+        if !(self.min_arc_current_a.is_finite() && self.min_arc_current_a >= 0.0) {
+            return Err(InvalidConfig {
+                field: "min_arc_current_a",
+            });
+        }
+        Ok(())
+    }
+}
+
+pub(crate) fn validate_settings(s: &crate::recorder::Settings) -> Result<(), InvalidConfig> {
+    if s.sample_period == Duration::ZERO {
+        return Err(InvalidConfig {
+            field: "settings.sample_period",
+        });
+    }
+    for (i, c) in s.channels.iter().enumerate() {
+        if !(c.range_v.is_finite() && c.range_v != 0.0) {
+            return Err(InvalidConfig {
+                field: if i == 0 {
+                    "settings.channels[0].range_v"
+                } else {
+                    "settings.channels[1].range_v"
+                },
+            });
+        }
+        if !c.offset_v.is_finite() {
+            return Err(InvalidConfig {
+                field: if i == 0 {
+                    "settings.channels[0].offset_v"
+                } else {
+                    "settings.channels[1].offset_v"
+                },
+            });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,145 @@
+//! Contact volt drop and resistance from a resistance record (probe position, 24 V battery pulse,
+//! thesis 3.5.3/5.4): mean of the second half of the record, R = U / I.
+
+use super::levels::{centred, Linear};
+use super::{finite_pos, validate_settings, AnalysisConfig, InvalidConfig};
+use crate::recorder::{Channel, Settings, SAMPLES};
+use core::fmt;
+
+/// The result of [`volt_drop`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VoltDrop {
+    /// Magnitude of the mean four-wire contact volt drop, volts.
+    pub volt_drop_v: f32,
+    /// Magnitude of the mean current of the pulse, amps.
+    pub current_a: f32,
+    /// `volt_drop_v / current_a`, ohms.
+    pub resistance_ohm: f32,
+}
+
+/// Why [`volt_drop`] gave no result.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum VoltDropError {
+    /// The settings or config cannot be used.
+    InvalidConfig(InvalidConfig),
+    /// The pulse current is below `min_arc_current_a` (no current to divide by: battery or relay).
+    NoCurrent {
+        /// The mean current found, amps.
+        current_a: f32,
+    },
+    /// A sample of the averaged half is at the end of the recorder's scale: the mean is not a
+    /// measurement.
+    Clipped {
+        /// The channel that is off scale.
+        channel: Channel,
+    },
+}
+
+impl From<InvalidConfig> for VoltDropError {
+    fn from(e: InvalidConfig) -> Self {
+        VoltDropError::InvalidConfig(e)
+    }
+}
+
+impl fmt::Display for VoltDropError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            VoltDropError::InvalidConfig(e) => e.fmt(f),
+            VoltDropError::NoCurrent { current_a } => {
+                write!(f, "no current in the resistance pulse ({current_a} A)")
+            }
+            VoltDropError::Clipped { channel } => {
+                write!(
+                    f,
+                    "channel {} off scale in the resistance record",
+                    channel.number()
+                )
+            }
+        }
+    }
+}
+
+impl core::error::Error for VoltDropError {}
+
+/// Contact volt drop, current and resistance of one resistance record.
+///
+/// `ch1` is the four-wire contact drop (scaled by `cfg.circuit.probe_gain`, no divider), `ch2` the
+/// current through `cfg.circuit.shunt_ohm`. The mean of samples `SAMPLES/2..SAMPLES` is taken (the
+/// pulse has settled by then); the sums are integer, so noise averages below one recorder step.
+///
+/// ```
+/// use station_core::analysis::{volt_drop, AnalysisConfig};
+/// use station_core::recorder::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
+/// use station_core::time::Duration;
+/// let settings = Settings {
+///     channels: [
+///         ChannelSettings { range_v: 0.01, offset_v: 0.0 }, // +-10 mV
+///         ChannelSettings { range_v: 2.0, offset_v: 0.0 },  // +-20 A through 0.1 ohm
+///     ],
+///     sample_period: Duration::from_micros(20),
+///     trigger_source: Channel::Two,
+///     trigger_slope: Slope::Rising,
+///     trigger_level_v: 0.5,
+///     pretrigger_samples: 0,
+/// };
+/// let ch1 = [128 + 64; SAMPLES]; // 5 mV
+/// let ch2 = [128 + 104; SAMPLES]; // 1.625 V = 16.25 A
+/// let r = volt_drop(&settings, &ch1, &ch2, &AnalysisConfig::dc()).unwrap();
+/// assert!((r.volt_drop_v - 0.005).abs() < 1e-6);
+/// assert!((r.current_a - 16.25).abs() < 1e-3);
+/// assert!((r.resistance_ohm * 1e3 - 0.3077).abs() < 1e-3);
+/// ```
+pub fn volt_drop(
+    settings: &Settings,
+    ch1: &[u8; SAMPLES],
+    ch2: &[u8; SAMPLES],
+    cfg: &AnalysisConfig,
+) -> Result<VoltDrop, VoltDropError> {
+    validate_settings(settings)?;
+    if !finite_pos(cfg.circuit.probe_gain) {
+        return Err(InvalidConfig {
+            field: "circuit.probe_gain",
+        }
+        .into());
+    }
+    if !finite_pos(cfg.circuit.shunt_ohm) {
+        return Err(InvalidConfig {
+            field: "circuit.shunt_ohm",
+        }
+        .into());
+    }
+    if !(cfg.min_arc_current_a.is_finite() && cfg.min_arc_current_a >= 0.0) {
+        return Err(InvalidConfig {
+            field: "min_arc_current_a",
+        }
+        .into());
+    }
+    let half = SAMPLES / 2;
+    let mut sums = [0i64; 2];
+    for (ch, (store, sum)) in [ch1, ch2].into_iter().zip(sums.iter_mut()).enumerate() {
+        for &c in &store[half..] {
+            if c == 0 || c == u8::MAX {
+                let channel = if ch == 0 { Channel::One } else { Channel::Two };
+                return Err(VoltDropError::Clipped { channel });
+            }
+            *sum += centred(c) as i64;
+        }
+    }
+    let n = (SAMPLES - half) as u32;
+    let u = libm::fabs(
+        Linear::new(settings, Channel::One, cfg.circuit.probe_gain).mean_value(sums[0], n),
+    );
+    let i = libm::fabs(
+        Linear::new(settings, Channel::Two, cfg.circuit.shunt_ohm).mean_value(sums[1], n),
+    );
+    if i.is_nan() || i <= cfg.min_arc_current_a as f64 || i == 0.0 {
+        return Err(VoltDropError::NoCurrent {
+            current_a: i as f32,
+        });
+    }
+    Ok(VoltDrop {
+        volt_drop_v: u as f32,
+        current_a: i as f32,
+        resistance_ohm: (u / i) as f32,
+    })
+}

@@ -1,0 +1,224 @@
+//! Wire codes: the small enums of the records, each serialised as one `u8`. Codes that may grow
+//! (statuses, faults, operation kinds, end reasons) decode an unlisted code as `Unknown(raw)`, so a
+//! host reads records of a newer firmware; `Unknown(c)` is only ever made for a `c` not listed.
+
+use crate::analysis::{OpStatus, SupplyKind};
+use core::fmt;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+macro_rules! wire_code {
+    ($ty:ident { $($var:ident = $code:literal),* $(,)? }) => {
+        impl $ty {
+            /// The wire code.
+            pub const fn code(self) -> u8 {
+                match self {
+                    $($ty::$var => $code,)*
+                    $ty::Unknown(c) => c,
+                }
+            }
+            /// The value of a wire code (`Unknown` for an unlisted one).
+            pub const fn from_code(c: u8) -> Self {
+                match c {
+                    $($code => $ty::$var,)*
+                    c => $ty::Unknown(c),
+                }
+            }
+        }
+        impl Serialize for $ty {
+            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                s.serialize_u8(self.code())
+            }
+        }
+        impl<'de> Deserialize<'de> for $ty {
+            fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                u8::deserialize(d).map(Self::from_code)
+            }
+        }
+    };
+}
+
+wire_code!(OpStatus {
+    Ok = 0,
+    NoImpact = 1,
+    StillBouncing = 2,
+    ZeroTrace = 3,
+    ArcBeyondRecord = 4,
+});
+
+/// Which circuit a make operation closed onto.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum OpKind {
+    /// Signal circuit (the thesis' "mechanical" operation).
+    Mechanical,
+    /// Load circuit (the thesis' "electrical" operation), d.c. or a.c.
+    Electrical,
+    /// A code this firmware does not know.
+    Unknown(u8),
+}
+
+wire_code!(OpKind { Mechanical = 0, Electrical = 1 });
+
+impl fmt::Display for OpKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            OpKind::Mechanical => f.write_str("mechanical"),
+            OpKind::Electrical => f.write_str("electrical"),
+            OpKind::Unknown(c) => write!(f, "unknown kind {c}"),
+        }
+    }
+}
+
+/// Why the firmware stopped an operation or the campaign.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum FaultKind {
+    /// "Switch not closed": no impact in the record.
+    NoImpact,
+    /// "Switch still bouncing": no final closure in the record.
+    StillBouncing,
+    /// "Zero voltage trace".
+    ZeroTrace,
+    /// "Arc continues beyond the recording period".
+    ArcBeyondRecord,
+    /// The contact did not open when the arm was lifted (welded).
+    Weld,
+    /// The transient recorder did not answer or never completed a capture.
+    RecorderSilent,
+    /// The transient recorder answered out of protocol or reported an error.
+    RecorderError,
+    /// The static contact force is outside the allowed range, or the force sensor failed.
+    ForceOutOfRange,
+    /// The operator stopped the test.
+    OperatorStop,
+    /// A GP-IB bus error.
+    BusError,
+    /// A relay or pin did not switch.
+    RelayFault,
+    /// The record sink refused a record.
+    SinkFailed,
+    /// The resistance pulse gave no usable volt drop (no current, off scale).
+    ResistanceFailed,
+    /// The load stayed on longer than allowed, or a relay would have moved under load.
+    Interlock,
+    /// The configuration or recorder settings cannot be used.
+    InvalidConfig,
+    /// A code this firmware does not know.
+    Unknown(u8),
+}
+
+wire_code!(FaultKind {
+    NoImpact = 1,
+    StillBouncing = 2,
+    ZeroTrace = 3,
+    ArcBeyondRecord = 4,
+    Weld = 5,
+    RecorderSilent = 6,
+    RecorderError = 7,
+    ForceOutOfRange = 8,
+    OperatorStop = 9,
+    BusError = 10,
+    RelayFault = 11,
+    SinkFailed = 12,
+    ResistanceFailed = 13,
+    Interlock = 14,
+    InvalidConfig = 15,
+});
+
+impl FaultKind {
+    /// The fault that an analysis status stands for (`None` for `Ok`; `Unknown` carried over).
+    pub const fn from_status(s: OpStatus) -> Option<FaultKind> {
+        match s {
+            OpStatus::Ok => None,
+            OpStatus::NoImpact => Some(FaultKind::NoImpact),
+            OpStatus::StillBouncing => Some(FaultKind::StillBouncing),
+            OpStatus::ZeroTrace => Some(FaultKind::ZeroTrace),
+            OpStatus::ArcBeyondRecord => Some(FaultKind::ArcBeyondRecord),
+            OpStatus::Unknown(c) => Some(FaultKind::Unknown(c)),
+        }
+    }
+}
+
+impl fmt::Display for FaultKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            FaultKind::NoImpact => "switch not closed",
+            FaultKind::StillBouncing => "switch still bouncing",
+            FaultKind::ZeroTrace => "zero voltage trace",
+            FaultKind::ArcBeyondRecord => "arc continues beyond the record",
+            FaultKind::Weld => "contact welded (did not open)",
+            FaultKind::RecorderSilent => "transient recorder silent",
+            FaultKind::RecorderError => "transient recorder error",
+            FaultKind::ForceOutOfRange => "contact force out of range",
+            FaultKind::OperatorStop => "stopped by the operator",
+            FaultKind::BusError => "GP-IB bus error",
+            FaultKind::RelayFault => "relay fault",
+            FaultKind::SinkFailed => "record sink failed",
+            FaultKind::ResistanceFailed => "resistance measurement failed",
+            FaultKind::Interlock => "interlock tripped",
+            FaultKind::InvalidConfig => "invalid configuration",
+            FaultKind::Unknown(c) => return write!(f, "unknown fault {c}"),
+        })
+    }
+}
+
+/// Why a campaign ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum EndReason {
+    /// All cycles done.
+    Completed,
+    /// The operator stopped it.
+    OperatorStop,
+    /// A fault stopped it (the last [`FaultKind`] record says which).
+    Fault,
+    /// A code this firmware does not know.
+    Unknown(u8),
+}
+
+wire_code!(EndReason { Completed = 0, OperatorStop = 1, Fault = 2 });
+
+impl SupplyKind {
+    /// The wire code (0 signal, 1 d.c., 2 a.c.).
+    pub const fn code(self) -> u8 {
+        match self {
+            SupplyKind::Signal => 0,
+            SupplyKind::Dc => 1,
+            SupplyKind::Ac => 2,
+        }
+    }
+    /// The supply of a wire code; `None` for an unlisted code (the set of supplies is closed).
+    pub const fn from_code(c: u8) -> Option<Self> {
+        match c {
+            0 => Some(SupplyKind::Signal),
+            1 => Some(SupplyKind::Dc),
+            2 => Some(SupplyKind::Ac),
+            _ => None,
+        }
+    }
+}
+
+impl Serialize for SupplyKind {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_u8(self.code())
+    }
+}
+
+impl<'de> Deserialize<'de> for SupplyKind {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let c = u8::deserialize(d)?;
+        SupplyKind::from_code(c).ok_or_else(|| {
+            serde::de::Error::invalid_value(
+                serde::de::Unexpected::Unsigned(c as u64),
+                &"a supply code 0..=2",
+            )
+        })
+    }
+}
+
+impl fmt::Display for SupplyKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            SupplyKind::Signal => "signal",
+            SupplyKind::Dc => "dc",
+            SupplyKind::Ac => "ac",
+        })
+    }
+}

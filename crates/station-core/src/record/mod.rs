@@ -1,0 +1,234 @@
+//! Records the firmware emits, and their framing on the wire.
+//!
+//! A [`Record`] is one of: a recorded make operation ([`OperationRecord`]), the means of an
+//! Experiment 1 cycle ([`CycleRecord`]), a contact-resistance measurement ([`ResistanceRecord`]), a
+//! fault ([`FaultRecord`]) or the end of the campaign ([`CampaignEndRecord`]).
+//!
+//! A frame is `COBS(FRAME_VERSION ++ postcard(record)) ++ 0x00`: [`encode`] writes one into a caller's
+//! buffer without allocating, [`decode`] reads one back, and (feature `std`) `FrameDecoder` splits a
+//! host-side byte stream on the zero bytes.
+//!
+//! ```
+//! use station_core::record::{decode, encode, FaultKind, FaultRecord, Record, MAX_FRAME};
+//! use station_core::time::Instant;
+//!
+//! let rec = Record::Fault(FaultRecord {
+//!     op: 7,
+//!     cycle: 3,
+//!     time: Instant::from_millis(1_500),
+//!     fault: FaultKind::StillBouncing,
+//! });
+//! let mut buf = [0u8; MAX_FRAME];
+//! let frame = encode(&rec, &mut buf).unwrap();
+//! assert_eq!(frame.last(), Some(&0)); // the terminating zero
+//! assert!(frame[..frame.len() - 1].iter().all(|&b| b != 0));
+//! let mut copy = [0u8; MAX_FRAME];
+//! copy[..frame.len()].copy_from_slice(frame);
+//! assert_eq!(decode(&mut copy[..frame.len()]).unwrap(), rec);
+//! ```
+//!
+//! # Contract
+//! - The byte layout is postcard 1.x of the types here (field order is the wire order); changing it
+//!   means a new [`FRAME_VERSION`]. Golden-byte tests pin the layout.
+//! - Small enums are one-byte wire codes; the growing ones decode unlisted codes as `Unknown(raw)`.
+//! - Every record encodes into [`MAX_FRAME`] bytes.
+//! - [`decode`] never panics on any bytes: it gives a [`FrameError`], a frame of another version is
+//!   [`FrameError::VersionMismatch`], and bytes after the record are [`FrameError::TrailingBytes`].
+
+mod codes;
+mod frame;
+
+pub use codes::{EndReason, FaultKind, OpKind};
+#[cfg(feature = "std")]
+pub use frame::FrameDecoder;
+pub use frame::{decode, encode, FrameError, FRAME_VERSION, MAX_FRAME};
+
+pub use crate::analysis::{OpStatus, SupplyKind};
+
+use crate::analysis::{CycleMeans, MakeAnalysis, SideMeans, VoltDrop};
+use crate::time::{Duration, Instant};
+use serde::{Deserialize, Serialize};
+
+/// Intervals an [`OperationRecord`] keeps: I1, B1, I2, B2, I3, B3.
+pub const RECORD_INTERVALS: usize = 6;
+
+/// One recorded make operation.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OperationRecord {
+    /// Operation number in the campaign (1-based, counting every make including unrecorded ones).
+    pub op: u32,
+    /// Cycle number (1-based).
+    pub cycle: u32,
+    /// Mechanical (signal circuit) or electrical (load circuit).
+    pub kind: OpKind,
+    /// The supply the contact closed onto.
+    pub supply: SupplyKind,
+    /// When the arm was released.
+    pub time: Instant,
+    /// Static contact force read before the operation, newtons.
+    pub force_n: f32,
+    /// What the analysis found.
+    pub status: OpStatus,
+    /// Number of bounces.
+    pub bounces: u16,
+    /// I1, B1, I2, B2, I3, B3; zero where the make had fewer intervals.
+    pub intervals: [Duration; RECORD_INTERVALS],
+    /// Total bounce time T.
+    pub total_bounce: Duration,
+    /// Subsequent bounce time T' = T - B1.
+    pub subsequent_bounce: Duration,
+    /// First impact to final closure.
+    pub duration: Duration,
+    /// Arc energy, joules.
+    pub arc_energy_j: f32,
+    /// Minimum arc voltage, volts (`None` without an arc).
+    pub vmin_v: Option<f32>,
+    /// Steady closed current, amps.
+    pub current_a: f32,
+}
+
+impl OperationRecord {
+    /// The record of an analysed make.
+    pub fn from_analysis<const N: usize>(
+        op: u32,
+        cycle: u32,
+        kind: OpKind,
+        supply: SupplyKind,
+        time: Instant,
+        force_n: f32,
+        a: &MakeAnalysis<N>,
+    ) -> Self {
+        let mut intervals = [Duration::ZERO; RECORD_INTERVALS];
+        for (slot, d) in intervals.iter_mut().zip(a.intervals.iter()) {
+            *slot = *d;
+        }
+        OperationRecord {
+            op,
+            cycle,
+            kind,
+            supply,
+            time,
+            force_n,
+            status: a.status,
+            bounces: a.bounces,
+            intervals,
+            total_bounce: a.total_bounce,
+            subsequent_bounce: a.subsequent_bounce,
+            duration: a.duration,
+            arc_energy_j: a.arc_energy_j,
+            vmin_v: a.vmin_v,
+            current_a: a.current_a,
+        }
+    }
+}
+
+/// The means of one Experiment 1 cycle and the reductions K, K1, K'.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CycleRecord {
+    /// Cycle number (1-based).
+    pub cycle: u32,
+    /// When the cycle ended.
+    pub time: Instant,
+    /// Means of the mechanical operations (T_m, t(mb1), T'_m).
+    pub mechanical: Option<SideMeans>,
+    /// Means of the electrical operations (T_e, t(eb1), T'_e).
+    pub electrical: Option<SideMeans>,
+    /// Operations not averaged (status not `Ok`).
+    pub skipped: u16,
+    /// K = T_e - T_m, nanoseconds.
+    pub k_ns: Option<i64>,
+    /// K1 = t(eb1) - t(mb1), nanoseconds.
+    pub k1_ns: Option<i64>,
+    /// K' = T'_e - T'_m, nanoseconds.
+    pub k_sub_ns: Option<i64>,
+}
+
+impl CycleRecord {
+    /// The record of a cycle's means.
+    pub fn from_means(cycle: u32, time: Instant, m: &CycleMeans) -> Self {
+        CycleRecord {
+            cycle,
+            time,
+            mechanical: m.mechanical,
+            electrical: m.electrical,
+            skipped: m.skipped,
+            k_ns: m.k_ns(),
+            k1_ns: m.k1_ns(),
+            k_sub_ns: m.k_sub_ns(),
+        }
+    }
+}
+
+/// One contact-resistance measurement (Experiment 2).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ResistanceRecord {
+    /// Operation number after which it was measured.
+    pub op: u32,
+    /// Cycle number.
+    pub cycle: u32,
+    /// When it was measured.
+    pub time: Instant,
+    /// Contact volt drop, millivolts.
+    pub volt_drop_mv: f32,
+    /// Pulse current, amps.
+    pub current_a: f32,
+    /// Contact resistance, milliohms.
+    pub resistance_mohm: f32,
+}
+
+impl ResistanceRecord {
+    /// The record of a volt-drop measurement.
+    pub fn from_volt_drop(op: u32, cycle: u32, time: Instant, v: &VoltDrop) -> Self {
+        ResistanceRecord {
+            op,
+            cycle,
+            time,
+            volt_drop_mv: v.volt_drop_v * 1e3,
+            current_a: v.current_a,
+            resistance_mohm: v.resistance_ohm * 1e3,
+        }
+    }
+}
+
+/// A fault.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FaultRecord {
+    /// Operation during or after which it happened.
+    pub op: u32,
+    /// Cycle number.
+    pub cycle: u32,
+    /// When.
+    pub time: Instant,
+    /// What.
+    pub fault: FaultKind,
+}
+
+/// The end of a campaign.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CampaignEndRecord {
+    /// Make operations done.
+    pub ops: u32,
+    /// Cycles done.
+    pub cycles: u32,
+    /// Fault records emitted.
+    pub faults: u32,
+    /// When.
+    pub time: Instant,
+    /// Why.
+    pub reason: EndReason,
+}
+
+/// Anything the firmware emits.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Record {
+    /// A recorded make operation.
+    Operation(OperationRecord),
+    /// The means of a cycle.
+    Cycle(CycleRecord),
+    /// A contact-resistance measurement.
+    Resistance(ResistanceRecord),
+    /// A fault.
+    Fault(FaultRecord),
+    /// The end of the campaign.
+    CampaignEnd(CampaignEndRecord),
+}
