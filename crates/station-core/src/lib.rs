@@ -9,6 +9,8 @@
 //! - [`hal`]: what a board must provide besides embedded-hal pins: force sensor, record sink.
 //! - [`recorder`]: the transient-recorder trait and its settings; [`dl1080`] implements it over GP-IB.
 //! - [`config`]: Experiment 1 and 2 settings.
+//! - [`exp1`], [`exp2`]: the experiment state machines; [`operation`]: the per-operation sequencer
+//!   they share; [`safety`]: the output interlocks; [`station`]: the I/O bundle, timing, faults.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
@@ -18,6 +20,13 @@ pub use station_time as time;
 pub mod analysis;
 pub mod config;
 pub mod dl1080;
+pub mod exp1;
+pub mod exp2;
 pub mod hal;
+pub mod operation;
 pub mod record;
 pub mod recorder;
+pub mod safety;
+pub mod station;
+#[cfg(test)]
+mod testkit;

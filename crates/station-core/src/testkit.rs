@@ -1,0 +1,560 @@
+//! Test doubles for the experiment tests: a miniature rig behind logging pins, a scripted recorder,
+//! a force sensor and a record sink, all writing one shared event log so the order across pins and
+//! bus can be checked. Test-only.
+extern crate std;
+
+use crate::hal::{self, ForceSensor, RecordSink};
+use crate::record::{decode, Record};
+use crate::recorder::{
+    Channel, ChannelSettings, Recorder, RecorderErrorKind, Settings, Slope, SAMPLES,
+};
+use crate::safety::{Line, OutputState, Outputs};
+use crate::station::Io;
+use crate::time::{Duration, Instant};
+use core::cell::RefCell;
+use std::rc::Rc;
+use std::vec::Vec;
+
+/// One logged event.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Ev {
+    Set(Line, bool),
+    Contact(bool),
+    Force,
+    LoadSettings(Channel),
+    Arm,
+    Capture(bool),
+    Read(u8),
+    Sink,
+}
+
+/// Faults the mini rig and the doubles can inject.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Inject {
+    /// The contact is welded from this lift on (count of lifts, 1-based).
+    pub weld_at_lift: Option<u32>,
+    /// The arm does not drop on this release (1-based).
+    pub stuck_at_release: Option<u32>,
+    /// The recorder stops answering at this call (0-based count of recorder calls).
+    pub recorder_silent_at_call: Option<u32>,
+    /// A pin write fails at this write (0-based count of all pin writes after construction).
+    pub pin_error_at_write: Option<u32>,
+    /// The sink fails at this frame (0-based).
+    pub sink_error_at: Option<u32>,
+    /// The force reading.
+    pub force_n: Option<f32>,
+}
+
+/// The shared world.
+#[derive(Debug, Default)]
+pub struct World {
+    pub now: Instant,
+    pub log: Vec<(Instant, Ev)>,
+    pub out: OutputState,
+    pub lifted_at: Option<Instant>,
+    pub released_at: Option<Instant>,
+    pub lifts: u32,
+    pub releases: u32,
+    pub welded: bool,
+    pub stuck: bool,
+    pub recorder_calls: u32,
+    pub pin_writes: u32,
+    pub frames: Vec<Vec<u8>>,
+    pub inject: Inject,
+    /// Relay changes seen while the load was on.
+    pub violations: u32,
+    pub loaded: Option<Settings>,
+    pub armed: bool,
+}
+
+pub type Shared = Rc<RefCell<World>>;
+
+/// Time from the lift to the contact opening.
+pub const OPEN_DELAY: Duration = Duration::from_millis(5);
+/// Fall time from the release to the impact.
+pub const FALL: Duration = Duration::from_millis(40);
+
+impl World {
+    pub fn contact_closed(&self) -> bool {
+        if self.welded {
+            return true;
+        }
+        if self.out.solenoid {
+            return match self.lifted_at {
+                Some(t) => self.now < t + OPEN_DELAY,
+                None => true,
+            };
+        }
+        match self.released_at {
+            Some(t) if !self.stuck => self.now >= t + FALL,
+            Some(_) => false,
+            None => true,
+        }
+    }
+    fn ev(&mut self, e: Ev) {
+        let now = self.now;
+        self.log.push((now, e));
+    }
+    pub fn records(&self) -> Vec<Record> {
+        self.frames
+            .iter()
+            .map(|f| {
+                let mut b = f.clone();
+                let n = b.len();
+                decode(&mut b[..n]).expect("frame decodes")
+            })
+            .collect()
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Pin {
+    line: Line,
+    w: Shared,
+}
+
+impl embedded_hal::digital::ErrorType for Pin {
+    type Error = embedded_hal::digital::ErrorKind;
+}
+
+impl embedded_hal::digital::OutputPin for Pin {
+    fn set_low(&mut self) -> Result<(), Self::Error> {
+        self.set(false)
+    }
+    fn set_high(&mut self) -> Result<(), Self::Error> {
+        self.set(true)
+    }
+}
+
+impl Pin {
+    fn set(&mut self, high: bool) -> Result<(), embedded_hal::digital::ErrorKind> {
+        let mut w = self.w.borrow_mut();
+        let n = w.pin_writes;
+        w.pin_writes += 1;
+        if w.inject.pin_error_at_write == Some(n) {
+            return Err(embedded_hal::digital::ErrorKind::Other);
+        }
+        w.ev(Ev::Set(self.line, high));
+        let now = w.now;
+        match self.line {
+            Line::Solenoid => {
+                if high && !w.out.solenoid {
+                    w.lifts += 1;
+                    w.lifted_at = Some(now);
+                    if w.inject.weld_at_lift == Some(w.lifts) {
+                        w.welded = true;
+                    }
+                } else if !high && w.out.solenoid {
+                    w.releases += 1;
+                    w.released_at = Some(now);
+                    w.stuck = w.inject.stuck_at_release == Some(w.releases);
+                }
+                w.out.solenoid = high;
+            }
+            Line::Load => w.out.load = high,
+            Line::ChangeOver => {
+                if w.out.load && w.out.change_over != high {
+                    w.violations += 1;
+                }
+                w.out.change_over = high
+            }
+            Line::Probe => {
+                if w.out.load && w.out.probe != high {
+                    w.violations += 1;
+                }
+                w.out.probe = high
+            }
+            Line::ContactStatus => {}
+        }
+        Ok(())
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Contact(Shared);
+
+impl embedded_hal::digital::ErrorType for Contact {
+    type Error = embedded_hal::digital::ErrorKind;
+}
+
+impl embedded_hal::digital::InputPin for Contact {
+    fn is_high(&mut self) -> Result<bool, Self::Error> {
+        let mut w = self.0.borrow_mut();
+        let c = w.contact_closed();
+        // Collapse repeated reads of the same level in the log.
+        if !matches!(w.log.last(), Some((_, Ev::Contact(x))) if *x == c) {
+            w.ev(Ev::Contact(c));
+        }
+        Ok(c)
+    }
+    fn is_low(&mut self) -> Result<bool, Self::Error> {
+        self.is_high().map(|h| !h)
+    }
+}
+
+/// Contact volts -> code at the channel's settings.
+fn code(s: &ChannelSettings, input_v: f32) -> u8 {
+    let c = 128.0 + (input_v - s.offset_v) / s.range_v * 128.0;
+    c.round().clamp(0.0, 255.0) as u8
+}
+
+/// A make trace: open until 100, closed 100..400, open (arc at 15 V when `current_a` > 0) 400..900,
+/// closed from 900. Resistance trace when the trigger is on channel 2.
+pub fn trace(s: &Settings, ch: Channel) -> [u8; SAMPLES] {
+    let c = &s.channels[ch.index()];
+    let mut buf = [128u8; SAMPLES];
+    if s.trigger_source == Channel::Two {
+        let v = match ch {
+            Channel::One => 0.005,
+            Channel::Two => 1.6,
+        };
+        buf.fill(code(c, v));
+        return buf;
+    }
+    let electrical = s.channels[0].range_v > 1.0;
+    let (open_v, arc_v, amps) = if electrical {
+        (120.0, 15.0, 20.0)
+    } else {
+        (2.0, 2.0, 0.0)
+    };
+    for (k, b) in buf.iter_mut().enumerate() {
+        let (v, i) = if k < 100 {
+            (open_v, 0.0)
+        } else if !(400..900).contains(&k) {
+            (0.0, amps)
+        } else {
+            (arc_v, amps)
+        };
+        *b = match ch {
+            Channel::One => code(c, v * 0.125),
+            Channel::Two => code(c, i * 0.1),
+        };
+    }
+    buf
+}
+
+#[derive(Debug, Clone)]
+pub struct Rec {
+    w: Shared,
+    busy: bool,
+}
+
+impl Rec {
+    fn call(&mut self) -> Result<(), nb::Error<RecorderErrorKind>> {
+        let mut w = self.w.borrow_mut();
+        let n = w.recorder_calls;
+        w.recorder_calls += 1;
+        if let Some(at) = w.inject.recorder_silent_at_call {
+            if n >= at {
+                return Err(nb::Error::WouldBlock);
+            }
+        }
+        // Every other call is busy once: exercise the nb retries.
+        self.busy = !self.busy;
+        if self.busy {
+            return Err(nb::Error::WouldBlock);
+        }
+        Ok(())
+    }
+}
+
+impl Recorder for Rec {
+    type Error = RecorderErrorKind;
+    fn load_settings(&mut self, _now: Instant, settings: &Settings) -> nb::Result<(), Self::Error> {
+        self.call()?;
+        let mut w = self.w.borrow_mut();
+        w.loaded = Some(*settings);
+        w.ev(Ev::LoadSettings(settings.trigger_source));
+        Ok(())
+    }
+    fn arm(&mut self, _now: Instant) -> nb::Result<(), Self::Error> {
+        self.call()?;
+        let mut w = self.w.borrow_mut();
+        w.armed = true;
+        w.ev(Ev::Arm);
+        Ok(())
+    }
+    fn capture_complete(&mut self, _now: Instant) -> nb::Result<bool, Self::Error> {
+        self.call()?;
+        let mut w = self.w.borrow_mut();
+        let done = w.armed;
+        w.ev(Ev::Capture(done));
+        Ok(done)
+    }
+    fn read_channel(
+        &mut self,
+        _now: Instant,
+        ch: Channel,
+        buf: &mut [u8; SAMPLES],
+    ) -> nb::Result<(), Self::Error> {
+        self.call()?;
+        let mut w = self.w.borrow_mut();
+        let s = w
+            .loaded
+            .ok_or(nb::Error::Other(RecorderErrorKind::Protocol))?;
+        *buf = trace(&s, ch);
+        w.ev(Ev::Read(ch.number()));
+        Ok(())
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Force(Shared);
+
+impl hal::ErrorType for Force {
+    type Error = hal::ErrorKind;
+}
+
+impl ForceSensor for Force {
+    fn read_force(&mut self, _now: Instant) -> nb::Result<f32, Self::Error> {
+        let mut w = self.0.borrow_mut();
+        w.ev(Ev::Force);
+        Ok(w.inject.force_n.unwrap_or(1.4))
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Sink(Shared);
+
+impl hal::ErrorType for Sink {
+    type Error = hal::ErrorKind;
+}
+
+impl RecordSink for Sink {
+    fn write_record(&mut self, frame: &[u8]) -> nb::Result<(), Self::Error> {
+        let mut w = self.0.borrow_mut();
+        let n = w.frames.len() as u32;
+        if w.inject.sink_error_at == Some(n) {
+            return Err(nb::Error::Other(hal::ErrorKind::Full));
+        }
+        let f = frame.strip_suffix(&[0]).unwrap_or(frame).to_vec();
+        w.frames.push(f);
+        w.ev(Ev::Sink);
+        Ok(())
+    }
+}
+
+pub type TestIo = Io<Pin, Pin, Pin, Pin, Contact, Rec, Force, Sink>;
+
+pub fn io(inject: Inject) -> (TestIo, Shared) {
+    let w: Shared = Rc::new(RefCell::new(World {
+        inject,
+        ..World::default()
+    }));
+    let pin = |line| Pin { line, w: w.clone() };
+    // Construction writes four lines; do not count them against the injected pin error.
+    let saved = w.borrow().inject.pin_error_at_write;
+    w.borrow_mut().inject.pin_error_at_write = None;
+    let outputs = Outputs::new(
+        pin(Line::Solenoid),
+        pin(Line::Load),
+        pin(Line::ChangeOver),
+        pin(Line::Probe),
+    )
+    .expect("pins");
+    {
+        let mut b = w.borrow_mut();
+        b.inject.pin_error_at_write = saved;
+        b.pin_writes = 0;
+        b.log.clear();
+    }
+    let io = Io {
+        outputs,
+        contact: Contact(w.clone()),
+        recorder: Rec {
+            w: w.clone(),
+            busy: false,
+        },
+        force: Force(w.clone()),
+        sink: Sink(w.clone()),
+    };
+    (io, w)
+}
+
+pub fn mech_settings() -> Settings {
+    Settings {
+        channels: [
+            ChannelSettings {
+                range_v: 0.5,
+                offset_v: 0.0,
+            },
+            ChannelSettings {
+                range_v: 0.5,
+                offset_v: 0.0,
+            },
+        ],
+        sample_period: Duration::from_micros(2),
+        trigger_source: Channel::One,
+        trigger_slope: Slope::Falling,
+        trigger_level_v: 0.1,
+        pretrigger_samples: 100,
+    }
+}
+
+pub fn elec_settings() -> Settings {
+    Settings {
+        channels: [
+            ChannelSettings {
+                range_v: 20.0,
+                offset_v: 0.0,
+            },
+            ChannelSettings {
+                range_v: 5.0,
+                offset_v: 0.0,
+            },
+        ],
+        sample_period: Duration::from_micros(2),
+        trigger_source: Channel::One,
+        trigger_slope: Slope::Falling,
+        trigger_level_v: 5.0,
+        pretrigger_samples: 100,
+    }
+}
+
+pub fn resistance_settings() -> Settings {
+    Settings {
+        channels: [
+            ChannelSettings {
+                range_v: 0.01,
+                offset_v: 0.0,
+            },
+            ChannelSettings {
+                range_v: 2.0,
+                offset_v: 0.0,
+            },
+        ],
+        sample_period: Duration::from_micros(20),
+        trigger_source: Channel::Two,
+        trigger_slope: Slope::Rising,
+        trigger_level_v: 0.5,
+        pretrigger_samples: 0,
+    }
+}
+
+/// Compact names of the events of the log (contact reads collapsed), for order checks.
+pub fn names(log: &[(Instant, Ev)]) -> Vec<&'static str> {
+    let mut v: Vec<&'static str> = Vec::new();
+    for (_, e) in log {
+        let n = match e {
+            Ev::Set(Line::Solenoid, true) => "lift",
+            Ev::Set(Line::Solenoid, false) => "release",
+            Ev::Set(Line::Load, true) => "power_on",
+            Ev::Set(Line::Load, false) => "power_off",
+            Ev::Set(Line::ChangeOver, true) => "load_supply",
+            Ev::Set(Line::ChangeOver, false) => "signal_supply",
+            Ev::Set(Line::Probe, true) => "probe_on",
+            Ev::Set(Line::Probe, false) => "probe_off",
+            Ev::Set(Line::ContactStatus, _) => "?",
+            Ev::Contact(true) => "closed",
+            Ev::Contact(false) => "open",
+            Ev::Force => "force",
+            Ev::LoadSettings(_) => "settings",
+            Ev::Arm => "arm",
+            Ev::Capture(true) => "captured",
+            Ev::Capture(false) => "capturing",
+            Ev::Read(1) => "read1",
+            Ev::Read(_) => "read2",
+            Ev::Sink => "record",
+        };
+        if v.last() == Some(&n) && (n == "open" || n == "closed") {
+            continue;
+        }
+        v.push(n);
+    }
+    v
+}
+
+/// What the experiment tests drive.
+pub trait Machine {
+    fn poll_io(
+        &mut self,
+        now: Instant,
+        io: &mut TestIo,
+    ) -> Result<crate::station::Wake, crate::station::Fault>;
+    fn next_poll(&self) -> Option<Instant>;
+    fn request_stop(&mut self);
+    fn stopped_by(&self) -> Option<crate::station::Fault>;
+}
+
+impl Machine for crate::exp1::Exp1 {
+    fn poll_io(
+        &mut self,
+        now: Instant,
+        io: &mut TestIo,
+    ) -> Result<crate::station::Wake, crate::station::Fault> {
+        self.poll(now, io)
+    }
+    fn next_poll(&self) -> Option<Instant> {
+        self.poll_at()
+    }
+    fn request_stop(&mut self) {
+        self.stop()
+    }
+    fn stopped_by(&self) -> Option<crate::station::Fault> {
+        self.fault()
+    }
+}
+
+impl Machine for crate::exp2::Exp2 {
+    fn poll_io(
+        &mut self,
+        now: Instant,
+        io: &mut TestIo,
+    ) -> Result<crate::station::Wake, crate::station::Fault> {
+        self.poll(now, io)
+    }
+    fn next_poll(&self) -> Option<Instant> {
+        self.poll_at()
+    }
+    fn request_stop(&mut self) {
+        self.stop()
+    }
+    fn stopped_by(&self) -> Option<crate::station::Fault> {
+        self.fault()
+    }
+}
+
+/// Drives `m` in virtual time until it finishes or stops (at most `max_polls` polls); requests an
+/// operator stop before poll number `stop_at` when given. Asserts after every poll that a stopped
+/// machine has every output safe, and that no relay ever changed under load.
+pub fn run<M: Machine>(
+    m: &mut M,
+    io: &mut TestIo,
+    w: &Shared,
+    max_polls: usize,
+    stop_at: Option<usize>,
+) -> Result<crate::station::Wake, crate::station::Fault> {
+    let mut last = Ok(crate::station::Wake::At(Instant::ZERO));
+    for k in 0..max_polls {
+        if stop_at == Some(k) {
+            m.request_stop();
+        }
+        let now = match m.next_poll() {
+            Some(t) => t.max(w.borrow().now),
+            None => return last,
+        };
+        w.borrow_mut().now = now;
+        last = m.poll_io(now, io);
+        let world = w.borrow();
+        assert_eq!(
+            world.violations, 0,
+            "a relay changed over while the load was on"
+        );
+        if last.is_err() || m.stopped_by().is_some() {
+            assert!(
+                world.out.is_safe(),
+                "outputs not safe after the fault poll: {:?}",
+                world.out
+            );
+        }
+        if let Ok(crate::station::Wake::Finished) = last {
+            assert!(world.out.is_safe());
+            return last;
+        }
+        #[allow(clippy::question_mark)]
+        if last.is_err() {
+            return last;
+        }
+    }
+    panic!("did not finish within {max_polls} polls");
+}
