@@ -63,6 +63,8 @@
 mod cycle;
 mod levels;
 mod make;
+#[cfg(test)]
+mod tests;
 mod volt_drop;
 
 pub use cycle::{

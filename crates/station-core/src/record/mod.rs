@@ -37,6 +37,8 @@
 
 mod codes;
 mod frame;
+#[cfg(test)]
+mod tests;
 
 pub use codes::{EndReason, FaultKind, OpKind};
 #[cfg(feature = "std")]
