@@ -1,9 +1,41 @@
-//! The simulated DL1080 transient recorder (to be written: issue 2).
+//! The simulated DL1080 dual-channel transient recorder, a device on the simulated GP-IB bus.
 //!
 //! The recorder samples an [`AnalogSource`]: two voltages at its inputs as functions of time. It knows
-//! nothing of the physics; the rig model in `hal-sim` implements the trait.
+//! nothing of the physics; the rig model in `hal-sim` implements the trait, and [`sources`] has
+//! simple test sources.
+//!
+//! - [`Dl1080`]: the device (attach it to a [`gpib::sim::SimBus`]); 2 channels x 4096 samples of 8 bits
+//!   (128 = 0 V), sample period 50 ns to 1 s in 1-2-5 steps, 11 input ranges from +-10 mV to +-20 V,
+//!   an offset per channel, a 20 V input limit, level or manual trigger with pre-trigger, SRQ on
+//!   capture complete, readout as a 1986-style byte stream, as text (optionally one sample in N) or
+//!   as a binary block.
+//! - [`command`]: the command set and its parser; [`panel`]: the front-panel settings and their 8
+//!   fixed-format text lines; [`acquire`]: the sampling engine. The command set is specified in
+//!   `docs/dl1080.md`.
+//!
+//! ```
+//! use dl1080_sim::{sources::Step, AnalogSource};
+//! use station_time::Instant;
+//! let s = Step::new(Instant::from_millis(5), [15.0, 0.0], [0.0, 2.0]);
+//! assert_eq!(s.sample(Instant::from_millis(1)), [15.0, 0.0]);
+//! assert_eq!(s.quiet_until(Instant::from_millis(1)), Instant::from_millis(5));
+//! ```
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
 
 use station_time::Instant;
+
+pub mod acquire;
+pub mod command;
+mod device;
+pub mod panel;
+pub mod sources;
+
+pub use device::{
+    AcqState, Dl1080, Dl1080Stats, INPUT_BUFFER, STB_ARMED, STB_COMPLETE, STB_ERROR, STB_MAV,
+    STB_OVERLOAD, STB_RQS, STB_TRIGGERED,
+};
+pub use panel::SAMPLES;
 
 /// Two analog input voltages as functions of (virtual) time.
 ///
@@ -17,4 +49,31 @@ pub trait AnalogSource {
     fn sample(&self, t: Instant) -> [f32; 2];
     /// The end of the quiet span that starts at `t`.
     fn quiet_until(&self, t: Instant) -> Instant;
+}
+
+impl<T: AnalogSource + ?Sized> AnalogSource for &T {
+    fn sample(&self, t: Instant) -> [f32; 2] {
+        T::sample(self, t)
+    }
+    fn quiet_until(&self, t: Instant) -> Instant {
+        T::quiet_until(self, t)
+    }
+}
+
+impl<T: AnalogSource + ?Sized> AnalogSource for Box<T> {
+    fn sample(&self, t: Instant) -> [f32; 2] {
+        T::sample(self, t)
+    }
+    fn quiet_until(&self, t: Instant) -> Instant {
+        T::quiet_until(self, t)
+    }
+}
+
+impl<T: AnalogSource + ?Sized> AnalogSource for std::rc::Rc<T> {
+    fn sample(&self, t: Instant) -> [f32; 2] {
+        T::sample(self, t)
+    }
+    fn quiet_until(&self, t: Instant) -> Instant {
+        T::quiet_until(self, t)
+    }
 }

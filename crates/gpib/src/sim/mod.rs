@@ -51,3 +51,31 @@ mod device;
 
 pub use bus::{AttachError, BusStats, BusTiming, SharedBus, SimBus, MAX_DEVICES};
 pub use device::{Device, EchoDevice, InterfaceEvent, Talked};
+
+use crate::{Controller, Duration, Instant};
+
+/// Drives one non-blocking operation to its end in virtual time: calls `op(controller, now)` and,
+/// while it would block, moves `now` to [`Controller::ready_at`] (or 1 us on when the controller
+/// gives no hint) and calls again. Gives up with `None` after `max_polls` calls.
+///
+/// For tests and host tools; firmware uses its own poll loop.
+pub fn complete<C: Controller + ?Sized, T>(
+    controller: &mut C,
+    now: &mut Instant,
+    max_polls: usize,
+    mut op: impl FnMut(&mut C, Instant) -> nb::Result<T, C::Error>,
+) -> Option<Result<T, C::Error>> {
+    for _ in 0..max_polls {
+        match op(controller, *now) {
+            Ok(v) => return Some(Ok(v)),
+            Err(nb::Error::Other(e)) => return Some(Err(e)),
+            Err(nb::Error::WouldBlock) => {
+                let next = controller
+                    .ready_at()
+                    .unwrap_or(*now + Duration::from_micros(1));
+                *now = next.max(*now);
+            }
+        }
+    }
+    None
+}

@@ -1,0 +1,462 @@
+//! The acquisition engine: sampling an [`AnalogSource`] on the sample clock, the trigger search and
+//! the post-trigger record, in virtual time and without scanning quiet spans sample by sample.
+//!
+//! Samples are taken at `armed_at + k x period`. While waiting for the trigger the engine asks the
+//! source how long its inputs stay constant ([`AnalogSource::quiet_until`]) and treats a constant
+//! span as one value repeated: a 90 s cool-down costs one query, not 45 million samples. The last
+//! `pretrigger` samples are kept in a ring, so the pre-trigger part of the record never needs
+//! history from the source.
+//!
+//! # Contract
+//! - [`Acquisition::run_to`] processes exactly the samples with `t <= limit` and queries the source
+//!   only at times it has not passed yet (monotone), as the [`AnalogSource`] contract asks.
+//! - A trigger is accepted only once `pretrigger` samples have been taken since arming; the
+//!   trigger sample is record index `pretrigger`.
+//! - Level triggers compare codes of the trigger channel: rising when the previous sample was below
+//!   the level and this one is at or above it; falling mirrored. A manual trigger fires at the first
+//!   sample at or after the request (once the pre-trigger ring is full).
+//! - [`Acquisition::predict_completion`] calls [`AnalogSource::quiet_until`] only at the next
+//!   unprocessed sample time (where [`Acquisition::run_to`] resumes) and otherwise only
+//!   [`AnalogSource::sample`], so predicting does not move the source's history horizon.
+
+use crate::panel::{Coupling, Panel, TriggerSource, INPUT_LIMIT_V, SAMPLES};
+use crate::AnalogSource;
+use station_time::Instant;
+use std::collections::VecDeque;
+
+/// Samples the prediction looks ahead while the inputs change.
+pub(crate) const LOOKAHEAD: u64 = 256;
+
+/// Input scaling of both channels: volts to codes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Quantizer {
+    lsb: [f32; 2],
+    offset: [f32; 2],
+    ground: [bool; 2],
+}
+
+impl Quantizer {
+    /// The scaling of a panel.
+    pub fn new(p: &Panel) -> Self {
+        Quantizer {
+            lsb: [p.lsb_v(0), p.lsb_v(1)],
+            offset: [p.offset_v(0), p.offset_v(1)],
+            ground: [
+                p.coupling[0] == Coupling::Ground,
+                p.coupling[1] == Coupling::Ground,
+            ],
+        }
+    }
+    /// Codes of both inputs, and whether an input exceeded the protection limit.
+    pub fn codes(&self, v: [f32; 2]) -> ([u8; 2], bool) {
+        let mut out = [0u8; 2];
+        let mut over = false;
+        for ch in 0..2 {
+            let mut x = if self.ground[ch] { 0.0 } else { v[ch] };
+            if x.is_nan() {
+                x = 0.0;
+                over = true;
+            }
+            if x.abs() > INPUT_LIMIT_V {
+                over = true;
+                x = x.clamp(-INPUT_LIMIT_V, INPUT_LIMIT_V);
+            }
+            let c = (128.0 + (x - self.offset[ch]) / self.lsb[ch]).round();
+            out[ch] = c.clamp(0.0, 255.0) as u8;
+        }
+        (out, over)
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+struct WaitState {
+    k: u64,
+    filled: u64,
+    prev: Option<u8>,
+}
+
+#[derive(Debug)]
+enum Phase {
+    Waiting(WaitState),
+    Post { trigger_k: u64, k: u64 },
+    Done,
+}
+
+/// One capture in progress.
+#[derive(Debug)]
+pub struct Acquisition {
+    armed_at: Instant,
+    period_ns: u64,
+    pre: usize,
+    level: u8,
+    rising: bool,
+    trig_ch: Option<usize>,
+    q: Quantizer,
+    forced_at: Option<Instant>,
+    ring: VecDeque<[u8; 2]>,
+    store: [Vec<u8>; 2],
+    phase: Phase,
+    overload: bool,
+    trigger_time: Option<Instant>,
+}
+
+impl Acquisition {
+    /// Arms with the panel's settings at `now`.
+    pub fn new(p: &Panel, now: Instant) -> Self {
+        Acquisition {
+            armed_at: now,
+            period_ns: p.period_duration().as_nanos().max(1),
+            pre: p.pretrigger as usize,
+            level: p.level,
+            rising: p.rising,
+            trig_ch: match p.trigger_source {
+                TriggerSource::A => Some(0),
+                TriggerSource::B => Some(1),
+                TriggerSource::Manual => None,
+            },
+            q: Quantizer::new(p),
+            forced_at: None,
+            ring: VecDeque::with_capacity(p.pretrigger as usize),
+            store: [Vec::with_capacity(SAMPLES), Vec::with_capacity(SAMPLES)],
+            phase: Phase::Waiting(WaitState {
+                k: 0,
+                filled: 0,
+                prev: None,
+            }),
+            overload: false,
+            trigger_time: None,
+        }
+    }
+
+    fn t(&self, k: u64) -> Instant {
+        self.armed_at + station_time::Duration::from_nanos(k.saturating_mul(self.period_ns))
+    }
+
+    /// Number of grid points with index >= k and time <= limit (0 if none).
+    fn points_to(&self, k: u64, limit: Instant) -> u64 {
+        let t = self.t(k);
+        if t > limit {
+            0
+        } else {
+            (limit - t).as_nanos() / self.period_ns + 1
+        }
+    }
+
+    /// Number of grid points with index >= k in `[t_k, q)` (at least 1).
+    fn points_before(&self, k: u64, q: Instant) -> u64 {
+        let t = self.t(k);
+        if q <= t {
+            1
+        } else {
+            (q - t).as_nanos().div_ceil(self.period_ns).max(1)
+        }
+    }
+
+    /// Requests a manual trigger at the first sample at or after `at`.
+    pub fn force_trigger(&mut self, at: Instant) {
+        if self.forced_at.is_none() {
+            self.forced_at = Some(at);
+        }
+    }
+
+    /// True while still waiting for the trigger.
+    pub fn waiting(&self) -> bool {
+        matches!(self.phase, Phase::Waiting(_))
+    }
+
+    /// True once the record is full.
+    pub fn done(&self) -> bool {
+        matches!(self.phase, Phase::Done)
+    }
+
+    /// Whether an input exceeded its limit during the capture.
+    pub fn overload(&self) -> bool {
+        self.overload
+    }
+
+    /// The time of the trigger sample, once triggered.
+    pub fn trigger_time(&self) -> Option<Instant> {
+        self.trigger_time
+    }
+
+    /// Whether sample `k` (codes `c`) triggers, given the state before it.
+    fn fires(&self, st: &WaitState, c: [u8; 2]) -> bool {
+        if (st.filled as usize) < self.pre {
+            return false;
+        }
+        if let Some(f) = self.forced_at {
+            if self.t(st.k) >= f {
+                return true;
+            }
+        }
+        let (Some(ch), Some(p)) = (self.trig_ch, st.prev) else {
+            return false;
+        };
+        let x = c[ch];
+        if self.rising {
+            p < self.level && x >= self.level
+        } else {
+            p > self.level && x <= self.level
+        }
+    }
+
+    /// Within a constant span of `m` points starting at `st.k` with codes `c`: the index of the
+    /// point that triggers, if any.
+    fn fires_in_span(&self, st: &WaitState, c: [u8; 2], m: u64) -> Option<u64> {
+        if self.fires(st, c) {
+            return Some(0);
+        }
+        let f = self.forced_at?;
+        let need_fill = (self.pre as u64).saturating_sub(st.filled);
+        let tk = self.t(st.k);
+        let need_time = if f <= tk {
+            0
+        } else {
+            (f - tk).as_nanos().div_ceil(self.period_ns)
+        };
+        let j = need_fill.max(need_time);
+        (j < m).then_some(j)
+    }
+
+    fn push_ring(&mut self, c: [u8; 2], n: u64) {
+        if self.pre == 0 {
+            return;
+        }
+        if n as usize >= self.pre {
+            self.ring.clear();
+            self.ring.extend(std::iter::repeat_n(c, self.pre));
+            return;
+        }
+        for _ in 0..n {
+            if self.ring.len() == self.pre {
+                self.ring.pop_front();
+            }
+            self.ring.push_back(c);
+        }
+    }
+
+    fn start_post(&mut self, trigger_k: u64, c: [u8; 2]) {
+        for ch in 0..2 {
+            self.store[ch].clear();
+            // The ring holds exactly `pre` samples once a trigger is accepted.
+            self.store[ch].extend(self.ring.iter().map(|s| s[ch]));
+            self.store[ch].push(c[ch]);
+        }
+        self.ring.clear();
+        self.trigger_time = Some(self.t(trigger_k));
+        self.phase = if self.store[0].len() >= SAMPLES {
+            Phase::Done
+        } else {
+            Phase::Post {
+                trigger_k,
+                k: trigger_k + 1,
+            }
+        };
+    }
+
+    fn codes_at<S: AnalogSource + ?Sized>(&mut self, src: &S, t: Instant) -> [u8; 2] {
+        let (c, over) = self.q.codes(src.sample(t));
+        self.overload |= over;
+        c
+    }
+
+    /// Processes every sample with `t <= limit`.
+    pub fn run_to<S: AnalogSource + ?Sized>(&mut self, src: &S, limit: Instant) {
+        loop {
+            match self.phase {
+                Phase::Done => return,
+                Phase::Waiting(mut st) => {
+                    let avail = self.points_to(st.k, limit);
+                    if avail == 0 {
+                        return;
+                    }
+                    let t = self.t(st.k);
+                    let m = self.points_before(st.k, src.quiet_until(t)).min(avail);
+                    let c = self.codes_at(src, t);
+                    match self.fires_in_span(&st, c, m) {
+                        Some(j) => {
+                            self.push_ring(c, j);
+                            st.k += j;
+                            self.start_post(st.k, c);
+                        }
+                        None => {
+                            self.push_ring(c, m);
+                            st.k += m;
+                            st.filled = st.filled.saturating_add(m);
+                            st.prev = Some(c[self.trig_ch.unwrap_or(0)]);
+                            self.phase = Phase::Waiting(st);
+                        }
+                    }
+                }
+                Phase::Post { trigger_k, k } => {
+                    let avail = self.points_to(k, limit);
+                    if avail == 0 {
+                        return;
+                    }
+                    let need = (SAMPLES - self.store[0].len()) as u64;
+                    let t = self.t(k);
+                    let m = self
+                        .points_before(k, src.quiet_until(t))
+                        .min(avail)
+                        .min(need);
+                    let c = self.codes_at(src, t);
+                    for (store, &code) in self.store.iter_mut().zip(c.iter()) {
+                        store.extend(std::iter::repeat_n(code, m as usize));
+                    }
+                    self.phase = if self.store[0].len() >= SAMPLES {
+                        Phase::Done
+                    } else {
+                        Phase::Post {
+                            trigger_k,
+                            k: k + m,
+                        }
+                    };
+                }
+            }
+        }
+    }
+
+    /// The time of the last sample of the record for a trigger at sample `trigger_k`.
+    fn completion_for(&self, trigger_k: u64) -> Instant {
+        self.t(trigger_k + (SAMPLES - self.pre - 1) as u64)
+    }
+
+    /// When the capture will be complete (a hint): exact once triggered; while waiting, from a
+    /// short look-ahead of the current inputs, else the end of the look-ahead; `None` when nothing
+    /// will change (the inputs are quiet for ever and no manual trigger is pending).
+    pub fn predict_completion<S: AnalogSource + ?Sized>(&self, src: &S) -> Option<Instant> {
+        match self.phase {
+            Phase::Done => None,
+            Phase::Post { trigger_k, .. } => Some(self.completion_for(trigger_k)),
+            Phase::Waiting(st) => {
+                let mut st = st;
+                let t0 = self.t(st.k);
+                let q = src.quiet_until(t0);
+                if q > t0 {
+                    let m = self.points_before(st.k, q);
+                    let (c, _) = self.q.codes(src.sample(t0));
+                    if let Some(j) = self.fires_in_span(&st, c, m) {
+                        return Some(self.completion_for(st.k + j));
+                    }
+                    return (q != Instant::MAX).then(|| self.t(st.k + m));
+                }
+                for _ in 0..LOOKAHEAD {
+                    let (c, _) = self.q.codes(src.sample(self.t(st.k)));
+                    if self.fires(&st, c) {
+                        return Some(self.completion_for(st.k));
+                    }
+                    st.prev = Some(c[self.trig_ch.unwrap_or(0)]);
+                    st.filled += 1;
+                    st.k += 1;
+                }
+                Some(self.t(st.k))
+            }
+        }
+    }
+
+    /// The finished record of both channels.
+    pub fn into_store(self) -> Option<[Vec<u8>; 2]> {
+        self.done().then_some(self.store)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::panel::Period;
+    use std::cell::Cell;
+
+    /// Low until `step`, then high; counts the calls.
+    struct Step {
+        step: Instant,
+        samples: Cell<u64>,
+    }
+    impl AnalogSource for Step {
+        fn sample(&self, t: Instant) -> [f32; 2] {
+            self.samples.set(self.samples.get() + 1);
+            if t >= self.step {
+                [5.0, -2.0]
+            } else {
+                [0.0, 0.0]
+            }
+        }
+        fn quiet_until(&self, t: Instant) -> Instant {
+            if t < self.step {
+                self.step
+            } else {
+                Instant::MAX
+            }
+        }
+    }
+
+    fn panel() -> Panel {
+        Panel {
+            range: [9, 9],
+            period: Period::from_nanos(1000).unwrap(),
+            level: 140,
+            pretrigger: 100,
+            ..Panel::default()
+        }
+    }
+
+    #[test]
+    fn quiet_spans_are_skipped_and_the_record_is_exact() {
+        let src = Step {
+            step: Instant::from_millis(90_000) + station_time::Duration::from_nanos(1500),
+            samples: Cell::new(0),
+        };
+        let p = panel();
+        let mut a = Acquisition::new(&p, Instant::ZERO);
+        a.run_to(&src, Instant::from_millis(45_000));
+        assert!(a.waiting());
+        let pred = a.predict_completion(&src).unwrap();
+        a.run_to(&src, Instant::from_millis(100_000));
+        assert!(a.done());
+        // Trigger at the first sample at or after the step: t = 90 s + 2 us.
+        let trig = Instant::from_millis(90_000) + station_time::Duration::from_micros(2);
+        assert_eq!(a.trigger_time(), Some(trig));
+        assert!(
+            pred <= trig + station_time::Duration::from_micros(3995),
+            "{pred}"
+        );
+        assert!(
+            src.samples.get() < 100,
+            "sampled {} times",
+            src.samples.get()
+        );
+        let store = a.into_store().unwrap();
+        let q = Quantizer::new(&p);
+        let lo = q.codes([0.0, 0.0]).0;
+        let hi = q.codes([5.0, -2.0]).0;
+        for (i, (&a, &b)) in store[0].iter().zip(store[1].iter()).enumerate() {
+            let want = if i < 100 { lo } else { hi };
+            assert_eq!([a, b], want, "sample {i}");
+        }
+    }
+
+    #[test]
+    fn trigger_waits_for_a_full_pretrigger_ring() {
+        // The step comes 10 samples after arming but the ring needs 100: no trigger (the signal
+        // never crosses again).
+        let src = Step {
+            step: Instant::from_micros(10),
+            samples: Cell::new(0),
+        };
+        let mut a = Acquisition::new(&panel(), Instant::ZERO);
+        a.run_to(&src, Instant::from_millis(10));
+        assert!(a.waiting());
+        a.force_trigger(Instant::from_millis(10));
+        a.run_to(&src, Instant::from_millis(20));
+        assert!(a.done());
+        assert_eq!(a.trigger_time(), Some(Instant::from_micros(10_001)));
+    }
+
+    #[test]
+    fn quantizer_clips_and_rounds() {
+        let q = Quantizer::new(&panel()); // +-10 V, 78.125 mV per LSB
+        assert_eq!(q.codes([0.0, 10.0]).0, [128, 255]);
+        assert_eq!(q.codes([-10.0, 0.078125]).0, [0, 129]);
+        assert_eq!(q.codes([25.0, 0.0]), ([255, 128], true));
+        assert_eq!(q.codes([f32::NAN, 0.0]), ([128, 128], true));
+    }
+}
