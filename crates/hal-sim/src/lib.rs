@@ -1,1 +1,61 @@
-//! The simulated rig (to be written: issues 3 and 4).
+//! The simulated rig of the contact test station: the calibrated physical model of McBride's (1986)
+//! test apparatus, and (issue 4) the sim pins, clock, load cell, faults and the virtual-time runner.
+//!
+//! The model (issue 3) is physical: every behaviour comes from a mechanism with fitted parameters
+//! (`params`), documented with its equations in `docs/model.md`:
+//!
+//! | module | mechanism |
+//! |---|---|
+//! | [`mechanics`] | solenoid lift, fall under gravity + spring against plunger drag, velocity-dependent restitution with adhesion, bounce flight, vibrating support |
+//! | [`surface`] | work hardening, arc roughening and heating, flattening by closures, erosion, film |
+//! | [`arc`] | arc at make: minimum arc voltage rising with the gap, minimum arc current, a.c. extinction, pre-strike, energy |
+//! | [`circuit`] | signal 2 V / 4 mA, d.c. load with ripple, a.c. load, 24 V resistance pulse |
+//! | [`resistance`] | Holm constriction + film, re-seating |
+//! | [`measurement`] | divider 0.125 + zener clip, 0.1 ohm shunt, probe position, seeded hash noise |
+//! | [`event`] | one make computed at release; O(log n) closed-form waveforms |
+//! | [`rig`] | the [`Rig`] facade, [`OperationTruth`], the `dl1080_sim::AnalogSource` impls |
+//!
+//! Public API used by the pins and the runner: [`Rig::new`], [`Rig::set_outputs`] with
+//! [`RigOutputs`], [`Rig::contact_closed`], [`Rig::next_event`], [`Rig::advance`],
+//! [`Rig::static_force_reading`], [`Rig::set_stop_mm`], [`Rig::set_force_n`], [`Rig::reseat`],
+//! [`Rig::take_truth`], [`Rig::relay_switched_under_load`], the faults [`Rig::inject_weld`] and
+//! [`Rig::inject_solenoid_failure`], and [`SharedRig`] (an `Rc<RefCell<Rig>>` that implements
+//! `dl1080_sim::AnalogSource`; [`Rig`] implements it too).
+//!
+//! ```
+//! use hal_sim::{ContactKind, Rig, RigConfig, RigOutputs, SupplyConfig};
+//! use station_time::{Duration, Instant};
+//! let cfg = RigConfig { contacts: ContactKind::Pivot, stop_mm: 1.0, force_n: 2.7,
+//!                       supply: SupplyConfig::dc(120.0, 12.0), ..RigConfig::default() };
+//! let mut rig = Rig::new(cfg, 7);
+//! let lift = RigOutputs { solenoid: true, ..RigOutputs::default() };
+//! rig.set_outputs(Instant::ZERO, lift);
+//! let t = Instant::ZERO + Duration::from_millis(30);
+//! rig.set_outputs(t, RigOutputs { solenoid: true, load: true, changeover: true, probe: false });
+//! rig.set_outputs(t, RigOutputs { solenoid: false, load: true, changeover: true, probe: false });
+//! rig.advance(t + Duration::from_millis(130));
+//! let truth = rig.take_truth().unwrap();
+//! assert!(truth.true_arc_energy_j > 0.0);
+//! assert_eq!(rig.relay_switched_under_load(), 0);
+//! ```
+//!
+//! # Contract
+//! - Seeded and deterministic; the whole rig state is serde-serialisable.
+//! - The truth (`OperationTruth`) is kept apart from what the recorder measures.
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod arc;
+pub mod calibration;
+pub mod circuit;
+pub mod event;
+pub mod measurement;
+pub mod mechanics;
+pub mod params;
+pub mod resistance;
+pub mod rig;
+pub mod surface;
+
+pub use circuit::{CircuitKind, SupplyConfig, SupplyKind};
+pub use params::{ContactKind, ModelParams};
+pub use rig::{OperationTruth, Rig, RigConfig, RigOutputs, SharedRig, TrueInterval};

@@ -1,0 +1,297 @@
+//! The circuits the relays put across the contacts: signal, d.c. or a.c. load, resistance pulse.
+//!
+//! A [`Circuit`] is a Thevenin source: an instantaneous open-circuit voltage `v_s(t)` behind a series
+//! resistance `r_s`. The contacts close it (current `v_s / (r_s + R_contact)`), an arc puts its
+//! voltage in series, an open gap carries the whole `v_s(t)`.
+//!
+//! - Signal ("mechanical") circuit: 2 V open circuit, 4 mA closed: `r_s = 500 ohm`. Below the minimum
+//!   arc current, so it never arcs.
+//! - d.c. load: 120 V resistive, `r_s = V / I` with `I` set by the campaign. The rectified supply's
+//!   ripple (100 Hz) grows with the load current; at no load the smoothing capacitor holds the peak,
+//!   so the open-circuit voltage is ripple-free (and a waiting recorder sees a constant input).
+//! - a.c. load: `V_rms sqrt(2) sin(2 pi f t)` from the isolating transformer, `r_s = V_rms / I_rms`; the
+//!   phase is that of absolute virtual time, so the impact phase is as random as the release time.
+//! - Resistance pulse: the 24 V battery through a series resistance that gives 16.4 A closed.
+//!
+//! ```
+//! use hal_sim::circuit::{Circuit, SupplyConfig};
+//! use hal_sim::params::CircuitParams;
+//! let c = Circuit::load(&SupplyConfig::dc(120.0, 12.0), &CircuitParams::default());
+//! assert!((c.source_v(0.0) - 120.0).abs() < 3.0);
+//! assert!((c.series_ohm - 10.0).abs() < 1e-9);
+//! ```
+//!
+//! # Contract
+//! - `source_v` is a pure closed-form function of absolute time in seconds (no state, no allocation).
+//! - A non-positive current or voltage in a [`SupplyConfig`] is treated as "no source" (0 V, open).
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::CircuitParams;
+
+/// Kind of the campaign's load supply.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum SupplyKind {
+    /// Rectified, resistive d.c. load (Experiment 1).
+    Dc,
+    /// 50 Hz a.c. through the isolating transformer (Experiment 2).
+    Ac,
+}
+
+/// The campaign's load ("electrical") supply.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SupplyConfig {
+    /// d.c. or a.c.
+    pub kind: SupplyKind,
+    /// d.c. volts, or a.c. r.m.s. volts.
+    pub voltage_v: f64,
+    /// Closed-circuit current (a.c.: r.m.s.), A.
+    pub current_a: f64,
+    /// a.c. frequency, Hz (ignored for d.c.).
+    pub frequency_hz: f64,
+}
+
+impl SupplyConfig {
+    /// A d.c. supply.
+    pub fn dc(voltage_v: f64, current_a: f64) -> Self {
+        SupplyConfig {
+            kind: SupplyKind::Dc,
+            voltage_v,
+            current_a,
+            frequency_hz: 0.0,
+        }
+    }
+    /// A 50/60 Hz a.c. supply (r.m.s. values).
+    pub fn ac(voltage_v: f64, current_a: f64, frequency_hz: f64) -> Self {
+        SupplyConfig {
+            kind: SupplyKind::Ac,
+            voltage_v,
+            current_a,
+            frequency_hz,
+        }
+    }
+}
+
+impl Default for SupplyConfig {
+    /// Experiment 1's 120 V, 12 A d.c.
+    fn default() -> Self {
+        SupplyConfig::dc(120.0, 12.0)
+    }
+}
+
+/// Which circuit the relays select (docs/architecture.md, circuit-selection table).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum CircuitKind {
+    /// Load relays off: nothing across the contacts.
+    None,
+    /// Signal circuit (change-over 0): 2 V, 4 mA.
+    Signal,
+    /// Load circuit (change-over 1): the campaign's supply.
+    Load,
+    /// Resistance circuit (probe relay): 24 V battery pulse, four-wire volt drop on input 1.
+    Resistance,
+}
+
+/// Waveform of a Thevenin source.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Waveform {
+    /// No source.
+    Off,
+    /// Constant voltage.
+    Dc {
+        /// Volts.
+        volts: f64,
+    },
+    /// Constant voltage with a cosine ripple that appears only while current flows.
+    RippleDc {
+        /// Mean volts.
+        volts: f64,
+        /// Relative ripple amplitude.
+        ripple: f64,
+        /// Ripple frequency, Hz.
+        hz: f64,
+    },
+    /// Sine wave.
+    Ac {
+        /// Peak volts.
+        peak: f64,
+        /// Frequency, Hz.
+        hz: f64,
+    },
+}
+
+/// A Thevenin source across the contacts.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Circuit {
+    /// Which circuit this is.
+    pub kind: CircuitKind,
+    /// Source waveform.
+    pub waveform: Waveform,
+    /// Series (load) resistance, ohm.
+    pub series_ohm: f64,
+}
+
+impl Circuit {
+    /// Nothing connected.
+    pub const NONE: Circuit = Circuit {
+        kind: CircuitKind::None,
+        waveform: Waveform::Off,
+        series_ohm: 1e12,
+    };
+
+    /// The signal circuit.
+    pub fn signal(p: &CircuitParams) -> Circuit {
+        Circuit {
+            kind: CircuitKind::Signal,
+            waveform: Waveform::Dc {
+                volts: p.signal_voltage_v,
+            },
+            series_ohm: p.signal_voltage_v / p.signal_current_a.max(1e-9),
+        }
+    }
+
+    /// The campaign's load circuit.
+    pub fn load(s: &SupplyConfig, p: &CircuitParams) -> Circuit {
+        if !(s.voltage_v > 0.0 && s.current_a > 0.0) {
+            return Circuit {
+                kind: CircuitKind::Load,
+                ..Circuit::NONE
+            };
+        }
+        let series_ohm = s.voltage_v / s.current_a;
+        let waveform = match s.kind {
+            SupplyKind::Dc => Waveform::RippleDc {
+                volts: s.voltage_v,
+                ripple: (p.dc_ripple_per_a * s.current_a).min(0.5),
+                hz: p.dc_ripple_hz,
+            },
+            SupplyKind::Ac => Waveform::Ac {
+                peak: s.voltage_v * core::f64::consts::SQRT_2,
+                hz: if s.frequency_hz > 0.0 {
+                    s.frequency_hz
+                } else {
+                    50.0
+                },
+            },
+        };
+        Circuit {
+            kind: CircuitKind::Load,
+            waveform,
+            series_ohm,
+        }
+    }
+
+    /// The resistance-measurement battery circuit.
+    pub fn resistance(p: &CircuitParams) -> Circuit {
+        Circuit {
+            kind: CircuitKind::Resistance,
+            waveform: Waveform::Dc {
+                volts: p.battery_voltage_v,
+            },
+            series_ohm: p.battery_voltage_v / p.battery_current_a.max(1e-9),
+        }
+    }
+
+    /// Open-circuit source voltage at absolute time `t` (s), as seen across an open gap (no current).
+    pub fn open_v(&self, t: f64) -> f64 {
+        match self.waveform {
+            Waveform::Off => 0.0,
+            Waveform::Dc { volts } | Waveform::RippleDc { volts, .. } => {
+                let _ = t;
+                volts
+            }
+            Waveform::Ac { peak, hz } => peak * (core::f64::consts::TAU * hz * t).sin(),
+        }
+    }
+
+    /// Source voltage at absolute time `t` (s) while current flows (with the loaded ripple).
+    pub fn source_v(&self, t: f64) -> f64 {
+        match self.waveform {
+            Waveform::RippleDc { volts, ripple, hz } => {
+                volts * (1.0 + ripple * (core::f64::consts::TAU * hz * t).cos())
+            }
+            _ => self.open_v(t),
+        }
+    }
+
+    /// Nominal closed-circuit current magnitude (d.c. value or a.c. r.m.s.), A.
+    pub fn nominal_current_a(&self) -> f64 {
+        match self.waveform {
+            Waveform::Off => 0.0,
+            Waveform::Dc { volts } | Waveform::RippleDc { volts, .. } => volts / self.series_ohm,
+            Waveform::Ac { peak, .. } => peak / core::f64::consts::SQRT_2 / self.series_ohm,
+        }
+    }
+
+    /// Nominal source voltage magnitude (d.c. value or a.c. r.m.s.), V.
+    pub fn nominal_voltage_v(&self) -> f64 {
+        match self.waveform {
+            Waveform::Off => 0.0,
+            Waveform::Dc { volts } | Waveform::RippleDc { volts, .. } => volts,
+            Waveform::Ac { peak, .. } => peak / core::f64::consts::SQRT_2,
+        }
+    }
+
+    /// True for an alternating source.
+    pub fn is_ac(&self) -> bool {
+        matches!(self.waveform, Waveform::Ac { .. })
+    }
+
+    /// True when a source is connected.
+    pub fn is_live(&self) -> bool {
+        !matches!(self.waveform, Waveform::Off)
+    }
+
+    /// Current through the closed contacts (resistance `r_contact`) at absolute time `t`.
+    pub fn closed_current_a(&self, t: f64, r_contact: f64) -> f64 {
+        if !self.is_live() {
+            return 0.0;
+        }
+        self.source_v(t) / (self.series_ohm + r_contact)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn signal_is_2v_4ma() {
+        let c = Circuit::signal(&CircuitParams::default());
+        assert_eq!(c.open_v(1.0), 2.0);
+        assert!((c.closed_current_a(0.0, 0.0) - 0.004).abs() < 1e-12);
+    }
+
+    #[test]
+    fn dc_ripple_only_under_load() {
+        let p = CircuitParams::default();
+        let c = Circuit::load(&SupplyConfig::dc(120.0, 30.0), &p);
+        assert_eq!(c.open_v(0.0025), 120.0);
+        let mut lo = f64::MAX;
+        let mut hi = f64::MIN;
+        for i in 0..100 {
+            let v = c.source_v(i as f64 * 1e-4);
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        assert!(hi - lo > 5.0 && hi - lo < 20.0, "ripple {lo}..{hi}");
+    }
+
+    #[test]
+    fn ac_peak_and_rms_current() {
+        let c = Circuit::load(
+            &SupplyConfig::ac(200.0, 16.0, 50.0),
+            &CircuitParams::default(),
+        );
+        assert!((c.open_v(0.005) - 282.84).abs() < 0.1);
+        assert!((c.nominal_current_a() - 16.0).abs() < 1e-9);
+        assert!(c.is_ac());
+    }
+
+    #[test]
+    fn zero_supply_is_dead() {
+        let c = Circuit::load(&SupplyConfig::dc(0.0, 12.0), &CircuitParams::default());
+        assert!(!c.is_live());
+        assert_eq!(c.closed_current_a(0.0, 0.0), 0.0);
+    }
+}

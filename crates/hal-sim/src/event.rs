@@ -1,0 +1,256 @@
+//! One make event, computed in full at release: fall, bounce train, arcs, and the closed-form
+//! waveforms the recorder samples.
+//!
+//! [`MakeEvent::compute`] runs the mechanics (`mechanics`) with the circuit energised at impact and
+//! the arc model (`arc`) over each open interval, and derives the surface state after the event
+//! (`surface`). [`MakeEvent::contact_at`] then answers "what is across the contacts at time t" by a
+//! binary search over the precomputed bounce edges: closed, open (no arc), or arcing (with the arc
+//! voltage from the parabolic gap and the current from the circuit), all closed form.
+//!
+//! ```
+//! use hal_sim::event::{EventDraws, EventInput, MakeEvent};
+//! use hal_sim::circuit::{Circuit, SupplyConfig};
+//! use hal_sim::params::{ContactKind, ModelParams};
+//! use hal_sim::surface::SurfaceState;
+//! let p = ModelParams::default();
+//! let c = Circuit::load(&SupplyConfig::dc(120.0, 12.0), &p.circuit);
+//! let s = SurfaceState::new(p.contact(ContactKind::Rivet));
+//! let input = EventInput { kind: ContactKind::Rivet, gap_m: 0.9e-3, force_n: 2.7, fall_start_s: 0.0, circuit: c, surface: s };
+//! let ev = MakeEvent::compute(&p, &input, &EventDraws::zero());
+//! assert!(ev.train.bounces.len() >= 1);
+//! assert!(ev.arc_energy_j() > 0.0);
+//! ```
+//!
+//! # Contract
+//! - `compute` is a pure function of its inputs and the draws: the same draws give the same event.
+//! - `contact_at` is O(log n) in the number of bounces and allocates nothing.
+
+use serde::{Deserialize, Serialize};
+
+use crate::arc::{self, ArcSpan, PreStrike};
+use crate::circuit::Circuit;
+use crate::mechanics::{self, ArcDrive, BounceDraws, BounceInput, BounceTrain};
+use crate::params::{ContactKind, ModelParams};
+use crate::resistance;
+use crate::surface::SurfaceState;
+
+/// The random numbers of one make, drawn at release.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EventDraws {
+    /// Bounce draws (restitution scatter, support frequency).
+    pub bounce: BounceDraws,
+    /// Uniform draw: does a pre-strike occur.
+    pub prestrike_occurs: f64,
+    /// Uniform draw: pre-strike length.
+    pub prestrike_length: f64,
+}
+
+impl EventDraws {
+    /// All draws neutral (no scatter, no pre-strike).
+    pub fn zero() -> Self {
+        EventDraws {
+            bounce: BounceDraws {
+                restitution: [0.0; 24],
+                support_frequency: 0.0,
+            },
+            prestrike_occurs: 1.0,
+            prestrike_length: 0.5,
+        }
+    }
+}
+
+/// What a make event is computed from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EventInput {
+    /// Mounted contacts.
+    pub kind: ContactKind,
+    /// Gap the arm falls through, m.
+    pub gap_m: f64,
+    /// Static contact force, N.
+    pub force_n: f64,
+    /// Absolute time the arm starts to fall, s.
+    pub fall_start_s: f64,
+    /// Circuit energised at impact.
+    pub circuit: Circuit,
+    /// Surface state before the make.
+    pub surface: SurfaceState,
+}
+
+/// What is across the contacts at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ContactState {
+    /// Touching; carries current through the contact resistance.
+    Closed,
+    /// Apart, no arc: the gap holds the source voltage.
+    Open,
+    /// Apart with an arc of this signed voltage (sign = current direction).
+    Arc {
+        /// Signed arc voltage, V.
+        volts: f64,
+    },
+}
+
+/// A computed make event.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MakeEvent {
+    /// The inputs (kept so the event can be recomputed after a circuit change).
+    pub input: EventInput,
+    /// The draws (idem).
+    pub draws: EventDraws,
+    /// Fall duration, s.
+    pub fall_s: f64,
+    /// Impact velocity, m/s.
+    pub impact_velocity_m_s: f64,
+    /// Absolute time of first touch, s.
+    pub t0_abs_s: f64,
+    /// The bounce train, times in s since first touch.
+    pub train: BounceTrain,
+    /// The arc of each bounce (same length as `train.bounces`).
+    pub arcs: Vec<ArcSpan>,
+    /// Pre-strike arc, if any.
+    pub prestrike: Option<PreStrike>,
+    /// Closed-contact resistance during and after the event, ohm.
+    pub resistance_ohm: f64,
+    /// Settled, s since first touch.
+    pub settle_s: f64,
+    /// Surface state after the event.
+    pub surface_after: SurfaceState,
+}
+
+impl MakeEvent {
+    /// Compute the whole event.
+    pub fn compute(p: &ModelParams, input: &EventInput, draws: &EventDraws) -> MakeEvent {
+        let cp = p.contact(input.kind);
+        let fall = mechanics::fall(&p.arm, input.gap_m, input.force_n);
+        let t0_abs = input.fall_start_s + fall.duration_s;
+        let mut surface = input.surface.clone();
+        surface.cool_to(cp, t0_abs);
+        let temp = surface.temperature_at(cp, t0_abs);
+        let binp = BounceInput {
+            impact_velocity_m_s: fall.impact_velocity_m_s,
+            force_n: input.force_n,
+            restitution_factor: surface.restitution_factor(cp, temp),
+            impact_duration_factor: surface.impact_duration_factor(cp),
+            arc_force_n_per_a: cp.arc.arc_force_n_per_a,
+            weld_velocity_loss_per_a: cp.arc.weld_velocity_loss_per_a,
+            melt_energy_j: cp.arc.melt_energy_j,
+            arc_voltage_v: cp.arc.min_arc_voltage_v,
+        };
+        let circuit = input.circuit;
+        let train = mechanics::bounce_train(&cp.impact, &binp, &draws.bounce, |t| ArcDrive {
+            current_a: arc::ignition_current(&cp.arc, &circuit, t0_abs + t),
+        });
+        let arcs: Vec<ArcSpan> = train
+            .bounces
+            .iter()
+            .map(|b| arc::arc_span(&cp.arc, &circuit, b, t0_abs))
+            .collect();
+        let prestrike = arc::pre_strike(
+            &cp.arc,
+            &circuit,
+            t0_abs,
+            draws.prestrike_occurs,
+            draws.prestrike_length,
+        );
+        // The surface: the first impact is a mechanical closure (hardening, flattening), then the arcs.
+        surface.mechanical_closure(cp);
+        let e_arc: f64 =
+            arcs.iter().map(|a| a.energy_j).sum::<f64>() + prestrike.map_or(0.0, |s| s.energy_j);
+        surface.add_arc(cp, e_arc);
+        let resistance_ohm =
+            resistance::contact_resistance(&cp.resistance, input.force_n, surface.film);
+        let settle_s = train.final_close_s + p.arm.settle_margin_s;
+        MakeEvent {
+            input: input.clone(),
+            draws: *draws,
+            fall_s: fall.duration_s,
+            impact_velocity_m_s: fall.impact_velocity_m_s,
+            t0_abs_s: t0_abs,
+            train,
+            arcs,
+            prestrike,
+            resistance_ohm,
+            settle_s,
+            surface_after: surface,
+        }
+    }
+
+    /// Total true arc energy, J (bounces + pre-strike).
+    pub fn arc_energy_j(&self) -> f64 {
+        self.arcs.iter().map(|a| a.energy_j).sum::<f64>()
+            + self.prestrike.map_or(0.0, |s| s.energy_j)
+    }
+
+    /// Sum of the open intervals, s.
+    pub fn total_bounce_s(&self) -> f64 {
+        self.train.bounces.iter().map(|b| b.duration_s()).sum()
+    }
+
+    /// Contact state at `t` seconds since first touch (negative: before; the fall is open).
+    #[inline]
+    pub fn contact_at(&self, p: &ModelParams, t: f64) -> ContactState {
+        if t < 0.0 {
+            if let Some(ps) = self.prestrike {
+                if t >= ps.start_s {
+                    let v = p.contact(self.input.kind).arc.min_arc_voltage_v;
+                    return ContactState::Arc { volts: ps.sign * v };
+                }
+            }
+            return ContactState::Open;
+        }
+        let bs = &self.train.bounces;
+        let idx = bs.partition_point(|b| b.close_s <= t);
+        if idx < bs.len() && t >= bs[idx].open_s {
+            let a = &self.arcs[idx];
+            if a.ignited && t < a.end_s {
+                let v = arc::arc_voltage(&p.contact(self.input.kind).arc, bs[idx].gap_m(t));
+                return ContactState::Arc { volts: a.sign * v };
+            }
+            return ContactState::Open;
+        }
+        ContactState::Closed
+    }
+
+    /// Next bounce edge (or settle) strictly after `t` s since first touch.
+    pub fn next_edge_after(&self, t: f64) -> Option<f64> {
+        if t < 0.0 {
+            return Some(0.0);
+        }
+        for b in &self.train.bounces {
+            if b.open_s > t {
+                return Some(b.open_s);
+            }
+            if b.close_s > t {
+                return Some(b.close_s);
+            }
+        }
+        if self.settle_s > t {
+            Some(self.settle_s)
+        } else {
+            None
+        }
+    }
+
+    /// Re-run the arc model for the bounces that part at or after `from_s` with a new circuit, and cut
+    /// a bounce in progress at `from_s` (the load was switched mid-event).
+    pub fn change_circuit(&mut self, p: &ModelParams, from_s: f64, circuit: Circuit) {
+        let cp = p.contact(self.input.kind);
+        for (b, a) in self.train.bounces.iter().zip(self.arcs.iter_mut()) {
+            if b.open_s >= from_s {
+                *a = arc::arc_span(&cp.arc, &circuit, b, self.t0_abs_s);
+            } else if a.ignited && a.end_s > from_s {
+                // Cut the running arc: recompute its energy up to from_s.
+                let cut = self.input.circuit;
+                let part = arc::integrate(b.open_s, from_s, 0.5e-3, |t| {
+                    let v = arc::arc_voltage(&cp.arc, b.gap_m(t));
+                    let i =
+                        a.sign * (cut.source_v(self.t0_abs_s + t) - a.sign * v) / cut.series_ohm;
+                    v * i.max(0.0)
+                });
+                a.energy_j = part;
+                a.end_s = from_s;
+                a.extinguished = true;
+            }
+        }
+    }
+}

@@ -1,0 +1,409 @@
+//! Arm mechanics: lift, fall, impact, restitution, bounce flight and the vibrating support.
+//!
+//! **Fall** (closed form). Between the stop and the fixed contact the arm (inertia `M_a` referred to
+//! the contact) is driven by the spring and gravity, `F + k x` at height `x` (F = static force at
+//! rest), against the plunger drag `f`: `M_a x'' = -(F - f) - k x`. That is simple harmonic motion
+//! about `x = -(F - f)/k`, so with `delta = (F - f)/k`, `y0 = h' + delta`, `omega = sqrt(k/M_a)`:
+//! impact after `acos(delta / y0) / omega` at `u = omega sqrt(y0^2 - delta^2)`, i.e.
+//! `u^2 = (2/M_a)((F - f) h' + k h'^2 / 2)`. Higher stop, faster impact, nearly linearly (fig 5.3);
+//! more spring force, faster impact (Table 5.1 film 1).
+//!
+//! **Impact.** Each impact with approach velocity `w` keeps the contacts closed for
+//! `t_i = t_0 (w / w_0)^-q (1 + g R)` (support compliance, Hertz exponent) and returns them apart at
+//! `v = sqrt((e w)^2 - v_a^2)` with the restitution `e = min(e_max, e_0 (w / w_0)^-p) * S * (1 + noise)`
+//! (`S` from the surface state, `v_a` the adhesion of the cold-welded spots). With an arc the bounce
+//! flight feels the arc's repulsion, and a re-closure onto a spot the previous arc melted loses the
+//! impulse to tear the molten bridge (`v -= kappa_w I`).
+//!
+//! **Bounce flight.** Free flight under the return force: the tip (mass `M_b`) decelerates at
+//! `(F - F_arc) / M_b`. The fixed contact's support is a damped oscillator (frequency `f_s`, decay
+//! `sigma`) that each rebound kicks downward by `mu (1 + e) w`. The next impact is the first time the
+//! tip's parabola meets the vibrating support, found by a coarse scan and bisection. The first bounce
+//! starts with the support at rest and stays consistent; the later, micrometre-high bounces meet a
+//! support whose phase depends sensitively on the earlier flight times, so they come out small,
+//! irregular and random (the Erk and Finke observation of 2.4.3).
+//!
+//! ```
+//! use hal_sim::mechanics::fall;
+//! use hal_sim::params::ArmParams;
+//! let arm = ArmParams::default();
+//! let lo = fall(&arm, 2.0e-3 * 1.204, 1.4);
+//! let hi = fall(&arm, 3.5e-3 * 1.204, 1.4);
+//! assert!(hi.impact_velocity_m_s > lo.impact_velocity_m_s);
+//! assert!((lo.impact_velocity_m_s - 0.306).abs() < 0.05);
+//! ```
+//!
+//! # Contract
+//! - Pure functions; the bounce simulation is bounded (`max_impacts`, bounded scan) and allocates
+//!   only its output vector.
+//! - A stalled fall (drag above the driving force at a tiny gap) still arrives, at a creep velocity of
+//!   5 mm/s, so every release ends in a make.
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::{ArmParams, ImpactParams};
+
+/// Result of a fall from the stop.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Fall {
+    /// Time from the start of motion to the first touch, s.
+    pub duration_s: f64,
+    /// Velocity at the first touch, m/s.
+    pub impact_velocity_m_s: f64,
+}
+
+/// Slowest impact a stalled arm is given, m/s.
+pub const CREEP_VELOCITY_M_S: f64 = 0.005;
+
+/// Fall from height `gap_m` (actual gap h') at static force `force_n`.
+pub fn fall(arm: &ArmParams, gap_m: f64, force_n: f64) -> Fall {
+    let m = arm.fall_mass_kg.max(1e-6);
+    let k = arm.spring_rate_n_per_m.max(1e-6);
+    let h = gap_m.max(0.0);
+    if h <= 0.0 {
+        return Fall {
+            duration_s: 0.0,
+            impact_velocity_m_s: 0.0,
+        };
+    }
+    let omega = (k / m).sqrt();
+    let delta = (force_n - arm.plunger_drag_n) / k;
+    let y0 = h + delta;
+    if y0 > delta.abs() {
+        let c = (delta / y0).clamp(-1.0, 1.0);
+        let u = omega * (y0 * y0 - delta * delta).max(0.0).sqrt();
+        if u >= CREEP_VELOCITY_M_S {
+            return Fall {
+                duration_s: c.acos() / omega,
+                impact_velocity_m_s: u,
+            };
+        }
+    }
+    // Stalled or creeping: the arm works its way down.
+    Fall {
+        duration_s: (0.5 * core::f64::consts::PI / omega) + h / CREEP_VELOCITY_M_S,
+        impact_velocity_m_s: CREEP_VELOCITY_M_S,
+    }
+}
+
+/// Restitution of an impact at approach velocity `w` (before the surface factor and noise).
+pub fn restitution(p: &ImpactParams, w: f64) -> f64 {
+    let w = w.max(1e-6);
+    (p.restitution_ref * (w / p.restitution_ref_velocity_m_s).powf(-p.restitution_exponent))
+        .min(p.restitution_max)
+}
+
+/// Closed duration of an impact at approach velocity `w` on a smooth surface, s.
+pub fn impact_duration(p: &ImpactParams, w: f64) -> f64 {
+    let w = w.max(1e-6);
+    let f = (w / p.restitution_ref_velocity_m_s)
+        .powf(-p.impact_duration_exponent)
+        .min(3.0);
+    p.impact_duration_ref_s * f
+}
+
+/// Damped oscillation of the fixed-contact support, referenced to `t_ref` (s since first touch).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Support {
+    /// Reference time, s.
+    pub t_ref: f64,
+    /// Displacement at `t_ref`, m (up = towards the moving contact).
+    pub y0: f64,
+    /// Velocity at `t_ref`, m/s.
+    pub v0: f64,
+    /// Angular frequency, rad/s.
+    pub omega: f64,
+    /// Decay rate, 1/s.
+    pub sigma: f64,
+}
+
+impl Support {
+    /// Displacement and velocity at `t`.
+    pub fn at(&self, t: f64) -> (f64, f64) {
+        let s = (t - self.t_ref).max(0.0);
+        let d = (-self.sigma * s).exp();
+        let (sn, cs) = (self.omega * s).sin_cos();
+        let b = (self.v0 + self.sigma * self.y0) / self.omega;
+        let y = d * (self.y0 * cs + b * sn);
+        let v = -self.sigma * y + d * (-self.y0 * self.omega * sn + b * self.omega * cs);
+        (y, v)
+    }
+
+    /// Re-reference at `t` and add a velocity kick.
+    pub fn kick(&mut self, t: f64, dv: f64) {
+        let (y, v) = self.at(t);
+        self.t_ref = t;
+        self.y0 = y;
+        self.v0 = v + dv;
+    }
+}
+
+/// What the arc does to a bounce that starts at a given separation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ArcDrive {
+    /// Magnitude of the arc current at separation, A (0: no arc).
+    pub current_a: f64,
+}
+
+/// Inputs of one bounce computation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BounceInput {
+    /// First impact velocity, m/s.
+    pub impact_velocity_m_s: f64,
+    /// Static (return) force, N.
+    pub force_n: f64,
+    /// Surface restitution factor (hardening, roughness, heat).
+    pub restitution_factor: f64,
+    /// Surface impact-duration factor (roughness).
+    pub impact_duration_factor: f64,
+    /// Arc force per ampere, N/A.
+    pub arc_force_n_per_a: f64,
+    /// Weld velocity loss per ampere, m/s/A.
+    pub weld_velocity_loss_per_a: f64,
+    /// Energy to leave a molten spot, J, and the arc voltage used for that estimate, V.
+    pub melt_energy_j: f64,
+    /// Minimum arc voltage, V.
+    pub arc_voltage_v: f64,
+}
+
+/// Random numbers drawn once per make (kept so a recomputation is identical).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BounceDraws {
+    /// Standard-normal draws for the restitution scatter of each impact.
+    pub restitution: [f64; 24],
+    /// Standard-normal draw for the support frequency.
+    pub support_frequency: f64,
+}
+
+/// One open (bounce) interval, times in s since the first touch.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Bounce {
+    /// Separation instant.
+    pub open_s: f64,
+    /// Re-closure instant.
+    pub close_s: f64,
+    /// Relative separation velocity, m/s (sets the gap profile `v t (1 - t / T)`).
+    pub separation_velocity_m_s: f64,
+    /// Relative approach velocity at the re-closure, m/s.
+    pub closing_velocity_m_s: f64,
+    /// Arc current at separation (0 if none), A.
+    pub arc_current_a: f64,
+}
+
+impl Bounce {
+    /// Duration, s.
+    pub fn duration_s(&self) -> f64 {
+        self.close_s - self.open_s
+    }
+    /// Gap at time `t` (s since first touch), m: `v tau (1 - tau / T)`, zero outside the interval.
+    pub fn gap_m(&self, t: f64) -> f64 {
+        let tau = t - self.open_s;
+        let big_t = self.duration_s();
+        if tau <= 0.0 || tau >= big_t || big_t <= 0.0 {
+            return 0.0;
+        }
+        self.separation_velocity_m_s * tau * (1.0 - tau / big_t)
+    }
+}
+
+/// The computed bounce train.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct BounceTrain {
+    /// Open intervals in order.
+    pub bounces: Vec<Bounce>,
+    /// Last closure, s since first touch (end of the final impact's start).
+    pub final_close_s: f64,
+    /// Number of impacts (bounces + 1).
+    pub impacts: usize,
+}
+
+/// Compute the bounce train after the first touch. `arc(t)` tells whether an arc burns when the
+/// contacts part at `t` (s since first touch) and with what current.
+pub fn bounce_train(
+    p: &ImpactParams,
+    inp: &BounceInput,
+    draws: &BounceDraws,
+    mut arc: impl FnMut(f64) -> ArcDrive,
+) -> BounceTrain {
+    let mut out = BounceTrain {
+        bounces: Vec::with_capacity(8),
+        final_close_s: 0.0,
+        impacts: 1,
+    };
+    let m_b = p.tip_mass_kg.max(1e-6);
+    let f_ret = inp.force_n.max(0.01);
+    let omega = core::f64::consts::TAU
+        * p.support_frequency_hz.max(1.0)
+        * (1.0 + p.support_frequency_jitter * draws.support_frequency).max(0.5);
+    let mut support = Support {
+        t_ref: 0.0,
+        y0: 0.0,
+        v0: 0.0,
+        omega,
+        sigma: p.support_decay_per_s.max(0.0),
+    };
+    let mut t = 0.0; // current impact onset
+    let mut w = inp.impact_velocity_m_s.max(1e-6);
+    let mut weld_loss = 0.0;
+    let max_imp = p.max_impacts.min(draws.restitution.len()).max(1);
+    for k in 0..max_imp {
+        let closed = impact_duration(p, w) * inp.impact_duration_factor.max(0.1);
+        let t_sep = t + closed;
+        let scatter = if k == 0 {
+            p.first_impact_scatter
+        } else {
+            p.later_impact_scatter
+        };
+        let e =
+            (restitution(p, w) * inp.restitution_factor * (1.0 + scatter * draws.restitution[k]))
+                .clamp(0.0, 0.98);
+        let ew = e * w;
+        let va = p.adhesion_velocity_m_s;
+        let mut v_rel = if ew > va {
+            (ew * ew - va * va).sqrt()
+        } else {
+            0.0
+        };
+        v_rel -= weld_loss;
+        if v_rel <= 0.0 {
+            out.final_close_s = t;
+            break;
+        }
+        let drive = arc(t_sep);
+        let f_arc = (inp.arc_force_n_per_a * drive.current_a).min(0.8 * f_ret);
+        let a = (f_ret - f_arc) / m_b;
+        let (ys, vs) = support.at(t_sep);
+        let v_abs = vs + v_rel;
+        support.kick(t_sep, -p.support_mass_ratio * (1.0 + e) * w);
+        let gap = |tau: f64| -> f64 {
+            let zc = ys + v_abs * tau - 0.5 * a * tau * tau;
+            zc - support.at(t_sep + tau).0
+        };
+        let t_ball = 2.0 * v_rel / a;
+        let period = core::f64::consts::TAU / omega;
+        let step = (t_ball / 16.0).min(period / 6.0).max(1e-7);
+        let t_max = 2.0 * t_ball + 4.0 * period;
+        let mut lo = 0.0;
+        let mut hi = f64::NAN;
+        let mut tau = step.min(t_ball * 0.5);
+        while tau < t_max {
+            if gap(tau) <= 0.0 {
+                hi = tau;
+                break;
+            }
+            lo = tau;
+            tau += step;
+        }
+        let flight = if hi.is_nan() {
+            t_ball
+        } else {
+            for _ in 0..30 {
+                let mid = 0.5 * (lo + hi);
+                if gap(mid) <= 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            hi
+        };
+        if flight < p.min_interval_s {
+            out.final_close_s = t;
+            break;
+        }
+        let t_close = t_sep + flight;
+        let (_, vs_close) = support.at(t_close);
+        let w_next = (vs_close - (v_abs - a * flight)).max(1e-6);
+        out.bounces.push(Bounce {
+            open_s: t_sep,
+            close_s: t_close,
+            separation_velocity_m_s: v_rel,
+            closing_velocity_m_s: w_next,
+            arc_current_a: drive.current_a,
+        });
+        // A re-closure onto a spot this bounce's arc melted tears a molten bridge at the next parting.
+        let arc_energy = inp.arc_voltage_v * drive.current_a * flight;
+        weld_loss = if drive.current_a > 0.0 && arc_energy >= inp.melt_energy_j {
+            inp.weld_velocity_loss_per_a * drive.current_a
+        } else {
+            0.0
+        };
+        out.impacts += 1;
+        out.final_close_s = t_close;
+        t = t_close;
+        w = w_next;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::ModelParams;
+
+    fn input(u: f64, f: f64) -> BounceInput {
+        BounceInput {
+            impact_velocity_m_s: u,
+            force_n: f,
+            restitution_factor: 1.0,
+            impact_duration_factor: 1.0,
+            arc_force_n_per_a: 0.0,
+            weld_velocity_loss_per_a: 0.0,
+            melt_energy_j: 1.0,
+            arc_voltage_v: 14.0,
+        }
+    }
+    const DRAWS: BounceDraws = BounceDraws {
+        restitution: [0.0; 24],
+        support_frequency: 0.0,
+    };
+
+    #[test]
+    fn fall_energy_balance() {
+        let arm = ArmParams::default();
+        let h = 3.0e-3;
+        let f = fall(&arm, h, 2.7);
+        let e = 0.5 * arm.fall_mass_kg * f.impact_velocity_m_s.powi(2);
+        let w = (2.7 - arm.plunger_drag_n) * h + 0.5 * arm.spring_rate_n_per_m * h * h;
+        assert!((e - w).abs() < 1e-9);
+        assert!(f.duration_s > 0.005 && f.duration_s < 0.05);
+    }
+
+    #[test]
+    fn stalled_fall_still_arrives() {
+        let arm = ArmParams {
+            plunger_drag_n: 3.0,
+            ..ArmParams::default()
+        };
+        let f = fall(&arm, 0.1e-3, 1.0);
+        assert!(f.impact_velocity_m_s > 0.0 && f.duration_s.is_finite());
+    }
+
+    #[test]
+    fn first_bounce_is_ballistic() {
+        let p = ModelParams::default().rivet.impact;
+        let b = bounce_train(&p, &input(0.3, 1.4), &DRAWS, |_| ArcDrive::default());
+        let first = b.bounces[0];
+        let a = 1.4 / p.tip_mass_kg;
+        let t_ball = 2.0 * first.separation_velocity_m_s / a;
+        assert!((first.duration_s() - t_ball).abs() / t_ball < 0.02);
+        assert!(b.bounces.iter().all(|x| x.close_s > x.open_s));
+    }
+
+    #[test]
+    fn restitution_falls_with_velocity() {
+        let p = ModelParams::default().rivet.impact;
+        assert!(restitution(&p, 0.2) > restitution(&p, 0.5));
+        assert!(restitution(&p, 1e-4) <= p.restitution_max);
+    }
+
+    #[test]
+    fn arc_force_lengthens_first_bounce() {
+        let p = ModelParams::default().rivet.impact;
+        let mut inp = input(0.3, 2.7);
+        let m = bounce_train(&p, &inp, &DRAWS, |_| ArcDrive::default());
+        inp.arc_force_n_per_a = 0.004;
+        let e = bounce_train(&p, &inp, &DRAWS, |_| ArcDrive { current_a: 12.0 });
+        assert!(e.bounces[0].duration_s() > m.bounces[0].duration_s());
+    }
+}

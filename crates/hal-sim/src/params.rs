@@ -1,0 +1,402 @@
+//! The fitted parameters of the rig model, with the calibrated defaults.
+//!
+//! Every number the physics uses lives here, grouped by mechanism. `ModelParams::default()` is the
+//! calibrated set: each field's comment says what it is and what it was fitted to (a table or figure of
+//! McBride 1986, summarised in `reference/thesis-data.md`) or where the value comes from (handbook
+//! physics, the rig description). `docs/model.md` repeats the list with the equations.
+//!
+//! ```
+//! use hal_sim::params::{ContactKind, ModelParams};
+//! let p = ModelParams::default();
+//! assert!((p.arm.gap_factor - 1.204).abs() < 1e-12);
+//! assert!(p.contact(ContactKind::Pivot).arc.min_arc_voltage_v > p.contact(ContactKind::Rivet).arc.min_arc_voltage_v);
+//! ```
+//!
+//! # Contract
+//! - All values are SI (kg, m, s, N, V, A, ohm, J, K) unless the field name says otherwise.
+//! - The structs are plain data (serde), so a campaign can carry a modified set; the model assumes
+//!   physically sensible values (positive masses, stiffnesses, time constants) and clamps where a bad
+//!   value would otherwise produce NaN.
+
+use serde::{Deserialize, Serialize};
+
+/// Which contact pair is mounted in the rig.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum ContactKind {
+    /// Domed rivets, 80/20 Ag/Ni overlay on Cu (thesis fig 5.1).
+    Rivet,
+    /// Copper pivot sectioned to a 1 mm line of contact on a fine-silver-inlaid copper blade (fig 5.7).
+    Pivot,
+}
+
+/// The arm, spring, solenoid and stop: everything before the first impact.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ArmParams {
+    /// Actual gap per unit stop setting, `h' = gap_factor * h` (thesis 5.2.1: 1.204).
+    pub gap_factor: f64,
+    /// Inertia of the whole arm (with solenoid plunger) referred to the contact radius, kg.
+    /// Fitted with `spring_rate_n_per_m` and `plunger_drag_n` to the five impact velocities of
+    /// Table 5.1 (max error 4 %) and the linear u(h) of fig 5.3.
+    pub fall_mass_kg: f64,
+    /// Stiffness of the force spring referred to the contact, N/m: the driving force at height x is
+    /// `F + k x`. Fitted with `fall_mass_kg` (Table 5.1, fig 5.3).
+    pub spring_rate_n_per_m: f64,
+    /// Constant force opposing the fall while the arm moves (plunger friction in the solenoid tube and
+    /// residual pull), N. Fitted with the two above: it is what makes u(h) nearly linear (fig 5.3).
+    pub plunger_drag_n: f64,
+    /// Delay from solenoid on to the contact parting (coil current rise), s. Rig description (3.4.2.5:
+    /// "a few ms"); not calibrated.
+    pub lift_open_delay_s: f64,
+    /// Mean lifting speed of the arm once it moves, m/s (arm reaches the stop in a few ms).
+    pub lift_speed_m_s: f64,
+    /// Delay from solenoid off to the arm starting to fall (flux decay), s.
+    pub release_delay_s: f64,
+    /// Standard deviation of the release delay (seeded), s.
+    pub release_jitter_s: f64,
+    /// Time after the last closure until the rig reports "settled" (support ring-down), s.
+    pub settle_margin_s: f64,
+    /// Load-cell (static force) noise, standard deviation, N (strain indicator resolution).
+    pub load_cell_noise_n: f64,
+}
+
+/// Impact, restitution and the vibrating support of the fixed contact.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ImpactParams {
+    /// Effective mass of the arm tip in bounce flight, kg: the flight decelerates at `F / tip_mass`.
+    /// From Table 5.1's Z1 and T1 pairs (parabolic flight, `a = 8 Z1 / T1^2`): mean 27 g.
+    pub tip_mass_kg: f64,
+    /// Restitution of a worked-in, smooth, cold surface at `restitution_ref_velocity_m_s`. Fitted to the
+    /// first bounces T1 of Table 5.1 and t(mb1) of Table 5.3.
+    pub restitution_ref: f64,
+    /// Reference impact velocity of `restitution_ref`, m/s.
+    pub restitution_ref_velocity_m_s: f64,
+    /// Exponent of the velocity dependence `e ~ w^-p` (elastic-plastic impact; Johnson gives 1/4 for a
+    /// fully plastic sphere). Fitted to T1 over Table 5.1 + Table 5.3 (u from 0.21 to 0.59 m/s).
+    pub restitution_exponent: f64,
+    /// Upper bound of the restitution at very low velocity (elastic limit with internal losses).
+    pub restitution_max: f64,
+    /// Adhesion "velocity": the rebound keeps `sqrt((e w)^2 - v_a^2)`, i.e. the work `M v_a^2 / 2` to
+    /// part the cold-welded asperities. Fitted to T'_m of Table 5.3; it is what ends the bounce train.
+    pub adhesion_velocity_m_s: f64,
+    /// Scatter of the restitution of the first impact (asperity contact), relative standard deviation.
+    /// Fitted to the spread of t(mb1) in Table 5.3 and the < 10 % CV of fig 5.8.
+    pub first_impact_scatter: f64,
+    /// Scatter of the restitution of later impacts (they land on a vibrating, irregular spot).
+    pub later_impact_scatter: f64,
+    /// First impact (closed) duration at `restitution_ref_velocity_m_s` on a smooth surface, s.
+    /// Table 5.2 / 5.2.2: 0.73 ms (film 3) to 0.84 ms (film 2, rough), 0.81 ms (film 6).
+    pub impact_duration_ref_s: f64,
+    /// Exponent of the impact duration's velocity dependence `t ~ w^-q` (Hertz: 1/5).
+    pub impact_duration_exponent: f64,
+    /// Shortest closed interval the model resolves, s (shorter touches merge into the flight).
+    pub min_interval_s: f64,
+    /// Natural frequency of the fixed-contact support (seat, load cell), Hz.
+    pub support_frequency_hz: f64,
+    /// Per-operation relative scatter of the support frequency (seating, temperature).
+    pub support_frequency_jitter: f64,
+    /// Decay rate of the support vibration, 1/s.
+    pub support_decay_per_s: f64,
+    /// Momentum ratio tip / support: each rebound kicks the support down by `ratio (1 + e) w`.
+    /// Fitted to the scatter of the subsequent bounces (fig 5.8, Table 5.3).
+    pub support_mass_ratio: f64,
+    /// Most impacts simulated per make (the rest counts as settled).
+    pub max_impacts: usize,
+}
+
+/// The surface state mechanisms: work hardening, roughening, flattening, heating, erosion.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SurfaceParams {
+    /// Restitution deficit of brand-new (unhardened) contacts: `e *= 1 - deficit (1 - W)`.
+    /// Fitted to the rise of t(mb1) over the first ~30 operations (fig 5.8).
+    pub new_contact_restitution_deficit: f64,
+    /// Operations over which work hardening saturates (`W = 1 - exp(-n / n_w)`).
+    pub hardening_ops: f64,
+    /// Restitution loss of a fully roughened (arced) surface: `e *= 1 - loss R`.
+    /// Fitted to films 2 vs 3 (5.2.2), Table 5.3's K1 < 0 in mode 2 and K1 > 0 in mode 1 (fig 5.13).
+    pub roughness_restitution_loss: f64,
+    /// Longer impact on a rough surface: `t_i *= 1 + gain R` (film 2: 0.84 vs film 3: 0.728 ms).
+    pub roughness_impact_gain: f64,
+    /// Arc energy that roughens the surface by 1 - 1/e of what is left, J.
+    pub roughening_energy_j: f64,
+    /// Fraction of the roughness flattened by one mechanical closure (Table 5.3: t(mb1) grows over
+    /// the five mechanical operations that follow the electrical ones).
+    pub flattening_per_closure: f64,
+    /// Heat capacity of the contact region that arcs and Joule heat warm, J/K.
+    pub heat_capacity_j_per_k: f64,
+    /// Cooling time constant of the contacts, s (the thesis allows ~90 s between operations).
+    pub cooling_time_s: f64,
+    /// Restitution loss per kelvin of surface temperature rise (thermal softening, 5.3.2).
+    pub softening_per_k: f64,
+    /// Largest restitution loss from heating.
+    pub softening_max: f64,
+    /// Eroded volume per joule of arc energy, m^3/J (Ag-based contacts, order 1e-13 m^3/J).
+    pub erosion_m3_per_j: f64,
+}
+
+/// The arc at make.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ArcParams {
+    /// Minimum arc voltage (the plateau), V: rivet 14 V, pivot 15 V (5.2.3).
+    pub min_arc_voltage_v: f64,
+    /// Rise of the arc voltage with the gap, V/m: film 6, 16.24 V at the 0.122 mm first-bounce peak.
+    pub arc_voltage_per_m: f64,
+    /// Minimum arc current, A (Holm: Ag 0.4 A, Cu 0.43 A); below it no arc burns.
+    pub min_arc_current_a: f64,
+    /// Repulsive force of the arc (vapour pressure, electrodynamic blow-off) per ampere of arc current,
+    /// N/A: lengthens the arcing first bounce. Fitted to K1 = +66 us (12 A, mode 1, fig 5.13).
+    pub arc_force_n_per_a: f64,
+    /// Velocity lost per ampere of arc current when the contacts re-close on the spot the previous
+    /// bounce's arc melted and tear the molten bridge apart, m/s per A. Fitted to
+    /// T'_e = T'_m - 0.3 ms at 12 A (fig 5.15/5.16) and T'_e of Table 5.3.
+    pub weld_velocity_loss_per_a: f64,
+    /// Arc energy a bounce must dissipate to leave a molten spot, J.
+    pub melt_energy_j: f64,
+    /// Probability of a pre-strike arc before the first touch of a loaded make (5.2.3).
+    pub prestrike_probability: f64,
+    /// Longest pre-strike arc, s ("typically less than ten microseconds").
+    pub prestrike_max_s: f64,
+    /// Lowest instantaneous supply voltage at which a pre-strike breaks down the closing gap, V
+    /// (2.4.1: ~50 V for very small gaps).
+    pub prestrike_min_voltage_v: f64,
+}
+
+/// Contact resistance when closed: Holm constriction + film.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ResistanceParams {
+    /// Mean resistivity of the two contact materials, ohm m (Ag/Ni 80/20 ~2.3e-8, Cu/Ag ~1.7e-8).
+    pub resistivity_ohm_m: f64,
+    /// Effective flow pressure `xi H` of the load-bearing spots, Pa (Holm's `F = xi H pi a^2`).
+    /// Fitted: 0.3 mOhm for rivets at 1.4 N (fig 5.22), below 1 mOhm for pivots.
+    pub flow_pressure_pa: f64,
+    /// Bulk resistance between the four-wire probe points, ohm.
+    pub bulk_ohm: f64,
+    /// Film coverage of new contacts (fraction of the load-bearing area not conducting).
+    pub initial_film: f64,
+    /// Fraction of the remaining clean area a re-seating lands on filmed/eroded ground.
+    /// Fitted: 0.24 -> 0.48 mOhm at the first re-seat (fig 5.25); predicts ~0.9 at the second.
+    pub reseat_film_gain: f64,
+    /// Film growth per joule of arc energy (debris, oxide): `phi += g E (1 - phi)`.
+    pub film_growth_per_j: f64,
+    /// Film cleaned off per joule of arc energy (arc fritting): `phi -= c E phi`.
+    pub film_cleaning_per_j: f64,
+}
+
+/// Parameters of one contact pair.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ContactParams {
+    /// Impact and bounce.
+    pub impact: ImpactParams,
+    /// Surface mechanisms.
+    pub surface: SurfaceParams,
+    /// Arc at make.
+    pub arc: ArcParams,
+    /// Closed-contact resistance.
+    pub resistance: ResistanceParams,
+}
+
+/// The circuits and the measurement chain (rig description 3.4.2.4, fig 3.17).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CircuitParams {
+    /// Signal ("mechanical") supply open-circuit voltage, V (2 V).
+    pub signal_voltage_v: f64,
+    /// Signal supply closed-circuit current, A (4 mA).
+    pub signal_current_a: f64,
+    /// Relative d.c. ripple per ampere of load current (rectified supply; 5.2.3 shows it at 30 A).
+    pub dc_ripple_per_a: f64,
+    /// Ripple frequency of the rectified supply, Hz (full-wave, 50 Hz mains).
+    pub dc_ripple_hz: f64,
+    /// Resistance-measurement battery, V (24 V).
+    pub battery_voltage_v: f64,
+    /// Resistance-measurement pulse current with the contacts closed, A (16.4 A, 5.4.2).
+    pub battery_current_a: f64,
+    /// Voltage divider factor of input 1 (0.125, fig 3.18).
+    pub divider: f64,
+    /// Zener clipping level at the recorder input, V (DL1080: 20 V max).
+    pub clip_v: f64,
+    /// Current shunt, ohm (0.1 ohm).
+    pub shunt_ohm: f64,
+    /// Noise on input 1 (after the divider) during a make transient, V rms.
+    pub ch1_noise_v: f64,
+    /// Noise on input 2 during a make transient, V rms.
+    pub ch2_noise_v: f64,
+}
+
+/// The whole calibrated parameter set.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModelParams {
+    /// Arm mechanics (shared by both contact pairs).
+    pub arm: ArmParams,
+    /// Rivet contact pair.
+    pub rivet: ContactParams,
+    /// Pivot contact pair.
+    pub pivot: ContactParams,
+    /// Circuits and measurement chain.
+    pub circuit: CircuitParams,
+}
+
+impl ModelParams {
+    /// The parameters of one contact pair.
+    pub fn contact(&self, kind: ContactKind) -> &ContactParams {
+        match kind {
+            ContactKind::Rivet => &self.rivet,
+            ContactKind::Pivot => &self.pivot,
+        }
+    }
+}
+
+impl Default for ArmParams {
+    fn default() -> Self {
+        ArmParams {
+            gap_factor: 1.204,
+            // Least-squares (minimax) fit of u^2 = (2/M)((F - f) h' + k h'^2 / 2) to Table 5.1.
+            fall_mass_kg: 0.080,
+            spring_rate_n_per_m: 1350.0,
+            plunger_drag_n: 1.30,
+            lift_open_delay_s: 0.003,
+            lift_speed_m_s: 0.8,
+            release_delay_s: 0.002,
+            release_jitter_s: 0.0002,
+            settle_margin_s: 0.0005,
+            load_cell_noise_n: 0.01,
+        }
+    }
+}
+
+impl ImpactParams {
+    fn rivet() -> Self {
+        ImpactParams {
+            tip_mass_kg: 0.027,
+            restitution_ref: 0.33,
+            restitution_ref_velocity_m_s: 0.3,
+            restitution_exponent: 0.44,
+            restitution_max: 0.75,
+            adhesion_velocity_m_s: 0.030,
+            first_impact_scatter: 0.025,
+            later_impact_scatter: 0.08,
+            impact_duration_ref_s: 0.73e-3,
+            impact_duration_exponent: 0.2,
+            min_interval_s: 2e-6,
+            support_frequency_hz: 3000.0,
+            support_frequency_jitter: 0.02,
+            support_decay_per_s: 800.0,
+            support_mass_ratio: 0.1,
+            max_impacts: 24,
+        }
+    }
+    fn pivot() -> Self {
+        ImpactParams {
+            // Same arm geometry; the line contact on the silver inlay absorbs more (Exp 2: pivot mean
+            // bounce 1.52 ms against 2.13 ms for rivets at the same settings).
+            restitution_ref: 0.29,
+            ..ImpactParams::rivet()
+        }
+    }
+}
+
+impl SurfaceParams {
+    fn rivet() -> Self {
+        SurfaceParams {
+            new_contact_restitution_deficit: 0.15,
+            hardening_ops: 10.0,
+            roughness_restitution_loss: 0.12,
+            roughness_impact_gain: 0.2,
+            roughening_energy_j: 0.3,
+            flattening_per_closure: 0.3,
+            heat_capacity_j_per_k: 1.5,
+            cooling_time_s: 20.0,
+            softening_per_k: 0.01,
+            softening_max: 0.3,
+            erosion_m3_per_j: 1.0e-13,
+        }
+    }
+    fn pivot() -> Self {
+        SurfaceParams {
+            // Copper pivot and fine-silver blade are softer than Ag/Ni: they harden more.
+            new_contact_restitution_deficit: 0.18,
+            ..SurfaceParams::rivet()
+        }
+    }
+}
+
+impl ArcParams {
+    fn rivet() -> Self {
+        ArcParams {
+            min_arc_voltage_v: 14.0,
+            arc_voltage_per_m: 18.4e3,
+            min_arc_current_a: 0.4,
+            arc_force_n_per_a: 0.004,
+            weld_velocity_loss_per_a: 0.00105,
+            melt_energy_j: 0.01,
+            prestrike_probability: 0.3,
+            prestrike_max_s: 8e-6,
+            prestrike_min_voltage_v: 50.0,
+        }
+    }
+    fn pivot() -> Self {
+        ArcParams {
+            min_arc_voltage_v: 15.0,
+            min_arc_current_a: 0.43,
+            ..ArcParams::rivet()
+        }
+    }
+}
+
+impl ResistanceParams {
+    fn rivet() -> Self {
+        ResistanceParams {
+            resistivity_ohm_m: 2.3e-8,
+            flow_pressure_pa: 2.3e8,
+            bulk_ohm: 0.01e-3,
+            initial_film: 0.1,
+            reseat_film_gain: 0.5,
+            film_growth_per_j: 0.01,
+            film_cleaning_per_j: 0.05,
+        }
+    }
+    fn pivot() -> Self {
+        ResistanceParams {
+            resistivity_ohm_m: 1.7e-8,
+            flow_pressure_pa: 4.0e8,
+            ..ResistanceParams::rivet()
+        }
+    }
+}
+
+impl Default for CircuitParams {
+    fn default() -> Self {
+        CircuitParams {
+            signal_voltage_v: 2.0,
+            signal_current_a: 0.004,
+            dc_ripple_per_a: 0.0015,
+            dc_ripple_hz: 100.0,
+            battery_voltage_v: 24.0,
+            battery_current_a: 16.4,
+            divider: 0.125,
+            clip_v: 20.0,
+            shunt_ohm: 0.1,
+            ch1_noise_v: 0.004,
+            ch2_noise_v: 0.002,
+        }
+    }
+}
+
+impl Default for ModelParams {
+    fn default() -> Self {
+        ModelParams {
+            arm: ArmParams::default(),
+            rivet: ContactParams {
+                impact: ImpactParams::rivet(),
+                surface: SurfaceParams::rivet(),
+                arc: ArcParams::rivet(),
+                resistance: ResistanceParams::rivet(),
+            },
+            pivot: ContactParams {
+                impact: ImpactParams::pivot(),
+                surface: SurfaceParams::pivot(),
+                arc: ArcParams::pivot(),
+                resistance: ResistanceParams::pivot(),
+            },
+            circuit: CircuitParams::default(),
+        }
+    }
+}

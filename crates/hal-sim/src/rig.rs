@@ -1,0 +1,803 @@
+//! The rig facade: what the simulated pins move and what the simulated DL1080 samples.
+//!
+//! [`Rig`] ties the model together. The firmware's outputs arrive through [`Rig::set_outputs`] with
+//! the virtual time; the rig answers the contact-status input ([`Rig::contact_closed`]), the load cell
+//! ([`Rig::static_force_reading`]), the two recorder inputs ([`Rig::inputs_at`], and the
+//! `dl1080_sim::AnalogSource` impls), and keeps the true per-operation values apart
+//! ([`Rig::take_truth`]).
+//!
+//! Sequence of one operation (appendix 4): solenoid on -> after `lift_open_delay` the contact parts,
+//! the arm rises to the stop -> load relays on -> solenoid off -> after the release delay the arm
+//! falls; the whole make event (fall, impact, bounce train, arcs, settled resistance) is computed at
+//! that moment with the circuit then energised, and recomputed if the circuit changes before the
+//! impact -> bounce edges -> settled -> load off.
+//!
+//! ```
+//! use hal_sim::{Rig, RigConfig, RigOutputs};
+//! use station_time::{Duration, Instant};
+//! let mut rig = Rig::new(RigConfig::default(), 1);
+//! let t = Instant::ZERO;
+//! rig.set_outputs(t, RigOutputs { solenoid: true, ..RigOutputs::default() });
+//! let t = t + Duration::from_millis(50);
+//! assert!(!rig.contact_closed(t));
+//! rig.set_outputs(t, RigOutputs { solenoid: false, load: true, changeover: false, probe: false });
+//! let mut now = t;
+//! while let Some(next) = rig.next_event(now) { now = next; rig.advance(now); }
+//! assert!(rig.contact_closed(now));
+//! let truth = rig.take_truth().expect("a completed make");
+//! assert!(truth.impact_velocity_m_s > 0.1 && truth.true_first_bounce_ms > 0.5);
+//! ```
+//!
+//! # Contract
+//! - Deterministic: the same config, seed and call sequence give bit-identical results; the whole
+//!   state (including the RNG) is serde-serialisable for checkpoints.
+//! - Calls must come in non-decreasing `now`; a call with an earlier time is treated as `now` = the
+//!   latest time seen. Sampling (`inputs_at`) may look back in time within the current operation.
+//! - A make is "completed" (its truth available) once the rig has been advanced past its settle
+//!   instant, by [`Rig::advance`] or any method that takes `&mut self` and `now`; a make interrupted
+//!   by lifting the arm again is completed at that moment with `interrupted = true`.
+//! - `inputs_at` and `quiet_until_at` are O(log n) and do not allocate.
+
+use std::collections::VecDeque;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use station_time::{Duration, Instant};
+
+use crate::circuit::{Circuit, CircuitKind, SupplyConfig, SupplyKind};
+use crate::event::{ContactState, EventDraws, EventInput, MakeEvent};
+use crate::measurement::{divided_input, gauss_hash, mix64, probe_input, shunt_input};
+use crate::mechanics::BounceDraws;
+use crate::params::{ContactKind, ModelParams};
+use crate::resistance;
+use crate::surface::SurfaceState;
+
+/// Configuration of the simulated rig.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RigConfig {
+    /// Mounted contact pair.
+    pub contacts: ContactKind,
+    /// Micrometer stop setting h, mm (actual gap 1.204 h).
+    pub stop_mm: f64,
+    /// Static contact force F set by the spring, N.
+    pub force_n: f64,
+    /// The load ("electrical") supply.
+    pub supply: SupplyConfig,
+    /// Model parameters (default: calibrated).
+    pub params: ModelParams,
+}
+
+impl Default for RigConfig {
+    /// Rivets, h = 0.75 mm, F = 2.7 N, 120 V 12 A d.c. (Table 5.3's settings).
+    fn default() -> Self {
+        RigConfig {
+            contacts: ContactKind::Rivet,
+            stop_mm: 0.75,
+            force_n: 2.7,
+            supply: SupplyConfig::default(),
+            params: ModelParams::default(),
+        }
+    }
+}
+
+/// The controller's output port as the rig sees it (high = energised).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct RigOutputs {
+    /// Solenoid: arm lifted to the stop.
+    pub solenoid: bool,
+    /// Load power relays.
+    pub load: bool,
+    /// Supply change-over relay: false = signal circuit, true = load circuit.
+    pub changeover: bool,
+    /// Probe relay: resistance circuit, four-wire volt drop on input 1.
+    pub probe: bool,
+}
+
+impl RigOutputs {
+    /// The circuit these outputs select (docs/architecture.md, circuit-selection table).
+    pub fn circuit_kind(&self) -> CircuitKind {
+        match (self.load, self.probe, self.changeover) {
+            (false, _, _) => CircuitKind::None,
+            (true, true, _) => CircuitKind::Resistance,
+            (true, false, true) => CircuitKind::Load,
+            (true, false, false) => CircuitKind::Signal,
+        }
+    }
+}
+
+/// One true open interval after the first impact, ms since the first touch.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrueInterval {
+    /// Contacts part, ms.
+    pub open_ms: f64,
+    /// Contacts touch again, ms.
+    pub close_ms: f64,
+}
+
+/// The simulator's ground truth of one make operation (never seen by the firmware).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OperationTruth {
+    /// Make number on this rig (1-based).
+    pub op: u64,
+    /// Circuit energised at impact.
+    pub circuit: CircuitKind,
+    /// Supply kind when the load circuit was energised.
+    pub supply: Option<SupplyKind>,
+    /// Nominal circuit current at impact (d.c. or r.m.s.), A.
+    pub current_a: f64,
+    /// Stop setting, mm.
+    pub stop_mm: f64,
+    /// Static force, N.
+    pub force_n: f64,
+    /// Solenoid released.
+    pub release: Instant,
+    /// First touch.
+    pub impact: Instant,
+    /// Fall time from the start of motion, ms.
+    pub fall_ms: f64,
+    /// True impact velocity, m/s.
+    pub impact_velocity_m_s: f64,
+    /// True open intervals after the first touch.
+    pub intervals: Vec<TrueInterval>,
+    /// Number of bounces.
+    pub bounces: usize,
+    /// First impact (closed) duration I1, ms.
+    pub first_impact_ms: f64,
+    /// First bounce B1, ms (0 without bounce).
+    pub true_first_bounce_ms: f64,
+    /// Total bounce T (sum of open intervals), ms.
+    pub true_total_bounce_ms: f64,
+    /// Subsequent bounce T' = T - B1, ms.
+    pub true_subsequent_bounce_ms: f64,
+    /// First touch to final closure, ms.
+    pub duration_ms: f64,
+    /// True arc energy (bounce arcs + pre-strike), J.
+    pub true_arc_energy_j: f64,
+    /// Pre-strike energy, J (0 if none).
+    pub prestrike_energy_j: f64,
+    /// Pre-strike duration, us (0 if none).
+    pub prestrike_us: f64,
+    /// Arcs that went out at an a.c. current zero during a bounce.
+    pub arc_extinctions: u32,
+    /// Minimum arc voltage of the material when an arc burned, V.
+    pub min_arc_voltage_v: Option<f64>,
+    /// Highest arc voltage, V.
+    pub peak_arc_voltage_v: Option<f64>,
+    /// Settled contact resistance, ohm.
+    pub settled_resistance_ohm: f64,
+    /// Settled instant.
+    pub settled: Instant,
+    /// Surface roughness before the make (0..1).
+    pub roughness: f64,
+    /// Work hardening before the make (0..1).
+    pub hardening: f64,
+    /// True if the arm was lifted again before the make settled.
+    pub interrupted: bool,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+enum Arm {
+    /// Resting on the fixed contact at force F.
+    Resting,
+    /// Solenoid on: the contact parts at `open_at`, the arm reaches the stop at `stop_at`.
+    Lifted {
+        on_at: Instant,
+        open_at: Instant,
+        stop_at: Instant,
+    },
+    /// Released: the make event.
+    Make {
+        release: Instant,
+        t0: Instant,
+        op: u64,
+        ev: Box<MakeEvent>,
+    },
+}
+
+/// The simulated rig (see the module docs).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Rig {
+    config: RigConfig,
+    seed: u64,
+    rng: ChaCha8Rng,
+    noise_key: u64,
+    outputs: RigOutputs,
+    arm: Arm,
+    surface: SurfaceState,
+    circuits: VecDeque<(Instant, Circuit)>,
+    truth: Option<OperationTruth>,
+    relay_violations: u64,
+    ops: u64,
+    weld: bool,
+    solenoid_failed: bool,
+    last_now: Instant,
+}
+
+const NOISE_PRE: Duration = Duration::from_micros(50);
+const CIRCUIT_HISTORY: usize = 16;
+
+#[inline]
+fn secs(t: Instant) -> f64 {
+    t.as_nanos() as f64 * 1e-9
+}
+
+#[inline]
+fn rel_s(t: Instant, t0: Instant) -> f64 {
+    (t.as_nanos() as i128 - t0.as_nanos() as i128) as f64 * 1e-9
+}
+
+#[inline]
+fn after(t: Instant, s: f64) -> Instant {
+    if s >= 0.0 {
+        t + Duration::from_secs_f64(s)
+    } else {
+        t.saturating_sub(Duration::from_secs_f64(-s))
+    }
+}
+
+fn normal(rng: &mut ChaCha8Rng) -> f64 {
+    let u1: f64 = rng.random::<f64>().max(1e-300);
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (core::f64::consts::TAU * u2).cos()
+}
+
+impl Rig {
+    /// A rig with new contacts resting closed at force F, all outputs off, at time zero.
+    pub fn new(config: RigConfig, seed: u64) -> Rig {
+        let surface = SurfaceState::new(config.params.contact(config.contacts));
+        let mut circuits = VecDeque::with_capacity(CIRCUIT_HISTORY);
+        circuits.push_back((Instant::ZERO, Circuit::NONE));
+        Rig {
+            config,
+            seed,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            noise_key: mix64(seed ^ 0x5EED_0F4A_1100),
+            outputs: RigOutputs::default(),
+            arm: Arm::Resting,
+            surface,
+            circuits,
+            truth: None,
+            relay_violations: 0,
+            ops: 0,
+            weld: false,
+            solenoid_failed: false,
+            last_now: Instant::ZERO,
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &RigConfig {
+        &self.config
+    }
+
+    /// The seed the rig was built with.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The current outputs.
+    pub fn outputs(&self) -> RigOutputs {
+        self.outputs
+    }
+
+    /// The surface state of the mounted contacts (as of the last completed make).
+    pub fn surface(&self) -> &SurfaceState {
+        &self.surface
+    }
+
+    /// Makes so far.
+    pub fn operations(&self) -> u64 {
+        self.ops
+    }
+
+    /// Times the change-over or probe relay moved while the load was on (interlock violations).
+    pub fn relay_switched_under_load(&self) -> u64 {
+        self.relay_violations
+    }
+
+    /// True closed-contact resistance at the present force and surface, ohm.
+    pub fn contact_resistance_ohm(&self) -> f64 {
+        let cp = self.config.params.contact(self.config.contacts);
+        resistance::contact_resistance(&cp.resistance, self.config.force_n, self.surface.film)
+    }
+
+    /// Change the stop setting (takes effect at the next release).
+    pub fn set_stop_mm(&mut self, h: f64) {
+        self.config.stop_mm = h.max(0.0);
+    }
+
+    /// Change the spring force (static force and fall drive).
+    pub fn set_force_n(&mut self, f: f64) {
+        self.config.force_n = f.max(0.0);
+    }
+
+    /// Change the load supply (takes effect at the next circuit change).
+    pub fn set_supply(&mut self, s: SupplyConfig) {
+        self.config.supply = s;
+    }
+
+    /// Re-seat the contacts (force to zero and back): they land partly on filmed, eroded ground,
+    /// which raises the resistance (fig 5.25).
+    pub fn reseat(&mut self) {
+        let cp = self.config.params.contact(self.config.contacts);
+        self.surface.film = resistance::reseat_film(&cp.resistance, self.surface.film);
+    }
+
+    /// Fault: the contacts are welded and do not part when the arm is lifted.
+    pub fn inject_weld(&mut self, on: bool) {
+        self.weld = on;
+    }
+
+    /// Fault: the solenoid does not lift the arm.
+    pub fn inject_solenoid_failure(&mut self, on: bool) {
+        self.solenoid_failed = on;
+    }
+
+    /// Truth of the last completed make (taken once).
+    pub fn take_truth(&mut self) -> Option<OperationTruth> {
+        self.truth.take()
+    }
+
+    fn circuit_for(&self, kind: CircuitKind) -> Circuit {
+        let p = &self.config.params.circuit;
+        match kind {
+            CircuitKind::None => Circuit::NONE,
+            CircuitKind::Signal => Circuit::signal(p),
+            CircuitKind::Load => Circuit::load(&self.config.supply, p),
+            CircuitKind::Resistance => Circuit::resistance(p),
+        }
+    }
+
+    fn current_circuit(&self) -> Circuit {
+        self.circuits.back().map_or(Circuit::NONE, |c| c.1)
+    }
+
+    /// Circuit in force at time `t` (from the recent history).
+    fn circuit_at(&self, t: Instant) -> Circuit {
+        for (since, c) in self.circuits.iter().rev() {
+            if *since <= t {
+                return *c;
+            }
+        }
+        self.circuits.front().map_or(Circuit::NONE, |c| c.1)
+    }
+
+    /// Let the rig's own processes run up to `now` (completes a settled make).
+    pub fn advance(&mut self, now: Instant) {
+        let now = now.max(self.last_now);
+        self.last_now = now;
+        if let Arm::Make { t0, ev, .. } = &self.arm {
+            if now >= after(*t0, ev.settle_s) {
+                self.finish_make(now, false);
+            }
+        }
+    }
+
+    fn finish_make(&mut self, now: Instant, interrupted: bool) {
+        let arm = core::mem::replace(&mut self.arm, Arm::Resting);
+        let Arm::Make {
+            release,
+            t0,
+            op,
+            ev,
+        } = arm
+        else {
+            self.arm = arm;
+            return;
+        };
+        let cp = self.config.params.contact(self.config.contacts);
+        let cut = if interrupted {
+            rel_s(now, t0)
+        } else {
+            f64::INFINITY
+        };
+        let mut intervals = Vec::with_capacity(ev.train.bounces.len());
+        let mut energy = ev.prestrike.map_or(0.0, |s| s.energy_j);
+        let mut extinctions = 0;
+        let mut peak: Option<f64> = None;
+        for (b, a) in ev.train.bounces.iter().zip(ev.arcs.iter()) {
+            if b.open_s >= cut {
+                break;
+            }
+            intervals.push(TrueInterval {
+                open_ms: b.open_s * 1e3,
+                close_ms: b.close_s.min(cut) * 1e3,
+            });
+            if a.ignited {
+                energy += a.energy_j;
+                if a.extinguished {
+                    extinctions += 1;
+                }
+                peak = Some(peak.map_or(a.peak_voltage_v, |p: f64| p.max(a.peak_voltage_v)));
+            }
+        }
+        let total: f64 = intervals.iter().map(|i| i.close_ms - i.open_ms).sum();
+        let first = intervals.first().map_or(0.0, |i| i.close_ms - i.open_ms);
+        let first_impact_ms = intervals
+            .first()
+            .map_or(ev.train.final_close_s * 1e3, |i| i.open_ms);
+        let circuit = ev.input.circuit;
+        let truth = OperationTruth {
+            op,
+            circuit: circuit.kind,
+            supply: (circuit.kind == CircuitKind::Load).then_some(self.config.supply.kind),
+            current_a: circuit.nominal_current_a(),
+            stop_mm: self.config.stop_mm,
+            force_n: ev.input.force_n,
+            release,
+            impact: t0,
+            fall_ms: ev.fall_s * 1e3,
+            impact_velocity_m_s: ev.impact_velocity_m_s,
+            bounces: intervals.len(),
+            intervals,
+            first_impact_ms,
+            true_first_bounce_ms: first,
+            true_total_bounce_ms: total,
+            true_subsequent_bounce_ms: total - first,
+            duration_ms: ev.train.final_close_s.min(cut) * 1e3,
+            true_arc_energy_j: energy,
+            prestrike_energy_j: ev.prestrike.map_or(0.0, |s| s.energy_j),
+            prestrike_us: ev.prestrike.map_or(0.0, |s| -s.start_s * 1e6),
+            arc_extinctions: extinctions,
+            min_arc_voltage_v: peak.map(|_| cp.arc.min_arc_voltage_v),
+            peak_arc_voltage_v: peak,
+            settled_resistance_ohm: ev.resistance_ohm,
+            settled: after(t0, ev.settle_s).min(now),
+            roughness: ev.input.surface.roughness,
+            hardening: ev.input.surface.hardening,
+            interrupted,
+        };
+        self.surface = ev.surface_after.clone();
+        self.truth = Some(truth);
+    }
+
+    fn draws(&mut self) -> EventDraws {
+        let mut restitution = [0.0; 24];
+        for r in restitution.iter_mut() {
+            *r = normal(&mut self.rng);
+        }
+        let support_frequency = normal(&mut self.rng);
+        EventDraws {
+            bounce: BounceDraws {
+                restitution,
+                support_frequency,
+            },
+            prestrike_occurs: self.rng.random::<f64>(),
+            prestrike_length: self.rng.random::<f64>(),
+        }
+    }
+
+    /// Apply the controller's outputs at `now`.
+    pub fn set_outputs(&mut self, now: Instant, out: RigOutputs) {
+        self.advance(now);
+        let now = self.last_now;
+        let old = self.outputs;
+        if old.load && (old.changeover != out.changeover || old.probe != out.probe) {
+            self.relay_violations += 1;
+        }
+        // Joule heating of the closed contacts while a circuit was live.
+        let prev = self.current_circuit();
+        if prev.is_live() && self.contact_closed(now) {
+            let since = self.circuits.back().map_or(now, |c| c.0);
+            let dt = rel_s(now, since).max(0.0);
+            let i = prev.nominal_current_a();
+            let cp = self.config.params.contact(self.config.contacts).clone();
+            self.surface.cool_to(&cp, secs(now));
+            self.surface
+                .add_heat(&cp, i * i * self.contact_resistance_ohm() * dt);
+        }
+        self.outputs = out;
+        let new_circuit = self.circuit_for(out.circuit_kind());
+        if new_circuit != prev {
+            if self.circuits.len() >= CIRCUIT_HISTORY {
+                self.circuits.pop_front();
+            }
+            self.circuits.push_back((now, new_circuit));
+            self.on_circuit_change(now, new_circuit);
+        }
+        if out.solenoid && !old.solenoid {
+            self.on_solenoid_on(now);
+        } else if !out.solenoid && old.solenoid {
+            self.on_solenoid_off(now);
+        }
+    }
+
+    fn on_circuit_change(&mut self, now: Instant, c: Circuit) {
+        let params = &self.config.params;
+        if let Arm::Make { t0, ev, .. } = &mut self.arm {
+            if now < *t0 {
+                let mut input = ev.input.clone();
+                input.circuit = c;
+                **ev = MakeEvent::compute(params, &input, &ev.draws);
+            } else {
+                ev.change_circuit(params, rel_s(now, *t0), c);
+            }
+        }
+    }
+
+    fn on_solenoid_on(&mut self, now: Instant) {
+        if self.solenoid_failed {
+            return;
+        }
+        if matches!(self.arm, Arm::Make { .. }) {
+            self.finish_make(now, true);
+        }
+        if let Arm::Lifted { .. } = self.arm {
+            return;
+        }
+        let a = &self.config.params.arm;
+        if self.weld {
+            self.arm = Arm::Lifted {
+                on_at: now,
+                open_at: Instant::MAX,
+                stop_at: Instant::MAX,
+            };
+            return;
+        }
+        let open_at = after(now, a.lift_open_delay_s);
+        let gap = self.config.stop_mm * 1e-3 * a.gap_factor;
+        let stop_at = after(open_at, gap / a.lift_speed_m_s.max(1e-6));
+        self.arm = Arm::Lifted {
+            on_at: now,
+            open_at,
+            stop_at,
+        };
+    }
+
+    fn on_solenoid_off(&mut self, now: Instant) {
+        let Arm::Lifted {
+            open_at, stop_at, ..
+        } = self.arm
+        else {
+            return;
+        };
+        if now < open_at {
+            // The contact never parted: the arm just stays down.
+            self.arm = Arm::Resting;
+            return;
+        }
+        let a = self.config.params.arm.clone();
+        let full = self.config.stop_mm * 1e-3 * a.gap_factor;
+        let gap = if now >= stop_at {
+            full
+        } else {
+            (rel_s(now, open_at) * a.lift_speed_m_s).clamp(0.0, full)
+        };
+        let draws = self.draws();
+        let jitter = normal(&mut self.rng) * a.release_jitter_s;
+        let fall_start = after(now, (a.release_delay_s + jitter).max(0.0));
+        self.ops += 1;
+        let input = EventInput {
+            kind: self.config.contacts,
+            gap_m: gap,
+            force_n: self.config.force_n,
+            fall_start_s: secs(fall_start),
+            circuit: self.current_circuit(),
+            surface: self.surface.clone(),
+        };
+        let ev = MakeEvent::compute(&self.config.params, &input, &draws);
+        let t0 = after(fall_start, ev.fall_s);
+        self.arm = Arm::Make {
+            release: now,
+            t0,
+            op: self.ops,
+            ev: Box::new(ev),
+        };
+    }
+
+    /// Contact-status input: true while the contacts touch.
+    pub fn contact_closed(&self, now: Instant) -> bool {
+        match &self.arm {
+            Arm::Resting => true,
+            Arm::Lifted { open_at, .. } => now < *open_at,
+            Arm::Make { t0, ev, .. } => {
+                now >= *t0
+                    && matches!(
+                        ev.contact_at(&self.config.params, rel_s(now, *t0)),
+                        ContactState::Closed
+                    )
+            }
+        }
+    }
+
+    /// The next instant after `now` at which the rig changes by itself (contact parts on lift, arm at
+    /// the stop, first touch, each bounce edge, settled), or `None` when nothing is scheduled.
+    pub fn next_event(&self, now: Instant) -> Option<Instant> {
+        match &self.arm {
+            Arm::Resting => None,
+            Arm::Lifted {
+                open_at, stop_at, ..
+            } => [*open_at, *stop_at]
+                .into_iter()
+                .find(|t| *t > now && *t != Instant::MAX),
+            Arm::Make { t0, ev, .. } => {
+                let rel = rel_s(now, *t0);
+                let mut t = ev.next_edge_after(rel).map(|s| after(*t0, s))?;
+                if t <= now {
+                    // Rounding to whole nanoseconds: step past `now`.
+                    let next = ev.next_edge_after(rel + 1e-9).map(|s| after(*t0, s))?;
+                    t = next.max(now + Duration::from_nanos(1));
+                }
+                Some(t)
+            }
+        }
+    }
+
+    /// Load-cell reading: the static force while the arm rests on the fixed contact, with noise.
+    pub fn static_force_reading(&self, now: Instant) -> f64 {
+        let noise = self.config.params.arm.load_cell_noise_n
+            * gauss_hash(self.noise_key ^ 0xF0, now.as_nanos());
+        let resting = match &self.arm {
+            Arm::Resting => true,
+            Arm::Lifted { open_at, .. } => now < *open_at,
+            Arm::Make { t0, ev, .. } => now >= after(*t0, ev.settle_s),
+        };
+        if resting {
+            self.config.force_n + noise
+        } else {
+            noise
+        }
+    }
+
+    /// Contact voltage and current at `t` (true values, before the measurement chain).
+    pub fn contact_vi(&self, t: Instant) -> (f64, f64) {
+        let c = self.circuit_at(t);
+        if !c.is_live() {
+            return (0.0, 0.0);
+        }
+        let ts = secs(t);
+        let (state, r) = match &self.arm {
+            Arm::Resting => (ContactState::Closed, self.contact_resistance_ohm()),
+            Arm::Lifted { open_at, .. } => (
+                if t < *open_at {
+                    ContactState::Closed
+                } else {
+                    ContactState::Open
+                },
+                self.contact_resistance_ohm(),
+            ),
+            Arm::Make { t0, ev, .. } => (
+                ev.contact_at(&self.config.params, rel_s(t, *t0)),
+                ev.resistance_ohm,
+            ),
+        };
+        match state {
+            ContactState::Closed => {
+                let i = c.closed_current_a(ts, r);
+                (i * r, i)
+            }
+            ContactState::Open => (c.open_v(ts), 0.0),
+            ContactState::Arc { volts } => {
+                let i = (c.source_v(ts) - volts) / c.series_ohm;
+                if i * volts.signum() > 0.0 {
+                    (volts, i)
+                } else {
+                    (c.open_v(ts), 0.0)
+                }
+            }
+        }
+    }
+
+    fn noisy(&self, t: Instant) -> bool {
+        match &self.arm {
+            Arm::Make { t0, ev, .. } => t + NOISE_PRE >= *t0 && t <= after(*t0, ev.settle_s),
+            _ => false,
+        }
+    }
+
+    /// The two recorder inputs at `t`, V: input 1 (divided contact voltage, or the four-wire drop with
+    /// the probe relay on), input 2 (shunt).
+    pub fn inputs_at(&self, t: Instant) -> [f64; 2] {
+        let p = &self.config.params.circuit;
+        let (v, i) = self.contact_vi(t);
+        let probe = self.outputs.probe && self.circuit_at(t).kind == CircuitKind::Resistance;
+        let mut ch1 = if probe {
+            probe_input(p, v)
+        } else {
+            divided_input(p, v)
+        };
+        let mut ch2 = shunt_input(p, i);
+        if self.noisy(t) {
+            let n = t.as_nanos();
+            ch1 += p.ch1_noise_v * gauss_hash(self.noise_key, n);
+            ch2 += p.ch2_noise_v * gauss_hash(self.noise_key ^ 0xC2, n);
+        }
+        [ch1, ch2]
+    }
+
+    /// End of the span from `t` over which both inputs are constant (`t` itself if they vary now).
+    pub fn quiet_until_at(&self, t: Instant) -> Instant {
+        if self.noisy(t) {
+            return t;
+        }
+        let c = self.circuit_at(t);
+        // The next scheduled change of the contact or of the noise window.
+        let next = match &self.arm {
+            Arm::Resting => Instant::MAX,
+            Arm::Lifted { open_at, .. } => {
+                if t < *open_at {
+                    *open_at
+                } else {
+                    Instant::MAX
+                }
+            }
+            Arm::Make { t0, ev, .. } => {
+                let start = t0.saturating_sub(NOISE_PRE);
+                if t < start {
+                    start
+                } else if t > after(*t0, ev.settle_s) {
+                    Instant::MAX
+                } else {
+                    return t;
+                }
+            }
+        };
+        // A later circuit change in the history (sampling in the past).
+        let next = self
+            .circuits
+            .iter()
+            .map(|c| c.0)
+            .filter(|s| *s > t)
+            .fold(next, Instant::min);
+        if !c.is_live() {
+            return next;
+        }
+        let closed = self.contact_closed_at_sample(t);
+        let varies = match c.waveform {
+            crate::circuit::Waveform::Ac { .. } => true,
+            crate::circuit::Waveform::RippleDc { ripple, .. } => closed && ripple > 0.0,
+            _ => false,
+        };
+        if varies {
+            t
+        } else {
+            next
+        }
+    }
+
+    fn contact_closed_at_sample(&self, t: Instant) -> bool {
+        match &self.arm {
+            Arm::Resting => true,
+            Arm::Lifted { open_at, .. } => t < *open_at,
+            Arm::Make { t0, ev, .. } => {
+                t >= *t0
+                    && matches!(
+                        ev.contact_at(&self.config.params, rel_s(t, *t0)),
+                        ContactState::Closed
+                    )
+            }
+        }
+    }
+}
+
+impl dl1080_sim::AnalogSource for Rig {
+    fn sample(&self, t: Instant) -> [f32; 2] {
+        let [a, b] = self.inputs_at(t);
+        [a as f32, b as f32]
+    }
+    fn quiet_until(&self, t: Instant) -> Instant {
+        self.quiet_until_at(t)
+    }
+}
+
+/// A cheap shared handle to a [`Rig`]: the pins and the recorder hold clones of it.
+#[derive(Clone, Debug)]
+pub struct SharedRig(pub std::rc::Rc<std::cell::RefCell<Rig>>);
+
+impl SharedRig {
+    /// Wrap a rig.
+    pub fn new(rig: Rig) -> Self {
+        SharedRig(std::rc::Rc::new(std::cell::RefCell::new(rig)))
+    }
+}
+
+impl dl1080_sim::AnalogSource for SharedRig {
+    fn sample(&self, t: Instant) -> [f32; 2] {
+        let [a, b] = self.0.borrow().inputs_at(t);
+        [a as f32, b as f32]
+    }
+    fn quiet_until(&self, t: Instant) -> Instant {
+        self.0.borrow().quiet_until_at(t)
+    }
+}
