@@ -203,6 +203,11 @@ impl Exp1 {
         self.wake
     }
 
+    /// The current (or last) operation number, 1-based; 0 before the first.
+    pub fn op(&self) -> u32 {
+        self.op
+    }
+
     /// The current position.
     pub fn position(&self) -> Position {
         self.pos

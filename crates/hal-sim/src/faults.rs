@@ -1,0 +1,187 @@
+//! Fault injection for simulated campaigns: what goes wrong, and at which operation.
+//!
+//! A campaign lists [`FaultSpec`]s; the runner arms each one when the firmware starts operation
+//! `at_op` (1-based, unrecorded operations counted):
+//!
+//! | fault | injected as | what the firmware sees |
+//! |---|---|---|
+//! | `StuckRelay { relay, at_op }` | the relay's contacts stay where they are ([`crate::pins::Board::stick`]) | a stuck load relay: no current (zero trace); a stuck change-over: the wrong circuit |
+//! | `Weld { at_op }` | the contacts do not part on the lift ([`crate::Rig::inject_weld`]) | contact did not open: campaign stops (weld) |
+//! | `RecorderSilent { at_op }` | the DL1080 stops answering on the bus | recorder silent: campaign stops |
+//! | `SolenoidFailure { at_op }` | the solenoid does not lift the arm | contact did not open: campaign stops |
+//! | `BusErrors { at_op, count }` | the next `count` bus transfers fail | recorder error (bus): campaign stops |
+//! | `OperatorStop { at_op }` | `stop()` while that operation's load is on | operator stop: outputs safe at once |
+//!
+//! In a campaign file (TOML, internally tagged by `kind`):
+//!
+//! ```
+//! use hal_sim::faults::{FaultSpec, Relay};
+//! let f: Vec<FaultSpec> = serde_json::from_str(
+//!     r#"[{"kind": "weld", "at_op": 12}, {"kind": "stuck_relay", "relay": "change_over", "at_op": 3},
+//!         {"kind": "bus_errors", "at_op": 5, "count": 2}]"#).unwrap();
+//! assert_eq!(f[0], FaultSpec::Weld { at_op: 12 });
+//! assert_eq!(f[1], FaultSpec::StuckRelay { relay: Relay::ChangeOver, at_op: 3 });
+//! assert_eq!(f[2].at_op(), 5);
+//! ```
+//!
+//! # Contract
+//! Each fault is applied once, at the first firmware poll of operation `at_op` (the operator stop at
+//! the first poll of that operation with the load on, or when the operation ends without it).
+//! Faults are deterministic: same campaign, same outcome.
+
+use serde::{Deserialize, Serialize};
+
+use crate::pins::Line;
+
+/// A relay that can stick.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Relay {
+    /// The load-power relays.
+    Load,
+    /// The supply change-over relay.
+    ChangeOver,
+    /// The probe relay.
+    Probe,
+}
+
+impl Relay {
+    /// The port line of this relay.
+    pub fn line(self) -> Line {
+        match self {
+            Relay::Load => Line::Load,
+            Relay::ChangeOver => Line::ChangeOver,
+            Relay::Probe => Line::Probe,
+        }
+    }
+}
+
+/// One injected fault.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum FaultSpec {
+    /// The relay's contacts stay in their position from operation `at_op` on.
+    StuckRelay {
+        /// Which relay.
+        relay: Relay,
+        /// From this operation.
+        at_op: u32,
+    },
+    /// The contacts weld: they do not part when the arm is next lifted.
+    Weld {
+        /// From this operation.
+        at_op: u32,
+    },
+    /// The transient recorder stops answering.
+    RecorderSilent {
+        /// From this operation.
+        at_op: u32,
+    },
+    /// The solenoid stops lifting the arm.
+    SolenoidFailure {
+        /// From this operation.
+        at_op: u32,
+    },
+    /// The next `count` GP-IB transfers fail with a bus error.
+    BusErrors {
+        /// From this operation.
+        at_op: u32,
+        /// How many transfers fail.
+        count: u32,
+    },
+    /// The operator presses stop during operation `at_op`.
+    OperatorStop {
+        /// During this operation.
+        at_op: u32,
+    },
+}
+
+impl FaultSpec {
+    /// The operation at which the fault strikes.
+    pub fn at_op(&self) -> u32 {
+        match *self {
+            FaultSpec::StuckRelay { at_op, .. }
+            | FaultSpec::Weld { at_op }
+            | FaultSpec::RecorderSilent { at_op }
+            | FaultSpec::SolenoidFailure { at_op }
+            | FaultSpec::BusErrors { at_op, .. }
+            | FaultSpec::OperatorStop { at_op } => at_op,
+        }
+    }
+
+    /// A short snake-case name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            FaultSpec::StuckRelay { .. } => "stuck_relay",
+            FaultSpec::Weld { .. } => "weld",
+            FaultSpec::RecorderSilent { .. } => "recorder_silent",
+            FaultSpec::SolenoidFailure { .. } => "solenoid_failure",
+            FaultSpec::BusErrors { .. } => "bus_errors",
+            FaultSpec::OperatorStop { .. } => "operator_stop",
+        }
+    }
+}
+
+/// The faults of a campaign and which have struck.
+#[derive(Clone, Debug, Default)]
+pub struct FaultPlan {
+    faults: Vec<(FaultSpec, bool)>,
+}
+
+/// What a fault does when it strikes (the runner carries it out).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Action {
+    /// Stick a line.
+    Stick(Line),
+    /// Weld the contacts.
+    Weld,
+    /// Silence the recorder.
+    SilenceRecorder,
+    /// Fail the solenoid.
+    FailSolenoid,
+    /// Fail the next bus transfers.
+    BusErrors(u32),
+    /// Press stop.
+    Stop,
+}
+
+impl FaultPlan {
+    /// The plan of `faults`.
+    pub fn new(faults: &[FaultSpec]) -> Self {
+        FaultPlan {
+            faults: faults.iter().map(|f| (*f, false)).collect(),
+        }
+    }
+
+    /// The actions due at a poll during operation `op` (`load_on`: the load relays are closed,
+    /// `op_over`: the firmware has moved past `op`'s make); each fault strikes once.
+    pub fn due(&mut self, op: u32, load_on: bool) -> Vec<Action> {
+        let mut out = Vec::new();
+        for (f, done) in self.faults.iter_mut() {
+            if *done || op < f.at_op() || op == 0 {
+                continue;
+            }
+            let action = match *f {
+                FaultSpec::StuckRelay { relay, .. } => Action::Stick(relay.line()),
+                FaultSpec::Weld { .. } => Action::Weld,
+                FaultSpec::RecorderSilent { .. } => Action::SilenceRecorder,
+                FaultSpec::SolenoidFailure { .. } => Action::FailSolenoid,
+                FaultSpec::BusErrors { count, .. } => Action::BusErrors(count),
+                FaultSpec::OperatorStop { at_op } => {
+                    if op == at_op && !load_on {
+                        continue;
+                    }
+                    Action::Stop
+                }
+            };
+            *done = true;
+            out.push(action);
+        }
+        out
+    }
+
+    /// True when every fault has struck.
+    pub fn all_struck(&self) -> bool {
+        self.faults.iter().all(|(_, d)| *d)
+    }
+}

@@ -1,0 +1,827 @@
+//! The virtual-time runner: the real firmware (`station_core::exp1::Exp1` / `exp2::Exp2`) on
+//! the simulated board, rig, GP-IB bus and DL1080, as a discrete-event loop.
+//!
+//! Each step advances the virtual clock to the earliest of the firmware's `poll_at`, the rig's next
+//! event (contact edges, settling) and the bus devices' next event (capture complete), lets the bus
+//! and the rig catch up, applies due faults, and polls the firmware once. Cool-downs of 90 s cost
+//! one step. Records leave the firmware as framed bytes through a [`crate::sink::SimSink`] and are
+//! decoded with the host's `FrameDecoder`; each recorded operation is paired with the rig's truth.
+//!
+//! ```
+//! use hal_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
+//! use station_core::config::Exp1Config;
+//! use station_time::Duration;
+//! let spec = CampaignSpec {
+//!     name: "doc".into(),
+//!     seed: 1,
+//!     rig: hal_sim::RigConfig::default(),
+//!     stop_schedule_mm: vec![],
+//!     experiment: ExperimentSpec::Exp1(Exp1Config {
+//!         cycles: 2, mechanical_per_cycle: 1, electrical_per_cycle: 1, additional_ops: 0,
+//!         load_on: Duration::from_millis(130), cooldown: Duration::from_secs(90),
+//!     }),
+//!     faults: vec![],
+//!     trace_ops: vec![1],
+//! };
+//! let mut sim = Simulation::new(spec).unwrap();
+//! let mut ops = 0;
+//! while let Some(ev) = sim.next_event() {
+//!     match ev {
+//!         SimEvent::Operation { record, truth, trace, .. } => {
+//!             ops += 1;
+//!             assert!(truth.is_some());
+//!             assert_eq!(trace.is_some(), record.op == 1);
+//!         }
+//!         SimEvent::Finished(status) => assert_eq!(status, FinishStatus::Completed),
+//!         _ => {}
+//!     }
+//! }
+//! assert_eq!(ops, 4);
+//! assert!(sim.now().as_nanos() > 270_000_000_000); // three 90 s cool-downs
+//! assert_eq!(sim.interlocks().port, 0);
+//! ```
+//!
+//! # Contract
+//! - Deterministic: the same [`CampaignSpec`] gives the same events, bit for bit.
+//! - `next_event` returns events in the order the firmware wrote the records; after
+//!   [`SimEvent::Finished`] it returns `None`.
+//! - The recorder profiles are derived from the rig's supply (see [`profiles`]).
+
+use std::collections::VecDeque;
+use std::fmt;
+
+use gpib::sim::{AttachError, BusTiming, SharedBus, SimBus};
+use gpib::Address;
+use serde::Deserialize;
+use station_core::analysis::AnalysisConfig;
+use station_core::config::{Exp1Config, Exp2Config};
+use station_core::dl1080::Dl1080 as Dl1080Driver;
+use station_core::exp1::{Exp1, Exp1Setup};
+use station_core::exp2::{Exp2, Exp2Setup};
+use station_core::record::{
+    CycleRecord, FaultRecord, FrameDecoder, OperationRecord, Record, ResistanceRecord,
+};
+use station_core::recorder::{Channel, ChannelSettings, Settings, Slope};
+use station_core::safety::Outputs;
+use station_core::station::{ConfigError, Fault, Io, Timing, Wake};
+use station_time::{Duration, Instant};
+
+use crate::circuit::SupplyKind;
+use crate::clock::SimClock;
+use crate::faults::{Action, FaultPlan, FaultSpec};
+use crate::load_cell::SimLoadCell;
+use crate::pins::{Board, BusEvent, Line, SimContact, SimPin};
+use crate::rig::{OperationTruth, Rig, RigConfig, SharedRig};
+use crate::sink::SimSink;
+
+/// The GP-IB address of the simulated DL1080.
+pub const RECORDER_ADDRESS: u8 = 5;
+
+/// A simulated campaign.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct CampaignSpec {
+    /// Name (for the output).
+    pub name: String,
+    /// Seed of the rig's randomness and the firmware's random delay.
+    pub seed: u64,
+    /// The rig.
+    pub rig: RigConfig,
+    /// One stop height (mm) per block of cycles, the cycles split evenly; empty = `rig.stop_mm`.
+    #[serde(default)]
+    pub stop_schedule_mm: Vec<f64>,
+    /// Experiment 1 or 2.
+    pub experiment: ExperimentSpec,
+    /// Faults to inject.
+    #[serde(default)]
+    pub faults: Vec<FaultSpec>,
+    /// Operation numbers whose raw traces are handed out with their events.
+    #[serde(default)]
+    pub trace_ops: Vec<u32>,
+}
+
+/// Which experiment, with its settings.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+pub enum ExperimentSpec {
+    /// Experiment 1 (d.c. cycles).
+    Exp1(Exp1Config),
+    /// Experiment 2 (a.c. endurance).
+    Exp2(Exp2Config),
+}
+
+/// The raw traces of one recorded operation, scaled back to the contacts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trace {
+    /// Sample period, s.
+    pub sample_period_s: f64,
+    /// Samples before the trigger point.
+    pub pretrigger: usize,
+    /// Contact volts (channel 1 through the divider, scaled back).
+    pub volts: Vec<f32>,
+    /// Load amps (channel 2 over the shunt).
+    pub amps: Vec<f32>,
+}
+
+/// How the campaign ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FinishStatus {
+    /// Every operation done.
+    Completed,
+    /// Stopped by a fault or the operator (`Fault::OperatorStop`).
+    Stopped(Fault),
+}
+
+/// What the simulation reports.
+// The operation variant carries the truth inline (the CLI's interface); events are handed out one at
+// a time, so the size difference costs nothing worth a box.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug, PartialEq)]
+pub enum SimEvent {
+    /// A recorded operation with the rig's truth for it.
+    Operation {
+        /// What the firmware measured.
+        record: OperationRecord,
+        /// What really happened (`None` if the rig completed no make for it).
+        truth: Option<OperationTruth>,
+        /// The stop setting in force, mm.
+        stop_mm: f64,
+        /// The raw traces, for the operations listed in `trace_ops`.
+        trace: Option<Trace>,
+    },
+    /// The means of an Experiment 1 cycle.
+    Cycle(CycleRecord),
+    /// A contact-resistance measurement.
+    Resistance(ResistanceRecord),
+    /// A fault record.
+    Fault(FaultRecord),
+    /// The end (always the last event).
+    Finished(FinishStatus),
+}
+
+/// Operations done and planned.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Progress {
+    /// Operations completed (recorded and unrecorded).
+    pub ops_done: u64,
+    /// Operations of the whole campaign.
+    pub ops_total: u64,
+}
+
+/// Interlock counters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct Interlocks {
+    /// Change-over/probe changes the rig saw with the load on.
+    pub rig: u64,
+    /// The same, counted at the simulated port.
+    pub port: u64,
+    /// Relay changes the firmware's guard refused.
+    pub refused: u32,
+    /// Firmware polls after which a fault or stop was pending but some output was still energised
+    /// (the "safe within one poll" rule; zero in a correct firmware).
+    pub unsafe_after_fault: u64,
+}
+
+/// Why a simulation could not be set up.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SetupError {
+    /// The experiment config or timing is out of range.
+    Config(ConfigError),
+    /// A rig setting is out of range.
+    Rig(&'static str),
+    /// The recorder could not be attached to the bus.
+    Bus(AttachError),
+    /// The outputs could not be driven to the safe state.
+    Pins,
+}
+
+impl fmt::Display for SetupError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SetupError::Config(e) => write!(f, "{e}"),
+            SetupError::Rig(what) => write!(f, "rig setting out of range: {what}"),
+            SetupError::Bus(e) => write!(f, "cannot attach the recorder: {e:?}"),
+            SetupError::Pins => f.write_str("cannot drive the outputs safe"),
+        }
+    }
+}
+
+impl std::error::Error for SetupError {}
+
+/// The recorder profiles of a rig: `(mechanical, electrical, resistance)`.
+///
+/// - Mechanical (signal circuit, 2 V): channel 1 +-0.5 V (the 0.25 V after the divider), channel 2
+///   +-10 mV, 2 us, trigger on channel 1 falling through half the open-circuit level, 10 % pre-trigger.
+/// - Electrical d.c.: channel 1 the smallest range that holds the divided supply voltage (+-20 V at
+///   120 V), channel 2 the smallest range above 1.5 x the current on the shunt, 2 us, channel 1 falling
+///   through half the open level, 10 % pre-trigger.
+/// - Electrical a.c.: channel 1 +-20 V (the zeners clip above), channel 2 above the peak current,
+///   5 us (20 ms record), trigger on the current rising through 0.5 A, 60 % pre-trigger (a make in the
+///   negative half-wave triggers up to half a period late).
+/// - Resistance: channel 1 +-20 mV (four-wire drop), channel 2 above 1.25 x the battery current,
+///   20 us (82 ms record), trigger on the current rising through 2 A, no pre-trigger.
+pub fn profiles(rig: &RigConfig) -> (Settings, Settings, Settings) {
+    let p = &rig.params.circuit;
+    let range = |v: f64| -> f32 {
+        const RANGES: [f32; 11] = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0];
+        RANGES
+            .iter()
+            .copied()
+            .find(|r| *r as f64 >= v)
+            .unwrap_or(20.0)
+    };
+    let ch = |range_v: f32| ChannelSettings {
+        range_v,
+        offset_v: 0.0,
+    };
+    let open_signal = 2.0 * p.divider;
+    let mechanical = Settings {
+        channels: [ch(range(open_signal * 1.2)), ch(0.01)],
+        sample_period: Duration::from_micros(2),
+        trigger_source: Channel::One,
+        trigger_slope: Slope::Falling,
+        trigger_level_v: (open_signal / 2.0) as f32,
+        pretrigger_samples: 410,
+    };
+    let s = &rig.supply;
+    let electrical = match s.kind {
+        SupplyKind::Dc => {
+            let open = s.voltage_v * p.divider;
+            Settings {
+                channels: [
+                    ch(range(open * 1.1)),
+                    ch(range(s.current_a * 1.5 * p.shunt_ohm)),
+                ],
+                sample_period: Duration::from_micros(2),
+                trigger_source: Channel::One,
+                trigger_slope: Slope::Falling,
+                trigger_level_v: (open.min(p.clip_v) / 2.0) as f32,
+                pretrigger_samples: 410,
+            }
+        }
+        SupplyKind::Ac => Settings {
+            channels: [
+                ch(20.0),
+                ch(range(
+                    s.current_a * std::f64::consts::SQRT_2 * 1.2 * p.shunt_ohm,
+                )),
+            ],
+            sample_period: Duration::from_micros(5),
+            trigger_source: Channel::Two,
+            trigger_slope: Slope::Rising,
+            trigger_level_v: (0.5 * p.shunt_ohm) as f32,
+            pretrigger_samples: 2458,
+        },
+    };
+    let resistance = Settings {
+        channels: [
+            ch(0.02),
+            ch(range(p.battery_current_a * 1.25 * p.shunt_ohm)),
+        ],
+        sample_period: Duration::from_micros(20),
+        trigger_source: Channel::Two,
+        trigger_slope: Slope::Rising,
+        trigger_level_v: (2.0 * p.shunt_ohm) as f32,
+        pretrigger_samples: 0,
+    };
+    (mechanical, electrical, resistance)
+}
+
+/// The firmware's GP-IB controller in the simulation: the shared simulated bus, with completed
+/// operations logged into the board's event log when it is on.
+#[derive(Clone, Debug)]
+pub struct LoggedBus {
+    bus: SharedBus,
+    board: Board,
+}
+
+impl gpib::ErrorType for LoggedBus {
+    type Error = gpib::ErrorKind;
+}
+
+impl gpib::Controller for LoggedBus {
+    fn poll_op(
+        &mut self,
+        now: Instant,
+        op: &mut gpib::Operation<'_>,
+    ) -> nb::Result<gpib::Completion, gpib::ErrorKind> {
+        let r = self.bus.poll_op(now, op);
+        if r.is_ok() && self.board.logging() {
+            let ev = match (&*op, &r) {
+                (gpib::Operation::Write { data, .. }, _) => {
+                    let mut head = [0u8; 8];
+                    let n = data.len().min(8);
+                    head[..n].copy_from_slice(&data[..n]);
+                    BusEvent::Write {
+                        head,
+                        len: data.len(),
+                    }
+                }
+                (_, Ok(gpib::Completion::Read(d))) => BusEvent::Read { len: d.len },
+                (_, Ok(gpib::Completion::Status(s))) => BusEvent::SerialPoll(*s),
+                _ => BusEvent::Other,
+            };
+            self.board.log_bus(ev);
+        }
+        r
+    }
+    fn ready_at(&self) -> Option<Instant> {
+        gpib::Controller::ready_at(&self.bus)
+    }
+}
+
+type SimIo =
+    Io<SimPin, SimPin, SimPin, SimPin, SimContact, Dl1080Driver<LoggedBus>, SimLoadCell, SimSink>;
+
+enum Firmware {
+    Exp1(Box<Exp1>),
+    Exp2(Box<Exp2>),
+}
+
+impl Firmware {
+    fn poll(&mut self, now: Instant, io: &mut SimIo) -> Result<Wake, Fault> {
+        match self {
+            Firmware::Exp1(e) => e.poll(now, io),
+            Firmware::Exp2(e) => e.poll(now, io),
+        }
+    }
+    fn poll_at(&self) -> Option<Instant> {
+        match self {
+            Firmware::Exp1(e) => e.poll_at(),
+            Firmware::Exp2(e) => e.poll_at(),
+        }
+    }
+    fn op(&self) -> u32 {
+        match self {
+            Firmware::Exp1(e) => e.op(),
+            Firmware::Exp2(e) => e.op(),
+        }
+    }
+    fn cycle(&self) -> u32 {
+        match self {
+            Firmware::Exp1(e) => e.position().cycle,
+            Firmware::Exp2(e) => e.op().saturating_add(1),
+        }
+    }
+    fn stop(&mut self) {
+        match self {
+            Firmware::Exp1(e) => e.stop(),
+            Firmware::Exp2(e) => e.stop(),
+        }
+    }
+    fn fault(&self) -> Option<Fault> {
+        match self {
+            Firmware::Exp1(e) => e.fault(),
+            Firmware::Exp2(e) => e.fault(),
+        }
+    }
+    fn recorded(&self) -> u32 {
+        match self {
+            Firmware::Exp1(e) => e.recorded(),
+            Firmware::Exp2(e) => e.recorded(),
+        }
+    }
+    fn progress(&self) -> (u64, u64) {
+        match self {
+            Firmware::Exp1(e) => e.progress(),
+            Firmware::Exp2(e) => e.progress(),
+        }
+    }
+    fn stores(&self) -> &[[u8; station_core::recorder::SAMPLES]; 2] {
+        match self {
+            Firmware::Exp1(e) => e.stores(),
+            Firmware::Exp2(e) => e.stores(),
+        }
+    }
+}
+
+struct Staged {
+    ev: SimEvent,
+    /// An operation event still waiting for its truth (the op number).
+    wait: Option<u32>,
+}
+
+/// A running simulated campaign.
+pub struct Simulation {
+    spec: CampaignSpec,
+    clock: SimClock,
+    rig: SharedRig,
+    bus: SharedBus,
+    board: Board,
+    sink: SimSink,
+    io: SimIo,
+    fw: Firmware,
+    profiles: (Settings, Settings),
+    decoder: FrameDecoder,
+    plan: FaultPlan,
+    staged: VecDeque<Staged>,
+    truths: VecDeque<OperationTruth>,
+    finished: Option<FinishStatus>,
+    done: bool,
+    stop_mm: f64,
+    cycles: u32,
+    steps: u64,
+    same_instant: u32,
+    decode_errors: u64,
+    unsafe_after_fault: u64,
+}
+
+impl fmt::Debug for Simulation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Simulation")
+            .field("name", &self.spec.name)
+            .field("now", &self.clock.now())
+            .field("steps", &self.steps)
+            .field("finished", &self.finished)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Simulation {
+    /// Sets up the rig, bus, recorder, board and firmware of `spec`, at time zero.
+    pub fn new(spec: CampaignSpec) -> Result<Simulation, SetupError> {
+        let rc = &spec.rig;
+        if !(rc.stop_mm.is_finite() && rc.stop_mm > 0.0) {
+            return Err(SetupError::Rig("stop_mm"));
+        }
+        if !(rc.force_n.is_finite() && rc.force_n > 0.0) {
+            return Err(SetupError::Rig("force_n"));
+        }
+        if spec
+            .stop_schedule_mm
+            .iter()
+            .any(|h| !(h.is_finite() && *h > 0.0))
+        {
+            return Err(SetupError::Rig("stop_schedule_mm"));
+        }
+        let clock = SimClock::new();
+        let mut rig = Rig::new(spec.rig.clone(), spec.seed);
+        let stop_mm = spec.stop_schedule_mm.first().copied().unwrap_or(rc.stop_mm);
+        rig.set_stop_mm(stop_mm);
+        let rig = SharedRig::new(rig);
+        let address = Address::new(RECORDER_ADDRESS).ok_or(SetupError::Rig("recorder address"))?;
+        let mut bus = SimBus::new(BusTiming::default());
+        bus.attach(Box::new(dl1080_sim::Dl1080::new(address, rig.clone())))
+            .map_err(SetupError::Bus)?;
+        let bus = SharedBus::new(bus);
+        let board = Board::new(rig.clone(), clock.clone());
+        let sink = SimSink::new();
+        let outputs = Outputs::new(
+            board.pin(Line::Solenoid),
+            board.pin(Line::Load),
+            board.pin(Line::ChangeOver),
+            board.pin(Line::Probe),
+        )
+        .map_err(|_| SetupError::Pins)?;
+        let io = Io {
+            outputs,
+            contact: board.contact(),
+            recorder: Dl1080Driver::new(
+                LoggedBus {
+                    bus: bus.clone(),
+                    board: board.clone(),
+                },
+                address,
+            ),
+            force: SimLoadCell::new(rig.clone(), Duration::ZERO),
+            sink: sink.clone(),
+        };
+        let (mech, elec, res) = profiles(rc);
+        let timing = Timing {
+            force_min_n: (rc.force_n * 0.5) as f32,
+            force_max_n: (rc.force_n * 1.5 + 0.5) as f32,
+            ..Timing::default()
+        };
+        let supply = match rc.supply.kind {
+            SupplyKind::Dc => station_core::analysis::SupplyKind::Dc,
+            SupplyKind::Ac => station_core::analysis::SupplyKind::Ac,
+        };
+        let (fw, cycles) = match spec.experiment {
+            ExperimentSpec::Exp1(c) => {
+                let mut setup = Exp1Setup::new(c, mech, elec);
+                setup.electrical_analysis = AnalysisConfig::for_supply(supply);
+                setup.timing = timing;
+                (
+                    Firmware::Exp1(Box::new(
+                        Exp1::new(setup, Instant::ZERO).map_err(SetupError::Config)?,
+                    )),
+                    c.cycles,
+                )
+            }
+            ExperimentSpec::Exp2(c) => {
+                let mut setup = Exp2Setup::new(c, elec, res, spec.seed ^ 0x5EED_F1A5);
+                setup.make_analysis = AnalysisConfig::for_supply(supply);
+                setup.timing = timing;
+                (
+                    Firmware::Exp2(Box::new(
+                        Exp2::new(setup, Instant::ZERO).map_err(SetupError::Config)?,
+                    )),
+                    c.cycles,
+                )
+            }
+        };
+        let plan = FaultPlan::new(&spec.faults);
+        Ok(Simulation {
+            spec,
+            clock,
+            rig,
+            bus,
+            board,
+            sink,
+            io,
+            fw,
+            profiles: (mech, elec),
+            decoder: FrameDecoder::new(),
+            plan,
+            staged: VecDeque::new(),
+            truths: VecDeque::new(),
+            finished: None,
+            done: false,
+            stop_mm,
+            cycles,
+            steps: 0,
+            same_instant: 0,
+            decode_errors: 0,
+            unsafe_after_fault: 0,
+        })
+    }
+
+    /// The campaign.
+    pub fn spec(&self) -> &CampaignSpec {
+        &self.spec
+    }
+
+    /// Virtual time now.
+    pub fn now(&self) -> Instant {
+        self.clock.now()
+    }
+
+    /// Operations done and planned.
+    pub fn progress(&self) -> Progress {
+        let (ops_done, ops_total) = self.fw.progress();
+        Progress {
+            ops_done,
+            ops_total,
+        }
+    }
+
+    /// Read access to the rig (truth, statistics).
+    pub fn rig(&self) -> std::cell::Ref<'_, Rig> {
+        self.rig.0.borrow()
+    }
+
+    /// The simulated board (port state, event log).
+    pub fn board(&self) -> &Board {
+        &self.board
+    }
+
+    /// The simulated bus (statistics, devices).
+    pub fn bus(&self) -> &SharedBus {
+        &self.bus
+    }
+
+    /// The interlock counters (all zero in a correct campaign).
+    pub fn interlocks(&self) -> Interlocks {
+        Interlocks {
+            rig: self.rig.0.borrow().relay_switched_under_load(),
+            port: self.board.relay_changes_under_load(),
+            refused: self.io.outputs.refused_changes(),
+            unsafe_after_fault: self.unsafe_after_fault,
+        }
+    }
+
+    /// Loop steps (firmware polls) so far.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Operations the firmware recorded so far (each one's record reaches [`Simulation::next_event`]).
+    pub fn recorded_by_firmware(&self) -> u32 {
+        self.fw.recorded()
+    }
+
+    /// Frames the host decoder could not decode (zero unless something is broken).
+    pub fn decode_errors(&self) -> u64 {
+        self.decode_errors
+    }
+
+    /// How the campaign ended, once it has.
+    pub fn finish_status(&self) -> Option<FinishStatus> {
+        self.finished
+    }
+
+    /// Presses the operator stop now (takes effect at the next step).
+    pub fn stop(&mut self) {
+        self.fw.stop();
+    }
+
+    /// Runs virtual time until there is an event to report; `None` once the campaign has ended and
+    /// every event has been handed out.
+    pub fn next_event(&mut self) -> Option<SimEvent> {
+        loop {
+            if let Some(front) = self.staged.front() {
+                if front.wait.is_none() {
+                    return self.staged.pop_front().map(|s| s.ev);
+                }
+            }
+            if self.done {
+                return None;
+            }
+            if let Some(status) = self.finished {
+                // Release whatever still waits for a truth that will not come, then the end.
+                for s in self.staged.iter_mut() {
+                    s.wait = None;
+                }
+                self.staged.push_back(Staged {
+                    ev: SimEvent::Finished(status),
+                    wait: None,
+                });
+                self.done = true;
+                continue;
+            }
+            self.step();
+        }
+    }
+
+    fn step(&mut self) {
+        self.steps += 1;
+        let now = self.clock.now();
+        let Some(fw_at) = self.fw.poll_at() else {
+            // The firmware reports its end through `poll`; a machine without a wake has ended.
+            self.finished.get_or_insert(FinishStatus::Completed);
+            return;
+        };
+        let rig_at = self.rig.0.borrow().next_event(now);
+        let bus_at = self.bus.borrow().next_event().filter(|t| *t > now);
+        let mut t = [Some(fw_at), rig_at, bus_at]
+            .into_iter()
+            .flatten()
+            .min()
+            .unwrap_or(fw_at)
+            .max(now);
+        if t == now {
+            self.same_instant += 1;
+            if self.same_instant > 10_000 {
+                // A peripheral that keeps asking for "now": move on by a microsecond.
+                t = now + Duration::from_micros(1);
+                self.same_instant = 0;
+            }
+        } else {
+            self.same_instant = 0;
+        }
+        self.clock.advance_to(t);
+        self.bus.borrow_mut().advance(t);
+        self.rig.0.borrow_mut().advance(t);
+        self.apply_stop_schedule();
+        let load_on = self.board.outputs().load;
+        for action in self.plan.due(self.fw.op(), load_on) {
+            self.apply(action);
+        }
+        let r = self.fw.poll(t, &mut self.io);
+        if self.fw.fault().is_some() {
+            let o = self.board.outputs();
+            if o.solenoid || o.load || o.changeover || o.probe {
+                self.unsafe_after_fault += 1;
+            }
+        }
+        if let Some(truth) = self.rig.0.borrow_mut().take_truth() {
+            self.truths.push_back(truth);
+        }
+        self.collect_records();
+        self.match_truths();
+        match r {
+            Ok(Wake::Finished) => self.finished = Some(FinishStatus::Completed),
+            Err(f) => self.finished = Some(FinishStatus::Stopped(f)),
+            Ok(Wake::At(_)) => {}
+        }
+        if self.finished.is_some() {
+            self.collect_records();
+        }
+    }
+
+    fn apply_stop_schedule(&mut self) {
+        let n = self.spec.stop_schedule_mm.len();
+        if n < 2 {
+            return;
+        }
+        let cycle = self.fw.cycle().clamp(1, self.cycles.max(1));
+        let block = ((cycle as u64 - 1) * n as u64 / self.cycles.max(1) as u64) as usize;
+        let h = self.spec.stop_schedule_mm[block.min(n - 1)];
+        if h != self.stop_mm {
+            self.stop_mm = h;
+            self.rig.0.borrow_mut().set_stop_mm(h);
+        }
+    }
+
+    fn apply(&mut self, action: Action) {
+        match action {
+            Action::Stick(line) => self.board.stick(line, true),
+            Action::Weld => self.rig.0.borrow_mut().inject_weld(true),
+            Action::FailSolenoid => self.rig.0.borrow_mut().inject_solenoid_failure(true),
+            Action::SilenceRecorder => {
+                if let Some(address) = Address::new(RECORDER_ADDRESS) {
+                    if let Some(d) = self
+                        .bus
+                        .borrow_mut()
+                        .device_mut::<dl1080_sim::Dl1080<SharedRig>>(address)
+                    {
+                        d.set_silent(true);
+                    }
+                }
+            }
+            Action::BusErrors(n) => self.bus.borrow_mut().fail_next_transfers(n),
+            Action::Stop => self.fw.stop(),
+        }
+    }
+
+    fn trace(&self, record: &OperationRecord) -> Option<Trace> {
+        if !self.spec.trace_ops.contains(&record.op) {
+            return None;
+        }
+        let settings = match record.kind {
+            station_core::record::OpKind::Mechanical => &self.profiles.0,
+            _ => &self.profiles.1,
+        };
+        let p = &self.spec.rig.params.circuit;
+        let [ch1, ch2] = self.fw.stores();
+        Some(Trace {
+            sample_period_s: settings.sample_period.as_secs_f64(),
+            pretrigger: settings.pretrigger_samples as usize,
+            volts: ch1
+                .iter()
+                .map(|c| (settings.volts(Channel::One, *c) as f64 / p.divider) as f32)
+                .collect(),
+            amps: ch2
+                .iter()
+                .map(|c| (settings.volts(Channel::Two, *c) as f64 / p.shunt_ohm) as f32)
+                .collect(),
+        })
+    }
+
+    fn collect_records(&mut self) {
+        let bytes = self.sink.take_bytes();
+        if bytes.is_empty() {
+            return;
+        }
+        self.decoder.feed(&bytes);
+        while let Some(r) = self.decoder.next_record() {
+            let rec = match r {
+                Ok(rec) => rec,
+                Err(_) => {
+                    self.decode_errors += 1;
+                    continue;
+                }
+            };
+            let staged = match rec {
+                Record::Operation(record) => {
+                    let trace = self.trace(&record);
+                    Staged {
+                        ev: SimEvent::Operation {
+                            record,
+                            truth: None,
+                            stop_mm: self.stop_mm,
+                            trace,
+                        },
+                        wait: Some(record.op),
+                    }
+                }
+                Record::Cycle(c) => Staged {
+                    ev: SimEvent::Cycle(c),
+                    wait: None,
+                },
+                Record::Resistance(r) => Staged {
+                    ev: SimEvent::Resistance(r),
+                    wait: None,
+                },
+                Record::Fault(f) => Staged {
+                    ev: SimEvent::Fault(f),
+                    wait: None,
+                },
+                Record::CampaignEnd(_) => continue,
+            };
+            self.staged.push_back(staged);
+        }
+    }
+
+    /// Pairs waiting operation events with the rig's truths (by operation number); an operation
+    /// whose make the rig has moved past without a truth is released without one.
+    fn match_truths(&mut self) {
+        let rig_ops = self.rig.0.borrow().operations();
+        for s in self.staged.iter_mut() {
+            let Some(op) = s.wait else { continue };
+            while self.truths.front().is_some_and(|t| t.op < op as u64) {
+                self.truths.pop_front();
+            }
+            if self.truths.front().is_some_and(|t| t.op == op as u64) {
+                if let SimEvent::Operation { truth, stop_mm, .. } = &mut s.ev {
+                    let t = self.truths.pop_front();
+                    if let Some(t) = &t {
+                        *stop_mm = t.stop_mm;
+                    }
+                    *truth = t;
+                }
+                s.wait = None;
+            } else if rig_ops > op as u64 || self.fw.op() > op {
+                s.wait = None;
+            }
+        }
+    }
+}
