@@ -48,12 +48,18 @@
 pub mod arc;
 pub mod calibration;
 pub mod circuit;
+pub mod clock;
 pub mod event;
+pub mod faults;
+pub mod load_cell;
 pub mod measurement;
 pub mod mechanics;
 pub mod params;
+pub mod pins;
 pub mod resistance;
 pub mod rig;
+pub mod runner;
+pub mod sink;
 pub mod surface;
 
 pub use circuit::{CircuitKind, SupplyConfig, SupplyKind};
