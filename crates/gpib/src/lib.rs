@@ -24,6 +24,7 @@
 pub use station_time::{Duration, Instant};
 
 pub mod bitbang;
+mod opkey;
 #[cfg(feature = "sim")]
 pub mod sim;
 

@@ -3,6 +3,7 @@
 //! See the [module docs](super) for an example and the contract.
 
 use super::device::{Device, InterfaceEvent};
+use crate::opkey::OpKey;
 use crate::{
     Address, Completion, Controller, Duration, ErrorKind, ErrorType, Instant, Operation, ReadDone,
     ReadEnd, Terminator,
@@ -94,59 +95,6 @@ pub struct BusStats {
     pub busy: Duration,
     /// Operations that ended in an error.
     pub errors: u64,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum OpKey {
-    Ifc,
-    Ren(bool),
-    Write {
-        to: Address,
-        ptr: usize,
-        len: usize,
-        eoi: bool,
-    },
-    Read {
-        from: Address,
-        ptr: usize,
-        len: usize,
-        until: Terminator,
-    },
-    Poll(Address),
-    Clear(Option<Address>),
-    Trigger {
-        ptr: usize,
-        len: usize,
-    },
-    Srq,
-}
-
-impl OpKey {
-    fn of(op: &Operation<'_>) -> OpKey {
-        match op {
-            Operation::InterfaceClear => OpKey::Ifc,
-            Operation::RemoteEnable(on) => OpKey::Ren(*on),
-            Operation::Write { to, data, eoi } => OpKey::Write {
-                to: *to,
-                ptr: data.as_ptr() as usize,
-                len: data.len(),
-                eoi: *eoi,
-            },
-            Operation::Read { from, buf, until } => OpKey::Read {
-                from: *from,
-                ptr: buf.as_ptr() as usize,
-                len: buf.len(),
-                until: *until,
-            },
-            Operation::SerialPoll { of } => OpKey::Poll(*of),
-            Operation::DeviceClear(a) => OpKey::Clear(*a),
-            Operation::Trigger(list) => OpKey::Trigger {
-                ptr: list.as_ptr() as usize,
-                len: list.len(),
-            },
-            Operation::SrqState => OpKey::Srq,
-        }
-    }
 }
 
 #[derive(Debug)]

@@ -7,6 +7,8 @@
 //!   the message level. Bytes are moved in bulk and the bus time is charged arithmetically
 //!   ([`BusTiming`]: per command byte, per data byte, per operation), so a simulated campaign's clock
 //!   includes the transfer time without per-byte events.
+//! - [`lines`]: the 16 lines themselves, with every attached device running the IEEE-488.1 acceptor
+//!   and source handshakes, to test [`crate::bitbang::BitBang`] through its real handshake.
 //! - [`SharedBus`]: a cloneable `Rc<RefCell<SimBus>>` handle that also implements the controller, so a
 //!   firmware driver can own "its" controller while the host loop advances the same bus.
 //!
@@ -48,6 +50,7 @@
 
 mod bus;
 mod device;
+pub mod lines;
 
 pub use bus::{AttachError, BusStats, BusTiming, SharedBus, SimBus, MAX_DEVICES};
 pub use device::{Device, EchoDevice, InterfaceEvent, Talked};
