@@ -132,7 +132,7 @@ impl MakeEvent {
             restitution_factor: surface.restitution_factor(cp, temp),
             impact_duration_factor: surface.impact_duration_factor(cp),
             arc_force_n_per_a: cp.arc.arc_force_n_per_a,
-            weld_velocity_loss_per_a: cp.arc.weld_velocity_loss_per_a,
+            weld_energy_j_per_a: cp.arc.weld_energy_j_per_a,
             melt_energy_j: cp.arc.melt_energy_j,
             arc_voltage_v: cp.arc.min_arc_voltage_v,
         };

@@ -10,10 +10,12 @@
 //!
 //! **Impact.** Each impact with approach velocity `w` keeps the contacts closed for
 //! `t_i = t_0 (w / w_0)^-q (1 + g R)` (support compliance, Hertz exponent) and returns them apart at
-//! `v = sqrt((e w)^2 - v_a^2)` with the restitution `e = min(e_max, e_0 (w / w_0)^-p) * S * (1 + noise)`
+//! `v = sqrt((e w)^2 - v_a^2)` with the restitution
+//! `e = min(e_max, e_0 (w / w_0)^-p (F / F_0)^s) * S * (1 + noise)`
 //! (`S` from the surface state, `v_a` the adhesion of the cold-welded spots). With an arc the bounce
-//! flight feels the arc's repulsion, and a re-closure onto a spot the previous arc melted loses the
-//! impulse to tear the molten bridge (`v -= kappa_w I`).
+//! flight feels the arc's repulsion, and a re-closure onto a spot the previous arc melted spends the
+//! work to tear the molten bridge apart at the next parting:
+//! `v = sqrt((e w)^2 - v_a^2 - 2 kappa_w I / M_b)` (bridge energy proportional to the arc current).
 //!
 //! **Bounce flight.** Free flight under the return force: the tip (mass `M_b`) decelerates at
 //! `(F - F_arc) / M_b`. The fixed contact's support is a damped oscillator (frequency `f_s`, decay
@@ -86,11 +88,15 @@ pub fn fall(arm: &ArmParams, gap_m: f64, force_n: f64) -> Fall {
     }
 }
 
-/// Restitution of an impact at approach velocity `w` (before the surface factor and noise).
-pub fn restitution(p: &ImpactParams, w: f64) -> f64 {
+/// Restitution of an impact at approach velocity `w` under static force `force_n` (before the
+/// surface factor and noise).
+pub fn restitution(p: &ImpactParams, w: f64, force_n: f64) -> f64 {
     let w = w.max(1e-6);
-    (p.restitution_ref * (w / p.restitution_ref_velocity_m_s).powf(-p.restitution_exponent))
-        .min(p.restitution_max)
+    let f = (force_n / p.restitution_ref_force_n.max(1e-6)).max(1e-3);
+    (p.restitution_ref
+        * (w / p.restitution_ref_velocity_m_s).powf(-p.restitution_exponent)
+        * f.powf(p.restitution_force_exponent))
+    .min(p.restitution_max)
 }
 
 /// Closed duration of an impact at approach velocity `w` on a smooth surface, s.
@@ -158,8 +164,8 @@ pub struct BounceInput {
     pub impact_duration_factor: f64,
     /// Arc force per ampere, N/A.
     pub arc_force_n_per_a: f64,
-    /// Weld velocity loss per ampere, m/s/A.
-    pub weld_velocity_loss_per_a: f64,
+    /// Energy to tear a molten bridge per ampere of the melting arc's current, J/A.
+    pub weld_energy_j_per_a: f64,
     /// Energy to leave a molten spot, J, and the arc voltage used for that estimate, V.
     pub melt_energy_j: f64,
     /// Minimum arc voltage, V.
@@ -245,6 +251,7 @@ pub fn bounce_train(
     let mut t = 0.0; // current impact onset
     let mut w = inp.impact_velocity_m_s.max(1e-6);
     let mut weld_loss = 0.0;
+    let mut welded = false;
     let max_imp = p.max_impacts.min(draws.restitution.len()).max(1);
     for k in 0..max_imp {
         let closed = impact_duration(p, w) * inp.impact_duration_factor.max(0.1);
@@ -254,17 +261,14 @@ pub fn bounce_train(
         } else {
             p.later_impact_scatter
         };
-        let e =
-            (restitution(p, w) * inp.restitution_factor * (1.0 + scatter * draws.restitution[k]))
-                .clamp(0.0, 0.98);
+        let e = (restitution(p, w, inp.force_n)
+            * inp.restitution_factor
+            * (1.0 + scatter * draws.restitution[k]))
+            .clamp(0.0, 0.98);
         let ew = e * w;
         let va = p.adhesion_velocity_m_s;
-        let mut v_rel = if ew > va {
-            (ew * ew - va * va).sqrt()
-        } else {
-            0.0
-        };
-        v_rel -= weld_loss;
+        let v2 = ew * ew - va * va - weld_loss;
+        let v_rel = if v2 > 0.0 { v2.sqrt() } else { 0.0 };
         if v_rel <= 0.0 {
             out.final_close_s = t;
             break;
@@ -321,10 +325,12 @@ pub fn bounce_train(
             closing_velocity_m_s: w_next,
             arc_current_a: drive.current_a,
         });
-        // A re-closure onto a spot this bounce's arc melted tears a molten bridge at the next parting.
+        // A re-closure onto the spot an arc melted tears a molten bridge at the next parting (once per
+        // make: the later arcs burn on the already torn, solidifying spot).
         let arc_energy = inp.arc_voltage_v * drive.current_a * flight;
-        weld_loss = if drive.current_a > 0.0 && arc_energy >= inp.melt_energy_j {
-            inp.weld_velocity_loss_per_a * drive.current_a
+        weld_loss = if !welded && drive.current_a > 0.0 && arc_energy >= inp.melt_energy_j {
+            welded = true;
+            2.0 * inp.weld_energy_j_per_a * drive.current_a / m_b
         } else {
             0.0
         };
@@ -348,7 +354,7 @@ mod tests {
             restitution_factor: 1.0,
             impact_duration_factor: 1.0,
             arc_force_n_per_a: 0.0,
-            weld_velocity_loss_per_a: 0.0,
+            weld_energy_j_per_a: 0.0,
             melt_energy_j: 1.0,
             arc_voltage_v: 14.0,
         }
@@ -393,8 +399,8 @@ mod tests {
     #[test]
     fn restitution_falls_with_velocity() {
         let p = ModelParams::default().rivet.impact;
-        assert!(restitution(&p, 0.2) > restitution(&p, 0.5));
-        assert!(restitution(&p, 1e-4) <= p.restitution_max);
+        assert!(restitution(&p, 0.2, 1.4) > restitution(&p, 0.5, 1.4));
+        assert!(restitution(&p, 1e-4, 1.4) <= p.restitution_max);
     }
 
     #[test]

@@ -73,6 +73,12 @@ pub struct ImpactParams {
     /// Exponent of the velocity dependence `e ~ w^-p` (elastic-plastic impact; Johnson gives 1/4 for a
     /// fully plastic sphere). Fitted to T1 over Table 5.1 + Table 5.3 (u from 0.21 to 0.59 m/s).
     pub restitution_exponent: f64,
+    /// Reference static force of `restitution_ref`, N.
+    pub restitution_ref_force_n: f64,
+    /// Exponent of an empirical preload dependence `e ~ (F / F_ref)^s`: the more heavily sprung arm
+    /// keeps more of the impact in its elastic range. Fitted to film 1 (2.7 N) against films 2, 3, 5
+    /// (1.4 N), whose first bounces need a higher restitution at 2.7 N than velocity alone gives.
+    pub restitution_force_exponent: f64,
     /// Upper bound of the restitution at very low velocity (elastic limit with internal losses).
     pub restitution_max: f64,
     /// Adhesion "velocity": the rebound keeps `sqrt((e w)^2 - v_a^2)`, i.e. the work `M v_a^2 / 2` to
@@ -145,10 +151,11 @@ pub struct ArcParams {
     /// Repulsive force of the arc (vapour pressure, electrodynamic blow-off) per ampere of arc current,
     /// N/A: lengthens the arcing first bounce. Fitted to K1 = +66 us (12 A, mode 1, fig 5.13).
     pub arc_force_n_per_a: f64,
-    /// Velocity lost per ampere of arc current when the contacts re-close on the spot the previous
-    /// bounce's arc melted and tear the molten bridge apart, m/s per A. Fitted to
-    /// T'_e = T'_m - 0.3 ms at 12 A (fig 5.15/5.16) and T'_e of Table 5.3.
-    pub weld_velocity_loss_per_a: f64,
+    /// Work to tear the molten bridge per ampere of arc current, J/A: when the contacts re-close on
+    /// the spot the previous bounce's arc melted (the dynamic weld of Erk and Finke), the next parting
+    /// spends `kappa_w I` of the rebound energy. Fitted to T'_e = T'_m - 0.3 ms at 12 A (fig 5.15/5.16)
+    /// and T'_e of Table 5.3; it predicts the cut at other currents.
+    pub weld_energy_j_per_a: f64,
     /// Arc energy a bounce must dissipate to leave a molten spot, J.
     pub melt_energy_j: f64,
     /// Probability of a pre-strike arc before the first touch of a loaded make (5.2.3).
@@ -266,20 +273,22 @@ impl ImpactParams {
     fn rivet() -> Self {
         ImpactParams {
             tip_mass_kg: 0.027,
-            restitution_ref: 0.33,
+            restitution_ref: 0.36,
             restitution_ref_velocity_m_s: 0.3,
-            restitution_exponent: 0.44,
-            restitution_max: 0.75,
-            adhesion_velocity_m_s: 0.030,
+            restitution_exponent: 0.5,
+            restitution_ref_force_n: 1.4,
+            restitution_force_exponent: 0.2,
+            restitution_max: 0.55,
+            adhesion_velocity_m_s: 0.03,
             first_impact_scatter: 0.025,
-            later_impact_scatter: 0.08,
+            later_impact_scatter: 0.15,
             impact_duration_ref_s: 0.73e-3,
             impact_duration_exponent: 0.2,
             min_interval_s: 2e-6,
             support_frequency_hz: 3000.0,
-            support_frequency_jitter: 0.02,
+            support_frequency_jitter: 0.08,
             support_decay_per_s: 800.0,
-            support_mass_ratio: 0.1,
+            support_mass_ratio: 0.15,
             max_impacts: 24,
         }
     }
@@ -325,8 +334,8 @@ impl ArcParams {
             arc_voltage_per_m: 18.4e3,
             min_arc_current_a: 0.4,
             arc_force_n_per_a: 0.004,
-            weld_velocity_loss_per_a: 0.00105,
-            melt_energy_j: 0.01,
+            weld_energy_j_per_a: 6.0e-7,
+            melt_energy_j: 0.15,
             prestrike_probability: 0.3,
             prestrike_max_s: 8e-6,
             prestrike_min_voltage_v: 50.0,

@@ -1,0 +1,144 @@
+//! Calibration explorer (ignored by default): prints every calibration figure for a parameter set.
+//!
+//! `RIG_PARAMS_JSON=/path/params.json cargo test -p hal-sim --test model_sweep -- --ignored --nocapture`
+//! loads a `ModelParams` (serde JSON) instead of the calibrated defaults; used to fit the defaults.
+
+use hal_sim::calibration::{mean, Harness, OpKind};
+use hal_sim::{ContactKind, ModelParams, RigConfig, SupplyConfig};
+
+fn params() -> ModelParams {
+    match std::env::var("RIG_PARAMS_JSON") {
+        Ok(path) => serde_json::from_str(&std::fs::read_to_string(path).expect("read params"))
+            .expect("parse params"),
+        Err(_) => ModelParams::default(),
+    }
+}
+
+fn cfg(p: &ModelParams, kind: ContactKind, h: f64, f: f64, i: f64) -> RigConfig {
+    RigConfig {
+        contacts: kind,
+        stop_mm: h,
+        force_n: f,
+        supply: SupplyConfig::dc(120.0, i),
+        params: p.clone(),
+    }
+}
+
+#[test]
+#[ignore]
+fn print_calibration_figures() {
+    let p = params();
+    if let Ok(path) = std::env::var("RIG_DUMP_JSON") {
+        std::fs::write(path, serde_json::to_string_pretty(&p).expect("json")).expect("write");
+        return;
+    }
+    // Table 5.1
+    let films = [
+        (20.0, 3.0, 2.7, 3.488, &[(OpKind::Electrical, 5)][..]),
+        (20.0, 3.0, 1.4, 4.87, &[(OpKind::Electrical, 5)][..]),
+        (
+            20.0,
+            3.0,
+            1.4,
+            5.376,
+            &[(OpKind::Electrical, 5), (OpKind::Mechanical, 3)][..],
+        ),
+        (0.0, 3.5, 1.4, 5.429, &[(OpKind::Mechanical, 5)][..]),
+        (30.0, 2.0, 1.4, 4.326, &[(OpKind::Electrical, 5)][..]),
+    ];
+    let mut line = String::from("T1err%:");
+    for (i, h, f, t1, hist) in films {
+        let mut v = vec![];
+        for rep in 0..4 {
+            let mut hs = Harness::new(
+                cfg(&p, ContactKind::Rivet, h, f, f64::max(i, 1.0)),
+                900 + rep,
+            );
+            for _ in 0..40 {
+                hs.op(OpKind::Mechanical);
+            }
+            for (k, n) in hist {
+                for _ in 0..*n {
+                    hs.op(*k);
+                }
+            }
+            let k = if i > 0.0 {
+                OpKind::Electrical
+            } else {
+                OpKind::Mechanical
+            };
+            v.push(hs.op(k).true_first_bounce_ms);
+        }
+        line += &format!(" {:+.0}", (mean(&v) / t1 - 1.0) * 100.0);
+    }
+    println!("{line}");
+    // Table 5.3 and the subsequent-bounce relation, mode 2, rivets, F 2.7, 12 A.
+    for h in [0.4, 0.6, 0.75, 1.0, 1.5, 2.0] {
+        let mut hs = Harness::new(cfg(&p, ContactKind::Rivet, h, 2.7, 12.0), 53);
+        for _ in 0..40 {
+            hs.op(OpKind::Mechanical);
+        }
+        let (mut tm, mut mb1, mut tpm, mut te, mut eb1, mut tpe) =
+            (vec![], vec![], vec![], vec![], vec![], vec![]);
+        for c in 0..32 {
+            let m: Vec<_> = (0..5).map(|_| hs.op(OpKind::Mechanical)).collect();
+            let e: Vec<_> = (0..5).map(|_| hs.op(OpKind::Electrical)).collect();
+            if c < 2 {
+                continue;
+            }
+            for t in &m {
+                tm.push(t.true_total_bounce_ms);
+                mb1.push(t.true_first_bounce_ms);
+                tpm.push(t.true_subsequent_bounce_ms);
+            }
+            for t in &e {
+                te.push(t.true_total_bounce_ms);
+                eb1.push(t.true_first_bounce_ms);
+                tpe.push(t.true_subsequent_bounce_ms);
+            }
+        }
+        let (a, b) = (mean(&tpm), mean(&tpe));
+        let nb = |v: &Vec<f64>| v.iter().filter(|x| **x > 0.0).count() as f64 / v.len() as f64;
+        println!(
+            "   frac with subsequent: mech {:.2} elec {:.2}",
+            nb(&tpm),
+            nb(&tpe)
+        );
+        println!(
+            "h {h:.2}: Tm {:.3} mb1 {:.3} T'm {a:.3} | Te {:.3} eb1 {:.3} T'e {b:.3} | target T'e {:.3} (d {:+.3}) K1 {:+.3}",
+            mean(&tm),
+            mean(&mb1),
+            mean(&te),
+            mean(&eb1),
+            (a - 0.3).max(0.0),
+            b - (a - 0.3).max(0.0),
+            mean(&eb1) - mean(&mb1)
+        );
+    }
+    // Mode 1 K1.
+    let mut hs = Harness::new(cfg(&p, ContactKind::Pivot, 1.0, 2.7, 12.0), 11);
+    for _ in 0..40 {
+        hs.op(OpKind::Mechanical);
+    }
+    let mut k1 = vec![];
+    for _ in 0..60 {
+        let m = hs.op(OpKind::Mechanical);
+        let e = hs.op(OpKind::Electrical);
+        k1.push(e.true_first_bounce_ms - m.true_first_bounce_ms);
+    }
+    println!("mode 1 pivot K1 {:+.3} ms", mean(&k1));
+    for kind in [ContactKind::Rivet, ContactKind::Pivot] {
+        let mut c = cfg(&p, kind, 0.5, 1.4, 16.0);
+        c.supply = SupplyConfig::ac(200.0, 16.0, 50.0);
+        let mut hs = Harness::new(c, 21);
+        hs.cooldown = station_time::Duration::from_millis(1_237);
+        let v: Vec<f64> = (0..300)
+            .map(|_| hs.op(OpKind::Electrical).true_total_bounce_ms)
+            .collect();
+        let mut hs = Harness::new(cfg(&p, kind, 1.0, 2.7, 16.0), 22);
+        let m: Vec<f64> = (0..300)
+            .map(|_| hs.op(OpKind::Mechanical).true_total_bounce_ms)
+            .collect();
+        println!("{kind:?}: a.c. h0.5 F1.4 mean T_e {:.3} ms (thesis rivet 2.13, pivot 1.52); mech h1 F2.7 T_m {:.3}", mean(&v[50..]), mean(&m[50..]));
+    }
+}
