@@ -55,6 +55,12 @@ impl Linear {
     }
 }
 
+/// `|x|` (clears the sign bit; inlined, unlike a call into `libm`).
+#[inline]
+pub(crate) fn abs(x: f32) -> f32 {
+    f32::from_bits(x.to_bits() & 0x7fff_ffff)
+}
+
 /// A code relative to mid-scale: -128..=127.
 pub(crate) const fn centred(code: u8) -> i32 {
     code as i32 - ZERO_CODE as i32
@@ -65,7 +71,7 @@ pub(crate) const fn centred(code: u8) -> i32 {
 pub(crate) fn class_table(lin: &Linear, open_above: f32, closed_below: f32) -> [u8; 256] {
     let mut t = [BAND; 256];
     for (code, slot) in t.iter_mut().enumerate() {
-        let v = libm::fabsf(lin.value_f32(code as u8));
+        let v = abs(lin.value_f32(code as u8));
         *slot = if v > open_above {
             OPEN
         } else if v < closed_below {
@@ -81,7 +87,7 @@ pub(crate) fn class_table(lin: &Linear, open_above: f32, closed_below: f32) -> [
 pub(crate) fn above_table(lin: &Linear, min: f32) -> [bool; 256] {
     let mut t = [false; 256];
     for (code, slot) in t.iter_mut().enumerate() {
-        *slot = libm::fabsf(lin.value_f32(code as u8)) > min;
+        *slot = abs(lin.value_f32(code as u8)) > min;
     }
     t
 }
@@ -90,7 +96,7 @@ pub(crate) fn above_table(lin: &Linear, min: f32) -> [bool; 256] {
 pub(crate) fn abs_table(lin: &Linear) -> [f32; 256] {
     let mut t = [0.0; 256];
     for (code, slot) in t.iter_mut().enumerate() {
-        *slot = libm::fabsf(lin.value_f32(code as u8));
+        *slot = abs(lin.value_f32(code as u8));
     }
     t
 }

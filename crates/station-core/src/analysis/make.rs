@@ -9,9 +9,6 @@ use super::{
 use crate::recorder::{Channel, Settings, SAMPLES};
 use crate::time::Duration;
 
-/// Open intervals remembered for the minimum arc voltage (later ones are left out of it).
-const VMIN_INTERVALS: usize = 64;
-
 /// Analyses one make transient with the default interval capacity ([`DEFAULT_INTERVALS`]).
 ///
 /// `ch1` is channel 1's raw store (contact voltage through the divider), `ch2` channel 2's (load
@@ -99,7 +96,19 @@ pub fn analyse_make_n<const N: usize>(
 
     let mut out = MakeAnalysis::<N>::empty(OpStatus::Ok);
     let mut arc = ArcSums::default();
-    let mut open_spans: heapless::Vec<(u16, u16), VMIN_INTERVALS> = heapless::Vec::new();
+    // V_min: how often each ch1 code occurs in the arc, `skip` samples in from both ends of each
+    // bounce (counted from `interior_from` on, the last `skip` taken back when the bounce ends)
+    let skip = samples_in(cfg.arc_edge_skip, period);
+    let mut hist = [0u16; 256];
+    let mut interior_from = usize::MAX; // no V_min before the first impact (pre-strike arc)
+    let untail = |hist: &mut [u16; 256], from: usize, to: usize| {
+        for j in to.saturating_sub(skip).max(from)..to {
+            if flows[ch2[j] as usize] {
+                let h = &mut hist[ch1[j] as usize];
+                *h = h.saturating_sub(1);
+            }
+        }
+    };
     let mut open = true;
     let mut first_impact: Option<usize> = None;
     let mut last_edge = 0usize;
@@ -110,48 +119,69 @@ pub fn analyse_make_n<const N: usize>(
         }
     };
 
+    // Two tight scans alternate: while open, look for the next CLOSED sample (summing the arc);
+    // while closed, look for the next OPEN sample or the settle time.
     let mut k = 0usize;
     while k < SAMPLES {
-        let c = class[ch1[k] as usize];
         if open {
-            if c == CLOSED {
-                if zero_window > 0 {
-                    // a.c.: a short dip through zero without current is the supply voltage crossing
-                    // zero across the open contact, not a closure.
-                    let mut j = k;
-                    let mut current = false;
-                    while j < SAMPLES && j - k < zero_window && class[ch1[j] as usize] != OPEN {
-                        current |= flows[ch2[j] as usize];
-                        j += 1;
-                    }
-                    if !current && j < SAMPLES && class[ch1[j] as usize] == OPEN {
-                        k = j;
-                        continue;
+            while k < SAMPLES {
+                let (c1, c2) = (ch1[k], ch2[k]);
+                if class[c1 as usize] == CLOSED {
+                    break;
+                }
+                if flows[c2 as usize] {
+                    arc.add(c1, c2);
+                    if k >= interior_from {
+                        hist[c1 as usize] += 1;
                     }
                 }
-                open = false;
-                match first_impact {
-                    None => first_impact = Some(k),
-                    Some(_) => {
-                        let d = dur(k - last_edge);
-                        out.total_bounce += d;
-                        push(&mut out, d);
-                        // a full span is only left out of V_min, never an error
-                        let _ = open_spans.push((last_edge as u16, k as u16));
-                    }
-                }
-                last_edge = k;
-            } else if flows[ch2[k] as usize] {
-                arc.add(ch1[k], ch2[k]);
+                k += 1;
             }
-        } else if k - last_edge >= settle {
-            final_close = Some(last_edge);
-            break;
-        } else if c == OPEN {
+            if k == SAMPLES {
+                break;
+            }
+            if zero_window > 0 {
+                // a.c.: a short dip through zero without current is the supply voltage crossing
+                // zero across the open contact, not a closure.
+                let mut j = k;
+                let mut current = false;
+                while j < SAMPLES && j - k < zero_window && class[ch1[j] as usize] != OPEN {
+                    current |= flows[ch2[j] as usize];
+                    j += 1;
+                }
+                if !current && j < SAMPLES && class[ch1[j] as usize] == OPEN {
+                    k = j;
+                    continue;
+                }
+            }
+            open = false;
+            match first_impact {
+                None => first_impact = Some(k),
+                Some(_) => {
+                    let d = dur(k - last_edge);
+                    out.total_bounce += d;
+                    push(&mut out, d);
+                    untail(&mut hist, interior_from, k);
+                }
+            }
+            last_edge = k;
+        } else {
+            let limit = last_edge.saturating_add(settle).min(SAMPLES);
+            while k < limit && class[ch1[k] as usize] != OPEN {
+                k += 1;
+            }
+            if k == SAMPLES {
+                break;
+            }
+            if k == limit {
+                final_close = Some(last_edge);
+                break;
+            }
             open = true;
             out.bounces = out.bounces.saturating_add(1);
             push(&mut out, dur(k - last_edge));
             last_edge = k;
+            interior_from = k + skip;
             if flows[ch2[k] as usize] {
                 arc.add(ch1[k], ch2[k]);
             }
@@ -182,7 +212,7 @@ pub fn analyse_make_n<const N: usize>(
             let d = dur(SAMPLES - last_edge);
             out.total_bounce += d;
             push(&mut out, d);
-            let _ = open_spans.push((last_edge as u16, SAMPLES as u16));
+            untail(&mut hist, interior_from, SAMPLES);
             out.duration = dur(SAMPLES - t1);
             out.status = if flows[ch2[SAMPLES - 1] as usize] {
                 OpStatus::ArcBeyondRecord
@@ -192,14 +222,7 @@ pub fn analyse_make_n<const N: usize>(
         }
     }
     out.subsequent_bounce = out.total_bounce - out.first_bounce();
-    out.vmin_v = min_arc_voltage(
-        ch1,
-        ch2,
-        &vlin,
-        &flows,
-        &open_spans,
-        samples_in(cfg.arc_edge_skip, period),
-    );
+    out.vmin_v = min_arc_voltage(&hist, &vlin);
     Ok(finish_arc(out, &arc, &vlin, &ilin, period))
 }
 
@@ -241,28 +264,15 @@ fn closed_current(
     i as f32
 }
 
-/// Lowest `|v|` over the arc samples of the open spans, `skip` samples in from either end.
-fn min_arc_voltage(
-    ch1: &[u8; SAMPLES],
-    ch2: &[u8; SAMPLES],
-    vlin: &Linear,
-    flows: &[bool; 256],
-    spans: &[(u16, u16)],
-    skip: usize,
-) -> Option<f32> {
-    let absv = abs_table(vlin);
-    let mut vmin: Option<f32> = None;
-    for &(a, b) in spans {
-        let (a, b) = (a as usize + skip, (b as usize).saturating_sub(skip));
-        if a >= b {
-            continue;
-        }
-        for (&c1, &c2) in ch1[a..b].iter().zip(&ch2[a..b]) {
-            if flows[c2 as usize] {
-                let v = absv[c1 as usize];
-                vmin = Some(vmin.map_or(v, |m| m.min(v)));
-            }
-        }
+/// Lowest `|v|` of the codes that occur in the arc.
+fn min_arc_voltage(hist: &[u16; 256], vlin: &Linear) -> Option<f32> {
+    if hist.iter().all(|&h| h == 0) {
+        return None;
     }
-    vmin
+    let absv = abs_table(vlin);
+    hist.iter()
+        .zip(absv.iter())
+        .filter(|(h, _)| **h > 0)
+        .map(|(_, &v)| v)
+        .reduce(f32::min)
 }

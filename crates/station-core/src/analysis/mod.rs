@@ -56,6 +56,22 @@
 //!   [`OpStatus::ZeroTrace`]; open but never closed is [`OpStatus::NoImpact`]; still open at the end of
 //!   the record is [`OpStatus::StillBouncing`], or [`OpStatus::ArcBeyondRecord`] when current still
 //!   flows there. For those the fields hold what was measured up to the end of the record.
+//! - The arc is every sample where the contact is open and `|i| > min_arc_current_a`, a pre-strike
+//!   arc before the first impact included; `vmin_v` only looks at bounces after the first impact.
+//!
+//! # a.c. (the thesis' cross-referenced traces, 3.5.4)
+//! An a.c. arc goes out at a current zero during a bounce; the open gap then holds the supply voltage,
+//! which itself passes through zero. A "closure" on the voltage trace that reopens within
+//! `ac_zero_window` while no current flows is that zero crossing and the contact stays open; a
+//! contact that is really closed carries the load current except within some tens of microseconds of
+//! a current zero, and stays closed because its voltage stays below the slice. Two limits follow
+//! from the traces themselves: a contact that parts near a supply zero without an arc is seen open
+//! only once the supply voltage passes the slice level, and a genuine touch shorter than
+//! `ac_zero_window` that falls on a current zero is read as part of the bounce.
+//!
+//! # Cost
+//! One pass over each store plus four 256-entry tables: about 5 us for 2 x 4096 samples on a
+//! desktop core (`cargo bench -p station-core --bench analysis`); integer work per sample.
 //!
 //! [`SAMPLES`]: crate::recorder::SAMPLES
 //! [`Settings`]: crate::recorder::Settings

@@ -902,3 +902,68 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn vmin_leaves_out_the_edges_of_each_bounce() {
+    // arc of 200 us: 6 V for the first 4 us and the last 4 us (rise and collapse), 14 V between;
+    // a pre-strike arc at 5 V before the impact
+    fn edgy_arc(t: u64) -> f64 {
+        let local = t % 1_000_000;
+        if local < 4_000 || (196_000..200_000).contains(&local) {
+            6.0
+        } else {
+            14.0
+        }
+    }
+    let cfg = AnalysisConfig::dc();
+    let pieces = [
+        Piece {
+            t_ns: 0,
+            v: dc_open,
+            i: zero,
+        },
+        Piece {
+            t_ns: 990 * US,
+            v: |_| 5.5,
+            i: arc_i,
+        }, // pre-strike
+        Piece {
+            t_ns: 1_000 * US,
+            v: zero,
+            i: dc_closed_i,
+        },
+        Piece {
+            t_ns: 2_000 * US,
+            v: edgy_arc,
+            i: arc_i,
+        },
+        Piece {
+            t_ns: 2_200 * US,
+            v: zero,
+            i: dc_closed_i,
+        },
+        Piece {
+            t_ns: 3_000 * US,
+            v: edgy_arc,
+            i: arc_i,
+        },
+        Piece {
+            t_ns: 3_200 * US,
+            v: zero,
+            i: dc_closed_i,
+        },
+    ];
+    let t = Trace::build(settings(20.0, 2.0, us(2)), &cfg, &pieces);
+    let a = t.analyse(&cfg);
+    assert_eq!(a.bounces, 2);
+    let vmin = a.vmin_v.unwrap();
+    assert!((vmin - 14.0).abs() < 0.63, "{vmin}");
+    // the pre-strike arc counts for the energy, not for V_min
+    assert_eq!(a.arc_duration, us(10 + 200 + 200));
+    // a 1-sample skip sees the collapse
+    let raw = t.analyse(&AnalysisConfig {
+        arc_edge_skip: us(2),
+        ..cfg
+    });
+    assert!(raw.vmin_v.unwrap() < 7.0, "{:?}", raw.vmin_v);
+}
