@@ -338,7 +338,13 @@ impl Acquisition {
                     if let Some(j) = self.fires_in_span(&st, c, m) {
                         return Some(self.completion_for(st.k + j));
                     }
-                    return (q != Instant::MAX).then(|| self.t(st.k + m));
+                    if q == Instant::MAX {
+                        return None;
+                    }
+                    // Skip the quiet span, then look ahead into what follows it.
+                    st.prev = Some(c[self.trig_ch.unwrap_or(0)]);
+                    st.filled = st.filled.saturating_add(m);
+                    st.k += m;
                 }
                 for _ in 0..LOOKAHEAD {
                     let (c, _) = self.q.codes(src.sample(self.t(st.k)));

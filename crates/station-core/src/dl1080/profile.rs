@@ -397,6 +397,7 @@ pub fn quantise(s: &Settings) -> Settings {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
 
     fn settings() -> Settings {
@@ -491,5 +492,44 @@ mod tests {
         );
         v.swap(0, 1);
         assert_eq!(decode(v), Err(SettingsError::Malformed(1)));
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn decode_never_panics(
+            lines in proptest::collection::vec(proptest::collection::vec(proptest::prelude::any::<u8>(), 0..70), 0..10),
+            tags in proptest::prelude::any::<bool>(),
+        ) {
+            // With `tags`, give the lines their expected line numbers so the field checks are reached.
+            let lines: std::vec::Vec<std::vec::Vec<u8>> = lines
+                .into_iter()
+                .enumerate()
+                .map(|(i, mut l)| {
+                    if tags && l.len() >= 2 {
+                        l[0] = b'1' + i as u8;
+                        l[1] = b' ';
+                    }
+                    l
+                })
+                .collect();
+            let _ = decode(lines.iter().map(|l| &l[..]));
+        }
+
+        #[test]
+        fn quantise_is_always_encodable(
+            r in 0.001f32..30.0, off in -40.0f32..40.0, ns in 1u64..3_000_000_000, lvl in -50.0f32..50.0,
+            pre in 0u16..=u16::MAX,
+        ) {
+            let c = ChannelSettings { range_v: r, offset_v: off };
+            let s = Settings {
+                channels: [c, c],
+                sample_period: Duration::from_nanos(ns),
+                trigger_source: Channel::One,
+                trigger_slope: Slope::Rising,
+                trigger_level_v: lvl,
+                pretrigger_samples: pre,
+            };
+            proptest::prop_assert!(encode(&quantise(&s), &Options::default()).is_ok());
+        }
     }
 }

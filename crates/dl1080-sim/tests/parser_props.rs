@@ -1,0 +1,109 @@
+//! Property tests: the DL1080 command parser, the settings-line loader and the device never panic
+//! on arbitrary bytes, and the firmware's profile encoder agrees with the recorder's panel.
+
+use dl1080_sim::command::parse;
+use dl1080_sim::panel::Panel;
+use dl1080_sim::sources::Constant;
+use dl1080_sim::Dl1080;
+use gpib::sim::{complete, BusTiming, SimBus};
+use gpib::{Address, Controller, Terminator};
+use proptest::prelude::*;
+use station_core::dl1080::profile::{self, Options, RANGES_V};
+use station_core::recorder::{Channel, ChannelSettings, Settings, Slope};
+use station_time::{Duration, Instant};
+
+/// Bytes biased towards the command alphabet, so the parser's deeper paths are reached.
+fn message() -> impl Strategy<Value = Vec<u8>> {
+    let alphabet = prop::sample::select(b"ARDTISF0123456789 ,;?*EQNLT\n\r#+-".to_vec());
+    prop::collection::vec(prop_oneof![any::<u8>(), alphabet], 0..120)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    #[test]
+    fn parse_never_panics(bytes in message()) {
+        let _ = parse(&bytes);
+    }
+
+    #[test]
+    fn settings_lines_apply_whole_or_not_at_all(tag in b'0'..=b'9', rest in message()) {
+        let mut line = vec![tag, b' '];
+        line.extend_from_slice(&rest);
+        let mut p = Panel::default();
+        let before = p;
+        match p.apply_line(&line) {
+            Err(_) => prop_assert_eq!(p, before),
+            Ok(()) => {
+                let mut q = Panel::default();
+                for l in p.lines() {
+                    q.apply_line(l.as_bytes()).unwrap();
+                }
+                prop_assert_eq!(q, p);
+            }
+        }
+    }
+
+    #[test]
+    fn the_device_survives_any_messages(msgs in prop::collection::vec((message(), any::<bool>()), 1..12)) {
+        let a = Address::new(16).unwrap();
+        let mut bus = SimBus::new(BusTiming::default());
+        bus.attach(Box::new(Dl1080::new(a, Constant([1.0, 2.0])))).unwrap();
+        let mut now = Instant::ZERO;
+        let mut buf = vec![0u8; 20_000];
+        for (m, eoi) in &msgs {
+            complete(&mut bus, &mut now, 10, |b, t| b.write(t, a, m, *eoi)).unwrap().unwrap();
+            // Read whatever it has to say (nothing is fine: a timeout).
+            let _ = complete(&mut bus, &mut now, 10, |b, t| b.read(t, a, &mut buf, Terminator::Eoi));
+            let _ = bus.next_event();
+            bus.advance(now + Duration::from_millis(20));
+        }
+        // Whatever happened, a clear and a query still work.
+        complete(&mut bus, &mut now, 10, |b, t| b.device_clear(t, Some(a))).unwrap().unwrap();
+        complete(&mut bus, &mut now, 10, |b, t| b.write(t, a, b"*CLS;*IDN?", true)).unwrap().unwrap();
+        let d = complete(&mut bus, &mut now, 10, |b, t| b.read(t, a, &mut buf, Terminator::Eoi))
+            .unwrap()
+            .unwrap();
+        prop_assert!(buf[..d.len].starts_with(b"DATA LABORATORIES,DL1080"));
+    }
+
+    #[test]
+    fn firmware_profile_and_recorder_panel_agree(
+        ra in 0usize..11, rb in 0usize..11, za in 0u8..=255, zb in 0u8..=255,
+        mantissa in prop::sample::select(vec![1u64, 2, 5]), decade in 1u32..9,
+        src_b in any::<bool>(), rising in any::<bool>(), level in 0u8..=255, pre in 0u16..4096,
+    ) {
+        let ns = mantissa * 10u64.pow(decade);
+        prop_assume!((50..=1_000_000_000).contains(&ns));
+        let ch = |r: usize, z: u8| ChannelSettings {
+            range_v: RANGES_V[r],
+            offset_v: (z as f32 - 128.0) * RANGES_V[r] / 128.0,
+        };
+        let channels = [ch(ra, za), ch(rb, zb)];
+        let trig = if src_b { 1 } else { 0 };
+        let s = Settings {
+            channels,
+            sample_period: Duration::from_nanos(ns),
+            trigger_source: if src_b { Channel::Two } else { Channel::One },
+            trigger_slope: if rising { Slope::Rising } else { Slope::Falling },
+            trigger_level_v: channels[trig].offset_v + (level as f32 - 128.0) * channels[trig].range_v / 128.0,
+            pretrigger_samples: pre,
+        };
+        let lines = profile::encode(&s, &Options::default()).unwrap();
+        let mut p = Panel::default();
+        for l in &lines {
+            p.apply_line(l).unwrap();
+        }
+        prop_assert_eq!(p.range, [ra as u8, rb as u8]);
+        prop_assert_eq!(p.zero, [za, zb]);
+        prop_assert_eq!(p.level, level);
+        prop_assert_eq!(p.pretrigger, pre);
+        prop_assert_eq!(p.period_duration().as_nanos(), ns);
+        // The recorder's own lines are byte for byte what the firmware sent.
+        for (mine, theirs) in lines.iter().zip(p.lines().iter()) {
+            prop_assert_eq!(&mine[..], theirs.as_bytes());
+        }
+        let back = profile::decode(p.lines().iter().map(|l| l.as_bytes())).unwrap();
+        prop_assert_eq!(back, s);
+    }
+}
