@@ -207,6 +207,7 @@ pub struct Rig {
     surface: SurfaceState,
     circuits: VecDeque<(Instant, Circuit)>,
     truth: Option<OperationTruth>,
+    last_make: Option<(Instant, Box<MakeEvent>)>,
     relay_violations: u64,
     ops: u64,
     weld: bool,
@@ -258,6 +259,7 @@ impl Rig {
             surface,
             circuits,
             truth: None,
+            last_make: None,
             relay_violations: 0,
             ops: 0,
             weld: false,
@@ -450,6 +452,7 @@ impl Rig {
         };
         self.surface = ev.surface_after.clone();
         self.truth = Some(truth);
+        self.last_make = Some((t0, ev));
     }
 
     fn draws(&mut self) -> EventDraws {
@@ -640,6 +643,42 @@ impl Rig {
         }
     }
 
+    /// What the contacts were doing at `t`: the current make, or the last one when `t` falls inside
+    /// it (the recorder may sample a settled make after the rig has moved on).
+    fn view_at(&self, t: Instant) -> View<'_> {
+        let past = || match &self.last_make {
+            Some((t0, ev)) if t <= after(*t0, ev.settle_s) => Some(View::Event(*t0, ev)),
+            _ => None,
+        };
+        match &self.arm {
+            Arm::Make { t0, ev, .. } => View::Event(*t0, ev),
+            Arm::Lifted { on_at, open_at, .. } => {
+                if t < *on_at {
+                    if let Some(v) = past() {
+                        return v;
+                    }
+                }
+                if t < *open_at {
+                    View::Closed
+                } else {
+                    View::Open
+                }
+            }
+            Arm::Resting => past().unwrap_or(View::Closed),
+        }
+    }
+
+    fn state_at(&self, t: Instant) -> (ContactState, f64) {
+        match self.view_at(t) {
+            View::Closed => (ContactState::Closed, self.contact_resistance_ohm()),
+            View::Open => (ContactState::Open, self.contact_resistance_ohm()),
+            View::Event(t0, ev) => (
+                ev.contact_at(&self.config.params, rel_s(t, t0)),
+                ev.resistance_ohm,
+            ),
+        }
+    }
+
     /// Contact voltage and current at `t` (true values, before the measurement chain).
     pub fn contact_vi(&self, t: Instant) -> (f64, f64) {
         let c = self.circuit_at(t);
@@ -647,21 +686,7 @@ impl Rig {
             return (0.0, 0.0);
         }
         let ts = secs(t);
-        let (state, r) = match &self.arm {
-            Arm::Resting => (ContactState::Closed, self.contact_resistance_ohm()),
-            Arm::Lifted { open_at, .. } => (
-                if t < *open_at {
-                    ContactState::Closed
-                } else {
-                    ContactState::Open
-                },
-                self.contact_resistance_ohm(),
-            ),
-            Arm::Make { t0, ev, .. } => (
-                ev.contact_at(&self.config.params, rel_s(t, *t0)),
-                ev.resistance_ohm,
-            ),
-        };
+        let (state, r) = self.state_at(t);
         match state {
             ContactState::Closed => {
                 let i = c.closed_current_a(ts, r);
@@ -680,8 +705,8 @@ impl Rig {
     }
 
     fn noisy(&self, t: Instant) -> bool {
-        match &self.arm {
-            Arm::Make { t0, ev, .. } => t + NOISE_PRE >= *t0 && t <= after(*t0, ev.settle_s),
+        match self.view_at(t) {
+            View::Event(t0, ev) => t + NOISE_PRE >= t0 && t <= after(t0, ev.settle_s),
             _ => false,
         }
     }
@@ -691,7 +716,7 @@ impl Rig {
     pub fn inputs_at(&self, t: Instant) -> [f64; 2] {
         let p = &self.config.params.circuit;
         let (v, i) = self.contact_vi(t);
-        let probe = self.outputs.probe && self.circuit_at(t).kind == CircuitKind::Resistance;
+        let probe = self.circuit_at(t).kind == CircuitKind::Resistance;
         let mut ch1 = if probe {
             probe_input(p, v)
         } else {
@@ -708,30 +733,24 @@ impl Rig {
 
     /// End of the span from `t` over which both inputs are constant (`t` itself if they vary now).
     pub fn quiet_until_at(&self, t: Instant) -> Instant {
-        if self.noisy(t) {
-            return t;
-        }
-        let c = self.circuit_at(t);
         // The next scheduled change of the contact or of the noise window.
-        let next = match &self.arm {
-            Arm::Resting => Instant::MAX,
-            Arm::Lifted { open_at, .. } => {
-                if t < *open_at {
-                    *open_at
-                } else {
-                    Instant::MAX
-                }
-            }
-            Arm::Make { t0, ev, .. } => {
+        let next = match self.view_at(t) {
+            View::Event(t0, ev) => {
                 let start = t0.saturating_sub(NOISE_PRE);
                 if t < start {
                     start
-                } else if t > after(*t0, ev.settle_s) {
+                } else if t > after(t0, ev.settle_s) {
                     Instant::MAX
                 } else {
                     return t;
                 }
             }
+            View::Closed => match &self.arm {
+                Arm::Lifted { open_at, .. } if t < *open_at => *open_at,
+                Arm::Lifted { on_at, .. } if t < *on_at => *on_at,
+                _ => Instant::MAX,
+            },
+            View::Open => Instant::MAX,
         };
         // A later circuit change in the history (sampling in the past).
         let next = self
@@ -740,10 +759,11 @@ impl Rig {
             .map(|c| c.0)
             .filter(|s| *s > t)
             .fold(next, Instant::min);
+        let c = self.circuit_at(t);
         if !c.is_live() {
             return next;
         }
-        let closed = self.contact_closed_at_sample(t);
+        let closed = matches!(self.state_at(t).0, ContactState::Closed);
         let varies = match c.waveform {
             crate::circuit::Waveform::Ac { .. } => true,
             crate::circuit::Waveform::RippleDc { ripple, .. } => closed && ripple > 0.0,
@@ -755,20 +775,12 @@ impl Rig {
             next
         }
     }
+}
 
-    fn contact_closed_at_sample(&self, t: Instant) -> bool {
-        match &self.arm {
-            Arm::Resting => true,
-            Arm::Lifted { open_at, .. } => t < *open_at,
-            Arm::Make { t0, ev, .. } => {
-                t >= *t0
-                    && matches!(
-                        ev.contact_at(&self.config.params, rel_s(t, *t0)),
-                        ContactState::Closed
-                    )
-            }
-        }
-    }
+enum View<'a> {
+    Closed,
+    Open,
+    Event(Instant, &'a MakeEvent),
 }
 
 impl dl1080_sim::AnalogSource for Rig {
