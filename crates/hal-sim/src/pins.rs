@@ -167,6 +167,24 @@ impl Board {
         }
     }
 
+    /// True when the line's relay is stuck.
+    pub fn is_stuck(&self, line: Line) -> bool {
+        index(line).is_some_and(|i| self.0.borrow().stuck[i])
+    }
+
+    /// True when every line that is not stuck is de-energised (what the firmware can achieve).
+    pub fn is_safe(&self) -> bool {
+        let o = self.outputs();
+        [
+            (Line::Solenoid, o.solenoid),
+            (Line::Load, o.load),
+            (Line::ChangeOver, o.changeover),
+            (Line::Probe, o.probe),
+        ]
+        .iter()
+        .all(|(line, on)| !on || self.is_stuck(*line))
+    }
+
     /// The next `n` pin writes fail with an error (nothing changes).
     pub fn fail_next_write(&self, n: u32) {
         self.0.borrow_mut().fail_writes = n;

@@ -176,7 +176,8 @@ pub struct Interlocks {
     /// Relay changes the firmware's guard refused.
     pub refused: u32,
     /// Firmware polls after which a fault or stop was pending but some output was still energised
-    /// (the "safe within one poll" rule; zero in a correct firmware).
+    /// (the "safe within one poll" rule; zero in a correct firmware). A stuck relay's line does not
+    /// count: no firmware can move it.
     pub unsafe_after_fault: u64,
 }
 
@@ -676,11 +677,8 @@ impl Simulation {
             self.apply(action);
         }
         let r = self.fw.poll(t, &mut self.io);
-        if self.fw.fault().is_some() {
-            let o = self.board.outputs();
-            if o.solenoid || o.load || o.changeover || o.probe {
-                self.unsafe_after_fault += 1;
-            }
+        if self.fw.fault().is_some() && !self.board.is_safe() {
+            self.unsafe_after_fault += 1;
         }
         if let Some(truth) = self.rig.0.borrow_mut().take_truth() {
             self.truths.push_back(truth);

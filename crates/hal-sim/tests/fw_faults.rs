@@ -1,0 +1,152 @@
+//! Random faults on simulated campaigns: the interlocks hold, every output is safe within one poll
+//! of a fault or stop, the campaign stops with the fault named in a fault record, and no record of
+//! a recorded operation is lost.
+mod fw_common;
+
+use fw_common::*;
+use hal_sim::faults::{FaultSpec, Relay};
+use hal_sim::runner::{ExperimentSpec, FinishStatus, SimEvent, Simulation};
+use proptest::prelude::*;
+use station_core::station::Fault;
+
+fn fault_strategy(max_op: u32) -> impl Strategy<Value = FaultSpec> {
+    let op = 1..=max_op;
+    prop_oneof![
+        (
+            prop_oneof![
+                Just(Relay::Load),
+                Just(Relay::ChangeOver),
+                Just(Relay::Probe)
+            ],
+            op.clone()
+        )
+            .prop_map(|(relay, at_op)| FaultSpec::StuckRelay { relay, at_op }),
+        op.clone().prop_map(|at_op| FaultSpec::Weld { at_op }),
+        op.clone()
+            .prop_map(|at_op| FaultSpec::RecorderSilent { at_op }),
+        op.clone()
+            .prop_map(|at_op| FaultSpec::SolenoidFailure { at_op }),
+        (op.clone(), 1..4u32).prop_map(|(at_op, count)| FaultSpec::BusErrors { at_op, count }),
+        op.prop_map(|at_op| FaultSpec::OperatorStop { at_op }),
+    ]
+}
+
+/// Checks the invariants of a finished faulty campaign; returns the finish status.
+fn check(sim: &mut Simulation, faults: &[FaultSpec]) -> FinishStatus {
+    let events = run(sim);
+    let status = finish(&events);
+    let i = sim.interlocks();
+    assert_eq!(i.rig, 0, "rig saw a relay change under load");
+    assert_eq!(i.port, 0, "port saw a relay change under load");
+    assert_eq!(
+        i.unsafe_after_fault, 0,
+        "an output was energised a poll after the fault"
+    );
+    assert!(
+        sim.board().is_safe(),
+        "outputs not safe at the end: {:?}",
+        sim.board().outputs()
+    );
+    let ops = events
+        .iter()
+        .filter(|e| matches!(e, SimEvent::Operation { .. }))
+        .count();
+    assert_eq!(
+        ops as u32,
+        sim.recorded_by_firmware(),
+        "a record of a recorded operation was lost"
+    );
+    assert_eq!(sim.decode_errors(), 0);
+    if let FinishStatus::Stopped(f) = status {
+        match &events[events.len() - 2] {
+            SimEvent::Fault(r) => assert_eq!(
+                r.fault,
+                f.kind(),
+                "fault record names {:?}, stop was {f:?}",
+                r.fault
+            ),
+            other => {
+                panic!("no fault record before the end of a stopped campaign ({f:?}): {other:?}")
+            }
+        }
+    }
+    // What each injected fault must lead to, when it is the first to strike.
+    let first = faults.iter().min_by_key(|f| f.at_op()).filter(|f| {
+        // Two faults at one operation: which is noticed first depends on the sequence; no expectation.
+        faults.iter().filter(|g| g.at_op() == f.at_op()).count() == 1
+    });
+    match (first, status) {
+        (Some(FaultSpec::Weld { .. } | FaultSpec::SolenoidFailure { .. }), s) => {
+            assert_eq!(s, FinishStatus::Stopped(Fault::ContactDidNotOpen))
+        }
+        (Some(FaultSpec::OperatorStop { .. }), s) => {
+            assert_eq!(s, FinishStatus::Stopped(Fault::OperatorStop))
+        }
+        (Some(FaultSpec::RecorderSilent { .. }), FinishStatus::Stopped(f)) => {
+            assert!(
+                matches!(
+                    f,
+                    Fault::RecorderSilent | Fault::RecorderNotTriggered | Fault::Recorder(_)
+                ),
+                "{f:?}"
+            )
+        }
+        (Some(FaultSpec::BusErrors { .. }), FinishStatus::Stopped(f)) => {
+            assert!(
+                matches!(f, Fault::RecorderSilent | Fault::Recorder(_)),
+                "{f:?}"
+            )
+        }
+        (Some(FaultSpec::RecorderSilent { .. }), FinishStatus::Completed) => {
+            panic!("a silent recorder went unnoticed")
+        }
+        _ => {}
+    }
+    status
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 40, .. ProptestConfig::default() })]
+
+    #[test]
+    fn exp1_random_faults(f in fault_strategy(6), g in proptest::option::of(fault_strategy(6)), seed in 0u64..1000) {
+        let faults: Vec<FaultSpec> = std::iter::once(f).chain(g).collect();
+        let mut s = spec(seed, ExperimentSpec::Exp1(exp1(3, 1, 1, 0)));
+        s.faults = faults.clone();
+        let mut sim = Simulation::new(s).unwrap();
+        check(&mut sim, &faults);
+    }
+
+    #[test]
+    fn exp2_random_faults(f in fault_strategy(6), seed in 0u64..1000) {
+        let faults = vec![f];
+        let mut s = spec(seed, ExperimentSpec::Exp2(exp2(8, 2, 4)));
+        s.faults = faults.clone();
+        let mut sim = Simulation::new(s).unwrap();
+        check(&mut sim, &faults);
+    }
+}
+
+#[test]
+fn weld_names_weld_and_keeps_earlier_records() {
+    let mut s = spec(1, ExperimentSpec::Exp1(exp1(3, 1, 1, 0)));
+    s.faults = vec![FaultSpec::Weld { at_op: 4 }];
+    let mut sim = Simulation::new(s.clone()).unwrap();
+    let status = check(&mut sim, &s.faults);
+    assert_eq!(status, FinishStatus::Stopped(Fault::ContactDidNotOpen));
+    assert_eq!(sim.recorded_by_firmware(), 3);
+}
+
+#[test]
+fn operator_stop_mid_operation() {
+    for at_op in 1..=4 {
+        let mut s = spec(2, ExperimentSpec::Exp1(exp1(2, 1, 1, 0)));
+        s.faults = vec![FaultSpec::OperatorStop { at_op }];
+        let mut sim = Simulation::new(s.clone()).unwrap();
+        assert_eq!(
+            check(&mut sim, &s.faults),
+            FinishStatus::Stopped(Fault::OperatorStop)
+        );
+        assert_eq!(sim.recorded_by_firmware(), at_op - 1);
+    }
+}
