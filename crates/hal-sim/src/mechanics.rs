@@ -254,7 +254,9 @@ pub fn bounce_train(
     let mut welded = false;
     let max_imp = p.max_impacts.min(draws.restitution.len()).max(1);
     for k in 0..max_imp {
-        let closed = impact_duration(p, w) * inp.impact_duration_factor.max(0.1);
+        let scatter_i =
+            (1.0 + p.impact_duration_scatter * draws.restitution[(k + 12) % 24]).max(0.5);
+        let closed = impact_duration(p, w) * inp.impact_duration_factor.max(0.1) * scatter_i;
         let t_sep = t + closed;
         let scatter = if k == 0 {
             p.first_impact_scatter

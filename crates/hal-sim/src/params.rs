@@ -94,6 +94,8 @@ pub struct ImpactParams {
     pub impact_duration_ref_s: f64,
     /// Exponent of the impact duration's velocity dependence `t ~ w^-q` (Hertz: 1/5).
     pub impact_duration_exponent: f64,
+    /// Relative scatter of the impact duration (fig 5.8: first impact times consistent).
+    pub impact_duration_scatter: f64,
     /// Shortest closed interval the model resolves, s (shorter touches merge into the flight).
     pub min_interval_s: f64,
     /// Natural frequency of the fixed-contact support (seat, load cell), Hz.
@@ -129,6 +131,10 @@ pub struct SurfaceParams {
     pub flattening_per_closure: f64,
     /// Heat capacity of the contact region that arcs and Joule heat warm, J/K.
     pub heat_capacity_j_per_k: f64,
+    /// Resistance whose Joule heat warms the contact region while the load flows, ohm: the contact
+    /// itself plus the brass supports, bolted terminals and flexible leads next to it (3.4.2.3).
+    /// Sized so that the 40 s on-time of 5.3.2 softens the next impact by several per cent.
+    pub joule_heating_ohm: f64,
     /// Cooling time constant of the contacts, s (the thesis allows ~90 s between operations).
     pub cooling_time_s: f64,
     /// Restitution loss per kelvin of surface temperature rise (thermal softening, 5.3.2).
@@ -284,6 +290,7 @@ impl ImpactParams {
             later_impact_scatter: 0.15,
             impact_duration_ref_s: 0.73e-3,
             impact_duration_exponent: 0.2,
+            impact_duration_scatter: 0.02,
             min_interval_s: 2e-6,
             support_frequency_hz: 3000.0,
             support_frequency_jitter: 0.08,
@@ -312,6 +319,7 @@ impl SurfaceParams {
             roughening_energy_j: 0.3,
             flattening_per_closure: 0.3,
             heat_capacity_j_per_k: 1.5,
+            joule_heating_ohm: 2.0e-3,
             cooling_time_s: 20.0,
             softening_per_k: 0.01,
             softening_max: 0.3,

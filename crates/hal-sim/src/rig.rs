@@ -146,6 +146,8 @@ pub struct OperationTruth {
     pub first_impact_ms: f64,
     /// First bounce B1, ms (0 without bounce).
     pub true_first_bounce_ms: f64,
+    /// Height of the first bounce Z1 (peak gap), mm (0 without bounce).
+    pub first_bounce_height_mm: f64,
     /// Total bounce T (sum of open intervals), ms.
     pub true_total_bounce_ms: f64,
     /// Subsequent bounce T' = T - B1, ms.
@@ -435,6 +437,12 @@ impl Rig {
             intervals,
             first_impact_ms,
             true_first_bounce_ms: first,
+            first_bounce_height_mm: ev
+                .train
+                .bounces
+                .first()
+                .filter(|b| b.open_s < cut)
+                .map_or(0.0, |b| b.separation_velocity_m_s * b.duration_s() * 0.25e3),
             true_total_bounce_ms: total,
             true_subsequent_bounce_ms: total - first,
             duration_ms: ev.train.final_close_s.min(cut) * 1e3,
@@ -487,8 +495,8 @@ impl Rig {
             let i = prev.nominal_current_a();
             let cp = self.config.params.contact(self.config.contacts).clone();
             self.surface.cool_to(&cp, secs(now));
-            self.surface
-                .add_heat(&cp, i * i * self.contact_resistance_ohm() * dt);
+            let r_heat = cp.surface.joule_heating_ohm + self.contact_resistance_ohm();
+            self.surface.add_heat(&cp, i * i * r_heat * dt);
         }
         self.outputs = out;
         let new_circuit = self.circuit_for(out.circuit_kind());

@@ -365,3 +365,25 @@ fn load_cell_reads_the_static_force_with_noise() {
     rig.set_outputs(ms(Instant::ZERO, 300), LIFT);
     assert!(rig.static_force_reading(ms(Instant::ZERO, 400)).abs() < 0.1);
 }
+
+#[test]
+fn long_load_on_time_softens_the_next_impact() {
+    // 5.3.2: a 40 s on-time heated the contacts so the following mechanical impact met a softened
+    // surface; 130 ms does not. Compare the first bounce of the mechanical op that follows.
+    let next_b1 = |on: Duration| {
+        let mut h = Harness::new(RigConfig::default(), 40);
+        for _ in 0..40 {
+            h.op(OpKind::Mechanical);
+        }
+        h.cooldown = Duration::from_secs(2);
+        h.load_on = on;
+        h.op(OpKind::Electrical);
+        h.op(OpKind::Mechanical).true_first_bounce_ms
+    };
+    let (short, long) = (
+        next_b1(Duration::from_millis(130)),
+        next_b1(Duration::from_secs(40)),
+    );
+    println!("first bounce after a 130 ms on-time {short:.3} ms, after 40 s {long:.3} ms");
+    assert!(long < short * 0.97);
+}

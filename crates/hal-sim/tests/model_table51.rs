@@ -72,6 +72,8 @@ fn table_5_1_impact_velocity_and_first_bounce() {
     for film in &FILMS {
         let mut us = Vec::new();
         let mut t1s = Vec::new();
+        let mut z1s = Vec::new();
+        let mut i1s = Vec::new();
         for rep in 0..12u64 {
             let cfg = RigConfig {
                 contacts: ContactKind::Rivet,
@@ -98,6 +100,8 @@ fn table_5_1_impact_velocity_and_first_bounce() {
             let t = h.op(kind);
             us.push(t.impact_velocity_m_s);
             t1s.push(t.true_first_bounce_ms);
+            z1s.push(t.first_bounce_height_mm);
+            i1s.push(t.first_impact_ms);
         }
         let (u, t1) = (mean(&us), mean(&t1s));
         let (eu, et) = (u / film.u - 1.0, t1 / film.t1_ms - 1.0);
@@ -110,6 +114,11 @@ fn table_5_1_impact_velocity_and_first_bounce() {
             film.t1_ms,
             t1,
             et * 100.0
+        );
+        println!(
+            "      (model Z1 {:.3} mm, first impact I1 {:.3} ms)",
+            mean(&z1s),
+            mean(&i1s)
         );
         if eu.abs() > 0.15 {
             failures.push(format!(
