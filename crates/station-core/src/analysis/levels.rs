@@ -92,6 +92,15 @@ pub(crate) fn above_table(lin: &Linear, min: f32) -> [bool; 256] {
     t
 }
 
+/// `true` for every code whose `|value|` is below `max`.
+pub(crate) fn below_table(lin: &Linear, max: f32) -> [bool; 256] {
+    let mut t = [false; 256];
+    for (code, slot) in t.iter_mut().enumerate() {
+        *slot = abs(lin.value_f32(code as u8)) < max;
+    }
+    t
+}
+
 /// `|value|` of every code.
 pub(crate) fn abs_table(lin: &Linear) -> [f32; 256] {
     let mut t = [0.0; 256];

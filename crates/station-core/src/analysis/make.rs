@@ -1,7 +1,9 @@
 //! The make-transient analysis: slice-level edge detection with hysteresis, the a.c. current
 //! cross-reference, arc energy, minimum arc voltage, settled current.
 
-use super::levels::{above_table, abs_table, centred, class_table, Linear, CLOSED, OPEN};
+use super::levels::{
+    above_table, abs_table, below_table, centred, class_table, Linear, CLOSED, OPEN,
+};
 use super::{
     validate_settings, AnalysisConfig, InvalidConfig, MakeAnalysis, OpStatus, SupplyKind,
     DEFAULT_INTERVALS,
@@ -85,6 +87,12 @@ pub fn analyse_make_n<const N: usize>(
         return Ok(MakeAnalysis::empty(OpStatus::ZeroTrace));
     }
     let flows = above_table(&ilin, cfg.min_arc_current_a);
+    // "no voltage at all" (a.c. closure refinement): a quarter of the closed threshold
+    let near_zero = if cfg.supply == SupplyKind::Ac {
+        below_table(&vlin, (cfg.slice_v - cfg.hysteresis_v) / 4.0)
+    } else {
+        [false; 256]
+    };
 
     let period = settings.sample_period;
     let dur = |samples: usize| period.saturating_mul(samples as u64);
@@ -142,16 +150,27 @@ pub fn analyse_make_n<const N: usize>(
             }
             if zero_window > 0 {
                 // a.c.: a short dip through zero without current is the supply voltage crossing
-                // zero across the open contact, not a closure.
+                // zero across the open contact, not a closure. If the contact does close in such a
+                // dip, it closed after the last sample that still showed the open gap's voltage.
                 let mut j = k;
                 let mut current = false;
+                let mut last_gap_v = None;
                 while j < SAMPLES && j - k < zero_window && class[ch1[j] as usize] != OPEN {
-                    current |= flows[ch2[j] as usize];
+                    if flows[ch2[j] as usize] {
+                        current = true;
+                        break;
+                    }
+                    if !near_zero[ch1[j] as usize] {
+                        last_gap_v = Some(j);
+                    }
                     j += 1;
                 }
                 if !current && j < SAMPLES && class[ch1[j] as usize] == OPEN {
                     k = j;
                     continue;
+                }
+                if let Some(z) = last_gap_v.filter(|&z| z + 1 < SAMPLES) {
+                    k = z + 1;
                 }
             }
             open = false;
@@ -178,10 +197,23 @@ pub fn analyse_make_n<const N: usize>(
                 break;
             }
             open = true;
+            let mut edge = k;
+            if zero_window > 0 {
+                // a.c.: parted near a current zero without an arc, the gap voltage rising from
+                // below the slice; it parted at the first sample of the currentless stretch before
+                // `k` that shows gap voltage (a closed contact shows none).
+                let mut j = k;
+                while j > last_edge + 1 && k - j < zero_window && !flows[ch2[j - 1] as usize] {
+                    j -= 1;
+                    if !near_zero[ch1[j] as usize] {
+                        edge = j;
+                    }
+                }
+            }
             out.bounces = out.bounces.saturating_add(1);
-            push(&mut out, dur(k - last_edge));
-            last_edge = k;
-            interior_from = k + skip;
+            push(&mut out, dur(edge - last_edge));
+            last_edge = edge;
+            interior_from = edge + skip;
             if flows[ch2[k] as usize] {
                 arc.add(ch1[k], ch2[k]);
             }

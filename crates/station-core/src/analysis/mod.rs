@@ -61,13 +61,19 @@
 //!
 //! # a.c. (the thesis' cross-referenced traces, 3.5.4)
 //! An a.c. arc goes out at a current zero during a bounce; the open gap then holds the supply voltage,
-//! which itself passes through zero. A "closure" on the voltage trace that reopens within
-//! `ac_zero_window` while no current flows is that zero crossing and the contact stays open; a
-//! contact that is really closed carries the load current except within some tens of microseconds of
-//! a current zero, and stays closed because its voltage stays below the slice. Two limits follow
-//! from the traces themselves: a contact that parts near a supply zero without an arc is seen open
-//! only once the supply voltage passes the slice level, and a genuine touch shorter than
-//! `ac_zero_window` that falls on a current zero is read as part of the bounce.
+//! which itself passes through zero. Voltage and current are read together:
+//! - a "closure" on the voltage trace that reopens within `ac_zero_window` while no current flows is
+//!   the supply crossing zero across the open gap, and the contact stays open;
+//! - a closure that does happen inside such a dip is placed after the last sample that still shows
+//!   gap voltage (at least a quarter of the closed threshold), and a contact that parts near a current
+//!   zero without an arc is placed at the first sample of the currentless stretch that shows gap
+//!   voltage; a closed contact shows none. Both are exact to within the few microseconds in which the
+//!   gap voltage is below one recorder step;
+//! - a contact really closed carries the load current except within some tens of microseconds of a
+//!   current zero, and stays closed because its voltage stays below the slice.
+//!
+//! A genuine touch shorter than `ac_zero_window` that carries no current above `min_arc_current_a`
+//! (it falls on a current zero) is read as part of the bounce.
 //!
 //! # Cost
 //! One pass over each store plus four 256-entry tables: about 5 us for 2 x 4096 samples on a

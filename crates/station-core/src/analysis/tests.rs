@@ -967,3 +967,73 @@ fn vmin_leaves_out_the_edges_of_each_bounce() {
     });
     assert!(raw.vmin_v.unwrap() < 7.0, "{:?}", raw.vmin_v);
 }
+
+#[test]
+fn ac_impact_inside_a_voltage_zero_is_placed_after_the_last_gap_voltage() {
+    // the supply passes zero at 500 us; the contact closes 20 us before or after it
+    let cfg = AnalysisConfig::ac();
+    for close_us in [480u64, 520, 530] {
+        let pieces = [
+            Piece {
+                t_ns: 0,
+                v: ac_supply,
+                i: zero,
+            },
+            Piece {
+                t_ns: close_us * US,
+                v: ac_closed_v,
+                i: ac_closed_i,
+            },
+        ];
+        let t = Trace::build(settings(20.0, 5.0, us(2)), &cfg, &pieces);
+        let a = t.analyse(&cfg);
+        assert_eq!(a.status, OpStatus::Ok);
+        let got = a.first_impact_index.unwrap() as u64 * 2;
+        // within the 7 us where the open gap's voltage is below half a recorder step
+        assert!(
+            got.abs_diff(close_us) <= 8,
+            "closed at {close_us} us, found {got} us"
+        );
+    }
+}
+
+#[test]
+fn ac_parting_without_arc_near_a_voltage_zero_is_placed_at_the_first_gap_voltage() {
+    // closed from 100 us; parts without an arc (current below the arc minimum) at 490 or 510 us,
+    // around the supply zero at 500 us, the gap then holds the supply; closes again at 1.2 ms
+    let cfg = AnalysisConfig::ac();
+    for part_us in [470u64, 490, 510] {
+        let pieces = [
+            Piece {
+                t_ns: 0,
+                v: ac_supply,
+                i: zero,
+            },
+            Piece {
+                t_ns: 100 * US,
+                v: ac_closed_v,
+                i: ac_closed_i,
+            },
+            Piece {
+                t_ns: part_us * US,
+                v: ac_supply,
+                i: zero,
+            },
+            Piece {
+                t_ns: 1_200 * US,
+                v: ac_closed_v,
+                i: ac_closed_i,
+            },
+        ];
+        let t = Trace::build(settings(20.0, 5.0, us(2)), &cfg, &pieces);
+        let a = t.analyse(&cfg);
+        assert_eq!(a.status, OpStatus::Ok);
+        assert_eq!(a.bounces, 1, "parted at {part_us}");
+        let i1 = a.impact(1).unwrap().as_micros();
+        assert!(
+            i1.abs_diff(part_us - 100) <= 8,
+            "parted at {part_us} us, I1 {i1} us"
+        );
+        assert!(a.bounce(1).unwrap().as_micros().abs_diff(1_200 - part_us) <= 8);
+    }
+}
