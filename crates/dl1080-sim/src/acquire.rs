@@ -30,7 +30,7 @@ pub(crate) const LOOKAHEAD: u64 = 256;
 /// Input scaling of both channels: volts to codes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Quantizer {
-    lsb: [f32; 2],
+    per_volt: [f32; 2],
     offset: [f32; 2],
     ground: [bool; 2],
 }
@@ -39,7 +39,7 @@ impl Quantizer {
     /// The scaling of a panel.
     pub fn new(p: &Panel) -> Self {
         Quantizer {
-            lsb: [p.lsb_v(0), p.lsb_v(1)],
+            per_volt: [1.0 / p.lsb_v(0), 1.0 / p.lsb_v(1)],
             offset: [p.offset_v(0), p.offset_v(1)],
             ground: [
                 p.coupling[0] == Coupling::Ground,
@@ -47,24 +47,34 @@ impl Quantizer {
             ],
         }
     }
-    /// Codes of both inputs, and whether an input exceeded the protection limit.
-    pub fn codes(&self, v: [f32; 2]) -> ([u8; 2], bool) {
-        let mut out = [0u8; 2];
+
+    /// Code of one input: `round(128 + (v - offset) / lsb)` clipped to 0..=255 (round half away
+    /// from zero), and whether the input exceeded the protection limit.
+    #[inline]
+    fn code(&self, ch: usize, v: f32) -> (u8, bool) {
+        let mut x = if self.ground[ch] { 0.0 } else { v };
         let mut over = false;
-        for ch in 0..2 {
-            let mut x = if self.ground[ch] { 0.0 } else { v[ch] };
-            if x.is_nan() {
-                x = 0.0;
-                over = true;
-            }
-            if x.abs() > INPUT_LIMIT_V {
-                over = true;
-                x = x.clamp(-INPUT_LIMIT_V, INPUT_LIMIT_V);
-            }
-            let c = (128.0 + (x - self.offset[ch]) / self.lsb[ch]).round();
-            out[ch] = c.clamp(0.0, 255.0) as u8;
+        if x.is_nan() {
+            x = 0.0;
+            over = true;
         }
-        (out, over)
+        if x.abs() > INPUT_LIMIT_V {
+            over = true;
+            x = x.clamp(-INPUT_LIMIT_V, INPUT_LIMIT_V);
+        }
+        let c = (128.0 + (x - self.offset[ch]) * self.per_volt[ch]).clamp(0.0, 255.0);
+        // Exact rounding without a libm call: c is in 0..=255, so c - trunc(c) is exact.
+        let i = c as u32;
+        let code = if c - i as f32 >= 0.5 { i + 1 } else { i };
+        (code.min(255) as u8, over)
+    }
+
+    /// Codes of both inputs, and whether an input exceeded the protection limit.
+    #[inline]
+    pub fn codes(&self, v: [f32; 2]) -> ([u8; 2], bool) {
+        let (a, oa) = self.code(0, v[0]);
+        let (b, ob) = self.code(1, v[1]);
+        ([a, b], oa | ob)
     }
 }
 
@@ -294,21 +304,34 @@ impl Acquisition {
                         return;
                     }
                     let need = (SAMPLES - self.store[0].len()) as u64;
-                    let t = self.t(k);
-                    let m = self
-                        .points_before(k, src.quiet_until(t))
-                        .min(avail)
-                        .min(need);
-                    let c = self.codes_at(src, t);
-                    for (store, &code) in self.store.iter_mut().zip(c.iter()) {
-                        store.extend(std::iter::repeat_n(code, m as usize));
+                    let n = avail.min(need);
+                    let period = station_time::Duration::from_nanos(self.period_ns);
+                    let mut t = self.t(k);
+                    let mut j = 0u64;
+                    while j < n {
+                        let q = src.quiet_until(t);
+                        let c = self.codes_at(src, t);
+                        if q > t + period {
+                            // A constant span: the same codes at every point in it.
+                            let m = self.points_before(k + j, q).min(n - j);
+                            for (store, &code) in self.store.iter_mut().zip(c.iter()) {
+                                store.extend(std::iter::repeat_n(code, m as usize));
+                            }
+                            j += m;
+                            t = self.t(k + j);
+                        } else {
+                            self.store[0].push(c[0]);
+                            self.store[1].push(c[1]);
+                            j += 1;
+                            t += period;
+                        }
                     }
                     self.phase = if self.store[0].len() >= SAMPLES {
                         Phase::Done
                     } else {
                         Phase::Post {
                             trigger_k,
-                            k: k + m,
+                            k: k + n,
                         }
                     };
                 }
