@@ -2,11 +2,15 @@
 //! their results. The `station` binary (src/main.rs) is a thin command line over this library.
 //!
 //! - [`campaign`]: the campaign file format, parsed and validated with errors that name file, line and key.
-//! - [`plots`]: SVG plots of the results.
+//! - [`run`]: runs a campaign on the simulated station (`hal_sim::runner`) and writes the results.
+//! - [`rows`]: firmware records and rig truth to result-file rows.
 //! - [`output`]: the result files (CSV, JSON), written as the campaign runs.
+//! - [`plots`]: SVG plots of the results.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod campaign;
 pub mod output;
 pub mod plots;
+pub mod rows;
+pub mod run;

@@ -1,0 +1,54 @@
+//! Campaign throughput: Experiment 1 recorded operations per wall second, and the wall time of the
+//! 10,000-cycle Experiment 2 endurance campaign (release mode: `cargo bench --bench campaign`).
+//!
+//! Each iteration runs the whole station: firmware state machines, simulated pins and rig, the GP-IB
+//! bus, the DL1080 capture and 2 x 4096-sample readout, analysis and record framing.
+
+use contact_station::campaign::Campaign;
+use contact_station::run::spec_of;
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use hal_sim::runner::{SimEvent, Simulation};
+use std::path::Path;
+use std::time::Duration;
+
+fn load(name: &str) -> Campaign {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("campaigns").join(name);
+    Campaign::load(&p).expect("shipped campaign is valid")
+}
+
+/// Runs a campaign to its end; returns the number of recorded operations.
+fn run_all(c: &Campaign) -> u64 {
+    let mut sim = Simulation::new(spec_of(c)).expect("simulation starts");
+    let mut recorded = 0;
+    while let Some(ev) = sim.next_event() {
+        if let SimEvent::Operation { .. } = ev {
+            recorded += 1;
+        }
+    }
+    recorded
+}
+
+fn exp1(c: &mut Criterion) {
+    let mut camp = load("default.toml");
+    camp.trace_ops.clear();
+    let ops = run_all(&camp);
+    assert_eq!(ops, camp.total_operations());
+    let mut g = c.benchmark_group("exp1");
+    g.throughput(Throughput::Elements(ops));
+    g.sample_size(10).measurement_time(Duration::from_secs(10));
+    g.bench_function("default campaign (200 recorded operations)", |b| b.iter(|| run_all(&camp)));
+    g.finish();
+}
+
+fn exp2(c: &mut Criterion) {
+    let mut camp = load("exp2-rivet-endurance.toml");
+    camp.trace_ops.clear();
+    let mut g = c.benchmark_group("exp2");
+    g.throughput(Throughput::Elements(camp.total_operations()));
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    g.bench_function("10,000-cycle a.c. endurance campaign", |b| b.iter(|| run_all(&camp)));
+    g.finish();
+}
+
+criterion_group!(benches, exp1, exp2);
+criterion_main!(benches);

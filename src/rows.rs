@@ -1,0 +1,151 @@
+//! From the firmware's records (and the rig's truth) to the rows of the result files.
+//!
+//! # Contract
+//! - An interval the operation did not have (I2 of a make with one bounce) is an empty field, never 0.
+//! - Times are milliseconds, energies joules, resistances milliohms, as the column names say.
+
+use crate::output::{ms, CycleRow, FaultRow, Fixed, OperationRow, ResistanceRow, TruthRow};
+use hal_sim::OperationTruth;
+use station_core::record::{
+    CycleRecord, FaultKind, FaultRecord, OpKind, OpStatus, OperationRecord, ResistanceRecord, SupplyKind,
+};
+use station_core::time::Duration;
+
+fn d_ms(d: Duration) -> f64 {
+    d.as_millis_f64()
+}
+
+/// The name of an operation kind in the CSV files.
+pub fn kind_name(k: OpKind) -> &'static str {
+    match k {
+        OpKind::Mechanical => "mechanical",
+        OpKind::Electrical => "electrical",
+        OpKind::Unknown(_) => "unknown",
+    }
+}
+
+/// The name of a supply in the CSV files.
+pub fn supply_name(s: SupplyKind) -> &'static str {
+    match s {
+        SupplyKind::Signal => "signal",
+        SupplyKind::Dc => "dc",
+        SupplyKind::Ac => "ac",
+    }
+}
+
+/// The name of a per-operation status in the CSV files (`ok`, `no_impact`, ...).
+pub fn status_name(s: OpStatus) -> String {
+    match s {
+        OpStatus::Ok => "ok".into(),
+        OpStatus::NoImpact => "no_impact".into(),
+        OpStatus::StillBouncing => "still_bouncing".into(),
+        OpStatus::ZeroTrace => "zero_trace".into(),
+        OpStatus::ArcBeyondRecord => "arc_beyond_record".into(),
+        OpStatus::Unknown(c) => format!("unknown_{c}"),
+    }
+}
+
+/// The `operations.csv` row of a record.
+pub fn operation_row(r: &OperationRecord, stop_mm: f64) -> OperationRow {
+    let n = r.bounces as usize;
+    // Slot 2k is I(k+1), slot 2k+1 is B(k+1); both exist when the make had at least k+1 bounces.
+    let slot = |i: usize| -> Fixed<4> {
+        if i / 2 < n {
+            ms(d_ms(r.intervals[i]))
+        } else {
+            Fixed(None)
+        }
+    };
+    let ok = r.status.is_ok();
+    let when_ok = |v: f64| if ok { ms(v) } else { Fixed(None) };
+    OperationRow {
+        op: r.op,
+        cycle: r.cycle,
+        kind: kind_name(r.kind),
+        supply: supply_name(r.supply),
+        current_a: Fixed(Some(r.current_a as f64)),
+        stop_mm: Fixed(Some(stop_mm)),
+        force_n: Fixed(Some(r.force_n as f64)),
+        bounces: r.bounces as u32,
+        i1_ms: slot(0),
+        b1_ms: slot(1),
+        i2_ms: slot(2),
+        b2_ms: slot(3),
+        i3_ms: slot(4),
+        b3_ms: slot(5),
+        total_bounce_ms: when_ok(d_ms(r.total_bounce)),
+        subsequent_bounce_ms: when_ok(d_ms(r.subsequent_bounce)),
+        duration_ms: when_ok(d_ms(r.duration)),
+        arc_energy_j: Fixed(Some(r.arc_energy_j as f64)),
+        vmin_v: Fixed(r.vmin_v.map(|v| v as f64)),
+        status: status_name(r.status),
+    }
+}
+
+/// The `truth.csv` row of an operation.
+pub fn truth_row(op: u32, t: &OperationTruth) -> TruthRow {
+    TruthRow {
+        op,
+        impact_velocity_m_s: Fixed(Some(t.impact_velocity_m_s)),
+        true_bounces: t.bounces as u32,
+        true_first_bounce_ms: ms(t.true_first_bounce_ms),
+        true_total_bounce_ms: ms(t.true_total_bounce_ms),
+        true_arc_energy_j: Fixed(Some(t.true_arc_energy_j)),
+        true_resistance_mohm: Fixed(Some(t.settled_resistance_ohm * 1e3)),
+    }
+}
+
+fn ns_ms(ns: Option<i64>) -> Fixed<4> {
+    Fixed(ns.map(|v| v as f64 * 1e-6))
+}
+
+/// The `cycles.csv` row of a cycle record.
+pub fn cycle_row(c: &CycleRecord, stop_mm: f64) -> CycleRow {
+    let m = c.mechanical.as_ref();
+    let e = c.electrical.as_ref();
+    let f = |v: Option<Duration>| Fixed(v.map(d_ms));
+    CycleRow {
+        cycle: c.cycle,
+        stop_mm: Fixed(Some(stop_mm)),
+        t_m_ms: f(m.map(|s| s.total_bounce)),
+        t_e_ms: f(e.map(|s| s.total_bounce)),
+        mb1_ms: f(m.map(|s| s.first_bounce)),
+        eb1_ms: f(e.map(|s| s.first_bounce)),
+        tp_m_ms: f(m.map(|s| s.subsequent_bounce)),
+        tp_e_ms: f(e.map(|s| s.subsequent_bounce)),
+        k_ms: ns_ms(c.k_ns),
+        k1_ms: ns_ms(c.k1_ns),
+        kp_ms: ns_ms(c.k_sub_ns),
+    }
+}
+
+/// The `resistance.csv` row of a measurement.
+pub fn resistance_row(r: &ResistanceRecord) -> ResistanceRow {
+    ResistanceRow {
+        op: r.op,
+        cycle: r.cycle,
+        volt_drop_mv: Fixed(Some(r.volt_drop_mv as f64)),
+        current_a: Fixed(Some(r.current_a as f64)),
+        resistance_mohm: Fixed(Some(r.resistance_mohm as f64)),
+    }
+}
+
+/// Whether a fault stops the campaign: the analysis statuses spoil one operation and the campaign goes
+/// on; everything else (weld, silent recorder, force out of range, operator stop, ...) stops it.
+pub fn stops_campaign(f: FaultKind) -> bool {
+    !matches!(
+        f,
+        FaultKind::NoImpact | FaultKind::StillBouncing | FaultKind::ZeroTrace | FaultKind::ArcBeyondRecord
+    )
+}
+
+/// The `faults.csv` row of a fault.
+pub fn fault_row(f: &FaultRecord, stopped_campaign: bool) -> FaultRow {
+    FaultRow {
+        op: f.op,
+        cycle: f.cycle,
+        time_s: Fixed(Some(f.time.since_epoch().as_secs_f64())),
+        fault: f.fault.to_string(),
+        stopped_campaign,
+    }
+}

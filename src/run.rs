@@ -1,0 +1,617 @@
+//! Running one campaign: the simulation's events to result files, plots, a progress bar and a summary.
+//!
+//! # Contract
+//! - Rows reach the files as the simulation produces them ([`crate::output`]); plots and `summary.json`
+//!   are written when the campaign ends, whether it completed or a fault stopped it.
+//! - A fault that stops the campaign is a result, not an error: [`run`] returns `Ok` with the summary's
+//!   `status` naming it. [`RunError`] is for what keeps results from being written at all (I/O, a
+//!   campaign the simulator refuses).
+
+use crate::campaign::{Campaign, Contacts, Experiment, FaultKind as CampaignFault, SupplyKind};
+use crate::output::Results;
+use crate::plots::{stacked_plot, xy_plot, Mark, Series};
+use crate::rows;
+use hal_sim::faults::{FaultSpec, Relay};
+use hal_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
+use hal_sim::{ContactKind, RigConfig, SupplyConfig};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant as WallInstant;
+use station_core::config::{Exp1Config, Exp2Config};
+use station_core::record::{OpKind, OperationRecord};
+use station_core::time::Duration;
+
+/// How to run.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Output directory.
+    pub out: PathBuf,
+    /// Show a progress bar on stderr (hidden anyway when stderr is not a terminal).
+    pub progress: bool,
+    /// Print a line per recorded operation on stdout.
+    pub table: bool,
+}
+
+/// What keeps a run from writing its results.
+#[derive(Debug)]
+pub enum RunError {
+    /// The simulator refused the campaign.
+    Setup(String),
+    /// Writing a result file failed.
+    Io(std::io::Error),
+}
+
+impl fmt::Display for RunError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RunError::Setup(e) => write!(f, "the simulator refused the campaign: {e}"),
+            RunError::Io(e) => write!(f, "writing results: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for RunError {}
+
+impl From<std::io::Error> for RunError {
+    fn from(e: std::io::Error) -> Self {
+        RunError::Io(e)
+    }
+}
+
+/// The simulator's campaign description of a validated campaign file.
+pub fn spec_of(c: &Campaign) -> CampaignSpec {
+    let supply = SupplyConfig {
+        kind: match c.supply.kind {
+            SupplyKind::Dc => hal_sim::SupplyKind::Dc,
+            SupplyKind::Ac => hal_sim::SupplyKind::Ac,
+        },
+        voltage_v: c.supply.voltage_v,
+        current_a: c.supply.current_a,
+        frequency_hz: if c.supply.frequency_hz > 0.0 { c.supply.frequency_hz } else { 50.0 },
+    };
+    let rig = RigConfig {
+        contacts: match c.contacts {
+            Contacts::Rivet => ContactKind::Rivet,
+            Contacts::Pivot => ContactKind::Pivot,
+        },
+        stop_mm: c.stop_mm[0],
+        force_n: c.force_n,
+        supply,
+        ..RigConfig::default()
+    };
+    let s = &c.sequence;
+    let load_on = Duration::from_secs_f64(s.load_on_ms * 1e-3);
+    let cooldown = Duration::from_secs_f64(s.cooldown_s);
+    let experiment = match c.experiment {
+        Experiment::Exp1 => ExperimentSpec::Exp1(Exp1Config {
+            cycles: s.cycles,
+            mechanical_per_cycle: s.mechanical_per_cycle,
+            electrical_per_cycle: s.electrical_per_cycle,
+            additional_ops: s.additional_ops,
+            load_on,
+            cooldown,
+        }),
+        Experiment::Exp2 => ExperimentSpec::Exp2(Exp2Config {
+            cycles: s.cycles,
+            record_every: s.record_every,
+            resistance_every: s.resistance_every,
+            load_on,
+            cooldown,
+            // At least one mains period, so the impact phase is uniformly random.
+            max_random_delay: Duration::from_secs_f64(1.0 / c.supply.frequency_hz.max(1.0)),
+        }),
+    };
+    let faults = c
+        .faults
+        .iter()
+        .map(|f| match f.kind {
+            CampaignFault::Weld => FaultSpec::Weld { at_op: f.at_op },
+            CampaignFault::SolenoidFailure => FaultSpec::SolenoidFailure { at_op: f.at_op },
+            CampaignFault::RecorderSilent => FaultSpec::RecorderSilent { at_op: f.at_op },
+            CampaignFault::BusErrors => FaultSpec::BusErrors { at_op: f.at_op, count: f.count },
+            CampaignFault::StuckChangeover => FaultSpec::StuckRelay { relay: Relay::ChangeOver, at_op: f.at_op },
+            CampaignFault::StuckLoad => FaultSpec::StuckRelay { relay: Relay::Load, at_op: f.at_op },
+            CampaignFault::OperatorStop => FaultSpec::OperatorStop { at_op: f.at_op },
+        })
+        .collect();
+    CampaignSpec {
+        name: c.name.clone(),
+        seed: c.seed,
+        rig,
+        stop_schedule_mm: c.stop_mm.clone(),
+        experiment,
+        faults,
+        trace_ops: c.trace_ops.clone(),
+    }
+}
+
+/// Running means of one quantity.
+#[derive(Clone, Copy, Debug, Default)]
+struct Mean {
+    n: u64,
+    sum: f64,
+    min: f64,
+    max: f64,
+}
+
+impl Mean {
+    fn push(&mut self, v: f64) {
+        if !v.is_finite() {
+            return;
+        }
+        if self.n == 0 {
+            self.min = v;
+            self.max = v;
+        }
+        self.n += 1;
+        self.sum += v;
+        self.min = self.min.min(v);
+        self.max = self.max.max(v);
+    }
+    fn mean(&self) -> Option<f64> {
+        (self.n > 0).then(|| self.sum / self.n as f64)
+    }
+}
+
+/// Mean, minimum, maximum and count of one quantity in `summary.json`.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Stat {
+    /// Values averaged.
+    pub n: u64,
+    /// Mean.
+    pub mean: Option<f64>,
+    /// Minimum.
+    pub min: Option<f64>,
+    /// Maximum.
+    pub max: Option<f64>,
+}
+
+impl From<Mean> for Stat {
+    fn from(m: Mean) -> Self {
+        let r = |v: f64| (v * 1e6).round() / 1e6;
+        Stat {
+            n: m.n,
+            mean: m.mean().map(r),
+            min: (m.n > 0).then(|| r(m.min)),
+            max: (m.n > 0).then(|| r(m.max)),
+        }
+    }
+}
+
+#[derive(Default)]
+struct SideStats {
+    total_bounce_ms: Mean,
+    first_bounce_ms: Mean,
+    subsequent_bounce_ms: Mean,
+    bounces: Mean,
+    arc_energy_j: Mean,
+    vmin_v: Mean,
+    current_a: Mean,
+}
+
+/// Means of one kind of operation in `summary.json`.
+#[derive(Debug, Serialize)]
+pub struct SideSummary {
+    /// Total bounce time T, ms.
+    pub total_bounce_ms: Stat,
+    /// First bounce B1, ms.
+    pub first_bounce_ms: Stat,
+    /// Subsequent bounce T', ms.
+    pub subsequent_bounce_ms: Stat,
+    /// Number of bounces.
+    pub bounces: Stat,
+    /// Arc energy per operation, J.
+    pub arc_energy_j: Stat,
+    /// Minimum arc voltage, V.
+    pub vmin_v: Stat,
+    /// Measured closed current, A.
+    pub current_a: Stat,
+}
+
+impl SideStats {
+    fn push(&mut self, r: &OperationRecord) {
+        if !r.status.is_ok() {
+            return;
+        }
+        self.total_bounce_ms.push(r.total_bounce.as_millis_f64());
+        let b1 = if r.bounces > 0 { r.intervals[1].as_millis_f64() } else { 0.0 };
+        self.first_bounce_ms.push(b1);
+        self.subsequent_bounce_ms.push(r.subsequent_bounce.as_millis_f64());
+        self.bounces.push(r.bounces as f64);
+        self.arc_energy_j.push(r.arc_energy_j as f64);
+        if let Some(v) = r.vmin_v {
+            self.vmin_v.push(v as f64);
+        }
+        self.current_a.push(r.current_a as f64);
+    }
+    fn summary(&self) -> SideSummary {
+        SideSummary {
+            total_bounce_ms: self.total_bounce_ms.into(),
+            first_bounce_ms: self.first_bounce_ms.into(),
+            subsequent_bounce_ms: self.subsequent_bounce_ms.into(),
+            bounces: self.bounces.into(),
+            arc_energy_j: self.arc_energy_j.into(),
+            vmin_v: self.vmin_v.into(),
+            current_a: self.current_a.into(),
+        }
+    }
+}
+
+/// How far the firmware's measurement is from the rig's truth, in `summary.json`.
+#[derive(Debug, Serialize)]
+pub struct ErrorSummary {
+    /// Operations compared (status ok, truth known).
+    pub compared: u64,
+    /// |measured - true| first bounce, ms.
+    pub first_bounce_abs_error_ms: Stat,
+    /// |measured - true| total bounce, ms.
+    pub total_bounce_abs_error_ms: Stat,
+    /// |measured - true| / true arc energy of electrical operations, percent.
+    pub arc_energy_rel_error_pct: Stat,
+}
+
+/// A fault in `summary.json`.
+#[derive(Debug, Serialize)]
+pub struct FaultSummary {
+    /// Operation.
+    pub op: u32,
+    /// Cycle.
+    pub cycle: u32,
+    /// The named fault.
+    pub fault: String,
+    /// Virtual time, s.
+    pub time_s: f64,
+}
+
+/// The whole `summary.json`.
+#[derive(Debug, Serialize)]
+pub struct Summary {
+    /// The campaign as run (after `--seed`).
+    pub campaign: Campaign,
+    /// `completed`, or what stopped the campaign.
+    pub status: String,
+    /// Make operations performed (recorded or not).
+    pub operations: u64,
+    /// Make operations planned.
+    pub operations_planned: u64,
+    /// Recorded operations, by kind.
+    pub recorded: BTreeMap<String, u64>,
+    /// Recorded operations, by status.
+    pub by_status: BTreeMap<String, u64>,
+    /// Experiment 1 cycles completed.
+    pub cycles: u64,
+    /// Means of the mechanical operations (status ok).
+    pub mechanical: SideSummary,
+    /// Means of the electrical operations (status ok).
+    pub electrical: SideSummary,
+    /// Per-cycle K = T_e - T_m, ms.
+    pub k_ms: Stat,
+    /// Per-cycle K1 = t(eb1) - t(mb1), ms.
+    pub k1_ms: Stat,
+    /// Per-cycle K' = T'_e - T'_m, ms.
+    pub k_subsequent_ms: Stat,
+    /// Contact resistance, mOhm.
+    pub resistance_mohm: Stat,
+    /// Arc energy of all recorded operations, J.
+    pub arc_energy_total_j: f64,
+    /// Measurement against truth.
+    pub measurement_error: ErrorSummary,
+    /// Faults the firmware reported.
+    pub faults: Vec<FaultSummary>,
+    /// Virtual time the campaign took, s.
+    pub simulated_time_s: f64,
+    /// Wall-clock time of the run, s.
+    pub wall_time_s: f64,
+    /// Simulated seconds per wall second.
+    pub speedup: f64,
+    /// Files written.
+    pub files: Vec<String>,
+}
+
+/// Runs a campaign and writes its results into `opts.out`.
+pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> {
+    let wall = WallInstant::now();
+    let spec = spec_of(campaign);
+    let mut sim = Simulation::new(spec).map_err(|e| RunError::Setup(e.to_string()))?;
+    let mut results = Results::create(&opts.out)?;
+
+    let bar = if opts.progress {
+        let total = sim.progress().ops_total;
+        let bar = indicatif::ProgressBar::new(total);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} ops  {msg}  elapsed {elapsed}  left ~{eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Some(bar)
+    } else {
+        None
+    };
+
+    let mut mech = SideStats::default();
+    let mut elec = SideStats::default();
+    let (mut k, mut k1, mut kp, mut res) = (Mean::default(), Mean::default(), Mean::default(), Mean::default());
+    let (mut e_b1, mut e_t, mut e_arc) = (Mean::default(), Mean::default(), Mean::default());
+    let mut recorded: BTreeMap<String, u64> = BTreeMap::new();
+    let mut by_status: BTreeMap<String, u64> = BTreeMap::new();
+    let mut arc_total = 0.0f64;
+    let mut cycles = 0u64;
+    let mut faults = Vec::new();
+    let mut status = "completed".to_string();
+    let mut op_points: Vec<(OpKind, f64, f64, f64)> = Vec::new();
+    let mut cycle_points: Vec<(f64, f64)> = Vec::new();
+    let mut res_points: Vec<(f64, f64)> = Vec::new();
+    let mut traces: Vec<(u32, PathBuf)> = Vec::new();
+    let mut cycle_stop = campaign.stop_mm[0];
+    let mut last_tick = WallInstant::now();
+
+    if opts.table {
+        println!(
+            "{:>6} {:>5} {:<10} {:>3} {:>8} {:>8} {:>8} {:>9} {:>6}  status",
+            "op", "cycle", "kind", "n", "B1 ms", "T ms", "T' ms", "E J", "Vmin"
+        );
+    }
+
+    while let Some(event) = sim.next_event() {
+        match event {
+            SimEvent::Operation { record, truth, stop_mm, trace } => {
+                cycle_stop = stop_mm;
+                let row = rows::operation_row(&record, stop_mm);
+                let truth_row = truth.as_ref().map(|t| rows::truth_row(record.op, t));
+                results.operation(&row, truth_row.as_ref())?;
+                *recorded.entry(rows::kind_name(record.kind).to_string()).or_default() += 1;
+                *by_status.entry(row.status.clone()).or_default() += 1;
+                arc_total += record.arc_energy_j as f64;
+                match record.kind {
+                    OpKind::Mechanical => mech.push(&record),
+                    _ => elec.push(&record),
+                }
+                if record.status.is_ok() {
+                    let b1 = if record.bounces > 0 { record.intervals[1].as_millis_f64() } else { 0.0 };
+                    op_points.push((record.kind, record.op as f64, record.total_bounce.as_millis_f64(), b1));
+                    if let Some(t) = &truth {
+                        e_b1.push((b1 - t.true_first_bounce_ms).abs());
+                        e_t.push((record.total_bounce.as_millis_f64() - t.true_total_bounce_ms).abs());
+                        if record.kind == OpKind::Electrical && t.true_arc_energy_j > 1e-6 {
+                            e_arc.push(
+                                100.0 * (record.arc_energy_j as f64 - t.true_arc_energy_j).abs()
+                                    / t.true_arc_energy_j,
+                            );
+                        }
+                    }
+                }
+                if let Some(tr) = trace {
+                    let p = results.trace(record.op, tr.sample_period_s, tr.pretrigger, &tr.volts, &tr.amps)?;
+                    let svg = opts.out.join(format!("trace_{}.svg", record.op));
+                    let t_ms = |i: usize| (i as f64 - tr.pretrigger as f64) * tr.sample_period_s * 1e3;
+                    let v: Vec<(f64, f64)> = tr.volts.iter().enumerate().map(|(i, &x)| (t_ms(i), x as f64)).collect();
+                    let a: Vec<(f64, f64)> = tr.amps.iter().enumerate().map(|(i, &x)| (t_ms(i), x as f64)).collect();
+                    stacked_plot(
+                        &svg,
+                        &format!(
+                            "Operation {} ({}, {}): contact voltage and current",
+                            record.op,
+                            rows::kind_name(record.kind),
+                            rows::supply_name(record.supply)
+                        ),
+                        "time from trigger (ms)",
+                        &[
+                            ("contact voltage (V)", vec![Series { label: "voltage".into(), points: v, mark: Mark::Line }]),
+                            ("current (A)", vec![Series { label: "current".into(), points: a, mark: Mark::Line }]),
+                        ],
+                    )
+                    .map_err(|e| RunError::Io(std::io::Error::other(format!("{}: {e}", svg.display()))))?;
+                    traces.push((record.op, p));
+                }
+                if opts.table {
+                    let b1 = if record.bounces > 0 { record.intervals[1].as_millis_f64() } else { 0.0 };
+                    println!(
+                        "{:>6} {:>5} {:<10} {:>3} {:>8.3} {:>8.3} {:>8.3} {:>9.4} {:>6}  {}",
+                        record.op,
+                        record.cycle,
+                        rows::kind_name(record.kind),
+                        record.bounces,
+                        b1,
+                        record.total_bounce.as_millis_f64(),
+                        record.subsequent_bounce.as_millis_f64(),
+                        record.arc_energy_j,
+                        record.vmin_v.map_or("-".to_string(), |v| format!("{v:.2}")),
+                        row.status
+                    );
+                }
+            }
+            SimEvent::Cycle(c) => {
+                cycles += 1;
+                let row = rows::cycle_row(&c, cycle_stop);
+                results.cycle(&row)?;
+                let f = |ns: Option<i64>| ns.map(|v| v as f64 * 1e-6);
+                if let Some(v) = f(c.k_ns) {
+                    k.push(v);
+                }
+                if let Some(v) = f(c.k1_ns) {
+                    k1.push(v);
+                }
+                if let Some(v) = f(c.k_sub_ns) {
+                    kp.push(v);
+                }
+                if let (Some(m), Some(e)) = (c.mechanical, c.electrical) {
+                    cycle_points.push((m.subsequent_bounce.as_millis_f64(), e.subsequent_bounce.as_millis_f64()));
+                }
+            }
+            SimEvent::Resistance(r) => {
+                results.resistance(&rows::resistance_row(&r))?;
+                res.push(r.resistance_mohm as f64);
+                res_points.push((r.op as f64, r.resistance_mohm as f64));
+            }
+            SimEvent::Fault(f) => {
+                results.fault(&rows::fault_row(&f, rows::stops_campaign(f.fault)))?;
+                faults.push(FaultSummary {
+                    op: f.op,
+                    cycle: f.cycle,
+                    fault: f.fault.to_string(),
+                    time_s: f.time.since_epoch().as_secs_f64(),
+                });
+            }
+            SimEvent::Finished(FinishStatus::Completed) => {}
+            SimEvent::Finished(FinishStatus::Stopped(fault)) => status = format!("stopped: {fault}"),
+        }
+        if let Some(bar) = &bar {
+            if last_tick.elapsed().as_millis() >= 100 {
+                last_tick = WallInstant::now();
+                let p = sim.progress();
+                bar.set_position(p.ops_done);
+                bar.set_message(format!("simulated {}", hms(sim.now().since_epoch().as_secs_f64())));
+            }
+        }
+    }
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+
+    let simulated_time_s = sim.now().since_epoch().as_secs_f64();
+    let mut files: Vec<String> =
+        ["operations.csv", "truth.csv", "cycles.csv", "resistance.csv", "faults.csv"].map(String::from).to_vec();
+    files.extend(write_plots(&opts.out, &op_points, &cycle_points, &res_points)?);
+    for (op, p) in &traces {
+        files.push(p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default());
+        files.push(format!("trace_{op}.svg"));
+    }
+    files.push("summary.json".into());
+    let wall_time_s = wall.elapsed().as_secs_f64();
+    let summary = Summary {
+        campaign: campaign.clone(),
+        status,
+        operations: sim.progress().ops_done,
+        operations_planned: campaign.total_operations(),
+        recorded,
+        by_status,
+        cycles,
+        mechanical: mech.summary(),
+        electrical: elec.summary(),
+        k_ms: k.into(),
+        k1_ms: k1.into(),
+        k_subsequent_ms: kp.into(),
+        resistance_mohm: res.into(),
+        arc_energy_total_j: (arc_total * 1e6).round() / 1e6,
+        measurement_error: ErrorSummary {
+            compared: e_t.n,
+            first_bounce_abs_error_ms: e_b1.into(),
+            total_bounce_abs_error_ms: e_t.into(),
+            arc_energy_rel_error_pct: e_arc.into(),
+        },
+        faults,
+        simulated_time_s,
+        wall_time_s,
+        speedup: if wall_time_s > 0.0 { simulated_time_s / wall_time_s } else { 0.0 },
+        files,
+    };
+    results.summary(&summary)?;
+    Ok(summary)
+}
+
+fn write_plots(
+    dir: &Path,
+    ops: &[(OpKind, f64, f64, f64)],
+    cycles: &[(f64, f64)],
+    res: &[(f64, f64)],
+) -> Result<Vec<String>, RunError> {
+    let io = |p: &Path, e: crate::plots::PlotError| RunError::Io(std::io::Error::other(format!("{}: {e}", p.display())));
+    let pick = |k: OpKind, total: bool| -> Vec<(f64, f64)> {
+        ops.iter().filter(|o| o.0 == k).map(|o| (o.1, if total { o.2 } else { o.3 })).collect()
+    };
+    let p = dir.join("bounce_times.svg");
+    xy_plot(
+        &p,
+        "Bounce times against operation number",
+        "operation",
+        "time (ms)",
+        &[
+            Series { label: "total, mechanical".into(), points: pick(OpKind::Mechanical, true), mark: Mark::Dots },
+            Series { label: "total, electrical".into(), points: pick(OpKind::Electrical, true), mark: Mark::Dots },
+            Series { label: "first bounce, mechanical".into(), points: pick(OpKind::Mechanical, false), mark: Mark::Dots },
+            Series { label: "first bounce, electrical".into(), points: pick(OpKind::Electrical, false), mark: Mark::Dots },
+        ],
+    )
+    .map_err(|e| io(&p, e))?;
+    let q = dir.join("subsequent_bounce.svg");
+    let top = cycles.iter().map(|c| c.0).fold(0.5f64, f64::max);
+    xy_plot(
+        &q,
+        "Subsequent bounce per cycle: electrical T'e against mechanical T'm",
+        "T'm (ms)",
+        "T'e (ms)",
+        &[
+            Series { label: "cycle means".into(), points: cycles.to_vec(), mark: Mark::Dots },
+            Series { label: "T'e = T'm".into(), points: vec![(0.0, 0.0), (top, top)], mark: Mark::Line },
+        ],
+    )
+    .map_err(|e| io(&q, e))?;
+    let r = dir.join("resistance.svg");
+    xy_plot(
+        &r,
+        "Contact resistance against operations",
+        "operation",
+        "resistance (mOhm)",
+        &[Series { label: "four-wire R = U/I".into(), points: res.to_vec(), mark: Mark::Dots }],
+    )
+    .map_err(|e| io(&r, e))?;
+    Ok(vec!["bounce_times.svg".into(), "subsequent_bounce.svg".into(), "resistance.svg".into()])
+}
+
+/// Seconds as `h:mm:ss`.
+pub fn hms(s: f64) -> String {
+    let s = s.max(0.0) as u64;
+    format!("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60)
+}
+
+/// Prints the human summary of a run.
+pub fn print_summary(s: &Summary, out: &Path, w: &mut dyn Write) -> std::io::Result<()> {
+    writeln!(w, "campaign   {} ({:?}, seed {})", s.campaign.name, s.campaign.experiment, s.campaign.seed)?;
+    writeln!(w, "status     {}", s.status)?;
+    writeln!(w, "operations {} of {} ({} cycles)", s.operations, s.operations_planned, s.cycles)?;
+    let rec: Vec<String> = s.recorded.iter().map(|(k, v)| format!("{v} {k}")).collect();
+    writeln!(w, "recorded   {}", if rec.is_empty() { "none".into() } else { rec.join(", ") })?;
+    let st: Vec<String> = s.by_status.iter().map(|(k, v)| format!("{v} {k}")).collect();
+    if !st.is_empty() {
+        writeln!(w, "statuses   {}", st.join(", "))?;
+    }
+    let f = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.3}"));
+    for (name, side) in [("mechanical", &s.mechanical), ("electrical", &s.electrical)] {
+        if side.total_bounce_ms.n > 0 {
+            writeln!(
+                w,
+                "{name:<10} mean T {} ms, B1 {} ms, T' {} ms, arc energy {} J",
+                f(side.total_bounce_ms.mean),
+                f(side.first_bounce_ms.mean),
+                f(side.subsequent_bounce_ms.mean),
+                f(side.arc_energy_j.mean)
+            )?;
+        }
+    }
+    if s.k_ms.n > 0 {
+        writeln!(w, "cycles     mean K {} ms, K1 {} ms, K' {} ms", f(s.k_ms.mean), f(s.k1_ms.mean), f(s.k_subsequent_ms.mean))?;
+    }
+    if s.resistance_mohm.n > 0 {
+        writeln!(
+            w,
+            "resistance mean {} mOhm (min {}, max {}, {} measurements)",
+            f(s.resistance_mohm.mean),
+            f(s.resistance_mohm.min),
+            f(s.resistance_mohm.max),
+            s.resistance_mohm.n
+        )?;
+    }
+    writeln!(
+        w,
+        "time       simulated {} in {:.2} s wall ({:.0}x real time)",
+        hms(s.simulated_time_s),
+        s.wall_time_s,
+        s.speedup
+    )?;
+    writeln!(w, "results    {}", out.display())?;
+    Ok(())
+}
