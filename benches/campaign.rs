@@ -12,7 +12,9 @@ use std::path::Path;
 use std::time::Duration;
 
 fn load(name: &str) -> Campaign {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("campaigns").join(name);
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("campaigns")
+        .join(name);
     Campaign::load(&p).expect("shipped campaign is valid")
 }
 
@@ -36,7 +38,9 @@ fn exp1(c: &mut Criterion) {
     let mut g = c.benchmark_group("exp1");
     g.throughput(Throughput::Elements(ops));
     g.sample_size(10).measurement_time(Duration::from_secs(10));
-    g.bench_function("default campaign (200 recorded operations)", |b| b.iter(|| run_all(&camp)));
+    g.bench_function("default campaign (200 recorded operations)", |b| {
+        b.iter(|| run_all(&camp))
+    });
     g.finish();
 }
 
@@ -46,7 +50,9 @@ fn exp2(c: &mut Criterion) {
     let mut g = c.benchmark_group("exp2");
     g.throughput(Throughput::Elements(camp.total_operations()));
     g.sample_size(10).measurement_time(Duration::from_secs(20));
-    g.bench_function("10,000-cycle a.c. endurance campaign", |b| b.iter(|| run_all(&camp)));
+    g.bench_function("10,000-cycle a.c. endurance campaign", |b| {
+        b.iter(|| run_all(&camp))
+    });
     g.finish();
 }
 

@@ -69,7 +69,13 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
-        Command::Run { campaign, out, seed, table, quiet } => {
+        Command::Run {
+            campaign,
+            out,
+            seed,
+            table,
+            quiet,
+        } => {
             let loaded = match &campaign {
                 Some(path) => Campaign::load(path),
                 None => Campaign::parse(DEFAULT_CAMPAIGN, "<built-in default campaign>"),
@@ -94,7 +100,11 @@ fn main() -> ExitCode {
                     out.display()
                 );
             }
-            let opts = RunOptions { out: out.clone(), progress: !quiet, table };
+            let opts = RunOptions {
+                out: out.clone(),
+                progress: !quiet,
+                table,
+            };
             match run(&c, &opts) {
                 Ok(summary) => {
                     if !quiet {

@@ -7,7 +7,8 @@
 use crate::output::{ms, CycleRow, FaultRow, Fixed, OperationRow, ResistanceRow, TruthRow};
 use hal_sim::OperationTruth;
 use station_core::record::{
-    CycleRecord, FaultKind, FaultRecord, OpKind, OpStatus, OperationRecord, ResistanceRecord, SupplyKind,
+    CycleRecord, FaultKind, FaultRecord, OpKind, OpStatus, OperationRecord, ResistanceRecord,
+    SupplyKind,
 };
 use station_core::time::Duration;
 
@@ -135,7 +136,10 @@ pub fn resistance_row(r: &ResistanceRecord) -> ResistanceRow {
 pub fn stops_campaign(f: FaultKind) -> bool {
     !matches!(
         f,
-        FaultKind::NoImpact | FaultKind::StillBouncing | FaultKind::ZeroTrace | FaultKind::ArcBeyondRecord
+        FaultKind::NoImpact
+            | FaultKind::StillBouncing
+            | FaultKind::ZeroTrace
+            | FaultKind::ArcBeyondRecord
     )
 }
 

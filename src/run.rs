@@ -15,14 +15,14 @@ use hal_sim::faults::{FaultSpec, Relay};
 use hal_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
 use hal_sim::{ContactKind, RigConfig, SupplyConfig};
 use serde::Serialize;
+use station_core::config::{Exp1Config, Exp2Config};
+use station_core::record::{OpKind, OperationRecord};
+use station_core::time::Duration;
 use std::collections::BTreeMap;
 use std::fmt;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant as WallInstant;
-use station_core::config::{Exp1Config, Exp2Config};
-use station_core::record::{OpKind, OperationRecord};
-use station_core::time::Duration;
 
 /// How to run.
 #[derive(Clone, Debug)]
@@ -70,7 +70,11 @@ pub fn spec_of(c: &Campaign) -> CampaignSpec {
         },
         voltage_v: c.supply.voltage_v,
         current_a: c.supply.current_a,
-        frequency_hz: if c.supply.frequency_hz > 0.0 { c.supply.frequency_hz } else { 50.0 },
+        frequency_hz: if c.supply.frequency_hz > 0.0 {
+            c.supply.frequency_hz
+        } else {
+            50.0
+        },
     };
     let rig = RigConfig {
         contacts: match c.contacts {
@@ -111,9 +115,18 @@ pub fn spec_of(c: &Campaign) -> CampaignSpec {
             CampaignFault::Weld => FaultSpec::Weld { at_op: f.at_op },
             CampaignFault::SolenoidFailure => FaultSpec::SolenoidFailure { at_op: f.at_op },
             CampaignFault::RecorderSilent => FaultSpec::RecorderSilent { at_op: f.at_op },
-            CampaignFault::BusErrors => FaultSpec::BusErrors { at_op: f.at_op, count: f.count },
-            CampaignFault::StuckChangeover => FaultSpec::StuckRelay { relay: Relay::ChangeOver, at_op: f.at_op },
-            CampaignFault::StuckLoad => FaultSpec::StuckRelay { relay: Relay::Load, at_op: f.at_op },
+            CampaignFault::BusErrors => FaultSpec::BusErrors {
+                at_op: f.at_op,
+                count: f.count,
+            },
+            CampaignFault::StuckChangeover => FaultSpec::StuckRelay {
+                relay: Relay::ChangeOver,
+                at_op: f.at_op,
+            },
+            CampaignFault::StuckLoad => FaultSpec::StuckRelay {
+                relay: Relay::Load,
+                at_op: f.at_op,
+            },
             CampaignFault::OperatorStop => FaultSpec::OperatorStop { at_op: f.at_op },
         })
         .collect();
@@ -217,9 +230,14 @@ impl SideStats {
             return;
         }
         self.total_bounce_ms.push(r.total_bounce.as_millis_f64());
-        let b1 = if r.bounces > 0 { r.intervals[1].as_millis_f64() } else { 0.0 };
+        let b1 = if r.bounces > 0 {
+            r.intervals[1].as_millis_f64()
+        } else {
+            0.0
+        };
         self.first_bounce_ms.push(b1);
-        self.subsequent_bounce_ms.push(r.subsequent_bounce.as_millis_f64());
+        self.subsequent_bounce_ms
+            .push(r.subsequent_bounce.as_millis_f64());
         self.bounces.push(r.bounces as f64);
         self.arc_energy_j.push(r.arc_energy_j as f64);
         if let Some(v) = r.vmin_v {
@@ -334,7 +352,12 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
 
     let mut mech = SideStats::default();
     let mut elec = SideStats::default();
-    let (mut k, mut k1, mut kp, mut res) = (Mean::default(), Mean::default(), Mean::default(), Mean::default());
+    let (mut k, mut k1, mut kp, mut res) = (
+        Mean::default(),
+        Mean::default(),
+        Mean::default(),
+        Mean::default(),
+    );
     let (mut e_b1, mut e_t, mut e_arc) = (Mean::default(), Mean::default(), Mean::default());
     let mut recorded: BTreeMap<String, u64> = BTreeMap::new();
     let mut by_status: BTreeMap<String, u64> = BTreeMap::new();
@@ -358,12 +381,19 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
 
     while let Some(event) = sim.next_event() {
         match event {
-            SimEvent::Operation { record, truth, stop_mm, trace } => {
+            SimEvent::Operation {
+                record,
+                truth,
+                stop_mm,
+                trace,
+            } => {
                 cycle_stop = stop_mm;
                 let row = rows::operation_row(&record, stop_mm);
                 let truth_row = truth.as_ref().map(|t| rows::truth_row(record.op, t));
                 results.operation(&row, truth_row.as_ref())?;
-                *recorded.entry(rows::kind_name(record.kind).to_string()).or_default() += 1;
+                *recorded
+                    .entry(rows::kind_name(record.kind).to_string())
+                    .or_default() += 1;
                 *by_status.entry(row.status.clone()).or_default() += 1;
                 arc_total += record.arc_energy_j as f64;
                 match record.kind {
@@ -371,11 +401,22 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
                     _ => elec.push(&record),
                 }
                 if record.status.is_ok() {
-                    let b1 = if record.bounces > 0 { record.intervals[1].as_millis_f64() } else { 0.0 };
-                    op_points.push((record.kind, record.op as f64, record.total_bounce.as_millis_f64(), b1));
+                    let b1 = if record.bounces > 0 {
+                        record.intervals[1].as_millis_f64()
+                    } else {
+                        0.0
+                    };
+                    op_points.push((
+                        record.kind,
+                        record.op as f64,
+                        record.total_bounce.as_millis_f64(),
+                        b1,
+                    ));
                     if let Some(t) = &truth {
                         e_b1.push((b1 - t.true_first_bounce_ms).abs());
-                        e_t.push((record.total_bounce.as_millis_f64() - t.true_total_bounce_ms).abs());
+                        e_t.push(
+                            (record.total_bounce.as_millis_f64() - t.true_total_bounce_ms).abs(),
+                        );
                         if record.kind == OpKind::Electrical && t.true_arc_energy_j > 1e-6 {
                             e_arc.push(
                                 100.0 * (record.arc_energy_j as f64 - t.true_arc_energy_j).abs()
@@ -385,11 +426,28 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
                     }
                 }
                 if let Some(tr) = trace {
-                    let p = results.trace(record.op, tr.sample_period_s, tr.pretrigger, &tr.volts, &tr.amps)?;
+                    let p = results.trace(
+                        record.op,
+                        tr.sample_period_s,
+                        tr.pretrigger,
+                        &tr.volts,
+                        &tr.amps,
+                    )?;
                     let svg = opts.out.join(format!("trace_{}.svg", record.op));
-                    let t_ms = |i: usize| (i as f64 - tr.pretrigger as f64) * tr.sample_period_s * 1e3;
-                    let v: Vec<(f64, f64)> = tr.volts.iter().enumerate().map(|(i, &x)| (t_ms(i), x as f64)).collect();
-                    let a: Vec<(f64, f64)> = tr.amps.iter().enumerate().map(|(i, &x)| (t_ms(i), x as f64)).collect();
+                    let t_ms =
+                        |i: usize| (i as f64 - tr.pretrigger as f64) * tr.sample_period_s * 1e3;
+                    let v: Vec<(f64, f64)> = tr
+                        .volts
+                        .iter()
+                        .enumerate()
+                        .map(|(i, &x)| (t_ms(i), x as f64))
+                        .collect();
+                    let a: Vec<(f64, f64)> = tr
+                        .amps
+                        .iter()
+                        .enumerate()
+                        .map(|(i, &x)| (t_ms(i), x as f64))
+                        .collect();
                     stacked_plot(
                         &svg,
                         &format!(
@@ -400,15 +458,35 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
                         ),
                         "time from trigger (ms)",
                         &[
-                            ("contact voltage (V)", vec![Series { label: "voltage".into(), points: v, mark: Mark::Line }]),
-                            ("current (A)", vec![Series { label: "current".into(), points: a, mark: Mark::Line }]),
+                            (
+                                "contact voltage (V)",
+                                vec![Series {
+                                    label: "voltage".into(),
+                                    points: v,
+                                    mark: Mark::Line,
+                                }],
+                            ),
+                            (
+                                "current (A)",
+                                vec![Series {
+                                    label: "current".into(),
+                                    points: a,
+                                    mark: Mark::Line,
+                                }],
+                            ),
                         ],
                     )
-                    .map_err(|e| RunError::Io(std::io::Error::other(format!("{}: {e}", svg.display()))))?;
+                    .map_err(|e| {
+                        RunError::Io(std::io::Error::other(format!("{}: {e}", svg.display())))
+                    })?;
                     traces.push((record.op, p));
                 }
                 if opts.table {
-                    let b1 = if record.bounces > 0 { record.intervals[1].as_millis_f64() } else { 0.0 };
+                    let b1 = if record.bounces > 0 {
+                        record.intervals[1].as_millis_f64()
+                    } else {
+                        0.0
+                    };
                     println!(
                         "{:>6} {:>5} {:<10} {:>3} {:>8.3} {:>8.3} {:>8.3} {:>9.4} {:>6}  {}",
                         record.op,
@@ -439,7 +517,10 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
                     kp.push(v);
                 }
                 if let (Some(m), Some(e)) = (c.mechanical, c.electrical) {
-                    cycle_points.push((m.subsequent_bounce.as_millis_f64(), e.subsequent_bounce.as_millis_f64()));
+                    cycle_points.push((
+                        m.subsequent_bounce.as_millis_f64(),
+                        e.subsequent_bounce.as_millis_f64(),
+                    ));
                 }
             }
             SimEvent::Resistance(r) => {
@@ -457,14 +538,19 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
                 });
             }
             SimEvent::Finished(FinishStatus::Completed) => {}
-            SimEvent::Finished(FinishStatus::Stopped(fault)) => status = format!("stopped: {fault}"),
+            SimEvent::Finished(FinishStatus::Stopped(fault)) => {
+                status = format!("stopped: {fault}")
+            }
         }
         if let Some(bar) = &bar {
             if last_tick.elapsed().as_millis() >= 100 {
                 last_tick = WallInstant::now();
                 let p = sim.progress();
                 bar.set_position(p.ops_done);
-                bar.set_message(format!("simulated {}", hms(sim.now().since_epoch().as_secs_f64())));
+                bar.set_message(format!(
+                    "simulated {}",
+                    hms(sim.now().since_epoch().as_secs_f64())
+                ));
             }
         }
     }
@@ -473,11 +559,27 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
     }
 
     let simulated_time_s = sim.now().since_epoch().as_secs_f64();
-    let mut files: Vec<String> =
-        ["operations.csv", "truth.csv", "cycles.csv", "resistance.csv", "faults.csv"].map(String::from).to_vec();
-    files.extend(write_plots(&opts.out, &op_points, &cycle_points, &res_points)?);
+    let mut files: Vec<String> = [
+        "operations.csv",
+        "truth.csv",
+        "cycles.csv",
+        "resistance.csv",
+        "faults.csv",
+    ]
+    .map(String::from)
+    .to_vec();
+    files.extend(write_plots(
+        &opts.out,
+        &op_points,
+        &cycle_points,
+        &res_points,
+    )?);
     for (op, p) in &traces {
-        files.push(p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default());
+        files.push(
+            p.file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+        );
         files.push(format!("trace_{op}.svg"));
     }
     files.push("summary.json".into());
@@ -506,7 +608,11 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
         faults,
         simulated_time_s,
         wall_time_s,
-        speedup: if wall_time_s > 0.0 { simulated_time_s / wall_time_s } else { 0.0 },
+        speedup: if wall_time_s > 0.0 {
+            simulated_time_s / wall_time_s
+        } else {
+            0.0
+        },
         files,
     };
     results.summary(&summary)?;
@@ -519,9 +625,14 @@ fn write_plots(
     cycles: &[(f64, f64)],
     res: &[(f64, f64)],
 ) -> Result<Vec<String>, RunError> {
-    let io = |p: &Path, e: crate::plots::PlotError| RunError::Io(std::io::Error::other(format!("{}: {e}", p.display())));
+    let io = |p: &Path, e: crate::plots::PlotError| {
+        RunError::Io(std::io::Error::other(format!("{}: {e}", p.display())))
+    };
     let pick = |k: OpKind, total: bool| -> Vec<(f64, f64)> {
-        ops.iter().filter(|o| o.0 == k).map(|o| (o.1, if total { o.2 } else { o.3 })).collect()
+        ops.iter()
+            .filter(|o| o.0 == k)
+            .map(|o| (o.1, if total { o.2 } else { o.3 }))
+            .collect()
     };
     let p = dir.join("bounce_times.svg");
     xy_plot(
@@ -530,10 +641,26 @@ fn write_plots(
         "operation",
         "time (ms)",
         &[
-            Series { label: "total, mechanical".into(), points: pick(OpKind::Mechanical, true), mark: Mark::Dots },
-            Series { label: "total, electrical".into(), points: pick(OpKind::Electrical, true), mark: Mark::Dots },
-            Series { label: "first bounce, mechanical".into(), points: pick(OpKind::Mechanical, false), mark: Mark::Dots },
-            Series { label: "first bounce, electrical".into(), points: pick(OpKind::Electrical, false), mark: Mark::Dots },
+            Series {
+                label: "total, mechanical".into(),
+                points: pick(OpKind::Mechanical, true),
+                mark: Mark::Dots,
+            },
+            Series {
+                label: "total, electrical".into(),
+                points: pick(OpKind::Electrical, true),
+                mark: Mark::Dots,
+            },
+            Series {
+                label: "first bounce, mechanical".into(),
+                points: pick(OpKind::Mechanical, false),
+                mark: Mark::Dots,
+            },
+            Series {
+                label: "first bounce, electrical".into(),
+                points: pick(OpKind::Electrical, false),
+                mark: Mark::Dots,
+            },
         ],
     )
     .map_err(|e| io(&p, e))?;
@@ -545,8 +672,16 @@ fn write_plots(
         "T'm (ms)",
         "T'e (ms)",
         &[
-            Series { label: "cycle means".into(), points: cycles.to_vec(), mark: Mark::Dots },
-            Series { label: "T'e = T'm".into(), points: vec![(0.0, 0.0), (top, top)], mark: Mark::Line },
+            Series {
+                label: "cycle means".into(),
+                points: cycles.to_vec(),
+                mark: Mark::Dots,
+            },
+            Series {
+                label: "T'e = T'm".into(),
+                points: vec![(0.0, 0.0), (top, top)],
+                mark: Mark::Line,
+            },
         ],
     )
     .map_err(|e| io(&q, e))?;
@@ -556,10 +691,18 @@ fn write_plots(
         "Contact resistance against operations",
         "operation",
         "resistance (mOhm)",
-        &[Series { label: "four-wire R = U/I".into(), points: res.to_vec(), mark: Mark::Dots }],
+        &[Series {
+            label: "four-wire R = U/I".into(),
+            points: res.to_vec(),
+            mark: Mark::Dots,
+        }],
     )
     .map_err(|e| io(&r, e))?;
-    Ok(vec!["bounce_times.svg".into(), "subsequent_bounce.svg".into(), "resistance.svg".into()])
+    Ok(vec![
+        "bounce_times.svg".into(),
+        "subsequent_bounce.svg".into(),
+        "resistance.svg".into(),
+    ])
 }
 
 /// Seconds as `h:mm:ss`.
@@ -570,12 +713,32 @@ pub fn hms(s: f64) -> String {
 
 /// Prints the human summary of a run.
 pub fn print_summary(s: &Summary, out: &Path, w: &mut dyn Write) -> std::io::Result<()> {
-    writeln!(w, "campaign   {} ({:?}, seed {})", s.campaign.name, s.campaign.experiment, s.campaign.seed)?;
+    writeln!(
+        w,
+        "campaign   {} ({:?}, seed {})",
+        s.campaign.name, s.campaign.experiment, s.campaign.seed
+    )?;
     writeln!(w, "status     {}", s.status)?;
-    writeln!(w, "operations {} of {} ({} cycles)", s.operations, s.operations_planned, s.cycles)?;
+    writeln!(
+        w,
+        "operations {} of {} ({} cycles)",
+        s.operations, s.operations_planned, s.cycles
+    )?;
     let rec: Vec<String> = s.recorded.iter().map(|(k, v)| format!("{v} {k}")).collect();
-    writeln!(w, "recorded   {}", if rec.is_empty() { "none".into() } else { rec.join(", ") })?;
-    let st: Vec<String> = s.by_status.iter().map(|(k, v)| format!("{v} {k}")).collect();
+    writeln!(
+        w,
+        "recorded   {}",
+        if rec.is_empty() {
+            "none".into()
+        } else {
+            rec.join(", ")
+        }
+    )?;
+    let st: Vec<String> = s
+        .by_status
+        .iter()
+        .map(|(k, v)| format!("{v} {k}"))
+        .collect();
     if !st.is_empty() {
         writeln!(w, "statuses   {}", st.join(", "))?;
     }
@@ -593,7 +756,13 @@ pub fn print_summary(s: &Summary, out: &Path, w: &mut dyn Write) -> std::io::Res
         }
     }
     if s.k_ms.n > 0 {
-        writeln!(w, "cycles     mean K {} ms, K1 {} ms, K' {} ms", f(s.k_ms.mean), f(s.k1_ms.mean), f(s.k_subsequent_ms.mean))?;
+        writeln!(
+            w,
+            "cycles     mean K {} ms, K1 {} ms, K' {} ms",
+            f(s.k_ms.mean),
+            f(s.k1_ms.mean),
+            f(s.k_subsequent_ms.mean)
+        )?;
     }
     if s.resistance_mohm.n > 0 {
         writeln!(

@@ -105,3 +105,96 @@ fn malformed_or_out_of_range_files_exit_2_naming_the_problem() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read the file"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+fn run_campaign(file: &str, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["run", file, "--out", out.to_str().unwrap(), "--quiet"];
+    args.extend_from_slice(extra);
+    let o = station(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+const CSVS: [&str; 5] = [
+    "operations.csv",
+    "truth.csv",
+    "cycles.csv",
+    "resistance.csv",
+    "faults.csv",
+];
+
+#[test]
+fn same_seed_gives_byte_identical_csv_and_another_seed_does_not() {
+    let dir = scratch("determinism");
+    let c = campaign("ci-short.toml");
+    run_campaign(&c, &dir.join("a"), &[]);
+    run_campaign(&c, &dir.join("b"), &[]);
+    run_campaign(&c, &dir.join("c"), &["--seed", "99"]);
+    for f in CSVS.iter().chain(["trace_6.csv"].iter()) {
+        let a = std::fs::read(dir.join("a").join(f)).unwrap();
+        let b = std::fs::read(dir.join("b").join(f)).unwrap();
+        assert_eq!(a, b, "{f} differs between two runs with the same seed");
+    }
+    let a = std::fs::read(dir.join("a/operations.csv")).unwrap();
+    let c = std::fs::read(dir.join("c/operations.csv")).unwrap();
+    assert_ne!(a, c, "--seed must change the results");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_run_writes_every_result_file_with_the_documented_columns() {
+    let dir = scratch("outputs");
+    let out = dir.join("o");
+    run_campaign(&campaign("ci-short.toml"), &out, &[]);
+    let ops = std::fs::read_to_string(out.join("operations.csv")).unwrap();
+    let mut lines = ops.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "op,cycle,kind,supply,current_a,stop_mm,force_n,bounces,i1_ms,b1_ms,i2_ms,b2_ms,i3_ms,b3_ms,\
+         total_bounce_ms,subsequent_bounce_ms,duration_ms,arc_energy_j,vmin_v,status"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 20, "2 cycles of 5 + 5 recorded operations");
+    let mech = rows.iter().filter(|r| r[2] == "mechanical").count();
+    assert_eq!(mech, 10);
+    for r in &rows {
+        assert_eq!(r.len(), 20);
+        let supply_ok = if r[2] == "mechanical" {
+            r[3] == "signal"
+        } else {
+            r[3] == "dc"
+        };
+        assert!(supply_ok, "{r:?}");
+        assert_eq!(r[5], "0.750");
+        if r[19] == "ok" {
+            let total: f64 = r[14].parse().unwrap();
+            assert!(total > 0.2 && total < 10.0, "total bounce {total} ms");
+            let arc: f64 = r[17].parse().unwrap();
+            if r[2] == "electrical" {
+                assert!(arc > 0.0, "electrical make without arc energy: {r:?}");
+            } else {
+                assert_eq!(arc, 0.0);
+            }
+        }
+    }
+    let truth = std::fs::read_to_string(out.join("truth.csv")).unwrap();
+    assert_eq!(truth.lines().count(), 21);
+    let cycles = std::fs::read_to_string(out.join("cycles.csv")).unwrap();
+    assert_eq!(cycles.lines().count(), 3, "{cycles}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "completed");
+    assert_eq!(summary["operations"], 20);
+    assert!(summary["simulated_time_s"].as_f64().unwrap() > 20.0 * 90.0 * 0.9);
+    assert!(summary["wall_time_s"].as_f64().unwrap() > 0.0);
+    for f in [
+        "bounce_times.svg",
+        "subsequent_bounce.svg",
+        "resistance.svg",
+        "trace_6.svg",
+        "trace_6.csv",
+    ] {
+        let meta = std::fs::metadata(out.join(f)).unwrap_or_else(|_| panic!("{f} missing"));
+        assert!(meta.len() > 500, "{f} is nearly empty");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
