@@ -66,7 +66,10 @@ impl Exp1Config {
     /// Checks every field's range.
     pub fn validate(&self) -> Result<(), InvalidField> {
         if self.cycles == 0 {
-            return Err(InvalidField { field: "cycles", expected: "at least 1" });
+            return Err(InvalidField {
+                field: "cycles",
+                expected: "at least 1",
+            });
         }
         if self.mechanical_per_cycle == 0 && self.electrical_per_cycle == 0 {
             return Err(InvalidField {
@@ -75,7 +78,10 @@ impl Exp1Config {
             });
         }
         if self.load_on.as_nanos() == 0 || self.load_on > MAX_LOAD_ON {
-            return Err(InvalidField { field: "load_on", expected: "between 1 ms and 2000 ms" });
+            return Err(InvalidField {
+                field: "load_on",
+                expected: "between 1 ms and 2000 ms",
+            });
         }
         Ok(())
     }
@@ -85,16 +91,28 @@ impl Exp2Config {
     /// Checks every field's range.
     pub fn validate(&self) -> Result<(), InvalidField> {
         if self.cycles == 0 {
-            return Err(InvalidField { field: "cycles", expected: "at least 1" });
+            return Err(InvalidField {
+                field: "cycles",
+                expected: "at least 1",
+            });
         }
         if self.record_every == 0 {
-            return Err(InvalidField { field: "record_every", expected: "at least 1" });
+            return Err(InvalidField {
+                field: "record_every",
+                expected: "at least 1",
+            });
         }
         if self.resistance_every == 0 {
-            return Err(InvalidField { field: "resistance_every", expected: "at least 1" });
+            return Err(InvalidField {
+                field: "resistance_every",
+                expected: "at least 1",
+            });
         }
         if self.load_on.as_nanos() == 0 || self.load_on > MAX_LOAD_ON {
-            return Err(InvalidField { field: "load_on", expected: "between 1 ms and 2000 ms" });
+            return Err(InvalidField {
+                field: "load_on",
+                expected: "between 1 ms and 2000 ms",
+            });
         }
         Ok(())
     }

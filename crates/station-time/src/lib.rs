@@ -268,7 +268,10 @@ mod tests {
         assert_eq!(Instant::ZERO - Duration::from_secs(1), Instant::ZERO);
         assert_eq!(Instant::ZERO - Instant::from_millis(3), Duration::ZERO);
         assert_eq!(Duration::from_secs(u64::MAX), Duration::MAX);
-        assert_eq!(Duration::from_micros(3) - Duration::from_micros(5), Duration::ZERO);
+        assert_eq!(
+            Duration::from_micros(3) - Duration::from_micros(5),
+            Duration::ZERO
+        );
     }
 
     #[test]
