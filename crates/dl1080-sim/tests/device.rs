@@ -276,3 +276,29 @@ fn a_silent_recorder_is_absent_and_device_clear_aborts() {
     let r = complete(&mut bus, &mut now, 10, |b, t| b.serial_poll(t, addr())).unwrap();
     assert_eq!(r, Err(ErrorKind::Timeout));
 }
+
+#[test]
+fn the_documented_example_profile_loads_and_reads_back_verbatim() {
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/dl1080.md"))
+        .unwrap();
+    let section = &doc[doc.find("## The 8 settings lines").unwrap()..];
+    let start = section.find("```\n").unwrap() + 4;
+    let end = start + section[start..].find("```").unwrap();
+    let lines: Vec<&str> = section[start..end].lines().collect();
+    assert_eq!(lines.len(), 8);
+    let mut bus = bus_with(Constant([0.0, 0.0]));
+    let mut now = Instant::ZERO;
+    for l in &lines {
+        send(&mut bus, &mut now, l.as_bytes());
+    }
+    assert_eq!(text(&query(&mut bus, &mut now, b"ERR?")), "0\n");
+    let back = text(&query(&mut bus, &mut now, b"SET?"));
+    assert_eq!(back.lines().collect::<Vec<_>>(), lines);
+    // And the firmware decodes it as documented.
+    let s = station_core::dl1080::profile::decode(lines.iter().map(|l| l.as_bytes())).unwrap();
+    assert_eq!(s.channels[0].range_v, 20.0);
+    assert_eq!(s.channels[1].range_v, 5.0);
+    assert_eq!(s.sample_period, Duration::from_micros(1));
+    assert_eq!(s.pretrigger_samples, 300);
+    assert_eq!(s.trigger_level_v, 10.0);
+}

@@ -6,15 +6,15 @@
 //! line, for a settling time, or after [`BitBangConfig::max_steps`] handshake steps (bounded work per
 //! call). Time comes only from the `now` argument.
 //!
-//! What each operation puts on the bus (ATN bytes in brackets):
+//! What each operation puts on the bus (ATN command bytes in brackets):
 //!
 //! | operation | sequence |
 //! |---|---|
-//! | write | [UNL MTA LAD] data (EOI on the last byte if asked) [UNL] |
-//! | read | [UNL MLA TAD] accept data until EOI / terminator / count [UNT] |
-//! | serial poll | [UNL MLA SPE TAD] accept one status byte [SPD UNT] |
-//! | device clear | [UNL LAD SDC UNL], universal: [DCL] |
-//! | trigger | [UNL LAD... GET UNL] |
+//! | write | `[UNL MTA LAD] data (EOI on the last byte if asked) [UNL]` |
+//! | read | `[UNL MLA TAD] accept data until EOI / terminator / count [UNT]` |
+//! | serial poll | `[UNL MLA SPE TAD] accept one status byte [SPD UNT]` |
+//! | device clear | `[UNL LAD SDC UNL], universal: [DCL]` |
+//! | trigger | `[UNL LAD... GET UNL]` |
 //! | interface clear | IFC asserted for [`BitBangConfig::ifc_pulse`], then ATN |
 //!
 //! MTA/MLA are the controller's own talk/listen addresses ([`BitBangConfig::own_address`]).
