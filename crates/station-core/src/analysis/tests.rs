@@ -1037,3 +1037,91 @@ fn ac_parting_without_arc_near_a_voltage_zero_is_placed_at_the_first_gap_voltage
         assert!(a.bounce(1).unwrap().as_micros().abs_diff(1_200 - part_us) <= 8);
     }
 }
+
+/// A random a.c. make after the rig's arc model (thesis 2.3, 3.5.4): 240 V r.m.s. behind 15 ohm,
+/// minimum arc voltage 14 V, minimum arc current 0.4 A, random phase. Returns the stores and the
+/// true edges (ns): first impact, then alternately parting and closing.
+fn ac_make(
+    phase_ns: u64,
+    first_ns: u64,
+    lens_ns: &[u64],
+) -> (Settings, [u8; SAMPLES], [u8; SAMPLES], std::vec::Vec<u64>) {
+    const VP: f64 = 339.4;
+    const R: f64 = 15.0;
+    const VM: f64 = 14.0;
+    const IM: f64 = 0.4;
+    let vs = |t: u64| VP * (W * (t as f64 - phase_ns as f64) * 1e-9).sin();
+    let mut edges = std::vec![first_ns];
+    for l in lens_ns {
+        let last = *edges.last().unwrap();
+        edges.push(last + l);
+    }
+    let s = settings(20.0, 5.0, us(2));
+    let (mut ch1, mut ch2) = ([0u8; SAMPLES], [0u8; SAMPLES]);
+    // arc state per open interval: burning from the parting until the current falls below IM
+    let mut arc_out_at = u64::MAX;
+    let mut current_open = usize::MAX;
+    for k in 0..SAMPLES {
+        let t = k as u64 * 2_000;
+        let n = edges.iter().filter(|&&e| e <= t).count();
+        let (v, i) = if n % 2 == 1 {
+            let i = vs(t) / R;
+            (i * 0.3e-3, i)
+        } else if n == 0 {
+            (vs(t), 0.0)
+        } else {
+            if current_open != n {
+                current_open = n;
+                // does an arc strike at the parting, and when does it go out?
+                let tp = edges[n - 1];
+                let v0 = vs(tp);
+                arc_out_at = if (v0.abs() - VM) / R >= IM {
+                    let mut te = tp;
+                    while te < tp + 20_000_000 && (vs(te).abs() - VM) / R >= IM {
+                        te += 200;
+                    }
+                    te
+                } else {
+                    tp
+                };
+            }
+            if t < arc_out_at {
+                let sg = vs(t).signum();
+                (VM * sg, (vs(t) - VM * sg) / R)
+            } else {
+                (vs(t), 0.0)
+            }
+        };
+        ch1[k] = code(&s, Channel::One, (v * 0.125).clamp(-20.0, 20.0));
+        ch2[k] = code(&s, Channel::Two, i * 0.1);
+    }
+    (s, ch1, ch2, edges)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    #[test]
+    fn ac_makes_at_random_phase_match_the_truth(
+        phase in 0u64..20_000_000,
+        first in 200_000u64..1_500_000,
+        pairs in prop::collection::vec((150_000u64..1_200_000, 150_000u64..1_500_000), 0..3),
+    ) {
+        let lens: std::vec::Vec<u64> = pairs.iter().flat_map(|&(c, o)| [c, o]).collect();
+        let (s, ch1, ch2, edges) = ac_make(phase, first, &lens);
+        prop_assume!(*edges.last().unwrap() < 7_000_000); // final closure inside the record
+        let a = analyse_make(&s, &ch1, &ch2, &AnalysisConfig::ac()).unwrap();
+        prop_assert_eq!(a.status, OpStatus::Ok);
+        prop_assert_eq!(a.bounces as usize, pairs.len());
+        let mut measured = std::vec![a.first_impact_index.unwrap() as u64 * 2_000];
+        for d in &a.intervals {
+            let last = *measured.last().unwrap();
+            measured.push(last + d.as_nanos());
+        }
+        for (m, t) in measured.iter().zip(&edges) {
+            // one sample, plus the span around a supply zero where the gap voltage is below one
+            // recorder step
+            prop_assert!(m.abs_diff(*t) <= 16_000, "measured {} true {} (edges {:?})", m, t, edges);
+        }
+    }
+}
