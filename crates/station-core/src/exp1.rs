@@ -893,3 +893,74 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod proptests {
+    extern crate std;
+    use super::*;
+    use crate::config::Exp1Config;
+    use crate::testkit::{self, Inject};
+    use crate::time::Duration;
+    use proptest::prelude::*;
+
+    fn inject() -> impl Strategy<Value = Inject> {
+        (
+            proptest::option::of(1u32..8),
+            proptest::option::of(1u32..8),
+            proptest::option::of(0u32..60),
+            proptest::option::of(0u32..60),
+            proptest::option::of(0u32..12),
+            proptest::option::weighted(0.2, prop_oneof![Just(0.05f32), Just(50.0f32)]),
+        )
+            .prop_map(|(weld, stuck, silent, pin, sink, force)| Inject {
+                weld_at_lift: weld,
+                stuck_at_release: stuck,
+                recorder_silent_at_call: silent,
+                pin_error_at_write: pin,
+                sink_error_at: sink,
+                force_n: force,
+            })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 200, .. ProptestConfig::default() })]
+
+        /// Random faults and stops: the relays never move under load, a stopped machine has every
+        /// output safe after the poll that stopped it (checked after every poll by `testkit::run`), the
+        /// stop is named in a fault record followed by the campaign end (unless the sink itself
+        /// failed), and every recorded operation's record reached the sink.
+        #[test]
+        fn faults_stop_safely_and_lose_no_record(inj in inject(), stop in proptest::option::of(0usize..400),
+                                                 n in 1u16..4, m in 1u16..4, extra in 0u16..2) {
+            let (mut io, w) = testkit::io(inj);
+            let cfg = Exp1Config {
+                cycles: 2, mechanical_per_cycle: n, electrical_per_cycle: m, additional_ops: extra,
+                load_on: Duration::from_millis(130), cooldown: Duration::from_secs(90),
+            };
+            let mut e = Exp1::new(Exp1Setup::new(cfg, testkit::mech_settings(), testkit::elec_settings()), Instant::ZERO).unwrap();
+            let r = testkit::run(&mut e, &mut io, &w, 1_000_000, stop);
+            let recs = w.borrow().records();
+            let ops = recs.iter().filter(|r| matches!(r, Record::Operation(_))).count() as u32;
+            // A failed sink takes the records after it with it (the machine reports the first cause).
+            let sink_failed = inj.sink_error_at.is_some_and(|k| recs.len() as u32 == k);
+            match r {
+                _ if sink_failed => prop_assert!(ops <= e.recorded()),
+                Ok(Wake::Finished) => {
+                    prop_assert_eq!(ops, e.recorded());
+                    let last_is_completed_end =
+                        matches!(recs.last(), Some(Record::CampaignEnd(c)) if c.reason == EndReason::Completed);
+                    prop_assert!(last_is_completed_end);
+                }
+                Err(f) => {
+                    prop_assert!(!matches!(f, Fault::Sink(_)));
+                    prop_assert_eq!(ops, e.recorded());
+                    let n = recs.len();
+                    prop_assert!(n >= 2);
+                    prop_assert!(matches!(recs[n - 2], Record::Fault(fr) if fr.fault == f.kind()), "{:?}", &recs[n - 2]);
+                    prop_assert!(matches!(recs[n - 1], Record::CampaignEnd(c) if c.reason != EndReason::Completed));
+                }
+                Ok(Wake::At(_)) => prop_assert!(false, "run returned while running"),
+            }
+        }
+    }
+}

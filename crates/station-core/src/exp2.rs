@@ -689,3 +689,51 @@ mod tests {
         );
     }
 }
+
+#[cfg(test)]
+mod proptests {
+    extern crate std;
+    use super::*;
+    use crate::testkit::{self, Inject};
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 150, .. ProptestConfig::default() })]
+
+        /// As Experiment 1's property, through the resistance measurements (probe relay) too.
+        #[test]
+        fn faults_stop_safely_and_lose_no_record(
+            weld in proptest::option::of(1u32..8),
+            silent in proptest::option::of(0u32..80),
+            pin in proptest::option::of(0u32..80),
+            stop in proptest::option::of(0usize..500),
+            seed in 0u64..100,
+        ) {
+            let inj = Inject { weld_at_lift: weld, recorder_silent_at_call: silent, pin_error_at_write: pin, ..Inject::default() };
+            let (mut io, w) = testkit::io(inj);
+            let cfg = Exp2Config {
+                cycles: 8, record_every: 2, resistance_every: 3,
+                load_on: Duration::from_millis(130), cooldown: Duration::from_secs(2),
+                max_random_delay: Duration::from_millis(20),
+            };
+            let setup = Exp2Setup::new(cfg, testkit::elec_settings(), testkit::resistance_settings(), seed);
+            let mut e = Exp2::new(setup, Instant::ZERO).unwrap();
+            let r = testkit::run(&mut e, &mut io, &w, 1_000_000, stop);
+            let recs = w.borrow().records();
+            let ops = recs.iter().filter(|r| matches!(r, Record::Operation(_))).count() as u32;
+            prop_assert_eq!(ops, e.recorded());
+            let n = recs.len();
+            match r {
+                Ok(Wake::Finished) => {
+                    prop_assert!(matches!(recs[n - 1], Record::CampaignEnd(c) if c.reason == EndReason::Completed));
+                    prop_assert_eq!(e.resistance_measurements(), 2);
+                }
+                Err(f) => {
+                    prop_assert!(matches!(recs[n - 2], Record::Fault(fr) if fr.fault == f.kind()), "{:?}", &recs[n - 2]);
+                    prop_assert!(matches!(recs[n - 1], Record::CampaignEnd(c) if c.reason != EndReason::Completed));
+                }
+                Ok(Wake::At(_)) => prop_assert!(false, "run returned while running"),
+            }
+        }
+    }
+}

@@ -13,7 +13,8 @@
 //!   `check` first thing in every poll and include [`Outputs::load_deadline`] in their `poll_at`.
 //! - **Safe state, load off first.** [`Outputs::safe_state`] writes every line low — load relays first,
 //!   then probe, change-over and solenoid — whatever the cached state says, and keeps going when one
-//!   line fails so the others still reach the safe state.
+//!   line fails so the others still reach the safe state; only when the load cannot be switched off
+//!   (after one retry) are the change-over and probe relays left alone (no relay moves under load).
 //!
 //! Apart from `safe_state`, a line is only written when its level changes, so the pin traffic is exactly
 //! the sequence of changes (what the sequencing tests check).
@@ -295,7 +296,9 @@ impl<S: OutputPin, L: OutputPin, C: OutputPin, P: OutputPin> Outputs<S, L, C, P>
     }
 
     /// Drives every line low, load first, writing each line whatever the cached state; a failing line
-    /// does not stop the others. Returns the first pin error.
+    /// does not stop the others, with one exception: when the load cannot be switched off (one retry),
+    /// the change-over and probe relays are left where they are, since moving them under load is
+    /// what the interlock forbids. Returns the first pin error.
     pub fn safe_state(&mut self) -> Result<(), SafetyError> {
         let mut first = Ok(());
         let mut note = |r: Result<(), SafetyError>| {
@@ -303,22 +306,30 @@ impl<S: OutputPin, L: OutputPin, C: OutputPin, P: OutputPin> Outputs<S, L, C, P>
                 first = r;
             }
         };
-        let r = set(&mut self.load, false, Line::Load);
-        if r.is_ok() {
+        let mut r = set(&mut self.load, false, Line::Load);
+        if r.is_err() {
+            // A line that failed once is reported even if the retry succeeds.
+            note(r);
+            r = set(&mut self.load, false, Line::Load);
+        }
+        let load_off = r.is_ok();
+        if load_off {
             self.state.load = false;
             self.load_deadline = None;
         }
         note(r);
-        let r = set(&mut self.probe, false, Line::Probe);
-        if r.is_ok() {
-            self.state.probe = false;
+        if load_off || !self.state.load {
+            let r = set(&mut self.probe, false, Line::Probe);
+            if r.is_ok() {
+                self.state.probe = false;
+            }
+            note(r);
+            let r = set(&mut self.change_over, false, Line::ChangeOver);
+            if r.is_ok() {
+                self.state.change_over = false;
+            }
+            note(r);
         }
-        note(r);
-        let r = set(&mut self.change_over, false, Line::ChangeOver);
-        if r.is_ok() {
-            self.state.change_over = false;
-        }
-        note(r);
         let r = set(&mut self.solenoid, false, Line::Solenoid);
         if r.is_ok() {
             self.state.solenoid = false;
@@ -425,15 +436,46 @@ mod tests {
     fn safe_state_writes_all_lines_even_when_one_fails() {
         let err = MockError::Io(std::io::ErrorKind::NotConnected);
         let mut s = Mock::new(&[lo(), hi(), lo()]);
-        let mut l = Mock::new(&[lo(), hi(), lo().with_error(err)]);
-        let mut c = Mock::new(&[lo(), lo()]);
+        // The load write fails once; the retry switches it off, then the rest follow.
+        let mut l = Mock::new(&[lo(), hi(), lo().with_error(err), lo()]);
+        let mut c = Mock::new(&[
+            lo(),
+            hi(),
+            lo().with_error(MockError::Io(std::io::ErrorKind::NotConnected)),
+        ]);
         let mut p = Mock::new(&[lo(), lo()]);
         let mut out = Outputs::new(s.clone(), l.clone(), c.clone(), p.clone()).unwrap();
+        out.select(Circuit::Load).unwrap();
         out.set_solenoid(true).unwrap();
         out.load_on(Instant::ZERO, Duration::from_millis(100))
             .unwrap();
         assert_eq!(out.safe_state(), Err(SafetyError::Pin(Line::Load)));
-        assert!(!out.state().solenoid && !out.state().probe && !out.state().change_over);
+        let st = out.state();
+        assert!(
+            !st.load && !st.solenoid && !st.probe && st.change_over,
+            "{st:?}"
+        );
+        for m in [&mut s, &mut l, &mut c, &mut p] {
+            m.done();
+        }
+    }
+
+    #[test]
+    fn relays_stay_put_when_the_load_cannot_be_switched_off() {
+        let e = || MockError::Io(std::io::ErrorKind::NotConnected);
+        let mut s = Mock::new(&[lo(), hi(), lo()]);
+        let mut l = Mock::new(&[lo(), hi(), lo().with_error(e()), lo().with_error(e())]);
+        let mut c = Mock::new(&[lo(), hi()]);
+        let mut p = Mock::new(&[lo()]);
+        let mut out = Outputs::new(s.clone(), l.clone(), c.clone(), p.clone()).unwrap();
+        out.select(Circuit::Load).unwrap();
+        out.set_solenoid(true).unwrap();
+        out.load_on(Instant::ZERO, Duration::from_millis(100))
+            .unwrap();
+        assert_eq!(out.safe_state(), Err(SafetyError::Pin(Line::Load)));
+        // No change-over or probe write was attempted; the solenoid was released.
+        let st = out.state();
+        assert!(st.load && st.change_over && !st.solenoid, "{st:?}");
         for m in [&mut s, &mut l, &mut c, &mut p] {
             m.done();
         }
