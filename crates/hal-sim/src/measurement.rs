@@ -61,6 +61,19 @@ pub fn gauss_hash(key: u64, x: u64) -> f64 {
     (s - 2.0) * 3.0f64.sqrt()
 }
 
+/// Two cheap, approximately normal values (unit variance, triangular shape: sums of two 16-bit
+/// uniforms) from one hash of `(key, x)`, for the two recorder inputs.
+#[inline]
+pub fn noise_pair(key: u64, x: u64) -> [f64; 2] {
+    const SCALE: f64 = 2.449_489_742_783_178 / 65536.0; // sqrt(6) / 2^16
+    let h = mix64(key ^ x.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let q = |k: u32| ((h >> k) & 0xFFFF) as f64;
+    [
+        (q(0) + q(16) - 65535.0) * SCALE,
+        (q(32) + q(48) - 65535.0) * SCALE,
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -80,6 +93,25 @@ mod tests {
             mean.abs() < 0.03 && (var - 1.0).abs() < 0.05,
             "{mean} {var}"
         );
+    }
+
+    #[test]
+    fn noise_pair_statistics() {
+        let n = 20_000u64;
+        let (mut s, mut s2, mut c) = ([0.0; 2], [0.0; 2], 0.0);
+        for i in 0..n {
+            let g = noise_pair(42, i * 2000);
+            for k in 0..2 {
+                s[k] += g[k];
+                s2[k] += g[k] * g[k];
+            }
+            c += g[0] * g[1];
+        }
+        for k in 0..2 {
+            let mean = s[k] / n as f64;
+            assert!(mean.abs() < 0.03 && (s2[k] / n as f64 - 1.0).abs() < 0.05);
+        }
+        assert!((c / n as f64).abs() < 0.03, "channels independent");
     }
 
     #[test]

@@ -47,7 +47,7 @@ use station_time::{Duration, Instant};
 
 use crate::circuit::{Circuit, CircuitKind, SupplyConfig, SupplyKind};
 use crate::event::{ContactState, EventDraws, EventInput, MakeEvent};
-use crate::measurement::{divided_input, gauss_hash, mix64, probe_input, shunt_input};
+use crate::measurement::{divided_input, gauss_hash, mix64, noise_pair, probe_input, shunt_input};
 use crate::mechanics::BounceDraws;
 use crate::params::{ContactKind, ModelParams};
 use crate::resistance;
@@ -210,6 +210,7 @@ pub struct Rig {
     circuits: VecDeque<(Instant, Circuit)>,
     truth: Option<OperationTruth>,
     last_make: Option<(Instant, Box<MakeEvent>)>,
+    r_closed: f64,
     relay_violations: u64,
     ops: u64,
     weld: bool,
@@ -251,7 +252,7 @@ impl Rig {
         let surface = SurfaceState::new(config.params.contact(config.contacts));
         let mut circuits = VecDeque::with_capacity(CIRCUIT_HISTORY);
         circuits.push_back((Instant::ZERO, Circuit::NONE));
-        Rig {
+        let mut rig = Rig {
             config,
             seed,
             rng: ChaCha8Rng::seed_from_u64(seed),
@@ -262,12 +263,15 @@ impl Rig {
             circuits,
             truth: None,
             last_make: None,
+            r_closed: 0.0,
             relay_violations: 0,
             ops: 0,
             weld: false,
             solenoid_failed: false,
             last_now: Instant::ZERO,
-        }
+        };
+        rig.refresh_resistance();
+        rig
     }
 
     /// The configuration.
@@ -302,8 +306,13 @@ impl Rig {
 
     /// True closed-contact resistance at the present force and surface, ohm.
     pub fn contact_resistance_ohm(&self) -> f64 {
+        self.r_closed
+    }
+
+    fn refresh_resistance(&mut self) {
         let cp = self.config.params.contact(self.config.contacts);
-        resistance::contact_resistance(&cp.resistance, self.config.force_n, self.surface.film)
+        self.r_closed =
+            resistance::contact_resistance(&cp.resistance, self.config.force_n, self.surface.film);
     }
 
     /// Change the stop setting (takes effect at the next release).
@@ -314,6 +323,7 @@ impl Rig {
     /// Change the spring force (static force and fall drive).
     pub fn set_force_n(&mut self, f: f64) {
         self.config.force_n = f.max(0.0);
+        self.refresh_resistance();
     }
 
     /// Change the load supply (takes effect at the next circuit change).
@@ -326,6 +336,7 @@ impl Rig {
     pub fn reseat(&mut self) {
         let cp = self.config.params.contact(self.config.contacts);
         self.surface.film = resistance::reseat_film(&cp.resistance, self.surface.film);
+        self.refresh_resistance();
     }
 
     /// Fault: the contacts are welded and do not part when the arm is lifted.
@@ -459,6 +470,7 @@ impl Rig {
             interrupted,
         };
         self.surface = ev.surface_after.clone();
+        self.refresh_resistance();
         self.truth = Some(truth);
         self.last_make = Some((t0, ev));
     }
@@ -676,25 +688,27 @@ impl Rig {
         }
     }
 
-    fn state_at(&self, t: Instant) -> (ContactState, f64) {
-        match self.view_at(t) {
+    fn state_in(&self, view: &View<'_>, t: Instant) -> (ContactState, f64) {
+        match view {
             View::Closed => (ContactState::Closed, self.contact_resistance_ohm()),
             View::Open => (ContactState::Open, self.contact_resistance_ohm()),
             View::Event(t0, ev) => (
-                ev.contact_at(&self.config.params, rel_s(t, t0)),
+                ev.contact_at(&self.config.params, rel_s(t, *t0)),
                 ev.resistance_ohm,
             ),
         }
     }
 
-    /// Contact voltage and current at `t` (true values, before the measurement chain).
-    pub fn contact_vi(&self, t: Instant) -> (f64, f64) {
-        let c = self.circuit_at(t);
+    fn state_at(&self, t: Instant) -> (ContactState, f64) {
+        self.state_in(&self.view_at(t), t)
+    }
+
+    fn vi_in(&self, c: &Circuit, view: &View<'_>, t: Instant) -> (f64, f64) {
         if !c.is_live() {
             return (0.0, 0.0);
         }
         let ts = secs(t);
-        let (state, r) = self.state_at(t);
+        let (state, r) = self.state_in(view, t);
         match state {
             ContactState::Closed => {
                 let i = c.closed_current_a(ts, r);
@@ -712,9 +726,14 @@ impl Rig {
         }
     }
 
-    fn noisy(&self, t: Instant) -> bool {
-        match self.view_at(t) {
-            View::Event(t0, ev) => t + NOISE_PRE >= t0 && t <= after(t0, ev.settle_s),
+    /// Contact voltage and current at `t` (true values, before the measurement chain).
+    pub fn contact_vi(&self, t: Instant) -> (f64, f64) {
+        self.vi_in(&self.circuit_at(t), &self.view_at(t), t)
+    }
+
+    fn noisy_in(view: &View<'_>, t: Instant) -> bool {
+        match view {
+            View::Event(t0, ev) => t + NOISE_PRE >= *t0 && t <= after(*t0, ev.settle_s),
             _ => false,
         }
     }
@@ -723,18 +742,19 @@ impl Rig {
     /// the probe relay on), input 2 (shunt).
     pub fn inputs_at(&self, t: Instant) -> [f64; 2] {
         let p = &self.config.params.circuit;
-        let (v, i) = self.contact_vi(t);
-        let probe = self.circuit_at(t).kind == CircuitKind::Resistance;
-        let mut ch1 = if probe {
+        let c = self.circuit_at(t);
+        let view = self.view_at(t);
+        let (v, i) = self.vi_in(&c, &view, t);
+        let mut ch1 = if c.kind == CircuitKind::Resistance {
             probe_input(p, v)
         } else {
             divided_input(p, v)
         };
         let mut ch2 = shunt_input(p, i);
-        if self.noisy(t) {
-            let n = t.as_nanos();
-            ch1 += p.ch1_noise_v * gauss_hash(self.noise_key, n);
-            ch2 += p.ch2_noise_v * gauss_hash(self.noise_key ^ 0xC2, n);
+        if Self::noisy_in(&view, t) {
+            let [n1, n2] = noise_pair(self.noise_key, t.as_nanos());
+            ch1 += p.ch1_noise_v * n1;
+            ch2 += p.ch2_noise_v * n2;
         }
         [ch1, ch2]
     }

@@ -325,7 +325,7 @@ fn sampling_and_unrecorded_makes_are_cheap() {
         }
     }
     let per_op = start.elapsed() / 20;
-    println!("8192 samples: {per_op:?} (debug build)");
+    println!("8192 samples: {per_op:?}");
     assert!(acc.is_finite());
     assert!(per_op < std::time::Duration::from_millis(20), "{per_op:?}");
     let mut h = Harness::new(
@@ -341,7 +341,7 @@ fn sampling_and_unrecorded_makes_are_cheap() {
         h.op(OpKind::Electrical);
     }
     let per_make = start.elapsed() / 2000;
-    println!("one a.c. make op (harness, debug build): {per_make:?}");
+    println!("one a.c. make op (harness): {per_make:?}");
     assert!(
         per_make < std::time::Duration::from_micros(500),
         "{per_make:?}"
@@ -386,4 +386,34 @@ fn long_load_on_time_softens_the_next_impact() {
     );
     println!("first bounce after a 130 ms on-time {short:.3} ms, after 40 s {long:.3} ms");
     assert!(long < short * 0.97);
+}
+
+#[test]
+#[ignore = "timing breakdown; run in release"]
+fn sampling_cost_breakdown() {
+    let (mut rig, t) = released(RigConfig::default(), 7, true);
+    run_to_settle(&mut rig, t);
+    let truth = rig.take_truth().unwrap();
+    let n = 8192 * 50;
+    let ts: Vec<Instant> = (0..n)
+        .map(|k| truth.impact + Duration::from_nanos(2_000 * (k % 8192) + k / 8192))
+        .collect();
+    let time = |name: &str, f: &dyn Fn(Instant) -> f64| {
+        let s = std::time::Instant::now();
+        let mut acc = 0.0;
+        for t in &ts {
+            acc += f(*t);
+        }
+        println!(
+            "{name}: {:.1} ns/sample ({acc:.1})",
+            s.elapsed().as_nanos() as f64 / n as f64
+        );
+    };
+    time("inputs_at", &|t| rig.inputs_at(t)[0]);
+    time("contact_vi", &|t| rig.contact_vi(t).0);
+    time("contact_closed", &|t| rig.contact_closed(t) as u8 as f64);
+    time("quiet_until", &|t| rig.quiet_until_at(t).as_nanos() as f64);
+    time("gauss_hash", &|t| {
+        hal_sim::measurement::gauss_hash(3, t.as_nanos())
+    });
 }

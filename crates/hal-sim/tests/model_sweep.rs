@@ -142,3 +142,33 @@ fn print_calibration_figures() {
         println!("{kind:?}: a.c. h0.5 F1.4 mean T_e {:.3} ms (thesis rivet 2.13, pivot 1.52); mech h1 F2.7 T_m {:.3}", mean(&v[50..]), mean(&m[50..]));
     }
 }
+
+/// Prediction (not fitted): the subsequent-bounce cut T'_m - T'_e at 12, 20 and 30 A.
+#[test]
+#[ignore]
+fn print_current_dependence() {
+    let p = params();
+    for i in [12.0, 20.0, 30.0] {
+        for h in [0.5, 0.75, 1.0, 1.5, 2.0] {
+            let mut hs = Harness::new(cfg(&p, ContactKind::Rivet, h, 2.7, i), 77);
+            for _ in 0..40 {
+                hs.op(OpKind::Mechanical);
+            }
+            let (mut tpm, mut tpe) = (vec![], vec![]);
+            for c in 0..42 {
+                let m: Vec<_> = (0..5).map(|_| hs.op(OpKind::Mechanical)).collect();
+                let e: Vec<_> = (0..5).map(|_| hs.op(OpKind::Electrical)).collect();
+                if c >= 2 {
+                    tpm.extend(m.iter().map(|t| t.true_subsequent_bounce_ms));
+                    tpe.extend(e.iter().map(|t| t.true_subsequent_bounce_ms));
+                }
+            }
+            println!(
+                "{i:>4} A h {h:.2}: T'm {:.3} T'e {:.3} cut {:.3} ms",
+                mean(&tpm),
+                mean(&tpe),
+                mean(&tpm) - mean(&tpe)
+            );
+        }
+    }
+}
