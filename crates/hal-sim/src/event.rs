@@ -254,3 +254,80 @@ impl MakeEvent {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::circuit::SupplyConfig;
+
+    fn event(circuit: Circuit) -> (ModelParams, MakeEvent) {
+        let p = ModelParams::default();
+        let input = EventInput {
+            kind: ContactKind::Rivet,
+            gap_m: 1.2e-3,
+            force_n: 2.7,
+            fall_start_s: 1.0,
+            circuit,
+            surface: SurfaceState::new(p.contact(ContactKind::Rivet)),
+        };
+        let ev = MakeEvent::compute(&p, &input, &EventDraws::zero());
+        (p, ev)
+    }
+
+    #[test]
+    fn contact_state_follows_the_edges() {
+        let p0 = ModelParams::default();
+        let (p, ev) = event(Circuit::load(&SupplyConfig::dc(120.0, 12.0), &p0.circuit));
+        assert_eq!(ev.contact_at(&p, -1e-3), ContactState::Open);
+        assert_eq!(ev.contact_at(&p, 1e-6), ContactState::Closed);
+        let b = ev.train.bounces[0];
+        match ev.contact_at(&p, 0.5 * (b.open_s + b.close_s)) {
+            ContactState::Arc { volts } => assert!(volts > 14.0 && volts < 17.0),
+            other => panic!("expected an arc, got {other:?}"),
+        }
+        assert_eq!(ev.contact_at(&p, ev.settle_s + 1.0), ContactState::Closed);
+        // Edges come in order and end at the settle instant.
+        let mut t = -1.0;
+        let mut edges = vec![];
+        while let Some(n) = ev.next_edge_after(t) {
+            assert!(n > t);
+            edges.push(n);
+            t = n;
+        }
+        assert_eq!(edges.len(), 2 + 2 * ev.train.bounces.len());
+        assert_eq!(*edges.last().unwrap(), ev.settle_s);
+    }
+
+    #[test]
+    fn signal_make_has_no_arc_and_same_first_bounce_scale() {
+        let p0 = ModelParams::default();
+        let (p, m) = event(Circuit::signal(&p0.circuit));
+        let (_, e) = event(Circuit::load(&SupplyConfig::dc(120.0, 12.0), &p0.circuit));
+        assert_eq!(m.arc_energy_j(), 0.0);
+        let b = m.train.bounces[0];
+        assert_eq!(
+            m.contact_at(&p, 0.5 * (b.open_s + b.close_s)),
+            ContactState::Open
+        );
+        let (tm, te) = (
+            m.train.bounces[0].duration_s(),
+            e.train.bounces[0].duration_s(),
+        );
+        assert!(
+            te > tm && te < tm * 1.1,
+            "arc force lengthens B1 slightly: {tm} {te}"
+        );
+    }
+
+    #[test]
+    fn switching_the_load_off_mid_bounce_cuts_the_arc() {
+        let p0 = ModelParams::default();
+        let (p, mut ev) = event(Circuit::load(&SupplyConfig::dc(120.0, 12.0), &p0.circuit));
+        let full = ev.arc_energy_j();
+        let b = ev.train.bounces[0];
+        let mid = 0.5 * (b.open_s + b.close_s);
+        ev.change_circuit(&p, mid, Circuit::NONE);
+        assert!(ev.arc_energy_j() < 0.6 * full && ev.arc_energy_j() > 0.3 * full);
+        assert!(ev.arcs.iter().skip(1).all(|a| !a.ignited));
+    }
+}

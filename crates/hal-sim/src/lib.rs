@@ -14,6 +14,7 @@
 //! | [`measurement`] | divider 0.125 + zener clip, 0.1 ohm shunt, probe position, seeded hash noise |
 //! | [`event`] | one make computed at release; O(log n) closed-form waveforms |
 //! | [`rig`] | the [`Rig`] facade, [`OperationTruth`], the `dl1080_sim::AnalogSource` impls |
+//! | [`calibration`] | harness that drives a [`Rig`] through the thesis' operation sequences (tests, fitting) |
 //!
 //! Public API used by the pins and the runner: [`Rig::new`], [`Rig::set_outputs`] with
 //! [`RigOutputs`], [`Rig::contact_closed`], [`Rig::next_event`], [`Rig::advance`],
