@@ -834,6 +834,71 @@ mod tests {
     }
 
     #[test]
+    fn analysis_statuses_are_recorded_and_the_campaign_goes_on() {
+        use crate::testkit::BadTrace;
+        for (bad, kind, status) in [
+            (BadTrace::Zero, OpKind::Mechanical, OpStatus::ZeroTrace),
+            (
+                BadTrace::NeverClosed,
+                OpKind::Mechanical,
+                OpStatus::NoImpact,
+            ),
+            (
+                BadTrace::OpenAtEnd,
+                OpKind::Mechanical,
+                OpStatus::StillBouncing,
+            ),
+            (
+                BadTrace::ArcAtEnd,
+                OpKind::Electrical,
+                OpStatus::ArcBeyondRecord,
+            ),
+        ] {
+            // From the third recorded operation on (cycle 2) every make fails the check.
+            let (mut io, w) = testkit::io(Inject {
+                bad_trace: Some((3, bad)),
+                ..Inject::default()
+            });
+            let mut e = exp(cfg(3, 1, 1, 0));
+            assert_eq!(
+                testkit::run(&mut e, &mut io, &w, 100_000, None),
+                Ok(Wake::Finished),
+                "{bad:?}"
+            );
+            let recs = w.borrow().records();
+            let ops: Vec<(u32, OpKind, OpStatus)> = recs
+                .iter()
+                .filter_map(|r| {
+                    if let Record::Operation(o) = r {
+                        Some((o.op, o.kind, o.status))
+                    } else {
+                        None
+                    }
+                })
+                .collect();
+            assert_eq!(ops.len(), 6, "{bad:?}");
+            assert!(
+                ops[..2].iter().all(|o| o.2 == OpStatus::Ok),
+                "{bad:?}: {ops:?}"
+            );
+            let hit = ops[2..].iter().find(|o| o.1 == kind).unwrap();
+            assert_eq!(hit.2, status, "{bad:?}: {ops:?}");
+            // Non-Ok operations are left out of the cycle means.
+            let skipped: u16 = recs
+                .iter()
+                .filter_map(|r| {
+                    if let Record::Cycle(c) = r {
+                        Some(c.skipped)
+                    } else {
+                        None
+                    }
+                })
+                .sum();
+            assert!(skipped >= 1, "{bad:?}");
+        }
+    }
+
+    #[test]
     fn force_out_of_range_stops_before_lifting() {
         let (mut io, w) = testkit::io(Inject {
             force_n: Some(40.0),
@@ -911,15 +976,30 @@ mod proptests {
             proptest::option::of(0u32..60),
             proptest::option::of(0u32..12),
             proptest::option::weighted(0.2, prop_oneof![Just(0.05f32), Just(50.0f32)]),
+            proptest::option::weighted(
+                0.3,
+                (
+                    1u32..6,
+                    prop_oneof![
+                        Just(testkit::BadTrace::Zero),
+                        Just(testkit::BadTrace::NeverClosed),
+                        Just(testkit::BadTrace::OpenAtEnd),
+                        Just(testkit::BadTrace::ArcAtEnd)
+                    ],
+                ),
+            ),
         )
-            .prop_map(|(weld, stuck, silent, pin, sink, force)| Inject {
-                weld_at_lift: weld,
-                stuck_at_release: stuck,
-                recorder_silent_at_call: silent,
-                pin_error_at_write: pin,
-                sink_error_at: sink,
-                force_n: force,
-            })
+            .prop_map(
+                |(weld, stuck, silent, pin, sink, force, bad_trace)| Inject {
+                    weld_at_lift: weld,
+                    stuck_at_release: stuck,
+                    recorder_silent_at_call: silent,
+                    pin_error_at_write: pin,
+                    sink_error_at: sink,
+                    force_n: force,
+                    bad_trace,
+                },
+            )
     }
 
     proptest! {

@@ -43,6 +43,22 @@ pub struct Inject {
     pub sink_error_at: Option<u32>,
     /// The force reading.
     pub force_n: Option<f32>,
+    /// The make traces the recorder returns from this recorded operation on (1-based count of
+    /// channel-1 readouts), and what they look like.
+    pub bad_trace: Option<(u32, BadTrace)>,
+}
+
+/// A make trace that fails one of the analysis' safety checks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BadTrace {
+    /// Flat at 0 V: "zero voltage trace".
+    Zero,
+    /// Open all through: "switch not closed".
+    NeverClosed,
+    /// Open again at the end, no current: "still bouncing".
+    OpenAtEnd,
+    /// Open at the end with current flowing: "arc beyond the record".
+    ArcAtEnd,
 }
 
 /// The shared world.
@@ -65,6 +81,7 @@ pub struct World {
     pub violations: u32,
     pub loaded: Option<Settings>,
     pub armed: bool,
+    pub readouts: u32,
 }
 
 pub type Shared = Rc<RefCell<World>>;
@@ -233,6 +250,46 @@ pub fn trace(s: &Settings, ch: Channel) -> [u8; SAMPLES] {
     buf
 }
 
+/// A trace failing one safety check (see [`BadTrace`]).
+pub fn bad_trace(s: &Settings, ch: Channel, bad: BadTrace) -> [u8; SAMPLES] {
+    let c = &s.channels[ch.index()];
+    let electrical = s.channels[0].range_v > 1.0;
+    let (open_v, arc_v, amps) = if electrical {
+        (120.0, 15.0, 20.0)
+    } else {
+        (2.0, 2.0, 0.0)
+    };
+    let mut buf = [128u8; SAMPLES];
+    for (k, b) in buf.iter_mut().enumerate() {
+        let (v, i) = match bad {
+            BadTrace::Zero => (0.0, 0.0),
+            // Moving (so not a dead trace), but never below the slice level.
+            BadTrace::NeverClosed => (if k % 2 == 0 { open_v } else { 0.9 * open_v }, 0.0),
+            BadTrace::OpenAtEnd => {
+                if (100..400).contains(&k) {
+                    (0.0, 0.0)
+                } else {
+                    (open_v, 0.0)
+                }
+            }
+            BadTrace::ArcAtEnd => {
+                if k < 100 {
+                    (open_v, 0.0)
+                } else if k < 400 {
+                    (0.0, amps)
+                } else {
+                    (arc_v, amps)
+                }
+            }
+        };
+        *b = match ch {
+            Channel::One => code(c, v * 0.125),
+            Channel::Two => code(c, i * 0.1),
+        };
+    }
+    buf
+}
+
 #[derive(Debug, Clone)]
 pub struct Rec {
     w: Shared,
@@ -292,7 +349,15 @@ impl Recorder for Rec {
         let s = w
             .loaded
             .ok_or(nb::Error::Other(RecorderErrorKind::Protocol))?;
-        *buf = trace(&s, ch);
+        if ch == Channel::One {
+            w.readouts += 1;
+        }
+        *buf = match w.inject.bad_trace {
+            Some((from, bad)) if w.readouts >= from && s.trigger_source == Channel::One => {
+                bad_trace(&s, ch, bad)
+            }
+            _ => trace(&s, ch),
+        };
         w.ev(Ev::Read(ch.number()));
         Ok(())
     }
