@@ -137,15 +137,14 @@ fn exp1_pivot_20a_mode1_timing_and_energy_match_truth() {
 #[test]
 fn exp2_ac_timing_matches_truth() {
     let s = score(spec(23, ExperimentSpec::Exp2(exp2(300, 2, 50))));
-    // a.c. energies are checked by the analysis' own tests; here the timing. An a.c. make can part
-    // while the supply voltage is near its zero: the open contact then shows less than the slice level
-    // and no current flows, which no trace analysis can tell from a closed contact, so the edge is
-    // seen late. The 99 % criterion is for the d.c. campaigns above; a.c. must reach 97 %.
+    // a.c. energies are checked by the analysis' own tests; here the timing. (An a.c. make that parts
+    // right at a voltage zero shows an open contact below the slice level with no current; the
+    // analysis' current cross-reference has to carry those.)
     eprintln!(
         "a.c.: {} ops, timing within 2 periods on {} ({:.2} %)",
         s.ops,
         s.timing_ok,
         100.0 * s.timing_ok as f64 / s.ops as f64
     );
-    assert!(s.timing_ok as f64 >= 0.97 * s.ops as f64, "a.c. timing");
+    assert!(s.timing_ok as f64 >= 0.99 * s.ops as f64, "a.c. timing");
 }
