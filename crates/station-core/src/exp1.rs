@@ -325,7 +325,8 @@ impl Exp1 {
                 self.wake = None;
                 return Ok(Wake::Finished);
             }
-            _ if self.stop_requested => Err(Fault::OperatorStop),
+            // Once the campaign end is queued only the draining is left: a stop changes nothing.
+            _ if self.stop_requested && !self.end_written => Err(Fault::OperatorStop),
             _ => self.step(now, io),
         };
         match r {
@@ -991,6 +992,7 @@ mod proptests {
         )
             .prop_map(
                 |(weld, stuck, silent, pin, sink, force, bad_trace)| Inject {
+                    sink_busy: sink.is_some_and(|k| k % 2 == 0) || weld.is_some_and(|k| k % 2 == 0),
                     weld_at_lift: weld,
                     stuck_at_release: stuck,
                     recorder_silent_at_call: silent,

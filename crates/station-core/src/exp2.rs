@@ -289,7 +289,8 @@ impl Exp2 {
                 self.wake = None;
                 return Ok(Wake::Finished);
             }
-            _ if self.stop_requested => Err(Fault::OperatorStop),
+            // Once the campaign end is queued only the draining is left: a stop changes nothing.
+            _ if self.stop_requested && !self.end_written => Err(Fault::OperatorStop),
             _ => self.step(now, io),
         };
         match r {
@@ -709,7 +710,7 @@ mod proptests {
             stop in proptest::option::of(0usize..500),
             seed in 0u64..100,
         ) {
-            let inj = Inject { weld_at_lift: weld, recorder_silent_at_call: silent, pin_error_at_write: pin, ..Inject::default() };
+            let inj = Inject { weld_at_lift: weld, recorder_silent_at_call: silent, pin_error_at_write: pin, sink_busy: seed % 2 == 0, ..Inject::default() };
             let (mut io, w) = testkit::io(inj);
             let cfg = Exp2Config {
                 cycles: 8, record_every: 2, resistance_every: 3,

@@ -328,7 +328,7 @@ impl From<InvalidField> for ConfigError {
 pub const FRAME_LEN: usize = crate::record::MAX_FRAME;
 
 /// Frames the experiments can hold for a sink that is busy.
-pub const OUTBOX_FRAMES: usize = 4;
+pub const OUTBOX_FRAMES: usize = 6;
 
 /// Encoded record frames waiting for the record sink, oldest first.
 ///

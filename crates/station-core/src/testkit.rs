@@ -43,6 +43,8 @@ pub struct Inject {
     pub sink_error_at: Option<u32>,
     /// The force reading.
     pub force_n: Option<f32>,
+    /// The sink answers `WouldBlock` to every other write (a busy UART).
+    pub sink_busy: bool,
     /// The make traces the recorder returns from this recorded operation on (1-based count of
     /// channel-1 readouts), and what they look like.
     pub bad_trace: Option<(u32, BadTrace)>,
@@ -82,6 +84,7 @@ pub struct World {
     pub loaded: Option<Settings>,
     pub armed: bool,
     pub readouts: u32,
+    pub sink_calls: u32,
 }
 
 pub type Shared = Rc<RefCell<World>>;
@@ -389,6 +392,10 @@ impl RecordSink for Sink {
     fn write_record(&mut self, frame: &[u8]) -> nb::Result<(), Self::Error> {
         let mut w = self.0.borrow_mut();
         let n = w.frames.len() as u32;
+        w.sink_calls += 1;
+        if w.inject.sink_busy && w.sink_calls % 2 == 1 {
+            return Err(nb::Error::WouldBlock);
+        }
         if w.inject.sink_error_at == Some(n) {
             return Err(nb::Error::Other(hal::ErrorKind::Full));
         }
