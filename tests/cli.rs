@@ -198,3 +198,53 @@ fn a_run_writes_every_result_file_with_the_documented_columns() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_killed_run_keeps_every_row_it_finished_and_no_summary() {
+    let dir = scratch("killed");
+    // Far more operations than can finish before the kill.
+    let text = std::fs::read_to_string(campaign("ci-short.toml"))
+        .unwrap()
+        .replace("cycles = 2", "cycles = 100000");
+    let file = write(&dir, "long.toml", &text);
+    let out = dir.join("o");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_station"))
+        .args([
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .spawn()
+        .unwrap();
+    // Wait until some rows are on disk, then kill the process without warning.
+    let start = std::time::Instant::now();
+    loop {
+        let rows = std::fs::read_to_string(out.join("operations.csv"))
+            .map(|t| t.lines().count())
+            .unwrap_or(0);
+        if rows > 30 || start.elapsed().as_secs() > 60 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let ops = std::fs::read_to_string(out.join("operations.csv")).unwrap();
+    assert!(ops.ends_with('\n'), "last row is complete");
+    let lines: Vec<&str> = ops.lines().collect();
+    assert!(
+        lines.len() > 30,
+        "rows were written as the campaign ran ({} lines)",
+        lines.len()
+    );
+    for l in &lines {
+        assert_eq!(l.split(',').count(), 20, "half-written row: {l}");
+    }
+    assert!(
+        !out.join("summary.json").exists(),
+        "summary.json only appears when a run ends"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
