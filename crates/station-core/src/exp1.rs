@@ -1046,3 +1046,92 @@ mod proptests {
         }
     }
 }
+
+#[cfg(test)]
+mod early_polls {
+    extern crate std;
+    use super::*;
+    use crate::config::Exp1Config;
+    use crate::testkit::{self, Inject};
+    use crate::time::Duration;
+    use proptest::prelude::*;
+    use std::vec::Vec;
+
+    fn run(extra_polls: &[u16]) -> (Vec<Record>, u32) {
+        let (mut io, w) = testkit::io(Inject::default());
+        let cfg = Exp1Config {
+            cycles: 2,
+            mechanical_per_cycle: 2,
+            electrical_per_cycle: 1,
+            additional_ops: 1,
+            load_on: Duration::from_millis(130),
+            cooldown: Duration::from_secs(1),
+        };
+        let setup = Exp1Setup::new(cfg, testkit::mech_settings(), testkit::elec_settings());
+        let mut e = Exp1::new(setup, Instant::ZERO).unwrap();
+        let mut k = 0;
+        let mut now = Instant::ZERO;
+        while let Some(at) = e.poll_at() {
+            // Sometimes poll before the machine asked to be woken: a fraction of the way there.
+            // Every other poll may be early; the one after it is on time, so time moves on.
+            let frac = if k % 2 == 0 {
+                extra_polls
+                    .get(k / 2 % extra_polls.len().max(1))
+                    .copied()
+                    .unwrap_or(0)
+            } else {
+                0
+            };
+            k += 1;
+            let t = if frac > 0 && at > now {
+                now + Duration::from_nanos((at - now).as_nanos() / 1000 * frac as u64)
+            } else {
+                at
+            };
+            now = t.max(now);
+            w.borrow_mut().now = now;
+            match e.poll(now, &mut io) {
+                Ok(Wake::At(_)) => {}
+                Ok(Wake::Finished) => break,
+                Err(f) => panic!("{f:?}"),
+            }
+            assert!(k < 1_000_000);
+        }
+        let recs = w.borrow().records();
+        let violations = w.borrow().violations;
+        (recs, violations)
+    }
+
+    fn without_times(recs: &[Record]) -> Vec<Record> {
+        recs.iter()
+            .map(|r| match *r {
+                Record::Operation(mut o) => {
+                    o.time = Instant::ZERO;
+                    Record::Operation(o)
+                }
+                Record::Cycle(mut c) => {
+                    c.time = Instant::ZERO;
+                    Record::Cycle(c)
+                }
+                Record::CampaignEnd(mut c) => {
+                    c.time = Instant::ZERO;
+                    Record::CampaignEnd(c)
+                }
+                other => other,
+            })
+            .collect()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, .. ProptestConfig::default() })]
+
+        /// Polling before `poll_at` changes nothing but the instants things are noticed at.
+        #[test]
+        fn polling_early_is_harmless(fracs in proptest::collection::vec(0u16..1000, 1..20)) {
+            let (base, v0) = run(&[]);
+            let (early, v1) = run(&fracs);
+            prop_assert_eq!((v0, v1), (0, 0));
+            prop_assert_eq!(without_times(&base), without_times(&early));
+        }
+    }
+}
