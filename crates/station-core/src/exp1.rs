@@ -900,6 +900,35 @@ mod tests {
     }
 
     #[test]
+    fn a_late_poll_with_the_load_on_trips_the_on_time_interlock() {
+        let (mut io, w) = testkit::io(Inject::default());
+        let mut e = exp(cfg(2, 1, 1, 0));
+        // Run until the load is on, then sleep through the bound (a stalled main loop).
+        for _ in 0..1000 {
+            let t = e.poll_at().unwrap();
+            w.borrow_mut().now = t;
+            e.poll(t, &mut io).unwrap();
+            if w.borrow().out.load {
+                break;
+            }
+        }
+        let deadline = io.outputs.load_deadline().expect("load on");
+        w.borrow_mut().now = deadline + Duration::from_secs(5);
+        let r = e.poll(deadline + Duration::from_secs(5), &mut io);
+        assert_eq!(
+            r,
+            Err(Fault::Interlock(
+                crate::safety::SafetyError::LoadOnTimeExceeded
+            ))
+        );
+        assert!(w.borrow().out.is_safe());
+        assert_eq!(
+            last_fault(&w.borrow().records()),
+            crate::record::FaultKind::Interlock
+        );
+    }
+
+    #[test]
     fn force_out_of_range_stops_before_lifting() {
         let (mut io, w) = testkit::io(Inject {
             force_n: Some(40.0),
