@@ -93,14 +93,14 @@ pub struct TruthRow {
     pub op: u32,
     /// True impact velocity, m/s.
     pub impact_velocity_m_s: Fixed<4>,
-    /// True number of bounces.
-    pub true_bounces: u32,
     /// True first bounce, ms.
     pub true_first_bounce_ms: Fixed<4>,
     /// True total bounce, ms.
     pub true_total_bounce_ms: Fixed<4>,
     /// True arc energy, J.
     pub true_arc_energy_j: Fixed<5>,
+    /// True number of bounces.
+    pub true_bounces: u32,
     /// True settled contact resistance, mOhm.
     pub true_resistance_mohm: Fixed<4>,
 }
@@ -256,10 +256,10 @@ impl Results {
                 &TruthRow {
                     op: 0,
                     impact_velocity_m_s: n,
-                    true_bounces: 0,
                     true_first_bounce_ms: n,
                     true_total_bounce_ms: n,
                     true_arc_energy_j: Fixed(None),
+                    true_bounces: 0,
                     true_resistance_mohm: n,
                 },
             )?,
@@ -414,7 +414,7 @@ mod tests {
         assert_eq!(lines.next(), None);
         let hdr = std::fs::read_to_string(dir.join("truth.csv")).unwrap();
         assert!(hdr.starts_with(
-            "op,impact_velocity_m_s,true_bounces,true_first_bounce_ms,true_total_bounce_ms,true_arc_energy_j"
+            "op,impact_velocity_m_s,true_first_bounce_ms,true_total_bounce_ms,true_arc_energy_j,true_bounces,true_resistance_mohm\n"
         ));
         let res = std::fs::read_to_string(dir.join("resistance.csv")).unwrap();
         assert_eq!(res, "op,cycle,volt_drop_mv,current_a,resistance_mohm\n");
