@@ -1,9 +1,7 @@
 //! The make-transient analysis: slice-level edge detection with hysteresis, the a.c. current
 //! cross-reference, arc energy, minimum arc voltage, settled current.
 
-use super::levels::{
-    above_table, abs_table, below_table, centred, class_table, Linear, CLOSED, OPEN,
-};
+use super::levels::{centred, find_in, find_not_in, ArcExtremes, ArcSums, CodeRange, Linear};
 use super::{
     validate_settings, AnalysisConfig, InvalidConfig, MakeAnalysis, OpStatus, SupplyKind,
     DEFAULT_INTERVALS,
@@ -27,39 +25,22 @@ pub fn analyse_make(
 
 /// Samples (at least 1) that make up `d` at sample period `period`, rounded up, capped above the
 /// record length.
-fn samples_in(d: Duration, period: Duration) -> usize {
+pub(crate) fn samples_in(d: Duration, period: Duration) -> usize {
     let p = period.as_nanos().max(1);
     let n = d.as_nanos().div_ceil(p).max(1);
     n.min(SAMPLES as u64 + 1) as usize
 }
 
-/// Integer sums over the arc samples: count, sum of centred ch1 codes, of ch2 codes, of their
-/// products.
-#[derive(Default)]
-struct ArcSums {
-    n: u32,
-    s1: i64,
-    s2: i64,
-    s12: i64,
-}
-
-impl ArcSums {
-    fn add(&mut self, c1: u8, c2: u8) {
-        let (x, y) = (centred(c1) as i64, centred(c2) as i64);
-        self.n += 1;
-        self.s1 += x;
-        self.s2 += y;
-        self.s12 += x * y;
-    }
-
-    /// Sum of v * i over the samples, watts (times the sample period = joules).
-    fn power_sum(&self, v: &Linear, i: &Linear) -> f64 {
-        let n = self.n as f64;
-        n * v.a * i.a
-            + v.a * i.b * self.s2 as f64
-            + v.b * i.a * self.s1 as f64
-            + v.b * i.b * self.s12 as f64
-    }
+/// The levels of one analysis as code ranges.
+struct Levels {
+    /// ch1 codes of a surely closed contact: `|v| < slice - hysteresis`.
+    closed: CodeRange,
+    /// ch1 codes that are not open: `|v| <= slice` (open is outside).
+    not_open: CodeRange,
+    /// ch2 codes without arc current: `|i| <= min_arc_current`.
+    no_flow: CodeRange,
+    /// a.c.: ch1 codes with no gap voltage at all, a quarter of the closed threshold.
+    no_voltage: CodeRange,
 }
 
 /// As [`analyse_make`], keeping up to `N` intervals.
@@ -82,17 +63,20 @@ pub fn analyse_make_n<const N: usize>(
 
     let vlin = Linear::new(settings, Channel::One, cfg.circuit.divider);
     let ilin = Linear::new(settings, Channel::Two, cfg.circuit.shunt_ohm);
-    let class = class_table(&vlin, cfg.slice_v, cfg.slice_v - cfg.hysteresis_v);
-    if !ch1.iter().any(|&c| class[c as usize] == OPEN) {
+    let closed_below = cfg.slice_v - cfg.hysteresis_v;
+    let lv = Levels {
+        closed: vlin.range_within(closed_below, true),
+        not_open: vlin.range_within(cfg.slice_v, false),
+        no_flow: ilin.range_within(cfg.min_arc_current_a, false),
+        no_voltage: match cfg.supply {
+            SupplyKind::Ac => vlin.range_within(closed_below / 4.0, true),
+            SupplyKind::Signal | SupplyKind::Dc => CodeRange::EMPTY,
+        },
+    };
+    if find_not_in(lv.not_open, ch1) == SAMPLES {
         return Ok(MakeAnalysis::empty(OpStatus::ZeroTrace));
     }
-    let flows = above_table(&ilin, cfg.min_arc_current_a);
-    // "no voltage at all" (a.c. closure refinement): a quarter of the closed threshold
-    let near_zero = if cfg.supply == SupplyKind::Ac {
-        below_table(&vlin, (cfg.slice_v - cfg.hysteresis_v) / 4.0)
-    } else {
-        [false; 256]
-    };
+    let flows = |c2: u8| !lv.no_flow.contains(c2);
 
     let period = settings.sample_period;
     let dur = |samples: usize| period.saturating_mul(samples as u64);
@@ -101,23 +85,13 @@ pub fn analyse_make_n<const N: usize>(
         SupplyKind::Ac => samples_in(cfg.ac_zero_window, period),
         SupplyKind::Signal | SupplyKind::Dc => 0,
     };
+    let skip = samples_in(cfg.arc_edge_skip, period);
 
     let mut out = MakeAnalysis::<N>::empty(OpStatus::Ok);
     let mut arc = ArcSums::default();
-    // V_min: how often each ch1 code occurs in the arc, `skip` samples in from both ends of each
-    // bounce (counted from `interior_from` on, the last `skip` taken back when the bounce ends)
-    let skip = samples_in(cfg.arc_edge_skip, period);
-    let mut hist = [0u16; 256];
-    let mut interior_from = usize::MAX; // no V_min before the first impact (pre-strike arc)
-    let untail = |hist: &mut [u16; 256], from: usize, to: usize| {
-        for j in to.saturating_sub(skip).max(from)..to {
-            if flows[ch2[j] as usize] {
-                let h = &mut hist[ch1[j] as usize];
-                *h = h.saturating_sub(1);
-            }
-        }
-    };
+    let mut vmin = ArcExtremes::NONE;
     let mut open = true;
+    let mut open_start = 0usize;
     let mut first_impact: Option<usize> = None;
     let mut last_edge = 0usize;
     let mut final_close: Option<usize> = None;
@@ -126,25 +100,23 @@ pub fn analyse_make_n<const N: usize>(
             out.intervals_truncated = true;
         }
     };
+    // the arc of an open interval [a, b): energy over all of it, V_min `skip` samples in from both
+    // ends, after the first impact only (not the pre-strike)
+    let close_open_interval =
+        |arc: &mut ArcSums, vmin: &mut ArcExtremes, a: usize, b: usize, bounce: bool| {
+            arc.add_span(lv.no_flow, &ch1[a..b], &ch2[a..b]);
+            let (ia, ib) = (a + skip, b.saturating_sub(skip));
+            if bounce && ia < ib {
+                vmin.add_span(lv.closed, lv.no_flow, &ch1[ia..ib], &ch2[ia..ib]);
+            }
+        };
 
-    // Two tight scans alternate: while open, look for the next CLOSED sample (summing the arc);
-    // while closed, look for the next OPEN sample or the settle time.
+    // Two vectorised scans alternate: while open, look for the next closed sample; while closed,
+    // for the next open sample or the settle time.
     let mut k = 0usize;
     while k < SAMPLES {
         if open {
-            while k < SAMPLES {
-                let (c1, c2) = (ch1[k], ch2[k]);
-                if class[c1 as usize] == CLOSED {
-                    break;
-                }
-                if flows[c2 as usize] {
-                    arc.add(c1, c2);
-                    if k >= interior_from {
-                        hist[c1 as usize] += 1;
-                    }
-                }
-                k += 1;
-            }
+            k += find_in(lv.closed, &ch1[k..]);
             if k == SAMPLES {
                 break;
             }
@@ -155,17 +127,17 @@ pub fn analyse_make_n<const N: usize>(
                 let mut j = k;
                 let mut current = false;
                 let mut last_gap_v = None;
-                while j < SAMPLES && j - k < zero_window && class[ch1[j] as usize] != OPEN {
-                    if flows[ch2[j] as usize] {
+                while j < SAMPLES && j - k < zero_window && lv.not_open.contains(ch1[j]) {
+                    if flows(ch2[j]) {
                         current = true;
                         break;
                     }
-                    if !near_zero[ch1[j] as usize] {
+                    if !lv.no_voltage.contains(ch1[j]) {
                         last_gap_v = Some(j);
                     }
                     j += 1;
                 }
-                if !current && j < SAMPLES && class[ch1[j] as usize] == OPEN {
+                if !current && j < SAMPLES && !lv.not_open.contains(ch1[j]) {
                     k = j;
                     continue;
                 }
@@ -174,21 +146,19 @@ pub fn analyse_make_n<const N: usize>(
                 }
             }
             open = false;
+            close_open_interval(&mut arc, &mut vmin, open_start, k, first_impact.is_some());
             match first_impact {
                 None => first_impact = Some(k),
                 Some(_) => {
                     let d = dur(k - last_edge);
                     out.total_bounce += d;
                     push(&mut out, d);
-                    untail(&mut hist, interior_from, k);
                 }
             }
             last_edge = k;
         } else {
             let limit = last_edge.saturating_add(settle).min(SAMPLES);
-            while k < limit && class[ch1[k] as usize] != OPEN {
-                k += 1;
-            }
+            k += find_not_in(lv.not_open, &ch1[k..limit]);
             if k == SAMPLES {
                 break;
             }
@@ -203,9 +173,9 @@ pub fn analyse_make_n<const N: usize>(
                 // below the slice; it parted at the first sample of the currentless stretch before
                 // `k` that shows gap voltage (a closed contact shows none).
                 let mut j = k;
-                while j > last_edge + 1 && k - j < zero_window && !flows[ch2[j - 1] as usize] {
+                while j > last_edge + 1 && k - j < zero_window && !flows(ch2[j - 1]) {
                     j -= 1;
-                    if !near_zero[ch1[j] as usize] {
+                    if !lv.no_voltage.contains(ch1[j]) {
                         edge = j;
                     }
                 }
@@ -213,12 +183,18 @@ pub fn analyse_make_n<const N: usize>(
             out.bounces = out.bounces.saturating_add(1);
             push(&mut out, dur(edge - last_edge));
             last_edge = edge;
-            interior_from = edge + skip;
-            if flows[ch2[k] as usize] {
-                arc.add(ch1[k], ch2[k]);
-            }
+            open_start = edge;
         }
         k += 1;
+    }
+    if open {
+        close_open_interval(
+            &mut arc,
+            &mut vmin,
+            open_start,
+            SAMPLES,
+            first_impact.is_some(),
+        );
     }
 
     let Some(t1) = first_impact else {
@@ -237,16 +213,15 @@ pub fn analyse_make_n<const N: usize>(
         Some(fc) => {
             out.final_close_index = Some(fc as u16);
             out.duration = dur(fc - t1);
-            out.current_a = closed_current(ch1, ch2, &class, fc, &ilin, cfg.supply);
+            out.current_a = closed_current(ch1, ch2, lv.not_open, fc, &ilin, cfg.supply);
         }
         None => {
             // still open at the end: the last open interval is cut at the end of the record
             let d = dur(SAMPLES - last_edge);
             out.total_bounce += d;
             push(&mut out, d);
-            untail(&mut hist, interior_from, SAMPLES);
             out.duration = dur(SAMPLES - t1);
-            out.status = if flows[ch2[SAMPLES - 1] as usize] {
+            out.status = if flows(ch2[SAMPLES - 1]) {
                 OpStatus::ArcBeyondRecord
             } else {
                 OpStatus::StillBouncing
@@ -254,7 +229,7 @@ pub fn analyse_make_n<const N: usize>(
         }
     }
     out.subsequent_bounce = out.total_bounce - out.first_bounce();
-    out.vmin_v = min_arc_voltage(&hist, &vlin);
+    out.vmin_v = vmin.min_abs(&vlin);
     Ok(finish_arc(out, &arc, &vlin, &ilin, period))
 }
 
@@ -274,37 +249,22 @@ fn finish_arc<const N: usize>(
 fn closed_current(
     ch1: &[u8; SAMPLES],
     ch2: &[u8; SAMPLES],
-    class: &[u8; 256],
+    not_open: CodeRange,
     from: usize,
     ilin: &Linear,
     supply: SupplyKind,
 ) -> f32 {
-    let (mut n, mut s, mut sq) = (0u32, 0i64, 0i64);
-    for (&c1, &c2) in ch1[from..].iter().zip(&ch2[from..]) {
-        if class[c1 as usize] == OPEN {
-            break;
-        }
-        let y = centred(c2) as i64;
-        n += 1;
+    let to = from + find_not_in(not_open, &ch1[from..]);
+    let (mut s, mut sq) = (0i32, 0i32);
+    for &c in &ch2[from..to] {
+        let y = centred(c);
         s += y;
         sq += y * y;
     }
+    let n = (to - from) as u32;
     let i = match supply {
-        SupplyKind::Ac => ilin.rms_value(s, sq, n),
-        SupplyKind::Signal | SupplyKind::Dc => libm::fabs(ilin.mean_value(s, n)),
+        SupplyKind::Ac => ilin.rms_value(s as i64, sq as i64, n),
+        SupplyKind::Signal | SupplyKind::Dc => libm::fabs(ilin.mean_value(s as i64, n)),
     };
     i as f32
-}
-
-/// Lowest `|v|` of the codes that occur in the arc.
-fn min_arc_voltage(hist: &[u16; 256], vlin: &Linear) -> Option<f32> {
-    if hist.iter().all(|&h| h == 0) {
-        return None;
-    }
-    let absv = abs_table(vlin);
-    hist.iter()
-        .zip(absv.iter())
-        .filter(|(h, _)| **h > 0)
-        .map(|(_, &v)| v)
-        .reduce(f32::min)
 }

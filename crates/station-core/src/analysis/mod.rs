@@ -76,8 +76,11 @@
 //! (it falls on a current zero) is read as part of the bounce.
 //!
 //! # Cost
-//! One pass over each store plus four 256-entry tables: about 5 us for 2 x 4096 samples on a
-//! desktop core (`cargo bench -p station-core --bench analysis`); integer work per sample.
+//! The slice, hysteresis, arc-current and zero-voltage levels become code ranges once per call (a
+//! few dozen evaluations of the channel scaling); the stores are then scanned in 32-sample chunks with
+//! integer min/max reductions and masked integer sums. A 2 x 4096-sample d.c. make with four
+//! arcing bounces takes about 36,000 instructions (x86-64, counted with callgrind); see
+//! `cargo bench -p station-core --bench analysis` for the time on your machine.
 //!
 //! [`SAMPLES`]: crate::recorder::SAMPLES
 //! [`Settings`]: crate::recorder::Settings
@@ -85,6 +88,8 @@
 mod cycle;
 mod levels;
 mod make;
+#[cfg(test)]
+mod reference;
 #[cfg(test)]
 mod tests;
 mod volt_drop;

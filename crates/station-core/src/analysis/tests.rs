@@ -1125,3 +1125,88 @@ proptest! {
         }
     }
 }
+
+fn sane_settings() -> impl Strategy<Value = Settings> {
+    (
+        prop_oneof![0.05f32..40.0, -40.0f32..-0.05],
+        -5.0f32..5.0,
+        prop_oneof![0.05f32..40.0, -40.0f32..-0.05],
+        -5.0f32..5.0,
+        prop_oneof![Just(50u64), Just(2_000u64), 1u64..100_000],
+    )
+        .prop_map(|(r1, o1, r2, o2, p)| Settings {
+            channels: [
+                ChannelSettings {
+                    range_v: r1,
+                    offset_v: o1,
+                },
+                ChannelSettings {
+                    range_v: r2,
+                    offset_v: o2,
+                },
+            ],
+            sample_period: Duration::from_nanos(p),
+            trigger_source: Channel::One,
+            trigger_slope: Slope::Rising,
+            trigger_level_v: 0.0,
+            pretrigger_samples: 0,
+        })
+}
+
+fn valid_config() -> impl Strategy<Value = AnalysisConfig> {
+    (
+        prop_oneof![
+            Just(SupplyKind::Signal),
+            Just(SupplyKind::Dc),
+            Just(SupplyKind::Ac)
+        ],
+        0.05f32..20.0,
+        0.0f32..0.95,
+        0.0f32..5.0,
+        1u64..20_000_000,
+        1u64..500_000,
+        1u64..50_000,
+    )
+        .prop_map(
+            |(supply, slice, h, imin, settle, win, skip)| AnalysisConfig {
+                supply,
+                slice_v: slice,
+                hysteresis_v: slice * h,
+                min_arc_current_a: imin,
+                settle: Duration::from_nanos(settle),
+                ac_zero_window: Duration::from_nanos(win),
+                arc_edge_skip: Duration::from_nanos(skip),
+                ..AnalysisConfig::for_supply(supply)
+            },
+        )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+
+    /// The vectorised analysis gives exactly what the first, table-driven one gave.
+    #[test]
+    fn same_as_the_table_driven_reference(
+        ch1 in arb_store(), ch2 in arb_store(), s in sane_settings(), cfg in valid_config(),
+    ) {
+        let (c1, c2) = (to_store(&ch1), to_store(&ch2));
+        let a = analyse_make_n::<8>(&s, &c1, &c2, &cfg).unwrap();
+        let b = super::reference::analyse_make_reference::<8>(&s, &c1, &c2, &cfg).unwrap();
+        prop_assert_eq!(a, b);
+    }
+
+    #[test]
+    fn same_as_the_reference_on_a_c_makes(
+        phase in 0u64..20_000_000,
+        first in 0u64..3_000_000,
+        pairs in prop::collection::vec((20_000u64..1_200_000, 20_000u64..1_500_000), 0..4),
+        cfg in valid_config(),
+    ) {
+        let lens: std::vec::Vec<u64> = pairs.iter().flat_map(|&(c, o)| [c, o]).collect();
+        let (s, c1, c2, _) = ac_make(phase, first, &lens);
+        let cfg = AnalysisConfig { circuit: Circuit::RIG, ..cfg };
+        let a = analyse_make(&s, &c1, &c2, &cfg).unwrap();
+        let b = super::reference::analyse_make_reference::<{ DEFAULT_INTERVALS }>(&s, &c1, &c2, &cfg).unwrap();
+        prop_assert_eq!(a, b);
+    }
+}
