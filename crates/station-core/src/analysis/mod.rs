@@ -385,6 +385,56 @@ impl AnalysisConfig {
     }
 }
 
+impl AnalysisConfig {
+    /// Checks that the recorder `settings` can resolve this config's levels on channel 1: some code
+    /// must read as closed (`|v| < slice_v - hysteresis_v`) and some as open (`|v| > slice_v`). A
+    /// slice beyond full scale or a closed threshold below one step around the offset would make
+    /// every record [`OpStatus::ZeroTrace`] or [`OpStatus::NoImpact`].
+    ///
+    /// ```
+    /// use station_core::analysis::AnalysisConfig;
+    /// use station_core::recorder::{Channel, ChannelSettings, Settings, Slope};
+    /// use station_core::time::Duration;
+    /// let mut s = Settings {
+    ///     channels: [ChannelSettings { range_v: 20.0, offset_v: 0.0 }; 2],
+    ///     sample_period: Duration::from_micros(2),
+    ///     trigger_source: Channel::One,
+    ///     trigger_slope: Slope::Falling,
+    ///     trigger_level_v: 1.0,
+    ///     pretrigger_samples: 100,
+    /// };
+    /// assert!(AnalysisConfig::dc().check_resolution(&s).is_ok());
+    /// // +-0.5 V at the input is +-4 contact volts: the 5 V slice is off scale
+    /// s.channels[0].range_v = 0.5;
+    /// assert!(AnalysisConfig::dc().check_resolution(&s).is_err());
+    /// assert!(AnalysisConfig::signal().check_resolution(&s).is_ok());
+    /// ```
+    pub fn check_resolution(
+        &self,
+        settings: &crate::recorder::Settings,
+    ) -> Result<(), InvalidConfig> {
+        self.validate()?;
+        validate_settings(settings)?;
+        let v = levels::Linear::new(
+            settings,
+            crate::recorder::Channel::One,
+            self.circuit.divider,
+        );
+        if v.range_within(self.slice_v - self.hysteresis_v, true).empty {
+            return Err(InvalidConfig {
+                field: "hysteresis_v (no recorder code reads as closed)",
+            });
+        }
+        let not_open = v.range_within(self.slice_v, false);
+        if !not_open.empty && not_open.lo == 0 && not_open.span == u8::MAX {
+            return Err(InvalidConfig {
+                field: "slice_v (beyond the recorder's full scale)",
+            });
+        }
+        Ok(())
+    }
+}
+
 pub(crate) fn validate_settings(s: &crate::recorder::Settings) -> Result<(), InvalidConfig> {
     if s.sample_period == Duration::ZERO {
         return Err(InvalidConfig {

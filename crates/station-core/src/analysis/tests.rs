@@ -1210,3 +1210,26 @@ proptest! {
         prop_assert_eq!(a, b);
     }
 }
+
+#[test]
+fn resolution_check() {
+    let s = settings(20.0, 5.0, us(2));
+    assert!(AnalysisConfig::dc().check_resolution(&s).is_ok());
+    assert!(AnalysisConfig::ac().check_resolution(&s).is_ok());
+    // closed below 0.1 V with 1.25 contact volts per step: only the code at the offset can read
+    // closed, and with an offset of 0.72 contact volts (0.09 V at the input) none does
+    let tight = AnalysisConfig {
+        hysteresis_v: 0.9,
+        ..AnalysisConfig::signal()
+    };
+    assert!(tight.check_resolution(&s).is_ok());
+    let mut off = s;
+    off.channels[0].offset_v = 0.09;
+    assert!(tight.check_resolution(&off).is_err());
+    let mut small = s;
+    small.channels[0].range_v = 0.1; // +-0.8 contact volts full scale
+    assert!(AnalysisConfig::signal().check_resolution(&small).is_err());
+    assert!(AnalysisConfig::signal()
+        .check_resolution(&settings(0.5, 0.5, us(2)))
+        .is_ok());
+}

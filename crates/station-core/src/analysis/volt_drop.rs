@@ -1,9 +1,9 @@
 //! Contact volt drop and resistance from a resistance record (probe position, 24 V battery pulse,
 //! thesis 3.5.3/5.4): mean of the second half of the record, R = U / I.
 
-use super::levels::{centred, Linear};
+use super::levels::Linear;
 use super::{finite_pos, validate_settings, AnalysisConfig, InvalidConfig};
-use crate::recorder::{Channel, Settings, SAMPLES};
+use crate::recorder::{Channel, Settings, SAMPLES, ZERO_CODE};
 use core::fmt;
 
 /// The result of [`volt_drop`].
@@ -117,13 +117,15 @@ pub fn volt_drop(
     let half = SAMPLES / 2;
     let mut sums = [0i64; 2];
     for (ch, (store, sum)) in [ch1, ch2].into_iter().zip(sums.iter_mut()).enumerate() {
-        for &c in &store[half..] {
-            if c == 0 || c == u8::MAX {
-                let channel = if ch == 0 { Channel::One } else { Channel::Two };
-                return Err(VoltDropError::Clipped { channel });
-            }
-            *sum += centred(c) as i64;
+        let tail = &store[half..];
+        let (lo, hi, total) = tail.iter().fold((u8::MAX, 0u8, 0u32), |(lo, hi, t), &c| {
+            (lo.min(c), hi.max(c), t + c as u32)
+        });
+        if lo == 0 || hi == u8::MAX {
+            let channel = if ch == 0 { Channel::One } else { Channel::Two };
+            return Err(VoltDropError::Clipped { channel });
         }
+        *sum = total as i64 - ZERO_CODE as i64 * tail.len() as i64;
     }
     let n = (SAMPLES - half) as u32;
     let u = libm::fabs(
