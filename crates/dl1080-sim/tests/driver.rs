@@ -254,3 +254,29 @@ fn device_errors_and_bus_faults_are_typed() {
     let e = block(&mut rec, &mut now, |r, t| r.capture_complete(t)).unwrap_err();
     assert_eq!(e, Dl1080Error::NotArmed);
 }
+
+#[test]
+fn the_profile_sent_is_what_the_recorder_reports() {
+    let (bus, mut rec) = setup(Config::default());
+    let mut now = Instant::ZERO;
+    let s = settings();
+    block(&mut rec, &mut now, |r, t| r.load_settings(t, &s)).unwrap();
+    let addr = Address::new(ADDR).unwrap();
+    let panel = bus
+        .borrow()
+        .device_ref::<SimDl1080<Wave>>(addr)
+        .unwrap()
+        .panel()
+        .lines();
+    let sent = station_core::dl1080::profile::encode(
+        &s,
+        &Options {
+            address: ADDR,
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    for (a, b) in sent.iter().zip(panel.iter()) {
+        assert_eq!(&a[..], b.as_bytes());
+    }
+}

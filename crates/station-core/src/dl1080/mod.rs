@@ -87,7 +87,8 @@ pub struct Config {
     pub readout: Readout,
     /// Longest time any one method may take from its first call.
     pub timeout: Duration,
-    /// The profile fields [`Settings`] does not carry (format, SRQ mask, address shown).
+    /// The profile fields [`Settings`] does not carry (format, SRQ mask); the address shown on
+    /// line 7 is always the driver's.
     pub options: Options,
 }
 
@@ -561,7 +562,11 @@ impl<C: Controller> Recorder for Dl1080<C> {
         loop {
             match self.op.step {
                 0 => {
-                    match profile::encode(settings, &self.config.options) {
+                    let options = Options {
+                        address: self.address.get(),
+                        ..self.config.options
+                    };
+                    match profile::encode(settings, &options) {
                         Ok(l) => self.lines = l,
                         Err(e) => return self.fail(Dl1080Error::Settings(e)),
                     }
