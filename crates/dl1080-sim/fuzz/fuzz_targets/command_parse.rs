@@ -17,7 +17,8 @@ fuzz_target!(|data: &[u8]| {
         Ok(()) => {
             let mut q = Panel::default();
             for l in p.lines() {
-                q.apply_line(l.as_bytes()).expect("the panel's own lines load");
+                q.apply_line(l.as_bytes())
+                    .expect("the panel's own lines load");
             }
             assert_eq!(q, p);
         }

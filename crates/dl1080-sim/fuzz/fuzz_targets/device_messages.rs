@@ -12,20 +12,33 @@ use station_time::{Duration, Instant};
 fuzz_target!(|data: &[u8]| {
     let a = Address::new(16).unwrap();
     let mut bus = SimBus::new(BusTiming::default());
-    bus.attach(Box::new(Dl1080::new(a, Constant([1.0, -3.0])))).unwrap();
+    bus.attach(Box::new(Dl1080::new(a, Constant([1.0, -3.0]))))
+        .unwrap();
     let mut now = Instant::ZERO;
     let mut buf = vec![0u8; 20_000];
     for msg in data.split(|&b| b == 0xFF).take(64) {
-        complete(&mut bus, &mut now, 10, |b, t| b.write(t, a, msg, true)).unwrap().unwrap();
-        let _ = complete(&mut bus, &mut now, 10, |b, t| b.read(t, a, &mut buf, Terminator::Eoi));
+        complete(&mut bus, &mut now, 10, |b, t| b.write(t, a, msg, true))
+            .unwrap()
+            .unwrap();
+        let _ = complete(&mut bus, &mut now, 10, |b, t| {
+            b.read(t, a, &mut buf, Terminator::Eoi)
+        });
         if let Some(t) = bus.next_event() {
             bus.advance(t.min(now + Duration::from_millis(50)));
         }
     }
-    complete(&mut bus, &mut now, 10, |b, t| b.device_clear(t, Some(a))).unwrap().unwrap();
-    complete(&mut bus, &mut now, 10, |b, t| b.write(t, a, b"*CLS;*IDN?", true)).unwrap().unwrap();
-    let d = complete(&mut bus, &mut now, 10, |b, t| b.read(t, a, &mut buf, Terminator::Eoi))
+    complete(&mut bus, &mut now, 10, |b, t| b.device_clear(t, Some(a)))
         .unwrap()
         .unwrap();
+    complete(&mut bus, &mut now, 10, |b, t| {
+        b.write(t, a, b"*CLS;*IDN?", true)
+    })
+    .unwrap()
+    .unwrap();
+    let d = complete(&mut bus, &mut now, 10, |b, t| {
+        b.read(t, a, &mut buf, Terminator::Eoi)
+    })
+    .unwrap()
+    .unwrap();
     assert!(buf[..d.len].starts_with(b"DATA LABORATORIES,DL1080"));
 });
