@@ -295,3 +295,107 @@ fn an_abandoned_operation_leaves_the_bus_usable() {
     .unwrap();
     assert_eq!(&buf[..d.len], b"ping\n");
 }
+
+/// An event log of what the controller does to the lines, over the line model.
+struct Logged {
+    inner: PinLines<SimPin>,
+    log: std::rc::Rc<std::cell::RefCell<Vec<Ev>>>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Ev {
+    Set(Line, bool),
+    Data(Option<u8>),
+}
+
+impl gpib::bitbang::BusLines for Logged {
+    type Error = core::convert::Infallible;
+    fn set(&mut self, line: Line, asserted: bool) -> Result<(), Self::Error> {
+        self.log.borrow_mut().push(Ev::Set(line, asserted));
+        self.inner.set(line, asserted)
+    }
+    fn is_asserted(&mut self, line: Line) -> Result<bool, Self::Error> {
+        self.inner.is_asserted(line)
+    }
+    fn set_data(&mut self, byte: Option<u8>) -> Result<(), Self::Error> {
+        self.log.borrow_mut().push(Ev::Data(byte));
+        self.inner.set_data(byte)
+    }
+    fn data(&mut self) -> Result<u8, Self::Error> {
+        self.inner.data()
+    }
+}
+
+#[test]
+fn handshake_order_on_the_lines() {
+    use gpib::bitbang::BusLines as _;
+    let bus = LineBus::new(addr(0));
+    bus.attach(Box::new(EchoDevice::new(addr(9)))).unwrap();
+    let log = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+    let mut ctl = BitBang::new(
+        Logged {
+            inner: bus.pins(),
+            log: log.clone(),
+        },
+        BitBangConfig::default(),
+    );
+    let mut now = Instant::ZERO;
+    let mut drive = |f: &mut dyn FnMut(&mut BitBang<Logged>, Instant) -> bool| {
+        for _ in 0..100_000 {
+            bus.advance(now);
+            if f(&mut ctl, now) {
+                return;
+            }
+            now = ctl
+                .ready_at()
+                .unwrap_or(now + Duration::from_micros(1))
+                .max(now);
+        }
+        panic!("stuck");
+    };
+    drive(&mut |c, t| {
+        !matches!(
+            c.write(t, addr(9), b"Z\n", true),
+            Err(nb::Error::WouldBlock)
+        )
+    });
+    let ev = log.borrow().clone();
+    let pos = |e: Ev, from: usize| from + ev[from..].iter().position(|x| *x == e).unwrap();
+    // Commands under ATN: UNL, MTA (controller 0), LAD 9, each put before DAV.
+    let atn = pos(Ev::Set(Line::Atn, true), 0);
+    let unl = pos(Ev::Data(Some(0x3F)), atn);
+    let mta = pos(Ev::Data(Some(0x40)), unl);
+    let lad = pos(Ev::Data(Some(0x29)), mta);
+    assert!(unl < pos(Ev::Set(Line::Dav, true), unl) && pos(Ev::Set(Line::Dav, true), unl) < mta);
+    // Then ATN released, the data bytes, EOI with the last one, before its DAV.
+    let atn_off = pos(Ev::Set(Line::Atn, false), lad);
+    let z = pos(Ev::Data(Some(b'Z')), atn_off);
+    let lf = pos(Ev::Data(Some(b'\n')), z);
+    let eoi = pos(Ev::Set(Line::Eoi, true), lf);
+    let dav = pos(Ev::Set(Line::Dav, true), lf);
+    assert!(eoi < dav);
+    // DAV released before the lines are freed for the next byte.
+    assert!(pos(Ev::Set(Line::Dav, false), dav) < pos(Ev::Data(None), dav));
+    // Reading: NDAC and NRFD held before ATN is released; ATN asserted again before they are let go.
+    log.borrow_mut().clear();
+    let mut buf = [0u8; 4];
+    drive(&mut |c, t| {
+        !matches!(
+            c.read(t, addr(9), &mut buf, Terminator::Eoi),
+            Err(nb::Error::WouldBlock)
+        )
+    });
+    assert_eq!(&buf[..2], b"Z\n");
+    let ev = log.borrow().clone();
+    let pos = |e: Ev, from: usize| from + ev[from..].iter().position(|x| *x == e).unwrap();
+    let tad = pos(Ev::Data(Some(0x49)), 0);
+    let hold = pos(Ev::Set(Line::Nrfd, true), tad);
+    let off = pos(Ev::Set(Line::Atn, false), tad);
+    assert!(hold < off);
+    let back = pos(Ev::Set(Line::Atn, true), off);
+    let nrfd_free = pos(Ev::Set(Line::Nrfd, false), back);
+    assert!(back < nrfd_free);
+    let unt = pos(Ev::Data(Some(0x5F)), back);
+    assert!(nrfd_free < unt);
+    let _ = ctl.release().inner.set(Line::Atn, false);
+}
