@@ -248,3 +248,36 @@ fn a_killed_run_keeps_every_row_it_finished_and_no_summary() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+#[test]
+fn a_fault_that_stops_the_campaign_keeps_every_record_before_it() {
+    let dir = scratch("fault");
+    let text = std::fs::read_to_string(campaign("ci-short.toml")).unwrap()
+        + "\n[[fault]]\nkind = \"weld\"\nat_op = 8\n";
+    let file = write(&dir, "weld.toml", &text);
+    let out = dir.join("o");
+    run_campaign(file.to_str().unwrap(), &out, &[]);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let status = summary["status"].as_str().unwrap();
+    assert!(
+        status.starts_with("stopped") && status.contains("weld"),
+        "{status}"
+    );
+    let ops = std::fs::read_to_string(out.join("operations.csv")).unwrap();
+    let recorded: Vec<u32> = ops
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(
+        recorded,
+        (1..8).collect::<Vec<_>>(),
+        "operations 1-7 recorded, none after the weld"
+    );
+    let faults = std::fs::read_to_string(out.join("faults.csv")).unwrap();
+    assert!(
+        faults.contains("weld") && faults.contains(",true"),
+        "{faults}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

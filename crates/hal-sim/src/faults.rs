@@ -25,8 +25,11 @@
 //! ```
 //!
 //! # Contract
-//! Each fault is applied once, at the first firmware poll of operation `at_op` (the operator stop at
-//! the first poll of that operation with the load on, or when the operation ends without it).
+//! Each fault is applied once, as soon as operation `at_op` is the next or the running operation
+//! (operations `1..at_op` have completed), so it is in place before that operation's first step: a
+//! weld or solenoid failure at `at_op` makes that operation's own lift fail. The operator stop
+//! strikes at the first poll of that operation with the load on, or when the operation ends without
+//! it.
 //! Faults are deterministic: same campaign, same outcome.
 
 use serde::{Deserialize, Serialize};

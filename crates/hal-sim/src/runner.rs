@@ -673,7 +673,10 @@ impl Simulation {
         self.rig.0.borrow_mut().advance(t);
         self.apply_stop_schedule();
         let load_on = self.board.outputs().load;
-        for action in self.plan.due(self.fw.op(), load_on) {
+        // The operation running now or, between operations, the next one: a fault "at operation N"
+        // is in place before N's first step (a weld at N makes N's own lift fail).
+        let current_op = u32::try_from(self.fw.progress().0.saturating_add(1)).unwrap_or(u32::MAX);
+        for action in self.plan.due(current_op, load_on) {
             self.apply(action);
         }
         let r = self.fw.poll(t, &mut self.io);
