@@ -158,7 +158,7 @@ enum Hs {
     AccWaitDavHigh,
 }
 
-const MAX_STEPS: usize = 8;
+const MAX_STEPS: usize = 10;
 const MAX_CMDS: usize = 24;
 
 #[derive(Clone, Copy, Debug)]

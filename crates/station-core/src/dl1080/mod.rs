@@ -346,7 +346,7 @@ impl<C: Controller> Dl1080<C> {
                     );
                     let mut code: u32 = 0;
                     let mut ok = d.len > 0;
-                    for &b in &self.scratch[..d.len] {
+                    for &b in &self.scratch[..d.len.min(16)] {
                         match b {
                             b'0'..=b'9' => code = code.saturating_mul(10) + (b - b'0') as u32,
                             b'\n' | b'\r' => {}
@@ -388,7 +388,7 @@ impl<C: Controller> Dl1080<C> {
                             Terminator::EoiOrByte(b'\n')
                         )
                     );
-                    let mut l = &self.scratch[..d.len];
+                    let mut l = &self.scratch[..d.len.min(SCRATCH)];
                     while let [rest @ .., b'\n' | b'\r'] = l {
                         l = rest;
                     }
@@ -509,7 +509,8 @@ impl<C: Controller> Dl1080<C> {
                         )
                     );
                     let expected = SAMPLES.div_ceil(every);
-                    for i in 0..d.len {
+                    let n = d.len.min(64);
+                    for i in 0..n {
                         let b = self.scratch[i];
                         let t = &mut self.text;
                         match b {
@@ -530,7 +531,7 @@ impl<C: Controller> Dl1080<C> {
                                 t.idx += 1;
                                 t.value = 0;
                                 t.digits = 0;
-                                let last = i + 1 == d.len && d.end == ReadEnd::Eoi;
+                                let last = i + 1 == n && d.end == ReadEnd::Eoi;
                                 if (b == b'\n') != last {
                                     return self.fail(Dl1080Error::Protocol);
                                 }
@@ -662,5 +663,151 @@ impl<C: Controller> Recorder for Dl1080<C> {
 
     fn ready_at(&self) -> Option<Instant> {
         self.bus.ready_at()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use crate::recorder::{ChannelSettings, Slope};
+    use gpib::{Completion, ErrorKind, Operation, ReadDone};
+    use std::vec::Vec;
+
+    /// A controller that answers every read from a script of (bytes, claimed length, EOI) and every
+    /// serial poll from a script of status bytes; writes always succeed.
+    struct Script {
+        reads: Vec<(Vec<u8>, usize, bool)>,
+        polls: Vec<u8>,
+    }
+
+    impl gpib::ErrorType for Script {
+        type Error = ErrorKind;
+    }
+
+    impl Controller for Script {
+        fn poll_op(
+            &mut self,
+            _now: Instant,
+            op: &mut Operation<'_>,
+        ) -> nb::Result<Completion, ErrorKind> {
+            match op {
+                Operation::Read { buf, .. } => {
+                    if self.reads.is_empty() {
+                        return Err(nb::Error::Other(ErrorKind::Timeout));
+                    }
+                    let (bytes, claimed, eoi) = self.reads.remove(0);
+                    let n = bytes.len().min(buf.len());
+                    buf[..n].copy_from_slice(&bytes[..n]);
+                    let end = if eoi { ReadEnd::Eoi } else { ReadEnd::Full };
+                    Ok(Completion::Read(ReadDone { len: claimed, end }))
+                }
+                Operation::SerialPoll { .. } => match self.polls.pop() {
+                    Some(s) => Ok(Completion::Status(s)),
+                    None => Err(nb::Error::Other(ErrorKind::Timeout)),
+                },
+                _ => Ok(Completion::Done),
+            }
+        }
+    }
+
+    fn settings() -> Settings {
+        Settings {
+            channels: [ChannelSettings {
+                range_v: 20.0,
+                offset_v: 0.0,
+            }; 2],
+            sample_period: Duration::from_micros(1),
+            trigger_source: Channel::One,
+            trigger_slope: Slope::Rising,
+            trigger_level_v: 1.0,
+            pretrigger_samples: 10,
+        }
+    }
+
+    fn run<T>(
+        mut f: impl FnMut() -> nb::Result<T, Dl1080Error<ErrorKind>>,
+    ) -> Result<T, Dl1080Error<ErrorKind>> {
+        for _ in 0..100_000 {
+            match f() {
+                Ok(v) => return Ok(v),
+                Err(nb::Error::Other(e)) => return Err(e),
+                Err(nb::Error::WouldBlock) => {}
+            }
+        }
+        panic!("never finished");
+    }
+
+    #[test]
+    fn bad_answers_are_protocol_errors() {
+        let a = Address::new(16).unwrap();
+        let now = Instant::ZERO;
+        let mut buf = [0u8; SAMPLES];
+        // A block header with the wrong count.
+        let script = Script {
+            reads: std::vec![(b"#41234".to_vec(), 6, false)],
+            polls: Vec::new(),
+        };
+        let mut rec = Dl1080::new(script, a);
+        assert_eq!(
+            run(|| rec.read_channel(now, Channel::One, &mut buf)),
+            Err(Dl1080Error::Protocol)
+        );
+        // The error code of a device error is read out.
+        let script = Script {
+            reads: std::vec![(b"4\n".to_vec(), 2, true)],
+            polls: std::vec![status::ERROR],
+        };
+        let mut rec = Dl1080::new(script, a);
+        assert_eq!(
+            run(|| rec.load_settings(now, &settings())),
+            Err(Dl1080Error::Device(DeviceError::SettingOutOfRange))
+        );
+        // A recorder that is neither armed nor complete after AR.
+        let script = Script {
+            reads: Vec::new(),
+            polls: std::vec![0],
+        };
+        let mut rec = Dl1080::new(script, a);
+        assert_eq!(run(|| rec.arm(now)), Err(Dl1080Error::NotArmed));
+        // Text with a four-digit code.
+        let script = Script {
+            reads: std::vec![(b"1234,".to_vec(), 5, false)],
+            polls: Vec::new(),
+        };
+        let config = Config {
+            readout: Readout::Text { every: 1 },
+            ..Config::default()
+        };
+        let mut rec = Dl1080::with_config(script, a, config);
+        assert_eq!(
+            run(|| rec.read_channel(now, Channel::Two, &mut buf)),
+            Err(Dl1080Error::Protocol)
+        );
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn arbitrary_answers_never_panic(
+            reads in proptest::collection::vec(
+                (proptest::collection::vec(proptest::prelude::any::<u8>(), 0..80), 0usize..200, proptest::prelude::any::<bool>()),
+                0..12,
+            ),
+            polls in proptest::collection::vec(proptest::prelude::any::<u8>(), 0..4),
+            text in proptest::prelude::any::<bool>(),
+        ) {
+            let a = Address::new(16).unwrap();
+            let now = Instant::ZERO;
+            let readout = if text { Readout::Text { every: 4 } } else { Readout::Block };
+            let config = Config { readout, ..Config::default() };
+            let mut rec = Dl1080::with_config(Script { reads: reads.clone(), polls: polls.clone() }, a, config);
+            let mut buf = [0u8; SAMPLES];
+            let _ = run(|| rec.read_channel(now, Channel::One, &mut buf));
+            let _ = run(|| rec.read_settings(now));
+            let _ = run(|| rec.capture_complete(now));
+            let mut rec = Dl1080::with_config(Script { reads, polls }, a, config);
+            let _ = run(|| rec.load_settings(now, &settings()));
+            let _ = run(|| rec.arm(now));
+        }
     }
 }
