@@ -12,11 +12,20 @@ use std::process::ExitCode;
 ///
 /// With no command, runs the built-in default campaign (Experiment 1, cycle mode 2, rivets, 12 A d.c.).
 #[derive(Parser)]
-#[command(version, about, long_about)]
+#[command(version, about, long_about, after_help = AFTER_HELP)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
 }
+
+const AFTER_HELP: &str = "\
+A run writes into its output directory, as it goes: operations.csv (the firmware's measurement of
+every recorded make), truth.csv (the simulator's ground truth for the same rows), cycles.csv
+(Experiment 1 cycle means and K, K1, K'), resistance.csv (Experiment 2), faults.csv, trace_<op>.csv,
+SVG plots, and summary.json last. Campaign file format: docs/campaigns.md.
+
+Exit codes: 0 the run ended and its results are written (a campaign stopped by a fault included:
+see `status` in summary.json); 1 the results could not be written; 2 bad command line or campaign file.";
 
 #[derive(Subcommand)]
 enum Command {
