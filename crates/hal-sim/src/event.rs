@@ -130,6 +130,11 @@ impl MakeEvent {
             impact_velocity_m_s: fall.impact_velocity_m_s,
             force_n: input.force_n,
             restitution_factor: surface.restitution_factor(cp, temp),
+            later_restitution_factor: SurfaceState {
+                roughness: 0.0,
+                ..surface.clone()
+            }
+            .restitution_factor(cp, temp),
             impact_duration_factor: surface.impact_duration_factor(cp),
             arc_force_n_per_a: cp.arc.arc_force_n_per_a,
             weld_energy_j_per_a: cp.arc.weld_energy_j_per_a,

@@ -160,6 +160,9 @@ pub struct BounceInput {
     pub force_n: f64,
     /// Surface restitution factor (hardening, roughness, heat).
     pub restitution_factor: f64,
+    /// Surface restitution factor of the later impacts, which land on the spot the first impact has
+    /// already flattened (hardening and heat only).
+    pub later_restitution_factor: f64,
     /// Surface impact-duration factor (roughness).
     pub impact_duration_factor: f64,
     /// Arc force per ampere, N/A.
@@ -256,7 +259,12 @@ pub fn bounce_train(
     for k in 0..max_imp {
         let scatter_i =
             (1.0 + p.impact_duration_scatter * draws.restitution[(k + 12) % 24]).max(0.5);
-        let closed = impact_duration(p, w) * inp.impact_duration_factor.max(0.1) * scatter_i;
+        let rough = if k == 0 {
+            inp.impact_duration_factor.max(0.1)
+        } else {
+            1.0
+        };
+        let closed = impact_duration(p, w) * rough * scatter_i;
         let t_sep = t + closed;
         let scatter = if k == 0 {
             p.first_impact_scatter
@@ -264,7 +272,11 @@ pub fn bounce_train(
             p.later_impact_scatter
         };
         let e = (restitution(p, w, inp.force_n)
-            * inp.restitution_factor
+            * if k == 0 {
+                inp.restitution_factor
+            } else {
+                inp.later_restitution_factor
+            }
             * (1.0 + scatter * draws.restitution[k]))
             .clamp(0.0, 0.98);
         let ew = e * w;
@@ -354,6 +366,7 @@ mod tests {
             impact_velocity_m_s: u,
             force_n: f,
             restitution_factor: 1.0,
+            later_restitution_factor: 1.0,
             impact_duration_factor: 1.0,
             arc_force_n_per_a: 0.0,
             weld_energy_j_per_a: 0.0,

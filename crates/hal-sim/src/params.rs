@@ -119,8 +119,10 @@ pub struct SurfaceParams {
     pub new_contact_restitution_deficit: f64,
     /// Operations over which work hardening saturates (`W = 1 - exp(-n / n_w)`).
     pub hardening_ops: f64,
-    /// Restitution loss of a fully roughened (arced) surface: `e *= 1 - loss R`.
-    /// Fitted to films 2 vs 3 (5.2.2), Table 5.3's K1 < 0 in mode 2 and K1 > 0 in mode 1 (fig 5.13).
+    /// Restitution loss of the first impact on a fully roughened (arced) surface: `e *= 1 - loss R`
+    /// (the later impacts land on the spot the first one flattened). Fitted with the molten-bridge
+    /// energy so that T'_e = T'_m - 0.3 ms holds in both cycle modes (figs 5.15/5.16); gives films 2
+    /// vs 3 (5.2.2) and K1 > 0 in mode 1 (fig 5.13), smaller in mode 2.
     pub roughness_restitution_loss: f64,
     /// Longer impact on a rough surface: `t_i *= 1 + gain R` (film 2: 0.84 vs film 3: 0.728 ms).
     pub roughness_impact_gain: f64,
@@ -284,8 +286,8 @@ impl ImpactParams {
             restitution_exponent: 0.5,
             restitution_ref_force_n: 1.4,
             restitution_force_exponent: 0.2,
-            restitution_max: 0.55,
-            adhesion_velocity_m_s: 0.03,
+            restitution_max: 0.565,
+            adhesion_velocity_m_s: 0.035,
             first_impact_scatter: 0.025,
             later_impact_scatter: 0.15,
             impact_duration_ref_s: 0.73e-3,
@@ -314,7 +316,7 @@ impl SurfaceParams {
         SurfaceParams {
             new_contact_restitution_deficit: 0.15,
             hardening_ops: 10.0,
-            roughness_restitution_loss: 0.12,
+            roughness_restitution_loss: 0.05,
             roughness_impact_gain: 0.2,
             roughening_energy_j: 0.3,
             flattening_per_closure: 0.3,
@@ -342,7 +344,7 @@ impl ArcParams {
             arc_voltage_per_m: 18.4e3,
             min_arc_current_a: 0.4,
             arc_force_n_per_a: 0.004,
-            weld_energy_j_per_a: 6.0e-7,
+            weld_energy_j_per_a: 1.0e-6,
             melt_energy_j: 0.15,
             prestrike_probability: 0.3,
             prestrike_max_s: 8e-6,

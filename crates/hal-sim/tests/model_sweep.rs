@@ -148,9 +148,14 @@ fn print_calibration_figures() {
 #[ignore]
 fn print_current_dependence() {
     let p = params();
+    let kind = if std::env::var("RIG_PIVOT").is_ok() {
+        ContactKind::Pivot
+    } else {
+        ContactKind::Rivet
+    };
     for i in [12.0, 20.0, 30.0] {
         for h in [0.5, 0.75, 1.0, 1.5, 2.0] {
-            let mut hs = Harness::new(cfg(&p, ContactKind::Rivet, h, 2.7, i), 77);
+            let mut hs = Harness::new(cfg(&p, kind, h, 2.7, i), 77);
             for _ in 0..40 {
                 hs.op(OpKind::Mechanical);
             }
@@ -171,4 +176,113 @@ fn print_current_dependence() {
             );
         }
     }
+}
+
+/// The T'_e relation for pivots in cycle mode 1.
+#[test]
+#[ignore]
+fn print_pivot_mode1_relation() {
+    let p = params();
+    for (kind, h) in [
+        (ContactKind::Rivet, 0.5),
+        (ContactKind::Rivet, 1.0),
+        (ContactKind::Rivet, 1.5),
+        (ContactKind::Pivot, 0.75),
+        (ContactKind::Pivot, 1.5),
+        (ContactKind::Pivot, 2.5),
+    ] {
+        let mut hs = Harness::new(cfg(&p, kind, h, 2.7, 12.0), 91);
+        for _ in 0..40 {
+            hs.op(OpKind::Mechanical);
+        }
+        let (mut tpm, mut tpe) = (vec![], vec![]);
+        for _ in 0..200 {
+            tpm.push(hs.op(OpKind::Mechanical).true_subsequent_bounce_ms);
+            tpe.push(hs.op(OpKind::Electrical).true_subsequent_bounce_ms);
+        }
+        let (a, b) = (mean(&tpm), mean(&tpe));
+        println!(
+            "{kind:?} mode 1 h {h:.2}: T'm {a:.3} T'e {b:.3} target {:.3} diff {:+.3}",
+            (a - 0.3).max(0.0),
+            b - (a - 0.3).max(0.0)
+        );
+    }
+}
+
+/// One-line objective for automated fitting: worst normalised violation over the acceptance figures.
+#[test]
+#[ignore]
+fn print_objective() {
+    let p = params();
+    let mut worst: f64 = 0.0;
+    let mut line = String::new();
+    // Table 5.3 (mode 2, rivet, h 0.75).
+    let mode2 = |kind: ContactKind, h: f64, cycles: usize| {
+        let mut hs = Harness::new(cfg(&p, kind, h, 2.7, 12.0), 53);
+        for _ in 0..40 {
+            hs.op(OpKind::Mechanical);
+        }
+        let mut v = vec![vec![]; 6];
+        for c in 0..cycles + 2 {
+            let m: Vec<_> = (0..5).map(|_| hs.op(OpKind::Mechanical)).collect();
+            let e: Vec<_> = (0..5).map(|_| hs.op(OpKind::Electrical)).collect();
+            if c < 2 {
+                continue;
+            }
+            for t in &m {
+                v[0].push(t.true_total_bounce_ms);
+                v[1].push(t.true_first_bounce_ms);
+                v[2].push(t.true_subsequent_bounce_ms);
+            }
+            for t in &e {
+                v[3].push(t.true_total_bounce_ms);
+                v[4].push(t.true_first_bounce_ms);
+                v[5].push(t.true_subsequent_bounce_ms);
+            }
+        }
+        v.iter().map(|x| mean(x)).collect::<Vec<f64>>()
+    };
+    let t53 = mode2(ContactKind::Rivet, 0.75, 20);
+    for (m, t) in t53.iter().zip([2.55, 1.78, 0.768, 2.244, 1.692, 0.552]) {
+        worst = worst.max((m / t - 1.0).abs() / 0.2);
+    }
+    line += &format!(
+        "T53 {:?} ",
+        t53.iter()
+            .map(|x| (x * 100.0).round() / 100.0)
+            .collect::<Vec<_>>()
+    );
+    for kind in [ContactKind::Rivet, ContactKind::Pivot] {
+        for h in [0.4, 0.75, 1.2, 2.0] {
+            let v = mode2(kind, h, 20);
+            let d = v[5] - (v[2] - 0.3).max(0.0);
+            if v[2] < 1.6 {
+                worst = worst.max(d.abs() / 0.1);
+            }
+            line += &format!("m2{:?}{h}:{:.2}/{:+.2} ", kind, v[2], d);
+        }
+        for h in [0.5, 1.0, 1.75, 2.5] {
+            let mut hs = Harness::new(cfg(&p, kind, h, 2.7, 12.0), 91);
+            for _ in 0..40 {
+                hs.op(OpKind::Mechanical);
+            }
+            let (mut tpm, mut tpe, mut k1) = (vec![], vec![], vec![]);
+            for _ in 0..100 {
+                let m = hs.op(OpKind::Mechanical);
+                let e = hs.op(OpKind::Electrical);
+                tpm.push(m.true_subsequent_bounce_ms);
+                tpe.push(e.true_subsequent_bounce_ms);
+                k1.push(e.true_first_bounce_ms - m.true_first_bounce_ms);
+            }
+            let (a, b) = (mean(&tpm), mean(&tpe));
+            let d = b - (a - 0.3).max(0.0);
+            if a < 1.6 {
+                worst = worst.max(d.abs() / 0.1);
+            }
+            let k = mean(&k1);
+            worst = worst.max(((k - 0.075).abs()) / 0.075);
+            line += &format!("m1{:?}{h}:{a:.2}/{d:+.2}/K1{k:+.3} ", kind);
+        }
+    }
+    println!("OBJ {worst:.2} {line}");
 }
