@@ -108,6 +108,9 @@ pub struct Acquisition {
     phase: Phase,
     overload: bool,
     trigger_time: Option<Instant>,
+    /// Samples left before the next `quiet_until` query, and the current gap.
+    skip_left: u32,
+    backoff: u32,
 }
 
 impl Acquisition {
@@ -135,6 +138,8 @@ impl Acquisition {
             }),
             overload: false,
             trigger_time: None,
+            skip_left: 0,
+            backoff: 0,
         }
     }
 
@@ -270,6 +275,25 @@ impl Acquisition {
         c
     }
 
+    /// How many grid points from `k` (at time `t`) carry the same inputs, at least 1. While the
+    /// inputs keep changing, the source is asked less and less often (every 1, 2, 4 ... 64 samples),
+    /// so a busy transient costs few `quiet_until` calls and a quiet span is still found within 64
+    /// samples.
+    fn quiet_points<S: AnalogSource + ?Sized>(&mut self, src: &S, k: u64, t: Instant) -> u64 {
+        if self.skip_left > 0 {
+            self.skip_left -= 1;
+            return 1;
+        }
+        let m = self.points_before(k, src.quiet_until(t));
+        if m > 1 {
+            self.backoff = 0;
+        } else {
+            self.backoff = (self.backoff * 2 + 1).min(63);
+            self.skip_left = self.backoff;
+        }
+        m
+    }
+
     /// Processes every sample with `t <= limit`.
     pub fn run_to<S: AnalogSource + ?Sized>(&mut self, src: &S, limit: Instant) {
         loop {
@@ -281,7 +305,7 @@ impl Acquisition {
                         return;
                     }
                     let t = self.t(st.k);
-                    let m = self.points_before(st.k, src.quiet_until(t)).min(avail);
+                    let m = self.quiet_points(src, st.k, t).min(avail);
                     let c = self.codes_at(src, t);
                     match self.fires_in_span(&st, c, m) {
                         Some(j) => {
@@ -309,11 +333,10 @@ impl Acquisition {
                     let mut t = self.t(k);
                     let mut j = 0u64;
                     while j < n {
-                        let q = src.quiet_until(t);
+                        let m = self.quiet_points(src, k + j, t).min(n - j);
                         let c = self.codes_at(src, t);
-                        if q > t + period {
+                        if m > 1 {
                             // A constant span: the same codes at every point in it.
-                            let m = self.points_before(k + j, q).min(n - j);
                             for (store, &code) in self.store.iter_mut().zip(c.iter()) {
                                 store.extend(std::iter::repeat_n(code, m as usize));
                             }
