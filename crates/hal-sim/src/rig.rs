@@ -176,6 +176,8 @@ pub struct OperationTruth {
     pub hardening: f64,
     /// True if the arm was lifted again before the make settled.
     pub interrupted: bool,
+    /// Interlock violations so far on this rig (change-over or probe relay moved under load).
+    pub relay_switched_under_load: u64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -468,6 +470,7 @@ impl Rig {
             roughness: ev.input.surface.roughness,
             hardening: ev.input.surface.hardening,
             interrupted,
+            relay_switched_under_load: self.relay_violations,
         };
         self.surface = ev.surface_after.clone();
         self.refresh_resistance();

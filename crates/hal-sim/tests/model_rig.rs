@@ -417,3 +417,40 @@ fn sampling_cost_breakdown() {
         hal_sim::measurement::gauss_hash(3, t.as_nanos())
     });
 }
+
+#[test]
+fn interlock_count_travels_with_the_truth() {
+    let mut rig = Rig::new(RigConfig::default(), 1);
+    let t = Instant::ZERO;
+    let on = RigOutputs {
+        load: true,
+        ..RigOutputs::default()
+    };
+    rig.set_outputs(t, on);
+    rig.set_outputs(
+        ms(t, 1),
+        RigOutputs {
+            changeover: true,
+            ..on
+        },
+    );
+    rig.set_outputs(
+        ms(t, 2),
+        RigOutputs {
+            solenoid: true,
+            changeover: true,
+            ..on
+        },
+    );
+    rig.set_outputs(
+        ms(t, 60),
+        RigOutputs {
+            changeover: true,
+            ..on
+        },
+    );
+    rig.advance(ms(t, 300));
+    let truth = rig.take_truth().expect("truth");
+    assert_eq!(truth.relay_switched_under_load, 1);
+    assert_eq!(truth.circuit, CircuitKind::Load);
+}
