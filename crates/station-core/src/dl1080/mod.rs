@@ -136,6 +136,22 @@ impl DeviceError {
     }
 }
 
+impl fmt::Display for DeviceError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            DeviceError::UnknownCommand => f.write_str("unknown command (1)"),
+            DeviceError::BadParameter => f.write_str("bad parameter (2)"),
+            DeviceError::BadSettingsLine => f.write_str("malformed settings line (3)"),
+            DeviceError::SettingOutOfRange => f.write_str("setting out of range (4)"),
+            DeviceError::InputOverflow => f.write_str("program message too long (5)"),
+            DeviceError::WrongState => f.write_str("command not allowed now (6)"),
+            DeviceError::Unknown(c) => write!(f, "error code {c}"),
+        }
+    }
+}
+
+impl core::error::Error for DeviceError {}
+
 /// Errors of the driver, generic over the controller's error.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Dl1080Error<E> {
@@ -159,7 +175,7 @@ impl<E: gpib::Error> fmt::Display for Dl1080Error<E> {
             Dl1080Error::Bus(e) => write!(f, "DL1080: {}", e.kind()),
             Dl1080Error::Timeout => f.write_str("DL1080 did not answer in time"),
             Dl1080Error::Protocol => f.write_str("DL1080 answered out of protocol"),
-            Dl1080Error::Device(d) => write!(f, "DL1080 reported error {d:?}"),
+            Dl1080Error::Device(d) => write!(f, "DL1080 reported an error: {d}"),
             Dl1080Error::NotArmed => f.write_str("DL1080 is not armed"),
             Dl1080Error::Settings(s) => write!(f, "DL1080 settings: {s}"),
         }
