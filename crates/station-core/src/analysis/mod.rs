@@ -289,7 +289,9 @@ pub struct MakeAnalysis<const N: usize = DEFAULT_INTERVALS> {
     pub arc_duration: Duration,
     /// Minimum `|v|` of the arc after the first impact, away from the interval edges, volts.
     pub vmin_v: Option<f32>,
-    /// Steady closed current: mean (a.c.: r.m.s.) over the final closed interval, amps.
+    /// Steady closed current: mean (a.c.: r.m.s.) magnitude over the final closed interval up to the
+    /// contact's next opening or the end of the record, amps. On a.c. that is the recorded part of
+    /// the closure, less than a mains period in an 8 ms record, so it varies with the impact phase.
     pub current_a: f32,
 }
 
