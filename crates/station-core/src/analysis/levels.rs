@@ -202,21 +202,25 @@ impl ArcSums {
     /// Adds the arc samples of `ch1`/`ch2` (equal lengths, at most `SAMPLES`).
     pub fn add_span(&mut self, no_flow: CodeRange, ch1: &[u8], ch2: &[u8]) {
         let (lo, span, empty) = (no_flow.lo, no_flow.span, no_flow.empty);
-        let (mut n, mut s1, mut s2, mut s12) = (0i32, 0i32, 0i32, 0i32);
-        for (&a, &b) in ch1.iter().zip(ch2) {
-            // mask: all ones where current flows
-            let m = -((empty || b.wrapping_sub(lo) > span) as i16);
-            let x = (a as i16 - ZERO_CODE as i16) & m;
-            let y = (b as i16 - ZERO_CODE as i16) & m;
-            n -= m as i32;
-            s1 += x as i32;
-            s2 += y as i32;
-            s12 += x as i32 * y as i32;
+        // 256 centred codes sum to -32768..=32512: 16-bit lanes per chunk, widened once per chunk
+        // 256 centred codes sum to -32768..=32512: 16-bit lanes per chunk, widened once per chunk
+        for (c1, c2) in ch1.chunks(256).zip(ch2.chunks(256)) {
+            let (mut n, mut s1, mut s2, mut s12) = (0i16, 0i16, 0i16, 0i32);
+            for (&a, &b) in c1.iter().zip(c2) {
+                // mask: all ones where current flows
+                let m = -((empty || b.wrapping_sub(lo) > span) as i16);
+                let x = (a as i16 - ZERO_CODE as i16) & m;
+                let y = (b as i16 - ZERO_CODE as i16) & m;
+                n = n.wrapping_sub(m);
+                s1 = s1.wrapping_add(x);
+                s2 = s2.wrapping_add(y);
+                s12 += x as i32 * y as i32;
+            }
+            self.n += n as u16 as u32;
+            self.s1 += s1 as i64;
+            self.s2 += s2 as i64;
+            self.s12 += s12 as i64;
         }
-        self.n += n as u32;
-        self.s1 += s1 as i64;
-        self.s2 += s2 as i64;
-        self.s12 += s12 as i64;
     }
 
     /// Sum of v * i over the samples (times the sample period = joules).

@@ -79,7 +79,7 @@
 //! The slice, hysteresis, arc-current and zero-voltage levels become code ranges once per call (a
 //! few dozen evaluations of the channel scaling); the stores are then scanned in 32-sample chunks with
 //! integer min/max reductions and masked integer sums. A 2 x 4096-sample d.c. make with four
-//! arcing bounces takes about 36,000 instructions (x86-64, counted with callgrind); see
+//! arcing bounces takes about 33,000 instructions (x86-64, counted with callgrind); see
 //! `cargo bench -p station-core --bench analysis` for the time on your machine.
 //!
 //! [`SAMPLES`]: crate::recorder::SAMPLES
