@@ -118,9 +118,10 @@ pub fn volt_drop(
     let mut sums = [0i64; 2];
     for (ch, (store, sum)) in [ch1, ch2].into_iter().zip(sums.iter_mut()).enumerate() {
         let tail = &store[half..];
-        let (lo, hi, total) = tail.iter().fold((u8::MAX, 0u8, 0u32), |(lo, hi, t), &c| {
-            (lo.min(c), hi.max(c), t + c as u32)
-        });
+        // three plain reductions, each vectorised
+        let lo = tail.iter().fold(u8::MAX, |m, &c| m.min(c));
+        let hi = tail.iter().fold(0u8, |m, &c| m.max(c));
+        let total: u32 = tail.iter().map(|&c| c as u32).sum();
         if lo == 0 || hi == u8::MAX {
             let channel = if ch == 0 { Channel::One } else { Channel::Two };
             return Err(VoltDropError::Clipped { channel });
