@@ -33,7 +33,7 @@ enum Command {
     Run {
         /// The campaign file (TOML; see docs/campaigns.md).
         campaign: Option<PathBuf>,
-        /// Output directory [default: out/<campaign name>].
+        /// Output directory [default: out/NAME, where NAME is the campaign name].
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// Override the campaign's random seed.
