@@ -25,18 +25,15 @@
 //! campaign-end record are written before `poll` returns `Err(fault)`. A resistance measurement that
 //! gives no usable volt drop stops the campaign ([`Fault::ResistanceFailed`]).
 
-use crate::analysis::{analyse_make, volt_drop, AnalysisConfig, MakeAnalysis, OpStatus};
+use crate::analysis::{volt_drop, AnalysisConfig};
+use crate::campaign::{Core, End, Experiment};
 use crate::config::{Exp2Config, InvalidField};
-use crate::hal::{ForceSensor, RecordSink};
 use crate::operation::{Outcome, Plan, Sequencer, Step};
-use crate::record::{
-    CampaignEndRecord, EndReason, FaultRecord, OpKind, OperationRecord, Record, ResistanceRecord,
-};
-use crate::recorder::{Recorder, Settings, SAMPLES};
+use crate::record::{OpKind, Record, ResistanceRecord};
+use crate::recorder::{Settings, SAMPLES};
 use crate::safety::Circuit;
-use crate::station::{ConfigError, Fault, Io, Outbox, Timing, Wake};
+use crate::station::{Board, ConfigError, Fault, Timing, Wake};
 use crate::time::{Duration, Instant};
-use embedded_hal::digital::{InputPin, OutputPin};
 
 /// A small deterministic generator (SplitMix64, Steele et al. 2014): 8 bytes of state, no tables.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -112,9 +109,7 @@ enum State {
     Making(Sequencer),
     Measuring { seq: Sequencer, then: Instant },
     Draining { then: Instant, measure: bool },
-    Stopping(Fault),
-    Stopped(Fault),
-    Finished,
+    Ended(End),
 }
 
 /// What the last completed make operation was.
@@ -130,28 +125,26 @@ pub struct LastOp {
 
 /// The Experiment 2 state machine.
 pub struct Exp2 {
+    core: Core<Profile>,
+    m: Machine,
+}
+
+/// Experiment 2's own states, next to the shared [`Core`].
+#[derive(Clone, Debug)]
+struct Machine {
     setup: Exp2Setup,
     state: State,
-    op: u32,
-    ops_done: u64,
-    recorded: u32,
     resistance_done: u32,
-    loaded: Option<Profile>,
     rng: SplitMix64,
-    bufs: [[u8; SAMPLES]; 2],
-    outbox: Outbox,
-    stop_requested: bool,
-    end_written: bool,
     last: Option<LastOp>,
-    wake: Option<Instant>,
 }
 
 impl core::fmt::Debug for Exp2 {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("Exp2")
-            .field("state", &self.state)
-            .field("op", &self.op)
-            .field("recorded", &self.recorded)
+            .field("state", &self.m.state)
+            .field("op", &self.core.op)
+            .field("recorded", &self.core.recorded)
             .finish_non_exhaustive()
     }
 }
@@ -168,357 +161,228 @@ impl Exp2 {
             })?;
         }
         Ok(Exp2 {
-            setup,
-            state: State::Idle { start_at: start },
-            op: 0,
-            ops_done: 0,
-            recorded: 0,
-            resistance_done: 0,
-            loaded: None,
-            rng: SplitMix64::new(setup.seed),
-            bufs: [[crate::recorder::ZERO_CODE; SAMPLES]; 2],
-            outbox: Outbox::new(),
-            stop_requested: false,
-            end_written: false,
-            last: None,
-            wake: Some(start),
+            core: Core::new(start),
+            m: Machine {
+                setup,
+                state: State::Idle { start_at: start },
+                resistance_done: 0,
+                rng: SplitMix64::new(setup.seed),
+                last: None,
+            },
         })
     }
 
     /// The setup.
     pub fn setup(&self) -> &Exp2Setup {
-        &self.setup
+        &self.m.setup
     }
 
     /// Requests an operator stop: the next poll drives every output safe and stops the campaign.
     pub fn stop(&mut self) {
-        self.stop_requested = true;
-        self.wake = self.wake.map(|_| Instant::ZERO);
+        self.core.stop()
     }
 
     /// When the machine next needs a poll (`None` once finished or stopped).
     pub fn poll_at(&self) -> Option<Instant> {
-        self.wake
+        self.core.poll_at()
     }
 
     /// Operations completed and the campaign's total.
     pub fn progress(&self) -> (u64, u64) {
-        (self.ops_done, self.setup.config.cycles as u64)
+        (self.core.ops_done, self.m.setup.config.cycles as u64)
     }
 
     /// Recorded operations so far.
     pub fn recorded(&self) -> u32 {
-        self.recorded
+        self.core.recorded
     }
 
     /// Resistance measurements so far.
     pub fn resistance_measurements(&self) -> u32 {
-        self.resistance_done
+        self.m.resistance_done
     }
 
     /// The current (or last) operation number.
     pub fn op(&self) -> u32 {
-        self.op
+        self.core.op
     }
 
     /// The last completed make operation.
     pub fn last_op(&self) -> Option<&LastOp> {
-        self.last.as_ref()
+        self.m.last.as_ref()
     }
 
     /// The channel stores of the last recorded operation or resistance measurement.
     pub fn stores(&self) -> &[[u8; SAMPLES]; 2] {
-        &self.bufs
+        &self.core.bufs
     }
 
     /// The fault that stopped the campaign, once stopped.
     pub fn fault(&self) -> Option<Fault> {
-        match self.state {
-            State::Stopping(f) | State::Stopped(f) => Some(f),
-            _ => None,
-        }
+        self.m.end().and_then(End::fault)
     }
 
     /// True once the campaign has completed normally.
     pub fn is_finished(&self) -> bool {
-        matches!(self.state, State::Finished)
+        self.m.end() == Some(End::Finished)
     }
 
-    fn profile(&mut self, p: Profile) -> (Settings, bool) {
-        let load = self.loaded != Some(p);
-        self.loaded = Some(p);
+    /// Makes progress at `now`.
+    pub fn poll<B: Board>(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault> {
+        self.core.poll(&mut self.m, now, io)
+    }
+}
+
+impl Experiment for Machine {
+    type Profile = Profile;
+
+    fn advance<B: Board>(
+        &mut self,
+        core: &mut Core<Profile>,
+        now: Instant,
+        io: &mut B,
+    ) -> Result<Option<Wake>, Fault> {
+        let cfg = self.setup.config;
+        match &mut self.state {
+            State::Idle { start_at } => {
+                if let Some(w) = core.begin_op(now, *start_at) {
+                    return Ok(Some(w));
+                }
+                let recorded = core.op % cfg.record_every == 0;
+                let settings = if recorded {
+                    Some(self.profile(core, Profile::Make))
+                } else {
+                    None
+                };
+                let plan = Plan::Make {
+                    circuit: Circuit::Load,
+                    settings,
+                    load_on: cfg.load_on,
+                    check_force: self.setup.check_force,
+                };
+                self.state = State::Making(Sequencer::new(plan, now));
+            }
+            State::Making(seq) => match core.run_op(seq, now, io, &self.setup.timing)? {
+                Step::Wait(t) => return Ok(Some(Wake::At(t))),
+                Step::Done(outcome) => {
+                    let recorded = seq.is_recorded_make();
+                    self.complete_make(core, now, outcome, recorded)?;
+                    let off = outcome.power_off_at.unwrap_or(now);
+                    let delay = Duration::from_nanos(
+                        self.rng
+                            .below(cfg.max_random_delay.as_nanos().saturating_add(1)),
+                    );
+                    let then = (off + cfg.cooldown + delay).max(now);
+                    let measure = core.op % cfg.resistance_every == 0;
+                    self.state = State::Draining { then, measure };
+                }
+            },
+            State::Measuring { seq, then } => {
+                let then = *then;
+                match core.run_op(seq, now, io, &self.setup.timing)? {
+                    Step::Wait(t) => return Ok(Some(Wake::At(t))),
+                    Step::Done(_) => {
+                        self.complete_resistance(core, now)?;
+                        self.state = State::Draining {
+                            then,
+                            measure: false,
+                        };
+                    }
+                }
+            }
+            State::Draining { then, measure } => {
+                let (then, measure) = (*then, *measure);
+                if let Some(w) = core.drain(now, io, &self.setup.timing)? {
+                    return Ok(Some(w));
+                }
+                if measure {
+                    let plan = Plan::Resistance {
+                        settings: self.profile(core, Profile::Resistance),
+                        after: Circuit::Load,
+                    };
+                    self.state = State::Measuring {
+                        seq: Sequencer::new(plan, now),
+                        then,
+                    };
+                } else if core.ops_done >= cfg.cycles as u64 {
+                    return core.complete(now, io, self.cycles_done(core));
+                } else {
+                    self.state = State::Idle { start_at: then };
+                }
+            }
+            // Not reached: `Core::poll` runs no transition once the campaign ends.
+            State::Ended(_) => return Ok(Some(Wake::At(now))),
+        }
+        Ok(None)
+    }
+
+    fn end(&self) -> Option<End> {
+        match self.state {
+            State::Ended(end) => Some(end),
+            _ => None,
+        }
+    }
+
+    fn set_end(&mut self, end: End) {
+        self.state = State::Ended(end);
+    }
+
+    fn timing(&self) -> &Timing {
+        &self.setup.timing
+    }
+
+    fn fault_cycle(&self, core: &Core<Profile>) -> u32 {
+        core.op
+    }
+
+    fn cycles_done(&self, core: &Core<Profile>) -> u32 {
+        core.ops_done.min(u32::MAX as u64) as u32
+    }
+}
+
+impl Machine {
+    fn profile(&self, core: &mut Core<Profile>, p: Profile) -> (Settings, bool) {
+        let load = core.use_profile(p);
         match p {
             Profile::Make => (self.setup.make, load),
             Profile::Resistance => (self.setup.resistance, load),
         }
     }
 
-    fn end_record(&self, now: Instant, reason: EndReason, faults: u32) -> Record {
-        Record::CampaignEnd(CampaignEndRecord {
-            ops: self.ops_done.min(u32::MAX as u64) as u32,
-            cycles: self.ops_done.min(u32::MAX as u64) as u32,
-            faults,
-            time: now,
-            reason,
-        })
-    }
-
-    /// Makes progress at `now`.
-    pub fn poll<S, L, C, P, K, R, F, W>(
-        &mut self,
-        now: Instant,
-        io: &mut Io<S, L, C, P, K, R, F, W>,
-    ) -> Result<Wake, Fault>
-    where
-        S: OutputPin,
-        L: OutputPin,
-        C: OutputPin,
-        P: OutputPin,
-        K: InputPin,
-        R: Recorder,
-        F: ForceSensor,
-        W: RecordSink,
-    {
-        let r = match self.state {
-            State::Stopping(f) => return self.finish_stop(now, io, f),
-            State::Stopped(f) => {
-                self.wake = None;
-                return Err(f);
-            }
-            State::Finished => {
-                self.wake = None;
-                return Ok(Wake::Finished);
-            }
-            // Once the campaign end is queued only the draining is left: a stop changes nothing.
-            _ if self.stop_requested && !self.end_written => Err(Fault::OperatorStop),
-            _ => self.step(now, io),
-        };
-        match r {
-            Ok(w) => {
-                self.wake = match w {
-                    Wake::At(t) => Some(t),
-                    Wake::Finished => None,
-                };
-                Ok(w)
-            }
-            Err(f) => {
-                let _ = io.outputs.safe_state();
-                if !matches!(f, Fault::Sink(_)) {
-                    let rec = Record::Fault(FaultRecord {
-                        op: self.op,
-                        cycle: self.op,
-                        time: now,
-                        fault: f.kind(),
-                    });
-                    let reason = if f == Fault::OperatorStop {
-                        EndReason::OperatorStop
-                    } else {
-                        EndReason::Fault
-                    };
-                    let end = self.end_record(now, reason, 1);
-                    let _ = self.outbox.push(&rec).and_then(|()| self.outbox.push(&end));
-                }
-                self.state = State::Stopping(f);
-                self.finish_stop(now, io, f)
-            }
-        }
-    }
-
-    fn finish_stop<S, L, C, P, K, R, F, W>(
-        &mut self,
-        now: Instant,
-        io: &mut Io<S, L, C, P, K, R, F, W>,
-        fault: Fault,
-    ) -> Result<Wake, Fault>
-    where
-        S: OutputPin,
-        L: OutputPin,
-        C: OutputPin,
-        P: OutputPin,
-        W: RecordSink,
-    {
-        if !io.outputs.state().is_safe() {
-            let _ = io.outputs.safe_state();
-        }
-        let done = if matches!(fault, Fault::Sink(_)) {
-            Ok(true)
-        } else {
-            self.outbox.drain(&mut io.sink)
-        };
-        match done {
-            Ok(false) => {
-                let t = now + self.setup.timing.poll_interval;
-                self.wake = Some(t);
-                Ok(Wake::At(t))
-            }
-            _ => {
-                self.state = State::Stopped(fault);
-                self.wake = None;
-                Err(fault)
-            }
-        }
-    }
-
-    fn step<S, L, C, P, K, R, F, W>(
-        &mut self,
-        now: Instant,
-        io: &mut Io<S, L, C, P, K, R, F, W>,
-    ) -> Result<Wake, Fault>
-    where
-        S: OutputPin,
-        L: OutputPin,
-        C: OutputPin,
-        P: OutputPin,
-        K: InputPin,
-        R: Recorder,
-        F: ForceSensor,
-        W: RecordSink,
-    {
-        io.outputs.check(now)?;
-        let cfg = self.setup.config;
-        for _ in 0..4 {
-            match &mut self.state {
-                State::Idle { start_at } => {
-                    let start_at = *start_at;
-                    if now < start_at {
-                        return Ok(Wake::At(start_at));
-                    }
-                    self.op += 1;
-                    let recorded = self.op % cfg.record_every == 0;
-                    let settings = if recorded {
-                        Some(self.profile(Profile::Make))
-                    } else {
-                        None
-                    };
-                    let plan = Plan::Make {
-                        circuit: Circuit::Load,
-                        settings,
-                        load_on: cfg.load_on,
-                        check_force: self.setup.check_force,
-                    };
-                    self.state = State::Making(Sequencer::new(plan, now));
-                }
-                State::Making(seq) => {
-                    match seq.poll(now, io, &self.setup.timing, &mut self.bufs)? {
-                        Step::Wait(t) => {
-                            return Ok(Wake::At(io.outputs.load_deadline().map_or(t, |d| d.min(t))))
-                        }
-                        Step::Done(outcome) => {
-                            let recorded = matches!(
-                                seq.plan(),
-                                Plan::Make {
-                                    settings: Some(_),
-                                    ..
-                                }
-                            );
-                            self.complete_make(now, outcome, recorded)?;
-                            let off = outcome.power_off_at.unwrap_or(now);
-                            let delay = Duration::from_nanos(
-                                self.rng
-                                    .below(cfg.max_random_delay.as_nanos().saturating_add(1)),
-                            );
-                            let then = (off + cfg.cooldown + delay).max(now);
-                            let measure = self.op % cfg.resistance_every == 0;
-                            self.state = State::Draining { then, measure };
-                        }
-                    }
-                }
-                State::Measuring { seq, then } => {
-                    let then = *then;
-                    match seq.poll(now, io, &self.setup.timing, &mut self.bufs)? {
-                        Step::Wait(t) => {
-                            return Ok(Wake::At(io.outputs.load_deadline().map_or(t, |d| d.min(t))))
-                        }
-                        Step::Done(_) => {
-                            self.complete_resistance(now)?;
-                            self.state = State::Draining {
-                                then,
-                                measure: false,
-                            };
-                        }
-                    }
-                }
-                State::Draining { then, measure } => {
-                    let (then, measure) = (*then, *measure);
-                    if !self.outbox.drain(&mut io.sink)? {
-                        return Ok(Wake::At(now + self.setup.timing.poll_interval));
-                    }
-                    if measure {
-                        let plan = Plan::Resistance {
-                            settings: self.profile(Profile::Resistance),
-                            after: Circuit::Load,
-                        };
-                        self.state = State::Measuring {
-                            seq: Sequencer::new(plan, now),
-                            then,
-                        };
-                    } else if self.ops_done >= cfg.cycles as u64 {
-                        if !self.end_written {
-                            self.end_written = true;
-                            let end = self.end_record(now, EndReason::Completed, 0);
-                            self.outbox.push(&end)?;
-                            continue;
-                        }
-                        io.outputs.safe_state()?;
-                        self.state = State::Finished;
-                        return Ok(Wake::Finished);
-                    } else {
-                        self.state = State::Idle { start_at: then };
-                    }
-                }
-                State::Stopping(_) | State::Stopped(_) | State::Finished => {
-                    return Ok(Wake::At(now))
-                }
-            }
-        }
-        Ok(Wake::At(now))
-    }
-
     fn complete_make(
         &mut self,
+        core: &mut Core<Profile>,
         now: Instant,
         outcome: Outcome,
         recorded: bool,
     ) -> Result<(), Fault> {
-        self.ops_done += 1;
+        core.ops_done += 1;
         self.last = Some(LastOp {
-            op: self.op,
+            op: core.op,
             recorded,
             outcome,
         });
         if !recorded {
             return Ok(());
         }
-        self.recorded += 1;
-        let acfg = &self.setup.make_analysis;
-        let analysis: MakeAnalysis =
-            analyse_make(&self.setup.make, &self.bufs[0], &self.bufs[1], acfg)
-                .unwrap_or_else(|_| MakeAnalysis::empty(OpStatus::ZeroTrace));
-        let force_n = outcome.force_mn.map_or(f32::NAN, |mn| mn as f32 / 1000.0);
-        let time = outcome.impact_at.unwrap_or(now);
-        let rec = OperationRecord::from_analysis(
-            self.op,
-            self.op,
-            OpKind::Electrical,
-            acfg.supply,
-            time,
-            force_n,
-            &analysis,
-        );
-        self.outbox.push(&Record::Operation(rec))
+        let s = &self.setup;
+        let (make, acfg) = (&s.make, &s.make_analysis);
+        core.record_make(now, &outcome, core.op, OpKind::Electrical, make, acfg)
+            .map(|_| ())
     }
 
-    fn complete_resistance(&mut self, now: Instant) -> Result<(), Fault> {
+    fn complete_resistance(&mut self, core: &mut Core<Profile>, now: Instant) -> Result<(), Fault> {
         self.resistance_done += 1;
+        let s = &self.setup;
         let v = volt_drop(
-            &self.setup.resistance,
-            &self.bufs[0],
-            &self.bufs[1],
-            &self.setup.resistance_analysis,
+            &s.resistance,
+            &core.bufs[0],
+            &core.bufs[1],
+            &s.resistance_analysis,
         )
         .map_err(|_| Fault::ResistanceFailed)?;
-        let rec = ResistanceRecord::from_volt_drop(self.op, self.op, now, &v);
-        self.outbox.push(&Record::Resistance(rec))
+        let rec = ResistanceRecord::from_volt_drop(core.op, core.op, now, &v);
+        core.emit(&Record::Resistance(rec))
     }
 }
 
@@ -695,6 +559,7 @@ mod tests {
 mod proptests {
     extern crate std;
     use super::*;
+    use crate::record::EndReason;
     use crate::testkit::{self, Inject};
     use proptest::prelude::*;
 

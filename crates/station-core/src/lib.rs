@@ -18,6 +18,7 @@
 pub use station_time as time;
 
 pub mod analysis;
+mod campaign;
 pub mod config;
 pub mod dl1080;
 pub mod exp1;

@@ -41,12 +41,12 @@
 //! - The output changes go through [`crate::safety::Outputs`], so the interlocks hold whatever the
 //!   sequence.
 
-use crate::hal::{self, ErrorType, ForceSensor, RecordSink};
+use crate::hal::{self, ErrorType, ForceSensor};
 use crate::recorder::{Channel, Recorder, RecorderError, Settings, SAMPLES};
 use crate::safety::{Circuit, Line, MAX_LOAD_ON_TOTAL};
-use crate::station::{Fault, Io, Timing};
+use crate::station::{Board, Fault, Timing};
 use crate::time::{Duration, Instant};
-use embedded_hal::digital::{InputPin, OutputPin};
+use embedded_hal::digital::InputPin;
 
 /// Most phase transitions one poll makes.
 pub const MAX_STEPS: usize = 16;
@@ -188,6 +188,17 @@ impl Sequencer {
         &self.plan
     }
 
+    /// True for a recorded make operation (its plan loads a recorder profile).
+    pub fn is_recorded_make(&self) -> bool {
+        matches!(
+            self.plan,
+            Plan::Make {
+                settings: Some(_),
+                ..
+            }
+        )
+    }
+
     /// When the sequencer next needs a poll.
     pub fn wake_at(&self) -> Instant {
         self.wake
@@ -210,23 +221,14 @@ impl Sequencer {
     }
 
     /// Makes progress at `now`. `bufs[0]`/`bufs[1]` receive channel 1/2 of a recorded operation.
-    pub fn poll<S, L, C, P, K, R, F, W>(
+    pub fn poll<B: Board>(
         &mut self,
         now: Instant,
-        io: &mut Io<S, L, C, P, K, R, F, W>,
+        io: &mut B,
         timing: &Timing,
         bufs: &mut [[u8; SAMPLES]; 2],
-    ) -> Result<Step, Fault>
-    where
-        S: OutputPin,
-        L: OutputPin,
-        C: OutputPin,
-        P: OutputPin,
-        K: InputPin,
-        R: Recorder,
-        F: ForceSensor,
-        W: RecordSink,
-    {
+    ) -> Result<Step, Fault> {
+        let io = io.io();
         for _ in 0..MAX_STEPS {
             match self.step(now, io, timing, bufs)? {
                 Some(wait) => {
@@ -246,23 +248,14 @@ impl Sequencer {
     }
 
     /// One phase: `Ok(Some(t))` to wait until `t`, `Ok(None)` when the phase moved on.
-    fn step<S, L, C, P, K, R, F, W>(
+    fn step<B: Board>(
         &mut self,
         now: Instant,
-        io: &mut Io<S, L, C, P, K, R, F, W>,
+        io: &mut B,
         t: &Timing,
         bufs: &mut [[u8; SAMPLES]; 2],
-    ) -> Result<Option<Instant>, Fault>
-    where
-        S: OutputPin,
-        L: OutputPin,
-        C: OutputPin,
-        P: OutputPin,
-        K: InputPin,
-        R: Recorder,
-        F: ForceSensor,
-        W: RecordSink,
-    {
+    ) -> Result<Option<Instant>, Fault> {
+        let io = io.io();
         match self.phase {
             Phase::Start => {
                 self.phase = match self.plan {
@@ -296,7 +289,7 @@ impl Sequencer {
                     Ok(Some((now + t.poll_interval).min(give_up)))
                 }
                 Err(nb::Error::Other(e)) => Err(Fault::ForceSensor(
-                    <<F as ErrorType>::Error as hal::Error>::kind(&e),
+                    <<B::F as ErrorType>::Error as hal::Error>::kind(&e),
                 )),
             },
             Phase::LoadSettings => {
@@ -496,16 +489,14 @@ impl Sequencer {
         }
     }
 
-    fn wait_capture<S, L, C, P, K, R, F, W>(
+    fn wait_capture<B: Board>(
         &mut self,
         now: Instant,
-        io: &mut Io<S, L, C, P, K, R, F, W>,
+        io: &mut B,
         t: &Timing,
         give_up: Instant,
-    ) -> Result<Option<Instant>, Fault>
-    where
-        R: Recorder,
-    {
+    ) -> Result<Option<Instant>, Fault> {
+        let io = io.io();
         match io.recorder.capture_complete(now) {
             Ok(true) => {
                 self.rec_deadline = None;
@@ -535,14 +526,44 @@ mod tests {
     extern crate std;
     use super::*;
     use crate::safety::Outputs;
+    use crate::station::Io;
     use crate::testkit::{self, Inject};
     use embedded_hal_mock::eh1::digital::{Mock, State, Transaction as T};
 
-    fn drive<K: InputPin>(
-        seq: &mut Sequencer,
-        io: &mut Io<Mock, Mock, Mock, Mock, K, testkit::Rec, testkit::Force, testkit::Sink>,
-        w: &testkit::Shared,
-    ) -> (Outcome, usize) {
+    type MockIo = Io<Mock, Mock, Mock, Mock, Mock, testkit::Rec, testkit::Force, testkit::Sink>;
+
+    /// The five mocked lines of a test (solenoid, load, change-over, probe, contact status) with
+    /// their expected transactions; [`Pins::done`] checks that each happened.
+    struct Pins([Mock; 5]);
+
+    impl Pins {
+        fn new(solenoid: &[T], load: &[T], change_over: &[T], probe: &[T], contact: &[T]) -> Self {
+            Pins([solenoid, load, change_over, probe, contact].map(Mock::new))
+        }
+
+        /// An I/O bundle over clones of the mocks (they share the expectations), with the test
+        /// kit's recorder, force sensor and sink.
+        fn io(&self) -> (MockIo, testkit::Shared) {
+            let [s, l, c, p, k] = self.0.clone();
+            let (tio, w) = testkit::io(Inject::default());
+            let io = Io {
+                outputs: Outputs::new(s, l, c, p).unwrap(),
+                contact: k,
+                recorder: tio.recorder,
+                force: tio.force,
+                sink: tio.sink,
+            };
+            (io, w)
+        }
+
+        fn done(mut self) {
+            for m in &mut self.0 {
+                m.done();
+            }
+        }
+    }
+
+    fn drive(seq: &mut Sequencer, io: &mut MockIo, w: &testkit::Shared) -> (Outcome, usize) {
         let t = Timing::default();
         let mut bufs = [[0u8; SAMPLES]; 2];
         for polls in 0..10_000 {
@@ -559,31 +580,20 @@ mod tests {
     #[test]
     fn recorded_electrical_make_pin_sequence() {
         let (lo, hi) = (T::set(State::Low), T::set(State::High));
-        let mut solenoid = Mock::new(&[lo.clone(), hi.clone(), lo.clone()]);
-        let mut load = Mock::new(&[lo.clone(), hi.clone(), lo.clone()]);
-        let mut change_over = Mock::new(&[lo.clone(), hi.clone()]);
-        let mut probe = Mock::new(&[T::set(State::Low)]);
-        // Lift check: open. After the release: open, open, closed (the make).
-        let mut contact = Mock::new(&[
-            T::get(State::Low),
-            T::get(State::Low),
-            T::get(State::Low),
-            T::get(State::High),
-        ]);
-        let (tio, w) = testkit::io(Inject::default());
-        let mut io = Io {
-            outputs: Outputs::new(
-                solenoid.clone(),
-                load.clone(),
-                change_over.clone(),
-                probe.clone(),
-            )
-            .unwrap(),
-            contact: contact.clone(),
-            recorder: tio.recorder,
-            force: tio.force,
-            sink: tio.sink,
-        };
+        let pins = Pins::new(
+            &[lo.clone(), hi.clone(), lo.clone()],
+            &[lo.clone(), hi.clone(), lo.clone()],
+            &[lo.clone(), hi.clone()],
+            &[T::set(State::Low)],
+            // Lift check: open. After the release: open, open, closed (the make).
+            &[
+                T::get(State::Low),
+                T::get(State::Low),
+                T::get(State::Low),
+                T::get(State::High),
+            ],
+        );
+        let (mut io, w) = pins.io();
         let plan = Plan::Make {
             circuit: Circuit::Load,
             settings: Some((testkit::elec_settings(), true)),
@@ -598,41 +608,21 @@ mod tests {
         assert_eq!(impact - released, Duration::from_millis(3));
         assert_eq!(o.power_off_at.unwrap() - impact, Duration::from_millis(130));
         assert_eq!(o.force_mn, Some(1400));
-        for m in [
-            &mut solenoid,
-            &mut load,
-            &mut change_over,
-            &mut probe,
-            &mut contact,
-        ] {
-            m.done();
-        }
+        pins.done();
     }
 
     #[test]
     fn unrecorded_signal_make_touches_no_recorder_and_no_relay() {
         let (lo, hi) = (T::set(State::Low), T::set(State::High));
-        let mut solenoid = Mock::new(&[lo.clone(), hi.clone(), lo.clone()]);
-        let mut load = Mock::new(&[lo.clone(), hi.clone(), lo.clone()]);
-        let mut change_over = Mock::new(&[T::set(State::Low)]);
-        let mut probe = Mock::new(&[T::set(State::Low)]);
-        // Still closed at the first check (the arm is slow), open at the second; make at once.
-        let mut contact =
-            Mock::new(&[T::get(State::High), T::get(State::Low), T::get(State::High)]);
-        let (tio, w) = testkit::io(Inject::default());
-        let mut io = Io {
-            outputs: Outputs::new(
-                solenoid.clone(),
-                load.clone(),
-                change_over.clone(),
-                probe.clone(),
-            )
-            .unwrap(),
-            contact: contact.clone(),
-            recorder: tio.recorder,
-            force: tio.force,
-            sink: tio.sink,
-        };
+        let pins = Pins::new(
+            &[lo.clone(), hi.clone(), lo.clone()],
+            &[lo.clone(), hi.clone(), lo.clone()],
+            &[T::set(State::Low)],
+            &[T::set(State::Low)],
+            // Still closed at the first check (the arm is slow), open at the second; make at once.
+            &[T::get(State::High), T::get(State::Low), T::get(State::High)],
+        );
+        let (mut io, w) = pins.io();
         let plan = Plan::Make {
             circuit: Circuit::Signal,
             settings: None,
@@ -644,15 +634,7 @@ mod tests {
         assert!(!o.captured);
         assert_eq!(w.borrow().recorder_calls, 0);
         assert_eq!(o.force_mn, None);
-        for m in [
-            &mut solenoid,
-            &mut load,
-            &mut change_over,
-            &mut probe,
-            &mut contact,
-        ] {
-            m.done();
-        }
+        pins.done();
     }
 
     #[test]
@@ -661,26 +643,15 @@ mod tests {
         let t = Timing::default();
         let checks =
             1 + ((t.open_timeout - t.lift_settle).as_nanos() / t.poll_interval.as_nanos()) as usize;
-        let mut solenoid = Mock::new(&[lo.clone(), hi.clone()]);
-        let mut load = Mock::new(&[T::set(State::Low)]);
-        let mut change_over = Mock::new(&[T::set(State::Low)]);
-        let mut probe = Mock::new(&[T::set(State::Low)]);
         let reads: std::vec::Vec<T> = (0..checks).map(|_| T::get(State::High)).collect();
-        let mut contact = Mock::new(&reads);
-        let (tio, _w) = testkit::io(Inject::default());
-        let mut io = Io {
-            outputs: Outputs::new(
-                solenoid.clone(),
-                load.clone(),
-                change_over.clone(),
-                probe.clone(),
-            )
-            .unwrap(),
-            contact: contact.clone(),
-            recorder: tio.recorder,
-            force: tio.force,
-            sink: tio.sink,
-        };
+        let pins = Pins::new(
+            &[lo.clone(), hi.clone()],
+            &[T::set(State::Low)],
+            &[T::set(State::Low)],
+            &[T::set(State::Low)],
+            &reads,
+        );
+        let (mut io, _w) = pins.io();
         let plan = Plan::Make {
             circuit: Circuit::Signal,
             settings: None,
@@ -697,14 +668,6 @@ mod tests {
         };
         assert_eq!(r, Err(Fault::ContactDidNotOpen));
         assert_eq!(seq.wake_at(), Instant::ZERO + t.open_timeout);
-        for m in [
-            &mut solenoid,
-            &mut load,
-            &mut change_over,
-            &mut probe,
-            &mut contact,
-        ] {
-            m.done();
-        }
+        pins.done();
     }
 }

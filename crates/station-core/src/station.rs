@@ -30,10 +30,11 @@
 use crate::config::InvalidField;
 use crate::hal;
 use crate::record::{FaultKind, Record};
-use crate::recorder::RecorderErrorKind;
+use crate::recorder::{Recorder, RecorderErrorKind};
 use crate::safety::{Line, Outputs, SafetyError};
 use crate::time::{Duration, Instant};
 use core::fmt;
+use embedded_hal::digital::{InputPin, OutputPin};
 
 /// Everything a board provides to the experiments.
 #[derive(Debug)]
@@ -48,6 +49,67 @@ pub struct Io<S, L, C, P, K, R, F, W> {
     pub force: F,
     /// Where framed records go.
     pub sink: W,
+}
+
+/// An [`Io`] whose parts implement what the firmware drives: pins, recorder, force sensor, sink.
+///
+/// Implemented for every such `Io` (and nothing else), so generic firmware code can take one
+/// `B: Board` instead of spelling out the eight bounds; [`Board::io`] gives the bundle back.
+pub trait Board {
+    /// The solenoid line.
+    type S: OutputPin;
+    /// The load relay line.
+    type L: OutputPin;
+    /// The change-over relay line.
+    type C: OutputPin;
+    /// The probe relay line.
+    type P: OutputPin;
+    /// The contact-status input.
+    type K: InputPin;
+    /// The transient recorder.
+    type R: Recorder;
+    /// The static force sensor.
+    type F: hal::ForceSensor;
+    /// The record sink.
+    type W: hal::RecordSink;
+    /// The bundle.
+    fn io(&mut self) -> &mut BoardIo<Self>;
+}
+
+/// The [`Io`] type of a [`Board`].
+pub type BoardIo<B> = Io<
+    <B as Board>::S,
+    <B as Board>::L,
+    <B as Board>::C,
+    <B as Board>::P,
+    <B as Board>::K,
+    <B as Board>::R,
+    <B as Board>::F,
+    <B as Board>::W,
+>;
+
+impl<S, L, C, P, K, R, F, W> Board for Io<S, L, C, P, K, R, F, W>
+where
+    S: OutputPin,
+    L: OutputPin,
+    C: OutputPin,
+    P: OutputPin,
+    K: InputPin,
+    R: Recorder,
+    F: hal::ForceSensor,
+    W: hal::RecordSink,
+{
+    type S = S;
+    type L = L;
+    type C = C;
+    type P = P;
+    type K = K;
+    type R = R;
+    type F = F;
+    type W = W;
+    fn io(&mut self) -> &mut Self {
+        self
+    }
 }
 
 /// What `poll` asks for next.

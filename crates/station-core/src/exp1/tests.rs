@@ -5,7 +5,7 @@ mod sequencing {
     extern crate std;
     use super::super::*;
     use crate::config::Exp1Config;
-    use crate::record::OpStatus;
+    use crate::record::{EndReason, OpStatus};
     use crate::testkit::{self, names, Ev, Inject};
     use crate::time::Duration;
     use std::vec::Vec;
@@ -457,6 +457,7 @@ mod proptests {
     extern crate std;
     use super::super::*;
     use crate::config::Exp1Config;
+    use crate::record::EndReason;
     use crate::testkit::{self, Inject};
     use crate::time::Duration;
     use proptest::prelude::*;
