@@ -563,6 +563,16 @@ mod tests {
         }
     }
 
+    /// An unrecorded signal-circuit make without the force check.
+    fn unrecorded_signal_make() -> Plan {
+        Plan::Make {
+            circuit: Circuit::Signal,
+            settings: None,
+            load_on: Duration::from_millis(50),
+            check_force: false,
+        }
+    }
+
     fn drive(seq: &mut Sequencer, io: &mut MockIo, w: &testkit::Shared) -> (Outcome, usize) {
         let t = Timing::default();
         let mut bufs = [[0u8; SAMPLES]; 2];
@@ -623,13 +633,7 @@ mod tests {
             &[T::get(State::High), T::get(State::Low), T::get(State::High)],
         );
         let (mut io, w) = pins.io();
-        let plan = Plan::Make {
-            circuit: Circuit::Signal,
-            settings: None,
-            load_on: Duration::from_millis(50),
-            check_force: false,
-        };
-        let mut seq = Sequencer::new(plan, Instant::ZERO);
+        let mut seq = Sequencer::new(unrecorded_signal_make(), Instant::ZERO);
         let (o, _) = drive(&mut seq, &mut io, &w);
         assert!(!o.captured);
         assert_eq!(w.borrow().recorder_calls, 0);
@@ -652,13 +656,7 @@ mod tests {
             &reads,
         );
         let (mut io, _w) = pins.io();
-        let plan = Plan::Make {
-            circuit: Circuit::Signal,
-            settings: None,
-            load_on: Duration::from_millis(50),
-            check_force: false,
-        };
-        let mut seq = Sequencer::new(plan, Instant::ZERO);
+        let mut seq = Sequencer::new(unrecorded_signal_make(), Instant::ZERO);
         let mut bufs = [[0u8; SAMPLES]; 2];
         let r = loop {
             match seq.poll(seq.wake_at(), &mut io, &t, &mut bufs) {
