@@ -141,6 +141,57 @@ pub fn spec_of(c: &Campaign) -> CampaignSpec {
     }
 }
 
+/// The most points one plot keeps: a longer campaign is thinned evenly (every 2nd, 4th, ... point),
+/// so memory and SVG size stay bounded whatever the campaign's length.
+pub const PLOT_POINTS: usize = 20_000;
+
+/// A deterministic, evenly thinned series of at most `cap` points (every `stride`-th point pushed).
+#[derive(Clone, Debug)]
+pub struct Thinned<T> {
+    cap: usize,
+    stride: u64,
+    seen: u64,
+    kept: Vec<T>,
+}
+
+impl<T> Thinned<T> {
+    /// An empty series keeping at most `cap` (at least 2) points.
+    pub fn new(cap: usize) -> Self {
+        Thinned {
+            cap: cap.max(2),
+            stride: 1,
+            seen: 0,
+            kept: Vec::new(),
+        }
+    }
+
+    /// Offers the next point.
+    pub fn push(&mut self, p: T) {
+        if self.seen % self.stride == 0 {
+            if self.kept.len() >= self.cap {
+                // Keep every other point and take every other one from now on.
+                let mut i = 0;
+                self.kept.retain(|_| {
+                    i += 1;
+                    i % 2 == 1
+                });
+                self.stride *= 2;
+                if self.seen % self.stride == 0 {
+                    self.kept.push(p);
+                }
+            } else {
+                self.kept.push(p);
+            }
+        }
+        self.seen += 1;
+    }
+
+    /// The points kept, in the order pushed.
+    pub fn points(&self) -> &[T] {
+        &self.kept
+    }
+}
+
 /// Running means of one quantity.
 #[derive(Clone, Copy, Debug, Default)]
 struct Mean {
@@ -365,9 +416,9 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
     let mut cycles = 0u64;
     let mut faults = Vec::new();
     let mut status = "completed".to_string();
-    let mut op_points: Vec<(OpKind, f64, f64, f64)> = Vec::new();
-    let mut cycle_points: Vec<(f64, f64)> = Vec::new();
-    let mut res_points: Vec<(f64, f64)> = Vec::new();
+    let mut op_points: Thinned<(OpKind, f64, f64, f64)> = Thinned::new(PLOT_POINTS);
+    let mut cycle_points: Thinned<(f64, f64)> = Thinned::new(PLOT_POINTS);
+    let mut res_points: Thinned<(f64, f64)> = Thinned::new(PLOT_POINTS);
     let mut traces: Vec<(u32, PathBuf)> = Vec::new();
     let mut cycle_stop = campaign.stop_mm[0];
     let mut last_tick = WallInstant::now();
@@ -570,9 +621,9 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
     .to_vec();
     files.extend(write_plots(
         &opts.out,
-        &op_points,
-        &cycle_points,
-        &res_points,
+        op_points.points(),
+        cycle_points.points(),
+        res_points.points(),
     )?);
     for (op, p) in &traces {
         files.push(
@@ -783,4 +834,26 @@ pub fn print_summary(s: &Summary, out: &Path, w: &mut dyn Write) -> std::io::Res
     )?;
     writeln!(w, "results    {}", out.display())?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thinning_keeps_an_even_bounded_subset_in_order() {
+        let mut t = Thinned::new(100);
+        for i in 0..10_000u32 {
+            t.push(i);
+        }
+        let p = t.points();
+        assert!(p.len() <= 100 && p.len() >= 50, "{}", p.len());
+        assert_eq!(p[0], 0);
+        let step = p[1] - p[0];
+        assert!(step.is_power_of_two());
+        assert!(p.windows(2).all(|w| w[1] - w[0] == step), "evenly spaced");
+        let mut short = Thinned::new(100);
+        (0..10u32).for_each(|i| short.push(i));
+        assert_eq!(short.points(), &(0..10).collect::<Vec<_>>()[..]);
+    }
 }
