@@ -167,7 +167,7 @@ impl<T> Thinned<T> {
 
     /// Offers the next point.
     pub fn push(&mut self, p: T) {
-        if self.seen % self.stride == 0 {
+        if self.seen.is_multiple_of(self.stride) {
             if self.kept.len() >= self.cap {
                 // Keep every other point and take every other one from now on.
                 let mut i = 0;
@@ -176,7 +176,7 @@ impl<T> Thinned<T> {
                     i % 2 == 1
                 });
                 self.stride *= 2;
-                if self.seen % self.stride == 0 {
+                if self.seen.is_multiple_of(self.stride) {
                     self.kept.push(p);
                 }
             } else {

@@ -125,7 +125,7 @@ impl Period {
     pub fn from_nanos(ns: u64) -> Option<Period> {
         let mut exp = 0u8;
         let mut v = ns;
-        while v > 50 && v % 10 == 0 {
+        while v > 50 && v.is_multiple_of(10) {
             v /= 10;
             exp += 1;
         }

@@ -248,7 +248,7 @@ impl Experiment for Machine {
                 if let Some(w) = core.begin_op(now, *start_at) {
                     return Ok(Some(w));
                 }
-                let recorded = core.op % cfg.record_every == 0;
+                let recorded = core.op.is_multiple_of(cfg.record_every);
                 let settings = if recorded {
                     Some(self.profile(core, Profile::Make))
                 } else {
@@ -273,7 +273,7 @@ impl Experiment for Machine {
                             .below(cfg.max_random_delay.as_nanos().saturating_add(1)),
                     );
                     let then = (off + cfg.cooldown + delay).max(now);
-                    let measure = core.op % cfg.resistance_every == 0;
+                    let measure = core.op.is_multiple_of(cfg.resistance_every);
                     self.state = State::Draining { then, measure };
                 }
             },

@@ -142,7 +142,7 @@ fn period_ok(ns: u64) -> bool {
         return false;
     }
     let mut m = ns;
-    while m % 10 == 0 {
+    while m.is_multiple_of(10) {
         m /= 10;
     }
     matches!(m, 1 | 2 | 5)
@@ -152,7 +152,7 @@ fn period_ok(ns: u64) -> bool {
 fn period_fields(ns: u64) -> (u8, u16) {
     let mut exp = 0u8;
     let mut v = ns;
-    while v > 50 && v % 10 == 0 {
+    while v > 50 && v.is_multiple_of(10) {
         v /= 10;
         exp += 1;
     }

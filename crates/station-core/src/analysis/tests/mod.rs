@@ -408,7 +408,11 @@ fn hysteresis_holds_against_noise_at_the_slice_level() {
     fn ramp(t: u64) -> f64 {
         let t_us = t as f64 / 1e3;
         let base = (2.0 - (t_us - 400.0) / 100.0).clamp(0.0, 2.0);
-        let noise = if (t / 2_000) % 2 == 0 { 0.1 } else { -0.1 };
+        let noise = if (t / 2_000).is_multiple_of(2) {
+            0.1
+        } else {
+            -0.1
+        };
         base + noise
     }
     let cfg = AnalysisConfig::signal();

@@ -165,7 +165,7 @@ proptest! {
             let last = *measured.last().unwrap();
             measured.push(last + d.as_nanos());
         }
-        if inside.len() % 2 == 0 {
+        if inside.len().is_multiple_of(2) {
             // ends open: the last interval is cut at the end of the record
             measured.pop();
         }
