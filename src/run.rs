@@ -192,6 +192,15 @@ impl<T> Thinned<T> {
     }
 }
 
+/// The first bounce B1 of a record in ms (0 for a make without bounce, as the thesis' means count it).
+fn first_bounce_ms(r: &OperationRecord) -> f64 {
+    if r.bounces > 0 {
+        r.intervals[1].as_millis_f64()
+    } else {
+        0.0
+    }
+}
+
 /// Running means of one quantity.
 #[derive(Clone, Copy, Debug, Default)]
 struct Mean {
@@ -281,12 +290,7 @@ impl SideStats {
             return;
         }
         self.total_bounce_ms.push(r.total_bounce.as_millis_f64());
-        let b1 = if r.bounces > 0 {
-            r.intervals[1].as_millis_f64()
-        } else {
-            0.0
-        };
-        self.first_bounce_ms.push(b1);
+        self.first_bounce_ms.push(first_bounce_ms(r));
         self.subsequent_bounce_ms
             .push(r.subsequent_bounce.as_millis_f64());
         self.bounces.push(r.bounces as f64);
@@ -452,11 +456,7 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
                     _ => elec.push(&record),
                 }
                 if record.status.is_ok() {
-                    let b1 = if record.bounces > 0 {
-                        record.intervals[1].as_millis_f64()
-                    } else {
-                        0.0
-                    };
+                    let b1 = first_bounce_ms(&record);
                     op_points.push((
                         record.kind,
                         record.op as f64,
@@ -533,11 +533,7 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
                     traces.push((record.op, p));
                 }
                 if opts.table {
-                    let b1 = if record.bounces > 0 {
-                        record.intervals[1].as_millis_f64()
-                    } else {
-                        0.0
-                    };
+                    let b1 = first_bounce_ms(&record);
                     println!(
                         "{:>6} {:>5} {:<10} {:>3} {:>8.3} {:>8.3} {:>8.3} {:>9.4} {:>6}  {}",
                         record.op,
