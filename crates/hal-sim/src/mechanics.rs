@@ -12,7 +12,10 @@
 //! `t_i = t_0 (w / w_0)^-q (1 + g R)` (support compliance, Hertz exponent) and returns them apart at
 //! `v = sqrt((e w)^2 - v_a^2)` with the restitution
 //! `e = min(e_max, e_0 (w / w_0)^-p (F / F_0)^s) * S * (1 + noise)`
-//! (`S` from the surface state, `v_a` the adhesion of the cold-welded spots). With an arc the bounce
+//! (`S` from the surface state; `e_max` is `first_restitution_max` for the first impact, on a
+//! support at rest, and the lower `restitution_max` for the later ones). `v_a` is the adhesion of the
+//! cold-welded spots: they cover the Holm load-bearing area `F / (xi H)`, so the work to part them
+//! grows with the static force, `v_a(F) = v_a,ref sqrt(F / F_ref)`. With an arc the bounce
 //! flight feels the arc's repulsion, and a re-closure onto a spot the previous arc melted spends the
 //! work to tear the molten bridge apart at the next parting:
 //! `v = sqrt((e w)^2 - v_a^2 - 2 kappa_w I / M_b)` (bridge energy proportional to the arc current).
@@ -91,12 +94,23 @@ pub fn fall(arm: &ArmParams, gap_m: f64, force_n: f64) -> Fall {
 /// Restitution of an impact at approach velocity `w` under static force `force_n` (before the
 /// surface factor and noise).
 pub fn restitution(p: &ImpactParams, w: f64, force_n: f64) -> f64 {
+    plastic_restitution(p, w, force_n).min(p.restitution_max)
+}
+
+/// The elastic-plastic restitution law without the cap `restitution_max`.
+pub fn plastic_restitution(p: &ImpactParams, w: f64, force_n: f64) -> f64 {
     let w = w.max(1e-6);
     let f = (force_n / p.restitution_ref_force_n.max(1e-6)).max(1e-3);
-    (p.restitution_ref
+    p.restitution_ref
         * (w / p.restitution_ref_velocity_m_s).powf(-p.restitution_exponent)
-        * f.powf(p.restitution_force_exponent))
-    .min(p.restitution_max)
+        * f.powf(p.restitution_force_exponent)
+}
+
+/// Adhesion velocity at static force `force_n`: the cold-welded junctions cover the Holm
+/// load-bearing area, proportional to the force, so `v_a^2 ~ F`.
+pub fn adhesion_velocity(p: &ImpactParams, force_n: f64) -> f64 {
+    let f = (force_n / p.adhesion_ref_force_n.max(1e-6)).max(0.0);
+    p.adhesion_velocity_m_s * f.sqrt()
 }
 
 /// Closed duration of an impact at approach velocity `w` on a smooth surface, s.
@@ -255,6 +269,7 @@ pub fn bounce_train(
     let mut w = inp.impact_velocity_m_s.max(1e-6);
     let mut weld_loss = 0.0;
     let mut welded = false;
+    let va = adhesion_velocity(p, inp.force_n);
     let max_imp = p.max_impacts.min(draws.restitution.len()).max(1);
     for k in 0..max_imp {
         let scatter_i =
@@ -271,16 +286,17 @@ pub fn bounce_train(
         } else {
             p.later_impact_scatter
         };
-        let e = (restitution(p, w, inp.force_n)
-            * if k == 0 {
-                inp.restitution_factor
-            } else {
-                inp.later_restitution_factor
-            }
-            * (1.0 + scatter * draws.restitution[k]))
+        let e = (if k == 0 {
+            plastic_restitution(p, w, inp.force_n).min(p.first_restitution_max)
+        } else {
+            restitution(p, w, inp.force_n)
+        } * if k == 0 {
+            inp.restitution_factor
+        } else {
+            inp.later_restitution_factor
+        } * (1.0 + scatter * draws.restitution[k]))
             .clamp(0.0, 0.98);
         let ew = e * w;
-        let va = p.adhesion_velocity_m_s;
         let v2 = ew * ew - va * va - weld_loss;
         let v_rel = if v2 > 0.0 { v2.sqrt() } else { 0.0 };
         if v_rel <= 0.0 {
@@ -416,6 +432,30 @@ mod tests {
         let p = ModelParams::default().rivet.impact;
         assert!(restitution(&p, 0.2, 1.4) > restitution(&p, 0.5, 1.4));
         assert!(restitution(&p, 1e-4, 1.4) <= p.restitution_max);
+    }
+
+    #[test]
+    fn adhesion_work_is_proportional_to_the_force() {
+        let p = ModelParams::default().rivet.impact;
+        let lo = adhesion_velocity(&p, 1.35);
+        let hi = adhesion_velocity(&p, 2.7);
+        assert!((hi - p.adhesion_velocity_m_s).abs() < 1e-12);
+        assert!(((hi / lo).powi(2) - 2.0).abs() < 1e-9);
+        assert_eq!(adhesion_velocity(&p, -1.0), 0.0);
+    }
+
+    #[test]
+    fn first_impact_has_its_own_elastic_limit() {
+        let p = ModelParams::default().rivet.impact;
+        assert!(p.first_restitution_max > p.restitution_max);
+        // Slow enough that the plastic law exceeds both caps.
+        let w = 0.06;
+        assert!(plastic_restitution(&p, w, 1.4) > p.first_restitution_max);
+        let b = bounce_train(&p, &input(w, 1.4), &DRAWS, |_| ArcDrive::default());
+        let v1 = b.bounces[0].separation_velocity_m_s;
+        let va = adhesion_velocity(&p, 1.4);
+        let want = ((p.first_restitution_max * w).powi(2) - va * va).sqrt();
+        assert!((v1 - want).abs() < 1e-9, "{v1} vs {want}");
     }
 
     #[test]

@@ -79,11 +79,28 @@ pub struct ImpactParams {
     /// keeps more of the impact in its elastic range. Fitted to film 1 (2.7 N) against films 2, 3, 5
     /// (1.4 N), whose first bounces need a higher restitution at 2.7 N than velocity alone gives.
     pub restitution_force_exponent: f64,
-    /// Upper bound of the restitution at very low velocity (elastic limit with internal losses).
+    /// Upper bound of the restitution of the later impacts at low velocity: they land, micrometres
+    /// high, on a ringing support and an irregular, just-flattened spot, and part of their energy goes
+    /// into the arm's other modes. Fitted with the adhesion, the roughness loss and the bridge energy
+    /// to the T'_e relation of figs 5.15/5.16 (grid search, `model_sweep`).
     pub restitution_max: f64,
+    /// Upper bound of the FIRST impact's restitution (elastic limit of an impact on a support at rest).
+    /// The first impact reaches it only below ~0.12 m/s (h <= 0.35 mm at 2.7 N, h 0.5 mm at 1.4 N);
+    /// bounded above by the d.c. subsequent-bounce settings of figs 5.15/5.16 (rivets, h 0.3 mm,
+    /// F 2.7 N: T'_m must stay below 0.3 ms; 0.64 breaks it). Before it existed the first impact used
+    /// `restitution_max` and the a.c. endurance bounce (h 0.5, 1.4 N) came out 43 % short.
+    #[serde(default = "default_first_restitution_max")]
+    pub first_restitution_max: f64,
     /// Adhesion "velocity": the rebound keeps `sqrt((e w)^2 - v_a^2)`, i.e. the work `M v_a^2 / 2` to
-    /// part the cold-welded asperities. Fitted to T'_m of Table 5.3; it is what ends the bounce train.
+    /// part the cold-welded asperities, at the static force `adhesion_ref_force_n`. Fitted to T'_m of
+    /// Table 5.3; it is what ends the bounce train.
     pub adhesion_velocity_m_s: f64,
+    /// Static force at which `adhesion_velocity_m_s` holds, N. The cold-welded junctions cover the
+    /// Holm load-bearing area `F / (xi H)` (plastic, as in `resistance`), so the work to part them,
+    /// `M v_a^2 / 2`, is proportional to `F`: `v_a(F) = v_a sqrt(F / F_ref)`. 2.7 N: the force of
+    /// every figure that fixes `v_a` (Table 5.3, figs 5.15/5.16).
+    #[serde(default = "default_adhesion_ref_force_n")]
+    pub adhesion_ref_force_n: f64,
     /// Scatter of the restitution of the first impact (asperity contact), relative standard deviation.
     /// Fitted to the spread of t(mb1) in Table 5.3 and the < 10 % CV of fig 5.8.
     pub first_impact_scatter: f64,
@@ -277,6 +294,14 @@ impl Default for ArmParams {
     }
 }
 
+fn default_first_restitution_max() -> f64 {
+    0.62
+}
+
+fn default_adhesion_ref_force_n() -> f64 {
+    2.7
+}
+
 impl ImpactParams {
     fn rivet() -> Self {
         ImpactParams {
@@ -287,7 +312,9 @@ impl ImpactParams {
             restitution_ref_force_n: 1.4,
             restitution_force_exponent: 0.2,
             restitution_max: 0.565,
+            first_restitution_max: default_first_restitution_max(),
             adhesion_velocity_m_s: 0.035,
+            adhesion_ref_force_n: default_adhesion_ref_force_n(),
             first_impact_scatter: 0.025,
             later_impact_scatter: 0.15,
             impact_duration_ref_s: 0.73e-3,
