@@ -808,7 +808,7 @@ impl Campaign {
             faults.push(FaultInjection { kind, at_op, count });
         }
 
-        Ok(Campaign {
+        let campaign = Campaign {
             name,
             experiment,
             seed,
@@ -819,7 +819,31 @@ impl Campaign {
             sequence,
             trace_ops,
             faults,
-        })
+        };
+        campaign.check_plan(&ctx, seq.load_on_ms.as_ref().map(|s| s.span()).or(seq_span))?;
+        Ok(campaign)
+    }
+
+    /// Refuses settings the firmware cannot set the station up for (docs/campaigns.md, "What the
+    /// firmware chooses"): the same [`station_core::setup::plan`] the run uses.
+    fn check_plan(
+        &self,
+        ctx: &Ctx<'_>,
+        load_on_span: Option<Range<usize>>,
+    ) -> Result<(), CampaignError> {
+        use station_core::setup::PlanError;
+        match hal_sim::runner::plan(&crate::run::spec_of(self)) {
+            Ok(_) => Ok(()),
+            Err(e @ PlanError::LoadOnTooShort { .. }) => {
+                Err(ctx.err(load_on_span, "sequence.load_on_ms", e.to_string()))
+            }
+            Err(e) => Err(CampaignError {
+                file: ctx.file.to_string(),
+                position: None,
+                key: None,
+                message: format!("the station cannot be set up for these settings: {e}"),
+            }),
+        }
     }
 
     /// The number of make operations the campaign performs (recorded or not).

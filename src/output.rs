@@ -84,6 +84,8 @@ pub struct OperationRow {
     pub vmin_v: Fixed<3>,
     /// `ok` or the named per-operation status.
     pub status: String,
+    /// The recorder's sample period for this record, us.
+    pub sample_period_us: Fixed<3>,
 }
 
 /// One row of `truth.csv` (the simulator's ground truth for the same operation).
@@ -236,6 +238,7 @@ fn empty_op() -> OperationRow {
         arc_energy_j: Fixed(None),
         vmin_v: Fixed(None),
         status: String::new(),
+        sample_period_us: Fixed(None),
     }
 }
 
@@ -405,11 +408,11 @@ mod tests {
         assert_eq!(
             lines.next().unwrap(),
             "op,cycle,kind,supply,current_a,stop_mm,force_n,bounces,i1_ms,b1_ms,i2_ms,b2_ms,i3_ms,b3_ms,\
-             total_bounce_ms,subsequent_bounce_ms,duration_ms,arc_energy_j,vmin_v,status"
+             total_bounce_ms,subsequent_bounce_ms,duration_ms,arc_energy_j,vmin_v,status,sample_period_us"
         );
         assert_eq!(
             lines.next().unwrap(),
-            "3,0,mechanical,,,,,0,,1.7000,,,,,,,,,,ok"
+            "3,0,mechanical,,,,,0,,1.7000,,,,,,,,,,ok,"
         );
         assert_eq!(lines.next(), None);
         let hdr = std::fs::read_to_string(dir.join("truth.csv")).unwrap();

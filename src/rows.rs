@@ -80,6 +80,7 @@ pub fn operation_row(r: &OperationRecord, stop_mm: f64) -> OperationRow {
         arc_energy_j: Fixed(Some(r.arc_energy_j as f64)),
         vmin_v: Fixed(r.vmin_v.map(|v| v as f64)),
         status: status_name(r.status),
+        sample_period_us: Fixed(Some(r.sample_period.as_nanos() as f64 * 1e-3)),
     }
 }
 

@@ -339,6 +339,21 @@ pub struct FaultSummary {
     pub time_s: f64,
 }
 
+/// One timebase change of the firmware's auto-ranging.
+#[derive(Debug, Serialize)]
+pub struct TimebaseSummary {
+    /// The operation whose record ended before its make.
+    pub op: u32,
+    /// `mechanical` or `electrical`.
+    pub kind: String,
+    /// What that record showed.
+    pub status: String,
+    /// Sample period before, us.
+    pub from_us: f64,
+    /// Sample period from the next operation of this kind on, us.
+    pub to_us: f64,
+}
+
 /// The whole `summary.json`.
 #[derive(Debug, Serialize)]
 pub struct Summary {
@@ -374,6 +389,8 @@ pub struct Summary {
     pub measurement_error: ErrorSummary,
     /// Faults the firmware reported.
     pub faults: Vec<FaultSummary>,
+    /// Timebase changes of the firmware's auto-ranging.
+    pub timebase_changes: Vec<TimebaseSummary>,
     /// Virtual time the campaign took, s.
     pub simulated_time_s: f64,
     /// Wall-clock time of the run, s.
@@ -419,6 +436,7 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
     let mut arc_total = 0.0f64;
     let mut cycles = 0u64;
     let mut faults = Vec::new();
+    let mut timebase_changes = Vec::new();
     let mut status = "completed".to_string();
     let mut op_points: Thinned<(OpKind, f64, f64, f64)> = Thinned::new(PLOT_POINTS);
     let mut cycle_points: Thinned<(f64, f64)> = Thinned::new(PLOT_POINTS);
@@ -584,6 +602,25 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
                     time_s: f.time.since_epoch().as_secs_f64(),
                 });
             }
+            SimEvent::Timebase(t) => {
+                let change = TimebaseSummary {
+                    op: t.op,
+                    kind: rows::kind_name(t.kind).to_string(),
+                    status: rows::status_name(t.status),
+                    from_us: t.from.as_nanos() as f64 * 1e-3,
+                    to_us: t.to.as_nanos() as f64 * 1e-3,
+                };
+                let note = format!(
+                    "note: operation {} ({}) ended {} in its record: {} operations now sampled at {} us (was {} us)",
+                    change.op, change.kind, change.status, change.kind, change.to_us, change.from_us
+                );
+                match &bar {
+                    Some(bar) => bar.println(note),
+                    None if opts.progress => eprintln!("{note}"),
+                    None => {}
+                }
+                timebase_changes.push(change);
+            }
             SimEvent::Finished(FinishStatus::Completed) => {}
             SimEvent::Finished(FinishStatus::Stopped(fault)) => {
                 status = format!("stopped: {fault}")
@@ -653,6 +690,7 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
             arc_energy_rel_error_pct: e_arc.into(),
         },
         faults,
+        timebase_changes,
         simulated_time_s,
         wall_time_s,
         speedup: if wall_time_s > 0.0 {

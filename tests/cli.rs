@@ -150,14 +150,14 @@ fn a_run_writes_every_result_file_with_the_documented_columns() {
     assert_eq!(
         lines.next().unwrap(),
         "op,cycle,kind,supply,current_a,stop_mm,force_n,bounces,i1_ms,b1_ms,i2_ms,b2_ms,i3_ms,b3_ms,\
-         total_bounce_ms,subsequent_bounce_ms,duration_ms,arc_energy_j,vmin_v,status"
+         total_bounce_ms,subsequent_bounce_ms,duration_ms,arc_energy_j,vmin_v,status,sample_period_us"
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 20, "2 cycles of 5 + 5 recorded operations");
     let mech = rows.iter().filter(|r| r[2] == "mechanical").count();
     assert_eq!(mech, 10);
     for r in &rows {
-        assert_eq!(r.len(), 20);
+        assert_eq!(r.len(), 21);
         let supply_ok = if r[2] == "mechanical" {
             r[3] == "signal"
         } else {
@@ -240,7 +240,7 @@ fn a_killed_run_keeps_every_row_it_finished_and_no_summary() {
         lines.len()
     );
     for l in &lines {
-        assert_eq!(l.split(',').count(), 20, "half-written row: {l}");
+        assert_eq!(l.split(',').count(), 21, "half-written row: {l}");
     }
     assert!(
         !out.join("summary.json").exists(),

@@ -45,7 +45,8 @@
 //! - Deterministic: the same [`CampaignSpec`] gives the same events, bit for bit.
 //! - `next_event` returns events in the order the firmware wrote the records; after
 //!   [`SimEvent::Finished`] it returns `None`.
-//! - The recorder profiles are derived from the rig's supply (see [`profiles`]).
+//! - The recorder profiles, analysis levels and make timeout are the firmware's own choice
+//!   ([`station_core::setup::plan`], see [`plan`]).
 
 use std::collections::VecDeque;
 use std::fmt;
@@ -53,16 +54,19 @@ use std::fmt;
 use gpib::sim::{AttachError, BusTiming, SharedBus, SimBus};
 use gpib::Address;
 use serde::Deserialize;
-use station_core::analysis::AnalysisConfig;
 use station_core::config::{Exp1Config, Exp2Config};
 use station_core::dl1080::Dl1080 as Dl1080Driver;
 use station_core::exp1::{Exp1, Exp1Setup};
 use station_core::exp2::{Exp2, Exp2Setup};
 use station_core::record::{
     CycleRecord, FaultRecord, FrameDecoder, OperationRecord, Record, ResistanceRecord,
+    TimebaseRecord,
 };
-use station_core::recorder::{Channel, ChannelSettings, Settings, Slope};
+use station_core::recorder::Channel;
 use station_core::safety::Outputs;
+use station_core::setup::{
+    Contacts, PlanError, RigConstants, StationPlan, StationSettings, Supply,
+};
 use station_core::station::{ConfigError, Fault, Io, Timing, Wake};
 use station_time::{Duration, Instant};
 
@@ -73,6 +77,7 @@ use crate::load_cell::SimLoadCell;
 use crate::pins::{Board, BusEvent, Line, SimContact, SimPin};
 use crate::rig::{OperationTruth, Rig, RigConfig, SharedRig};
 use crate::sink::SimSink;
+use crate::ContactKind;
 
 /// The GP-IB address of the simulated DL1080.
 pub const RECORDER_ADDRESS: u8 = 5;
@@ -153,6 +158,8 @@ pub enum SimEvent {
     Resistance(ResistanceRecord),
     /// A fault record.
     Fault(FaultRecord),
+    /// The firmware widened a recorder timebase (auto-ranging).
+    Timebase(TimebaseRecord),
     /// The end (always the last event).
     Finished(FinishStatus),
 }
@@ -192,6 +199,8 @@ pub enum SetupError {
     Bus(AttachError),
     /// The outputs could not be driven to the safe state.
     Pins,
+    /// The firmware cannot set the station up for these settings.
+    Plan(PlanError),
 }
 
 impl fmt::Display for SetupError {
@@ -201,89 +210,72 @@ impl fmt::Display for SetupError {
             SetupError::Rig(what) => write!(f, "rig setting out of range: {what}"),
             SetupError::Bus(e) => write!(f, "cannot attach the recorder: {e:?}"),
             SetupError::Pins => f.write_str("cannot drive the outputs safe"),
+            SetupError::Plan(e) => write!(f, "{e}"),
         }
     }
 }
 
 impl std::error::Error for SetupError {}
 
-/// The recorder profiles of a rig: `(mechanical, electrical, resistance)`.
-///
-/// - Mechanical (signal circuit, 2 V): channel 1 +-0.5 V (the 0.25 V after the divider), channel 2
-///   +-10 mV, 2 us, trigger on channel 1 falling through half the open-circuit level, 10 % pre-trigger.
-/// - Electrical d.c.: channel 1 the smallest range that holds the divided supply voltage (+-20 V at
-///   120 V), channel 2 the smallest range above 1.5 x the current on the shunt, 2 us, channel 1 falling
-///   through half the open level, 10 % pre-trigger.
-/// - Electrical a.c.: channel 1 +-20 V (the zeners clip above), channel 2 above the peak current,
-///   5 us (20 ms record), trigger on the current rising through 0.5 A, 60 % pre-trigger (a make in the
-///   negative half-wave triggers up to half a period late).
-/// - Resistance: channel 1 +-20 mV (four-wire drop), channel 2 above 1.25 x the battery current,
-///   20 us (82 ms record), trigger on the current rising through 2 A, no pre-trigger.
-pub fn profiles(rig: &RigConfig) -> (Settings, Settings, Settings) {
-    let p = &rig.params.circuit;
-    let range = |v: f64| -> f32 {
-        const RANGES: [f32; 11] = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0];
-        RANGES
-            .iter()
-            .copied()
-            .find(|r| *r as f64 >= v)
-            .unwrap_or(20.0)
+/// The station settings the firmware is set up from for the rig of `spec` at stop `stop_mm`.
+pub fn station_settings(spec: &CampaignSpec, stop_mm: f64) -> StationSettings {
+    let rc = &spec.rig;
+    let s = &rc.supply;
+    let supply = match s.kind {
+        SupplyKind::Dc => Supply::dc(s.voltage_v as f32, s.current_a as f32),
+        SupplyKind::Ac => Supply::ac(
+            s.voltage_v as f32,
+            s.current_a as f32,
+            s.frequency_hz as f32,
+        ),
     };
-    let ch = |range_v: f32| ChannelSettings {
-        range_v,
-        offset_v: 0.0,
-    };
-    let open_signal = 2.0 * p.divider;
-    let mechanical = Settings {
-        channels: [ch(range(open_signal * 1.2)), ch(0.01)],
-        sample_period: Duration::from_micros(2),
-        trigger_source: Channel::One,
-        trigger_slope: Slope::Falling,
-        trigger_level_v: (open_signal / 2.0) as f32,
-        pretrigger_samples: 410,
-    };
-    let s = &rig.supply;
-    let electrical = match s.kind {
-        SupplyKind::Dc => {
-            let open = s.voltage_v * p.divider;
-            Settings {
-                channels: [
-                    ch(range(open * 1.1)),
-                    ch(range(s.current_a * 1.5 * p.shunt_ohm)),
-                ],
-                sample_period: Duration::from_micros(2),
-                trigger_source: Channel::One,
-                trigger_slope: Slope::Falling,
-                trigger_level_v: (open.min(p.clip_v) / 2.0) as f32,
-                pretrigger_samples: 410,
-            }
-        }
-        SupplyKind::Ac => Settings {
-            channels: [
-                ch(20.0),
-                ch(range(
-                    s.current_a * std::f64::consts::SQRT_2 * 1.2 * p.shunt_ohm,
-                )),
-            ],
-            sample_period: Duration::from_micros(5),
-            trigger_source: Channel::Two,
-            trigger_slope: Slope::Rising,
-            trigger_level_v: (0.5 * p.shunt_ohm) as f32,
-            pretrigger_samples: 2458,
+    StationSettings {
+        contacts: match rc.contacts {
+            ContactKind::Rivet => Contacts::Rivet,
+            ContactKind::Pivot => Contacts::Pivot,
         },
+        stop_mm: stop_mm as f32,
+        force_n: rc.force_n as f32,
+        supply,
+        load_on: match spec.experiment {
+            ExperimentSpec::Exp1(c) => c.load_on,
+            ExperimentSpec::Exp2(c) => c.load_on,
+        },
+    }
+}
+
+/// The firmware's plan of the station for `spec` ([`station_core::setup::plan`]); with a stop
+/// schedule, the plan of the stop setting that needs the longest records.
+pub fn plan(spec: &CampaignSpec) -> Result<StationPlan, PlanError> {
+    let stops: Vec<f64> = if spec.stop_schedule_mm.is_empty() {
+        vec![spec.rig.stop_mm]
+    } else {
+        spec.stop_schedule_mm.clone()
     };
-    let resistance = Settings {
-        channels: [
-            ch(0.02),
-            ch(range(p.battery_current_a * 1.25 * p.shunt_ohm)),
-        ],
-        sample_period: Duration::from_micros(20),
-        trigger_source: Channel::Two,
-        trigger_slope: Slope::Rising,
-        trigger_level_v: (2.0 * p.shunt_ohm) as f32,
-        pretrigger_samples: 0,
-    };
-    (mechanical, electrical, resistance)
+    let mut best: Option<StationPlan> = None;
+    for h in stops {
+        let p = station_core::setup::plan(&station_settings(spec, h), &RigConstants::MCBRIDE_1986)?;
+        best = Some(match best {
+            None => p,
+            Some(mut b) => {
+                if p.mechanical.window() > b.mechanical.window() {
+                    b.mechanical = p.mechanical;
+                }
+                if p.electrical.window() > b.electrical.window() {
+                    b.electrical = p.electrical;
+                }
+                b.make_timeout = b.make_timeout.max(p.make_timeout);
+                b.min_load_on = b.min_load_on.max(p.min_load_on);
+                b
+            }
+        });
+    }
+    best.ok_or(PlanError::OutOfRange {
+        setting: "stop_mm",
+        value: f32::NAN,
+        min: 0.1,
+        max: 5.0,
+    })
 }
 
 /// The firmware's GP-IB controller in the simulation: the shared simulated bus, with completed
@@ -410,7 +402,6 @@ pub struct Simulation {
     sink: SimSink,
     io: SimIo,
     fw: Firmware,
-    profiles: (Settings, Settings),
     decoder: FrameDecoder,
     plan: FaultPlan,
     staged: VecDeque<Staged>,
@@ -485,20 +476,20 @@ impl Simulation {
             force: SimLoadCell::new(rig.clone(), Duration::ZERO),
             sink: sink.clone(),
         };
-        let (mech, elec, res) = profiles(rc);
+        let station = plan(&spec).map_err(SetupError::Plan)?;
+        let (mech, elec, res) = (station.mechanical, station.electrical, station.resistance);
         let timing = Timing {
             force_min_n: (rc.force_n * 0.5) as f32,
             force_max_n: (rc.force_n * 1.5 + 0.5) as f32,
+            make_timeout: station.make_timeout,
+            max_sample_period: RigConstants::MCBRIDE_1986.max_period,
             ..Timing::default()
-        };
-        let supply = match rc.supply.kind {
-            SupplyKind::Dc => station_core::analysis::SupplyKind::Dc,
-            SupplyKind::Ac => station_core::analysis::SupplyKind::Ac,
         };
         let (fw, cycles) = match spec.experiment {
             ExperimentSpec::Exp1(c) => {
-                let mut setup = Exp1Setup::new(c, mech, elec);
-                setup.electrical_analysis = AnalysisConfig::for_supply(supply);
+                let mut setup = Exp1Setup::new(c, mech.settings, elec.settings);
+                setup.mechanical_analysis = mech.analysis;
+                setup.electrical_analysis = elec.analysis;
                 setup.timing = timing;
                 (
                     Firmware::Exp1(Box::new(
@@ -508,8 +499,10 @@ impl Simulation {
                 )
             }
             ExperimentSpec::Exp2(c) => {
-                let mut setup = Exp2Setup::new(c, elec, res, spec.seed ^ 0x5EED_F1A5);
-                setup.make_analysis = AnalysisConfig::for_supply(supply);
+                let mut setup =
+                    Exp2Setup::new(c, elec.settings, res.settings, spec.seed ^ 0x5EED_F1A5);
+                setup.make_analysis = elec.analysis;
+                setup.resistance_analysis = res.analysis;
                 setup.timing = timing;
                 (
                     Firmware::Exp2(Box::new(
@@ -529,7 +522,6 @@ impl Simulation {
             sink,
             io,
             fw,
-            profiles: (mech, elec),
             decoder: FrameDecoder::new(),
             plan,
             staged: VecDeque::new(),
@@ -737,10 +729,9 @@ impl Simulation {
         if !self.spec.trace_ops.contains(&record.op) {
             return None;
         }
-        let settings = match record.kind {
-            station_core::record::OpKind::Mechanical => &self.profiles.0,
-            _ => &self.profiles.1,
-        };
+        // The profile the recorder holds is the one this record was captured with: the records of
+        // an operation are collected in the poll that analysed it, before any other profile loads.
+        let settings = *self.io.recorder.settings()?;
         let p = &self.spec.rig.params.circuit;
         let [ch1, ch2] = self.fw.stores();
         Some(Trace {
@@ -794,6 +785,10 @@ impl Simulation {
                 },
                 Record::Fault(f) => Staged {
                     ev: SimEvent::Fault(f),
+                    wait: None,
+                },
+                Record::Timebase(t) => Staged {
+                    ev: SimEvent::Timebase(t),
                     wait: None,
                 },
                 Record::CampaignEnd(_) => continue,

@@ -3,7 +3,7 @@
 mod fw_common;
 
 use fw_common::*;
-use hal_sim::runner::{profiles, CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
+use hal_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
 use hal_sim::{ContactKind, OperationTruth, RigConfig, SupplyConfig};
 use station_core::record::{OpKind, OpStatus, OperationRecord};
 
@@ -29,7 +29,6 @@ struct Score {
 }
 
 fn score(spec: CampaignSpec) -> Score {
-    let (mech, elec, _) = profiles(&spec.rig);
     let mut sim = Simulation::new(spec).unwrap();
     let events = run(&mut sim);
     assert_eq!(finish(&events), FinishStatus::Completed);
@@ -50,12 +49,7 @@ fn score(spec: CampaignSpec) -> Score {
             continue;
         };
         let record: &OperationRecord = record;
-        let period_ms = if record.kind == OpKind::Mechanical {
-            mech.sample_period
-        } else {
-            elec.sample_period
-        }
-        .as_millis_f64();
+        let period_ms = record.sample_period.as_millis_f64();
         s.ops += 1;
         let want = true_intervals(truth);
         let got: Vec<f64> = record

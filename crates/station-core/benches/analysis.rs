@@ -5,7 +5,7 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use station_core::analysis::{analyse_make, volt_drop, AnalysisConfig};
 use station_core::record::{
-    decode, encode, OpKind, OperationRecord, Record, SupplyKind, MAX_FRAME,
+    decode, encode, OpHeader, OpKind, OperationRecord, Record, SupplyKind, MAX_FRAME,
 };
 use station_core::recorder::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
 use station_core::time::{Duration, Instant};
@@ -64,12 +64,15 @@ fn bench(c: &mut Criterion) {
     });
     let a = analyse_make(&s, &ch1, &ch2, &cfg).unwrap();
     let rec = Record::Operation(OperationRecord::from_analysis(
-        1,
-        1,
-        OpKind::Electrical,
-        SupplyKind::Dc,
-        Instant::from_millis(5),
-        2.7,
+        OpHeader {
+            op: 1,
+            cycle: 1,
+            kind: OpKind::Electrical,
+            supply: SupplyKind::Dc,
+            time: Instant::from_millis(5),
+            sample_period: Duration::from_micros(2),
+            force_n: 2.7,
+        },
         &a,
     ));
     c.bench_function("encode + decode operation record", |b| {

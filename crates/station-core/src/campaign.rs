@@ -20,10 +20,14 @@
 
 use crate::analysis::{analyse_make, AnalysisConfig, MakeAnalysis, OpStatus};
 use crate::operation::{Outcome, Sequencer, Step};
-use crate::record::{CampaignEndRecord, EndReason, FaultRecord, OpKind, OperationRecord, Record};
+use crate::record::{
+    CampaignEndRecord, EndReason, FaultRecord, OpHeader, OpKind, OperationRecord, Record,
+    TimebaseRecord,
+};
 use crate::recorder::{Settings, SAMPLES, ZERO_CODE};
+use crate::setup::widen_settings;
 use crate::station::{Board, Fault, Outbox, Timing, Wake};
-use crate::time::Instant;
+use crate::time::{Duration, Instant};
 
 /// Most experiment transitions one poll makes.
 pub(crate) const MAX_TRANSITIONS: usize = 4;
@@ -96,11 +100,13 @@ pub(crate) struct Core<K> {
     stop_requested: bool,
     end_written: bool,
     wake: Option<Instant>,
+    /// Longest sample period the auto-ranging widens to.
+    max_period: Duration,
 }
 
 impl<K: Copy + PartialEq> Core<K> {
     /// A campaign that first needs a poll at `start`.
-    pub(crate) fn new(start: Instant) -> Self {
+    pub(crate) fn new(start: Instant, max_period: Duration) -> Self {
         Core {
             op: 0,
             ops_done: 0,
@@ -111,6 +117,7 @@ impl<K: Copy + PartialEq> Core<K> {
             stop_requested: false,
             end_written: false,
             wake: Some(start),
+            max_period,
         }
     }
 
@@ -321,13 +328,17 @@ impl<K: Copy + PartialEq> Core<K> {
     /// Analyses the recorded make in the stores with `settings`/`acfg` and queues its operation
     /// record (operation [`Core::op`] of `cycle`); an analysis that fails becomes a zero-trace record,
     /// not a panic (settings and configs were validated at construction).
+    ///
+    /// Auto-ranging: when the record ended before the make did (still bouncing, arc beyond the
+    /// record), `settings` gets the next longer timebase (up to `timing.max_sample_period`), the
+    /// profile is loaded again before its next use and a [`TimebaseRecord`] says so.
     pub(crate) fn record_make(
         &mut self,
         now: Instant,
         outcome: &Outcome,
         cycle: u32,
         kind: OpKind,
-        settings: &Settings,
+        settings: &mut Settings,
         acfg: &AnalysisConfig,
     ) -> Result<MakeAnalysis, Fault> {
         self.recorded += 1;
@@ -335,16 +346,35 @@ impl<K: Copy + PartialEq> Core<K> {
             .unwrap_or_else(|_| MakeAnalysis::empty(OpStatus::ZeroTrace));
         let force_n = outcome.force_mn.map_or(f32::NAN, |mn| mn as f32 / 1000.0);
         let time = outcome.impact_at.unwrap_or(now);
-        let rec = OperationRecord::from_analysis(
-            self.op,
+        let header = OpHeader {
+            op: self.op,
             cycle,
             kind,
-            acfg.supply,
+            supply: acfg.supply,
             time,
+            sample_period: settings.sample_period,
             force_n,
-            &analysis,
-        );
+        };
+        let rec = OperationRecord::from_analysis(header, &analysis);
         self.outbox.push(&Record::Operation(rec))?;
+        if matches!(
+            analysis.status,
+            OpStatus::StillBouncing | OpStatus::ArcBeyondRecord
+        ) {
+            if let Some(wider) = widen_settings(settings, self.max_period) {
+                let rec = Record::Timebase(TimebaseRecord {
+                    op: self.op,
+                    cycle,
+                    kind,
+                    status: analysis.status,
+                    from: settings.sample_period,
+                    to: wider.sample_period,
+                });
+                self.outbox.push(&rec)?;
+                *settings = wider;
+                self.loaded = None;
+            }
+        }
         Ok(analysis)
     }
 }

@@ -161,7 +161,7 @@ impl Exp2 {
             })?;
         }
         Ok(Exp2 {
-            core: Core::new(start),
+            core: Core::new(start, setup.timing.max_sample_period),
             m: Machine {
                 setup,
                 state: State::Idle { start_at: start },
@@ -365,10 +365,17 @@ impl Machine {
         if !recorded {
             return Ok(());
         }
-        let s = &self.setup;
-        let (make, acfg) = (&s.make, &s.make_analysis);
-        core.record_make(now, &outcome, core.op, OpKind::Electrical, make, acfg)
-            .map(|_| ())
+        let s = &mut self.setup;
+        let op = core.op;
+        core.record_make(
+            now,
+            &outcome,
+            op,
+            OpKind::Electrical,
+            &mut s.make,
+            &s.make_analysis,
+        )
+        .map(|_| ())
     }
 
     fn complete_resistance(&mut self, core: &mut Core<Profile>, now: Instant) -> Result<(), Fault> {

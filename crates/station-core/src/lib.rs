@@ -28,6 +28,7 @@ pub mod operation;
 pub mod record;
 pub mod recorder;
 pub mod safety;
+pub mod setup;
 pub mod station;
 #[cfg(test)]
 mod testkit;

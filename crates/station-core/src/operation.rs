@@ -10,7 +10,8 @@
 //!    (give up after `open_timeout`: [`Fault::ContactDidNotOpen`], a weld);
 //! 4. select the supply (change-over relay; load still off), wait `relay_settle`;
 //! 5. power on (load relays), wait `power_settle`;
-//! 6. arm the recorder (recorded operations);
+//! 6. arm the recorder (recorded operations) and wait until its pre-trigger part has filled (a
+//!    recorder takes a trigger only after that, so an earlier make would be missed);
 //! 7. release the arm (solenoid off) and wait for the make on the contact-status input
 //!    ([`Fault::NoMake`] after `make_timeout`);
 //! 8. keep the load on for the load on-time after the impact, then power off;
@@ -118,6 +119,9 @@ enum Phase {
     },
     Arm {
         give_up: Instant,
+    },
+    PreFill {
+        until: Instant,
     },
     Release,
     WaitMake {
@@ -395,6 +399,17 @@ impl Sequencer {
                         self.phase = Phase::LoadOn { off_at };
                         Ok(Some(off_at))
                     } else {
+                        // The recorder accepts a trigger only once its pre-trigger part is full:
+                        // release when it is, so the make cannot come before the recorder sees it.
+                        let fill = self.settings().map_or(Duration::ZERO, |(s, _)| {
+                            s.sample_period
+                                .saturating_mul(s.pretrigger_samples as u64 + 1)
+                        });
+                        if fill > Duration::ZERO {
+                            let until = now + fill;
+                            self.phase = Phase::PreFill { until };
+                            return Ok(Some(until));
+                        }
                         self.phase = Phase::Release;
                         Ok(None)
                     }
@@ -407,6 +422,13 @@ impl Sequencer {
                 }
                 Err(nb::Error::Other(e)) => Err(Fault::from_recorder(e.kind())),
             },
+            Phase::PreFill { until } => {
+                if now < until {
+                    return Ok(Some(until));
+                }
+                self.phase = Phase::Release;
+                Ok(None)
+            }
             Phase::Release => {
                 io.outputs.set_solenoid(false)?;
                 self.outcome.released_at = Some(now);

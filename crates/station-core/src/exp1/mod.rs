@@ -159,7 +159,7 @@ impl Exp1 {
             })?;
         }
         Ok(Exp1 {
-            core: Core::new(start),
+            core: Core::new(start, setup.timing.max_sample_period),
             m: Machine {
                 setup,
                 state: State::Idle { start_at: start },
@@ -370,8 +370,8 @@ impl Machine {
             return Ok(());
         }
         let (settings, acfg) = match kind {
-            OpKind::Mechanical => (&self.setup.mechanical, &self.setup.mechanical_analysis),
-            _ => (&self.setup.electrical, &self.setup.electrical_analysis),
+            OpKind::Mechanical => (&mut self.setup.mechanical, &self.setup.mechanical_analysis),
+            _ => (&mut self.setup.electrical, &self.setup.electrical_analysis),
         };
         let cycle = self.pos.cycle;
         let analysis = core.record_make(now, &outcome, cycle, kind, settings, acfg)?;

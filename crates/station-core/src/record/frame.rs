@@ -4,10 +4,10 @@ use super::Record;
 use core::fmt;
 
 /// The version byte of the current record layout.
-pub const FRAME_VERSION: u8 = 1;
+pub const FRAME_VERSION: u8 = 2;
 
 /// A buffer this long takes any encoded [`Record`]: the largest, an operation record with every
-/// varint at its longest, is 137 bytes (a test pins it); the rest is room for a later layout.
+/// varint at its longest, is 147 bytes (a test pins it); the rest is room for a later layout.
 pub const MAX_FRAME: usize = 192;
 
 /// Why a frame could not be made or read.

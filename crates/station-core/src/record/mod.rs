@@ -2,7 +2,8 @@
 //!
 //! A [`Record`] is one of: a recorded make operation ([`OperationRecord`]), the means of an
 //! Experiment 1 cycle ([`CycleRecord`]), a contact-resistance measurement ([`ResistanceRecord`]), a
-//! fault ([`FaultRecord`]) or the end of the campaign ([`CampaignEndRecord`]).
+//! fault ([`FaultRecord`]), the end of the campaign ([`CampaignEndRecord`]) or a timebase change
+//! of the firmware's auto-ranging ([`TimebaseRecord`]).
 //!
 //! A frame is `COBS(FRAME_VERSION ++ postcard(record)) ++ 0x00`: [`encode`] writes one into a caller's
 //! buffer without allocating, [`decode`] reads one back, and (feature `std`) `FrameDecoder` splits a
@@ -67,6 +68,8 @@ pub struct OperationRecord {
     pub supply: SupplyKind,
     /// When the arm was released.
     pub time: Instant,
+    /// The recorder's sample period for this record (the timebase the times were measured with).
+    pub sample_period: Duration,
     /// Static contact force read before the operation, newtons.
     pub force_n: f32,
     /// What the analysis found.
@@ -89,17 +92,37 @@ pub struct OperationRecord {
     pub current_a: f32,
 }
 
+/// What identifies a recorded operation and how it was captured, beside its analysis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OpHeader {
+    /// Operation number.
+    pub op: u32,
+    /// Cycle number.
+    pub cycle: u32,
+    /// Mechanical or electrical.
+    pub kind: OpKind,
+    /// The supply the contact closed onto.
+    pub supply: SupplyKind,
+    /// When the arm was released.
+    pub time: Instant,
+    /// The recorder's sample period.
+    pub sample_period: Duration,
+    /// Static contact force read before the operation, newtons.
+    pub force_n: f32,
+}
+
 impl OperationRecord {
     /// The record of an analysed make.
-    pub fn from_analysis<const N: usize>(
-        op: u32,
-        cycle: u32,
-        kind: OpKind,
-        supply: SupplyKind,
-        time: Instant,
-        force_n: f32,
-        a: &MakeAnalysis<N>,
-    ) -> Self {
+    pub fn from_analysis<const N: usize>(h: OpHeader, a: &MakeAnalysis<N>) -> Self {
+        let OpHeader {
+            op,
+            cycle,
+            kind,
+            supply,
+            time,
+            sample_period,
+            force_n,
+        } = h;
         let mut intervals = [Duration::ZERO; RECORD_INTERVALS];
         for (slot, d) in intervals.iter_mut().zip(a.intervals.iter()) {
             *slot = *d;
@@ -110,6 +133,7 @@ impl OperationRecord {
             kind,
             supply,
             time,
+            sample_period,
             force_n,
             status: a.status,
             bounces: a.bounces,
@@ -205,6 +229,24 @@ pub struct FaultRecord {
     pub fault: FaultKind,
 }
 
+/// The firmware widened the timebase of one kind of operation after a record ended before the
+/// make did (auto-ranging).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TimebaseRecord {
+    /// The operation whose record was too short.
+    pub op: u32,
+    /// Its cycle.
+    pub cycle: u32,
+    /// The kind of operation whose profile changed.
+    pub kind: OpKind,
+    /// What the short record showed.
+    pub status: OpStatus,
+    /// The sample period before.
+    pub from: Duration,
+    /// The sample period from the next recorded operation of this kind on.
+    pub to: Duration,
+}
+
 /// The end of a campaign.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct CampaignEndRecord {
@@ -233,4 +275,6 @@ pub enum Record {
     Fault(FaultRecord),
     /// The end of the campaign.
     CampaignEnd(CampaignEndRecord),
+    /// A timebase change (auto-ranging).
+    Timebase(TimebaseRecord),
 }

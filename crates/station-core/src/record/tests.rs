@@ -56,6 +56,7 @@ fn golden_operation() -> Record {
         kind: OpKind::Electrical,
         supply: SupplyKind::Dc,
         time: Instant::from_millis(2_000),
+        sample_period: Duration::from_micros(2),
         force_n: 1.4,
         status: OpStatus::Ok,
         bounces: 2,
@@ -78,10 +79,10 @@ fn golden_operation() -> Record {
 
 #[test]
 fn golden_fault_bytes() {
-    // version 1, variant 3 (Fault), op 7, cycle 3, time 1.5e9 ns (varint), fault code 2
-    let payload = [0x01, 0x03, 0x07, 0x03, 0x80, 0xde, 0xa0, 0xcb, 0x05, 0x02];
+    // version 2, variant 3 (Fault), op 7, cycle 3, time 1.5e9 ns (varint), fault code 2
+    let payload = [0x02, 0x03, 0x07, 0x03, 0x80, 0xde, 0xa0, 0xcb, 0x05, 0x02];
     let frame = [
-        0x0b, 0x01, 0x03, 0x07, 0x03, 0x80, 0xde, 0xa0, 0xcb, 0x05, 0x02, 0x00,
+        0x0b, 0x02, 0x03, 0x07, 0x03, 0x80, 0xde, 0xa0, 0xcb, 0x05, 0x02, 0x00,
     ];
     assert_eq!(cobs(&payload), frame);
     assert_eq!(enc(&golden_fault()), frame);
@@ -91,10 +92,11 @@ fn golden_fault_bytes() {
 #[test]
 fn golden_operation_bytes() {
     let frame = [
-        0x02, 0x01, 0x10, 0xd2, 0x09, 0xe9, 0x04, 0x01, 0x01, 0x80, 0xa8, 0xd6, 0xb9, 0x07, 0x33,
-        0x33, 0xb3, 0x3f, 0x0f, 0x02, 0xe0, 0xc7, 0x31, 0xf0, 0x84, 0x88, 0x02, 0x90, 0xb5, 0x32,
-        0xc0, 0xce, 0x4e, 0x01, 0x0c, 0xb0, 0xd3, 0xd6, 0x02, 0xc0, 0xce, 0x4e, 0xa0, 0xd0, 0xba,
-        0x03, 0x01, 0x01, 0x03, 0x3f, 0x01, 0x01, 0x03, 0x61, 0x41, 0x01, 0x03, 0xf0, 0x41, 0x00,
+        0x02, 0x02, 0x12, 0xd2, 0x09, 0xe9, 0x04, 0x01, 0x01, 0x80, 0xa8, 0xd6, 0xb9, 0x07, 0xd0,
+        0x0f, 0x33, 0x33, 0xb3, 0x3f, 0x0f, 0x02, 0xe0, 0xc7, 0x31, 0xf0, 0x84, 0x88, 0x02, 0x90,
+        0xb5, 0x32, 0xc0, 0xce, 0x4e, 0x01, 0x0c, 0xb0, 0xd3, 0xd6, 0x02, 0xc0, 0xce, 0x4e, 0xa0,
+        0xd0, 0xba, 0x03, 0x01, 0x01, 0x03, 0x3f, 0x01, 0x01, 0x03, 0x61, 0x41, 0x01, 0x03, 0xf0,
+        0x41, 0x00,
     ];
     assert_eq!(enc(&golden_operation()), frame);
     assert_eq!(dec(&frame), Ok(golden_operation()));
@@ -111,8 +113,8 @@ fn golden_small_records() {
         time: Instant::from_nanos(5),
         reason: EndReason::Completed,
     });
-    // version 1, variant 4, 300 = ac 02, 150 = 96 01, 0, 5, reason 0
-    assert_eq!(cobs(&[1, 4, 0xac, 0x02, 0x96, 0x01, 0, 5, 0]), enc(&end));
+    // version 2, variant 4, 300 = ac 02, 150 = 96 01, 0, 5, reason 0
+    assert_eq!(cobs(&[2, 4, 0xac, 0x02, 0x96, 0x01, 0, 5, 0]), enc(&end));
     let r = Record::Resistance(ResistanceRecord {
         op: 50,
         cycle: 50,
@@ -123,7 +125,7 @@ fn golden_small_records() {
     });
     assert_eq!(
         cobs(&[
-            1, 2, 50, 50, 0, 0x00, 0x00, 0x80, 0x40, 0x00, 0x00, 0x80, 0x41, 0x00, 0x00, 0x80, 0x3e
+            2, 2, 50, 50, 0, 0x00, 0x00, 0x80, 0x40, 0x00, 0x00, 0x80, 0x41, 0x00, 0x00, 0x80, 0x3e
         ]),
         enc(&r)
     );
@@ -144,7 +146,7 @@ fn golden_small_records() {
     });
     // i64 is zigzag: -1 -> 1, 1 -> 2
     assert_eq!(
-        cobs(&[1, 1, 1, 1, 1, 1, 3, 2, 1, 0, 0, 0, 1, 1, 1, 2]),
+        cobs(&[2, 1, 1, 1, 1, 1, 3, 2, 1, 0, 0, 0, 1, 1, 1, 2]),
         enc(&c)
     );
 }
@@ -152,13 +154,13 @@ fn golden_small_records() {
 #[test]
 fn version_mismatch_is_rejected() {
     let mut buf = [0u8; MAX_FRAME];
-    let f = postcard::to_slice_cobs(&(2u8, &golden_fault()), &mut buf)
+    let f = postcard::to_slice_cobs(&(1u8, &golden_fault()), &mut buf)
         .unwrap()
         .to_vec();
     assert_eq!(
         dec(&f),
         Err(FrameError::VersionMismatch {
-            found: 2,
+            found: 1,
             expected: FRAME_VERSION
         })
     );
@@ -179,9 +181,9 @@ fn bad_frames() {
     assert_eq!(dec(&[1, 0]), Err(FrameError::Empty)); // COBS of nothing
     assert_eq!(dec(&[5, 1, 2, 0]), Err(FrameError::Cobs)); // group past the end
     assert_eq!(dec(&[1, 0, 1]), Err(FrameError::Cobs)); // zero inside
-    assert_eq!(dec(&cobs(&[1, 9])), Err(FrameError::Malformed)); // no record variant 9
-    assert_eq!(dec(&cobs(&[1, 3, 7])), Err(FrameError::Malformed)); // cut short
-    let mut long = Vec::from(&cobs(&[1, 3, 7, 3, 5, 2])[..]);
+    assert_eq!(dec(&cobs(&[2, 9])), Err(FrameError::Malformed)); // no record variant 9
+    assert_eq!(dec(&cobs(&[2, 3, 7])), Err(FrameError::Malformed)); // cut short
+    let mut long = Vec::from(&cobs(&[2, 3, 7, 3, 5, 2])[..]);
     assert_eq!(
         dec(&long),
         Ok(Record::Fault(FaultRecord {
@@ -191,10 +193,10 @@ fn bad_frames() {
             fault: FaultKind::StillBouncing
         }))
     );
-    long = cobs(&[1, 3, 7, 3, 5, 2, 0xff]);
+    long = cobs(&[2, 3, 7, 3, 5, 2, 0xff]);
     assert_eq!(dec(&long), Err(FrameError::TrailingBytes));
     // an unknown supply code is malformed, an unknown status or fault code is Unknown
-    let mut op = cobs(&[1, 3, 7, 3, 5, 99]);
+    let mut op = cobs(&[2, 3, 7, 3, 5, 99]);
     assert_eq!(
         dec(&op).unwrap(),
         Record::Fault(FaultRecord {
@@ -205,7 +207,7 @@ fn bad_frames() {
         })
     );
     let mut payload = Vec::new();
-    payload.push(1u8);
+    payload.push(FRAME_VERSION);
     let mut tmp = [0u8; MAX_FRAME];
     payload.extend_from_slice(postcard::to_slice(&golden_operation(), &mut tmp).unwrap());
     // payload[0] version, [1] variant, [2..4] op 1234, [4..6] cycle 617, [6] kind, [7] supply
@@ -213,7 +215,7 @@ fn bad_frames() {
     op = cobs(&payload);
     assert_eq!(dec(&op), Err(FrameError::Malformed));
     payload[7] = 1;
-    payload[8 + 5 + 4] = 42; // status after time (5 bytes) and force (4 bytes)
+    payload[8 + 5 + 2 + 4] = 42; // status after time (5 bytes), sample period (2) and force (4)
     match dec(&cobs(&payload)) {
         Ok(Record::Operation(o)) => assert_eq!(o.status, OpStatus::Unknown(42)),
         other => panic!("{other:?}"),
@@ -245,6 +247,7 @@ fn largest_records_fit_max_frame() {
             kind: OpKind::Unknown(255),
             supply: SupplyKind::Ac,
             time: Instant::MAX,
+            sample_period: Duration::MAX,
             force_n: f32::MAX,
             status: OpStatus::Unknown(255),
             bounces: u16::MAX,
@@ -269,7 +272,7 @@ fn largest_records_fit_max_frame() {
     ];
     for r in &records {
         let f = enc(r);
-        assert!(f.len() <= 137, "{} bytes", f.len());
+        assert!(f.len() <= 147, "{} bytes", f.len());
         assert_eq!(dec(&f).as_ref(), Ok(r));
     }
 }
@@ -282,12 +285,15 @@ fn from_analysis_keeps_three_pairs() {
     }
     a.bounces = 5;
     let r = OperationRecord::from_analysis(
-        1,
-        1,
-        OpKind::Mechanical,
-        SupplyKind::Signal,
-        Instant::ZERO,
-        2.7,
+        OpHeader {
+            op: 1,
+            cycle: 1,
+            kind: OpKind::Mechanical,
+            supply: SupplyKind::Signal,
+            time: Instant::ZERO,
+            sample_period: Duration::from_micros(2),
+            force_n: 2.7,
+        },
         &a,
     );
     assert_eq!(r.intervals.map(|d| d.as_micros()), [1, 2, 3, 4, 5, 6]);
@@ -398,6 +404,7 @@ fn arb_record() -> impl Strategy<Value = Record> {
                     kind,
                     supply,
                     time,
+                    sample_period: t,
                     force_n,
                     status,
                     bounces,

@@ -1,0 +1,311 @@
+//! Random campaigns over the whole documented settings space (docs/campaigns.md), both experiments,
+//! both contacts, no injected fault: every campaign completes, the records are `ok`, and the
+//! firmware's times and arc energies agree with the rig's truth.
+//!
+//! `cargo test --test settings_space` runs a few dozen campaigns; the ignored
+//! `settings_space_long` runs thousands (`cargo test --release --test settings_space -- --ignored
+//! --nocapture`) and prints the figures quoted in docs/campaigns.md.
+
+use contact_station::campaign::Campaign;
+use contact_station::run::spec_of;
+use hal_sim::runner::{FinishStatus, SimEvent, Simulation};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use station_core::record::{OpKind, OpStatus};
+use std::fmt::Write as _;
+
+/// A value drawn log-uniformly between `lo` and `hi`.
+fn log_uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
+    (lo.ln() + rng.random::<f64>() * (hi.ln() - lo.ln())).exp()
+}
+
+/// One random campaign file inside the documented ranges.
+fn random_campaign(rng: &mut ChaCha8Rng, index: usize) -> String {
+    let exp1 = rng.random_bool(0.5);
+    let contacts = if rng.random_bool(0.5) {
+        "rivet"
+    } else {
+        "pivot"
+    };
+    let mut t = String::new();
+    let _ = writeln!(t, "name = \"space-{index}\"");
+    let _ = writeln!(t, "experiment = \"{}\"", if exp1 { "exp1" } else { "exp2" });
+    let _ = writeln!(t, "seed = {}", rng.random_range(0..1_000_000u64));
+    let _ = writeln!(t, "contacts = \"{contacts}\"");
+    let _ = writeln!(t, "[rig]");
+    let _ = writeln!(t, "stop_mm = {:.3}", rng.random_range(0.1..=5.0));
+    let _ = writeln!(t, "force_n = {:.3}", rng.random_range(0.5..=5.0));
+    let _ = writeln!(t, "[supply]");
+    let current = log_uniform(rng, 0.1, 40.0);
+    if exp1 {
+        let _ = writeln!(t, "kind = \"dc\"");
+        let _ = writeln!(t, "voltage_v = {:.3}", log_uniform(rng, 1.0, 250.0));
+    } else {
+        let _ = writeln!(t, "kind = \"ac\"");
+        let _ = writeln!(t, "voltage_v = {:.3}", rng.random_range(50.0..=250.0));
+        let _ = writeln!(t, "frequency_hz = {:.3}", rng.random_range(40.0..=70.0));
+    }
+    let _ = writeln!(t, "current_a = {current:.4}");
+    let _ = writeln!(t, "[sequence]");
+    // Mostly on-times that can work, some that the firmware must refuse (shorter than the make).
+    let load_on = if rng.random_bool(0.15) {
+        rng.random_range(1.0..=30.0)
+    } else {
+        log_uniform(rng, 30.0, 2000.0)
+    };
+    let _ = writeln!(t, "load_on_ms = {load_on:.3}");
+    let cooldown = match rng.random_range(0..4) {
+        0 => 0.0,
+        1 => rng.random_range(0.0..=2.0),
+        _ => log_uniform(rng, 0.01, 3600.0),
+    };
+    let _ = writeln!(t, "cooldown_s = {cooldown:.3}");
+    if exp1 {
+        let mech = rng.random_range(0..=6u32);
+        let elec = if mech == 0 {
+            rng.random_range(1..=6u32)
+        } else {
+            rng.random_range(0..=6u32)
+        };
+        let _ = writeln!(t, "cycles = {}", rng.random_range(1..=3u32));
+        let _ = writeln!(t, "mechanical_per_cycle = {mech}");
+        let _ = writeln!(t, "electrical_per_cycle = {elec}");
+        let _ = writeln!(t, "additional_ops = {}", rng.random_range(0..=2u32));
+    } else {
+        let cycles = rng.random_range(10..=120u32);
+        let _ = writeln!(t, "cycles = {cycles}");
+        let _ = writeln!(t, "record_every = {}", rng.random_range(1..=cycles.min(8)));
+        let _ = writeln!(t, "resistance_every = {}", rng.random_range(1..=cycles));
+    }
+    t
+}
+
+/// The `load_on_ms` of a campaign text.
+fn c_load_on(text: &str) -> f64 {
+    text.lines()
+        .find_map(|l| l.strip_prefix("load_on_ms = "))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(f64::NAN)
+}
+
+/// What one batch of campaigns gave.
+#[derive(Default, Debug)]
+struct Tally {
+    campaigns: usize,
+    refused: usize,
+    stopped: Vec<String>,
+    recorded: usize,
+    ok: usize,
+    not_ok: Vec<String>,
+    unconfirmed: Vec<String>,
+    timed: usize,
+    within_2: usize,
+    beyond_5: Vec<String>,
+    energy: usize,
+    energy_ok: usize,
+    energy_bad: Vec<String>,
+}
+
+/// Tolerance of a time: `k` sample periods.
+fn within(measured_ms: f64, true_ms: f64, period_ms: f64, k: f64) -> bool {
+    (measured_ms - true_ms).abs() <= k * period_ms + 1e-9
+}
+
+fn run_one(text: &str, tally: &mut Tally) {
+    let c = match Campaign::parse(text, "random.toml") {
+        Ok(c) => c,
+        Err(e) => {
+            // Settings the firmware cannot plan for are refused before a run (station check).
+            assert!(
+                e.message.contains("load on-time") && c_load_on(text) < 30.0,
+                "random campaign refused for another reason: {e}\n{text}"
+            );
+            tally.refused += 1;
+            return;
+        }
+    };
+    let spec = spec_of(&c);
+    let mut sim = Simulation::new(spec).unwrap_or_else(|e| panic!("setup: {e}\n{text}"));
+    tally.campaigns += 1;
+    let label = c.name.clone();
+    while let Some(ev) = sim.next_event() {
+        match ev {
+            SimEvent::Operation { record, truth, .. } => {
+                tally.recorded += 1;
+                let period_ms = record.sample_period.as_millis_f64();
+                let Some(truth) = truth else {
+                    tally
+                        .unconfirmed
+                        .push(format!("{label} op {}: no truth", record.op));
+                    continue;
+                };
+                if record.status != OpStatus::Ok {
+                    if std::env::var_os("SPACE_DUMP").is_some() && tally.not_ok.len() < 2 {
+                        eprintln!("--- {text}\nmeasured {:?}\ntruth {:?}", record, truth);
+                    }
+                    tally.not_ok.push(format!(
+                        "{label} op {} {:?}: {:?} (true T {:.3} ms, {} bounces, duration {:.3} ms)",
+                        record.op,
+                        record.kind,
+                        record.status,
+                        truth.true_total_bounce_ms,
+                        truth.bounces,
+                        truth.duration_ms
+                    ));
+                    continue;
+                }
+                tally.ok += 1;
+                tally.timed += 1;
+                let b1 = record.intervals.get(1).map_or(0.0, |d| d.as_millis_f64());
+                let t = record.total_bounce.as_millis_f64();
+                let ts = record.subsequent_bounce.as_millis_f64();
+                let pairs = [
+                    (b1, truth.true_first_bounce_ms),
+                    (t, truth.true_total_bounce_ms),
+                    (ts, truth.true_subsequent_bounce_ms),
+                ];
+                if pairs.iter().all(|(m, w)| within(*m, *w, period_ms, 2.0)) {
+                    tally.within_2 += 1;
+                }
+                if !pairs.iter().all(|(m, w)| within(*m, *w, period_ms, 5.0)) {
+                    if std::env::var_os("SPACE_DUMP").is_some() && tally.beyond_5.len() < 3 {
+                        eprintln!("--- {text}\nmeasured {:?}\ntruth {:?}", record, truth);
+                    }
+                    tally.beyond_5.push(format!(
+                        "{label} op {} {:?}: B1 {b1:.4}/{:.4} T {t:.4}/{:.4} T' {ts:.4}/{:.4} ms (period {period_ms} ms, {} vs {} bounces)",
+                        record.op,
+                        record.kind,
+                        truth.true_first_bounce_ms,
+                        truth.true_total_bounce_ms,
+                        truth.true_subsequent_bounce_ms,
+                        record.bounces,
+                        truth.bounces
+                    ));
+                }
+                if record.kind == OpKind::Electrical {
+                    tally.energy += 1;
+                    let ac = c.supply.kind == contact_station::campaign::SupplyKind::Ac;
+                    let rel = if ac { 0.10 } else { 0.05 };
+                    let (m, w) = (record.arc_energy_j as f64, truth.true_arc_energy_j);
+                    // the recorder resolves an arc's ends to a sample each: two samples of a
+                    // 15 V arc at the peak current are the floor below which no relative bound holds
+                    let peak = c.supply.current_a * if ac { 2f64.sqrt() } else { 1.0 };
+                    let floor = 2.0 * period_ms * 1e-3 * 15.0 * peak;
+                    if (m - w).abs() <= rel * w.abs() + floor {
+                        tally.energy_ok += 1;
+                    } else {
+                        tally.energy_bad.push(format!(
+                            "{label} op {}: arc energy {m:.5} J vs true {w:.5} J",
+                            record.op
+                        ));
+                    }
+                }
+            }
+            SimEvent::Finished(FinishStatus::Stopped(f)) => {
+                tally
+                    .stopped
+                    .push(format!("{label}: stopped by {f:?}\n{text}"));
+            }
+            _ => {}
+        }
+    }
+}
+
+fn report(t: &Tally) -> String {
+    let pct = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
+    format!(
+        "{} campaigns ({} refused by check), {} stopped; {} recorded, {} ok ({:.2} %); of ok: {:.2} % within 2 periods, {} beyond 5; \
+         arc energy {:.2} % within tolerance ({} of {})",
+        t.campaigns,
+        t.refused,
+        t.stopped.len(),
+        t.recorded,
+        t.ok,
+        pct(t.ok, t.recorded),
+        pct(t.within_2, t.timed),
+        t.beyond_5.len(),
+        pct(t.energy_ok, t.energy),
+        t.energy_ok,
+        t.energy
+    )
+}
+
+fn sweep(seed: u64, n: usize) -> Tally {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut tally = Tally::default();
+    for i in 0..n {
+        let text = random_campaign(&mut rng, i);
+        run_one(&text, &mut tally);
+    }
+    tally
+}
+
+fn assert_trustworthy(t: &Tally) {
+    let show = |v: &[String]| v.iter().take(8).cloned().collect::<Vec<_>>().join("\n");
+    eprintln!("{}", report(t));
+    if std::env::var_os("SPACE_DUMP").is_some() {
+        for (what, v) in [
+            ("stopped", &t.stopped),
+            ("unconfirmed", &t.unconfirmed),
+            ("not ok", &t.not_ok),
+            ("beyond 5", &t.beyond_5),
+            ("energy", &t.energy_bad),
+        ] {
+            eprintln!("== {what}: {}", v.len());
+            for line in v.iter().take(40) {
+                eprintln!("{line}");
+            }
+        }
+    }
+    assert!(
+        t.refused * 5 <= t.campaigns,
+        "check refuses too much: {}",
+        report(t)
+    );
+    assert!(
+        t.stopped.is_empty(),
+        "campaigns stopped:\n{}",
+        show(&t.stopped)
+    );
+    assert!(
+        t.unconfirmed.is_empty(),
+        "unconfirmed statuses:\n{}",
+        show(&t.unconfirmed)
+    );
+    assert!(
+        t.ok as f64 >= 0.99 * t.recorded as f64,
+        "too few ok: {}\n{}",
+        report(t),
+        show(&t.not_ok)
+    );
+    assert!(
+        t.within_2 as f64 >= 0.99 * t.timed as f64,
+        "times off: {}",
+        report(t)
+    );
+    assert!(
+        t.beyond_5.is_empty(),
+        "times beyond 5 periods:\n{}",
+        show(&t.beyond_5)
+    );
+    assert!(
+        t.energy_bad.is_empty(),
+        "arc energy off:\n{}",
+        show(&t.energy_bad)
+    );
+}
+
+#[test]
+fn settings_space() {
+    assert_trustworthy(&sweep(8, 32));
+}
+
+#[test]
+#[ignore = "long: thousands of campaigns; run with --release -- --ignored --nocapture"]
+fn settings_space_long() {
+    let n = std::env::var("SPACE_CAMPAIGNS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2000);
+    assert_trustworthy(&sweep(86, n));
+}
