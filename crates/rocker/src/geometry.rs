@@ -165,7 +165,8 @@ mod tests {
     #[test]
     fn rates_match_finite_differences() {
         let sw = Switch::standard();
-        let (a, x, ad, xd) = (0.05, 1.0e-4, 30.0, 0.2);
+        let (a, ad, xd) = (0.05, 30.0, 0.2);
+        let x = extension_at(&sw, a, 0.1).unwrap();
         let p = pose(&sw, a, x).unwrap();
         let bd = beta_dot(a, &p, ad, xd).unwrap();
         let dt = 1e-8;

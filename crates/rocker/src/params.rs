@@ -192,6 +192,14 @@ impl Switch {
         }
         let x0 = crate::geometry::extension_at(self, 0.0, self.beta0_rad)
             .map_err(|_| ParamError::NoStartGeometry)?;
+        match crate::geometry::pose(self, 0.0, x0) {
+            Ok(p) if p.s > 1e-6 => {
+                if p.g - self.plunger_cg_m - self.mu_bore * self.tip_radius_m < 0.5e-3 {
+                    return Err(ParamError::PlungerCgOutside);
+                }
+            }
+            _ => return Err(ParamError::NoStartGeometry),
+        }
         let f0 = self.spring_force_n(x0);
         if f0 <= 0.0 {
             return Err(ParamError::SpringNotCompressed { force_n: f0 });
@@ -295,7 +303,7 @@ pub const RANGES: &[Range] = &[
     range(Param::FreeLength, 5.0e-3, 15.0e-3),
     range(Param::SpringLengthAtZero, 3.0e-3, 10.0e-3),
     range(Param::Bmax, 0.10, 0.35),
-    range(Param::Beta0, -0.05, 0.0),
+    range(Param::Beta0, -0.05, -0.002),
     range(Param::MuBlade, 0.0, 0.3),
     range(Param::MuBore, 0.0, 0.3),
     range(Param::BladeInertia, 5.0e-9, 100.0e-9),
@@ -341,6 +349,8 @@ pub enum ParamError {
     },
     /// The plunger tip cannot touch the blade at `alpha = 0`, `beta = beta_0`.
     NoStartGeometry,
+    /// The plunger's centre of gravity is not at least 0.5 mm below the rocker pivot (`G - p - mu2 r`).
+    PlungerCgOutside,
     /// The spring is not compressed at the start: nothing drives the blade.
     SpringNotCompressed {
         /// Spring force at the start, N.
@@ -370,6 +380,10 @@ impl fmt::Display for ParamError {
             ParamError::NoStartGeometry => {
                 write!(f, "the plunger tip cannot touch the blade at the start angle")
             }
+            ParamError::PlungerCgOutside => write!(
+                f,
+                "p is too long: the plunger's centre of gravity must lie at least 0.5 mm below the rocker pivot"
+            ),
             ParamError::SpringNotCompressed { force_n } => write!(
                 f,
                 "the spring is not compressed at the start (force {force_n:.3} N): shorten e or lengthen l"

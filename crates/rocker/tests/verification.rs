@@ -1,0 +1,274 @@
+//! Verification against the thesis' computed and measured figures (docs/rocker.md has the table).
+//! Run with `--nocapture` to see thesis vs model.
+use rocker::blade::Blade;
+use rocker::{run, statics, Actuator, Drive, NoTrace, Outcome, RunResult, Settings, SpringSeat, Start, Switch};
+
+fn hand(sw: &Switch, alpha_dot: f64) -> RunResult {
+    run(sw, &Drive::hand(alpha_dot), Start::Rest, &Settings::default(), &mut NoTrace).unwrap()
+}
+
+fn impact(sw: &Switch, alpha_dot: f64) -> (f64, f64, f64) {
+    let r = hand(sw, alpha_dot);
+    assert_eq!(r.outcome, Outcome::Impact, "{sw:?} at {alpha_dot}");
+    (
+        r.time_to_make_s().unwrap(),
+        r.beta_dot_impact_rad_s().unwrap(),
+        r.ke_impact_j().unwrap(),
+    )
+}
+
+/// Verification 1 (Table 4.2): VERT switch, free actuator at rest, blade released at beta = 0 with the
+/// film's 39 rad/s; alpha_0 = 0.08 rad (our choice, the text gives none: docs/rocker.md).
+pub const VERIFICATION1_ALPHA0: f64 = 0.08;
+
+#[test]
+fn table_4_2_verification_1() {
+    let sw = Switch::vert();
+    let start = Start::At {
+        alpha_rad: VERIFICATION1_ALPHA0,
+        beta_rad: 0.0,
+        beta_dot_rad_s: 39.0,
+    };
+    let r = run(&sw, &Drive::free(0.0), start, &Settings::default(), &mut NoTrace).unwrap();
+    assert_eq!(r.outcome, Outcome::Impact);
+    let t_ms = r.time_to_make_s().unwrap() * 1e3;
+    let bd = r.beta_dot_impact_rad_s().unwrap();
+    println!("Table 4.2: t at make {t_ms:.3} ms (thesis model 1.75, film 1.9), beta_dot_i {bd:.1} rad/s (167, film 140)");
+    assert!((t_ms / 1.75 - 1.0).abs() < 0.03, "{t_ms}");
+    assert!((bd / 167.0 - 1.0).abs() < 0.03, "{bd}");
+    // "within 0.15 ms of the film" (4.5.4)
+    assert!((t_ms - 1.9).abs() <= 0.15);
+    // the actuator moves back up the blade while the blade closes (4.5.4)
+    assert!(r.end.alpha_dot_rad_s < 0.0);
+    // fig 4.15: a larger IB slows the blade and lowers the impact speed
+    let mut heavy = sw;
+    heavy.blade_inertia_kg_m2 *= 1.2;
+    let r2 = run(&heavy, &Drive::free(0.0), start, &Settings::default(), &mut NoTrace).unwrap();
+    assert!(r2.end.t_s > r.end.t_s && r2.end.beta_dot_rad_s < bd);
+}
+
+const TABLE_4_3: [(&str, &str, char, f64); 9] = [
+    ("H", "H", 'v', 49.25),
+    ("L", "L", 'v', 86.88),
+    ("H", "L", 'v', 60.59),
+    ("L", "H", 'v', 62.81),
+    ("N", "N", 'c', 58.10),
+    ("H", "H", 'c', 58.41),
+    ("L", "L", 'c', 66.96),
+    ("H", "L", 'c', 49.72),
+    ("L", "H", 'c', 74.70),
+];
+
+fn table_4_3_switch(r: &str, h: &str, e: char) -> Switch {
+    let mut sw = Switch::standard();
+    sw.k_n_per_m = 1.3e3;
+    sw.tip_radius_m = match r {
+        "H" => 2.0e-3,
+        "N" => 1.82e-3,
+        _ => 0.5e-3,
+    };
+    sw.h_m = match h {
+        "H" => 15.0e-3,
+        "N" => 14.35e-3,
+        _ => 13.0e-3,
+    };
+    if e == 'c' {
+        sw.seat = SpringSeat::Fixed { e_m: 5.76e-3 };
+    }
+    sw
+}
+
+#[test]
+fn table_4_3_geometry_variants() {
+    let mut model = [0.0; 9];
+    for (i, &(r, h, e, thesis)) in TABLE_4_3.iter().enumerate() {
+        let (_, _, ke) = impact(&table_4_3_switch(r, h, e), 30.0);
+        model[i] = ke * 1e5;
+        println!(
+            "Table 4.3 r={r} h={h} e={e}: thesis {thesis:.2}, model {:.2} (1e-5 J), {:+.1} %",
+            model[i],
+            (model[i] / thesis - 1.0) * 100.0
+        );
+        assert!((model[i] / thesis - 1.0).abs() < 0.06, "row {i}");
+    }
+    // Rank order: every pair the thesis separates by more than 2 % is in the same order; the two pairs
+    // it separates by less (HHv/HLc 0.9 %, NNc/HHc 0.5 %, inside the thesis' own 25-us output-grid
+    // error of 0.5-2.5 %) must stay within 2 % of each other.
+    for i in 0..9 {
+        for j in 0..9 {
+            let (ti, tj) = (TABLE_4_3[i].3, TABLE_4_3[j].3);
+            if ti < tj * 0.98 {
+                assert!(model[i] < model[j], "rank of rows {i} and {j}");
+            } else if ti < tj {
+                assert!((model[i] / model[j] - 1.0).abs() < 0.02, "near-tie {i} {j}");
+            }
+        }
+    }
+    // the largest reduction is r and h both high (4.7.3.1)
+    let min = model.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(model[0] <= min * 1.02);
+}
+
+#[test]
+fn table_4_4_static_forces() {
+    // (alpha_s deg, K N/mm, F3, F2, F1)
+    let rows = [
+        (18.0, 3.0, 3.95, 1.5, 2.45),
+        (15.01, 3.0, 5.1, 1.53, 3.57),
+        (11.36, 3.0, 6.25, 1.25, 5.00),
+        (18.0, 1.3, 1.8, 0.36, 1.44),
+        (15.01, 1.3, 2.3, 0.46, 1.84),
+        (11.36, 1.3, 2.9, 0.58, 2.32),
+    ];
+    let mut last_f3 = 0.0;
+    for (i, &(a, k, f3, f2, f1)) in rows.iter().enumerate() {
+        let mut sw = Switch::standard();
+        sw.k_n_per_m = k * 1e3;
+        sw.static_angle_rad = f64::to_radians(a);
+        let f = statics::forces(&sw).unwrap();
+        println!(
+            "Table 4.4 {a} deg K={k}: F3 {:.2}/{f3} F2 {:.2}/{f2} F1 {:.2}/{f1}  share F2/F3 {:.3}/{:.3}",
+            f.f3_total_n,
+            f.f2_main_n,
+            f.f1_pivot_n,
+            f.f2_main_n / f.f3_total_n,
+            f2 / f3
+        );
+        // F3 within 16 % (the K = 3 column is 9-16 % low in the thesis: docs/rocker.md)
+        assert!((f.f3_total_n / f3 - 1.0).abs() < 0.16, "F3 row {i}");
+        if k == 3.0 {
+            // the K = 3 column's split (moments about the pivot) within 0.01 of the share
+            assert!((f.f2_main_n / f.f3_total_n - f2 / f3).abs() < 0.01, "share row {i}");
+        }
+        // F3 rises as alpha_s falls (fig 4.24), and so does the pivot share (fig 4.25)
+        if i % 3 != 0 {
+            assert!(f.f3_total_n > last_f3);
+        }
+        last_f3 = f.f3_total_n;
+    }
+    // SWITCH 2 (11.36 deg, K = 1.3): the row the design rests on, within 3 %
+    let mut sw2 = Switch::standard();
+    sw2.k_n_per_m = 1.3e3;
+    sw2.static_angle_rad = f64::to_radians(11.36);
+    let f = statics::forces(&sw2).unwrap();
+    assert!((f.f3_total_n / 2.9 - 1.0).abs() < 0.03);
+    assert!((f.f2_main_n / 0.58 - 1.0).abs() < 0.06);
+    assert!((f.f1_pivot_n / 2.32 - 1.0).abs() < 0.03);
+}
+
+#[test]
+fn table_4_5_scaled_blades() {
+    let rows = [
+        (1.0, 21.01, 0.82, 4.1),
+        (1.2, 17.50, 0.78, 2.37),
+        (1.4, 15.00, 0.586, 1.49),
+        (1.6, 13.13, 0.513, 1.00),
+        (1.8, 11.67, 0.455, 0.703),
+        (2.0, 10.50, 0.41, 0.51),
+    ];
+    let base = Blade::standard();
+    for (x2, len, mass, ib) in rows {
+        let b = base.scaled(x2);
+        println!(
+            "Table 4.5 X2={x2}: length {:.2}/{len} mm, mass {:.3}/{mass} g, IB {:.3}/{ib} e-8",
+            b.length_m * 1e3,
+            b.total_mass_kg() * 1e3,
+            b.inertia_kg_m2() * 1e8
+        );
+        assert!((b.length_m * 1e3 / len - 1.0).abs() < 0.005);
+        assert!((b.inertia_kg_m2() * 1e8 / ib - 1.0).abs() < 0.01);
+        if x2 != 1.2 {
+            // the X2 = 1.2 mass (0.78 g) is a thesis typo: 0.82 / 1.2 = 0.683
+            assert!((b.total_mass_kg() * 1e3 / mass - 1.0).abs() < 0.01);
+        }
+    }
+}
+
+#[test]
+fn fig_4_16_actuator_reversal_with_real_inertia() {
+    let sw = Switch::standard();
+    let r = run(&sw, &Drive::free(35.76), Start::Rest, &Settings::default(), &mut NoTrace).unwrap();
+    println!("fig 4.16: real I_R reverses at {:.3} ms (thesis 1.4 ms)", r.end.t_s * 1e3);
+    assert_eq!(r.outcome, Outcome::ActuatorReversed);
+    assert!((r.end.t_s * 1e3 - 1.4).abs() < 0.1);
+    // IR-6 (x10) is almost constant and impacts; IR-5 and IR-2 constant
+    for (factor, max_drop) in [(10.0, 0.35), (100.0, 0.05), (1e5, 1e-4)] {
+        let d = Drive {
+            alpha_dot_rad_s: 35.76,
+            actuator: Actuator::Hand {
+                inertia_factor: factor,
+            },
+        };
+        let r = run(&sw, &d, Start::Rest, &Settings::default(), &mut NoTrace).unwrap();
+        assert_eq!(r.outcome, Outcome::Impact, "factor {factor}");
+        let drop = 1.0 - r.end.alpha_dot_rad_s / 35.76;
+        assert!(drop.abs() < max_drop, "factor {factor}: {drop}");
+    }
+}
+
+#[test]
+fn parameter_effects_stated_in_chapter_4() {
+    let sw = Switch::standard();
+    let (t0, bd0, ke0) = impact(&sw, 35.76);
+    let with = |f: &dyn Fn(&mut Switch)| {
+        let mut s = sw;
+        f(&mut s);
+        impact(&s, 35.76)
+    };
+    // IB up: blade slower, beta_dot_i down, KE_i up (figs 4.15, 4.21)
+    let (t, bd, ke) = with(&|s| s.blade_inertia_kg_m2 *= 1.3);
+    assert!(t > t0 && bd < bd0 && ke > ke0);
+    // K up: shorter time, higher KE_i (4.5.3, fig 4.20)
+    let (t, _, ke) = with(&|s| s.k_n_per_m *= 1.5);
+    assert!(t < t0 && ke > ke0);
+    // mu_1 0.01 -> 0.1 -> 0.2: shorter time, faster impact (fig 4.19a/b)
+    let mut prev = (f64::INFINITY, 0.0);
+    for mu in [0.01, 0.1, 0.2] {
+        let (t, bd, _) = with(&|s| s.mu_blade = mu);
+        assert!(t < prev.0 && bd > prev.1, "mu {mu}");
+        prev = (t, bd);
+    }
+    // alpha_dot up: shorter BM, higher beta_dot_i and KE_i (figs 4.19d, 4.22, 4.23)
+    let (t, bd, ke) = impact(&sw, 50.0);
+    assert!(t < t0 && bd > bd0 && ke > ke0);
+    // smaller B_MAX: shorter time, lower beta_dot_i and KE_i (4.7.3.3)
+    let (t, bd, ke) = with(&|s| s.bmax_rad = 0.18);
+    assert!(t < t0 && bd < bd0 && ke < ke0);
+    // IR-2 -> IR-6: slightly shorter time (fig 4.19c)
+    let d6 = Drive {
+        alpha_dot_rad_s: 35.76,
+        actuator: Actuator::Hand { inertia_factor: 10.0 },
+    };
+    let r6 = run(&sw, &d6, Start::Rest, &Settings::default(), &mut NoTrace).unwrap();
+    println!("IR-6: {:.4} ms vs IR-2 {:.4} ms", r6.end.t_s * 1e3, t0 * 1e3);
+    // integral contact, IB 41 -> 28.85e-9: about 20 % less KE_i (4.7.3.4)
+    let (_, _, ke) = with(&|s| s.blade_inertia_kg_m2 = 28.85e-9);
+    let cut = 1.0 - ke / ke0;
+    println!("integral contact: KE_i {:.1} % lower (thesis about 20 %)", cut * 100.0);
+    assert!(cut > 0.12 && cut < 0.28);
+}
+
+#[test]
+fn the_three_switches_in_normal_operation() {
+    // SWITCH 1: K 3 N/mm at 65.5 rad/s; SWITCH 2: K 1.3 at 30.2; SWITCH 3: SWITCH 2 at 15.0 rad/s.
+    let mut s1 = Switch::standard();
+    s1.k_n_per_m = 3.0e3;
+    let mut s2 = Switch::standard();
+    s2.k_n_per_m = 1.3e3;
+    s2.static_angle_rad = f64::to_radians(11.36);
+    let (t1, _, ke1) = impact(&s1, 65.5);
+    let (t2, _, ke2) = impact(&s2, 30.2);
+    let (t3, _, ke3) = impact(&s2, 15.0);
+    println!(
+        "switches: BM {:.2} / {:.2} / {:.2} ms, KE_i {:.2} / {:.2} / {:.2} e-4 J",
+        t1 * 1e3,
+        t2 * 1e3,
+        t3 * 1e3,
+        ke1 * 1e4,
+        ke2 * 1e4,
+        ke3 * 1e4
+    );
+    // KE_i falls as the spring and the hand speed fall (app. 1 figs 6/7); BM grows
+    assert!(ke1 > ke2 && ke2 > ke3);
+    assert!(t1 < t2 && t2 < t3);
+}
