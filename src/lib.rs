@@ -6,11 +6,13 @@
 //! - [`rows`]: firmware records and rig truth to result-file rows.
 //! - [`output`]: the result files (CSV, JSON), written as the campaign runs.
 //! - [`plots`]: SVG plots of the results.
+//! - [`rocker`]: `station rocker`, the rocker-switch dynamics model (chapter 4) on switch files.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod campaign;
 pub mod output;
 pub mod plots;
+pub mod rocker;
 pub mod rows;
 pub mod run;

@@ -4,6 +4,7 @@
 //! summary.json), 1 results could not be written, 2 bad command line or campaign file.
 use clap::{Parser, Subcommand};
 use contact_station::campaign::{Campaign, DEFAULT_CAMPAIGN};
+use contact_station::rocker::RockerCommand;
 use contact_station::run::{print_summary, run, RunOptions};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -51,6 +52,11 @@ enum Command {
         /// The campaign file.
         campaign: PathBuf,
     },
+    /// The rocker-switch dynamics model (thesis chapter 4): run switch files, optimise a design.
+    Rocker {
+        #[command(subcommand)]
+        cmd: RockerCommand,
+    },
 }
 
 fn main() -> ExitCode {
@@ -63,6 +69,7 @@ fn main() -> ExitCode {
         quiet: false,
     });
     match command {
+        Command::Rocker { cmd } => ExitCode::from(contact_station::rocker::execute(cmd)),
         Command::Check { campaign } => match Campaign::load(&campaign) {
             Ok(c) => {
                 println!(

@@ -1,0 +1,576 @@
+//! Switch files: TOML descriptions of a rocker switch, its drive and solver settings, parsed and
+//! validated. Any numeric key may be a list; the lists span a cartesian sweep.
+//!
+//! ```
+//! use contact_station::rocker::file::SwitchFile;
+//! let f = SwitchFile::parse("[spring]\nk_n_per_mm = [1.3, 3.0]\n[drive]\nalpha_dot_rad_s = 30\n", "s.toml").unwrap();
+//! let cases = f.cases().unwrap();
+//! assert_eq!(cases.len(), 2);
+//! assert_eq!(cases[1].switch.k_n_per_m, 3000.0);
+//! let e = SwitchFile::parse("[spring]\nk_n_per_mm = 90\n", "bad.toml").unwrap_err();
+//! assert!(e.to_string().starts_with("bad.toml:2:14: spring.k_n_per_mm"));
+//! ```
+//!
+//! # Contract
+//! - Every key is checked: unknown sections and keys, wrong types, values outside the documented range
+//!   (docs/rocker.md) and invalid combinations are [`FileError`]s naming file:line:col, the key, the value
+//!   and the allowed range. Keys left out take the appendix-5 standard switch's values.
+//! - `[optimise]` keys are `[min, max]` bounds, not sweeps.
+
+use rocker::{Actuator, Drive, Param, ParamError, Settings, SpringSeat, Switch, TipArm};
+use std::collections::BTreeMap;
+use std::fmt;
+use std::ops::Range;
+use std::path::Path;
+use toml::Spanned;
+
+/// Where a numeric key goes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Target {
+    /// A switch parameter.
+    Switch(Param),
+    /// `e`, fixing the spring seat.
+    EFixed,
+    /// The seat stack length (`e = h - b - stack`).
+    Stack,
+    /// `drive.alpha_dot_rad_s`.
+    AlphaDot,
+    /// `drive.hand_inertia_factor`.
+    HandFactor,
+    /// `solver.rtol`.
+    Rtol,
+    /// `solver.t_max_ms`.
+    TMax,
+    /// `solver.output_dt_ms`.
+    OutputDt,
+}
+
+/// One numeric key of the file format.
+#[derive(Clone, Copy, Debug)]
+pub struct KeyDef {
+    /// `section.key`.
+    pub name: &'static str,
+    /// Multiply the file value by this to get SI.
+    pub to_si: f64,
+    /// Smallest accepted value, file units.
+    pub min: f64,
+    /// Largest accepted value, file units.
+    pub max: f64,
+    /// What it sets.
+    pub target: Target,
+}
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+const fn sw(name: &'static str, to_si: f64, p: Param) -> (&'static str, f64, Param) {
+    (name, to_si, p)
+}
+
+const SWITCH_KEYS: [(&str, f64, Param); 17] = [
+    sw("geometry.h_mm", 1e-3, Param::H),
+    sw("geometry.blade_thickness_mm", 1e-3, Param::BladeThickness),
+    sw("geometry.tip_radius_mm", 1e-3, Param::TipRadius),
+    sw("geometry.contact_arm_mm", 1e-3, Param::ContactArm),
+    sw("geometry.bmax_rad", 1.0, Param::Bmax),
+    sw("geometry.beta0_rad", 1.0, Param::Beta0),
+    sw("geometry.static_angle_deg", DEG, Param::StaticAngle),
+    sw("spring.k_n_per_mm", 1e3, Param::K),
+    sw("spring.free_length_mm", 1e-3, Param::FreeLength),
+    sw("friction.mu_blade", 1.0, Param::MuBlade),
+    sw("friction.mu_bore", 1.0, Param::MuBore),
+    sw("inertia.blade_kg_m2", 1.0, Param::BladeInertia),
+    sw("inertia.actuator_kg_m2", 1.0, Param::ActuatorInertia),
+    sw("inertia.rocker_kg_m2", 1.0, Param::RockerInertia),
+    sw("inertia.plunger_mass_g", 1e-3, Param::PlungerMass),
+    sw("inertia.plunger_cg_mm", 1e-3, Param::PlungerCg),
+    sw("spring.e_mm", 1e-3, Param::SpringLengthAtZero),
+];
+
+/// All numeric keys with their ranges in file units.
+pub fn key_defs() -> Vec<KeyDef> {
+    let mut out: Vec<KeyDef> = SWITCH_KEYS
+        .iter()
+        .map(|&(name, to_si, p)| {
+            let r = rocker::params::range_of(p);
+            KeyDef {
+                name,
+                to_si,
+                min: r.min / to_si,
+                max: r.max / to_si,
+                target: if p == Param::SpringLengthAtZero {
+                    Target::EFixed
+                } else {
+                    Target::Switch(p)
+                },
+            }
+        })
+        .collect();
+    let extra = [
+        ("spring.stack_mm", 1e-3, 2.0, 14.0, Target::Stack),
+        ("drive.alpha_dot_rad_s", 1.0, 0.0, 500.0, Target::AlphaDot),
+        ("drive.hand_inertia_factor", 1.0, 1.0, 1e7, Target::HandFactor),
+        ("solver.rtol", 1.0, 1e-12, 1e-4, Target::Rtol),
+        ("solver.t_max_ms", 1e-3, 0.1, 100.0, Target::TMax),
+        ("solver.output_dt_ms", 1e-3, 0.0, 1.0, Target::OutputDt),
+    ];
+    for (name, to_si, min, max, target) in extra {
+        out.push(KeyDef {
+            name,
+            to_si,
+            min,
+            max,
+            target,
+        });
+    }
+    out
+}
+
+/// The keys `[optimise]` accepts (bounds `[min, max]` in file units of the same-named key).
+pub const OPTIMISE_KEYS: [&str; 6] = [
+    "spring.k_n_per_mm",
+    "geometry.h_mm",
+    "geometry.tip_radius_mm",
+    "geometry.static_angle_deg",
+    "inertia.blade_kg_m2",
+    "spring.free_length_mm",
+];
+
+/// A switch-file error.
+#[derive(Debug)]
+pub struct FileError {
+    /// The file as named by the caller.
+    pub file: String,
+    /// 1-based line and column, when known.
+    pub position: Option<(usize, usize)>,
+    /// `section.key` (or the section, or empty for syntax errors).
+    pub key: String,
+    /// What is wrong.
+    pub kind: FileErrorKind,
+}
+
+/// What is wrong in a switch file.
+#[derive(Debug)]
+pub enum FileErrorKind {
+    /// The file could not be read.
+    Read(std::io::Error),
+    /// Not valid TOML.
+    Syntax(toml::de::Error),
+    /// A section or key the format does not have.
+    UnknownKey,
+    /// A value of the wrong type.
+    WrongType {
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// A number outside its range.
+    OutOfRange {
+        /// The value.
+        value: f64,
+        /// Smallest accepted.
+        min: f64,
+        /// Largest accepted.
+        max: f64,
+    },
+    /// A string that is not one of the choices.
+    BadChoice {
+        /// The value.
+        value: String,
+        /// The choices.
+        allowed: &'static str,
+    },
+    /// The values are each in range but together not a valid switch (first failing sweep point).
+    Invalid(ParamError),
+    /// An `[optimise]` bound that is not `[min, max]` with min < max inside the key's range.
+    BadBounds,
+    /// The sweep has more than [`MAX_RUNS`] points.
+    TooManyRuns(usize),
+}
+
+/// Largest sweep accepted.
+pub const MAX_RUNS: usize = 100_000;
+
+impl fmt::Display for FileError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file)?;
+        if let Some((l, c)) = self.position {
+            write!(f, ":{l}:{c}")?;
+        }
+        write!(f, ": ")?;
+        if !self.key.is_empty() {
+            write!(f, "{} ", self.key)?;
+        }
+        match &self.kind {
+            FileErrorKind::Read(e) => write!(f, "cannot be read: {e}"),
+            FileErrorKind::Syntax(e) => write!(f, "is not valid TOML: {}", e.message()),
+            FileErrorKind::UnknownKey => write!(f, "is not a known key (see docs/rocker.md)"),
+            FileErrorKind::WrongType { expected } => write!(f, "must be {expected}"),
+            FileErrorKind::OutOfRange { value, min, max } => {
+                write!(f, "= {value} is outside the allowed range [{min}, {max}]")
+            }
+            FileErrorKind::BadChoice { value, allowed } => {
+                write!(f, "= \"{value}\" is not one of {allowed}")
+            }
+            FileErrorKind::Invalid(p) => write!(f, "gives an invalid switch: {p}"),
+            FileErrorKind::BadBounds => write!(
+                f,
+                "must be [min, max] with min < max, both inside the key's allowed range"
+            ),
+            FileErrorKind::TooManyRuns(n) => {
+                write!(f, "the sweep has {n} runs; at most {MAX_RUNS} are allowed")
+            }
+        }
+    }
+}
+
+impl std::error::Error for FileError {}
+
+/// One point of a sweep: everything a run needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Case {
+    /// The switch.
+    pub switch: Switch,
+    /// The drive.
+    pub drive: Drive,
+    /// Solver settings.
+    pub settings: Settings,
+}
+
+/// One swept key and its values (file units).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axis {
+    /// `section.key`.
+    pub key: &'static str,
+    /// Values in file units.
+    pub values: Vec<f64>,
+    span: Range<usize>,
+}
+
+/// A parsed switch file.
+#[derive(Clone, Debug)]
+pub struct SwitchFile {
+    /// `name` (default: the file stem).
+    pub name: String,
+    /// The case with every list replaced by its first value.
+    pub base: Case,
+    /// The swept keys, in file order of sections then keys.
+    pub axes: Vec<Axis>,
+    /// `[optimise]` bounds, file units.
+    pub bounds: Vec<(&'static str, f64, f64)>,
+    file: String,
+    text: String,
+    spans: BTreeMap<&'static str, Range<usize>>,
+}
+
+type RawSection = BTreeMap<String, Spanned<toml::Value>>;
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFile {
+    name: Option<Spanned<String>>,
+    geometry: Option<RawSection>,
+    spring: Option<RawSection>,
+    friction: Option<RawSection>,
+    inertia: Option<RawSection>,
+    drive: Option<RawSection>,
+    model: Option<RawSection>,
+    solver: Option<RawSection>,
+    optimise: Option<RawSection>,
+}
+
+fn position(text: &str, at: usize) -> (usize, usize) {
+    let upto = &text[..at.min(text.len())];
+    let line = upto.matches('\n').count() + 1;
+    let col = upto.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+fn number(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Float(f) => Some(*f),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+impl SwitchFile {
+    /// Reads and parses a file.
+    pub fn load(path: &Path) -> Result<Self, FileError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| FileError {
+            file: name.clone(),
+            position: None,
+            key: String::new(),
+            kind: FileErrorKind::Read(e),
+        })?;
+        let mut f = Self::parse(&text, &name)?;
+        if f.name.is_empty() {
+            f.name = path
+                .file_stem()
+                .map_or("switch".into(), |s| s.to_string_lossy().into_owned());
+        }
+        Ok(f)
+    }
+
+    fn err(&self, span: Option<&Range<usize>>, key: &str, kind: FileErrorKind) -> FileError {
+        FileError {
+            file: self.file.clone(),
+            position: span.map(|s| position(&self.text, s.start)),
+            key: key.to_string(),
+            kind,
+        }
+    }
+
+    /// Parses file text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Self, FileError> {
+        let raw: RawFile = toml::from_str(text).map_err(|e| FileError {
+            file: file.to_string(),
+            position: e.span().map(|s| position(text, s.start)),
+            key: String::new(),
+            kind: FileErrorKind::Syntax(e),
+        })?;
+        let mut out = SwitchFile {
+            name: raw.name.as_ref().map_or(String::new(), |n| n.get_ref().clone()),
+            base: Case {
+                switch: Switch::standard(),
+                drive: Drive::hand(35.76),
+                settings: Settings {
+                    output_dt_s: 10e-6,
+                    ..Settings::default()
+                },
+            },
+            axes: Vec::new(),
+            bounds: Vec::new(),
+            file: file.to_string(),
+            text: text.to_string(),
+            spans: BTreeMap::new(),
+        };
+        let defs = key_defs();
+        let sections = [
+            ("geometry", &raw.geometry),
+            ("spring", &raw.spring),
+            ("friction", &raw.friction),
+            ("inertia", &raw.inertia),
+            ("drive", &raw.drive),
+            ("model", &raw.model),
+            ("solver", &raw.solver),
+        ];
+        for (sec, table) in sections {
+            for (k, v) in table.iter().flatten() {
+                out.key(&defs, sec, k, v)?;
+            }
+        }
+        for (k, v) in raw.optimise.iter().flatten() {
+            out.bound(&defs, k, v)?;
+        }
+        let n: usize = out.axes.iter().map(|a| a.values.len()).product();
+        if n > MAX_RUNS {
+            let span = out.axes.first().map(|a| a.span.clone());
+            return Err(out.err(span.as_ref(), "", FileErrorKind::TooManyRuns(n)));
+        }
+        out.cases()?;
+        Ok(out)
+    }
+
+    fn key(
+        &mut self,
+        defs: &[KeyDef],
+        sec: &str,
+        k: &str,
+        v: &Spanned<toml::Value>,
+    ) -> Result<(), FileError> {
+        let full = format!("{sec}.{k}");
+        let span = v.span();
+        if self.choice(&full, v)? {
+            return Ok(());
+        }
+        let Some(def) = defs.iter().find(|d| d.name == full) else {
+            return Err(self.err(Some(&span), &full, FileErrorKind::UnknownKey));
+        };
+        let values: Vec<f64> = match v.get_ref() {
+            toml::Value::Array(a) if !a.is_empty() => {
+                let nums: Option<Vec<f64>> = a.iter().map(number).collect();
+                nums.ok_or_else(|| {
+                    self.err(Some(&span), &full, FileErrorKind::WrongType {
+                        expected: "a number or a non-empty list of numbers",
+                    })
+                })?
+            }
+            other => vec![number(other).ok_or_else(|| {
+                self.err(Some(&span), &full, FileErrorKind::WrongType {
+                    expected: "a number or a non-empty list of numbers",
+                })
+            })?],
+        };
+        for &x in &values {
+            if !(x.is_finite() && x >= def.min && x <= def.max) {
+                return Err(self.err(Some(&span), &full, FileErrorKind::OutOfRange {
+                    value: x,
+                    min: def.min,
+                    max: def.max,
+                }));
+            }
+        }
+        apply(&mut self.base, def, values[0]);
+        self.spans.insert(def.name, span.clone());
+        if values.len() > 1 {
+            self.axes.push(Axis {
+                key: def.name,
+                values,
+                span,
+            });
+        }
+        Ok(())
+    }
+
+    /// String-valued keys; `Ok(false)` when `full` is not one of them.
+    fn choice(&mut self, full: &str, v: &Spanned<toml::Value>) -> Result<bool, FileError> {
+        let allowed = match full {
+            "drive.actuator" => "\"hand\", \"free\", \"prescribed\"",
+            "model.tip_arm" => "\"listing\", \"eq45\"",
+            _ => return Ok(false),
+        };
+        let key: &'static str = if full == "drive.actuator" {
+            "drive.actuator"
+        } else {
+            "model.tip_arm"
+        };
+        let span = v.span();
+        let Some(s) = v.get_ref().as_str() else {
+            return Err(self.err(Some(&span), full, FileErrorKind::WrongType {
+                expected: "a string",
+            }));
+        };
+        let bad = || FileErrorKind::BadChoice {
+            value: s.to_string(),
+            allowed,
+        };
+        match (key, s) {
+            ("drive.actuator", "hand") => {
+                let f = match self.base.drive.actuator {
+                    Actuator::Hand { inertia_factor } => inertia_factor,
+                    _ => 1e5,
+                };
+                self.base.drive.actuator = Actuator::Hand { inertia_factor: f };
+            }
+            ("drive.actuator", "free") => self.base.drive.actuator = Actuator::Free,
+            ("drive.actuator", "prescribed") => self.base.drive.actuator = Actuator::Prescribed,
+            ("model.tip_arm", "listing") => self.base.switch.tip_arm = TipArm::Listing,
+            ("model.tip_arm", "eq45") => self.base.switch.tip_arm = TipArm::Eq45,
+            _ => return Err(self.err(Some(&span), full, bad())),
+        }
+        self.spans.insert(key, span);
+        Ok(true)
+    }
+
+    fn bound(&mut self, defs: &[KeyDef], k: &str, v: &Spanned<toml::Value>) -> Result<(), FileError> {
+        let full = format!("optimise.{k}");
+        let span = v.span();
+        let Some(name) = OPTIMISE_KEYS.iter().find(|n| n.replace('.', "_") == k || **n == k) else {
+            return Err(self.err(Some(&span), &full, FileErrorKind::UnknownKey));
+        };
+        let def = defs.iter().find(|d| d.name == *name);
+        let pair: Option<(f64, f64)> = match v.get_ref() {
+            toml::Value::Array(a) if a.len() == 2 => number(&a[0]).zip(number(&a[1])),
+            _ => None,
+        };
+        match (pair, def) {
+            (Some((lo, hi)), Some(d)) if lo < hi && lo >= d.min && hi <= d.max => {
+                self.bounds.push((name, lo, hi));
+                Ok(())
+            }
+            _ => Err(self.err(Some(&span), &full, FileErrorKind::BadBounds)),
+        }
+    }
+
+    /// Every sweep point (the cartesian product of the lists, last axis fastest), validated.
+    pub fn cases(&self) -> Result<Vec<Case>, FileError> {
+        let defs = key_defs();
+        let n: usize = self.axes.iter().map(|a| a.values.len()).product();
+        let mut out = Vec::with_capacity(n);
+        for i in 0..n {
+            let mut c = self.base;
+            for (ax, idx) in self.axes.iter().zip(self.indices(i)) {
+                if let Some(d) = defs.iter().find(|d| d.name == ax.key) {
+                    apply(&mut c, d, ax.values[idx]);
+                }
+            }
+            if let Err(e) = c.switch.validate() {
+                let key = blame(&e, &self.spans);
+                let span = key.and_then(|k| self.spans.get(k));
+                return Err(self.err(span, key.unwrap_or(""), FileErrorKind::Invalid(e)));
+            }
+            out.push(c);
+        }
+        Ok(out)
+    }
+
+    /// Index into each axis for sweep point `i`.
+    pub fn indices(&self, mut i: usize) -> Vec<usize> {
+        let mut idx = vec![0; self.axes.len()];
+        for (slot, ax) in idx.iter_mut().zip(&self.axes).rev() {
+            *slot = i % ax.values.len();
+            i /= ax.values.len();
+        }
+        idx
+    }
+
+    /// The file name as given.
+    pub fn file(&self) -> &str {
+        &self.file
+    }
+}
+
+/// Sets one numeric key on a case.
+pub fn apply(c: &mut Case, d: &KeyDef, v: f64) {
+    let si = v * d.to_si;
+    let s = &mut c.switch;
+    match d.target {
+        Target::Switch(p) => match p {
+            Param::H => s.h_m = si,
+            Param::BladeThickness => s.blade_thickness_m = si,
+            Param::TipRadius => s.tip_radius_m = si,
+            Param::K => s.k_n_per_m = si,
+            Param::FreeLength => s.free_length_m = si,
+            Param::SpringLengthAtZero => s.seat = SpringSeat::Fixed { e_m: si },
+            Param::Bmax => s.bmax_rad = si,
+            Param::Beta0 => s.beta0_rad = si,
+            Param::MuBlade => s.mu_blade = si,
+            Param::MuBore => s.mu_bore = si,
+            Param::BladeInertia => s.blade_inertia_kg_m2 = si,
+            Param::ActuatorInertia => s.actuator_inertia_kg_m2 = si,
+            Param::RockerInertia => s.rocker_inertia_kg_m2 = si,
+            Param::PlungerMass => s.plunger_mass_kg = si,
+            Param::PlungerCg => s.plunger_cg_m = si,
+            Param::ContactArm => s.contact_arm_m = si,
+            Param::StaticAngle => s.static_angle_rad = si,
+        },
+        Target::EFixed => s.seat = SpringSeat::Fixed { e_m: si },
+        Target::Stack => s.seat = SpringSeat::FollowsH { stack_m: si },
+        Target::AlphaDot => c.drive.alpha_dot_rad_s = si,
+        Target::HandFactor => {
+            if let Actuator::Hand { inertia_factor } = &mut c.drive.actuator {
+                *inertia_factor = si;
+            }
+        }
+        Target::Rtol => c.settings.rtol = si,
+        Target::TMax => c.settings.t_max_s = si,
+        Target::OutputDt => c.settings.output_dt_s = si,
+    }
+}
+
+/// The file key most likely responsible for a combination error.
+fn blame(e: &ParamError, spans: &BTreeMap<&'static str, Range<usize>>) -> Option<&'static str> {
+    let candidates: &[&'static str] = match e {
+        ParamError::OutOfRange { param, .. } => match param {
+            Param::SpringLengthAtZero => &["spring.e_mm", "spring.stack_mm", "geometry.h_mm"],
+            _ => &[],
+        },
+        ParamError::RockerTooLow { .. } => &["geometry.h_mm", "geometry.tip_radius_mm"],
+        ParamError::NoStartGeometry => &["geometry.beta0_rad", "geometry.h_mm", "geometry.tip_radius_mm"],
+        ParamError::PlungerCgOutside => &["inertia.plunger_cg_mm", "geometry.h_mm"],
+        ParamError::SpringNotCompressed { .. } => {
+            &["spring.free_length_mm", "spring.e_mm", "spring.stack_mm", "geometry.h_mm"]
+        }
+    };
+    candidates.iter().copied().find(|k| spans.contains_key(k)).or_else(|| spans.keys().next().copied())
+}

@@ -1,0 +1,187 @@
+//! `station rocker`: the rocker-switch dynamics model of thesis chapter 4 (crate `rocker`) on switch
+//! files: single runs, sweeps, the thesis' figures and design optimisation.
+//!
+//! ```no_run
+//! use contact_station::rocker::{execute, RockerCommand};
+//! let code = execute(RockerCommand::Run { file: "switches/standard.toml".into(), out: None, quiet: true });
+//! assert_eq!(code, 0);
+//! ```
+//!
+//! - [`file`]: switch files (TOML), validated with file:line:col errors; lists make sweeps.
+//! - [`output`]: runs.csv, trajectory.csv, summary.json, optimised.toml, optimise.json.
+//! - [`plots`]: the figure families (figs 4.16, 4.20-4.23, app. 1 fig 5).
+//! - [`optimise`]: lowest KE_i under the standard switch's static contact forces.
+//!
+//! # Contract
+//! - [`execute`] returns the process exit code: 0 done, 1 an output file could not be written (the message
+//!   names it), 2 a bad switch file (`error: file:line:col: key ...` on stderr) or no feasible design.
+
+pub mod file;
+pub mod optimise;
+pub mod output;
+pub mod plots;
+
+use file::SwitchFile;
+use output::{OutputError, Row};
+use rocker::{run, statics, Sample, Start};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The `station rocker` subcommands.
+#[derive(clap::Subcommand, Debug, Clone)]
+pub enum RockerCommand {
+    /// Run a switch file (a sweep when any key is a list) and write runs.csv, trajectory.csv,
+    /// summary.json and the SVG figures.
+    Run {
+        /// The switch file (TOML; see docs/rocker.md and switches/).
+        file: PathBuf,
+        /// Output directory [default: out/rocker-NAME].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Print nothing but errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Search spring, geometry and blade inertia for the lowest KE_i at the file's hand speed, keeping the
+    /// standard switch's static pivot and main-contact forces; writes optimised.toml and optimise.json.
+    Optimise {
+        /// The switch file; its `[optimise]` table sets the bounds.
+        file: PathBuf,
+        /// Output directory [default: out/rocker-NAME-optimised].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Print nothing but errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+}
+
+/// Most runs whose trajectories go into trajectory.csv.
+pub const MAX_TRAJECTORIES: usize = 200;
+
+/// Runs a subcommand; returns the exit code.
+pub fn execute(cmd: RockerCommand) -> u8 {
+    let (path, out, quiet, optimise) = match cmd {
+        RockerCommand::Run { file, out, quiet } => (file, out, quiet, false),
+        RockerCommand::Optimise { file, out, quiet } => (file, out, quiet, true),
+    };
+    let f = match SwitchFile::load(&path) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    };
+    let suffix = if optimise { "-optimised" } else { "" };
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("rocker-{}{suffix}", f.name)));
+    if let Err(source) = std::fs::create_dir_all(&out) {
+        eprintln!("error: {}", OutputError { path: out, source });
+        return 1;
+    }
+    let res = if optimise {
+        optimise_cmd(&f, &out, quiet)
+    } else {
+        run_cmd(&f, &out, quiet).map(|_| 0)
+    };
+    match res {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            1
+        }
+    }
+}
+
+/// Runs every case of a file; returns the rows and the trajectory CSV text.
+pub fn run_cases(f: &SwitchFile) -> Result<(Vec<Row>, String), file::FileError> {
+    let cases = f.cases()?;
+    let mut rows = Vec::with_capacity(cases.len());
+    let mut traj = String::from(output::TRAJECTORY_HEADER);
+    for (i, c) in cases.iter().enumerate() {
+        let mut samples: Vec<Sample> = Vec::new();
+        let r = if i < MAX_TRAJECTORIES {
+            run(&c.switch, &c.drive, Start::Rest, &c.settings, &mut samples)
+        } else {
+            run(&c.switch, &c.drive, Start::Rest, &c.settings, &mut rocker::NoTrace)
+        };
+        // cases() validated every switch and the drive range, so run() cannot refuse; skip defensively.
+        let Ok(result) = r else { continue };
+        output::trajectory_rows(&mut traj, i + 1, &samples);
+        let swept = f.axes.iter().zip(f.indices(i)).map(|(a, j)| a.values[j]).collect();
+        rows.push(Row {
+            case: *c,
+            swept,
+            result,
+            forces: statics::forces(&c.switch).ok(),
+        });
+    }
+    Ok((rows, traj))
+}
+
+fn run_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<(), Box<dyn std::error::Error>> {
+    let t0 = Instant::now();
+    let (rows, traj) = run_cases(f)?;
+    let axes: Vec<&str> = f.axes.iter().map(|a| a.key).collect();
+    output::write(out, "runs.csv", &output::runs_csv(&axes, &rows))?;
+    output::write(out, "trajectory.csv", &traj)?;
+    plots::figures(&f.base, out)?;
+    let wall = t0.elapsed().as_secs_f64();
+    output::write(out, "summary.json", &output::summary_json(&f.name, f.file(), &axes, &rows, wall))?;
+    if !quiet {
+        println!("{}: {} run(s) into {}", f.name, rows.len(), out.display());
+        for (i, r) in rows.iter().enumerate().take(20) {
+            let res = &r.result;
+            match (res.time_to_make_s(), res.ke_impact_j()) {
+                (Some(t), Some(ke)) => println!(
+                    "  run {:>3}: K {:.3} N/mm, alpha_dot {:.2} rad/s: BM {:.3} ms, beta_dot_i {:.1} rad/s, KE_i {:.3e} J",
+                    i + 1,
+                    r.case.switch.k_n_per_m / 1e3,
+                    r.case.drive.alpha_dot_rad_s,
+                    t * 1e3,
+                    res.end.beta_dot_rad_s,
+                    ke
+                ),
+                _ => println!("  run {:>3}: {} at {:.3} ms", i + 1, res.outcome, res.end.t_s * 1e3),
+            }
+        }
+        if rows.len() > 20 {
+            println!("  ... {} more in runs.csv", rows.len() - 20);
+        }
+    }
+    Ok(())
+}
+
+fn optimise_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<u8, Box<dyn std::error::Error>> {
+    let t0 = Instant::now();
+    let o = match optimise::optimise(f) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: {}: {e}", f.file());
+            return Ok(2);
+        }
+    };
+    let name = format!("{}-optimised", f.name);
+    output::write(out, "optimised.toml", &output::switch_toml(&o.best.case.switch, &o.best.case.drive, &name))?;
+    output::write(out, "optimise.json", &output::optimise_json(&o, t0.elapsed().as_secs_f64()))?;
+    if !quiet {
+        let (b, s) = (&o.best, &o.standard);
+        println!(
+            "at {:.2} rad/s: KE_i {:.3e} J (standard {:.3e} J, {:.1} % lower), BM {:.3} ms (standard {:.3} ms)",
+            b.case.drive.alpha_dot_rad_s,
+            b.ke_j,
+            s.ke_j,
+            (1.0 - b.ke_j / s.ke_j) * 100.0,
+            b.bm_s * 1e3,
+            s.bm_s * 1e3
+        );
+        println!(
+            "forces F1 pivot {:.3} N (>= {:.3}), F2 main {:.3} N (>= {:.3}), F3 {:.3} N",
+            b.forces.f1_pivot_n, s.forces.f1_pivot_n, b.forces.f2_main_n, s.forces.f2_main_n, b.forces.f3_total_n
+        );
+        for (&(k, lo, hi), v) in o.bounds.iter().zip(&o.values) {
+            println!("  {k} = {v:.5}   (bounds {lo} .. {hi})");
+        }
+        println!("wrote {} and {}", out.join("optimised.toml").display(), out.join("optimise.json").display());
+    }
+    Ok(0)
+}
