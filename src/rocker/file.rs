@@ -201,6 +201,9 @@ impl fmt::Display for FileError {
         }
         match &self.kind {
             FileErrorKind::Read(e) => write!(f, "cannot be read: {e}"),
+            FileErrorKind::Syntax(e) if e.message().starts_with("unknown field") => {
+                write!(f, "unknown section or top-level key: {}", e.message().replace("field", "name"))
+            }
             FileErrorKind::Syntax(e) => write!(f, "is not valid TOML: {}", e.message()),
             FileErrorKind::UnknownKey => write!(f, "is not a known key (see docs/rocker.md)"),
             FileErrorKind::WrongType { expected } => write!(f, "must be {expected}"),
@@ -465,7 +468,7 @@ impl SwitchFile {
     fn bound(&mut self, defs: &[KeyDef], k: &str, v: &Spanned<toml::Value>) -> Result<(), FileError> {
         let full = format!("optimise.{k}");
         let span = v.span();
-        let Some(name) = OPTIMISE_KEYS.iter().find(|n| n.replace('.', "_") == k || **n == k) else {
+        let Some(name) = OPTIMISE_KEYS.iter().find(|n| n.rsplit('.').next() == Some(k)) else {
             return Err(self.err(Some(&span), &full, FileErrorKind::UnknownKey));
         };
         let def = defs.iter().find(|d| d.name == *name);

@@ -179,7 +179,7 @@ fn optimise_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<u8, Box<dyn s
             b.forces.f1_pivot_n, s.forces.f1_pivot_n, b.forces.f2_main_n, s.forces.f2_main_n, b.forces.f3_total_n
         );
         for (&(k, lo, hi), v) in o.bounds.iter().zip(&o.values) {
-            println!("  {k} = {v:.5}   (bounds {lo} .. {hi})");
+            println!("  {k} = {:.6}   (bounds {lo} .. {hi})", output::tidy(*v));
         }
         println!("wrote {} and {}", out.join("optimised.toml").display(), out.join("optimise.json").display());
     }

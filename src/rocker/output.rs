@@ -214,29 +214,38 @@ pub fn optimise_json(o: &Optimised, wall_s: f64) -> String {
     serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"
 }
 
+/// `v` rounded to 9 significant digits (no `14.350000000000001` in written files).
+pub fn tidy(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let mag = 10f64.powi(8 - v.abs().log10().floor() as i32);
+    (v * mag).round() / mag
+}
+
 /// A complete switch file for a switch and drive.
 pub fn switch_toml(s: &Switch, d: &Drive, name: &str) -> String {
     let mut t = format!("name = \"{name}\"\n\n[geometry]\n");
-    let _ = writeln!(t, "h_mm = {}", s.h_m * 1e3);
-    let _ = writeln!(t, "blade_thickness_mm = {}", s.blade_thickness_m * 1e3);
-    let _ = writeln!(t, "tip_radius_mm = {}", s.tip_radius_m * 1e3);
-    let _ = writeln!(t, "contact_arm_mm = {}", s.contact_arm_m * 1e3);
-    let _ = writeln!(t, "bmax_rad = {}", s.bmax_rad);
-    let _ = writeln!(t, "beta0_rad = {}", s.beta0_rad);
-    let _ = writeln!(t, "static_angle_deg = {}", s.static_angle_rad.to_degrees());
-    let _ = writeln!(t, "\n[spring]\nk_n_per_mm = {}", s.k_n_per_m / 1e3);
-    let _ = writeln!(t, "free_length_mm = {}", s.free_length_m * 1e3);
+    let _ = writeln!(t, "h_mm = {}", tidy(s.h_m * 1e3));
+    let _ = writeln!(t, "blade_thickness_mm = {}", tidy(s.blade_thickness_m * 1e3));
+    let _ = writeln!(t, "tip_radius_mm = {}", tidy(s.tip_radius_m * 1e3));
+    let _ = writeln!(t, "contact_arm_mm = {}", tidy(s.contact_arm_m * 1e3));
+    let _ = writeln!(t, "bmax_rad = {}", tidy(s.bmax_rad));
+    let _ = writeln!(t, "beta0_rad = {}", tidy(s.beta0_rad));
+    let _ = writeln!(t, "static_angle_deg = {}", tidy(s.static_angle_rad.to_degrees()));
+    let _ = writeln!(t, "\n[spring]\nk_n_per_mm = {}", tidy(s.k_n_per_m / 1e3));
+    let _ = writeln!(t, "free_length_mm = {}", tidy(s.free_length_m * 1e3));
     match s.seat {
-        SpringSeat::Fixed { e_m } => writeln!(t, "e_mm = {}", e_m * 1e3),
-        SpringSeat::FollowsH { stack_m } => writeln!(t, "stack_mm = {}", stack_m * 1e3),
+        SpringSeat::Fixed { e_m } => writeln!(t, "e_mm = {}", tidy(e_m * 1e3)),
+        SpringSeat::FollowsH { stack_m } => writeln!(t, "stack_mm = {}", tidy(stack_m * 1e3)),
     }
     .ok();
     let _ = writeln!(t, "\n[friction]\nmu_blade = {}\nmu_bore = {}", s.mu_blade, s.mu_bore);
-    let _ = writeln!(t, "\n[inertia]\nblade_kg_m2 = {:e}", s.blade_inertia_kg_m2);
-    let _ = writeln!(t, "actuator_kg_m2 = {:e}", s.actuator_inertia_kg_m2);
-    let _ = writeln!(t, "rocker_kg_m2 = {:e}", s.rocker_inertia_kg_m2);
-    let _ = writeln!(t, "plunger_mass_g = {}", s.plunger_mass_kg * 1e3);
-    let _ = writeln!(t, "plunger_cg_mm = {}", s.plunger_cg_m * 1e3);
+    let _ = writeln!(t, "\n[inertia]\nblade_kg_m2 = {:e}", tidy(s.blade_inertia_kg_m2));
+    let _ = writeln!(t, "actuator_kg_m2 = {:e}", tidy(s.actuator_inertia_kg_m2));
+    let _ = writeln!(t, "rocker_kg_m2 = {:e}", tidy(s.rocker_inertia_kg_m2));
+    let _ = writeln!(t, "plunger_mass_g = {}", tidy(s.plunger_mass_kg * 1e3));
+    let _ = writeln!(t, "plunger_cg_mm = {}", tidy(s.plunger_cg_m * 1e3));
     let _ = writeln!(
         t,
         "\n[drive]\nalpha_dot_rad_s = {}\nactuator = \"{}\"",
