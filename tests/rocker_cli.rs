@@ -39,11 +39,16 @@ fn run_writes_every_file() {
         "actuator_speed.svg",
         "beta_t.svg",
     ] {
-        assert!(out.join(f).metadata().map(|m| m.len() > 0).unwrap_or(false), "{f}");
+        assert!(
+            out.join(f).metadata().map(|m| m.len() > 0).unwrap_or(false),
+            "{f}"
+        );
     }
     let runs = std::fs::read_to_string(out.join("runs.csv")).unwrap();
     let header = runs.lines().next().unwrap();
-    assert!(header.starts_with("run,k_n_per_mm,alpha_dot_rad_s,time_to_make_ms,beta_dot_impact_rad_s,ke_impact_j,outcome"));
+    assert!(header.starts_with(
+        "run,k_n_per_mm,alpha_dot_rad_s,time_to_make_ms,beta_dot_impact_rad_s,ke_impact_j,outcome"
+    ));
     let row: Vec<&str> = runs.lines().nth(1).unwrap().split(',').collect();
     assert_eq!(row[6], "impact");
     let t: f64 = row[3].parse().unwrap();
@@ -59,23 +64,39 @@ fn a_list_makes_a_sweep_with_its_columns() {
     let out = tmp("sweep");
     let f = out.join("s.toml");
     std::fs::write(&f, "[spring]\nk_n_per_mm = [1.3, 3.0]\n[drive]\nalpha_dot_rad_s = [15, 30, 65.5]\n[geometry]\nh_mm = 14.35\n").unwrap();
-    let o = station().args(["rocker", "run", "-q"]).arg(&f).arg("--out").arg(&out).output().unwrap();
+    let o = station()
+        .args(["rocker", "run", "-q"])
+        .arg(&f)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let runs = std::fs::read_to_string(out.join("runs.csv")).unwrap();
     let lines: Vec<&str> = runs.lines().collect();
     assert_eq!(lines.len(), 7);
-    assert!(lines[0].starts_with("run,spring_k_n_per_mm,drive_alpha_dot_rad_s,k_n_per_mm,alpha_dot_rad_s"));
+    assert!(lines[0]
+        .starts_with("run,spring_k_n_per_mm,drive_alpha_dot_rad_s,k_n_per_mm,alpha_dot_rad_s"));
     // last axis fastest; KE_i rises with the hand speed at each spring
     let ke = |l: &str| l.split(',').nth(7).unwrap().parse::<f64>().unwrap();
     assert!(ke(lines[1]) < ke(lines[2]) && ke(lines[2]) < ke(lines[3]));
-    assert!(ke(lines[2]) < ke(lines[5]), "a stiffer spring gives more KE_i");
+    assert!(
+        ke(lines[2]) < ke(lines[5]),
+        "a stiffer spring gives more KE_i"
+    );
 }
 
 fn bad(text: &str) -> String {
     let d = tmp("bad");
     let f = d.join("bad.toml");
     std::fs::write(&f, text).unwrap();
-    let o = station().args(["rocker", "run"]).arg(&f).arg("--out").arg(&d).output().unwrap();
+    let o = station()
+        .args(["rocker", "run"])
+        .arg(&f)
+        .arg("--out")
+        .arg(&d)
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2), "{text}");
     let e = String::from_utf8_lossy(&o.stderr).into_owned();
     assert!(e.starts_with(&format!("error: {}:", f.display())), "{e}");
@@ -85,7 +106,10 @@ fn bad(text: &str) -> String {
 #[test]
 fn bad_files_say_where_and_what() {
     let e = bad("[spring]\nk_n_per_mm = 9\n");
-    assert!(e.contains("bad.toml:2:14: spring.k_n_per_mm = 9 is outside the allowed range [0.3, 6]"), "{e}");
+    assert!(
+        e.contains("bad.toml:2:14: spring.k_n_per_mm = 9 is outside the allowed range [0.3, 6]"),
+        "{e}"
+    );
     let e = bad("[spring]\nk_nn = 1\n");
     assert!(e.contains(":2:8: spring.k_nn is not a known key"), "{e}");
     let e = bad("[sprung]\nk = 1\n");
@@ -95,7 +119,10 @@ fn bad_files_say_where_and_what() {
     let e = bad("[drive]\nactuator = \"foot\"\n");
     assert!(e.contains("drive.actuator = \"foot\" is not one of"), "{e}");
     let e = bad("[spring]\nfree_length_mm = [8.73, 5.1]\n");
-    assert!(e.contains(":2:18: spring.free_length_mm gives an invalid switch"), "{e}");
+    assert!(
+        e.contains(":2:18: spring.free_length_mm gives an invalid switch"),
+        "{e}"
+    );
     let e = bad("[optimise]\nk_n_per_mm = [3, 1]\n");
     assert!(e.contains("optimise.k_n_per_mm must be [min, max]"), "{e}");
     let e = bad("[spring\n");
@@ -116,7 +143,11 @@ fn io_errors_exit_1_naming_the_path() {
         .unwrap();
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains(&blocker.display().to_string()));
-    let o = station().args(["rocker", "run"]).arg(d.join("missing.toml")).output().unwrap();
+    let o = station()
+        .args(["rocker", "run"])
+        .arg(d.join("missing.toml"))
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("missing.toml: cannot be read"));
 }
@@ -137,8 +168,14 @@ fn optimise_beats_the_standard_switch_and_writes_a_switch_file() {
     let best = &j["optimised"];
     let std = &j["standard"];
     assert!(best["ke_impact_j"].as_f64().unwrap() < std["ke_impact_j"].as_f64().unwrap());
-    assert!(best["f1_pivot_n"].as_f64().unwrap() >= j["constraints"]["f1_pivot_n_min"].as_f64().unwrap() - 1e-9);
-    assert!(best["f2_main_n"].as_f64().unwrap() >= j["constraints"]["f2_main_n_min"].as_f64().unwrap() - 1e-9);
+    assert!(
+        best["f1_pivot_n"].as_f64().unwrap()
+            >= j["constraints"]["f1_pivot_n_min"].as_f64().unwrap() - 1e-9
+    );
+    assert!(
+        best["f2_main_n"].as_f64().unwrap()
+            >= j["constraints"]["f2_main_n_min"].as_f64().unwrap() - 1e-9
+    );
     assert_eq!(best["outcome"], "impact");
     // optimised.toml is a switch file that runs to the same KE_i
     let run_out = tmp("opt-run");
@@ -151,7 +188,15 @@ fn optimise_beats_the_standard_switch_and_writes_a_switch_file() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let runs = std::fs::read_to_string(run_out.join("runs.csv")).unwrap();
-    let ke: f64 = runs.lines().nth(1).unwrap().split(',').nth(5).unwrap().parse().unwrap();
+    let ke: f64 = runs
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .nth(5)
+        .unwrap()
+        .parse()
+        .unwrap();
     assert!((ke / best["ke_impact_j"].as_f64().unwrap() - 1.0).abs() < 1e-3);
     // deterministic
     let out2 = tmp("opt2");
@@ -170,9 +215,24 @@ fn optimise_beats_the_standard_switch_and_writes_a_switch_file() {
 
 #[test]
 fn the_shipped_switch_files_run() {
-    for f in ["switch1.toml", "switch2.toml", "switch3.toml", "sweep-spring-speed.toml"] {
+    for f in [
+        "switch1.toml",
+        "switch2.toml",
+        "switch3.toml",
+        "sweep-spring-speed.toml",
+    ] {
         let out = tmp(f);
-        let o = station().args(["rocker", "run", "-q"]).arg(root().join("switches").join(f)).arg("--out").arg(&out).output().unwrap();
-        assert!(o.status.success(), "{f}: {}", String::from_utf8_lossy(&o.stderr));
+        let o = station()
+            .args(["rocker", "run", "-q"])
+            .arg(root().join("switches").join(f))
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{f}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
     }
 }

@@ -108,7 +108,13 @@ pub fn key_defs() -> Vec<KeyDef> {
     let extra = [
         ("spring.stack_mm", 1e-3, 2.0, 14.0, Target::Stack),
         ("drive.alpha_dot_rad_s", 1.0, 0.0, 500.0, Target::AlphaDot),
-        ("drive.hand_inertia_factor", 1.0, 1.0, 1e7, Target::HandFactor),
+        (
+            "drive.hand_inertia_factor",
+            1.0,
+            1.0,
+            1e7,
+            Target::HandFactor,
+        ),
         ("solver.rtol", 1.0, 1e-12, 1e-4, Target::Rtol),
         ("solver.t_max_ms", 1e-3, 0.1, 100.0, Target::TMax),
         ("solver.output_dt_ms", 1e-3, 0.0, 1.0, Target::OutputDt),
@@ -154,7 +160,7 @@ pub enum FileErrorKind {
     /// The file could not be read.
     Read(std::io::Error),
     /// Not valid TOML.
-    Syntax(toml::de::Error),
+    Syntax(Box<toml::de::Error>),
     /// A section or key the format does not have.
     UnknownKey,
     /// A value of the wrong type.
@@ -202,7 +208,11 @@ impl fmt::Display for FileError {
         match &self.kind {
             FileErrorKind::Read(e) => write!(f, "cannot be read: {e}"),
             FileErrorKind::Syntax(e) if e.message().starts_with("unknown field") => {
-                write!(f, "unknown section or top-level key: {}", e.message().replace("field", "name"))
+                write!(
+                    f,
+                    "unknown section or top-level key: {}",
+                    e.message().replace("field", "name")
+                )
             }
             FileErrorKind::Syntax(e) => write!(f, "is not valid TOML: {}", e.message()),
             FileErrorKind::UnknownKey => write!(f, "is not a known key (see docs/rocker.md)"),
@@ -329,10 +339,13 @@ impl SwitchFile {
             file: file.to_string(),
             position: e.span().map(|s| position(text, s.start)),
             key: String::new(),
-            kind: FileErrorKind::Syntax(e),
+            kind: FileErrorKind::Syntax(Box::new(e)),
         })?;
         let mut out = SwitchFile {
-            name: raw.name.as_ref().map_or(String::new(), |n| n.get_ref().clone()),
+            name: raw
+                .name
+                .as_ref()
+                .map_or(String::new(), |n| n.get_ref().clone()),
             base: Case {
                 switch: Switch::standard(),
                 drive: Drive::hand(35.76),
@@ -393,24 +406,36 @@ impl SwitchFile {
             toml::Value::Array(a) if !a.is_empty() => {
                 let nums: Option<Vec<f64>> = a.iter().map(number).collect();
                 nums.ok_or_else(|| {
-                    self.err(Some(&span), &full, FileErrorKind::WrongType {
-                        expected: "a number or a non-empty list of numbers",
-                    })
+                    self.err(
+                        Some(&span),
+                        &full,
+                        FileErrorKind::WrongType {
+                            expected: "a number or a non-empty list of numbers",
+                        },
+                    )
                 })?
             }
             other => vec![number(other).ok_or_else(|| {
-                self.err(Some(&span), &full, FileErrorKind::WrongType {
-                    expected: "a number or a non-empty list of numbers",
-                })
+                self.err(
+                    Some(&span),
+                    &full,
+                    FileErrorKind::WrongType {
+                        expected: "a number or a non-empty list of numbers",
+                    },
+                )
             })?],
         };
         for &x in &values {
             if !(x.is_finite() && x >= def.min && x <= def.max) {
-                return Err(self.err(Some(&span), &full, FileErrorKind::OutOfRange {
-                    value: x,
-                    min: def.min,
-                    max: def.max,
-                }));
+                return Err(self.err(
+                    Some(&span),
+                    &full,
+                    FileErrorKind::OutOfRange {
+                        value: x,
+                        min: def.min,
+                        max: def.max,
+                    },
+                ));
             }
         }
         apply(&mut self.base, def, values[0]);
@@ -439,9 +464,13 @@ impl SwitchFile {
         };
         let span = v.span();
         let Some(s) = v.get_ref().as_str() else {
-            return Err(self.err(Some(&span), full, FileErrorKind::WrongType {
-                expected: "a string",
-            }));
+            return Err(self.err(
+                Some(&span),
+                full,
+                FileErrorKind::WrongType {
+                    expected: "a string",
+                },
+            ));
         };
         let bad = || FileErrorKind::BadChoice {
             value: s.to_string(),
@@ -465,10 +494,18 @@ impl SwitchFile {
         Ok(true)
     }
 
-    fn bound(&mut self, defs: &[KeyDef], k: &str, v: &Spanned<toml::Value>) -> Result<(), FileError> {
+    fn bound(
+        &mut self,
+        defs: &[KeyDef],
+        k: &str,
+        v: &Spanned<toml::Value>,
+    ) -> Result<(), FileError> {
         let full = format!("optimise.{k}");
         let span = v.span();
-        let Some(name) = OPTIMISE_KEYS.iter().find(|n| n.rsplit('.').next() == Some(k)) else {
+        let Some(name) = OPTIMISE_KEYS
+            .iter()
+            .find(|n| n.rsplit('.').next() == Some(k))
+        else {
             return Err(self.err(Some(&span), &full, FileErrorKind::UnknownKey));
         };
         let def = defs.iter().find(|d| d.name == *name);
@@ -569,11 +606,22 @@ fn blame(e: &ParamError, spans: &BTreeMap<&'static str, Range<usize>>) -> Option
             _ => &[],
         },
         ParamError::RockerTooLow { .. } => &["geometry.h_mm", "geometry.tip_radius_mm"],
-        ParamError::NoStartGeometry => &["geometry.beta0_rad", "geometry.h_mm", "geometry.tip_radius_mm"],
+        ParamError::NoStartGeometry => &[
+            "geometry.beta0_rad",
+            "geometry.h_mm",
+            "geometry.tip_radius_mm",
+        ],
         ParamError::PlungerCgOutside => &["inertia.plunger_cg_mm", "geometry.h_mm"],
-        ParamError::SpringNotCompressed { .. } => {
-            &["spring.free_length_mm", "spring.e_mm", "spring.stack_mm", "geometry.h_mm"]
-        }
+        ParamError::SpringNotCompressed { .. } => &[
+            "spring.free_length_mm",
+            "spring.e_mm",
+            "spring.stack_mm",
+            "geometry.h_mm",
+        ],
     };
-    candidates.iter().copied().find(|k| spans.contains_key(k)).or_else(|| spans.keys().next().copied())
+    candidates
+        .iter()
+        .copied()
+        .find(|k| spans.contains_key(k))
+        .or_else(|| spans.keys().next().copied())
 }

@@ -73,7 +73,8 @@ pub fn execute(cmd: RockerCommand) -> u8 {
         }
     };
     let suffix = if optimise { "-optimised" } else { "" };
-    let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("rocker-{}{suffix}", f.name)));
+    let out =
+        out.unwrap_or_else(|| PathBuf::from("out").join(format!("rocker-{}{suffix}", f.name)));
     if let Err(source) = std::fs::create_dir_all(&out) {
         eprintln!("error: {}", OutputError { path: out, source });
         return 1;
@@ -102,12 +103,23 @@ pub fn run_cases(f: &SwitchFile) -> Result<(Vec<Row>, String), file::FileError> 
         let r = if i < MAX_TRAJECTORIES {
             run(&c.switch, &c.drive, Start::Rest, &c.settings, &mut samples)
         } else {
-            run(&c.switch, &c.drive, Start::Rest, &c.settings, &mut rocker::NoTrace)
+            run(
+                &c.switch,
+                &c.drive,
+                Start::Rest,
+                &c.settings,
+                &mut rocker::NoTrace,
+            )
         };
         // cases() validated every switch and the drive range, so run() cannot refuse; skip defensively.
         let Ok(result) = r else { continue };
         output::trajectory_rows(&mut traj, i + 1, &samples);
-        let swept = f.axes.iter().zip(f.indices(i)).map(|(a, j)| a.values[j]).collect();
+        let swept = f
+            .axes
+            .iter()
+            .zip(f.indices(i))
+            .map(|(a, j)| a.values[j])
+            .collect();
         rows.push(Row {
             case: *c,
             swept,
@@ -126,7 +138,11 @@ fn run_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<(), Box<dyn std::e
     output::write(out, "trajectory.csv", &traj)?;
     plots::figures(&f.base, out)?;
     let wall = t0.elapsed().as_secs_f64();
-    output::write(out, "summary.json", &output::summary_json(&f.name, f.file(), &axes, &rows, wall))?;
+    output::write(
+        out,
+        "summary.json",
+        &output::summary_json(&f.name, f.file(), &axes, &rows, wall),
+    )?;
     if !quiet {
         println!("{}: {} run(s) into {}", f.name, rows.len(), out.display());
         for (i, r) in rows.iter().enumerate().take(20) {
@@ -161,8 +177,16 @@ fn optimise_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<u8, Box<dyn s
         }
     };
     let name = format!("{}-optimised", f.name);
-    output::write(out, "optimised.toml", &output::switch_toml(&o.best.case.switch, &o.best.case.drive, &name))?;
-    output::write(out, "optimise.json", &output::optimise_json(&o, t0.elapsed().as_secs_f64()))?;
+    output::write(
+        out,
+        "optimised.toml",
+        &output::switch_toml(&o.best.case.switch, &o.best.case.drive, &name),
+    )?;
+    output::write(
+        out,
+        "optimise.json",
+        &output::optimise_json(&o, t0.elapsed().as_secs_f64()),
+    )?;
     if !quiet {
         let (b, s) = (&o.best, &o.standard);
         println!(
@@ -176,12 +200,20 @@ fn optimise_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<u8, Box<dyn s
         );
         println!(
             "forces F1 pivot {:.3} N (>= {:.3}), F2 main {:.3} N (>= {:.3}), F3 {:.3} N",
-            b.forces.f1_pivot_n, s.forces.f1_pivot_n, b.forces.f2_main_n, s.forces.f2_main_n, b.forces.f3_total_n
+            b.forces.f1_pivot_n,
+            s.forces.f1_pivot_n,
+            b.forces.f2_main_n,
+            s.forces.f2_main_n,
+            b.forces.f3_total_n
         );
         for (&(k, lo, hi), v) in o.bounds.iter().zip(&o.values) {
             println!("  {k} = {:.6}   (bounds {lo} .. {hi})", output::tidy(*v));
         }
-        println!("wrote {} and {}", out.join("optimised.toml").display(), out.join("optimise.json").display());
+        println!(
+            "wrote {} and {}",
+            out.join("optimised.toml").display(),
+            out.join("optimise.json").display()
+        );
     }
     Ok(0)
 }

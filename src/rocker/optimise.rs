@@ -87,7 +87,14 @@ pub fn evaluate(case: &Case) -> Option<Design> {
         output_dt_s: 0.0,
         ..case.settings
     };
-    let r = run(&case.switch, &case.drive, Start::Rest, &settings, &mut NoTrace).ok()?;
+    let r = run(
+        &case.switch,
+        &case.drive,
+        Start::Rest,
+        &settings,
+        &mut NoTrace,
+    )
+    .ok()?;
     Some(Design {
         case: *case,
         forces,
@@ -152,9 +159,15 @@ fn nelder_mead(p: &mut Problem, start: &[f64], iters: usize) -> (f64, Vec<f64>) 
         if vals[n] - vals[0] < 1e-9 {
             break;
         }
-        let centroid: Vec<f64> = (0..n).map(|j| pts[..n].iter().map(|q| q[j]).sum::<f64>() / n as f64).collect();
+        let centroid: Vec<f64> = (0..n)
+            .map(|j| pts[..n].iter().map(|q| q[j]).sum::<f64>() / n as f64)
+            .collect();
         let along = |t: f64| -> Vec<f64> {
-            clamp((0..n).map(|j| centroid[j] + t * (pts[n][j] - centroid[j])).collect())
+            clamp(
+                (0..n)
+                    .map(|j| centroid[j] + t * (pts[n][j] - centroid[j]))
+                    .collect(),
+            )
         };
         let xr = along(-1.0);
         let fr = p.score(&xr).0;
@@ -171,13 +184,19 @@ fn nelder_mead(p: &mut Problem, start: &[f64], iters: usize) -> (f64, Vec<f64>) 
                 (pts[n], vals[n]) = (xc, fc);
             } else {
                 for i in 1..=n {
-                    pts[i] = clamp((0..n).map(|j| pts[0][j] + 0.5 * (pts[i][j] - pts[0][j])).collect());
+                    pts[i] = clamp(
+                        (0..n)
+                            .map(|j| pts[0][j] + 0.5 * (pts[i][j] - pts[0][j]))
+                            .collect(),
+                    );
                     vals[i] = p.score(&pts[i]).0;
                 }
             }
         }
     }
-    let best = (0..=n).min_by(|&a, &b| vals[a].total_cmp(&vals[b])).unwrap_or(0);
+    let best = (0..=n)
+        .min_by(|&a, &b| vals[a].total_cmp(&vals[b]))
+        .unwrap_or(0);
     (vals[best], pts[best].clone())
 }
 
@@ -204,7 +223,11 @@ pub fn optimise(file: &SwitchFile) -> Result<Optimised, OptimiseError> {
         bounds: bounds.clone(),
         f1_min: standard.forces.f1_pivot_n,
         f2_min: standard.forces.f2_main_n,
-        ke_ref: if standard.ke_j.is_finite() { standard.ke_j } else { 1e-3 },
+        ke_ref: if standard.ke_j.is_finite() {
+            standard.ke_j
+        } else {
+            1e-3
+        },
         evaluations: 0,
     };
     let n = bounds.len();

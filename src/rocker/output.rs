@@ -88,7 +88,8 @@ pub fn runs_csv(axes: &[&str], rows: &[Row]) -> String {
             r.case.drive.alpha_dot_rad_s,
             opt(res.time_to_make_s().map(|t| t * 1e3), 5),
             opt(res.beta_dot_impact_rad_s(), 4),
-            res.ke_impact_j().map_or(String::new(), |k| format!("{k:.6e}")),
+            res.ke_impact_j()
+                .map_or(String::new(), |k| format!("{k:.6e}")),
             res.outcome,
             res.end.t_s * 1e3,
             res.end.alpha_rad,
@@ -227,12 +228,20 @@ pub fn tidy(v: f64) -> f64 {
 pub fn switch_toml(s: &Switch, d: &Drive, name: &str) -> String {
     let mut t = format!("name = \"{name}\"\n\n[geometry]\n");
     let _ = writeln!(t, "h_mm = {}", tidy(s.h_m * 1e3));
-    let _ = writeln!(t, "blade_thickness_mm = {}", tidy(s.blade_thickness_m * 1e3));
+    let _ = writeln!(
+        t,
+        "blade_thickness_mm = {}",
+        tidy(s.blade_thickness_m * 1e3)
+    );
     let _ = writeln!(t, "tip_radius_mm = {}", tidy(s.tip_radius_m * 1e3));
     let _ = writeln!(t, "contact_arm_mm = {}", tidy(s.contact_arm_m * 1e3));
     let _ = writeln!(t, "bmax_rad = {}", tidy(s.bmax_rad));
     let _ = writeln!(t, "beta0_rad = {}", tidy(s.beta0_rad));
-    let _ = writeln!(t, "static_angle_deg = {}", tidy(s.static_angle_rad.to_degrees()));
+    let _ = writeln!(
+        t,
+        "static_angle_deg = {}",
+        tidy(s.static_angle_rad.to_degrees())
+    );
     let _ = writeln!(t, "\n[spring]\nk_n_per_mm = {}", tidy(s.k_n_per_m / 1e3));
     let _ = writeln!(t, "free_length_mm = {}", tidy(s.free_length_m * 1e3));
     match s.seat {
@@ -240,8 +249,16 @@ pub fn switch_toml(s: &Switch, d: &Drive, name: &str) -> String {
         SpringSeat::FollowsH { stack_m } => writeln!(t, "stack_mm = {}", tidy(stack_m * 1e3)),
     }
     .ok();
-    let _ = writeln!(t, "\n[friction]\nmu_blade = {}\nmu_bore = {}", s.mu_blade, s.mu_bore);
-    let _ = writeln!(t, "\n[inertia]\nblade_kg_m2 = {:e}", tidy(s.blade_inertia_kg_m2));
+    let _ = writeln!(
+        t,
+        "\n[friction]\nmu_blade = {}\nmu_bore = {}",
+        s.mu_blade, s.mu_bore
+    );
+    let _ = writeln!(
+        t,
+        "\n[inertia]\nblade_kg_m2 = {:e}",
+        tidy(s.blade_inertia_kg_m2)
+    );
     let _ = writeln!(t, "actuator_kg_m2 = {:e}", tidy(s.actuator_inertia_kg_m2));
     let _ = writeln!(t, "rocker_kg_m2 = {:e}", tidy(s.rocker_inertia_kg_m2));
     let _ = writeln!(t, "plunger_mass_g = {}", tidy(s.plunger_mass_kg * 1e3));

@@ -35,7 +35,12 @@ fn impact(case: &Case, ad: f64) -> Option<(f64, f64)> {
     Some((r.time_to_make_s()? * 1e3, r.ke_impact_j()? * 1e4))
 }
 
-fn family(case: &Case, label: &dyn Fn(f64) -> String, vary: &dyn Fn(&mut Case, f64), values: &[f64]) -> Vec<[Series; 3]> {
+fn family(
+    case: &Case,
+    label: &dyn Fn(f64) -> String,
+    vary: &dyn Fn(&mut Case, f64),
+    values: &[f64],
+) -> Vec<[Series; 3]> {
     values
         .iter()
         .map(|&v| {
@@ -86,7 +91,14 @@ impl std::fmt::Display for PlotFileError {
 
 impl std::error::Error for PlotFileError {}
 
-fn plot(dir: &Path, name: &str, title: &str, x: &str, y: &str, s: &[Series]) -> Result<(), PlotFileError> {
+fn plot(
+    dir: &Path,
+    name: &str,
+    title: &str,
+    x: &str,
+    y: &str,
+    s: &[Series],
+) -> Result<(), PlotFileError> {
     let path = dir.join(name);
     xy_plot(&path, title, x, y, s).map_err(|e| PlotFileError {
         path,
@@ -108,30 +120,110 @@ pub fn figures(case: &Case, dir: &Path) -> Result<(), PlotFileError> {
         &|c, ib| c.switch.blade_inertia_kg_m2 = ib * 1e-9,
         &[20.5, 28.85, 41.0, 60.0],
     );
-    let pick = |fam: &[[Series; 3]], i: usize| -> Vec<Series> { fam.iter().map(|f| f[i].clone()).collect() };
+    let pick = |fam: &[[Series; 3]], i: usize| -> Vec<Series> {
+        fam.iter().map(|f| f[i].clone()).collect()
+    };
     let ad = "hand speed alpha_dot (rad/s)";
-    plot(dir, "ke_vs_alpha_dot.svg", "KE_i vs hand speed, several springs (fig 4.20)", ad, "KE_i (1e-4 J)", &pick(&springs, 0))?;
-    plot(dir, "bm_vs_alpha_dot.svg", "BM time vs hand speed, several springs (fig 4.22)", ad, "time to make (ms)", &pick(&springs, 1))?;
-    plot(dir, "ke_vs_alpha_dot_ib.svg", "KE_i vs hand speed, several blade inertias (fig 4.21)", ad, "KE_i (1e-4 J)", &pick(&inertias, 0))?;
-    plot(dir, "ke_vs_bm.svg", "KE_i vs BM time, several springs (fig 4.23)", "time to make (ms)", "KE_i (1e-4 J)", &pick(&springs, 2))?;
-    let ad0 = if case.drive.alpha_dot_rad_s > 0.0 { case.drive.alpha_dot_rad_s } else { 35.76 };
-    let speeds: Vec<Series> = [("IR-7 (real)", Actuator::Free), ("IR-6", Actuator::Hand { inertia_factor: 10.0 }),
-        ("IR-5", Actuator::Hand { inertia_factor: 100.0 }), ("IR-2 (thesis hand)", Actuator::THESIS_HAND)]
-        .into_iter()
-        .map(|(l, a)| Series {
-            label: l.into(),
-            points: trace(case, Drive { alpha_dot_rad_s: ad0, actuator: a }).iter().map(|p| (p.t_s * 1e3, p.alpha_dot_rad_s)).collect(),
-            mark: Mark::Line,
-        })
-        .collect();
-    plot(dir, "actuator_speed.svg", "Actuator speed, real and raised rocker inertia (fig 4.16)", "t (ms)", "alpha_dot (rad/s)", &speeds)?;
+    plot(
+        dir,
+        "ke_vs_alpha_dot.svg",
+        "KE_i vs hand speed, several springs (fig 4.20)",
+        ad,
+        "KE_i (1e-4 J)",
+        &pick(&springs, 0),
+    )?;
+    plot(
+        dir,
+        "bm_vs_alpha_dot.svg",
+        "BM time vs hand speed, several springs (fig 4.22)",
+        ad,
+        "time to make (ms)",
+        &pick(&springs, 1),
+    )?;
+    plot(
+        dir,
+        "ke_vs_alpha_dot_ib.svg",
+        "KE_i vs hand speed, several blade inertias (fig 4.21)",
+        ad,
+        "KE_i (1e-4 J)",
+        &pick(&inertias, 0),
+    )?;
+    plot(
+        dir,
+        "ke_vs_bm.svg",
+        "KE_i vs BM time, several springs (fig 4.23)",
+        "time to make (ms)",
+        "KE_i (1e-4 J)",
+        &pick(&springs, 2),
+    )?;
+    let ad0 = if case.drive.alpha_dot_rad_s > 0.0 {
+        case.drive.alpha_dot_rad_s
+    } else {
+        35.76
+    };
+    let speeds: Vec<Series> = [
+        ("IR-7 (real)", Actuator::Free),
+        (
+            "IR-6",
+            Actuator::Hand {
+                inertia_factor: 10.0,
+            },
+        ),
+        (
+            "IR-5",
+            Actuator::Hand {
+                inertia_factor: 100.0,
+            },
+        ),
+        ("IR-2 (thesis hand)", Actuator::THESIS_HAND),
+    ]
+    .into_iter()
+    .map(|(l, a)| Series {
+        label: l.into(),
+        points: trace(
+            case,
+            Drive {
+                alpha_dot_rad_s: ad0,
+                actuator: a,
+            },
+        )
+        .iter()
+        .map(|p| (p.t_s * 1e3, p.alpha_dot_rad_s))
+        .collect(),
+        mark: Mark::Line,
+    })
+    .collect();
+    plot(
+        dir,
+        "actuator_speed.svg",
+        "Actuator speed, real and raised rocker inertia (fig 4.16)",
+        "t (ms)",
+        "alpha_dot (rad/s)",
+        &speeds,
+    )?;
     let betas: Vec<Series> = [15.0, 30.0, 45.0, 65.5, 80.0]
         .into_iter()
         .map(|v| Series {
             label: format!("{v} rad/s"),
-            points: trace(case, Drive { alpha_dot_rad_s: v, ..case.drive }).iter().map(|p| (p.t_s * 1e3, p.beta_rad)).collect(),
+            points: trace(
+                case,
+                Drive {
+                    alpha_dot_rad_s: v,
+                    ..case.drive
+                },
+            )
+            .iter()
+            .map(|p| (p.t_s * 1e3, p.beta_rad))
+            .collect(),
             mark: Mark::Line,
         })
         .collect();
-    plot(dir, "beta_t.svg", "Blade angle beta(t) to impact, several hand speeds (app. 1 fig 5)", "t (ms)", "beta (rad)", &betas)
+    plot(
+        dir,
+        "beta_t.svg",
+        "Blade angle beta(t) to impact, several hand speeds (app. 1 fig 5)",
+        "t (ms)",
+        "beta (rad)",
+        &betas,
+    )
 }

@@ -6,10 +6,26 @@ fn bench(c: &mut Criterion) {
     let sw = Switch::standard();
     let st = Settings::default();
     c.bench_function("rocker_run_hand_30", |b| {
-        b.iter(|| run(black_box(&sw), &Drive::hand(black_box(30.0)), Start::Rest, &st, &mut NoTrace))
+        b.iter(|| {
+            run(
+                black_box(&sw),
+                &Drive::hand(black_box(30.0)),
+                Start::Rest,
+                &st,
+                &mut NoTrace,
+            )
+        })
     });
     c.bench_function("rocker_run_free_35", |b| {
-        b.iter(|| run(black_box(&sw), &Drive::free(black_box(35.76)), Start::Rest, &st, &mut NoTrace))
+        b.iter(|| {
+            run(
+                black_box(&sw),
+                &Drive::free(black_box(35.76)),
+                Start::Rest,
+                &st,
+                &mut NoTrace,
+            )
+        })
     });
 }
 

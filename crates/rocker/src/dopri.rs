@@ -224,7 +224,14 @@ impl<const N: usize> Dopri5<N> {
         let errv = lin(
             &zero,
             h,
-            &[(E1, k1), (E3, &k3), (E4, &k4), (E5, &k5), (E6, &k6), (E7, &k7)],
+            &[
+                (E1, k1),
+                (E3, &k3),
+                (E4, &k4),
+                (E5, &k5),
+                (E6, &k6),
+                (E7, &k7),
+            ],
         );
         let mut sum = 0.0;
         for i in 0..N {
@@ -236,10 +243,21 @@ impl<const N: usize> Dopri5<N> {
         let dense = lin(
             &zero,
             h,
-            &[(D1, k1), (D3, &k3), (D4, &k4), (D5, &k5), (D6, &k6), (D7, &k7)],
+            &[
+                (D1, k1),
+                (D3, &k3),
+                (D4, &k4),
+                (D5, &k5),
+                (D6, &k6),
+                (D7, &k7),
+            ],
         );
         self.rcont[4] = dense;
-        Some(Some((y1, k7, if err.is_finite() { err } else { f64::INFINITY })))
+        Some(Some((
+            y1,
+            k7,
+            if err.is_finite() { err } else { f64::INFINITY },
+        )))
     }
 
     fn accept(&mut self, h: f64, y1: [f64; N], k7: [f64; N]) {

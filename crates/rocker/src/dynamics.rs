@@ -221,7 +221,10 @@ mod tests {
             let r = ev.contact_force_n;
             let lhs = sw.blade_inertia_kg_m2 * bdd;
             let rhs = r * (ev.pose.s + sw.mu_blade * sw.blade_thickness_m);
-            assert!((lhs - rhs).abs() < 1e-3 * rhs.abs(), "{act:?}: {lhs} vs {rhs}");
+            assert!(
+                (lhs - rhs).abs() < 1e-3 * rhs.abs(),
+                "{act:?}: {lhs} vs {rhs}"
+            );
         }
     }
 

@@ -39,7 +39,9 @@ impl fmt::Display for GeometryError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             GeometryError::TipOffBlade => write!(f, "plunger tip closer to the pivot than r + b"),
-            GeometryError::Degenerate => write!(f, "degenerate geometry (alpha + beta near 90 degrees)"),
+            GeometryError::Degenerate => {
+                write!(f, "degenerate geometry (alpha + beta near 90 degrees)")
+            }
         }
     }
 }
@@ -138,7 +140,13 @@ mod tests {
     #[test]
     fn pose_inverts_the_closed_forms() {
         let sw = Switch::standard();
-        for &(a, b) in &[(0.0, -0.0183), (0.02, 0.0), (0.1, 0.15), (0.3, 0.22), (-0.01, -0.02)] {
+        for &(a, b) in &[
+            (0.0, -0.0183),
+            (0.02, 0.0),
+            (0.1, 0.15),
+            (0.3, 0.22),
+            (-0.01, -0.02),
+        ] {
             let x = extension_at(&sw, a, b).unwrap();
             let p = pose(&sw, a, x).unwrap();
             let s = eq_4_11(&sw, a, b);

@@ -29,6 +29,8 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
+// `!(x > 0.0)` is deliberate throughout: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod blade;
 pub mod dopri;
@@ -41,6 +43,7 @@ pub mod statics;
 pub use dynamics::Actuator;
 pub use params::{Param, ParamError, SpringSeat, Switch, TipArm, RANGES};
 pub use simulate::{
-    run, Drive, NoTrace, Observer, Outcome, RunError, RunResult, Sample, Settings, SliceTrace, Start,
+    run, Drive, NoTrace, Observer, Outcome, RunError, RunResult, Sample, Settings, SliceTrace,
+    Start,
 };
 pub use statics::StaticForces;

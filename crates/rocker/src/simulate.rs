@@ -413,13 +413,14 @@ pub fn run<O: Observer + ?Sized>(
         Actuator::Hand { inertia_factor } => inertia_factor.is_finite() && inertia_factor >= 1.0,
         _ => true,
     };
-    if !(ad0.is_finite() && (0.0..=500.0).contains(&ad0)) || !factor_ok {
+    if !(ad0.is_finite() && (0.0..=500.0).contains(&ad0) && factor_ok) {
         return Err(RunError::Drive);
     }
     let y0 = start_state(sw, drive, start).map_err(RunError::Start)?;
     let model = Model::new(sw, drive.actuator);
     let reversal = drive.actuator != Actuator::Prescribed && ad0 > 0.0;
-    let f = |_t: f64, y: &[f64; 4]| -> Result<[f64; 4], EvalError> { model.eval(y).map(|e| e.deriv) };
+    let f =
+        |_t: f64, y: &[f64; 4]| -> Result<[f64; 4], EvalError> { model.eval(y).map(|e| e.deriv) };
     let mut integ = match Dopri5::new(0.0, y0, 1e-6, &f) {
         Ok(i) => i,
         Err(_) => return Err(RunError::Start(GeometryError::Degenerate)),
@@ -526,7 +527,12 @@ fn emit_grid<O: Observer + ?Sized>(
 }
 
 /// Finds the earliest event inside the last step by bisection on the dense output.
-fn locate(model: &Model, integ: &Dopri5<4>, reversal: bool, fallback: Outcome) -> (f64, [f64; 4], Outcome) {
+fn locate(
+    model: &Model,
+    integ: &Dopri5<4>,
+    reversal: bool,
+    fallback: Outcome,
+) -> (f64, [f64; 4], Outcome) {
     let (mut lo, mut hi) = (integ.t_prev(), integ.t());
     let mut kind = fallback;
     for _ in 0..60 {

@@ -2,7 +2,7 @@
 //! times and energies; energy is conserved without friction and plunger mass.
 use proptest::prelude::*;
 use rocker::params::range_of;
-use rocker::{run, Actuator, Drive, NoTrace, Outcome, Param, Sample, Settings, Start, Switch, TipArm};
+use rocker::{run, Actuator, Drive, Outcome, Param, Sample, Settings, Start, Switch, TipArm};
 
 fn in_range(p: Param) -> impl Strategy<Value = f64> {
     let r = range_of(p);

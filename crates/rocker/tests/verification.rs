@@ -1,10 +1,19 @@
 //! Verification against the thesis' computed and measured figures (docs/rocker.md has the table).
 //! Run with `--nocapture` to see thesis vs model.
 use rocker::blade::Blade;
-use rocker::{run, statics, Actuator, Drive, NoTrace, Outcome, RunResult, Settings, SpringSeat, Start, Switch};
+use rocker::{
+    run, statics, Actuator, Drive, NoTrace, Outcome, RunResult, Settings, SpringSeat, Start, Switch,
+};
 
 fn hand(sw: &Switch, alpha_dot: f64) -> RunResult {
-    run(sw, &Drive::hand(alpha_dot), Start::Rest, &Settings::default(), &mut NoTrace).unwrap()
+    run(
+        sw,
+        &Drive::hand(alpha_dot),
+        Start::Rest,
+        &Settings::default(),
+        &mut NoTrace,
+    )
+    .unwrap()
 }
 
 fn impact(sw: &Switch, alpha_dot: f64) -> (f64, f64, f64) {
@@ -29,7 +38,14 @@ fn table_4_2_verification_1() {
         beta_rad: 0.0,
         beta_dot_rad_s: 39.0,
     };
-    let r = run(&sw, &Drive::free(0.0), start, &Settings::default(), &mut NoTrace).unwrap();
+    let r = run(
+        &sw,
+        &Drive::free(0.0),
+        start,
+        &Settings::default(),
+        &mut NoTrace,
+    )
+    .unwrap();
     assert_eq!(r.outcome, Outcome::Impact);
     let t_ms = r.time_to_make_s().unwrap() * 1e3;
     let bd = r.beta_dot_impact_rad_s().unwrap();
@@ -43,7 +59,14 @@ fn table_4_2_verification_1() {
     // fig 4.15: a larger IB slows the blade and lowers the impact speed
     let mut heavy = sw;
     heavy.blade_inertia_kg_m2 *= 1.2;
-    let r2 = run(&heavy, &Drive::free(0.0), start, &Settings::default(), &mut NoTrace).unwrap();
+    let r2 = run(
+        &heavy,
+        &Drive::free(0.0),
+        start,
+        &Settings::default(),
+        &mut NoTrace,
+    )
+    .unwrap();
     assert!(r2.end.t_s > r.end.t_s && r2.end.beta_dot_rad_s < bd);
 }
 
@@ -138,7 +161,10 @@ fn table_4_4_static_forces() {
         assert!((f.f3_total_n / f3 - 1.0).abs() < 0.16, "F3 row {i}");
         if k == 3.0 {
             // the K = 3 column's split (moments about the pivot) within 0.01 of the share
-            assert!((f.f2_main_n / f.f3_total_n - f2 / f3).abs() < 0.01, "share row {i}");
+            assert!(
+                (f.f2_main_n / f.f3_total_n - f2 / f3).abs() < 0.01,
+                "share row {i}"
+            );
         }
         // F3 rises as alpha_s falls (fig 4.24), and so does the pivot share (fig 4.25)
         if i % 3 != 0 {
@@ -187,8 +213,18 @@ fn table_4_5_scaled_blades() {
 #[test]
 fn fig_4_16_actuator_reversal_with_real_inertia() {
     let sw = Switch::standard();
-    let r = run(&sw, &Drive::free(35.76), Start::Rest, &Settings::default(), &mut NoTrace).unwrap();
-    println!("fig 4.16: real I_R reverses at {:.3} ms (thesis 1.4 ms)", r.end.t_s * 1e3);
+    let r = run(
+        &sw,
+        &Drive::free(35.76),
+        Start::Rest,
+        &Settings::default(),
+        &mut NoTrace,
+    )
+    .unwrap();
+    println!(
+        "fig 4.16: real I_R reverses at {:.3} ms (thesis 1.4 ms)",
+        r.end.t_s * 1e3
+    );
     assert_eq!(r.outcome, Outcome::ActuatorReversed);
     assert!((r.end.t_s * 1e3 - 1.4).abs() < 0.1);
     // IR-6 (x10) is almost constant and impacts; IR-5 and IR-2 constant
@@ -237,14 +273,23 @@ fn parameter_effects_stated_in_chapter_4() {
     // IR-2 -> IR-6: slightly shorter time (fig 4.19c)
     let d6 = Drive {
         alpha_dot_rad_s: 35.76,
-        actuator: Actuator::Hand { inertia_factor: 10.0 },
+        actuator: Actuator::Hand {
+            inertia_factor: 10.0,
+        },
     };
     let r6 = run(&sw, &d6, Start::Rest, &Settings::default(), &mut NoTrace).unwrap();
-    println!("IR-6: {:.4} ms vs IR-2 {:.4} ms", r6.end.t_s * 1e3, t0 * 1e3);
+    println!(
+        "IR-6: {:.4} ms vs IR-2 {:.4} ms",
+        r6.end.t_s * 1e3,
+        t0 * 1e3
+    );
     // integral contact, IB 41 -> 28.85e-9: about 20 % less KE_i (4.7.3.4)
     let (_, _, ke) = with(&|s| s.blade_inertia_kg_m2 = 28.85e-9);
     let cut = 1.0 - ke / ke0;
-    println!("integral contact: KE_i {:.1} % lower (thesis about 20 %)", cut * 100.0);
+    println!(
+        "integral contact: KE_i {:.1} % lower (thesis about 20 %)",
+        cut * 100.0
+    );
     assert!(cut > 0.12 && cut < 0.28);
 }
 
