@@ -75,7 +75,8 @@ proptest! {
             0.5 * ib * s.beta_dot_rad_s.powi(2) + 0.5 * ip * s.alpha_dot_rad_s.powi(2) + 0.5 * f * f / k
         };
         let mut trace: Vec<Sample> = Vec::new();
-        let r = run(&sw, &drive, Start::Rest, &Settings::default(), &mut trace).unwrap();
+        let mut push = |s: &Sample| trace.push(*s);
+        let r = run(&sw, &drive, Start::Rest, &Settings::default(), &mut push).unwrap();
         let e0 = energy(&trace[0]);
         // (the equations are singular at s = 0, so points within 10 um of it are left out)
         for s in trace.iter().filter(|s| s.s_m > 1e-5) {
