@@ -6,11 +6,19 @@
 //! - [`rows`]: firmware records and rig truth to result-file rows.
 //! - [`output`]: the result files (CSV, JSON), written as the campaign runs.
 //! - [`plots`]: SVG plots of the results.
+//! - [`outdir`]: the output directory: one run at a time (a lock), no stale results (`--replace`).
+//! - [`path_error`]: I/O errors that name their path.
+//! - [`console`]: terminal output that survives a closed standard output (`| head`).
+//! - [`exit`]: the exit codes.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod campaign;
+pub mod console;
+pub mod exit;
+pub mod outdir;
 pub mod output;
+pub mod path_error;
 pub mod plots;
 pub mod rows;
 pub mod run;

@@ -1,10 +1,13 @@
 //! `station`: runs simulated test campaigns of the contact test station and checks campaign files.
 //!
-//! Exit codes: 0 success (a campaign stopped by a fault still wrote its results: see `status` in
-//! summary.json), 1 results could not be written, 2 bad command line or campaign file.
-use clap::{Parser, Subcommand};
+//! Exit codes: see [`contact_station::exit`] (0 completed, 1 I/O or internal error, 2 bad command line
+//! or campaign file, 3 campaign stopped by a fault, 4 output directory in use). Output to a closed
+//! terminal or pipe never panics ([`contact_station::console`]).
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use contact_station::campaign::{Campaign, DEFAULT_CAMPAIGN};
+use contact_station::exit::{self, Exit};
 use contact_station::run::{print_summary, run, RunOptions};
+use contact_station::{console, errln, outln};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -12,7 +15,7 @@ use std::process::ExitCode;
 ///
 /// With no command, runs the built-in default campaign (Experiment 1, cycle mode 2, rivets, 12 A d.c.).
 #[derive(Parser)]
-#[command(version, about, long_about, after_help = AFTER_HELP)]
+#[command(version, about, long_about)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -24,8 +27,9 @@ every recorded make), truth.csv (the simulator's ground truth for the same rows)
 (Experiment 1 cycle means and K, K1, K'), resistance.csv (Experiment 2), faults.csv, trace_<op>.csv,
 SVG plots, and summary.json last. Campaign file format: docs/campaigns.md.
 
-Exit codes: 0 the run ended and its results are written (a campaign stopped by a fault included:
-see `status` in summary.json); 1 the results could not be written; 2 bad command line or campaign file.";
+One run at a time per output directory (a second is refused, exit 4). A directory holding an earlier
+run's results is refused (exit 2) unless --replace is given, which removes those results (only the
+files a run writes) first; a missing or empty directory is fine.";
 
 #[derive(Subcommand)]
 enum Command {
@@ -36,8 +40,8 @@ enum Command {
         /// Output directory [default: out/NAME, where NAME is the campaign name].
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
-        /// Override the campaign's random seed.
-        #[arg(long, value_name = "N")]
+        /// Override the campaign's random seed (0 to 2^63-1, as in the file).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(0..=i64::MAX as u64))]
         seed: Option<u64>,
         /// Print one line per recorded operation.
         #[arg(long)]
@@ -45,6 +49,10 @@ enum Command {
         /// No progress bar and no summary on the terminal.
         #[arg(long, short)]
         quiet: bool,
+        /// Remove an earlier run's results from the output directory first (only the files a run
+        /// writes; other files stay). Without it such a directory is refused.
+        #[arg(long)]
+        replace: bool,
     },
     /// Validate a campaign file and say exactly what is wrong (exit code 2 when it is).
     Check {
@@ -54,78 +62,117 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let help = format!("{AFTER_HELP}\n\n{}", exit::HELP);
+    let matches = Cli::command()
+        .after_help(help)
+        .mut_subcommand("run", |c| c.after_help(exit::HELP))
+        .mut_subcommand("check", |c| c.after_help(exit::HELP))
+        .get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     let command = cli.command.unwrap_or(Command::Run {
         campaign: None,
         out: None,
         seed: None,
         table: false,
         quiet: false,
+        replace: false,
     });
+    let outcome = match std::panic::catch_unwind(|| dispatch(command)) {
+        Ok(e) => e,
+        Err(_) => {
+            errln!("error: internal error (a bug in station; the message above says where)");
+            Exit::Io
+        }
+    };
+    let outcome = match console::stdout_failure() {
+        Some(e) => {
+            errln!("error: writing to standard output: {e}");
+            outcome.worst(Exit::Io)
+        }
+        None => outcome,
+    };
+    outcome.into()
+}
+
+fn dispatch(command: Command) -> Exit {
     match command {
-        Command::Check { campaign } => match Campaign::load(&campaign) {
-            Ok(c) => {
-                println!(
-                    "{}: ok ({}, {} operations)",
-                    campaign.display(),
-                    c.name,
-                    c.total_operations()
-                );
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(2)
-            }
-        },
+        Command::Check { campaign } => check(campaign),
         Command::Run {
             campaign,
             out,
             seed,
             table,
             quiet,
-        } => {
-            let loaded = match &campaign {
-                Some(path) => Campaign::load(path),
-                None => Campaign::parse(DEFAULT_CAMPAIGN, "<built-in default campaign>"),
-            };
-            let mut c = match loaded {
-                Ok(c) => c,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
-            };
-            if let Some(s) = seed {
-                c.seed = s;
-            }
-            let out = out.unwrap_or_else(|| PathBuf::from("out").join(&c.name));
+            replace,
+        } => run_command(campaign, out, seed, quiet, |out| RunOptions {
+            out,
+            progress: !quiet,
+            table,
+            replace,
+        }),
+    }
+}
+
+fn check(campaign: PathBuf) -> Exit {
+    match Campaign::load(&campaign) {
+        Ok(c) => {
+            outln!(
+                "{}: ok ({}, {} operations)",
+                campaign.display(),
+                c.name,
+                c.total_operations()
+            );
+            Exit::Completed
+        }
+        Err(e) => {
+            errln!("error: {e}");
+            Exit::BadInput
+        }
+    }
+}
+
+fn run_command(
+    campaign: Option<PathBuf>,
+    out: Option<PathBuf>,
+    seed: Option<u64>,
+    quiet: bool,
+    opts: impl FnOnce(PathBuf) -> RunOptions,
+) -> Exit {
+    let loaded = match &campaign {
+        Some(path) => Campaign::load(path),
+        None => Campaign::parse(DEFAULT_CAMPAIGN, "<built-in default campaign>"),
+    };
+    let mut c = match loaded {
+        Ok(c) => c,
+        Err(e) => {
+            errln!("error: {e}");
+            return Exit::BadInput;
+        }
+    };
+    if let Some(s) = seed {
+        c.seed = s;
+    }
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join(&c.name));
+    if !quiet {
+        errln!(
+            "running {} ({} operations, seed {}) into {}",
+            c.name,
+            c.total_operations(),
+            c.seed,
+            out.display()
+        );
+    }
+    match run(&c, &opts(out.clone())) {
+        Ok(summary) => {
             if !quiet {
-                eprintln!(
-                    "running {} ({} operations, seed {}) into {}",
-                    c.name,
-                    c.total_operations(),
-                    c.seed,
-                    out.display()
-                );
+                // Never fails: a closed standard output is handled by `console`.
+                let _ = print_summary(&summary, &out, &mut console::Stdout);
             }
-            let opts = RunOptions {
-                out: out.clone(),
-                progress: !quiet,
-                table,
-            };
-            match run(&c, &opts) {
-                Ok(summary) => {
-                    if !quiet {
-                        let _ = print_summary(&summary, &out, &mut std::io::stdout());
-                    }
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(1)
-                }
-            }
+            Exit::from(&summary)
+        }
+        Err(e) => {
+            errln!("error: {e}");
+            Exit::from(&e)
         }
     }
 }

@@ -18,6 +18,7 @@
 //! - Numbers are printed with fixed precision, so two runs with the same seed give byte-identical files.
 //!   An absent value (an interval after the last bounce) is an empty field.
 
+use crate::path_error::{Action, PathError, WithPath};
 use serde::Serialize;
 use std::fs::File;
 use std::io::{self, Write};
@@ -170,38 +171,33 @@ struct Table {
 impl Table {
     /// Creates the file and writes the header line of `T` (taken from serialising a sample row), so
     /// that even a table with no rows names its columns.
-    fn create<T: Serialize>(dir: &Path, name: &str, sample: &T) -> io::Result<Table> {
+    fn create<T: Serialize>(dir: &Path, name: &str, sample: &T) -> Result<Table, PathError> {
         let path = dir.join(name);
         let mut scratch = csv::WriterBuilder::new()
             .has_headers(true)
             .from_writer(Vec::new());
-        scratch.serialize(sample).map_err(to_io)?;
+        scratch.serialize(sample).at(Action::Write, &path)?;
         let bytes = scratch
             .into_inner()
-            .map_err(|e| io::Error::other(e.to_string()))?;
+            .map_err(|e| io::Error::other(e.to_string()))
+            .at(Action::Write, &path)?;
         let header_end = bytes
             .iter()
             .position(|&b| b == b'\n')
             .map_or(bytes.len(), |i| i + 1);
-        let mut file = File::create(&path)
-            .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
-        file.write_all(&bytes[..header_end])?;
+        let mut file = File::create(&path).at(Action::Create, &path)?;
+        file.write_all(&bytes[..header_end])
+            .at(Action::Write, &path)?;
         let w = csv::WriterBuilder::new()
             .has_headers(false)
             .from_writer(file);
         Ok(Table { path, w })
     }
 
-    fn row<T: Serialize>(&mut self, row: &T) -> io::Result<()> {
-        self.w
-            .serialize(row)
-            .map_err(|e| io::Error::other(format!("{}: {e}", self.path.display())))?;
-        self.w.flush()
+    fn row<T: Serialize>(&mut self, row: &T) -> Result<(), PathError> {
+        self.w.serialize(row).at(Action::Write, &self.path)?;
+        self.w.flush().at(Action::Write, &self.path)
     }
-}
-
-fn to_io(e: csv::Error) -> io::Error {
-    io::Error::other(e.to_string())
 }
 
 /// The open result files of one run.
@@ -241,9 +237,8 @@ fn empty_op() -> OperationRow {
 
 impl Results {
     /// Creates `dir` (and parents) and the CSV files with their headers.
-    pub fn create(dir: &Path) -> io::Result<Results> {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", dir.display())))?;
+    pub fn create(dir: &Path) -> Result<Results, PathError> {
+        std::fs::create_dir_all(dir).at(Action::CreateDir, dir)?;
         // A previous run's summary in the same directory must not describe this run's partial files.
         let _ = std::fs::remove_file(dir.join("summary.json"));
         let n = Fixed(None);
@@ -311,7 +306,11 @@ impl Results {
     }
 
     /// Appends a recorded operation and, when known, its truth.
-    pub fn operation(&mut self, row: &OperationRow, truth: Option<&TruthRow>) -> io::Result<()> {
+    pub fn operation(
+        &mut self,
+        row: &OperationRow,
+        truth: Option<&TruthRow>,
+    ) -> Result<(), PathError> {
         self.operations.row(row)?;
         if let Some(t) = truth {
             self.truth.row(t)?;
@@ -320,17 +319,17 @@ impl Results {
     }
 
     /// Appends a cycle's means.
-    pub fn cycle(&mut self, row: &CycleRow) -> io::Result<()> {
+    pub fn cycle(&mut self, row: &CycleRow) -> Result<(), PathError> {
         self.cycles.row(row)
     }
 
     /// Appends a resistance measurement.
-    pub fn resistance(&mut self, row: &ResistanceRow) -> io::Result<()> {
+    pub fn resistance(&mut self, row: &ResistanceRow) -> Result<(), PathError> {
         self.resistance.row(row)
     }
 
     /// Appends a fault.
-    pub fn fault(&mut self, row: &FaultRow) -> io::Result<()> {
+    pub fn fault(&mut self, row: &FaultRow) -> Result<(), PathError> {
         self.faults.row(row)
     }
 
@@ -342,24 +341,19 @@ impl Results {
         pretrigger: usize,
         volts: &[f32],
         amps: &[f32],
-    ) -> io::Result<PathBuf> {
-        let path = self.dir.join(format!("trace_{op}.csv"));
-        let tmp = self.dir.join(format!(".trace_{op}.csv.tmp"));
-        {
-            let mut w = io::BufWriter::new(File::create(&tmp)?);
+    ) -> Result<PathBuf, PathError> {
+        write_atomically(&self.dir.join(format!("trace_{op}.csv")), |w| {
             writeln!(w, "t_ms,volts,amps")?;
             for (i, (v, a)) in volts.iter().zip(amps).enumerate() {
                 let t_ms = (i as f64 - pretrigger as f64) * sample_period_s * 1e3;
                 writeln!(w, "{t_ms:.4},{v:.3},{a:.3}")?;
             }
-            w.flush()?;
-        }
-        std::fs::rename(&tmp, &path)?;
-        Ok(path)
+            Ok(())
+        })
     }
 
     /// Writes `summary.json` atomically (temporary file, then rename).
-    pub fn summary<T: Serialize>(&self, summary: &T) -> io::Result<PathBuf> {
+    pub fn summary<T: Serialize>(&self, summary: &T) -> Result<PathBuf, PathError> {
         write_atomically(&self.dir.join("summary.json"), |w| {
             serde_json::to_writer_pretty(&mut *w, summary).map_err(io::Error::other)?;
             writeln!(w)
@@ -367,22 +361,23 @@ impl Results {
     }
 }
 
-/// Writes a file through a temporary sibling and a rename, so readers see all of it or none.
+/// Writes a file through a temporary sibling `.NAME.tmp` and a rename, so readers see all of it or
+/// none; an error names the file it happened on.
 pub fn write_atomically(
     path: &Path,
     f: impl FnOnce(&mut dyn Write) -> io::Result<()>,
-) -> io::Result<PathBuf> {
+) -> Result<PathBuf, PathError> {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let tmp = path.with_file_name(format!(".{name}.tmp"));
     {
-        let mut w = io::BufWriter::new(File::create(&tmp)?);
-        f(&mut w)?;
-        w.flush()?;
+        let mut w = io::BufWriter::new(File::create(&tmp).at(Action::Create, &tmp)?);
+        f(&mut w).at(Action::Write, &tmp)?;
+        w.flush().at(Action::Write, &tmp)?;
     }
-    std::fs::rename(&tmp, path)?;
+    std::fs::rename(&tmp, path).at(Action::Rename, path)?;
     Ok(path.to_path_buf())
 }
 

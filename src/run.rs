@@ -5,11 +5,17 @@
 //!   are written when the campaign ends, whether it completed or a fault stopped it.
 //! - A fault that stops the campaign is a result, not an error: [`run`] returns `Ok` with the summary's
 //!   `status` naming it. [`RunError`] is for what keeps results from being written at all (I/O, a
-//!   campaign the simulator refuses).
+//!   campaign the simulator refuses, an output directory in use or holding an earlier run's results:
+//!   [`crate::outdir`]). Every I/O error names its path.
+//! - The run holds the output directory's lock from before the first file until it returns.
+//! - Terminal output (`table`) goes through [`crate::console`]: when standard output goes away
+//!   (`| head`), the run still completes and writes every result file.
 
 use crate::campaign::{Campaign, Contacts, Experiment, FaultKind as CampaignFault, SupplyKind};
+use crate::outdir::{OutDir, OutDirError};
 use crate::output::Results;
-use crate::plots::{stacked_plot, xy_plot, Mark, Series};
+use crate::path_error::PathError;
+use crate::plots::{stacked_plot, xy_plot, Mark, PlotError, Series};
 use crate::rows;
 use hal_sim::faults::{FaultSpec, Relay};
 use hal_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
@@ -33,6 +39,8 @@ pub struct RunOptions {
     pub progress: bool,
     /// Print a line per recorded operation on stdout.
     pub table: bool,
+    /// Remove an earlier run's results from `out` first (otherwise such a directory is refused).
+    pub replace: bool,
 }
 
 /// What keeps a run from writing its results.
@@ -40,23 +48,36 @@ pub struct RunOptions {
 pub enum RunError {
     /// The simulator refused the campaign.
     Setup(String),
+    /// The output directory cannot be used (in use, holds an earlier run's results, I/O).
+    OutDir(OutDirError),
     /// Writing a result file failed.
-    Io(std::io::Error),
+    Io(PathError),
+    /// Drawing a plot failed.
+    Plot {
+        /// The plot file.
+        path: PathBuf,
+        /// What went wrong.
+        source: PlotError,
+    },
 }
 
 impl fmt::Display for RunError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             RunError::Setup(e) => write!(f, "the simulator refused the campaign: {e}"),
-            RunError::Io(e) => write!(f, "writing results: {e}"),
+            RunError::OutDir(e) => write!(f, "{e}"),
+            RunError::Io(e) => write!(f, "{e}"),
+            RunError::Plot { path, source } => {
+                write!(f, "writing the plot {}: {source}", path.display())
+            }
         }
     }
 }
 
 impl std::error::Error for RunError {}
 
-impl From<std::io::Error> for RunError {
-    fn from(e: std::io::Error) -> Self {
+impl From<PathError> for RunError {
+    fn from(e: PathError) -> Self {
         RunError::Io(e)
     }
 }
@@ -339,6 +360,9 @@ pub struct FaultSummary {
     pub time_s: f64,
 }
 
+/// `status` in `summary.json` of a campaign that ran to its end (otherwise `stopped: <fault>`).
+pub const STATUS_COMPLETED: &str = "completed";
+
 /// The whole `summary.json`.
 #[derive(Debug, Serialize)]
 pub struct Summary {
@@ -389,7 +413,8 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
     let wall = WallInstant::now();
     let spec = spec_of(campaign);
     let mut sim = Simulation::new(spec).map_err(|e| RunError::Setup(e.to_string()))?;
-    let mut results = Results::create(&opts.out)?;
+    let out_dir = OutDir::prepare(&opts.out, opts.replace).map_err(RunError::OutDir)?;
+    let mut results = Results::create(out_dir.path())?;
 
     let bar = if opts.progress {
         let total = sim.progress().ops_total;
@@ -419,7 +444,7 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
     let mut arc_total = 0.0f64;
     let mut cycles = 0u64;
     let mut faults = Vec::new();
-    let mut status = "completed".to_string();
+    let mut status = STATUS_COMPLETED.to_string();
     let mut op_points: Thinned<(OpKind, f64, f64, f64)> = Thinned::new(PLOT_POINTS);
     let mut cycle_points: Thinned<(f64, f64)> = Thinned::new(PLOT_POINTS);
     let mut res_points: Thinned<(f64, f64)> = Thinned::new(PLOT_POINTS);
@@ -428,9 +453,17 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
     let mut last_tick = WallInstant::now();
 
     if opts.table {
-        println!(
+        crate::outln!(
             "{:>6} {:>5} {:<10} {:>3} {:>8} {:>8} {:>8} {:>9} {:>6}  status",
-            "op", "cycle", "kind", "n", "B1 ms", "T ms", "T' ms", "E J", "Vmin"
+            "op",
+            "cycle",
+            "kind",
+            "n",
+            "B1 ms",
+            "T ms",
+            "T' ms",
+            "E J",
+            "Vmin"
         );
     }
 
@@ -527,14 +560,15 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
                             ),
                         ],
                     )
-                    .map_err(|e| {
-                        RunError::Io(std::io::Error::other(format!("{}: {e}", svg.display())))
+                    .map_err(|source| RunError::Plot {
+                        path: svg.clone(),
+                        source,
                     })?;
                     traces.push((record.op, p));
                 }
                 if opts.table {
                     let b1 = first_bounce_ms(&record);
-                    println!(
+                    crate::outln!(
                         "{:>6} {:>5} {:<10} {:>3} {:>8.3} {:>8.3} {:>8.3} {:>9.4} {:>6}  {}",
                         record.op,
                         record.cycle,
@@ -663,6 +697,7 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
         files,
     };
     results.summary(&summary)?;
+    drop(out_dir);
     Ok(summary)
 }
 
@@ -672,8 +707,9 @@ fn write_plots(
     cycles: &[(f64, f64)],
     res: &[(f64, f64)],
 ) -> Result<Vec<String>, RunError> {
-    let io = |p: &Path, e: crate::plots::PlotError| {
-        RunError::Io(std::io::Error::other(format!("{}: {e}", p.display())))
+    let io = |p: &Path, source: PlotError| RunError::Plot {
+        path: p.to_path_buf(),
+        source,
     };
     let pick = |k: OpKind, total: bool| -> Vec<(f64, f64)> {
         ops.iter()

@@ -255,7 +255,19 @@ fn a_fault_that_stops_the_campaign_keeps_every_record_before_it() {
         + "\n[[fault]]\nkind = \"weld\"\nat_op = 8\n";
     let file = write(&dir, "weld.toml", &text);
     let out = dir.join("o");
-    run_campaign(file.to_str().unwrap(), &out, &[]);
+    let o = station(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(3),
+        "a campaign stopped by a fault exits 3: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let status = summary["status"].as_str().unwrap();

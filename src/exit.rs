@@ -1,0 +1,98 @@
+//! The exit codes of `station`, one place for the code, `--help` and the README's table.
+//!
+//! ```
+//! use contact_station::exit::Exit;
+//! assert_eq!(Exit::Stopped.code(), 3);
+//! assert_eq!(Exit::Completed.worst(Exit::Io), Exit::Io);
+//! ```
+//!
+//! # Contract
+//! - The codes are a public interface (scripts test them): they do not change meaning.
+//! - When two outcomes apply (a campaign stopped by a fault whose summary could not be printed),
+//!   [`Exit::worst`] picks the one with the higher precedence: I/O error, then stopped, then completed.
+
+use std::process::ExitCode;
+
+/// How `station` ends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Exit {
+    /// 0: the command did what was asked (`run`: the campaign completed and its results are written).
+    Completed,
+    /// 1: an I/O error (named with its path) or an internal error.
+    Io,
+    /// 2: a bad command line or campaign file, or an output directory holding another run's results
+    /// (without `--replace`).
+    BadInput,
+    /// 3: the campaign was stopped by a fault; its results up to the fault are written.
+    Stopped,
+    /// 4: the output directory is in use by another run (locked).
+    Busy,
+}
+
+/// The exit-code table as `--help` prints it (README "Exit codes" says the same).
+pub const HELP: &str = "\
+Exit codes:
+  0  completed: the campaign ran to its end and its results are written (check: the file is valid)
+  1  I/O or internal error: a file could not be read or written (the message names it)
+  2  bad command line or campaign file, or --out holds another run's results (use --replace)
+  3  the campaign was stopped by a fault: results up to the fault are written, summary.json names it
+  4  the output directory is in use by another run";
+
+impl Exit {
+    /// The process exit code.
+    pub fn code(self) -> u8 {
+        match self {
+            Exit::Completed => 0,
+            Exit::Io => 1,
+            Exit::BadInput => 2,
+            Exit::Stopped => 3,
+            Exit::Busy => 4,
+        }
+    }
+
+    /// The outcome that wins when both apply.
+    pub fn worst(self, other: Exit) -> Exit {
+        let rank = |e: Exit| match e {
+            Exit::Completed => 0,
+            Exit::Stopped => 1,
+            Exit::Io | Exit::BadInput | Exit::Busy => 2,
+        };
+        if rank(other) > rank(self) {
+            other
+        } else {
+            self
+        }
+    }
+}
+
+impl From<Exit> for ExitCode {
+    fn from(e: Exit) -> Self {
+        ExitCode::from(e.code())
+    }
+}
+
+impl From<&crate::run::RunError> for Exit {
+    fn from(e: &crate::run::RunError) -> Self {
+        use crate::outdir::OutDirError;
+        use crate::run::RunError;
+        match e {
+            RunError::OutDir(OutDirError::Busy { .. }) => Exit::Busy,
+            RunError::OutDir(OutDirError::Used { .. }) => Exit::BadInput,
+            RunError::OutDir(OutDirError::Io(_))
+            | RunError::Io(_)
+            | RunError::Plot { .. }
+            | RunError::Setup(_) => Exit::Io,
+        }
+    }
+}
+
+impl From<&crate::run::Summary> for Exit {
+    /// [`Exit::Completed`] for a campaign that ran to its end, [`Exit::Stopped`] for one a fault stopped.
+    fn from(s: &crate::run::Summary) -> Self {
+        if s.status == crate::run::STATUS_COMPLETED {
+            Exit::Completed
+        } else {
+            Exit::Stopped
+        }
+    }
+}
