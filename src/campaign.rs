@@ -28,11 +28,12 @@
 //!   offending value and the allowed range.
 //! - Keys that are left out take the documented defaults (docs/campaigns.md), which are the thesis' values.
 
-use serde::de::{self, Deserializer, Visitor};
 use serde::{Deserialize, Serialize};
 use std::fmt;
-use std::ops::Range;
 use toml::Spanned;
+use value::{Ctx, FaultList, Section, Tab, Val};
+
+mod value;
 
 /// Which experiment a campaign runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -201,96 +202,88 @@ impl fmt::Display for CampaignError {
 
 impl std::error::Error for CampaignError {}
 
-/// A number that may be written as a TOML integer or float.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Num(f64);
-
-impl<'de> Deserialize<'de> for Num {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl Visitor<'_> for V {
-            type Value = Num;
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a number")
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Num, E> {
-                Ok(Num(v as f64))
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Num, E> {
-                Ok(Num(v as f64))
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Num, E> {
-                Ok(Num(v))
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
-
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum OneOrMany {
-    One(Num),
-    Many(Vec<Num>),
-}
-
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawCampaign {
-    name: Option<Spanned<String>>,
-    experiment: Spanned<String>,
-    seed: Option<Spanned<i64>>,
-    contacts: Option<Spanned<String>>,
-    rig: Option<Spanned<RawRig>>,
-    supply: Option<Spanned<RawSupply>>,
-    sequence: Option<Spanned<RawSequence>>,
-    output: Option<RawOutput>,
+    name: Option<Spanned<Val>>,
+    experiment: Spanned<Val>,
+    seed: Option<Spanned<Val>>,
+    contacts: Option<Spanned<Val>>,
+    rig: Option<Spanned<Tab<RawRig>>>,
+    supply: Option<Spanned<Tab<RawSupply>>>,
+    sequence: Option<Spanned<Tab<RawSequence>>>,
+    output: Option<Spanned<Tab<RawOutput>>>,
     #[serde(default)]
-    fault: Vec<Spanned<RawFault>>,
+    fault: FaultList<RawFault>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawRig {
-    stop_mm: Option<Spanned<OneOrMany>>,
-    force_n: Option<Spanned<Num>>,
+    stop_mm: Option<Spanned<Val>>,
+    force_n: Option<Spanned<Val>>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSupply {
-    kind: Option<Spanned<String>>,
-    voltage_v: Option<Spanned<Num>>,
-    current_a: Option<Spanned<Num>>,
-    frequency_hz: Option<Spanned<Num>>,
+    kind: Option<Spanned<Val>>,
+    voltage_v: Option<Spanned<Val>>,
+    current_a: Option<Spanned<Val>>,
+    frequency_hz: Option<Spanned<Val>>,
 }
 
-#[derive(Deserialize)]
+#[derive(Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSequence {
-    cycles: Option<Spanned<i64>>,
-    mechanical_per_cycle: Option<Spanned<i64>>,
-    electrical_per_cycle: Option<Spanned<i64>>,
-    record_every: Option<Spanned<i64>>,
-    resistance_every: Option<Spanned<i64>>,
-    additional_ops: Option<Spanned<i64>>,
-    load_on_ms: Option<Spanned<Num>>,
-    cooldown_s: Option<Spanned<Num>>,
+    cycles: Option<Spanned<Val>>,
+    mechanical_per_cycle: Option<Spanned<Val>>,
+    electrical_per_cycle: Option<Spanned<Val>>,
+    record_every: Option<Spanned<Val>>,
+    resistance_every: Option<Spanned<Val>>,
+    additional_ops: Option<Spanned<Val>>,
+    load_on_ms: Option<Spanned<Val>>,
+    cooldown_s: Option<Spanned<Val>>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawOutput {
-    trace_ops: Option<Spanned<Vec<i64>>>,
+    trace_ops: Option<Spanned<Val>>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawFault {
-    kind: Spanned<String>,
-    at_op: Spanned<i64>,
-    count: Option<Spanned<i64>>,
+    kind: Spanned<Val>,
+    at_op: Spanned<Val>,
+    count: Option<Spanned<Val>>,
 }
+
+macro_rules! section {
+    ($t:ty, $key:literal, $header:literal, $keys:literal) => {
+        impl Section for $t {
+            const KEY: &'static str = $key;
+            const HEADER: &'static str = $header;
+            const KEYS: &'static str = $keys;
+        }
+    };
+}
+section!(RawRig, "rig", "[rig]", "stop_mm, force_n");
+section!(
+    RawSupply,
+    "supply",
+    "[supply]",
+    "kind, voltage_v, current_a, frequency_hz"
+);
+section!(
+    RawSequence,
+    "sequence",
+    "[sequence]",
+    "cycles, mechanical_per_cycle, electrical_per_cycle, record_every, resistance_every, additional_ops, load_on_ms, cooldown_s"
+);
+section!(RawOutput, "output", "[output]", "trace_ops");
+section!(RawFault, "fault", "[[fault]]", "kind, at_op, count");
 
 /// Allowed ranges (inclusive), one place for the checks and the docs.
 pub mod limits {
@@ -322,140 +315,40 @@ pub mod limits {
     pub const MAX_SWEEP: usize = 100;
 }
 
-struct Ctx<'a> {
-    file: &'a str,
-    text: &'a str,
-}
-
-impl Ctx<'_> {
-    fn position(&self, span: &Range<usize>) -> (usize, usize) {
-        let upto = &self.text[..span.start.min(self.text.len())];
-        let line = upto.matches('\n').count() + 1;
-        let col = upto.len() - upto.rfind('\n').map_or(0, |i| i + 1) + 1;
-        (line, col)
-    }
-
-    fn err(&self, span: Option<Range<usize>>, key: &str, message: String) -> CampaignError {
-        CampaignError {
-            file: self.file.to_string(),
-            position: span.map(|s| self.position(&s)),
-            key: Some(key.to_string()),
-            message,
-        }
-    }
-
-    fn float(
-        &self,
-        v: &Option<Spanned<Num>>,
-        key: &str,
-        range: (f64, f64),
-        default: f64,
-        unit: &str,
-    ) -> Result<f64, CampaignError> {
-        match v {
-            None => Ok(default),
-            Some(s) => {
-                let x = s.get_ref().0;
-                if x.is_finite() && x >= range.0 && x <= range.1 {
-                    Ok(x)
-                } else {
-                    Err(self.err(
-                        Some(s.span()),
-                        key,
-                        format!(
-                            "value {x} is out of range (allowed {} to {} {unit})",
-                            range.0, range.1
-                        ),
-                    ))
-                }
-            }
-        }
-    }
-
-    fn int(
-        &self,
-        v: &Option<Spanned<i64>>,
-        key: &str,
-        range: (i64, i64),
-        default: i64,
-    ) -> Result<i64, CampaignError> {
-        match v {
-            None => Ok(default),
-            Some(s) => {
-                let x = *s.get_ref();
-                if x >= range.0 && x <= range.1 {
-                    Ok(x)
-                } else {
-                    Err(self.err(
-                        Some(s.span()),
-                        key,
-                        format!(
-                            "value {x} is out of range (allowed {} to {})",
-                            range.0, range.1
-                        ),
-                    ))
-                }
-            }
-        }
-    }
-
-    fn choice<T: Copy>(
-        &self,
-        v: &Spanned<String>,
-        key: &str,
-        options: &[(&str, T)],
-    ) -> Result<T, CampaignError> {
-        let s = v.get_ref().as_str();
-        options
-            .iter()
-            .find(|(n, _)| *n == s)
-            .map(|(_, t)| *t)
-            .ok_or_else(|| {
-                let allowed: Vec<String> =
-                    options.iter().map(|(n, _)| format!("\"{n}\"")).collect();
-                self.err(
-                    Some(v.span()),
-                    key,
-                    format!("value \"{s}\" is not one of {}", allowed.join(", ")),
-                )
-            })
-    }
-
-    /// A key that the chosen experiment does not use.
-    fn not_for<T>(
-        &self,
-        v: &Option<Spanned<T>>,
-        key: &str,
-        why: &str,
-    ) -> Result<(), CampaignError> {
-        match v {
-            Some(s) => Err(self.err(Some(s.span()), key, format!("this key {why}; remove it"))),
-            None => Ok(()),
-        }
-    }
-}
-
 impl Campaign {
-    /// Reads and validates a campaign file.
+    /// Reads and validates a campaign file: a regular file of at most [`crate::input::MAX_BYTES`]
+    /// of UTF-8 text ([`crate::input::read_campaign_file`]).
     pub fn load(path: &std::path::Path) -> Result<Campaign, CampaignError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| CampaignError {
-            file: file.clone(),
-            position: None,
-            key: None,
-            message: format!("cannot read the file: {e}"),
-        })?;
-        Campaign::parse(&text, &file)
+        let text = crate::input::read_campaign_file(path)?;
+        Campaign::parse(&text, &path.display().to_string())
     }
 
     /// Parses and validates campaign text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Campaign, CampaignError> {
         let ctx = Ctx { file, text };
-        let raw: RawCampaign = toml::from_str(text).map_err(|e| CampaignError {
-            file: file.to_string(),
-            position: e.span().map(|s| ctx.position(&s)),
-            key: None,
-            message: e.message().trim().to_string(),
+        let raw: RawCampaign = toml::from_str(text).map_err(|e| {
+            let one_line = e.message().trim().replace('\n', "; ");
+            let (key, mut message) = value::split_key(&value::shorten_quoted(&one_line));
+            let position = e.span().map(|s| ctx.position(&s));
+            // Syntax errors do not name the key: take it from the line ("unknown field" and
+            // "missing field" messages name theirs).
+            let names_its_key =
+                message.starts_with("unknown field") || message.starts_with("missing field");
+            let key = key.or_else(|| {
+                let line = position?.0;
+                (!names_its_key)
+                    .then(|| value::key_on_line(text, line))
+                    .flatten()
+            });
+            if message.contains("number too large") {
+                message.push_str(" (TOML integers are -2^63 to 2^63-1)");
+            }
+            CampaignError {
+                file: file.to_string(),
+                position,
+                key,
+                message,
+            }
         })?;
 
         let experiment = ctx.choice(
@@ -465,19 +358,23 @@ impl Campaign {
         )?;
         let name = match &raw.name {
             Some(n) => {
-                let s = n.get_ref().trim();
+                const RULE: &str = "1 to 80 characters: letters, digits, space, - _ .; not . or ..";
+                let s = ctx.string(n, "name", RULE)?.trim();
+                // The name is the default output directory out/<name>: one plain path component.
+                let one_component = matches!(
+                    std::path::Path::new(s).components().collect::<Vec<_>>()[..],
+                    [std::path::Component::Normal(_)]
+                );
                 let ok = !s.is_empty()
                     && s.len() <= 80
+                    && one_component
                     && s.chars()
                         .all(|c| c.is_ascii_alphanumeric() || "-_. ".contains(c));
                 if !ok {
                     return Err(ctx.err(
                         Some(n.span()),
                         "name",
-                        format!(
-                            "value \"{}\" is not a valid name (1 to 80 characters: letters, digits, space, - _ .)",
-                            n.get_ref()
-                        ),
+                        format!("value \"{}\" is not a valid name ({RULE})", value::short(s)),
                     ));
                 }
                 s.to_string()
@@ -487,21 +384,7 @@ impl Campaign {
                 Experiment::Exp2 => "exp2".to_string(),
             },
         };
-        let seed = match &raw.seed {
-            Some(s) if *s.get_ref() < 0 => {
-                return Err(ctx.err(
-                    Some(s.span()),
-                    "seed",
-                    format!(
-                        "value {} is out of range (allowed 0 to {})",
-                        s.get_ref(),
-                        i64::MAX
-                    ),
-                ))
-            }
-            Some(s) => *s.get_ref() as u64,
-            None => 1,
-        };
+        let seed = ctx.int(&raw.seed, "seed", (0, i64::MAX), 1)? as u64;
         let contacts = match &raw.contacts {
             Some(c) => ctx.choice(
                 c,
@@ -515,13 +398,29 @@ impl Campaign {
         let (stop_mm, force_n) = match &raw.rig {
             None => (vec![0.75], 2.7),
             Some(rig) => {
-                let rig = rig.get_ref();
+                let rig = &rig.get_ref().0;
                 let stops = match &rig.stop_mm {
                     None => vec![0.75],
                     Some(s) => {
+                        let range = limits::STOP_MM;
                         let values: Vec<f64> = match s.get_ref() {
-                            OneOrMany::One(n) => vec![n.0],
-                            OneOrMany::Many(v) => v.iter().map(|n| n.0).collect(),
+                            Val::Array(v) => v
+                                .iter()
+                                .map(|x| ctx.number_in(x, "rig.stop_mm", range, "mm"))
+                                .collect::<Result<_, _>>()?,
+                            Val::Int(_) | Val::Float(_) => {
+                                vec![ctx.number_in(s, "rig.stop_mm", range, "mm")?]
+                            }
+                            _ => return Err(ctx.wrong_type(
+                                s,
+                                "rig.stop_mm",
+                                &format!(
+                                    "a number or a list of 1 to {} numbers (allowed {} to {} mm)",
+                                    limits::MAX_SWEEP,
+                                    range.0,
+                                    range.1
+                                ),
+                            )),
                         };
                         if values.is_empty() || values.len() > limits::MAX_SWEEP {
                             return Err(ctx.err(
@@ -533,20 +432,6 @@ impl Campaign {
                                     values.len()
                                 ),
                             ));
-                        }
-                        for &x in &values {
-                            if !(x.is_finite() && x >= limits::STOP_MM.0 && x <= limits::STOP_MM.1)
-                            {
-                                return Err(ctx.err(
-                                    Some(s.span()),
-                                    "rig.stop_mm",
-                                    format!(
-                                        "value {x} is out of range (allowed {} to {} mm)",
-                                        limits::STOP_MM.0,
-                                        limits::STOP_MM.1
-                                    ),
-                                ));
-                            }
                         }
                         values
                     }
@@ -567,7 +452,7 @@ impl Campaign {
             None => default_supply(default_kind),
             Some(sp) => {
                 let span = sp.span();
-                let sp = sp.get_ref();
+                let sp = &sp.get_ref().0;
                 let kind = match &sp.kind {
                     Some(k) => ctx.choice(
                         k,
@@ -630,18 +515,9 @@ impl Campaign {
         };
 
         // [sequence]
-        let empty = RawSequence {
-            cycles: None,
-            mechanical_per_cycle: None,
-            electrical_per_cycle: None,
-            record_every: None,
-            resistance_every: None,
-            additional_ops: None,
-            load_on_ms: None,
-            cooldown_s: None,
-        };
+        let empty = RawSequence::default();
         let (seq, seq_span) = match &raw.sequence {
-            Some(s) => (s.get_ref(), Some(s.span())),
+            Some(s) => (&s.get_ref().0, Some(s.span())),
             None => (&empty, None),
         };
         let sequence = match experiment {
@@ -721,22 +597,27 @@ impl Campaign {
                     "applies to exp1 only",
                 )?;
                 let cycles = ctx.int(&seq.cycles, "sequence.cycles", limits::CYCLES, 10_000)?;
-                let every = (limits::EVERY.0, cycles);
+                // More than `cycles` would never record (or measure) at all: refused, not clamped.
+                // Left out, they default to 50, or to `cycles` when the campaign is shorter.
+                let every = |v: &Option<Spanned<Val>>, key: &str, what: &str| match v {
+                    None => Ok(50.min(cycles)),
+                    Some(s) => ctx.int_in(
+                        s,
+                        key,
+                        (limits::EVERY.0, cycles),
+                        &format!(", sequence.cycles: more would never {what}"),
+                    ),
+                };
                 Sequence {
                     cycles: cycles as u32,
                     mechanical_per_cycle: 0,
                     electrical_per_cycle: 0,
-                    record_every: ctx.int(
-                        &seq.record_every,
-                        "sequence.record_every",
-                        every,
-                        50.min(cycles),
-                    )? as u32,
-                    resistance_every: ctx.int(
+                    record_every: every(&seq.record_every, "sequence.record_every", "record")?
+                        as u32,
+                    resistance_every: every(
                         &seq.resistance_every,
                         "sequence.resistance_every",
-                        every,
-                        50.min(cycles),
+                        "measure",
                     )? as u32,
                     additional_ops: 0,
                     load_on_ms: ctx.float(
@@ -757,44 +638,60 @@ impl Campaign {
             }
         };
 
+        // A sweep splits the cycles (exp2: operations) between its values: each needs one at least.
+        if let (Some(rig), true) = (&raw.rig, stop_mm.len() as u64 > sequence.cycles as u64) {
+            let span = rig.get_ref().0.stop_mm.as_ref().map(|s| s.span());
+            return Err(ctx.err(
+                span,
+                "rig.stop_mm",
+                format!(
+                    "a sweep of {} stop settings needs at least as many cycles, not {} \
+                     (sequence.cycles): the last values would never run",
+                    stop_mm.len(),
+                    sequence.cycles
+                ),
+            ));
+        }
+
         let total_ops = total_operations(experiment, &sequence);
+        let op_range = (1, total_ops.min(u32::MAX as u64) as i64);
         let mut trace_ops = Vec::new();
-        if let Some(out) = &raw.output {
-            if let Some(t) = &out.trace_ops {
-                for &op in t.get_ref() {
-                    if op < 1 || op as u64 > total_ops {
-                        return Err(ctx.err(
-                            Some(t.span()),
-                            "output.trace_ops",
-                            format!("operation {op} is out of range (allowed 1 to {total_ops})"),
-                        ));
-                    }
-                    trace_ops.push(op as u32);
-                }
+        if let Some(t) = raw
+            .output
+            .as_ref()
+            .and_then(|o| o.get_ref().0.trace_ops.as_ref())
+        {
+            let key = "output.trace_ops";
+            let why = ", the campaign's operations";
+            let Val::Array(ops) = t.get_ref() else {
+                return Err(ctx.wrong_type(
+                    t,
+                    key,
+                    &format!("a list of integers (allowed 1 to {total_ops}{why})"),
+                ));
+            };
+            for op in ops {
+                trace_ops.push(ctx.int_in(op, key, op_range, why)? as u32);
             }
         }
 
         let mut faults = Vec::new();
-        for (i, f) in raw.fault.iter().enumerate() {
-            let fr = f.get_ref();
+        for (i, f) in raw.fault.0.iter().enumerate() {
+            let fr = &f.get_ref().0;
             let key = |k: &str| format!("fault[{i}].{k}");
-            let kind = FaultKind::from_name(fr.kind.get_ref()).ok_or_else(|| {
+            let name = ctx.string(&fr.kind, &key("kind"), FaultKind::NAMES)?;
+            let kind = FaultKind::from_name(name).ok_or_else(|| {
                 ctx.err(
                     Some(fr.kind.span()),
                     &key("kind"),
                     format!(
                         "value \"{}\" is not one of {}",
-                        fr.kind.get_ref(),
+                        value::short(name),
                         FaultKind::NAMES
                     ),
                 )
             })?;
-            let at_op = ctx.int(
-                &Some(fr.at_op.clone()),
-                &key("at_op"),
-                (1, total_ops as i64),
-                1,
-            )? as u32;
+            let at_op = ctx.int_in(&fr.at_op, &key("at_op"), op_range, "")? as u32;
             let count = if kind == FaultKind::BusErrors {
                 ctx.int(&fr.count, &key("count"), (1, 1_000_000), 1)? as u32
             } else {
@@ -858,6 +755,9 @@ fn default_supply(kind: SupplyKind) -> Supply {
 
 /// The built-in default campaign: Experiment 1, cycle mode 2, rivets, 12 A d.c. (thesis Table 5.3's settings).
 pub const DEFAULT_CAMPAIGN: &str = include_str!("../campaigns/default.toml");
+
+#[cfg(test)]
+mod robustness;
 
 #[cfg(test)]
 mod tests {

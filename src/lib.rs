@@ -10,12 +10,14 @@
 //! - [`path_error`]: I/O errors that name their path.
 //! - [`console`]: terminal output that survives a closed standard output (`| head`).
 //! - [`exit`]: the exit codes.
+//! - [`input`]: reading a campaign file safely (regular file, size cap, UTF-8).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod campaign;
 pub mod console;
 pub mod exit;
+pub mod input;
 pub mod outdir;
 pub mod output;
 pub mod path_error;

@@ -1,6 +1,7 @@
 //! End-to-end tests of the `station` binary for issue 9, "runs that keep users' files safe": closed
 //! terminals and pipes, exit codes, one run per output directory, no stale results, I/O errors that
-//! name their path.
+//! name their path, and campaign files that are refused (with file:line:col, key, type and range)
+//! rather than read forever, run differently from what they say, or written outside `out/`.
 
 use contact_station::exit;
 use contact_station::outdir::{is_station_file, OutDir, LOCK_FILE};
@@ -387,5 +388,210 @@ fn seeds_beyond_the_file_formats_range_are_refused() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert_eq!(summary(&out)["campaign"]["seed"], 9223372036854775807u64);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `station check` on `text`, which must fail with exit 2; returns the message.
+fn check_fails(dir: &Path, name: &str, text: &[u8]) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    let o = output(&["check", p.to_str().unwrap()]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    err
+}
+
+#[test]
+fn a_name_that_is_not_one_path_component_is_refused_before_anything_is_written() {
+    let dir = scratch("name");
+    let file = dir.join("up.toml");
+    std::fs::write(
+        &file,
+        "experiment = \"exp1\"\nname = \"..\"\n[sequence]\ncycles = 1\n",
+    )
+    .unwrap();
+    let cwd = dir.join("cwd");
+    std::fs::create_dir(&cwd).unwrap();
+    let o = station()
+        .args(["run", file.to_str().unwrap(), "--quiet"])
+        .current_dir(&cwd)
+        .output()
+        .unwrap();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("up.toml:2:8: key `name`: value \"..\" is not a valid name"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_dir(&cwd).unwrap().count(),
+        0,
+        "nothing written"
+    );
+    assert!(!dir.join("operations.csv").exists());
+    check_fails(&dir, "dot.toml", b"experiment = \"exp1\"\nname = \".\"\n");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn settings_that_cannot_run_as_written_are_refused_with_the_reason() {
+    let dir = scratch("as-written");
+    let err = check_fails(
+        &dir,
+        "sweep.toml",
+        b"experiment = \"exp1\"\n[rig]\nstop_mm = [0.5, 1, 2]\n[sequence]\ncycles = 2\n",
+    );
+    assert!(
+        err.contains("sweep.toml:3:11: key `rig.stop_mm`: a sweep of 3 stop settings needs at least as many cycles, not 2"),
+        "{err}"
+    );
+    for key in ["record_every", "resistance_every"] {
+        let err = check_fails(
+            &dir,
+            "every.toml",
+            format!("experiment = \"exp2\"\n[sequence]\ncycles = 10\n{key} = 50\n").as_bytes(),
+        );
+        assert!(
+            err.contains(&format!(
+                "every.toml:4:{}: key `sequence.{key}`: value 50 is out of range (allowed 1 to 10",
+                key.len() + 4
+            )),
+            "{err}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn type_errors_name_the_key_the_type_and_the_range_and_cut_long_values() {
+    let dir = scratch("types");
+    let err = check_fails(
+        &dir,
+        "t.toml",
+        b"experiment = \"exp1\"\n[sequence]\ncycles = 2.5\n",
+    );
+    assert!(
+        err.contains("t.toml:3:10: key `sequence.cycles`: expected an integer (allowed 1 to 1000000), found float 2.5"),
+        "{err}"
+    );
+    let err = check_fails(&dir, "r.toml", b"experiment = \"exp1\"\nrig = 3\n");
+    assert!(
+        err.contains("r.toml:2:7: key `rig`: expected a table [rig]"),
+        "{err}"
+    );
+    let huge = format!(
+        "experiment = \"exp1\"\nname = \"{}\"\n",
+        "x".repeat(1_000_000)
+    );
+    let err = check_fails(&dir, "huge.toml", huge.as_bytes());
+    assert!(
+        err.len() < 400 && err.contains("xxxx…"),
+        "{} chars",
+        err.len()
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn only_regular_files_under_the_size_cap_are_read() {
+    let dir = scratch("input");
+    let start = Instant::now();
+    #[cfg(unix)]
+    {
+        let o = output(&["check", "/dev/zero"]);
+        assert_eq!(o.status.code(), Some(2));
+        assert!(
+            stderr(&o).contains("/dev/zero: not a regular file"),
+            "{}",
+            stderr(&o)
+        );
+        let fifo = dir.join("fifo.toml");
+        let made = Command::new("mkfifo").arg(&fifo).status();
+        if made.is_ok_and(|s| s.success()) {
+            let mut child = station()
+                .args(["check", fifo.to_str().unwrap()])
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap();
+            let t = Instant::now();
+            while child.try_wait().unwrap().is_none() && t.elapsed() < Duration::from_secs(20) {
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            let hung = child.try_wait().unwrap().is_none();
+            if hung {
+                child.kill().unwrap();
+            }
+            let o = child.wait_with_output().unwrap();
+            assert!(!hung, "station check on a FIFO hangs");
+            assert_eq!(o.status.code(), Some(2));
+            assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+        }
+    }
+    let o = output(&["check", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("not a regular file (a directory)"),
+        "{}",
+        stderr(&o)
+    );
+    let big = dir.join("big.toml");
+    std::fs::File::create(&big)
+        .unwrap()
+        .set_len(contact_station::input::MAX_BYTES + 1)
+        .unwrap();
+    let o = output(&[
+        "run",
+        big.to_str().unwrap(),
+        "--out",
+        dir.join("o").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("a campaign file is at most 1048576 bytes"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(start.elapsed() < Duration::from_secs(30));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn garbage_files_exit_2_with_file_line_and_column() {
+    let dir = scratch("garbage");
+    let all_bytes: Vec<u8> = (0..=255u8).cycle().take(2000).collect();
+    let mut lcg = 0x2545_f491_4f6c_dd1du64;
+    let noise: Vec<u8> = (0..3000)
+        .map(|_| {
+            lcg = lcg
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (lcg >> 56) as u8
+        })
+        .collect();
+    let cases: [(&str, &[u8]); 8] = [
+        ("bytes.toml", &all_bytes),
+        ("noise.toml", &noise),
+        ("brackets.toml", b"experiment = \"exp1\"\n[[[[\n"),
+        ("equals.toml", b"= = =\n"),
+        ("nul.toml", b"experiment = \"exp1\"\n\0\0\0\n"),
+        ("utf8.toml", b"experiment = \"exp1\"\nname = \"\xc3\x28\"\n"),
+        ("unterminated.toml", b"experiment = \"exp1\n"),
+        ("binary.toml", b"\x7fELF\x02\x01\x01\0\0\0\0\0\0\0\0\0"),
+    ];
+    for (name, bytes) in cases {
+        let err = check_fails(&dir, name, bytes);
+        let path = dir.join(name).display().to_string();
+        let rest = err
+            .strip_prefix(&format!("error: {path}:"))
+            .unwrap_or_else(|| panic!("{name}: {err}"));
+        let mut parts = rest.splitn(3, ':');
+        let line = parts.next().unwrap();
+        let col = parts.next().unwrap_or("");
+        assert!(
+            line.parse::<u32>().is_ok() && col.parse::<u32>().is_ok(),
+            "{name}: no file:line:col in {err}"
+        );
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
