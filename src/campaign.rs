@@ -411,16 +411,18 @@ impl Campaign {
                             Val::Int(_) | Val::Float(_) => {
                                 vec![ctx.number_in(s, "rig.stop_mm", range, "mm")?]
                             }
-                            _ => return Err(ctx.wrong_type(
-                                s,
-                                "rig.stop_mm",
-                                &format!(
+                            _ => {
+                                return Err(ctx.wrong_type(
+                                    s,
+                                    "rig.stop_mm",
+                                    &format!(
                                     "a number or a list of 1 to {} numbers (allowed {} to {} mm)",
                                     limits::MAX_SWEEP,
                                     range.0,
                                     range.1
                                 ),
-                            )),
+                                ))
+                            }
                         };
                         if values.is_empty() || values.len() > limits::MAX_SWEEP {
                             return Err(ctx.err(

@@ -1,5 +1,17 @@
 //! Property tests: the DL1080 command parser, the settings-line loader and the device never panic
 //! on arbitrary bytes, and the firmware's profile encoder agrees with the recorder's panel.
+//!
+//! Each cargo-fuzz target in `fuzz/fuzz_targets/` has a stable, bounded equivalent here that runs the
+//! target's own body on the same kind of input in every `cargo test` (the fuzz targets themselves need
+//! nightly and `cargo fuzz`):
+//!
+//! | fuzz target | body here | properties |
+//! |---|---|---|
+//! | `command_parse.rs` | [`command_parse_target`] | `fuzz_command_parse` (plus `parse_never_panics`, `settings_lines_apply_whole_or_not_at_all`) |
+//! | `device_messages.rs` | [`device_messages_target`] | `fuzz_device_messages` (plus `the_device_survives_any_messages`) |
+//! | `profile_decode.rs` | [`profile_decode_target`] | `fuzz_profile_decode`, `fuzz_profile_decode_of_mutated_profiles` |
+//!
+//! Keep each body in step with its fuzz target.
 
 use dl1080_sim::command::parse;
 use dl1080_sim::panel::Panel;
@@ -8,7 +20,7 @@ use dl1080_sim::Dl1080;
 use gpib::sim::{complete, BusTiming, SimBus};
 use gpib::{Address, Controller, Terminator};
 use proptest::prelude::*;
-use station_core::dl1080::profile::{self, Options, RANGES_V};
+use station_core::dl1080::profile::{self, decode, encode, Options, RANGES_V};
 use station_core::recorder::{Channel, ChannelSettings, Settings, Slope};
 use station_time::{Duration, Instant};
 
@@ -105,5 +117,137 @@ proptest! {
         }
         let back = profile::decode(p.lines().iter().map(|l| l.as_bytes())).unwrap();
         prop_assert_eq!(back, s);
+    }
+}
+
+/// The body of `fuzz/fuzz_targets/command_parse.rs`: `parse` on each `;`-separated unit and
+/// `Panel::apply_line` on the whole input never panic; a line that loads leaves a panel whose own
+/// lines load back to the same panel, and one that does not leaves the panel as it was.
+fn command_parse_target(data: &[u8]) {
+    for unit in data.split(|&b| b == b';') {
+        let _ = parse(unit);
+    }
+    let mut p = Panel::default();
+    let before = p;
+    match p.apply_line(data) {
+        Err(_) => assert_eq!(p, before),
+        Ok(()) => {
+            let mut q = Panel::default();
+            for l in p.lines() {
+                q.apply_line(l.as_bytes())
+                    .expect("the panel's own lines load");
+            }
+            assert_eq!(q, p);
+        }
+    }
+}
+
+/// The body of `fuzz/fuzz_targets/device_messages.rs`: the recorder on the simulated bus, fed the
+/// input split at 0xFF into program messages (EOI on the last byte of each, at most 64), still
+/// answers `*IDN?` after a device clear.
+fn device_messages_target(data: &[u8]) {
+    let a = Address::new(16).unwrap();
+    let mut bus = SimBus::new(BusTiming::default());
+    bus.attach(Box::new(Dl1080::new(a, Constant([1.0, -3.0]))))
+        .unwrap();
+    let mut now = Instant::ZERO;
+    let mut buf = vec![0u8; 20_000];
+    for msg in data.split(|&b| b == 0xFF).take(64) {
+        complete(&mut bus, &mut now, 10, |b, t| b.write(t, a, msg, true))
+            .unwrap()
+            .unwrap();
+        let _ = complete(&mut bus, &mut now, 10, |b, t| {
+            b.read(t, a, &mut buf, Terminator::Eoi)
+        });
+        if let Some(t) = bus.next_event() {
+            bus.advance(t.min(now + Duration::from_millis(50)));
+        }
+    }
+    complete(&mut bus, &mut now, 10, |b, t| b.device_clear(t, Some(a)))
+        .unwrap()
+        .unwrap();
+    complete(&mut bus, &mut now, 10, |b, t| {
+        b.write(t, a, b"*CLS;*IDN?", true)
+    })
+    .unwrap()
+    .unwrap();
+    let d = complete(&mut bus, &mut now, 10, |b, t| {
+        b.read(t, a, &mut buf, Terminator::Eoi)
+    })
+    .unwrap()
+    .unwrap();
+    assert!(buf[..d.len].starts_with(b"DATA LABORATORIES,DL1080"));
+}
+
+/// The body of `fuzz/fuzz_targets/profile_decode.rs`: the firmware's `profile::decode` on the input
+/// split into lines never panics; what decodes encodes again, and that decodes to the same settings.
+fn profile_decode_target(data: &[u8]) {
+    let lines: Vec<&[u8]> = data.split(|&b| b == b'\n').collect();
+    if let Ok(s) = decode(lines.iter().copied()) {
+        let again = encode(&s, &Options::default()).expect("decoded settings encode");
+        let back = decode(again.iter().map(|l| &l[..])).expect("encoded settings decode");
+        assert_eq!(back, s);
+    }
+}
+
+/// A valid 8-line profile, as the firmware sends it, joined with newlines.
+fn valid_profile(ra: usize, rb: usize, pre: u16) -> Vec<u8> {
+    let ch = |r: usize| ChannelSettings {
+        range_v: RANGES_V[r],
+        offset_v: 0.0,
+    };
+    let s = Settings {
+        channels: [ch(ra), ch(rb)],
+        sample_period: Duration::from_nanos(2_000),
+        trigger_source: Channel::One,
+        trigger_slope: Slope::Rising,
+        trigger_level_v: 0.0,
+        pretrigger_samples: pre,
+    };
+    let lines = encode(&s, &Options::default()).unwrap();
+    let lines: Vec<&[u8]> = lines.iter().map(|l| &l[..]).collect();
+    lines.join(&b'\n')
+}
+
+/// Bytes that look like the recorder's traffic (the command alphabet plus the 0xFF message split).
+fn traffic() -> impl Strategy<Value = Vec<u8>> {
+    let alphabet = prop::sample::select(b"ARDTISF0123456789 ,;?*EQNLT\n\r#+-\xFF".to_vec());
+    prop::collection::vec(prop_oneof![any::<u8>(), alphabet], 0..400)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(500))]
+
+    #[test]
+    fn fuzz_command_parse(data in traffic()) {
+        command_parse_target(&data);
+    }
+
+    #[test]
+    fn fuzz_profile_decode(data in traffic()) {
+        profile_decode_target(&data);
+    }
+
+    #[test]
+    fn fuzz_profile_decode_of_mutated_profiles(
+        ra in 0usize..11, rb in 0usize..11, pre in 0u16..4096,
+        edits in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 0..4),
+    ) {
+        let mut data = valid_profile(ra, rb, pre);
+        for (i, b) in edits {
+            let i = i.index(data.len());
+            data[i] = b;
+        }
+        profile_decode_target(&data);
+    }
+}
+
+proptest! {
+    // Each case runs the whole bus and recorder: fewer cases.
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn fuzz_device_messages(data in traffic()) {
+        device_messages_target(&data);
     }
 }
