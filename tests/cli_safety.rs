@@ -595,3 +595,26 @@ fn garbage_files_exit_2_with_file_line_and_column() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn result_file_errors_name_the_file() {
+    use contact_station::output::Results;
+    let dir = scratch("vanished");
+    let out = dir.join("o");
+    let r = Results::create(&out).unwrap();
+    std::fs::remove_dir_all(&out).unwrap(); // the directory goes away under a running campaign
+    let e = r.trace(6, 1e-6, 0, &[1.0], &[2.0]).unwrap_err().to_string();
+    assert!(
+        e.starts_with(&format!(
+            "creating {}: ",
+            out.join(".trace_6.csv.tmp").display()
+        )),
+        "{e}"
+    );
+    let e = r.summary(&1).unwrap_err().to_string();
+    assert!(
+        e.contains(&out.join(".summary.json.tmp").display().to_string()),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
