@@ -326,30 +326,7 @@ impl Campaign {
     /// Parses and validates campaign text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Campaign, CampaignError> {
         let ctx = Ctx { file, text };
-        let raw: RawCampaign = toml::from_str(text).map_err(|e| {
-            let one_line = e.message().trim().replace('\n', "; ");
-            let (key, mut message) = value::split_key(&value::shorten_quoted(&one_line));
-            let position = e.span().map(|s| ctx.position(&s));
-            // Syntax errors do not name the key: take it from the line ("unknown field" and
-            // "missing field" messages name theirs).
-            let names_its_key =
-                message.starts_with("unknown field") || message.starts_with("missing field");
-            let key = key.or_else(|| {
-                let line = position?.0;
-                (!names_its_key)
-                    .then(|| value::key_on_line(text, line))
-                    .flatten()
-            });
-            if message.contains("number too large") {
-                message.push_str(" (TOML integers are -2^63 to 2^63-1)");
-            }
-            CampaignError {
-                file: file.to_string(),
-                position,
-                key,
-                message,
-            }
-        })?;
+        let raw: RawCampaign = toml::from_str(text).map_err(|e| ctx.toml_error(&e))?;
 
         let experiment = ctx.choice(
             &raw.experiment,

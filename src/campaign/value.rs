@@ -317,6 +317,31 @@ impl Ctx<'_> {
         (line, col)
     }
 
+    /// A TOML syntax error, or one of serde's (unknown or missing field, a table of the wrong type),
+    /// on one line, with quoted parts cut and the key named where the message does not.
+    pub fn toml_error(&self, e: &toml::de::Error) -> CampaignError {
+        let one_line = e.message().trim().replace('\n', "; ");
+        let (key, mut message) = split_key(&shorten_quoted(&one_line));
+        let position = e.span().map(|s| self.position(&s));
+        // Syntax errors do not name the key: take it from the line ("unknown field" and "missing
+        // field" messages name theirs).
+        let names_its_key =
+            message.starts_with("unknown field") || message.starts_with("missing field");
+        let key = key.or_else(|| match position {
+            Some((line, _)) if !names_its_key => key_on_line(self.text, line),
+            _ => None,
+        });
+        if message.contains("number too large") {
+            message.push_str(" (TOML integers are -2^63 to 2^63-1)");
+        }
+        CampaignError {
+            file: self.file.to_string(),
+            position,
+            key,
+            message,
+        }
+    }
+
     /// An error at `span` on `key`.
     pub fn err(&self, span: Option<Range<usize>>, key: &str, message: String) -> CampaignError {
         CampaignError {
