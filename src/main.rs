@@ -104,12 +104,7 @@ fn dispatch(command: Command) -> Exit {
             table,
             quiet,
             replace,
-        } => run_command(campaign, out, seed, quiet, |out| RunOptions {
-            out,
-            progress: !quiet,
-            table,
-            replace,
-        }),
+        } => run_command(campaign, out, seed, table, quiet, replace),
     }
 }
 
@@ -135,8 +130,9 @@ fn run_command(
     campaign: Option<PathBuf>,
     out: Option<PathBuf>,
     seed: Option<u64>,
+    table: bool,
     quiet: bool,
-    opts: impl FnOnce(PathBuf) -> RunOptions,
+    replace: bool,
 ) -> Exit {
     let loaded = match &campaign {
         Some(path) => Campaign::load(path),
@@ -162,7 +158,13 @@ fn run_command(
             out.display()
         );
     }
-    match run(&c, &opts(out.clone())) {
+    let opts = RunOptions {
+        out: out.clone(),
+        progress: !quiet,
+        table,
+        replace,
+    };
+    match run(&c, &opts) {
         Ok(summary) => {
             if !quiet {
                 // Never fails: a closed standard output is handled by `console`.

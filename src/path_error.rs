@@ -99,9 +99,14 @@ impl<T> WithPath<T> for io::Result<T> {
 
 impl<T> WithPath<T> for Result<T, csv::Error> {
     fn at(self, action: Action, path: &Path) -> Result<T, PathError> {
-        self.map_err(|e| match e.into_kind() {
-            csv::ErrorKind::Io(io) => io,
-            other => io::Error::other(format!("{other:?}")),
+        self.map_err(|e| {
+            if e.is_io_error() {
+                if let csv::ErrorKind::Io(io) = e.into_kind() {
+                    return io;
+                }
+                return io::Error::other("I/O error");
+            }
+            io::Error::other(e.to_string())
         })
         .at(action, path)
     }
