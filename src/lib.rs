@@ -7,11 +7,21 @@
 //! - [`output`]: the result files (CSV, JSON), written as the campaign runs.
 //! - [`plots`]: SVG plots of the results.
 //! - [`rocker`]: `station rocker`, the rocker-switch dynamics model (chapter 4) on switch files.
+//! - [`outdir`]: the output directory: one run at a time (a lock), no stale results (`--replace`).
+//! - [`path_error`]: I/O errors that name their path.
+//! - [`console`]: terminal output that survives a closed standard output (`| head`).
+//! - [`exit`]: the exit codes.
+//! - [`input`]: reading a campaign file safely (regular file, size cap, UTF-8).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod campaign;
+pub mod console;
+pub mod exit;
+pub mod input;
+pub mod outdir;
 pub mod output;
+pub mod path_error;
 pub mod plots;
 pub mod rocker;
 pub mod rows;
