@@ -34,7 +34,7 @@ pub const HELP: &str = "\
 Exit codes:
   0  completed: the campaign ran to its end and its results are written (check: the file is valid)
   1  I/O or internal error: a file could not be read or written (the message names it)
-  2  bad command line or campaign file, or --out holds another run's results (use --replace)
+  2  bad command line or campaign file, or --out holds another campaign's results (use --replace)
   3  the campaign was stopped by a fault: results up to the fault are written, summary.json names it
   4  the output directory is in use by another run";
 

@@ -10,6 +10,8 @@
 //! - [`OutDir::prepare`] creates the directory, then takes an advisory lock on `.station.lock` in it
 //!   (`flock`/`LockFileEx` through `fs4`); a second run into the same directory is refused at once
 //!   ([`OutDirError::Busy`]) while the first holds it. The lock goes with the process.
+//! - A directory whose marker names the same campaign (its settings, as the run records them) is
+//!   the same campaign run again: its old results are removed first, as with `replace`.
 //! - A directory that holds an earlier run's results (the marker `.station-results`, or any file the
 //!   station writes: [`is_station_file`]) is refused ([`OutDirError::Used`]) unless `replace` is set;
 //!   with `replace`, exactly those files are removed first. Other files (the user's) are never touched,
@@ -116,6 +118,17 @@ pub struct OutDir {
 impl OutDir {
     /// Creates and locks `dir`, and refuses or (with `replace`) removes an earlier run's results.
     pub fn prepare(dir: &Path, replace: bool) -> Result<OutDir, OutDirError> {
+        OutDir::prepare_for(dir, replace, None)
+    }
+
+    /// As [`OutDir::prepare`], for the run of `campaign` (its settings as JSON): a directory whose
+    /// marker says it holds the results of this very campaign is replaced without `--replace`
+    /// (running the same campaign again), another campaign's results are refused.
+    pub fn prepare_for(
+        dir: &Path,
+        replace: bool,
+        campaign: Option<&str>,
+    ) -> Result<OutDir, OutDirError> {
         fs::create_dir_all(dir).at(Action::CreateDir, dir)?;
         let lock_path = dir.join(LOCK_FILE);
         let lock = OpenOptions::new()
@@ -141,8 +154,12 @@ impl OutDir {
             }
         }
         let old = station_files(dir)?;
+        let marker = dir.join(MARKER_FILE);
+        let same_campaign = campaign.is_some_and(|c| {
+            fs::read_to_string(&marker).is_ok_and(|m| m.lines().nth(1) == Some(c))
+        });
         if let Some(first) = old.first() {
-            if !replace {
+            if !replace && !same_campaign {
                 return Err(OutDirError::Used {
                     dir: dir.to_path_buf(),
                     files: old.len(),
@@ -154,12 +171,11 @@ impl OutDir {
                 fs::remove_file(&p).at(Action::Remove, &p)?;
             }
         }
-        let marker = dir.join(MARKER_FILE);
-        fs::write(
-            &marker,
-            "This directory holds the results of a `station run`; `station run --replace` removes them.\n",
-        )
-        .at(Action::Write, &marker)?;
+        let text = format!(
+            "This directory holds the results of a `station run`; `station run --replace` removes them.\n{}\n",
+            campaign.unwrap_or("")
+        );
+        fs::write(&marker, text).at(Action::Write, &marker)?;
         Ok(OutDir {
             dir: dir.to_path_buf(),
             _lock: lock,

@@ -430,7 +430,11 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
     let wall = WallInstant::now();
     let spec = spec_of(campaign);
     let mut sim = Simulation::new(spec).map_err(|e| RunError::Setup(e.to_string()))?;
-    let out_dir = OutDir::prepare(&opts.out, opts.replace).map_err(RunError::OutDir)?;
+    // The campaign's identity in the directory's marker: a re-run of the same campaign (same
+    // settings and seed) replaces its own results; another campaign's are refused.
+    let identity = serde_json::to_string(campaign).unwrap_or_default();
+    let out_dir =
+        OutDir::prepare_for(&opts.out, opts.replace, Some(&identity)).map_err(RunError::OutDir)?;
     let mut results = Results::create(out_dir.path())?;
 
     let bar = if opts.progress {

@@ -618,3 +618,39 @@ fn result_file_errors_name_the_file() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_same_campaign_run_again_replaces_its_own_results() {
+    let dir = scratch("rerun");
+    let out = dir.join("o");
+    let o_str = out.to_str().unwrap().to_string();
+    let args = [
+        "run",
+        &campaign("ci-short.toml"),
+        "--out",
+        &o_str,
+        "--quiet",
+    ];
+    let o = output(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let first = std::fs::read(out.join("operations.csv")).unwrap();
+    std::fs::write(out.join("trace_99.csv"), "stale").unwrap();
+    let o = output(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(std::fs::read(out.join("operations.csv")).unwrap(), first);
+    assert!(
+        !out.join("trace_99.csv").exists(),
+        "old files removed first"
+    );
+    // another seed is another campaign: refused without --replace
+    let o = output(&[
+        "run",
+        &campaign("ci-short.toml"),
+        "--out",
+        &o_str,
+        "--quiet",
+        "--seed",
+        "8",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
