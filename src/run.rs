@@ -82,6 +82,32 @@ impl From<PathError> for RunError {
     }
 }
 
+/// What the firmware chose for a campaign, in a few lines (`station check` prints it).
+pub fn describe_plan(p: &station_core::setup::StationPlan) -> String {
+    let line = |what: &str, o: &station_core::setup::OpSetup| {
+        format!(
+            "  {what:<11} sample period {} us, record {:.1} ms ({:.1} ms before the trigger), \
+             ranges +-{} V / +-{} V, slice {} V",
+            o.settings.sample_period.as_nanos() as f64 * 1e-3,
+            o.window().as_millis_f64(),
+            o.pre().as_millis_f64(),
+            o.settings.channels[0].range_v,
+            o.settings.channels[1].range_v,
+            o.analysis.slice_v,
+        )
+    };
+    format!(
+        "the firmware's setup (make up to {:.1} ms after the first touch, impact at {:.2} m/s):\n{}\n{}\n  \
+         load on-time at least {:.1} ms, make timeout {:.0} ms",
+        p.make.duration_bound.as_millis_f64(),
+        p.make.impact_velocity_m_s,
+        line("mechanical", &p.mechanical),
+        line("electrical", &p.electrical),
+        p.min_load_on.as_millis_f64(),
+        p.make_timeout.as_millis_f64(),
+    )
+}
+
 /// The simulator's campaign description of a validated campaign file.
 pub fn spec_of(c: &Campaign) -> CampaignSpec {
     let supply = SupplyConfig {

@@ -263,6 +263,7 @@ pub fn plan(spec: &CampaignSpec) -> Result<StationPlan, PlanError> {
                 }
                 if p.electrical.window() > b.electrical.window() {
                     b.electrical = p.electrical;
+                    b.make = p.make;
                 }
                 b.make_timeout = b.make_timeout.max(p.make_timeout);
                 b.min_load_on = b.min_load_on.max(p.min_load_on);
