@@ -7,7 +7,7 @@
 //! assert_eq!(code, 0);
 //! ```
 //!
-//! - [`file`]: switch files (TOML), validated with file:line:col errors; lists make sweeps.
+//! - [`file`](mod@file): switch files (TOML), validated with file:line:col errors; lists make sweeps.
 //! - [`output`]: runs.csv, trajectory.csv, summary.json, optimised.toml, optimise.json.
 //! - [`plots`]: the figure families (figs 4.16, 4.20-4.23, app. 1 fig 5).
 //! - [`optimise`]: lowest KE_i under the standard switch's static contact forces.
