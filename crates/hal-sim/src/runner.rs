@@ -64,9 +64,7 @@ use station_core::record::{
 };
 use station_core::recorder::Channel;
 use station_core::safety::Outputs;
-use station_core::setup::{
-    Contacts, PlanError, RigConstants, StationPlan, StationSettings, Supply,
-};
+use station_core::setup::{PlanError, RigConstants, StationPlan, StationSettings, Supply};
 use station_core::station::{ConfigError, Fault, Io, Timing, Wake};
 use station_time::{Duration, Instant};
 
@@ -77,7 +75,6 @@ use crate::load_cell::SimLoadCell;
 use crate::pins::{Board, BusEvent, Line, SimContact, SimPin};
 use crate::rig::{OperationTruth, Rig, RigConfig, SharedRig};
 use crate::sink::SimSink;
-use crate::ContactKind;
 
 /// The GP-IB address of the simulated DL1080.
 pub const RECORDER_ADDRESS: u8 = 5;
@@ -230,10 +227,6 @@ pub fn station_settings(spec: &CampaignSpec, stop_mm: f64) -> StationSettings {
         ),
     };
     StationSettings {
-        contacts: match rc.contacts {
-            ContactKind::Rivet => Contacts::Rivet,
-            ContactKind::Pivot => Contacts::Pivot,
-        },
         stop_mm: stop_mm as f32,
         force_n: rc.force_n as f32,
         supply,
@@ -247,36 +240,14 @@ pub fn station_settings(spec: &CampaignSpec, stop_mm: f64) -> StationSettings {
 /// The firmware's plan of the station for `spec` ([`station_core::setup::plan`]); with a stop
 /// schedule, the plan of the stop setting that needs the longest records.
 pub fn plan(spec: &CampaignSpec) -> Result<StationPlan, PlanError> {
-    let stops: Vec<f64> = if spec.stop_schedule_mm.is_empty() {
-        vec![spec.rig.stop_mm]
-    } else {
-        spec.stop_schedule_mm.clone()
+    let at =
+        |h: f64| station_core::setup::plan(&station_settings(spec, h), &RigConstants::MCBRIDE_1986);
+    let (first, rest) = match spec.stop_schedule_mm.split_first() {
+        Some((first, rest)) => (*first, rest),
+        None => (spec.rig.stop_mm, &[][..]),
     };
-    let mut best: Option<StationPlan> = None;
-    for h in stops {
-        let p = station_core::setup::plan(&station_settings(spec, h), &RigConstants::MCBRIDE_1986)?;
-        best = Some(match best {
-            None => p,
-            Some(mut b) => {
-                if p.mechanical.window() > b.mechanical.window() {
-                    b.mechanical = p.mechanical;
-                }
-                if p.electrical.window() > b.electrical.window() {
-                    b.electrical = p.electrical;
-                    b.make = p.make;
-                }
-                b.make_timeout = b.make_timeout.max(p.make_timeout);
-                b.min_load_on = b.min_load_on.max(p.min_load_on);
-                b
-            }
-        });
-    }
-    best.ok_or(PlanError::OutOfRange {
-        setting: "stop_mm",
-        value: f32::NAN,
-        min: 0.1,
-        max: 5.0,
-    })
+    rest.iter()
+        .try_fold(at(first)?, |plan, &h| Ok(plan.cover(at(h)?)))
 }
 
 /// The firmware's GP-IB controller in the simulation: the shared simulated bus, with completed

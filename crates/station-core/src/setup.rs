@@ -1,5 +1,9 @@
-//! Station setup: from the campaign's settings (supply, contacts, stop height, force, load on-time)
-//! to the recorder profiles, analysis levels and sequence timing of every kind of operation.
+//! Station setup: from the campaign's settings (supply, stop height, force, load on-time) to the
+//! recorder profiles, analysis levels and sequence timing of every kind of operation.
+//!
+//! One plan serves both contact pairs: it bounds the make with the bouncier pair's restitution law
+//! (the rivets'; the pivot's line contact absorbs more) and the lower minimum arc voltage (the
+//! rivets' 14 V against the pivot's 15 V), so the choice of contacts changes nothing here.
 //!
 //! The firmware chooses these itself, so the host simulation and a board run the same code. The
 //! choice rests on an estimate of the make from the rig's nominal mechanics (thesis 2.4.3, 5.2):
@@ -24,10 +28,9 @@
 //! minimum arc voltage (an arc counts as open); the arc-current threshold follows the load current.
 //!
 //! ```
-//! use station_core::setup::{plan, Contacts, RigConstants, StationSettings, Supply};
+//! use station_core::setup::{plan, RigConstants, StationSettings, Supply};
 //! use station_core::time::Duration;
 //! let s = StationSettings {
-//!     contacts: Contacts::Rivet,
 //!     stop_mm: 0.75,
 //!     force_n: 2.7,
 //!     supply: Supply::dc(120.0, 12.0),
@@ -43,25 +46,17 @@
 //! - [`plan`] is pure and never panics; settings it cannot plan for (a value out of the documented
 //!   range, a load on-time shorter than the make, a record that cannot hold the make at the longest
 //!   sample period) are a [`PlanError`] naming the setting and the reason.
-//! - Every [`OpSetup`] it returns passes [`AnalysisConfig::check_resolution`] and its settings encode
-//!   on the DL1080 (1-2-5 period, ranges of [`RANGES_V`], level within range).
+//! - The mechanical and electrical [`OpSetup`]s pass [`AnalysisConfig::check_resolution`], and the
+//!   settings of all three encode on the DL1080 (1-2-5 period, ranges of [`RANGES_V`], level within
+//!   range); a property test over the documented ranges checks it.
 //! - [`widen_settings`] gives the next longer timebase of a profile (same time before the trigger,
 //!   up to a longest period), or `None` at the limit: the experiments' auto-ranging.
 
-use crate::analysis::{AnalysisConfig, Circuit, SupplyKind};
+use crate::analysis::{AnalysisConfig, Circuit};
 use crate::dl1080::profile::RANGES_V;
 use crate::recorder::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
 use crate::time::Duration;
 use core::fmt;
-
-/// Which contact pair is mounted.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Contacts {
-    /// Ag/Ni 80/20 overlay rivets on copper.
-    Rivet,
-    /// Copper pivot on a fine-silver-inlaid copper blade.
-    Pivot,
-}
 
 /// The kind of load supply.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -123,8 +118,6 @@ impl Supply {
 /// What the station is set to for a block of operations.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StationSettings {
-    /// The contact pair.
-    pub contacts: Contacts,
     /// Micrometer stop setting h, mm.
     pub stop_mm: f32,
     /// Static contact force F, N.
@@ -290,6 +283,24 @@ pub struct StationPlan {
     pub min_load_on: Duration,
     /// Give up waiting for the make this long after the release.
     pub make_timeout: Duration,
+}
+
+impl StationPlan {
+    /// A plan that serves the settings of both `self` and `other` (a stop sweep): for each kind of
+    /// make operation the profile with the longer record, the longer make timeout and the longer
+    /// shortest load on-time.
+    pub fn cover(mut self, other: StationPlan) -> StationPlan {
+        if other.mechanical.window() > self.mechanical.window() {
+            self.mechanical = other.mechanical;
+        }
+        if other.electrical.window() > self.electrical.window() {
+            self.electrical = other.electrical;
+            self.make = other.make;
+        }
+        self.make_timeout = self.make_timeout.max(other.make_timeout);
+        self.min_load_on = self.min_load_on.max(other.min_load_on);
+        self
+    }
 }
 
 /// Why the settings cannot be planned for.
@@ -620,8 +631,7 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
         },
     };
 
-    let longest = mech_post.max(elec_post);
-    let min_load_on = longest;
+    let min_load_on = mech_post.max(elec_post);
     if s.load_on < min_load_on {
         return Err(PlanError::LoadOnTooShort {
             load_on: s.load_on,
@@ -661,10 +671,62 @@ pub fn widen_settings(settings: &Settings, max_period: Duration) -> Option<Setti
     Some(out)
 }
 
-/// The analysis supply of a station supply.
-pub fn analysis_supply(s: SupplyType) -> SupplyKind {
-    match s {
-        SupplyType::Dc => SupplyKind::Dc,
-        SupplyType::Ac => SupplyKind::Ac,
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use crate::dl1080::profile::{encode, Options};
+    use proptest::prelude::*;
+
+    fn settings() -> impl Strategy<Value = StationSettings> {
+        let dc = (1.0f32..=250.0, 0.1f32..=40.0).prop_map(|(v, i)| Supply::dc(v, i));
+        let ac = (50.0f32..=250.0, 0.1f32..=40.0, 40.0f32..=70.0)
+            .prop_map(|(v, i, f)| Supply::ac(v, i, f));
+        (0.1f32..=5.0, 0.5f32..=5.0, prop_oneof![dc, ac], 1u64..=2000).prop_map(
+            |(stop_mm, force_n, supply, ms)| StationSettings {
+                stop_mm,
+                force_n,
+                supply,
+                load_on: Duration::from_millis(ms),
+            },
+        )
+    }
+
+    proptest! {
+        /// The contract: the make profiles resolve their analysis levels, every profile encodes on
+        /// the DL1080; a refusal is only ever a load on-time below the plan's minimum.
+        #[test]
+        fn every_plan_resolves_and_encodes(s in settings()) {
+            match plan(&s, &RigConstants::MCBRIDE_1986) {
+                Ok(p) => {
+                    for op in [p.mechanical, p.electrical] {
+                        prop_assert!(op.analysis.check_resolution(&op.settings).is_ok(), "{:?}", op);
+                    }
+                    for op in [p.mechanical, p.electrical, p.resistance] {
+                        prop_assert!(encode(&op.settings, &Options::default()).is_ok(), "{:?}", op);
+                    }
+                    prop_assert!(p.min_load_on <= s.load_on);
+                    // after the trigger, the electrical record holds the make bound and the settle time
+                    let after = p.electrical.window() - p.electrical.pre();
+                    let need = p.make.duration_bound + RigConstants::MCBRIDE_1986.settle;
+                    prop_assert!(after >= need, "{:?} < {:?}", after, need);
+                }
+                Err(PlanError::LoadOnTooShort { load_on, min }) => prop_assert!(load_on < min),
+                Err(e) => prop_assert!(false, "{e}"),
+            }
+        }
+
+        #[test]
+        fn widening_keeps_the_time_before_the_trigger(s in settings()) {
+            let big = StationSettings { load_on: Duration::from_millis(2000), ..s };
+            let p = plan(&big, &RigConstants::MCBRIDE_1986).unwrap();
+            let op = p.electrical;
+            if let Some(w) = widen_settings(&op.settings, RigConstants::MCBRIDE_1986.max_period) {
+                prop_assert!(w.sample_period > op.settings.sample_period);
+                let pre = |x: &Settings| x.sample_period.saturating_mul(x.pretrigger_samples as u64);
+                prop_assert!(pre(&w) >= pre(&op.settings) || w.pretrigger_samples as usize == SAMPLES / 2);
+                prop_assert!(encode(&w, &Options::default()).is_ok());
+            }
+        }
     }
 }
