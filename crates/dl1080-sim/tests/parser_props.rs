@@ -2,16 +2,15 @@
 //! on arbitrary bytes, and the firmware's profile encoder agrees with the recorder's panel.
 //!
 //! Each cargo-fuzz target in `fuzz/fuzz_targets/` has a stable, bounded equivalent here that runs the
-//! target's own body on the same kind of input in every `cargo test` (the fuzz targets themselves need
-//! nightly and `cargo fuzz`):
+//! target's own body (`fuzz/bodies.rs`, shared with the fuzz binaries) on the same kind of input in
+//! every `cargo test` (the fuzz targets themselves need nightly and `cargo fuzz`):
 //!
 //! | fuzz target | body here | properties |
 //! |---|---|---|
-//! | `command_parse.rs` | [`command_parse_target`] | `fuzz_command_parse` (plus `parse_never_panics`, `settings_lines_apply_whole_or_not_at_all`) |
-//! | `device_messages.rs` | [`device_messages_target`] | `fuzz_device_messages` (plus `the_device_survives_any_messages`) |
-//! | `profile_decode.rs` | [`profile_decode_target`] | `fuzz_profile_decode`, `fuzz_profile_decode_of_mutated_profiles` |
+//! | `command_parse.rs` | `fuzz_bodies::command_parse` | `fuzz_command_parse` (plus `parse_never_panics`, `settings_lines_apply_whole_or_not_at_all`) |
+//! | `device_messages.rs` | `fuzz_bodies::device_messages` | `fuzz_device_messages` (plus `the_device_survives_any_messages`) |
+//! | `profile_decode.rs` | `fuzz_bodies::profile_decode` | `fuzz_profile_decode`, `fuzz_profile_decode_of_mutated_profiles` |
 //!
-//! Keep each body in step with its fuzz target.
 
 use dl1080_sim::command::parse;
 use dl1080_sim::panel::Panel;
@@ -20,9 +19,12 @@ use dl1080_sim::Dl1080;
 use gpib::sim::{complete, BusTiming, SimBus};
 use gpib::{Address, Controller, Terminator};
 use proptest::prelude::*;
-use station_core::dl1080::profile::{self, decode, encode, Options, RANGES_V};
+use station_core::dl1080::profile::{self, encode, Options, RANGES_V};
 use station_core::recorder::{Channel, ChannelSettings, Settings, Slope};
 use station_time::{Duration, Instant};
+
+#[path = "../fuzz/bodies.rs"]
+mod fuzz_bodies;
 
 /// Bytes biased towards the command alphabet, so the parser's deeper paths are reached.
 fn message() -> impl Strategy<Value = Vec<u8>> {
@@ -120,76 +122,6 @@ proptest! {
     }
 }
 
-/// The body of `fuzz/fuzz_targets/command_parse.rs`: `parse` on each `;`-separated unit and
-/// `Panel::apply_line` on the whole input never panic; a line that loads leaves a panel whose own
-/// lines load back to the same panel, and one that does not leaves the panel as it was.
-fn command_parse_target(data: &[u8]) {
-    for unit in data.split(|&b| b == b';') {
-        let _ = parse(unit);
-    }
-    let mut p = Panel::default();
-    let before = p;
-    match p.apply_line(data) {
-        Err(_) => assert_eq!(p, before),
-        Ok(()) => {
-            let mut q = Panel::default();
-            for l in p.lines() {
-                q.apply_line(l.as_bytes())
-                    .expect("the panel's own lines load");
-            }
-            assert_eq!(q, p);
-        }
-    }
-}
-
-/// The body of `fuzz/fuzz_targets/device_messages.rs`: the recorder on the simulated bus, fed the
-/// input split at 0xFF into program messages (EOI on the last byte of each, at most 64), still
-/// answers `*IDN?` after a device clear.
-fn device_messages_target(data: &[u8]) {
-    let a = Address::new(16).unwrap();
-    let mut bus = SimBus::new(BusTiming::default());
-    bus.attach(Box::new(Dl1080::new(a, Constant([1.0, -3.0]))))
-        .unwrap();
-    let mut now = Instant::ZERO;
-    let mut buf = vec![0u8; 20_000];
-    for msg in data.split(|&b| b == 0xFF).take(64) {
-        complete(&mut bus, &mut now, 10, |b, t| b.write(t, a, msg, true))
-            .unwrap()
-            .unwrap();
-        let _ = complete(&mut bus, &mut now, 10, |b, t| {
-            b.read(t, a, &mut buf, Terminator::Eoi)
-        });
-        if let Some(t) = bus.next_event() {
-            bus.advance(t.min(now + Duration::from_millis(50)));
-        }
-    }
-    complete(&mut bus, &mut now, 10, |b, t| b.device_clear(t, Some(a)))
-        .unwrap()
-        .unwrap();
-    complete(&mut bus, &mut now, 10, |b, t| {
-        b.write(t, a, b"*CLS;*IDN?", true)
-    })
-    .unwrap()
-    .unwrap();
-    let d = complete(&mut bus, &mut now, 10, |b, t| {
-        b.read(t, a, &mut buf, Terminator::Eoi)
-    })
-    .unwrap()
-    .unwrap();
-    assert!(buf[..d.len].starts_with(b"DATA LABORATORIES,DL1080"));
-}
-
-/// The body of `fuzz/fuzz_targets/profile_decode.rs`: the firmware's `profile::decode` on the input
-/// split into lines never panics; what decodes encodes again, and that decodes to the same settings.
-fn profile_decode_target(data: &[u8]) {
-    let lines: Vec<&[u8]> = data.split(|&b| b == b'\n').collect();
-    if let Ok(s) = decode(lines.iter().copied()) {
-        let again = encode(&s, &Options::default()).expect("decoded settings encode");
-        let back = decode(again.iter().map(|l| &l[..])).expect("encoded settings decode");
-        assert_eq!(back, s);
-    }
-}
-
 /// A valid 8-line profile, as the firmware sends it, joined with newlines.
 fn valid_profile(ra: usize, rb: usize, pre: u16) -> Vec<u8> {
     let ch = |r: usize| ChannelSettings {
@@ -220,12 +152,12 @@ proptest! {
 
     #[test]
     fn fuzz_command_parse(data in traffic()) {
-        command_parse_target(&data);
+        fuzz_bodies::command_parse(&data);
     }
 
     #[test]
     fn fuzz_profile_decode(data in traffic()) {
-        profile_decode_target(&data);
+        fuzz_bodies::profile_decode(&data);
     }
 
     #[test]
@@ -238,7 +170,7 @@ proptest! {
             let i = i.index(data.len());
             data[i] = b;
         }
-        profile_decode_target(&data);
+        fuzz_bodies::profile_decode(&data);
     }
 }
 
@@ -248,6 +180,6 @@ proptest! {
 
     #[test]
     fn fuzz_device_messages(data in traffic()) {
-        device_messages_target(&data);
+        fuzz_bodies::device_messages(&data);
     }
 }
