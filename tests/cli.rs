@@ -1,34 +1,15 @@
 //! End-to-end tests of the `station` binary: campaign checks, runs, outputs, determinism.
 
+mod common;
+
+use common::{campaign, output, scratch, station};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn station(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_station"))
-        .args(args)
-        .output()
-        .expect("station binary runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("station-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use std::process::Output;
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
     p
-}
-
-fn campaign(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("campaigns")
-        .join(name)
-        .display()
-        .to_string()
 }
 
 #[test]
@@ -41,7 +22,7 @@ fn check_accepts_every_shipped_campaign() {
         "exp2-rivet-endurance.toml",
         "exp2-pivot-endurance.toml",
     ] {
-        let out = station(&["check", &campaign(name)]);
+        let out = output(&["check", &campaign(name)]);
         assert!(
             out.status.success(),
             "{name}: {}",
@@ -53,7 +34,7 @@ fn check_accepts_every_shipped_campaign() {
 
 #[test]
 fn malformed_or_out_of_range_files_exit_2_naming_the_problem() {
-    let dir = scratch("bad");
+    let dir = scratch("cli", "bad");
     let cases = [
         (
             "range.toml",
@@ -84,7 +65,7 @@ fn malformed_or_out_of_range_files_exit_2_naming_the_problem() {
     for (file, text, expect) in cases {
         let p = write(&dir, file, text);
         for cmd in ["check", "run"] {
-            let out = station(
+            let out = output(
                 &[
                     cmd,
                     p.to_str().unwrap(),
@@ -100,7 +81,7 @@ fn malformed_or_out_of_range_files_exit_2_naming_the_problem() {
             );
         }
     }
-    let out = station(&["check", dir.join("nope.toml").to_str().unwrap()]);
+    let out = output(&["check", dir.join("nope.toml").to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read the file"));
     std::fs::remove_dir_all(&dir).unwrap();
@@ -109,7 +90,7 @@ fn malformed_or_out_of_range_files_exit_2_naming_the_problem() {
 fn run_campaign(file: &str, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec!["run", file, "--out", out.to_str().unwrap(), "--quiet"];
     args.extend_from_slice(extra);
-    let o = station(&args);
+    let o = output(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     o
 }
@@ -124,7 +105,7 @@ const CSVS: [&str; 5] = [
 
 #[test]
 fn same_seed_gives_byte_identical_csv_and_another_seed_does_not() {
-    let dir = scratch("determinism");
+    let dir = scratch("cli", "determinism");
     let c = campaign("ci-short.toml");
     run_campaign(&c, &dir.join("a"), &[]);
     run_campaign(&c, &dir.join("b"), &[]);
@@ -142,7 +123,7 @@ fn same_seed_gives_byte_identical_csv_and_another_seed_does_not() {
 
 #[test]
 fn a_run_writes_every_result_file_with_the_documented_columns() {
-    let dir = scratch("outputs");
+    let dir = scratch("cli", "outputs");
     let out = dir.join("o");
     run_campaign(&campaign("ci-short.toml"), &out, &[]);
     let ops = std::fs::read_to_string(out.join("operations.csv")).unwrap();
@@ -201,14 +182,14 @@ fn a_run_writes_every_result_file_with_the_documented_columns() {
 
 #[test]
 fn a_killed_run_keeps_every_row_it_finished_and_no_summary() {
-    let dir = scratch("killed");
+    let dir = scratch("cli", "killed");
     // Far more operations than can finish before the kill.
     let text = std::fs::read_to_string(campaign("ci-short.toml"))
         .unwrap()
         .replace("cycles = 2", "cycles = 100000");
     let file = write(&dir, "long.toml", &text);
     let out = dir.join("o");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_station"))
+    let mut child = station()
         .args([
             "run",
             file.to_str().unwrap(),
@@ -250,12 +231,12 @@ fn a_killed_run_keeps_every_row_it_finished_and_no_summary() {
 }
 #[test]
 fn a_fault_that_stops_the_campaign_keeps_every_record_before_it() {
-    let dir = scratch("fault");
+    let dir = scratch("cli", "fault");
     let text = std::fs::read_to_string(campaign("ci-short.toml")).unwrap()
         + "\n[[fault]]\nkind = \"weld\"\nat_op = 8\n";
     let file = write(&dir, "weld.toml", &text);
     let out = dir.join("o");
-    let o = station(&[
+    let o = output(&[
         "run",
         file.to_str().unwrap(),
         "--out",

@@ -3,36 +3,16 @@
 //! name their path, and campaign files that are refused (with file:line:col, key, type and range)
 //! rather than read forever, run differently from what they say, or written outside `out/`.
 
+mod common;
+
+use common::{campaign, output, scratch, station, stderr};
 use contact_station::exit;
 use contact_station::outdir::{is_station_file, OutDir, LOCK_FILE};
 use std::collections::BTreeSet;
 use std::io::{BufRead, BufReader};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::path::Path;
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn station() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_station"))
-}
-
-fn output(args: &[&str]) -> Output {
-    station().args(args).output().expect("station binary runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("station-safety-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn campaign(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("campaigns")
-        .join(name)
-        .display()
-        .to_string()
-}
 
 /// ci-short.toml with `cycles = 2` replaced.
 fn ci_short_with(dir: &Path, file: &str, from: &str, to: &str) -> String {
@@ -42,10 +22,6 @@ fn ci_short_with(dir: &Path, file: &str, from: &str, to: &str) -> String {
     let p = dir.join(file);
     std::fs::write(&p, text).unwrap();
     p.display().to_string()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 fn summary(dir: &Path) -> serde_json::Value {
@@ -67,7 +43,7 @@ fn listing(dir: &Path) -> BTreeSet<String> {
 
 #[test]
 fn a_table_piped_into_a_reader_that_stops_still_completes_the_run() {
-    let dir = scratch("pipe");
+    let dir = scratch("safety", "pipe");
     let file = ci_short_with(&dir, "c.toml", "cycles = 2", "cycles = 20");
     let out = dir.join("o");
     let mut child = station()
@@ -116,7 +92,7 @@ fn a_full_stdout_or_stderr_is_an_error_message_or_nothing_never_a_panic() {
     );
     assert!(!err.contains("panicked"), "{err}");
 
-    let dir = scratch("full");
+    let dir = scratch("safety", "full");
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, "experiment = 1\n").unwrap();
     let o = station()
@@ -180,7 +156,7 @@ fn exit_codes_are_documented_in_help_and_readme() {
 
 #[test]
 fn a_second_run_into_a_directory_in_use_is_refused_at_once() {
-    let dir = scratch("lock");
+    let dir = scratch("safety", "lock");
     let out = dir.join("o");
     // Held by this process, through the same lock a run takes.
     let held = OutDir::prepare(&out, false).unwrap();
@@ -230,7 +206,7 @@ fn a_second_run_into_a_directory_in_use_is_refused_at_once() {
 
 #[test]
 fn a_used_directory_is_refused_and_replace_leaves_no_stale_file() {
-    let dir = scratch("replace");
+    let dir = scratch("safety", "replace");
     let out = dir.join("o");
     let o_str = out.to_str().unwrap().to_string();
     let first = ci_short_with(&dir, "first.toml", "trace_ops = [6]", "trace_ops = [6, 12]");
@@ -292,7 +268,7 @@ fn a_used_directory_is_refused_and_replace_leaves_no_stale_file() {
 
 #[test]
 fn every_file_a_run_writes_is_one_replace_removes() {
-    let dir = scratch("known");
+    let dir = scratch("safety", "known");
     for (file, out) in [
         (campaign("ci-short.toml"), dir.join("a")),
         (
@@ -320,7 +296,7 @@ fn every_file_a_run_writes_is_one_replace_removes() {
 
 #[test]
 fn an_empty_existing_directory_is_used_as_it_is() {
-    let dir = scratch("empty");
+    let dir = scratch("safety", "empty");
     let o = output(&[
         "run",
         &campaign("ci-short.toml"),
@@ -335,7 +311,7 @@ fn an_empty_existing_directory_is_used_as_it_is() {
 
 #[test]
 fn io_errors_name_their_path() {
-    let dir = scratch("io");
+    let dir = scratch("safety", "io");
     let blocker = dir.join("a-file");
     std::fs::write(&blocker, "").unwrap();
     let out = blocker.join("results");
@@ -360,7 +336,7 @@ fn io_errors_name_their_path() {
 
 #[test]
 fn seeds_beyond_the_file_formats_range_are_refused() {
-    let dir = scratch("seed");
+    let dir = scratch("safety", "seed");
     let out = dir.join("o");
     let o = output(&[
         "run",
@@ -404,7 +380,7 @@ fn check_fails(dir: &Path, name: &str, text: &[u8]) -> String {
 
 #[test]
 fn a_name_that_is_not_one_path_component_is_refused_before_anything_is_written() {
-    let dir = scratch("name");
+    let dir = scratch("safety", "name");
     let file = dir.join("up.toml");
     std::fs::write(
         &file,
@@ -436,7 +412,7 @@ fn a_name_that_is_not_one_path_component_is_refused_before_anything_is_written()
 
 #[test]
 fn settings_that_cannot_run_as_written_are_refused_with_the_reason() {
-    let dir = scratch("as-written");
+    let dir = scratch("safety", "as-written");
     let err = check_fails(
         &dir,
         "sweep.toml",
@@ -465,7 +441,7 @@ fn settings_that_cannot_run_as_written_are_refused_with_the_reason() {
 
 #[test]
 fn type_errors_name_the_key_the_type_and_the_range_and_cut_long_values() {
-    let dir = scratch("types");
+    let dir = scratch("safety", "types");
     let err = check_fails(
         &dir,
         "t.toml",
@@ -495,7 +471,7 @@ fn type_errors_name_the_key_the_type_and_the_range_and_cut_long_values() {
 
 #[test]
 fn only_regular_files_under_the_size_cap_are_read() {
-    let dir = scratch("input");
+    let dir = scratch("safety", "input");
     let start = Instant::now();
     #[cfg(unix)]
     {
@@ -558,7 +534,7 @@ fn only_regular_files_under_the_size_cap_are_read() {
 
 #[test]
 fn garbage_files_exit_2_with_file_line_and_column() {
-    let dir = scratch("garbage");
+    let dir = scratch("safety", "garbage");
     let all_bytes: Vec<u8> = (0..=255u8).cycle().take(2000).collect();
     let mut lcg = 0x2545_f491_4f6c_dd1du64;
     let noise: Vec<u8> = (0..3000)
@@ -599,7 +575,7 @@ fn garbage_files_exit_2_with_file_line_and_column() {
 #[test]
 fn result_file_errors_name_the_file() {
     use contact_station::output::Results;
-    let dir = scratch("vanished");
+    let dir = scratch("safety", "vanished");
     let out = dir.join("o");
     let r = Results::create(&out).unwrap();
     std::fs::remove_dir_all(&out).unwrap(); // the directory goes away under a running campaign
@@ -621,7 +597,7 @@ fn result_file_errors_name_the_file() {
 
 #[test]
 fn the_same_campaign_run_again_replaces_its_own_results() {
-    let dir = scratch("rerun");
+    let dir = scratch("safety", "rerun");
     let out = dir.join("o");
     let o_str = out.to_str().unwrap().to_string();
     let args = [

@@ -1,25 +1,11 @@
 //! End-to-end tests of `station rocker`.
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn station() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_station"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("rocker-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use common::{root, scratch, station};
 
 #[test]
 fn run_writes_every_file() {
-    let out = tmp("std");
+    let out = scratch("rocker", "std");
     let o = station()
         .args(["rocker", "run"])
         .arg(root().join("switches/standard.toml"))
@@ -61,7 +47,7 @@ fn run_writes_every_file() {
 
 #[test]
 fn a_list_makes_a_sweep_with_its_columns() {
-    let out = tmp("sweep");
+    let out = scratch("rocker", "sweep");
     let f = out.join("s.toml");
     std::fs::write(&f, "[spring]\nk_n_per_mm = [1.3, 3.0]\n[drive]\nalpha_dot_rad_s = [15, 30, 65.5]\n[geometry]\nh_mm = 14.35\n").unwrap();
     let o = station()
@@ -87,7 +73,7 @@ fn a_list_makes_a_sweep_with_its_columns() {
 }
 
 fn bad(text: &str) -> String {
-    let d = tmp("bad");
+    let d = scratch("rocker", "bad");
     let f = d.join("bad.toml");
     std::fs::write(&f, text).unwrap();
     let o = station()
@@ -131,7 +117,7 @@ fn bad_files_say_where_and_what() {
 
 #[test]
 fn io_errors_exit_1_naming_the_path() {
-    let d = tmp("io");
+    let d = scratch("rocker", "io");
     let blocker = d.join("file");
     std::fs::write(&blocker, "x").unwrap();
     let o = station()
@@ -154,7 +140,7 @@ fn io_errors_exit_1_naming_the_path() {
 
 #[test]
 fn optimise_beats_the_standard_switch_and_writes_a_switch_file() {
-    let out = tmp("opt");
+    let out = scratch("rocker", "opt");
     let o = station()
         .args(["rocker", "optimise", "-q"])
         .arg(root().join("switches/optimise.toml"))
@@ -178,7 +164,7 @@ fn optimise_beats_the_standard_switch_and_writes_a_switch_file() {
     );
     assert_eq!(best["outcome"], "impact");
     // optimised.toml is a switch file that runs to the same KE_i
-    let run_out = tmp("opt-run");
+    let run_out = scratch("rocker", "opt-run");
     let o = station()
         .args(["rocker", "run", "-q"])
         .arg(out.join("optimised.toml"))
@@ -199,7 +185,7 @@ fn optimise_beats_the_standard_switch_and_writes_a_switch_file() {
         .unwrap();
     assert!((ke / best["ke_impact_j"].as_f64().unwrap() - 1.0).abs() < 1e-3);
     // deterministic
-    let out2 = tmp("opt2");
+    let out2 = scratch("rocker", "opt2");
     station()
         .args(["rocker", "optimise", "-q"])
         .arg(root().join("switches/optimise.toml"))
@@ -221,7 +207,7 @@ fn the_shipped_switch_files_run() {
         "switch3.toml",
         "sweep-spring-speed.toml",
     ] {
-        let out = tmp(f);
+        let out = scratch("rocker", f);
         let o = station()
             .args(["rocker", "run", "-q"])
             .arg(root().join("switches").join(f))
