@@ -19,8 +19,8 @@ fn log_uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
     (lo.ln() + rng.random::<f64>() * (hi.ln() - lo.ln())).exp()
 }
 
-/// One random campaign file inside the documented ranges.
-fn random_campaign(rng: &mut ChaCha8Rng, index: usize) -> String {
+/// One random campaign file inside the documented ranges, and its `load_on_ms`.
+fn random_campaign(rng: &mut ChaCha8Rng, index: usize) -> (String, f64) {
     let exp1 = rng.random_bool(0.5);
     let contacts = if rng.random_bool(0.5) {
         "rivet"
@@ -77,15 +77,7 @@ fn random_campaign(rng: &mut ChaCha8Rng, index: usize) -> String {
         let _ = writeln!(t, "record_every = {}", rng.random_range(1..=cycles.min(8)));
         let _ = writeln!(t, "resistance_every = {}", rng.random_range(1..=cycles));
     }
-    t
-}
-
-/// The `load_on_ms` of a campaign text.
-fn c_load_on(text: &str) -> f64 {
-    text.lines()
-        .find_map(|l| l.strip_prefix("load_on_ms = "))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(f64::NAN)
+    (t, load_on)
 }
 
 /// What one batch of campaigns gave.
@@ -111,13 +103,13 @@ fn within(measured_ms: f64, true_ms: f64, period_ms: f64, k: f64) -> bool {
     (measured_ms - true_ms).abs() <= k * period_ms + 1e-9
 }
 
-fn run_one(text: &str, tally: &mut Tally) {
+fn run_one(text: &str, load_on_ms: f64, tally: &mut Tally) {
     let c = match Campaign::parse(text, "random.toml") {
         Ok(c) => c,
         Err(e) => {
             // Settings the firmware cannot plan for are refused before a run (station check).
             assert!(
-                e.message.contains("load on-time") && c_load_on(text) < 30.0,
+                e.key.as_deref() == Some("sequence.load_on_ms") && load_on_ms < 30.0,
                 "random campaign refused for another reason: {e}\n{text}"
             );
             tally.refused += 1;
@@ -234,8 +226,8 @@ fn sweep(seed: u64, n: usize) -> Tally {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut tally = Tally::default();
     for i in 0..n {
-        let text = random_campaign(&mut rng, i);
-        run_one(&text, &mut tally);
+        let (text, load_on_ms) = random_campaign(&mut rng, i);
+        run_one(&text, load_on_ms, &mut tally);
     }
     tally
 }
