@@ -454,7 +454,6 @@ impl Simulation {
             force_min_n: (rc.force_n * 0.5) as f32,
             force_max_n: (rc.force_n * 1.5 + 0.5) as f32,
             make_timeout: station.make_timeout,
-            max_sample_period: RigConstants::MCBRIDE_1986.max_period,
             ..Timing::default()
         };
         let (fw, cycles) = match spec.experiment {

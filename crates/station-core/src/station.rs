@@ -153,7 +153,8 @@ pub struct Timing {
     pub force_min_n: f32,
     /// Highest accepted static contact force, newtons.
     pub force_max_n: f32,
-    /// Longest sample period the auto-ranging widens a recorder profile to.
+    /// Longest sample period the auto-ranging widens a recorder profile to (default: the plan's
+    /// longest, [`crate::setup::RigConstants::max_period`]).
     pub max_sample_period: Duration,
 }
 
@@ -174,7 +175,7 @@ impl Default for Timing {
             resistance_pulse: Duration::from_millis(100),
             force_min_n: 0.2,
             force_max_n: 20.0,
-            max_sample_period: Duration::from_micros(100),
+            max_sample_period: crate::setup::RigConstants::MCBRIDE_1986.max_period,
         }
     }
 }
