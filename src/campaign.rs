@@ -28,6 +28,7 @@
 //!   offending value and the allowed range.
 //! - Keys that are left out take the documented defaults (docs/campaigns.md), which are the thesis' values.
 
+use hal_sim::faults::StuckPosition;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use toml::Spanned;
@@ -108,6 +109,9 @@ pub struct FaultInjection {
     pub at_op: u32,
     /// For `bus_errors`: how many transfers fail.
     pub count: u32,
+    /// For `stuck_changeover` and `stuck_load`: where the relay stays.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position: Option<StuckPosition>,
 }
 
 /// The faults a campaign can inject.
@@ -122,9 +126,9 @@ pub enum FaultKind {
     RecorderSilent,
     /// Transfers on the bus fail.
     BusErrors,
-    /// The supply change-over relay sticks in its position.
+    /// The supply change-over relay sticks (released by default, or energised).
     StuckChangeover,
-    /// The load relays stick closed.
+    /// The load relays stick (released by default: they do not close; or energised).
     StuckLoad,
     /// The operator stops the test.
     OperatorStop,
@@ -258,6 +262,7 @@ struct RawFault {
     kind: Spanned<Val>,
     at_op: Spanned<Val>,
     count: Option<Spanned<Val>>,
+    position: Option<Spanned<Val>>,
 }
 
 macro_rules! section {
@@ -283,7 +288,12 @@ section!(
     "cycles, mechanical_per_cycle, electrical_per_cycle, record_every, resistance_every, additional_ops, load_on_ms, cooldown_s"
 );
 section!(RawOutput, "output", "[output]", "trace_ops");
-section!(RawFault, "fault", "[[fault]]", "kind, at_op, count");
+section!(
+    RawFault,
+    "fault",
+    "[[fault]]",
+    "kind, at_op, count, position"
+);
 
 /// Allowed ranges (inclusive), one place for the checks and the docs.
 pub mod limits {
@@ -681,7 +691,32 @@ impl Campaign {
                 )?;
                 0
             };
-            faults.push(FaultInjection { kind, at_op, count });
+            let position = if matches!(kind, FaultKind::StuckChangeover | FaultKind::StuckLoad) {
+                Some(match &fr.position {
+                    Some(p) => ctx.choice(
+                        p,
+                        &key("position"),
+                        &[
+                            ("released", StuckPosition::Released),
+                            ("energised", StuckPosition::Energised),
+                        ],
+                    )?,
+                    None => StuckPosition::Released,
+                })
+            } else {
+                ctx.not_for(
+                    &fr.position,
+                    &key("position"),
+                    "applies to kind = \"stuck_changeover\" or \"stuck_load\" only",
+                )?;
+                None
+            };
+            faults.push(FaultInjection {
+                kind,
+                at_op,
+                count,
+                position,
+            });
         }
 
         let campaign = Campaign {
@@ -879,8 +914,26 @@ mod tests {
             vec![FaultInjection {
                 kind: FaultKind::BusErrors,
                 at_op: 3,
-                count: 2
+                count: 2,
+                position: None,
             }]
+        );
+        let c = Campaign::parse(
+            "experiment = \"exp2\"\n[sequence]\ncycles = 4\n[[fault]]\nkind = \"stuck_changeover\"\nat_op = 2\n[[fault]]\nkind = \"stuck_load\"\nat_op = 3\nposition = \"energised\"\n",
+            "c.toml",
+        )
+        .unwrap();
+        assert_eq!(c.faults[0].position, Some(StuckPosition::Released));
+        assert_eq!(c.faults[1].position, Some(StuckPosition::Energised));
+        let e = err("experiment = \"exp1\"\n[sequence]\ncycles = 2\n[[fault]]\nkind = \"weld\"\nat_op = 2\nposition = \"released\"\n").to_string();
+        assert!(
+            e.contains("fault[0].position") && e.contains("stuck_changeover"),
+            "{e}"
+        );
+        let e = err("experiment = \"exp1\"\n[sequence]\ncycles = 2\n[[fault]]\nkind = \"stuck_load\"\nat_op = 2\nposition = \"open\"\n").to_string();
+        assert!(
+            e.contains("fault[0].position") && e.contains("\"released\", \"energised\""),
+            "{e}"
         );
         let e = err("experiment = \"exp1\"\n[sequence]\ncycles = 2\n[[fault]]\nkind = \"weld\"\nat_op = 21\n");
         assert_eq!(e.key.as_deref(), Some("fault[0].at_op"));

@@ -163,6 +163,9 @@ pub struct FaultRow {
     pub fault: String,
     /// Whether the fault stopped the campaign.
     pub stopped_campaign: bool,
+    /// For a retried call: `attempt/budget` (the firmware made the call again and went on);
+    /// empty otherwise.
+    pub retry: String,
 }
 
 struct Table {
@@ -298,6 +301,7 @@ impl Results {
                     time_s: Fixed(None),
                     fault: String::new(),
                     stopped_campaign: false,
+                    retry: String::new(),
                 },
             )?,
         })

@@ -8,7 +8,7 @@ use crate::output::{ms, CycleRow, FaultRow, Fixed, OperationRow, ResistanceRow, 
 use hal_sim::OperationTruth;
 use station_core::record::{
     CycleRecord, FaultKind, FaultRecord, OpKind, OpStatus, OperationRecord, ResistanceRecord,
-    SupplyKind,
+    RetryRecord, SupplyKind,
 };
 use station_core::time::Duration;
 
@@ -152,5 +152,18 @@ pub fn fault_row(f: &FaultRecord, stopped_campaign: bool) -> FaultRow {
         time_s: Fixed(Some(f.time.since_epoch().as_secs_f64())),
         fault: f.fault.to_string(),
         stopped_campaign,
+        retry: String::new(),
+    }
+}
+
+/// The `faults.csv` row of a retried recorder call.
+pub fn retry_row(r: &RetryRecord) -> FaultRow {
+    FaultRow {
+        op: r.op,
+        cycle: r.cycle,
+        time_s: Fixed(Some(r.time.since_epoch().as_secs_f64())),
+        fault: r.fault.to_string(),
+        stopped_campaign: false,
+        retry: format!("{}/{}", r.attempt, r.budget),
     }
 }

@@ -169,10 +169,12 @@ pub fn spec_of(c: &Campaign) -> CampaignSpec {
             CampaignFault::StuckChangeover => FaultSpec::StuckRelay {
                 relay: Relay::ChangeOver,
                 at_op: f.at_op,
+                position: f.position.unwrap_or_default(),
             },
             CampaignFault::StuckLoad => FaultSpec::StuckRelay {
                 relay: Relay::Load,
                 at_op: f.at_op,
+                position: f.position.unwrap_or_default(),
             },
             CampaignFault::OperatorStop => FaultSpec::OperatorStop { at_op: f.at_op },
         })
@@ -384,6 +386,11 @@ pub struct FaultSummary {
     pub fault: String,
     /// Virtual time, s.
     pub time_s: f64,
+    /// Whether it stopped the campaign.
+    pub stopped_campaign: bool,
+    /// A retried call: `attempt/budget`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub retry: Option<String>,
 }
 
 /// One timebase change of the firmware's auto-ranging.
@@ -409,8 +416,11 @@ pub const STATUS_COMPLETED: &str = "completed";
 pub struct Summary {
     /// The campaign as run (after `--seed`).
     pub campaign: Campaign,
-    /// `completed`, or what stopped the campaign.
+    /// `completed`, or `stopped: ` and the fault that stopped the campaign (as in faults.csv).
     pub status: String,
+    /// What the firmware said about the fault that stopped the campaign.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stop_detail: Option<String>,
     /// Make operations performed (recorded or not).
     pub operations: u64,
     /// Make operations planned.
@@ -437,8 +447,10 @@ pub struct Summary {
     pub arc_energy_total_j: f64,
     /// Measurement against truth.
     pub measurement_error: ErrorSummary,
-    /// Faults the firmware reported.
+    /// Faults the firmware reported (retried bus errors included).
     pub faults: Vec<FaultSummary>,
+    /// Recorder calls the firmware retried after a transient bus error.
+    pub bus_retries: u64,
     /// Timebase changes of the firmware's auto-ranging.
     pub timebase_changes: Vec<TimebaseSummary>,
     /// Virtual time the campaign took, s.
@@ -492,6 +504,8 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
     let mut cycles = 0u64;
     let mut faults = Vec::new();
     let mut timebase_changes = Vec::new();
+    let mut bus_retries = 0u64;
+    let mut stop_detail = None;
     let mut status = STATUS_COMPLETED.to_string();
     let mut op_points: Thinned<(OpKind, f64, f64, f64)> = Thinned::new(PLOT_POINTS);
     let mut cycle_points: Thinned<(f64, f64)> = Thinned::new(PLOT_POINTS);
@@ -658,12 +672,28 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
                 res_points.push((r.op as f64, r.resistance_mohm as f64));
             }
             SimEvent::Fault(f) => {
-                results.fault(&rows::fault_row(&f, rows::stops_campaign(f.fault)))?;
+                let stopped_campaign = rows::stops_campaign(f.fault);
+                results.fault(&rows::fault_row(&f, stopped_campaign))?;
                 faults.push(FaultSummary {
                     op: f.op,
                     cycle: f.cycle,
                     fault: f.fault.to_string(),
                     time_s: f.time.since_epoch().as_secs_f64(),
+                    stopped_campaign,
+                    retry: None,
+                });
+            }
+            SimEvent::Retry(r) => {
+                let row = rows::retry_row(&r);
+                results.fault(&row)?;
+                bus_retries += 1;
+                faults.push(FaultSummary {
+                    op: r.op,
+                    cycle: r.cycle,
+                    fault: row.fault,
+                    time_s: r.time.since_epoch().as_secs_f64(),
+                    stopped_campaign: false,
+                    retry: Some(row.retry),
                 });
             }
             SimEvent::Timebase(t) => {
@@ -687,7 +717,9 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
             }
             SimEvent::Finished(FinishStatus::Completed) => {}
             SimEvent::Finished(FinishStatus::Stopped(fault)) => {
-                status = format!("stopped: {fault}")
+                // The fault's name as faults.csv writes it; the firmware's words beside it.
+                status = format!("stopped: {}", fault.kind());
+                stop_detail = Some(fault.to_string());
             }
         }
         if let Some(bar) = &bar {
@@ -735,6 +767,7 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
     let summary = Summary {
         campaign: campaign.clone(),
         status,
+        stop_detail,
         operations: sim.progress().ops_done,
         operations_planned: campaign.total_operations(),
         recorded,
@@ -754,6 +787,7 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
             arc_energy_rel_error_pct: e_arc.into(),
         },
         faults,
+        bus_retries,
         timebase_changes,
         simulated_time_s,
         wall_time_s,

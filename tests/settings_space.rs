@@ -1,6 +1,7 @@
 //! Random campaigns over the whole documented settings space (docs/campaigns.md), both experiments,
 //! both contacts, no injected fault: every campaign completes, the records are `ok`, and the
-//! firmware's times and arc energies agree with the rig's truth.
+//! firmware's times and arc energies agree with the rig's truth; a status other than `ok` must be
+//! borne out by the truth ([`confirm`]).
 //!
 //! `cargo test --test settings_space` runs a few dozen campaigns; the ignored
 //! `settings_space_long` runs thousands (`cargo test --release --test settings_space -- --ignored
@@ -9,9 +10,11 @@
 use contact_station::campaign::Campaign;
 use contact_station::run::spec_of;
 use hal_sim::runner::{FinishStatus, SimEvent, Simulation};
+use hal_sim::{CircuitKind, OperationTruth};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use station_core::record::{OpKind, OpStatus};
+use station_core::record::{OpKind, OpStatus, OperationRecord};
+use station_core::recorder::SAMPLES;
 use std::fmt::Write as _;
 
 /// A value drawn log-uniformly between `lo` and `hi`.
@@ -103,6 +106,31 @@ fn within(measured_ms: f64, true_ms: f64, period_ms: f64, k: f64) -> bool {
     (measured_ms - true_ms).abs() <= k * period_ms + 1e-9
 }
 
+/// Whether the rig's truth bears a non-`ok` status out (a necessary condition for each): a make
+/// still bouncing or arcing at the end of its record must last longer than the part of the record
+/// after its first touch, which is at least half the record (the firmware keeps at most half of
+/// it before the trigger); a zero trace needs a dead circuit; no impact needs a make that did not
+/// touch.
+fn confirm(record: &OperationRecord, truth: &OperationTruth) -> Result<(), String> {
+    let half_record_ms = 0.5 * SAMPLES as f64 * record.sample_period.as_millis_f64();
+    let ok = match record.status {
+        OpStatus::StillBouncing | OpStatus::ArcBeyondRecord => truth.duration_ms > half_record_ms,
+        OpStatus::ZeroTrace => truth.circuit == CircuitKind::None || truth.current_a <= 0.0,
+        OpStatus::NoImpact => {
+            truth.intervals.is_empty() && truth.bounces == 0 && truth.duration_ms <= 0.0
+        }
+        _ => false,
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(format!(
+            "the truth does not show it (make {:.3} ms, half the record {half_record_ms:.3} ms, {:?} circuit, {:.3} A)",
+            truth.duration_ms, truth.circuit, truth.current_a
+        ))
+    }
+}
+
 fn run_one(text: &str, load_on_ms: f64, tally: &mut Tally) {
     let c = match Campaign::parse(text, "random.toml") {
         Ok(c) => c,
@@ -132,6 +160,12 @@ fn run_one(text: &str, load_on_ms: f64, tally: &mut Tally) {
                     continue;
                 };
                 if record.status != OpStatus::Ok {
+                    if let Err(why) = confirm(&record, &truth) {
+                        tally.unconfirmed.push(format!(
+                            "{label} op {} {:?}: {why}",
+                            record.op, record.status
+                        ));
+                    }
                     if std::env::var_os("SPACE_DUMP").is_some() && tally.not_ok.len() < 2 {
                         eprintln!("--- {text}\nmeasured {:?}\ntruth {:?}", record, truth);
                     }

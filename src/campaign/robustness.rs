@@ -51,7 +51,7 @@ fn type_errors_name_position_key_expected_type_and_range() {
         ),
         (
             "experiment = \"exp1\"\nfault = 3\n",
-            "c.toml:2:9: key `fault`: expected an array of tables [[fault]] (keys kind, at_op, count), found integer 3",
+            "c.toml:2:9: key `fault`: expected an array of tables [[fault]] (keys kind, at_op, count, position), found integer 3",
         ),
         (
             "experiment = \"exp1\"\n[[fault]]\nkind = 3\nat_op = 1\n",

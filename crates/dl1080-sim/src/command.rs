@@ -131,6 +131,8 @@ pub enum Command<'a> {
     ErrorQuery,
     /// `ST?`: the acquisition state as a word.
     StateQuery,
+    /// `LV?`: the present input codes of both channels (`aaa,bbb`).
+    LevelsQuery,
     /// An empty unit (e.g. a bare LF): ignored.
     Empty,
 }
@@ -192,6 +194,7 @@ pub fn parse(unit: &[u8]) -> Result<Command<'_>, ErrorCode> {
         b"*OPC?" => Command::OperationComplete,
         b"ERR?" => Command::ErrorQuery,
         b"ST?" => Command::StateQuery,
+        b"LV?" => Command::LevelsQuery,
         _ if s.starts_with(b"*SRE") => {
             let n = number(&s[4..]).ok_or(ErrorCode::BadParameter)?;
             Command::SetSrqMask(u8::try_from(n).map_err(|_| ErrorCode::BadParameter)?)
@@ -265,6 +268,7 @@ mod tests {
         assert_eq!(parse(b"IS0 F11"), Err(ErrorCode::BadParameter));
         assert_eq!(parse(b"IS0 F30,0"), Err(ErrorCode::BadParameter));
         assert_eq!(parse(b"IS0 F30 x"), Err(ErrorCode::BadParameter));
+        assert_eq!(parse(b"lv?"), Ok(Command::LevelsQuery));
         assert_eq!(parse(b"HELLO"), Err(ErrorCode::UnknownCommand));
         assert_eq!(parse(b"2 INPUT"), Ok(Command::SettingsLine(b"2 INPUT")));
         assert_eq!(parse(b""), Ok(Command::Empty));

@@ -28,7 +28,7 @@
 //! - The store holds the last completed capture (mid-scale after power-on or `*RST`); reading it
 //!   while armed gives that previous record.
 
-use crate::acquire::Acquisition;
+use crate::acquire::{Acquisition, Quantizer};
 use crate::command::{parse, Command, ErrorCode, Readout};
 use crate::panel::{Format, Panel, SAMPLES};
 use crate::AnalogSource;
@@ -379,6 +379,11 @@ impl<S: AnalogSource> Dl1080<S> {
                 Command::ErrorQuery => {
                     let c = self.error.take().map_or(0, |e| e.code());
                     self.respond(&mut fresh, format!("{c}\n").as_bytes());
+                }
+                Command::LevelsQuery => {
+                    let (c, _) = Quantizer::new(&self.panel).codes(self.source.sample(now));
+                    let s = format!("{:03},{:03}\n", c[0], c[1]);
+                    self.respond(&mut fresh, s.as_bytes());
                 }
                 Command::StateQuery => {
                     let s = match self.state() {

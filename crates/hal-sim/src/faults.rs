@@ -5,22 +5,22 @@
 //!
 //! | fault | injected as | what the firmware sees |
 //! |---|---|---|
-//! | `StuckRelay { relay, at_op }` | the relay's contacts stay where they are ([`crate::pins::Board::stick`]) | a stuck load relay: no current (zero trace); a stuck change-over: the wrong circuit |
-//! | `Weld { at_op }` | the contacts do not part on the lift ([`crate::Rig::inject_weld`]) | contact did not open: campaign stops (weld) |
+//! | `StuckRelay { relay, at_op, position }` | the relay's contacts go to `position` (released by default: a coil or drive that failed; or energised: welded shut) and stay there ([`crate::pins::Board::stick_at`]) | the pre-make supply check of the next recorded make: no supply (load relays) or the wrong supply (change-over relay); campaign stops |
+//! | `Weld { at_op }` | the contacts do not part on the lift ([`crate::Rig::inject_weld`]) | contact did not open, the load cell reads tension: campaign stops (weld) |
 //! | `RecorderSilent { at_op }` | the DL1080 stops answering on the bus | recorder silent: campaign stops |
-//! | `SolenoidFailure { at_op }` | the solenoid does not lift the arm | contact did not open: campaign stops |
-//! | `BusErrors { at_op, count }` | the next `count` bus transfers fail | recorder error (bus): campaign stops |
+//! | `SolenoidFailure { at_op }` | the solenoid does not lift the arm | contact did not open, the load cell still reads the static force: campaign stops (solenoid failure) |
+//! | `BusErrors { at_op, count }` | the next `count` bus transfers fail | each failed call is retried (budget [`station_core::station::Timing::bus_retries`] per operation, a retry record each); past the budget: bus error, campaign stops |
 //! | `OperatorStop { at_op }` | `stop()` while that operation's load is on | operator stop: outputs safe at once |
 //!
 //! In a campaign file (TOML, internally tagged by `kind`):
 //!
 //! ```
-//! use hal_sim::faults::{FaultSpec, Relay};
+//! use hal_sim::faults::{FaultSpec, Relay, StuckPosition};
 //! let f: Vec<FaultSpec> = serde_json::from_str(
 //!     r#"[{"kind": "weld", "at_op": 12}, {"kind": "stuck_relay", "relay": "change_over", "at_op": 3},
 //!         {"kind": "bus_errors", "at_op": 5, "count": 2}]"#).unwrap();
 //! assert_eq!(f[0], FaultSpec::Weld { at_op: 12 });
-//! assert_eq!(f[1], FaultSpec::StuckRelay { relay: Relay::ChangeOver, at_op: 3 });
+//! assert_eq!(f[1], FaultSpec::StuckRelay { relay: Relay::ChangeOver, at_op: 3, position: StuckPosition::Released });
 //! assert_eq!(f[2].at_op(), 5);
 //! ```
 //!
@@ -59,16 +59,30 @@ impl Relay {
     }
 }
 
+/// Where a stuck relay's contacts stay.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StuckPosition {
+    /// De-energised (the coil or its drive failed; the spring holds the contacts).
+    #[default]
+    Released,
+    /// Energised (the contacts welded shut).
+    Energised,
+}
+
 /// One injected fault.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum FaultSpec {
-    /// The relay's contacts stay in their position from operation `at_op` on.
+    /// The relay's contacts go to `position` and stay there from operation `at_op` on.
     StuckRelay {
         /// Which relay.
         relay: Relay,
         /// From this operation.
         at_op: u32,
+        /// Where they stay.
+        #[serde(default)]
+        position: StuckPosition,
     },
     /// The contacts weld: they do not part when the arm is next lifted.
     Weld {
@@ -134,8 +148,8 @@ pub struct FaultPlan {
 /// What a fault does when it strikes (the runner carries it out).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Action {
-    /// Stick a line.
-    Stick(Line),
+    /// Stick a line at a level (`true`: energised).
+    Stick(Line, bool),
     /// Weld the contacts.
     Weld,
     /// Silence the recorder.
@@ -165,7 +179,9 @@ impl FaultPlan {
                 continue;
             }
             let action = match *f {
-                FaultSpec::StuckRelay { relay, .. } => Action::Stick(relay.line()),
+                FaultSpec::StuckRelay {
+                    relay, position, ..
+                } => Action::Stick(relay.line(), position == StuckPosition::Energised),
                 FaultSpec::Weld { .. } => Action::Weld,
                 FaultSpec::RecorderSilent { .. } => Action::SilenceRecorder,
                 FaultSpec::SolenoidFailure { .. } => Action::FailSolenoid,

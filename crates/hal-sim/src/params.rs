@@ -57,6 +57,15 @@ pub struct ArmParams {
     pub settle_margin_s: f64,
     /// Load-cell (static force) noise, standard deviation, N (strain indicator resolution).
     pub load_cell_noise_n: f64,
+    /// Pull of the energised solenoid on the arm, referred to the contact, N. Not calibrated: it
+    /// must exceed the spring force at the stop for the arm to lift; when welded contacts hold the
+    /// arm down, the load cell reads the spring force less this pull (tension).
+    #[serde(default = "default_solenoid_pull_n")]
+    pub solenoid_pull_n: f64,
+}
+
+fn default_solenoid_pull_n() -> f64 {
+    8.0
 }
 
 /// Impact, restitution and the vibrating support of the fixed contact.
@@ -290,6 +299,7 @@ impl Default for ArmParams {
             release_jitter_s: 0.0002,
             settle_margin_s: 0.0005,
             load_cell_noise_n: 0.01,
+            solenoid_pull_n: default_solenoid_pull_n(),
         }
     }
 }

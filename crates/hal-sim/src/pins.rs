@@ -167,6 +167,32 @@ impl Board {
         }
     }
 
+    /// Moves a line's relay to `high` (without the firmware: a relay that drops out or welds shut)
+    /// and sticks it there.
+    pub fn stick_at(&self, line: Line, high: bool) {
+        let Some(i) = index(line) else { return };
+        let mut b = self.0.borrow_mut();
+        b.stuck[i] = true;
+        if level(&b.out, line) == high {
+            return;
+        }
+        let now = b.clock.now();
+        match line {
+            Line::Solenoid => b.out.solenoid = high,
+            Line::Load => b.out.load = high,
+            Line::ChangeOver => b.out.changeover = high,
+            Line::Probe => b.out.probe = high,
+            Line::ContactStatus => {}
+        }
+        let out = b.out;
+        if let Some(log) = b.log.as_mut() {
+            log.push((now, PinEvent::Set(line, high)));
+        }
+        let rig = b.rig.clone();
+        drop(b);
+        rig.0.borrow_mut().set_outputs(now, out);
+    }
+
     /// True when the line's relay is stuck.
     pub fn is_stuck(&self, line: Line) -> bool {
         index(line).is_some_and(|i| self.0.borrow().stuck[i])

@@ -650,12 +650,22 @@ impl Rig {
         }
     }
 
-    /// Load-cell reading: the static force while the arm rests on the fixed contact, with noise.
+    /// Load-cell reading: the static force while the arm rests on the fixed contact (also when the
+    /// solenoid fails to lift it), nothing while it is lifted, tension (force less the solenoid's
+    /// pull) while the solenoid pulls against welded contacts; with noise.
     pub fn static_force_reading(&self, now: Instant) -> f64 {
         let noise = self.config.params.arm.load_cell_noise_n
             * gauss_hash(self.noise_key ^ 0xF0, now.as_nanos());
+        let arm = &self.config.params.arm;
         let resting = match &self.arm {
             Arm::Resting => true,
+            // Welded: once the coil pulls, the weld holds the arm against the solenoid.
+            Arm::Lifted { on_at, open_at, .. } if *open_at == Instant::MAX => {
+                if now >= after(*on_at, arm.lift_open_delay_s) {
+                    return self.config.force_n - arm.solenoid_pull_n + noise;
+                }
+                true
+            }
             Arm::Lifted { open_at, .. } => now < *open_at,
             Arm::Make { t0, ev, .. } => now >= after(*t0, ev.settle_s),
         };

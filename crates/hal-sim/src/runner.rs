@@ -59,7 +59,7 @@ use station_core::dl1080::Dl1080 as Dl1080Driver;
 use station_core::exp1::{Exp1, Exp1Setup};
 use station_core::exp2::{Exp2, Exp2Setup};
 use station_core::record::{
-    CycleRecord, FaultRecord, FrameDecoder, OperationRecord, Record, ResistanceRecord,
+    CycleRecord, FaultRecord, FrameDecoder, OperationRecord, Record, ResistanceRecord, RetryRecord,
     TimebaseRecord,
 };
 use station_core::recorder::Channel;
@@ -157,6 +157,8 @@ pub enum SimEvent {
     Fault(FaultRecord),
     /// The firmware widened a recorder timebase (auto-ranging).
     Timebase(TimebaseRecord),
+    /// The firmware retried a recorder call after a transient bus error.
+    Retry(RetryRecord),
     /// The end (always the last event).
     Finished(FinishStatus),
 }
@@ -461,6 +463,8 @@ impl Simulation {
                 let mut setup = Exp1Setup::new(c, mech.settings, elec.settings);
                 setup.mechanical_analysis = mech.analysis;
                 setup.electrical_analysis = elec.analysis;
+                setup.mechanical_check = mech.supply_check;
+                setup.electrical_check = elec.supply_check;
                 setup.timing = timing;
                 (
                     Firmware::Exp1(Box::new(
@@ -473,6 +477,7 @@ impl Simulation {
                 let mut setup =
                     Exp2Setup::new(c, elec.settings, res.settings, spec.seed ^ 0x5EED_F1A5);
                 setup.make_analysis = elec.analysis;
+                setup.make_check = elec.supply_check;
                 setup.resistance_analysis = res.analysis;
                 setup.timing = timing;
                 (
@@ -677,7 +682,7 @@ impl Simulation {
 
     fn apply(&mut self, action: Action) {
         match action {
-            Action::Stick(line) => self.board.stick(line, true),
+            Action::Stick(line, high) => self.board.stick_at(line, high),
             Action::Weld => self.rig.0.borrow_mut().inject_weld(true),
             Action::FailSolenoid => self.rig.0.borrow_mut().inject_solenoid_failure(true),
             Action::SilenceRecorder => {
@@ -760,6 +765,10 @@ impl Simulation {
                 },
                 Record::Timebase(t) => Staged {
                     ev: SimEvent::Timebase(t),
+                    wait: None,
+                },
+                Record::Retry(r) => Staged {
+                    ev: SimEvent::Retry(r),
                     wait: None,
                 },
                 Record::CampaignEnd(_) => continue,

@@ -4,9 +4,10 @@
 mod fw_common;
 
 use fw_common::*;
-use hal_sim::faults::{FaultSpec, Relay};
+use hal_sim::faults::{FaultSpec, Relay, StuckPosition};
 use hal_sim::runner::{ExperimentSpec, FinishStatus, SimEvent, Simulation};
 use proptest::prelude::*;
+use station_core::recorder::RecorderErrorKind;
 use station_core::station::Fault;
 
 fn fault_strategy(max_op: u32) -> impl Strategy<Value = FaultSpec> {
@@ -18,15 +19,23 @@ fn fault_strategy(max_op: u32) -> impl Strategy<Value = FaultSpec> {
                 Just(Relay::ChangeOver),
                 Just(Relay::Probe)
             ],
-            op.clone()
+            op.clone(),
+            prop_oneof![
+                Just(StuckPosition::Released),
+                Just(StuckPosition::Energised)
+            ]
         )
-            .prop_map(|(relay, at_op)| FaultSpec::StuckRelay { relay, at_op }),
+            .prop_map(|(relay, at_op, position)| FaultSpec::StuckRelay {
+                relay,
+                at_op,
+                position
+            }),
         op.clone().prop_map(|at_op| FaultSpec::Weld { at_op }),
         op.clone()
             .prop_map(|at_op| FaultSpec::RecorderSilent { at_op }),
         op.clone()
             .prop_map(|at_op| FaultSpec::SolenoidFailure { at_op }),
-        (op.clone(), 1..4u32).prop_map(|(at_op, count)| FaultSpec::BusErrors { at_op, count }),
+        (op.clone(), 1..6u32).prop_map(|(at_op, count)| FaultSpec::BusErrors { at_op, count }),
         op.prop_map(|at_op| FaultSpec::OperatorStop { at_op }),
     ]
 }
@@ -36,8 +45,23 @@ fn check(sim: &mut Simulation, faults: &[FaultSpec]) -> FinishStatus {
     let events = run(sim);
     let status = finish(&events);
     let i = sim.interlocks();
-    assert_eq!(i.rig, 0, "rig saw a relay change under load");
-    assert_eq!(i.port, 0, "port saw a relay change under load");
+    // Load relays welded shut keep the load on whatever the firmware does: the rig then sees the
+    // relays it moves change under load, at the rig and at the port (which shows the relays'
+    // contacts). The firmware's own guard is checked by every other case.
+    let load_welded = faults.iter().any(|f| {
+        matches!(
+            f,
+            FaultSpec::StuckRelay {
+                relay: Relay::Load,
+                position: StuckPosition::Energised,
+                ..
+            }
+        )
+    });
+    if !load_welded {
+        assert_eq!(i.rig, 0, "rig saw a relay change under load");
+        assert_eq!(i.port, 0, "port saw a relay change under load");
+    }
     assert_eq!(
         i.unsafe_after_fault, 0,
         "an output was energised a poll after the fault"
@@ -76,8 +100,11 @@ fn check(sim: &mut Simulation, faults: &[FaultSpec]) -> FinishStatus {
         faults.iter().filter(|g| g.at_op() == f.at_op()).count() == 1
     });
     match (first, status) {
-        (Some(FaultSpec::Weld { .. } | FaultSpec::SolenoidFailure { .. }), s) => {
+        (Some(FaultSpec::Weld { .. }), s) => {
             assert_eq!(s, FinishStatus::Stopped(Fault::ContactDidNotOpen))
+        }
+        (Some(FaultSpec::SolenoidFailure { .. }), s) => {
+            assert_eq!(s, FinishStatus::Stopped(Fault::SolenoidFailure))
         }
         (Some(FaultSpec::OperatorStop { .. }), s) => {
             assert_eq!(s, FinishStatus::Stopped(Fault::OperatorStop))
@@ -91,12 +118,37 @@ fn check(sim: &mut Simulation, faults: &[FaultSpec]) -> FinishStatus {
                 "{f:?}"
             )
         }
-        (Some(FaultSpec::BusErrors { .. }), FinishStatus::Stopped(f)) => {
-            assert!(
-                matches!(f, Fault::RecorderSilent | Fault::Recorder(_)),
-                "{f:?}"
-            )
+        // Within the budget the firmware retries and goes on; past it, the bus error stops it.
+        (Some(FaultSpec::BusErrors { count, .. }), s) => {
+            let budget = station_core::station::Timing::default().bus_retries as u32;
+            if *count > budget {
+                assert_eq!(
+                    s,
+                    FinishStatus::Stopped(Fault::Recorder(RecorderErrorKind::Bus))
+                )
+            } else if faults.len() == 1 {
+                assert_eq!(s, FinishStatus::Completed)
+            }
         }
+        // Alone, a stuck load relay: no supply at the next recorded make (if any follows; a second
+        // fault may strike first).
+        (
+            Some(FaultSpec::StuckRelay {
+                relay: Relay::Load,
+                position: StuckPosition::Released,
+                ..
+            }),
+            FinishStatus::Stopped(f),
+        ) if faults.len() == 1 => assert!(matches!(f, Fault::NoSupply { .. }), "{f:?}"),
+        // A stuck change-over relay: the wrong supply at the next recorded make that needs the
+        // other position.
+        (
+            Some(FaultSpec::StuckRelay {
+                relay: Relay::ChangeOver,
+                ..
+            }),
+            FinishStatus::Stopped(f),
+        ) if faults.len() == 1 => assert!(matches!(f, Fault::WrongSupply { .. }), "{f:?}"),
         (Some(FaultSpec::RecorderSilent { .. }), FinishStatus::Completed) => {
             panic!("a silent recorder went unnoticed")
         }

@@ -21,8 +21,8 @@
 use crate::analysis::{analyse_make, AnalysisConfig, MakeAnalysis, OpStatus};
 use crate::operation::{Outcome, Sequencer, Step};
 use crate::record::{
-    CampaignEndRecord, EndReason, FaultRecord, OpHeader, OpKind, OperationRecord, Record,
-    TimebaseRecord,
+    CampaignEndRecord, EndReason, FaultKind, FaultRecord, OpHeader, OpKind, OperationRecord,
+    Record, RetryRecord, TimebaseRecord,
 };
 use crate::recorder::{Settings, SAMPLES, ZERO_CODE};
 use crate::setup::widen_settings;
@@ -277,15 +277,31 @@ impl<K: Copy + PartialEq> Core<K> {
 
     /// Polls the operation's sequencer into the channel stores; a wait is cut short to the load
     /// on-time bound of the outputs.
+    /// A bus-error retry of the sequencer is queued as a retry record of operation `op` in
+    /// `cycle`.
     pub(crate) fn run_op<B: Board>(
         &mut self,
         seq: &mut Sequencer,
         now: Instant,
         io: &mut B,
         timing: &Timing,
+        cycle: u32,
     ) -> Result<Step, Fault> {
         let io = io.io();
-        Ok(match seq.poll(now, io, timing, &mut self.bufs)? {
+        let step = seq.poll(now, io, timing, &mut self.bufs);
+        if let Some(r) = seq.take_retry() {
+            let rec = Record::Retry(RetryRecord {
+                op: self.op,
+                cycle,
+                time: r.at,
+                fault: FaultKind::BusError,
+                attempt: r.attempt,
+                budget: r.budget,
+            });
+            // Log only: a full outbox (a busy sink) loses the note, never the measurement.
+            let _ = self.outbox.push(&rec);
+        }
+        Ok(match step? {
             Step::Wait(t) => Step::Wait(io.outputs.load_deadline().map_or(t, |d| d.min(t))),
             done => done,
         })

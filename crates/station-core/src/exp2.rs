@@ -28,7 +28,7 @@
 use crate::analysis::{volt_drop, AnalysisConfig};
 use crate::campaign::{Core, End, Experiment};
 use crate::config::{Exp2Config, InvalidField};
-use crate::operation::{Outcome, Plan, Sequencer, Step};
+use crate::operation::{Outcome, Plan, Sequencer, Step, SupplyCheck};
 use crate::record::{OpKind, Record, ResistanceRecord};
 use crate::recorder::{Settings, SAMPLES};
 use crate::safety::Circuit;
@@ -79,6 +79,8 @@ pub struct Exp2Setup {
     pub check_force: bool,
     /// Seed of the random delay.
     pub seed: u64,
+    /// The pre-make supply check of the recorded makes (`None`: not checked).
+    pub make_check: Option<SupplyCheck>,
 }
 
 impl Exp2Setup {
@@ -93,6 +95,7 @@ impl Exp2Setup {
             timing: Timing::default(),
             check_force: true,
             seed,
+            make_check: None,
         }
     }
 }
@@ -259,10 +262,11 @@ impl Experiment for Machine {
                     settings,
                     load_on: cfg.load_on,
                     check_force: self.setup.check_force,
+                    supply_check: self.setup.make_check,
                 };
                 self.state = State::Making(Sequencer::new(plan, now));
             }
-            State::Making(seq) => match core.run_op(seq, now, io, &self.setup.timing)? {
+            State::Making(seq) => match core.run_op(seq, now, io, &self.setup.timing, core.op)? {
                 Step::Wait(t) => return Ok(Some(Wake::At(t))),
                 Step::Done(outcome) => {
                     let recorded = seq.is_recorded_make();
@@ -279,7 +283,7 @@ impl Experiment for Machine {
             },
             State::Measuring { seq, then } => {
                 let then = *then;
-                match core.run_op(seq, now, io, &self.setup.timing)? {
+                match core.run_op(seq, now, io, &self.setup.timing, core.op)? {
                     Step::Wait(t) => return Ok(Some(Wake::At(t))),
                     Step::Done(_) => {
                         self.complete_resistance(core, now)?;

@@ -109,6 +109,8 @@ pub enum RecorderErrorKind {
     Protocol,
     /// It reported an error status (bad command or setting).
     Device,
+    /// A transfer failed on the bus (a transient GP-IB error: the method may be tried again).
+    Bus,
     /// Anything else.
     Other,
 }
@@ -119,6 +121,7 @@ impl fmt::Display for RecorderErrorKind {
             RecorderErrorKind::NoResponse => "transient recorder does not answer",
             RecorderErrorKind::Protocol => "transient recorder answered out of protocol",
             RecorderErrorKind::Device => "transient recorder reported an error",
+            RecorderErrorKind::Bus => "GP-IB bus error",
             RecorderErrorKind::Other => "transient recorder error",
         })
     }
@@ -155,6 +158,9 @@ pub trait Recorder {
         ch: Channel,
         buf: &mut [u8; SAMPLES],
     ) -> nb::Result<(), Self::Error>;
+    /// The present input codes of both channels (one sample each, taken now, with the loaded
+    /// settings): what the firmware checks the circuit across the contacts with before a make.
+    fn levels(&mut self, now: Instant) -> nb::Result<[u8; 2], Self::Error>;
     /// When a pending operation may next make progress (a hint for `poll_at`).
     fn ready_at(&self) -> Option<Instant> {
         None
@@ -179,6 +185,9 @@ impl<T: Recorder + ?Sized> Recorder for &mut T {
         buf: &mut [u8; SAMPLES],
     ) -> nb::Result<(), Self::Error> {
         T::read_channel(self, now, ch, buf)
+    }
+    fn levels(&mut self, now: Instant) -> nb::Result<[u8; 2], Self::Error> {
+        T::levels(self, now)
     }
     fn ready_at(&self) -> Option<Instant> {
         T::ready_at(self)

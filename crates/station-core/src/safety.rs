@@ -104,6 +104,16 @@ impl Circuit {
     }
 }
 
+impl fmt::Display for Circuit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Circuit::Signal => "signal",
+            Circuit::Load => "load",
+            Circuit::Resistance => "resistance",
+        })
+    }
+}
+
 /// The last written level of each output line.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct OutputState {

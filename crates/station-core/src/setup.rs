@@ -54,6 +54,7 @@
 
 use crate::analysis::{AnalysisConfig, Circuit};
 use crate::dl1080::profile::RANGES_V;
+use crate::operation::SupplyCheck;
 use crate::recorder::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
 use crate::time::Duration;
 use core::fmt;
@@ -253,6 +254,9 @@ pub struct OpSetup {
     pub settings: Settings,
     /// The analysis config.
     pub analysis: AnalysisConfig,
+    /// The pre-make check of the supply across the open contacts (`None` for the resistance
+    /// measurement, made with the contacts closed).
+    pub supply_check: Option<SupplyCheck>,
 }
 
 impl OpSetup {
@@ -512,6 +516,30 @@ fn ch(range_v: f32) -> ChannelSettings {
     }
 }
 
+/// The pre-make supply check of a circuit with peak open-circuit voltage `open_v` recorded with
+/// `settings`: the level channel 1 can show (the input clamp referred to the contacts at most), a
+/// threshold of one recorder step and five times the noise for "nothing there", and for an a.c.
+/// supply 8 readings a sixteenth of a period apart (7/16 of a period: the crest within 2 %).
+fn supply_check(
+    open_v: f32,
+    settings: &Settings,
+    rig: &RigConstants,
+    ac_hz: Option<f32>,
+) -> SupplyCheck {
+    let div = rig.chain.divider;
+    let (readings, spacing) = match ac_hz {
+        Some(f) => (8, secs(1.0 / (16.0 * f.max(1.0)))),
+        None => (1, Duration::ZERO),
+    };
+    SupplyCheck {
+        open_v: open_v.min(rig.clip_v / div),
+        divider: div,
+        none_below_v: (settings.volts_per_lsb(Channel::One) + 5.0 * rig.noise_v[0]) / div,
+        readings,
+        spacing,
+    }
+}
+
 /// Plans the station for `s` on `rig`.
 pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, PlanError> {
     validate(s)?;
@@ -531,7 +559,7 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
     let mech_post = post(&mech_make);
     let (period, pre) = timebase(ninth(mech_post), mech_post, rig).ok_or(too_long(&mech_make))?;
     let (slice, hyst) = slice_for(rig.signal_voltage_v);
-    let mechanical = OpSetup {
+    let mut mechanical = OpSetup {
         settings: Settings {
             channels: [ch(range_for(open_sig * 1.2)), ch(RANGES_V[0])],
             sample_period: period,
@@ -546,7 +574,14 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
             circuit: chain,
             ..AnalysisConfig::signal()
         },
+        supply_check: None,
     };
+    mechanical.supply_check = Some(supply_check(
+        rig.signal_voltage_v,
+        &mechanical.settings,
+        rig,
+        None,
+    ));
 
     let i_pk = supply.peak_current_a();
     let i_range = range_for(i_pk * 1.5 * chain.shunt_ohm);
@@ -559,7 +594,7 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
     let open_v = supply.peak_voltage_v();
     let (slice, hyst) = slice_for(open_v);
     let elec_post = post(&elec_make);
-    let electrical = match supply.kind {
+    let mut electrical = match supply.kind {
         SupplyType::Dc => {
             let open_in = (open_v * chain.divider).min(rig.clip_v);
             let (period, pre) =
@@ -580,6 +615,7 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
                     min_arc_current_a: min_arc_a,
                     ..AnalysisConfig::dc()
                 },
+                supply_check: None,
             }
         }
         SupplyType::Ac => {
@@ -609,9 +645,12 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
                     ac_zero_window: zero_window(&supply, slice, period),
                     ..AnalysisConfig::ac()
                 },
+                supply_check: None,
             }
         }
     };
+    let ac_hz = (supply.kind == SupplyType::Ac).then_some(supply.frequency_hz);
+    electrical.supply_check = Some(supply_check(open_v, &electrical.settings, rig, ac_hz));
 
     // Resistance: the 24 V battery pulse, four-wire drop on channel 1 (no divider), trigger on the
     // pulse current, the whole pulse in the record.
@@ -629,6 +668,7 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
             circuit: chain,
             ..AnalysisConfig::dc()
         },
+        supply_check: None,
     };
 
     let min_load_on = mech_post.max(elec_post);

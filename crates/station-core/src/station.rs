@@ -19,11 +19,14 @@
 //! Which outcomes stop a campaign and which do not:
 //! - **Per operation** (recorded in the operation's record, the campaign goes on): the analysis
 //!   statuses of a captured make: no impact in the record, still bouncing at its end, zero trace,
-//!   arc beyond the record. They describe one transient, not the station.
-//! - **Campaign-stopping** ([`Fault`]): the contact did not open after the lift (weld, or the arm did
-//!   not lift), the contact did not close after the release, the recorder does not answer or errs, the
-//!   recorder did not trigger, the static force is out of range or unreadable, operator stop, a pin
-//!   error, an interlock that had to act, a record that does not fit its frame, a failing record sink.
+//!   arc beyond the record. They describe one transient, not the station. A GP-IB bus error within
+//!   the operation's retry budget ([`Timing::bus_retries`]) is retried and leaves a retry record.
+//! - **Campaign-stopping** ([`Fault`]): the contact did not open after the lift (a weld, or a
+//!   solenoid that did not lift the arm: the load cell tells them apart), no supply or the wrong
+//!   supply across the open contacts (a stuck relay), the contact did not close after the release,
+//!   the recorder does not answer or errs (a bus error past the budget), the recorder did not
+//!   trigger, the static force is out of range or unreadable, operator stop, a pin error, an
+//!   interlock that had to act, a record that does not fit its frame, a failing record sink.
 //!   Before the machine reports a `Fault` it has driven every output to the safe state (load first) and
 //!   written a fault record (except when the sink itself failed).
 
@@ -31,7 +34,7 @@ use crate::config::InvalidField;
 use crate::hal;
 use crate::record::{FaultKind, Record};
 use crate::recorder::{Recorder, RecorderErrorKind};
-use crate::safety::{Line, Outputs, SafetyError};
+use crate::safety::{Circuit, Line, Outputs, SafetyError};
 use crate::time::{Duration, Instant};
 use core::fmt;
 use embedded_hal::digital::{InputPin, OutputPin};
@@ -156,6 +159,11 @@ pub struct Timing {
     /// Longest sample period the auto-ranging widens a recorder profile to (default: the plan's
     /// longest, [`crate::setup::RigConstants::max_period`]).
     pub max_sample_period: Duration,
+    /// Transient GP-IB errors retried per operation before the campaign stops (each retry is
+    /// reported in a retry record).
+    pub bus_retries: u8,
+    /// Wait before a retried recorder call.
+    pub retry_delay: Duration,
 }
 
 impl Default for Timing {
@@ -176,6 +184,8 @@ impl Default for Timing {
             force_min_n: 0.2,
             force_max_n: 20.0,
             max_sample_period: crate::setup::RigConstants::MCBRIDE_1986.max_period,
+            bus_retries: 3,
+            retry_delay: Duration::from_millis(2),
         }
     }
 }
@@ -193,6 +203,13 @@ impl Timing {
             return Err(InvalidField {
                 field: "lift_settle",
                 expected: "at most open_timeout",
+            });
+        }
+        let retrying = self.retry_delay.saturating_mul(self.bus_retries as u64);
+        if self.arm_timeout.saturating_add(retrying) >= self.load_margin {
+            return Err(InvalidField {
+                field: "bus_retries",
+                expected: "arm_timeout + bus_retries x retry_delay below load_margin",
             });
         }
         if self.arm_timeout >= self.load_margin {
@@ -230,8 +247,29 @@ impl Timing {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum Fault {
-    /// The contact did not open after the arm was lifted (a welded contact, or the arm did not lift).
+    /// The contact did not open after the arm was lifted although the solenoid pulled the arm up
+    /// (the load cell no longer reads the static force): welded contacts.
     ContactDidNotOpen,
+    /// The contact did not open after the lift and the load cell still reads the static force:
+    /// the solenoid did not lift the arm.
+    SolenoidFailure,
+    /// The pre-make check read no voltage across the open contacts: no supply reaches them (the
+    /// load relays did not close).
+    NoSupply {
+        /// The circuit the firmware selected.
+        selected: Circuit,
+    },
+    /// The pre-make check read an open-circuit voltage that is not the selected circuit's: the
+    /// other supply is across the contacts (the change-over relay is stuck).
+    WrongSupply {
+        /// The circuit the firmware selected.
+        selected: Circuit,
+        /// The open-circuit voltage seen across the contacts, mV (at the channel's full scale when
+        /// it was off scale).
+        seen_mv: i32,
+        /// The open-circuit voltage of the selected circuit, mV.
+        expected_mv: i32,
+    },
     /// The contact did not close after the arm was released.
     NoMake,
     /// The recorder does not answer.
@@ -283,6 +321,9 @@ impl Fault {
             Fault::RecordTooLarge => 11,
             Fault::Sink(_) => 12,
             Fault::ResistanceFailed => 13,
+            Fault::SolenoidFailure => 14,
+            Fault::NoSupply { .. } => 15,
+            Fault::WrongSupply { .. } => 16,
         }
     }
 
@@ -302,6 +343,9 @@ impl Fault {
             Fault::RecordTooLarge => "record_too_large",
             Fault::Sink(_) => "sink_failure",
             Fault::ResistanceFailed => "resistance_failed",
+            Fault::SolenoidFailure => "solenoid_failure",
+            Fault::NoSupply { .. } => "no_supply",
+            Fault::WrongSupply { .. } => "wrong_supply",
         }
     }
 
@@ -309,10 +353,13 @@ impl Fault {
     pub const fn kind(&self) -> FaultKind {
         match self {
             Fault::ContactDidNotOpen => FaultKind::Weld,
-            // The arm did not drop: the solenoid (an actuator line) did not switch.
-            Fault::NoMake => FaultKind::RelayFault,
-            Fault::RecorderSilent | Fault::RecorderNotTriggered => FaultKind::RecorderSilent,
-            Fault::Recorder(RecorderErrorKind::Other) => FaultKind::BusError,
+            Fault::SolenoidFailure => FaultKind::SolenoidFailure,
+            Fault::NoSupply { .. } => FaultKind::NoSupply,
+            Fault::WrongSupply { .. } => FaultKind::ChangeOverStuck,
+            Fault::NoMake => FaultKind::NoMake,
+            Fault::RecorderSilent => FaultKind::RecorderSilent,
+            Fault::RecorderNotTriggered => FaultKind::RecorderNotTriggered,
+            Fault::Recorder(RecorderErrorKind::Bus) => FaultKind::BusError,
             Fault::Recorder(_) => FaultKind::RecorderError,
             Fault::ForceOutOfRange { .. } | Fault::ForceSensor(_) => FaultKind::ForceOutOfRange,
             Fault::OperatorStop => FaultKind::OperatorStop,
@@ -347,9 +394,26 @@ impl From<SafetyError> for Fault {
 impl fmt::Display for Fault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Fault::ContactDidNotOpen => {
-                f.write_str("the contact did not open after the lift (weld?)")
-            }
+            Fault::ContactDidNotOpen => f.write_str(
+                "the contact did not open after the lift although the arm pulled (welded contacts)",
+            ),
+            Fault::SolenoidFailure => f.write_str(
+                "the solenoid did not lift the arm (the load cell still reads the static force)",
+            ),
+            Fault::NoSupply { selected } => write!(
+                f,
+                "no voltage across the open contacts with the {selected} circuit selected (load relays did not close)"
+            ),
+            Fault::WrongSupply {
+                selected,
+                seen_mv,
+                expected_mv,
+            } => write!(
+                f,
+                "{} V across the open contacts, the selected {selected} circuit gives {} V (change-over relay stuck)",
+                Millis(*seen_mv),
+                Millis(*expected_mv)
+            ),
             Fault::NoMake => f.write_str("the contact did not close after the release"),
             Fault::RecorderSilent => f.write_str("the transient recorder does not answer"),
             Fault::Recorder(k) => write!(f, "{k}"),
@@ -371,6 +435,17 @@ impl fmt::Display for Fault {
 }
 
 impl core::error::Error for Fault {}
+
+/// Millis as a decimal with three places (no float formatting in the firmware).
+struct Millis(i32);
+
+impl fmt::Display for Millis {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let sign = if self.0 < 0 { "-" } else { "" };
+        let m = self.0.unsigned_abs();
+        write!(f, "{sign}{}.{:03}", m / 1000, m % 1000)
+    }
+}
 
 /// Why a constructor refused its arguments.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

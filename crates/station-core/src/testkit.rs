@@ -33,6 +33,8 @@ pub enum Ev {
 pub struct Inject {
     /// The contact is welded from this lift on (count of lifts, 1-based).
     pub weld_at_lift: Option<u32>,
+    /// The solenoid does not lift the arm from this lift on (1-based).
+    pub solenoid_failed_at_lift: Option<u32>,
     /// The arm does not drop on this release (1-based).
     pub stuck_at_release: Option<u32>,
     /// The recorder stops answering at this call (0-based count of recorder calls).
@@ -48,6 +50,11 @@ pub struct Inject {
     /// The make traces the recorder returns from this recorded operation on (1-based count of
     /// channel-1 readouts), and what they look like.
     pub bad_trace: Option<(u32, BadTrace)>,
+    /// The open-circuit voltage across the contacts that the pre-make level check reads (contact
+    /// volts); `None`: the selected circuit's (120 V on an electrical profile, 2 V otherwise).
+    pub open_v: Option<f32>,
+    /// Recorder calls that fail with a GP-IB bus error (0-based counts of recorder calls).
+    pub bus_error_calls: &'static [u32],
 }
 
 /// A make trace that fails one of the analysis' safety checks.
@@ -74,6 +81,7 @@ pub struct World {
     pub lifts: u32,
     pub releases: u32,
     pub welded: bool,
+    pub solenoid_failed: bool,
     pub stuck: bool,
     pub recorder_calls: u32,
     pub pin_writes: u32,
@@ -96,7 +104,7 @@ pub const FALL: Duration = Duration::from_millis(40);
 
 impl World {
     pub fn contact_closed(&self) -> bool {
-        if self.welded {
+        if self.welded || self.solenoid_failed {
             return true;
         }
         if self.out.solenoid {
@@ -163,6 +171,9 @@ impl Pin {
                     w.lifted_at = Some(now);
                     if w.inject.weld_at_lift == Some(w.lifts) {
                         w.welded = true;
+                    }
+                    if w.inject.solenoid_failed_at_lift == Some(w.lifts) {
+                        w.solenoid_failed = true;
                     }
                 } else if !high && w.out.solenoid {
                     w.releases += 1;
@@ -309,6 +320,9 @@ impl Rec {
                 return Err(nb::Error::WouldBlock);
             }
         }
+        if w.inject.bus_error_calls.contains(&n) {
+            return Err(nb::Error::Other(RecorderErrorKind::Bus));
+        }
         // Every other call is busy once: exercise the nb retries.
         self.busy = !self.busy;
         if self.busy {
@@ -364,6 +378,19 @@ impl Recorder for Rec {
         w.ev(Ev::Read(ch.number()));
         Ok(())
     }
+    fn levels(&mut self, _now: Instant) -> nb::Result<[u8; 2], Self::Error> {
+        let w = self.w.borrow();
+        let s = w
+            .loaded
+            .ok_or(nb::Error::Other(RecorderErrorKind::Protocol))?;
+        let default_v = if s.channels[0].range_v > 1.0 {
+            120.0
+        } else {
+            2.0
+        };
+        let v = w.inject.open_v.unwrap_or(default_v);
+        Ok([code(&s.channels[0], v * 0.125), code(&s.channels[1], 0.0)])
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -377,6 +404,10 @@ impl ForceSensor for Force {
     fn read_force(&mut self, _now: Instant) -> nb::Result<f32, Self::Error> {
         let mut w = self.0.borrow_mut();
         w.ev(Ev::Force);
+        if w.welded && w.out.solenoid && !w.solenoid_failed {
+            // The solenoid pulls the arm against the weld: the load cell reads tension.
+            return Ok(-2.0);
+        }
         Ok(w.inject.force_n.unwrap_or(1.4))
     }
 }

@@ -3,7 +3,8 @@
 //! [`Dl1080`] implements [`Recorder`]: it loads a settings profile as the recorder's 8 text lines
 //! ([`profile`]), arms it (`AR`), serial-polls for capture complete and reads each channel's 4096
 //! codes, by default as a binary block (`IS<ch> F30`), optionally as 1986-style text with one sample
-//! in N (`IS<ch> F20,N`). [`scale`] turns codes into contact volts and load amps. The command set is
+//! in N (`IS<ch> F20,N`), and reads the present input codes (`LV?`) for the pre-make circuit check.
+//! [`scale`] turns codes into contact volts and load amps. The command set is
 //! specified in `docs/dl1080.md`.
 //!
 //! ```
@@ -192,6 +193,7 @@ impl<E: gpib::Error> RecorderError for Dl1080Error<E> {
                 | gpib::ErrorKind::NoListener
                 | gpib::ErrorKind::NoTalker => RecorderErrorKind::NoResponse,
                 gpib::ErrorKind::Overrun => RecorderErrorKind::Protocol,
+                gpib::ErrorKind::BusError => RecorderErrorKind::Bus,
                 _ => RecorderErrorKind::Other,
             },
             Dl1080Error::Timeout => RecorderErrorKind::NoResponse,
@@ -209,6 +211,7 @@ enum Method {
     Complete,
     Read(Channel),
     ReadSettings,
+    Levels,
 }
 
 #[derive(Clone, Copy, Debug, Default)]
@@ -677,13 +680,66 @@ impl<C: Controller> Recorder for Dl1080<C> {
         }
     }
 
+    fn levels(&mut self, now: Instant) -> nb::Result<[u8; 2], Self::Error> {
+        self.begin(now, Method::Levels).map_err(nb::Error::Other)?;
+        if self.op.step == 0 {
+            bus!(self, self.bus.write(now, self.address, b"LV?", true));
+            self.op.step = 1;
+        }
+        let d = bus!(
+            self,
+            self.bus
+                .read(now, self.address, &mut self.scratch[..16], Terminator::Eoi)
+        );
+        let parsed = parse_levels(&self.scratch[..d.len.min(16)]);
+        self.done();
+        parsed.ok_or(nb::Error::Other(Dl1080Error::Protocol))
+    }
+
     fn ready_at(&self) -> Option<Instant> {
         self.bus.ready_at()
     }
 }
 
+/// `aaa,bbb` (LF optional): the two channels' present codes.
+fn parse_levels(text: &[u8]) -> Option<[u8; 2]> {
+    let mut text = text;
+    while let [rest @ .., b'\n' | b'\r'] = text {
+        text = rest;
+    }
+    let mut out = [0u8; 2];
+    let mut fields = text.split(|&b| b == b',');
+    for o in out.iter_mut() {
+        let f = fields.next()?;
+        if f.is_empty() || f.len() > 3 || !f.iter().all(u8::is_ascii_digit) {
+            return None;
+        }
+        let v = f.iter().fold(0u16, |v, &b| v * 10 + (b - b'0') as u16);
+        *o = u8::try_from(v).ok()?;
+    }
+    fields.next().is_none().then_some(out)
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn levels_parse() {
+        use super::parse_levels;
+        assert_eq!(parse_levels(b"128,131\n"), Some([128, 131]));
+        assert_eq!(parse_levels(b"0,255"), Some([0, 255]));
+        for bad in [
+            &b"256,1"[..],
+            b"1",
+            b"1,2,3",
+            b",1",
+            b"12a,1",
+            b"",
+            b"1234,1",
+        ] {
+            assert_eq!(parse_levels(bad), None, "{:?}", core::str::from_utf8(bad));
+        }
+    }
+
     extern crate std;
     use super::*;
     use crate::recorder::{ChannelSettings, Slope};

@@ -45,7 +45,7 @@
 use crate::analysis::{AnalysisConfig, CycleStats};
 use crate::campaign::{Core, End, Experiment};
 use crate::config::Exp1Config;
-use crate::operation::{Outcome, Plan, Sequencer, Step};
+use crate::operation::{Outcome, Plan, Sequencer, Step, SupplyCheck};
 use crate::record::{CycleRecord, OpKind, Record};
 use crate::recorder::{Settings, SAMPLES};
 use crate::safety::Circuit;
@@ -69,6 +69,10 @@ pub struct Exp1Setup {
     pub timing: Timing,
     /// Read and check the static force before every operation.
     pub check_force: bool,
+    /// The pre-make supply check of recorded mechanical operations (`None`: not checked).
+    pub mechanical_check: Option<SupplyCheck>,
+    /// The pre-make supply check of recorded electrical operations (`None`: not checked).
+    pub electrical_check: Option<SupplyCheck>,
 }
 
 impl Exp1Setup {
@@ -82,6 +86,8 @@ impl Exp1Setup {
             electrical_analysis: AnalysisConfig::dc(),
             timing: Timing::default(),
             check_force: true,
+            mechanical_check: None,
+            electrical_check: None,
         }
     }
 }
@@ -97,6 +103,9 @@ pub struct Position {
     pub extra_done: u16,
 }
 
+// No heap in the firmware: the running operation's sequencer lives in the state itself (boxing
+// it is not an option), and the machine is one value either way.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 enum State {
     Idle { start_at: Instant },
@@ -265,16 +274,18 @@ impl Experiment for Machine {
                 let plan = self.plan(core);
                 self.state = State::Running(Sequencer::new(plan, now));
             }
-            State::Running(seq) => match core.run_op(seq, now, io, &self.setup.timing)? {
-                Step::Wait(t) => return Ok(Some(Wake::At(t))),
-                Step::Done(outcome) => {
-                    let recorded = seq.is_recorded_make();
-                    self.complete(core, now, outcome, recorded)?;
-                    let off = outcome.power_off_at.unwrap_or(now);
-                    let then = (off + self.setup.config.cooldown).max(now);
-                    self.state = State::Draining { then };
+            State::Running(seq) => {
+                match core.run_op(seq, now, io, &self.setup.timing, self.pos.cycle)? {
+                    Step::Wait(t) => return Ok(Some(Wake::At(t))),
+                    Step::Done(outcome) => {
+                        let recorded = seq.is_recorded_make();
+                        self.complete(core, now, outcome, recorded)?;
+                        let off = outcome.power_off_at.unwrap_or(now);
+                        let then = (off + self.setup.config.cooldown).max(now);
+                        self.state = State::Draining { then };
+                    }
                 }
-            },
+            }
             State::Draining { then } => {
                 let then = *then;
                 if let Some(w) = core.drain(now, io, &self.setup.timing)? {
@@ -331,9 +342,17 @@ impl Machine {
     fn plan(&self, core: &mut Core<OpKind>) -> Plan {
         let kind = self.current_kind();
         let recorded = self.pos.extra_done >= self.setup.config.additional_ops;
-        let (circuit, profile) = match kind {
-            OpKind::Mechanical => (Circuit::Signal, self.setup.mechanical),
-            _ => (Circuit::Load, self.setup.electrical),
+        let (circuit, profile, supply_check) = match kind {
+            OpKind::Mechanical => (
+                Circuit::Signal,
+                self.setup.mechanical,
+                self.setup.mechanical_check,
+            ),
+            _ => (
+                Circuit::Load,
+                self.setup.electrical,
+                self.setup.electrical_check,
+            ),
         };
         let settings = if recorded {
             Some((profile, core.use_profile(kind)))
@@ -345,6 +364,7 @@ impl Machine {
             settings,
             load_on: self.setup.config.load_on,
             check_force: self.setup.check_force,
+            supply_check,
         }
     }
 

@@ -277,7 +277,7 @@ mod sequencing {
             ..Inject::default()
         });
         assert_eq!(r, Err(Fault::NoMake));
-        assert_eq!(last_fault(&recs), crate::record::FaultKind::RelayFault);
+        assert_eq!(last_fault(&recs), crate::record::FaultKind::NoMake);
     }
 
     #[test]
@@ -493,6 +493,7 @@ mod proptests {
                     sink_error_at: sink,
                     force_n: force,
                     bad_trace,
+                    ..Inject::default()
                 },
             )
     }

@@ -101,6 +101,16 @@ pub enum FaultKind {
     Interlock,
     /// The configuration or recorder settings cannot be used.
     InvalidConfig,
+    /// The transient recorder answered but never triggered.
+    RecorderNotTriggered,
+    /// The solenoid did not lift the arm.
+    SolenoidFailure,
+    /// The change-over relay is stuck: the other supply is across the contacts.
+    ChangeOverStuck,
+    /// No supply across the contacts: the load relays did not close.
+    NoSupply,
+    /// The contact did not close after the release (the arm did not drop).
+    NoMake,
     /// A code this firmware does not know.
     Unknown(u8),
 }
@@ -121,6 +131,11 @@ wire_code!(FaultKind {
     ResistanceFailed = 13,
     Interlock = 14,
     InvalidConfig = 15,
+    RecorderNotTriggered = 16,
+    SolenoidFailure = 17,
+    ChangeOverStuck = 18,
+    NoSupply = 19,
+    NoMake = 20,
 });
 
 impl FaultKind {
@@ -155,6 +170,13 @@ impl fmt::Display for FaultKind {
             FaultKind::ResistanceFailed => "resistance measurement failed",
             FaultKind::Interlock => "interlock tripped",
             FaultKind::InvalidConfig => "invalid configuration",
+            FaultKind::RecorderNotTriggered => "transient recorder did not trigger",
+            FaultKind::SolenoidFailure => "solenoid did not lift the arm",
+            FaultKind::ChangeOverStuck => {
+                "change-over relay stuck (wrong supply across the contacts)"
+            }
+            FaultKind::NoSupply => "no supply across the contacts (load relays did not close)",
+            FaultKind::NoMake => "contact did not close (the arm did not drop)",
             FaultKind::Unknown(c) => return write!(f, "unknown fault {c}"),
         })
     }

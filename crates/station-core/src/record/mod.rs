@@ -2,8 +2,9 @@
 //!
 //! A [`Record`] is one of: a recorded make operation ([`OperationRecord`]), the means of an
 //! Experiment 1 cycle ([`CycleRecord`]), a contact-resistance measurement ([`ResistanceRecord`]), a
-//! fault ([`FaultRecord`]), the end of the campaign ([`CampaignEndRecord`]) or a timebase change
-//! of the firmware's auto-ranging ([`TimebaseRecord`]).
+//! fault ([`FaultRecord`]), the end of the campaign ([`CampaignEndRecord`]), a timebase change
+//! of the firmware's auto-ranging ([`TimebaseRecord`]) or a retried recorder call
+//! ([`RetryRecord`]).
 //!
 //! A frame is `COBS(FRAME_VERSION ++ postcard(record)) ++ 0x00`: [`encode`] writes one into a caller's
 //! buffer without allocating, [`decode`] reads one back, and (feature `std`) `FrameDecoder` splits a
@@ -247,6 +248,23 @@ pub struct TimebaseRecord {
     pub to: Duration,
 }
 
+/// A recorder call failed with a transient error and was made again (the campaign goes on).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RetryRecord {
+    /// The operation during which it happened.
+    pub op: u32,
+    /// Its cycle.
+    pub cycle: u32,
+    /// When the call failed.
+    pub time: Instant,
+    /// What failed (a GP-IB bus error).
+    pub fault: FaultKind,
+    /// Which retry of the operation (1-based).
+    pub attempt: u8,
+    /// The retries an operation may make.
+    pub budget: u8,
+}
+
 /// The end of a campaign.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct CampaignEndRecord {
@@ -277,4 +295,6 @@ pub enum Record {
     CampaignEnd(CampaignEndRecord),
     /// A timebase change (auto-ranging).
     Timebase(TimebaseRecord),
+    /// A retried recorder call.
+    Retry(RetryRecord),
 }

@@ -6,12 +6,16 @@
 //!
 //! 1. read the static contact force (arm resting; optional) and check its range;
 //! 2. load the recorder settings profile (recorded operations, when the profile changed);
-//! 3. lift the arm (solenoid on), wait `lift_settle`, then wait for the contact to open
-//!    (give up after `open_timeout`: [`Fault::ContactDidNotOpen`], a weld);
+//! 3. lift the arm (solenoid on), wait `lift_settle`, then wait for the contact to open; after
+//!    `open_timeout` read the load cell: still the static force, the arm did not move
+//!    ([`Fault::SolenoidFailure`]); relieved, the arm pulls but the contacts hold
+//!    ([`Fault::ContactDidNotOpen`], a weld);
 //! 4. select the supply (change-over relay; load still off), wait `relay_settle`;
 //! 5. power on (load relays), wait `power_settle`;
-//! 6. arm the recorder (recorded operations) and wait until its pre-trigger part has filled (a
-//!    recorder takes a trigger only after that, so an earlier make would be missed);
+//! 6. arm the recorder (recorded operations), check the supply across the open contacts
+//!    ([`check`]: [`Fault::NoSupply`], [`Fault::WrongSupply`] when a relay is stuck) and wait until
+//!    the recorder's pre-trigger part has filled (a recorder takes a trigger only after that, so an
+//!    earlier make would be missed);
 //! 7. release the arm (solenoid off) and wait for the make on the contact-status input
 //!    ([`Fault::NoMake`] after `make_timeout`);
 //! 8. keep the load on for the load on-time after the impact, then power off;
@@ -30,9 +34,14 @@
 //!     settings: None,
 //!     load_on: Duration::from_millis(130),
 //!     check_force: true,
+//!     supply_check: None,
 //! }, Instant::ZERO);
 //! assert_eq!(seq.wake_at(), Instant::ZERO);
 //! ```
+//!
+//! A transient GP-IB error on a recorder call ([`RecorderErrorKind::Bus`]) is retried after
+//! [`Timing::retry_delay`], at most [`Timing::bus_retries`] times per operation; each retry is
+//! reported ([`Sequencer::take_retry`]) and the operation goes on. Past the budget it is a fault.
 //!
 //! # Contract
 //! - [`Sequencer::poll`] never blocks, does a bounded number of steps (at most [`MAX_STEPS`] phase
@@ -43,7 +52,11 @@
 //!   sequence.
 
 use crate::hal::{self, ErrorType, ForceSensor};
-use crate::recorder::{Channel, Recorder, RecorderError, Settings, SAMPLES};
+pub mod check;
+
+pub use check::SupplyCheck;
+
+use crate::recorder::{Channel, Recorder, RecorderError, RecorderErrorKind, Settings, SAMPLES};
 use crate::safety::{Circuit, Line, MAX_LOAD_ON_TOTAL};
 use crate::station::{Board, Fault, Timing};
 use crate::time::{Duration, Instant};
@@ -65,6 +78,8 @@ pub enum Plan {
         load_on: Duration,
         /// Read and check the static force before the lift.
         check_force: bool,
+        /// Check the supply across the open contacts before the release (recorded operations).
+        supply_check: Option<SupplyCheck>,
     },
     /// One contact-resistance measurement (arm resting, contact closed).
     Resistance {
@@ -99,7 +114,7 @@ pub enum Step {
     Done(Outcome),
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 enum Phase {
     Start,
     Force {
@@ -108,6 +123,10 @@ enum Phase {
     LoadSettings,
     Lift {
         check_at: Instant,
+        give_up: Instant,
+    },
+    /// The contact did not open: does the load cell still read the static force?
+    LiftDiagnose {
         give_up: Instant,
     },
     Select,
@@ -119,6 +138,13 @@ enum Phase {
     },
     Arm {
         give_up: Instant,
+    },
+    SupplyCheck {
+        reading: u8,
+        next: Instant,
+        peak_v: f32,
+        off_scale: bool,
+        fill_end: Instant,
     },
     PreFill {
         until: Instant,
@@ -149,6 +175,21 @@ pub struct Sequencer {
     outcome: Outcome,
     /// Give-up time of the recorder operation in progress.
     rec_deadline: Option<Instant>,
+    /// Bus-error retries so far.
+    retries: u8,
+    /// A retry not yet taken by [`Sequencer::take_retry`].
+    retry: Option<Retry>,
+}
+
+/// One retried recorder call.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Retry {
+    /// When the call failed.
+    pub at: Instant,
+    /// Which retry of the operation (1-based).
+    pub attempt: u8,
+    /// The operation's budget ([`Timing::bus_retries`]).
+    pub budget: u8,
 }
 
 impl Sequencer {
@@ -165,6 +206,27 @@ impl Sequencer {
             return Err(Fault::RecorderSilent);
         }
         Ok(Some(nb_wait(now, hint, t).min(deadline)))
+    }
+
+    /// A recorder call failed: retry a transient bus error within the budget (the phase stays, so
+    /// the call is made again after `retry_delay`); anything else, or past the budget, is a fault.
+    fn recorder_error(
+        &mut self,
+        now: Instant,
+        kind: RecorderErrorKind,
+        t: &Timing,
+    ) -> Result<Option<Instant>, Fault> {
+        if kind == RecorderErrorKind::Bus && self.retries < t.bus_retries {
+            self.retries += 1;
+            self.rec_deadline = None;
+            self.retry = Some(Retry {
+                at: now,
+                attempt: self.retries,
+                budget: t.bus_retries,
+            });
+            return Ok(Some(now + t.retry_delay));
+        }
+        Err(Fault::from_recorder(kind))
     }
 }
 
@@ -184,7 +246,14 @@ impl Sequencer {
             wake: start,
             outcome: Outcome::default(),
             rec_deadline: None,
+            retries: 0,
+            retry: None,
         }
+    }
+
+    /// The bus-error retry made since the last call, if any (at most one per poll).
+    pub fn take_retry(&mut self) -> Option<Retry> {
+        self.retry.take()
     }
 
     /// The plan.
@@ -303,7 +372,7 @@ impl Sequencer {
                         Err(nb::Error::WouldBlock) => {
                             return self.recorder_busy(now, io.recorder.ready_at(), t)
                         }
-                        Err(nb::Error::Other(e)) => return Err(Fault::from_recorder(e.kind())),
+                        Err(nb::Error::Other(e)) => return self.recorder_error(now, e.kind(), t),
                     }
                 }
                 self.phase = if self.is_resistance() {
@@ -330,7 +399,10 @@ impl Sequencer {
                     return Ok(None);
                 }
                 if now >= give_up {
-                    return Err(Fault::ContactDidNotOpen);
+                    self.phase = Phase::LiftDiagnose {
+                        give_up: now + t.force_timeout,
+                    };
+                    return Ok(None);
                 }
                 let next = (now + t.poll_interval).min(give_up);
                 self.phase = Phase::Lift {
@@ -339,6 +411,7 @@ impl Sequencer {
                 };
                 Ok(Some(next))
             }
+            Phase::LiftDiagnose { give_up } => self.diagnose_lift(now, io, t, give_up),
             Phase::Select => {
                 let circuit = match self.plan {
                     Plan::Make { circuit, .. } => circuit,
@@ -405,12 +478,18 @@ impl Sequencer {
                             s.sample_period
                                 .saturating_mul(s.pretrigger_samples as u64 + 1)
                         });
-                        if fill > Duration::ZERO {
-                            let until = now + fill;
-                            self.phase = Phase::PreFill { until };
-                            return Ok(Some(until));
-                        }
-                        self.phase = Phase::Release;
+                        let fill_end = now + fill;
+                        self.phase = if self.supply_check().is_some() {
+                            Phase::SupplyCheck {
+                                reading: 0,
+                                next: now,
+                                peak_v: 0.0,
+                                off_scale: false,
+                                fill_end,
+                            }
+                        } else {
+                            Phase::PreFill { until: fill_end }
+                        };
                         Ok(None)
                     }
                 }
@@ -420,8 +499,9 @@ impl Sequencer {
                     }
                     Ok(Some(nb_wait(now, io.recorder.ready_at(), t).min(give_up)))
                 }
-                Err(nb::Error::Other(e)) => Err(Fault::from_recorder(e.kind())),
+                Err(nb::Error::Other(e)) => self.recorder_error(now, e.kind(), t),
             },
+            Phase::SupplyCheck { .. } => self.check_supply(now, io, t),
             Phase::PreFill { until } => {
                 if now < until {
                     return Ok(Some(until));
@@ -505,9 +585,92 @@ impl Sequencer {
                     Ok(None)
                 }
                 Err(nb::Error::WouldBlock) => self.recorder_busy(now, io.recorder.ready_at(), t),
-                Err(nb::Error::Other(e)) => Err(Fault::from_recorder(e.kind())),
+                Err(nb::Error::Other(e)) => self.recorder_error(now, e.kind(), t),
             },
             Phase::Done => Ok(None),
+        }
+    }
+
+    fn supply_check(&self) -> Option<SupplyCheck> {
+        match self.plan {
+            Plan::Make {
+                settings: Some(_),
+                supply_check,
+                ..
+            } => supply_check,
+            _ => None,
+        }
+    }
+
+    /// One reading of the pre-make supply check; the verdict after the last.
+    fn check_supply<B: Board>(
+        &mut self,
+        now: Instant,
+        io: &mut B,
+        t: &Timing,
+    ) -> Result<Option<Instant>, Fault> {
+        let Phase::SupplyCheck {
+            reading,
+            next,
+            peak_v,
+            off_scale,
+            fill_end,
+        } = self.phase
+        else {
+            return Ok(None);
+        };
+        let (Some(check), Some((settings, _)), Plan::Make { circuit, .. }) =
+            (self.supply_check(), self.settings(), self.plan)
+        else {
+            self.phase = Phase::PreFill { until: fill_end };
+            return Ok(None);
+        };
+        if now < next {
+            return Ok(Some(next));
+        }
+        let io = io.io();
+        let code = match io.recorder.levels(now) {
+            Ok(codes) => codes[0],
+            Err(nb::Error::WouldBlock) => {
+                return self.recorder_busy(now, io.recorder.ready_at(), t)
+            }
+            Err(nb::Error::Other(e)) => return self.recorder_error(now, e.kind(), t),
+        };
+        self.rec_deadline = None;
+        let v = libm::fabsf(settings.volts(Channel::One, code)) / check.divider.max(1e-6);
+        let peak_v = peak_v.max(v);
+        let off_scale = off_scale || code == 0 || code == u8::MAX;
+        let reading = reading + 1;
+        if reading < check.readings.max(1) {
+            let next = now + check.spacing;
+            self.phase = Phase::SupplyCheck {
+                reading,
+                next,
+                peak_v,
+                off_scale,
+                fill_end,
+            };
+            return Ok(Some(next));
+        }
+        check.judge(circuit, peak_v, off_scale)?;
+        self.phase = Phase::PreFill { until: fill_end };
+        Ok(None)
+    }
+
+    /// The contact did not open after the lift: the load cell tells a solenoid that did not lift
+    /// the arm (it still reads the static force) from contacts that hold against the pull.
+    fn diagnose_lift<B: Board>(
+        &mut self,
+        now: Instant,
+        io: &mut B,
+        t: &Timing,
+        give_up: Instant,
+    ) -> Result<Option<Instant>, Fault> {
+        match io.io().force.read_force(now) {
+            Ok(n) if n >= t.force_min_n => Err(Fault::SolenoidFailure),
+            Ok(_) | Err(nb::Error::Other(_)) => Err(Fault::ContactDidNotOpen),
+            Err(nb::Error::WouldBlock) if now >= give_up => Err(Fault::ContactDidNotOpen),
+            Err(nb::Error::WouldBlock) => Ok(Some((now + t.poll_interval).min(give_up))),
         }
     }
 
@@ -538,156 +701,10 @@ impl Sequencer {
                 Ok(Some(next_query))
             }
             Err(nb::Error::WouldBlock) => self.recorder_busy(now, io.recorder.ready_at(), t),
-            Err(nb::Error::Other(e)) => Err(Fault::from_recorder(e.kind())),
+            Err(nb::Error::Other(e)) => self.recorder_error(now, e.kind(), t),
         }
     }
 }
 
 #[cfg(test)]
-mod tests {
-    extern crate std;
-    use super::*;
-    use crate::safety::Outputs;
-    use crate::station::Io;
-    use crate::testkit::{self, Inject};
-    use embedded_hal_mock::eh1::digital::{Mock, State, Transaction as T};
-
-    type MockIo = Io<Mock, Mock, Mock, Mock, Mock, testkit::Rec, testkit::Force, testkit::Sink>;
-
-    /// The five mocked lines of a test (solenoid, load, change-over, probe, contact status) with
-    /// their expected transactions; [`Pins::done`] checks that each happened.
-    struct Pins([Mock; 5]);
-
-    impl Pins {
-        fn new(solenoid: &[T], load: &[T], change_over: &[T], probe: &[T], contact: &[T]) -> Self {
-            Pins([solenoid, load, change_over, probe, contact].map(Mock::new))
-        }
-
-        /// An I/O bundle over clones of the mocks (they share the expectations), with the test
-        /// kit's recorder, force sensor and sink.
-        fn io(&self) -> (MockIo, testkit::Shared) {
-            let [s, l, c, p, k] = self.0.clone();
-            let (tio, w) = testkit::io(Inject::default());
-            let io = Io {
-                outputs: Outputs::new(s, l, c, p).unwrap(),
-                contact: k,
-                recorder: tio.recorder,
-                force: tio.force,
-                sink: tio.sink,
-            };
-            (io, w)
-        }
-
-        fn done(mut self) {
-            for m in &mut self.0 {
-                m.done();
-            }
-        }
-    }
-
-    /// An unrecorded signal-circuit make without the force check.
-    fn unrecorded_signal_make() -> Plan {
-        Plan::Make {
-            circuit: Circuit::Signal,
-            settings: None,
-            load_on: Duration::from_millis(50),
-            check_force: false,
-        }
-    }
-
-    fn drive(seq: &mut Sequencer, io: &mut MockIo, w: &testkit::Shared) -> (Outcome, usize) {
-        let t = Timing::default();
-        let mut bufs = [[0u8; SAMPLES]; 2];
-        for polls in 0..10_000 {
-            let now = seq.wake_at();
-            w.borrow_mut().now = now;
-            match seq.poll(now, io, &t, &mut bufs).unwrap() {
-                Step::Done(o) => return (o, polls),
-                Step::Wait(next) => assert!(next > now, "wake must move on"),
-            }
-        }
-        panic!("operation did not complete");
-    }
-
-    #[test]
-    fn recorded_electrical_make_pin_sequence() {
-        let (lo, hi) = (T::set(State::Low), T::set(State::High));
-        let pins = Pins::new(
-            &[lo.clone(), hi.clone(), lo.clone()],
-            &[lo.clone(), hi.clone(), lo.clone()],
-            &[lo.clone(), hi.clone()],
-            &[T::set(State::Low)],
-            // Lift check: open. After the release: open, open, closed (the make).
-            &[
-                T::get(State::Low),
-                T::get(State::Low),
-                T::get(State::Low),
-                T::get(State::High),
-            ],
-        );
-        let (mut io, w) = pins.io();
-        let plan = Plan::Make {
-            circuit: Circuit::Load,
-            settings: Some((testkit::elec_settings(), true)),
-            load_on: Duration::from_millis(130),
-            check_force: true,
-        };
-        let mut seq = Sequencer::new(plan, Instant::from_millis(1_000));
-        let (o, _) = drive(&mut seq, &mut io, &w);
-        assert!(o.captured);
-        let released = o.released_at.unwrap();
-        let impact = o.impact_at.unwrap();
-        assert_eq!(impact - released, Duration::from_millis(3));
-        assert_eq!(o.power_off_at.unwrap() - impact, Duration::from_millis(130));
-        assert_eq!(o.force_mn, Some(1400));
-        pins.done();
-    }
-
-    #[test]
-    fn unrecorded_signal_make_touches_no_recorder_and_no_relay() {
-        let (lo, hi) = (T::set(State::Low), T::set(State::High));
-        let pins = Pins::new(
-            &[lo.clone(), hi.clone(), lo.clone()],
-            &[lo.clone(), hi.clone(), lo.clone()],
-            &[T::set(State::Low)],
-            &[T::set(State::Low)],
-            // Still closed at the first check (the arm is slow), open at the second; make at once.
-            &[T::get(State::High), T::get(State::Low), T::get(State::High)],
-        );
-        let (mut io, w) = pins.io();
-        let mut seq = Sequencer::new(unrecorded_signal_make(), Instant::ZERO);
-        let (o, _) = drive(&mut seq, &mut io, &w);
-        assert!(!o.captured);
-        assert_eq!(w.borrow().recorder_calls, 0);
-        assert_eq!(o.force_mn, None);
-        pins.done();
-    }
-
-    #[test]
-    fn welded_contact_gives_up_after_open_timeout() {
-        let (lo, hi) = (T::set(State::Low), T::set(State::High));
-        let t = Timing::default();
-        let checks =
-            1 + ((t.open_timeout - t.lift_settle).as_nanos() / t.poll_interval.as_nanos()) as usize;
-        let reads: std::vec::Vec<T> = (0..checks).map(|_| T::get(State::High)).collect();
-        let pins = Pins::new(
-            &[lo.clone(), hi.clone()],
-            &[T::set(State::Low)],
-            &[T::set(State::Low)],
-            &[T::set(State::Low)],
-            &reads,
-        );
-        let (mut io, _w) = pins.io();
-        let mut seq = Sequencer::new(unrecorded_signal_make(), Instant::ZERO);
-        let mut bufs = [[0u8; SAMPLES]; 2];
-        let r = loop {
-            match seq.poll(seq.wake_at(), &mut io, &t, &mut bufs) {
-                Ok(Step::Wait(_)) => continue,
-                other => break other,
-            }
-        };
-        assert_eq!(r, Err(Fault::ContactDidNotOpen));
-        assert_eq!(seq.wake_at(), Instant::ZERO + t.open_timeout);
-        pins.done();
-    }
-}
+mod tests;
