@@ -29,6 +29,7 @@ use crate::analysis::{volt_drop, AnalysisConfig};
 use crate::campaign::{Core, End, Experiment};
 use crate::config::{Exp2Config, InvalidField};
 use crate::operation::{Outcome, Plan, Sequencer, Step};
+use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Timebase};
 use crate::record::{OpKind, Record, ResistanceRecord};
 use crate::recorder::{Settings, SAMPLES};
 use crate::safety::Circuit;
@@ -53,6 +54,10 @@ impl SplitMix64 {
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         z ^ (z >> 31)
+    }
+    /// The generator's state: `SplitMix64::new(g.state())` continues where `g` is.
+    pub const fn state(&self) -> u64 {
+        self.state
     }
     /// Uniform in `0..n` (0 when `n` is 0), by the widening multiply (bias below 2^-32 for n < 2^32).
     pub fn below(&mut self, n: u64) -> u64 {
@@ -127,6 +132,7 @@ pub struct LastOp {
 pub struct Exp2 {
     core: Core<Profile>,
     m: Machine,
+    id: CampaignId,
 }
 
 /// Experiment 2's own states, next to the shared [`Core`].
@@ -161,6 +167,7 @@ impl Exp2 {
             })?;
         }
         Ok(Exp2 {
+            id: CampaignId::exp2(&setup),
             core: Core::new(start, setup.timing.max_sample_period),
             m: Machine {
                 setup,
@@ -170,6 +177,94 @@ impl Exp2 {
                 last: None,
             },
         })
+    }
+
+    /// A campaign that continues at `position` (a [`Exp2::checkpoint`] of the same campaign, e.g.
+    /// loaded from flash after a power cut): its next operation starts at `start`, the random
+    /// delays continue the generator's sequence. The recorder profiles are loaded again before
+    /// their first use.
+    ///
+    /// Refuses (naming the field) a position of another campaign ([`CampaignId::exp2`] of `setup`)
+    /// or experiment, or one whose counters do not fit the setup together.
+    pub fn resume(
+        setup: Exp2Setup,
+        start: Instant,
+        position: &CampaignPosition,
+    ) -> Result<Self, ConfigError> {
+        let mut exp = Exp2::new(setup, start)?;
+        exp.restore(position, start)?;
+        Ok(exp)
+    }
+
+    fn restore(&mut self, p: &CampaignPosition, start: Instant) -> Result<(), InvalidField> {
+        let bad = |field| InvalidField {
+            field,
+            expected: "consistent with this campaign",
+        };
+        if p.campaign != self.id {
+            return Err(bad("position.campaign"));
+        }
+        let ExperimentPosition::Exp2 {
+            resistance_done,
+            rng_state,
+            make,
+            resistance,
+        } = p.experiment
+        else {
+            return Err(bad("position.experiment"));
+        };
+        let c = self.m.setup.config;
+        let ops = p.ops_done;
+        if ops > c.cycles as u64
+            || p.recorded as u64 != ops / c.record_every as u64
+            || resistance_done as u64 != ops / c.resistance_every as u64
+        {
+            return Err(bad("position.ops_done"));
+        }
+        let max = self.m.setup.timing.max_sample_period;
+        make.apply(&mut self.m.setup.make, max, "position.make")?;
+        resistance.apply(&mut self.m.setup.resistance, max, "position.resistance")?;
+        self.core.op = ops as u32;
+        self.core.ops_done = ops;
+        self.core.recorded = p.recorded;
+        self.m.resistance_done = resistance_done;
+        self.m.rng = SplitMix64::new(rng_state);
+        // A finished campaign only writes its campaign-end record.
+        self.m.state = if ops == c.cycles as u64 {
+            State::Draining {
+                then: start,
+                measure: false,
+            }
+        } else {
+            State::Idle { start_at: start }
+        };
+        Ok(())
+    }
+
+    /// Where the campaign is, at an operation boundary (between operations, every record of the
+    /// last one and its resistance measurement written, and once completed): what a board saves
+    /// to resume after a power cut ([`crate::position::PositionStore`]). `None` while an operation
+    /// runs and once stopped.
+    pub fn checkpoint(&self) -> Option<CampaignPosition> {
+        match self.m.state {
+            State::Idle { .. } | State::Ended(End::Finished) => Some(CampaignPosition {
+                campaign: self.id,
+                ops_done: self.core.ops_done,
+                recorded: self.core.recorded,
+                experiment: ExperimentPosition::Exp2 {
+                    resistance_done: self.m.resistance_done,
+                    rng_state: self.m.rng.state(),
+                    make: Timebase::of(&self.m.setup.make),
+                    resistance: Timebase::of(&self.m.setup.resistance),
+                },
+            }),
+            _ => None,
+        }
+    }
+
+    /// The identity of this campaign, as its positions carry it.
+    pub fn campaign_id(&self) -> CampaignId {
+        self.id
     }
 
     /// The setup.

@@ -11,6 +11,7 @@
 //! - [`config`]: Experiment 1 and 2 settings.
 //! - [`exp1`], [`exp2`]: the experiment state machines; [`operation`]: the per-operation sequencer
 //!   they share; [`safety`]: the output interlocks; [`station`]: the I/O bundle, timing, faults.
+//! - [`position`]: the campaign position in NOR flash, power-loss safe, so a board resumes a campaign.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
@@ -25,6 +26,7 @@ pub mod exp1;
 pub mod exp2;
 pub mod hal;
 pub mod operation;
+pub mod position;
 pub mod record;
 pub mod recorder;
 pub mod safety;

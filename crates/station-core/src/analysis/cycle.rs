@@ -54,7 +54,7 @@ impl CycleMeans {
     }
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 struct Side {
     count: u16,
     total: u64,
@@ -83,7 +83,8 @@ impl Side {
 /// Accumulates the make analyses of one Experiment 1 cycle (1 + 1 in cycle mode 1, 5 + 5 in mode 2).
 ///
 /// Only `Ok` analyses are averaged; others are counted in [`CycleMeans::skipped`]. Sums saturate,
-/// nothing panics.
+/// nothing panics. Serialisable: a stored campaign position ([`crate::position`]) carries the running
+/// sums of the cycle it was taken in.
 ///
 /// ```
 /// use station_core::analysis::{CycleStats, MakeAnalysis, OpStatus};
@@ -97,7 +98,7 @@ impl Side {
 /// c.push_electrical(&e);
 /// assert_eq!(c.means().k_ns(), Some(-312_000));
 /// ```
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct CycleStats {
     mechanical: Side,
     electrical: Side,
@@ -105,6 +106,22 @@ pub struct CycleStats {
 }
 
 impl CycleStats {
+    /// Every count and sum at its maximum (the largest encoding, for size tests).
+    #[cfg(test)]
+    pub(crate) const fn saturated() -> Self {
+        let side = Side {
+            count: u16::MAX,
+            total: u64::MAX,
+            first: u64::MAX,
+            sub: u64::MAX,
+        };
+        CycleStats {
+            mechanical: side,
+            electrical: side,
+            skipped: u16::MAX,
+        }
+    }
+
     /// An empty cycle.
     pub const fn new() -> Self {
         let side = Side {

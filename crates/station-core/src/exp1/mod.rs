@@ -44,8 +44,9 @@
 
 use crate::analysis::{AnalysisConfig, CycleStats};
 use crate::campaign::{Core, End, Experiment};
-use crate::config::Exp1Config;
+use crate::config::{Exp1Config, InvalidField};
 use crate::operation::{Outcome, Plan, Sequencer, Step};
+use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Timebase};
 use crate::record::{CycleRecord, OpKind, Record};
 use crate::recorder::{Settings, SAMPLES};
 use crate::safety::Circuit;
@@ -87,7 +88,7 @@ impl Exp1Setup {
 }
 
 /// Where the campaign is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Position {
     /// Cycle, 1-based.
     pub cycle: u32,
@@ -109,6 +110,7 @@ enum State {
 pub struct Exp1 {
     core: Core<OpKind>,
     m: Machine,
+    id: CampaignId,
 }
 
 /// Experiment 1's own states, next to the shared [`Core`].
@@ -159,6 +161,7 @@ impl Exp1 {
             })?;
         }
         Ok(Exp1 {
+            id: CampaignId::exp1(&setup),
             core: Core::new(start, setup.timing.max_sample_period),
             m: Machine {
                 setup,
@@ -172,6 +175,97 @@ impl Exp1 {
                 last: None,
             },
         })
+    }
+
+    /// A campaign that continues at `position` (a [`Exp1::checkpoint`] of the same campaign, e.g.
+    /// loaded from flash after a power cut): its next operation starts at `start`. The recorder
+    /// profiles are loaded again before their first use.
+    ///
+    /// Refuses (naming the field) a position of another campaign ([`CampaignId::exp1`] of `setup`)
+    /// or experiment, or one whose counters do not fit the setup together.
+    pub fn resume(
+        setup: Exp1Setup,
+        start: Instant,
+        position: &CampaignPosition,
+    ) -> Result<Self, ConfigError> {
+        let mut exp = Exp1::new(setup, start)?;
+        exp.restore(position, start)?;
+        Ok(exp)
+    }
+
+    fn restore(&mut self, p: &CampaignPosition, start: Instant) -> Result<(), InvalidField> {
+        let bad = |field| InvalidField {
+            field,
+            expected: "consistent with this campaign",
+        };
+        if p.campaign != self.id {
+            return Err(bad("position.campaign"));
+        }
+        let ExperimentPosition::Exp1 {
+            position,
+            cycle_stats,
+            mechanical,
+            electrical,
+        } = p.experiment
+        else {
+            return Err(bad("position.experiment"));
+        };
+        let c = self.m.setup.config;
+        let slots = self.m.slots() as u64;
+        let finished = position.cycle == c.cycles.saturating_add(1)
+            && position.slot == 0
+            && position.extra_done == 0;
+        let running = (1..=c.cycles).contains(&position.cycle)
+            && (position.slot as u64) < slots
+            && position.extra_done <= c.additional_ops;
+        if !(finished || running) {
+            return Err(bad("position.position"));
+        }
+        let recorded = (position.cycle as u64 - 1) * slots + position.slot as u64;
+        let ops = recorded * (1 + c.additional_ops as u64) + position.extra_done as u64;
+        if p.ops_done != ops || p.recorded as u64 != recorded || u32::try_from(ops).is_err() {
+            return Err(bad("position.ops_done"));
+        }
+        let max = self.m.setup.timing.max_sample_period;
+        mechanical.apply(&mut self.m.setup.mechanical, max, "position.mechanical")?;
+        electrical.apply(&mut self.m.setup.electrical, max, "position.electrical")?;
+        self.core.op = ops as u32;
+        self.core.ops_done = ops;
+        self.core.recorded = p.recorded;
+        self.m.pos = position;
+        self.m.stats = cycle_stats;
+        // A finished campaign only writes its campaign-end record.
+        self.m.state = if finished {
+            State::Draining { then: start }
+        } else {
+            State::Idle { start_at: start }
+        };
+        Ok(())
+    }
+
+    /// Where the campaign is, at an operation boundary (between operations, every record of the
+    /// last one written, and once completed): what a board saves to resume after a power cut
+    /// ([`crate::position::PositionStore`]). `None` while an operation runs and once stopped.
+    pub fn checkpoint(&self) -> Option<CampaignPosition> {
+        match self.m.state {
+            State::Idle { .. } | State::Ended(End::Finished) => Some(CampaignPosition {
+                campaign: self.id,
+                ops_done: self.core.ops_done,
+                recorded: self.core.recorded,
+                experiment: ExperimentPosition::Exp1 {
+                    position: self.m.pos,
+                    cycle_stats: self.m.stats,
+                    mechanical: Timebase::of(&self.m.setup.mechanical),
+                    electrical: Timebase::of(&self.m.setup.electrical),
+                },
+            }),
+            _ => None,
+        }
+    }
+
+    /// The identity of this campaign, as its positions carry it.
+    pub fn campaign_id(&self) -> CampaignId {
+        self.id
     }
 
     /// The setup.

@@ -1,0 +1,628 @@
+//! The campaign position in non-volatile storage, so a board continues a campaign after a power cut
+//! instead of starting it again.
+//!
+//! A [`CampaignPosition`] is everything that decides what a campaign does next, taken at an
+//! operation boundary ([`Exp1::checkpoint`], [`Exp2::checkpoint`]): the operation counters, the
+//! experiment's place in its sequence (Experiment 1: cycle, slot, unrecorded operations done and the
+//! running means of the cycle; Experiment 2: resistance measurements done and the state of the
+//! random-delay generator), the recorder timebases as the auto-ranging left them, and a
+//! [`CampaignId`] (CRC-32 of the experiment's settings) so a position saved by another campaign is
+//! refused. [`Exp1::resume`] / [`Exp2::resume`] build the state machine at that position.
+//!
+//! [`PositionStore`] keeps the position in a region of NOR flash through the blocking
+//! [`embedded_storage::nor_flash::NorFlash`] trait a board implements. The region is a
+//! [sequential-storage](https://docs.rs/sequential-storage) map holding one key: every save appends
+//! a new item, pages are used in turn (wear levelling) and a page is erased only when the map moves
+//! on to it. sequential-storage's API is async (over `embedded-storage-async`); the store wraps the
+//! blocking flash in a forwarding adapter whose futures are ready at once and drives them with
+//! [`embassy_futures::block_on`], so a save is one blocking call and nothing here needs a heap or
+//! an executor.
+//!
+//! On top of sequential-storage's own item CRC the stored bytes are
+//! `[POSITION_VERSION] ++ postcard(CampaignPosition) ++ CRC-32/ISCSI (little-endian)` over both, so
+//! the record checks itself whatever holds it ([`CampaignPosition::encode`], [`decode`]).
+//!
+//! ```
+//! use station_core::position::{CampaignId, CampaignPosition, ExperimentPosition, Timebase};
+//! use station_core::time::Duration;
+//! let tb = Timebase { sample_period: Duration::from_micros(2), pretrigger_samples: 100 };
+//! let pos = CampaignPosition {
+//!     campaign: CampaignId(0x1986),
+//!     ops_done: 7,
+//!     recorded: 7,
+//!     experiment: ExperimentPosition::Exp2 { resistance_done: 0, rng_state: 42, make: tb, resistance: tb },
+//! };
+//! let mut buf = [0u8; station_core::position::MAX_ENCODED];
+//! let bytes = pos.encode(&mut buf).unwrap();
+//! assert_eq!(bytes[0], station_core::position::POSITION_VERSION);
+//! assert_eq!(station_core::position::decode(bytes), Ok(pos));
+//! ```
+//!
+//! # Contract
+//! - [`PositionStore::save`] is power-loss safe: when power fails at any point of a save (a word
+//!   write or a page erase partly done), [`PositionStore::load`] after power-up returns the position
+//!   saved before or the one being saved, never a corrupt one and never an error that loses the old
+//!   one (tested against a simulated flash that loses power at every step of a save, in
+//!   `crates/hal-sim/tests/nv_position.rs`).
+//! - [`PositionStore::load`] returns `Ok(None)` for an empty (erased) region and refuses a position of
+//!   another campaign ([`PositionError::OtherCampaign`]) or another record version.
+//! - Saving blocks for the flash's write (and, every few saves, one page erase): save only between
+//!   operations, where the checkpoints are taken and every output is off.
+//! - Resuming redoes the operations after the last save: with a save every N operations, up to N
+//!   operations (their records already written) run again. Records carry operation numbers, so the
+//!   host can drop repeats.
+//!
+//! [`Exp1::checkpoint`]: crate::exp1::Exp1::checkpoint
+//! [`Exp2::checkpoint`]: crate::exp2::Exp2::checkpoint
+//! [`Exp1::resume`]: crate::exp1::Exp1::resume
+//! [`Exp2::resume`]: crate::exp2::Exp2::resume
+
+use crate::analysis::CycleStats;
+use crate::config::InvalidField;
+use crate::exp1::{Exp1Setup, Position};
+use crate::exp2::Exp2Setup;
+use crate::recorder::{Settings, SAMPLES};
+use crate::time::Duration;
+use core::fmt;
+use core::ops::Range;
+use crc::{Crc, NoTable, CRC_32_ISCSI};
+use embedded_storage::nor_flash::{ErrorType, NorFlash, ReadNorFlash};
+use serde::{Deserialize, Serialize};
+use sequential_storage::cache::Cache;
+use sequential_storage::map::{MapConfig, MapStorage};
+
+/// Version of the stored record (its first byte).
+pub const POSITION_VERSION: u8 = 1;
+
+/// Longest encoded position: version byte, postcard body (127 bytes with every counter at its
+/// maximum; a real position is about 40), CRC.
+pub const MAX_ENCODED: usize = 132;
+
+/// The one key of the position map.
+const KEY: u8 = 0x50;
+
+/// CRC-32C (Castagnoli), bitwise: the record is short and saved rarely, so no 1 KiB table.
+const CRC32: Crc<u32, NoTable> = Crc::<u32, NoTable>::new(&CRC_32_ISCSI);
+
+/// Which campaign a position belongs to: CRC-32C of the experiment, its sequence settings, its
+/// recorder profiles as configured and (Experiment 2) its seed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct CampaignId(pub u32);
+
+/// A postcard flavor that feeds the serialised bytes into a CRC digest instead of a buffer.
+struct DigestFlavor<'a, 'b>(&'a mut crc::Digest<'b, u32, NoTable>);
+
+impl postcard::ser_flavors::Flavor for DigestFlavor<'_, '_> {
+    type Output = ();
+    fn try_push(&mut self, data: u8) -> postcard::Result<()> {
+        self.0.update(&[data]);
+        Ok(())
+    }
+    fn try_extend(&mut self, data: &[u8]) -> postcard::Result<()> {
+        self.0.update(data);
+        Ok(())
+    }
+    fn finalize(self) -> postcard::Result<()> {
+        Ok(())
+    }
+}
+
+/// Feeds postcard's encoding of `value` into `digest` (cannot fail: the flavor takes every byte).
+fn feed<T: Serialize>(digest: &mut crc::Digest<'_, u32, NoTable>, value: &T) {
+    let _ = postcard::serialize_with_flavor(value, DigestFlavor(digest));
+}
+
+impl CampaignId {
+    /// The identity of an Experiment 1 campaign (computed from the setup it starts with).
+    pub fn exp1(setup: &Exp1Setup) -> Self {
+        let mut d = CRC32.digest();
+        d.update(b"exp1");
+        feed(&mut d, &setup.config);
+        feed(&mut d, &setup.mechanical);
+        feed(&mut d, &setup.electrical);
+        CampaignId(d.finalize())
+    }
+
+    /// The identity of an Experiment 2 campaign (computed from the setup it starts with).
+    pub fn exp2(setup: &Exp2Setup) -> Self {
+        let mut d = CRC32.digest();
+        d.update(b"exp2");
+        feed(&mut d, &setup.config);
+        feed(&mut d, &setup.make);
+        feed(&mut d, &setup.resistance);
+        feed(&mut d, &setup.seed);
+        CampaignId(d.finalize())
+    }
+}
+
+impl fmt::Display for CampaignId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{:08x}", self.0)
+    }
+}
+
+/// The timebase of a recorder profile, which the auto-ranging may have widened.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Timebase {
+    /// Sample period.
+    pub sample_period: Duration,
+    /// Samples before the trigger point.
+    pub pretrigger_samples: u16,
+}
+
+impl Timebase {
+    /// The timebase of `settings`.
+    pub fn of(settings: &Settings) -> Self {
+        Timebase {
+            sample_period: settings.sample_period,
+            pretrigger_samples: settings.pretrigger_samples,
+        }
+    }
+
+    /// Puts this timebase into `settings` (configured with `configured`'s timebase), refusing one the
+    /// auto-ranging cannot have produced: shorter than the configured period, longer than `max`, or
+    /// more pre-trigger samples than the store holds.
+    pub(crate) fn apply(
+        &self,
+        settings: &mut Settings,
+        max: Duration,
+        field: &'static str,
+    ) -> Result<(), InvalidField> {
+        let p = self.sample_period;
+        let ok = (p == settings.sample_period || (p > settings.sample_period && p <= max))
+            && (self.pretrigger_samples as usize) < SAMPLES;
+        if !ok {
+            return Err(InvalidField {
+                field,
+                expected: "a timebase the auto-ranging can reach",
+            });
+        }
+        settings.sample_period = p;
+        settings.pretrigger_samples = self.pretrigger_samples;
+        Ok(())
+    }
+}
+
+/// Where a campaign is, at an operation boundary: what a board stores to continue after a power cut.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CampaignPosition {
+    /// The campaign this position belongs to.
+    pub campaign: CampaignId,
+    /// Operations completed (recorded and unrecorded); the next one is number `ops_done + 1`.
+    pub ops_done: u64,
+    /// Recorded operations so far.
+    pub recorded: u32,
+    /// The experiment's own place.
+    pub experiment: ExperimentPosition,
+}
+
+/// The experiment's own part of a [`CampaignPosition`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ExperimentPosition {
+    /// Experiment 1.
+    Exp1 {
+        /// Cycle, slot and unrecorded operations done.
+        position: Position,
+        /// The running sums of the current cycle's operations (its cycle record comes after the
+        /// resume).
+        cycle_stats: CycleStats,
+        /// The mechanical profile's timebase.
+        mechanical: Timebase,
+        /// The electrical profile's timebase.
+        electrical: Timebase,
+    },
+    /// Experiment 2.
+    Exp2 {
+        /// Resistance measurements done.
+        resistance_done: u32,
+        /// State of the random-delay generator ([`crate::exp2::SplitMix64::state`]).
+        rng_state: u64,
+        /// The make profile's timebase.
+        make: Timebase,
+        /// The resistance profile's timebase.
+        resistance: Timebase,
+    },
+}
+
+/// Why stored bytes are not a position.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum DecodeError {
+    /// Too short, wrong CRC, or a body that does not decode.
+    Corrupt,
+    /// A record of another version (CRC correct).
+    Version(u8),
+}
+
+impl fmt::Display for DecodeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            DecodeError::Corrupt => f.write_str("stored position is corrupt"),
+            DecodeError::Version(v) => write!(f, "stored position has version {v}"),
+        }
+    }
+}
+
+impl core::error::Error for DecodeError {}
+
+/// A buffer too small for [`CampaignPosition::encode`] (at most [`MAX_ENCODED`] is needed).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BufferTooSmall;
+
+impl CampaignPosition {
+    /// Encodes the position as `[POSITION_VERSION] ++ postcard ++ CRC-32C` into `buf`.
+    pub fn encode<'a>(&self, buf: &'a mut [u8]) -> Result<&'a [u8], BufferTooSmall> {
+        let (version, rest) = buf.split_first_mut().ok_or(BufferTooSmall)?;
+        *version = POSITION_VERSION;
+        let body = postcard::to_slice(self, rest).map_err(|_| BufferTooSmall)?.len();
+        let n = 1 + body;
+        let crc = CRC32.checksum(buf.get(..n).ok_or(BufferTooSmall)?);
+        buf.get_mut(n..n + 4)
+            .ok_or(BufferTooSmall)?
+            .copy_from_slice(&crc.to_le_bytes());
+        buf.get(..n + 4).ok_or(BufferTooSmall)
+    }
+}
+
+/// Decodes bytes written by [`CampaignPosition::encode`] (never panics on any input).
+pub fn decode(bytes: &[u8]) -> Result<CampaignPosition, DecodeError> {
+    let n = bytes.len().checked_sub(4).ok_or(DecodeError::Corrupt)?;
+    let (data, crc) = bytes.split_at(n);
+    let crc = u32::from_le_bytes(crc.try_into().map_err(|_| DecodeError::Corrupt)?);
+    if n == 0 || CRC32.checksum(data) != crc {
+        return Err(DecodeError::Corrupt);
+    }
+    if data[0] != POSITION_VERSION {
+        return Err(DecodeError::Version(data[0]));
+    }
+    match postcard::take_from_bytes::<CampaignPosition>(&data[1..]) {
+        Ok((pos, [])) => Ok(pos),
+        _ => Err(DecodeError::Corrupt),
+    }
+}
+
+/// Why the position could not be loaded or saved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum PositionError<E> {
+    /// The flash reported an error.
+    Flash(E),
+    /// The region is not usable: not aligned to the flash's erase size, or under two pages, or
+    /// pages too small for a position.
+    Region,
+    /// The storage's own structure is damaged beyond repair (for example a region that was never
+    /// erased): erase it with [`PositionStore::clear`].
+    Storage,
+    /// The stored position is corrupt.
+    Corrupt,
+    /// The stored position is of another record version.
+    Version(u8),
+    /// The stored position (or the one to save) belongs to another campaign.
+    OtherCampaign(CampaignId),
+}
+
+impl<E: fmt::Debug> fmt::Display for PositionError<E> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PositionError::Flash(e) => write!(f, "position flash: {e:?}"),
+            PositionError::Region => f.write_str("position flash region unusable"),
+            PositionError::Storage => f.write_str("position storage damaged: erase the region"),
+            PositionError::Corrupt => f.write_str("stored position is corrupt"),
+            PositionError::Version(v) => write!(f, "stored position has version {v}"),
+            PositionError::OtherCampaign(id) => {
+                write!(f, "position belongs to another campaign ({id})")
+            }
+        }
+    }
+}
+
+impl<E: fmt::Debug> core::error::Error for PositionError<E> {}
+
+impl<E> From<DecodeError> for PositionError<E> {
+    fn from(e: DecodeError) -> Self {
+        match e {
+            DecodeError::Corrupt => PositionError::Corrupt,
+            DecodeError::Version(v) => PositionError::Version(v),
+        }
+    }
+}
+
+impl<E> PositionError<E> {
+    fn from_storage(e: sequential_storage::Error<E>) -> Self {
+        match e {
+            sequential_storage::Error::Storage { value, .. } => PositionError::Flash(value),
+            sequential_storage::Error::ItemTooBig
+            | sequential_storage::Error::BufferTooSmall(_)
+            | sequential_storage::Error::BufferTooBig => PositionError::Region,
+            _ => PositionError::Storage,
+        }
+    }
+}
+
+/// The blocking flash seen through embedded-storage-async's traits (what sequential-storage takes):
+/// every future is ready at its first poll.
+///
+/// Hand-written because the crate that offers it (`embassy-embedded-hal`'s `BlockingAsync`) brings
+/// embassy-sync and two embedded-hal versions for these twenty lines.
+struct Blocking<'a, F>(&'a mut F);
+
+impl<F: ErrorType> ErrorType for Blocking<'_, F> {
+    type Error = F::Error;
+}
+
+impl<F: ReadNorFlash> embedded_storage_async::nor_flash::ReadNorFlash for Blocking<'_, F> {
+    const READ_SIZE: usize = F::READ_SIZE;
+    async fn read(&mut self, offset: u32, bytes: &mut [u8]) -> Result<(), Self::Error> {
+        self.0.read(offset, bytes)
+    }
+    fn capacity(&self) -> usize {
+        self.0.capacity()
+    }
+}
+
+impl<F: NorFlash> embedded_storage_async::nor_flash::NorFlash for Blocking<'_, F> {
+    const WRITE_SIZE: usize = F::WRITE_SIZE;
+    const ERASE_SIZE: usize = F::ERASE_SIZE;
+    async fn erase(&mut self, from: u32, to: u32) -> Result<(), Self::Error> {
+        self.0.erase(from, to)
+    }
+    async fn write(&mut self, offset: u32, bytes: &[u8]) -> Result<(), Self::Error> {
+        self.0.write(offset, bytes)
+    }
+}
+
+/// The working buffer of the map: key plus record, rounded up to the flash word (up to 32 bytes,
+/// sequential-storage's largest), aligned for flashes that write from aligned RAM only.
+#[repr(C, align(32))]
+struct Buffer([u8; BUFFER]);
+
+const BUFFER: usize = (1 + MAX_ENCODED).div_ceil(32) * 32;
+
+/// The campaign position in a region of NOR flash, saved every `every` operations.
+///
+/// The board owns the flash and lends it to each call, as it lends its [`crate::station::Io`] to
+/// the experiments.
+///
+/// ```
+/// use station_core::position::{CampaignId, PositionStore};
+/// let store = PositionStore::new(0x0..0x2000, CampaignId(1), 10);
+/// assert_eq!(store.every(), 10);
+/// ```
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PositionStore {
+    range: Range<u32>,
+    campaign: CampaignId,
+    every: u64,
+    saved: Option<u64>,
+}
+
+impl PositionStore {
+    /// A store in `range` of the flash (at least two erase pages, aligned to them) for `campaign`,
+    /// saving when at least `every` operations (1 or more; 0 counts as 1) passed since the last save.
+    pub const fn new(range: Range<u32>, campaign: CampaignId, every: u32) -> Self {
+        PositionStore {
+            range,
+            campaign,
+            every: if every == 0 { 1 } else { every as u64 },
+            saved: None,
+        }
+    }
+
+    /// The save cadence, in operations.
+    pub fn every(&self) -> u64 {
+        self.every
+    }
+
+    /// The campaign whose positions this store takes.
+    pub fn campaign(&self) -> CampaignId {
+        self.campaign
+    }
+
+    fn map<'f, F: NorFlash>(
+        &self,
+        flash: &'f mut F,
+    ) -> Result<
+        MapStorage<
+            u8,
+            Blocking<'f, F>,
+            Cache<
+                sequential_storage::cache::Uncached,
+                sequential_storage::cache::Uncached,
+                sequential_storage::cache::Uncached,
+                u8,
+            >,
+        >,
+        PositionError<F::Error>,
+    > {
+        let config = MapConfig::<Blocking<'f, F>>::try_new(self.range.clone())
+            .map_err(|_| PositionError::Region)?;
+        if self.range.end as usize > flash.capacity() {
+            return Err(PositionError::Region);
+        }
+        Ok(MapStorage::new(
+            Blocking(flash),
+            config,
+            Cache::new_uncached(),
+        ))
+    }
+
+    /// The stored position: `Ok(None)` when none is stored (an erased region), an error for one of
+    /// another campaign or version, or a corrupt one.
+    pub fn load<F: NorFlash>(
+        &mut self,
+        flash: &mut F,
+    ) -> Result<Option<CampaignPosition>, PositionError<F::Error>> {
+        let mut map = self.map(flash)?;
+        let mut buf = Buffer([0; BUFFER]);
+        let bytes: Option<&[u8]> = embassy_futures::block_on(map.fetch_item(&mut buf.0, &KEY))
+            .map_err(PositionError::from_storage)?;
+        let Some(bytes) = bytes else {
+            return Ok(None);
+        };
+        let pos = decode(bytes)?;
+        if pos.campaign != self.campaign {
+            return Err(PositionError::OtherCampaign(pos.campaign));
+        }
+        self.saved = Some(pos.ops_done);
+        Ok(Some(pos))
+    }
+
+    /// Saves `position` now (it must be of this store's campaign).
+    pub fn save<F: NorFlash>(
+        &mut self,
+        flash: &mut F,
+        position: &CampaignPosition,
+    ) -> Result<(), PositionError<F::Error>> {
+        if position.campaign != self.campaign {
+            return Err(PositionError::OtherCampaign(position.campaign));
+        }
+        let mut rec = [0u8; MAX_ENCODED];
+        let bytes = position
+            .encode(&mut rec)
+            .map_err(|_| PositionError::Corrupt)?;
+        let mut map = self.map(flash)?;
+        let mut buf = Buffer([0; BUFFER]);
+        embassy_futures::block_on(map.store_item(&mut buf.0, &KEY, &bytes))
+            .map_err(PositionError::from_storage)?;
+        self.saved = Some(position.ops_done);
+        Ok(())
+    }
+
+    /// Saves `position` when `every` operations have passed since the last save or load (or none
+    /// was made yet); `Ok(true)` when it saved.
+    pub fn save_due<F: NorFlash>(
+        &mut self,
+        flash: &mut F,
+        position: &CampaignPosition,
+    ) -> Result<bool, PositionError<F::Error>> {
+        let due = match self.saved {
+            None => true,
+            Some(s) => position.ops_done >= s.saturating_add(self.every),
+        };
+        if due {
+            self.save(flash, position)?;
+        }
+        Ok(due)
+    }
+
+    /// Erases the region (a board starting a new campaign, or a region never used before).
+    pub fn clear<F: NorFlash>(&mut self, flash: &mut F) -> Result<(), PositionError<F::Error>> {
+        let mut map = self.map(flash)?;
+        embassy_futures::block_on(map.erase_all()).map_err(PositionError::from_storage)?;
+        self.saved = None;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tb(us: u64) -> Timebase {
+        Timebase {
+            sample_period: Duration::from_micros(us),
+            pretrigger_samples: 100,
+        }
+    }
+
+    fn largest() -> CampaignPosition {
+        CampaignPosition {
+            campaign: CampaignId(u32::MAX),
+            ops_done: u64::MAX,
+            recorded: u32::MAX,
+            experiment: ExperimentPosition::Exp1 {
+                position: Position {
+                    cycle: u32::MAX,
+                    slot: u16::MAX,
+                    extra_done: u16::MAX,
+                },
+                cycle_stats: CycleStats::saturated(),
+                mechanical: Timebase {
+                    sample_period: Duration::from_nanos(u64::MAX),
+                    pretrigger_samples: u16::MAX,
+                },
+                electrical: Timebase {
+                    sample_period: Duration::from_nanos(u64::MAX),
+                    pretrigger_samples: u16::MAX,
+                },
+            },
+        }
+    }
+
+    #[test]
+    fn largest_position_fits_and_round_trips() {
+        let mut buf = [0u8; MAX_ENCODED];
+        let p = largest();
+        let bytes = p.encode(&mut buf).unwrap();
+        assert_eq!(bytes.len(), MAX_ENCODED);
+        assert_eq!(decode(bytes), Ok(p));
+        assert_eq!(p.encode(&mut [0u8; MAX_ENCODED - 1]), Err(BufferTooSmall));
+    }
+
+    #[test]
+    fn every_bit_flip_and_truncation_is_refused() {
+        let p = CampaignPosition {
+            campaign: CampaignId(7),
+            ops_done: 12,
+            recorded: 2,
+            experiment: ExperimentPosition::Exp2 {
+                resistance_done: 1,
+                rng_state: 0xDEAD_BEEF,
+                make: tb(2),
+                resistance: tb(20),
+            },
+        };
+        let mut buf = [0u8; MAX_ENCODED];
+        let bytes = p.encode(&mut buf).unwrap().to_vec();
+        for i in 0..bytes.len() * 8 {
+            let mut b = bytes.clone();
+            b[i / 8] ^= 1 << (i % 8);
+            assert_eq!(decode(&b), Err(DecodeError::Corrupt), "bit {i}");
+        }
+        for n in 0..bytes.len() {
+            assert_eq!(decode(&bytes[..n]), Err(DecodeError::Corrupt), "length {n}");
+        }
+        // Another version with a correct CRC is named as such.
+        let mut b = bytes.clone();
+        b[0] = 2;
+        let n = b.len() - 4;
+        let crc = CRC32.checksum(&b[..n]).to_le_bytes();
+        b[n..].copy_from_slice(&crc);
+        assert_eq!(decode(&b), Err(DecodeError::Version(2)));
+    }
+
+    #[test]
+    fn campaign_id_follows_the_settings() {
+        use crate::config::{Exp1Config, Exp2Config};
+        let c = Exp1Config {
+            cycles: 20,
+            mechanical_per_cycle: 5,
+            electrical_per_cycle: 5,
+            additional_ops: 0,
+            load_on: Duration::from_millis(130),
+            cooldown: Duration::from_secs(90),
+        };
+        let m = crate::testkit::mech_settings();
+        let e = crate::testkit::elec_settings();
+        let a = CampaignId::exp1(&Exp1Setup::new(c, m, e));
+        assert_eq!(a, CampaignId::exp1(&Exp1Setup::new(c, m, e)));
+        let mut c2 = c;
+        c2.cycles = 21;
+        assert_ne!(a, CampaignId::exp1(&Exp1Setup::new(c2, m, e)));
+        let mut m2 = m;
+        m2.trigger_level_v += 0.5;
+        assert_ne!(a, CampaignId::exp1(&Exp1Setup::new(c, m2, e)));
+        let c = Exp2Config {
+            cycles: 10,
+            record_every: 2,
+            resistance_every: 5,
+            load_on: Duration::from_millis(130),
+            cooldown: Duration::from_secs(2),
+            max_random_delay: Duration::from_millis(20),
+        };
+        let r = crate::testkit::resistance_settings();
+        let b = CampaignId::exp2(&Exp2Setup::new(c, e, r, 1));
+        assert_ne!(b, CampaignId::exp2(&Exp2Setup::new(c, e, r, 2)));
+        assert_ne!(a, b);
+    }
+}
