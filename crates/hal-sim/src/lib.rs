@@ -21,7 +21,8 @@
 //! [`Rig::static_force_reading`], [`Rig::set_stop_mm`], [`Rig::set_force_n`], [`Rig::reseat`],
 //! [`Rig::take_truth`], [`Rig::relay_switched_under_load`], the faults [`Rig::inject_weld`] and
 //! [`Rig::inject_solenoid_failure`], and [`SharedRig`] (an `Rc<RefCell<Rig>>` that implements
-//! `dl1080_sim::AnalogSource`; [`Rig`] implements it too).
+//! `dl1080_sim::AnalogSource`; [`Rig`] implements it too). [`flash::SimFlash`] is a NOR flash that
+//! loses power at a chosen write or erase step, for the firmware's stored campaign position.
 //!
 //! ```
 //! use hal_sim::{ContactKind, Rig, RigConfig, RigOutputs, SupplyConfig};
@@ -52,6 +53,7 @@ pub mod circuit;
 pub mod clock;
 pub mod event;
 pub mod faults;
+pub mod flash;
 pub mod load_cell;
 pub mod measurement;
 pub mod mechanics;

@@ -67,9 +67,9 @@ use core::fmt;
 use core::ops::Range;
 use crc::{Crc, NoTable, CRC_32_ISCSI};
 use embedded_storage::nor_flash::{ErrorType, NorFlash, ReadNorFlash};
-use serde::{Deserialize, Serialize};
 use sequential_storage::cache::Cache;
 use sequential_storage::map::{MapConfig, MapStorage};
+use serde::{Deserialize, Serialize};
 
 /// Version of the stored record (its first byte).
 pub const POSITION_VERSION: u8 = 1;
@@ -254,7 +254,9 @@ impl CampaignPosition {
     pub fn encode<'a>(&self, buf: &'a mut [u8]) -> Result<&'a [u8], BufferTooSmall> {
         let (version, rest) = buf.split_first_mut().ok_or(BufferTooSmall)?;
         *version = POSITION_VERSION;
-        let body = postcard::to_slice(self, rest).map_err(|_| BufferTooSmall)?.len();
+        let body = postcard::to_slice(self, rest)
+            .map_err(|_| BufferTooSmall)?
+            .len();
         let n = 1 + body;
         let crc = CRC32.checksum(buf.get(..n).ok_or(BufferTooSmall)?);
         buf.get_mut(n..n + 4)
