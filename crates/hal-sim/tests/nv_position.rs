@@ -22,7 +22,7 @@ fn tb(ns: u64, pre: u16) -> Timebase {
 /// The `i`-th position of a campaign; Experiment 2 and 1 alternate in blocks so the record length
 /// varies (36 to 60-odd bytes).
 fn position(i: u64) -> CampaignPosition {
-    let experiment = if (i / 7) % 2 == 0 {
+    let experiment = if (i / 7).is_multiple_of(2) {
         ExperimentPosition::Exp2 {
             resistance_done: (i / 50) as u32,
             rng_state: i.wrapping_mul(0x9E37_79B9_7F4A_7C15),
@@ -222,6 +222,10 @@ fn strict_flash_weakly_programmed_marker_keeps_the_position() {
                         assert_eq!(e, PositionError::Flash(SimFlashError::NotErased));
                         failed_saves.insert(damage);
                         assert_eq!(st.load(&mut f).unwrap(), got);
+                        // The way out the porting guide gives: clear the region, save again.
+                        st.clear(&mut f).unwrap();
+                        st.save(&mut f, &new).unwrap();
+                        assert_eq!(st.load(&mut f).unwrap(), Some(new));
                     }
                 }
             }

@@ -1,6 +1,6 @@
 //! A complete firmware image for measuring the control crate's flash and RAM needs on a Cortex-M
-//! target: both experiment state machines, the DL1080 driver, the analysis and the record framing,
-//! instantiated over stand-in peripherals whose every result goes through `core::hint::black_box`
+//! target: both experiment state machines, the DL1080 driver, the analysis, the record framing and
+//! the power-loss-safe campaign position in NOR flash (`station_core::position`), instantiated over stand-in peripherals whose every result goes through `core::hint::black_box`
 //! (so nothing is optimised away as if the hardware were known).
 //!
 //! ```text
@@ -19,6 +19,7 @@ use station_core::dl1080::Dl1080;
 use station_core::exp1::{Exp1, Exp1Setup};
 use station_core::exp2::{Exp2, Exp2Setup};
 use station_core::hal::{self, ForceSensor, RecordSink};
+use station_core::position::PositionStore;
 use station_core::recorder::{Channel, ChannelSettings, Settings, Slope};
 use station_core::safety::Outputs;
 use station_core::station::Io;
@@ -111,6 +112,41 @@ impl RecordSink for Sink {
     }
 }
 
+/// A NOR flash (8-byte words, 2 KiB pages, as STM32G4/L4) whose contents come from nowhere the
+/// compiler can see.
+struct Flash;
+
+impl embedded_storage::nor_flash::ErrorType for Flash {
+    type Error = embedded_storage::nor_flash::NorFlashErrorKind;
+}
+
+impl embedded_storage::nor_flash::ReadNorFlash for Flash {
+    const READ_SIZE: usize = 1;
+    fn read(&mut self, offset: u32, bytes: &mut [u8]) -> Result<(), Self::Error> {
+        black_box(offset);
+        for b in bytes.iter_mut() {
+            *b = black_box(0xFF);
+        }
+        Ok(())
+    }
+    fn capacity(&self) -> usize {
+        black_box(8192)
+    }
+}
+
+impl embedded_storage::nor_flash::NorFlash for Flash {
+    const WRITE_SIZE: usize = 8;
+    const ERASE_SIZE: usize = 2048;
+    fn erase(&mut self, from: u32, to: u32) -> Result<(), Self::Error> {
+        black_box((from, to));
+        Ok(())
+    }
+    fn write(&mut self, offset: u32, bytes: &[u8]) -> Result<(), Self::Error> {
+        black_box((offset, bytes));
+        Ok(())
+    }
+}
+
 type Board = Io<Pin, Pin, Pin, Pin, Contact, Dl1080<Bus>, Force, Sink>;
 
 fn board() -> Option<Board> {
@@ -146,10 +182,11 @@ fn profile(range_v: f32) -> Settings {
 /// Sizes of the state machines on this target, kept in the image (`llvm-nm -S` shows them).
 #[no_mangle]
 #[used]
-pub static STATION_SIZES: [usize; 3] = [
+pub static STATION_SIZES: [usize; 4] = [
     core::mem::size_of::<Exp1>(),
     core::mem::size_of::<Exp2>(),
     core::mem::size_of::<Board>(),
+    core::mem::size_of::<PositionStore>(),
 ];
 
 /// The main loop of a board: poll both experiments at the times they ask for (`polls` = 0: forever).
@@ -172,16 +209,21 @@ fn main_loop(polls: u32) -> Option<u32> {
         cooldown: Duration::from_secs(1),
         max_random_delay: Duration::from_millis(20),
     };
-    let mut e1 = Exp1::new(
-        Exp1Setup::new(c1, profile(0.5), profile(20.0)),
-        Instant::ZERO,
-    )
-    .ok()?;
-    let mut e2 = Exp2::new(
-        Exp2Setup::new(c2, profile(20.0), profile(0.02), black_box(7)),
-        Instant::ZERO,
-    )
-    .ok()?;
+    let s1 = Exp1Setup::new(c1, profile(0.5), profile(20.0));
+    let s2 = Exp2Setup::new(c2, profile(20.0), profile(0.02), black_box(7));
+    let mut e1 = Exp1::new(s1, Instant::ZERO).ok()?;
+    let mut e2 = Exp2::new(s2, Instant::ZERO).ok()?;
+    // The campaign positions, each in two pages of flash, saved every 10 operations; a stored one
+    // is resumed.
+    let mut flash = Flash;
+    let mut p1 = PositionStore::new(0..4096, e1.campaign_id(), 10);
+    let mut p2 = PositionStore::new(4096..8192, e2.campaign_id(), 10);
+    if let Ok(Some(p)) = p1.load(&mut flash) {
+        e1 = Exp1::resume(s1, Instant::ZERO, &p).ok()?;
+    }
+    if let Ok(Some(p)) = p2.load(&mut flash) {
+        e2 = Exp2::resume(s2, Instant::ZERO, &p).ok()?;
+    }
     let mut n = 0u32;
     loop {
         let t = match (e1.poll_at(), e2.poll_at()) {
@@ -192,6 +234,12 @@ fn main_loop(polls: u32) -> Option<u32> {
         let now = black_box(t);
         let _ = black_box(e1.poll(now, &mut io));
         let _ = black_box(e2.poll(now, &mut io2));
+        if let Some(p) = e1.checkpoint() {
+            let _ = black_box(p1.save_due(&mut flash, &p));
+        }
+        if let Some(p) = e2.checkpoint() {
+            let _ = black_box(p2.save_due(&mut flash, &p));
+        }
         n += 1;
         if polls != 0 && n >= polls {
             return Some(n);
@@ -220,10 +268,11 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 fn main() {
     let n = main_loop(1_000).unwrap_or(0);
     println!(
-        "{n} polls; size_of Exp1 = {} B, Exp2 = {} B, Io = {} B (host, {}-bit)",
+        "{n} polls; size_of Exp1 = {} B, Exp2 = {} B, Io = {} B, PositionStore = {} B (host, {}-bit)",
         STATION_SIZES[0],
         STATION_SIZES[1],
         STATION_SIZES[2],
+        STATION_SIZES[3],
         usize::BITS
     );
 }

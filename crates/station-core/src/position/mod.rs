@@ -67,7 +67,7 @@ use core::fmt;
 use core::ops::Range;
 use crc::{Crc, NoTable, CRC_32_ISCSI};
 use embedded_storage::nor_flash::{ErrorType, NorFlash, ReadNorFlash};
-use sequential_storage::cache::Cache;
+use sequential_storage::cache::{Cache, Uncached};
 use sequential_storage::map::{MapConfig, MapStorage};
 use serde::{Deserialize, Serialize};
 
@@ -380,6 +380,9 @@ struct Buffer([u8; BUFFER]);
 
 const BUFFER: usize = (1 + MAX_ENCODED).div_ceil(32) * 32;
 
+/// The uncached sequential-storage map of one-byte keys over the lent flash.
+type Map<'f, F> = MapStorage<u8, Blocking<'f, F>, Cache<Uncached, Uncached, Uncached, u8>>;
+
 /// The campaign position in a region of NOR flash, saved every `every` operations.
 ///
 /// The board owns the flash and lends it to each call, as it lends its [`crate::station::Io`] to
@@ -423,19 +426,7 @@ impl PositionStore {
     fn map<'f, F: NorFlash>(
         &self,
         flash: &'f mut F,
-    ) -> Result<
-        MapStorage<
-            u8,
-            Blocking<'f, F>,
-            Cache<
-                sequential_storage::cache::Uncached,
-                sequential_storage::cache::Uncached,
-                sequential_storage::cache::Uncached,
-                u8,
-            >,
-        >,
-        PositionError<F::Error>,
-    > {
+    ) -> Result<Map<'f, F>, PositionError<F::Error>> {
         let config = MapConfig::<Blocking<'f, F>>::try_new(self.range.clone())
             .map_err(|_| PositionError::Region)?;
         if self.range.end as usize > flash.capacity() {
