@@ -253,8 +253,8 @@ pub enum Fault {
     /// The contact did not open after the lift and the load cell still reads the static force:
     /// the solenoid did not lift the arm.
     SolenoidFailure,
-    /// The pre-make check read no voltage across the open contacts: no supply reaches them (the
-    /// load relays did not close).
+    /// The pre-make check read no voltage across the open contacts, or a resistance pulse drew no
+    /// current: no supply reaches the contacts (the load relays did not close).
     NoSupply {
         /// The circuit the firmware selected.
         selected: Circuit,
@@ -399,6 +399,11 @@ impl fmt::Display for Fault {
             ),
             Fault::SolenoidFailure => f.write_str(
                 "the solenoid did not lift the arm (the load cell still reads the static force)",
+            ),
+            Fault::NoSupply {
+                selected: Circuit::Resistance,
+            } => f.write_str(
+                "no current in the resistance pulse: the recorder never triggered (load relays did not close)",
             ),
             Fault::NoSupply { selected } => write!(
                 f,

@@ -691,7 +691,15 @@ impl Sequencer {
             Ok(false) => {
                 self.rec_deadline = None;
                 if now >= give_up {
-                    return Err(Fault::RecorderNotTriggered);
+                    // An answering recorder that saw no resistance pulse: no current flowed, so the
+                    // load relays did not close (the contacts are closed for this measurement).
+                    return Err(if self.is_resistance() {
+                        Fault::NoSupply {
+                            selected: Circuit::Resistance,
+                        }
+                    } else {
+                        Fault::RecorderNotTriggered
+                    });
                 }
                 let next_query = (now + t.poll_interval).min(give_up);
                 self.phase = Phase::WaitCapture {
