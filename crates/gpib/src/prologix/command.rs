@@ -229,7 +229,7 @@ impl<'a, I: Iterator<Item = &'a [u8]>> Args<'_, 'a, I> {
     }
     fn list(&mut self) -> Result<AddressList, CommandError> {
         let mut list = AddressList::EMPTY;
-        while let Some(w) = self.0.next() {
+        for w in self.0.by_ref() {
             let pad = Self::number(w, 0, 30)? as u8;
             if !list.push(pad) {
                 return Err(CommandError::InvalidParameter);
