@@ -14,6 +14,7 @@
 //! | [`measurement`] | divider 0.125 + zener clip, 0.1 ohm shunt, probe position, seeded hash noise |
 //! | [`event`] | one make computed at release; O(log n) closed-form waveforms |
 //! | [`rig`] | the [`Rig`] facade, [`OperationTruth`], the `dl1080_sim::AnalogSource` impls |
+//! | [`rig_io`] | the rig I/O unit: a GP-IB digital I/O instrument whose port drives the rig (the gateway's) |
 //! | [`calibration`] | harness that drives a [`Rig`] through the thesis' operation sequences (tests, fitting) |
 //!
 //! Public API used by the pins and the runner: [`Rig::new`], [`Rig::set_outputs`] with
@@ -59,6 +60,7 @@ pub mod params;
 pub mod pins;
 pub mod resistance;
 pub mod rig;
+pub mod rig_io;
 pub mod runner;
 pub mod sink;
 pub mod surface;
