@@ -11,6 +11,7 @@
 //! - [`path_error`]: I/O errors that name their path.
 //! - [`console`]: terminal output that survives a closed standard output (`| head`).
 //! - [`exit`]: the exit codes.
+//! - [`gateway`]: `station gateway`, a Prologix-compatible GP-IB gateway in front of the simulated bench.
 //! - [`input`]: reading a campaign file safely (regular file, size cap, UTF-8).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
@@ -18,6 +19,7 @@
 pub mod campaign;
 pub mod console;
 pub mod exit;
+pub mod gateway;
 pub mod input;
 pub mod outdir;
 pub mod output;

@@ -60,11 +60,51 @@ enum Command {
         /// The campaign file.
         campaign: PathBuf,
     },
+    /// Serve a Prologix GPIB-ETHERNET compatible gateway in front of the simulated bench.
+    ///
+    /// The bench is the calibrated rig with the DL1080 (GPIB::5) and the rig I/O unit (GPIB::9) on a
+    /// simulated GP-IB bus, running with the wall clock. PyVISA opens it as
+    /// PRLGX-TCPIP::127.0.0.1::1234::INTFC, then GPIB::5::INSTR and GPIB::9::INSTR. The rig's
+    /// contacts, stop, force, supply and seed come from the campaign file (the built-in default
+    /// campaign without one). Prints `listening on ADDR:PORT` when ready; runs until killed.
+    /// Commands, the rig I/O unit and the limits: docs/gateway.md.
+    Gateway(GatewayArgs),
     /// The rocker-switch dynamics model (thesis chapter 4): run switch files, optimise a design.
     Rocker {
         #[command(subcommand)]
         cmd: RockerCommand,
     },
+}
+
+/// `station gateway` options.
+#[derive(clap::Args)]
+struct GatewayArgs {
+    /// Campaign file whose rig settings and seed the bench uses.
+    campaign: Option<PathBuf>,
+    /// TCP port (0: any free port, printed when ready).
+    #[arg(long, default_value_t = contact_station::gateway::DEFAULT_PORT)]
+    port: u16,
+    /// Address to listen on (another than 127.0.0.1 exposes the bench to the network).
+    #[arg(long, default_value = "127.0.0.1")]
+    bind: std::net::IpAddr,
+    /// Override the campaign's seed.
+    #[arg(long, value_name = "N")]
+    seed: Option<u64>,
+    /// GP-IB address of the DL1080 (1-30).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u8).range(1..=30))]
+    recorder_address: u8,
+    /// GP-IB address of the rig I/O unit (1-30).
+    #[arg(long, default_value_t = 9, value_parser = clap::value_parser!(u8).range(1..=30))]
+    rig_io_address: u8,
+    /// Connections served at once (1-64).
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u16).range(1..=64))]
+    max_clients: u16,
+    /// Close a connection silent for this many seconds (1-86400).
+    #[arg(long, default_value_t = 300, value_parser = clap::value_parser!(u64).range(1..=86400))]
+    idle_timeout: u64,
+    /// Log connections to standard error.
+    #[arg(long, short)]
+    verbose: bool,
 }
 
 fn main() -> ExitCode {
@@ -108,6 +148,7 @@ fn dispatch(command: Command) -> Exit {
             _ => Exit::Io,
         },
         Command::Check { campaign } => check(campaign),
+        Command::Gateway(args) => gateway(args),
         Command::Run {
             campaign,
             out,
@@ -132,6 +173,63 @@ fn check(campaign: PathBuf) -> Exit {
                 outln!("{}", contact_station::run::describe_plan(&plan));
             }
             Exit::Completed
+        }
+        Err(e) => {
+            errln!("error: {e}");
+            Exit::BadInput
+        }
+    }
+}
+
+fn gateway(a: GatewayArgs) -> Exit {
+    use contact_station::gateway::{Gateway, GatewayConfig, Limits};
+    let loaded = match &a.campaign {
+        Some(path) => Campaign::load(path),
+        None => Campaign::parse(DEFAULT_CAMPAIGN, "<built-in default campaign>"),
+    };
+    let c = match loaded {
+        Ok(c) => c,
+        Err(e) => {
+            errln!("error: {e}");
+            return Exit::BadInput;
+        }
+    };
+    let spec = contact_station::run::spec_of(&c);
+    let (Some(recorder), Some(rig_io)) = (
+        gpib::Address::new(a.recorder_address),
+        gpib::Address::new(a.rig_io_address),
+    ) else {
+        return Exit::BadInput;
+    };
+    let config = GatewayConfig {
+        listen: std::net::SocketAddr::new(a.bind, a.port),
+        limits: Limits {
+            max_clients: usize::from(a.max_clients),
+            idle_timeout: std::time::Duration::from_secs(a.idle_timeout),
+            ..Limits::default()
+        },
+        rig: spec.rig,
+        seed: a.seed.unwrap_or(spec.seed),
+        recorder,
+        rig_io,
+        verbose: a.verbose,
+    };
+    match Gateway::start(config) {
+        Ok(gw) => {
+            outln!("listening on {}", gw.local_addr());
+            errln!(
+                "gateway: DL1080 at GPIB::{}, rig I/O unit at GPIB::{}; rig of {} (seed {})",
+                a.recorder_address,
+                a.rig_io_address,
+                c.name,
+                a.seed.unwrap_or(spec.seed)
+            );
+            gw.join();
+            Exit::Completed
+        }
+        Err(contact_station::gateway::GatewayError::Io(e)) => {
+            errln!("error: cannot serve on {}:{}: {e}", a.bind, a.port);
+            Exit::Io
         }
         Err(e) => {
             errln!("error: {e}");

@@ -318,7 +318,7 @@ impl RigIo {
             Unit::OutQuery => self.respond(fresh, &self.port.to_string()),
             Unit::InQuery => self.respond(fresh, &self.input_port(now).to_string()),
             Unit::Idn => {
-                let idn = format!("CONTACT-STATION,RIGIO-8,SIM{},1.0", self.address.get());
+                let idn = format!("CONTACT-STATION,RIGIO-8,SIM{:02},1.0", self.address.get());
                 self.respond(fresh, &idn);
             }
             Unit::Rst => {
@@ -484,7 +484,7 @@ mod tests {
     #[test]
     fn port_bits_drive_the_rig_and_bit_7_reads_the_contact() {
         let mut b = Bench::new();
-        assert_eq!(b.query(b"*IDN?"), "CONTACT-STATION,RIGIO-8,SIM9,1.0\n");
+        assert_eq!(b.query(b"*IDN?"), "CONTACT-STATION,RIGIO-8,SIM09,1.0\n");
         assert_eq!(b.query(b"IN?\n"), "128\n");
         b.send(b"out 2\n");
         b.wait(60);
