@@ -1,0 +1,205 @@
+//! `station gateway` end to end over TCP on loopback: a Prologix transcript that runs a real make
+//! through the rig I/O unit and reads it back from the DL1080, and a bounded abuse test (floods of
+//! malformed input, endless lines, too many connections, slow and silent clients) that ends with the
+//! server still answering `*IDN?` correctly.
+use contact_station::gateway::{Gateway, GatewayConfig, Limits};
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::time::{Duration, Instant};
+
+fn start(limits: Limits) -> Gateway {
+    let config = GatewayConfig {
+        listen: "127.0.0.1:0".parse().unwrap(),
+        limits,
+        ..GatewayConfig::default()
+    };
+    Gateway::start(config).expect("gateway starts")
+}
+
+fn quick_limits() -> Limits {
+    Limits {
+        max_clients: 4,
+        idle_timeout: Duration::from_secs(2),
+        write_timeout: Duration::from_secs(1),
+        bus_wait: Duration::from_millis(300),
+        lease: Duration::from_secs(1),
+    }
+}
+
+struct Client(TcpStream);
+
+impl Client {
+    fn new(addr: SocketAddr) -> Client {
+        let s = TcpStream::connect(addr).unwrap();
+        s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+        Client(s)
+    }
+    fn send(&mut self, text: &[u8]) {
+        self.0.write_all(text).unwrap();
+    }
+    /// Reads until `n` LFs have arrived (or the timeout).
+    fn lines(&mut self, n: usize) -> String {
+        let mut got = Vec::new();
+        let mut b = [0u8; 1];
+        while got.iter().filter(|c| **c == b'\n').count() < n {
+            match self.0.read(&mut b) {
+                Ok(1) => got.push(b[0]),
+                _ => break,
+            }
+        }
+        String::from_utf8_lossy(&got).into_owned()
+    }
+    fn bytes(&mut self, n: usize) -> Vec<u8> {
+        let mut v = vec![0u8; n];
+        self.0.read_exact(&mut v).unwrap();
+        v
+    }
+    fn query(&mut self, text: &str) -> String {
+        self.send(format!("{text}\n++read eoi\n").as_bytes());
+        self.lines(1)
+    }
+}
+
+fn pyvisa_open(c: &mut Client) {
+    c.send(b"++mode 1\n++auto 0\n++read_tmo_ms 50\n++eos 3\n++eoi 1\n++eot_enable 0\n");
+}
+
+#[test]
+fn a_prologix_session_lifts_releases_and_reads_a_make() {
+    let gw = start(Limits::default());
+    let mut c = Client::new(gw.local_addr());
+    pyvisa_open(&mut c);
+    c.send(b"++ver\n++addr\n");
+    assert!(c.lines(1).contains("Prologix GPIB-ETHERNET compatible"));
+    assert_eq!(c.lines(1), "5\n");
+    assert_eq!(c.query("*IDN?"), "DATA LABORATORIES,DL1080,SIM05,1.0\n");
+    // the mechanical profile: 5 us, A +-0.5 V, trigger A falling at code 154, 300 before
+    for line in [
+        "2 INPUT A CPL D  INPUT B CPL D  ZERO A  128 R05  B R 00",
+        "3 B 128 ZERO B  SAMPLE PERIOD EXP     2 V  0050 NS X 10^EXP",
+        "4 TRIG SRC   A SLOPE - LEVEL 154 PRETRIG  0300",
+    ] {
+        c.send(format!("{line}\n").as_bytes());
+    }
+    assert_eq!(c.query("ERR?"), "0\n");
+    c.send(b"++addr 9\n*IDN?\n++read eoi\n");
+    assert_eq!(c.lines(1), "CONTACT-STATION,RIGIO-8,SIM09,1.0\n");
+    c.send(b"OUT 2\n");
+    std::thread::sleep(Duration::from_millis(200));
+    assert_eq!(c.query("IN?"), "0\n", "lifted: open");
+    c.send(b"OUT 3\n++addr 5\nAR\n");
+    std::thread::sleep(Duration::from_millis(10));
+    c.send(b"++addr 9\nOUT 1\n++addr 5\n");
+    let t0 = Instant::now();
+    loop {
+        c.send(b"++spoll\n");
+        let stb: u8 = c.lines(1).trim().parse().unwrap();
+        if stb & 1 == 1 {
+            break;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(2),
+            "no capture (status {stb})"
+        );
+    }
+    c.send(b"++addr 9\nOUT 0\n++addr 5\nIS0 F30\n++read eoi\n");
+    let block = c.bytes(4103);
+    assert_eq!(&block[..6], b"#44096");
+    assert_eq!(block[4102], b'\n');
+    let codes = &block[6..4102];
+    // open before the trigger (2 V x 0.125 = 0.25 V = code 192), closed (about 128) after it
+    assert!(codes[..290].iter().all(|c| (190..=194).contains(c)));
+    assert!(codes[300] <= 154);
+    assert!(codes[4000..].iter().all(|c| (126..=130).contains(c)));
+    let opens = codes[300..]
+        .windows(2)
+        .filter(|w| w[0] < 154 && w[1] >= 154)
+        .count();
+    assert!((1..=20).contains(&opens), "{opens} bounces");
+    gw.stop();
+}
+
+#[test]
+fn a_second_client_waits_for_the_bus_and_is_told_it_is_busy() {
+    let gw = start(quick_limits());
+    let mut a = Client::new(gw.local_addr());
+    let mut b = Client::new(gw.local_addr());
+    assert_eq!(a.query("*IDN?"), "DATA LABORATORIES,DL1080,SIM05,1.0\n");
+    // b's adapter commands need no bus; its bus command waits, then hears "busy"
+    b.send(b"++addr 9\n++addr\n");
+    assert_eq!(b.lines(1), "9\n");
+    b.send(b"*IDN?\n");
+    assert!(b.lines(1).starts_with("Error: bus busy"));
+    a.send(b"++addr 9\nOUT 2\n");
+    drop(a); // the owner leaves: the port is driven safe and b gets the bus
+    std::thread::sleep(Duration::from_millis(100));
+    b.send(b"OUT?\n++read eoi\n");
+    let answer = b.lines(1);
+    assert!(
+        answer == "0\n" || answer.starts_with("Error: bus busy"),
+        "{answer}"
+    );
+    std::thread::sleep(Duration::from_millis(1100));
+    assert_eq!(b.query("OUT?"), "0\n");
+    gw.stop();
+}
+
+#[test]
+fn abuse_leaves_the_server_answering() {
+    let gw = start(quick_limits());
+    let addr = gw.local_addr();
+    let t0 = Instant::now();
+    // random bytes, bad escapes, unknown ++ commands, one after the other on one connection
+    let mut rng = 0x2545_F491_4F6C_DD1Du64;
+    let mut junk = Vec::new();
+    for _ in 0..20_000 {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        junk.push(rng as u8);
+    }
+    for chunk in [
+        &junk[..],
+        b"++\n++frob\n++addr 99\n++read_tmo_ms 0\n++trg 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16\n",
+        b"\x1b\x1b\x1b\n\x1b",
+    ] {
+        let mut c = Client::new(addr);
+        let _ = c.0.write_all(chunk);
+        let _ = c.0.shutdown(std::net::Shutdown::Write);
+        let mut sink = Vec::new();
+        let _ = c.0.read_to_end(&mut sink);
+    }
+    // an endless line: the server answers "line too long" and keeps the connection usable
+    let mut c = Client::new(addr);
+    c.send(&vec![b'A'; 100_000]);
+    c.send(b"\n++ver\n");
+    assert_eq!(c.lines(1), "Error: line too long\n");
+    assert!(c.lines(1).contains("Prologix"));
+    drop(c);
+    // a flood of refused commands is cut off
+    let mut c = Client::new(addr);
+    let flood = b"++nope\n".repeat(1500);
+    let _ = c.0.write_all(&flood);
+    let mut sink = Vec::new();
+    let _ = c.0.read_to_end(&mut sink);
+    assert!(String::from_utf8_lossy(&sink).contains("too many bad lines"));
+    // more connections than allowed: the extra one is told so
+    std::thread::sleep(Duration::from_millis(100));
+    let held: Vec<Client> = (0..4).map(|_| Client::new(addr)).collect();
+    std::thread::sleep(Duration::from_millis(100));
+    let mut extra = Client::new(addr);
+    assert!(extra.lines(1).starts_with("Error: too many connections"));
+    drop(held);
+    // a slow client that asks for a lot and never reads is disconnected by the write timeout;
+    // a silent one by the idle timeout
+    let mut slow = Client::new(addr);
+    slow.send(&b"++help\n".repeat(20_000));
+    let _silent = Client::new(addr);
+    std::thread::sleep(Duration::from_millis(2500));
+    let mut c = Client::new(addr);
+    pyvisa_open(&mut c);
+    assert_eq!(c.query("*IDN?"), "DATA LABORATORIES,DL1080,SIM05,1.0\n");
+    assert!(gw.clients() <= 2, "{} clients still served", gw.clients());
+    assert!(t0.elapsed() < Duration::from_secs(30));
+    gw.stop();
+}
