@@ -53,6 +53,7 @@ pub mod circuit;
 pub mod clock;
 pub mod event;
 pub mod faults;
+pub mod firmware;
 pub mod load_cell;
 pub mod measurement;
 pub mod mechanics;

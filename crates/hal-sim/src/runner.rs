@@ -56,8 +56,6 @@ use gpib::Address;
 use serde::Deserialize;
 use station_core::config::{Exp1Config, Exp2Config};
 use station_core::dl1080::Dl1080 as Dl1080Driver;
-use station_core::exp1::{Exp1, Exp1Setup};
-use station_core::exp2::{Exp2, Exp2Setup};
 use station_core::record::{
     CycleRecord, FaultRecord, FrameDecoder, OperationRecord, Record, ResistanceRecord,
     TimebaseRecord,
@@ -65,7 +63,7 @@ use station_core::record::{
 use station_core::recorder::Channel;
 use station_core::safety::Outputs;
 use station_core::setup::{PlanError, RigConstants, StationPlan, StationSettings, Supply};
-use station_core::station::{ConfigError, Fault, Io, Timing, Wake};
+use station_core::station::{ConfigError, Fault, Io, Wake};
 use station_time::{Duration, Instant};
 
 use crate::circuit::SupplyKind;
@@ -74,6 +72,7 @@ use crate::faults::{Action, FaultPlan, FaultSpec};
 use crate::load_cell::SimLoadCell;
 use crate::pins::{Board, BusEvent, Line, SimContact, SimPin};
 use crate::rig::{OperationTruth, Rig, RigConfig, SharedRig};
+use crate::firmware::Firmware;
 use crate::sink::SimSink;
 
 /// The GP-IB address of the simulated DL1080.
@@ -296,68 +295,6 @@ impl gpib::Controller for LoggedBus {
 type SimIo =
     Io<SimPin, SimPin, SimPin, SimPin, SimContact, Dl1080Driver<LoggedBus>, SimLoadCell, SimSink>;
 
-enum Firmware {
-    Exp1(Box<Exp1>),
-    Exp2(Box<Exp2>),
-}
-
-impl Firmware {
-    fn poll(&mut self, now: Instant, io: &mut SimIo) -> Result<Wake, Fault> {
-        match self {
-            Firmware::Exp1(e) => e.poll(now, io),
-            Firmware::Exp2(e) => e.poll(now, io),
-        }
-    }
-    fn poll_at(&self) -> Option<Instant> {
-        match self {
-            Firmware::Exp1(e) => e.poll_at(),
-            Firmware::Exp2(e) => e.poll_at(),
-        }
-    }
-    fn op(&self) -> u32 {
-        match self {
-            Firmware::Exp1(e) => e.op(),
-            Firmware::Exp2(e) => e.op(),
-        }
-    }
-    fn cycle(&self) -> u32 {
-        match self {
-            Firmware::Exp1(e) => e.position().cycle,
-            Firmware::Exp2(e) => e.op().saturating_add(1),
-        }
-    }
-    fn stop(&mut self) {
-        match self {
-            Firmware::Exp1(e) => e.stop(),
-            Firmware::Exp2(e) => e.stop(),
-        }
-    }
-    fn fault(&self) -> Option<Fault> {
-        match self {
-            Firmware::Exp1(e) => e.fault(),
-            Firmware::Exp2(e) => e.fault(),
-        }
-    }
-    fn recorded(&self) -> u32 {
-        match self {
-            Firmware::Exp1(e) => e.recorded(),
-            Firmware::Exp2(e) => e.recorded(),
-        }
-    }
-    fn progress(&self) -> (u64, u64) {
-        match self {
-            Firmware::Exp1(e) => e.progress(),
-            Firmware::Exp2(e) => e.progress(),
-        }
-    }
-    fn stores(&self) -> &[[u8; station_core::recorder::SAMPLES]; 2] {
-        match self {
-            Firmware::Exp1(e) => e.stores(),
-            Firmware::Exp2(e) => e.stores(),
-        }
-    }
-}
-
 struct Staged {
     ev: SimEvent,
     /// An operation event still waiting for its truth (the op number).
@@ -448,41 +385,7 @@ impl Simulation {
             force: SimLoadCell::new(rig.clone(), Duration::ZERO),
             sink: sink.clone(),
         };
-        let station = plan(&spec).map_err(SetupError::Plan)?;
-        let (mech, elec, res) = (station.mechanical, station.electrical, station.resistance);
-        let timing = Timing {
-            force_min_n: (rc.force_n * 0.5) as f32,
-            force_max_n: (rc.force_n * 1.5 + 0.5) as f32,
-            make_timeout: station.make_timeout,
-            ..Timing::default()
-        };
-        let (fw, cycles) = match spec.experiment {
-            ExperimentSpec::Exp1(c) => {
-                let mut setup = Exp1Setup::new(c, mech.settings, elec.settings);
-                setup.mechanical_analysis = mech.analysis;
-                setup.electrical_analysis = elec.analysis;
-                setup.timing = timing;
-                (
-                    Firmware::Exp1(Box::new(
-                        Exp1::new(setup, Instant::ZERO).map_err(SetupError::Config)?,
-                    )),
-                    c.cycles,
-                )
-            }
-            ExperimentSpec::Exp2(c) => {
-                let mut setup =
-                    Exp2Setup::new(c, elec.settings, res.settings, spec.seed ^ 0x5EED_F1A5);
-                setup.make_analysis = elec.analysis;
-                setup.resistance_analysis = res.analysis;
-                setup.timing = timing;
-                (
-                    Firmware::Exp2(Box::new(
-                        Exp2::new(setup, Instant::ZERO).map_err(SetupError::Config)?,
-                    )),
-                    c.cycles,
-                )
-            }
-        };
+        let (fw, cycles) = Firmware::build(&spec)?;
         let plan = FaultPlan::new(&spec.faults);
         Ok(Simulation {
             spec,
