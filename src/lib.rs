@@ -11,6 +11,7 @@
 //! - [`path_error`]: I/O errors that name their path.
 //! - [`console`]: terminal output that survives a closed standard output (`| head`).
 //! - [`exit`]: the exit codes.
+//! - [`hardware`]: `station run --hardware`, the firmware in real time through a Prologix adapter.
 //! - [`gateway`]: `station gateway`, a Prologix-compatible GP-IB gateway in front of the simulated bench.
 //! - [`input`]: reading a campaign file safely (regular file, size cap, UTF-8).
 #![deny(unsafe_code)]
@@ -20,6 +21,7 @@ pub mod campaign;
 pub mod console;
 pub mod exit;
 pub mod gateway;
+pub mod hardware;
 pub mod input;
 pub mod outdir;
 pub mod output;

@@ -54,6 +54,12 @@ enum Command {
         /// writes; other files stay). Without it such a directory is refused.
         #[arg(long)]
         replace: bool,
+        /// Run in real time on hardware through a Prologix-compatible adapter instead of the
+        /// simulation: prologix://HOST:PORT (GPIB-ETHERNET, or `station gateway`) or
+        /// prologix-serial:///dev/ttyUSB0 (GPIB-USB, AR488). The DL1080 at GPIB::5, the rig I/O
+        /// unit at GPIB::9 (docs/gateway.md).
+        #[arg(long, value_name = "URL")]
+        hardware: Option<contact_station::hardware::Target>,
     },
     /// Validate a campaign file and say exactly what is wrong (exit code 2 when it is).
     Check {
@@ -122,6 +128,7 @@ fn main() -> ExitCode {
         table: false,
         quiet: false,
         replace: false,
+        hardware: None,
     });
     let outcome = match std::panic::catch_unwind(|| dispatch(command)) {
         Ok(e) => e,
@@ -156,7 +163,8 @@ fn dispatch(command: Command) -> Exit {
             table,
             quiet,
             replace,
-        } => run_command(campaign, out, seed, table, quiet, replace),
+            hardware,
+        } => run_command(campaign, out, seed, table, quiet, replace, hardware),
     }
 }
 
@@ -245,6 +253,7 @@ fn run_command(
     table: bool,
     quiet: bool,
     replace: bool,
+    hardware: Option<contact_station::hardware::Target>,
 ) -> Exit {
     let loaded = match &campaign {
         Some(path) => Campaign::load(path),
@@ -275,6 +284,7 @@ fn run_command(
         progress: !quiet,
         table,
         replace,
+        hardware,
     };
     match run(&c, &opts) {
         Ok(summary) => {

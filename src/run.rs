@@ -41,6 +41,35 @@ pub struct RunOptions {
     pub table: bool,
     /// Remove an earlier run's results from `out` first (otherwise such a directory is refused).
     pub replace: bool,
+    /// Run in real time through this Prologix adapter instead of on the simulated station.
+    pub hardware: Option<crate::hardware::Target>,
+}
+
+/// Where the events come from: the simulated station, or real hardware in real time.
+enum Source {
+    Sim(Box<Simulation>),
+    Hardware(Box<crate::hardware::runner::HardwareRun>),
+}
+
+impl Source {
+    fn next_event(&mut self) -> Option<SimEvent> {
+        match self {
+            Source::Sim(s) => s.next_event(),
+            Source::Hardware(h) => h.next_event(),
+        }
+    }
+    fn now(&self) -> station_core::time::Instant {
+        match self {
+            Source::Sim(s) => s.now(),
+            Source::Hardware(h) => h.now(),
+        }
+    }
+    fn progress(&self) -> hal_sim::runner::Progress {
+        match self {
+            Source::Sim(s) => s.progress(),
+            Source::Hardware(h) => h.progress(),
+        }
+    }
 }
 
 /// What keeps a run from writing its results.
@@ -455,7 +484,15 @@ pub struct Summary {
 pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> {
     let wall = WallInstant::now();
     let spec = spec_of(campaign);
-    let mut sim = Simulation::new(spec).map_err(|e| RunError::Setup(e.to_string()))?;
+    let mut sim = match &opts.hardware {
+        None => Source::Sim(Box::new(
+            Simulation::new(spec).map_err(|e| RunError::Setup(e.to_string()))?,
+        )),
+        Some(target) => Source::Hardware(Box::new(
+            crate::hardware::runner::HardwareRun::connect(&spec, target)
+                .map_err(|e| RunError::Setup(e.to_string()))?,
+        )),
+    };
     // The campaign's identity in the directory's marker: a re-run of the same campaign (same
     // settings and seed) replaces its own results; another campaign's are refused.
     let identity = serde_json::to_string(campaign).unwrap_or_default();

@@ -69,10 +69,10 @@ use station_time::{Duration, Instant};
 use crate::circuit::SupplyKind;
 use crate::clock::SimClock;
 use crate::faults::{Action, FaultPlan, FaultSpec};
+use crate::firmware::Firmware;
 use crate::load_cell::SimLoadCell;
 use crate::pins::{Board, BusEvent, Line, SimContact, SimPin};
 use crate::rig::{OperationTruth, Rig, RigConfig, SharedRig};
-use crate::firmware::Firmware;
 use crate::sink::SimSink;
 
 /// The GP-IB address of the simulated DL1080.

@@ -1,0 +1,181 @@
+//! A campaign in real time on real hardware (or the gateway): the firmware on the wall clock, its
+//! pins the rig I/O unit's port and its recorder the DL1080, both through one Prologix adapter.
+//!
+//! Gives the same [`SimEvent`]s as the simulation (without the rig's truth and traces: a real rig
+//! has none), so `station run` writes the same result files.
+//!
+//! # Contract
+//! - The loop sleeps until the firmware's `poll_at` (at most 20 ms at a time) and polls it; records
+//!   are handed out in the order the firmware wrote them; after [`SimEvent::Finished`], `None`.
+//! - When the run ends or fails, the port is driven to 0.
+
+use super::board::{FixedForce, RigPort, SharedAdapter, WallClock};
+use super::{HardwareError, Target};
+use gpib::Address;
+use hal_sim::firmware::Firmware;
+use hal_sim::rig_io::{OUT_CHANGEOVER, OUT_LOAD, OUT_PROBE, OUT_SOLENOID};
+use hal_sim::runner::{CampaignSpec, FinishStatus, Progress, SimEvent, RECORDER_ADDRESS};
+use hal_sim::sink::SimSink;
+use station_core::dl1080::Dl1080;
+use station_core::record::{FrameDecoder, Record};
+use station_core::safety::Outputs;
+use station_core::station::{Io, Wake};
+use station_time::Instant;
+use std::collections::VecDeque;
+
+type HwIo = Io<
+    super::board::PortPin,
+    super::board::PortPin,
+    super::board::PortPin,
+    super::board::PortPin,
+    super::board::ContactInput,
+    Dl1080<SharedAdapter>,
+    FixedForce,
+    SimSink,
+>;
+
+/// A running real-time campaign.
+pub struct HardwareRun {
+    clock: WallClock,
+    port: RigPort,
+    io: HwIo,
+    fw: Firmware,
+    sink: SimSink,
+    decoder: FrameDecoder,
+    staged: VecDeque<SimEvent>,
+    finished: Option<FinishStatus>,
+    done: bool,
+    stop_mm: f64,
+}
+
+impl std::fmt::Debug for HardwareRun {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("HardwareRun")
+            .field("now", &self.clock.now())
+            .field("finished", &self.finished)
+            .finish_non_exhaustive()
+    }
+}
+
+impl HardwareRun {
+    /// Connects to `target` and sets the firmware of `spec` up on it.
+    pub fn connect(spec: &CampaignSpec, target: &Target) -> Result<HardwareRun, HardwareError> {
+        let link = target.open().map_err(HardwareError::Connect)?;
+        let clock = WallClock::start();
+        let adapter = SharedAdapter::new(link, target.config);
+        let rig_io = Address::new(target.rig_io).ok_or(HardwareError::Address)?;
+        let port = RigPort::new(adapter.clone(), clock, rig_io)
+            .map_err(|e| HardwareError::Bus(e.to_string()))?;
+        let recorder = Address::new(RECORDER_ADDRESS).ok_or(HardwareError::Address)?;
+        let outputs = Outputs::new(
+            port.pin(OUT_SOLENOID),
+            port.pin(OUT_LOAD),
+            port.pin(OUT_CHANGEOVER),
+            port.pin(OUT_PROBE),
+        )
+        .map_err(|_| HardwareError::Bus("cannot drive the outputs safe".into()))?;
+        let sink = SimSink::new();
+        let io = Io {
+            outputs,
+            contact: port.contact(),
+            recorder: Dl1080::new(adapter, recorder),
+            force: FixedForce(spec.rig.force_n as f32),
+            sink: sink.clone(),
+        };
+        let (fw, _) = Firmware::build(spec).map_err(|e| HardwareError::Setup(e.to_string()))?;
+        Ok(HardwareRun {
+            clock,
+            port,
+            io,
+            fw,
+            sink,
+            decoder: FrameDecoder::new(),
+            staged: VecDeque::new(),
+            finished: None,
+            done: false,
+            stop_mm: spec.rig.stop_mm,
+        })
+    }
+
+    /// Wall time since the start.
+    pub fn now(&self) -> Instant {
+        self.clock.now()
+    }
+
+    /// Operations done and planned.
+    pub fn progress(&self) -> Progress {
+        let (ops_done, ops_total) = self.fw.progress();
+        Progress {
+            ops_done,
+            ops_total,
+        }
+    }
+
+    /// Runs until there is an event to report.
+    pub fn next_event(&mut self) -> Option<SimEvent> {
+        loop {
+            if let Some(ev) = self.staged.pop_front() {
+                return Some(ev);
+            }
+            if self.done {
+                return None;
+            }
+            if let Some(status) = self.finished {
+                self.port.safe();
+                self.done = true;
+                return Some(SimEvent::Finished(status));
+            }
+            self.step();
+        }
+    }
+
+    fn step(&mut self) {
+        let Some(at) = self.fw.poll_at() else {
+            self.finished.get_or_insert(FinishStatus::Completed);
+            return;
+        };
+        self.clock
+            .sleep_until(at, std::time::Duration::from_millis(20));
+        let now = self.clock.now();
+        if now < at {
+            return;
+        }
+        let r = self.fw.poll(now, &mut self.io);
+        self.collect();
+        match r {
+            Ok(Wake::Finished) => self.finished = Some(FinishStatus::Completed),
+            Err(f) => self.finished = Some(FinishStatus::Stopped(f)),
+            Ok(Wake::At(_)) => {}
+        }
+    }
+
+    fn collect(&mut self) {
+        let bytes = self.sink.take_bytes();
+        if bytes.is_empty() {
+            return;
+        }
+        self.decoder.feed(&bytes);
+        while let Some(r) = self.decoder.next_record() {
+            let ev = match r {
+                Ok(Record::Operation(record)) => SimEvent::Operation {
+                    record,
+                    truth: None,
+                    stop_mm: self.stop_mm,
+                    trace: None,
+                },
+                Ok(Record::Cycle(c)) => SimEvent::Cycle(c),
+                Ok(Record::Resistance(r)) => SimEvent::Resistance(r),
+                Ok(Record::Fault(f)) => SimEvent::Fault(f),
+                Ok(Record::Timebase(t)) => SimEvent::Timebase(t),
+                Ok(Record::CampaignEnd(_)) | Err(_) => continue,
+            };
+            self.staged.push_back(ev);
+        }
+    }
+}
+
+impl Drop for HardwareRun {
+    fn drop(&mut self) {
+        self.port.safe();
+    }
+}
