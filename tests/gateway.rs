@@ -203,3 +203,63 @@ fn abuse_leaves_the_server_answering() {
     assert!(t0.elapsed() < Duration::from_secs(30));
     gw.stop();
 }
+
+#[test]
+fn the_firmware_prologix_controller_talks_to_the_gateway() {
+    use gpib::prologix::controller::{Config, Prologix};
+    use gpib::prologix::link::ThreadLink;
+    use gpib::{Address, Controller, Terminator};
+    let gw = start(Limits::default());
+    let mut p = Prologix::new(ThreadLink::tcp(gw.local_addr()).unwrap(), Config::default());
+    let clock = std::time::Instant::now();
+    let now = || gpib::Instant::from_nanos(clock.elapsed().as_nanos() as u64);
+    fn block<T, C: Controller>(
+        c: &mut C,
+        now: &dyn Fn() -> gpib::Instant,
+        mut op: impl FnMut(&mut C, gpib::Instant) -> nb::Result<T, C::Error>,
+    ) -> Result<T, C::Error> {
+        loop {
+            match op(c, now()) {
+                Ok(v) => return Ok(v),
+                Err(nb::Error::Other(e)) => return Err(e),
+                Err(nb::Error::WouldBlock) => std::thread::sleep(Duration::from_micros(200)),
+            }
+        }
+    }
+    let (rec, io) = (Address::new(5).unwrap(), Address::new(9).unwrap());
+    let mut buf = [0u8; 64];
+    for (a, want) in [
+        (rec, &b"DATA LABORATORIES,DL1080,SIM05,1.0\n"[..]),
+        (io, &b"CONTACT-STATION,RIGIO-8,SIM09,1.0\n"[..]),
+    ] {
+        block(&mut p, &now, |c, t| c.write(t, a, b"*IDN?\n", true)).unwrap();
+        let d = block(&mut p, &now, |c, t| c.read(t, a, &mut buf, Terminator::Eoi)).unwrap();
+        assert_eq!(&buf[..d.len], want);
+    }
+    block(&mut p, &now, |c, t| c.write(t, rec, b"BOGUS\n", true)).unwrap();
+    let s = block(&mut p, &now, |c, t| c.serial_poll(t, rec)).unwrap();
+    assert_eq!(s & 0x48, 0x48, "error bit and RQS: {s}");
+    let s = block(&mut p, &now, |c, t| c.serial_poll(t, io)).unwrap();
+    assert_eq!(s & 0x80, 0x80, "contact closed: {s}");
+    // a 4096-byte block by count, with LF bytes inside (the store is 128 everywhere: none here)
+    block(&mut p, &now, |c, t| c.write(t, rec, b"IS0 F30\n", true)).unwrap();
+    let mut head = [0u8; 6];
+    block(&mut p, &now, |c, t| {
+        c.read(t, rec, &mut head, Terminator::Count)
+    })
+    .unwrap();
+    assert_eq!(&head, b"#44096");
+    let mut data = vec![0u8; 4096];
+    let d = block(&mut p, &now, |c, t| {
+        c.read(t, rec, &mut data, Terminator::Count)
+    })
+    .unwrap();
+    assert_eq!(d.len, 4096);
+    assert!(data.iter().all(|b| *b == 128));
+    let d = block(&mut p, &now, |c, t| {
+        c.read(t, rec, &mut buf[..1], Terminator::Eoi)
+    })
+    .unwrap();
+    assert_eq!((d.len, buf[0]), (1, b'\n'));
+    gw.stop();
+}
