@@ -6,7 +6,7 @@
 //! prologix://127.0.0.1:1234`) talk to it as to a real adapter. Commands, the rig I/O unit, limits:
 //! `docs/gateway.md`.
 //!
-//! - [`bench`]: the simulation thread ([`bench::BenchHandle`]).
+//! - [`mod@bench`]: the simulation thread ([`bench::BenchHandle`]).
 //! - [`session`]: one client's adapter state and what each line does.
 //! - [`owner`]: one client owns the bus at a time.
 //! - [`server`]: sockets, threads, limits and timeouts.

@@ -2,7 +2,7 @@
 //! stream (a `TcpStream` to a GPIB-ETHERNET adapter or gateway, the device file of a serial
 //! adapter) as embedded-io `Read + Write + ReadReady`.
 //!
-//! A reader thread moves incoming bytes into a bounded channel, so [`ThreadLink::read_ready`] never
+//! A reader thread moves incoming bytes into a bounded channel, so its `ReadReady::read_ready` never
 //! blocks on any kind of stream.
 //!
 //! ```no_run

@@ -1,7 +1,7 @@
 //! Prologix-compatible GP-IB adapters: the host-link protocol of the Prologix GPIB-ETHERNET and
 //! GPIB-USB controllers and of the open AR488 adapter.
 //!
-//! - [`line`]: the byte stream as lines (unescaped CR/LF end a line, ESC quotes the next byte, a line
+//! - [`mod@line`]: the byte stream as lines (unescaped CR/LF end a line, ESC quotes the next byte, a line
 //!   starting with `++` is an adapter command) and the escaping of data.
 //! - [`command`]: the `++` commands, parsed and formatted.
 //! - [`controller`]: a [`crate::Controller`] over such an adapter, on an embedded-io link.
