@@ -7,7 +7,7 @@
 //!
 //! ```
 //! use gpib::prologix::controller::{Config, Prologix};
-//! use gpib::{Address, Controller, Instant};
+//! use gpib::{Address, Controller, Error as _, Instant};
 //! // A link that answers nothing: a serial poll times out after the configured timeout.
 //! let mut p = Prologix::new(gpib::prologix::controller::tests_support::Silent::default(), Config::default());
 //! let a = Address::new(5).unwrap();
