@@ -118,6 +118,25 @@ fn synth(
     (ch1, edges)
 }
 
+/// A make whose last closure falls after the record's last sample (less than a period before the
+/// record's end) is still bouncing in the record: the case that made `edges_within_one_sample`
+/// count an edge the record cannot hold.
+#[test]
+fn an_edge_after_the_last_sample_is_not_in_the_record() {
+    let (first, lens, period_ns) = (901_124, [288_974, 579_257, 91_797, 546_709], 588);
+    let (ch1, edges) = synth(first, &lens, period_ns, 0);
+    let s = settings(0.5, 0.5, Duration::from_nanos(period_ns));
+    let cfg = AnalysisConfig {
+        settle: Duration::from_secs(1),
+        ..AnalysisConfig::signal()
+    };
+    let a = analyse_make(&s, &ch1, &[128u8; SAMPLES], &cfg).unwrap();
+    let last_sample = (SAMPLES as u64 - 1) * period_ns;
+    assert!(edges[4] > last_sample && edges[4] < SAMPLES as u64 * period_ns);
+    assert_eq!(a.status, OpStatus::StillBouncing);
+    assert_eq!(a.bounces, 2);
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
@@ -155,8 +174,10 @@ proptest! {
         let cfg = AnalysisConfig { settle: Duration::from_secs(1), ..AnalysisConfig::signal() };
         let a = analyse_make(&s, &ch1, &ch2, &cfg).unwrap();
         prop_assume!(ch1.contains(&128) && ch1.iter().any(|&c| c != 128));
-        let end = SAMPLES as u64 * period_ns;
-        let inside: std::vec::Vec<u64> = edges.iter().copied().filter(|&e| e < end).collect();
+        // An edge is seen by the first sample at or after it: only edges up to the last sample's
+        // time are in the record (an edge in the last period after it is not).
+        let last_sample = (SAMPLES as u64 - 1) * period_ns;
+        let inside: std::vec::Vec<u64> = edges.iter().copied().filter(|&e| e <= last_sample).collect();
         // the last sample must see the state of the last edge for the count to be comparable
         prop_assume!(!inside.is_empty() && inside.windows(2).all(|w| w[1] - w[0] > period_ns));
         prop_assert_eq!(a.first_impact_index.is_some(), true);
