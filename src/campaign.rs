@@ -34,7 +34,7 @@ use std::fmt;
 use toml::Spanned;
 use value::{Ctx, FaultList, Section, Tab, Val};
 
-mod value;
+pub(crate) mod value;
 
 /// Which experiment a campaign runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -219,6 +219,8 @@ struct RawCampaign {
     output: Option<Spanned<Tab<RawOutput>>>,
     #[serde(default)]
     fault: FaultList<RawFault>,
+    /// A sweep file's grid (`station sweep`); refused in a campaign file.
+    sweep: Option<Spanned<Val>>,
 }
 
 #[derive(Deserialize)]
@@ -335,8 +337,35 @@ impl Campaign {
 
     /// Parses and validates campaign text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Campaign, CampaignError> {
+        Campaign::parse_inner(text, file, false)
+    }
+
+    /// Parses and validates the campaign part of a sweep file (its `[sweep]` table is read by
+    /// [`crate::sweep`]).
+    pub(crate) fn parse_sweep_base(text: &str, file: &str) -> Result<Campaign, CampaignError> {
+        Campaign::parse_inner(text, file, true)
+    }
+
+    /// Re-checks the plan of a campaign changed from a validated one (a sweep's grid point):
+    /// errors name `file` and `key` (the sweep key whose values made the point).
+    pub(crate) fn check_point(&self, file: &str, key: &str) -> Result<(), CampaignError> {
+        let ctx = Ctx { file, text: "" };
+        self.check_plan(&ctx, None).map_err(|mut e| {
+            e.key = Some(e.key.map_or(key.to_string(), |k| format!("{key} -> {k}")));
+            e
+        })
+    }
+
+    fn parse_inner(text: &str, file: &str, sweep_allowed: bool) -> Result<Campaign, CampaignError> {
         let ctx = Ctx { file, text };
         let raw: RawCampaign = toml::from_str(text).map_err(|e| ctx.toml_error(&e))?;
+        if let (Some(s), false) = (&raw.sweep, sweep_allowed) {
+            return Err(ctx.err(
+                Some(s.span()),
+                "sweep",
+                "a [sweep] table makes a sweep file: run it with `station sweep FILE`".into(),
+            ));
+        }
 
         let experiment = ctx.choice(
             &raw.experiment,

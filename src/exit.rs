@@ -36,6 +36,7 @@ Exit codes:
   1  I/O or internal error: a file could not be read or written (the message names it)
   2  bad command line or campaign file, or --out holds another campaign's results (use --replace)
   3  the campaign was stopped by a fault: results up to the fault are written, summary.json names it
+     (sweep: a fault stopped one of its campaigns; the others ran, sweep.csv names it)
   4  the output directory is in use by another run";
 
 impl Exit {
@@ -82,6 +83,37 @@ impl From<&crate::run::RunError> for Exit {
             | RunError::Io(_)
             | RunError::Plot { .. }
             | RunError::Setup(_) => Exit::Io,
+        }
+    }
+}
+
+impl From<&crate::sweep::SweepError> for Exit {
+    fn from(e: &crate::sweep::SweepError) -> Self {
+        use crate::outdir::OutDirError;
+        use crate::sweep::SweepError;
+        match e {
+            SweepError::Campaign(_) => Exit::BadInput,
+            SweepError::OutDir(OutDirError::Busy { .. }) => Exit::Busy,
+            SweepError::OutDir(OutDirError::Used { .. }) => Exit::BadInput,
+            SweepError::OutDir(OutDirError::Io(_))
+            | SweepError::Run { .. }
+            | SweepError::Write(_)
+            | SweepError::Threads(_) => Exit::Io,
+        }
+    }
+}
+
+impl From<&crate::sweep::report::SweepSummary> for Exit {
+    /// [`Exit::Completed`] when every campaign of the sweep ran to its end, [`Exit::Stopped`] when
+    /// a fault stopped one (the sweep went on; the table names it).
+    fn from(s: &crate::sweep::report::SweepSummary) -> Self {
+        if s.by_status
+            .keys()
+            .all(|k| k == crate::run::STATUS_COMPLETED)
+        {
+            Exit::Completed
+        } else {
+            Exit::Stopped
         }
     }
 }

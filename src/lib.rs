@@ -30,3 +30,4 @@ pub mod plots;
 pub mod rocker;
 pub mod rows;
 pub mod run;
+pub mod sweep;

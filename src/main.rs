@@ -61,6 +61,30 @@ enum Command {
         #[arg(long, value_name = "URL")]
         hardware: Option<contact_station::hardware::Target>,
     },
+    /// Run a sweep: a grid of campaigns from one file, in parallel, with the thesis' analysis.
+    ///
+    /// A sweep file is a campaign file with a [sweep] table of lists (contacts, stop_mm, force_n,
+    /// current_a, mode); each combination is a campaign of its own, seeded from the base seed and
+    /// its grid position, so the results are the same for any number of threads. Writes each
+    /// campaign into OUT/<index>-<settings>/ and, for the sweep, sweep.csv, sweep-summary.json
+    /// (per current the fitted T'e = max(0, T'm - c) with its bootstrap error, the eq. 2.26
+    /// energy check), subsequent_bounce.svg and bounce_vs_stop.svg (docs/campaigns.md, "Sweeps").
+    Sweep {
+        /// The sweep file (TOML).
+        file: PathBuf,
+        /// Output directory [default: out/NAME, where NAME is the base campaign's name].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Worker threads [default: one per core].
+        #[arg(long, short, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=256))]
+        jobs: Option<u16>,
+        /// No progress bar and no summary on the terminal.
+        #[arg(long, short)]
+        quiet: bool,
+        /// Remove an earlier sweep's results from the output directory first.
+        #[arg(long)]
+        replace: bool,
+    },
     /// Validate a campaign file and say exactly what is wrong (exit code 2 when it is).
     Check {
         /// The campaign file.
@@ -119,6 +143,7 @@ fn main() -> ExitCode {
         .after_help(help)
         .mut_subcommand("run", |c| c.after_help(exit::HELP))
         .mut_subcommand("check", |c| c.after_help(exit::HELP))
+        .mut_subcommand("sweep", |c| c.after_help(exit::HELP))
         .get_matches();
     let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     let command = cli.command.unwrap_or(Command::Run {
@@ -155,6 +180,13 @@ fn dispatch(command: Command) -> Exit {
             _ => Exit::Io,
         },
         Command::Check { campaign } => check(campaign),
+        Command::Sweep {
+            file,
+            out,
+            jobs,
+            quiet,
+            replace,
+        } => sweep_command(file, out, jobs, quiet, replace),
         Command::Gateway(args) => gateway(args),
         Command::Run {
             campaign,
@@ -165,6 +197,85 @@ fn dispatch(command: Command) -> Exit {
             replace,
             hardware,
         } => run_command(campaign, out, seed, table, quiet, replace, hardware),
+    }
+}
+
+fn sweep_command(
+    file: PathBuf,
+    out: Option<PathBuf>,
+    jobs: Option<u16>,
+    quiet: bool,
+    replace: bool,
+) -> Exit {
+    use contact_station::sweep::{Sweep, SweepOptions};
+    let sweep = match Sweep::load(&file) {
+        Ok(s) => s,
+        Err(e) => {
+            errln!("error: {e}");
+            return Exit::from(&e);
+        }
+    };
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join(&sweep.base.name));
+    if !quiet {
+        errln!(
+            "sweeping {} ({} campaigns, {} operations) into {}",
+            sweep.base.name,
+            sweep.points.len(),
+            sweep
+                .points
+                .iter()
+                .map(|p| p.campaign.total_operations())
+                .sum::<u64>(),
+            out.display()
+        );
+    }
+    let opts = SweepOptions {
+        out: out.clone(),
+        jobs: jobs.map(usize::from),
+        progress: !quiet,
+        replace,
+    };
+    match sweep.run(&opts) {
+        Ok(summary) => {
+            if !quiet {
+                outln!(
+                    "{} campaigns in {:.1} s: {}",
+                    summary.campaigns,
+                    summary.wall_time_s,
+                    summary
+                        .by_status
+                        .iter()
+                        .map(|(k, n)| format!("{n} {k}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+                for f in &summary.reduction {
+                    let sd = f.c_sd_ms.map_or(String::new(), |s| format!(" +- {s:.3}"));
+                    outln!(
+                        "  {} A: T'e = max(0, T'm - c), c = {:.3}{sd} ms ({} cycle means, rms {:.3} ms)",
+                        f.current_a,
+                        f.fit.c_ms,
+                        f.fit.cycles,
+                        f.fit.rms_ms
+                    );
+                }
+                if let Some(e) = &summary.energy {
+                    if let Some(r) = e.ratio {
+                        outln!(
+                            "  arc energy: measured {:.2} J, eq. 2.26 {:.2} J (ratio {r:.3})",
+                            e.measured_j,
+                            e.eq_2_26_j
+                        );
+                    }
+                }
+                outln!("results in {}", out.display());
+            }
+            Exit::from(&summary)
+        }
+        Err(e) => {
+            errln!("error: {e}");
+            Exit::from(&e)
+        }
     }
 }
 
