@@ -183,11 +183,7 @@ impl Sweep {
 }
 
 /// Runs one grid point into its directory; its summary and its cycles' (T'_m, T'_e) means.
-fn run_point(
-    out: &Path,
-    p: &Point,
-    replace: bool,
-) -> Result<Outcome, SweepError> {
+fn run_point(out: &Path, p: &Point, replace: bool) -> Result<Outcome, SweepError> {
     let dir = Sweep::point_dir(out, p);
     let opts = RunOptions {
         out: dir.clone(),

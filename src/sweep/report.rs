@@ -240,7 +240,10 @@ fn fits(sweep: &Sweep, done: &[Outcome]) -> Vec<CurrentFit> {
             let at: Vec<usize> = (0..sweep.points.len())
                 .filter(|&i| sweep.points[i].campaign.supply.current_a == current)
                 .collect();
-            let pts: Vec<(f64, f64)> = at.iter().flat_map(|&i| done[i].cycles.iter().copied()).collect();
+            let pts: Vec<(f64, f64)> = at
+                .iter()
+                .flat_map(|&i| done[i].cycles.iter().copied())
+                .collect();
             let fit = fit_reduction(&pts)?;
             Some(CurrentFit {
                 current_a: current,

@@ -589,7 +589,9 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
     // currents of 0.4-0.43 A nothing burns), a quarter of a small load's peak, and at least four
     // recorder steps and five times the noise above zero.
     let lsb_a = i_range / 128.0 / chain.shunt_ohm;
-    let floor_a = (4.0 * lsb_a).max(5.0 * rig.noise_v[1] / chain.shunt_ohm);
+    // Five times the current channel's noise: below it a sample adds no arc energy.
+    let noise_a = 5.0 * rig.noise_v[1] / chain.shunt_ohm;
+    let floor_a = (4.0 * lsb_a).max(noise_a);
     let min_arc_a = (0.25 * i_pk).min(0.5).max(floor_a);
     let open_v = supply.peak_voltage_v();
     let (slice, hyst) = slice_for(open_v);
@@ -613,17 +615,24 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
                     slice_v: slice,
                     hysteresis_v: hyst,
                     min_arc_current_a: min_arc_a,
+                    energy_current_a: noise_a,
                     ..AnalysisConfig::dc()
                 },
                 supply_check: None,
             }
         }
         SupplyType::Ac => {
-            // Trigger on the current rising through a fifth of its peak: a make in the negative
-            // half-wave triggers up to half a period (plus the rise to the level) late, so more than
-            // that is kept before the trigger.
+            // Trigger on the current rising through a fifth of its peak. Current flows only while
+            // the contact is closed (or an arc burns) in a positive half-wave: a first touch in the
+            // negative half-wave followed by a bounce that spans the next positive one (no arc at a
+            // low current, or a long bounce) triggers only at a later closure, at worst the final
+            // one, and then up to half a period (plus the rise to the level) late. So the whole
+            // make bound and more than half a period are kept before the trigger.
             let half = secs(0.5 / supply.frequency_hz.max(1.0));
-            let pre_t = half + Duration::from_nanos(half.as_nanos() / 5) + Duration::from_millis(1);
+            let pre_t = half
+                + Duration::from_nanos(half.as_nanos() / 5)
+                + Duration::from_millis(1)
+                + elec_make.duration_bound;
             let (period, pre) = timebase(pre_t, elec_post, rig).ok_or(too_long(&elec_make))?;
             OpSetup {
                 settings: Settings {
@@ -642,6 +651,7 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
                     slice_v: slice,
                     hysteresis_v: hyst,
                     min_arc_current_a: (0.1 * i_pk).min(0.5).max(floor_a),
+                    energy_current_a: noise_a,
                     ac_zero_window: zero_window(&supply, slice, period),
                     ..AnalysisConfig::ac()
                 },
@@ -671,7 +681,16 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
         supply_check: None,
     };
 
-    let min_load_on = mech_post.max(elec_post);
+    // The load must stay on until the recorder has triggered: an a.c. make may trigger up to the
+    // make bound plus half a period (and the rise to the level) after its first touch.
+    let trigger_latency = match supply.kind {
+        SupplyType::Dc => Duration::ZERO,
+        SupplyType::Ac => {
+            let half = secs(0.5 / supply.frequency_hz.max(1.0));
+            half + Duration::from_nanos(half.as_nanos() / 5) + Duration::from_millis(1)
+        }
+    };
+    let min_load_on = mech_post.max(elec_post.saturating_add(trigger_latency));
     if s.load_on < min_load_on {
         return Err(PlanError::LoadOnTooShort {
             load_on: s.load_on,

@@ -233,6 +233,15 @@ impl ArcSums {
     }
 }
 
+/// How many of the `codes` lie outside `range` (an empty range: all of them).
+pub(crate) fn count_outside(range: CodeRange, codes: &[u8]) -> u32 {
+    let (lo, span, empty) = (range.lo, range.span, range.empty);
+    codes
+        .iter()
+        .map(|&c| (empty || c.wrapping_sub(lo) > span) as u32)
+        .sum()
+}
+
 /// The arc codes nearest to the closed range from either side: the highest code below
 /// `closed.lo` and the lowest above `closed.hi()` among samples where current flows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -1,10 +1,12 @@
 //! The make-transient analysis: slice-level edge detection with hysteresis, the a.c. current
 //! cross-reference, arc energy, minimum arc voltage, settled current.
 
-use super::levels::{centred, find_in, find_not_in, ArcExtremes, ArcSums, CodeRange, Linear};
+use super::levels::{
+    centred, count_outside, find_in, find_not_in, ArcExtremes, ArcSums, CodeRange, Linear,
+};
 use super::{
-    validate_settings, AnalysisConfig, InvalidConfig, MakeAnalysis, OpStatus, SupplyKind,
-    DEFAULT_INTERVALS,
+    touch_in_dip, validate_settings, AnalysisConfig, InvalidConfig, MakeAnalysis, OpStatus,
+    SupplyKind, DEFAULT_INTERVALS,
 };
 use crate::recorder::{Channel, Settings, SAMPLES};
 use crate::time::Duration;
@@ -39,6 +41,8 @@ struct Levels {
     not_open: CodeRange,
     /// ch2 codes without arc current: `|i| <= min_arc_current`.
     no_flow: CodeRange,
+    /// ch2 codes that add no arc energy: `|i| <= energy_current`.
+    no_energy: CodeRange,
     /// a.c.: ch1 codes with no gap voltage at all, a quarter of the closed threshold.
     no_voltage: CodeRange,
 }
@@ -68,6 +72,7 @@ pub fn analyse_make_n<const N: usize>(
         closed: vlin.range_within(closed_below, true),
         not_open: vlin.range_within(cfg.slice_v, false),
         no_flow: ilin.range_within(cfg.min_arc_current_a, false),
+        no_energy: ilin.range_within(cfg.energy_current_a, false),
         no_voltage: match cfg.supply {
             SupplyKind::Ac => vlin.range_within(closed_below / 4.0, true),
             SupplyKind::Signal | SupplyKind::Dc => CodeRange::EMPTY,
@@ -89,6 +94,7 @@ pub fn analyse_make_n<const N: usize>(
 
     let mut out = MakeAnalysis::<N>::empty(OpStatus::Ok);
     let mut arc = ArcSums::default();
+    let mut arc_samples = 0u32;
     let mut vmin = ArcExtremes::NONE;
     let mut open = true;
     let mut open_start = 0usize;
@@ -102,14 +108,19 @@ pub fn analyse_make_n<const N: usize>(
     };
     // the arc of an open interval [a, b): energy over all of it, V_min `skip` samples in from both
     // ends, after the first impact only (not the pre-strike)
-    let close_open_interval =
-        |arc: &mut ArcSums, vmin: &mut ArcExtremes, a: usize, b: usize, bounce: bool| {
-            arc.add_span(lv.no_flow, &ch1[a..b], &ch2[a..b]);
-            let (ia, ib) = (a + skip, b.saturating_sub(skip));
-            if bounce && ia < ib {
-                vmin.add_span(lv.closed, lv.no_flow, &ch1[ia..ib], &ch2[ia..ib]);
-            }
-        };
+    let close_open_interval = |arc: &mut ArcSums,
+                               n: &mut u32,
+                               vmin: &mut ArcExtremes,
+                               a: usize,
+                               b: usize,
+                               bounce: bool| {
+        arc.add_span(lv.no_energy, &ch1[a..b], &ch2[a..b]);
+        *n += count_outside(lv.no_flow, &ch2[a..b]);
+        let (ia, ib) = (a + skip, b.saturating_sub(skip));
+        if bounce && ia < ib {
+            vmin.add_span(lv.closed, lv.no_flow, &ch1[ia..ib], &ch2[ia..ib]);
+        }
+    };
 
     // Two vectorised scans alternate: while open, look for the next closed sample; while closed,
     // for the next open sample or the settle time.
@@ -127,6 +138,7 @@ pub fn analyse_make_n<const N: usize>(
                 let mut j = k;
                 let mut current = false;
                 let mut last_gap_v = None;
+                let (mut no_v, mut first_no_v) = (0usize, None);
                 while j < SAMPLES && j - k < zero_window && lv.not_open.contains(ch1[j]) {
                     if flows(ch2[j]) {
                         current = true;
@@ -134,19 +146,37 @@ pub fn analyse_make_n<const N: usize>(
                     }
                     if !lv.no_voltage.contains(ch1[j]) {
                         last_gap_v = Some(j);
+                    } else {
+                        no_v += 1;
+                        first_no_v = first_no_v.or(Some(j));
                     }
                     j += 1;
                 }
                 if !current && j < SAMPLES && !lv.not_open.contains(ch1[j]) {
-                    k = j;
-                    continue;
+                    // Reopened within the window: a zero crossing of the open gap, unless the dip
+                    // showed no voltage at all on most samples (a touch on a current zero).
+                    match first_no_v.filter(|_| touch_in_dip(no_v, j - k, zero_window)) {
+                        Some(t) => k = t,
+                        None => {
+                            k = j;
+                            continue;
+                        }
+                    }
+                    last_gap_v = None;
                 }
                 if let Some(z) = last_gap_v.filter(|&z| z + 1 < SAMPLES) {
                     k = z + 1;
                 }
             }
             open = false;
-            close_open_interval(&mut arc, &mut vmin, open_start, k, first_impact.is_some());
+            close_open_interval(
+                &mut arc,
+                &mut arc_samples,
+                &mut vmin,
+                open_start,
+                k,
+                first_impact.is_some(),
+            );
             match first_impact {
                 None => first_impact = Some(k),
                 Some(_) => {
@@ -158,7 +188,18 @@ pub fn analyse_make_n<const N: usize>(
             last_edge = k;
         } else {
             let limit = last_edge.saturating_add(settle).min(SAMPLES);
+            let from = k;
             k += find_not_in(lv.not_open, &ch1[k..limit]);
+            if zero_window > 0 {
+                // a.c.: a contact that parts near a current zero without an arc shows gap voltage
+                // below the slice first (the supply ramping up from zero); a closed one shows none,
+                // or carries current.
+                if let Some(j) =
+                    (from..k).find(|&j| !lv.no_voltage.contains(ch1[j]) && !flows(ch2[j]))
+                {
+                    k = j;
+                }
+            }
             if k == SAMPLES {
                 break;
             }
@@ -190,6 +231,7 @@ pub fn analyse_make_n<const N: usize>(
     if open {
         close_open_interval(
             &mut arc,
+            &mut arc_samples,
             &mut vmin,
             open_start,
             SAMPLES,
@@ -200,7 +242,7 @@ pub fn analyse_make_n<const N: usize>(
     let Some(t1) = first_impact else {
         return Ok(MakeAnalysis {
             status: OpStatus::NoImpact,
-            ..finish_arc(out, &arc, &vlin, &ilin, period)
+            ..finish_arc(out, &arc, arc_samples, &vlin, &ilin, period)
         });
     };
     out.first_impact_index = Some(t1 as u16);
@@ -230,17 +272,18 @@ pub fn analyse_make_n<const N: usize>(
     }
     out.subsequent_bounce = out.total_bounce - out.first_bounce();
     out.vmin_v = vmin.min_abs(&vlin);
-    Ok(finish_arc(out, &arc, &vlin, &ilin, period))
+    Ok(finish_arc(out, &arc, arc_samples, &vlin, &ilin, period))
 }
 
 fn finish_arc<const N: usize>(
     mut out: MakeAnalysis<N>,
     arc: &ArcSums,
+    arc_samples: u32,
     vlin: &Linear,
     ilin: &Linear,
     period: Duration,
 ) -> MakeAnalysis<N> {
-    out.arc_duration = period.saturating_mul(arc.n as u64);
+    out.arc_duration = period.saturating_mul(arc_samples as u64);
     out.arc_energy_j = (arc.power_sum(vlin, ilin) * period.as_secs_f64()) as f32;
     out
 }

@@ -58,22 +58,29 @@
 //!   flows there. For those the fields hold what was measured up to the end of the record.
 //! - The arc is every sample where the contact is open and `|i| > min_arc_current_a`, a pre-strike
 //!   arc before the first impact included; `vmin_v` only looks at bounces after the first impact.
+//!   The arc energy sums `v i` over the open samples with `|i| > energy_current_a` (the noise
+//!   floor): an arc from a supply barely above the arc voltage burns at a few amps, below the
+//!   threshold that tells an arc from noise at the load current's range, and its energy still counts.
 //!
 //! # a.c. (the thesis' cross-referenced traces, 3.5.4)
 //! An a.c. arc goes out at a current zero during a bounce; the open gap then holds the supply voltage,
 //! which itself passes through zero. Voltage and current are read together:
 //! - a "closure" on the voltage trace that reopens within `ac_zero_window` while no current flows is
-//!   the supply crossing zero across the open gap, and the contact stays open;
+//!   the supply crossing zero across the open gap, and the contact stays open - unless most of its
+//!   samples show no voltage at all, for longer than a crossing's ramp would: then it was a touch on
+//!   a current zero (a crossing's ramp shows gap voltage on all but its centre);
 //! - a closure that does happen inside such a dip is placed after the last sample that still shows
 //!   gap voltage (at least a quarter of the closed threshold), and a contact that parts near a current
 //!   zero without an arc is placed at the first sample of the currentless stretch that shows gap
 //!   voltage; a closed contact shows none. Both are exact to within the few microseconds in which the
 //!   gap voltage is below one recorder step;
 //! - a contact really closed carries the load current except within some tens of microseconds of a
-//!   current zero, and stays closed because its voltage stays below the slice.
+//!   current zero, and shows no voltage; gap voltage below the slice without current is a contact
+//!   that parted near a current zero without an arc (the supply ramping up from its zero).
 //!
-//! A genuine touch shorter than `ac_zero_window` that carries no current above `min_arc_current_a`
-//! (it falls on a current zero) is read as part of the bounce.
+//! What stays unresolved: an edge that falls where the supply voltage and the current are both
+//! within one recorder step of zero (a low voltage and current at a zero) is placed at the end of
+//! that stretch, up to its length off (tens of microseconds at 50 V, 0.2 A).
 //!
 //! # Cost
 //! The slice, hysteresis, arc-current and zero-voltage levels become code ranges once per call (a
@@ -156,8 +163,12 @@ pub struct AnalysisConfig {
     /// Hysteresis in contact volts: an open contact counts as closed again only below
     /// `slice_v - hysteresis_v`. `0 <= hysteresis_v < slice_v`.
     pub hysteresis_v: f32,
-    /// Current (amps) above which an open contact is taken to carry an arc.
+    /// Current (amps) above which an open contact is taken to carry an arc (the arc duration,
+    /// V_min and the a.c. readings count these samples).
     pub min_arc_current_a: f32,
+    /// Current (amps) above which an open sample adds its `v i` to the arc energy: the noise
+    /// floor, so an arc's weak tails (a supply barely above the arc voltage) are not lost.
+    pub energy_current_a: f32,
     /// A closed interval this long is the final closure (the make is over).
     pub settle: Duration,
     /// a.c. only: a "closure" shorter than this during which no current flows is the supply voltage
@@ -179,6 +190,7 @@ impl AnalysisConfig {
             slice_v: 1.0,
             hysteresis_v: 0.3,
             min_arc_current_a: 0.5,
+            energy_current_a: 0.1,
             settle: Duration::from_millis(5),
             ac_zero_window: Duration::from_micros(100),
             arc_edge_skip: Duration::from_micros(8),
@@ -383,6 +395,11 @@ impl AnalysisConfig {
                 field: "min_arc_current_a",
             });
         }
+        if !(self.energy_current_a.is_finite() && self.energy_current_a >= 0.0) {
+            return Err(InvalidConfig {
+                field: "energy_current_a",
+            });
+        }
         Ok(())
     }
 }
@@ -464,4 +481,13 @@ pub(crate) fn validate_settings(s: &crate::recorder::Settings) -> Result<(), Inv
         }
     }
     Ok(())
+}
+
+/// Whether a currentless dip of `len` samples that reopened within the zero window (`window`
+/// samples), `no_v` of them with no voltage at all, was a touch rather than the supply crossing zero
+/// across the open gap: a crossing shows no voltage only within about a sixth of the window's
+/// below-slice part of its centre (a quarter of the slice on a linear ramp); a touch on most samples.
+pub(crate) fn touch_in_dip(no_v: usize, len: usize, window: usize) -> bool {
+    let crossing = window.saturating_sub(3) / 6 + 2;
+    no_v > crossing && 2 * no_v > len
 }

@@ -3,7 +3,10 @@
 #![allow(clippy::all)]
 
 use super::levels::{abs, centred, Linear};
-use super::{validate_settings, AnalysisConfig, InvalidConfig, MakeAnalysis, OpStatus, SupplyKind};
+use super::{
+    touch_in_dip, validate_settings, AnalysisConfig, InvalidConfig, MakeAnalysis, OpStatus,
+    SupplyKind,
+};
 use crate::recorder::{Channel, Settings, SAMPLES};
 use crate::time::Duration;
 
@@ -72,6 +75,7 @@ pub(crate) fn analyse_make_reference<const N: usize>(
         return Ok(MakeAnalysis::empty(OpStatus::ZeroTrace));
     }
     let flows = above_table(&ilin, cfg.min_arc_current_a);
+    let adds_energy = above_table(&ilin, cfg.energy_current_a);
     // "no voltage at all" (a.c. closure refinement): a quarter of the closed threshold
     let near_zero = if cfg.supply == SupplyKind::Ac {
         below_table(&vlin, (cfg.slice_v - cfg.hysteresis_v) / 4.0)
@@ -89,6 +93,7 @@ pub(crate) fn analyse_make_reference<const N: usize>(
 
     let mut out = MakeAnalysis::<N>::empty(OpStatus::Ok);
     let mut arc = ArcSums::default();
+    let mut arc_samples = 0u32;
     // V_min: how often each ch1 code occurs in the arc, `skip` samples in from both ends of each
     // bounce (counted from `interior_from` on, the last `skip` taken back when the bounce ends)
     let skip = samples_in(cfg.arc_edge_skip, period);
@@ -122,8 +127,11 @@ pub(crate) fn analyse_make_reference<const N: usize>(
                 if class[c1 as usize] == CLOSED {
                     break;
                 }
-                if flows[c2 as usize] {
+                if adds_energy[c2 as usize] {
                     arc.add(c1, c2);
+                }
+                if flows[c2 as usize] {
+                    arc_samples += 1;
                     if k >= interior_from {
                         hist[c1 as usize] += 1;
                     }
@@ -133,6 +141,16 @@ pub(crate) fn analyse_make_reference<const N: usize>(
             if k == SAMPLES {
                 break;
             }
+            let dip_start = k;
+            // the open samples of a dip (a zero crossing, or before a closure inside it) add
+            // their energy like the rest of the open interval
+            let dip_energy = |arc: &mut ArcSums, to: usize| {
+                for j in dip_start..to {
+                    if adds_energy[ch2[j] as usize] {
+                        arc.add(ch1[j], ch2[j]);
+                    }
+                }
+            };
             if zero_window > 0 {
                 // a.c.: a short dip through zero without current is the supply voltage crossing
                 // zero across the open contact, not a closure. If the contact does close in such a
@@ -140,6 +158,7 @@ pub(crate) fn analyse_make_reference<const N: usize>(
                 let mut j = k;
                 let mut current = false;
                 let mut last_gap_v = None;
+                let (mut no_v, mut first_no_v) = (0usize, None);
                 while j < SAMPLES && j - k < zero_window && class[ch1[j] as usize] != OPEN {
                     if flows[ch2[j] as usize] {
                         current = true;
@@ -147,17 +166,31 @@ pub(crate) fn analyse_make_reference<const N: usize>(
                     }
                     if !near_zero[ch1[j] as usize] {
                         last_gap_v = Some(j);
+                    } else {
+                        no_v += 1;
+                        first_no_v = first_no_v.or(Some(j));
                     }
                     j += 1;
                 }
                 if !current && j < SAMPLES && class[ch1[j] as usize] == OPEN {
-                    k = j;
-                    continue;
+                    // Reopened within the window: the supply's ramp through zero shows gap voltage
+                    // on most samples; a dip that shows none on most of them, for longer than a
+                    // crossing's own, was a touch on a current zero.
+                    match first_no_v.filter(|_| touch_in_dip(no_v, j - k, zero_window)) {
+                        Some(t) => k = t,
+                        None => {
+                            dip_energy(&mut arc, j);
+                            k = j;
+                            continue;
+                        }
+                    }
+                    last_gap_v = None;
                 }
                 if let Some(z) = last_gap_v.filter(|&z| z + 1 < SAMPLES) {
                     k = z + 1;
                 }
             }
+            dip_energy(&mut arc, k);
             open = false;
             match first_impact {
                 None => first_impact = Some(k),
@@ -171,7 +204,12 @@ pub(crate) fn analyse_make_reference<const N: usize>(
             last_edge = k;
         } else {
             let limit = last_edge.saturating_add(settle).min(SAMPLES);
-            while k < limit && class[ch1[k] as usize] != OPEN {
+            // a.c.: gap voltage below the slice without current is a contact that parted near a
+            // current zero (no arc); a closed contact shows no voltage or carries current.
+            let parted = |k: usize| {
+                zero_window > 0 && !near_zero[ch1[k] as usize] && !flows[ch2[k] as usize]
+            };
+            while k < limit && class[ch1[k] as usize] != OPEN && !parted(k) {
                 k += 1;
             }
             if k == SAMPLES {
@@ -199,8 +237,15 @@ pub(crate) fn analyse_make_reference<const N: usize>(
             push(&mut out, dur(edge - last_edge));
             last_edge = edge;
             interior_from = edge + skip;
+            // open from `edge` on: its currentless lead-in adds what energy it has (none above
+            // the arc threshold, some above the noise floor)
+            for j in edge..=k {
+                if adds_energy[ch2[j] as usize] {
+                    arc.add(ch1[j], ch2[j]);
+                }
+            }
             if flows[ch2[k] as usize] {
-                arc.add(ch1[k], ch2[k]);
+                arc_samples += 1;
             }
         }
         k += 1;
@@ -209,7 +254,7 @@ pub(crate) fn analyse_make_reference<const N: usize>(
     let Some(t1) = first_impact else {
         return Ok(MakeAnalysis {
             status: OpStatus::NoImpact,
-            ..finish_arc(out, &arc, &vlin, &ilin, period)
+            ..finish_arc(out, &arc, arc_samples, &vlin, &ilin, period)
         });
     };
     out.first_impact_index = Some(t1 as u16);
@@ -240,17 +285,18 @@ pub(crate) fn analyse_make_reference<const N: usize>(
     }
     out.subsequent_bounce = out.total_bounce - out.first_bounce();
     out.vmin_v = min_arc_voltage(&hist, &vlin);
-    Ok(finish_arc(out, &arc, &vlin, &ilin, period))
+    Ok(finish_arc(out, &arc, arc_samples, &vlin, &ilin, period))
 }
 
 fn finish_arc<const N: usize>(
     mut out: MakeAnalysis<N>,
     arc: &ArcSums,
+    arc_samples: u32,
     vlin: &Linear,
     ilin: &Linear,
     period: Duration,
 ) -> MakeAnalysis<N> {
-    out.arc_duration = period.saturating_mul(arc.n as u64);
+    out.arc_duration = period.saturating_mul(arc_samples as u64);
     out.arc_energy_j = (arc.power_sum(vlin, ilin) * period.as_secs_f64()) as f32;
     out
 }

@@ -66,6 +66,8 @@ fn arb_config() -> impl Strategy<Value = AnalysisConfig> {
                 slice_v: slice,
                 hysteresis_v: hyst,
                 min_arc_current_a: imin,
+                // the noise floor: somewhere between nothing and the arc threshold
+                energy_current_a: imin.abs() * (settle % 7) as f32 / 7.0,
                 settle: Duration::from_nanos(settle as u64 * 10),
                 ac_zero_window: Duration::from_nanos(win as u64),
                 arc_edge_skip: Duration::from_nanos(win as u64 / 3),
