@@ -23,7 +23,7 @@ use crate::panel::Format;
 use std::fmt;
 
 /// Device error codes, reported by `ERR?` and flagged by status bit 3.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum ErrorCode {
     /// 1: the command is not known.
     UnknownCommand,

@@ -55,7 +55,7 @@ pub const STB_OVERLOAD: u8 = 0x80;
 pub const INPUT_BUFFER: usize = 256;
 
 /// Counters of a simulated DL1080.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Dl1080Stats {
     /// `AR` commands.
     pub arms: u64,
@@ -65,6 +65,44 @@ pub struct Dl1080Stats {
     pub commands: u64,
     /// Errors raised.
     pub errors: u64,
+}
+
+/// The state of an idle recorder ([`Dl1080::device_state`]): panel settings, stores, status,
+/// buffers and counters; serde, for a checkpoint of the whole simulation.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct DeviceState {
+    /// The front panel (the loaded settings).
+    pub panel: Panel,
+    /// The stores of channels A and B.
+    pub store: [Vec<u8>; 2],
+    /// A capture is complete.
+    pub complete: bool,
+    /// An input overloaded during the last capture.
+    pub overload: bool,
+    /// The last trigger time.
+    pub trigger_time: Option<Instant>,
+    /// The pending error.
+    pub error: Option<ErrorCode>,
+    /// The input buffer.
+    pub input: Vec<u8>,
+    /// The input overflowed.
+    pub overflow: bool,
+    /// The output buffer.
+    pub output: Vec<u8>,
+    /// Read position in the output buffer.
+    pub out_pos: usize,
+    /// Service requested.
+    pub rqs: bool,
+    /// Masked status bits last seen.
+    pub last_masked: u8,
+    /// Silent (fault).
+    pub silent: bool,
+    /// In remote.
+    pub remote: bool,
+    /// The latest time seen.
+    pub now: Instant,
+    /// The counters.
+    pub stats: Dl1080Stats,
 }
 
 /// The acquisition state, as `ST?` names it.
@@ -197,6 +235,63 @@ impl<S: AnalogSource> Dl1080<S> {
     /// The counters.
     pub fn stats(&self) -> Dl1080Stats {
         self.stats
+    }
+    /// Everything but the source and the address, for a checkpoint; `None` while a capture is in
+    /// progress (a checkpoint is taken with the recorder idle).
+    pub fn device_state(&self) -> Option<DeviceState> {
+        if self.acq.is_some() {
+            return None;
+        }
+        Some(DeviceState {
+            panel: self.panel,
+            store: self.store.clone(),
+            complete: self.complete,
+            overload: self.overload,
+            trigger_time: self.trigger_time,
+            error: self.error,
+            input: self.input.clone(),
+            overflow: self.overflow,
+            output: self.output.clone(),
+            out_pos: self.out_pos,
+            rqs: self.rqs,
+            last_masked: self.last_masked,
+            silent: self.silent,
+            remote: self.remote,
+            now: self.now,
+            stats: self.stats,
+        })
+    }
+    /// Puts the recorder into `state` (a [`Dl1080::device_state`]), idle; refuses stores that
+    /// are not [`SAMPLES`] long.
+    pub fn restore_state(&mut self, state: DeviceState) -> Result<(), &'static str> {
+        if state.store.iter().any(|s| s.len() != SAMPLES) {
+            return Err("recorder store length");
+        }
+        let DeviceState {
+            panel,
+            store,
+            complete,
+            overload,
+            trigger_time,
+            error,
+            input,
+            overflow,
+            output,
+            out_pos,
+            rqs,
+            last_masked,
+            silent,
+            remote,
+            now,
+            stats,
+        } = state;
+        self.acq = None;
+        (self.panel, self.store, self.complete, self.overload) = (panel, store, complete, overload);
+        (self.trigger_time, self.error, self.input) = (trigger_time, error, input);
+        (self.overflow, self.output, self.out_pos, self.rqs) = (overflow, output, out_pos, rqs);
+        (self.last_masked, self.silent, self.remote) = (last_masked, silent, remote);
+        (self.now, self.stats) = (now, stats);
+        Ok(())
     }
 
     /// The status byte without RQS.

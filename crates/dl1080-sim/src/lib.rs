@@ -32,8 +32,8 @@ pub mod panel;
 pub mod sources;
 
 pub use device::{
-    AcqState, Dl1080, Dl1080Stats, INPUT_BUFFER, STB_ARMED, STB_COMPLETE, STB_ERROR, STB_MAV,
-    STB_OVERLOAD, STB_RQS, STB_TRIGGERED,
+    AcqState, DeviceState, Dl1080, Dl1080Stats, INPUT_BUFFER, STB_ARMED, STB_COMPLETE, STB_ERROR,
+    STB_MAV, STB_OVERLOAD, STB_RQS, STB_TRIGGERED,
 };
 pub use panel::SAMPLES;
 

@@ -49,7 +49,7 @@ pub const MIN_PERIOD_NS: u64 = 50;
 pub const MAX_PERIOD_NS: u64 = 1_000_000_000;
 
 /// Input coupling.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Coupling {
     /// Direct.
     Dc,
@@ -58,7 +58,7 @@ pub enum Coupling {
 }
 
 /// What starts a capture.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum TriggerSource {
     /// Channel A (1).
     A,
@@ -69,7 +69,7 @@ pub enum TriggerSource {
 }
 
 /// Readout formats of `IS<ch> F<nn>`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Format {
     /// F10: one raw byte per sample, then LF with EOI (the 1986 format).
     Stream,
@@ -100,7 +100,7 @@ impl Format {
 }
 
 /// The sample period as the panel shows it: `value x 10^exp` nanoseconds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Period {
     /// Decimal exponent, 0..=9.
     pub exp: u8,
@@ -142,7 +142,7 @@ impl Period {
 }
 
 /// The complete front-panel state.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Panel {
     /// Coupling of A and B.
     pub coupling: [Coupling; 2],

@@ -199,6 +199,23 @@ impl FaultPlan {
         out
     }
 
+    /// Which faults have struck, in the campaign's order (for a checkpoint).
+    pub fn struck(&self) -> Vec<bool> {
+        self.faults.iter().map(|(_, d)| *d).collect()
+    }
+
+    /// Marks the faults that have struck (a [`FaultPlan::struck`] of the same plan); refuses a
+    /// list of another length.
+    pub fn restore_struck(&mut self, struck: &[bool]) -> Result<(), &'static str> {
+        if struck.len() != self.faults.len() {
+            return Err("fault plan length");
+        }
+        for ((_, d), s) in self.faults.iter_mut().zip(struck) {
+            *d = *s;
+        }
+        Ok(())
+    }
+
     /// True when every fault has struck.
     pub fn all_struck(&self) -> bool {
         self.faults.iter().all(|(_, d)| *d)

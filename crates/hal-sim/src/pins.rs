@@ -89,6 +89,21 @@ impl BusEvent {
     }
 }
 
+/// The port state and counters of a [`Board`] ([`Board::state`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct BoardState {
+    /// The levels at the port.
+    pub out: RigOutputs,
+    /// Lines stuck (solenoid, load, change-over, probe).
+    pub stuck: [bool; 4],
+    /// Pin writes still to fail.
+    pub fail_writes: u32,
+    /// Relay changes under load.
+    pub under_load: u64,
+    /// Pin writes.
+    pub writes: u64,
+}
+
 #[derive(Debug)]
 struct Inner {
     rig: SharedRig,
@@ -138,6 +153,29 @@ impl Board {
             under_load: 0,
             writes: 0,
         })))
+    }
+
+    /// The port state and counters, for a checkpoint (the event log is not kept).
+    pub fn state(&self) -> BoardState {
+        let b = self.0.borrow();
+        BoardState {
+            out: b.out,
+            stuck: b.stuck,
+            fail_writes: b.fail_writes,
+            under_load: b.under_load,
+            writes: b.writes,
+        }
+    }
+
+    /// Puts the port into `state` (a [`Board::state`]) without telling the rig (restore the rig
+    /// with its own state).
+    pub fn restore_state(&self, state: &BoardState) {
+        let mut b = self.0.borrow_mut();
+        b.out = state.out;
+        b.stuck = state.stuck;
+        b.fail_writes = state.fail_writes;
+        b.under_load = state.under_load;
+        b.writes = state.writes;
     }
 
     /// An output line.

@@ -75,6 +75,9 @@ use crate::pins::{Board, BusEvent, Line, SimContact, SimPin};
 use crate::rig::{OperationTruth, Rig, RigConfig, SharedRig};
 use crate::sink::SimSink;
 
+mod snapshot;
+pub use snapshot::{BusSnapshot, FirmwareSnapshot, RestoreError, RunnerSnapshot, SimSnapshot};
+
 /// The GP-IB address of the simulated DL1080.
 pub const RECORDER_ADDRESS: u8 = 5;
 
@@ -160,6 +163,18 @@ pub enum SimEvent {
     Retry(RetryRecord),
     /// The end (always the last event).
     Finished(FinishStatus),
+}
+
+/// What [`Simulation::poll_event`] returns.
+// As `SimEvent`: handed out one at a time.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug, PartialEq)]
+pub enum Polled {
+    /// The next event.
+    Event(SimEvent),
+    /// An operation boundary: the firmware is between operations and every event so far has been
+    /// handed out; [`Simulation::snapshot`] is `Some` now. Reported once per operation.
+    Boundary,
 }
 
 /// Operations done and planned.
@@ -325,6 +340,7 @@ pub struct Simulation {
     same_instant: u32,
     decode_errors: u64,
     unsafe_after_fault: u64,
+    boundary_ops: Option<u64>,
 }
 
 impl fmt::Debug for Simulation {
@@ -410,6 +426,7 @@ impl Simulation {
             same_instant: 0,
             decode_errors: 0,
             unsafe_after_fault: 0,
+            boundary_ops: None,
         })
     }
 
@@ -486,13 +503,27 @@ impl Simulation {
     /// every event has been handed out.
     pub fn next_event(&mut self) -> Option<SimEvent> {
         loop {
+            match self.poll_event()? {
+                Polled::Event(ev) => return Some(ev),
+                Polled::Boundary => {}
+            }
+        }
+    }
+
+    /// As [`Simulation::next_event`], and also stops at each operation boundary
+    /// ([`Polled::Boundary`]), where a checkpoint ([`Simulation::snapshot`]) can be taken.
+    pub fn poll_event(&mut self) -> Option<Polled> {
+        loop {
             if let Some(front) = self.staged.front() {
                 if front.wait.is_none() {
-                    return self.staged.pop_front().map(|s| s.ev);
+                    return self.staged.pop_front().map(|s| Polled::Event(s.ev));
                 }
             }
             if self.done {
                 return None;
+            }
+            if self.at_new_boundary() {
+                return Some(Polled::Boundary);
             }
             if let Some(status) = self.finished {
                 // Release whatever still waits for a truth that will not come, then the end.
@@ -508,6 +539,27 @@ impl Simulation {
             }
             self.step();
         }
+    }
+
+    /// True once per operation count when the simulation can be snapshotted.
+    fn at_new_boundary(&mut self) -> bool {
+        let ops = self.fw.progress().0;
+        if self.boundary_ops == Some(ops) || !self.staged.is_empty() || self.finished.is_some() {
+            return false;
+        }
+        if self.snapshot_ready() {
+            self.boundary_ops = Some(ops);
+            return true;
+        }
+        false
+    }
+
+    fn snapshot_ready(&self) -> bool {
+        let idle = match &self.fw {
+            Firmware::Exp1(e) => e.session().is_some(),
+            Firmware::Exp2(e) => e.session().is_some(),
+        };
+        idle && self.io.recorder.idle_state().is_some() && self.bus.borrow().idle_state().is_some()
     }
 
     fn step(&mut self) {

@@ -121,6 +121,23 @@ impl<K: Copy + PartialEq> Core<K> {
         }
     }
 
+    /// The wake and loaded profile, for a [`crate::position::Session`].
+    pub(crate) fn session_parts(&self) -> (Option<Instant>, Option<K>) {
+        (self.wake, self.loaded)
+    }
+
+    /// Restores what [`Core::session_parts`] and the stores took.
+    pub(crate) fn restore_session(
+        &mut self,
+        wake: Option<Instant>,
+        loaded: Option<K>,
+        bufs: &[[u8; SAMPLES]; 2],
+    ) {
+        self.wake = wake;
+        self.loaded = loaded;
+        self.bufs = *bufs;
+    }
+
     /// Requests an operator stop for the next poll.
     pub(crate) fn stop(&mut self) {
         self.stop_requested = true;

@@ -29,7 +29,7 @@ use crate::analysis::{volt_drop, AnalysisConfig};
 use crate::campaign::{Core, End, Experiment};
 use crate::config::{Exp2Config, InvalidField};
 use crate::operation::{Outcome, Plan, Sequencer, Step, SupplyCheck};
-use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Timebase};
+use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Session, Timebase};
 use crate::record::{OpKind, Record, ResistanceRecord};
 use crate::recorder::{Settings, SAMPLES};
 use crate::safety::Circuit;
@@ -263,6 +263,50 @@ impl Exp2 {
             }),
             _ => None,
         }
+    }
+
+    /// The rest of the state, beside [`Exp2::checkpoint`] and [`Exp2::stores`], that continues
+    /// this machine exactly ([`crate::position::session`]); `None` but between operations.
+    pub fn session(&self) -> Option<Session> {
+        let State::Idle { start_at } = self.m.state else {
+            return None;
+        };
+        let (wake, loaded) = self.core.session_parts();
+        Some(Session {
+            start_at,
+            wake,
+            loaded: loaded.map(|p| match p {
+                Profile::Make => 0,
+                Profile::Resistance => 1,
+            }),
+        })
+    }
+
+    /// The machine at `position` with `session` and the last `stores`, exactly as it was when they
+    /// were taken ([`Exp2::session`]); refuses what [`Exp2::resume`] refuses, a finished position
+    /// and an unknown profile code.
+    pub fn resume_session(
+        setup: Exp2Setup,
+        position: &CampaignPosition,
+        session: &Session,
+        stores: &[[u8; SAMPLES]; 2],
+    ) -> Result<Self, ConfigError> {
+        let mut exp = Exp2::resume(setup, session.start_at, position)?;
+        let bad = |field| InvalidField {
+            field,
+            expected: "a session between operations",
+        };
+        if !matches!(exp.m.state, State::Idle { .. }) {
+            return Err(bad("position.ops_done").into());
+        }
+        let loaded = match session.loaded {
+            None => None,
+            Some(0) => Some(Profile::Make),
+            Some(1) => Some(Profile::Resistance),
+            Some(_) => return Err(bad("session.loaded").into()),
+        };
+        exp.core.restore_session(session.wake, loaded, stores);
+        Ok(exp)
     }
 
     /// The identity of this campaign, as its positions carry it.

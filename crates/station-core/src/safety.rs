@@ -114,8 +114,21 @@ impl fmt::Display for Circuit {
     }
 }
 
+/// What [`Outputs`] keeps besides its pins ([`Outputs::saved`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct SavedOutputs {
+    /// The line levels.
+    pub state: OutputState,
+    /// When the load must be off at the latest.
+    pub load_deadline: Option<Instant>,
+    /// Refused relay changes.
+    pub refused: u32,
+}
+
 /// The last written level of each output line.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 pub struct OutputState {
     /// Solenoid energised (arm lifted).
     pub solenoid: bool,
@@ -224,6 +237,30 @@ impl<S: OutputPin, L: OutputPin, C: OutputPin, P: OutputPin> Outputs<S, L, C, P>
         } else {
             None
         }
+    }
+
+    /// Everything the guard keeps, for a checkpoint of a simulation ([`Outputs::restore`]).
+    pub fn saved(&self) -> SavedOutputs {
+        SavedOutputs {
+            state: self.state,
+            load_deadline: self.load_deadline,
+            refused: self.refused,
+        }
+    }
+
+    /// Drives every line to `saved`'s level (load last on, as a sequence would have) and takes its
+    /// deadline and counter: the guard as it was when [`Outputs::saved`] was taken.
+    pub fn restore(&mut self, saved: &SavedOutputs) -> Result<(), SafetyError> {
+        self.safe_state()?;
+        let s = saved.state;
+        set(&mut self.solenoid, s.solenoid, Line::Solenoid)?;
+        set(&mut self.change_over, s.change_over, Line::ChangeOver)?;
+        set(&mut self.probe, s.probe, Line::Probe)?;
+        set(&mut self.load, s.load, Line::Load)?;
+        self.state = s;
+        self.load_deadline = saved.load_deadline;
+        self.refused = saved.refused;
+        Ok(())
     }
 
     /// How many relay changes the guard has refused (an interlock that had to act; zero in a

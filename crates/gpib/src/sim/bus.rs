@@ -97,6 +97,19 @@ pub struct BusStats {
     pub errors: u64,
 }
 
+/// The state of an idle bus ([`SimBus::idle_state`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BusState {
+    /// The latest time the bus has seen.
+    pub now: Instant,
+    /// Transfers still to fail (fault injection).
+    pub fail_next: u32,
+    /// REN asserted.
+    pub remote: bool,
+    /// The counters.
+    pub stats: BusStats,
+}
+
 #[derive(Debug)]
 struct Pending {
     key: OpKey,
@@ -215,6 +228,31 @@ impl SimBus {
             .find(|d| d.address() == address)?
             .as_any_mut()
             .downcast_mut::<T>()
+    }
+
+    /// The bus's own state when it is idle (no operation pending, no write on its way), for a
+    /// checkpoint; `None` otherwise. The devices keep their own.
+    pub fn idle_state(&self) -> Option<BusState> {
+        if self.pending.is_some() || self.deferred.is_some() {
+            return None;
+        }
+        Some(BusState {
+            now: self.now,
+            fail_next: self.fail_next,
+            remote: self.remote,
+            stats: self.stats,
+        })
+    }
+
+    /// Puts the idle bus into `state` (a [`SimBus::idle_state`]).
+    pub fn restore_idle_state(&mut self, state: BusState) {
+        self.pending = None;
+        self.deferred = None;
+        self.write_buf.clear();
+        self.now = state.now;
+        self.fail_next = state.fail_next;
+        self.remote = state.remote;
+        self.stats = state.stats;
     }
 
     /// The latest time the bus has seen.

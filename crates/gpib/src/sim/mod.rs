@@ -52,7 +52,7 @@ mod bus;
 mod device;
 pub mod lines;
 
-pub use bus::{AttachError, BusStats, BusTiming, SharedBus, SimBus, MAX_DEVICES};
+pub use bus::{AttachError, BusState, BusStats, BusTiming, SharedBus, SimBus, MAX_DEVICES};
 pub use device::{Device, EchoDevice, InterfaceEvent, Talked};
 
 use crate::{Controller, Duration, Instant};

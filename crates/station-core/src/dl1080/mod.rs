@@ -42,6 +42,8 @@
 
 pub mod profile;
 pub mod scale;
+mod state;
+pub use state::DriverState;
 
 use crate::recorder::{Channel, Recorder, RecorderError, RecorderErrorKind, Settings, SAMPLES};
 use crate::time::{Duration, Instant};

@@ -46,7 +46,7 @@ use crate::analysis::{AnalysisConfig, CycleStats};
 use crate::campaign::{Core, End, Experiment};
 use crate::config::{Exp1Config, InvalidField};
 use crate::operation::{Outcome, Plan, Sequencer, Step, SupplyCheck};
-use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Timebase};
+use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Session, Timebase};
 use crate::record::{CycleRecord, OpKind, Record};
 use crate::recorder::{Settings, SAMPLES};
 use crate::safety::Circuit;
@@ -270,6 +270,48 @@ impl Exp1 {
             }),
             _ => None,
         }
+    }
+
+    /// The rest of the state, beside [`Exp1::checkpoint`] and [`Exp1::stores`], that continues
+    /// this machine exactly ([`crate::position::session`]); `None` but between operations.
+    pub fn session(&self) -> Option<Session> {
+        let State::Idle { start_at } = self.m.state else {
+            return None;
+        };
+        let (wake, loaded) = self.core.session_parts();
+        Some(Session {
+            start_at,
+            wake,
+            loaded: loaded.map(|k| k.code()),
+        })
+    }
+
+    /// The machine at `position` with `session` and the last `stores`, exactly as it was when they
+    /// were taken ([`Exp1::session`]); refuses what [`Exp1::resume`] refuses, a finished position
+    /// and an unknown profile code.
+    pub fn resume_session(
+        setup: Exp1Setup,
+        position: &CampaignPosition,
+        session: &Session,
+        stores: &[[u8; SAMPLES]; 2],
+    ) -> Result<Self, ConfigError> {
+        let mut exp = Exp1::resume(setup, session.start_at, position)?;
+        let bad = |field| InvalidField {
+            field,
+            expected: "a session between operations",
+        };
+        if !matches!(exp.m.state, State::Idle { .. }) {
+            return Err(bad("position.position").into());
+        }
+        let loaded = match session.loaded {
+            None => None,
+            Some(c) => match OpKind::from_code(c) {
+                k @ (OpKind::Mechanical | OpKind::Electrical) => Some(k),
+                _ => return Err(bad("session.loaded").into()),
+            },
+        };
+        exp.core.restore_session(session.wake, loaded, stores);
+        Ok(exp)
     }
 
     /// The identity of this campaign, as its positions carry it.

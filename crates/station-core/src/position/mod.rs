@@ -509,3 +509,6 @@ impl PositionStore {
 
 #[cfg(test)]
 mod tests;
+
+pub mod session;
+pub use session::Session;
