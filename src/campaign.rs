@@ -37,7 +37,7 @@ use value::{Ctx, FaultList, Section, Tab, Val};
 mod value;
 
 /// Which experiment a campaign runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Experiment {
     /// Experiment 1: d.c. mechanical/electrical bounce cycles.
@@ -47,7 +47,7 @@ pub enum Experiment {
 }
 
 /// Which contact pair is mounted.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Contacts {
     /// Ag/Ni 80/20 overlay rivets on copper.
@@ -57,7 +57,7 @@ pub enum Contacts {
 }
 
 /// Kind of load supply.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SupplyKind {
     /// Rectified d.c. supply (resistive load).
@@ -67,7 +67,7 @@ pub enum SupplyKind {
 }
 
 /// The load supply.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Supply {
     /// d.c. or a.c.
     pub kind: SupplyKind,
@@ -80,7 +80,7 @@ pub struct Supply {
 }
 
 /// The operation sequence.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Sequence {
     /// Number of cycles (Experiment 1) or make operations (Experiment 2).
     pub cycles: u32,
@@ -101,7 +101,7 @@ pub struct Sequence {
 }
 
 /// A fault to inject into the simulation.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FaultInjection {
     /// What fails.
     pub kind: FaultKind,
@@ -115,7 +115,7 @@ pub struct FaultInjection {
 }
 
 /// The faults a campaign can inject.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FaultKind {
     /// The contacts weld: they do not open on the lift.
@@ -153,7 +153,7 @@ impl FaultKind {
 }
 
 /// A validated campaign.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Campaign {
     /// Name, used in the summary and the default output directory.
     pub name: String,

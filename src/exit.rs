@@ -96,3 +96,24 @@ impl From<&crate::run::Summary> for Exit {
         }
     }
 }
+
+impl From<&crate::resume::ResumeError> for Exit {
+    /// A resume that is refused is bad input (2); a directory in use is [`Exit::Busy`]; the
+    /// resumed run's own errors as [`RunError`](crate::run::RunError)'s.
+    fn from(e: &crate::resume::ResumeError) -> Self {
+        use crate::outdir::OutDirError;
+        use crate::resume::ResumeError;
+        use crate::run::RunError;
+        match e {
+            ResumeError::OutDir(OutDirError::Busy { .. }) => Exit::Busy,
+            ResumeError::OutDir(_) => Exit::Io,
+            ResumeError::Checkpoint(crate::checkpoint::CheckpointError::Io(_)) => Exit::Io,
+            ResumeError::Run(RunError::Setup(_)) => Exit::BadInput,
+            ResumeError::Run(r) => Exit::from(r),
+            ResumeError::NoRun(_)
+            | ResumeError::Finished(_)
+            | ResumeError::Campaign { .. }
+            | ResumeError::Checkpoint(_) => Exit::BadInput,
+        }
+    }
+}

@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 pub mod campaign;
+pub mod checkpoint;
 pub mod console;
 pub mod exit;
 pub mod gateway;
@@ -27,6 +28,8 @@ pub mod outdir;
 pub mod output;
 pub mod path_error;
 pub mod plots;
+pub mod resume;
 pub mod rocker;
 pub mod rows;
 pub mod run;
+pub mod tally;

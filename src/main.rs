@@ -7,7 +7,7 @@ use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use contact_station::campaign::{Campaign, DEFAULT_CAMPAIGN};
 use contact_station::exit::{self, Exit};
 use contact_station::rocker::RockerCommand;
-use contact_station::run::{print_summary, run, RunOptions};
+use contact_station::run::{print_summary, run, Cadence, RunOptions};
 use contact_station::{console, errln, outln};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -60,6 +60,20 @@ enum Command {
         /// unit at GPIB::9 (docs/gateway.md).
         #[arg(long, value_name = "URL")]
         hardware: Option<contact_station::hardware::Target>,
+        /// Continue the interrupted run in DIR from its last checkpoint: the CSVs are cut back to
+        /// the checkpoint and the run ends with the files an uninterrupted run writes, byte for
+        /// byte (summary.json but its wall-clock fields). Without a campaign file the directory's
+        /// own campaign runs; with one (and --seed) it must be the same. A run killed before its
+        /// first checkpoint starts again from scratch. See docs/resume.md.
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["out", "replace", "hardware"])]
+        resume: Option<PathBuf>,
+        /// Write a checkpoint every N operations (and at least every --checkpoint-secs), at an
+        /// operation boundary; 0: no checkpoints (such a run cannot be resumed).
+        #[arg(long, value_name = "N", default_value_t = 1000)]
+        checkpoint_every: u64,
+        /// Write a checkpoint at least every S seconds of wall time (at the next operation boundary).
+        #[arg(long, value_name = "S", default_value_t = 10.0)]
+        checkpoint_secs: f64,
     },
     /// Validate a campaign file and say exactly what is wrong (exit code 2 when it is).
     Check {
@@ -129,6 +143,9 @@ fn main() -> ExitCode {
         quiet: false,
         replace: false,
         hardware: None,
+        resume: None,
+        checkpoint_every: 1000,
+        checkpoint_secs: 10.0,
     });
     let outcome = match std::panic::catch_unwind(|| dispatch(command)) {
         Ok(e) => e,
@@ -164,7 +181,29 @@ fn dispatch(command: Command) -> Exit {
             quiet,
             replace,
             hardware,
-        } => run_command(campaign, out, seed, table, quiet, replace, hardware),
+            resume,
+            checkpoint_every,
+            checkpoint_secs,
+        } => {
+            let checkpoints = match cadence(checkpoint_every, checkpoint_secs) {
+                Ok(c) => c,
+                Err(e) => {
+                    errln!("error: {e}");
+                    return Exit::BadInput;
+                }
+            };
+            let how = How {
+                table,
+                quiet,
+                replace,
+                hardware,
+                checkpoints,
+            };
+            match resume {
+                Some(dir) => resume_command(campaign, dir, seed, how),
+                None => run_command(campaign, out, seed, how),
+            }
+        }
     }
 }
 
@@ -246,29 +285,98 @@ fn gateway(a: GatewayArgs) -> Exit {
     }
 }
 
-fn run_command(
-    campaign: Option<PathBuf>,
-    out: Option<PathBuf>,
-    seed: Option<u64>,
+/// How to run, from the command line.
+struct How {
     table: bool,
     quiet: bool,
     replace: bool,
     hardware: Option<contact_station::hardware::Target>,
-) -> Exit {
-    let loaded = match &campaign {
+    checkpoints: Option<Cadence>,
+}
+
+/// The checkpoint cadence of `--checkpoint-every` and `--checkpoint-secs`.
+fn cadence(every_ops: u64, secs: f64) -> Result<Option<Cadence>, String> {
+    if !(secs.is_finite() && (0.0..=1e6).contains(&secs)) {
+        return Err(format!(
+            "--checkpoint-secs {secs} is out of range (allowed 0 to 1000000)"
+        ));
+    }
+    Ok((every_ops > 0).then(|| Cadence {
+        every_ops,
+        every: std::time::Duration::from_secs_f64(secs),
+    }))
+}
+
+/// The campaign of the command line (the built-in default without a file), `--seed` applied.
+fn load_campaign(campaign: Option<&PathBuf>, seed: Option<u64>) -> Result<Campaign, Exit> {
+    let loaded = match campaign {
         Some(path) => Campaign::load(path),
         None => Campaign::parse(DEFAULT_CAMPAIGN, "<built-in default campaign>"),
     };
-    let mut c = match loaded {
-        Ok(c) => c,
-        Err(e) => {
-            errln!("error: {e}");
-            return Exit::BadInput;
-        }
-    };
+    let mut c = loaded.map_err(|e| {
+        errln!("error: {e}");
+        Exit::BadInput
+    })?;
     if let Some(s) = seed {
         c.seed = s;
     }
+    Ok(c)
+}
+
+fn resume_command(campaign: Option<PathBuf>, dir: PathBuf, seed: Option<u64>, how: How) -> Exit {
+    let given = match campaign {
+        None if seed.is_some() => {
+            errln!("error: --seed with --resume needs the campaign file");
+            return Exit::BadInput;
+        }
+        None => None,
+        Some(p) => match load_campaign(Some(&p), seed) {
+            Ok(c) => Some(c),
+            Err(e) => return e,
+        },
+    };
+    if !how.quiet {
+        errln!("resuming the run in {}", dir.display());
+    }
+    let opts = RunOptions {
+        out: dir.clone(),
+        progress: !how.quiet,
+        table: how.table,
+        replace: false,
+        hardware: None,
+        checkpoints: how.checkpoints,
+    };
+    match contact_station::resume::resume_dir(&dir, given, &opts) {
+        Ok((_, summary)) => {
+            if !how.quiet {
+                let _ = print_summary(&summary, &dir, &mut console::Stdout);
+            }
+            Exit::from(&summary)
+        }
+        Err(e) => {
+            errln!("error: {e}");
+            Exit::from(&e)
+        }
+    }
+}
+
+fn run_command(
+    campaign: Option<PathBuf>,
+    out: Option<PathBuf>,
+    seed: Option<u64>,
+    how: How,
+) -> Exit {
+    let c = match load_campaign(campaign.as_ref(), seed) {
+        Ok(c) => c,
+        Err(e) => return e,
+    };
+    let How {
+        table,
+        quiet,
+        replace,
+        hardware,
+        checkpoints,
+    } = how;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&c.name));
     if !quiet {
         errln!(
@@ -285,6 +393,7 @@ fn run_command(
         table,
         replace,
         hardware,
+        checkpoints,
     };
     match run(&c, &opts) {
         Ok(summary) => {

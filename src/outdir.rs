@@ -29,8 +29,9 @@ pub const LOCK_FILE: &str = ".station.lock";
 pub const MARKER_FILE: &str = ".station-results";
 
 /// The result files a run writes, besides `trace_<op>.csv`/`.svg` and the temporaries `.NAME.tmp`.
-pub const RESULT_FILES: [&str; 10] = [
+pub const RESULT_FILES: [&str; 11] = [
     MARKER_FILE,
+    crate::checkpoint::CHECKPOINT_FILE,
     "operations.csv",
     "truth.csv",
     "cycles.csv",
@@ -44,7 +45,7 @@ pub const RESULT_FILES: [&str; 10] = [
 
 /// Whether `name` is a file the station writes into an output directory (the lock file aside).
 pub fn is_station_file(name: &str) -> bool {
-    if RESULT_FILES.contains(&name) {
+    if RESULT_FILES.contains(&name) || name == concat!(".station-checkpoint", ".tmp") {
         return true;
     }
     if let Some(inner) = name.strip_prefix('.').and_then(|n| n.strip_suffix(".tmp")) {
@@ -130,29 +131,7 @@ impl OutDir {
         campaign: Option<&str>,
     ) -> Result<OutDir, OutDirError> {
         fs::create_dir_all(dir).at(Action::CreateDir, dir)?;
-        let lock_path = dir.join(LOCK_FILE);
-        let lock = OpenOptions::new()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(&lock_path)
-            .at(Action::Create, &lock_path)?;
-        // Fully qualified: std's own `File::try_lock` (Rust 1.89) is newer than the MSRV.
-        match fs4::FileExt::try_lock(&lock) {
-            Ok(()) => {}
-            Err(fs4::TryLockError::WouldBlock) => {
-                return Err(OutDirError::Busy {
-                    dir: dir.to_path_buf(),
-                })
-            }
-            Err(fs4::TryLockError::Error(source)) => {
-                return Err(OutDirError::Io(PathError {
-                    action: Action::Lock,
-                    path: lock_path,
-                    source,
-                }))
-            }
-        }
+        let lock = lock(dir)?;
         let old = station_files(dir)?;
         let marker = dir.join(MARKER_FILE);
         let same_campaign = campaign.is_some_and(|c| {
@@ -186,6 +165,64 @@ impl OutDir {
     pub fn path(&self) -> &Path {
         &self.dir
     }
+
+    /// Takes the lock of an earlier run's directory without touching its files (a resume), and
+    /// returns the campaign its marker names; `Ok(None)` when `dir` holds no marker.
+    pub fn lock_existing(dir: &Path) -> Result<Option<(OutDir, String)>, OutDirError> {
+        if !dir.join(MARKER_FILE).is_file() {
+            return Ok(None);
+        }
+        let lock = lock(dir)?;
+        let marker = dir.join(MARKER_FILE);
+        let text = fs::read_to_string(&marker).at(Action::Read, &marker)?;
+        let identity = text.lines().nth(1).unwrap_or("").to_string();
+        Ok(Some((
+            OutDir {
+                dir: dir.to_path_buf(),
+                _lock: lock,
+            },
+            identity,
+        )))
+    }
+
+    /// Removes every result file but the marker (a resume that has to start from scratch).
+    pub fn remove_results(&self) -> Result<(), OutDirError> {
+        for name in station_files(&self.dir)? {
+            if name != MARKER_FILE {
+                let p = self.dir.join(&name);
+                fs::remove_file(&p).at(Action::Remove, &p)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Creates `dir/.station.lock` and takes its advisory lock (refused at once when held).
+fn lock(dir: &Path) -> Result<File, OutDirError> {
+    let lock_path = dir.join(LOCK_FILE);
+    let lock = OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&lock_path)
+        .at(Action::Create, &lock_path)?;
+    // Fully qualified: std's own `File::try_lock` (Rust 1.89) is newer than the MSRV.
+    match fs4::FileExt::try_lock(&lock) {
+        Ok(()) => {}
+        Err(fs4::TryLockError::WouldBlock) => {
+            return Err(OutDirError::Busy {
+                dir: dir.to_path_buf(),
+            })
+        }
+        Err(fs4::TryLockError::Error(source)) => {
+            return Err(OutDirError::Io(PathError {
+                action: Action::Lock,
+                path: lock_path,
+                source,
+            }))
+        }
+    }
+    Ok(lock)
 }
 
 /// The station's files (not directories) in `dir`, sorted, hidden ones last.

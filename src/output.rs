@@ -199,6 +199,43 @@ impl Table {
         Ok(Table { path, w })
     }
 
+    /// Opens an existing table cut back to `len` bytes, to append after them (a resume).
+    fn reopen(dir: &Path, name: &str, len: u64) -> Result<Table, PathError> {
+        let path = dir.join(name);
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .open(&path)
+            .at(Action::Write, &path)?;
+        let have = file.metadata().at(Action::Read, &path)?.len();
+        if have < len {
+            return Err(PathError {
+                action: Action::Read,
+                path,
+                source: io::Error::new(
+                    io::ErrorKind::UnexpectedEof,
+                    format!("{have} bytes, shorter than the {len} the checkpoint recorded"),
+                ),
+            });
+        }
+        file.set_len(len).at(Action::Write, &path)?;
+        let mut file = file;
+        io::Seek::seek(&mut file, io::SeekFrom::End(0)).at(Action::Write, &path)?;
+        let w = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(file);
+        Ok(Table { path, w })
+    }
+
+    /// The file's length now (every row is flushed).
+    fn len(&self) -> Result<u64, PathError> {
+        Ok(self
+            .w
+            .get_ref()
+            .metadata()
+            .at(Action::Read, &self.path)?
+            .len())
+    }
+
     fn row<T: Serialize>(&mut self, row: &T) -> Result<(), PathError> {
         self.w.serialize(row).at(Action::Write, &self.path)?;
         self.w.flush().at(Action::Write, &self.path)
@@ -305,6 +342,45 @@ impl Results {
                 },
             )?,
         })
+    }
+
+    /// Opens the CSV files of an interrupted run, each cut back to its length in `lengths` (in the
+    /// order of `crate::checkpoint::CSV_FILES`), to continue after them.
+    pub fn reopen(dir: &Path, lengths: &[u64; 5]) -> Result<Results, PathError> {
+        let [o, t, c, r, f] = *lengths;
+        Ok(Results {
+            dir: dir.to_path_buf(),
+            operations: Table::reopen(dir, "operations.csv", o)?,
+            truth: Table::reopen(dir, "truth.csv", t)?,
+            cycles: Table::reopen(dir, "cycles.csv", c)?,
+            resistance: Table::reopen(dir, "resistance.csv", r)?,
+            faults: Table::reopen(dir, "faults.csv", f)?,
+        })
+    }
+
+    /// Each CSV file's length now, in the order of `crate::checkpoint::CSV_FILES`.
+    pub fn lengths(&self) -> Result<[u64; 5], PathError> {
+        Ok([
+            self.operations.len()?,
+            self.truth.len()?,
+            self.cycles.len()?,
+            self.resistance.len()?,
+            self.faults.len()?,
+        ])
+    }
+
+    /// Makes every CSV row durable (fsync), before a checkpoint that counts them.
+    pub fn sync(&self) -> Result<(), PathError> {
+        for t in [
+            &self.operations,
+            &self.truth,
+            &self.cycles,
+            &self.resistance,
+            &self.faults,
+        ] {
+            t.w.get_ref().sync_data().at(Action::Write, &t.path)?;
+        }
+        Ok(())
     }
 
     /// The output directory.

@@ -15,14 +15,15 @@ use crate::campaign::{Campaign, Contacts, Experiment, FaultKind as CampaignFault
 use crate::outdir::{OutDir, OutDirError};
 use crate::output::Results;
 use crate::path_error::PathError;
-use crate::plots::{stacked_plot, xy_plot, Mark, PlotError, Series};
-use crate::rows;
+use crate::plots::{xy_plot, Mark, PlotError, Series};
+use crate::tally::Tally;
+pub use crate::tally::{Stat, Thinned, PLOT_POINTS};
 use hal_sim::faults::{FaultSpec, Relay};
-use hal_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
+use hal_sim::runner::{CampaignSpec, ExperimentSpec, Polled, Simulation};
 use hal_sim::{ContactKind, RigConfig, SupplyConfig};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use station_core::config::{Exp1Config, Exp2Config};
-use station_core::record::{OpKind, OperationRecord};
+use station_core::record::OpKind;
 use station_core::time::Duration;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -43,6 +44,8 @@ pub struct RunOptions {
     pub replace: bool,
     /// Run in real time through this Prologix adapter instead of on the simulated station.
     pub hardware: Option<crate::hardware::Target>,
+    /// How often a simulated run writes its checkpoint (`None`: never; a hardware run never does).
+    pub checkpoints: Option<Cadence>,
 }
 
 /// Where the events come from: the simulated station, or real hardware in real time.
@@ -52,10 +55,10 @@ enum Source {
 }
 
 impl Source {
-    fn next_event(&mut self) -> Option<SimEvent> {
+    fn poll_event(&mut self) -> Option<Polled> {
         match self {
-            Source::Sim(s) => s.next_event(),
-            Source::Hardware(h) => h.next_event(),
+            Source::Sim(s) => s.poll_event(),
+            Source::Hardware(h) => h.next_event().map(Polled::Event),
         }
     }
     fn now(&self) -> station_core::time::Instant {
@@ -219,130 +222,6 @@ pub fn spec_of(c: &Campaign) -> CampaignSpec {
     }
 }
 
-/// The most points one plot keeps: a longer campaign is thinned evenly (every 2nd, 4th, ... point),
-/// so memory and SVG size stay bounded whatever the campaign's length.
-pub const PLOT_POINTS: usize = 20_000;
-
-/// A deterministic, evenly thinned series of at most `cap` points (every `stride`-th point pushed).
-#[derive(Clone, Debug)]
-pub struct Thinned<T> {
-    cap: usize,
-    stride: u64,
-    seen: u64,
-    kept: Vec<T>,
-}
-
-impl<T> Thinned<T> {
-    /// An empty series keeping at most `cap` (at least 2) points.
-    pub fn new(cap: usize) -> Self {
-        Thinned {
-            cap: cap.max(2),
-            stride: 1,
-            seen: 0,
-            kept: Vec::new(),
-        }
-    }
-
-    /// Offers the next point.
-    pub fn push(&mut self, p: T) {
-        if self.seen.is_multiple_of(self.stride) {
-            if self.kept.len() >= self.cap {
-                // Keep every other point and take every other one from now on.
-                let mut i = 0;
-                self.kept.retain(|_| {
-                    i += 1;
-                    i % 2 == 1
-                });
-                self.stride *= 2;
-                if self.seen.is_multiple_of(self.stride) {
-                    self.kept.push(p);
-                }
-            } else {
-                self.kept.push(p);
-            }
-        }
-        self.seen += 1;
-    }
-
-    /// The points kept, in the order pushed.
-    pub fn points(&self) -> &[T] {
-        &self.kept
-    }
-}
-
-/// The first bounce B1 of a record in ms (0 for a make without bounce, as the thesis' means count it).
-fn first_bounce_ms(r: &OperationRecord) -> f64 {
-    if r.bounces > 0 {
-        r.intervals[1].as_millis_f64()
-    } else {
-        0.0
-    }
-}
-
-/// Running means of one quantity.
-#[derive(Clone, Copy, Debug, Default)]
-struct Mean {
-    n: u64,
-    sum: f64,
-    min: f64,
-    max: f64,
-}
-
-impl Mean {
-    fn push(&mut self, v: f64) {
-        if !v.is_finite() {
-            return;
-        }
-        if self.n == 0 {
-            self.min = v;
-            self.max = v;
-        }
-        self.n += 1;
-        self.sum += v;
-        self.min = self.min.min(v);
-        self.max = self.max.max(v);
-    }
-    fn mean(&self) -> Option<f64> {
-        (self.n > 0).then(|| self.sum / self.n as f64)
-    }
-}
-
-/// Mean, minimum, maximum and count of one quantity in `summary.json`.
-#[derive(Clone, Copy, Debug, Serialize)]
-pub struct Stat {
-    /// Values averaged.
-    pub n: u64,
-    /// Mean.
-    pub mean: Option<f64>,
-    /// Minimum.
-    pub min: Option<f64>,
-    /// Maximum.
-    pub max: Option<f64>,
-}
-
-impl From<Mean> for Stat {
-    fn from(m: Mean) -> Self {
-        let r = |v: f64| (v * 1e6).round() / 1e6;
-        Stat {
-            n: m.n,
-            mean: m.mean().map(r),
-            min: (m.n > 0).then(|| r(m.min)),
-            max: (m.n > 0).then(|| r(m.max)),
-        }
-    }
-}
-
-#[derive(Default)]
-struct SideStats {
-    total_bounce_ms: Mean,
-    first_bounce_ms: Mean,
-    subsequent_bounce_ms: Mean,
-    bounces: Mean,
-    arc_energy_j: Mean,
-    vmin_v: Mean,
-    current_a: Mean,
-}
-
 /// Means of one kind of operation in `summary.json`.
 #[derive(Debug, Serialize)]
 pub struct SideSummary {
@@ -362,35 +241,6 @@ pub struct SideSummary {
     pub current_a: Stat,
 }
 
-impl SideStats {
-    fn push(&mut self, r: &OperationRecord) {
-        if !r.status.is_ok() {
-            return;
-        }
-        self.total_bounce_ms.push(r.total_bounce.as_millis_f64());
-        self.first_bounce_ms.push(first_bounce_ms(r));
-        self.subsequent_bounce_ms
-            .push(r.subsequent_bounce.as_millis_f64());
-        self.bounces.push(r.bounces as f64);
-        self.arc_energy_j.push(r.arc_energy_j as f64);
-        if let Some(v) = r.vmin_v {
-            self.vmin_v.push(v as f64);
-        }
-        self.current_a.push(r.current_a as f64);
-    }
-    fn summary(&self) -> SideSummary {
-        SideSummary {
-            total_bounce_ms: self.total_bounce_ms.into(),
-            first_bounce_ms: self.first_bounce_ms.into(),
-            subsequent_bounce_ms: self.subsequent_bounce_ms.into(),
-            bounces: self.bounces.into(),
-            arc_energy_j: self.arc_energy_j.into(),
-            vmin_v: self.vmin_v.into(),
-            current_a: self.current_a.into(),
-        }
-    }
-}
-
 /// How far the firmware's measurement is from the rig's truth, in `summary.json`.
 #[derive(Debug, Serialize)]
 pub struct ErrorSummary {
@@ -405,7 +255,7 @@ pub struct ErrorSummary {
 }
 
 /// A fault in `summary.json`.
-#[derive(Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct FaultSummary {
     /// Operation.
     pub op: u32,
@@ -423,7 +273,7 @@ pub struct FaultSummary {
 }
 
 /// One timebase change of the firmware's auto-ranging.
-#[derive(Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct TimebaseSummary {
     /// The operation whose record ended before its make.
     pub op: u32,
@@ -492,11 +342,74 @@ pub struct Summary {
     pub files: Vec<String>,
 }
 
+/// How often a simulated run writes its checkpoint ([`crate::checkpoint`]): after every
+/// `every_ops` operations or `every` of wall time, whichever comes first (at the next operation
+/// boundary).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Cadence {
+    /// Operations between checkpoints.
+    pub every_ops: u64,
+    /// Wall time between checkpoints.
+    pub every: std::time::Duration,
+}
+
+impl Default for Cadence {
+    /// Every 1000 operations or 10 s, whichever first.
+    fn default() -> Self {
+        Cadence {
+            every_ops: 1000,
+            every: std::time::Duration::from_secs(10),
+        }
+    }
+}
+
+/// The campaign's identity as the directory's marker and the checkpoint record it.
+pub fn identity_of(campaign: &Campaign) -> String {
+    serde_json::to_string(campaign).unwrap_or_default()
+}
+
+/// Where a run starts: from nothing, or from a checkpoint.
+enum Start {
+    Fresh,
+    Resume(Box<crate::checkpoint::Checkpoint>),
+}
+
 /// Runs a campaign and writes its results into `opts.out`.
 pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> {
-    let wall = WallInstant::now();
+    let identity = identity_of(campaign);
+    // The simulator's refusal comes before anything is written.
+    let sim = source(campaign, opts)?;
+    let out_dir =
+        OutDir::prepare_for(&opts.out, opts.replace, Some(&identity)).map_err(RunError::OutDir)?;
+    drive(campaign, opts, out_dir, sim, Start::Fresh)
+}
+
+/// Continues the interrupted run of `campaign` in `out_dir` (locked; its marker names
+/// `campaign`) from its checkpoint, or from scratch when it has none.
+pub fn resume(
+    campaign: &Campaign,
+    opts: &RunOptions,
+    out_dir: OutDir,
+    checkpoint: Option<crate::checkpoint::Checkpoint>,
+) -> Result<Summary, RunError> {
+    match checkpoint {
+        None => {
+            out_dir.remove_results().map_err(RunError::OutDir)?;
+            let sim = source(campaign, opts)?;
+            drive(campaign, opts, out_dir, sim, Start::Fresh)
+        }
+        Some(cp) => {
+            let sim = Simulation::restore(spec_of(campaign), &cp.sim)
+                .map_err(|e| RunError::Setup(e.to_string()))?;
+            let sim = Source::Sim(Box::new(sim));
+            drive(campaign, opts, out_dir, sim, Start::Resume(Box::new(cp)))
+        }
+    }
+}
+
+fn source(campaign: &Campaign, opts: &RunOptions) -> Result<Source, RunError> {
     let spec = spec_of(campaign);
-    let mut sim = match &opts.hardware {
+    Ok(match &opts.hardware {
         None => Source::Sim(Box::new(
             Simulation::new(spec).map_err(|e| RunError::Setup(e.to_string()))?,
         )),
@@ -504,266 +417,134 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
             crate::hardware::runner::HardwareRun::connect(&spec, target)
                 .map_err(|e| RunError::Setup(e.to_string()))?,
         )),
-    };
-    // The campaign's identity in the directory's marker: a re-run of the same campaign (same
-    // settings and seed) replaces its own results; another campaign's are refused.
-    let identity = serde_json::to_string(campaign).unwrap_or_default();
-    let out_dir =
-        OutDir::prepare_for(&opts.out, opts.replace, Some(&identity)).map_err(RunError::OutDir)?;
-    let mut results = Results::create(out_dir.path())?;
+    })
+}
 
-    let bar = if opts.progress {
-        let total = sim.progress().ops_total;
-        let bar = indicatif::ProgressBar::new(total);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} ops  {msg}  elapsed {elapsed}  left ~{eta}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        Some(bar)
-    } else {
-        None
-    };
-
-    let mut mech = SideStats::default();
-    let mut elec = SideStats::default();
-    let (mut k, mut k1, mut kp, mut res) = (
-        Mean::default(),
-        Mean::default(),
-        Mean::default(),
-        Mean::default(),
-    );
-    let (mut e_b1, mut e_t, mut e_arc) = (Mean::default(), Mean::default(), Mean::default());
-    let mut recorded: BTreeMap<String, u64> = BTreeMap::new();
-    let mut by_status: BTreeMap<String, u64> = BTreeMap::new();
-    let mut arc_total = 0.0f64;
-    let mut cycles = 0u64;
-    let mut faults = Vec::new();
-    let mut timebase_changes = Vec::new();
-    let mut bus_retries = 0u64;
-    let mut stop_detail = None;
-    let mut status = STATUS_COMPLETED.to_string();
-    let mut op_points: Thinned<(OpKind, f64, f64, f64)> = Thinned::new(PLOT_POINTS);
-    let mut cycle_points: Thinned<(f64, f64)> = Thinned::new(PLOT_POINTS);
-    let mut res_points: Thinned<(f64, f64)> = Thinned::new(PLOT_POINTS);
-    let mut traces: Vec<(u32, PathBuf)> = Vec::new();
-    let mut cycle_stop = campaign.stop_mm[0];
-    let mut last_tick = WallInstant::now();
-
-    if opts.table {
-        crate::outln!(
-            "{:>6} {:>5} {:<10} {:>3} {:>8} {:>8} {:>8} {:>9} {:>6}  status",
-            "op",
-            "cycle",
-            "kind",
-            "n",
-            "B1 ms",
-            "T ms",
-            "T' ms",
-            "E J",
-            "Vmin"
-        );
+fn progress_bar(opts: &RunOptions, sim: &Source) -> Option<indicatif::ProgressBar> {
+    if !opts.progress {
+        return None;
     }
+    let bar = indicatif::ProgressBar::new(sim.progress().ops_total);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} ops  {msg}  elapsed {elapsed}  left ~{eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    Some(bar)
+}
 
-    while let Some(event) = sim.next_event() {
-        match event {
-            SimEvent::Operation {
-                record,
-                truth,
-                stop_mm,
-                trace,
-            } => {
-                cycle_stop = stop_mm;
-                let row = rows::operation_row(&record, stop_mm);
-                let truth_row = truth.as_ref().map(|t| rows::truth_row(record.op, t));
-                results.operation(&row, truth_row.as_ref())?;
-                *recorded
-                    .entry(rows::kind_name(record.kind).to_string())
-                    .or_default() += 1;
-                *by_status.entry(row.status.clone()).or_default() += 1;
-                arc_total += record.arc_energy_j as f64;
-                match record.kind {
-                    OpKind::Mechanical => mech.push(&record),
-                    _ => elec.push(&record),
+fn table_header() {
+    crate::outln!(
+        "{:>6} {:>5} {:<10} {:>3} {:>8} {:>8} {:>8} {:>9} {:>6}  status",
+        "op",
+        "cycle",
+        "kind",
+        "n",
+        "B1 ms",
+        "T ms",
+        "T' ms",
+        "E J",
+        "Vmin"
+    );
+}
+
+/// Writes checkpoints at the cadence.
+struct Checkpointer {
+    cadence: Option<Cadence>,
+    identity: String,
+    last_ops: u64,
+    last_at: WallInstant,
+    written: u64,
+}
+
+impl Checkpointer {
+    fn at_boundary(
+        &mut self,
+        sim: &Simulation,
+        results: &Results,
+        tally: &Tally,
+    ) -> Result<(), RunError> {
+        let Some(c) = self.cadence else {
+            return Ok(());
+        };
+        let ops = sim.progress().ops_done;
+        let due = ops >= self.last_ops + c.every_ops.max(1)
+            || (ops > self.last_ops && self.last_at.elapsed() >= c.every);
+        if !due {
+            return Ok(());
+        }
+        let Some(snap) = sim.snapshot() else {
+            return Ok(());
+        };
+        results.sync()?;
+        let header = crate::checkpoint::Header {
+            program: crate::checkpoint::PROGRAM.to_string(),
+            campaign: self.identity.clone(),
+            ops_done: ops,
+            csv_lengths: results.lengths()?,
+        };
+        let cp = crate::checkpoint::CheckpointRef {
+            header: &header,
+            sim: &snap,
+            tally,
+        };
+        self.written += 1;
+        crate::checkpoint::write(results.dir(), &cp, self.written)?;
+        self.last_ops = ops;
+        self.last_at = WallInstant::now();
+        Ok(())
+    }
+}
+
+fn drive(
+    campaign: &Campaign,
+    opts: &RunOptions,
+    out_dir: OutDir,
+    mut sim: Source,
+    start: Start,
+) -> Result<Summary, RunError> {
+    let wall = WallInstant::now();
+    let identity = identity_of(campaign);
+    let (mut results, mut tally) = match start {
+        Start::Fresh => (
+            Results::create(out_dir.path())?,
+            Tally::new(campaign.stop_mm[0]),
+        ),
+        Start::Resume(cp) => (
+            Results::reopen(out_dir.path(), &cp.header.csv_lengths)?,
+            cp.tally,
+        ),
+    };
+    let mut checkpoints = Checkpointer {
+        cadence: if matches!(sim, Source::Sim(_)) {
+            opts.checkpoints
+        } else {
+            None
+        },
+        identity,
+        last_ops: sim.progress().ops_done,
+        last_at: WallInstant::now(),
+        written: 0,
+    };
+    let bar = progress_bar(opts, &sim);
+    if opts.table {
+        table_header();
+    }
+    let mut last_tick = WallInstant::now();
+    while let Some(polled) = sim.poll_event() {
+        match polled {
+            Polled::Event(event) => tally.event(event, &mut results, opts, bar.as_ref())?,
+            Polled::Boundary => {
+                if let Source::Sim(s) = &sim {
+                    checkpoints.at_boundary(s, &results, &tally)?;
                 }
-                if record.status.is_ok() {
-                    let b1 = first_bounce_ms(&record);
-                    op_points.push((
-                        record.kind,
-                        record.op as f64,
-                        record.total_bounce.as_millis_f64(),
-                        b1,
-                    ));
-                    if let Some(t) = &truth {
-                        e_b1.push((b1 - t.true_first_bounce_ms).abs());
-                        e_t.push(
-                            (record.total_bounce.as_millis_f64() - t.true_total_bounce_ms).abs(),
-                        );
-                        if record.kind == OpKind::Electrical && t.true_arc_energy_j > 1e-6 {
-                            e_arc.push(
-                                100.0 * (record.arc_energy_j as f64 - t.true_arc_energy_j).abs()
-                                    / t.true_arc_energy_j,
-                            );
-                        }
-                    }
-                }
-                if let Some(tr) = trace {
-                    let p = results.trace(
-                        record.op,
-                        tr.sample_period_s,
-                        tr.pretrigger,
-                        &tr.volts,
-                        &tr.amps,
-                    )?;
-                    let svg = opts.out.join(format!("trace_{}.svg", record.op));
-                    let t_ms =
-                        |i: usize| (i as f64 - tr.pretrigger as f64) * tr.sample_period_s * 1e3;
-                    let v: Vec<(f64, f64)> = tr
-                        .volts
-                        .iter()
-                        .enumerate()
-                        .map(|(i, &x)| (t_ms(i), x as f64))
-                        .collect();
-                    let a: Vec<(f64, f64)> = tr
-                        .amps
-                        .iter()
-                        .enumerate()
-                        .map(|(i, &x)| (t_ms(i), x as f64))
-                        .collect();
-                    stacked_plot(
-                        &svg,
-                        &format!(
-                            "Operation {} ({}, {}): contact voltage and current",
-                            record.op,
-                            rows::kind_name(record.kind),
-                            rows::supply_name(record.supply)
-                        ),
-                        "time from trigger (ms)",
-                        &[
-                            (
-                                "contact voltage (V)",
-                                vec![Series {
-                                    label: "voltage".into(),
-                                    points: v,
-                                    mark: Mark::Line,
-                                }],
-                            ),
-                            (
-                                "current (A)",
-                                vec![Series {
-                                    label: "current".into(),
-                                    points: a,
-                                    mark: Mark::Line,
-                                }],
-                            ),
-                        ],
-                    )
-                    .map_err(|source| RunError::Plot {
-                        path: svg.clone(),
-                        source,
-                    })?;
-                    traces.push((record.op, p));
-                }
-                if opts.table {
-                    let b1 = first_bounce_ms(&record);
-                    crate::outln!(
-                        "{:>6} {:>5} {:<10} {:>3} {:>8.3} {:>8.3} {:>8.3} {:>9.4} {:>6}  {}",
-                        record.op,
-                        record.cycle,
-                        rows::kind_name(record.kind),
-                        record.bounces,
-                        b1,
-                        record.total_bounce.as_millis_f64(),
-                        record.subsequent_bounce.as_millis_f64(),
-                        record.arc_energy_j,
-                        record.vmin_v.map_or("-".to_string(), |v| format!("{v:.2}")),
-                        row.status
-                    );
-                }
-            }
-            SimEvent::Cycle(c) => {
-                cycles += 1;
-                let row = rows::cycle_row(&c, cycle_stop);
-                results.cycle(&row)?;
-                let f = |ns: Option<i64>| ns.map(|v| v as f64 * 1e-6);
-                if let Some(v) = f(c.k_ns) {
-                    k.push(v);
-                }
-                if let Some(v) = f(c.k1_ns) {
-                    k1.push(v);
-                }
-                if let Some(v) = f(c.k_sub_ns) {
-                    kp.push(v);
-                }
-                if let (Some(m), Some(e)) = (c.mechanical, c.electrical) {
-                    cycle_points.push((
-                        m.subsequent_bounce.as_millis_f64(),
-                        e.subsequent_bounce.as_millis_f64(),
-                    ));
-                }
-            }
-            SimEvent::Resistance(r) => {
-                results.resistance(&rows::resistance_row(&r))?;
-                res.push(r.resistance_mohm as f64);
-                res_points.push((r.op as f64, r.resistance_mohm as f64));
-            }
-            SimEvent::Fault(f) => {
-                let stopped_campaign = rows::stops_campaign(f.fault);
-                results.fault(&rows::fault_row(&f, stopped_campaign))?;
-                faults.push(FaultSummary {
-                    op: f.op,
-                    cycle: f.cycle,
-                    fault: f.fault.to_string(),
-                    time_s: f.time.since_epoch().as_secs_f64(),
-                    stopped_campaign,
-                    retry: None,
-                });
-            }
-            SimEvent::Retry(r) => {
-                let row = rows::retry_row(&r);
-                results.fault(&row)?;
-                bus_retries += 1;
-                faults.push(FaultSummary {
-                    op: r.op,
-                    cycle: r.cycle,
-                    fault: row.fault,
-                    time_s: r.time.since_epoch().as_secs_f64(),
-                    stopped_campaign: false,
-                    retry: Some(row.retry),
-                });
-            }
-            SimEvent::Timebase(t) => {
-                let change = TimebaseSummary {
-                    op: t.op,
-                    kind: rows::kind_name(t.kind).to_string(),
-                    status: rows::status_name(t.status),
-                    from_us: t.from.as_nanos() as f64 * 1e-3,
-                    to_us: t.to.as_nanos() as f64 * 1e-3,
-                };
-                let note = format!(
-                    "note: operation {} ({}) ended {} in its record: {} operations now sampled at {} us (was {} us)",
-                    change.op, change.kind, change.status, change.kind, change.to_us, change.from_us
-                );
-                match &bar {
-                    Some(bar) => bar.println(note),
-                    None if opts.progress => eprintln!("{note}"),
-                    None => {}
-                }
-                timebase_changes.push(change);
-            }
-            SimEvent::Finished(FinishStatus::Completed) => {}
-            SimEvent::Finished(FinishStatus::Stopped(fault)) => {
-                // The fault's name as faults.csv writes it; the firmware's words beside it.
-                status = format!("stopped: {}", fault.kind());
-                stop_detail = Some(fault.to_string());
             }
         }
         if let Some(bar) = &bar {
             if last_tick.elapsed().as_millis() >= 100 {
                 last_tick = WallInstant::now();
-                let p = sim.progress();
-                bar.set_position(p.ops_done);
+                bar.set_position(sim.progress().ops_done);
                 bar.set_message(format!(
                     "simulated {}",
                     hms(sim.now().since_epoch().as_secs_f64())
@@ -774,24 +555,42 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
+    let summary = finish(campaign, opts, &sim, &tally, wall)?;
+    results.summary(&summary)?;
+    // The run has ended: its checkpoint goes (a finished run is not resumed).
+    let cp = out_dir.path().join(crate::checkpoint::CHECKPOINT_FILE);
+    match std::fs::remove_file(&cp) {
+        Ok(()) => crate::checkpoint::sync_dir(out_dir.path())?,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(source) => {
+            return Err(RunError::Io(PathError {
+                action: crate::path_error::Action::Remove,
+                path: cp,
+                source,
+            }))
+        }
+    }
+    drop(out_dir);
+    Ok(summary)
+}
 
+/// The plots and the summary of a run that has ended.
+fn finish(
+    campaign: &Campaign,
+    opts: &RunOptions,
+    sim: &Source,
+    tally: &Tally,
+    wall: WallInstant,
+) -> Result<Summary, RunError> {
     let simulated_time_s = sim.now().since_epoch().as_secs_f64();
-    let mut files: Vec<String> = [
-        "operations.csv",
-        "truth.csv",
-        "cycles.csv",
-        "resistance.csv",
-        "faults.csv",
-    ]
-    .map(String::from)
-    .to_vec();
+    let mut files: Vec<String> = crate::checkpoint::CSV_FILES.map(String::from).to_vec();
     files.extend(write_plots(
         &opts.out,
-        op_points.points(),
-        cycle_points.points(),
-        res_points.points(),
+        tally.op_points.points(),
+        tally.cycle_points.points(),
+        tally.res_points.points(),
     )?);
-    for (op, p) in &traces {
+    for (op, p) in &tally.traces {
         files.push(
             p.file_name()
                 .map(|n| n.to_string_lossy().into_owned())
@@ -801,31 +600,27 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
     }
     files.push("summary.json".into());
     let wall_time_s = wall.elapsed().as_secs_f64();
-    let summary = Summary {
+    let m = tally.means();
+    Ok(Summary {
         campaign: campaign.clone(),
-        status,
-        stop_detail,
+        status: tally.status.clone(),
+        stop_detail: tally.stop_detail.clone(),
         operations: sim.progress().ops_done,
         operations_planned: campaign.total_operations(),
-        recorded,
-        by_status,
-        cycles,
-        mechanical: mech.summary(),
-        electrical: elec.summary(),
-        k_ms: k.into(),
-        k1_ms: k1.into(),
-        k_subsequent_ms: kp.into(),
-        resistance_mohm: res.into(),
-        arc_energy_total_j: (arc_total * 1e6).round() / 1e6,
-        measurement_error: ErrorSummary {
-            compared: e_t.n,
-            first_bounce_abs_error_ms: e_b1.into(),
-            total_bounce_abs_error_ms: e_t.into(),
-            arc_energy_rel_error_pct: e_arc.into(),
-        },
-        faults,
-        bus_retries,
-        timebase_changes,
+        recorded: tally.recorded.clone(),
+        by_status: tally.by_status.clone(),
+        cycles: tally.cycles,
+        mechanical: m.mechanical,
+        electrical: m.electrical,
+        k_ms: m.k_ms,
+        k1_ms: m.k1_ms,
+        k_subsequent_ms: m.k_subsequent_ms,
+        resistance_mohm: m.resistance_mohm,
+        arc_energy_total_j: m.arc_energy_total_j,
+        measurement_error: m.measurement_error,
+        faults: tally.faults.clone(),
+        bus_retries: tally.bus_retries,
+        timebase_changes: tally.timebase_changes.clone(),
         simulated_time_s,
         wall_time_s,
         speedup: if wall_time_s > 0.0 {
@@ -834,10 +629,7 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
             0.0
         },
         files,
-    };
-    results.summary(&summary)?;
-    drop(out_dir);
-    Ok(summary)
+    })
 }
 
 fn write_plots(

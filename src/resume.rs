@@ -1,0 +1,127 @@
+//! `station run --resume DIR`: continue an interrupted run in its own directory (docs/resume.md).
+//!
+//! # Contract
+//! - The directory's lock is taken first and held to the end, as for any run (a directory in use
+//!   is refused, [`ResumeError::OutDir`] with `Busy`).
+//! - Refused, naming the file and the reason: a directory without a run's marker, a run that has
+//!   finished (`summary.json` is there), a campaign file (with `--seed`) other than the one the
+//!   directory's run was started with, and a checkpoint that is corrupt or of another format,
+//!   program version or campaign.
+//! - With a checkpoint the run continues from it: every CSV is cut back to its length at the
+//!   checkpoint and the simulation and the host's tally are restored, so the files end byte for
+//!   byte as an uninterrupted run writes them (`summary.json` but its wall-clock fields). Without
+//!   one (killed before its first checkpoint) the run starts again from scratch in the directory.
+
+use crate::campaign::Campaign;
+use crate::checkpoint::{self, CheckpointError, CHECKPOINT_FILE};
+use crate::outdir::{OutDir, OutDirError, MARKER_FILE};
+use crate::run::{identity_of, RunError, RunOptions, Summary};
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// Why a run cannot be resumed, or the resumed run failed.
+#[derive(Debug)]
+pub enum ResumeError {
+    /// The directory holds no run (no marker).
+    NoRun(PathBuf),
+    /// The run in the directory has finished.
+    Finished(PathBuf),
+    /// The campaign given is not the directory's, or the marker names none this program reads.
+    Campaign {
+        /// The file that says which campaign the directory holds.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// The checkpoint cannot be used.
+    Checkpoint(CheckpointError),
+    /// The directory cannot be locked (in use, I/O).
+    OutDir(OutDirError),
+    /// The resumed run failed.
+    Run(RunError),
+}
+
+impl fmt::Display for ResumeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ResumeError::NoRun(dir) => write!(
+                f,
+                "{} holds no run to resume (no {MARKER_FILE}); start it with `station run FILE --out DIR`",
+                dir.display()
+            ),
+            ResumeError::Finished(p) => write!(
+                f,
+                "the run in {} has finished ({} is written); there is nothing to resume",
+                p.parent().unwrap_or(Path::new(".")).display(),
+                p.display()
+            ),
+            ResumeError::Campaign { path, reason } => {
+                write!(f, "cannot resume from {}: {reason}", path.display())
+            }
+            ResumeError::Checkpoint(e) => write!(f, "{e}"),
+            ResumeError::OutDir(e) => write!(f, "{e}"),
+            ResumeError::Run(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for ResumeError {}
+
+fn describe(identity: &str) -> String {
+    match serde_json::from_str::<Campaign>(identity) {
+        Ok(c) => format!("`{}` (seed {})", c.name, c.seed),
+        Err(_) => "an unreadable one".into(),
+    }
+}
+
+/// Resumes the run in `dir` (`opts.out` is `dir`). `given` is the campaign named on the command
+/// line (with `--seed` applied), checked against the directory's; without one the directory's own
+/// campaign is run. Returns the campaign and the summary.
+pub fn resume_dir(
+    dir: &Path,
+    given: Option<Campaign>,
+    opts: &RunOptions,
+) -> Result<(Campaign, Summary), ResumeError> {
+    let Some((out_dir, identity)) = OutDir::lock_existing(dir).map_err(ResumeError::OutDir)? else {
+        return Err(ResumeError::NoRun(dir.to_path_buf()));
+    };
+    let summary = dir.join("summary.json");
+    if summary.exists() {
+        return Err(ResumeError::Finished(summary));
+    }
+    let marker = dir.join(MARKER_FILE);
+    let campaign = match given {
+        Some(c) if identity_of(&c) != identity => {
+            return Err(ResumeError::Campaign {
+                path: marker,
+                reason: format!(
+                    "the directory holds a run of campaign {}, not {} (settings or seed differ)",
+                    describe(&identity),
+                    describe(&identity_of(&c))
+                ),
+            })
+        }
+        Some(c) => c,
+        None => serde_json::from_str(&identity).map_err(|e| ResumeError::Campaign {
+            path: marker.clone(),
+            reason: format!(
+                "it names no campaign this program reads ({e}); give the campaign file"
+            ),
+        })?,
+    };
+    let cp = checkpoint::read(dir).map_err(ResumeError::Checkpoint)?;
+    if let Some(cp) = &cp {
+        if cp.header.campaign != identity {
+            return Err(ResumeError::Checkpoint(CheckpointError::Refused {
+                path: dir.join(CHECKPOINT_FILE),
+                reason: format!(
+                    "it was written by campaign {}, the directory holds {}",
+                    describe(&cp.header.campaign),
+                    describe(&identity)
+                ),
+            }));
+        }
+    }
+    let summary = crate::run::resume(&campaign, opts, out_dir, cp).map_err(ResumeError::Run)?;
+    Ok((campaign, summary))
+}
