@@ -557,7 +557,13 @@ fn drive(
     }
     let summary = finish(campaign, opts, &sim, &tally, wall)?;
     results.summary(&summary)?;
-    // The run has ended: its checkpoint goes (a finished run is not resumed).
+    // The run has ended: its checkpoint goes (a finished run is not resumed), with any temporary
+    // one a killed writer left.
+    let _ = std::fs::remove_file(
+        out_dir
+            .path()
+            .join(format!("{}.tmp", crate::checkpoint::CHECKPOINT_FILE)),
+    );
     let cp = out_dir.path().join(crate::checkpoint::CHECKPOINT_FILE);
     match std::fs::remove_file(&cp) {
         Ok(()) => crate::checkpoint::sync_dir(out_dir.path())?,
