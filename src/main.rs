@@ -69,10 +69,10 @@ enum Command {
         resume: Option<PathBuf>,
         /// Write a checkpoint every N operations (and at least every --checkpoint-secs), at an
         /// operation boundary; 0: no checkpoints (such a run cannot be resumed).
-        #[arg(long, value_name = "N", default_value_t = 1000)]
+        #[arg(long, value_name = "N", default_value_t = 100_000)]
         checkpoint_every: u64,
         /// Write a checkpoint at least every S seconds of wall time (at the next operation boundary).
-        #[arg(long, value_name = "S", default_value_t = 10.0)]
+        #[arg(long, value_name = "S", default_value_t = 5.0)]
         checkpoint_secs: f64,
     },
     /// Validate a campaign file and say exactly what is wrong (exit code 2 when it is).
@@ -144,8 +144,8 @@ fn main() -> ExitCode {
         replace: false,
         hardware: None,
         resume: None,
-        checkpoint_every: 1000,
-        checkpoint_secs: 10.0,
+        checkpoint_every: 100_000,
+        checkpoint_secs: 5.0,
     });
     let outcome = match std::panic::catch_unwind(|| dispatch(command)) {
         Ok(e) => e,

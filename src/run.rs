@@ -354,11 +354,11 @@ pub struct Cadence {
 }
 
 impl Default for Cadence {
-    /// Every 1000 operations or 10 s, whichever first.
+    /// Every 100,000 operations or 5 s of wall time, whichever first (docs/resume.md, "Cost").
     fn default() -> Self {
         Cadence {
-            every_ops: 1000,
-            every: std::time::Duration::from_secs(10),
+            every_ops: 100_000,
+            every: std::time::Duration::from_secs(5),
         }
     }
 }

@@ -7,9 +7,12 @@ use fw_common::{exp1, exp2, spec};
 use hal_sim::faults::FaultSpec;
 use hal_sim::runner::{CampaignSpec, ExperimentSpec, Polled, SimEvent, SimSnapshot, Simulation};
 
+/// Snapshot bytes, each with the number of events handed out before it.
+type Snapshots = Vec<(usize, Vec<u8>)>;
+
 /// The reference run's events and, at each boundary, the events handed out so far and the
 /// snapshot's bytes.
-fn reference(spec: &CampaignSpec) -> (Vec<SimEvent>, Vec<(usize, Vec<u8>)>, u64) {
+fn reference(spec: &CampaignSpec) -> (Vec<SimEvent>, Snapshots, u64) {
     let mut sim = Simulation::new(spec.clone()).unwrap();
     let (mut events, mut snaps) = (Vec::new(), Vec::new());
     while let Some(p) = sim.poll_event() {

@@ -224,7 +224,7 @@ impl Simulation {
         let refused = |e: station_core::station::ConfigError| RestoreError::Firmware(e.to_string());
         sim.fw = match &sim.fw {
             Firmware::Exp1(e) => Firmware::Exp1(Box::new(
-                Exp1::resume_session(e.setup().clone(), &f.position, &f.session, &stores)
+                Exp1::resume_session(*e.setup(), &f.position, &f.session, &stores)
                     .map_err(refused)?,
             )),
             Firmware::Exp2(e) => Firmware::Exp2(Box::new(
