@@ -12,10 +12,10 @@
 //! ```
 //!
 //! # Contract
-//! - [`write`] is atomic: a temporary `.station-checkpoint.tmp` in the same directory is written,
+//! - [`write()`] is atomic: a temporary `.station-checkpoint.tmp` in the same directory is written,
 //!   fsynced and renamed over the old checkpoint, then the directory is fsynced. A process killed
 //!   at any moment leaves the old checkpoint or the new one, never a mix.
-//! - [`read`] refuses, naming the file and the reason, a file that is not a checkpoint, is cut
+//! - [`read()`] refuses, naming the file and the reason, a file that is not a checkpoint, is cut
 //!   short or corrupt (CRC), or was written by another format or program version.
 //! - The CSV lengths in the header are each file's byte length when the checkpoint was taken,
 //!   every row of events before it flushed.
