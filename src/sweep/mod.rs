@@ -191,6 +191,8 @@ fn run_point(out: &Path, p: &Point, replace: bool) -> Result<Outcome, SweepError
         table: false,
         replace,
         hardware: None,
+        // A sweep's campaigns are short and independent: a killed sweep is run again.
+        checkpoints: None,
     };
     let summary = crate::run::run(&p.campaign, &opts).map_err(|e: RunError| SweepError::Run {
         dir: dir.clone(),

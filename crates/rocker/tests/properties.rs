@@ -76,7 +76,9 @@ proptest! {
         };
         let mut trace: Vec<Sample> = Vec::new();
         let mut push = |s: &Sample| trace.push(*s);
-        let r = run(&sw, &drive, Start::Rest, &Settings::default(), &mut push).unwrap();
+        // A tolerance tighter than the default: the check is of the equations, not the integrator.
+        let settings = Settings { rtol: Settings::default().rtol * 1e-2, ..Settings::default() };
+        let r = run(&sw, &drive, Start::Rest, &settings, &mut push).unwrap();
         let e0 = energy(&trace[0]);
         // (the equations are singular at s = 0, so points within 10 um of it are left out)
         for s in trace.iter().filter(|s| s.s_m > 1e-5) {
