@@ -56,5 +56,41 @@ fn exp2(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, exp1, exp2);
+/// The whole `station run` of the endurance campaign (result files included) without
+/// checkpoints, at the default cadence (every 100,000 operations or 5 s) and at one checkpoint per
+/// 1,000 operations: the cost of resumability.
+fn checkpoints(c: &mut Criterion) {
+    use contact_station::run::{run, Cadence, RunOptions};
+    let mut camp = load("exp2-rivet-endurance.toml");
+    camp.trace_ops.clear();
+    let dir = std::env::temp_dir().join(format!("bench-checkpoints-{}", std::process::id()));
+    let opts = |checkpoints: Option<Cadence>| RunOptions {
+        out: dir.clone(),
+        progress: false,
+        table: false,
+        replace: true,
+        hardware: None,
+        checkpoints,
+    };
+    let mut g = c.benchmark_group("checkpoints");
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    for (name, cadence) in [
+        ("exp2 endurance run, no checkpoints", None),
+        ("exp2 endurance run, default cadence", Some(Cadence::default())),
+        (
+            "exp2 endurance run, every 1,000 operations",
+            Some(Cadence {
+                every_ops: 1_000,
+                every: Duration::from_secs(3600),
+            }),
+        ),
+    ] {
+        let o = opts(cadence);
+        g.bench_function(name, |b| b.iter(|| run(&camp, &o).expect("campaign runs")));
+    }
+    g.finish();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+criterion_group!(benches, exp1, exp2, checkpoints);
 criterion_main!(benches);
