@@ -69,7 +69,9 @@ use station_time::{Duration, Instant};
 use crate::circuit::SupplyKind;
 use crate::clock::SimClock;
 use crate::faults::{Action, FaultPlan, FaultSpec};
+use crate::driver::Driver;
 use crate::firmware::Firmware;
+use crate::remote::{HostIo, RemoteFirmware, Transport};
 use crate::load_cell::SimLoadCell;
 use crate::pins::{Board, BusEvent, Line, SimContact, SimPin};
 use crate::rig::{OperationTruth, Rig, RigConfig, SharedRig};
@@ -199,6 +201,8 @@ pub enum SetupError {
     Pins,
     /// The firmware cannot set the station up for these settings.
     Plan(PlanError),
+    /// The board at the other end of the link could not be started (`Simulation::remote`).
+    Link(String),
 }
 
 impl fmt::Display for SetupError {
@@ -209,6 +213,7 @@ impl fmt::Display for SetupError {
             SetupError::Bus(e) => write!(f, "cannot attach the recorder: {e:?}"),
             SetupError::Pins => f.write_str("cannot drive the outputs safe"),
             SetupError::Plan(e) => write!(f, "{e}"),
+            SetupError::Link(e) => write!(f, "{e}"),
         }
     }
 }
@@ -294,7 +299,7 @@ impl gpib::Controller for LoggedBus {
     }
 }
 
-type SimIo =
+pub(crate) type SimIo =
     Io<SimPin, SimPin, SimPin, SimPin, SimContact, Dl1080Driver<LoggedBus>, SimLoadCell, SimSink>;
 
 struct Staged {
@@ -312,7 +317,7 @@ pub struct Simulation {
     board: Board,
     sink: SimSink,
     io: SimIo,
-    fw: Firmware,
+    fw: Driver,
     decoder: FrameDecoder,
     plan: FaultPlan,
     staged: VecDeque<Staged>,
@@ -341,6 +346,26 @@ impl fmt::Debug for Simulation {
 impl Simulation {
     /// Sets up the rig, bus, recorder, board and firmware of `spec`, at time zero.
     pub fn new(spec: CampaignSpec) -> Result<Simulation, SetupError> {
+        Simulation::setup(spec, None)
+    }
+
+    /// The same simulation with the firmware on a board at the other end of `transport`
+    /// (`station_link`; see [`crate::remote`]): the host serves the board's peripherals from this
+    /// simulation and tells it when to poll, so the events are the native run's. With `measure`,
+    /// the board measures itself and sends its figures at the end
+    /// ([`Simulation::board_stats`]).
+    pub fn remote(
+        spec: CampaignSpec,
+        transport: Box<dyn Transport>,
+        measure: bool,
+    ) -> Result<Simulation, SetupError> {
+        Simulation::setup(spec, Some((transport, measure)))
+    }
+
+    fn setup(
+        spec: CampaignSpec,
+        remote: Option<(Box<dyn Transport>, bool)>,
+    ) -> Result<Simulation, SetupError> {
         let rc = &spec.rig;
         if !(rc.stop_mm.is_finite() && rc.stop_mm > 0.0) {
             return Err(SetupError::Rig("stop_mm"));
@@ -387,7 +412,34 @@ impl Simulation {
             force: SimLoadCell::new(rig.clone(), Duration::ZERO),
             sink: sink.clone(),
         };
-        let (fw, cycles) = Firmware::build(&spec)?;
+        // The firmware is built here in either case: its setup errors are the same.
+        let (local, cycles) = Firmware::build(&spec)?;
+        let fw = match remote {
+            None => Driver::Local(local),
+            Some((transport, measure)) => {
+                drop(local);
+                let host = HostIo {
+                    pins: [
+                        board.pin(Line::Solenoid),
+                        board.pin(Line::Load),
+                        board.pin(Line::ChangeOver),
+                        board.pin(Line::Probe),
+                    ],
+                    contact: board.contact(),
+                    bus: LoggedBus {
+                        bus: bus.clone(),
+                        board: board.clone(),
+                    },
+                    force: SimLoadCell::new(rig.clone(), Duration::ZERO),
+                    sink: sink.clone(),
+                };
+                let start = crate::firmware::start_of(&spec, measure)?;
+                Driver::Remote(Box::new(
+                    RemoteFirmware::connect(transport, start, host)
+                        .map_err(|e| SetupError::Link(e.to_string()))?,
+                ))
+            }
+        };
         let plan = FaultPlan::new(&spec.faults);
         Ok(Simulation {
             spec,
@@ -452,7 +504,7 @@ impl Simulation {
         Interlocks {
             rig: self.rig.0.borrow().relay_switched_under_load(),
             port: self.board.relay_changes_under_load(),
-            refused: self.io.outputs.refused_changes(),
+            refused: self.fw.refused(&self.io),
             unsafe_after_fault: self.unsafe_after_fault,
         }
     }
@@ -477,6 +529,16 @@ impl Simulation {
         self.finished
     }
 
+    /// The board's link failure that ended a remote run (`None` in process and on success).
+    pub fn link_error(&self) -> Option<&str> {
+        self.fw.remote().and_then(|r| r.error())
+    }
+
+    /// What a remote board measured on itself (`Simulation::remote` with `measure`, after the end).
+    pub fn board_stats(&self) -> Option<&station_link::msg::BoardStats> {
+        self.fw.remote().and_then(|r| r.stats())
+    }
+
     /// Presses the operator stop now (takes effect at the next step).
     pub fn stop(&mut self) {
         self.fw.stop();
@@ -499,6 +561,7 @@ impl Simulation {
                 for s in self.staged.iter_mut() {
                     s.wait = None;
                 }
+                self.fw.halt();
                 self.staged.push_back(Staged {
                     ev: SimEvent::Finished(status),
                     wait: None,
@@ -609,7 +672,7 @@ impl Simulation {
         // an operation are collected in the poll that analysed it, before any other profile loads.
         let settings = *self.io.recorder.settings()?;
         let p = &self.spec.rig.params.circuit;
-        let [ch1, ch2] = self.fw.stores();
+        let [ch1, ch2] = self.fw.stores()?;
         Some(Trace {
             sample_period_s: settings.sample_period.as_secs_f64(),
             pretrigger: settings.pretrigger_samples as usize,

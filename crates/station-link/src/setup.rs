@@ -1,0 +1,223 @@
+//! The firmware's setup of a campaign from a [`Start`]: the station plan
+//! (`station_core::setup::plan`, covering every stop setting) and the experiment's setup, as one
+//! function for every board, so the native runner and a remote board build the same machine.
+//!
+//! ```
+//! use station_link::msg::{Experiment, Start, WireSupply};
+//! use station_core::config::Exp1Config;
+//! use station_core::time::Duration;
+//! let start = Start {
+//!     experiment: Experiment::Exp1(Exp1Config {
+//!         cycles: 1, mechanical_per_cycle: 1, electrical_per_cycle: 1, additional_ops: 0,
+//!         load_on: Duration::from_millis(130), cooldown: Duration::from_secs(90),
+//!     }),
+//!     stops_mm: heapless::Vec::from_slice(&[0.75]).unwrap(),
+//!     force_n: 2.7,
+//!     force_range_n: (1.35, 4.55),
+//!     supply: WireSupply { ac: false, voltage_v: 24.0, current_a: 12.0, frequency_hz: 0.0 },
+//!     seed: 1,
+//!     measure: false,
+//! };
+//! let machine = station_link::setup::Machine::build(&start).unwrap();
+//! assert_eq!(machine.progress().1, 2);
+//! ```
+//!
+//! # Contract
+//! - A pure function of the [`Start`]: the same start gives the same machine on every target.
+
+use crate::msg::{Experiment, Start};
+use station_core::exp1::{Exp1, Exp1Setup};
+use station_core::exp2::{Exp2, Exp2Setup};
+use station_core::setup::{PlanError, RigConstants, StationPlan, StationSettings, Supply};
+use station_core::station::{Board, ConfigError, Fault, Timing, Wake};
+use station_time::Instant;
+
+/// Why a machine could not be built.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BuildError {
+    /// No stop setting in the start.
+    NoStops,
+    /// The planner refused the settings.
+    Plan(PlanError),
+    /// The experiment refused its setup.
+    Config(ConfigError),
+}
+
+impl core::fmt::Display for BuildError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            BuildError::NoStops => f.write_str("no stop setting"),
+            BuildError::Plan(e) => write!(f, "{e}"),
+            BuildError::Config(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+/// The settings of the station at stop `stop_mm`.
+pub fn station_settings(start: &Start, stop_mm: f32) -> StationSettings {
+    let s = &start.supply;
+    StationSettings {
+        stop_mm,
+        force_n: start.force_n,
+        supply: if s.ac {
+            Supply::ac(s.voltage_v, s.current_a, s.frequency_hz)
+        } else {
+            Supply::dc(s.voltage_v, s.current_a)
+        },
+        load_on: match start.experiment {
+            Experiment::Exp1(c) => c.load_on,
+            Experiment::Exp2(c) => c.load_on,
+        },
+    }
+}
+
+/// The plan of the station: with several stop settings, the plan of the one that needs the
+/// longest records.
+pub fn plan(start: &Start) -> Result<StationPlan, BuildError> {
+    plan_stops(start, &start.stops_mm)
+}
+
+/// [`plan`] over these stop settings instead of the start's own (a host with a longer stop
+/// schedule than a [`Start`] holds).
+pub fn plan_stops(start: &Start, stops_mm: &[f32]) -> Result<StationPlan, BuildError> {
+    let at = |h: f32| {
+        station_core::setup::plan(&station_settings(start, h), &RigConstants::MCBRIDE_1986)
+            .map_err(BuildError::Plan)
+    };
+    let (first, rest) = stops_mm.split_first().ok_or(BuildError::NoStops)?;
+    rest.iter()
+        .try_fold(at(*first)?, |plan, &h| Ok(plan.cover(at(h)?)))
+}
+
+fn timing(start: &Start, plan: &StationPlan) -> Timing {
+    Timing {
+        force_min_n: start.force_range_n.0,
+        force_max_n: start.force_range_n.1,
+        make_timeout: plan.make_timeout,
+        ..Timing::default()
+    }
+}
+
+/// Experiment 1's setup at these stop settings (`None` for an Experiment 2 start).
+pub fn exp1_setup(start: &Start, stops_mm: &[f32]) -> Result<Option<Exp1Setup>, BuildError> {
+    let Experiment::Exp1(c) = start.experiment else {
+        return Ok(None);
+    };
+    let p = plan_stops(start, stops_mm)?;
+    let mut setup = Exp1Setup::new(c, p.mechanical.settings, p.electrical.settings);
+    setup.mechanical_analysis = p.mechanical.analysis;
+    setup.electrical_analysis = p.electrical.analysis;
+    setup.mechanical_check = p.mechanical.supply_check;
+    setup.electrical_check = p.electrical.supply_check;
+    setup.timing = timing(start, &p);
+    Ok(Some(setup))
+}
+
+/// Experiment 2's setup at these stop settings (`None` for an Experiment 1 start).
+pub fn exp2_setup(start: &Start, stops_mm: &[f32]) -> Result<Option<Exp2Setup>, BuildError> {
+    let Experiment::Exp2(c) = start.experiment else {
+        return Ok(None);
+    };
+    let p = plan_stops(start, stops_mm)?;
+    let mut setup = Exp2Setup::new(
+        c,
+        p.electrical.settings,
+        p.resistance.settings,
+        start.seed ^ 0x5EED_F1A5,
+    );
+    setup.make_analysis = p.electrical.analysis;
+    setup.make_check = p.electrical.supply_check;
+    setup.resistance_analysis = p.resistance.analysis;
+    setup.timing = timing(start, &p);
+    Ok(Some(setup))
+}
+
+/// One experiment's machine (the board holds one at a time).
+// The variants are the two machines themselves; a board holds exactly one.
+#[allow(clippy::large_enum_variant)]
+pub enum Machine {
+    /// Experiment 1.
+    Exp1(Exp1),
+    /// Experiment 2.
+    Exp2(Exp2),
+}
+
+impl Machine {
+    /// The machine of `start`, started at time zero.
+    pub fn build(start: &Start) -> Result<Machine, BuildError> {
+        if let Some(s) = exp1_setup(start, &start.stops_mm)? {
+            return Exp1::new(s, Instant::ZERO)
+                .map(Machine::Exp1)
+                .map_err(BuildError::Config);
+        }
+        match exp2_setup(start, &start.stops_mm)? {
+            Some(s) => Exp2::new(s, Instant::ZERO)
+                .map(Machine::Exp2)
+                .map_err(BuildError::Config),
+            None => Err(BuildError::NoStops),
+        }
+    }
+    /// Polls the machine.
+    pub fn poll<B: Board>(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault> {
+        match self {
+            Machine::Exp1(e) => e.poll(now, io),
+            Machine::Exp2(e) => e.poll(now, io),
+        }
+    }
+    /// When to poll next.
+    pub fn poll_at(&self) -> Option<Instant> {
+        match self {
+            Machine::Exp1(e) => e.poll_at(),
+            Machine::Exp2(e) => e.poll_at(),
+        }
+    }
+    /// The operation number now.
+    pub fn op(&self) -> u32 {
+        match self {
+            Machine::Exp1(e) => e.op(),
+            Machine::Exp2(e) => e.op(),
+        }
+    }
+    /// The cycle now (Experiment 2: the operation).
+    pub fn cycle(&self) -> u32 {
+        match self {
+            Machine::Exp1(e) => e.position().cycle,
+            Machine::Exp2(e) => e.op().saturating_add(1),
+        }
+    }
+    /// The operator stop.
+    pub fn stop(&mut self) {
+        match self {
+            Machine::Exp1(e) => e.stop(),
+            Machine::Exp2(e) => e.stop(),
+        }
+    }
+    /// The fault that stopped it.
+    pub fn fault(&self) -> Option<Fault> {
+        match self {
+            Machine::Exp1(e) => e.fault(),
+            Machine::Exp2(e) => e.fault(),
+        }
+    }
+    /// Operations recorded.
+    pub fn recorded(&self) -> u32 {
+        match self {
+            Machine::Exp1(e) => e.recorded(),
+            Machine::Exp2(e) => e.recorded(),
+        }
+    }
+    /// Operations done and planned.
+    pub fn progress(&self) -> (u64, u64) {
+        match self {
+            Machine::Exp1(e) => e.progress(),
+            Machine::Exp2(e) => e.progress(),
+        }
+    }
+    /// The last raw traces.
+    pub fn stores(&self) -> &[[u8; station_core::recorder::SAMPLES]; 2] {
+        match self {
+            Machine::Exp1(e) => e.stores(),
+            Machine::Exp2(e) => e.stores(),
+        }
+    }
+}
