@@ -81,7 +81,8 @@ impl From<&crate::run::RunError> for Exit {
             RunError::OutDir(OutDirError::Io(_))
             | RunError::Io(_)
             | RunError::Plot { .. }
-            | RunError::Setup(_) => Exit::Io,
+            | RunError::Setup(_)
+            | RunError::Link(_) => Exit::Io,
         }
     }
 }

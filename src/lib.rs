@@ -11,12 +11,14 @@
 //! - [`path_error`]: I/O errors that name their path.
 //! - [`console`]: terminal output that survives a closed standard output (`| head`).
 //! - [`exit`]: the exit codes.
+//! - [`board`]: `station run --firmware`, the firmware on a board (QEMU, a real MCU) over the remote HAL link.
 //! - [`hardware`]: `station run --hardware`, the firmware in real time through a Prologix adapter.
 //! - [`gateway`]: `station gateway`, a Prologix-compatible GP-IB gateway in front of the simulated bench.
 //! - [`input`]: reading a campaign file safely (regular file, size cap, UTF-8).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod board;
 pub mod campaign;
 pub mod console;
 pub mod exit;

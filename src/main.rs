@@ -60,6 +60,13 @@ enum Command {
         /// unit at GPIB::9 (docs/gateway.md).
         #[arg(long, value_name = "URL")]
         hardware: Option<contact_station::hardware::Target>,
+        /// Where the firmware runs: native (in process, the default), qemu (QEMU's mps2-an386
+        /// Cortex-M4F with the image of ports/qemu-an386; qemu:IMAGE for another), tcp:HOST:PORT
+        /// or serial:DEVICE (a real board, e.g. serial:/dev/ttyACM0). The board's peripherals
+        /// are served from the simulation in virtual time: the results are the native run's
+        /// (docs/porting.md, docs/link.md).
+        #[arg(long, value_name = "TARGET", default_value = "native", conflicts_with = "hardware")]
+        firmware: contact_station::board::FirmwareTarget,
     },
     /// Validate a campaign file and say exactly what is wrong (exit code 2 when it is).
     Check {
@@ -129,6 +136,7 @@ fn main() -> ExitCode {
         quiet: false,
         replace: false,
         hardware: None,
+        firmware: contact_station::board::FirmwareTarget::Native,
     });
     let outcome = match std::panic::catch_unwind(|| dispatch(command)) {
         Ok(e) => e,
@@ -164,7 +172,8 @@ fn dispatch(command: Command) -> Exit {
             quiet,
             replace,
             hardware,
-        } => run_command(campaign, out, seed, table, quiet, replace, hardware),
+            firmware,
+        } => run_command(campaign, out, seed, table, quiet, replace, hardware, firmware),
     }
 }
 
@@ -254,6 +263,7 @@ fn run_command(
     quiet: bool,
     replace: bool,
     hardware: Option<contact_station::hardware::Target>,
+    firmware: contact_station::board::FirmwareTarget,
 ) -> Exit {
     let loaded = match &campaign {
         Some(path) => Campaign::load(path),
@@ -285,6 +295,7 @@ fn run_command(
         table,
         replace,
         hardware,
+        firmware,
     };
     match run(&c, &opts) {
         Ok(summary) => {

@@ -43,6 +43,8 @@ pub struct RunOptions {
     pub replace: bool,
     /// Run in real time through this Prologix adapter instead of on the simulated station.
     pub hardware: Option<crate::hardware::Target>,
+    /// Where the firmware runs (in process by default; `--firmware`).
+    pub firmware: crate::board::FirmwareTarget,
 }
 
 /// Where the events come from: the simulated station, or real hardware in real time.
@@ -77,6 +79,8 @@ impl Source {
 pub enum RunError {
     /// The simulator refused the campaign.
     Setup(String),
+    /// The link to the board running the firmware failed (`--firmware`).
+    Link(String),
     /// The output directory cannot be used (in use, holds an earlier run's results, I/O).
     OutDir(OutDirError),
     /// Writing a result file failed.
@@ -94,6 +98,7 @@ impl fmt::Display for RunError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             RunError::Setup(e) => write!(f, "the simulator refused the campaign: {e}"),
+            RunError::Link(e) => write!(f, "the firmware's board: {e}"),
             RunError::OutDir(e) => write!(f, "{e}"),
             RunError::Io(e) => write!(f, "{e}"),
             RunError::Plot { path, source } => {
@@ -496,10 +501,20 @@ pub struct Summary {
 pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> {
     let wall = WallInstant::now();
     let spec = spec_of(campaign);
+    let mut _qemu = None;
     let mut sim = match &opts.hardware {
-        None => Source::Sim(Box::new(
-            Simulation::new(spec).map_err(|e| RunError::Setup(e.to_string()))?,
-        )),
+        None => match crate::board::connect(&opts.firmware).map_err(RunError::Setup)? {
+            None => Source::Sim(Box::new(
+                Simulation::new(spec).map_err(|e| RunError::Setup(e.to_string()))?,
+            )),
+            Some((link, qemu)) => {
+                _qemu = qemu;
+                Source::Sim(Box::new(
+                    Simulation::remote(spec, link, true)
+                        .map_err(|e| RunError::Setup(e.to_string()))?,
+                ))
+            }
+        },
         Some(target) => Source::Hardware(Box::new(
             crate::hardware::runner::HardwareRun::connect(&spec, target)
                 .map_err(|e| RunError::Setup(e.to_string()))?,
@@ -800,6 +815,14 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
         files.push(format!("trace_{op}.svg"));
     }
     files.push("summary.json".into());
+    if let Source::Sim(s) = &sim {
+        if let Some(e) = s.link_error() {
+            return Err(RunError::Link(e.to_string()));
+        }
+        if let (Some(stats), true) = (s.board_stats(), opts.progress) {
+            crate::errln!("{}", crate::board::describe_stats(stats));
+        }
+    }
     let wall_time_s = wall.elapsed().as_secs_f64();
     let summary = Summary {
         campaign: campaign.clone(),
