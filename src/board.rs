@@ -152,8 +152,11 @@ pub fn start_qemu(image: &Path) -> Result<(Box<dyn Transport>, Qemu), String> {
     let child = Command::new("qemu-system-arm")
         .args(["-M", "mps2-an386", "-display", "none", "-monitor", "none"])
         .args(["-semihosting-config", "enable=on,target=native"])
-        .args(["-icount", "shift=0"])
-        .args(["-serial", &format!("tcp:127.0.0.1:{port}")])
+        .args([
+            "-icount",
+            &std::env::var("STATION_QEMU_ICOUNT").unwrap_or_else(|_| "shift=0".into()),
+        ])
+        .args(["-serial", &format!("tcp:127.0.0.1:{port},nodelay=on")])
         .arg("-kernel")
         .arg(image)
         .stdin(Stdio::null())

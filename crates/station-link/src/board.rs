@@ -543,7 +543,13 @@ fn record_encode_ticks<T: Read + Write, P: Probe>(link: &Link<T, P>) -> u32 {
 /// The firmware's main loop on a board whose peripherals the host serves: `Hello`, the machine
 /// built from the host's [`crate::msg::Start`], then polls at the virtual instants the host gives
 /// until it halts. Returns `Ok` when the host halted the campaign.
-pub fn run<T: Read + Write, P: Probe>(link: &Link<T, P>, board: &str) -> Result<(), LinkError> {
+///
+/// The machine is built into `slot` (about 10 KiB: give it a `static`, so it is not on the stack).
+pub fn run<T: Read + Write, P: Probe>(
+    link: &Link<T, P>,
+    board: &str,
+    slot: &mut Option<Machine>,
+) -> Result<(), LinkError> {
     let encode_ticks = record_encode_ticks(link);
     let start = {
         let mut c = link.try_borrow_mut().map_err(|_| LinkError::Unexpected)?;
@@ -552,8 +558,9 @@ pub fn run<T: Read + Write, P: Probe>(link: &Link<T, P>, board: &str) -> Result<
             _ => return Err(LinkError::Unexpected),
         }
     };
-    let mut machine = match Machine::build(&start) {
-        Ok(m) => m,
+    *slot = None;
+    let machine = match Machine::build(&start) {
+        Ok(m) => slot.insert(m),
         Err(e) => {
             let mut what = heapless::String::<64>::new();
             let _ = fmt::Write::write_fmt(&mut what, format_args!("{e}"));

@@ -20,6 +20,7 @@ use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::debug;
 use station_link::board::{self, Client, Probe};
+use station_link::setup::Machine;
 
 mod uart;
 
@@ -27,6 +28,12 @@ mod uart;
 const CORE_HZ: u32 = 25_000_000;
 
 static WRAPS: AtomicU32 = AtomicU32::new(0);
+
+#[exception]
+unsafe fn DefaultHandler(_irq: i16) {
+    // The only interrupt enabled: UART0 received a byte (the main loop reads it).
+    uart::Uart0::clear_rx_interrupt();
+}
 
 #[exception]
 fn SysTick() {
@@ -101,7 +108,11 @@ fn main() -> ! {
     cp.SYST.enable_interrupt();
     cp.SYST.enable_counter();
     let link = RefCell::new(Client::new(uart::Uart0::init(), An386Probe));
-    let ok = board::run(&link, "qemu mps2-an386 (Cortex-M4F)").is_ok();
+    // The machine lives in .bss, not on the stack.
+    let Some(slot) = cortex_m::singleton!(: Option<Machine> = None) else {
+        exit(false)
+    };
+    let ok = board::run(&link, "qemu mps2-an386 (Cortex-M4F)", slot).is_ok();
     exit(ok)
 }
 
