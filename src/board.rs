@@ -212,7 +212,9 @@ fn tcp(stream: TcpStream) -> Result<Box<dyn Transport>, String> {
 }
 
 /// Connects to the board of `target` (`None` for `native`); QEMU, when started, comes with it.
-pub fn connect(target: &FirmwareTarget) -> Result<Option<(Box<dyn Transport>, Option<Qemu>)>, String> {
+pub fn connect(
+    target: &FirmwareTarget,
+) -> Result<Option<(Box<dyn Transport>, Option<Qemu>)>, String> {
     match target {
         FirmwareTarget::Native => Ok(None),
         FirmwareTarget::Qemu(image) => {

@@ -65,7 +65,12 @@ enum Command {
         /// or serial:DEVICE (a real board, e.g. serial:/dev/ttyACM0). The board's peripherals
         /// are served from the simulation in virtual time: the results are the native run's
         /// (docs/porting.md, docs/link.md).
-        #[arg(long, value_name = "TARGET", default_value = "native", conflicts_with = "hardware")]
+        #[arg(
+            long,
+            value_name = "TARGET",
+            default_value = "native",
+            conflicts_with = "hardware"
+        )]
         firmware: contact_station::board::FirmwareTarget,
     },
     /// Validate a campaign file and say exactly what is wrong (exit code 2 when it is).
@@ -173,7 +178,9 @@ fn dispatch(command: Command) -> Exit {
             replace,
             hardware,
             firmware,
-        } => run_command(campaign, out, seed, table, quiet, replace, hardware, firmware),
+        } => run_command(
+            campaign, out, seed, table, quiet, replace, hardware, firmware,
+        ),
     }
 }
 

@@ -503,16 +503,18 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
     let spec = spec_of(campaign);
     let mut _qemu = None;
     let mut sim = match &opts.hardware {
-        None => match crate::board::connect(&opts.firmware).map_err(RunError::Setup)? {
+        None => match crate::board::connect(&opts.firmware).map_err(RunError::Link)? {
             None => Source::Sim(Box::new(
                 Simulation::new(spec).map_err(|e| RunError::Setup(e.to_string()))?,
             )),
             Some((link, qemu)) => {
                 _qemu = qemu;
-                Source::Sim(Box::new(
-                    Simulation::remote(spec, link, true)
-                        .map_err(|e| RunError::Setup(e.to_string()))?,
-                ))
+                Source::Sim(Box::new(Simulation::remote(spec, link, true).map_err(
+                    |e| match e {
+                        hal_sim::runner::SetupError::Link(e) => RunError::Link(e),
+                        e => RunError::Setup(e.to_string()),
+                    },
+                )?))
             }
         },
         Some(target) => Source::Hardware(Box::new(

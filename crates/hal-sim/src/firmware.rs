@@ -40,9 +40,9 @@ pub fn start_of(spec: &CampaignSpec, measure: bool) -> Result<Start, SetupError>
     let mut stops_mm = heapless::Vec::new();
     for h in stops_of(spec) {
         if !stops_mm.iter().any(|s: &f32| s.to_bits() == h.to_bits()) {
-            stops_mm
-                .push(h)
-                .map_err(|_| SetupError::Rig("stop_schedule_mm: too many distinct stops for a board"))?;
+            stops_mm.push(h).map_err(|_| {
+                SetupError::Rig("stop_schedule_mm: too many distinct stops for a board")
+            })?;
         }
     }
     debug_assert!(stops_mm.len() <= MAX_STOPS);

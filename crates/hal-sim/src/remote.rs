@@ -25,8 +25,8 @@ use station_core::hal::{ForceSensor, RecordSink};
 use station_core::station::{Fault, Wake};
 use station_link::frame::{self, Accumulator, Fed, FrameError, MAX_FRAME};
 use station_link::msg::{
-    BoardStats, End, GpibOp, GpibResult, NakReason, Nb, OutLine, Report, Request, Response,
-    Start, Until, CHUNK,
+    BoardStats, End, GpibOp, GpibResult, NakReason, Nb, OutLine, Report, Request, Response, Start,
+    Until, CHUNK,
 };
 use station_link::wire::hal_kind;
 use station_time::Instant;
@@ -472,7 +472,9 @@ impl RemoteFirmware {
                 let from = (offset as usize).min(self.read.len());
                 let to = (from + CHUNK).min(self.read.len());
                 let data = self.read[from..to].to_vec();
-                return self.respond(seq, &Response::Data(&data)).map(|_| Served::Call);
+                return self
+                    .respond(seq, &Response::Data(&data))
+                    .map(|_| Served::Call);
             }
             Request::Gpib { now, op } => {
                 let (result, first) = self.gpib(now, op);
@@ -497,10 +499,7 @@ impl RemoteFirmware {
     /// Runs one `poll_op` on the host's bus; a completed read's data is kept for `ReadMore`.
     fn gpib(&mut self, now: Instant, op: GpibOp<'_>) -> (GpibResult<'static>, Vec<u8>) {
         let addr = |a: u8| gpib::Address::new(a);
-        let bad = (
-            GpibResult::Err(gpib::ErrorKind::Other.into()),
-            Vec::new(),
-        );
+        let bad = (GpibResult::Err(gpib::ErrorKind::Other.into()), Vec::new());
         let mut list = Vec::new();
         let result = match op {
             GpibOp::InterfaceClear => self
@@ -518,9 +517,14 @@ impl RemoteFirmware {
                 let staged = self.writes.select(buf, data.len());
                 staged.copy_from_slice(data);
                 let staged: &[u8] = staged;
-                self.io
-                    .bus
-                    .poll_op(now, &mut gpib::Operation::Write { to, data: staged, eoi })
+                self.io.bus.poll_op(
+                    now,
+                    &mut gpib::Operation::Write {
+                        to,
+                        data: staged,
+                        eoi,
+                    },
+                )
             }
             GpibOp::Read {
                 buf,
@@ -583,7 +587,9 @@ impl RemoteFirmware {
                 slot.clear();
                 slot.extend_from_slice(&list);
                 let slot: &[gpib::Address] = slot;
-                self.io.bus.poll_op(now, &mut gpib::Operation::Trigger(slot))
+                self.io
+                    .bus
+                    .poll_op(now, &mut gpib::Operation::Trigger(slot))
             }
             GpibOp::SrqState => self.io.bus.poll_op(now, &mut gpib::Operation::SrqState),
         };

@@ -68,12 +68,12 @@ use station_time::{Duration, Instant};
 
 use crate::circuit::SupplyKind;
 use crate::clock::SimClock;
-use crate::faults::{Action, FaultPlan, FaultSpec};
 use crate::driver::Driver;
+use crate::faults::{Action, FaultPlan, FaultSpec};
 use crate::firmware::Firmware;
-use crate::remote::{HostIo, RemoteFirmware, Transport};
 use crate::load_cell::SimLoadCell;
 use crate::pins::{Board, BusEvent, Line, SimContact, SimPin};
+use crate::remote::{HostIo, RemoteFirmware, Transport};
 use crate::rig::{OperationTruth, Rig, RigConfig, SharedRig};
 use crate::sink::SimSink;
 

@@ -36,7 +36,8 @@ fn pair() -> (TcpStream, TcpStream) {
     let l = TcpListener::bind("127.0.0.1:0").unwrap();
     let board = TcpStream::connect(l.local_addr().unwrap()).unwrap();
     let (host, _) = l.accept().unwrap();
-    host.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+    host.set_read_timeout(Some(Duration::from_secs(10)))
+        .unwrap();
     host.set_nodelay(true).unwrap();
     board.set_nodelay(true).unwrap();
     (host, board)
@@ -46,8 +47,19 @@ fn events(mut sim: Simulation) -> Vec<SimEvent> {
     let mut v = Vec::new();
     while let Some(e) = sim.next_event() {
         // Traces stay on the board in a remote run.
-        if let SimEvent::Operation { record, truth, stop_mm, .. } = e {
-            v.push(SimEvent::Operation { record, truth, stop_mm, trace: None });
+        if let SimEvent::Operation {
+            record,
+            truth,
+            stop_mm,
+            ..
+        } = e
+        {
+            v.push(SimEvent::Operation {
+                record,
+                truth,
+                stop_mm,
+                trace: None,
+            });
         } else {
             v.push(e);
         }
@@ -72,13 +84,19 @@ fn remote_events(s: CampaignSpec) -> Vec<SimEvent> {
 #[test]
 fn remote_exp1_gives_the_native_events() {
     let s = spec(3, ExperimentSpec::Exp1(exp1(2, 2, 2, 1)));
-    assert_eq!(remote_events(s.clone()), events(Simulation::new(s).unwrap()));
+    assert_eq!(
+        remote_events(s.clone()),
+        events(Simulation::new(s).unwrap())
+    );
 }
 
 #[test]
 fn remote_exp2_gives_the_native_events() {
     let s = spec(4, ExperimentSpec::Exp2(exp2(12, 4, 6)));
-    assert_eq!(remote_events(s.clone()), events(Simulation::new(s).unwrap()));
+    assert_eq!(
+        remote_events(s.clone()),
+        events(Simulation::new(s).unwrap())
+    );
 }
 
 #[test]
@@ -90,14 +108,19 @@ fn remote_faults_give_the_native_events() {
     ] {
         let mut s = spec(5, ExperimentSpec::Exp1(exp1(2, 2, 2, 0)));
         s.faults = vec![f];
-        assert_eq!(remote_events(s.clone()), events(Simulation::new(s).unwrap()), "{f:?}");
+        assert_eq!(
+            remote_events(s.clone()),
+            events(Simulation::new(s).unwrap()),
+            "{f:?}"
+        );
     }
 }
 
 /// A "board" that sends these bytes after its Hello would be answered, then goes silent.
 fn host_error(bytes: Vec<u8>) -> String {
     let (host, mut board) = pair();
-    host.set_read_timeout(Some(Duration::from_millis(500))).unwrap();
+    host.set_read_timeout(Some(Duration::from_millis(500)))
+        .unwrap();
     let t = std::thread::spawn(move || {
         let _ = board.write_all(&bytes);
         let mut sink = Vec::new();
@@ -105,7 +128,9 @@ fn host_error(bytes: Vec<u8>) -> String {
         sink
     });
     let s = spec(1, ExperimentSpec::Exp1(exp1(1, 1, 1, 0)));
-    let e = Simulation::remote(s, Box::new(host), false).unwrap_err().to_string();
+    let e = Simulation::remote(s, Box::new(host), false)
+        .unwrap_err()
+        .to_string();
     let answered = t.join().unwrap();
     // Whatever it got back are well-formed frames (NAKs), no partial writes.
     assert!(answered.is_empty() || answered.last() == Some(&0));

@@ -33,7 +33,7 @@ use station_time::Instant;
 
 use crate::frame::{self, Accumulator, Fed, FrameError, MAX_FRAME};
 use crate::msg::{
-    BoardStats, End, GpibOp, GpibResult, Nb, NakReason, OutLine, PollResult, Report, Request,
+    BoardStats, End, GpibOp, GpibResult, NakReason, Nb, OutLine, PollResult, Report, Request,
     Response, Until, CHUNK,
 };
 use crate::setup::Machine;
@@ -158,7 +158,10 @@ impl<T: Read + Write, P: Probe> Client<T, P> {
 
     /// Sends `req` and waits for its response.
     pub fn call(&mut self, req: &Request<'_>) -> Result<Response<'_>, LinkError> {
-        if !matches!(req, Request::ReadContact | Request::Polled(_) | Request::Ready(_)) {
+        if !matches!(
+            req,
+            Request::ReadContact | Request::Polled(_) | Request::Ready(_)
+        ) {
             self.busy_requests += 1;
         }
         let t0 = self.probe.ticks();
@@ -337,10 +340,14 @@ impl<T: Read + Write, P: Probe> hal::RecordSink for RemoteSink<'_, T, P> {
         if frame.len() > CHUNK {
             return Err(nb::Error::Other(hal::ErrorKind::Other));
         }
-        let r = nb_of(with(self.link, &Request::WriteRecord { frame }, |r| match r {
-            Response::Record(f) => Some(f),
-            _ => None,
-        }));
+        let r = nb_of(with(
+            self.link,
+            &Request::WriteRecord { frame },
+            |r| match r {
+                Response::Record(f) => Some(f),
+                _ => None,
+            },
+        ));
         if r.is_ok() {
             if let Ok(mut c) = self.link.try_borrow_mut() {
                 c.stats.records += 1;
@@ -459,7 +466,9 @@ impl<T: Read + Write, P: Probe> gpib::Controller for RemoteBus<'_, T, P> {
             while got < d.len {
                 let offset = u32::try_from(got).map_err(|_| other)?;
                 match c.call(&Request::ReadMore { offset }) {
-                    Ok(Response::Data(piece)) if !piece.is_empty() && got + piece.len() <= d.len => {
+                    Ok(Response::Data(piece))
+                        if !piece.is_empty() && got + piece.len() <= d.len =>
+                    {
                         buf[got..got + piece.len()].copy_from_slice(piece);
                         got += piece.len();
                     }
@@ -535,7 +544,8 @@ fn record_encode_ticks<T: Read + Write, P: Probe>(link: &Link<T, P>) -> u32 {
         return 0;
     };
     let t0 = c.probe.ticks();
-    let n = station_core::record::encode(core::hint::black_box(&rec), &mut buf).map_or(0, |f| f.len());
+    let n =
+        station_core::record::encode(core::hint::black_box(&rec), &mut buf).map_or(0, |f| f.len());
     core::hint::black_box(n);
     u32::try_from(c.probe.ticks().wrapping_sub(t0)).unwrap_or(u32::MAX)
 }

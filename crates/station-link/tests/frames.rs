@@ -2,7 +2,9 @@
 //! another version, overlong) give their own error, never a panic.
 
 use proptest::prelude::*;
-use station_link::frame::{decode, encode, Accumulator, Fed, FrameError, MAX_FRAME, PROTOCOL_VERSION};
+use station_link::frame::{
+    decode, encode, Accumulator, Fed, FrameError, MAX_FRAME, PROTOCOL_VERSION,
+};
 use station_link::msg::{GpibOp, GpibResult, Nb, OutLine, Request, Response, Until, CHUNK};
 use station_time::Instant;
 
@@ -13,20 +15,51 @@ fn frame_of(req: &Request<'_>, seq: u16) -> Vec<u8> {
 }
 
 fn request() -> impl Strategy<Value = (u8, u64, Vec<u8>, bool, u32)> {
-    (0u8..8, any::<u64>(), proptest::collection::vec(any::<u8>(), 0..=CHUNK), any::<bool>(), any::<u32>())
+    (
+        0u8..8,
+        any::<u64>(),
+        proptest::collection::vec(any::<u8>(), 0..=CHUNK),
+        any::<bool>(),
+        any::<u32>(),
+    )
 }
 
 fn build<'a>(kind: u8, t: u64, data: &'a [u8], b: bool, n: u32) -> Request<'a> {
     let now = Instant::from_nanos(t);
     match kind {
-        0 => Request::SetPin { line: OutLine::Probe, high: b },
+        0 => Request::SetPin {
+            line: OutLine::Probe,
+            high: b,
+        },
         1 => Request::ReadContact,
-        2 => Request::Gpib { now, op: GpibOp::Write { buf: n, to: 5, data, eoi: b } },
-        3 => Request::Gpib { now, op: GpibOp::Read { buf: n, from: 5, max: n, until: Until::EoiOrByte(10) } },
+        2 => Request::Gpib {
+            now,
+            op: GpibOp::Write {
+                buf: n,
+                to: 5,
+                data,
+                eoi: b,
+            },
+        },
+        3 => Request::Gpib {
+            now,
+            op: GpibOp::Read {
+                buf: n,
+                from: 5,
+                max: n,
+                until: Until::EoiOrByte(10),
+            },
+        },
         4 => Request::ReadMore { offset: n },
         5 => Request::ReadForce { now },
         6 => Request::WriteRecord { frame: data },
-        _ => Request::Gpib { now, op: GpibOp::Trigger { buf: n, to: &data[..data.len().min(15)] } },
+        _ => Request::Gpib {
+            now,
+            op: GpibOp::Trigger {
+                buf: n,
+                to: &data[..data.len().min(15)],
+            },
+        },
     }
 }
 
@@ -96,7 +129,10 @@ fn each_malformation_has_its_error() {
     let mut bad = vec![0u8; MAX_FRAME];
     let m = cobs::encode(&raw, &mut bad);
     bad.truncate(m);
-    assert!(matches!(decode::<Request<'_>>(&mut bad), Err(FrameError::Crc { .. })));
+    assert!(matches!(
+        decode::<Request<'_>>(&mut bad),
+        Err(FrameError::Crc { .. })
+    ));
     // Another version with a valid CRC.
     let crc = crc::Crc::<u32>::new(&crc::CRC_32_ISCSI);
     let mut raw2 = raw.clone();
@@ -108,10 +144,18 @@ fn each_malformation_has_its_error() {
     let mut v = vec![0u8; MAX_FRAME];
     let m = cobs::encode(&raw2, &mut v);
     v.truncate(m);
-    assert_eq!(decode::<Request<'_>>(&mut v).unwrap_err(), FrameError::Version { got: PROTOCOL_VERSION + 1 });
+    assert_eq!(
+        decode::<Request<'_>>(&mut v).unwrap_err(),
+        FrameError::Version {
+            got: PROTOCOL_VERSION + 1
+        }
+    );
     // Truncated below the overhead.
     let mut t = vec![0x03, 0x01, 0x02];
-    assert!(matches!(decode::<Request<'_>>(&mut t), Err(FrameError::Truncated { .. })));
+    assert!(matches!(
+        decode::<Request<'_>>(&mut t),
+        Err(FrameError::Truncated { .. })
+    ));
     // A body that is no message (valid CRC and version, unknown variant).
     let mut raw3 = vec![PROTOCOL_VERSION, 1, 0, 0xEE];
     let c = crc.checksum(&raw3);
@@ -122,10 +166,16 @@ fn each_malformation_has_its_error() {
     assert_eq!(decode::<Request<'_>>(&mut b).unwrap_err(), FrameError::Body);
     // Not COBS: a code byte pointing past the end.
     let mut c2 = vec![0x20, 1, 2];
-    assert_eq!(decode::<Request<'_>>(&mut c2).unwrap_err(), FrameError::Cobs);
+    assert_eq!(
+        decode::<Request<'_>>(&mut c2).unwrap_err(),
+        FrameError::Cobs
+    );
     // Too long.
     let mut long = vec![1u8; MAX_FRAME + 1];
-    assert_eq!(decode::<Request<'_>>(&mut long).unwrap_err(), FrameError::TooLong);
+    assert_eq!(
+        decode::<Request<'_>>(&mut long).unwrap_err(),
+        FrameError::TooLong
+    );
 }
 
 #[test]
