@@ -211,10 +211,11 @@ fn tcp(stream: TcpStream) -> Result<Box<dyn Transport>, String> {
     Ok(Box::new(stream))
 }
 
+/// A connection to a board, and the QEMU that runs it (when one was started).
+pub type Connection = (Box<dyn Transport>, Option<Qemu>);
+
 /// Connects to the board of `target` (`None` for `native`); QEMU, when started, comes with it.
-pub fn connect(
-    target: &FirmwareTarget,
-) -> Result<Option<(Box<dyn Transport>, Option<Qemu>)>, String> {
+pub fn connect(target: &FirmwareTarget) -> Result<Option<Connection>, String> {
     match target {
         FirmwareTarget::Native => Ok(None),
         FirmwareTarget::Qemu(image) => {

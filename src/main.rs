@@ -262,6 +262,8 @@ fn gateway(a: GatewayArgs) -> Exit {
     }
 }
 
+// One argument per flag of `station run`, as clap hands them over.
+#[allow(clippy::too_many_arguments)]
 fn run_command(
     campaign: Option<PathBuf>,
     out: Option<PathBuf>,

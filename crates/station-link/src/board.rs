@@ -602,7 +602,7 @@ pub fn run<T: Read + Write, P: Probe>(
         force: RemoteForce { link },
         sink: RemoteSink { link },
     };
-    let mut msg = Request::Ready(report(&machine, None, 0));
+    let mut msg = Request::Ready(report(machine, None, 0));
     loop {
         let mut c = link.try_borrow_mut().map_err(|_| LinkError::Unexpected)?;
         let (now, stop) = match c.call(&msg)? {
@@ -653,7 +653,7 @@ pub fn run<T: Read + Write, P: Probe>(
             return Err(e);
         }
         msg = Request::Polled(report(
-            &machine,
+            machine,
             Some(PollResult::from_poll(&r)),
             io.outputs.refused_changes(),
         ));

@@ -77,6 +77,8 @@ pub enum Request<'a> {
 }
 
 /// The host's answer.
+// `Start` is sent once; boxing it would need a heap on the board.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Response<'a> {
     /// What to run.
