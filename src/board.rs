@@ -252,7 +252,7 @@ pub fn describe_stats(s: &station_link::msg::BoardStats) -> String {
         "board: {} polls, mean {:.0} ns of compute each (link round trips excluded); \
          {} analysis polls (one make, 2 x 4096 samples) mean {:.0} ns, max {:.0} ns; \
          {} idle polls mean {:.0} ns; record frame encode {:.0} ns; {} record frames; \
-         {} requests, {} sent again; peak stack {} B, static RAM {} B",
+         {} requests, {} sent again; peak stack {} B running, {} B building the machine; static RAM {} B",
         s.polls,
         per(s.poll_ticks, s.polls),
         s.analysis_polls,
@@ -265,6 +265,7 @@ pub fn describe_stats(s: &station_link::msg::BoardStats) -> String {
         s.requests,
         s.resent,
         s.stack_peak,
+        s.build_stack_peak,
         s.static_ram
     )
 }

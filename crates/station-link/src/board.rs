@@ -89,6 +89,9 @@ pub trait Probe {
     fn stack_peak(&mut self) -> u32 {
         0
     }
+    /// Starts the peak over (paints the unused stack again): [`run`] calls it once the machine is
+    /// built, so the running peak is told from the construction's.
+    fn restart_stack_peak(&mut self) {}
     /// `.data` + `.bss`, bytes.
     fn static_ram(&self) -> u32 {
         0
@@ -568,17 +571,20 @@ pub fn run<T: Read + Write, P: Probe>(
             _ => return Err(LinkError::Unexpected),
         }
     };
-    *slot = None;
-    let machine = match Machine::build(&start) {
-        Ok(m) => slot.insert(m),
-        Err(e) => {
-            let mut what = heapless::String::<64>::new();
-            let _ = fmt::Write::write_fmt(&mut what, format_args!("{e}"));
+    let built = Machine::build_into(slot, &start);
+    let machine = match (built, slot.as_mut()) {
+        (Ok(()), Some(m)) => m,
+        (Err(e), _) => {
             let mut c = link.try_borrow_mut().map_err(|_| LinkError::Unexpected)?;
-            c.call(&Request::SetupFailed { field: &what })?;
+            c.call(&Request::SetupFailed { field: e.what() })?;
             return Ok(());
         }
+        (Ok(()), None) => return Err(LinkError::Unexpected),
     };
+    if let Ok(mut c) = link.try_borrow_mut() {
+        c.stats.build_stack_peak = c.probe.stack_peak();
+        c.probe.restart_stack_peak();
+    }
     let pin = |line| RemotePin { link, line };
     let outputs = Outputs::new(
         pin(OutLine::Solenoid),

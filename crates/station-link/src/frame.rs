@@ -32,7 +32,7 @@ use serde::{Deserialize, Serialize};
 pub const PROTOCOL_VERSION: u8 = 1;
 
 /// Largest postcard body of a frame.
-pub const MAX_BODY: usize = 1152;
+pub const MAX_BODY: usize = 384;
 
 /// Bytes of a decoded frame besides the body: version, sequence number, CRC.
 pub const OVERHEAD: usize = 1 + 2 + 4;

@@ -20,7 +20,7 @@ use station_time::Instant;
 pub use crate::wire::{WireFault, WireGpibError};
 
 /// Most data bytes one message carries (a GP-IB write, a piece of a read, a record frame).
-pub const CHUNK: usize = 1024;
+pub const CHUNK: usize = 256;
 
 /// A request of the board.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -379,8 +379,11 @@ pub struct BoardStats {
     pub requests: u64,
     /// Requests sent again after a bad or missing response.
     pub resent: u32,
-    /// Peak stack use, bytes (painted stack; 0 when not measured).
+    /// Peak stack use while running (after the machine was built), bytes (painted stack; 0 when
+    /// not measured).
     pub stack_peak: u32,
+    /// Peak stack use up to the machine's construction (its constructor's temporaries), bytes.
+    pub build_stack_peak: u32,
     /// Static RAM (`.data` + `.bss`), bytes.
     pub static_ram: u32,
 }

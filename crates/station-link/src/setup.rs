@@ -53,6 +53,18 @@ impl core::fmt::Display for BuildError {
     }
 }
 
+impl BuildError {
+    /// What was refused, as a static name (a board reports this without formatting numbers).
+    pub fn what(&self) -> &'static str {
+        match self {
+            BuildError::NoStops => "stops_mm: no stop setting",
+            BuildError::Plan(PlanError::OutOfRange { setting, .. }) => setting,
+            BuildError::Plan(_) => "plan: the settings cannot be measured",
+            BuildError::Config(e) => e.0.field,
+        }
+    }
+}
+
 /// The settings of the station at stop `stop_mm`.
 pub fn station_settings(start: &Start, stop_mm: f32) -> StationSettings {
     let s = &start.supply;
@@ -154,6 +166,27 @@ impl Machine {
             Some(s) => Exp2::new(s, Instant::ZERO)
                 .map(Machine::Exp2)
                 .map_err(BuildError::Config),
+            None => Err(BuildError::NoStops),
+        }
+    }
+    /// Builds the machine of `start` into `slot` (a board's `static`), with the constructor's
+    /// temporaries in this function's own frame, gone before the first poll.
+    #[inline(never)]
+    pub fn build_into(slot: &mut Option<Machine>, start: &Start) -> Result<(), BuildError> {
+        *slot = None;
+        if let Some(s) = exp1_setup(start, &start.stops_mm)? {
+            *slot = Some(Machine::Exp1(
+                Exp1::new(s, Instant::ZERO).map_err(BuildError::Config)?,
+            ));
+            return Ok(());
+        }
+        match exp2_setup(start, &start.stops_mm)? {
+            Some(s) => {
+                *slot = Some(Machine::Exp2(
+                    Exp2::new(s, Instant::ZERO).map_err(BuildError::Config)?,
+                ));
+                Ok(())
+            }
             None => Err(BuildError::NoStops),
         }
     }

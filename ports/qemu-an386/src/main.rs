@@ -64,6 +64,9 @@ impl Probe for An386Probe {
     fn static_ram(&self) -> u32 {
         stack::static_ram()
     }
+    fn restart_stack_peak(&mut self) {
+        stack::repaint();
+    }
 }
 
 mod stack {
@@ -88,6 +91,21 @@ mod stack {
                 p += 4;
             }
             (top - p) as u32
+        }
+    }
+
+    /// Paints the stack below the live part again (64 bytes of margin under the stack pointer).
+    pub fn repaint() {
+        let sp = cortex_m::register::msp::read() as usize - 64;
+        // SAFETY: the words from `_stack_end` up to below the stack pointer are unused stack; an
+        // interrupt taken meanwhile uses and frees its own frame before painting goes on.
+        #[allow(unsafe_code)]
+        unsafe {
+            let mut p = core::ptr::addr_of!(_stack_end) as usize;
+            while p < sp {
+                core::ptr::write_volatile(p as *mut u32, 0xCCCC_CCCC);
+                p += 4;
+            }
         }
     }
 
