@@ -7,7 +7,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const COMPARED: [&str; 5] = [
+const COMPARED: [&str; 6] = [
+    "trace_6.csv",
     "operations.csv",
     "truth.csv",
     "cycles.csv",
@@ -57,6 +58,9 @@ fn same_as_native(campaign: &str) {
     run(&format!("campaigns/{campaign}.toml"), &native, "native");
     run(&format!("campaigns/{campaign}.toml"), &qemu, "qemu");
     for f in COMPARED {
+        if f.starts_with("trace_") && !native.join(f).exists() {
+            continue;
+        }
         let a = std::fs::read(native.join(f)).unwrap();
         let b = std::fs::read(qemu.join(f)).unwrap();
         assert!(a == b, "{campaign}: {f} differs between native and QEMU");

@@ -22,6 +22,7 @@ use std::io::{ErrorKind as IoKind, Read, Write};
 use embedded_hal::digital::{InputPin, OutputPin};
 use gpib::Controller;
 use station_core::hal::{ForceSensor, RecordSink};
+use station_core::recorder::{Channel, ChannelSettings, Settings, SAMPLES};
 use station_core::station::{Fault, Wake};
 use station_link::frame::{self, Accumulator, Fed, FrameError, MAX_FRAME};
 use station_link::msg::{
@@ -616,4 +617,36 @@ impl RemoteFirmware {
             Err(nb::Error::Other(k)) => (GpibResult::Err(k.into()), Vec::new()),
         }
     }
+}
+
+/// The simulated DL1080's stores and panel as settings (for a remote firmware's traces).
+pub(crate) fn recorder_capture(
+    bus: &gpib::sim::SharedBus,
+    loaded: Option<&Settings>,
+) -> Option<(Settings, [[u8; SAMPLES]; 2])> {
+    let mut bus = bus.borrow_mut();
+    let d = bus.device_mut::<dl1080_sim::Dl1080<crate::rig::SharedRig>>(gpib::Address::new(
+        crate::runner::RECORDER_ADDRESS,
+    )?)?;
+    let mut stores = [[0u8; SAMPLES]; 2];
+    for (ch, s) in stores.iter_mut().enumerate() {
+        s.copy_from_slice(d.store(ch)?.get(..SAMPLES)?);
+    }
+    let panel = d.panel();
+    let channel = |ch: usize| ChannelSettings {
+        range_v: dl1080_sim::panel::RANGES_V[panel.range[ch] as usize],
+        offset_v: panel.offset_v(ch),
+    };
+    let mut settings = *loaded.unwrap_or(&Settings {
+        channels: [channel(0), channel(1)],
+        sample_period: panel.period_duration(),
+        trigger_source: Channel::One,
+        trigger_slope: station_core::recorder::Slope::Rising,
+        trigger_level_v: 0.0,
+        pretrigger_samples: panel.pretrigger,
+    });
+    settings.channels = [channel(0), channel(1)];
+    settings.sample_period = panel.period_duration();
+    settings.pretrigger_samples = panel.pretrigger;
+    Some((settings, stores))
 }

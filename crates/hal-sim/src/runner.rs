@@ -670,9 +670,12 @@ impl Simulation {
         }
         // The profile the recorder holds is the one this record was captured with: the records of
         // an operation are collected in the poll that analysed it, before any other profile loads.
-        let settings = *self.io.recorder.settings()?;
         let p = &self.spec.rig.params.circuit;
-        let [ch1, ch2] = self.fw.stores()?;
+        let (settings, [ch1, ch2]) = match self.fw.stores() {
+            Some(stores) => (*self.io.recorder.settings()?, stores.clone()),
+            // A remote board keeps its stores: the recorder's own hold the same capture.
+            None => crate::remote::recorder_capture(&self.bus, self.io.recorder.settings())?,
+        };
         Some(Trace {
             sample_period_s: settings.sample_period.as_secs_f64(),
             pretrigger: settings.pretrigger_samples as usize,

@@ -11,6 +11,7 @@ use std::time::Duration;
 use fw_common::{exp1, exp2, spec};
 use hal_sim::faults::FaultSpec;
 use hal_sim::runner::{CampaignSpec, ExperimentSpec, SimEvent, Simulation};
+
 use station_link::board::{Client, NoProbe};
 
 /// A std stream as the board's `embedded_io` transport.
@@ -83,7 +84,8 @@ fn remote_events(s: CampaignSpec) -> Vec<SimEvent> {
 
 #[test]
 fn remote_exp1_gives_the_native_events() {
-    let s = spec(3, ExperimentSpec::Exp1(exp1(2, 2, 2, 1)));
+    let mut s = spec(3, ExperimentSpec::Exp1(exp1(2, 2, 2, 1)));
+    s.trace_ops = vec![2, 5]; // traces too: the host takes them from the simulated recorder
     assert_eq!(
         remote_events(s.clone()),
         events(Simulation::new(s).unwrap())
