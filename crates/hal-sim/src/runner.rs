@@ -672,7 +672,7 @@ impl Simulation {
         // an operation are collected in the poll that analysed it, before any other profile loads.
         let p = &self.spec.rig.params.circuit;
         let (settings, [ch1, ch2]) = match self.fw.stores() {
-            Some(stores) => (*self.io.recorder.settings()?, stores.clone()),
+            Some(stores) => (*self.io.recorder.settings()?, *stores),
             // A remote board keeps its stores: the recorder's own hold the same capture.
             None => crate::remote::recorder_capture(&self.bus, self.io.recorder.settings())?,
         };
