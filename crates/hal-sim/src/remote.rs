@@ -213,7 +213,16 @@ impl RemoteFirmware {
                     fw.respond(seq, &Response::Start(start.clone()))?;
                     break;
                 }
-                Ok((seq, _)) => fw.respond(seq, &Response::Nak(NakReason::OutOfPlace))?,
+                Ok((seq, _)) => {
+                    // Anything but Hello before the start: refused, and counted like a bad frame.
+                    fw.bad += 1;
+                    if fw.bad > MAX_BAD_FRAMES {
+                        return Err(HostError::Protocol(
+                            "the board sends requests but never Hello".into(),
+                        ));
+                    }
+                    fw.respond(seq, &Response::Nak(NakReason::OutOfPlace))?
+                }
                 Err(e) => fw.nak(0, e)?,
             }
         }
