@@ -74,6 +74,18 @@ enum Command {
         /// Write a checkpoint at least every S seconds of wall time (at the next operation boundary).
         #[arg(long, value_name = "S", default_value_t = 5.0)]
         checkpoint_secs: f64,
+        /// Where the firmware runs: native (in process, the default), qemu (QEMU's mps2-an386
+        /// Cortex-M4F with the image of ports/qemu-an386; qemu:IMAGE for another), tcp:HOST:PORT
+        /// or serial:DEVICE (a real board, e.g. serial:/dev/ttyACM0). The board's peripherals
+        /// are served from the simulation in virtual time: the results are the native run's
+        /// (docs/porting.md, docs/link.md).
+        #[arg(
+            long,
+            value_name = "TARGET",
+            default_value = "native",
+            conflicts_with = "hardware"
+        )]
+        firmware: contact_station::board::FirmwareTarget,
     },
     /// Run a sweep: a grid of campaigns from one file, in parallel, with the thesis' analysis.
     ///
@@ -171,6 +183,7 @@ fn main() -> ExitCode {
         resume: None,
         checkpoint_every: 100_000,
         checkpoint_secs: 5.0,
+        firmware: contact_station::board::FirmwareTarget::Native,
     });
     let outcome = match std::panic::catch_unwind(|| dispatch(command)) {
         Ok(e) => e,
@@ -216,6 +229,7 @@ fn dispatch(command: Command) -> Exit {
             resume,
             checkpoint_every,
             checkpoint_secs,
+            firmware,
         } => {
             let checkpoints = match cadence(checkpoint_every, checkpoint_secs) {
                 Ok(c) => c,
@@ -230,6 +244,7 @@ fn dispatch(command: Command) -> Exit {
                 replace,
                 hardware,
                 checkpoints,
+                firmware,
             };
             match resume {
                 Some(dir) => resume_command(campaign, dir, seed, how),
@@ -403,6 +418,7 @@ struct How {
     replace: bool,
     hardware: Option<contact_station::hardware::Target>,
     checkpoints: Option<Cadence>,
+    firmware: contact_station::board::FirmwareTarget,
 }
 
 /// The checkpoint cadence of `--checkpoint-every` and `--checkpoint-secs`.
@@ -456,6 +472,7 @@ fn resume_command(campaign: Option<PathBuf>, dir: PathBuf, seed: Option<u64>, ho
         replace: false,
         hardware: None,
         checkpoints: how.checkpoints,
+        firmware: how.firmware.clone(),
     };
     match contact_station::resume::resume_dir(&dir, given, &opts) {
         Ok((_, summary)) => {
@@ -487,6 +504,7 @@ fn run_command(
         replace,
         hardware,
         checkpoints,
+        firmware,
     } = how;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&c.name));
     if !quiet {
@@ -505,6 +523,7 @@ fn run_command(
         replace,
         hardware,
         checkpoints,
+        firmware,
     };
     match run(&c, &opts) {
         Ok(summary) => {

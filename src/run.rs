@@ -44,8 +44,11 @@ pub struct RunOptions {
     pub replace: bool,
     /// Run in real time through this Prologix adapter instead of on the simulated station.
     pub hardware: Option<crate::hardware::Target>,
-    /// How often a simulated run writes its checkpoint (`None`: never; a hardware run never does).
+    /// How often a simulated run writes its checkpoint (`None`: never; a hardware run or a
+    /// firmware on a board never does: its state is on the board).
     pub checkpoints: Option<Cadence>,
+    /// Where the firmware runs (in process by default; `--firmware`).
+    pub firmware: crate::board::FirmwareTarget,
 }
 
 /// Where the events come from: the simulated station, or real hardware in real time.
@@ -80,6 +83,8 @@ impl Source {
 pub enum RunError {
     /// The simulator refused the campaign.
     Setup(String),
+    /// The link to the board running the firmware failed (`--firmware`).
+    Link(String),
     /// The output directory cannot be used (in use, holds an earlier run's results, I/O).
     OutDir(OutDirError),
     /// Writing a result file failed.
@@ -97,6 +102,7 @@ impl fmt::Display for RunError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             RunError::Setup(e) => write!(f, "the simulator refused the campaign: {e}"),
+            RunError::Link(e) => write!(f, "the firmware's board: {e}"),
             RunError::OutDir(e) => write!(f, "{e}"),
             RunError::Io(e) => write!(f, "{e}"),
             RunError::Plot { path, source } => {
@@ -378,10 +384,10 @@ enum Start {
 pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> {
     let identity = identity_of(campaign);
     // The simulator's refusal comes before anything is written.
-    let sim = source(campaign, opts)?;
+    let (sim, _qemu) = source(campaign, opts)?;
     let out_dir =
         OutDir::prepare_for(&opts.out, opts.replace, Some(&identity)).map_err(RunError::OutDir)?;
-    drive(campaign, opts, out_dir, sim, Start::Fresh)
+    drive(campaign, &run_opts(opts), out_dir, sim, Start::Fresh)
 }
 
 /// Continues the interrupted run of `campaign` in `out_dir` (locked; its marker names
@@ -395,8 +401,8 @@ pub fn resume(
     match checkpoint {
         None => {
             out_dir.remove_results().map_err(RunError::OutDir)?;
-            let sim = source(campaign, opts)?;
-            drive(campaign, opts, out_dir, sim, Start::Fresh)
+            let (sim, _qemu) = source(campaign, opts)?;
+            drive(campaign, &run_opts(opts), out_dir, sim, Start::Fresh)
         }
         Some(cp) => {
             let sim = Simulation::restore(spec_of(campaign), &cp.sim)
@@ -407,17 +413,47 @@ pub fn resume(
     }
 }
 
-fn source(campaign: &Campaign, opts: &RunOptions) -> Result<Source, RunError> {
+/// The event source of a fresh run, and the QEMU process serving its firmware (kept alive by the
+/// caller for the run).
+fn source(
+    campaign: &Campaign,
+    opts: &RunOptions,
+) -> Result<(Source, Option<crate::board::Qemu>), RunError> {
     let spec = spec_of(campaign);
-    Ok(match &opts.hardware {
-        None => Source::Sim(Box::new(
-            Simulation::new(spec).map_err(|e| RunError::Setup(e.to_string()))?,
-        )),
+    let mut qemu = None;
+    let source = match &opts.hardware {
+        None => match crate::board::connect(&opts.firmware).map_err(RunError::Link)? {
+            None => Source::Sim(Box::new(
+                Simulation::new(spec).map_err(|e| RunError::Setup(e.to_string()))?,
+            )),
+            Some((link, q)) => {
+                qemu = q;
+                Source::Sim(Box::new(Simulation::remote(spec, link, true).map_err(
+                    |e| match e {
+                        hal_sim::runner::SetupError::Link(e) => RunError::Link(e),
+                        e => RunError::Setup(e.to_string()),
+                    },
+                )?))
+            }
+        },
         Some(target) => Source::Hardware(Box::new(
             crate::hardware::runner::HardwareRun::connect(&spec, target)
                 .map_err(|e| RunError::Setup(e.to_string()))?,
         )),
-    })
+    };
+    Ok((source, qemu))
+}
+
+/// `opts` for the run itself: a firmware on a board writes no checkpoints (its state is there).
+fn run_opts(opts: &RunOptions) -> std::borrow::Cow<'_, RunOptions> {
+    if opts.firmware == crate::board::FirmwareTarget::Native || opts.checkpoints.is_none() {
+        std::borrow::Cow::Borrowed(opts)
+    } else {
+        std::borrow::Cow::Owned(RunOptions {
+            checkpoints: None,
+            ..opts.clone()
+        })
+    }
 }
 
 fn progress_bar(opts: &RunOptions, sim: &Source) -> Option<indicatif::ProgressBar> {
@@ -605,6 +641,14 @@ fn finish(
         files.push(format!("trace_{op}.svg"));
     }
     files.push("summary.json".into());
+    if let Source::Sim(s) = &sim {
+        if let Some(e) = s.link_error() {
+            return Err(RunError::Link(e.to_string()));
+        }
+        if let (Some(stats), true) = (s.board_stats(), opts.progress) {
+            crate::errln!("{}", crate::board::describe_stats(stats));
+        }
+    }
     let wall_time_s = wall.elapsed().as_secs_f64();
     let m = tally.means();
     Ok(Summary {

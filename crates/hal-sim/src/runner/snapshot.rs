@@ -56,6 +56,7 @@ use station_core::safety::SavedOutputs;
 use station_time::{Duration, Instant};
 
 use super::{Simulation, RECORDER_ADDRESS};
+use crate::driver::Driver;
 use crate::firmware::Firmware;
 use crate::pins::BoardState;
 use crate::rig::{OperationTruth, Rig, SharedRig};
@@ -167,14 +168,16 @@ fn stores_from(s: &[Vec<u8>; 2]) -> Result<[[u8; SAMPLES]; 2], RestoreError> {
 
 impl Simulation {
     /// The whole simulation, when it is between operations with every event handed out and the
-    /// bus and recorder idle; `None` otherwise.
+    /// bus and recorder idle; `None` otherwise, and always for a firmware on a board (its state
+    /// is there).
     pub fn snapshot(&self) -> Option<SimSnapshot> {
         if !self.staged.is_empty() || self.finished.is_some() {
             return None;
         }
         let (position, session) = match &self.fw {
-            Firmware::Exp1(e) => (e.checkpoint()?, e.session()?),
-            Firmware::Exp2(e) => (e.checkpoint()?, e.session()?),
+            Driver::Local(Firmware::Exp1(e)) => (e.checkpoint()?, e.session()?),
+            Driver::Local(Firmware::Exp2(e)) => (e.checkpoint()?, e.session()?),
+            Driver::Remote(_) => return None,
         };
         let bus = self.bus.borrow().idle_state()?;
         let recorder = self.recorder_device(|d| d.device_state())??;
@@ -182,7 +185,7 @@ impl Simulation {
             firmware: FirmwareSnapshot {
                 position,
                 session,
-                stores: stores_of(self.fw.stores()),
+                stores: stores_of(self.fw.stores()?),
             },
             rig: self.rig.0.borrow().clone(),
             now: self.clock.now(),
@@ -223,14 +226,15 @@ impl Simulation {
         let stores = stores_from(&f.stores)?;
         let refused = |e: station_core::station::ConfigError| RestoreError::Firmware(e.to_string());
         sim.fw = match &sim.fw {
-            Firmware::Exp1(e) => Firmware::Exp1(Box::new(
+            Driver::Local(Firmware::Exp1(e)) => Driver::Local(Firmware::Exp1(Box::new(
                 Exp1::resume_session(*e.setup(), &f.position, &f.session, &stores)
                     .map_err(refused)?,
-            )),
-            Firmware::Exp2(e) => Firmware::Exp2(Box::new(
+            ))),
+            Driver::Local(Firmware::Exp2(e)) => Driver::Local(Firmware::Exp2(Box::new(
                 Exp2::resume_session(*e.setup(), &f.position, &f.session, &stores)
                     .map_err(refused)?,
-            )),
+            ))),
+            Driver::Remote(_) => return Err(RestoreError::Part("firmware on a board")),
         };
         sim.io
             .outputs
