@@ -89,10 +89,10 @@ enum Command {
     },
     /// Run a sweep: a grid of campaigns from one file, in parallel, with the thesis' analysis.
     ///
-    /// A sweep file is a campaign file with a [sweep] table of lists (contacts, stop_mm, force_n,
+    /// A sweep file is a campaign file with a sweep table (TOML `[sweep]`) of lists (contacts, stop_mm, force_n,
     /// current_a, mode); each combination is a campaign of its own, seeded from the base seed and
     /// its grid position, so the results are the same for any number of threads. Writes each
-    /// campaign into OUT/<index>-<settings>/ and, for the sweep, sweep.csv, sweep-summary.json
+    /// campaign into OUT/INDEX-SETTINGS/ and, for the sweep, sweep.csv, sweep-summary.json
     /// (per current the fitted T'e = max(0, T'm - c) with its bootstrap error, the eq. 2.26
     /// energy check), subsequent_bounce.svg and bounce_vs_stop.svg (docs/campaigns.md, "Sweeps").
     Sweep {
