@@ -76,7 +76,10 @@ fn checkpoints(c: &mut Criterion) {
     g.sample_size(10).measurement_time(Duration::from_secs(20));
     for (name, cadence) in [
         ("exp2 endurance run, no checkpoints", None),
-        ("exp2 endurance run, default cadence", Some(Cadence::default())),
+        (
+            "exp2 endurance run, default cadence",
+            Some(Cadence::default()),
+        ),
         (
             "exp2 endurance run, every 1,000 operations",
             Some(Cadence {

@@ -5,7 +5,9 @@
 //! source how long its inputs stay constant ([`AnalogSource::quiet_until`]) and treats a constant
 //! span as one value repeated: a 90 s cool-down costs one query, not 45 million samples. The last
 //! `pretrigger` samples are kept in a ring, so the pre-trigger part of the record never needs
-//! history from the source.
+//! history from the source. Busy inputs are taken in blocks of up to 256 samples
+//! ([`AnalogSource::sample_block`], bit-identical to sampling one by one), with one
+//! `quiet_until` query per block.
 //!
 //! # Contract
 //! - [`Acquisition::run_to`] processes exactly the samples with `t <= limit` and queries the source
@@ -52,21 +54,7 @@ impl Quantizer {
     /// from zero), and whether the input exceeded the protection limit.
     #[inline]
     fn code(&self, ch: usize, v: f32) -> (u8, bool) {
-        let mut x = if self.ground[ch] { 0.0 } else { v };
-        let mut over = false;
-        if x.is_nan() {
-            x = 0.0;
-            over = true;
-        }
-        if x.abs() > INPUT_LIMIT_V {
-            over = true;
-            x = x.clamp(-INPUT_LIMIT_V, INPUT_LIMIT_V);
-        }
-        let c = (128.0 + (x - self.offset[ch]) * self.per_volt[ch]).clamp(0.0, 255.0);
-        // Exact rounding without a libm call: c is in 0..=255, so c - trunc(c) is exact.
-        let i = c as u32;
-        let code = if c - i as f32 >= 0.5 { i + 1 } else { i };
-        (code.min(255) as u8, over)
+        code_of(self.ground[ch], self.offset[ch], self.per_volt[ch], v)
     }
 
     /// Codes of both inputs, and whether an input exceeded the protection limit.
@@ -76,6 +64,52 @@ impl Quantizer {
         let (b, ob) = self.code(1, v[1]);
         ([a, b], oa | ob)
     }
+
+    /// Codes of a block of samples, appended channel by channel to `store`; whether an input
+    /// exceeded the protection limit. The same codes as [`Quantizer::codes`] on each sample.
+    pub fn codes_block(&self, v: &[[f32; 2]], store: &mut [Vec<u8>; 2]) -> bool {
+        let mut over = false;
+        for (ch, st) in store.iter_mut().enumerate() {
+            let (g, off, pv) = (self.ground[ch], self.offset[ch], self.per_volt[ch]);
+            st.extend(v.iter().map(|s| {
+                let (c, o) = code_inline(g, off, pv, s[ch]);
+                over |= o;
+                c
+            }));
+        }
+        over
+    }
+}
+
+/// Samples per block in the post-trigger record and the busy trigger search.
+const BLOCK: usize = 256;
+
+/// One channel's code (see [`Quantizer::codes`]). Kept out of line in the per-sample path so the
+/// compiler does not pack the two channels into one SIMD register with undefined upper lanes:
+/// arithmetic on those lanes (often denormal bit patterns) costs a microcode assist per sample.
+/// The block path ([`Quantizer::codes_block`]) inlines it into a loop over one channel.
+#[inline(never)]
+fn code_of(ground: bool, offset: f32, per_volt: f32, v: f32) -> (u8, bool) {
+    code_inline(ground, offset, per_volt, v)
+}
+
+#[inline(always)]
+fn code_inline(ground: bool, offset: f32, per_volt: f32, v: f32) -> (u8, bool) {
+    let mut x = if ground { 0.0 } else { v };
+    let mut over = false;
+    if x.is_nan() {
+        x = 0.0;
+        over = true;
+    }
+    if x.abs() > INPUT_LIMIT_V {
+        over = true;
+        x = x.clamp(-INPUT_LIMIT_V, INPUT_LIMIT_V);
+    }
+    let c = (128.0 + (x - offset) * per_volt).clamp(0.0, 255.0);
+    // Exact rounding without a libm call: c is in 0..=255, so c - trunc(c) is exact.
+    let i = c as u32;
+    let code = if c - i as f32 >= 0.5 { i + 1 } else { i };
+    (code.min(255) as u8, over)
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -108,9 +142,6 @@ pub struct Acquisition {
     phase: Phase,
     overload: bool,
     trigger_time: Option<Instant>,
-    /// Samples left before the next `quiet_until` query, and the current gap.
-    skip_left: u32,
-    backoff: u32,
 }
 
 impl Acquisition {
@@ -138,8 +169,6 @@ impl Acquisition {
             }),
             overload: false,
             trigger_time: None,
-            skip_left: 0,
-            backoff: 0,
         }
     }
 
@@ -275,23 +304,26 @@ impl Acquisition {
         c
     }
 
-    /// How many grid points from `k` (at time `t`) carry the same inputs, at least 1. While the
-    /// inputs keep changing, the source is asked less and less often (every 1, 2, 4 ... 64 samples),
-    /// so a busy transient costs few `quiet_until` calls and a quiet span is still found within 64
-    /// samples.
-    fn quiet_points<S: AnalogSource + ?Sized>(&mut self, src: &S, k: u64, t: Instant) -> u64 {
-        if self.skip_left > 0 {
-            self.skip_left -= 1;
-            return 1;
+    /// The trigger search over up to [`BLOCK`] busy samples from `st.k` (at most `avail`): each
+    /// sample is processed exactly as a one-point span would be; the phase is left waiting after
+    /// the last one, or in the post-trigger record from the sample that fires.
+    fn wait_block<S: AnalogSource + ?Sized>(&mut self, src: &S, mut st: WaitState, avail: u64) {
+        let mut buf = [[0.0f32; 2]; BLOCK];
+        let b = avail.min(BLOCK as u64) as usize;
+        src.sample_block(self.t(st.k), self.period_ns, &mut buf[..b]);
+        for v in &buf[..b] {
+            let (c, over) = self.q.codes(*v);
+            self.overload |= over;
+            if self.fires(&st, c) {
+                self.start_post(st.k, c);
+                return;
+            }
+            self.push_ring(c, 1);
+            st.k += 1;
+            st.filled = st.filled.saturating_add(1);
+            st.prev = Some(c[self.trig_ch.unwrap_or(0)]);
         }
-        let m = self.points_before(k, src.quiet_until(t));
-        if m > 1 {
-            self.backoff = 0;
-        } else {
-            self.backoff = (self.backoff * 2 + 1).min(63);
-            self.skip_left = self.backoff;
-        }
-        m
+        self.phase = Phase::Waiting(st);
     }
 
     /// Processes every sample with `t <= limit`.
@@ -305,7 +337,12 @@ impl Acquisition {
                         return;
                     }
                     let t = self.t(st.k);
-                    let m = self.quiet_points(src, st.k, t).min(avail);
+                    let m = self.points_before(st.k, src.quiet_until(t)).min(avail);
+                    if m == 1 {
+                        // Busy inputs: a block of samples, searched one by one.
+                        self.wait_block(src, st, avail);
+                        continue;
+                    }
                     let c = self.codes_at(src, t);
                     match self.fires_in_span(&st, c, m) {
                         Some(j) => {
@@ -329,24 +366,23 @@ impl Acquisition {
                     }
                     let need = (SAMPLES - self.store[0].len()) as u64;
                     let n = avail.min(need);
-                    let period = station_time::Duration::from_nanos(self.period_ns);
-                    let mut t = self.t(k);
+                    let mut buf = [[0.0f32; 2]; BLOCK];
                     let mut j = 0u64;
                     while j < n {
-                        let m = self.quiet_points(src, k + j, t).min(n - j);
-                        let c = self.codes_at(src, t);
+                        let t = self.t(k + j);
+                        let m = self.points_before(k + j, src.quiet_until(t)).min(n - j);
                         if m > 1 {
                             // A constant span: the same codes at every point in it.
+                            let c = self.codes_at(src, t);
                             for (store, &code) in self.store.iter_mut().zip(c.iter()) {
                                 store.extend(std::iter::repeat_n(code, m as usize));
                             }
                             j += m;
-                            t = self.t(k + j);
                         } else {
-                            self.store[0].push(c[0]);
-                            self.store[1].push(c[1]);
-                            j += 1;
-                            t += period;
+                            let b = (n - j).min(BLOCK as u64) as usize;
+                            src.sample_block(t, self.period_ns, &mut buf[..b]);
+                            self.overload |= self.q.codes_block(&buf[..b], &mut self.store);
+                            j += b as u64;
                         }
                     }
                     self.phase = if self.store[0].len() >= SAMPLES {

@@ -49,6 +49,15 @@ pub trait AnalogSource {
     fn sample(&self, t: Instant) -> [f32; 2];
     /// The end of the quiet span that starts at `t`.
     fn quiet_until(&self, t: Instant) -> Instant;
+    /// Fills `out[k]` with `sample(t0 + k x period_ns)`: the same values, bit for bit, as sampling
+    /// one by one (a source overrides it to share the work between the samples of a block).
+    fn sample_block(&self, t0: Instant, period_ns: u64, out: &mut [[f32; 2]]) {
+        let mut t = t0;
+        for o in out.iter_mut() {
+            *o = self.sample(t);
+            t += station_time::Duration::from_nanos(period_ns);
+        }
+    }
 }
 
 impl<T: AnalogSource + ?Sized> AnalogSource for &T {
@@ -57,6 +66,9 @@ impl<T: AnalogSource + ?Sized> AnalogSource for &T {
     }
     fn quiet_until(&self, t: Instant) -> Instant {
         T::quiet_until(self, t)
+    }
+    fn sample_block(&self, t0: Instant, period_ns: u64, out: &mut [[f32; 2]]) {
+        T::sample_block(self, t0, period_ns, out)
     }
 }
 
@@ -67,6 +79,9 @@ impl<T: AnalogSource + ?Sized> AnalogSource for Box<T> {
     fn quiet_until(&self, t: Instant) -> Instant {
         T::quiet_until(self, t)
     }
+    fn sample_block(&self, t0: Instant, period_ns: u64, out: &mut [[f32; 2]]) {
+        T::sample_block(self, t0, period_ns, out)
+    }
 }
 
 impl<T: AnalogSource + ?Sized> AnalogSource for std::rc::Rc<T> {
@@ -75,5 +90,8 @@ impl<T: AnalogSource + ?Sized> AnalogSource for std::rc::Rc<T> {
     }
     fn quiet_until(&self, t: Instant) -> Instant {
         T::quiet_until(self, t)
+    }
+    fn sample_block(&self, t0: Instant, period_ns: u64, out: &mut [[f32; 2]]) {
+        T::sample_block(self, t0, period_ns, out)
     }
 }

@@ -754,103 +754,35 @@ impl Rig {
     /// The two recorder inputs at `t`, V: input 1 (divided contact voltage, or the four-wire drop with
     /// the probe relay on), input 2 (shunt).
     pub fn inputs_at(&self, t: Instant) -> [f64; 2] {
+        self.inputs_in(&self.circuit_at(t), &self.view_at(t), t)
+    }
+
+    /// [`Rig::inputs_at`] with the circuit and the view in force at `t` already looked up.
+    #[inline(always)]
+    fn inputs_in(&self, c: &Circuit, view: &View<'_>, t: Instant) -> [f64; 2] {
         let p = &self.config.params.circuit;
-        let c = self.circuit_at(t);
-        let view = self.view_at(t);
-        let (v, i) = self.vi_in(&c, &view, t);
+        let (v, i) = self.vi_in(c, view, t);
         let mut ch1 = if c.kind == CircuitKind::Resistance {
             probe_input(p, v)
         } else {
             divided_input(p, v)
         };
         let mut ch2 = shunt_input(p, i);
-        if Self::noisy_in(&view, t) {
+        if Self::noisy_in(view, t) {
             let [n1, n2] = noise_pair(self.noise_key, t.as_nanos());
             ch1 += p.ch1_noise_v * n1;
             ch2 += p.ch2_noise_v * n2;
         }
         [ch1, ch2]
     }
-
-    /// End of the span from `t` over which both inputs are constant (`t` itself if they vary now).
-    pub fn quiet_until_at(&self, t: Instant) -> Instant {
-        // The next scheduled change of the contact or of the noise window.
-        let next = match self.view_at(t) {
-            View::Event(t0, ev) => {
-                let start = t0.saturating_sub(NOISE_PRE);
-                if t < start {
-                    start
-                } else if t > after(t0, ev.settle_s) {
-                    Instant::MAX
-                } else {
-                    return t;
-                }
-            }
-            View::Closed => match &self.arm {
-                Arm::Lifted { open_at, .. } if t < *open_at => *open_at,
-                Arm::Lifted { on_at, .. } if t < *on_at => *on_at,
-                _ => Instant::MAX,
-            },
-            View::Open => Instant::MAX,
-        };
-        // A later circuit change in the history (sampling in the past).
-        let next = self
-            .circuits
-            .iter()
-            .map(|c| c.0)
-            .filter(|s| *s > t)
-            .fold(next, Instant::min);
-        let c = self.circuit_at(t);
-        if !c.is_live() {
-            return next;
-        }
-        let closed = matches!(self.state_at(t).0, ContactState::Closed);
-        let varies = match c.waveform {
-            crate::circuit::Waveform::Ac { .. } => true,
-            crate::circuit::Waveform::RippleDc { ripple, .. } => closed && ripple > 0.0,
-            _ => false,
-        };
-        if varies {
-            t
-        } else {
-            next
-        }
-    }
 }
+
+#[path = "rig_sample.rs"]
+mod sample;
+pub use sample::SharedRig;
 
 enum View<'a> {
     Closed,
     Open,
     Event(Instant, &'a MakeEvent),
-}
-
-impl dl1080_sim::AnalogSource for Rig {
-    fn sample(&self, t: Instant) -> [f32; 2] {
-        let [a, b] = self.inputs_at(t);
-        [a as f32, b as f32]
-    }
-    fn quiet_until(&self, t: Instant) -> Instant {
-        self.quiet_until_at(t)
-    }
-}
-
-/// A cheap shared handle to a [`Rig`]: the pins and the recorder hold clones of it.
-#[derive(Clone, Debug)]
-pub struct SharedRig(pub std::rc::Rc<std::cell::RefCell<Rig>>);
-
-impl SharedRig {
-    /// Wrap a rig.
-    pub fn new(rig: Rig) -> Self {
-        SharedRig(std::rc::Rc::new(std::cell::RefCell::new(rig)))
-    }
-}
-
-impl dl1080_sim::AnalogSource for SharedRig {
-    fn sample(&self, t: Instant) -> [f32; 2] {
-        let [a, b] = self.0.borrow().inputs_at(t);
-        [a as f32, b as f32]
-    }
-    fn quiet_until(&self, t: Instant) -> Instant {
-        self.0.borrow().quiet_until_at(t)
-    }
 }
