@@ -20,6 +20,11 @@ fn load(name: &str) -> Campaign {
 
 /// Runs a campaign to its end; returns the number of recorded operations.
 fn run_all(c: &Campaign) -> u64 {
+    run_timed(c).0
+}
+
+/// Runs a campaign to its end; returns the recorded operations and the simulated time, s.
+fn run_timed(c: &Campaign) -> (u64, f64) {
     let mut sim = Simulation::new(spec_of(c)).expect("simulation starts");
     let mut recorded = 0;
     while let Some(ev) = sim.next_event() {
@@ -27,7 +32,28 @@ fn run_all(c: &Campaign) -> u64 {
             recorded += 1;
         }
     }
-    recorded
+    (recorded, sim.now().as_nanos() as f64 * 1e-9)
+}
+
+/// Prints recorded operations per wall second and the simulated-to-wall time ratio (median of
+/// `n` whole runs).
+fn report(name: &str, c: &Campaign, n: usize) {
+    let mut walls: Vec<f64> = (0..n)
+        .map(|_| {
+            let s = std::time::Instant::now();
+            std::hint::black_box(run_timed(c));
+            s.elapsed().as_secs_f64()
+        })
+        .collect();
+    walls.sort_by(f64::total_cmp);
+    let wall = walls[n / 2];
+    let (ops, sim) = run_timed(c);
+    println!(
+        "{name}: {ops} recorded operations, median wall {wall:.4} s: {:.0} recorded operations/s, \
+         simulated/wall time {:.0}",
+        ops as f64 / wall,
+        sim / wall
+    );
 }
 
 fn exp1(c: &mut Criterion) {
@@ -35,6 +61,7 @@ fn exp1(c: &mut Criterion) {
     camp.trace_ops.clear();
     let ops = run_all(&camp);
     assert_eq!(ops, camp.total_operations());
+    report("exp1 default campaign", &camp, 9);
     let mut g = c.benchmark_group("exp1");
     g.throughput(Throughput::Elements(ops));
     g.sample_size(10).measurement_time(Duration::from_secs(10));
@@ -47,6 +74,7 @@ fn exp1(c: &mut Criterion) {
 fn exp2(c: &mut Criterion) {
     let mut camp = load("exp2-rivet-endurance.toml");
     camp.trace_ops.clear();
+    report("exp2 10,000-cycle endurance campaign", &camp, 5);
     let mut g = c.benchmark_group("exp2");
     g.throughput(Throughput::Elements(camp.total_operations()));
     g.sample_size(10).measurement_time(Duration::from_secs(20));
