@@ -232,24 +232,31 @@ fn currents(sweep: &Sweep) -> Vec<f64> {
     v
 }
 
+/// The campaigns at `current` (their count) and all their cycle means, in grid order.
+fn at_current(sweep: &Sweep, done: &[Outcome], current: f64) -> (usize, Vec<(f64, f64)>) {
+    let mut campaigns = 0;
+    let mut pts = Vec::new();
+    for (p, d) in sweep.points.iter().zip(done) {
+        if p.campaign.supply.current_a == current {
+            campaigns += 1;
+            pts.extend_from_slice(&d.cycles);
+        }
+    }
+    (campaigns, pts)
+}
+
 fn fits(sweep: &Sweep, done: &[Outcome]) -> Vec<CurrentFit> {
     currents(sweep)
         .into_iter()
         .enumerate()
         .filter_map(|(k, current)| {
-            let at: Vec<usize> = (0..sweep.points.len())
-                .filter(|&i| sweep.points[i].campaign.supply.current_a == current)
-                .collect();
-            let pts: Vec<(f64, f64)> = at
-                .iter()
-                .flat_map(|&i| done[i].cycles.iter().copied())
-                .collect();
+            let (campaigns, pts) = at_current(sweep, done, current);
             let fit = fit_reduction(&pts)?;
             Some(CurrentFit {
                 current_a: current,
                 fit,
                 c_sd_ms: bootstrap_sd(&pts, RESAMPLES, sweep.base.seed ^ k as u64),
-                campaigns: at.len(),
+                campaigns,
             })
         })
         .collect()
@@ -302,10 +309,7 @@ fn plot(
         .flat_map(|d| d.cycles.iter().map(|p| p.0))
         .fold(0.0f64, f64::max);
     for current in currents(sweep) {
-        let pts: Vec<(f64, f64)> = (0..sweep.points.len())
-            .filter(|&i| sweep.points[i].campaign.supply.current_a == current)
-            .flat_map(|i| done[i].cycles.iter().copied())
-            .collect();
+        let (_, pts) = at_current(sweep, done, current);
         series.push(Series {
             label: format!("{current} A cycle means"),
             points: pts,

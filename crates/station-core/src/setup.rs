@@ -494,6 +494,13 @@ fn slice_for(open_v: f32) -> (f32, f32) {
     (slice, 0.4 * slice)
 }
 
+/// How late after its final closure an a.c. make can trigger on the current rising through a
+/// fifth of its peak: half a period, the rise to the level (a fifth of that) and 1 ms of margin.
+fn ac_trigger_latency(supply: &Supply) -> Duration {
+    let half = secs(0.5 / supply.frequency_hz.max(1.0));
+    half + Duration::from_nanos(half.as_nanos() / 5) + Duration::from_millis(1)
+}
+
 /// How long the open-circuit voltage of an a.c. `supply` stays below `slice_v` around each of its
 /// zeros (`2 slice / (V_peak 2 pi f)`), with half as much again and three samples of margin: a
 /// voltage "closure" this short without current is the supply crossing zero across an open gap.
@@ -628,11 +635,7 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
             // low current, or a long bounce) triggers only at a later closure, at worst the final
             // one, and then up to half a period (plus the rise to the level) late. So the whole
             // make bound and more than half a period are kept before the trigger.
-            let half = secs(0.5 / supply.frequency_hz.max(1.0));
-            let pre_t = half
-                + Duration::from_nanos(half.as_nanos() / 5)
-                + Duration::from_millis(1)
-                + elec_make.duration_bound;
+            let pre_t = ac_trigger_latency(&supply) + elec_make.duration_bound;
             let (period, pre) = timebase(pre_t, elec_post, rig).ok_or(too_long(&elec_make))?;
             OpSetup {
                 settings: Settings {
@@ -685,10 +688,7 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
     // make bound plus half a period (and the rise to the level) after its first touch.
     let trigger_latency = match supply.kind {
         SupplyType::Dc => Duration::ZERO,
-        SupplyType::Ac => {
-            let half = secs(0.5 / supply.frequency_hz.max(1.0));
-            half + Duration::from_nanos(half.as_nanos() / 5) + Duration::from_millis(1)
-        }
+        SupplyType::Ac => ac_trigger_latency(&supply),
     };
     let min_load_on = mech_post.max(elec_post.saturating_add(trigger_latency));
     if s.load_on < min_load_on {
