@@ -5,7 +5,9 @@
 //!
 //! `cargo test --test settings_space` runs a few dozen campaigns; the ignored
 //! `settings_space_long` runs thousands (`cargo test --release --test settings_space -- --ignored
-//! --nocapture`) and prints the figures quoted in docs/campaigns.md.
+//! --nocapture`) and prints the figures quoted in docs/campaigns.md. `SPACE_CAMPAIGNS` sets how many
+//! (default 2,000), `SPACE_SEED` the draw (default 86), `SPACE_LOG_BEYOND_2=1` prints every `ok`
+//! operation more than 2 sample periods off.
 
 use contact_station::campaign::Campaign;
 use contact_station::run::spec_of;
@@ -192,6 +194,16 @@ fn run_one(text: &str, load_on_ms: f64, tally: &mut Tally) {
                 ];
                 if pairs.iter().all(|(m, w)| within(*m, *w, period_ms, 2.0)) {
                     tally.within_2 += 1;
+                } else if std::env::var_os("SPACE_LOG_BEYOND_2").is_some() {
+                    // SPACE_LOG_BEYOND_2=1: every ok time off by more than 2 periods, one line each
+                    let off: Vec<String> = pairs
+                        .iter()
+                        .map(|(m, w)| format!("{:+.1}", (m - w) / period_ms))
+                        .collect();
+                    eprintln!(
+                        "beyond-2 {label} op {} {:?} {:?}: B1/T/T' off {} periods (period {period_ms} ms, {} vs {} bounces)",
+                        record.op, record.kind, c.supply.kind, off.join(" "), record.bounces, truth.bounces
+                    );
                 }
                 if !pairs.iter().all(|(m, w)| within(*m, *w, period_ms, 5.0)) {
                     if std::env::var_os("SPACE_DUMP").is_some() && tally.beyond_5.len() < 3 {
@@ -321,10 +333,10 @@ fn assert_trustworthy(t: &Tally) {
         report(t)
     );
     // The residual (docs/campaigns.md): a.c. makes at a low voltage and current whose contact
-    // edge falls on a zero of the supply, where neither the gap voltage nor the current clears one
-    // recorder step; at most one in 2,000 timed operations.
+    // edge falls in a supply zero's blind window, placed in its middle: at most half the window
+    // off, a few periods. None may be off by more than 5.
     assert!(
-        t.beyond_5.len() * 2000 <= t.timed,
+        t.beyond_5.is_empty(),
         "times beyond 5 periods:\n{}",
         show(&t.beyond_5)
     );
@@ -347,5 +359,9 @@ fn settings_space_long() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(2000);
-    assert_trustworthy(&sweep(86, n));
+    let seed = std::env::var("SPACE_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(86);
+    assert_trustworthy(&sweep(seed, n));
 }

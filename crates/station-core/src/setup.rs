@@ -510,6 +510,23 @@ fn zero_window(supply: &Supply, slice_v: f32, period: Duration) -> Duration {
     (secs(1.5 * dip) + period.saturating_mul(3)).max(Duration::from_micros(100))
 }
 
+/// The largest contact voltage channel 1 at `range_v` reads as zero volts: half a recorder step
+/// (a smaller voltage rounds to the zero code) and five times the noise. Near a supply zero an open
+/// gap shows only a few steps; this level finds the first and last sample that shows any.
+fn no_voltage_v(range_v: f32, rig: &RigConstants) -> f32 {
+    (0.5 * range_v / 128.0 + 5.0 * rig.noise_v[0]) / rig.chain.divider
+}
+
+/// How long an open gap's voltage stays in the no-voltage band after a zero of the a.c. `supply`
+/// recorded at `range_v`: the band's edge (the codes [`no_voltage_v`] takes in, plus half a step)
+/// over the voltage's slope at the zero, `V_peak 2 pi f`.
+fn blind_window(supply: &Supply, range_v: f32, rig: &RigConstants) -> Duration {
+    let lsb = range_v / 128.0 / rig.chain.divider;
+    let steps = libm::floorf(no_voltage_v(range_v, rig) / lsb);
+    let slope = supply.peak_voltage_v() * 2.0 * core::f32::consts::PI * supply.frequency_hz;
+    secs((steps + 0.5) * lsb / slope.max(1.0))
+}
+
 /// A ninth of `d`: the pre-trigger part when it is a tenth of the record.
 fn ninth(d: Duration) -> Duration {
     Duration::from_nanos(d.as_nanos() / 9)
@@ -637,12 +654,10 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
             // make bound and more than half a period are kept before the trigger.
             let pre_t = ac_trigger_latency(&supply) + elec_make.duration_bound;
             let (period, pre) = timebase(pre_t, elec_post, rig).ok_or(too_long(&elec_make))?;
+            let ac_ch1_range = range_for((open_v * chain.divider).min(rig.clip_v) * 1.1);
             OpSetup {
                 settings: Settings {
-                    channels: [
-                        ch(range_for((open_v * chain.divider).min(rig.clip_v) * 1.1)),
-                        ch(i_range),
-                    ],
+                    channels: [ch(ac_ch1_range), ch(i_range)],
                     sample_period: period,
                     trigger_source: Channel::Two,
                     trigger_slope: Slope::Rising,
@@ -656,6 +671,8 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
                     min_arc_current_a: (0.1 * i_pk).min(0.5).max(floor_a),
                     energy_current_a: noise_a,
                     ac_zero_window: zero_window(&supply, slice, period),
+                    no_voltage_v: no_voltage_v(ac_ch1_range, rig),
+                    ac_blind: blind_window(&supply, ac_ch1_range, rig),
                     ..AnalysisConfig::ac()
                 },
                 supply_check: None,

@@ -33,6 +33,57 @@ pub(crate) fn samples_in(d: Duration, period: Duration) -> usize {
     n.min(SAMPLES as u64 + 1) as usize
 }
 
+/// Samples nearest to `d` at sample period `period` (0 for `d` under half a period), capped
+/// at the record length.
+pub(crate) fn rounded_samples(d: Duration, period: Duration) -> usize {
+    let p = period.as_nanos().max(1);
+    ((d.as_nanos() + p / 2) / p).min(SAMPLES as u64) as usize
+}
+
+/// The side of the no-voltage band `no_voltage` that `code` lies one recorder step outside of
+/// (-1 below, +1 above; 0: neither): the smallest gap voltage the record shows.
+fn first_step(no_voltage: CodeRange, code: u8) -> i32 {
+    if no_voltage.empty {
+        0
+    } else if no_voltage.lo > 0 && code == no_voltage.lo - 1 {
+        -1
+    } else if no_voltage.hi() < 255 && code == no_voltage.hi() + 1 {
+        1
+    } else {
+        0
+    }
+}
+
+/// Whether `codes` open with the smallest step of gap voltage held for at least `full` samples
+/// (the whole time the supply's ramp takes through one step near a zero, twice the blind window)
+/// and then a larger one on the same side: the gap voltage rose out of a zero's blind window, so
+/// the gap opened inside it. A shorter first step means it opened during the step itself.
+fn full_step_after(no_voltage: CodeRange, codes: &[u8], full: usize) -> bool {
+    let side = first_step(no_voltage, codes[0]);
+    if side == 0 {
+        return false;
+    }
+    let run = codes.iter().take_while(|&&c| c == codes[0]).count();
+    let further = |c: u8| (c as i32 - codes[0] as i32) * side > 0;
+    run >= full.saturating_sub(1).max(1) && codes.get(run).is_some_and(|&c| further(c))
+}
+
+/// As [`full_step_after`] backwards: `codes` end with the smallest step held for at least `full`
+/// samples after a larger one on the same side: the gap voltage fell into a zero's blind window,
+/// so the contact closed inside it.
+fn full_step_before(no_voltage: CodeRange, codes: &[u8], full: usize) -> bool {
+    let last = codes[codes.len() - 1];
+    let side = first_step(no_voltage, last);
+    if side == 0 {
+        return false;
+    }
+    let run = codes.iter().rev().take_while(|&&c| c == last).count();
+    let further = |c: u8| (c as i32 - last as i32) * side > 0;
+    run >= full.saturating_sub(1).max(1)
+        && run < codes.len()
+        && further(codes[codes.len() - 1 - run])
+}
+
 /// The levels of one analysis as code ranges.
 struct Levels {
     /// ch1 codes of a surely closed contact: `|v| < slice - hysteresis`.
@@ -43,7 +94,7 @@ struct Levels {
     no_flow: CodeRange,
     /// ch2 codes that add no arc energy: `|i| <= energy_current`.
     no_energy: CodeRange,
-    /// a.c.: ch1 codes with no gap voltage at all, a quarter of the closed threshold.
+    /// a.c.: ch1 codes with no gap voltage at all: `|v| <= no_voltage_v`.
     no_voltage: CodeRange,
 }
 
@@ -74,7 +125,7 @@ pub fn analyse_make_n<const N: usize>(
         no_flow: ilin.range_within(cfg.min_arc_current_a, false),
         no_energy: ilin.range_within(cfg.energy_current_a, false),
         no_voltage: match cfg.supply {
-            SupplyKind::Ac => vlin.range_within(closed_below / 4.0, true),
+            SupplyKind::Ac => vlin.range_within(cfg.no_voltage_v, false),
             SupplyKind::Signal | SupplyKind::Dc => CodeRange::EMPTY,
         },
     };
@@ -91,6 +142,20 @@ pub fn analyse_make_n<const N: usize>(
         SupplyKind::Signal | SupplyKind::Dc => 0,
     };
     let skip = samples_in(cfg.arc_edge_skip, period);
+    // a.c.: the blind window of a supply zero in samples, rounded (the shift that puts an edge
+    // seen at its end in its middle)
+    let blind = match cfg.supply {
+        SupplyKind::Ac => rounded_samples(cfg.ac_blind, period),
+        SupplyKind::Signal | SupplyKind::Dc => 0,
+    };
+    // a.c.: the longest run of no-voltage samples an open gap can show, the whole blind window
+    // and a sample (none without a blind window: the rule is off)
+    let quiet_max = match cfg.supply {
+        SupplyKind::Ac if cfg.ac_blind > Duration::ZERO => {
+            samples_in(cfg.ac_blind.saturating_mul(2), period) + 1
+        }
+        _ => usize::MAX,
+    };
 
     let mut out = MakeAnalysis::<N>::empty(OpStatus::Ok);
     let mut arc = ArcSums::default();
@@ -139,6 +204,8 @@ pub fn analyse_make_n<const N: usize>(
                 let mut current = false;
                 let mut last_gap_v = None;
                 let (mut no_v, mut first_no_v) = (0usize, None);
+                let (mut quiet_from, mut quiet) = (k, 0usize);
+                let mut at_rest = None;
                 while j < SAMPLES && j - k < zero_window && lv.not_open.contains(ch1[j]) {
                     if flows(ch2[j]) {
                         current = true;
@@ -146,26 +213,52 @@ pub fn analyse_make_n<const N: usize>(
                     }
                     if !lv.no_voltage.contains(ch1[j]) {
                         last_gap_v = Some(j);
+                        quiet = 0;
                     } else {
                         no_v += 1;
                         first_no_v = first_no_v.or(Some(j));
+                        if quiet == 0 {
+                            quiet_from = j;
+                        }
+                        quiet += 1;
+                        if quiet > quiet_max {
+                            at_rest = Some(quiet_from);
+                            break;
+                        }
                     }
                     j += 1;
                 }
-                if !current && j < SAMPLES && !lv.not_open.contains(ch1[j]) {
-                    // Reopened within the window: a zero crossing of the open gap, unless the dip
-                    // showed no voltage at all on most samples (a touch on a current zero).
-                    match first_no_v.filter(|_| touch_in_dip(no_v, j - k, zero_window)) {
-                        Some(t) => k = t,
-                        None => {
-                            k = j;
-                            continue;
+                if let Some(q) = at_rest {
+                    // No voltage for longer than an open gap can show it (a zero's whole blind
+                    // window): the contact closed where that run began, or, when the gap voltage
+                    // fell into it down the smallest step, inside its blind window (the middle).
+                    k = q;
+                    if q > 0 && full_step_before(lv.no_voltage, &ch1[..q], 2 * blind) {
+                        k = q + blind;
+                    }
+                } else {
+                    if !current && j < SAMPLES && !lv.not_open.contains(ch1[j]) {
+                        // Reopened within the window: a zero crossing of the open gap, unless the
+                        // dip showed no voltage at all on most samples (a touch on a current zero).
+                        match first_no_v.filter(|_| touch_in_dip(no_v, j - k, zero_window)) {
+                            Some(t) => k = t,
+                            None => {
+                                k = j;
+                                continue;
+                            }
+                        }
+                        last_gap_v = None;
+                    }
+                    if let Some(z) = last_gap_v.filter(|&z| z + 1 < SAMPLES) {
+                        // Its last step of gap voltage the smallest one: the gap voltage fell into
+                        // the blind window of a supply zero, and the contact closed somewhere in
+                        // it, at worst at its end. Take its middle (never past where the dip scan
+                        // stopped).
+                        k = z + 1;
+                        if blind > 0 && full_step_before(lv.no_voltage, &ch1[..=z], 2 * blind) {
+                            k = (z + 1 + blind).min(j.max(z + 1));
                         }
                     }
-                    last_gap_v = None;
-                }
-                if let Some(z) = last_gap_v.filter(|&z| z + 1 < SAMPLES) {
-                    k = z + 1;
                 }
             }
             open = false;
@@ -219,6 +312,17 @@ pub fn analyse_make_n<const N: usize>(
                     if !lv.no_voltage.contains(ch1[j]) {
                         edge = j;
                     }
+                }
+                // Its first step of gap voltage the smallest one: the gap parted somewhere in the
+                // blind window of a supply zero that ends there. Take the window's middle, within
+                // the currentless stretch.
+                if blind > 0 && full_step_after(lv.no_voltage, &ch1[edge..], 2 * blind) {
+                    let quiet = |i: usize| lv.no_voltage.contains(ch1[i]) && !flows(ch2[i]);
+                    let mut e = edge;
+                    while e > last_edge + 1 && edge - e < blind && quiet(e - 1) {
+                        e -= 1;
+                    }
+                    edge = e;
                 }
             }
             out.bounces = out.bounces.saturating_add(1);

@@ -78,9 +78,18 @@
 //!   current zero, and shows no voltage; gap voltage below the slice without current is a contact
 //!   that parted near a current zero without an arc (the supply ramping up from its zero).
 //!
-//! What stays unresolved: an edge that falls where the supply voltage and the current are both
-//! within one recorder step of zero (a low voltage and current at a zero) is placed at the end of
-//! that stretch, up to its length off (tens of microseconds at 50 V, 0.2 A).
+//! Near a supply zero an open gap's voltage stays inside the no-voltage band (`no_voltage_v`: half
+//! a recorder step and five times the noise) for a blind window `ac_blind` on each side of the zero
+//! (the band's edge over the supply's slope `V_peak 2 pi f`; 28 us at 54 V r.m.s., 46 Hz and the
+//! +-20 V range the firmware takes for it). An edge inside that window leaves no mark of its own: a
+//! gap that parts there first shows gap voltage at the window's end, one that closes there last
+//! shows it at the window's start. When the first (last) voltage step is the smallest one, held for
+//! the supply's whole ramp through it (twice the blind window), and a larger step follows (comes
+//! before), the edge lay inside the window and is placed in its middle: the error is at most half
+//! the window rather than all of it. A no-voltage stretch in a dip longer than an open gap can show
+//! (the whole window and a sample) is a contact at rest: closed from the stretch's start. With the
+//! current also within one step of zero (a low current at a zero), what remains is that half window
+//! (18 us at the settings space's lowest voltage and frequency, 50 V and 40 Hz).
 //!
 //! # Cost
 //! The slice, hysteresis, arc-current and zero-voltage levels become code ranges once per call (a
@@ -174,6 +183,17 @@ pub struct AnalysisConfig {
     /// a.c. only: a "closure" shorter than this during which no current flows is the supply voltage
     /// passing through zero across an open contact (arc out), not an impact; it stays open.
     pub ac_zero_window: Duration,
+    /// a.c. only: `|v|` (contact volts) at most this is no gap voltage at all, the codes a contact
+    /// with zero volts across it reads as (half a recorder step and five times the noise). Near a
+    /// supply zero an open gap shows less than the slice: the first or last sample above this
+    /// level places the edge, so it should be as low as the recorder resolves.
+    pub no_voltage_v: f32,
+    /// a.c. only: how long the supply's voltage across an open gap stays inside the no-voltage band
+    /// after (and before) each of its zeros. An edge inside that blind window cannot be seen: a gap
+    /// that parts (or closes) there shows its first (or last) voltage step at the window's end (or
+    /// start), and the analysis places such an edge in the window's middle, halving the worst error
+    /// (see the [module docs](self)). Zero: no correction.
+    pub ac_blind: Duration,
     /// Samples this close to either end of an open interval are left out of the minimum arc voltage
     /// (the voltage is still rising from or collapsing to zero there).
     pub arc_edge_skip: Duration,
@@ -193,6 +213,8 @@ impl AnalysisConfig {
             energy_current_a: 0.1,
             settle: Duration::from_millis(5),
             ac_zero_window: Duration::from_micros(100),
+            no_voltage_v: 0.75,
+            ac_blind: Duration::ZERO,
             arc_edge_skip: Duration::from_micros(8),
         }
     }
@@ -393,6 +415,11 @@ impl AnalysisConfig {
         if !(self.min_arc_current_a.is_finite() && self.min_arc_current_a >= 0.0) {
             return Err(InvalidConfig {
                 field: "min_arc_current_a",
+            });
+        }
+        if !(self.no_voltage_v.is_finite() && self.no_voltage_v >= 0.0) {
+            return Err(InvalidConfig {
+                field: "no_voltage_v",
             });
         }
         if !(self.energy_current_a.is_finite() && self.energy_current_a >= 0.0) {

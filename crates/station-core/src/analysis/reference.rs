@@ -76,16 +76,67 @@ pub(crate) fn analyse_make_reference<const N: usize>(
     }
     let flows = above_table(&ilin, cfg.min_arc_current_a);
     let adds_energy = above_table(&ilin, cfg.energy_current_a);
-    // "no voltage at all" (a.c. closure refinement): a quarter of the closed threshold
+    // "no voltage at all" (a.c. edge refinement): |v| <= no_voltage_v
     let near_zero = if cfg.supply == SupplyKind::Ac {
-        below_table(&vlin, (cfg.slice_v - cfg.hysteresis_v) / 4.0)
+        let mut t = [false; 256];
+        for (code, slot) in t.iter_mut().enumerate() {
+            *slot =
+                abs(vlin.a as f32 + vlin.b as f32 * centred(code as u8) as f32) <= cfg.no_voltage_v;
+        }
+        t
     } else {
         [false; 256]
+    };
+
+    // +1 / -1: a code one step above / below the no-voltage band, the smallest gap voltage the
+    // record shows; 0 otherwise
+    let smallest_step = |c: u8| -> i32 {
+        if near_zero[c as usize] {
+            0
+        } else if c > 0 && near_zero[c as usize - 1] {
+            1
+        } else if c < 255 && near_zero[c as usize + 1] {
+            -1
+        } else {
+            0
+        }
     };
 
     let period = settings.sample_period;
     let dur = |samples: usize| period.saturating_mul(samples as u64);
     let settle = samples_in(cfg.settle, period);
+    let blind = match cfg.supply {
+        SupplyKind::Ac => {
+            let p = period.as_nanos().max(1);
+            ((cfg.ac_blind.as_nanos() + p / 2) / p).min(SAMPLES as u64) as usize
+        }
+        _ => 0,
+    };
+    // The smallest step at sample `at`, held from there in direction `dir` (+1 forward, -1 back)
+    // for a whole ramp through one step (twice the blind window), then a larger step on the same
+    // side: the gap voltage left (or entered) a supply zero's blind window there.
+    let step_ramp = |at: usize, dir: isize| {
+        let c = ch1[at];
+        let side = smallest_step(c);
+        if side == 0 {
+            return false;
+        }
+        let mut i = at as isize;
+        let mut run = 0usize;
+        while i >= 0 && (i as usize) < SAMPLES && ch1[i as usize] == c {
+            run += 1;
+            i += dir;
+        }
+        let beyond =
+            i >= 0 && (i as usize) < SAMPLES && (ch1[i as usize] as i32 - c as i32) * side > 0;
+        run >= (2 * blind).saturating_sub(1).max(1) && beyond
+    };
+    // the longest no-voltage run an open gap shows: the whole blind window and a sample
+    let quiet_max = if cfg.supply == SupplyKind::Ac && cfg.ac_blind > Duration::ZERO {
+        samples_in(cfg.ac_blind.saturating_mul(2), period) + 1
+    } else {
+        usize::MAX
+    };
     let zero_window = match cfg.supply {
         SupplyKind::Ac => samples_in(cfg.ac_zero_window, period),
         SupplyKind::Signal | SupplyKind::Dc => 0,
@@ -159,6 +210,8 @@ pub(crate) fn analyse_make_reference<const N: usize>(
                 let mut current = false;
                 let mut last_gap_v = None;
                 let (mut no_v, mut first_no_v) = (0usize, None);
+                // the start of a no-voltage run longer than an open gap can show
+                let mut at_rest = None;
                 while j < SAMPLES && j - k < zero_window && class[ch1[j] as usize] != OPEN {
                     if flows[ch2[j] as usize] {
                         current = true;
@@ -169,25 +222,43 @@ pub(crate) fn analyse_make_reference<const N: usize>(
                     } else {
                         no_v += 1;
                         first_no_v = first_no_v.or(Some(j));
+                        let from = last_gap_v.map_or(k, |z| z + 1);
+                        if j + 1 - from > quiet_max {
+                            at_rest = Some(from);
+                            break;
+                        }
                     }
                     j += 1;
                 }
-                if !current && j < SAMPLES && class[ch1[j] as usize] == OPEN {
-                    // Reopened within the window: the supply's ramp through zero shows gap voltage
-                    // on most samples; a dip that shows none on most of them, for longer than a
-                    // crossing's own, was a touch on a current zero.
-                    match first_no_v.filter(|_| touch_in_dip(no_v, j - k, zero_window)) {
-                        Some(t) => k = t,
-                        None => {
-                            dip_energy(&mut arc, j);
-                            k = j;
-                            continue;
+                if let Some(q) = at_rest {
+                    // at rest from the run's start (in the middle of a blind window it fell into)
+                    k = if q > 0 && blind > 0 && step_ramp(q - 1, -1) {
+                        q + blind
+                    } else {
+                        q
+                    };
+                } else {
+                    if !current && j < SAMPLES && class[ch1[j] as usize] == OPEN {
+                        // Reopened within the window: the supply's ramp through zero shows gap voltage
+                        // on most samples; a dip that shows none on most of them, for longer than a
+                        // crossing's own, was a touch on a current zero.
+                        match first_no_v.filter(|_| touch_in_dip(no_v, j - k, zero_window)) {
+                            Some(t) => k = t,
+                            None => {
+                                dip_energy(&mut arc, j);
+                                k = j;
+                                continue;
+                            }
+                        }
+                        last_gap_v = None;
+                    }
+                    if let Some(z) = last_gap_v.filter(|&z| z + 1 < SAMPLES) {
+                        // the smallest step last: closed in a zero's blind window, at its middle
+                        k = z + 1;
+                        if blind > 0 && step_ramp(z, -1) {
+                            k = (z + 1 + blind).min(j.max(z + 1));
                         }
                     }
-                    last_gap_v = None;
-                }
-                if let Some(z) = last_gap_v.filter(|&z| z + 1 < SAMPLES) {
-                    k = z + 1;
                 }
             }
             dip_energy(&mut arc, k);
@@ -231,6 +302,18 @@ pub(crate) fn analyse_make_reference<const N: usize>(
                     if !near_zero[ch1[j] as usize] {
                         edge = j;
                     }
+                }
+                // the smallest step first: parted in a zero's blind window, at its middle
+                if blind > 0 && step_ramp(edge, 1) {
+                    let mut shift = 0;
+                    while shift < blind
+                        && edge - shift > last_edge + 1
+                        && near_zero[ch1[edge - shift - 1] as usize]
+                        && !flows[ch2[edge - shift - 1] as usize]
+                    {
+                        shift += 1;
+                    }
+                    edge -= shift;
                 }
             }
             out.bounces = out.bounces.saturating_add(1);
@@ -362,15 +445,6 @@ pub(crate) fn above_table(lin: &Linear, min: f32) -> [bool; 256] {
     let mut t = [false; 256];
     for (code, slot) in t.iter_mut().enumerate() {
         *slot = abs(lin.a as f32 + lin.b as f32 * centred(code as u8) as f32) > min;
-    }
-    t
-}
-
-/// `true` for every code whose `|value|` is below `max`.
-pub(crate) fn below_table(lin: &Linear, max: f32) -> [bool; 256] {
-    let mut t = [false; 256];
-    for (code, slot) in t.iter_mut().enumerate() {
-        *slot = abs(lin.a as f32 + lin.b as f32 * centred(code as u8) as f32) < max;
     }
     t
 }

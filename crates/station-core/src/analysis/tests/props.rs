@@ -70,6 +70,9 @@ fn arb_config() -> impl Strategy<Value = AnalysisConfig> {
                 energy_current_a: imin.abs() * (settle % 7) as f32 / 7.0,
                 settle: Duration::from_nanos(settle as u64 * 10),
                 ac_zero_window: Duration::from_nanos(win as u64),
+                // any band and blind window, including ones wider than the slice or the window
+                no_voltage_v: hyst.abs() * (settle % 5) as f32 / 2.0,
+                ac_blind: Duration::from_nanos(win as u64 / 2 + (settle % 3) as u64 * 1000),
                 arc_edge_skip: Duration::from_nanos(win as u64 / 3),
             },
         )
