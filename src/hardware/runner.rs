@@ -12,10 +12,10 @@
 use super::board::{FixedForce, RigPort, SharedAdapter, WallClock};
 use super::{HardwareError, Target};
 use gpib::Address;
-use hal_sim::firmware::Firmware;
 use hal_sim::rig_io::{OUT_CHANGEOVER, OUT_LOAD, OUT_PROBE, OUT_SOLENOID};
 use hal_sim::runner::{CampaignSpec, FinishStatus, Progress, SimEvent, RECORDER_ADDRESS};
 use hal_sim::sink::SimSink;
+use station_core::campaign::Firmware;
 use station_core::dl1080::Dl1080;
 use station_core::record::{FrameDecoder, Record};
 use station_core::safety::Outputs;
@@ -39,7 +39,7 @@ pub struct HardwareRun {
     clock: WallClock,
     port: RigPort,
     io: HwIo,
-    fw: Firmware,
+    fw: Box<dyn Firmware<HwIo>>,
     sink: SimSink,
     decoder: FrameDecoder,
     staged: VecDeque<SimEvent>,
@@ -82,7 +82,8 @@ impl HardwareRun {
             force: FixedForce(spec.rig.force_n as f32),
             sink: sink.clone(),
         };
-        let (fw, _) = Firmware::build(spec).map_err(|e| HardwareError::Setup(e.to_string()))?;
+        let (fw, _) =
+            hal_sim::firmware::build(spec).map_err(|e| HardwareError::Setup(e.to_string()))?;
         Ok(HardwareRun {
             clock,
             port,

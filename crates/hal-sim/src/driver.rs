@@ -1,4 +1,5 @@
-//! The firmware the runner drives: in process ([`crate::firmware::Firmware`]) or on a board at
+//! The firmware the runner drives: in process (a `station_core::campaign::Firmware` from
+//! [`crate::firmware::build`]) or on a board at
 //! the other end of a link ([`crate::remote::RemoteFirmware`]). The runner asks both the same
 //! things at the same points of its step, so the simulation around them is the same.
 
@@ -6,12 +7,12 @@ use station_core::recorder::SAMPLES;
 use station_core::station::{Fault, Wake};
 use station_time::Instant;
 
-use crate::firmware::Firmware;
 use crate::remote::RemoteFirmware;
 use crate::runner::SimIo;
+use station_core::campaign::Firmware;
 
 pub(crate) enum Driver {
-    Local(Firmware),
+    Local(Box<dyn Firmware<SimIo>>),
     Remote(Box<RemoteFirmware>),
 }
 
@@ -78,6 +79,13 @@ impl Driver {
         match self {
             Driver::Local(_) => io.outputs.refused_changes(),
             Driver::Remote(r) => r.report().refused,
+        }
+    }
+    /// The firmware in process (`None` on a board).
+    pub(crate) fn local(&self) -> Option<&dyn Firmware<SimIo>> {
+        match self {
+            Driver::Local(f) => Some(f.as_ref()),
+            Driver::Remote(_) => None,
         }
     }
     /// The campaign has ended on the host's side.

@@ -1,4 +1,4 @@
-//! The firmware of a campaign as the runners drive it: [`Firmware::build`] sets up
+//! The firmware of a campaign as the runners drive it: [`build`] sets up
 //! `station_core::exp1::Exp1` or `exp2::Exp2` from a [`CampaignSpec`] exactly as the firmware's
 //! own planner (`station_core::setup::plan`) chooses, for the virtual-time [`crate::runner`] and for
 //! real-time runs against real hardware alike. The setup itself is `station_link::setup`, the same
@@ -9,20 +9,13 @@
 
 use crate::circuit::SupplyKind;
 use crate::runner::{CampaignSpec, ExperimentSpec, SetupError};
+use station_core::campaign::Firmware;
 use station_core::exp1::Exp1;
 use station_core::exp2::Exp2;
-use station_core::station::{Board, Fault, Wake};
+use station_core::station::Board;
 use station_link::msg::{Experiment, Start, WireSupply, MAX_STOPS};
 use station_link::setup::BuildError;
 use station_time::Instant;
-
-/// The firmware of one campaign: Experiment 1 or 2.
-pub enum Firmware {
-    /// Experiment 1.
-    Exp1(Box<Exp1>),
-    /// Experiment 2.
-    Exp2(Box<Exp2>),
-}
 
 /// The stop settings of `spec` as the firmware takes them (f32), every one in order.
 pub fn stops_of(spec: &CampaignSpec) -> Vec<f32> {
@@ -77,88 +70,24 @@ fn setup_error(e: BuildError) -> SetupError {
     }
 }
 
-impl Firmware {
-    /// The machine of `spec`, started at time zero, and its number of cycles.
-    pub fn build(spec: &CampaignSpec) -> Result<(Firmware, u32), SetupError> {
-        let mut start = start_of(spec, false)?;
-        // The whole schedule, as the board's distinct stops cover the same plan.
-        let stops = stops_of(spec);
-        start.stops_mm.clear();
-        if let Some(s) = station_link::setup::exp1_setup(&start, &stops).map_err(setup_error)? {
+/// The campaign of `spec` (Experiment 1 or 2), started at time zero, as the firmware a runner
+/// drives on board type `B`, and its number of cycles.
+pub fn build<B: Board>(spec: &CampaignSpec) -> Result<(Box<dyn Firmware<B>>, u32), SetupError> {
+    let mut start = start_of(spec, false)?;
+    // The whole schedule, as the board's distinct stops cover the same plan.
+    let stops = stops_of(spec);
+    start.stops_mm.clear();
+    if let Some(s) = station_link::setup::exp1_setup(&start, &stops).map_err(setup_error)? {
+        let cycles = s.config.cycles;
+        let m = Exp1::new(s, Instant::ZERO).map_err(SetupError::Config)?;
+        return Ok((Box::new(m), cycles));
+    }
+    match station_link::setup::exp2_setup(&start, &stops).map_err(setup_error)? {
+        Some(s) => {
             let cycles = s.config.cycles;
-            let m = Exp1::new(s, Instant::ZERO).map_err(SetupError::Config)?;
-            return Ok((Firmware::Exp1(Box::new(m)), cycles));
+            let m = Exp2::new(s, Instant::ZERO).map_err(SetupError::Config)?;
+            Ok((Box::new(m), cycles))
         }
-        match station_link::setup::exp2_setup(&start, &stops).map_err(setup_error)? {
-            Some(s) => {
-                let cycles = s.config.cycles;
-                let m = Exp2::new(s, Instant::ZERO).map_err(SetupError::Config)?;
-                Ok((Firmware::Exp2(Box::new(m)), cycles))
-            }
-            None => Err(SetupError::Rig("experiment")),
-        }
-    }
-    /// Polls the machine (see `station_core::exp1::Exp1::poll`).
-    pub fn poll<B: Board>(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault> {
-        match self {
-            Firmware::Exp1(e) => e.poll(now, io),
-            Firmware::Exp2(e) => e.poll(now, io),
-        }
-    }
-    /// When to poll next.
-    pub fn poll_at(&self) -> Option<Instant> {
-        match self {
-            Firmware::Exp1(e) => e.poll_at(),
-            Firmware::Exp2(e) => e.poll_at(),
-        }
-    }
-    /// The operation number now.
-    pub fn op(&self) -> u32 {
-        match self {
-            Firmware::Exp1(e) => e.op(),
-            Firmware::Exp2(e) => e.op(),
-        }
-    }
-    /// The cycle now (Experiment 2: the operation).
-    pub fn cycle(&self) -> u32 {
-        match self {
-            Firmware::Exp1(e) => e.position().cycle,
-            Firmware::Exp2(e) => e.op().saturating_add(1),
-        }
-    }
-    /// The operator stop.
-    pub fn stop(&mut self) {
-        match self {
-            Firmware::Exp1(e) => e.stop(),
-            Firmware::Exp2(e) => e.stop(),
-        }
-    }
-    /// The fault that stopped it, if any.
-    pub fn fault(&self) -> Option<Fault> {
-        match self {
-            Firmware::Exp1(e) => e.fault(),
-            Firmware::Exp2(e) => e.fault(),
-        }
-    }
-    /// Operations recorded so far.
-    pub fn recorded(&self) -> u32 {
-        match self {
-            Firmware::Exp1(e) => e.recorded(),
-            Firmware::Exp2(e) => e.recorded(),
-        }
-    }
-    /// Operations done and planned.
-    pub fn progress(&self) -> (u64, u64) {
-        match self {
-            Firmware::Exp1(e) => e.progress(),
-            Firmware::Exp2(e) => e.progress(),
-        }
-    }
-    /// The last raw traces.
-    pub fn stores(&self) -> &[[u8; station_core::recorder::SAMPLES]; 2] {
-        match self {
-            Firmware::Exp1(e) => e.stores(),
-            Firmware::Exp2(e) => e.stores(),
-        }
+        None => Err(SetupError::Rig("experiment")),
     }
 }

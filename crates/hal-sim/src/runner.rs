@@ -70,7 +70,6 @@ use crate::circuit::SupplyKind;
 use crate::clock::SimClock;
 use crate::driver::Driver;
 use crate::faults::{Action, FaultPlan, FaultSpec};
-use crate::firmware::Firmware;
 use crate::load_cell::SimLoadCell;
 use crate::pins::{Board, BusEvent, Line, SimContact, SimPin};
 use crate::remote::{HostIo, RemoteFirmware, Transport};
@@ -429,7 +428,7 @@ impl Simulation {
             sink: sink.clone(),
         };
         // The firmware is built here in either case: its setup errors are the same.
-        let (local, cycles) = Firmware::build(&spec)?;
+        let (local, cycles) = crate::firmware::build(&spec)?;
         let fw = match remote {
             None => Driver::Local(local),
             Some((transport, measure)) => {
@@ -618,11 +617,7 @@ impl Simulation {
     }
 
     fn snapshot_ready(&self) -> bool {
-        let idle = match &self.fw {
-            Driver::Local(Firmware::Exp1(e)) => e.session().is_some(),
-            Driver::Local(Firmware::Exp2(e)) => e.session().is_some(),
-            Driver::Remote(_) => false,
-        };
+        let idle = self.fw.local().is_some_and(|f| f.session().is_some());
         idle && self.io.recorder.idle_state().is_some() && self.bus.borrow().idle_state().is_some()
     }
 

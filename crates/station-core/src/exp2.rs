@@ -19,19 +19,21 @@
 //! assert!(a.below(10) < 10);
 //! ```
 //!
+//! Each make operation is one cycle of the endurance test (the config's `cycles` are make
+//! operations): the cycle number of its records is the operation number.
+//!
 //! # Contract
-//! As [`crate::exp1`]: `poll` never blocks, does bounded work; faults and operator stop drive all
-//! outputs safe in the poll that sees them, then the pending records, a fault record and a
-//! campaign-end record are written before `poll` returns `Err(fault)`. A resistance measurement that
-//! gives no usable volt drop stops the campaign ([`Fault::ResistanceFailed`]).
+//! [`Exp2`] is the [`Campaign`] of [`Endurance`]: its API and contract are the campaign's
+//! ([`crate::campaign`]). A resistance measurement that gives no usable volt drop stops the campaign
+//! ([`Fault::ResistanceFailed`]).
 
 use crate::analysis::{volt_drop, AnalysisConfig};
-use crate::campaign::{Core, End, Experiment};
+use crate::campaign::{Books, Campaign, End, Experiment, LastOp};
 use crate::config::{Exp2Config, InvalidField};
 use crate::operation::{Outcome, Plan, Sequencer, Step, SupplyCheck};
-use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Session, Timebase};
+use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Timebase};
 use crate::record::{OpKind, Record, ResistanceRecord};
-use crate::recorder::{Settings, SAMPLES};
+use crate::recorder::Settings;
 use crate::safety::Circuit;
 use crate::station::{Board, ConfigError, Fault, Timing, Wake};
 use crate::time::{Duration, Instant};
@@ -105,9 +107,12 @@ impl Exp2Setup {
     }
 }
 
+/// The recorder profiles of Experiment 2.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Profile {
+pub enum Profile {
+    /// The recorded make operations.
     Make,
+    /// The contact-resistance measurement.
     Resistance,
 }
 
@@ -120,27 +125,13 @@ enum State {
     Ended(End),
 }
 
-/// What the last completed make operation was.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LastOp {
-    /// Operation number (1-based).
-    pub op: u32,
-    /// Whether it was recorded.
-    pub recorded: bool,
-    /// Its times.
-    pub outcome: Outcome,
-}
+/// An Experiment 2 campaign.
+pub type Exp2 = Campaign<Endurance>;
 
-/// The Experiment 2 state machine.
-pub struct Exp2 {
-    core: Core<Profile>,
-    m: Machine,
-    id: CampaignId,
-}
-
-/// Experiment 2's own states, next to the shared [`Core`].
+/// Experiment 2's own states (a.c. make-only endurance), next to the shared [`Books`] in a
+/// [`Campaign`].
 #[derive(Clone, Debug)]
-struct Machine {
+pub struct Endurance {
     setup: Exp2Setup,
     state: State,
     resistance_done: u32,
@@ -148,19 +139,19 @@ struct Machine {
     last: Option<LastOp>,
 }
 
-impl core::fmt::Debug for Exp2 {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.debug_struct("Exp2")
-            .field("state", &self.m.state)
-            .field("op", &self.core.op)
-            .field("recorded", &self.core.recorded)
-            .finish_non_exhaustive()
+impl Endurance {
+    /// Resistance measurements so far.
+    pub fn resistance_measurements(&self) -> u32 {
+        self.resistance_done
     }
 }
 
-impl Exp2 {
-    /// A campaign that starts its first operation at `start`.
-    pub fn new(setup: Exp2Setup, start: Instant) -> Result<Self, ConfigError> {
+impl Experiment for Endurance {
+    type Setup = Exp2Setup;
+    type Profile = Profile;
+    const BETWEEN_OPS_FIELD: &'static str = "position.ops_done";
+
+    fn start(setup: Exp2Setup, start: Instant) -> Result<Self, ConfigError> {
         setup.config.validate()?;
         setup.timing.validate()?;
         for a in [&setup.make_analysis, &setup.resistance_analysis] {
@@ -169,44 +160,33 @@ impl Exp2 {
                 expected: "usable",
             })?;
         }
-        Ok(Exp2 {
-            id: CampaignId::exp2(&setup),
-            core: Core::new(start, setup.timing.max_sample_period),
-            m: Machine {
-                setup,
-                state: State::Idle { start_at: start },
-                resistance_done: 0,
-                rng: SplitMix64::new(setup.seed),
-                last: None,
-            },
+        Ok(Endurance {
+            setup,
+            state: State::Idle { start_at: start },
+            resistance_done: 0,
+            rng: SplitMix64::new(setup.seed),
+            last: None,
         })
     }
 
-    /// A campaign that continues at `position` (a [`Exp2::checkpoint`] of the same campaign, e.g.
-    /// loaded from flash after a power cut): its next operation starts at `start`, the random
-    /// delays continue the generator's sequence. The recorder profiles are loaded again before
-    /// their first use.
-    ///
-    /// Refuses (naming the field) a position of another campaign ([`CampaignId::exp2`] of `setup`)
-    /// or experiment, or one whose counters do not fit the setup together.
-    pub fn resume(
-        setup: Exp2Setup,
-        start: Instant,
-        position: &CampaignPosition,
-    ) -> Result<Self, ConfigError> {
-        let mut exp = Exp2::new(setup, start)?;
-        exp.restore(position, start)?;
-        Ok(exp)
+    fn campaign_id(setup: &Exp2Setup) -> CampaignId {
+        CampaignId::exp2(setup)
     }
 
-    fn restore(&mut self, p: &CampaignPosition, start: Instant) -> Result<(), InvalidField> {
+    fn setup(&self) -> &Exp2Setup {
+        &self.setup
+    }
+
+    fn restore(
+        &mut self,
+        books: &mut Books<Profile>,
+        p: &CampaignPosition,
+        start: Instant,
+    ) -> Result<(), InvalidField> {
         let bad = |field| InvalidField {
             field,
             expected: "consistent with this campaign",
         };
-        if p.campaign != self.id {
-            return Err(bad("position.campaign"));
-        }
         let ExperimentPosition::Exp2 {
             resistance_done,
             rng_state,
@@ -216,7 +196,7 @@ impl Exp2 {
         else {
             return Err(bad("position.experiment"));
         };
-        let c = self.m.setup.config;
+        let c = self.setup.config;
         let ops = p.ops_done;
         if ops > c.cycles as u64
             || p.recorded as u64 != ops / c.record_every as u64
@@ -224,16 +204,16 @@ impl Exp2 {
         {
             return Err(bad("position.ops_done"));
         }
-        let max = self.m.setup.timing.max_sample_period;
-        make.apply(&mut self.m.setup.make, max, "position.make")?;
-        resistance.apply(&mut self.m.setup.resistance, max, "position.resistance")?;
-        self.core.op = ops as u32;
-        self.core.ops_done = ops;
-        self.core.recorded = p.recorded;
-        self.m.resistance_done = resistance_done;
-        self.m.rng = SplitMix64::new(rng_state);
+        let max = self.setup.timing.max_sample_period;
+        make.apply(&mut self.setup.make, max, "position.make")?;
+        resistance.apply(&mut self.setup.resistance, max, "position.resistance")?;
+        books.op = ops as u32;
+        books.ops_done = ops;
+        books.recorded = p.recorded;
+        self.resistance_done = resistance_done;
+        self.rng = SplitMix64::new(rng_state);
         // A finished campaign only writes its campaign-end record.
-        self.m.state = if ops == c.cycles as u64 {
+        self.state = if ops == c.cycles as u64 {
             State::Draining {
                 then: start,
                 measure: false,
@@ -244,155 +224,69 @@ impl Exp2 {
         Ok(())
     }
 
-    /// Where the campaign is, at an operation boundary (between operations, every record of the
-    /// last one and its resistance measurement written, and once completed): what a board saves
-    /// to resume after a power cut ([`crate::position::PositionStore`]). `None` while an operation
-    /// runs and once stopped.
-    pub fn checkpoint(&self) -> Option<CampaignPosition> {
-        match self.m.state {
-            State::Idle { .. } | State::Ended(End::Finished) => Some(CampaignPosition {
-                campaign: self.id,
-                ops_done: self.core.ops_done,
-                recorded: self.core.recorded,
-                experiment: ExperimentPosition::Exp2 {
-                    resistance_done: self.m.resistance_done,
-                    rng_state: self.m.rng.state(),
-                    make: Timebase::of(&self.m.setup.make),
-                    resistance: Timebase::of(&self.m.setup.resistance),
-                },
-            }),
+    fn position(&self) -> ExperimentPosition {
+        ExperimentPosition::Exp2 {
+            resistance_done: self.resistance_done,
+            rng_state: self.rng.state(),
+            make: Timebase::of(&self.setup.make),
+            resistance: Timebase::of(&self.setup.resistance),
+        }
+    }
+
+    fn next_start(&self) -> Option<Instant> {
+        match self.state {
+            State::Idle { start_at } => Some(start_at),
             _ => None,
         }
     }
 
-    /// The rest of the state, beside [`Exp2::checkpoint`] and [`Exp2::stores`], that continues
-    /// this machine exactly ([`crate::position::session`]); `None` but between operations.
-    pub fn session(&self) -> Option<Session> {
-        let State::Idle { start_at } = self.m.state else {
-            return None;
-        };
-        let (wake, loaded) = self.core.session_parts();
-        Some(Session {
-            start_at,
-            wake,
-            loaded: loaded.map(|p| match p {
-                Profile::Make => 0,
-                Profile::Resistance => 1,
-            }),
-        })
-    }
-
-    /// The machine at `position` with `session` and the last `stores`, exactly as it was when they
-    /// were taken ([`Exp2::session`]); refuses what [`Exp2::resume`] refuses, a finished position
-    /// and an unknown profile code.
-    pub fn resume_session(
-        setup: Exp2Setup,
-        position: &CampaignPosition,
-        session: &Session,
-        stores: &[[u8; SAMPLES]; 2],
-    ) -> Result<Self, ConfigError> {
-        let mut exp = Exp2::resume(setup, session.start_at, position)?;
-        let bad = |field| InvalidField {
-            field,
-            expected: "a session between operations",
-        };
-        if !matches!(exp.m.state, State::Idle { .. }) {
-            return Err(bad("position.ops_done").into());
+    fn profile_code(profile: Profile) -> u8 {
+        match profile {
+            Profile::Make => 0,
+            Profile::Resistance => 1,
         }
-        let loaded = match session.loaded {
-            None => None,
-            Some(0) => Some(Profile::Make),
-            Some(1) => Some(Profile::Resistance),
-            Some(_) => return Err(bad("session.loaded").into()),
-        };
-        exp.core.restore_session(session.wake, loaded, stores);
-        Ok(exp)
     }
 
-    /// The identity of this campaign, as its positions carry it.
-    pub fn campaign_id(&self) -> CampaignId {
-        self.id
+    fn profile_of_code(code: u8) -> Option<Profile> {
+        match code {
+            0 => Some(Profile::Make),
+            1 => Some(Profile::Resistance),
+            _ => None,
+        }
     }
 
-    /// The setup.
-    pub fn setup(&self) -> &Exp2Setup {
-        &self.m.setup
+    fn ops_total(&self) -> u64 {
+        self.setup.config.cycles as u64
     }
 
-    /// Requests an operator stop: the next poll drives every output safe and stops the campaign.
-    pub fn stop(&mut self) {
-        self.core.stop()
+    /// One make operation is one cycle: the running operation's number or, between operations,
+    /// the next one's.
+    fn cycle(&self, books: &Books<Profile>) -> u32 {
+        match self.state {
+            State::Idle { .. } => books.op.saturating_add(1),
+            _ => books.op,
+        }
     }
 
-    /// When the machine next needs a poll (`None` once finished or stopped).
-    pub fn poll_at(&self) -> Option<Instant> {
-        self.core.poll_at()
+    fn last_op(&self) -> Option<&LastOp> {
+        self.last.as_ref()
     }
-
-    /// Operations completed and the campaign's total.
-    pub fn progress(&self) -> (u64, u64) {
-        (self.core.ops_done, self.m.setup.config.cycles as u64)
-    }
-
-    /// Recorded operations so far.
-    pub fn recorded(&self) -> u32 {
-        self.core.recorded
-    }
-
-    /// Resistance measurements so far.
-    pub fn resistance_measurements(&self) -> u32 {
-        self.m.resistance_done
-    }
-
-    /// The current (or last) operation number.
-    pub fn op(&self) -> u32 {
-        self.core.op
-    }
-
-    /// The last completed make operation.
-    pub fn last_op(&self) -> Option<&LastOp> {
-        self.m.last.as_ref()
-    }
-
-    /// The channel stores of the last recorded operation or resistance measurement.
-    pub fn stores(&self) -> &[[u8; SAMPLES]; 2] {
-        &self.core.bufs
-    }
-
-    /// The fault that stopped the campaign, once stopped.
-    pub fn fault(&self) -> Option<Fault> {
-        self.m.end().and_then(End::fault)
-    }
-
-    /// True once the campaign has completed normally.
-    pub fn is_finished(&self) -> bool {
-        self.m.end() == Some(End::Finished)
-    }
-
-    /// Makes progress at `now`.
-    pub fn poll<B: Board>(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault> {
-        self.core.poll(&mut self.m, now, io)
-    }
-}
-
-impl Experiment for Machine {
-    type Profile = Profile;
 
     fn advance<B: Board>(
         &mut self,
-        core: &mut Core<Profile>,
+        books: &mut Books<Profile>,
         now: Instant,
         io: &mut B,
     ) -> Result<Option<Wake>, Fault> {
         let cfg = self.setup.config;
         match &mut self.state {
             State::Idle { start_at } => {
-                if let Some(w) = core.begin_op(now, *start_at) {
+                if let Some(w) = books.begin_op(now, *start_at) {
                     return Ok(Some(w));
                 }
-                let recorded = core.op.is_multiple_of(cfg.record_every);
+                let recorded = books.op.is_multiple_of(cfg.record_every);
                 let settings = if recorded {
-                    Some(self.profile(core, Profile::Make))
+                    Some(self.profile(books, Profile::Make))
                 } else {
                     None
                 };
@@ -405,27 +299,27 @@ impl Experiment for Machine {
                 };
                 self.state = State::Making(Sequencer::new(plan, now));
             }
-            State::Making(seq) => match core.run_op(seq, now, io, &self.setup.timing, core.op)? {
+            State::Making(seq) => match books.run_op(seq, now, io, &self.setup.timing, books.op)? {
                 Step::Wait(t) => return Ok(Some(Wake::At(t))),
                 Step::Done(outcome) => {
                     let recorded = seq.is_recorded_make();
-                    self.complete_make(core, now, outcome, recorded)?;
+                    self.complete_make(books, now, outcome, recorded)?;
                     let off = outcome.power_off_at.unwrap_or(now);
                     let delay = Duration::from_nanos(
                         self.rng
                             .below(cfg.max_random_delay.as_nanos().saturating_add(1)),
                     );
                     let then = (off + cfg.cooldown + delay).max(now);
-                    let measure = core.op.is_multiple_of(cfg.resistance_every);
+                    let measure = books.op.is_multiple_of(cfg.resistance_every);
                     self.state = State::Draining { then, measure };
                 }
             },
             State::Measuring { seq, then } => {
                 let then = *then;
-                match core.run_op(seq, now, io, &self.setup.timing, core.op)? {
+                match books.run_op(seq, now, io, &self.setup.timing, books.op)? {
                     Step::Wait(t) => return Ok(Some(Wake::At(t))),
                     Step::Done(_) => {
-                        self.complete_resistance(core, now)?;
+                        self.complete_resistance(books, now)?;
                         self.state = State::Draining {
                             then,
                             measure: false,
@@ -435,25 +329,25 @@ impl Experiment for Machine {
             }
             State::Draining { then, measure } => {
                 let (then, measure) = (*then, *measure);
-                if let Some(w) = core.drain(now, io, &self.setup.timing)? {
+                if let Some(w) = books.drain(now, io, &self.setup.timing)? {
                     return Ok(Some(w));
                 }
                 if measure {
                     let plan = Plan::Resistance {
-                        settings: self.profile(core, Profile::Resistance),
+                        settings: self.profile(books, Profile::Resistance),
                         after: Circuit::Load,
                     };
                     self.state = State::Measuring {
                         seq: Sequencer::new(plan, now),
                         then,
                     };
-                } else if core.ops_done >= cfg.cycles as u64 {
-                    return core.complete(now, io, self.cycles_done(core));
+                } else if books.ops_done >= cfg.cycles as u64 {
+                    return books.complete(now, io, self.cycles_done(books));
                 } else {
                     self.state = State::Idle { start_at: then };
                 }
             }
-            // Not reached: `Core::poll` runs no transition once the campaign ends.
+            // Not reached: `Books::poll` runs no transition once the campaign ends.
             State::Ended(_) => return Ok(Some(Wake::At(now))),
         }
         Ok(None)
@@ -474,18 +368,18 @@ impl Experiment for Machine {
         &self.setup.timing
     }
 
-    fn fault_cycle(&self, core: &Core<Profile>) -> u32 {
-        core.op
+    fn fault_cycle(&self, books: &Books<Profile>) -> u32 {
+        books.op
     }
 
-    fn cycles_done(&self, core: &Core<Profile>) -> u32 {
-        core.ops_done.min(u32::MAX as u64) as u32
+    fn cycles_done(&self, books: &Books<Profile>) -> u32 {
+        books.ops_done.min(u32::MAX as u64) as u32
     }
 }
 
-impl Machine {
-    fn profile(&self, core: &mut Core<Profile>, p: Profile) -> (Settings, bool) {
-        let load = core.use_profile(p);
+impl Endurance {
+    fn profile(&self, books: &mut Books<Profile>, p: Profile) -> (Settings, bool) {
+        let load = books.use_profile(p);
         match p {
             Profile::Make => (self.setup.make, load),
             Profile::Resistance => (self.setup.resistance, load),
@@ -494,14 +388,16 @@ impl Machine {
 
     fn complete_make(
         &mut self,
-        core: &mut Core<Profile>,
+        books: &mut Books<Profile>,
         now: Instant,
         outcome: Outcome,
         recorded: bool,
     ) -> Result<(), Fault> {
-        core.ops_done += 1;
+        books.ops_done += 1;
         self.last = Some(LastOp {
-            op: core.op,
+            op: books.op,
+            cycle: books.op,
+            kind: OpKind::Electrical,
             recorded,
             outcome,
         });
@@ -509,30 +405,35 @@ impl Machine {
             return Ok(());
         }
         let s = &mut self.setup;
-        let op = core.op;
-        core.record_make(
-            now,
-            &outcome,
-            op,
-            OpKind::Electrical,
-            &mut s.make,
-            &s.make_analysis,
-        )
-        .map(|_| ())
+        let op = books.op;
+        books
+            .record_make(
+                now,
+                &outcome,
+                op,
+                OpKind::Electrical,
+                &mut s.make,
+                &s.make_analysis,
+            )
+            .map(|_| ())
     }
 
-    fn complete_resistance(&mut self, core: &mut Core<Profile>, now: Instant) -> Result<(), Fault> {
+    fn complete_resistance(
+        &mut self,
+        books: &mut Books<Profile>,
+        now: Instant,
+    ) -> Result<(), Fault> {
         self.resistance_done += 1;
         let s = &self.setup;
         let v = volt_drop(
             &s.resistance,
-            &core.bufs[0],
-            &core.bufs[1],
+            &books.bufs[0],
+            &books.bufs[1],
             &s.resistance_analysis,
         )
         .map_err(|_| Fault::ResistanceFailed)?;
-        let rec = ResistanceRecord::from_volt_drop(core.op, core.op, now, &v);
-        core.emit(&Record::Resistance(rec))
+        let rec = ResistanceRecord::from_volt_drop(books.op, books.op, now, &v);
+        books.emit(&Record::Resistance(rec))
     }
 }
 
@@ -595,7 +496,7 @@ mod tests {
             assert!((r.current_a - 16.0).abs() < 0.1, "{r:?}");
         }
         assert_eq!(world.lifts, 6);
-        assert_eq!(e.resistance_measurements(), 3);
+        assert_eq!(e.experiment().resistance_measurements(), 3);
         // Resistance measurement order (after operation 2): settings, probe with the load off, arm,
         // pulse, load off, probe back, readout.
         let n = names(&world.log);
@@ -629,6 +530,29 @@ mod tests {
             .collect();
         // Third load-on is the first resistance pulse (ops 1 and 2 came before).
         assert_eq!(off[2] - on[2], Duration::from_millis(100));
+    }
+
+    /// One make operation is one cycle: while an operation runs (and its resistance measurement)
+    /// the cycle is its number; between operations it is the next one's.
+    #[test]
+    fn cycle_is_the_running_or_next_operation() {
+        let (mut io, w) = testkit::io(Inject::default());
+        let mut e = exp(cfg(4, 2, 2), 5);
+        assert_eq!(e.cycle(), 1);
+        let mut seen = Vec::new();
+        while let Some(t) = e.poll_at() {
+            let now = t.max(w.borrow().now);
+            w.borrow_mut().now = now;
+            if e.poll(now, &mut io).is_err() {
+                break;
+            }
+            let between = e.session().is_some();
+            let expected = if between { e.op() + 1 } else { e.op() };
+            assert_eq!(e.cycle(), expected, "between operations: {between}");
+            seen.push((between, e.cycle()));
+        }
+        assert!(e.is_finished());
+        assert!(seen.contains(&(false, 3)) && seen.contains(&(true, 4)));
     }
 
     #[test]
@@ -742,7 +666,7 @@ mod proptests {
             match r {
                 Ok(Wake::Finished) => {
                     prop_assert!(matches!(recs[n - 1], Record::CampaignEnd(c) if c.reason == EndReason::Completed));
-                    prop_assert_eq!(e.resistance_measurements(), 2);
+                    prop_assert_eq!(e.experiment().resistance_measurements(), 2);
                 }
                 Err(f) => {
                     prop_assert!(matches!(recs[n - 2], Record::Fault(fr) if fr.fault == f.kind()), "{:?}", &recs[n - 2]);

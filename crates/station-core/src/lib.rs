@@ -9,8 +9,9 @@
 //! - [`hal`]: what a board must provide besides embedded-hal pins: force sensor, record sink.
 //! - [`recorder`]: the transient-recorder trait and its settings; [`dl1080`] implements it over GP-IB.
 //! - [`config`]: Experiment 1 and 2 settings.
-//! - [`exp1`], [`exp2`]: the experiment state machines; [`operation`]: the per-operation sequencer
-//!   they share; [`safety`]: the output interlocks; [`station`]: the I/O bundle, timing, faults.
+//! - [`campaign`]: one campaign of either experiment (`Campaign<E>`, the [`campaign::Firmware`]
+//!   trait a runner or board drives); [`exp1`], [`exp2`]: the two experiments' own states;
+//!   [`operation`]: the per-operation sequencer they share; [`safety`]: the output interlocks; [`station`]: the I/O bundle, timing, faults.
 //! - [`position`]: the campaign position in NOR flash, power-loss safe, so a board resumes a campaign.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(unsafe_code)]
@@ -19,7 +20,7 @@
 pub use station_time as time;
 
 pub mod analysis;
-mod campaign;
+pub mod campaign;
 pub mod config;
 pub mod dl1080;
 pub mod exp1;

@@ -567,61 +567,11 @@ pub fn names(log: &[(Instant, Ev)]) -> Vec<&'static str> {
     v
 }
 
-/// What the experiment tests drive.
-pub trait Machine {
-    fn poll_io(
-        &mut self,
-        now: Instant,
-        io: &mut TestIo,
-    ) -> Result<crate::station::Wake, crate::station::Fault>;
-    fn next_poll(&self) -> Option<Instant>;
-    fn request_stop(&mut self);
-    fn stopped_by(&self) -> Option<crate::station::Fault>;
-}
-
-impl Machine for crate::exp1::Exp1 {
-    fn poll_io(
-        &mut self,
-        now: Instant,
-        io: &mut TestIo,
-    ) -> Result<crate::station::Wake, crate::station::Fault> {
-        self.poll(now, io)
-    }
-    fn next_poll(&self) -> Option<Instant> {
-        self.poll_at()
-    }
-    fn request_stop(&mut self) {
-        self.stop()
-    }
-    fn stopped_by(&self) -> Option<crate::station::Fault> {
-        self.fault()
-    }
-}
-
-impl Machine for crate::exp2::Exp2 {
-    fn poll_io(
-        &mut self,
-        now: Instant,
-        io: &mut TestIo,
-    ) -> Result<crate::station::Wake, crate::station::Fault> {
-        self.poll(now, io)
-    }
-    fn next_poll(&self) -> Option<Instant> {
-        self.poll_at()
-    }
-    fn request_stop(&mut self) {
-        self.stop()
-    }
-    fn stopped_by(&self) -> Option<crate::station::Fault> {
-        self.fault()
-    }
-}
-
 /// Drives `m` in virtual time until it finishes or stops (at most `max_polls` polls); requests an
 /// operator stop before poll number `stop_at` when given. Asserts after every poll that a stopped
 /// machine has every output safe, and that no relay ever changed under load.
-pub fn run<M: Machine>(
-    m: &mut M,
+pub fn run(
+    m: &mut dyn crate::campaign::Firmware<TestIo>,
     io: &mut TestIo,
     w: &Shared,
     max_polls: usize,
@@ -630,20 +580,20 @@ pub fn run<M: Machine>(
     let mut last = Ok(crate::station::Wake::At(Instant::ZERO));
     for k in 0..max_polls {
         if stop_at == Some(k) {
-            m.request_stop();
+            m.stop();
         }
-        let now = match m.next_poll() {
+        let now = match m.poll_at() {
             Some(t) => t.max(w.borrow().now),
             None => return last,
         };
         w.borrow_mut().now = now;
-        last = m.poll_io(now, io);
+        last = m.poll(now, io);
         let world = w.borrow();
         assert_eq!(
             world.violations, 0,
             "a relay changed over while the load was on"
         );
-        if last.is_err() || m.stopped_by().is_some() {
+        if last.is_err() || m.fault().is_some() {
             assert!(
                 world.out.is_safe(),
                 "outputs not safe after the fault poll: {:?}",

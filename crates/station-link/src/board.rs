@@ -37,6 +37,7 @@ use crate::msg::{
     Response, Until, CHUNK,
 };
 use crate::setup::Machine;
+use station_core::campaign::Firmware;
 
 /// Times a request is sent again after a bad frame or a NAK.
 pub const RESENDS: u32 = 3;
@@ -505,7 +506,7 @@ pub type RemoteIo<'a, T, P> = Io<
 /// The GP-IB address of the DL1080 on the host's bus.
 pub const RECORDER_ADDRESS: u8 = 5;
 
-fn report(m: &Machine, result: Option<PollResult>, refused: u32) -> Report {
+fn report<B>(m: &dyn Firmware<B>, result: Option<PollResult>, refused: u32) -> Report {
     let (ops_done, ops_total) = m.progress();
     Report {
         result,
@@ -572,7 +573,7 @@ pub fn run<T: Read + Write, P: Probe>(
         }
     };
     let built = Machine::build_into(slot, &start);
-    let machine = match (built, slot.as_mut()) {
+    let built = match (built, slot.as_mut()) {
         (Ok(()), Some(m)) => m,
         (Err(e), _) => {
             let mut c = link.try_borrow_mut().map_err(|_| LinkError::Unexpected)?;
@@ -608,6 +609,7 @@ pub fn run<T: Read + Write, P: Probe>(
         force: RemoteForce { link },
         sink: RemoteSink { link },
     };
+    let machine: &mut dyn Firmware<RemoteIo<'_, T, P>> = built.firmware();
     let mut msg = Request::Ready(report(machine, None, 0));
     loop {
         let mut c = link.try_borrow_mut().map_err(|_| LinkError::Unexpected)?;

@@ -18,18 +18,20 @@
 //!     seed: 1,
 //!     measure: false,
 //! };
-//! let machine = station_link::setup::Machine::build(&start).unwrap();
-//! assert_eq!(machine.progress().1, 2);
+//! use station_link::setup::Machine;
+//! let machine = Machine::build(&start).unwrap();
+//! assert!(matches!(machine, Machine::Exp1(ref e) if e.progress() == (0, 2)));
 //! ```
 //!
 //! # Contract
 //! - A pure function of the [`Start`]: the same start gives the same machine on every target.
 
 use crate::msg::{Experiment, Start};
+use station_core::campaign::Firmware;
 use station_core::exp1::{Exp1, Exp1Setup};
 use station_core::exp2::{Exp2, Exp2Setup};
 use station_core::setup::{PlanError, RigConstants, StationPlan, StationSettings, Supply};
-use station_core::station::{Board, ConfigError, Fault, Timing, Wake};
+use station_core::station::{Board, ConfigError, Timing};
 use station_time::Instant;
 
 /// Why a machine could not be built.
@@ -190,67 +192,11 @@ impl Machine {
             None => Err(BuildError::NoStops),
         }
     }
-    /// Polls the machine.
-    pub fn poll<B: Board>(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault> {
+    /// The machine as the firmware a board's main loop drives (board type `B`).
+    pub fn firmware<B: Board>(&mut self) -> &mut dyn Firmware<B> {
         match self {
-            Machine::Exp1(e) => e.poll(now, io),
-            Machine::Exp2(e) => e.poll(now, io),
-        }
-    }
-    /// When to poll next.
-    pub fn poll_at(&self) -> Option<Instant> {
-        match self {
-            Machine::Exp1(e) => e.poll_at(),
-            Machine::Exp2(e) => e.poll_at(),
-        }
-    }
-    /// The operation number now.
-    pub fn op(&self) -> u32 {
-        match self {
-            Machine::Exp1(e) => e.op(),
-            Machine::Exp2(e) => e.op(),
-        }
-    }
-    /// The cycle now (Experiment 2: the operation).
-    pub fn cycle(&self) -> u32 {
-        match self {
-            Machine::Exp1(e) => e.position().cycle,
-            Machine::Exp2(e) => e.op().saturating_add(1),
-        }
-    }
-    /// The operator stop.
-    pub fn stop(&mut self) {
-        match self {
-            Machine::Exp1(e) => e.stop(),
-            Machine::Exp2(e) => e.stop(),
-        }
-    }
-    /// The fault that stopped it.
-    pub fn fault(&self) -> Option<Fault> {
-        match self {
-            Machine::Exp1(e) => e.fault(),
-            Machine::Exp2(e) => e.fault(),
-        }
-    }
-    /// Operations recorded.
-    pub fn recorded(&self) -> u32 {
-        match self {
-            Machine::Exp1(e) => e.recorded(),
-            Machine::Exp2(e) => e.recorded(),
-        }
-    }
-    /// Operations done and planned.
-    pub fn progress(&self) -> (u64, u64) {
-        match self {
-            Machine::Exp1(e) => e.progress(),
-            Machine::Exp2(e) => e.progress(),
-        }
-    }
-    /// The last raw traces.
-    pub fn stores(&self) -> &[[u8; station_core::recorder::SAMPLES]; 2] {
-        match self {
-            Machine::Exp1(e) => e.stores(),
-            Machine::Exp2(e) => e.stores(),
+            Machine::Exp1(e) => e,
+            Machine::Exp2(e) => e,
         }
     }
 }

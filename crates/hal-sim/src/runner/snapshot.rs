@@ -48,8 +48,6 @@ use gpib::sim::{BusState, BusStats};
 use gpib::Address;
 use serde::{Deserialize, Serialize};
 use station_core::dl1080::DriverState;
-use station_core::exp1::Exp1;
-use station_core::exp2::Exp2;
 use station_core::position::{CampaignPosition, Session};
 use station_core::recorder::SAMPLES;
 use station_core::safety::SavedOutputs;
@@ -57,7 +55,6 @@ use station_time::{Duration, Instant};
 
 use super::{Simulation, RECORDER_ADDRESS};
 use crate::driver::Driver;
-use crate::firmware::Firmware;
 use crate::pins::BoardState;
 use crate::rig::{OperationTruth, Rig, SharedRig};
 
@@ -174,11 +171,8 @@ impl Simulation {
         if !self.staged.is_empty() || self.finished.is_some() {
             return None;
         }
-        let (position, session) = match &self.fw {
-            Driver::Local(Firmware::Exp1(e)) => (e.checkpoint()?, e.session()?),
-            Driver::Local(Firmware::Exp2(e)) => (e.checkpoint()?, e.session()?),
-            Driver::Remote(_) => return None,
-        };
+        let fw = self.fw.local()?;
+        let (position, session) = (fw.checkpoint()?, fw.session()?);
         let bus = self.bus.borrow().idle_state()?;
         let recorder = self.recorder_device(|d| d.device_state())??;
         Some(SimSnapshot {
@@ -225,17 +219,12 @@ impl Simulation {
         let f = &snap.firmware;
         let stores = stores_from(&f.stores)?;
         let refused = |e: station_core::station::ConfigError| RestoreError::Firmware(e.to_string());
-        sim.fw = match &sim.fw {
-            Driver::Local(Firmware::Exp1(e)) => Driver::Local(Firmware::Exp1(Box::new(
-                Exp1::resume_session(*e.setup(), &f.position, &f.session, &stores)
-                    .map_err(refused)?,
-            ))),
-            Driver::Local(Firmware::Exp2(e)) => Driver::Local(Firmware::Exp2(Box::new(
-                Exp2::resume_session(*e.setup(), &f.position, &f.session, &stores)
-                    .map_err(refused)?,
-            ))),
+        match &mut sim.fw {
+            Driver::Local(fw) => fw
+                .resume_session(&f.position, &f.session, &stores)
+                .map_err(refused)?,
             Driver::Remote(_) => return Err(RestoreError::Part("firmware on a board")),
-        };
+        }
         sim.io
             .outputs
             .restore(&snap.outputs)

@@ -184,7 +184,7 @@ mod sequencing {
     fn additional_ops_are_unrecorded_and_same_circuit() {
         let (mut io, w) = testkit::io(Inject::default());
         let mut e = exp(cfg(2, 3, 2, 1));
-        assert_eq!(e.ops_total(), 20);
+        assert_eq!(e.progress().1, 20);
         assert_eq!(
             testkit::run(&mut e, &mut io, &w, 100_000, None),
             Ok(Wake::Finished)

@@ -111,13 +111,14 @@ fn campaign_id_follows_the_settings() {
 
 mod resume {
     extern crate std;
+    use crate::campaign::Firmware;
     use crate::config::{Exp1Config, Exp2Config};
     use crate::exp1::{Exp1, Exp1Setup};
     use crate::exp2::{Exp2, Exp2Setup};
     use crate::position::{CampaignPosition, ExperimentPosition};
     use crate::record::Record;
     use crate::station::Wake;
-    use crate::testkit::{self, Inject, Machine};
+    use crate::testkit::{self, Inject, TestIo};
     use crate::time::{Duration, Instant};
     use std::vec::Vec;
 
@@ -147,7 +148,7 @@ mod resume {
     }
 
     /// Polls `m` until its checkpoint has `ops` operations done; the checkpoint and the records so far.
-    fn run_to<M: Machine>(
+    fn run_to<M: Firmware<TestIo>>(
         m: &mut M,
         checkpoint: impl Fn(&M) -> Option<CampaignPosition>,
         ops: u64,
@@ -158,12 +159,11 @@ mod resume {
                 return (p, w.borrow().records());
             }
             let now = m
-                .next_poll()
+                .poll_at()
                 .expect("ended before the checkpoint")
                 .max(w.borrow().now);
             w.borrow_mut().now = now;
-            m.poll_io(now, &mut io)
-                .expect("fault before the checkpoint");
+            m.poll(now, &mut io).expect("fault before the checkpoint");
         }
         panic!("no checkpoint at {ops} operations");
     }
@@ -190,7 +190,7 @@ mod resume {
             Ok(Wake::Finished)
         );
         let all = timeless(w.borrow().records());
-        assert_eq!(full.ops_total(), 24);
+        assert_eq!(full.progress().1, 24);
         // Every operation boundary, the finished campaign included.
         for k in 0..=24u64 {
             let mut a = Exp1::new(setup, Instant::ZERO).unwrap();
@@ -307,7 +307,7 @@ mod resume {
                 assert_eq!(end.as_ref(), all.last());
             }
             assert_eq!(joined, all, "resumed after {k} operations");
-            assert_eq!(b.resistance_measurements(), 3);
+            assert_eq!(b.experiment().resistance_measurements(), 3);
             // The pauses between the resumed operations (cool-down + random delay) are the ones the
             // uninterrupted campaign had: the generator went on where it was. (The first resumed
             // operation starts with the relays at rest, so it takes one relay settle longer.)

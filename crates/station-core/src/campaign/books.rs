@@ -1,15 +1,15 @@
-//! The campaign book-keeping both experiments share: operation counters, the channel stores, the
+//! The book-keeping both experiments share ([`Books`]): operation counters, the channel stores, the
 //! record outbox, the recorder profile last loaded, operator stop, the fault path (safe state, fault
 //! and campaign-end records, draining) and the normal end (campaign-end record, safe state,
-//! finished).
+//! finished); and [`Experiment`], what an experiment adds to it.
 //!
-//! An experiment ([`crate::exp1::Exp1`], [`crate::exp2::Exp2`]) holds a [`Core`] next to its own
-//! states and implements [`Experiment`]: one transition of those states per call. [`Core::poll`]
-//! runs the experiment's transitions and turns any fault into the stop sequence, the same way for
-//! both. For example, Experiment 1's poll is `self.core.poll(&mut self.m, now, io)`.
+//! An experiment ([`crate::exp1::BounceCycles`], [`crate::exp2::Endurance`]) keeps its own states
+//! and implements [`Experiment`]: one transition of those states per call. [`Books::poll`] runs the
+//! experiment's transitions and turns any fault into the stop sequence, the same way for both;
+//! [`super::Campaign`] holds the two side by side.
 //!
 //! # Contract
-//! - [`Core::poll`] makes at most [`MAX_TRANSITIONS`] experiment transitions per call, after the
+//! - [`Books::poll`] makes at most [`MAX_TRANSITIONS`] experiment transitions per call, after the
 //!   interlock check of the outputs.
 //! - A fault (or a requested stop before the campaign-end record is queued) drives every output safe
 //!   in that poll, queues a fault record and a campaign-end record (not for a sink failure, and not
@@ -18,24 +18,27 @@
 //! - A normal end queues the completed campaign-end record, drains it, drives the outputs safe and
 //!   returns `Wake::Finished` (then on every later poll).
 
+use super::LastOp;
 use crate::analysis::{analyse_make, AnalysisConfig, MakeAnalysis, OpStatus};
+use crate::config::InvalidField;
 use crate::operation::{Outcome, Sequencer, Step};
+use crate::position::{CampaignId, CampaignPosition, ExperimentPosition};
 use crate::record::{
     CampaignEndRecord, EndReason, FaultKind, FaultRecord, OpHeader, OpKind, OperationRecord,
     Record, RetryRecord, TimebaseRecord,
 };
 use crate::recorder::{Settings, SAMPLES, ZERO_CODE};
 use crate::setup::widen_settings;
-use crate::station::{Board, Fault, Outbox, Timing, Wake};
+use crate::station::{Board, ConfigError, Fault, Outbox, Timing, Wake};
 use crate::time::{Duration, Instant};
 
 /// Most experiment transitions one poll makes.
-pub(crate) const MAX_TRANSITIONS: usize = 4;
+pub const MAX_TRANSITIONS: usize = 4;
 
 /// How a campaign ends. An experiment keeps it as one variant of its own state enum (it replaces
 /// the running states), so it costs no space beside them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum End {
+pub enum End {
     /// Stopped by a fault: outputs safe, draining the pending records.
     Stopping(Fault),
     /// Stopped, every record written (or the sink failed).
@@ -46,7 +49,7 @@ pub(crate) enum End {
 
 impl End {
     /// The fault that stopped the campaign.
-    pub(crate) fn fault(self) -> Option<Fault> {
+    pub fn fault(self) -> Option<Fault> {
         match self {
             End::Stopping(f) | End::Stopped(f) => Some(f),
             End::Finished => None,
@@ -54,16 +57,63 @@ impl End {
     }
 }
 
-/// One experiment's own states, driven by [`Core::poll`].
-pub(crate) trait Experiment {
+/// One experiment's own states and setup, driven by [`Books::poll`] inside a
+/// [`super::Campaign`]. Implemented by [`crate::exp1::BounceCycles`] and
+/// [`crate::exp2::Endurance`]; the [`Books`] it is handed can only be used from this crate.
+pub trait Experiment: Sized {
+    /// Everything the experiment needs to start.
+    type Setup: Clone;
     /// What names a recorder profile of the experiment.
     type Profile: Copy + PartialEq;
+    /// The field a session refused for not being between operations names.
+    const BETWEEN_OPS_FIELD: &'static str;
+
+    /// The experiment at its first operation, due at `start`; refuses a setup that does not
+    /// validate.
+    fn start(setup: Self::Setup, start: Instant) -> Result<Self, ConfigError>;
+
+    /// The identity of a campaign of `setup`, as its positions carry it.
+    fn campaign_id(setup: &Self::Setup) -> CampaignId;
+
+    /// The setup.
+    fn setup(&self) -> &Self::Setup;
+
+    /// Moves the experiment (and `books`) to `position`, its next operation due at `start`
+    /// (the campaign identity is already checked).
+    fn restore(
+        &mut self,
+        books: &mut Books<Self::Profile>,
+        position: &CampaignPosition,
+        start: Instant,
+    ) -> Result<(), InvalidField>;
+
+    /// The experiment's part of a [`CampaignPosition`] (taken at an operation boundary).
+    fn position(&self) -> ExperimentPosition;
+
+    /// When the next operation starts, while the experiment is between operations.
+    fn next_start(&self) -> Option<Instant>;
+
+    /// The code a [`crate::position::Session`] stores for `profile`.
+    fn profile_code(profile: Self::Profile) -> u8;
+
+    /// The profile of a session code (`None`: not a code of this experiment).
+    fn profile_of_code(code: u8) -> Option<Self::Profile>;
+
+    /// Total operations of the campaign.
+    fn ops_total(&self) -> u64;
+
+    /// The cycle of the running operation or, between operations, of the next one (see
+    /// [`super::Firmware::cycle`]).
+    fn cycle(&self, books: &Books<Self::Profile>) -> u32;
+
+    /// The last completed operation.
+    fn last_op(&self) -> Option<&LastOp>;
 
     /// One transition at `now`: `Ok(Some(wake))` ends the poll with `wake`, `Ok(None)` when the
     /// state moved on and the next transition may follow in the same poll.
     fn advance<B: Board>(
         &mut self,
-        core: &mut Core<Self::Profile>,
+        books: &mut Books<Self::Profile>,
         now: Instant,
         io: &mut B,
     ) -> Result<Option<Wake>, Fault>;
@@ -78,15 +128,16 @@ pub(crate) trait Experiment {
     fn timing(&self) -> &Timing;
 
     /// The cycle a fault record names.
-    fn fault_cycle(&self, core: &Core<Self::Profile>) -> u32;
+    fn fault_cycle(&self, books: &Books<Self::Profile>) -> u32;
 
     /// Completed cycles, as the campaign-end record counts them.
-    fn cycles_done(&self, core: &Core<Self::Profile>) -> u32;
+    fn cycles_done(&self, books: &Books<Self::Profile>) -> u32;
 }
 
-/// The state both experiments share.
+/// The campaign state both experiments share (see the module docs); only this crate's experiments
+/// change it.
 #[derive(Clone, Debug)]
-pub(crate) struct Core<K> {
+pub struct Books<K> {
     /// The current (or last) operation number, 1-based; 0 before the first.
     pub(crate) op: u32,
     /// Operations completed.
@@ -104,10 +155,10 @@ pub(crate) struct Core<K> {
     max_period: Duration,
 }
 
-impl<K: Copy + PartialEq> Core<K> {
+impl<K: Copy + PartialEq> Books<K> {
     /// A campaign that first needs a poll at `start`.
     pub(crate) fn new(start: Instant, max_period: Duration) -> Self {
-        Core {
+        Books {
             op: 0,
             ops_done: 0,
             recorded: 0,
@@ -126,7 +177,7 @@ impl<K: Copy + PartialEq> Core<K> {
         (self.wake, self.loaded)
     }
 
-    /// Restores what [`Core::session_parts`] and the stores took.
+    /// Restores what [`Books::session_parts`] and the stores took.
     pub(crate) fn restore_session(
         &mut self,
         wake: Option<Instant>,
@@ -270,7 +321,7 @@ impl<K: Copy + PartialEq> Core<K> {
     }
 
     /// The next operation is due at `start_at`: `Some(wake)` while it is not, else it is counted
-    /// ([`Core::op`] moves on) and `None` is returned.
+    /// ([`Books::op`] moves on) and `None` is returned.
     pub(crate) fn begin_op(&mut self, now: Instant, start_at: Instant) -> Option<Wake> {
         if now < start_at {
             return Some(Wake::At(start_at));
@@ -341,7 +392,7 @@ impl<K: Copy + PartialEq> Core<K> {
 
     /// The normal end, once every record is out: queues the completed campaign-end record
     /// (`Ok(None)`: drain it), then drives the outputs safe and returns `Wake::Finished` (upon
-    /// which [`Core::poll`] ends the campaign).
+    /// which [`Books::poll`] ends the campaign).
     pub(crate) fn complete<B: Board>(
         &mut self,
         now: Instant,
@@ -359,7 +410,7 @@ impl<K: Copy + PartialEq> Core<K> {
     }
 
     /// Analyses the recorded make in the stores with `settings`/`acfg` and queues its operation
-    /// record (operation [`Core::op`] of `cycle`); an analysis that fails becomes a zero-trace record,
+    /// record (operation [`Books::op`] of `cycle`); an analysis that fails becomes a zero-trace record,
     /// not a panic (settings and configs were validated at construction).
     ///
     /// Auto-ranging: when the record ended before the make did (still bouncing, arc beyond the

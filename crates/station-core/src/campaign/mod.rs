@@ -1,0 +1,353 @@
+//! One campaign of either experiment: [`Campaign<E>`] holds the shared book-keeping ([`Books`])
+//! next to the experiment's own states (`E`: [`crate::exp1::BounceCycles`] or
+//! [`crate::exp2::Endurance`]) and offers the one public API of a running campaign (start, resume,
+//! checkpoint, poll, stop, progress, ...). [`Firmware`] is the same API as an object-safe trait
+//! over the board type, so the simulator's runner, a remote board's main loop and the tests drive
+//! either experiment through one `&mut dyn Firmware<B>`.
+//!
+//! ```
+//! use station_core::campaign::Firmware;
+//! use station_core::config::Exp1Config;
+//! use station_core::exp1::{Exp1, Exp1Setup};
+//! use station_core::recorder::{Channel, ChannelSettings, Settings, Slope};
+//! use station_core::time::{Duration, Instant};
+//! let profile = Settings {
+//!     channels: [ChannelSettings { range_v: 20.0, offset_v: 0.0 }; 2],
+//!     sample_period: Duration::from_micros(2),
+//!     trigger_source: Channel::One,
+//!     trigger_slope: Slope::Falling,
+//!     trigger_level_v: 5.0,
+//!     pretrigger_samples: 100,
+//! };
+//! let config = Exp1Config {
+//!     cycles: 2, mechanical_per_cycle: 5, electrical_per_cycle: 5, additional_ops: 0,
+//!     load_on: Duration::from_millis(130), cooldown: Duration::from_secs(90),
+//! };
+//! let exp = Exp1::new(Exp1Setup::new(config, profile, profile), Instant::ZERO)?;
+//! assert_eq!(exp.progress(), (0, 20));
+//! assert_eq!(exp.cycle(), 1);
+//! // A runner drives Experiment 1 and 2 alike through the trait object, for its board type `B`:
+//! fn next_poll<B>(fw: &dyn Firmware<B>) -> Option<Instant> {
+//!     fw.poll_at()
+//! }
+//! assert_eq!(exp.poll_at(), Some(Instant::ZERO));
+//! // The board's main loop: sleep until `exp.poll_at()`, then
+//! // `match exp.poll(now, &mut io) { Ok(Wake::At(t)) => .., Ok(Wake::Finished) => .., Err(fault) => .. }`
+//! # Ok::<(), station_core::station::ConfigError>(())
+//! ```
+//!
+//! # Contract
+//! - `poll` never blocks and does bounded work; `poll_at` tells when it next needs a poll.
+//! - See [`crate::station`] for which outcomes stop the campaign. A stopping fault drives all
+//!   outputs safe in the poll that detects it (or the first poll after [`Campaign::stop`]), then
+//!   writes every pending record and the fault record before `poll` reports `Err(fault)`; later
+//!   polls repeat it.
+//! - The interlocks of [`crate::safety`] hold throughout.
+//! - A *cycle* is the thesis' test cycle: in Experiment 1 the N mechanical and M electrical
+//!   operations of one cycle; in Experiment 2 one make operation (its `cycles` are its make
+//!   operations), so there the cycle number is the operation number.
+
+mod books;
+
+pub use books::{Books, End, Experiment, MAX_TRANSITIONS};
+
+use crate::config::InvalidField;
+use crate::operation::Outcome;
+use crate::position::{CampaignId, CampaignPosition, Session};
+use crate::record::OpKind;
+use crate::recorder::SAMPLES;
+use crate::station::{Board, ConfigError, Fault, Wake};
+use crate::time::Instant;
+
+/// What the last completed operation was (for the host: traces, truth matching).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LastOp {
+    /// Operation number (1-based, unrecorded ones counted).
+    pub op: u32,
+    /// Its cycle (Experiment 2: the operation number).
+    pub cycle: u32,
+    /// Its kind (Experiment 2: always electrical).
+    pub kind: OpKind,
+    /// Whether it was recorded (the stores hold its traces).
+    pub recorded: bool,
+    /// Its times.
+    pub outcome: Outcome,
+}
+
+/// One campaign of experiment `E`: the shared book-keeping and the experiment's own states.
+#[derive(Clone)]
+pub struct Campaign<E: Experiment> {
+    books: Books<E::Profile>,
+    experiment: E,
+    id: CampaignId,
+}
+
+impl<E: Experiment + core::fmt::Debug> core::fmt::Debug for Campaign<E> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Campaign")
+            .field("experiment", &self.experiment)
+            .field("op", &self.books.op)
+            .field("recorded", &self.books.recorded)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<E: Experiment> Campaign<E> {
+    /// A campaign that starts its first operation at `start`.
+    pub fn new(setup: E::Setup, start: Instant) -> Result<Self, ConfigError> {
+        let id = E::campaign_id(&setup);
+        let experiment = E::start(setup, start)?;
+        Ok(Campaign {
+            books: Books::new(start, experiment.timing().max_sample_period),
+            experiment,
+            id,
+        })
+    }
+
+    /// A campaign that continues at `position` (a [`Campaign::checkpoint`] of the same campaign,
+    /// e.g. loaded from flash after a power cut): its next operation starts at `start` (Experiment
+    /// 2's random delays continue the generator's sequence). The recorder profiles are loaded again
+    /// before their first use.
+    ///
+    /// Refuses (naming the field) a position of another campaign ([`Campaign::campaign_id`] of
+    /// `setup`) or experiment, or one whose counters do not fit the setup together.
+    pub fn resume(
+        setup: E::Setup,
+        start: Instant,
+        position: &CampaignPosition,
+    ) -> Result<Self, ConfigError> {
+        let mut c = Self::new(setup, start)?;
+        if position.campaign != c.id {
+            return Err(InvalidField {
+                field: "position.campaign",
+                expected: "consistent with this campaign",
+            }
+            .into());
+        }
+        c.experiment.restore(&mut c.books, position, start)?;
+        Ok(c)
+    }
+
+    /// Where the campaign is, at an operation boundary (between operations, every record of the
+    /// last one, and of its resistance measurement, written; and once completed): what a board
+    /// saves to resume after a power cut ([`crate::position::PositionStore`]). `None` while an
+    /// operation runs and once stopped.
+    pub fn checkpoint(&self) -> Option<CampaignPosition> {
+        let boundary =
+            self.experiment.next_start().is_some() || self.experiment.end() == Some(End::Finished);
+        boundary.then(|| CampaignPosition {
+            campaign: self.id,
+            ops_done: self.books.ops_done,
+            recorded: self.books.recorded,
+            experiment: self.experiment.position(),
+        })
+    }
+
+    /// The rest of the state, beside [`Campaign::checkpoint`] and [`Campaign::stores`], that
+    /// continues this campaign exactly ([`crate::position::session`]); `None` but between
+    /// operations.
+    pub fn session(&self) -> Option<Session> {
+        let start_at = self.experiment.next_start()?;
+        let (wake, loaded) = self.books.session_parts();
+        Some(Session {
+            start_at,
+            wake,
+            loaded: loaded.map(E::profile_code),
+        })
+    }
+
+    /// The campaign at `position` with `session` and the last `stores`, exactly as it was when
+    /// they were taken ([`Campaign::session`]); refuses what [`Campaign::resume`] refuses, a
+    /// finished position and an unknown profile code.
+    pub fn resume_session(
+        setup: E::Setup,
+        position: &CampaignPosition,
+        session: &Session,
+        stores: &[[u8; SAMPLES]; 2],
+    ) -> Result<Self, ConfigError> {
+        let mut c = Self::resume(setup, session.start_at, position)?;
+        let bad = |field| InvalidField {
+            field,
+            expected: "a session between operations",
+        };
+        if c.experiment.next_start().is_none() {
+            return Err(bad(E::BETWEEN_OPS_FIELD).into());
+        }
+        let loaded = match session.loaded {
+            None => None,
+            Some(code) => Some(E::profile_of_code(code).ok_or(bad("session.loaded"))?),
+        };
+        c.books.restore_session(session.wake, loaded, stores);
+        Ok(c)
+    }
+
+    /// The identity of this campaign, as its positions carry it.
+    pub fn campaign_id(&self) -> CampaignId {
+        self.id
+    }
+
+    /// The setup.
+    pub fn setup(&self) -> &E::Setup {
+        self.experiment.setup()
+    }
+
+    /// The experiment's own states, for its own accessors (e.g. Experiment 1's
+    /// [`crate::exp1::BounceCycles::position`], Experiment 2's
+    /// [`crate::exp2::Endurance::resistance_measurements`]).
+    pub fn experiment(&self) -> &E {
+        &self.experiment
+    }
+
+    /// Requests an operator stop: the next poll drives every output safe and stops the campaign.
+    pub fn stop(&mut self) {
+        self.books.stop()
+    }
+
+    /// When the campaign next needs a poll (`None` once finished or stopped).
+    pub fn poll_at(&self) -> Option<Instant> {
+        self.books.poll_at()
+    }
+
+    /// The current (or last) operation number, 1-based; 0 before the first.
+    pub fn op(&self) -> u32 {
+        self.books.op
+    }
+
+    /// The cycle of the running operation or, between operations, of the next one (once the
+    /// campaign is over: one past the last). Experiment 1: its cycle of N:M operations;
+    /// Experiment 2: the operation number (one make operation is one cycle).
+    pub fn cycle(&self) -> u32 {
+        self.experiment.cycle(&self.books)
+    }
+
+    /// Operations completed (recorded and unrecorded) and the campaign's total.
+    pub fn progress(&self) -> (u64, u64) {
+        (self.books.ops_done, self.experiment.ops_total())
+    }
+
+    /// Recorded operations so far.
+    pub fn recorded(&self) -> u32 {
+        self.books.recorded
+    }
+
+    /// The last completed operation.
+    pub fn last_op(&self) -> Option<&LastOp> {
+        self.experiment.last_op()
+    }
+
+    /// The channel stores of the last recorded operation (or resistance measurement).
+    pub fn stores(&self) -> &[[u8; SAMPLES]; 2] {
+        &self.books.bufs
+    }
+
+    /// The fault that stopped the campaign, once stopped.
+    pub fn fault(&self) -> Option<Fault> {
+        self.experiment.end().and_then(End::fault)
+    }
+
+    /// True once the campaign has completed normally.
+    pub fn is_finished(&self) -> bool {
+        self.experiment.end() == Some(End::Finished)
+    }
+
+    /// Makes progress at `now`.
+    pub fn poll<B: Board>(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault> {
+        self.books.poll(&mut self.experiment, now, io)
+    }
+}
+
+/// A running campaign as a runner, a board's main loop or a test drives it, whichever the
+/// experiment: object safe, over the board type `B` it is polled with (the [`Campaign`] methods of
+/// the same names).
+pub trait Firmware<B> {
+    /// Makes progress at `now` ([`Campaign::poll`]).
+    fn poll(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault>;
+    /// When it next needs a poll ([`Campaign::poll_at`]).
+    fn poll_at(&self) -> Option<Instant>;
+    /// Requests an operator stop ([`Campaign::stop`]).
+    fn stop(&mut self);
+    /// The current (or last) operation number ([`Campaign::op`]).
+    fn op(&self) -> u32;
+    /// The cycle of the running or next operation ([`Campaign::cycle`]).
+    fn cycle(&self) -> u32;
+    /// Operations completed and the campaign's total ([`Campaign::progress`]).
+    fn progress(&self) -> (u64, u64);
+    /// Recorded operations so far ([`Campaign::recorded`]).
+    fn recorded(&self) -> u32;
+    /// The last completed operation ([`Campaign::last_op`]).
+    fn last_op(&self) -> Option<LastOp>;
+    /// The channel stores of the last recorded operation ([`Campaign::stores`]).
+    fn stores(&self) -> &[[u8; SAMPLES]; 2];
+    /// The fault that stopped the campaign ([`Campaign::fault`]).
+    fn fault(&self) -> Option<Fault>;
+    /// True once completed normally ([`Campaign::is_finished`]).
+    fn is_finished(&self) -> bool;
+    /// The identity of the campaign ([`Campaign::campaign_id`]).
+    fn campaign_id(&self) -> CampaignId;
+    /// The position at an operation boundary ([`Campaign::checkpoint`]).
+    fn checkpoint(&self) -> Option<CampaignPosition>;
+    /// The rest of the state between operations ([`Campaign::session`]).
+    fn session(&self) -> Option<Session>;
+    /// Replaces this campaign by the same campaign at `position` with `session` and `stores`
+    /// ([`Campaign::resume_session`] with this campaign's setup); on `Err` it is left as it was.
+    fn resume_session(
+        &mut self,
+        position: &CampaignPosition,
+        session: &Session,
+        stores: &[[u8; SAMPLES]; 2],
+    ) -> Result<(), ConfigError>;
+}
+
+impl<E: Experiment, B: Board> Firmware<B> for Campaign<E> {
+    fn poll(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault> {
+        Campaign::poll(self, now, io)
+    }
+    fn poll_at(&self) -> Option<Instant> {
+        Campaign::poll_at(self)
+    }
+    fn stop(&mut self) {
+        Campaign::stop(self)
+    }
+    fn op(&self) -> u32 {
+        Campaign::op(self)
+    }
+    fn cycle(&self) -> u32 {
+        Campaign::cycle(self)
+    }
+    fn progress(&self) -> (u64, u64) {
+        Campaign::progress(self)
+    }
+    fn recorded(&self) -> u32 {
+        Campaign::recorded(self)
+    }
+    fn last_op(&self) -> Option<LastOp> {
+        Campaign::last_op(self).copied()
+    }
+    fn stores(&self) -> &[[u8; SAMPLES]; 2] {
+        Campaign::stores(self)
+    }
+    fn fault(&self) -> Option<Fault> {
+        Campaign::fault(self)
+    }
+    fn is_finished(&self) -> bool {
+        Campaign::is_finished(self)
+    }
+    fn campaign_id(&self) -> CampaignId {
+        Campaign::campaign_id(self)
+    }
+    fn checkpoint(&self) -> Option<CampaignPosition> {
+        Campaign::checkpoint(self)
+    }
+    fn session(&self) -> Option<Session> {
+        Campaign::session(self)
+    }
+    fn resume_session(
+        &mut self,
+        position: &CampaignPosition,
+        session: &Session,
+        stores: &[[u8; SAMPLES]; 2],
+    ) -> Result<(), ConfigError> {
+        *self = Campaign::resume_session(self.setup().clone(), position, session, stores)?;
+        Ok(())
+    }
+}
