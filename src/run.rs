@@ -11,7 +11,7 @@
 //! - Terminal output (`table`) goes through [`crate::console`]: when standard output goes away
 //!   (`| head`), the run still completes and writes every result file.
 
-use crate::campaign::{Campaign, Contacts, Experiment, FaultKind as CampaignFault, SupplyKind};
+use crate::campaign::{Campaign, Contacts, ExperimentPlan, FaultKind as CampaignFault, SupplyKind};
 use crate::outdir::{OutDir, OutDirError};
 use crate::output::Results;
 use crate::path_error::PathError;
@@ -161,12 +161,13 @@ pub fn spec_of(c: &Campaign) -> CampaignSpec {
             50.0
         },
     };
+    let stops = c.stop_schedule();
     let rig = RigConfig {
         contacts: match c.contacts {
             Contacts::Rivet => ContactKind::Rivet,
             Contacts::Pivot => ContactKind::Pivot,
         },
-        stop_mm: c.stop_mm[0],
+        stop_mm: stops.first_mm(),
         force_n: c.force_n,
         supply,
         ..RigConfig::default()
@@ -174,19 +175,19 @@ pub fn spec_of(c: &Campaign) -> CampaignSpec {
     let s = &c.sequence;
     let load_on = Duration::from_secs_f64(s.load_on_ms * 1e-3);
     let cooldown = Duration::from_secs_f64(s.cooldown_s);
-    let experiment = match c.experiment {
-        Experiment::Exp1 => ExperimentSpec::Exp1(Exp1Config {
+    let experiment = match c.plan {
+        ExperimentPlan::Exp1(p) => ExperimentSpec::Exp1(Exp1Config {
             cycles: s.cycles,
-            mechanical_per_cycle: s.mechanical_per_cycle,
-            electrical_per_cycle: s.electrical_per_cycle,
-            additional_ops: s.additional_ops,
+            mechanical_per_cycle: p.mechanical_per_cycle,
+            electrical_per_cycle: p.electrical_per_cycle,
+            additional_ops: p.additional_ops,
             load_on,
             cooldown,
         }),
-        Experiment::Exp2 => ExperimentSpec::Exp2(Exp2Config {
+        ExperimentPlan::Exp2(p) => ExperimentSpec::Exp2(Exp2Config {
             cycles: s.cycles,
-            record_every: s.record_every,
-            resistance_every: s.resistance_every,
+            record_every: p.record_every,
+            resistance_every: p.resistance_every,
             load_on,
             cooldown,
             // At least one mains period, so the impact phase is uniformly random.
@@ -221,7 +222,7 @@ pub fn spec_of(c: &Campaign) -> CampaignSpec {
         name: c.name.clone(),
         seed: c.seed,
         rig,
-        stop_schedule_mm: c.stop_mm.clone(),
+        stop_schedule_mm: stops.stops_mm().to_vec(),
         experiment,
         faults,
         trace_ops: c.trace_ops.clone(),
@@ -545,7 +546,7 @@ fn drive(
     let (mut results, mut tally) = match start {
         Start::Fresh => (
             Results::create(out_dir.path())?,
-            Tally::new(campaign.stop_mm[0]),
+            Tally::new(campaign.stop_schedule().first_mm()),
         ),
         Start::Resume(cp) => (
             Results::reopen(out_dir.path(), &cp.header.csv_lengths)?,
@@ -780,7 +781,9 @@ pub fn print_summary(s: &Summary, out: &Path, w: &mut dyn Write) -> std::io::Res
     writeln!(
         w,
         "campaign   {} ({:?}, seed {})",
-        s.campaign.name, s.campaign.experiment, s.campaign.seed
+        s.campaign.name,
+        s.campaign.experiment(),
+        s.campaign.seed
     )?;
     writeln!(w, "status     {}", s.status)?;
     writeln!(

@@ -114,7 +114,7 @@ fn what_cannot_run_as_written_is_refused_with_the_reason() {
         "c",
     )
     .unwrap();
-    assert_eq!(c.stop_mm.len(), 2);
+    assert_eq!(c.stop_schedule().stops_mm().len(), 2);
     for key in ["record_every", "resistance_every"] {
         let e = err(&format!(
             "experiment = \"exp2\"\n[sequence]\ncycles = 10\n{key} = 11\n"
@@ -130,8 +130,11 @@ fn what_cannot_run_as_written_is_refused_with_the_reason() {
     // Left out, they follow a short campaign (documented: 50, or `cycles` when fewer).
     let c = Campaign::parse("experiment = \"exp2\"\n[sequence]\ncycles = 10\n", "c").unwrap();
     assert_eq!(
-        (c.sequence.record_every, c.sequence.resistance_every),
-        (10, 10)
+        c.plan,
+        ExperimentPlan::Exp2(Exp2Plan {
+            record_every: 10,
+            resistance_every: 10
+        })
     );
 }
 
@@ -232,7 +235,7 @@ fn check(bytes: Vec<u8>) -> Result<(), TestCaseError> {
     let lines = bytes.iter().filter(|&&b| b == b'\n').count() + 1;
     match text_of(bytes, "fuzz.toml").and_then(|t| Campaign::parse(&t, "fuzz.toml")) {
         Ok(c) => {
-            prop_assert!(c.stop_mm.len() as u64 <= c.sequence.cycles as u64);
+            prop_assert!(c.stop_schedule().stops_mm().len() as u64 <= c.sequence.cycles as u64);
             prop_assert!(c.total_operations() >= 1);
             prop_assert!(c
                 .trace_ops

@@ -19,7 +19,7 @@
 use super::SweepError;
 use crate::campaign::limits;
 use crate::campaign::value::{Ctx, Section, Tab, Val};
-use crate::campaign::{Campaign, CampaignError, Contacts, Experiment};
+use crate::campaign::{Campaign, CampaignError, Contacts, Experiment, ExperimentPlan};
 use serde::Deserialize;
 use std::fmt::Write as _;
 use toml::Spanned;
@@ -86,7 +86,7 @@ impl Point {
         let mut s = format!(
             "{}-h{}-F{}-{}A",
             contacts_name(c.contacts),
-            c.stop_mm[0],
+            c.stop_schedule().first_mm(),
             c.force_n,
             c.supply.current_a
         );
@@ -268,14 +268,16 @@ impl Axes {
                             campaign.seed = point_seed(base.seed, index);
                             campaign.contacts = c;
                             if let Some(h) = h {
-                                campaign.stop_mm = vec![h];
+                                campaign.set_stop_mm(h);
                             }
                             campaign.force_n = f;
                             campaign.supply.current_a = i;
                             if let Some(m) = m {
-                                let per = if m == 1 { 1 } else { 5 };
-                                campaign.sequence.mechanical_per_cycle = per;
-                                campaign.sequence.electrical_per_cycle = per;
+                                if let ExperimentPlan::Exp1(p) = &mut campaign.plan {
+                                    let per = if m == 1 { 1 } else { 5 };
+                                    p.mechanical_per_cycle = per;
+                                    p.electrical_per_cycle = per;
+                                }
                             }
                             let point = Point {
                                 index,
@@ -299,10 +301,12 @@ impl Axes {
 /// The cycle mode of an Experiment 1 campaign whose operations per cycle are a mode's (1 or 5 of
 /// each kind).
 fn mode_of(c: &Campaign) -> Option<u8> {
-    let s = &c.sequence;
-    match (c.experiment, s.mechanical_per_cycle, s.electrical_per_cycle) {
-        (Experiment::Exp1, 1, 1) => Some(1),
-        (Experiment::Exp1, 5, 5) => Some(2),
-        _ => None,
+    match c.plan {
+        ExperimentPlan::Exp1(p) => match (p.mechanical_per_cycle, p.electrical_per_cycle) {
+            (1, 1) => Some(1),
+            (5, 5) => Some(2),
+            _ => None,
+        },
+        ExperimentPlan::Exp2(_) => None,
     }
 }

@@ -120,7 +120,7 @@ impl Sweep {
     /// Parses and checks sweep text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Sweep, SweepError> {
         let base = Campaign::parse_sweep_base(text, file)?;
-        let axes = grid::axes(text, file, base.experiment)?;
+        let axes = grid::axes(text, file, base.experiment())?;
         let points = axes.points(&base, file)?;
         Ok(Sweep {
             file: file.to_string(),

@@ -138,7 +138,7 @@ fn min_arc_voltage(c: Contacts) -> f64 {
 fn row(p: &Point, s: &Summary) -> SweepRow {
     let c = &p.campaign;
     let mean = |st: &crate::run::Stat| Fixed(st.mean);
-    let dc = c.supply.kind == SupplyKind::Dc && c.experiment == Experiment::Exp1;
+    let dc = c.supply.kind == SupplyKind::Dc && c.experiment() == Experiment::Exp1;
     let n_e = s.electrical.total_bounce_ms.n as f64;
     let eq = s.electrical.total_bounce_ms.mean.filter(|_| dc).map(|t| {
         eq_2_26(
@@ -153,7 +153,7 @@ fn row(p: &Point, s: &Summary) -> SweepRow {
         name: c.name.clone(),
         dir: Sweep::point_dir(Path::new(""), p).display().to_string(),
         contacts: contacts_name(c.contacts),
-        stop_mm: Fixed(Some(c.stop_mm[0])),
+        stop_mm: Fixed(Some(c.stop_schedule().first_mm())),
         force_n: Fixed(Some(c.force_n)),
         current_a: Fixed(Some(c.supply.current_a)),
         mode: p.mode,
@@ -198,7 +198,7 @@ pub fn write(
     for d in done {
         *by_status.entry(d.summary.status.clone()).or_insert(0) += 1;
     }
-    let exp1 = sweep.base.experiment == Experiment::Exp1;
+    let exp1 = sweep.base.experiment() == Experiment::Exp1;
     let reduction = if exp1 { fits(sweep, done) } else { Vec::new() };
     let energy = (exp1 && sweep.base.supply.kind == SupplyKind::Dc).then(|| energy(&rows));
     let summary = SweepSummary {
@@ -344,7 +344,7 @@ fn plot(
     for (p, d) in sweep.points.iter().zip(done) {
         let c = &p.campaign;
         let label = format!("{} {} N", contacts_name(c.contacts), c.force_n);
-        let h = c.stop_mm[0];
+        let h = c.stop_schedule().first_mm();
         let at = match groups.iter().position(|g| g.label == label) {
             Some(i) => i,
             None => {

@@ -1,0 +1,155 @@
+//! The `[[fault]]` tables: faults to inject into the simulation.
+
+use super::value::{self, Ctx, FaultList, Section, Val};
+use super::CampaignError;
+use hal_sim::faults::StuckPosition;
+use serde::{Deserialize, Serialize};
+use toml::Spanned;
+
+/// A fault to inject into the simulation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FaultInjection {
+    /// What fails.
+    pub kind: FaultKind,
+    /// From which operation number (1-based) on.
+    pub at_op: u32,
+    /// For `bus_errors`: how many transfers fail.
+    pub count: u32,
+    /// For `stuck_changeover` and `stuck_load`: where the relay stays.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position: Option<StuckPosition>,
+}
+
+/// The faults a campaign can inject.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FaultKind {
+    /// The contacts weld: they do not open on the lift.
+    Weld,
+    /// The solenoid does not lift the arm.
+    SolenoidFailure,
+    /// The recorder stops answering on the bus.
+    RecorderSilent,
+    /// Transfers on the bus fail.
+    BusErrors,
+    /// The supply change-over relay sticks (released by default, or energised).
+    StuckChangeover,
+    /// The load relays stick (released by default: they do not close; or energised).
+    StuckLoad,
+    /// The operator stops the test.
+    OperatorStop,
+}
+
+impl FaultKind {
+    const NAMES: &'static str =
+        "weld, solenoid_failure, recorder_silent, bus_errors, stuck_changeover, stuck_load, operator_stop";
+
+    fn from_name(s: &str) -> Option<Self> {
+        Some(match s {
+            "weld" => FaultKind::Weld,
+            "solenoid_failure" => FaultKind::SolenoidFailure,
+            "recorder_silent" => FaultKind::RecorderSilent,
+            "bus_errors" => FaultKind::BusErrors,
+            "stuck_changeover" => FaultKind::StuckChangeover,
+            "stuck_load" => FaultKind::StuckLoad,
+            "operator_stop" => FaultKind::OperatorStop,
+            _ => return None,
+        })
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawFault {
+    kind: Spanned<Val>,
+    at_op: Spanned<Val>,
+    count: Option<Spanned<Val>>,
+    position: Option<Spanned<Val>>,
+}
+
+impl Section for RawFault {
+    const KEY: &'static str = "fault";
+    const HEADER: &'static str = "[[fault]]";
+    const KEYS: &'static str = "kind, at_op, count, position";
+}
+
+/// Every `[[fault]]` table, in order; `op_range` is the campaign's operation numbers.
+pub(super) fn parse(
+    ctx: &Ctx<'_>,
+    raw: &FaultList<RawFault>,
+    op_range: (i64, i64),
+) -> Result<Vec<FaultInjection>, CampaignError> {
+    raw.0
+        .iter()
+        .enumerate()
+        .map(|(i, f)| parse_one(ctx, &f.get_ref().0, i, op_range))
+        .collect()
+}
+
+/// The `i`-th `[[fault]]` table.
+fn parse_one(
+    ctx: &Ctx<'_>,
+    fr: &RawFault,
+    i: usize,
+    op_range: (i64, i64),
+) -> Result<FaultInjection, CampaignError> {
+    let key = |k: &str| format!("fault[{i}].{k}");
+    let name = ctx.string(&fr.kind, &key("kind"), FaultKind::NAMES)?;
+    let kind = FaultKind::from_name(name).ok_or_else(|| {
+        ctx.err(
+            Some(fr.kind.span()),
+            &key("kind"),
+            format!(
+                "value \"{}\" is not one of {}",
+                value::short(name),
+                FaultKind::NAMES
+            ),
+        )
+    })?;
+    let at_op = ctx.int_in(&fr.at_op, &key("at_op"), op_range, "")? as u32;
+    let count = if kind == FaultKind::BusErrors {
+        ctx.int(&fr.count, &key("count"), (1, 1_000_000), 1)? as u32
+    } else {
+        ctx.not_for(
+            &fr.count,
+            &key("count"),
+            "applies to kind = \"bus_errors\" only",
+        )?;
+        0
+    };
+    let position = parse_position(ctx, fr, kind, &key("position"))?;
+    Ok(FaultInjection {
+        kind,
+        at_op,
+        count,
+        position,
+    })
+}
+
+/// Where a stuck relay stays (released when left out); refused for the other kinds.
+fn parse_position(
+    ctx: &Ctx<'_>,
+    fr: &RawFault,
+    kind: FaultKind,
+    key: &str,
+) -> Result<Option<StuckPosition>, CampaignError> {
+    if !matches!(kind, FaultKind::StuckChangeover | FaultKind::StuckLoad) {
+        ctx.not_for(
+            &fr.position,
+            key,
+            "applies to kind = \"stuck_changeover\" or \"stuck_load\" only",
+        )?;
+        return Ok(None);
+    }
+    Ok(Some(match &fr.position {
+        Some(p) => ctx.choice(
+            p,
+            key,
+            &[
+                ("released", StuckPosition::Released),
+                ("energised", StuckPosition::Energised),
+            ],
+        )?,
+        None => StuckPosition::Released,
+    }))
+}

@@ -1,0 +1,199 @@
+//! The whole campaign file, in the order it is checked: the top-level keys, `[rig]`, `[supply]`,
+//! `[sequence]`, `[output]`, `[[fault]]`, then the firmware's own check of the settings.
+
+use super::faults::RawFault;
+use super::rig::RawRig;
+use super::sequence::{RawSequence, SequenceTable};
+use super::supply::RawSupply;
+use super::value::{self, Ctx, FaultList, Section, Tab, Val};
+use super::{faults, rig, sequence, supply, Campaign, CampaignError, Contacts, Experiment};
+use serde::Deserialize;
+use std::ops::Range;
+use toml::Spanned;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCampaign {
+    name: Option<Spanned<Val>>,
+    experiment: Spanned<Val>,
+    seed: Option<Spanned<Val>>,
+    contacts: Option<Spanned<Val>>,
+    rig: Option<Spanned<Tab<RawRig>>>,
+    supply: Option<Spanned<Tab<RawSupply>>>,
+    sequence: Option<Spanned<Tab<RawSequence>>>,
+    output: Option<Spanned<Tab<RawOutput>>>,
+    #[serde(default)]
+    fault: FaultList<RawFault>,
+    /// A sweep file's grid (`station sweep`); refused in a campaign file.
+    sweep: Option<Spanned<Val>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawOutput {
+    trace_ops: Option<Spanned<Val>>,
+}
+
+impl Section for RawOutput {
+    const KEY: &'static str = "output";
+    const HEADER: &'static str = "[output]";
+    const KEYS: &'static str = "trace_ops";
+}
+
+/// Parses and validates campaign text (`sweep_allowed`: the campaign part of a sweep file).
+pub(super) fn campaign(
+    text: &str,
+    file: &str,
+    sweep_allowed: bool,
+) -> Result<Campaign, CampaignError> {
+    let ctx = Ctx { file, text };
+    let raw: RawCampaign = toml::from_str(text).map_err(|e| ctx.toml_error(&e))?;
+    if let (Some(s), false) = (&raw.sweep, sweep_allowed) {
+        return Err(ctx.err(
+            Some(s.span()),
+            "sweep",
+            "a [sweep] table makes a sweep file: run it with `station sweep FILE`".into(),
+        ));
+    }
+    let experiment = ctx.choice(
+        &raw.experiment,
+        "experiment",
+        &[("exp1", Experiment::Exp1), ("exp2", Experiment::Exp2)],
+    )?;
+    let name = parse_name(&ctx, raw.name.as_ref(), experiment)?;
+    let seed = ctx.int(&raw.seed, "seed", (0, i64::MAX), 1)? as u64;
+    let contacts = match &raw.contacts {
+        Some(c) => ctx.choice(
+            c,
+            "contacts",
+            &[("rivet", Contacts::Rivet), ("pivot", Contacts::Pivot)],
+        )?,
+        None => Contacts::Rivet,
+    };
+    let (stop_mm, force_n) = rig::parse(&ctx, raw.rig.as_ref())?;
+    let supply = supply::parse(&ctx, raw.supply.as_ref(), experiment)?;
+    let empty = RawSequence::default();
+    let seq = SequenceTable::of(raw.sequence.as_ref(), &empty);
+    let (sequence, plan) = sequence::parse(&ctx, &seq, experiment)?;
+    check_sweep_fits(&ctx, raw.rig.as_ref(), stop_mm.len(), sequence.cycles)?;
+    let total_ops = plan.total_operations(sequence.cycles);
+    let op_range = (1, total_ops.min(u32::MAX as u64) as i64);
+    let trace_ops = parse_trace_ops(&ctx, raw.output.as_ref(), total_ops, op_range)?;
+    let faults = faults::parse(&ctx, &raw.fault, op_range)?;
+    let campaign = Campaign {
+        name,
+        seed,
+        contacts,
+        stop_mm,
+        force_n,
+        supply,
+        sequence,
+        plan,
+        trace_ops,
+        faults,
+    };
+    check_plan(&campaign, &ctx, seq.load_on_span())?;
+    Ok(campaign)
+}
+
+/// The campaign's name (the experiment's when left out): it names the default output directory
+/// out/<name>, so it is one plain path component.
+fn parse_name(
+    ctx: &Ctx<'_>,
+    raw: Option<&Spanned<Val>>,
+    experiment: Experiment,
+) -> Result<String, CampaignError> {
+    let Some(n) = raw else {
+        return Ok(match experiment {
+            Experiment::Exp1 => "exp1".to_string(),
+            Experiment::Exp2 => "exp2".to_string(),
+        });
+    };
+    const RULE: &str = "1 to 80 characters: letters, digits, space, - _ .; not . or ..";
+    let s = ctx.string(n, "name", RULE)?.trim();
+    let one_component = matches!(
+        std::path::Path::new(s).components().collect::<Vec<_>>()[..],
+        [std::path::Component::Normal(_)]
+    );
+    let ok = !s.is_empty()
+        && s.len() <= 80
+        && one_component
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_. ".contains(c));
+    if !ok {
+        return Err(ctx.err(
+            Some(n.span()),
+            "name",
+            format!("value \"{}\" is not a valid name ({RULE})", value::short(s)),
+        ));
+    }
+    Ok(s.to_string())
+}
+
+/// A sweep splits the cycles (exp2: operations) between its values: each needs one at least.
+fn check_sweep_fits(
+    ctx: &Ctx<'_>,
+    rig: Option<&Spanned<Tab<RawRig>>>,
+    stops: usize,
+    cycles: u32,
+) -> Result<(), CampaignError> {
+    let Some(rig) = rig else { return Ok(()) };
+    if stops as u64 <= cycles as u64 {
+        return Ok(());
+    }
+    let span = rig.get_ref().0.stop_mm.as_ref().map(|s| s.span());
+    Err(ctx.err(
+        span,
+        "rig.stop_mm",
+        format!(
+            "a sweep of {stops} stop settings needs at least as many cycles, not {cycles} \
+             (sequence.cycles): the last values would never run"
+        ),
+    ))
+}
+
+/// `output.trace_ops`: operation numbers of the campaign.
+fn parse_trace_ops(
+    ctx: &Ctx<'_>,
+    output: Option<&Spanned<Tab<RawOutput>>>,
+    total_ops: u64,
+    op_range: (i64, i64),
+) -> Result<Vec<u32>, CampaignError> {
+    let Some(t) = output.and_then(|o| o.get_ref().0.trace_ops.as_ref()) else {
+        return Ok(Vec::new());
+    };
+    let key = "output.trace_ops";
+    let why = ", the campaign's operations";
+    let Val::Array(ops) = t.get_ref() else {
+        return Err(ctx.wrong_type(
+            t,
+            key,
+            &format!("a list of integers (allowed 1 to {total_ops}{why})"),
+        ));
+    };
+    ops.iter()
+        .map(|op| ctx.int_in(op, key, op_range, why).map(|v| v as u32))
+        .collect()
+}
+
+/// Refuses settings the firmware cannot set the station up for (docs/campaigns.md, "What the
+/// firmware chooses"): the same [`station_core::setup::plan`] the run uses.
+pub(super) fn check_plan(
+    campaign: &Campaign,
+    ctx: &Ctx<'_>,
+    load_on_span: Option<Range<usize>>,
+) -> Result<(), CampaignError> {
+    use station_core::setup::PlanError;
+    match hal_sim::runner::plan(&crate::run::spec_of(campaign)) {
+        Ok(_) => Ok(()),
+        Err(e @ PlanError::LoadOnTooShort { .. }) => {
+            Err(ctx.err(load_on_span, "sequence.load_on_ms", e.to_string()))
+        }
+        Err(e) => Err(CampaignError {
+            file: ctx.file.to_string(),
+            position: None,
+            key: None,
+            message: format!("the station cannot be set up for these settings: {e}"),
+        }),
+    }
+}

@@ -1,0 +1,150 @@
+//! The JSON form of a [`Campaign`]: the flat layout `summary.json`, the output directory's marker
+//! and checkpoints have always used. Its `sequence` lists every key of both experiments; the keys
+//! of the other experiment hold the values the parser used to fill in for them (Experiment 1:
+//! `record_every` 1, `resistance_every` 0; Experiment 2: `mechanical_per_cycle`,
+//! `electrical_per_cycle` and `additional_ops` 0), so the identity of a campaign, and every
+//! `summary.json`, is byte for byte what it was.
+
+use super::{
+    Campaign, Contacts, Exp1Plan, Exp2Plan, Experiment, ExperimentPlan, FaultInjection, Sequence,
+    Supply,
+};
+use serde::{Deserialize, Serialize};
+
+#[derive(Serialize, Deserialize)]
+pub(super) struct CampaignRecord {
+    name: String,
+    experiment: Experiment,
+    seed: u64,
+    contacts: Contacts,
+    stop_mm: Vec<f64>,
+    force_n: f64,
+    supply: Supply,
+    sequence: SequenceRecord,
+    trace_ops: Vec<u32>,
+    faults: Vec<FaultInjection>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct SequenceRecord {
+    cycles: u32,
+    mechanical_per_cycle: u16,
+    electrical_per_cycle: u16,
+    record_every: u32,
+    resistance_every: u32,
+    additional_ops: u16,
+    load_on_ms: f64,
+    cooldown_s: f64,
+}
+
+impl From<Campaign> for CampaignRecord {
+    fn from(c: Campaign) -> Self {
+        let s = c.sequence;
+        let (exp1, exp2) = match c.plan {
+            ExperimentPlan::Exp1(p) => (
+                p,
+                Exp2Plan {
+                    record_every: 1,
+                    resistance_every: 0,
+                },
+            ),
+            ExperimentPlan::Exp2(p) => (
+                Exp1Plan {
+                    mechanical_per_cycle: 0,
+                    electrical_per_cycle: 0,
+                    additional_ops: 0,
+                },
+                p,
+            ),
+        };
+        CampaignRecord {
+            experiment: c.plan.experiment(),
+            name: c.name,
+            seed: c.seed,
+            contacts: c.contacts,
+            stop_mm: c.stop_mm,
+            force_n: c.force_n,
+            supply: c.supply,
+            sequence: SequenceRecord {
+                cycles: s.cycles,
+                mechanical_per_cycle: exp1.mechanical_per_cycle,
+                electrical_per_cycle: exp1.electrical_per_cycle,
+                record_every: exp2.record_every,
+                resistance_every: exp2.resistance_every,
+                additional_ops: exp1.additional_ops,
+                load_on_ms: s.load_on_ms,
+                cooldown_s: s.cooldown_s,
+            },
+            trace_ops: c.trace_ops,
+            faults: c.faults,
+        }
+    }
+}
+
+impl TryFrom<CampaignRecord> for Campaign {
+    type Error = &'static str;
+
+    /// The campaign of a record; the keys of the other experiment are not read.
+    fn try_from(r: CampaignRecord) -> Result<Self, Self::Error> {
+        if r.stop_mm.is_empty() {
+            return Err("a campaign needs at least one stop setting (stop_mm)");
+        }
+        let s = r.sequence;
+        let plan = match r.experiment {
+            Experiment::Exp1 => ExperimentPlan::Exp1(Exp1Plan {
+                mechanical_per_cycle: s.mechanical_per_cycle,
+                electrical_per_cycle: s.electrical_per_cycle,
+                additional_ops: s.additional_ops,
+            }),
+            Experiment::Exp2 => ExperimentPlan::Exp2(Exp2Plan {
+                record_every: s.record_every,
+                resistance_every: s.resistance_every,
+            }),
+        };
+        Ok(Campaign {
+            name: r.name,
+            seed: r.seed,
+            contacts: r.contacts,
+            stop_mm: r.stop_mm,
+            force_n: r.force_n,
+            supply: r.supply,
+            sequence: Sequence {
+                cycles: s.cycles,
+                load_on_ms: s.load_on_ms,
+                cooldown_s: s.cooldown_s,
+            },
+            plan,
+            trace_ops: r.trace_ops,
+            faults: r.faults,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::campaign::{Campaign, DEFAULT_CAMPAIGN};
+
+    #[test]
+    fn the_json_form_is_the_flat_one_and_reads_back() {
+        let c = Campaign::parse(DEFAULT_CAMPAIGN, "default").unwrap();
+        let json = serde_json::to_string(&c).unwrap();
+        assert!(
+            json.contains(
+                "\"sequence\":{\"cycles\":20,\"mechanical_per_cycle\":5,\"electrical_per_cycle\":5,\
+                 \"record_every\":1,\"resistance_every\":0,\"additional_ops\":0,"
+            ),
+            "{json}"
+        );
+        assert!(
+            json.starts_with("{\"name\":\"default-exp1-mode2-rivet-12A\",\"experiment\":\"exp1\","),
+            "{json}"
+        );
+        assert_eq!(serde_json::from_str::<Campaign>(&json).unwrap(), c);
+        let e = Campaign::parse("experiment = \"exp2\"\n", "c.toml").unwrap();
+        let json = serde_json::to_string(&e).unwrap();
+        assert!(json.contains("\"mechanical_per_cycle\":0,\"electrical_per_cycle\":0,\"record_every\":50,\"resistance_every\":50,\"additional_ops\":0"), "{json}");
+        assert_eq!(serde_json::from_str::<Campaign>(&json).unwrap(), e);
+        let no_stops = json.replacen("\"stop_mm\":[0.75]", "\"stop_mm\":[]", 1);
+        assert!(serde_json::from_str::<Campaign>(&no_stops).is_err());
+    }
+}

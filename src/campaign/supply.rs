@@ -1,0 +1,140 @@
+//! The `[supply]` table: the load supply.
+
+use super::value::{Ctx, Section, Tab, Val};
+use super::{limits, CampaignError, Experiment};
+use serde::{Deserialize, Serialize};
+use toml::Spanned;
+
+/// Kind of load supply.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SupplyKind {
+    /// Rectified d.c. supply (resistive load).
+    Dc,
+    /// 50 Hz a.c. through the isolating transformer.
+    Ac,
+}
+
+/// The load supply.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Supply {
+    /// d.c. or a.c.
+    pub kind: SupplyKind,
+    /// Open-circuit voltage (d.c.) or r.m.s. voltage (a.c.), volts.
+    pub voltage_v: f64,
+    /// Steady load current (d.c.) or r.m.s. current (a.c.), amperes.
+    pub current_a: f64,
+    /// Mains frequency (a.c.), hertz; 0 for a d.c. supply.
+    pub frequency_hz: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSupply {
+    kind: Option<Spanned<Val>>,
+    voltage_v: Option<Spanned<Val>>,
+    current_a: Option<Spanned<Val>>,
+    frequency_hz: Option<Spanned<Val>>,
+}
+
+impl Section for RawSupply {
+    const KEY: &'static str = "supply";
+    const HEADER: &'static str = "[supply]";
+    const KEYS: &'static str = "kind, voltage_v, current_a, frequency_hz";
+}
+
+/// The thesis' supply of each kind.
+fn default_supply(kind: SupplyKind) -> Supply {
+    match kind {
+        SupplyKind::Dc => Supply {
+            kind,
+            voltage_v: 120.0,
+            current_a: 12.0,
+            frequency_hz: 0.0,
+        },
+        SupplyKind::Ac => Supply {
+            kind,
+            voltage_v: 200.0,
+            current_a: 16.0,
+            frequency_hz: 50.0,
+        },
+    }
+}
+
+/// The `[supply]` table of an `experiment` campaign (d.c. for Experiment 1, a.c. by default for 2).
+pub(super) fn parse(
+    ctx: &Ctx<'_>,
+    raw: Option<&Spanned<Tab<RawSupply>>>,
+    experiment: Experiment,
+) -> Result<Supply, CampaignError> {
+    let default_kind = match experiment {
+        Experiment::Exp1 => SupplyKind::Dc,
+        Experiment::Exp2 => SupplyKind::Ac,
+    };
+    let Some(table) = raw else {
+        return Ok(default_supply(default_kind));
+    };
+    let sp = &table.get_ref().0;
+    let kind = match &sp.kind {
+        Some(k) => ctx.choice(
+            k,
+            "supply.kind",
+            &[("dc", SupplyKind::Dc), ("ac", SupplyKind::Ac)],
+        )?,
+        None => default_kind,
+    };
+    if experiment == Experiment::Exp1 && kind != SupplyKind::Dc {
+        return Err(ctx.err(
+            sp.kind.as_ref().map(|k| k.span()).or(Some(table.span())),
+            "supply.kind",
+            "Experiment 1 is the d.c. bounce study: the supply must be \"dc\"".to_string(),
+        ));
+    }
+    parse_values(ctx, sp, kind)
+}
+
+/// Voltage, current and (a.c.) frequency of a supply of `kind`.
+fn parse_values(ctx: &Ctx<'_>, sp: &RawSupply, kind: SupplyKind) -> Result<Supply, CampaignError> {
+    let d = default_supply(kind);
+    let (vrange, vunit) = match kind {
+        SupplyKind::Dc => (limits::DC_VOLTAGE_V, "V"),
+        SupplyKind::Ac => (limits::AC_VOLTAGE_V, "V r.m.s."),
+    };
+    let voltage_v = ctx.float(
+        &sp.voltage_v,
+        "supply.voltage_v",
+        vrange,
+        d.voltage_v,
+        vunit,
+    )?;
+    let current_a = ctx.float(
+        &sp.current_a,
+        "supply.current_a",
+        limits::CURRENT_A,
+        d.current_a,
+        "A",
+    )?;
+    let frequency_hz = match kind {
+        SupplyKind::Ac => ctx.float(
+            &sp.frequency_hz,
+            "supply.frequency_hz",
+            limits::FREQUENCY_HZ,
+            50.0,
+            "Hz",
+        )?,
+        SupplyKind::Dc => {
+            ctx.not_for(
+                &sp.frequency_hz,
+                "supply.frequency_hz",
+                "applies to an a.c. supply only",
+            )?;
+            0.0
+        }
+    };
+    Ok(Supply {
+        kind,
+        voltage_v,
+        current_a,
+        frequency_hz,
+    })
+}

@@ -1,0 +1,165 @@
+//! Unit tests of the campaign parser: defaults, ranges, positions, keys of the other experiment.
+
+use super::*;
+use hal_sim::faults::StuckPosition;
+
+const BASE: &str = "experiment = \"exp1\"\n[sequence]\ncycles = 2\n";
+
+fn err(text: &str) -> CampaignError {
+    Campaign::parse(text, "c.toml").unwrap_err()
+}
+
+#[test]
+fn default_campaign_is_valid() {
+    let c = Campaign::parse(DEFAULT_CAMPAIGN, "default").unwrap();
+    assert_eq!(c.experiment(), Experiment::Exp1);
+    assert_eq!(c.contacts, Contacts::Rivet);
+    assert_eq!(c.supply.kind, SupplyKind::Dc);
+    assert_eq!(c.supply.current_a, 12.0);
+    assert_eq!(
+        c.plan,
+        ExperimentPlan::Exp1(Exp1Plan {
+            mechanical_per_cycle: 5,
+            electrical_per_cycle: 5,
+            additional_ops: 0
+        })
+    );
+}
+
+#[test]
+fn defaults_are_the_thesis_values() {
+    let c = Campaign::parse(BASE, "c.toml").unwrap();
+    assert_eq!(c.sequence.load_on_ms, 130.0);
+    assert_eq!(c.sequence.cooldown_s, 90.0);
+    assert_eq!(c.supply.voltage_v, 120.0);
+    assert_eq!(c.total_operations(), 20);
+    let c = Campaign::parse("experiment = \"exp2\"\n", "c.toml").unwrap();
+    assert_eq!(c.sequence.cycles, 10_000);
+    assert_eq!(
+        c.plan,
+        ExperimentPlan::Exp2(Exp2Plan {
+            record_every: 50,
+            resistance_every: 50
+        })
+    );
+    assert_eq!(c.supply.kind, SupplyKind::Ac);
+    assert_eq!(
+        (
+            c.supply.voltage_v,
+            c.supply.current_a,
+            c.supply.frequency_hz
+        ),
+        (200.0, 16.0, 50.0)
+    );
+}
+
+#[test]
+fn out_of_range_names_line_key_value_and_range() {
+    let e = err("experiment = \"exp1\"\n[sequence]\ncycles = 0\n");
+    assert_eq!(e.position, Some((3, 10)));
+    assert_eq!(e.key.as_deref(), Some("sequence.cycles"));
+    let s = e.to_string();
+    assert!(
+        s.starts_with("c.toml:3:10: key `sequence.cycles`: value 0"),
+        "{s}"
+    );
+    assert!(s.contains("allowed 1 to 1000000"), "{s}");
+
+    let e = err("experiment = \"exp1\"\n[rig]\nstop_mm = [0.5, 9]\n");
+    assert_eq!(e.key.as_deref(), Some("rig.stop_mm"));
+    assert!(e.message.contains("value 9"), "{}", e.message);
+    assert_eq!(e.position.map(|p| p.0), Some(3));
+}
+
+#[test]
+fn unknown_keys_and_bad_types_are_refused_with_position() {
+    let e = err("experiment = \"exp1\"\n[rig]\nstop = 1\n");
+    assert_eq!(e.position.map(|p| p.0), Some(3));
+    assert!(e.message.contains("unknown field `stop`"), "{}", e.message);
+    let e = err("experiment = \"exp1\"\n[sequence]\ncycles = \"ten\"\n");
+    assert_eq!(e.position.map(|p| p.0), Some(3));
+    let e = err("experiment = \"exp3\"\n");
+    assert_eq!(e.key.as_deref(), Some("experiment"));
+    assert!(e.message.contains("\"exp1\", \"exp2\""));
+    let e = err("experiment = \"exp1\"\n[sequence\n");
+    assert_eq!(e.position.map(|p| p.0), Some(2));
+}
+
+#[test]
+fn keys_of_the_other_experiment_are_refused() {
+    let e = err("experiment = \"exp1\"\n[sequence]\nrecord_every = 5\n");
+    assert_eq!(e.key.as_deref(), Some("sequence.record_every"));
+    let e = err("experiment = \"exp2\"\n[sequence]\nmechanical_per_cycle = 5\n");
+    assert_eq!(e.key.as_deref(), Some("sequence.mechanical_per_cycle"));
+    let e = err("experiment = \"exp1\"\n[supply]\nkind = \"ac\"\n");
+    assert_eq!(e.key.as_deref(), Some("supply.kind"));
+    let e = err("experiment = \"exp1\"\n[supply]\nfrequency_hz = 50\n");
+    assert_eq!(e.key.as_deref(), Some("supply.frequency_hz"));
+}
+
+#[test]
+fn integers_are_accepted_for_real_values_and_sweeps_parse() {
+    let c = Campaign::parse(
+        "experiment = \"exp1\"\n[rig]\nstop_mm = [1, 0.75, 2]\nforce_n = 3\n",
+        "c.toml",
+    )
+    .unwrap();
+    assert_eq!(c.stop_schedule().stops_mm(), &[1.0, 0.75, 2.0]);
+    assert_eq!(c.force_n, 3.0);
+}
+
+#[test]
+fn faults_are_checked() {
+    let c = Campaign::parse(
+        "experiment = \"exp1\"\n[sequence]\ncycles = 2\n[[fault]]\nkind = \"bus_errors\"\nat_op = 3\ncount = 2\n",
+        "c.toml",
+    )
+    .unwrap();
+    assert_eq!(
+        c.faults,
+        vec![FaultInjection {
+            kind: FaultKind::BusErrors,
+            at_op: 3,
+            count: 2,
+            position: None,
+        }]
+    );
+    let c = Campaign::parse(
+        "experiment = \"exp2\"\n[sequence]\ncycles = 4\n[[fault]]\nkind = \"stuck_changeover\"\nat_op = 2\n[[fault]]\nkind = \"stuck_load\"\nat_op = 3\nposition = \"energised\"\n",
+        "c.toml",
+    )
+    .unwrap();
+    assert_eq!(c.faults[0].position, Some(StuckPosition::Released));
+    assert_eq!(c.faults[1].position, Some(StuckPosition::Energised));
+    let e = err("experiment = \"exp1\"\n[sequence]\ncycles = 2\n[[fault]]\nkind = \"weld\"\nat_op = 2\nposition = \"released\"\n").to_string();
+    assert!(
+        e.contains("fault[0].position") && e.contains("stuck_changeover"),
+        "{e}"
+    );
+    let e = err("experiment = \"exp1\"\n[sequence]\ncycles = 2\n[[fault]]\nkind = \"stuck_load\"\nat_op = 2\nposition = \"open\"\n").to_string();
+    assert!(
+        e.contains("fault[0].position") && e.contains("\"released\", \"energised\""),
+        "{e}"
+    );
+    let e = err(
+        "experiment = \"exp1\"\n[sequence]\ncycles = 2\n[[fault]]\nkind = \"weld\"\nat_op = 21\n",
+    );
+    assert_eq!(e.key.as_deref(), Some("fault[0].at_op"));
+    assert!(e.message.contains("allowed 1 to 20"), "{}", e.message);
+    let e = err("experiment = \"exp1\"\n[[fault]]\nkind = \"melt\"\nat_op = 1\n");
+    assert_eq!(e.key.as_deref(), Some("fault[0].kind"));
+}
+
+#[test]
+fn every_shipped_campaign_is_valid() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("campaigns");
+    let mut n = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            Campaign::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            n += 1;
+        }
+    }
+    assert!(n >= 5, "only {n} campaign files");
+}
