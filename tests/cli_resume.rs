@@ -6,7 +6,7 @@
 mod common;
 
 use common::{output, scratch, station, stderr};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Duration;

@@ -11,7 +11,7 @@ use contact_station::campaign::Campaign;
 use contact_station::run::spec_of;
 use hal_sim::runner::{FinishStatus, SimEvent, Simulation};
 use hal_sim::{CircuitKind, OperationTruth};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use station_core::record::{OpKind, OpStatus, OperationRecord};
 use station_core::recorder::SAMPLES;

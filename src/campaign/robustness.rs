@@ -42,6 +42,14 @@ fn type_errors_name_position_key_expected_type_and_range() {
             "c.toml:2:8: key `seed`: number too large",
         ),
         (
+            "experiment = \"exp1\"\nseed = 9223372036854775808\n",
+            "c.toml:2:8: key `seed`: number too large (TOML integers are -2^63 to 2^63-1)",
+        ),
+        (
+            "experiment = \"exp1\"\n[sequence]\ncycles = 0x1_0000_0000_0000_0000\n",
+            "c.toml:3:10: key `sequence.cycles`: number too large",
+        ),
+        (
             "experiment = \"exp1\"\n[supply]\ncurrent_a = \"12\"\n",
             "c.toml:3:13: key `supply.current_a`: expected a number (allowed 0.1 to 40 A), found string \"12\"",
         ),

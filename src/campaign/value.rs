@@ -86,7 +86,10 @@ impl<'de> Deserialize<'de> for Val {
                 Ok(Val::Int(v))
             }
             fn visit_u64<E: de::Error>(self, v: u64) -> Result<Val, E> {
-                Ok(i64::try_from(v).map_or(Val::Float(v as f64), Val::Int))
+                // TOML integers are i64; toml hands a larger literal over as u64 or i128.
+                i64::try_from(v)
+                    .map(Val::Int)
+                    .map_err(|_| E::custom("number too large"))
             }
             fn visit_f64<E: de::Error>(self, v: f64) -> Result<Val, E> {
                 Ok(Val::Float(v))
@@ -293,6 +296,26 @@ pub fn shorten_quoted(message: &str) -> String {
     out
 }
 
+/// Whether `literal` is a TOML integer (decimal with or without a sign, or unsigned `0x`/`0o`/`0b`;
+/// `_` separators)
+/// outside the i64 range TOML allows.
+fn integer_beyond_i64(literal: &str) -> bool {
+    let digits: String = literal.trim().chars().filter(|&c| c != '_').collect();
+    let (sign, unsigned) = match digits.strip_prefix('-') {
+        Some(rest) => ("-", rest),
+        None => ("", digits.strip_prefix('+').unwrap_or(&digits)),
+    };
+    let (radix, body) = match unsigned.get(..2) {
+        Some("0x") if sign.is_empty() => (16, &unsigned[2..]),
+        Some("0o") if sign.is_empty() => (8, &unsigned[2..]),
+        Some("0b") if sign.is_empty() => (2, &unsigned[2..]),
+        _ => (10, unsigned),
+    };
+    !body.is_empty()
+        && body.chars().all(|c| c.is_digit(radix))
+        && i64::from_str_radix(&format!("{sign}{body}"), radix).is_err()
+}
+
 /// The file being checked, for positions and errors.
 pub struct Ctx<'a> {
     /// The file's name, for messages.
@@ -331,8 +354,11 @@ impl Ctx<'_> {
             Some((line, _)) if !names_its_key => key_on_line(self.text, line),
             _ => None,
         });
-        if message.contains("number too large") {
-            message.push_str(" (TOML integers are -2^63 to 2^63-1)");
+        // toml words an integer beyond i64 in several ways ("... as i128, expected ...", "u64 value
+        // was too large", "integer number overflowed"): say it once, from the literal itself.
+        let literal = e.span().and_then(|s| self.text.get(s));
+        if literal.is_some_and(integer_beyond_i64) {
+            message = "number too large (TOML integers are -2^63 to 2^63-1)".to_string();
         }
         CampaignError {
             file: self.file.to_string(),
@@ -501,6 +527,30 @@ mod tests {
         ));
         assert!(m.len() < 100 && m.ends_with("expected `a`"), "{m}");
         assert_eq!(shorten_quoted("unterminated `abc"), "unterminated `abc");
+    }
+
+    #[test]
+    fn integers_beyond_i64_are_told_from_their_literal() {
+        for big in [
+            "9223372036854775808",
+            "-9223372036854775809",
+            "99_999_999_999_999_999_999",
+            "0x1_0000_0000_0000_0000",
+            "999999999999999999999999999999999999999999",
+        ] {
+            assert!(integer_beyond_i64(big), "{big}");
+        }
+        for fits in [
+            "9223372036854775807",
+            "-9223372036854775808",
+            "0x7f",
+            "+12",
+            "1.5e30",
+            "\"9e99\"",
+            "-",
+        ] {
+            assert!(!integer_beyond_i64(fits), "{fits}");
+        }
     }
 
     #[test]

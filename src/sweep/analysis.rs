@@ -19,7 +19,7 @@
 //! assert!((fit.c_ms - 0.3).abs() < 1e-9 && fit.rms_ms < 1e-9);
 //! ```
 
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 

@@ -1,6 +1,7 @@
 //! One run of the model (standard switch, thesis hand drive): must stay well under 1 ms.
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, Criterion};
 use rocker::{run, Drive, NoTrace, Settings, Start, Switch};
+use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let sw = Switch::standard();

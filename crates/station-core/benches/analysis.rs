@@ -2,13 +2,14 @@
 //!
 //! `cargo bench -p station-core --bench analysis`
 
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, Criterion};
 use station_core::analysis::{analyse_make, volt_drop, AnalysisConfig};
 use station_core::record::{
     decode, encode, OpHeader, OpKind, OperationRecord, Record, SupplyKind, MAX_FRAME,
 };
 use station_core::recorder::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
 use station_core::time::{Duration, Instant};
+use std::hint::black_box;
 
 fn settings(r1: f32, r2: f32) -> Settings {
     Settings {
