@@ -16,14 +16,21 @@ use std::path::Path;
 
 const GOLDEN: &str = "tests/golden/shipped.sha256";
 
-/// summary.json without the keys that measure the host's speed, not the run.
+/// summary.json without the keys that measure the host's speed, not the run. The lines are
+/// dropped from the text as written (a parse and re-print would depend on serde_json's features,
+/// which `cargo test --workspace` unifies differently: `float_roundtrip` changes the last digits).
 fn stable_summary(text: &str) -> String {
-    let mut v: serde_json::Value = serde_json::from_str(text).expect("summary.json parses");
-    if let Some(map) = v.as_object_mut() {
-        map.remove("wall_time_s");
-        map.remove("speedup");
-    }
-    serde_json::to_string_pretty(&v).unwrap()
+    assert!(
+        serde_json::from_str::<serde_json::Value>(text).is_ok(),
+        "summary.json parses"
+    );
+    text.lines()
+        .filter(|l| {
+            let key = l.trim_start();
+            !(key.starts_with("\"wall_time_s\":") || key.starts_with("\"speedup\":"))
+        })
+        .map(|l| format!("{l}\n"))
+        .collect()
 }
 
 fn hash_outputs(name: &str, dir: &Path, into: &mut BTreeMap<String, String>) {
