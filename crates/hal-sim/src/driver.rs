@@ -3,8 +3,9 @@
 //! the other end of a link ([`crate::remote::RemoteFirmware`]). The runner asks both the same
 //! things at the same points of its step, so the simulation around them is the same.
 
+use station_core::campaign::Wake;
+use station_core::fault::Fault;
 use station_core::recorder::SAMPLES;
-use station_core::station::{Fault, Wake};
 use station_time::Instant;
 
 use crate::remote::RemoteFirmware;

@@ -9,10 +9,10 @@
 
 use crate::circuit::SupplyKind;
 use crate::runner::{CampaignSpec, ExperimentSpec, SetupError};
+use station_core::board::Board;
 use station_core::campaign::Firmware;
 use station_core::exp1::Exp1;
 use station_core::exp2::Exp2;
-use station_core::station::Board;
 use station_link::msg::{Experiment, Start, WireSupply, MAX_STOPS};
 use station_link::setup::BuildError;
 use station_time::Instant;

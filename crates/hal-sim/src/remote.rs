@@ -21,9 +21,10 @@ use std::io::{ErrorKind as IoKind, Read, Write};
 
 use embedded_hal::digital::{InputPin, OutputPin};
 use gpib::Controller;
+use station_core::campaign::Wake;
+use station_core::fault::Fault;
 use station_core::hal::{ForceSensor, RecordSink};
 use station_core::recorder::{Channel, ChannelSettings, Settings, SAMPLES};
-use station_core::station::{Fault, Wake};
 use station_link::frame::{self, Accumulator, Fed, FrameError, MAX_FRAME};
 use station_link::msg::{
     BoardStats, End, GpibOp, GpibResult, NakReason, Nb, OutLine, Report, Request, Response, Start,

@@ -54,8 +54,12 @@ use std::fmt;
 use gpib::sim::{AttachError, BusTiming, SharedBus, SimBus};
 use gpib::Address;
 use serde::Deserialize;
+use station_core::board::Io;
+use station_core::campaign::Wake;
+use station_core::config::ConfigError;
 use station_core::config::{Exp1Config, Exp2Config};
 use station_core::dl1080::Dl1080 as Dl1080Driver;
+use station_core::fault::Fault;
 use station_core::record::{
     CycleRecord, FaultRecord, FrameDecoder, OperationRecord, Record, ResistanceRecord, RetryRecord,
     TimebaseRecord,
@@ -63,7 +67,6 @@ use station_core::record::{
 use station_core::recorder::Channel;
 use station_core::safety::Outputs;
 use station_core::setup::{PlanError, RigConstants, StationPlan, StationSettings, Supply};
-use station_core::station::{ConfigError, Fault, Io, Wake};
 use station_time::{Duration, Instant};
 
 use crate::circuit::SupplyKind;

@@ -7,8 +7,8 @@ use fw_common::*;
 use hal_sim::faults::{FaultSpec, Relay, StuckPosition};
 use hal_sim::runner::{ExperimentSpec, FinishStatus, SimEvent, Simulation};
 use proptest::prelude::*;
+use station_core::fault::Fault;
 use station_core::recorder::RecorderErrorKind;
-use station_core::station::Fault;
 
 fn fault_strategy(max_op: u32) -> impl Strategy<Value = FaultSpec> {
     let op = 1..=max_op;
@@ -120,7 +120,7 @@ fn check(sim: &mut Simulation, faults: &[FaultSpec]) -> FinishStatus {
         }
         // Within the budget the firmware retries and goes on; past it, the bus error stops it.
         (Some(FaultSpec::BusErrors { count, .. }), s) => {
-            let budget = station_core::station::Timing::default().bus_retries as u32;
+            let budget = station_core::timing::Timing::default().bus_retries as u32;
             if *count > budget {
                 assert_eq!(
                     s,

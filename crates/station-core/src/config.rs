@@ -80,7 +80,7 @@ impl Exp1Config {
         if self.load_on.as_nanos() == 0 || self.load_on > MAX_LOAD_ON {
             return Err(InvalidField {
                 field: "load_on",
-                expected: "between 1 ms and 2000 ms",
+                expected: "above zero and at most 2000 ms (MAX_LOAD_ON)",
             });
         }
         Ok(())
@@ -111,9 +111,27 @@ impl Exp2Config {
         if self.load_on.as_nanos() == 0 || self.load_on > MAX_LOAD_ON {
             return Err(InvalidField {
                 field: "load_on",
-                expected: "between 1 ms and 2000 ms",
+                expected: "above zero and at most 2000 ms (MAX_LOAD_ON)",
             });
         }
         Ok(())
+    }
+}
+
+/// Why a constructor refused its arguments.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ConfigError(pub InvalidField);
+
+impl core::fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "invalid configuration: {}", self.0)
+    }
+}
+
+impl core::error::Error for ConfigError {}
+
+impl From<InvalidField> for ConfigError {
+    fn from(e: InvalidField) -> Self {
+        ConfigError(e)
     }
 }

@@ -28,15 +28,19 @@
 //! ([`Fault::ResistanceFailed`]).
 
 use crate::analysis::{volt_drop, AnalysisConfig};
+use crate::board::Board;
+use crate::campaign::Wake;
 use crate::campaign::{Books, Campaign, End, Experiment, LastOp};
+use crate::config::ConfigError;
 use crate::config::{Exp2Config, InvalidField};
+use crate::fault::Fault;
 use crate::operation::{Outcome, Plan, Sequencer, Step, SupplyCheck};
 use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Timebase};
 use crate::record::{OpKind, Record, ResistanceRecord};
 use crate::recorder::Settings;
 use crate::safety::Circuit;
-use crate::station::{Board, ConfigError, Fault, Timing, Wake};
 use crate::time::{Duration, Instant};
+use crate::timing::Timing;
 
 /// A small deterministic generator (SplitMix64, Steele et al. 2014): 8 bytes of state, no tables.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

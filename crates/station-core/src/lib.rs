@@ -11,7 +11,9 @@
 //! - [`config`]: Experiment 1 and 2 settings.
 //! - [`campaign`]: one campaign of either experiment (`Campaign<E>`, the [`campaign::Firmware`]
 //!   trait a runner or board drives); [`exp1`], [`exp2`]: the two experiments' own states;
-//!   [`operation`]: the per-operation sequencer they share; [`safety`]: the output interlocks; [`station`]: the I/O bundle, timing, faults.
+//!   [`operation`]: the per-operation sequencer they share; [`safety`]: the output interlocks.
+//! - [`board`]: the I/O bundle a board lends the campaign; [`timing`]: sequence timing and limits;
+//!   [`fault`]: the campaign-stopping faults; [`outbox`]: record frames waiting for the sink.
 //! - [`position`]: the campaign position in NOR flash, power-loss safe, so a board resumes a campaign.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(unsafe_code)]
@@ -20,18 +22,21 @@
 pub use station_time as time;
 
 pub mod analysis;
+pub mod board;
 pub mod campaign;
 pub mod config;
 pub mod dl1080;
 pub mod exp1;
 pub mod exp2;
+pub mod fault;
 pub mod hal;
 pub mod operation;
+pub mod outbox;
 pub mod position;
 pub mod record;
 pub mod recorder;
 pub mod safety;
 pub mod setup;
-pub mod station;
 #[cfg(test)]
 mod testkit;
+pub mod timing;

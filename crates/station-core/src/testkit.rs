@@ -3,13 +3,13 @@
 //! bus can be checked. Test-only.
 extern crate std;
 
+use crate::board::Io;
 use crate::hal::{self, ForceSensor, RecordSink};
 use crate::record::{decode, Record};
 use crate::recorder::{
     Channel, ChannelSettings, Recorder, RecorderErrorKind, Settings, Slope, SAMPLES,
 };
 use crate::safety::{Line, OutputState, Outputs};
-use crate::station::Io;
 use crate::time::{Duration, Instant};
 use core::cell::RefCell;
 use std::rc::Rc;
@@ -576,8 +576,8 @@ pub fn run(
     w: &Shared,
     max_polls: usize,
     stop_at: Option<usize>,
-) -> Result<crate::station::Wake, crate::station::Fault> {
-    let mut last = Ok(crate::station::Wake::At(Instant::ZERO));
+) -> Result<crate::campaign::Wake, crate::fault::Fault> {
+    let mut last = Ok(crate::campaign::Wake::At(Instant::ZERO));
     for k in 0..max_polls {
         if stop_at == Some(k) {
             m.stop();
@@ -600,7 +600,7 @@ pub fn run(
                 world.out
             );
         }
-        if let Ok(crate::station::Wake::Finished) = last {
+        if let Ok(crate::campaign::Wake::Finished) = last {
             assert!(world.out.is_safe());
             return last;
         }

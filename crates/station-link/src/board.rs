@@ -26,9 +26,9 @@ use core::fmt;
 
 use embedded_hal::digital::{ErrorKind as PinKind, ErrorType as PinErrorType, InputPin, OutputPin};
 use embedded_io::{Read, Write};
+use station_core::board::Io;
 use station_core::hal;
 use station_core::safety::Outputs;
-use station_core::station::Io;
 use station_time::Instant;
 
 use crate::frame::{self, Accumulator, Fed, FrameError, MAX_FRAME};

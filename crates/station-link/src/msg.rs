@@ -13,8 +13,8 @@
 //!   a [`crate::frame::FrameError::Body`] (a new variant means a new protocol version).
 
 use serde::{Deserialize, Serialize};
+use station_core::campaign::Wake;
 use station_core::config::{Exp1Config, Exp2Config};
-use station_core::station::Wake;
 use station_time::Instant;
 
 pub use crate::wire::{WireFault, WireGpibError};
@@ -335,7 +335,7 @@ pub enum PollResult {
 
 impl PollResult {
     /// From the firmware's result.
-    pub fn from_poll(r: &Result<Wake, station_core::station::Fault>) -> Self {
+    pub fn from_poll(r: &Result<Wake, station_core::fault::Fault>) -> Self {
         match r {
             Ok(Wake::At(t)) => PollResult::At(*t),
             Ok(Wake::Finished) => PollResult::Finished,
@@ -343,7 +343,7 @@ impl PollResult {
         }
     }
     /// Back to the firmware's result.
-    pub fn to_poll(self) -> Result<Wake, station_core::station::Fault> {
+    pub fn to_poll(self) -> Result<Wake, station_core::fault::Fault> {
         match self {
             PollResult::At(t) => Ok(Wake::At(t)),
             PollResult::Finished => Ok(Wake::Finished),

@@ -27,11 +27,13 @@
 //! - A pure function of the [`Start`]: the same start gives the same machine on every target.
 
 use crate::msg::{Experiment, Start};
+use station_core::board::Board;
 use station_core::campaign::Firmware;
+use station_core::config::ConfigError;
 use station_core::exp1::{Exp1, Exp1Setup};
 use station_core::exp2::{Exp2, Exp2Setup};
 use station_core::setup::{PlanError, RigConstants, StationPlan, StationSettings, Supply};
-use station_core::station::{Board, ConfigError, Timing};
+use station_core::timing::Timing;
 use station_time::Instant;
 
 /// Why a machine could not be built.

@@ -8,10 +8,10 @@
 //! `Fault::Recorder(RecorderErrorKind::Other)`.
 
 use serde::{Deserialize, Serialize};
+use station_core::fault::Fault;
 use station_core::hal::ErrorKind as HalKind;
 use station_core::recorder::RecorderErrorKind;
 use station_core::safety::{Circuit, Line, SafetyError};
-use station_core::station::Fault;
 
 /// A [`Fault`] on the wire.
 #[allow(missing_docs)]

@@ -22,7 +22,7 @@ use station_core::hal::{self, ForceSensor, RecordSink};
 use station_core::position::PositionStore;
 use station_core::recorder::{Channel, ChannelSettings, Settings, Slope};
 use station_core::safety::Outputs;
-use station_core::station::Io;
+use station_core::board::Io;
 use station_core::time::{Duration, Instant};
 
 /// An output line.

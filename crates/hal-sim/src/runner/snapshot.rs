@@ -218,7 +218,7 @@ impl Simulation {
         let mut sim = Simulation::new(spec).map_err(RestoreError::Setup)?;
         let f = &snap.firmware;
         let stores = stores_from(&f.stores)?;
-        let refused = |e: station_core::station::ConfigError| RestoreError::Firmware(e.to_string());
+        let refused = |e: station_core::config::ConfigError| RestoreError::Firmware(e.to_string());
         match &mut sim.fw {
             Driver::Local(fw) => fw
                 .resume_session(&f.position, &f.session, &stores)

@@ -20,8 +20,13 @@
 
 use super::LastOp;
 use crate::analysis::{analyse_make, AnalysisConfig, MakeAnalysis, OpStatus};
+use crate::board::Board;
+use crate::campaign::Wake;
+use crate::config::ConfigError;
 use crate::config::InvalidField;
+use crate::fault::Fault;
 use crate::operation::{Outcome, Sequencer, Step};
+use crate::outbox::Outbox;
 use crate::position::{CampaignId, CampaignPosition, ExperimentPosition};
 use crate::record::{
     CampaignEndRecord, EndReason, FaultKind, FaultRecord, OpHeader, OpKind, OperationRecord,
@@ -29,8 +34,8 @@ use crate::record::{
 };
 use crate::recorder::{Settings, SAMPLES, ZERO_CODE};
 use crate::setup::widen_settings;
-use crate::station::{Board, ConfigError, Fault, Outbox, Timing, Wake};
 use crate::time::{Duration, Instant};
+use crate::timing::Timing;
 
 /// Most experiment transitions one poll makes.
 pub const MAX_TRANSITIONS: usize = 4;

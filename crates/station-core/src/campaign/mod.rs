@@ -33,12 +33,12 @@
 //! assert_eq!(exp.poll_at(), Some(Instant::ZERO));
 //! // The board's main loop: sleep until `exp.poll_at()`, then
 //! // `match exp.poll(now, &mut io) { Ok(Wake::At(t)) => .., Ok(Wake::Finished) => .., Err(fault) => .. }`
-//! # Ok::<(), station_core::station::ConfigError>(())
+//! # Ok::<(), station_core::config::ConfigError>(())
 //! ```
 //!
 //! # Contract
 //! - `poll` never blocks and does bounded work; `poll_at` tells when it next needs a poll.
-//! - See [`crate::station`] for which outcomes stop the campaign. A stopping fault drives all
+//! - See [`crate::fault`] for which outcomes stop the campaign. A stopping fault drives all
 //!   outputs safe in the poll that detects it (or the first poll after [`Campaign::stop`]), then
 //!   writes every pending record and the fault record before `poll` reports `Err(fault)`; later
 //!   polls repeat it.
@@ -51,13 +51,24 @@ mod books;
 
 pub use books::{Books, End, Experiment, MAX_TRANSITIONS};
 
+use crate::board::Board;
+use crate::config::ConfigError;
 use crate::config::InvalidField;
+use crate::fault::Fault;
 use crate::operation::Outcome;
 use crate::position::{CampaignId, CampaignPosition, Session};
 use crate::record::OpKind;
 use crate::recorder::SAMPLES;
-use crate::station::{Board, ConfigError, Fault, Wake};
 use crate::time::Instant;
+
+/// What `poll` asks for next.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Wake {
+    /// Poll again at (or after) this instant; polling earlier is harmless.
+    At(Instant),
+    /// The campaign has completed; all outputs are safe and every record is written.
+    Finished,
+}
 
 /// What the last completed operation was (for the host: traces, truth matching).
 #[derive(Clone, Copy, Debug, PartialEq)]

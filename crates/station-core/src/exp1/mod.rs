@@ -32,21 +32,25 @@
 //! assert_eq!(exp.poll_at(), Some(Instant::ZERO));
 //! // The board's main loop: sleep until `exp.poll_at()`, then
 //! // `match exp.poll(now, &mut io) { Ok(Wake::At(t)) => .., Ok(Wake::Finished) => .., Err(fault) => .. }`
-//! # Ok::<(), station_core::station::ConfigError>(())
+//! # Ok::<(), station_core::config::ConfigError>(())
 //! ```
 //!
 //! [`Exp1`] is the [`Campaign`] of [`BounceCycles`]: its API (and contract) is the campaign's.
 
 use crate::analysis::{AnalysisConfig, CycleStats};
+use crate::board::Board;
+use crate::campaign::Wake;
 use crate::campaign::{Books, Campaign, End, Experiment, LastOp};
+use crate::config::ConfigError;
 use crate::config::{Exp1Config, InvalidField};
+use crate::fault::Fault;
 use crate::operation::{Outcome, Plan, Sequencer, Step, SupplyCheck};
 use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Timebase};
 use crate::record::{CycleRecord, OpKind, Record};
 use crate::recorder::Settings;
 use crate::safety::Circuit;
-use crate::station::{Board, ConfigError, Fault, Timing, Wake};
 use crate::time::Instant;
+use crate::timing::Timing;
 
 /// Everything Experiment 1 needs.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -27,8 +27,8 @@
 //! assert!(check.judge(Circuit::Load, 0.0, false).is_err()); // nothing
 //! ```
 
+use crate::fault::Fault;
 use crate::safety::Circuit;
-use crate::station::Fault;
 use crate::time::Duration;
 
 /// What the selected circuit must show across the open contacts.

@@ -56,10 +56,12 @@ pub mod check;
 
 pub use check::SupplyCheck;
 
+use crate::board::Board;
+use crate::fault::Fault;
 use crate::recorder::{Channel, Recorder, RecorderError, RecorderErrorKind, Settings, SAMPLES};
 use crate::safety::{Circuit, Line, MAX_LOAD_ON_TOTAL};
-use crate::station::{Board, Fault, Timing};
 use crate::time::{Duration, Instant};
+use crate::timing::Timing;
 use embedded_hal::digital::InputPin;
 
 /// Most phase transitions one poll makes.

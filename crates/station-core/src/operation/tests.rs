@@ -1,7 +1,7 @@
 extern crate std;
 use super::*;
+use crate::board::Io;
 use crate::safety::Outputs;
-use crate::station::Io;
 use crate::testkit::{self, Inject};
 use embedded_hal_mock::eh1::digital::{Mock, State, Transaction as T};
 

@@ -385,7 +385,7 @@ type Map<'f, F> = MapStorage<u8, Blocking<'f, F>, Cache<Uncached, Uncached, Unca
 
 /// The campaign position in a region of NOR flash, saved every `every` operations.
 ///
-/// The board owns the flash and lends it to each call, as it lends its [`crate::station::Io`] to
+/// The board owns the flash and lends it to each call, as it lends its [`crate::board::Io`] to
 /// the experiments.
 ///
 /// ```

@@ -112,12 +112,12 @@ fn campaign_id_follows_the_settings() {
 mod resume {
     extern crate std;
     use crate::campaign::Firmware;
+    use crate::campaign::Wake;
     use crate::config::{Exp1Config, Exp2Config};
     use crate::exp1::{Exp1, Exp1Setup};
     use crate::exp2::{Exp2, Exp2Setup};
     use crate::position::{CampaignPosition, ExperimentPosition};
     use crate::record::Record;
-    use crate::station::Wake;
     use crate::testkit::{self, Inject, TestIo};
     use crate::time::{Duration, Instant};
     use std::vec::Vec;
