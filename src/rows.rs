@@ -7,8 +7,8 @@
 use crate::output::{ms, CycleRow, FaultRow, Fixed, OperationRow, ResistanceRow, TruthRow};
 use hal_sim::OperationTruth;
 use station_core::record::{
-    CycleRecord, FaultKind, FaultRecord, OpKind, OpStatus, OperationRecord, ResistanceRecord,
-    RetryRecord, SupplyKind,
+    CycleRecord, FaultRecord, OpKind, OpStatus, OperationRecord, ResistanceRecord, RetryRecord,
+    SupplyKind,
 };
 use station_core::time::Duration;
 
@@ -130,18 +130,6 @@ pub fn resistance_row(r: &ResistanceRecord) -> ResistanceRow {
         current_a: Fixed(Some(r.current_a as f64)),
         resistance_mohm: Fixed(Some(r.resistance_mohm as f64)),
     }
-}
-
-/// Whether a fault stops the campaign: the analysis statuses spoil one operation and the campaign goes
-/// on; everything else (weld, silent recorder, force out of range, operator stop, ...) stops it.
-pub fn stops_campaign(f: FaultKind) -> bool {
-    !matches!(
-        f,
-        FaultKind::NoImpact
-            | FaultKind::StillBouncing
-            | FaultKind::ZeroTrace
-            | FaultKind::ArcBeyondRecord
-    )
 }
 
 /// The `faults.csv` row of a fault.

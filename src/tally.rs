@@ -362,7 +362,9 @@ impl Tally {
                     .push((r.op as f64, r.resistance_mohm as f64));
             }
             SimEvent::Fault(f) => {
-                let stopped_campaign = rows::stops_campaign(f.fault);
+                // The firmware writes a fault record only for a fault that stops the campaign
+                // (an analysis status is part of the operation's record).
+                let stopped_campaign = true;
                 results.fault(&rows::fault_row(&f, stopped_campaign))?;
                 self.faults.push(FaultSummary {
                     op: f.op,

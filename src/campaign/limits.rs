@@ -20,8 +20,9 @@ pub const PER_CYCLE: (i64, i64) = (0, 100);
 pub const EVERY: (i64, i64) = (1, 1_000_000);
 /// Additional unrecorded operations.
 pub const ADDITIONAL_OPS: (i64, i64) = (0, 1_000);
-/// Load on-time, ms.
-pub const LOAD_ON_MS: (f64, f64) = (1.0, 2_000.0);
+/// Load on-time, ms: from 1 ms to the firmware's longest planned on-time,
+/// [`station_core::config::MAX_LOAD_ON`].
+pub const LOAD_ON_MS: (f64, f64) = (1.0, station_core::config::MAX_LOAD_ON.as_millis() as f64);
 /// Cool-down, s.
 pub const COOLDOWN_S: (f64, f64) = (0.0, 3_600.0);
 /// How many stop settings a sweep may list.

@@ -20,7 +20,8 @@
 //!   supply across the open contacts (a stuck relay), the contact did not close after the release,
 //!   the recorder does not answer or errs (a bus error past the budget), the recorder did not
 //!   trigger, the static force is out of range or unreadable, operator stop, a pin error, an
-//!   interlock that had to act, a record that does not fit its frame, a failing record sink.
+//!   interlock that had to act, a record that does not fit its frame, a full record outbox (the
+//!   sink does not keep up), a failing record sink.
 //!   Before the machine reports a `Fault` it has driven every output to the safe state (load first) and
 //!   written a fault record (except when the sink itself failed).
 
@@ -80,6 +81,8 @@ pub enum Fault {
     Interlock(SafetyError),
     /// A record did not fit its frame buffer.
     RecordTooLarge,
+    /// The record outbox was full: the sink did not take the records as fast as they came.
+    OutboxFull,
     /// The record sink failed.
     Sink(hal::ErrorKind),
     /// A contact-resistance measurement gave no usable volt drop (no pulse current, off scale).
@@ -106,6 +109,7 @@ impl Fault {
             Fault::Pin(_) => "pin_error",
             Fault::Interlock(_) => "interlock",
             Fault::RecordTooLarge => "record_too_large",
+            Fault::OutboxFull => "outbox_full",
             Fault::Sink(_) => "sink_failure",
             Fault::ResistanceFailed => "resistance_failed",
             Fault::SolenoidFailure => "solenoid_failure",
@@ -114,29 +118,8 @@ impl Fault {
         }
     }
 
-    /// A stable numeric code (as written in fault records).
-    pub const fn code(&self) -> u8 {
-        match self {
-            Fault::ContactDidNotOpen => 1,
-            Fault::NoMake => 2,
-            Fault::RecorderSilent => 3,
-            Fault::Recorder(_) => 4,
-            Fault::RecorderNotTriggered => 5,
-            Fault::ForceOutOfRange { .. } => 6,
-            Fault::ForceSensor(_) => 7,
-            Fault::OperatorStop => 8,
-            Fault::Pin(_) => 9,
-            Fault::Interlock(_) => 10,
-            Fault::RecordTooLarge => 11,
-            Fault::Sink(_) => 12,
-            Fault::ResistanceFailed => 13,
-            Fault::SolenoidFailure => 14,
-            Fault::NoSupply { .. } => 15,
-            Fault::WrongSupply { .. } => 16,
-        }
-    }
-
-    /// The fault code of the record layer this fault is written as.
+    /// The code this fault is written as in its fault record (several faults share one code:
+    /// both force faults, a full outbox and a failing sink, a too-large record and a failing sink).
     pub const fn kind(&self) -> FaultKind {
         match self {
             Fault::ContactDidNotOpen => FaultKind::Weld,
@@ -152,7 +135,7 @@ impl Fault {
             Fault::OperatorStop => FaultKind::OperatorStop,
             Fault::Pin(_) => FaultKind::RelayFault,
             Fault::Interlock(_) => FaultKind::Interlock,
-            Fault::RecordTooLarge | Fault::Sink(_) => FaultKind::SinkFailed,
+            Fault::RecordTooLarge | Fault::OutboxFull | Fault::Sink(_) => FaultKind::SinkFailed,
             Fault::ResistanceFailed => FaultKind::ResistanceFailed,
         }
     }
@@ -218,6 +201,9 @@ impl fmt::Display for Fault {
             Fault::Pin(line) => write!(f, "the {line} line reported an error"),
             Fault::Interlock(e) => write!(f, "interlock: {e}"),
             Fault::RecordTooLarge => f.write_str("a record does not fit its frame buffer"),
+            Fault::OutboxFull => {
+                f.write_str("the record outbox is full (the record sink does not keep up)")
+            }
             Fault::Sink(k) => write!(f, "record sink: {k}"),
             Fault::ResistanceFailed => {
                 f.write_str("the resistance measurement gave no usable volt drop")

@@ -15,6 +15,8 @@ pub const OUTBOX_FRAMES: usize = 6;
 /// # Contract
 /// Frames leave in the order they were pushed; [`Outbox::drain`] writes as many as the sink takes
 /// and stops at the first `WouldBlock`; a sink error is a [`Fault::Sink`] and the frame stays queued.
+/// A push into a full outbox is [`Fault::OutboxFull`], a record too long for a frame
+/// [`Fault::RecordTooLarge`].
 #[derive(Clone, Debug, Default)]
 pub struct Outbox {
     frames: heapless::Deque<heapless::Vec<u8, FRAME_LEN>, OUTBOX_FRAMES>,
@@ -45,15 +47,13 @@ impl Outbox {
         encode: impl FnOnce(&mut [u8]) -> Option<usize>,
     ) -> Result<(), Fault> {
         if self.frames.is_full() {
-            return Err(Fault::RecordTooLarge);
+            return Err(Fault::OutboxFull);
         }
         let mut buf = [0u8; FRAME_LEN];
         let n = encode(&mut buf).ok_or(Fault::RecordTooLarge)?;
         let frame = heapless::Vec::from_slice(buf.get(..n).ok_or(Fault::RecordTooLarge)?)
             .map_err(|_| Fault::RecordTooLarge)?;
-        self.frames
-            .push_back(frame)
-            .map_err(|_| Fault::RecordTooLarge)
+        self.frames.push_back(frame).map_err(|_| Fault::OutboxFull)
     }
 
     /// Encodes `record` into a frame at the back of the queue.

@@ -52,8 +52,10 @@ use core::fmt;
 use embedded_hal::digital::OutputPin;
 
 /// The hard upper bound of any single load on-time the guard accepts (make operation or resistance
-/// pulse, including the fall of the arm before the impact).
-pub const MAX_LOAD_ON_TOTAL: Duration = Duration::from_millis(3_000);
+/// pulse, including the fall of the arm before the impact): the longest planned on-time
+/// ([`crate::config::MAX_LOAD_ON`], 2 s) plus 1 s for the fall and [`crate::timing::Timing::load_margin`].
+pub const MAX_LOAD_ON_TOTAL: Duration =
+    Duration::from_millis(crate::config::MAX_LOAD_ON.as_millis() + 1_000);
 
 /// One of the digital lines of the rig.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

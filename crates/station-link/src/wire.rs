@@ -41,8 +41,11 @@ pub enum WireFault {
     RecordTooLarge,
     Sink(u8),
     ResistanceFailed,
-    /// A fault this protocol version does not know (its `Fault::code`).
+    /// A fault this protocol version does not know (the wire code of its record code,
+    /// `Fault::kind`).
     Unknown(u8),
+    /// Last so the variants before it keep their wire indices.
+    OutboxFull,
 }
 
 fn circuit(c: Circuit) -> u8 {
@@ -151,9 +154,10 @@ impl From<Fault> for WireFault {
                 SafetyError::LoadBoundTooLong => WireFault::Interlock(3, 0),
             },
             Fault::RecordTooLarge => WireFault::RecordTooLarge,
+            Fault::OutboxFull => WireFault::OutboxFull,
             Fault::Sink(k) => WireFault::Sink(hal_kind(k)),
             Fault::ResistanceFailed => WireFault::ResistanceFailed,
-            other => WireFault::Unknown(other.code()),
+            other => WireFault::Unknown(other.kind().code()),
         }
     }
 }
@@ -188,6 +192,7 @@ impl From<WireFault> for Fault {
             WireFault::Interlock(2, _) => Fault::Interlock(SafetyError::LoadOnTimeExceeded),
             WireFault::Interlock(_, _) => Fault::Interlock(SafetyError::LoadBoundTooLong),
             WireFault::RecordTooLarge => Fault::RecordTooLarge,
+            WireFault::OutboxFull => Fault::OutboxFull,
             WireFault::Sink(k) => Fault::Sink(hal_kind_of(k)),
             WireFault::ResistanceFailed => Fault::ResistanceFailed,
             WireFault::Unknown(_) => Fault::Recorder(RecorderErrorKind::Other),

@@ -4,8 +4,8 @@
 //! ([`profile`]), arms it (`AR`), serial-polls for capture complete and reads each channel's 4096
 //! codes, by default as a binary block (`IS<ch> F30`), optionally as 1986-style text with one sample
 //! in N (`IS<ch> F20,N`), and reads the present input codes (`LV?`) for the pre-make circuit check.
-//! [`scale`] turns codes into contact volts and load amps. The command set is
-//! specified in `docs/dl1080.md`.
+//! The command set is specified in `docs/dl1080.md`; turning codes into contact volts and load amps
+//! is the analysis' measurement chain ([`crate::analysis::Circuit`]).
 //!
 //! ```
 //! use gpib::sim::{BusTiming, SimBus};
@@ -41,7 +41,6 @@
 //!   out (`ERR?`) and returned as [`Dl1080Error::Device`].
 
 pub mod profile;
-pub mod scale;
 mod state;
 pub use state::DriverState;
 

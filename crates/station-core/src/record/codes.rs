@@ -68,17 +68,11 @@ impl fmt::Display for OpKind {
     }
 }
 
-/// Why the firmware stopped an operation or the campaign.
+/// Why the firmware stopped the campaign (the record code of a [`crate::fault::Fault`]), or, in a
+/// retry record, what it retried. Codes 1 to 4 and 15 (the analysis statuses and an invalid
+/// configuration, which are never written as fault records) are retired and read as `Unknown`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FaultKind {
-    /// "Switch not closed": no impact in the record.
-    NoImpact,
-    /// "Switch still bouncing": no final closure in the record.
-    StillBouncing,
-    /// "Zero voltage trace".
-    ZeroTrace,
-    /// "Arc continues beyond the recording period".
-    ArcBeyondRecord,
     /// The contact did not open when the arm was lifted (welded).
     Weld,
     /// The transient recorder did not answer or never completed a capture.
@@ -99,8 +93,6 @@ pub enum FaultKind {
     ResistanceFailed,
     /// The load stayed on longer than allowed, or a relay would have moved under load.
     Interlock,
-    /// The configuration or recorder settings cannot be used.
-    InvalidConfig,
     /// The transient recorder answered but never triggered.
     RecorderNotTriggered,
     /// The solenoid did not lift the arm.
@@ -116,10 +108,6 @@ pub enum FaultKind {
 }
 
 wire_code!(FaultKind {
-    NoImpact = 1,
-    StillBouncing = 2,
-    ZeroTrace = 3,
-    ArcBeyondRecord = 4,
     Weld = 5,
     RecorderSilent = 6,
     RecorderError = 7,
@@ -130,7 +118,6 @@ wire_code!(FaultKind {
     SinkFailed = 12,
     ResistanceFailed = 13,
     Interlock = 14,
-    InvalidConfig = 15,
     RecorderNotTriggered = 16,
     SolenoidFailure = 17,
     ChangeOverStuck = 18,
@@ -138,27 +125,9 @@ wire_code!(FaultKind {
     NoMake = 20,
 });
 
-impl FaultKind {
-    /// The fault that an analysis status stands for (`None` for `Ok`; `Unknown` carried over).
-    pub const fn from_status(s: OpStatus) -> Option<FaultKind> {
-        match s {
-            OpStatus::Ok => None,
-            OpStatus::NoImpact => Some(FaultKind::NoImpact),
-            OpStatus::StillBouncing => Some(FaultKind::StillBouncing),
-            OpStatus::ZeroTrace => Some(FaultKind::ZeroTrace),
-            OpStatus::ArcBeyondRecord => Some(FaultKind::ArcBeyondRecord),
-            OpStatus::Unknown(c) => Some(FaultKind::Unknown(c)),
-        }
-    }
-}
-
 impl fmt::Display for FaultKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
-            FaultKind::NoImpact => "switch not closed",
-            FaultKind::StillBouncing => "switch still bouncing",
-            FaultKind::ZeroTrace => "zero voltage trace",
-            FaultKind::ArcBeyondRecord => "arc continues beyond the record",
             FaultKind::Weld => "contact welded (did not open)",
             FaultKind::RecorderSilent => "transient recorder silent",
             FaultKind::RecorderError => "transient recorder error",
@@ -169,7 +138,6 @@ impl fmt::Display for FaultKind {
             FaultKind::SinkFailed => "record sink failed",
             FaultKind::ResistanceFailed => "resistance measurement failed",
             FaultKind::Interlock => "interlock tripped",
-            FaultKind::InvalidConfig => "invalid configuration",
             FaultKind::RecorderNotTriggered => "transient recorder did not trigger",
             FaultKind::SolenoidFailure => "solenoid did not lift the arm",
             FaultKind::ChangeOverStuck => {

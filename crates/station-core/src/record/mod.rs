@@ -18,7 +18,7 @@
 //!     op: 7,
 //!     cycle: 3,
 //!     time: Instant::from_millis(1_500),
-//!     fault: FaultKind::StillBouncing,
+//!     fault: FaultKind::Weld,
 //! });
 //! let mut buf = [0u8; MAX_FRAME];
 //! let frame = encode(&rec, &mut buf).unwrap();

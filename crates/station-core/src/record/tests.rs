@@ -44,7 +44,7 @@ fn golden_fault() -> Record {
         op: 7,
         cycle: 3,
         time: Instant::from_millis(1_500),
-        fault: FaultKind::StillBouncing,
+        fault: FaultKind::Weld,
     })
 }
 
@@ -79,10 +79,10 @@ fn golden_operation() -> Record {
 
 #[test]
 fn golden_fault_bytes() {
-    // version 2, variant 3 (Fault), op 7, cycle 3, time 1.5e9 ns (varint), fault code 2
-    let payload = [0x02, 0x03, 0x07, 0x03, 0x80, 0xde, 0xa0, 0xcb, 0x05, 0x02];
+    // version 2, variant 3 (Fault), op 7, cycle 3, time 1.5e9 ns (varint), fault code 5 (weld)
+    let payload = [0x02, 0x03, 0x07, 0x03, 0x80, 0xde, 0xa0, 0xcb, 0x05, 0x05];
     let frame = [
-        0x0b, 0x02, 0x03, 0x07, 0x03, 0x80, 0xde, 0xa0, 0xcb, 0x05, 0x02, 0x00,
+        0x0b, 0x02, 0x03, 0x07, 0x03, 0x80, 0xde, 0xa0, 0xcb, 0x05, 0x05, 0x00,
     ];
     assert_eq!(cobs(&payload), frame);
     assert_eq!(enc(&golden_fault()), frame);
@@ -183,17 +183,17 @@ fn bad_frames() {
     assert_eq!(dec(&[1, 0, 1]), Err(FrameError::Cobs)); // zero inside
     assert_eq!(dec(&cobs(&[2, 9])), Err(FrameError::Malformed)); // no record variant 9
     assert_eq!(dec(&cobs(&[2, 3, 7])), Err(FrameError::Malformed)); // cut short
-    let mut long = Vec::from(&cobs(&[2, 3, 7, 3, 5, 2])[..]);
+    let mut long = Vec::from(&cobs(&[2, 3, 7, 3, 5, 5])[..]);
     assert_eq!(
         dec(&long),
         Ok(Record::Fault(FaultRecord {
             op: 7,
             cycle: 3,
             time: Instant::from_nanos(5),
-            fault: FaultKind::StillBouncing
+            fault: FaultKind::Weld
         }))
     );
-    long = cobs(&[2, 3, 7, 3, 5, 2, 0xff]);
+    long = cobs(&[2, 3, 7, 3, 5, 5, 0xff]);
     assert_eq!(dec(&long), Err(FrameError::TrailingBytes));
     // an unknown supply code is malformed, an unknown status or fault code is Unknown
     let mut op = cobs(&[2, 3, 7, 3, 5, 99]);
@@ -304,11 +304,6 @@ fn from_analysis_keeps_three_pairs() {
     };
     let rr = ResistanceRecord::from_volt_drop(50, 50, Instant::ZERO, &v);
     assert!((rr.volt_drop_mv - 5.0).abs() < 1e-5 && (rr.resistance_mohm - 0.3).abs() < 1e-6);
-    assert_eq!(FaultKind::from_status(OpStatus::Ok), None);
-    assert_eq!(
-        FaultKind::from_status(OpStatus::ZeroTrace),
-        Some(FaultKind::ZeroTrace)
-    );
 }
 
 #[test]
@@ -323,6 +318,7 @@ fn wire_codes_round_trip() {
         }
     }
     assert_eq!(FaultKind::from_code(0), FaultKind::Unknown(0));
+    assert_eq!(FaultKind::from_code(2), FaultKind::Unknown(2)); // retired
     assert_eq!(OpStatus::from_code(4), OpStatus::ArcBeyondRecord);
 }
 
