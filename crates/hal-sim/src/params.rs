@@ -2,7 +2,7 @@
 //!
 //! Every number the physics uses lives here, grouped by mechanism. `ModelParams::default()` is the
 //! calibrated set: each field's comment says what it is and what it was fitted to (a table or figure of
-//! McBride 1986, summarised in `reference/thesis-data.md`) or where the value comes from (handbook
+//! McBride 1986: sections 2.2-2.4, 3.4 and chapter 5) or where the value comes from (handbook
 //! physics, the rig description). `docs/model.md` repeats the list with the equations.
 //!
 //! ```
