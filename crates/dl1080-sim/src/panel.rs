@@ -31,14 +31,11 @@
 //! - `lines()` followed by `apply_line` of each line leaves the panel unchanged.
 
 use crate::command::ErrorCode;
+use station_core::dl1080::profile::RANGES_V;
 use station_time::Duration;
 
 /// Samples per channel.
 pub const SAMPLES: usize = 4096;
-
-/// The input ranges: full-scale half span in volts, by range index (codes 0..=255 cover
-/// `-range..+range` around the channel's zero).
-pub const RANGES_V: [f32; 11] = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0];
 
 /// The protection limit of each input, volts (beyond it the input clips and the overload bit is set).
 pub const INPUT_LIMIT_V: f32 = 20.0;

@@ -644,7 +644,7 @@ pub(crate) fn recorder_capture(
     }
     let panel = d.panel();
     let channel = |ch: usize| ChannelSettings {
-        range_v: dl1080_sim::panel::RANGES_V[panel.range[ch] as usize],
+        range_v: station_core::dl1080::profile::RANGES_V[panel.range[ch] as usize],
         offset_v: panel.offset_v(ch),
     };
     let mut settings = *loaded.unwrap_or(&Settings {

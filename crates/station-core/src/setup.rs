@@ -52,7 +52,7 @@
 //! - [`widen_settings`] gives the next longer timebase of a profile (same time before the trigger,
 //!   up to a longest period), or `None` at the limit: the experiments' auto-ranging.
 
-use crate::analysis::{AnalysisConfig, Circuit};
+use crate::analysis::{AnalysisConfig, MeasurementChain};
 use crate::dl1080::profile::RANGES_V;
 use crate::operation::SupplyCheck;
 use crate::recorder::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
@@ -150,7 +150,7 @@ pub mod ranges {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RigConstants {
     /// The measurement chain (divider, shunt, probe gain).
-    pub chain: Circuit,
+    pub chain: MeasurementChain,
     /// Actual gap per stop setting (thesis 5.2.1: 1.204).
     pub gap_factor: f32,
     /// Arm inertia referred to the contact during the fall, kg.
@@ -205,7 +205,7 @@ impl RigConstants {
     /// Tables 5.1 and 5.3, 0.125 divider, 0.1 ohm shunt, 20 V zeners, 2 V signal circuit,
     /// 16.4 A battery pulse.
     pub const MCBRIDE_1986: RigConstants = RigConstants {
-        chain: Circuit::RIG,
+        chain: MeasurementChain::RIG,
         gap_factor: 1.204,
         fall_mass_kg: 0.080,
         spring_rate_n_per_m: 1350.0,
@@ -595,7 +595,7 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
         analysis: AnalysisConfig {
             slice_v: slice,
             hysteresis_v: hyst,
-            circuit: chain,
+            chain,
             ..AnalysisConfig::signal()
         },
         supply_check: None,
@@ -635,7 +635,7 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
                     pretrigger_samples: pre,
                 },
                 analysis: AnalysisConfig {
-                    circuit: chain,
+                    chain,
                     slice_v: slice,
                     hysteresis_v: hyst,
                     min_arc_current_a: min_arc_a,
@@ -665,7 +665,7 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
                     pretrigger_samples: pre,
                 },
                 analysis: AnalysisConfig {
-                    circuit: chain,
+                    chain,
                     slice_v: slice,
                     hysteresis_v: hyst,
                     min_arc_current_a: (0.1 * i_pk).min(0.5).max(floor_a),
@@ -695,7 +695,7 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
             pretrigger_samples: 0,
         },
         analysis: AnalysisConfig {
-            circuit: chain,
+            chain,
             ..AnalysisConfig::dc()
         },
         supply_check: None,

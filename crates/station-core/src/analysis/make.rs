@@ -116,8 +116,8 @@ pub fn analyse_make_n<const N: usize>(
         return Ok(MakeAnalysis::empty(OpStatus::ZeroTrace));
     }
 
-    let vlin = Linear::new(settings, Channel::One, cfg.circuit.divider);
-    let ilin = Linear::new(settings, Channel::Two, cfg.circuit.shunt_ohm);
+    let vlin = Linear::new(settings, Channel::One, cfg.chain.divider);
+    let ilin = Linear::new(settings, Channel::Two, cfg.chain.shunt_ohm);
     let closed_below = cfg.slice_v - cfg.hysteresis_v;
     let lv = Levels {
         closed: vlin.range_within(closed_below, true),

@@ -124,7 +124,7 @@ pub const DEFAULT_INTERVALS: usize = 32;
 
 /// The measurement chain of the rig (thesis 3.4.2.4).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Circuit {
+pub struct MeasurementChain {
     /// Channel 1 input volts per contact volt in the make position (the 0.125 divider).
     pub divider: f32,
     /// The current shunt on channel 2, in ohms (0.1 ohm): amps = input volts / shunt.
@@ -134,18 +134,18 @@ pub struct Circuit {
     pub probe_gain: f32,
 }
 
-impl Circuit {
+impl MeasurementChain {
     /// The rig of the thesis: divider 0.125, shunt 0.1 ohm, probe gain 1.
-    pub const RIG: Circuit = Circuit {
+    pub const RIG: MeasurementChain = MeasurementChain {
         divider: 0.125,
         shunt_ohm: 0.1,
         probe_gain: 1.0,
     };
 }
 
-impl Default for Circuit {
+impl Default for MeasurementChain {
     fn default() -> Self {
-        Circuit::RIG
+        MeasurementChain::RIG
     }
 }
 
@@ -164,7 +164,7 @@ pub enum SupplyKind {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AnalysisConfig {
     /// The measurement chain.
-    pub circuit: Circuit,
+    pub chain: MeasurementChain,
     /// The supply of this operation.
     pub supply: SupplyKind,
     /// Slice level in contact volts: the contact is open while `|v|` is above it.
@@ -205,7 +205,7 @@ impl AnalysisConfig {
     /// circuits), hysteresis 0.3 V.
     pub const fn signal() -> Self {
         AnalysisConfig {
-            circuit: Circuit::RIG,
+            chain: MeasurementChain::RIG,
             supply: SupplyKind::Signal,
             slice_v: 1.0,
             hysteresis_v: 0.3,
@@ -391,14 +391,14 @@ fn finite_pos(x: f32) -> bool {
 impl AnalysisConfig {
     /// Checks the fields the make analysis uses.
     pub fn validate(&self) -> Result<(), InvalidConfig> {
-        if !finite_pos(self.circuit.divider) {
+        if !finite_pos(self.chain.divider) {
             return Err(InvalidConfig {
-                field: "circuit.divider",
+                field: "chain.divider",
             });
         }
-        if !finite_pos(self.circuit.shunt_ohm) {
+        if !finite_pos(self.chain.shunt_ohm) {
             return Err(InvalidConfig {
-                field: "circuit.shunt_ohm",
+                field: "chain.shunt_ohm",
             });
         }
         if !finite_pos(self.slice_v) {
@@ -461,11 +461,7 @@ impl AnalysisConfig {
     ) -> Result<(), InvalidConfig> {
         self.validate()?;
         validate_settings(settings)?;
-        let v = levels::Linear::new(
-            settings,
-            crate::recorder::Channel::One,
-            self.circuit.divider,
-        );
+        let v = levels::Linear::new(settings, crate::recorder::Channel::One, self.chain.divider);
         if v.range_within(self.slice_v - self.hysteresis_v, true).empty {
             return Err(InvalidConfig {
                 field: "hysteresis_v (no recorder code reads as closed)",

@@ -68,8 +68,8 @@ pub(crate) fn analyse_make_reference<const N: usize>(
         return Ok(MakeAnalysis::empty(OpStatus::ZeroTrace));
     }
 
-    let vlin = Linear::new(settings, Channel::One, cfg.circuit.divider);
-    let ilin = Linear::new(settings, Channel::Two, cfg.circuit.shunt_ohm);
+    let vlin = Linear::new(settings, Channel::One, cfg.chain.divider);
+    let ilin = Linear::new(settings, Channel::Two, cfg.chain.shunt_ohm);
     let class = class_table(&vlin, cfg.slice_v, cfg.slice_v - cfg.hysteresis_v);
     if !ch1.iter().any(|&c| class[c as usize] == OPEN) {
         return Ok(MakeAnalysis::empty(OpStatus::ZeroTrace));

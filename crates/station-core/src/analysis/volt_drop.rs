@@ -63,8 +63,8 @@ impl core::error::Error for VoltDropError {}
 
 /// Contact volt drop, current and resistance of one resistance record.
 ///
-/// `ch1` is the four-wire contact drop (scaled by `cfg.circuit.probe_gain`, no divider), `ch2` the
-/// current through `cfg.circuit.shunt_ohm`. The mean of samples `SAMPLES/2..SAMPLES` is taken (the
+/// `ch1` is the four-wire contact drop (scaled by `cfg.chain.probe_gain`, no divider), `ch2` the
+/// current through `cfg.chain.shunt_ohm`. The mean of samples `SAMPLES/2..SAMPLES` is taken (the
 /// pulse has settled by then); the sums are integer, so noise averages below one recorder step.
 ///
 /// ```
@@ -96,15 +96,15 @@ pub fn volt_drop(
     cfg: &AnalysisConfig,
 ) -> Result<VoltDrop, VoltDropError> {
     validate_settings(settings)?;
-    if !finite_pos(cfg.circuit.probe_gain) {
+    if !finite_pos(cfg.chain.probe_gain) {
         return Err(InvalidConfig {
-            field: "circuit.probe_gain",
+            field: "chain.probe_gain",
         }
         .into());
     }
-    if !finite_pos(cfg.circuit.shunt_ohm) {
+    if !finite_pos(cfg.chain.shunt_ohm) {
         return Err(InvalidConfig {
-            field: "circuit.shunt_ohm",
+            field: "chain.shunt_ohm",
         }
         .into());
     }
@@ -130,11 +130,10 @@ pub fn volt_drop(
     }
     let n = (SAMPLES - half) as u32;
     let u = libm::fabs(
-        Linear::new(settings, Channel::One, cfg.circuit.probe_gain).mean_value(sums[0], n),
+        Linear::new(settings, Channel::One, cfg.chain.probe_gain).mean_value(sums[0], n),
     );
-    let i = libm::fabs(
-        Linear::new(settings, Channel::Two, cfg.circuit.shunt_ohm).mean_value(sums[1], n),
-    );
+    let i =
+        libm::fabs(Linear::new(settings, Channel::Two, cfg.chain.shunt_ohm).mean_value(sums[1], n));
     if i.is_nan() || i <= cfg.min_arc_current_a as f64 || i == 0.0 {
         return Err(VoltDropError::NoCurrent {
             current_a: i as f32,

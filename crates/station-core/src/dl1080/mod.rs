@@ -5,7 +5,7 @@
 //! codes, by default as a binary block (`IS<ch> F30`), optionally as 1986-style text with one sample
 //! in N (`IS<ch> F20,N`), and reads the present input codes (`LV?`) for the pre-make circuit check.
 //! The command set is specified in `docs/dl1080.md`; turning codes into contact volts and load amps
-//! is the analysis' measurement chain ([`crate::analysis::Circuit`]).
+//! is the analysis' measurement chain ([`crate::analysis::MeasurementChain`]).
 //!
 //! ```
 //! use gpib::sim::{BusTiming, SimBus};

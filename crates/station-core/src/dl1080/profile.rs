@@ -45,7 +45,9 @@ pub const LINE_LEN: usize = 64;
 /// One settings line (no line end, no trailing blanks).
 pub type Line = heapless::Vec<u8, LINE_LEN>;
 
-/// The recorder's input ranges (full-scale half span, volts) by range index.
+/// The recorder's input ranges (full-scale half span, volts) by range index: codes 0..=255 cover
+/// `-range..+range` around the channel's zero. The one table of them: the simulated recorder
+/// (`dl1080-sim`) and the host use it too.
 pub const RANGES_V: [f32; 11] = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0];
 
 /// Fastest and slowest sample periods, ns.

@@ -65,12 +65,8 @@ impl Trace {
                 .rev()
                 .find(|pc| pc.t_ns <= t)
                 .unwrap_or(&pieces[0]);
-            ch1[k] = code(&s, Channel::One, (piece.v)(t) * cfg.circuit.divider as f64);
-            ch2[k] = code(
-                &s,
-                Channel::Two,
-                (piece.i)(t) * cfg.circuit.shunt_ohm as f64,
-            );
+            ch1[k] = code(&s, Channel::One, (piece.v)(t) * cfg.chain.divider as f64);
+            ch2[k] = code(&s, Channel::Two, (piece.i)(t) * cfg.chain.shunt_ohm as f64);
         }
         Trace { s, ch1, ch2 }
     }
@@ -460,16 +456,16 @@ fn invalid_configs_are_errors() {
             ..AnalysisConfig::signal()
         },
         AnalysisConfig {
-            circuit: Circuit {
+            chain: MeasurementChain {
                 divider: 0.0,
-                ..Circuit::RIG
+                ..MeasurementChain::RIG
             },
             ..AnalysisConfig::signal()
         },
         AnalysisConfig {
-            circuit: Circuit {
+            chain: MeasurementChain {
                 shunt_ohm: -0.1,
-                ..Circuit::RIG
+                ..MeasurementChain::RIG
             },
             ..AnalysisConfig::signal()
         },
@@ -511,9 +507,9 @@ fn volt_drop_of_a_resistance_record() {
     assert!((r.resistance_ohm - r.volt_drop_v / r.current_a).abs() < 1e-9);
     // probe gain 10: a tenth of the drop
     let g = AnalysisConfig {
-        circuit: Circuit {
+        chain: MeasurementChain {
             probe_gain: 10.0,
-            ..Circuit::RIG
+            ..MeasurementChain::RIG
         },
         ..cfg
     };

@@ -58,9 +58,9 @@ fn arb_config() -> impl Strategy<Value = AnalysisConfig> {
     )
         .prop_map(
             |(supply, slice, hyst, imin, settle, win, div)| AnalysisConfig {
-                circuit: Circuit {
+                chain: MeasurementChain {
                     divider: div,
-                    ..Circuit::RIG
+                    ..MeasurementChain::RIG
                 },
                 supply,
                 slice_v: slice,
@@ -399,7 +399,7 @@ proptest! {
     ) {
         let lens: std::vec::Vec<u64> = pairs.iter().flat_map(|&(c, o)| [c, o]).collect();
         let (s, c1, c2, _) = ac_make(phase, first, &lens);
-        let cfg = AnalysisConfig { circuit: Circuit::RIG, ..cfg };
+        let cfg = AnalysisConfig { chain: MeasurementChain::RIG, ..cfg };
         let a = analyse_make(&s, &c1, &c2, &cfg).unwrap();
         let b = super::reference::analyse_make_reference::<{ DEFAULT_INTERVALS }>(&s, &c1, &c2, &cfg).unwrap();
         prop_assert_eq!(a, b);
