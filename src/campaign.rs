@@ -55,7 +55,7 @@ mod supply;
 pub(crate) mod value;
 
 pub use error::CampaignError;
-pub use faults::{FaultInjection, FaultKind};
+pub use faults::{Injection, InjectionKind};
 pub use schedule::StopSchedule;
 pub use sequence::{Exp1Plan, Exp2Plan, ExperimentPlan, Sequence};
 pub use supply::{Supply, SupplyKind};
@@ -104,7 +104,7 @@ pub struct Campaign {
     /// Operation numbers whose voltage and current traces are kept and plotted.
     pub trace_ops: Vec<u32>,
     /// Faults to inject.
-    pub faults: Vec<FaultInjection>,
+    pub faults: Vec<Injection>,
 }
 
 impl Campaign {

@@ -11,14 +11,14 @@
 //! - Terminal output (`table`) goes through [`crate::console`]: when standard output goes away
 //!   (`| head`), the run still completes and writes every result file.
 
-use crate::campaign::{Campaign, Contacts, ExperimentPlan, FaultKind as CampaignFault, SupplyKind};
+use crate::campaign::{Campaign, Contacts, ExperimentPlan, InjectionKind, SupplyKind};
 use crate::outdir::{OutDir, OutDirError};
 use crate::output::Results;
 use crate::path_error::PathError;
 use crate::plots::{xy_plot, Mark, PlotError, Series};
 use crate::tally::Tally;
 pub use crate::tally::{Stat, Thinned, PLOT_POINTS};
-use hal_sim::faults::{FaultSpec, Relay};
+use hal_sim::injection::{Injection, Relay};
 use hal_sim::runner::{CampaignSpec, ExperimentSpec, Polled, Simulation};
 use hal_sim::{ContactKind, RigConfig, SupplyConfig};
 use serde::{Deserialize, Serialize};
@@ -198,24 +198,24 @@ pub fn spec_of(c: &Campaign) -> CampaignSpec {
         .faults
         .iter()
         .map(|f| match f.kind {
-            CampaignFault::Weld => FaultSpec::Weld { at_op: f.at_op },
-            CampaignFault::SolenoidFailure => FaultSpec::SolenoidFailure { at_op: f.at_op },
-            CampaignFault::RecorderSilent => FaultSpec::RecorderSilent { at_op: f.at_op },
-            CampaignFault::BusErrors => FaultSpec::BusErrors {
+            InjectionKind::Weld => Injection::Weld { at_op: f.at_op },
+            InjectionKind::SolenoidFailure => Injection::SolenoidFailure { at_op: f.at_op },
+            InjectionKind::RecorderSilent => Injection::RecorderSilent { at_op: f.at_op },
+            InjectionKind::BusErrors => Injection::BusErrors {
                 at_op: f.at_op,
                 count: f.count,
             },
-            CampaignFault::StuckChangeover => FaultSpec::StuckRelay {
+            InjectionKind::StuckChangeover => Injection::StuckRelay {
                 relay: Relay::ChangeOver,
                 at_op: f.at_op,
                 position: f.position.unwrap_or_default(),
             },
-            CampaignFault::StuckLoad => FaultSpec::StuckRelay {
+            InjectionKind::StuckLoad => Injection::StuckRelay {
                 relay: Relay::Load,
                 at_op: f.at_op,
                 position: f.position.unwrap_or_default(),
             },
-            CampaignFault::OperatorStop => FaultSpec::OperatorStop { at_op: f.at_op },
+            InjectionKind::OperatorStop => Injection::OperatorStop { at_op: f.at_op },
         })
         .collect();
     CampaignSpec {

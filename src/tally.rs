@@ -410,7 +410,7 @@ impl Tally {
             SimEvent::Finished(FinishStatus::Completed) => {}
             SimEvent::Finished(FinishStatus::Stopped(fault)) => {
                 // The fault's name as self.faults.csv writes it; the firmware's words beside it.
-                self.status = format!("stopped: {}", fault.kind());
+                self.status = format!("stopped: {}", fault.code());
                 self.stop_detail = Some(fault.to_string());
             }
         }

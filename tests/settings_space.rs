@@ -15,8 +15,8 @@ use hal_sim::runner::{FinishStatus, SimEvent, Simulation};
 use hal_sim::{CircuitKind, OperationTruth};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use station_core::capture::SAMPLES;
 use station_core::record::{OpKind, OpStatus, OperationRecord};
-use station_core::recorder::SAMPLES;
 use std::fmt::Write as _;
 
 /// A value drawn log-uniformly between `lo` and `hi`.

@@ -2,15 +2,15 @@
 
 use super::value::{self, Ctx, FaultList, Section, Val};
 use super::CampaignError;
-use hal_sim::faults::StuckPosition;
+use hal_sim::injection::StuckPosition;
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
 /// A fault to inject into the simulation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct FaultInjection {
+pub struct Injection {
     /// What fails.
-    pub kind: FaultKind,
+    pub kind: InjectionKind,
     /// From which operation number (1-based) on.
     pub at_op: u32,
     /// For `bus_errors`: how many transfers fail.
@@ -23,7 +23,7 @@ pub struct FaultInjection {
 /// The faults a campaign can inject.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum FaultKind {
+pub enum InjectionKind {
     /// The contacts weld: they do not open on the lift.
     Weld,
     /// The solenoid does not lift the arm.
@@ -40,19 +40,19 @@ pub enum FaultKind {
     OperatorStop,
 }
 
-impl FaultKind {
+impl InjectionKind {
     const NAMES: &'static str =
         "weld, solenoid_failure, recorder_silent, bus_errors, stuck_changeover, stuck_load, operator_stop";
 
     fn from_name(s: &str) -> Option<Self> {
         Some(match s {
-            "weld" => FaultKind::Weld,
-            "solenoid_failure" => FaultKind::SolenoidFailure,
-            "recorder_silent" => FaultKind::RecorderSilent,
-            "bus_errors" => FaultKind::BusErrors,
-            "stuck_changeover" => FaultKind::StuckChangeover,
-            "stuck_load" => FaultKind::StuckLoad,
-            "operator_stop" => FaultKind::OperatorStop,
+            "weld" => InjectionKind::Weld,
+            "solenoid_failure" => InjectionKind::SolenoidFailure,
+            "recorder_silent" => InjectionKind::RecorderSilent,
+            "bus_errors" => InjectionKind::BusErrors,
+            "stuck_changeover" => InjectionKind::StuckChangeover,
+            "stuck_load" => InjectionKind::StuckLoad,
+            "operator_stop" => InjectionKind::OperatorStop,
             _ => return None,
         })
     }
@@ -78,7 +78,7 @@ pub(super) fn parse(
     ctx: &Ctx<'_>,
     raw: &FaultList<RawFault>,
     op_range: (i64, i64),
-) -> Result<Vec<FaultInjection>, CampaignError> {
+) -> Result<Vec<Injection>, CampaignError> {
     raw.0
         .iter()
         .enumerate()
@@ -92,22 +92,22 @@ fn parse_one(
     fr: &RawFault,
     i: usize,
     op_range: (i64, i64),
-) -> Result<FaultInjection, CampaignError> {
+) -> Result<Injection, CampaignError> {
     let key = |k: &str| format!("fault[{i}].{k}");
-    let name = ctx.string(&fr.kind, &key("kind"), FaultKind::NAMES)?;
-    let kind = FaultKind::from_name(name).ok_or_else(|| {
+    let name = ctx.string(&fr.kind, &key("kind"), InjectionKind::NAMES)?;
+    let kind = InjectionKind::from_name(name).ok_or_else(|| {
         ctx.err(
             Some(fr.kind.span()),
             &key("kind"),
             format!(
                 "value \"{}\" is not one of {}",
                 value::short(name),
-                FaultKind::NAMES
+                InjectionKind::NAMES
             ),
         )
     })?;
     let at_op = ctx.int_in(&fr.at_op, &key("at_op"), op_range, "")? as u32;
-    let count = if kind == FaultKind::BusErrors {
+    let count = if kind == InjectionKind::BusErrors {
         ctx.int(&fr.count, &key("count"), (1, 1_000_000), 1)? as u32
     } else {
         ctx.not_for(
@@ -118,7 +118,7 @@ fn parse_one(
         0
     };
     let position = parse_position(ctx, fr, kind, &key("position"))?;
-    Ok(FaultInjection {
+    Ok(Injection {
         kind,
         at_op,
         count,
@@ -130,10 +130,13 @@ fn parse_one(
 fn parse_position(
     ctx: &Ctx<'_>,
     fr: &RawFault,
-    kind: FaultKind,
+    kind: InjectionKind,
     key: &str,
 ) -> Result<Option<StuckPosition>, CampaignError> {
-    if !matches!(kind, FaultKind::StuckChangeover | FaultKind::StuckLoad) {
+    if !matches!(
+        kind,
+        InjectionKind::StuckChangeover | InjectionKind::StuckLoad
+    ) {
         ctx.not_for(
             &fr.position,
             key,

@@ -6,8 +6,7 @@
 //! `summary.json`, is byte for byte what it was.
 
 use super::{
-    Campaign, Contacts, Exp1Plan, Exp2Plan, Experiment, ExperimentPlan, FaultInjection, Sequence,
-    Supply,
+    Campaign, Contacts, Exp1Plan, Exp2Plan, Experiment, ExperimentPlan, Injection, Sequence, Supply,
 };
 use serde::{Deserialize, Serialize};
 
@@ -22,7 +21,7 @@ pub(super) struct CampaignRecord {
     supply: Supply,
     sequence: SequenceRecord,
     trace_ops: Vec<u32>,
-    faults: Vec<FaultInjection>,
+    faults: Vec<Injection>,
 }
 
 #[derive(Serialize, Deserialize)]

@@ -1,7 +1,7 @@
 //! Unit tests of the campaign parser: defaults, ranges, positions, keys of the other experiment.
 
 use super::*;
-use hal_sim::faults::StuckPosition;
+use hal_sim::injection::StuckPosition;
 
 const BASE: &str = "experiment = \"exp1\"\n[sequence]\ncycles = 2\n";
 
@@ -117,8 +117,8 @@ fn faults_are_checked() {
     .unwrap();
     assert_eq!(
         c.faults,
-        vec![FaultInjection {
-            kind: FaultKind::BusErrors,
+        vec![Injection {
+            kind: InjectionKind::BusErrors,
             at_op: 3,
             count: 2,
             position: None,

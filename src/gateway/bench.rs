@@ -129,7 +129,10 @@ impl Bench {
         let mut bus = SimBus::new(BusTiming::default());
         // Two distinct addresses, neither the controller's (checked by the caller): attach cannot
         // fail; if it did, the device would answer nothing, which clients see as no listener.
-        let _ = bus.attach(Box::new(dl1080_sim::Dl1080::new(c.recorder, rig.clone())));
+        let _ = bus.attach(Box::new(dl1080_sim::SimDl1080::new(
+            c.recorder,
+            rig.clone(),
+        )));
         let _ = bus.attach(Box::new(RigIo::new(c.rig_io, rig.clone())));
         Bench {
             bus,

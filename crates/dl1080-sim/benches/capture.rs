@@ -6,8 +6,8 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use dl1080_sim::AnalogSource;
 use gpib::sim::{BusTiming, SharedBus, SimBus};
 use gpib::Address;
+use station_core::capture::{Channel, ChannelSettings, Recorder, Settings, Slope, SAMPLES};
 use station_core::dl1080::{Config, Dl1080, Readout};
-use station_core::recorder::{Channel, ChannelSettings, Recorder, Settings, Slope, SAMPLES};
 use station_time::{Duration, Instant};
 use std::hint::black_box;
 
@@ -112,7 +112,7 @@ impl Rig {
         let a = Address::new(16).unwrap();
         let bus = SharedBus::new(SimBus::new(BusTiming::default()));
         bus.borrow_mut()
-            .attach(Box::new(dl1080_sim::Dl1080::new(a, source)))
+            .attach(Box::new(dl1080_sim::SimDl1080::new(a, source)))
             .unwrap();
         let mut rec = Dl1080::with_config(
             bus.clone(),

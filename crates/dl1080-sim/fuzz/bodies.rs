@@ -6,7 +6,7 @@
 use dl1080_sim::command::parse;
 use dl1080_sim::panel::Panel;
 use dl1080_sim::sources::Constant;
-use dl1080_sim::Dl1080;
+use dl1080_sim::SimDl1080;
 use gpib::sim::{complete, BusTiming, SimBus};
 use gpib::{Address, Controller, Terminator};
 use station_core::dl1080::profile::{decode, encode, Options};
@@ -40,7 +40,7 @@ pub fn command_parse(data: &[u8]) {
 pub fn device_messages(data: &[u8]) {
     let a = Address::new(16).unwrap();
     let mut bus = SimBus::new(BusTiming::default());
-    bus.attach(Box::new(Dl1080::new(a, Constant([1.0, -3.0]))))
+    bus.attach(Box::new(SimDl1080::new(a, Constant([1.0, -3.0]))))
         .unwrap();
     let mut now = Instant::ZERO;
     let mut buf = vec![0u8; 20_000];

@@ -1,13 +1,13 @@
 //! The DL1080 as a device on the simulated GP-IB bus.
 //!
 //! ```
-//! use dl1080_sim::{sources::Constant, Dl1080};
+//! use dl1080_sim::{sources::Constant, SimDl1080};
 //! use gpib::sim::{complete, BusTiming, SimBus};
 //! use gpib::{Address, Controller, Instant, Terminator};
 //!
 //! let addr = Address::new(16).unwrap();
 //! let mut bus = SimBus::new(BusTiming::default());
-//! bus.attach(Box::new(Dl1080::new(addr, Constant([1.0, -1.0])))).unwrap();
+//! bus.attach(Box::new(SimDl1080::new(addr, Constant([1.0, -1.0])))).unwrap();
 //! let mut now = Instant::ZERO;
 //! complete(&mut bus, &mut now, 10, |b, t| b.write(t, addr, b"*IDN?\n", true)).unwrap().unwrap();
 //! let mut buf = [0u8; 80];
@@ -67,7 +67,7 @@ pub struct Dl1080Stats {
     pub errors: u64,
 }
 
-/// The state of an idle recorder ([`Dl1080::device_state`]): panel settings, stores, status,
+/// The state of an idle recorder ([`SimDl1080::device_state`]): panel settings, stores, status,
 /// buffers and counters; serde, for a checkpoint of the whole simulation.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DeviceState {
@@ -119,7 +119,7 @@ pub enum AcqState {
 }
 
 /// The simulated DL1080 dual-channel transient recorder, sampling `S`.
-pub struct Dl1080<S> {
+pub struct SimDl1080<S> {
     address: Address,
     source: S,
     panel: Panel,
@@ -141,9 +141,9 @@ pub struct Dl1080<S> {
     stats: Dl1080Stats,
 }
 
-impl<S: AnalogSource> std::fmt::Debug for Dl1080<S> {
+impl<S: AnalogSource> std::fmt::Debug for SimDl1080<S> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Dl1080")
+        f.debug_struct("SimDl1080")
             .field("address", &self.address)
             .field("panel", &self.panel)
             .field("state", &self.state())
@@ -154,10 +154,10 @@ impl<S: AnalogSource> std::fmt::Debug for Dl1080<S> {
     }
 }
 
-impl<S: AnalogSource> Dl1080<S> {
+impl<S: AnalogSource> SimDl1080<S> {
     /// A recorder at `address` with power-on settings, sampling `source`.
     pub fn new(address: Address, source: S) -> Self {
-        Dl1080 {
+        SimDl1080 {
             address,
             source,
             panel: Panel {
@@ -261,7 +261,7 @@ impl<S: AnalogSource> Dl1080<S> {
             stats: self.stats,
         })
     }
-    /// Puts the recorder into `state` (a [`Dl1080::device_state`]), idle; refuses stores that
+    /// Puts the recorder into `state` (a [`SimDl1080::device_state`]), idle; refuses stores that
     /// are not [`SAMPLES`] long.
     pub fn restore_state(&mut self, state: DeviceState) -> Result<(), &'static str> {
         if state.store.iter().any(|s| s.len() != SAMPLES) {
@@ -506,7 +506,7 @@ impl<S: AnalogSource> Dl1080<S> {
     }
 }
 
-impl<S: AnalogSource + 'static> Device for Dl1080<S> {
+impl<S: AnalogSource + 'static> Device for SimDl1080<S> {
     fn address(&self) -> Address {
         self.address
     }

@@ -4,7 +4,7 @@
 //! nothing of the physics; the rig model in `hal-sim` implements the trait, and [`sources`] has
 //! simple test sources.
 //!
-//! - [`Dl1080`]: the device (attach it to a [`gpib::sim::SimBus`]); 2 channels x 4096 samples of 8 bits
+//! - [`SimDl1080`]: the device (attach it to a [`gpib::sim::SimBus`]); 2 channels x 4096 samples of 8 bits
 //!   (128 = 0 V), sample period 50 ns to 1 s in 1-2-5 steps, 11 input ranges from +-10 mV to +-20 V,
 //!   an offset per channel, a 20 V input limit, level or manual trigger with pre-trigger, SRQ on
 //!   capture complete, readout as a 1986-style byte stream, as text (optionally one sample in N) or
@@ -32,8 +32,8 @@ pub mod panel;
 pub mod sources;
 
 pub use device::{
-    AcqState, DeviceState, Dl1080, Dl1080Stats, INPUT_BUFFER, STB_ARMED, STB_COMPLETE, STB_ERROR,
-    STB_MAV, STB_OVERLOAD, STB_RQS, STB_TRIGGERED,
+    AcqState, DeviceState, Dl1080Stats, SimDl1080, INPUT_BUFFER, STB_ARMED, STB_COMPLETE,
+    STB_ERROR, STB_MAV, STB_OVERLOAD, STB_RQS, STB_TRIGGERED,
 };
 pub use panel::SAMPLES;
 

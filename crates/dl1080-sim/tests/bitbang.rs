@@ -1,12 +1,12 @@
 //! The firmware's DL1080 driver over the bit-banged controller, through the line-level bus model.
 
 use dl1080_sim::sources::Transient;
-use dl1080_sim::Dl1080 as SimDl1080;
+use dl1080_sim::SimDl1080;
 use gpib::bitbang::{BitBang, BitBangConfig, PinLines};
 use gpib::sim::lines::{LineBus, SimPin};
 use gpib::Address;
+use station_core::capture::{Channel, ChannelSettings, Recorder, Settings, Slope, SAMPLES};
 use station_core::dl1080::{Dl1080, Readout};
-use station_core::recorder::{Channel, ChannelSettings, Recorder, Settings, Slope, SAMPLES};
 use station_time::{Duration, Instant};
 
 type Wave = Transient<fn(u64) -> [f32; 2]>;

@@ -2,7 +2,7 @@
 
 use dl1080_sim::sources::{Constant, Sine, Step};
 use dl1080_sim::{
-    AcqState, AnalogSource, Dl1080, STB_ARMED, STB_COMPLETE, STB_ERROR, STB_OVERLOAD, STB_RQS,
+    AcqState, AnalogSource, SimDl1080, STB_ARMED, STB_COMPLETE, STB_ERROR, STB_OVERLOAD, STB_RQS,
 };
 use gpib::sim::{complete, BusTiming, SimBus};
 use gpib::{Address, Controller, ErrorKind, Instant, Terminator};
@@ -16,7 +16,7 @@ fn addr() -> Address {
 
 fn bus_with<S: AnalogSource + 'static>(src: S) -> SimBus {
     let mut bus = SimBus::new(BusTiming::default());
-    bus.attach(Box::new(Dl1080::new(addr(), src))).unwrap();
+    bus.attach(Box::new(SimDl1080::new(addr(), src))).unwrap();
     bus
 }
 
@@ -147,7 +147,7 @@ fn a_90_second_quiet_wait_costs_nothing() {
         wakes += 1;
         assert!(wakes < 10);
     }
-    let d = bus.device_ref::<Dl1080<Counting>>(addr()).unwrap();
+    let d = bus.device_ref::<SimDl1080<Counting>>(addr()).unwrap();
     assert_eq!(d.state(), AcqState::Complete);
     assert!(
         d.source().1.get() < 600,
@@ -193,7 +193,7 @@ fn manual_trigger_by_command_and_by_get() {
         .unwrap();
     let t = bus.next_event().unwrap();
     bus.advance(t);
-    let d = bus.device_ref::<Dl1080<Sine>>(addr()).unwrap();
+    let d = bus.device_ref::<SimDl1080<Sine>>(addr()).unwrap();
     assert_eq!(d.stats().captures, 2);
 }
 
@@ -265,7 +265,7 @@ fn a_silent_recorder_is_absent_and_device_clear_aborts() {
     .unwrap()
     .unwrap();
     assert_eq!(text(&query(&mut bus, &mut now, b"ST?")), "IDLE\n");
-    bus.device_mut::<Dl1080<Constant>>(addr())
+    bus.device_mut::<SimDl1080<Constant>>(addr())
         .unwrap()
         .set_silent(true);
     let r = complete(&mut bus, &mut now, 10, |b, t| {

@@ -2,14 +2,14 @@
 #![allow(clippy::needless_range_loop)]
 
 use dl1080_sim::sources::Transient;
-use dl1080_sim::Dl1080 as SimDl1080;
+use dl1080_sim::SimDl1080;
 use gpib::sim::{BusTiming, SharedBus, SimBus};
 use gpib::Address;
-use station_core::dl1080::profile::Options;
-use station_core::dl1080::{Config, DeviceError, Dl1080, Dl1080Error, Readout};
-use station_core::recorder::{
+use station_core::capture::{
     Channel, ChannelSettings, Recorder, RecorderError, RecorderErrorKind, Settings, Slope, SAMPLES,
 };
+use station_core::dl1080::profile::Options;
+use station_core::dl1080::{Config, DeviceError, Dl1080, Dl1080Error, Readout};
 use station_time::{Duration, Instant};
 
 const ADDR: u8 = 16;

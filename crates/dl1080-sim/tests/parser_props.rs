@@ -15,12 +15,12 @@
 use dl1080_sim::command::parse;
 use dl1080_sim::panel::Panel;
 use dl1080_sim::sources::Constant;
-use dl1080_sim::Dl1080;
+use dl1080_sim::SimDl1080;
 use gpib::sim::{complete, BusTiming, SimBus};
 use gpib::{Address, Controller, Terminator};
 use proptest::prelude::*;
+use station_core::capture::{Channel, ChannelSettings, Settings, Slope};
 use station_core::dl1080::profile::{self, encode, Options, RANGES_V};
-use station_core::recorder::{Channel, ChannelSettings, Settings, Slope};
 use station_time::{Duration, Instant};
 
 #[path = "../fuzz/bodies.rs"]
@@ -62,7 +62,7 @@ proptest! {
     fn the_device_survives_any_messages(msgs in prop::collection::vec((message(), any::<bool>()), 1..12)) {
         let a = Address::new(16).unwrap();
         let mut bus = SimBus::new(BusTiming::default());
-        bus.attach(Box::new(Dl1080::new(a, Constant([1.0, 2.0])))).unwrap();
+        bus.attach(Box::new(SimDl1080::new(a, Constant([1.0, 2.0])))).unwrap();
         let mut now = Instant::ZERO;
         let mut buf = vec![0u8; 20_000];
         for (m, eoi) in &msgs {

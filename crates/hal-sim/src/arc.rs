@@ -26,7 +26,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::circuit::{Circuit, CircuitKind};
+use crate::circuit::{CircuitKind, CircuitModel};
 use crate::mechanics::Bounce;
 use crate::params::ArcParams;
 
@@ -37,7 +37,7 @@ pub fn arc_voltage(p: &ArcParams, gap_m: f64) -> f64 {
 
 /// Whether an arc is drawn when contacts carrying `circuit` part at absolute time `t_abs`, and its
 /// current magnitude at that instant (0 if none).
-pub fn ignition_current(p: &ArcParams, circuit: &Circuit, t_abs: f64) -> f64 {
+pub fn ignition_current(p: &ArcParams, circuit: &CircuitModel, t_abs: f64) -> f64 {
     if circuit.kind != CircuitKind::Load || !circuit.is_live() {
         return 0.0;
     }
@@ -71,7 +71,7 @@ pub struct ArcSpan {
 #[inline]
 pub fn arc_current(
     p: &ArcParams,
-    circuit: &Circuit,
+    circuit: &CircuitModel,
     b: &Bounce,
     sign: f64,
     t: f64,
@@ -121,7 +121,7 @@ pub fn integrate(a: f64, b: f64, piece: f64, mut f: impl FnMut(f64) -> f64) -> f
 }
 
 /// Work out the arc of bounce `b` carrying `circuit` (absolute time of first touch `t0_abs`).
-pub fn arc_span(p: &ArcParams, circuit: &Circuit, b: &Bounce, t0_abs: f64) -> ArcSpan {
+pub fn arc_span(p: &ArcParams, circuit: &CircuitModel, b: &Bounce, t0_abs: f64) -> ArcSpan {
     let i0 = ignition_current(p, circuit, t0_abs + b.open_s);
     if i0 <= 0.0 {
         return ArcSpan {
@@ -200,7 +200,7 @@ pub struct PreStrike {
 /// Decide the pre-strike arc from two uniform draws `u_occurs`, `u_len` in `[0, 1)`.
 pub fn pre_strike(
     p: &ArcParams,
-    circuit: &Circuit,
+    circuit: &CircuitModel,
     t0_abs: f64,
     u_occurs: f64,
     u_len: f64,
@@ -245,7 +245,7 @@ mod tests {
     #[test]
     fn dc_energy_matches_eq_2_24_at_zero_gap() {
         let p = ModelParams::default().rivet.arc;
-        let c = Circuit::load(
+        let c = CircuitModel::load(
             &SupplyConfig::dc(120.0, 12.0),
             &CircuitParams {
                 dc_ripple_per_a: 0.0,
@@ -261,14 +261,14 @@ mod tests {
     #[test]
     fn signal_never_arcs() {
         let p = ModelParams::default().rivet.arc;
-        let c = Circuit::signal(&CircuitParams::default());
+        let c = CircuitModel::signal(&CircuitParams::default());
         assert!(!arc_span(&p, &c, &bounce(0.0, 1e-3), 0.0).ignited);
     }
 
     #[test]
     fn ac_arc_goes_out_at_current_zero() {
         let p = ModelParams::default().rivet.arc;
-        let c = Circuit::load(
+        let c = CircuitModel::load(
             &SupplyConfig::ac(200.0, 16.0, 50.0),
             &CircuitParams::default(),
         );

@@ -1,6 +1,6 @@
 //! The circuits the relays put across the contacts: signal, d.c. or a.c. load, resistance pulse.
 //!
-//! A [`Circuit`] is a Thevenin source: an instantaneous open-circuit voltage `v_s(t)` behind a series
+//! A [`CircuitModel`] is a Thevenin source: an instantaneous open-circuit voltage `v_s(t)` behind a series
 //! resistance `r_s`. The contacts close it (current `v_s / (r_s + R_contact)`), an arc puts its
 //! voltage in series, an open gap carries the whole `v_s(t)`.
 //!
@@ -14,9 +14,9 @@
 //! - Resistance pulse: the 24 V battery through a series resistance that gives 16.4 A closed.
 //!
 //! ```
-//! use hal_sim::circuit::{Circuit, SupplyConfig};
+//! use hal_sim::circuit::{CircuitModel, SupplyConfig};
 //! use hal_sim::params::CircuitParams;
-//! let c = Circuit::load(&SupplyConfig::dc(120.0, 12.0), &CircuitParams::default());
+//! let c = CircuitModel::load(&SupplyConfig::dc(120.0, 12.0), &CircuitParams::default());
 //! assert!((c.source_v(0.0) - 120.0).abs() < 3.0);
 //! assert!((c.series_ohm - 10.0).abs() < 1e-9);
 //! ```
@@ -122,7 +122,7 @@ pub enum Waveform {
 
 /// A Thevenin source across the contacts.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Circuit {
+pub struct CircuitModel {
     /// Which circuit this is.
     pub kind: CircuitKind,
     /// Source waveform.
@@ -131,17 +131,17 @@ pub struct Circuit {
     pub series_ohm: f64,
 }
 
-impl Circuit {
+impl CircuitModel {
     /// Nothing connected.
-    pub const NONE: Circuit = Circuit {
+    pub const NONE: CircuitModel = CircuitModel {
         kind: CircuitKind::None,
         waveform: Waveform::Off,
         series_ohm: 1e12,
     };
 
     /// The signal circuit.
-    pub fn signal(p: &CircuitParams) -> Circuit {
-        Circuit {
+    pub fn signal(p: &CircuitParams) -> CircuitModel {
+        CircuitModel {
             kind: CircuitKind::Signal,
             waveform: Waveform::Dc {
                 volts: p.signal_voltage_v,
@@ -151,11 +151,11 @@ impl Circuit {
     }
 
     /// The campaign's load circuit.
-    pub fn load(s: &SupplyConfig, p: &CircuitParams) -> Circuit {
+    pub fn load(s: &SupplyConfig, p: &CircuitParams) -> CircuitModel {
         if !(s.voltage_v > 0.0 && s.current_a > 0.0) {
-            return Circuit {
+            return CircuitModel {
                 kind: CircuitKind::Load,
-                ..Circuit::NONE
+                ..CircuitModel::NONE
             };
         }
         let series_ohm = s.voltage_v / s.current_a;
@@ -174,7 +174,7 @@ impl Circuit {
                 },
             },
         };
-        Circuit {
+        CircuitModel {
             kind: CircuitKind::Load,
             waveform,
             series_ohm,
@@ -182,8 +182,8 @@ impl Circuit {
     }
 
     /// The resistance-measurement battery circuit.
-    pub fn resistance(p: &CircuitParams) -> Circuit {
-        Circuit {
+    pub fn resistance(p: &CircuitParams) -> CircuitModel {
+        CircuitModel {
             kind: CircuitKind::Resistance,
             waveform: Waveform::Dc {
                 volts: p.battery_voltage_v,
@@ -257,7 +257,7 @@ mod tests {
 
     #[test]
     fn signal_is_2v_4ma() {
-        let c = Circuit::signal(&CircuitParams::default());
+        let c = CircuitModel::signal(&CircuitParams::default());
         assert_eq!(c.open_v(1.0), 2.0);
         assert!((c.closed_current_a(0.0, 0.0) - 0.004).abs() < 1e-12);
     }
@@ -265,7 +265,7 @@ mod tests {
     #[test]
     fn dc_ripple_only_under_load() {
         let p = CircuitParams::default();
-        let c = Circuit::load(&SupplyConfig::dc(120.0, 30.0), &p);
+        let c = CircuitModel::load(&SupplyConfig::dc(120.0, 30.0), &p);
         assert_eq!(c.open_v(0.0025), 120.0);
         let mut lo = f64::MAX;
         let mut hi = f64::MIN;
@@ -279,7 +279,7 @@ mod tests {
 
     #[test]
     fn ac_peak_and_rms_current() {
-        let c = Circuit::load(
+        let c = CircuitModel::load(
             &SupplyConfig::ac(200.0, 16.0, 50.0),
             &CircuitParams::default(),
         );
@@ -290,7 +290,7 @@ mod tests {
 
     #[test]
     fn zero_supply_is_dead() {
-        let c = Circuit::load(&SupplyConfig::dc(0.0, 12.0), &CircuitParams::default());
+        let c = CircuitModel::load(&SupplyConfig::dc(0.0, 12.0), &CircuitParams::default());
         assert!(!c.is_live());
         assert_eq!(c.closed_current_a(0.0, 0.0), 0.0);
     }

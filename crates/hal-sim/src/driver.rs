@@ -4,8 +4,8 @@
 //! things at the same points of its step, so the simulation around them is the same.
 
 use station_core::campaign::Wake;
+use station_core::capture::SAMPLES;
 use station_core::fault::Fault;
-use station_core::recorder::SAMPLES;
 use station_time::Instant;
 
 use crate::remote::RemoteFirmware;

@@ -9,11 +9,11 @@
 //!
 //! ```
 //! use hal_sim::event::{EventDraws, EventInput, MakeEvent};
-//! use hal_sim::circuit::{Circuit, SupplyConfig};
+//! use hal_sim::circuit::{CircuitModel, SupplyConfig};
 //! use hal_sim::params::{ContactKind, ModelParams};
 //! use hal_sim::surface::SurfaceState;
 //! let p = ModelParams::default();
-//! let c = Circuit::load(&SupplyConfig::dc(120.0, 12.0), &p.circuit);
+//! let c = CircuitModel::load(&SupplyConfig::dc(120.0, 12.0), &p.circuit);
 //! let s = SurfaceState::new(p.contact(ContactKind::Rivet));
 //! let input = EventInput { kind: ContactKind::Rivet, gap_m: 0.9e-3, force_n: 2.7, fall_start_s: 0.0, circuit: c, surface: s };
 //! let ev = MakeEvent::compute(&p, &input, &EventDraws::zero());
@@ -28,7 +28,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::arc::{self, ArcSpan, PreStrike};
-use crate::circuit::Circuit;
+use crate::circuit::CircuitModel;
 use crate::mechanics::{self, ArcDrive, BounceDraws, BounceInput, BounceTrain};
 use crate::params::{ContactKind, ModelParams};
 use crate::resistance;
@@ -70,8 +70,8 @@ pub struct EventInput {
     pub force_n: f64,
     /// Absolute time the arm starts to fall, s.
     pub fall_start_s: f64,
-    /// Circuit energised at impact.
-    pub circuit: Circuit,
+    /// The circuit energised at impact.
+    pub circuit: CircuitModel,
     /// Surface state before the make.
     pub surface: SurfaceState,
 }
@@ -238,7 +238,7 @@ impl MakeEvent {
 
     /// Re-run the arc model for the bounces that part at or after `from_s` with a new circuit, and cut
     /// a bounce in progress at `from_s` (the load was switched mid-event).
-    pub fn change_circuit(&mut self, p: &ModelParams, from_s: f64, circuit: Circuit) {
+    pub fn change_circuit(&mut self, p: &ModelParams, from_s: f64, circuit: CircuitModel) {
         let cp = p.contact(self.input.kind);
         for (b, a) in self.train.bounces.iter().zip(self.arcs.iter_mut()) {
             if b.open_s >= from_s {
@@ -265,7 +265,7 @@ mod tests {
     use super::*;
     use crate::circuit::SupplyConfig;
 
-    fn event(circuit: Circuit) -> (ModelParams, MakeEvent) {
+    fn event(circuit: CircuitModel) -> (ModelParams, MakeEvent) {
         let p = ModelParams::default();
         let input = EventInput {
             kind: ContactKind::Rivet,
@@ -282,7 +282,10 @@ mod tests {
     #[test]
     fn contact_state_follows_the_edges() {
         let p0 = ModelParams::default();
-        let (p, ev) = event(Circuit::load(&SupplyConfig::dc(120.0, 12.0), &p0.circuit));
+        let (p, ev) = event(CircuitModel::load(
+            &SupplyConfig::dc(120.0, 12.0),
+            &p0.circuit,
+        ));
         assert_eq!(ev.contact_at(&p, -1e-3), ContactState::Open);
         assert_eq!(ev.contact_at(&p, 1e-6), ContactState::Closed);
         let b = ev.train.bounces[0];
@@ -306,8 +309,11 @@ mod tests {
     #[test]
     fn signal_make_has_no_arc_and_same_first_bounce_scale() {
         let p0 = ModelParams::default();
-        let (p, m) = event(Circuit::signal(&p0.circuit));
-        let (_, e) = event(Circuit::load(&SupplyConfig::dc(120.0, 12.0), &p0.circuit));
+        let (p, m) = event(CircuitModel::signal(&p0.circuit));
+        let (_, e) = event(CircuitModel::load(
+            &SupplyConfig::dc(120.0, 12.0),
+            &p0.circuit,
+        ));
         assert_eq!(m.arc_energy_j(), 0.0);
         let b = m.train.bounces[0];
         assert_eq!(
@@ -327,11 +333,14 @@ mod tests {
     #[test]
     fn switching_the_load_off_mid_bounce_cuts_the_arc() {
         let p0 = ModelParams::default();
-        let (p, mut ev) = event(Circuit::load(&SupplyConfig::dc(120.0, 12.0), &p0.circuit));
+        let (p, mut ev) = event(CircuitModel::load(
+            &SupplyConfig::dc(120.0, 12.0),
+            &p0.circuit,
+        ));
         let full = ev.arc_energy_j();
         let b = ev.train.bounces[0];
         let mid = 0.5 * (b.open_s + b.close_s);
-        ev.change_circuit(&p, mid, Circuit::NONE);
+        ev.change_circuit(&p, mid, CircuitModel::NONE);
         assert!(ev.arc_energy_j() < 0.6 * full && ev.arc_energy_j() > 0.3 * full);
         assert!(ev.arcs.iter().skip(1).all(|a| !a.ignited));
     }

@@ -1,23 +1,23 @@
 //! Simulated digital lines: embedded-hal pins that move the simulated rig.
 //!
-//! A [`Board`] holds the rig handle, the virtual clock and the output port as the firmware last wrote
+//! A [`SimPins`] holds the rig handle, the virtual clock and the output port as the firmware last wrote
 //! it. [`SimPin`] is one output line (solenoid, load relays, change-over relay, probe relay):
 //! each change is forwarded with the clock's time to [`crate::Rig::set_outputs`]. [`SimContact`] is
 //! the contact-status input ([`crate::Rig::contact_closed`] at the clock's time).
 //!
 //! Faults live here too: a line can be stuck (its relay contacts stay where they are whatever the
-//! coil is told: [`Board::stick`]), and a pin can report an error on its next write
-//! ([`Board::fail_next_write`]). An optional event log records every line change and contact read
+//! coil is told: [`SimPins::stick`]), and a pin can report an error on its next write
+//! ([`SimPins::fail_next_write`]). An optional event log records every line change and contact read
 //! with its time, for ordering tests across pins and bus.
 //!
 //! ```
 //! use embedded_hal::digital::{InputPin, OutputPin};
 //! use hal_sim::clock::SimClock;
-//! use hal_sim::pins::{Board, Line};
+//! use hal_sim::pins::{SimPins, Line};
 //! use hal_sim::{Rig, RigConfig, SharedRig};
 //! use station_time::Instant;
 //! let clock = SimClock::new();
-//! let board = Board::new(SharedRig::new(Rig::new(RigConfig::default(), 1)), clock.clone());
+//! let board = SimPins::new(SharedRig::new(Rig::new(RigConfig::default(), 1)), clock.clone());
 //! let mut solenoid = board.pin(Line::Solenoid);
 //! let mut contact = board.contact();
 //! assert!(contact.is_high().unwrap()); // resting closed
@@ -89,7 +89,7 @@ impl BusEvent {
     }
 }
 
-/// The port state and counters of a [`Board`] ([`Board::state`]).
+/// The port state and counters of a [`SimPins`] ([`SimPins::state`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct BoardState {
     /// The levels at the port.
@@ -138,12 +138,12 @@ fn level(out: &RigOutputs, line: Line) -> bool {
 
 /// The simulated board: port state, rig and clock, shared by its pins.
 #[derive(Clone, Debug)]
-pub struct Board(Rc<RefCell<Inner>>);
+pub struct SimPins(Rc<RefCell<Inner>>);
 
-impl Board {
+impl SimPins {
     /// A board driving `rig`, timestamping with `clock`; all outputs off.
     pub fn new(rig: SharedRig, clock: SimClock) -> Self {
-        Board(Rc::new(RefCell::new(Inner {
+        SimPins(Rc::new(RefCell::new(Inner {
             rig,
             clock,
             out: RigOutputs::default(),
@@ -167,7 +167,7 @@ impl Board {
         }
     }
 
-    /// Puts the port into `state` (a [`Board::state`]) without telling the rig (restore the rig
+    /// Puts the port into `state` (a [`SimPins::state`]) without telling the rig (restore the rig
     /// with its own state).
     pub fn restore_state(&self, state: &BoardState) {
         let mut b = self.0.borrow_mut();
@@ -351,7 +351,7 @@ impl Board {
 #[derive(Clone, Debug)]
 pub struct SimPin {
     line: Line,
-    board: Board,
+    board: SimPins,
 }
 
 impl ErrorType for SimPin {
@@ -370,7 +370,7 @@ impl OutputPin for SimPin {
 /// The simulated contact-status input (high = contact closed).
 #[derive(Clone, Debug)]
 pub struct SimContact {
-    board: Board,
+    board: SimPins,
 }
 
 impl ErrorType for SimContact {

@@ -1,9 +1,9 @@
 //! The host side of the remote HAL link (`station_link`): the firmware runs on a board (QEMU, or a
 //! real MCU on a serial port) and this serves its peripherals from the simulation: the output pins
-//! and contact input of [`crate::pins::Board`], the simulated GP-IB bus with the DL1080, the load
+//! and contact input of [`crate::pins::SimPins`], the simulated GP-IB bus with the DL1080, the load
 //! cell and the record sink, all at the virtual instants the runner chooses.
 //!
-//! [`RemoteFirmware`] stands in for the in-process [`crate::firmware::Firmware`] inside
+//! [`RemoteFirmware`] stands in for the in-process [`station_core::campaign::Firmware`] inside
 //! [`crate::runner::Simulation`] (`Simulation::remote`): each runner step answers the board's
 //! outstanding "poll ended" request with the next poll, serves the board's peripheral calls until
 //! it reports the end of that poll, and hands the report to the runner. The runner's own order of
@@ -22,9 +22,9 @@ use std::io::{ErrorKind as IoKind, Read, Write};
 use embedded_hal::digital::{InputPin, OutputPin};
 use gpib::Controller;
 use station_core::campaign::Wake;
+use station_core::capture::{Channel, ChannelSettings, Settings, SAMPLES};
 use station_core::fault::Fault;
 use station_core::hal::{ForceSensor, RecordSink};
-use station_core::recorder::{Channel, ChannelSettings, Settings, SAMPLES};
 use station_link::frame::{self, Accumulator, Fed, FrameError, MAX_FRAME};
 use station_link::msg::{
     BoardStats, End, GpibOp, GpibResult, NakReason, Nb, OutLine, Report, Request, Response, Start,
@@ -635,7 +635,7 @@ pub(crate) fn recorder_capture(
     loaded: Option<&Settings>,
 ) -> Option<(Settings, [[u8; SAMPLES]; 2])> {
     let mut bus = bus.borrow_mut();
-    let d = bus.device_mut::<dl1080_sim::Dl1080<crate::rig::SharedRig>>(gpib::Address::new(
+    let d = bus.device_mut::<dl1080_sim::SimDl1080<crate::rig::SharedRig>>(gpib::Address::new(
         crate::runner::RECORDER_ADDRESS,
     )?)?;
     let mut stores = [[0u8; SAMPLES]; 2];
@@ -651,7 +651,7 @@ pub(crate) fn recorder_capture(
         channels: [channel(0), channel(1)],
         sample_period: panel.period_duration(),
         trigger_source: Channel::One,
-        trigger_slope: station_core::recorder::Slope::Rising,
+        trigger_slope: station_core::capture::Slope::Rising,
         trigger_level_v: 0.0,
         pretrigger_samples: panel.pretrigger,
     });

@@ -45,7 +45,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use station_time::{Duration, Instant};
 
-use crate::circuit::{Circuit, CircuitKind, SupplyConfig, SupplyKind};
+use crate::circuit::{CircuitKind, CircuitModel, SupplyConfig, SupplyKind};
 use crate::event::{ContactState, EventDraws, EventInput, MakeEvent};
 use crate::measurement::{divided_input, gauss_hash, mix64, noise_pair, probe_input, shunt_input};
 use crate::mechanics::BounceDraws;
@@ -120,7 +120,7 @@ pub struct TrueInterval {
 pub struct OperationTruth {
     /// Make number on this rig (1-based).
     pub op: u64,
-    /// Circuit energised at impact.
+    /// The circuit energised at impact.
     pub circuit: CircuitKind,
     /// Supply kind when the load circuit was energised.
     pub supply: Option<SupplyKind>,
@@ -209,7 +209,7 @@ pub struct Rig {
     outputs: RigOutputs,
     arm: Arm,
     surface: SurfaceState,
-    circuits: VecDeque<(Instant, Circuit)>,
+    circuits: VecDeque<(Instant, CircuitModel)>,
     truth: Option<OperationTruth>,
     last_make: Option<(Instant, Box<MakeEvent>)>,
     r_closed: f64,
@@ -253,7 +253,7 @@ impl Rig {
     pub fn new(config: RigConfig, seed: u64) -> Rig {
         let surface = SurfaceState::new(config.params.contact(config.contacts));
         let mut circuits = VecDeque::with_capacity(CIRCUIT_HISTORY);
-        circuits.push_back((Instant::ZERO, Circuit::NONE));
+        circuits.push_back((Instant::ZERO, CircuitModel::NONE));
         let mut rig = Rig {
             config,
             seed,
@@ -356,28 +356,28 @@ impl Rig {
         self.truth.take()
     }
 
-    fn circuit_for(&self, kind: CircuitKind) -> Circuit {
+    fn circuit_for(&self, kind: CircuitKind) -> CircuitModel {
         let p = &self.config.params.circuit;
         match kind {
-            CircuitKind::None => Circuit::NONE,
-            CircuitKind::Signal => Circuit::signal(p),
-            CircuitKind::Load => Circuit::load(&self.config.supply, p),
-            CircuitKind::Resistance => Circuit::resistance(p),
+            CircuitKind::None => CircuitModel::NONE,
+            CircuitKind::Signal => CircuitModel::signal(p),
+            CircuitKind::Load => CircuitModel::load(&self.config.supply, p),
+            CircuitKind::Resistance => CircuitModel::resistance(p),
         }
     }
 
-    fn current_circuit(&self) -> Circuit {
-        self.circuits.back().map_or(Circuit::NONE, |c| c.1)
+    fn current_circuit(&self) -> CircuitModel {
+        self.circuits.back().map_or(CircuitModel::NONE, |c| c.1)
     }
 
-    /// Circuit in force at time `t` (from the recent history).
-    fn circuit_at(&self, t: Instant) -> Circuit {
+    /// The circuit in force at time `t` (from the recent history).
+    fn circuit_at(&self, t: Instant) -> CircuitModel {
         for (since, c) in self.circuits.iter().rev() {
             if *since <= t {
                 return *c;
             }
         }
-        self.circuits.front().map_or(Circuit::NONE, |c| c.1)
+        self.circuits.front().map_or(CircuitModel::NONE, |c| c.1)
     }
 
     /// Let the rig's own processes run up to `now` (completes a settled make).
@@ -529,7 +529,7 @@ impl Rig {
         }
     }
 
-    fn on_circuit_change(&mut self, now: Instant, c: Circuit) {
+    fn on_circuit_change(&mut self, now: Instant, c: CircuitModel) {
         let params = &self.config.params;
         if let Arm::Make { t0, ev, .. } = &mut self.arm {
             if now < *t0 {
@@ -716,7 +716,7 @@ impl Rig {
         self.state_in(&self.view_at(t), t)
     }
 
-    fn vi_in(&self, c: &Circuit, view: &View<'_>, t: Instant) -> (f64, f64) {
+    fn vi_in(&self, c: &CircuitModel, view: &View<'_>, t: Instant) -> (f64, f64) {
         if !c.is_live() {
             return (0.0, 0.0);
         }
@@ -759,7 +759,7 @@ impl Rig {
 
     /// [`Rig::inputs_at`] with the circuit and the view in force at `t` already looked up.
     #[inline(always)]
-    fn inputs_in(&self, c: &Circuit, view: &View<'_>, t: Instant) -> [f64; 2] {
+    fn inputs_in(&self, c: &CircuitModel, view: &View<'_>, t: Instant) -> [f64; 2] {
         let p = &self.config.params.circuit;
         let (v, i) = self.vi_in(c, view, t);
         let mut ch1 = if c.kind == CircuitKind::Resistance {

@@ -56,6 +56,7 @@ use gpib::Address;
 use serde::Deserialize;
 use station_core::board::Io;
 use station_core::campaign::Wake;
+use station_core::capture::Channel;
 use station_core::config::ConfigError;
 use station_core::config::{Exp1Config, Exp2Config};
 use station_core::dl1080::Dl1080 as Dl1080Driver;
@@ -64,7 +65,6 @@ use station_core::record::{
     CycleRecord, FaultRecord, FrameDecoder, OperationRecord, Record, ResistanceRecord, RetryRecord,
     TimebaseRecord,
 };
-use station_core::recorder::Channel;
 use station_core::safety::Outputs;
 use station_core::setup::{PlanError, RigConstants, StationPlan, StationSettings, Supply};
 use station_time::{Duration, Instant};
@@ -72,9 +72,9 @@ use station_time::{Duration, Instant};
 use crate::circuit::SupplyKind;
 use crate::clock::SimClock;
 use crate::driver::Driver;
-use crate::faults::{Action, FaultPlan, FaultSpec};
+use crate::injection::{Action, Injection, InjectionPlan};
 use crate::load_cell::SimLoadCell;
-use crate::pins::{Board, BusEvent, Line, SimContact, SimPin};
+use crate::pins::{BusEvent, Line, SimContact, SimPin, SimPins};
 use crate::remote::{HostIo, RemoteFirmware, Transport};
 use crate::rig::{OperationTruth, Rig, RigConfig, SharedRig};
 use crate::sink::SimSink;
@@ -101,7 +101,7 @@ pub struct CampaignSpec {
     pub experiment: ExperimentSpec,
     /// Faults to inject.
     #[serde(default)]
-    pub faults: Vec<FaultSpec>,
+    pub faults: Vec<Injection>,
     /// Operation numbers whose raw traces are handed out with their events.
     #[serde(default)]
     pub trace_ops: Vec<u32>,
@@ -278,7 +278,7 @@ pub fn plan(spec: &CampaignSpec) -> Result<StationPlan, PlanError> {
 #[derive(Clone, Debug)]
 pub struct LoggedBus {
     bus: SharedBus,
-    board: Board,
+    board: SimPins,
 }
 
 impl gpib::ErrorType for LoggedBus {
@@ -331,12 +331,12 @@ pub struct Simulation {
     clock: SimClock,
     rig: SharedRig,
     bus: SharedBus,
-    board: Board,
+    board: SimPins,
     sink: SimSink,
     io: SimIo,
     fw: Driver,
     decoder: FrameDecoder,
-    plan: FaultPlan,
+    plan: InjectionPlan,
     staged: VecDeque<Staged>,
     truths: VecDeque<OperationTruth>,
     finished: Option<FinishStatus>,
@@ -405,10 +405,10 @@ impl Simulation {
         let rig = SharedRig::new(rig);
         let address = Address::new(RECORDER_ADDRESS).ok_or(SetupError::Rig("recorder address"))?;
         let mut bus = SimBus::new(BusTiming::default());
-        bus.attach(Box::new(dl1080_sim::Dl1080::new(address, rig.clone())))
+        bus.attach(Box::new(dl1080_sim::SimDl1080::new(address, rig.clone())))
             .map_err(SetupError::Bus)?;
         let bus = SharedBus::new(bus);
-        let board = Board::new(rig.clone(), clock.clone());
+        let board = SimPins::new(rig.clone(), clock.clone());
         let sink = SimSink::new();
         let outputs = Outputs::new(
             board.pin(Line::Solenoid),
@@ -458,7 +458,7 @@ impl Simulation {
                 ))
             }
         };
-        let plan = FaultPlan::new(&spec.faults);
+        let plan = InjectionPlan::new(&spec.faults);
         Ok(Simulation {
             spec,
             clock,
@@ -509,7 +509,7 @@ impl Simulation {
     }
 
     /// The simulated board (port state, event log).
-    pub fn board(&self) -> &Board {
+    pub fn board(&self) -> &SimPins {
         &self.board
     }
 
@@ -704,7 +704,7 @@ impl Simulation {
                     if let Some(d) = self
                         .bus
                         .borrow_mut()
-                        .device_mut::<dl1080_sim::Dl1080<SharedRig>>(address)
+                        .device_mut::<dl1080_sim::SimDl1080<SharedRig>>(address)
                     {
                         d.set_silent(true);
                     }

@@ -4,13 +4,13 @@
 mod fw_common;
 
 use fw_common::*;
-use hal_sim::faults::{FaultSpec, Relay, StuckPosition};
+use hal_sim::injection::{Injection, Relay, StuckPosition};
 use hal_sim::runner::{ExperimentSpec, FinishStatus, SimEvent, Simulation};
 use proptest::prelude::*;
+use station_core::capture::RecorderErrorKind;
 use station_core::fault::Fault;
-use station_core::recorder::RecorderErrorKind;
 
-fn fault_strategy(max_op: u32) -> impl Strategy<Value = FaultSpec> {
+fn fault_strategy(max_op: u32) -> impl Strategy<Value = Injection> {
     let op = 1..=max_op;
     prop_oneof![
         (
@@ -25,23 +25,23 @@ fn fault_strategy(max_op: u32) -> impl Strategy<Value = FaultSpec> {
                 Just(StuckPosition::Energised)
             ]
         )
-            .prop_map(|(relay, at_op, position)| FaultSpec::StuckRelay {
+            .prop_map(|(relay, at_op, position)| Injection::StuckRelay {
                 relay,
                 at_op,
                 position
             }),
-        op.clone().prop_map(|at_op| FaultSpec::Weld { at_op }),
+        op.clone().prop_map(|at_op| Injection::Weld { at_op }),
         op.clone()
-            .prop_map(|at_op| FaultSpec::RecorderSilent { at_op }),
+            .prop_map(|at_op| Injection::RecorderSilent { at_op }),
         op.clone()
-            .prop_map(|at_op| FaultSpec::SolenoidFailure { at_op }),
-        (op.clone(), 1..6u32).prop_map(|(at_op, count)| FaultSpec::BusErrors { at_op, count }),
-        op.prop_map(|at_op| FaultSpec::OperatorStop { at_op }),
+            .prop_map(|at_op| Injection::SolenoidFailure { at_op }),
+        (op.clone(), 1..6u32).prop_map(|(at_op, count)| Injection::BusErrors { at_op, count }),
+        op.prop_map(|at_op| Injection::OperatorStop { at_op }),
     ]
 }
 
 /// Checks the invariants of a finished faulty campaign; returns the finish status.
-fn check(sim: &mut Simulation, faults: &[FaultSpec]) -> FinishStatus {
+fn check(sim: &mut Simulation, faults: &[Injection]) -> FinishStatus {
     let events = run(sim);
     let status = finish(&events);
     let i = sim.interlocks();
@@ -51,7 +51,7 @@ fn check(sim: &mut Simulation, faults: &[FaultSpec]) -> FinishStatus {
     let load_welded = faults.iter().any(|f| {
         matches!(
             f,
-            FaultSpec::StuckRelay {
+            Injection::StuckRelay {
                 relay: Relay::Load,
                 position: StuckPosition::Energised,
                 ..
@@ -85,7 +85,7 @@ fn check(sim: &mut Simulation, faults: &[FaultSpec]) -> FinishStatus {
         match &events[events.len() - 2] {
             SimEvent::Fault(r) => assert_eq!(
                 r.fault,
-                f.kind(),
+                f.code(),
                 "fault record names {:?}, stop was {f:?}",
                 r.fault
             ),
@@ -100,16 +100,16 @@ fn check(sim: &mut Simulation, faults: &[FaultSpec]) -> FinishStatus {
         faults.iter().filter(|g| g.at_op() == f.at_op()).count() == 1
     });
     match (first, status) {
-        (Some(FaultSpec::Weld { .. }), s) => {
+        (Some(Injection::Weld { .. }), s) => {
             assert_eq!(s, FinishStatus::Stopped(Fault::ContactDidNotOpen))
         }
-        (Some(FaultSpec::SolenoidFailure { .. }), s) => {
+        (Some(Injection::SolenoidFailure { .. }), s) => {
             assert_eq!(s, FinishStatus::Stopped(Fault::SolenoidFailure))
         }
-        (Some(FaultSpec::OperatorStop { .. }), s) => {
+        (Some(Injection::OperatorStop { .. }), s) => {
             assert_eq!(s, FinishStatus::Stopped(Fault::OperatorStop))
         }
-        (Some(FaultSpec::RecorderSilent { .. }), FinishStatus::Stopped(f)) => {
+        (Some(Injection::RecorderSilent { .. }), FinishStatus::Stopped(f)) => {
             assert!(
                 matches!(
                     f,
@@ -119,7 +119,7 @@ fn check(sim: &mut Simulation, faults: &[FaultSpec]) -> FinishStatus {
             )
         }
         // Within the budget the firmware retries and goes on; past it, the bus error stops it.
-        (Some(FaultSpec::BusErrors { count, .. }), s) => {
+        (Some(Injection::BusErrors { count, .. }), s) => {
             let budget = station_core::timing::Timing::default().bus_retries as u32;
             if *count > budget {
                 assert_eq!(
@@ -133,7 +133,7 @@ fn check(sim: &mut Simulation, faults: &[FaultSpec]) -> FinishStatus {
         // Alone, a stuck load relay: no supply at the next recorded make (if any follows; a second
         // fault may strike first).
         (
-            Some(FaultSpec::StuckRelay {
+            Some(Injection::StuckRelay {
                 relay: Relay::Load,
                 position: StuckPosition::Released,
                 ..
@@ -143,13 +143,13 @@ fn check(sim: &mut Simulation, faults: &[FaultSpec]) -> FinishStatus {
         // A stuck change-over relay: the wrong supply at the next recorded make that needs the
         // other position.
         (
-            Some(FaultSpec::StuckRelay {
+            Some(Injection::StuckRelay {
                 relay: Relay::ChangeOver,
                 ..
             }),
             FinishStatus::Stopped(f),
         ) if faults.len() == 1 => assert!(matches!(f, Fault::WrongSupply { .. }), "{f:?}"),
-        (Some(FaultSpec::RecorderSilent { .. }), FinishStatus::Completed) => {
+        (Some(Injection::RecorderSilent { .. }), FinishStatus::Completed) => {
             panic!("a silent recorder went unnoticed")
         }
         _ => {}
@@ -162,7 +162,7 @@ proptest! {
 
     #[test]
     fn exp1_random_faults(f in fault_strategy(6), g in proptest::option::of(fault_strategy(6)), seed in 0u64..1000) {
-        let faults: Vec<FaultSpec> = std::iter::once(f).chain(g).collect();
+        let faults: Vec<Injection> = std::iter::once(f).chain(g).collect();
         let mut s = spec(seed, ExperimentSpec::Exp1(exp1(3, 1, 1, 0)));
         s.faults = faults.clone();
         let mut sim = Simulation::new(s).unwrap();
@@ -182,7 +182,7 @@ proptest! {
 #[test]
 fn weld_names_weld_and_keeps_earlier_records() {
     let mut s = spec(1, ExperimentSpec::Exp1(exp1(3, 1, 1, 0)));
-    s.faults = vec![FaultSpec::Weld { at_op: 4 }];
+    s.faults = vec![Injection::Weld { at_op: 4 }];
     let mut sim = Simulation::new(s.clone()).unwrap();
     let status = check(&mut sim, &s.faults);
     assert_eq!(status, FinishStatus::Stopped(Fault::ContactDidNotOpen));
@@ -193,7 +193,7 @@ fn weld_names_weld_and_keeps_earlier_records() {
 fn operator_stop_mid_operation() {
     for at_op in 1..=4 {
         let mut s = spec(2, ExperimentSpec::Exp1(exp1(2, 1, 1, 0)));
-        s.faults = vec![FaultSpec::OperatorStop { at_op }];
+        s.faults = vec![Injection::OperatorStop { at_op }];
         let mut sim = Simulation::new(s.clone()).unwrap();
         assert_eq!(
             check(&mut sim, &s.faults),

@@ -9,7 +9,7 @@ use std::net::{TcpListener, TcpStream};
 use std::time::Duration;
 
 use fw_common::{exp1, exp2, spec};
-use hal_sim::faults::FaultSpec;
+use hal_sim::injection::Injection;
 use hal_sim::runner::{CampaignSpec, ExperimentSpec, SimEvent, Simulation};
 
 use station_link::board::{Client, NoProbe};
@@ -104,9 +104,9 @@ fn remote_exp2_gives_the_native_events() {
 #[test]
 fn remote_faults_give_the_native_events() {
     for f in [
-        FaultSpec::BusErrors { at_op: 2, count: 2 },
-        FaultSpec::Weld { at_op: 3 },
-        FaultSpec::OperatorStop { at_op: 2 },
+        Injection::BusErrors { at_op: 2, count: 2 },
+        Injection::Weld { at_op: 3 },
+        Injection::OperatorStop { at_op: 2 },
     ] {
         let mut s = spec(5, ExperimentSpec::Exp1(exp1(2, 2, 2, 0)));
         s.faults = vec![f];

@@ -4,7 +4,7 @@
 mod fw_common;
 
 use fw_common::{exp1, exp2, spec};
-use hal_sim::faults::FaultSpec;
+use hal_sim::injection::Injection;
 use hal_sim::runner::{CampaignSpec, ExperimentSpec, Polled, SimEvent, SimSnapshot, Simulation};
 
 /// Snapshot bytes, each with the number of events handed out before it.
@@ -57,8 +57,8 @@ fn exp2_continues_exactly_from_every_boundary() {
 fn a_faulty_campaign_continues_exactly() {
     let mut s = spec(7, ExperimentSpec::Exp1(exp1(3, 1, 2, 0)));
     s.faults = vec![
-        FaultSpec::BusErrors { at_op: 2, count: 1 },
-        FaultSpec::Weld { at_op: 8 },
+        Injection::BusErrors { at_op: 2, count: 1 },
+        Injection::Weld { at_op: 8 },
     ];
     check_every_boundary(s, 5);
 }

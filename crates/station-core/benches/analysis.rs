@@ -4,10 +4,10 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use station_core::analysis::{analyse_make, volt_drop, AnalysisConfig};
+use station_core::capture::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
 use station_core::record::{
     decode, encode, OpHeader, OpKind, OperationRecord, Record, SupplyKind, MAX_FRAME,
 };
-use station_core::recorder::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
 use station_core::time::{Duration, Instant};
 use std::hint::black_box;
 

@@ -1,12 +1,12 @@
 //! The station's I/O bundle: [`Io`] holds everything a board provides: the guarded output lines
 //! ([`crate::safety::Outputs`]), the contact-status input, the transient recorder (the DL1080 over
-//! GP-IB, through [`crate::recorder::Recorder`]), the static force sensor and the record sink. A
+//! GP-IB, through [`crate::capture::Recorder`]), the static force sensor and the record sink. A
 //! campaign ([`crate::campaign::Campaign`]) borrows it on every `poll`, so the board code keeps
 //! ownership and can reach its peripherals between polls. [`Board`] names such a bundle in one
 //! bound.
 
+use crate::capture::Recorder;
 use crate::hal;
-use crate::recorder::Recorder;
 use crate::safety::Outputs;
 use embedded_hal::digital::{InputPin, OutputPin};
 

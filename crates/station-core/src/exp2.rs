@@ -31,14 +31,14 @@ use crate::analysis::{volt_drop, AnalysisConfig};
 use crate::board::Board;
 use crate::campaign::Wake;
 use crate::campaign::{Books, Campaign, End, Experiment, LastOp};
+use crate::capture::Settings;
 use crate::config::ConfigError;
 use crate::config::{Exp2Config, InvalidField};
 use crate::fault::Fault;
 use crate::operation::{Outcome, Plan, Sequencer, Step, SupplyCheck};
 use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Timebase};
 use crate::record::{OpKind, Record, ResistanceRecord};
-use crate::recorder::Settings;
-use crate::safety::Circuit;
+use crate::safety::CircuitSelection;
 use crate::time::{Duration, Instant};
 use crate::timing::Timing;
 
@@ -295,7 +295,7 @@ impl Experiment for Endurance {
                     None
                 };
                 let plan = Plan::Make {
-                    circuit: Circuit::Load,
+                    circuit: CircuitSelection::Load,
                     settings,
                     load_on: cfg.load_on,
                     check_force: self.setup.check_force,
@@ -339,7 +339,7 @@ impl Experiment for Endurance {
                 if measure {
                     let plan = Plan::Resistance {
                         settings: self.profile(books, Profile::Resistance),
-                        after: Circuit::Load,
+                        after: CircuitSelection::Load,
                     };
                     self.state = State::Measuring {
                         seq: Sequencer::new(plan, now),
@@ -628,7 +628,7 @@ mod tests {
         );
         let recs = w.borrow().records();
         assert!(
-            matches!(recs[recs.len() - 2], Record::Fault(f) if f.fault == crate::record::FaultKind::ResistanceFailed)
+            matches!(recs[recs.len() - 2], Record::Fault(f) if f.fault == crate::record::FaultCode::ResistanceFailed)
         );
     }
 }
@@ -673,7 +673,7 @@ mod proptests {
                     prop_assert_eq!(e.experiment().resistance_measurements(), 2);
                 }
                 Err(f) => {
-                    prop_assert!(matches!(recs[n - 2], Record::Fault(fr) if fr.fault == f.kind()), "{:?}", &recs[n - 2]);
+                    prop_assert!(matches!(recs[n - 2], Record::Fault(fr) if fr.fault == f.code()), "{:?}", &recs[n - 2]);
                     prop_assert!(matches!(recs[n - 1], Record::CampaignEnd(c) if c.reason != EndReason::Completed));
                 }
                 Ok(Wake::At(_)) => prop_assert!(false, "run returned while running"),

@@ -1,11 +1,11 @@
 //! The faults that stop a campaign ([`Fault`]) and the record code each is written as
-//! ([`crate::record::FaultKind`], [`Fault::kind`]).
+//! ([`crate::record::FaultCode`], [`Fault::code`]).
 //!
 //! ```
 //! use station_core::fault::Fault;
-//! use station_core::record::FaultKind;
+//! use station_core::record::FaultCode;
 //! assert!(Fault::OperatorStop.stops_campaign());
-//! assert_eq!(Fault::OperatorStop.kind(), FaultKind::OperatorStop);
+//! assert_eq!(Fault::OperatorStop.code(), FaultCode::OperatorStop);
 //! assert_eq!(Fault::OperatorStop.name(), "operator_stop");
 //! ```
 //!
@@ -25,10 +25,10 @@
 //!   Before the machine reports a `Fault` it has driven every output to the safe state (load first) and
 //!   written a fault record (except when the sink itself failed).
 
+use crate::capture::RecorderErrorKind;
 use crate::hal;
-use crate::record::FaultKind;
-use crate::recorder::RecorderErrorKind;
-use crate::safety::{Circuit, Line, SafetyError};
+use crate::record::FaultCode;
+use crate::safety::{CircuitSelection, Line, SafetyError};
 use core::fmt;
 
 /// Why a campaign stopped.
@@ -45,13 +45,13 @@ pub enum Fault {
     /// current: no supply reaches the contacts (the load relays did not close).
     NoSupply {
         /// The circuit the firmware selected.
-        selected: Circuit,
+        selected: CircuitSelection,
     },
     /// The pre-make check read an open-circuit voltage that is not the selected circuit's: the
     /// other supply is across the contacts (the change-over relay is stuck).
     WrongSupply {
         /// The circuit the firmware selected.
-        selected: Circuit,
+        selected: CircuitSelection,
         /// The open-circuit voltage seen across the contacts, mV (at the channel's full scale when
         /// it was off scale).
         seen_mv: i32,
@@ -120,23 +120,23 @@ impl Fault {
 
     /// The code this fault is written as in its fault record (several faults share one code:
     /// both force faults, a full outbox and a failing sink, a too-large record and a failing sink).
-    pub const fn kind(&self) -> FaultKind {
+    pub const fn code(&self) -> FaultCode {
         match self {
-            Fault::ContactDidNotOpen => FaultKind::Weld,
-            Fault::SolenoidFailure => FaultKind::SolenoidFailure,
-            Fault::NoSupply { .. } => FaultKind::NoSupply,
-            Fault::WrongSupply { .. } => FaultKind::ChangeOverStuck,
-            Fault::NoMake => FaultKind::NoMake,
-            Fault::RecorderSilent => FaultKind::RecorderSilent,
-            Fault::RecorderNotTriggered => FaultKind::RecorderNotTriggered,
-            Fault::Recorder(RecorderErrorKind::Bus) => FaultKind::BusError,
-            Fault::Recorder(_) => FaultKind::RecorderError,
-            Fault::ForceOutOfRange { .. } | Fault::ForceSensor(_) => FaultKind::ForceOutOfRange,
-            Fault::OperatorStop => FaultKind::OperatorStop,
-            Fault::Pin(_) => FaultKind::RelayFault,
-            Fault::Interlock(_) => FaultKind::Interlock,
-            Fault::RecordTooLarge | Fault::OutboxFull | Fault::Sink(_) => FaultKind::SinkFailed,
-            Fault::ResistanceFailed => FaultKind::ResistanceFailed,
+            Fault::ContactDidNotOpen => FaultCode::Weld,
+            Fault::SolenoidFailure => FaultCode::SolenoidFailure,
+            Fault::NoSupply { .. } => FaultCode::NoSupply,
+            Fault::WrongSupply { .. } => FaultCode::ChangeOverStuck,
+            Fault::NoMake => FaultCode::NoMake,
+            Fault::RecorderSilent => FaultCode::RecorderSilent,
+            Fault::RecorderNotTriggered => FaultCode::RecorderNotTriggered,
+            Fault::Recorder(RecorderErrorKind::Bus) => FaultCode::BusError,
+            Fault::Recorder(_) => FaultCode::RecorderError,
+            Fault::ForceOutOfRange { .. } | Fault::ForceSensor(_) => FaultCode::ForceOutOfRange,
+            Fault::OperatorStop => FaultCode::OperatorStop,
+            Fault::Pin(_) => FaultCode::RelayFault,
+            Fault::Interlock(_) => FaultCode::Interlock,
+            Fault::RecordTooLarge | Fault::OutboxFull | Fault::Sink(_) => FaultCode::SinkFailed,
+            Fault::ResistanceFailed => FaultCode::ResistanceFailed,
         }
     }
 
@@ -171,7 +171,7 @@ impl fmt::Display for Fault {
                 "the solenoid did not lift the arm (the load cell still reads the static force)",
             ),
             Fault::NoSupply {
-                selected: Circuit::Resistance,
+                selected: CircuitSelection::Resistance,
             } => f.write_str(
                 "no current in the resistance pulse: the recorder never triggered (load relays did not close)",
             ),

@@ -7,7 +7,7 @@
 //! Modules:
 //! - [`time`]: `Instant`/`Duration` (integer nanoseconds).
 //! - [`hal`]: what a board must provide besides embedded-hal pins: force sensor, record sink.
-//! - [`recorder`]: the transient-recorder trait and its settings; [`dl1080`] implements it over GP-IB.
+//! - [`capture`]: the transient-recorder trait and its settings; [`dl1080`] implements it over GP-IB.
 //! - [`config`]: Experiment 1 and 2 settings.
 //! - [`campaign`]: one campaign of either experiment (`Campaign<E>`, the [`campaign::Firmware`]
 //!   trait a runner or board drives); [`exp1`], [`exp2`]: the two experiments' own states;
@@ -24,6 +24,7 @@ pub use station_time as time;
 pub mod analysis;
 pub mod board;
 pub mod campaign;
+pub mod capture;
 pub mod config;
 pub mod dl1080;
 pub mod exp1;
@@ -34,7 +35,6 @@ pub mod operation;
 pub mod outbox;
 pub mod position;
 pub mod record;
-pub mod recorder;
 pub mod safety;
 pub mod setup;
 #[cfg(test)]

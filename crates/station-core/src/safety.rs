@@ -21,7 +21,7 @@
 //!
 //! ```
 //! use embedded_hal_mock::eh1::digital::{Mock, State, Transaction as T};
-//! use station_core::safety::{Circuit, Outputs, SafetyError};
+//! use station_core::safety::{CircuitSelection, Outputs, SafetyError};
 //! use station_core::time::{Duration, Instant};
 //!
 //! let low = || T::set(State::Low);
@@ -30,10 +30,10 @@
 //! let mut change_over = Mock::new(&[low(), T::set(State::High)]);
 //! let mut probe = Mock::new(&[low()]);
 //! let mut out = Outputs::new(solenoid.clone(), load.clone(), change_over.clone(), probe.clone())?;
-//! out.select(Circuit::Load)?;
+//! out.select(CircuitSelection::Load)?;
 //! out.load_on(Instant::ZERO, Duration::from_millis(500))?;
 //! // The change-over relay cannot move while the load is on:
-//! assert_eq!(out.select(Circuit::Signal), Err(SafetyError::RelayUnderLoad));
+//! assert_eq!(out.select(CircuitSelection::Signal), Err(SafetyError::RelayUnderLoad));
 //! // Past the bound, `check` switches the load off itself:
 //! assert_eq!(out.check(Instant::from_millis(600)), Err(SafetyError::LoadOnTimeExceeded));
 //! assert!(!out.state().load);
@@ -86,7 +86,7 @@ impl fmt::Display for Line {
 
 /// Which circuit the relays select (see the circuit table in `docs/architecture.md`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Circuit {
+pub enum CircuitSelection {
     /// Signal ("mechanical") supply: change-over low, probe low.
     Signal,
     /// Load ("electrical") supply: change-over high, probe low.
@@ -95,23 +95,23 @@ pub enum Circuit {
     Resistance,
 }
 
-impl Circuit {
+impl CircuitSelection {
     /// The (change-over, probe) levels of this circuit.
     pub const fn relays(self) -> (bool, bool) {
         match self {
-            Circuit::Signal => (false, false),
-            Circuit::Load => (true, false),
-            Circuit::Resistance => (true, true),
+            CircuitSelection::Signal => (false, false),
+            CircuitSelection::Load => (true, false),
+            CircuitSelection::Resistance => (true, true),
         }
     }
 }
 
-impl fmt::Display for Circuit {
+impl fmt::Display for CircuitSelection {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
-            Circuit::Signal => "signal",
-            Circuit::Load => "load",
-            Circuit::Resistance => "resistance",
+            CircuitSelection::Signal => "signal",
+            CircuitSelection::Load => "load",
+            CircuitSelection::Resistance => "resistance",
         })
     }
 }
@@ -282,7 +282,7 @@ impl<S: OutputPin, L: OutputPin, C: OutputPin, P: OutputPin> Outputs<S, L, C, P>
 
     /// Sets the change-over and probe relays for `circuit`; refused while the load is on unless the
     /// relays already are in that position.
-    pub fn select(&mut self, circuit: Circuit) -> Result<(), SafetyError> {
+    pub fn select(&mut self, circuit: CircuitSelection) -> Result<(), SafetyError> {
         let (co, probe) = circuit.relays();
         if self.state.change_over == co && self.state.probe == probe {
             return Ok(());
@@ -417,13 +417,16 @@ mod tests {
         let mut out = Outputs::new(s.clone(), l.clone(), c.clone(), p.clone()).unwrap();
         out.load_on(Instant::ZERO, Duration::from_millis(100))
             .unwrap();
-        assert_eq!(out.select(Circuit::Load), Err(SafetyError::RelayUnderLoad));
         assert_eq!(
-            out.select(Circuit::Resistance),
+            out.select(CircuitSelection::Load),
+            Err(SafetyError::RelayUnderLoad)
+        );
+        assert_eq!(
+            out.select(CircuitSelection::Resistance),
             Err(SafetyError::RelayUnderLoad)
         );
         // Same circuit: no change, allowed.
-        out.select(Circuit::Signal).unwrap();
+        out.select(CircuitSelection::Signal).unwrap();
         assert_eq!(out.refused_changes(), 2);
         out.load_off().unwrap();
         for m in [&mut s, &mut l, &mut c, &mut p] {
@@ -438,7 +441,7 @@ mod tests {
         let mut c = Mock::new(&[lo(), hi(), lo()]);
         let mut p = Mock::new(&[lo(), hi(), lo()]);
         let mut out = Outputs::new(s.clone(), l.clone(), c.clone(), p.clone()).unwrap();
-        out.select(Circuit::Resistance).unwrap();
+        out.select(CircuitSelection::Resistance).unwrap();
         assert_eq!(
             out.state(),
             OutputState {
@@ -448,7 +451,7 @@ mod tests {
                 probe: true
             }
         );
-        out.select(Circuit::Signal).unwrap();
+        out.select(CircuitSelection::Signal).unwrap();
         assert!(out.state().is_safe());
         for m in [&mut s, &mut l, &mut c, &mut p] {
             m.done();
@@ -494,7 +497,7 @@ mod tests {
         ]);
         let mut p = Mock::new(&[lo(), lo()]);
         let mut out = Outputs::new(s.clone(), l.clone(), c.clone(), p.clone()).unwrap();
-        out.select(Circuit::Load).unwrap();
+        out.select(CircuitSelection::Load).unwrap();
         out.set_solenoid(true).unwrap();
         out.load_on(Instant::ZERO, Duration::from_millis(100))
             .unwrap();
@@ -517,7 +520,7 @@ mod tests {
         let mut c = Mock::new(&[lo(), hi()]);
         let mut p = Mock::new(&[lo()]);
         let mut out = Outputs::new(s.clone(), l.clone(), c.clone(), p.clone()).unwrap();
-        out.select(Circuit::Load).unwrap();
+        out.select(CircuitSelection::Load).unwrap();
         out.set_solenoid(true).unwrap();
         out.load_on(Instant::ZERO, Duration::from_millis(100))
             .unwrap();

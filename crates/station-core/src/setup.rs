@@ -53,9 +53,9 @@
 //!   up to a longest period), or `None` at the limit: the experiments' auto-ranging.
 
 use crate::analysis::{AnalysisConfig, MeasurementChain};
+use crate::capture::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
 use crate::dl1080::profile::RANGES_V;
 use crate::operation::SupplyCheck;
-use crate::recorder::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
 use crate::time::Duration;
 use core::fmt;
 

@@ -4,11 +4,11 @@
 extern crate std;
 
 use crate::board::Io;
-use crate::hal::{self, ForceSensor, RecordSink};
-use crate::record::{decode, Record};
-use crate::recorder::{
+use crate::capture::{
     Channel, ChannelSettings, Recorder, RecorderErrorKind, Settings, Slope, SAMPLES,
 };
+use crate::hal::{self, ForceSensor, RecordSink};
+use crate::record::{decode, Record};
 use crate::safety::{Line, OutputState, Outputs};
 use crate::time::{Duration, Instant};
 use core::cell::RefCell;

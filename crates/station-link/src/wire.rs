@@ -8,10 +8,10 @@
 //! `Fault::Recorder(RecorderErrorKind::Other)`.
 
 use serde::{Deserialize, Serialize};
+use station_core::capture::RecorderErrorKind;
 use station_core::fault::Fault;
 use station_core::hal::ErrorKind as HalKind;
-use station_core::recorder::RecorderErrorKind;
-use station_core::safety::{Circuit, Line, SafetyError};
+use station_core::safety::{CircuitSelection, Line, SafetyError};
 
 /// A [`Fault`] on the wire.
 #[allow(missing_docs)]
@@ -42,25 +42,25 @@ pub enum WireFault {
     Sink(u8),
     ResistanceFailed,
     /// A fault this protocol version does not know (the wire code of its record code,
-    /// `Fault::kind`).
+    /// `Fault::code`).
     Unknown(u8),
     /// Last so the variants before it keep their wire indices.
     OutboxFull,
 }
 
-fn circuit(c: Circuit) -> u8 {
+fn circuit(c: CircuitSelection) -> u8 {
     match c {
-        Circuit::Signal => 0,
-        Circuit::Load => 1,
-        Circuit::Resistance => 2,
+        CircuitSelection::Signal => 0,
+        CircuitSelection::Load => 1,
+        CircuitSelection::Resistance => 2,
     }
 }
 
-fn circuit_of(c: u8) -> Circuit {
+fn circuit_of(c: u8) -> CircuitSelection {
     match c {
-        0 => Circuit::Signal,
-        1 => Circuit::Load,
-        _ => Circuit::Resistance,
+        0 => CircuitSelection::Signal,
+        1 => CircuitSelection::Load,
+        _ => CircuitSelection::Resistance,
     }
 }
 
@@ -157,7 +157,7 @@ impl From<Fault> for WireFault {
             Fault::OutboxFull => WireFault::OutboxFull,
             Fault::Sink(k) => WireFault::Sink(hal_kind(k)),
             Fault::ResistanceFailed => WireFault::ResistanceFailed,
-            other => WireFault::Unknown(other.kind().code()),
+            other => WireFault::Unknown(other.code().code()),
         }
     }
 }

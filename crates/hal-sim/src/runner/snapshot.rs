@@ -47,9 +47,9 @@ use dl1080_sim::DeviceState;
 use gpib::sim::{BusState, BusStats};
 use gpib::Address;
 use serde::{Deserialize, Serialize};
+use station_core::capture::SAMPLES;
 use station_core::dl1080::DriverState;
 use station_core::position::{CampaignPosition, Session};
-use station_core::recorder::SAMPLES;
 use station_core::safety::SavedOutputs;
 use station_time::{Duration, Instant};
 
@@ -263,11 +263,11 @@ impl Simulation {
     /// Runs `f` on the simulated DL1080 (`None` if it is not on the bus).
     fn recorder_device<T>(
         &self,
-        f: impl FnOnce(&mut dl1080_sim::Dl1080<SharedRig>) -> T,
+        f: impl FnOnce(&mut dl1080_sim::SimDl1080<SharedRig>) -> T,
     ) -> Option<T> {
         let address = Address::new(RECORDER_ADDRESS)?;
         let mut bus = self.bus.borrow_mut();
-        bus.device_mut::<dl1080_sim::Dl1080<SharedRig>>(address)
+        bus.device_mut::<dl1080_sim::SimDl1080<SharedRig>>(address)
             .map(f)
     }
 }

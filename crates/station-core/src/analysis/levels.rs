@@ -5,7 +5,7 @@
 //! such a range once per analysis, with a few evaluations of the same scaling the contract states;
 //! the sample loops then compare raw codes and add integers, in chunks the compiler vectorises.
 
-use crate::recorder::{Channel, Settings, ZERO_CODE};
+use crate::capture::{Channel, Settings, ZERO_CODE};
 
 /// A channel's linear scale: `value = a + b * (code - 128)`, in the physical unit after the gain.
 #[derive(Clone, Copy, Debug)]
@@ -288,7 +288,7 @@ mod tests {
     extern crate std;
 
     use super::*;
-    use crate::recorder::{ChannelSettings, Slope};
+    use crate::capture::{ChannelSettings, Slope};
     use crate::time::Duration;
     use proptest::prelude::*;
 

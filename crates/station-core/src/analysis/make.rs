@@ -8,7 +8,7 @@ use super::{
     touch_in_dip, validate_settings, AnalysisConfig, InvalidConfig, MakeAnalysis, OpStatus,
     SupplyKind, DEFAULT_INTERVALS,
 };
-use crate::recorder::{Channel, Settings, SAMPLES};
+use crate::capture::{Channel, Settings, SAMPLES};
 use crate::time::Duration;
 
 /// Analyses one make transient with the default interval capacity ([`DEFAULT_INTERVALS`]).

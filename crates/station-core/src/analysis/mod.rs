@@ -10,7 +10,7 @@
 //! # Example
 //! ```
 //! use station_core::analysis::{analyse_make, AnalysisConfig, OpStatus};
-//! use station_core::recorder::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
+//! use station_core::capture::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
 //! use station_core::time::Duration;
 //!
 //! // Signal circuit: 2 V open circuit through the 0.125 divider = 0.25 V at the recorder input.
@@ -98,8 +98,8 @@
 //! arcing bounces takes about 33,000 instructions (x86-64, counted with callgrind); see
 //! `cargo bench -p station-core --bench analysis` for the time on your machine.
 //!
-//! [`SAMPLES`]: crate::recorder::SAMPLES
-//! [`Settings`]: crate::recorder::Settings
+//! [`SAMPLES`]: crate::capture::SAMPLES
+//! [`Settings`]: crate::capture::Settings
 
 mod cycle;
 mod levels;
@@ -439,7 +439,7 @@ impl AnalysisConfig {
     ///
     /// ```
     /// use station_core::analysis::AnalysisConfig;
-    /// use station_core::recorder::{Channel, ChannelSettings, Settings, Slope};
+    /// use station_core::capture::{Channel, ChannelSettings, Settings, Slope};
     /// use station_core::time::Duration;
     /// let mut s = Settings {
     ///     channels: [ChannelSettings { range_v: 20.0, offset_v: 0.0 }; 2],
@@ -457,11 +457,11 @@ impl AnalysisConfig {
     /// ```
     pub fn check_resolution(
         &self,
-        settings: &crate::recorder::Settings,
+        settings: &crate::capture::Settings,
     ) -> Result<(), InvalidConfig> {
         self.validate()?;
         validate_settings(settings)?;
-        let v = levels::Linear::new(settings, crate::recorder::Channel::One, self.chain.divider);
+        let v = levels::Linear::new(settings, crate::capture::Channel::One, self.chain.divider);
         if v.range_within(self.slice_v - self.hysteresis_v, true).empty {
             return Err(InvalidConfig {
                 field: "hysteresis_v (no recorder code reads as closed)",
@@ -477,7 +477,7 @@ impl AnalysisConfig {
     }
 }
 
-pub(crate) fn validate_settings(s: &crate::recorder::Settings) -> Result<(), InvalidConfig> {
+pub(crate) fn validate_settings(s: &crate::capture::Settings) -> Result<(), InvalidConfig> {
     if s.sample_period == Duration::ZERO {
         return Err(InvalidConfig {
             field: "settings.sample_period",

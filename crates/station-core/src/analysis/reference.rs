@@ -7,7 +7,7 @@ use super::{
     touch_in_dip, validate_settings, AnalysisConfig, InvalidConfig, MakeAnalysis, OpStatus,
     SupplyKind,
 };
-use crate::recorder::{Channel, Settings, SAMPLES};
+use crate::capture::{Channel, Settings, SAMPLES};
 use crate::time::Duration;
 
 const CLOSED: u8 = 0;

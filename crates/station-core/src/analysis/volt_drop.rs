@@ -3,7 +3,7 @@
 
 use super::levels::Linear;
 use super::{finite_pos, validate_settings, AnalysisConfig, InvalidConfig};
-use crate::recorder::{Channel, Settings, SAMPLES, ZERO_CODE};
+use crate::capture::{Channel, Settings, SAMPLES, ZERO_CODE};
 use core::fmt;
 
 /// The result of [`volt_drop`].
@@ -69,7 +69,7 @@ impl core::error::Error for VoltDropError {}
 ///
 /// ```
 /// use station_core::analysis::{volt_drop, AnalysisConfig};
-/// use station_core::recorder::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
+/// use station_core::capture::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
 /// use station_core::time::Duration;
 /// let settings = Settings {
 ///     channels: [

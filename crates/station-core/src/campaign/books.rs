@@ -22,6 +22,7 @@ use super::LastOp;
 use crate::analysis::{analyse_make, AnalysisConfig, MakeAnalysis, OpStatus};
 use crate::board::Board;
 use crate::campaign::Wake;
+use crate::capture::{Settings, SAMPLES, ZERO_CODE};
 use crate::config::ConfigError;
 use crate::config::InvalidField;
 use crate::fault::Fault;
@@ -29,10 +30,9 @@ use crate::operation::{Outcome, Sequencer, Step};
 use crate::outbox::Outbox;
 use crate::position::{CampaignId, CampaignPosition, ExperimentPosition};
 use crate::record::{
-    CampaignEndRecord, EndReason, FaultKind, FaultRecord, OpHeader, OpKind, OperationRecord,
+    CampaignEndRecord, EndReason, FaultCode, FaultRecord, OpHeader, OpKind, OperationRecord,
     Record, RetryRecord, TimebaseRecord,
 };
-use crate::recorder::{Settings, SAMPLES, ZERO_CODE};
 use crate::setup::widen_settings;
 use crate::time::{Duration, Instant};
 use crate::timing::Timing;
@@ -62,7 +62,7 @@ impl End {
     }
 }
 
-/// One experiment's own states and setup, driven by [`Books::poll`] inside a
+/// One experiment's own states and setup, driven by the books' `poll` inside a
 /// [`super::Campaign`]. Implemented by [`crate::exp1::BounceCycles`] and
 /// [`crate::exp2::Endurance`]; the [`Books`] it is handed can only be used from this crate.
 pub trait Experiment: Sized {
@@ -270,7 +270,7 @@ impl<K: Copy + PartialEq> Books<K> {
                 op: self.op,
                 cycle: x.fault_cycle(self),
                 time: now,
-                fault: fault.kind(),
+                fault: fault.code(),
             });
             let reason = if fault == Fault::OperatorStop {
                 EndReason::OperatorStop
@@ -367,7 +367,7 @@ impl<K: Copy + PartialEq> Books<K> {
                 op: self.op,
                 cycle,
                 time: r.at,
-                fault: FaultKind::BusError,
+                fault: FaultCode::BusError,
                 attempt: r.attempt,
                 budget: r.budget,
             });

@@ -9,7 +9,7 @@
 //! use station_core::campaign::Firmware;
 //! use station_core::config::Exp1Config;
 //! use station_core::exp1::{Exp1, Exp1Setup};
-//! use station_core::recorder::{Channel, ChannelSettings, Settings, Slope};
+//! use station_core::capture::{Channel, ChannelSettings, Settings, Slope};
 //! use station_core::time::{Duration, Instant};
 //! let profile = Settings {
 //!     channels: [ChannelSettings { range_v: 20.0, offset_v: 0.0 }; 2],
@@ -52,13 +52,13 @@ mod books;
 pub use books::{Books, End, Experiment, MAX_TRANSITIONS};
 
 use crate::board::Board;
+use crate::capture::SAMPLES;
 use crate::config::ConfigError;
 use crate::config::InvalidField;
 use crate::fault::Fault;
 use crate::operation::Outcome;
 use crate::position::{CampaignId, CampaignPosition, Session};
 use crate::record::OpKind;
-use crate::recorder::SAMPLES;
 use crate::time::Instant;
 
 /// What `poll` asks for next.

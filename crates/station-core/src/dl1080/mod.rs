@@ -11,7 +11,7 @@
 //! use gpib::sim::{BusTiming, SimBus};
 //! use gpib::Address;
 //! use station_core::dl1080::{Config, Dl1080, Readout};
-//! use station_core::recorder::{Recorder, RecorderError, RecorderErrorKind};
+//! use station_core::capture::{Recorder, RecorderError, RecorderErrorKind};
 //! use station_core::time::Instant;
 //!
 //! // 1986-style text readout, one sample in 4; nobody at address 16 on this bus.
@@ -44,7 +44,7 @@ pub mod profile;
 mod state;
 pub use state::DriverState;
 
-use crate::recorder::{Channel, Recorder, RecorderError, RecorderErrorKind, Settings, SAMPLES};
+use crate::capture::{Channel, Recorder, RecorderError, RecorderErrorKind, Settings, SAMPLES};
 use crate::time::{Duration, Instant};
 use core::fmt;
 use gpib::{Address, Controller, ReadEnd, Terminator};
@@ -743,7 +743,7 @@ mod tests {
 
     extern crate std;
     use super::*;
-    use crate::recorder::{ChannelSettings, Slope};
+    use crate::capture::{ChannelSettings, Slope};
     use gpib::{Completion, ErrorKind, Operation, ReadDone};
     use std::vec::Vec;
 

@@ -8,7 +8,7 @@
 //!
 //! ```
 //! use station_core::dl1080::profile::{decode, encode, Options};
-//! use station_core::recorder::{Channel, ChannelSettings, Settings, Slope};
+//! use station_core::capture::{Channel, ChannelSettings, Settings, Slope};
 //! use station_core::time::Duration;
 //! let s = Settings {
 //!     channels: [
@@ -35,7 +35,7 @@
 //!   that [`encode`] accepts.
 //! - [`decode`] never panics on any bytes; it checks the fields it reads.
 
-use crate::recorder::{Channel, ChannelSettings, Settings, Slope, SAMPLES, ZERO_CODE};
+use crate::capture::{Channel, ChannelSettings, Settings, Slope, SAMPLES, ZERO_CODE};
 use crate::time::Duration;
 use core::fmt;
 

@@ -3,7 +3,7 @@
 //! byte.
 
 use super::Dl1080;
-use crate::recorder::Settings;
+use crate::capture::Settings;
 use serde::{Deserialize, Serialize};
 
 /// What a [`Dl1080`] driver keeps between methods ([`Dl1080::idle_state`]).

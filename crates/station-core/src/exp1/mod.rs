@@ -13,7 +13,7 @@
 //! ```
 //! use station_core::config::Exp1Config;
 //! use station_core::exp1::{Exp1, Exp1Setup};
-//! use station_core::recorder::{Channel, ChannelSettings, Settings, Slope};
+//! use station_core::capture::{Channel, ChannelSettings, Settings, Slope};
 //! use station_core::time::{Duration, Instant};
 //! let profile = Settings {
 //!     channels: [ChannelSettings { range_v: 20.0, offset_v: 0.0 }; 2],
@@ -41,14 +41,14 @@ use crate::analysis::{AnalysisConfig, CycleStats};
 use crate::board::Board;
 use crate::campaign::Wake;
 use crate::campaign::{Books, Campaign, End, Experiment, LastOp};
+use crate::capture::Settings;
 use crate::config::ConfigError;
 use crate::config::{Exp1Config, InvalidField};
 use crate::fault::Fault;
 use crate::operation::{Outcome, Plan, Sequencer, Step, SupplyCheck};
 use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Timebase};
 use crate::record::{CycleRecord, OpKind, Record};
-use crate::recorder::Settings;
-use crate::safety::Circuit;
+use crate::safety::CircuitSelection;
 use crate::time::Instant;
 use crate::timing::Timing;
 
@@ -348,12 +348,12 @@ impl BounceCycles {
         let recorded = self.pos.extra_done >= self.setup.config.additional_ops;
         let (circuit, profile, supply_check) = match kind {
             OpKind::Mechanical => (
-                Circuit::Signal,
+                CircuitSelection::Signal,
                 self.setup.mechanical,
                 self.setup.mechanical_check,
             ),
             _ => (
-                Circuit::Load,
+                CircuitSelection::Load,
                 self.setup.electrical,
                 self.setup.electrical_check,
             ),

@@ -242,7 +242,7 @@ mod sequencing {
         (r, recs)
     }
 
-    fn last_fault(recs: &[Record]) -> crate::record::FaultKind {
+    fn last_fault(recs: &[Record]) -> crate::record::FaultCode {
         let n = recs.len();
         match (&recs[n - 2], &recs[n - 1]) {
             (Record::Fault(f), Record::CampaignEnd(end)) => {
@@ -260,7 +260,7 @@ mod sequencing {
             ..Inject::default()
         });
         assert_eq!(r, Err(Fault::ContactDidNotOpen));
-        assert_eq!(last_fault(&recs), crate::record::FaultKind::Weld);
+        assert_eq!(last_fault(&recs), crate::record::FaultCode::Weld);
         // The two operations before the weld are recorded.
         assert_eq!(
             recs.iter()
@@ -277,7 +277,7 @@ mod sequencing {
             ..Inject::default()
         });
         assert_eq!(r, Err(Fault::NoMake));
-        assert_eq!(last_fault(&recs), crate::record::FaultKind::NoMake);
+        assert_eq!(last_fault(&recs), crate::record::FaultCode::NoMake);
     }
 
     #[test]
@@ -294,7 +294,7 @@ mod sequencing {
                 ),
                 "at call {at}: {r:?}"
             );
-            assert_eq!(last_fault(&recs), crate::record::FaultKind::RecorderSilent);
+            assert_eq!(last_fault(&recs), crate::record::FaultCode::RecorderSilent);
         }
     }
 
@@ -388,7 +388,7 @@ mod sequencing {
         assert!(w.borrow().out.is_safe());
         assert_eq!(
             last_fault(&w.borrow().records()),
-            crate::record::FaultKind::Interlock
+            crate::record::FaultCode::Interlock
         );
     }
 
@@ -409,7 +409,7 @@ mod sequencing {
         assert_eq!(w.borrow().lifts, 0);
         assert_eq!(
             last_fault(&w.borrow().records()),
-            crate::record::FaultKind::ForceOutOfRange
+            crate::record::FaultCode::ForceOutOfRange
         );
     }
 
@@ -430,7 +430,7 @@ mod sequencing {
             ..Inject::default()
         });
         assert!(matches!(r, Err(Fault::Pin(_))), "{r:?}");
-        assert_eq!(last_fault(&recs), crate::record::FaultKind::RelayFault);
+        assert_eq!(last_fault(&recs), crate::record::FaultCode::RelayFault);
     }
 
     #[test]
@@ -442,7 +442,7 @@ mod sequencing {
             assert_eq!(r, Err(Fault::OperatorStop), "stop at poll {stop_at}");
             assert_eq!(
                 last_fault(&w.borrow().records()),
-                crate::record::FaultKind::OperatorStop
+                crate::record::FaultCode::OperatorStop
             );
             // Later polls keep reporting the stop and touch nothing.
             let writes = w.borrow().pin_writes;
@@ -532,7 +532,7 @@ mod proptests {
                     prop_assert_eq!(ops, e.recorded());
                     let n = recs.len();
                     prop_assert!(n >= 2);
-                    prop_assert!(matches!(recs[n - 2], Record::Fault(fr) if fr.fault == f.kind()), "{:?}", &recs[n - 2]);
+                    prop_assert!(matches!(recs[n - 2], Record::Fault(fr) if fr.fault == f.code()), "{:?}", &recs[n - 2]);
                     prop_assert!(matches!(recs[n - 1], Record::CampaignEnd(c) if c.reason != EndReason::Completed));
                 }
                 Ok(Wake::At(_)) => prop_assert!(false, "run returned while running"),

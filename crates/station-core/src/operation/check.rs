@@ -5,7 +5,7 @@
 //! the make would be recorded on the wrong supply, or not at all. Before every recorded make, with
 //! the load on and the arm still lifted (contacts open), the sequencer reads channel 1 - the
 //! open-circuit voltage across the contacts through the divider - a few times (the recorder's `LV?`
-//! query, [`crate::recorder::Recorder::levels`]) and compares the peak with what the selected
+//! query, [`crate::capture::Recorder::levels`]) and compares the peak with what the selected
 //! circuit gives ([`SupplyCheck`], chosen by [`crate::setup::plan`]):
 //!
 //! - below [`SupplyCheck::none_below_v`] (a recorder step and five times the noise): no supply
@@ -19,16 +19,16 @@
 //!
 //! ```
 //! use station_core::operation::SupplyCheck;
-//! use station_core::safety::Circuit;
+//! use station_core::safety::CircuitSelection;
 //! use station_core::time::Duration;
 //! let check = SupplyCheck { open_v: 120.0, divider: 0.125, none_below_v: 1.4, readings: 1, spacing: Duration::ZERO };
-//! assert_eq!(check.judge(Circuit::Load, 118.0, false), Ok(()));
-//! assert!(check.judge(Circuit::Load, 2.0, false).is_err()); // the 2 V signal supply
-//! assert!(check.judge(Circuit::Load, 0.0, false).is_err()); // nothing
+//! assert_eq!(check.judge(CircuitSelection::Load, 118.0, false), Ok(()));
+//! assert!(check.judge(CircuitSelection::Load, 2.0, false).is_err()); // the 2 V signal supply
+//! assert!(check.judge(CircuitSelection::Load, 0.0, false).is_err()); // nothing
 //! ```
 
 use crate::fault::Fault;
-use crate::safety::Circuit;
+use crate::safety::CircuitSelection;
 use crate::time::Duration;
 
 /// What the selected circuit must show across the open contacts.
@@ -51,7 +51,12 @@ impl SupplyCheck {
     /// The verdict on the `peak_v` read across the open contacts (contact volts; `off_scale`: a
     /// reading at the end of the channel's range, so the voltage is at least `peak_v`) with
     /// `selected` chosen.
-    pub fn judge(&self, selected: Circuit, peak_v: f32, off_scale: bool) -> Result<(), Fault> {
+    pub fn judge(
+        &self,
+        selected: CircuitSelection,
+        peak_v: f32,
+        off_scale: bool,
+    ) -> Result<(), Fault> {
         if !off_scale && peak_v < self.none_below_v {
             return Err(Fault::NoSupply { selected });
         }
@@ -95,18 +100,18 @@ mod tests {
     #[test]
     fn verdicts() {
         let c = dc(120.0);
-        assert_eq!(c.judge(Circuit::Load, 100.0, false), Ok(()));
-        assert_eq!(c.judge(Circuit::Load, 175.0, false), Ok(()));
+        assert_eq!(c.judge(CircuitSelection::Load, 100.0, false), Ok(()));
+        assert_eq!(c.judge(CircuitSelection::Load, 175.0, false), Ok(()));
         assert_eq!(
-            c.judge(Circuit::Load, 1.0, false),
+            c.judge(CircuitSelection::Load, 1.0, false),
             Err(Fault::NoSupply {
-                selected: Circuit::Load
+                selected: CircuitSelection::Load
             })
         );
         assert_eq!(
-            c.judge(Circuit::Load, 2.5, false),
+            c.judge(CircuitSelection::Load, 2.5, false),
             Err(Fault::WrongSupply {
-                selected: Circuit::Load,
+                selected: CircuitSelection::Load,
                 seen_mv: 2500,
                 expected_mv: 120_000
             })
@@ -114,12 +119,12 @@ mod tests {
         // The signal circuit with the load supply across it: channel 1 off scale.
         let s = dc(2.0);
         assert!(matches!(
-            s.judge(Circuit::Signal, 4.0, true),
+            s.judge(CircuitSelection::Signal, 4.0, true),
             Err(Fault::WrongSupply { .. })
         ));
         // An expected level that itself reaches full scale is fine off scale.
         let clipped = dc(160.0);
-        assert_eq!(clipped.judge(Circuit::Load, 160.0, true), Ok(()));
+        assert_eq!(clipped.judge(CircuitSelection::Load, 160.0, true), Ok(()));
         assert_eq!(millivolts(f32::NAN), 0);
     }
 }

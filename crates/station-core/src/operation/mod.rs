@@ -27,10 +27,10 @@
 //!
 //! ```
 //! use station_core::operation::{Plan, Sequencer};
-//! use station_core::safety::Circuit;
+//! use station_core::safety::CircuitSelection;
 //! use station_core::time::{Duration, Instant};
 //! let seq = Sequencer::new(Plan::Make {
-//!     circuit: Circuit::Signal,
+//!     circuit: CircuitSelection::Signal,
 //!     settings: None,
 //!     load_on: Duration::from_millis(130),
 //!     check_force: true,
@@ -57,9 +57,9 @@ pub mod check;
 pub use check::SupplyCheck;
 
 use crate::board::Board;
+use crate::capture::{Channel, Recorder, RecorderError, RecorderErrorKind, Settings, SAMPLES};
 use crate::fault::Fault;
-use crate::recorder::{Channel, Recorder, RecorderError, RecorderErrorKind, Settings, SAMPLES};
-use crate::safety::{Circuit, Line, MAX_LOAD_ON_TOTAL};
+use crate::safety::{CircuitSelection, Line, MAX_LOAD_ON_TOTAL};
 use crate::time::{Duration, Instant};
 use crate::timing::Timing;
 use embedded_hal::digital::InputPin;
@@ -73,7 +73,7 @@ pub enum Plan {
     /// One make operation.
     Make {
         /// Signal or load circuit.
-        circuit: Circuit,
+        circuit: CircuitSelection,
         /// `Some` for a recorded operation: the recorder profile and whether it must be loaded first.
         settings: Option<(Settings, bool)>,
         /// Load on-time after the impact.
@@ -88,7 +88,7 @@ pub enum Plan {
         /// The recorder profile and whether it must be loaded first.
         settings: (Settings, bool),
         /// The circuit to select after the pulse (the experiment's next operations' circuit).
-        after: Circuit,
+        after: CircuitSelection,
     },
 }
 
@@ -417,7 +417,7 @@ impl Sequencer {
             Phase::Select => {
                 let circuit = match self.plan {
                     Plan::Make { circuit, .. } => circuit,
-                    Plan::Resistance { .. } => Circuit::Resistance,
+                    Plan::Resistance { .. } => CircuitSelection::Resistance,
                 };
                 let before = io.outputs.state();
                 io.outputs.select(circuit)?;
@@ -697,7 +697,7 @@ impl Sequencer {
                     // load relays did not close (the contacts are closed for this measurement).
                     return Err(if self.is_resistance() {
                         Fault::NoSupply {
-                            selected: Circuit::Resistance,
+                            selected: CircuitSelection::Resistance,
                         }
                     } else {
                         Fault::RecorderNotTriggered

@@ -41,7 +41,7 @@ impl Pins {
 /// An unrecorded signal-circuit make without the force check.
 fn unrecorded_signal_make() -> Plan {
     Plan::Make {
-        circuit: Circuit::Signal,
+        circuit: CircuitSelection::Signal,
         settings: None,
         load_on: Duration::from_millis(50),
         check_force: false,
@@ -81,7 +81,7 @@ fn recorded_electrical_make_pin_sequence() {
     );
     let (mut io, w) = pins.io();
     let plan = Plan::Make {
-        circuit: Circuit::Load,
+        circuit: CircuitSelection::Load,
         settings: Some((testkit::elec_settings(), true)),
         load_on: Duration::from_millis(130),
         check_force: true,
@@ -176,9 +176,9 @@ fn run_kit(
     panic!("operation did not end");
 }
 
-fn checked_make(circuit: Circuit) -> Plan {
+fn checked_make(circuit: CircuitSelection) -> Plan {
     let (settings, open_v) = match circuit {
-        Circuit::Load => (testkit::elec_settings(), 120.0),
+        CircuitSelection::Load => (testkit::elec_settings(), 120.0),
         _ => (testkit::mech_settings(), 2.0),
     };
     Plan::Make {
@@ -199,7 +199,7 @@ fn checked_make(circuit: Circuit) -> Plan {
 #[test]
 fn welded_contacts_pull_the_load_cell_into_tension() {
     let plan = Plan::Make {
-        circuit: Circuit::Signal,
+        circuit: CircuitSelection::Signal,
         settings: None,
         load_on: Duration::from_millis(50),
         check_force: true,
@@ -220,7 +220,7 @@ fn welded_contacts_pull_the_load_cell_into_tension() {
 
 #[test]
 fn the_supply_check_passes_the_selected_circuit_and_names_a_stuck_relay() {
-    for circuit in [Circuit::Signal, Circuit::Load] {
+    for circuit in [CircuitSelection::Signal, CircuitSelection::Load] {
         let (r, _, _) = run_kit(checked_make(circuit), Inject::default());
         assert!(r.unwrap().captured, "{circuit}");
     }
@@ -229,7 +229,7 @@ fn the_supply_check_passes_the_selected_circuit_and_names_a_stuck_relay() {
         open_v: Some(0.0),
         ..Inject::default()
     };
-    for circuit in [Circuit::Signal, Circuit::Load] {
+    for circuit in [CircuitSelection::Signal, CircuitSelection::Load] {
         let (r, _, w) = run_kit(checked_make(circuit), none);
         assert_eq!(r, Err(Fault::NoSupply { selected: circuit }));
         // Found before the release: the arm is still up, nothing was recorded.
@@ -240,9 +240,9 @@ fn the_supply_check_passes_the_selected_circuit_and_names_a_stuck_relay() {
         open_v: Some(2.0),
         ..Inject::default()
     };
-    match run_kit(checked_make(Circuit::Load), signal).0 {
+    match run_kit(checked_make(CircuitSelection::Load), signal).0 {
         Err(Fault::WrongSupply {
-            selected: Circuit::Load,
+            selected: CircuitSelection::Load,
             seen_mv,
             expected_mv: 120_000,
         }) => assert!((1_500..=3_000).contains(&seen_mv), "{seen_mv}"),
@@ -254,9 +254,9 @@ fn the_supply_check_passes_the_selected_circuit_and_names_a_stuck_relay() {
         ..Inject::default()
     };
     assert!(matches!(
-        run_kit(checked_make(Circuit::Signal), load).0,
+        run_kit(checked_make(CircuitSelection::Signal), load).0,
         Err(Fault::WrongSupply {
-            selected: Circuit::Signal,
+            selected: CircuitSelection::Signal,
             ..
         })
     ));
@@ -265,7 +265,7 @@ fn the_supply_check_passes_the_selected_circuit_and_names_a_stuck_relay() {
 #[test]
 fn bus_errors_are_retried_within_the_budget() {
     let t = Timing::default();
-    let plan = checked_make(Circuit::Load);
+    let plan = checked_make(CircuitSelection::Load);
     // A clean run's recorder calls, to place the errors across every phase.
     let (_, _, w) = run_kit(plan, Inject::default());
     let calls = w.borrow().recorder_calls;

@@ -58,10 +58,10 @@
 //! [`Exp2::resume`]: crate::exp2::Exp2::resume
 
 use crate::analysis::CycleStats;
+use crate::capture::{Settings, SAMPLES};
 use crate::config::InvalidField;
 use crate::exp1::{Exp1Setup, Position};
 use crate::exp2::Exp2Setup;
-use crate::recorder::{Settings, SAMPLES};
 use crate::time::Duration;
 use core::fmt;
 use core::ops::Range;

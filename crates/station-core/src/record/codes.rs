@@ -72,7 +72,7 @@ impl fmt::Display for OpKind {
 /// retry record, what it retried. Codes 1 to 4 and 15 (the analysis statuses and an invalid
 /// configuration, which are never written as fault records) are retired and read as `Unknown`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum FaultKind {
+pub enum FaultCode {
     /// The contact did not open when the arm was lifted (welded).
     Weld,
     /// The transient recorder did not answer or never completed a capture.
@@ -107,7 +107,7 @@ pub enum FaultKind {
     Unknown(u8),
 }
 
-wire_code!(FaultKind {
+wire_code!(FaultCode {
     Weld = 5,
     RecorderSilent = 6,
     RecorderError = 7,
@@ -125,27 +125,27 @@ wire_code!(FaultKind {
     NoMake = 20,
 });
 
-impl fmt::Display for FaultKind {
+impl fmt::Display for FaultCode {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
-            FaultKind::Weld => "contact welded (did not open)",
-            FaultKind::RecorderSilent => "transient recorder silent",
-            FaultKind::RecorderError => "transient recorder error",
-            FaultKind::ForceOutOfRange => "contact force out of range",
-            FaultKind::OperatorStop => "stopped by the operator",
-            FaultKind::BusError => "GP-IB bus error",
-            FaultKind::RelayFault => "relay fault",
-            FaultKind::SinkFailed => "record sink failed",
-            FaultKind::ResistanceFailed => "resistance measurement failed",
-            FaultKind::Interlock => "interlock tripped",
-            FaultKind::RecorderNotTriggered => "transient recorder did not trigger",
-            FaultKind::SolenoidFailure => "solenoid did not lift the arm",
-            FaultKind::ChangeOverStuck => {
+            FaultCode::Weld => "contact welded (did not open)",
+            FaultCode::RecorderSilent => "transient recorder silent",
+            FaultCode::RecorderError => "transient recorder error",
+            FaultCode::ForceOutOfRange => "contact force out of range",
+            FaultCode::OperatorStop => "stopped by the operator",
+            FaultCode::BusError => "GP-IB bus error",
+            FaultCode::RelayFault => "relay fault",
+            FaultCode::SinkFailed => "record sink failed",
+            FaultCode::ResistanceFailed => "resistance measurement failed",
+            FaultCode::Interlock => "interlock tripped",
+            FaultCode::RecorderNotTriggered => "transient recorder did not trigger",
+            FaultCode::SolenoidFailure => "solenoid did not lift the arm",
+            FaultCode::ChangeOverStuck => {
                 "change-over relay stuck (wrong supply across the contacts)"
             }
-            FaultKind::NoSupply => "no supply across the contacts (load relays did not close)",
-            FaultKind::NoMake => "contact did not close (the arm did not drop)",
-            FaultKind::Unknown(c) => return write!(f, "unknown fault {c}"),
+            FaultCode::NoSupply => "no supply across the contacts (load relays did not close)",
+            FaultCode::NoMake => "contact did not close (the arm did not drop)",
+            FaultCode::Unknown(c) => return write!(f, "unknown fault {c}"),
         })
     }
 }
@@ -157,7 +157,7 @@ pub enum EndReason {
     Completed,
     /// The operator stopped it.
     OperatorStop,
-    /// A fault stopped it (the last [`FaultKind`] record says which).
+    /// A fault stopped it (the last [`FaultCode`] record says which).
     Fault,
     /// A code this firmware does not know.
     Unknown(u8),

@@ -11,14 +11,14 @@
 //! host-side byte stream on the zero bytes.
 //!
 //! ```
-//! use station_core::record::{decode, encode, FaultKind, FaultRecord, Record, MAX_FRAME};
+//! use station_core::record::{decode, encode, FaultCode, FaultRecord, Record, MAX_FRAME};
 //! use station_core::time::Instant;
 //!
 //! let rec = Record::Fault(FaultRecord {
 //!     op: 7,
 //!     cycle: 3,
 //!     time: Instant::from_millis(1_500),
-//!     fault: FaultKind::Weld,
+//!     fault: FaultCode::Weld,
 //! });
 //! let mut buf = [0u8; MAX_FRAME];
 //! let frame = encode(&rec, &mut buf).unwrap();
@@ -42,7 +42,7 @@ mod frame;
 #[cfg(test)]
 mod tests;
 
-pub use codes::{EndReason, FaultKind, OpKind};
+pub use codes::{EndReason, FaultCode, OpKind};
 #[cfg(feature = "std")]
 pub use frame::FrameDecoder;
 pub use frame::{decode, encode, FrameError, FRAME_VERSION, MAX_FRAME};
@@ -227,7 +227,7 @@ pub struct FaultRecord {
     /// When.
     pub time: Instant,
     /// What.
-    pub fault: FaultKind,
+    pub fault: FaultCode,
 }
 
 /// The firmware widened the timebase of one kind of operation after a record ended before the
@@ -258,7 +258,7 @@ pub struct RetryRecord {
     /// When the call failed.
     pub time: Instant,
     /// What failed (a GP-IB bus error).
-    pub fault: FaultKind,
+    pub fault: FaultCode,
     /// Which retry of the operation (1-based).
     pub attempt: u8,
     /// The retries an operation may make.

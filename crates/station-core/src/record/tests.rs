@@ -44,7 +44,7 @@ fn golden_fault() -> Record {
         op: 7,
         cycle: 3,
         time: Instant::from_millis(1_500),
-        fault: FaultKind::Weld,
+        fault: FaultCode::Weld,
     })
 }
 
@@ -190,7 +190,7 @@ fn bad_frames() {
             op: 7,
             cycle: 3,
             time: Instant::from_nanos(5),
-            fault: FaultKind::Weld
+            fault: FaultCode::Weld
         }))
     );
     long = cobs(&[2, 3, 7, 3, 5, 5, 0xff]);
@@ -203,7 +203,7 @@ fn bad_frames() {
             op: 7,
             cycle: 3,
             time: Instant::from_nanos(5),
-            fault: FaultKind::Unknown(99)
+            fault: FaultCode::Unknown(99)
         })
     );
     let mut payload = Vec::new();
@@ -310,15 +310,15 @@ fn from_analysis_keeps_three_pairs() {
 fn wire_codes_round_trip() {
     for c in 0..=255u8 {
         assert_eq!(OpStatus::from_code(c).code(), c);
-        assert_eq!(FaultKind::from_code(c).code(), c);
+        assert_eq!(FaultCode::from_code(c).code(), c);
         assert_eq!(OpKind::from_code(c).code(), c);
         assert_eq!(EndReason::from_code(c).code(), c);
         if let Some(s) = SupplyKind::from_code(c) {
             assert_eq!(s.code(), c);
         }
     }
-    assert_eq!(FaultKind::from_code(0), FaultKind::Unknown(0));
-    assert_eq!(FaultKind::from_code(2), FaultKind::Unknown(2)); // retired
+    assert_eq!(FaultCode::from_code(0), FaultCode::Unknown(0));
+    assert_eq!(FaultCode::from_code(2), FaultCode::Unknown(2)); // retired
     assert_eq!(OpStatus::from_code(4), OpStatus::ArcBeyondRecord);
 }
 
@@ -472,7 +472,7 @@ fn arb_record() -> impl Strategy<Value = Record> {
                 op,
                 cycle,
                 time,
-                fault: FaultKind::from_code(f),
+                fault: FaultCode::from_code(f),
             })
         });
     let end = (

@@ -3,7 +3,7 @@
 extern crate std;
 
 use super::*;
-use crate::recorder::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
+use crate::capture::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
 use crate::time::Duration;
 use proptest::prelude::*;
 

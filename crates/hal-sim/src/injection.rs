@@ -1,11 +1,11 @@
 //! Fault injection for simulated campaigns: what goes wrong, and at which operation.
 //!
-//! A campaign lists [`FaultSpec`]s; the runner arms each one when the firmware starts operation
+//! A campaign lists [`Injection`]s; the runner arms each one when the firmware starts operation
 //! `at_op` (1-based, unrecorded operations counted):
 //!
 //! | fault | injected as | what the firmware sees |
 //! |---|---|---|
-//! | `StuckRelay { relay, at_op, position }` | the relay's contacts go to `position` (released by default: a coil or drive that failed; or energised: welded shut) and stay there ([`crate::pins::Board::stick_at`]) | the pre-make supply check of the next recorded make: no supply (load relays) or the wrong supply (change-over relay); campaign stops |
+//! | `StuckRelay { relay, at_op, position }` | the relay's contacts go to `position` (released by default: a coil or drive that failed; or energised: welded shut) and stay there ([`crate::pins::SimPins::stick_at`]) | the pre-make supply check of the next recorded make: no supply (load relays) or the wrong supply (change-over relay); campaign stops |
 //! | `Weld { at_op }` | the contacts do not part on the lift ([`crate::Rig::inject_weld`]) | contact did not open, the load cell reads tension: campaign stops (weld) |
 //! | `RecorderSilent { at_op }` | the DL1080 stops answering on the bus | recorder silent: campaign stops |
 //! | `SolenoidFailure { at_op }` | the solenoid does not lift the arm | contact did not open, the load cell still reads the static force: campaign stops (solenoid failure) |
@@ -15,12 +15,12 @@
 //! In a campaign file (TOML, internally tagged by `kind`):
 //!
 //! ```
-//! use hal_sim::faults::{FaultSpec, Relay, StuckPosition};
-//! let f: Vec<FaultSpec> = serde_json::from_str(
+//! use hal_sim::injection::{Injection, Relay, StuckPosition};
+//! let f: Vec<Injection> = serde_json::from_str(
 //!     r#"[{"kind": "weld", "at_op": 12}, {"kind": "stuck_relay", "relay": "change_over", "at_op": 3},
 //!         {"kind": "bus_errors", "at_op": 5, "count": 2}]"#).unwrap();
-//! assert_eq!(f[0], FaultSpec::Weld { at_op: 12 });
-//! assert_eq!(f[1], FaultSpec::StuckRelay { relay: Relay::ChangeOver, at_op: 3, position: StuckPosition::Released });
+//! assert_eq!(f[0], Injection::Weld { at_op: 12 });
+//! assert_eq!(f[1], Injection::StuckRelay { relay: Relay::ChangeOver, at_op: 3, position: StuckPosition::Released });
 //! assert_eq!(f[2].at_op(), 5);
 //! ```
 //!
@@ -73,7 +73,7 @@ pub enum StuckPosition {
 /// One injected fault.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum FaultSpec {
+pub enum Injection {
     /// The relay's contacts go to `position` and stay there from operation `at_op` on.
     StuckRelay {
         /// Which relay.
@@ -113,36 +113,36 @@ pub enum FaultSpec {
     },
 }
 
-impl FaultSpec {
+impl Injection {
     /// The operation at which the fault strikes.
     pub fn at_op(&self) -> u32 {
         match *self {
-            FaultSpec::StuckRelay { at_op, .. }
-            | FaultSpec::Weld { at_op }
-            | FaultSpec::RecorderSilent { at_op }
-            | FaultSpec::SolenoidFailure { at_op }
-            | FaultSpec::BusErrors { at_op, .. }
-            | FaultSpec::OperatorStop { at_op } => at_op,
+            Injection::StuckRelay { at_op, .. }
+            | Injection::Weld { at_op }
+            | Injection::RecorderSilent { at_op }
+            | Injection::SolenoidFailure { at_op }
+            | Injection::BusErrors { at_op, .. }
+            | Injection::OperatorStop { at_op } => at_op,
         }
     }
 
     /// A short snake-case name.
     pub fn name(&self) -> &'static str {
         match self {
-            FaultSpec::StuckRelay { .. } => "stuck_relay",
-            FaultSpec::Weld { .. } => "weld",
-            FaultSpec::RecorderSilent { .. } => "recorder_silent",
-            FaultSpec::SolenoidFailure { .. } => "solenoid_failure",
-            FaultSpec::BusErrors { .. } => "bus_errors",
-            FaultSpec::OperatorStop { .. } => "operator_stop",
+            Injection::StuckRelay { .. } => "stuck_relay",
+            Injection::Weld { .. } => "weld",
+            Injection::RecorderSilent { .. } => "recorder_silent",
+            Injection::SolenoidFailure { .. } => "solenoid_failure",
+            Injection::BusErrors { .. } => "bus_errors",
+            Injection::OperatorStop { .. } => "operator_stop",
         }
     }
 }
 
 /// The faults of a campaign and which have struck.
 #[derive(Clone, Debug, Default)]
-pub struct FaultPlan {
-    faults: Vec<(FaultSpec, bool)>,
+pub struct InjectionPlan {
+    faults: Vec<(Injection, bool)>,
 }
 
 /// What a fault does when it strikes (the runner carries it out).
@@ -162,10 +162,10 @@ pub enum Action {
     Stop,
 }
 
-impl FaultPlan {
+impl InjectionPlan {
     /// The plan of `faults`.
-    pub fn new(faults: &[FaultSpec]) -> Self {
-        FaultPlan {
+    pub fn new(faults: &[Injection]) -> Self {
+        InjectionPlan {
             faults: faults.iter().map(|f| (*f, false)).collect(),
         }
     }
@@ -179,14 +179,14 @@ impl FaultPlan {
                 continue;
             }
             let action = match *f {
-                FaultSpec::StuckRelay {
+                Injection::StuckRelay {
                     relay, position, ..
                 } => Action::Stick(relay.line(), position == StuckPosition::Energised),
-                FaultSpec::Weld { .. } => Action::Weld,
-                FaultSpec::RecorderSilent { .. } => Action::SilenceRecorder,
-                FaultSpec::SolenoidFailure { .. } => Action::FailSolenoid,
-                FaultSpec::BusErrors { count, .. } => Action::BusErrors(count),
-                FaultSpec::OperatorStop { at_op } => {
+                Injection::Weld { .. } => Action::Weld,
+                Injection::RecorderSilent { .. } => Action::SilenceRecorder,
+                Injection::SolenoidFailure { .. } => Action::FailSolenoid,
+                Injection::BusErrors { count, .. } => Action::BusErrors(count),
+                Injection::OperatorStop { at_op } => {
                     if op == at_op && !load_on {
                         continue;
                     }
@@ -204,7 +204,7 @@ impl FaultPlan {
         self.faults.iter().map(|(_, d)| *d).collect()
     }
 
-    /// Marks the faults that have struck (a [`FaultPlan::struck`] of the same plan); refuses a
+    /// Marks the faults that have struck (a [`InjectionPlan::struck`] of the same plan); refuses a
     /// list of another length.
     pub fn restore_struck(&mut self, struck: &[bool]) -> Result<(), &'static str> {
         if struck.len() != self.faults.len() {
