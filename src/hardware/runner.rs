@@ -156,8 +156,8 @@ impl HardwareRun {
         if bytes.is_empty() {
             return;
         }
-        self.decoder.feed(&bytes);
-        while let Some(r) = self.decoder.next_record() {
+        let mut rest = &bytes[..];
+        while let Some(r) = self.decoder.next_record(&mut rest) {
             let ev = match r {
                 Ok(Record::Operation(record)) => SimEvent::Operation {
                     record,

@@ -5,7 +5,7 @@
 //! event (contact edges, settling) and the bus devices' next event (capture complete), lets the bus
 //! and the rig catch up, applies due faults, and polls the firmware once. Cool-downs of 90 s cost
 //! one step. Records leave the firmware as framed bytes through a [`crate::sink::SimSink`] and are
-//! decoded with the host's `FrameDecoder`; each recorded operation is paired with the rig's truth.
+//! decoded with `station_core::record::FrameDecoder`; each recorded operation is paired with the rig's truth.
 //!
 //! ```
 //! use hal_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
@@ -746,8 +746,8 @@ impl Simulation {
         if bytes.is_empty() {
             return;
         }
-        self.decoder.feed(&bytes);
-        while let Some(r) = self.decoder.next_record() {
+        let mut rest = &bytes[..];
+        while let Some(r) = self.decoder.next_record(&mut rest) {
             let rec = match r {
                 Ok(rec) => rec,
                 Err(_) => {

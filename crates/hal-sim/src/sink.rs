@@ -1,7 +1,7 @@
 //! The simulated record sink: framed records into a shared byte stream, as a UART to the host would
 //! carry them, and failure injection.
 //!
-//! The runner decodes the stream with the host-side [`station_core::record::FrameDecoder`], so the
+//! The runner decodes the stream with [`station_core::record::FrameDecoder`], so the
 //! records take the same path (postcard, COBS, version byte) as on a real board.
 //!
 //! ```

@@ -12,8 +12,8 @@ fuzz_target!(|data: &[u8]| {
     let step = step as usize + 1;
     let mut dec = FrameDecoder::new();
     for chunk in stream.chunks(step) {
-        dec.feed(chunk);
-        while let Some(r) = dec.next_record() {
+        let mut rest = chunk;
+        while let Some(r) = dec.next_record(&mut rest) {
             let _ = r;
         }
         assert!(dec.pending() <= MAX_FRAME);

@@ -1,7 +1,11 @@
-//! Framing: `COBS(version ++ postcard(record)) ++ 0x00`.
+//! Framing: `COBS(version ++ postcard(record)) ++ 0x00`. COBS both ways is postcard's own
+//! (`to_slice_cobs`, `from_bytes_cobs`, and its `CobsAccumulator` for a stream), so encoding,
+//! decoding and the stream decoder all work without `std`.
 
 use super::Record;
 use core::fmt;
+use postcard::accumulator::{CobsAccumulator, FeedResult};
+use serde::de::{Deserialize, Deserializer, SeqAccess, Visitor};
 
 /// The version byte of the current record layout.
 pub const FRAME_VERSION: u8 = 2;
@@ -32,8 +36,8 @@ pub enum FrameError {
     Malformed,
     /// Bytes left over after the record.
     TrailingBytes,
-    /// The host-side `FrameDecoder` found no zero within its frame limit; the bytes up to the next
-    /// zero are dropped.
+    /// The [`FrameDecoder`] found no zero within [`MAX_FRAME`] bytes; the bytes up to the next zero
+    /// are dropped.
     TooLong,
 }
 
@@ -68,33 +72,43 @@ pub fn encode<'a>(record: &Record, buf: &'a mut [u8]) -> Result<&'a [u8], FrameE
     }
 }
 
-/// Decodes COBS in place; returns the decoded length. `buf` holds no zero.
-fn cobs_decode_in_place(buf: &mut [u8]) -> Result<usize, FrameError> {
-    let len = buf.len();
-    let (mut read, mut write) = (0usize, 0usize);
-    while read < len {
-        let code = buf[read] as usize;
-        if code == 0 {
-            return Err(FrameError::Cobs);
-        }
-        read += 1;
-        let n = code - 1;
-        let end = read
-            .checked_add(n)
-            .filter(|&e| e <= len)
-            .ok_or(FrameError::Cobs)?;
-        if buf[read..end].contains(&0) {
-            return Err(FrameError::Cobs);
-        }
-        buf.copy_within(read..end, write);
-        write += n;
-        read = end;
-        if code != 0xFF && read < len {
-            buf[write] = 0;
-            write += 1;
-        }
+/// What a frame's bytes hold once COBS is undone: the record, or why there is none. Deserialised
+/// as a tuple (version, record, anything left), so one pass tells every error apart.
+struct Payload(Result<Record, FrameError>);
+
+impl<'de> Deserialize<'de> for Payload {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_tuple(3, PayloadVisitor)
     }
-    Ok(write)
+}
+
+struct PayloadVisitor;
+
+impl<'de> Visitor<'de> for PayloadVisitor {
+    type Value = Payload;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a version byte and a record")
+    }
+
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Payload, A::Error> {
+        let Ok(Some(version)) = seq.next_element::<u8>() else {
+            return Ok(Payload(Err(FrameError::Empty)));
+        };
+        if version != FRAME_VERSION {
+            return Ok(Payload(Err(FrameError::VersionMismatch {
+                found: version,
+                expected: FRAME_VERSION,
+            })));
+        }
+        let Ok(Some(record)) = seq.next_element::<Record>() else {
+            return Ok(Payload(Err(FrameError::Malformed)));
+        };
+        Ok(Payload(match seq.next_element::<u8>() {
+            Ok(Some(_)) => Err(FrameError::TrailingBytes),
+            _ => Ok(record),
+        }))
+    }
 }
 
 /// Decodes one frame (with or without its terminating zero); `frame` is overwritten.
@@ -107,23 +121,18 @@ pub fn decode(frame: &mut [u8]) -> Result<Record, FrameError> {
     if body.is_empty() {
         return Err(FrameError::Empty);
     }
-    let n = cobs_decode_in_place(body)?;
-    let payload = &body[..n];
-    let (&version, rest) = payload.split_first().ok_or(FrameError::Empty)?;
-    if version != FRAME_VERSION {
-        return Err(FrameError::VersionMismatch {
-            found: version,
-            expected: FRAME_VERSION,
-        });
+    // postcard's COBS stops at a zero; inside a frame one is an error.
+    if body.contains(&0) {
+        return Err(FrameError::Cobs);
     }
-    match postcard::take_from_bytes::<Record>(rest) {
-        Ok((record, [])) => Ok(record),
-        Ok(_) => Err(FrameError::TrailingBytes),
-        Err(_) => Err(FrameError::Malformed),
+    match postcard::from_bytes_cobs::<Payload>(body) {
+        Ok(Payload(r)) => r,
+        Err(_) => Err(FrameError::Cobs),
     }
 }
 
-/// Splits a host-side byte stream into frames on the zero bytes and decodes them.
+/// Splits a byte stream into frames on the zero bytes and decodes them, with a fixed buffer of one
+/// frame (postcard's `CobsAccumulator`), so a board can read records as well as the host.
 ///
 /// ```
 /// use station_core::record::{encode, FrameDecoder, EndReason, CampaignEndRecord, Record, MAX_FRAME};
@@ -132,100 +141,99 @@ pub fn decode(frame: &mut [u8]) -> Result<Record, FrameError> {
 ///     ops: 10, cycles: 5, faults: 0, time: Instant::from_millis(9), reason: EndReason::Completed,
 /// });
 /// let mut buf = [0u8; MAX_FRAME];
-/// let frame = encode(&rec, &mut buf).unwrap().to_vec();
+/// let frame = encode(&rec, &mut buf).unwrap();
 /// let mut dec = FrameDecoder::new();
-/// dec.feed(&frame[..3]);
-/// assert!(dec.next_record().is_none()); // not complete yet
-/// dec.feed(&frame[3..]);
-/// assert_eq!(dec.next_record(), Some(Ok(rec)));
-/// assert_eq!(dec.next_record(), None);
+/// let mut bytes = &frame[..3];
+/// assert!(dec.next_record(&mut bytes).is_none()); // not complete yet
+/// assert_eq!(dec.pending(), 3);
+/// let mut bytes = &frame[3..];
+/// assert_eq!(dec.next_record(&mut bytes), Some(Ok(rec)));
+/// assert!(bytes.is_empty());
+/// assert_eq!(dec.next_record(&mut bytes), None);
 /// ```
-#[cfg(feature = "std")]
-#[derive(Clone, Debug)]
+///
+/// # Contract
+/// Empty frames (repeated zeros) are skipped; a frame longer than [`MAX_FRAME`] gives one
+/// [`FrameError::TooLong`] and is dropped up to its terminating zero; at most [`MAX_FRAME`] bytes
+/// are held between calls ([`FrameDecoder::pending`]).
 pub struct FrameDecoder {
-    buf: std::vec::Vec<u8>,
-    start: usize,
-    max_frame: usize,
+    acc: CobsAccumulator<{ MAX_FRAME + 1 }>,
+    held: usize,
     discarding: bool,
 }
 
-#[cfg(feature = "std")]
 impl Default for FrameDecoder {
     fn default() -> Self {
         Self::new()
     }
 }
 
-#[cfg(feature = "std")]
-impl FrameDecoder {
-    /// A decoder that takes frames up to [`MAX_FRAME`] bytes.
-    pub fn new() -> Self {
-        Self::with_max_frame(MAX_FRAME)
+impl fmt::Debug for FrameDecoder {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("FrameDecoder")
+            .field("held", &self.held)
+            .field("discarding", &self.discarding)
+            .finish_non_exhaustive()
     }
+}
 
-    /// A decoder that takes frames up to `max_frame` bytes (at least 1).
-    pub fn with_max_frame(max_frame: usize) -> Self {
+impl FrameDecoder {
+    /// A decoder with nothing held.
+    pub const fn new() -> Self {
         FrameDecoder {
-            buf: std::vec::Vec::new(),
-            start: 0,
-            max_frame: max_frame.max(1),
+            acc: CobsAccumulator::new(),
+            held: 0,
             discarding: false,
         }
     }
 
-    /// Appends bytes of the stream.
-    pub fn feed(&mut self, bytes: &[u8]) {
-        if self.start > 0 && self.start * 2 >= self.buf.len() {
-            self.buf.drain(..self.start);
-            self.start = 0;
-        }
-        self.buf.extend_from_slice(bytes);
-    }
-
-    /// Bytes fed but not yet taken as a frame.
+    /// Bytes taken but not yet complete as a frame.
     pub fn pending(&self) -> usize {
-        self.buf.len() - self.start
+        self.held
     }
 
-    /// The next complete frame's record (or its error), `None` until more bytes arrive. Empty frames
-    /// (repeated zeros) are skipped; a frame longer than the limit gives one
-    /// [`FrameError::TooLong`] and is dropped up to its terminating zero.
-    pub fn next_record(&mut self) -> Option<Result<Record, FrameError>> {
-        loop {
-            let pending = &self.buf[self.start..];
-            match pending.iter().position(|&b| b == 0) {
-                None => {
-                    if pending.len() > self.max_frame {
-                        self.start = self.buf.len();
-                        if !self.discarding {
-                            self.discarding = true;
-                            return Some(Err(FrameError::TooLong));
-                        }
-                    }
+    /// Takes bytes from the front of `bytes` until a frame completes and returns its record (or
+    /// its error), `bytes` then holding the rest; `None` when `bytes` is used up first (it is then
+    /// empty, and the part of a frame it held is kept for the next call).
+    pub fn next_record(&mut self, bytes: &mut &[u8]) -> Option<Result<Record, FrameError>> {
+        while let Some(&first) = bytes.first() {
+            let zero = bytes.iter().position(|&b| b == 0);
+            if self.discarding {
+                *bytes = zero.map_or(&[][..], |p| &bytes[p + 1..]);
+                self.discarding = zero.is_none();
+                continue;
+            }
+            if self.held == 0 && first == 0 {
+                *bytes = &bytes[1..];
+                continue;
+            }
+            if self.held + zero.unwrap_or(bytes.len()) > MAX_FRAME {
+                self.acc = CobsAccumulator::new();
+                self.held = 0;
+                *bytes = zero.map_or(&[][..], |p| &bytes[p + 1..]);
+                self.discarding = zero.is_none();
+                return Some(Err(FrameError::TooLong));
+            }
+            let (out, rest) = match self.acc.feed::<Payload>(bytes) {
+                FeedResult::Consumed => {
+                    self.held += bytes.len();
+                    *bytes = &[];
                     return None;
                 }
-                Some(p) => {
-                    let (from, to) = (self.start, self.start + p);
-                    self.start = to + 1;
-                    if self.discarding {
-                        self.discarding = false;
-                        continue;
-                    }
-                    if p == 0 {
-                        continue;
-                    }
-                    if p > self.max_frame {
-                        return Some(Err(FrameError::TooLong));
-                    }
-                    return Some(decode(&mut self.buf[from..to]));
-                }
-            }
+                FeedResult::Success { data, remaining } => (data.0, remaining),
+                FeedResult::DeserError(remaining) => (Err(FrameError::Cobs), remaining),
+                FeedResult::OverFull(remaining) => (Err(FrameError::TooLong), remaining),
+            };
+            self.held = 0;
+            *bytes = rest;
+            return Some(out);
         }
+        None
     }
 
-    /// Feeds `bytes` and returns every record completed by them.
-    pub fn decode_all(&mut self, bytes: &[u8]) -> std::vec::Vec<Result<Record, FrameError>> {
-        self.feed(bytes);
-        core::iter::from_fn(|| self.next_record()).collect()
+    /// Every record completed by `bytes`.
+    #[cfg(feature = "std")]
+    pub fn decode_all(&mut self, mut bytes: &[u8]) -> std::vec::Vec<Result<Record, FrameError>> {
+        core::iter::from_fn(|| self.next_record(&mut bytes)).collect()
     }
 }

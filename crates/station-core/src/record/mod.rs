@@ -7,8 +7,8 @@
 //! ([`RetryRecord`]).
 //!
 //! A frame is `COBS(FRAME_VERSION ++ postcard(record)) ++ 0x00`: [`encode`] writes one into a caller's
-//! buffer without allocating, [`decode`] reads one back, and (feature `std`) `FrameDecoder` splits a
-//! host-side byte stream on the zero bytes.
+//! buffer without allocating, [`decode`] reads one back, and [`FrameDecoder`] splits a byte stream
+//! on the zero bytes with a buffer of one frame (no `std`, no allocation). COBS is postcard's own.
 //!
 //! ```
 //! use station_core::record::{decode, encode, FaultCode, FaultRecord, Record, MAX_FRAME};
@@ -43,9 +43,7 @@ mod frame;
 mod tests;
 
 pub use codes::{EndReason, FaultCode, OpKind};
-#[cfg(feature = "std")]
-pub use frame::FrameDecoder;
-pub use frame::{decode, encode, FrameError, FRAME_VERSION, MAX_FRAME};
+pub use frame::{decode, encode, FrameDecoder, FrameError, FRAME_VERSION, MAX_FRAME};
 
 pub use crate::analysis::{OpStatus, SupplyKind};
 

@@ -342,6 +342,26 @@ fn frame_decoder_splits_and_recovers() {
     assert_eq!(d.pending(), 0);
 }
 
+#[test]
+fn frame_decoder_limit_is_max_frame() {
+    let mut d = FrameDecoder::new();
+    // MAX_FRAME bytes before the zero are a frame (not valid COBS here), one more is too long
+    let mut at_limit = std::vec![0x01u8; MAX_FRAME];
+    at_limit.push(0);
+    let mut bytes = &at_limit[..];
+    assert!(!matches!(
+        d.next_record(&mut bytes),
+        Some(Err(FrameError::TooLong)) | None
+    ));
+    let mut over = std::vec![0x01u8; MAX_FRAME + 1];
+    over.push(0);
+    over.extend(enc(&golden_fault()));
+    let mut bytes = &over[..];
+    assert_eq!(d.next_record(&mut bytes), Some(Err(FrameError::TooLong)));
+    assert_eq!(d.next_record(&mut bytes), Some(Ok(golden_fault())));
+    assert!(bytes.is_empty() && d.pending() == 0);
+}
+
 // ---- property tests ----
 
 fn finite() -> impl Strategy<Value = f32> {
@@ -527,7 +547,6 @@ proptest! {
         let _ = dec(&cobs(&with_version));
     }
 
-    #[cfg(feature = "std")]
     #[test]
     fn stream_decoder_never_panics_and_resyncs(
         garbage in prop::collection::vec(any::<u8>(), 0..600),
@@ -547,8 +566,8 @@ proptest! {
         let mut d = FrameDecoder::new();
         let mut got = Vec::new();
         for w in cuts.windows(2) {
-            d.feed(&stream[w[0]..w[1]]);
-            while let Some(x) = d.next_record() {
+            let mut rest = &stream[w[0]..w[1]];
+            while let Some(x) = d.next_record(&mut rest) {
                 got.push(x);
             }
         }
