@@ -58,7 +58,7 @@ pub use error::CampaignError;
 pub use faults::{Injection, InjectionKind};
 pub use schedule::StopSchedule;
 pub use sequence::{Exp1Plan, Exp2Plan, ExperimentPlan, Sequence};
-pub use supply::{Supply, SupplyKind};
+pub use supply::Supply;
 
 /// Which experiment a campaign runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -11,7 +11,7 @@
 //! - Terminal output (`table`) goes through [`crate::console`]: when standard output goes away
 //!   (`| head`), the run still completes and writes every result file.
 
-use crate::campaign::{Campaign, Contacts, ExperimentPlan, InjectionKind, SupplyKind};
+use crate::campaign::{Campaign, Contacts, ExperimentPlan, InjectionKind};
 use crate::outdir::{OutDir, OutDirError};
 use crate::output::Results;
 use crate::path_error::PathError;
@@ -149,10 +149,7 @@ pub fn describe_plan(p: &station_core::setup::StationPlan) -> String {
 /// The simulator's campaign description of a validated campaign file.
 pub fn spec_of(c: &Campaign) -> CampaignSpec {
     let supply = SupplyConfig {
-        kind: match c.supply.kind {
-            SupplyKind::Dc => hal_sim::SupplyKind::Dc,
-            SupplyKind::Ac => hal_sim::SupplyKind::Ac,
-        },
+        kind: c.supply.kind,
         voltage_v: c.supply.voltage_v,
         current_a: c.supply.current_a,
         frequency_hz: if c.supply.frequency_hz > 0.0 {

@@ -222,7 +222,7 @@ fn run_one(text: &str, load_on_ms: f64, tally: &mut Tally) {
                 }
                 if record.kind == OpKind::Electrical {
                     tally.energy += 1;
-                    let ac = c.supply.kind == contact_station::campaign::SupplyKind::Ac;
+                    let ac = c.supply.kind == station_core::setup::SupplyType::Ac;
                     let rel = if ac { 0.10 } else { 0.05 };
                     let (m, w) = (record.arc_energy_j as f64, truth.true_arc_energy_j);
                     // the recorder resolves an arc's ends to a sample each: two samples of a

@@ -3,23 +3,36 @@
 use super::value::{Ctx, Section, Tab, Val};
 use super::{limits, CampaignError, Experiment};
 use serde::{Deserialize, Serialize};
+use station_core::setup::SupplyType;
 use toml::Spanned;
 
-/// Kind of load supply.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SupplyKind {
-    /// Rectified d.c. supply (resistive load).
-    Dc,
-    /// 50 Hz a.c. through the isolating transformer.
-    Ac,
+/// A [`SupplyType`] as the campaign file spells it: `"dc"` or `"ac"`.
+mod lowercase {
+    use serde::{de, Deserialize, Deserializer, Serializer};
+    use station_core::setup::SupplyType;
+
+    pub fn serialize<S: Serializer>(k: &SupplyType, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(match k {
+            SupplyType::Dc => "dc",
+            SupplyType::Ac => "ac",
+        })
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<SupplyType, D::Error> {
+        match String::deserialize(d)?.as_str() {
+            "dc" => Ok(SupplyType::Dc),
+            "ac" => Ok(SupplyType::Ac),
+            other => Err(de::Error::unknown_variant(other, &["dc", "ac"])),
+        }
+    }
 }
 
 /// The load supply.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Supply {
-    /// d.c. or a.c.
-    pub kind: SupplyKind,
+    /// d.c. or a.c. (written `"dc"` / `"ac"`, as in the campaign file).
+    #[serde(with = "lowercase")]
+    pub kind: SupplyType,
     /// Open-circuit voltage (d.c.) or r.m.s. voltage (a.c.), volts.
     pub voltage_v: f64,
     /// Steady load current (d.c.) or r.m.s. current (a.c.), amperes.
@@ -44,15 +57,15 @@ impl Section for RawSupply {
 }
 
 /// The thesis' supply of each kind.
-fn default_supply(kind: SupplyKind) -> Supply {
+fn default_supply(kind: SupplyType) -> Supply {
     match kind {
-        SupplyKind::Dc => Supply {
+        SupplyType::Dc => Supply {
             kind,
             voltage_v: 120.0,
             current_a: 12.0,
             frequency_hz: 0.0,
         },
-        SupplyKind::Ac => Supply {
+        SupplyType::Ac => Supply {
             kind,
             voltage_v: 200.0,
             current_a: 16.0,
@@ -68,8 +81,8 @@ pub(super) fn parse(
     experiment: Experiment,
 ) -> Result<Supply, CampaignError> {
     let default_kind = match experiment {
-        Experiment::Exp1 => SupplyKind::Dc,
-        Experiment::Exp2 => SupplyKind::Ac,
+        Experiment::Exp1 => SupplyType::Dc,
+        Experiment::Exp2 => SupplyType::Ac,
     };
     let Some(table) = raw else {
         return Ok(default_supply(default_kind));
@@ -79,11 +92,11 @@ pub(super) fn parse(
         Some(k) => ctx.choice(
             k,
             "supply.kind",
-            &[("dc", SupplyKind::Dc), ("ac", SupplyKind::Ac)],
+            &[("dc", SupplyType::Dc), ("ac", SupplyType::Ac)],
         )?,
         None => default_kind,
     };
-    if experiment == Experiment::Exp1 && kind != SupplyKind::Dc {
+    if experiment == Experiment::Exp1 && kind != SupplyType::Dc {
         return Err(ctx.err(
             sp.kind.as_ref().map(|k| k.span()).or(Some(table.span())),
             "supply.kind",
@@ -94,11 +107,11 @@ pub(super) fn parse(
 }
 
 /// Voltage, current and (a.c.) frequency of a supply of `kind`.
-fn parse_values(ctx: &Ctx<'_>, sp: &RawSupply, kind: SupplyKind) -> Result<Supply, CampaignError> {
+fn parse_values(ctx: &Ctx<'_>, sp: &RawSupply, kind: SupplyType) -> Result<Supply, CampaignError> {
     let d = default_supply(kind);
     let (vrange, vunit) = match kind {
-        SupplyKind::Dc => (limits::DC_VOLTAGE_V, "V"),
-        SupplyKind::Ac => (limits::AC_VOLTAGE_V, "V r.m.s."),
+        SupplyType::Dc => (limits::DC_VOLTAGE_V, "V"),
+        SupplyType::Ac => (limits::AC_VOLTAGE_V, "V r.m.s."),
     };
     let voltage_v = ctx.float(
         &sp.voltage_v,
@@ -115,14 +128,14 @@ fn parse_values(ctx: &Ctx<'_>, sp: &RawSupply, kind: SupplyKind) -> Result<Suppl
         "A",
     )?;
     let frequency_hz = match kind {
-        SupplyKind::Ac => ctx.float(
+        SupplyType::Ac => ctx.float(
             &sp.frequency_hz,
             "supply.frequency_hz",
             limits::FREQUENCY_HZ,
             50.0,
             "Hz",
         )?,
-        SupplyKind::Dc => {
+        SupplyType::Dc => {
             ctx.not_for(
                 &sp.frequency_hz,
                 "supply.frequency_hz",

@@ -2,6 +2,7 @@
 
 use super::*;
 use hal_sim::injection::StuckPosition;
+use station_core::setup::SupplyType;
 
 const BASE: &str = "experiment = \"exp1\"\n[sequence]\ncycles = 2\n";
 
@@ -14,7 +15,7 @@ fn default_campaign_is_valid() {
     let c = Campaign::parse(DEFAULT_CAMPAIGN, "default").unwrap();
     assert_eq!(c.experiment(), Experiment::Exp1);
     assert_eq!(c.contacts, Contacts::Rivet);
-    assert_eq!(c.supply.kind, SupplyKind::Dc);
+    assert_eq!(c.supply.kind, SupplyType::Dc);
     assert_eq!(c.supply.current_a, 12.0);
     assert_eq!(
         c.plan,
@@ -42,7 +43,7 @@ fn defaults_are_the_thesis_values() {
             resistance_every: 50
         })
     );
-    assert_eq!(c.supply.kind, SupplyKind::Ac);
+    assert_eq!(c.supply.kind, SupplyType::Ac);
     assert_eq!(
         (
             c.supply.voltage_v,

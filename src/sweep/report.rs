@@ -3,12 +3,13 @@
 use super::analysis::{bootstrap_sd, eq_2_26, fit_reduction, Reduction};
 use super::grid::{contacts_name, Axes};
 use super::{Outcome, Point, Sweep, SweepError};
-use crate::campaign::{Contacts, Experiment, SupplyKind};
+use crate::campaign::{Contacts, Experiment};
 use crate::output::{write_atomically, Fixed};
 use crate::path_error::{Action, PathError, WithPath};
 use crate::plots::{stacked_plot, xy_plot, Mark, Series};
 use crate::run::Summary;
 use serde::Serialize;
+use station_core::setup::SupplyType;
 use std::collections::BTreeMap;
 use std::io;
 use std::path::Path;
@@ -138,7 +139,7 @@ fn min_arc_voltage(c: Contacts) -> f64 {
 fn row(p: &Point, s: &Summary) -> SweepRow {
     let c = &p.campaign;
     let mean = |st: &crate::run::Stat| Fixed(st.mean);
-    let dc = c.supply.kind == SupplyKind::Dc && c.experiment() == Experiment::Exp1;
+    let dc = c.supply.kind == SupplyType::Dc && c.experiment() == Experiment::Exp1;
     let n_e = s.electrical.total_bounce_ms.n as f64;
     let eq = s.electrical.total_bounce_ms.mean.filter(|_| dc).map(|t| {
         eq_2_26(
@@ -200,7 +201,7 @@ pub fn write(
     }
     let exp1 = sweep.base.experiment() == Experiment::Exp1;
     let reduction = if exp1 { fits(sweep, done) } else { Vec::new() };
-    let energy = (exp1 && sweep.base.supply.kind == SupplyKind::Dc).then(|| energy(&rows));
+    let energy = (exp1 && sweep.base.supply.kind == SupplyType::Dc).then(|| energy(&rows));
     let summary = SweepSummary {
         file: sweep.file.clone(),
         name: sweep.base.name.clone(),

@@ -28,21 +28,13 @@
 use serde::{Deserialize, Serialize};
 
 use crate::params::CircuitParams;
-
-/// Kind of the campaign's load supply.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum SupplyKind {
-    /// Rectified, resistive d.c. load (Experiment 1).
-    Dc,
-    /// 50 Hz a.c. through the isolating transformer (Experiment 2).
-    Ac,
-}
+use station_core::setup::SupplyType;
 
 /// The campaign's load ("electrical") supply.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SupplyConfig {
     /// d.c. or a.c.
-    pub kind: SupplyKind,
+    pub kind: SupplyType,
     /// d.c. volts, or a.c. r.m.s. volts.
     pub voltage_v: f64,
     /// Closed-circuit current (a.c.: r.m.s.), A.
@@ -55,7 +47,7 @@ impl SupplyConfig {
     /// A d.c. supply.
     pub fn dc(voltage_v: f64, current_a: f64) -> Self {
         SupplyConfig {
-            kind: SupplyKind::Dc,
+            kind: SupplyType::Dc,
             voltage_v,
             current_a,
             frequency_hz: 0.0,
@@ -64,7 +56,7 @@ impl SupplyConfig {
     /// A 50/60 Hz a.c. supply (r.m.s. values).
     pub fn ac(voltage_v: f64, current_a: f64, frequency_hz: f64) -> Self {
         SupplyConfig {
-            kind: SupplyKind::Ac,
+            kind: SupplyType::Ac,
             voltage_v,
             current_a,
             frequency_hz,
@@ -160,12 +152,12 @@ impl CircuitModel {
         }
         let series_ohm = s.voltage_v / s.current_a;
         let waveform = match s.kind {
-            SupplyKind::Dc => Waveform::RippleDc {
+            SupplyType::Dc => Waveform::RippleDc {
                 volts: s.voltage_v,
                 ripple: (p.dc_ripple_per_a * s.current_a).min(0.5),
                 hz: p.dc_ripple_hz,
             },
-            SupplyKind::Ac => Waveform::Ac {
+            SupplyType::Ac => Waveform::Ac {
                 peak: s.voltage_v * core::f64::consts::SQRT_2,
                 hz: if s.frequency_hz > 0.0 {
                     s.frequency_hz

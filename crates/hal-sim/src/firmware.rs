@@ -7,12 +7,12 @@
 //! # Contract
 //! - The same spec gives the same machine (profiles, analysis levels, timing), whatever the board.
 
-use crate::circuit::SupplyKind;
 use crate::runner::{CampaignSpec, ExperimentSpec, SetupError};
 use station_core::board::Board;
 use station_core::campaign::Firmware;
 use station_core::exp1::Exp1;
 use station_core::exp2::Exp2;
+use station_core::setup::SupplyType;
 use station_link::msg::{Experiment, Start, WireSupply, MAX_STOPS};
 use station_link::setup::BuildError;
 use station_time::Instant;
@@ -49,12 +49,12 @@ pub fn start_of(spec: &CampaignSpec, measure: bool) -> Result<Start, SetupError>
         force_n: rc.force_n as f32,
         force_range_n: ((rc.force_n * 0.5) as f32, (rc.force_n * 1.5 + 0.5) as f32),
         supply: WireSupply {
-            ac: matches!(s.kind, SupplyKind::Ac),
+            ac: matches!(s.kind, SupplyType::Ac),
             voltage_v: s.voltage_v as f32,
             current_a: s.current_a as f32,
             frequency_hz: match s.kind {
-                SupplyKind::Ac => s.frequency_hz as f32,
-                SupplyKind::Dc => 0.0,
+                SupplyType::Ac => s.frequency_hz as f32,
+                SupplyType::Dc => 0.0,
             },
         },
         seed: spec.seed,

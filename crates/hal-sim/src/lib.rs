@@ -70,6 +70,6 @@ pub mod runner;
 pub mod sink;
 pub mod surface;
 
-pub use circuit::{CircuitKind, SupplyConfig, SupplyKind};
+pub use circuit::{CircuitKind, SupplyConfig};
 pub use params::{ContactKind, ModelParams};
 pub use rig::{OperationTruth, Rig, RigConfig, RigOutputs, SharedRig, TrueInterval};

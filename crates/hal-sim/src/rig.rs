@@ -45,13 +45,14 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use station_time::{Duration, Instant};
 
-use crate::circuit::{CircuitKind, CircuitModel, SupplyConfig, SupplyKind};
+use crate::circuit::{CircuitKind, CircuitModel, SupplyConfig};
 use crate::event::{ContactState, EventDraws, EventInput, MakeEvent};
 use crate::measurement::{divided_input, gauss_hash, mix64, noise_pair, probe_input, shunt_input};
 use crate::mechanics::BounceDraws;
 use crate::params::{ContactKind, ModelParams};
 use crate::resistance;
 use crate::surface::SurfaceState;
+use station_core::setup::SupplyType;
 
 /// Configuration of the simulated rig.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -123,7 +124,7 @@ pub struct OperationTruth {
     /// The circuit energised at impact.
     pub circuit: CircuitKind,
     /// Supply kind when the load circuit was energised.
-    pub supply: Option<SupplyKind>,
+    pub supply: Option<SupplyType>,
     /// Nominal circuit current at impact (d.c. or r.m.s.), A.
     pub current_a: f64,
     /// Stop setting, mm.

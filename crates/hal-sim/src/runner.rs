@@ -69,7 +69,6 @@ use station_core::safety::Outputs;
 use station_core::setup::{PlanError, RigConstants, StationPlan, StationSettings, Supply};
 use station_time::{Duration, Instant};
 
-use crate::circuit::SupplyKind;
 use crate::clock::SimClock;
 use crate::driver::Driver;
 use crate::injection::{Action, Injection, InjectionPlan};
@@ -78,6 +77,7 @@ use crate::pins::{BusEvent, Line, SimContact, SimPin, SimPins};
 use crate::remote::{HostIo, RemoteFirmware, Transport};
 use crate::rig::{OperationTruth, Rig, RigConfig, SharedRig};
 use crate::sink::SimSink;
+use station_core::setup::SupplyType;
 
 mod snapshot;
 pub use snapshot::{BusSnapshot, FirmwareSnapshot, RestoreError, RunnerSnapshot, SimSnapshot};
@@ -242,8 +242,8 @@ pub fn station_settings(spec: &CampaignSpec, stop_mm: f64) -> StationSettings {
     let rc = &spec.rig;
     let s = &rc.supply;
     let supply = match s.kind {
-        SupplyKind::Dc => Supply::dc(s.voltage_v as f32, s.current_a as f32),
-        SupplyKind::Ac => Supply::ac(
+        SupplyType::Dc => Supply::dc(s.voltage_v as f32, s.current_a as f32),
+        SupplyType::Ac => Supply::ac(
             s.voltage_v as f32,
             s.current_a as f32,
             s.frequency_hz as f32,

@@ -59,8 +59,10 @@ use crate::operation::SupplyCheck;
 use crate::time::Duration;
 use core::fmt;
 
-/// The kind of load supply.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// The kind of load supply: the one type of it, which the simulator (`hal_sim::SupplyConfig`) and
+/// the host's campaign files use too. Not [`crate::analysis::SupplyKind`], the supply one make
+/// operation closed onto (signal or load).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum SupplyType {
     /// d.c. (resistive load).
     Dc,
@@ -748,61 +750,4 @@ pub fn widen_settings(settings: &Settings, max_period: Duration) -> Option<Setti
 }
 
 #[cfg(test)]
-mod tests {
-    extern crate std;
-    use super::*;
-    use crate::dl1080::profile::{encode, Options};
-    use proptest::prelude::*;
-
-    fn settings() -> impl Strategy<Value = StationSettings> {
-        let dc = (1.0f32..=250.0, 0.1f32..=40.0).prop_map(|(v, i)| Supply::dc(v, i));
-        let ac = (50.0f32..=250.0, 0.1f32..=40.0, 40.0f32..=70.0)
-            .prop_map(|(v, i, f)| Supply::ac(v, i, f));
-        (0.1f32..=5.0, 0.5f32..=5.0, prop_oneof![dc, ac], 1u64..=2000).prop_map(
-            |(stop_mm, force_n, supply, ms)| StationSettings {
-                stop_mm,
-                force_n,
-                supply,
-                load_on: Duration::from_millis(ms),
-            },
-        )
-    }
-
-    proptest! {
-        /// The contract: the make profiles resolve their analysis levels, every profile encodes on
-        /// the DL1080; a refusal is only ever a load on-time below the plan's minimum.
-        #[test]
-        fn every_plan_resolves_and_encodes(s in settings()) {
-            match plan(&s, &RigConstants::MCBRIDE_1986) {
-                Ok(p) => {
-                    for op in [p.mechanical, p.electrical] {
-                        prop_assert!(op.analysis.check_resolution(&op.settings).is_ok(), "{:?}", op);
-                    }
-                    for op in [p.mechanical, p.electrical, p.resistance] {
-                        prop_assert!(encode(&op.settings, &Options::default()).is_ok(), "{:?}", op);
-                    }
-                    prop_assert!(p.min_load_on <= s.load_on);
-                    // after the trigger, the electrical record holds the make bound and the settle time
-                    let after = p.electrical.window() - p.electrical.pre();
-                    let need = p.make.duration_bound + RigConstants::MCBRIDE_1986.settle;
-                    prop_assert!(after >= need, "{:?} < {:?}", after, need);
-                }
-                Err(PlanError::LoadOnTooShort { load_on, min }) => prop_assert!(load_on < min),
-                Err(e) => prop_assert!(false, "{e}"),
-            }
-        }
-
-        #[test]
-        fn widening_keeps_the_time_before_the_trigger(s in settings()) {
-            let big = StationSettings { load_on: Duration::from_millis(2000), ..s };
-            let p = plan(&big, &RigConstants::MCBRIDE_1986).unwrap();
-            let op = p.electrical;
-            if let Some(w) = widen_settings(&op.settings, RigConstants::MCBRIDE_1986.max_period) {
-                prop_assert!(w.sample_period > op.settings.sample_period);
-                let pre = |x: &Settings| x.sample_period.saturating_mul(x.pretrigger_samples as u64);
-                prop_assert!(pre(&w) >= pre(&op.settings) || w.pretrigger_samples as usize == SAMPLES / 2);
-                prop_assert!(encode(&w, &Options::default()).is_ok());
-            }
-        }
-    }
-}
+mod tests;
