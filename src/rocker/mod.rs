@@ -207,7 +207,8 @@ fn optimise_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<u8, Box<dyn s
             b.forces.f3_total_n
         );
         for (&(k, lo, hi), v) in o.bounds.iter().zip(&o.values) {
-            println!("  {k} = {:.6}   (bounds {lo} .. {hi})", output::tidy(*v));
+            // significant digits, not decimals: the blade inertia is of order 1e-8
+            println!("  {k} = {}   (bounds {lo} .. {hi})", output::tidy(*v));
         }
         println!(
             "wrote {} and {}",

@@ -143,43 +143,40 @@ fn table_4_4_static_forces() {
         (15.01, 1.3, 2.3, 0.46, 1.84),
         (11.36, 1.3, 2.9, 0.58, 2.32),
     ];
-    let mut last_f3 = 0.0;
+    let mut last = (0.0, 0.0);
     for (i, &(a, k, f3, f2, f1)) in rows.iter().enumerate() {
         let mut sw = Switch::standard();
         sw.k_n_per_m = k * 1e3;
         sw.static_angle_rad = f64::to_radians(a);
         let f = statics::forces(&sw).unwrap();
+        let err = |model: f64, thesis: f64| (model / thesis - 1.0) * 100.0;
         println!(
-            "Table 4.4 {a} deg K={k}: F3 {:.2}/{f3} F2 {:.2}/{f2} F1 {:.2}/{f1}  share F2/F3 {:.3}/{:.3}",
+            "Table 4.4 {a} deg K={k}: F3 {:.3}/{f3} ({:+.1} %) F2 {:.3}/{f2} ({:+.1} %) F1 {:.3}/{f1} ({:+.1} %)",
             f.f3_total_n,
+            err(f.f3_total_n, f3),
             f.f2_main_n,
+            err(f.f2_main_n, f2),
             f.f1_pivot_n,
-            f.f2_main_n / f.f3_total_n,
-            f2 / f3
+            err(f.f1_pivot_n, f1),
         );
-        // F3 within 16 % (the K = 3 column is 9-16 % low in the thesis: docs/rocker.md)
-        assert!((f.f3_total_n / f3 - 1.0).abs() < 0.16, "F3 row {i}");
         if k == 3.0 {
-            // the K = 3 column's split (moments about the pivot) within 0.01 of the share
-            assert!(
-                (f.f2_main_n / f.f3_total_n - f2 / f3).abs() < 0.01,
-                "share row {i}"
-            );
+            // SWITCH 1's column: the normal load F cos(alpha_s + B_MAX), split by moments about the pivot
+            assert!(err(f.f3_total_n, f3).abs() < 1.5, "F3 row {i}");
+            assert!(err(f.f2_main_n, f2).abs() < 3.5, "F2 row {i}");
+            assert!(err(f.f1_pivot_n, f1).abs() < 1.5, "F1 row {i}");
+        } else {
+            // The K = 1.3 column is not K-proportional to the K = 3 one (docs/rocker.md): its F3 is
+            // 4.7-6.6 % above ours, and its 20 % main-contact share at every angle is not reproduced.
+            assert!((-7.0..-4.0).contains(&err(f.f3_total_n, f3)), "F3 row {i}");
         }
         // F3 rises as alpha_s falls (fig 4.24), and so does the pivot share (fig 4.25)
         if i % 3 != 0 {
-            assert!(f.f3_total_n > last_f3);
+            assert!(f.f3_total_n > last.0 && f.pivot_share() > last.1, "row {i}");
         }
-        last_f3 = f.f3_total_n;
+        last = (f.f3_total_n, f.pivot_share());
+        // the normal and tangential loads make up the spring force
+        assert!((f.f3_total_n.hypot(f.f4_tangential_n) / f.spring_force_n - 1.0).abs() < 1e-12);
     }
-    // SWITCH 2 (11.36 deg, K = 1.3): the row the design rests on, within 3 %
-    let mut sw2 = Switch::standard();
-    sw2.k_n_per_m = 1.3e3;
-    sw2.static_angle_rad = f64::to_radians(11.36);
-    let f = statics::forces(&sw2).unwrap();
-    assert!((f.f3_total_n / 2.9 - 1.0).abs() < 0.03);
-    assert!((f.f2_main_n / 0.58 - 1.0).abs() < 0.06);
-    assert!((f.f1_pivot_n / 2.32 - 1.0).abs() < 0.03);
 }
 
 #[test]
