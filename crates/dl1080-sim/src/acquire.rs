@@ -29,6 +29,9 @@ use std::collections::VecDeque;
 /// Samples the prediction looks ahead while the inputs change.
 pub(crate) const LOOKAHEAD: u64 = 256;
 
+/// The look-ahead is synthesised this many samples at a time (a divisor of [`LOOKAHEAD`]).
+const LOOKAHEAD_CHUNK: usize = 32;
+
 /// Input scaling of both channels: volts to codes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Quantizer {
@@ -63,6 +66,22 @@ impl Quantizer {
         let (a, oa) = self.code(0, v[0]);
         let (b, ob) = self.code(1, v[1]);
         ([a, b], oa | ob)
+    }
+
+    /// Codes of a block of samples into `codes` (one per sample), with per sample whether an input
+    /// exceeded the protection limit: the same as [`Quantizer::codes`] on each sample, computed a
+    /// channel at a time over the block (so the loop vectorises).
+    pub fn codes_each(&self, v: &[[f32; 2]], codes: &mut [[u8; 2]], over: &mut [bool]) {
+        let n = v.len().min(codes.len()).min(over.len());
+        over[..n].fill(false);
+        for ch in 0..2 {
+            let (g, off, pv) = (self.ground[ch], self.offset[ch], self.per_volt[ch]);
+            for ((s, c), o) in v[..n].iter().zip(&mut codes[..n]).zip(&mut over[..n]) {
+                let (code, ov) = code_inline(g, off, pv, s[ch]);
+                c[ch] = code;
+                *o |= ov;
+            }
+        }
     }
 
     /// Codes of a block of samples, appended channel by channel to `store`; whether an input
@@ -311,8 +330,11 @@ impl Acquisition {
         let mut buf = [[0.0f32; 2]; BLOCK];
         let b = avail.min(BLOCK as u64) as usize;
         src.sample_block(self.t(st.k), self.period_ns, &mut buf[..b]);
-        for v in &buf[..b] {
-            let (c, over) = self.q.codes(*v);
+        let mut codes = [[0u8; 2]; BLOCK];
+        let mut overs = [false; BLOCK];
+        self.q
+            .codes_each(&buf[..b], &mut codes[..b], &mut overs[..b]);
+        for (&c, &over) in codes[..b].iter().zip(&overs[..b]) {
             self.overload |= over;
             if self.fires(&st, c) {
                 self.start_post(st.k, c);
@@ -428,14 +450,22 @@ impl Acquisition {
                     st.filled = st.filled.saturating_add(m);
                     st.k += m;
                 }
-                for _ in 0..LOOKAHEAD {
-                    let (c, _) = self.q.codes(src.sample(self.t(st.k)));
-                    if self.fires(&st, c) {
-                        return Some(self.completion_for(st.k));
+                // the look-ahead in short blocks, as the capture itself takes its samples (a
+                // trigger often comes early: no need to synthesise the whole look-ahead)
+                let mut buf = [[0.0f32; 2]; LOOKAHEAD_CHUNK];
+                for _ in 0..LOOKAHEAD as usize / LOOKAHEAD_CHUNK {
+                    src.sample_block(self.t(st.k), self.period_ns, &mut buf);
+                    let mut codes = [[0u8; 2]; LOOKAHEAD_CHUNK];
+                    self.q
+                        .codes_each(&buf, &mut codes, &mut [false; LOOKAHEAD_CHUNK]);
+                    for &c in &codes {
+                        if self.fires(&st, c) {
+                            return Some(self.completion_for(st.k));
+                        }
+                        st.prev = Some(c[self.trig_ch.unwrap_or(0)]);
+                        st.filled += 1;
+                        st.k += 1;
                     }
-                    st.prev = Some(c[self.trig_ch.unwrap_or(0)]);
-                    st.filled += 1;
-                    st.k += 1;
                 }
                 Some(self.t(st.k))
             }
@@ -546,5 +576,27 @@ mod tests {
         assert_eq!(q.codes([-10.0, 0.078125]).0, [0, 129]);
         assert_eq!(q.codes([25.0, 0.0]), ([255, 128], true));
         assert_eq!(q.codes([f32::NAN, 0.0]), ([128, 128], true));
+    }
+
+    proptest::proptest! {
+        /// The block quantizer gives, sample by sample, what the per-sample one gives (codes and
+        /// protection-limit flags), over the whole input range and beyond it, NaN included.
+        #[test]
+        fn block_codes_match_per_sample(
+            v in proptest::collection::vec(
+                (proptest::prop_oneof![-30.0f32..30.0, proptest::strategy::Just(f32::NAN)],
+                 -30.0f32..30.0),
+                0..300,
+            )
+        ) {
+            let q = Quantizer::new(&panel());
+            let v: Vec<[f32; 2]> = v.into_iter().map(|(a, b)| [a, b]).collect();
+            let mut codes = vec![[0u8; 2]; v.len()];
+            let mut over = vec![true; v.len()];
+            q.codes_each(&v, &mut codes, &mut over);
+            for (j, s) in v.iter().enumerate() {
+                proptest::prop_assert_eq!((codes[j], over[j]), q.codes(*s), "sample {}", j);
+            }
+        }
     }
 }

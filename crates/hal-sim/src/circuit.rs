@@ -200,7 +200,7 @@ impl Circuit {
                 let _ = t;
                 volts
             }
-            Waveform::Ac { peak, hz } => peak * (core::f64::consts::TAU * hz * t).sin(),
+            Waveform::Ac { peak, hz } => peak * turns(hz * t).sin(),
         }
     }
 
@@ -208,7 +208,7 @@ impl Circuit {
     pub fn source_v(&self, t: f64) -> f64 {
         match self.waveform {
             Waveform::RippleDc { volts, ripple, hz } => {
-                volts * (1.0 + ripple * (core::f64::consts::TAU * hz * t).cos())
+                volts * (1.0 + ripple * turns(hz * t).cos())
             }
             _ => self.open_v(t),
         }
@@ -251,9 +251,102 @@ impl Circuit {
     }
 }
 
+/// The phase angle (rad, in `[0, 2 pi)`) of `cycles` whole and part periods: the whole periods are
+/// dropped before the angle is formed, so the trigonometry sees a small argument however long the
+/// campaign has run (no large-argument reduction, and no precision lost to it).
+#[inline]
+fn turns(cycles: f64) -> f64 {
+    core::f64::consts::TAU * (cycles - cycles.floor())
+}
+
+/// The source voltages of a circuit at equally spaced instants `t0 + k period`: the waveform's
+/// phase advances by rotation (one sine and cosine for the whole run, then two multiply-adds per
+/// sample) instead of a trigonometric call per sample. Over a whole 4096-sample record it stays
+/// within 1e-6 V of the directly computed value (a recorder step is 0.16 V); the recorder starts a
+/// new run every block of 256 samples.
+#[derive(Clone, Copy, Debug)]
+pub struct SourceRun {
+    waveform: Waveform,
+    /// cos and sin of the phase at the current instant.
+    cos: f64,
+    sin: f64,
+    /// cos and sin of the phase step.
+    step_cos: f64,
+    step_sin: f64,
+}
+
+impl SourceRun {
+    /// A run of `circuit`'s source from `t0_s` on, one instant every `period_s` (both seconds).
+    pub fn new(circuit: &Circuit, t0_s: f64, period_s: f64) -> SourceRun {
+        let hz = match circuit.waveform {
+            Waveform::RippleDc { hz, .. } | Waveform::Ac { hz, .. } => hz,
+            Waveform::Off | Waveform::Dc { .. } => 0.0,
+        };
+        let (sin, cos) = turns(hz * t0_s).sin_cos();
+        let (step_sin, step_cos) = turns(hz * period_s).sin_cos();
+        SourceRun {
+            waveform: circuit.waveform,
+            cos,
+            sin,
+            step_cos,
+            step_sin,
+        }
+    }
+
+    /// The open-circuit and loaded source voltage ([`Circuit::open_v`], [`Circuit::source_v`]) at
+    /// the current instant; then steps to the next.
+    #[inline]
+    pub fn next_v(&mut self) -> (f64, f64) {
+        let v = match self.waveform {
+            Waveform::Off => (0.0, 0.0),
+            Waveform::Dc { volts } => (volts, volts),
+            Waveform::RippleDc { volts, ripple, .. } => (volts, volts * (1.0 + ripple * self.cos)),
+            Waveform::Ac { peak, .. } => (peak * self.sin, peak * self.sin),
+        };
+        let (c, s) = (self.cos, self.sin);
+        self.cos = c * self.step_cos - s * self.step_sin;
+        self.sin = s * self.step_cos + c * self.step_sin;
+        v
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn source_run_follows_the_waveform() {
+        let p = CircuitParams::default();
+        let ac = Circuit {
+            kind: CircuitKind::Load,
+            waveform: Waveform::Ac {
+                peak: 340.0,
+                hz: 46.3,
+            },
+            series_ohm: 10.0,
+        };
+        let ripple = Circuit {
+            kind: CircuitKind::Load,
+            waveform: Waveform::RippleDc {
+                volts: 120.0,
+                ripple: 0.05,
+                hz: 100.0,
+            },
+            series_ohm: 10.0,
+        };
+        for c in [ac, ripple, Circuit::signal(&p), Circuit::NONE] {
+            // a recorder record late in a long campaign, 2 us samples. The direct value itself is
+            // only good to ~1e-7 V there (absolute time in f64 seconds); a recorder step is 0.16 V
+            let (t0, dt) = (3_600.123_456_7, 2e-6);
+            let mut run = SourceRun::new(&c, t0, dt);
+            for k in 0..4096 {
+                let t = t0 + k as f64 * dt;
+                let (open, loaded) = run.next_v();
+                assert!((open - c.open_v(t)).abs() < 1e-6, "{c:?} open at {k}");
+                assert!((loaded - c.source_v(t)).abs() < 1e-6, "{c:?} loaded at {k}");
+            }
+        }
+    }
 
     #[test]
     fn signal_is_2v_4ma() {

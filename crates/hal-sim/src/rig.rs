@@ -230,7 +230,13 @@ fn secs(t: Instant) -> f64 {
 
 #[inline]
 fn rel_s(t: Instant, t0: Instant) -> f64 {
-    (t.as_nanos() as i128 - t0.as_nanos() as i128) as f64 * 1e-9
+    // signed difference without i128 (its conversion to f64 is a slow library call)
+    let (a, b) = (t.as_nanos(), t0.as_nanos());
+    if a >= b {
+        (a - b) as f64 * 1e-9
+    } else {
+        -((b - a) as f64) * 1e-9
+    }
 }
 
 #[inline]
@@ -717,23 +723,37 @@ impl Rig {
     }
 
     fn vi_in(&self, c: &Circuit, view: &View<'_>, t: Instant) -> (f64, f64) {
+        let ts = secs(t);
+        self.vi_with(c, view, t, || c.open_v(ts), || c.source_v(ts))
+    }
+
+    /// [`Rig::vi_in`] with the source's open-circuit and loaded voltage at `t` given (each asked for
+    /// only when the contact's state needs it).
+    #[inline(always)]
+    fn vi_with(
+        &self,
+        c: &Circuit,
+        view: &View<'_>,
+        t: Instant,
+        open_v: impl FnOnce() -> f64,
+        source_v: impl FnOnce() -> f64,
+    ) -> (f64, f64) {
         if !c.is_live() {
             return (0.0, 0.0);
         }
-        let ts = secs(t);
         let (state, r) = self.state_in(view, t);
         match state {
             ContactState::Closed => {
-                let i = c.closed_current_a(ts, r);
+                let i = source_v() / (c.series_ohm + r);
                 (i * r, i)
             }
-            ContactState::Open => (c.open_v(ts), 0.0),
+            ContactState::Open => (open_v(), 0.0),
             ContactState::Arc { volts } => {
-                let i = (c.source_v(ts) - volts) / c.series_ohm;
+                let i = (source_v() - volts) / c.series_ohm;
                 if i * volts.signum() > 0.0 {
                     (volts, i)
                 } else {
-                    (c.open_v(ts), 0.0)
+                    (open_v(), 0.0)
                 }
             }
         }
@@ -760,8 +780,15 @@ impl Rig {
     /// [`Rig::inputs_at`] with the circuit and the view in force at `t` already looked up.
     #[inline(always)]
     fn inputs_in(&self, c: &Circuit, view: &View<'_>, t: Instant) -> [f64; 2] {
+        let vi = self.vi_in(c, view, t);
+        self.chain_in(c, view, t, vi)
+    }
+
+    /// The measurement chain and the noise: the two recorder inputs for contact voltage and current
+    /// `(v, i)` at `t`.
+    #[inline(always)]
+    fn chain_in(&self, c: &Circuit, view: &View<'_>, t: Instant, (v, i): (f64, f64)) -> [f64; 2] {
         let p = &self.config.params.circuit;
-        let (v, i) = self.vi_in(c, view, t);
         let mut ch1 = if c.kind == CircuitKind::Resistance {
             probe_input(p, v)
         } else {

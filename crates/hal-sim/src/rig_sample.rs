@@ -9,7 +9,8 @@
 
 use station_time::{Duration, Instant};
 
-use super::{after, Arm, Rig, View, NOISE_PRE};
+use super::{after, secs, Arm, Rig, View, NOISE_PRE};
+use crate::circuit::SourceRun;
 use crate::event::ContactState;
 
 fn same_view(a: &View<'_>, b: &View<'_>) -> bool {
@@ -81,8 +82,11 @@ impl Rig {
             && same_view(&view, &self.view_at(t_last));
         let mut t = t0;
         if constant {
+            let mut source = SourceRun::new(&c, secs(t0), period_ns as f64 * 1e-9);
             for o in out.iter_mut() {
-                let [a, b] = self.inputs_in(&c, &view, t);
+                let (open, loaded) = source.next_v();
+                let vi = self.vi_with(&c, &view, t, || open, || loaded);
+                let [a, b] = self.chain_in(&c, &view, t, vi);
                 *o = [a as f32, b as f32];
                 t += period;
             }
