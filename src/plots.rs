@@ -1,4 +1,6 @@
-//! SVG plots of a campaign's results (plotters' SVG backend: no fonts or system libraries needed).
+//! SVG plots of a campaign's results (plotters' SVG backend: no fonts or system libraries needed):
+//! the drawing ([`xy_plot`], [`stacked_plot`]) and the plots a run writes ([`campaign_plots`],
+//! [`trace_plot`]).
 //!
 //! ```no_run
 //! use contact_station::plots::{xy_plot, Mark, Series};
@@ -11,8 +13,10 @@
 //!   written (axes only) so the set of output files does not depend on the data.
 //! - Non-finite points are left out.
 
+use hal_sim::runner::Trace;
 use plotters::prelude::*;
-use std::path::Path;
+use station_core::record::{OpKind, OperationRecord};
+use std::path::{Path, PathBuf};
 
 /// How a series is drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -157,6 +161,141 @@ pub fn stacked_plot(
     }
     root.present()?;
     Ok(())
+}
+
+/// A plot file that could not be written.
+#[derive(Debug)]
+pub struct PlotFileError {
+    /// The plot file.
+    pub path: PathBuf,
+    /// What went wrong.
+    pub source: PlotError,
+}
+
+/// One plot into `dir/file`, its failure naming the file.
+fn plot_file(
+    dir: &Path,
+    file: &str,
+    draw: impl FnOnce(&Path) -> Result<(), PlotError>,
+) -> Result<String, PlotFileError> {
+    let path = dir.join(file);
+    draw(&path).map_err(|source| PlotFileError { path, source })?;
+    Ok(file.to_string())
+}
+
+/// The points of a campaign's plots: (kind, operation, T ms, B1 ms) of each recorded operation
+/// with status ok, (T'm, T'e) ms of each cycle, (operation, mOhm) of each resistance measurement.
+pub struct CampaignPoints<'a> {
+    /// Recorded operations.
+    pub operations: &'a [(OpKind, f64, f64, f64)],
+    /// Cycle means.
+    pub cycles: &'a [(f64, f64)],
+    /// Contact resistance.
+    pub resistance: &'a [(f64, f64)],
+}
+
+/// The campaign's three plots in `dir` (bounce_times.svg, subsequent_bounce.svg,
+/// resistance.svg): their file names, in that order.
+pub fn campaign_plots(dir: &Path, p: &CampaignPoints<'_>) -> Result<Vec<String>, PlotFileError> {
+    Ok(vec![
+        plot_file(dir, "bounce_times.svg", |path| {
+            bounce_times_plot(path, p.operations)
+        })?,
+        plot_file(dir, "subsequent_bounce.svg", |path| {
+            subsequent_bounce_plot(path, p.cycles)
+        })?,
+        plot_file(dir, "resistance.svg", |path| {
+            xy_plot(
+                path,
+                "Contact resistance against operations",
+                "operation",
+                "resistance (mOhm)",
+                &[dots("four-wire R = U/I", p.resistance.to_vec())],
+            )
+        })?,
+    ])
+}
+
+fn dots(label: &str, points: Vec<(f64, f64)>) -> Series {
+    Series {
+        label: label.into(),
+        points,
+        mark: Mark::Dots,
+    }
+}
+
+fn line(label: &str, points: Vec<(f64, f64)>) -> Series {
+    Series {
+        label: label.into(),
+        points,
+        mark: Mark::Line,
+    }
+}
+
+/// Total and first bounce of each kind against the operation number.
+fn bounce_times_plot(path: &Path, ops: &[(OpKind, f64, f64, f64)]) -> Result<(), PlotError> {
+    let pick = |k: OpKind, total: bool| -> Vec<(f64, f64)> {
+        ops.iter()
+            .filter(|o| o.0 == k)
+            .map(|o| (o.1, if total { o.2 } else { o.3 }))
+            .collect()
+    };
+    xy_plot(
+        path,
+        "Bounce times against operation number",
+        "operation",
+        "time (ms)",
+        &[
+            dots("total, mechanical", pick(OpKind::Mechanical, true)),
+            dots("total, electrical", pick(OpKind::Electrical, true)),
+            dots("first bounce, mechanical", pick(OpKind::Mechanical, false)),
+            dots("first bounce, electrical", pick(OpKind::Electrical, false)),
+        ],
+    )
+}
+
+/// The cycle means T'e against T'm, with the line T'e = T'm.
+fn subsequent_bounce_plot(path: &Path, cycles: &[(f64, f64)]) -> Result<(), PlotError> {
+    let top = cycles.iter().map(|c| c.0).fold(0.5f64, f64::max);
+    xy_plot(
+        path,
+        "Subsequent bounce per cycle: electrical T'e against mechanical T'm",
+        "T'm (ms)",
+        "T'e (ms)",
+        &[
+            dots("cycle means", cycles.to_vec()),
+            line("T'e = T'm", vec![(0.0, 0.0), (top, top)]),
+        ],
+    )
+}
+
+/// The contact voltage over the current of one kept trace, against the time from the trigger.
+pub fn trace_plot(path: &Path, record: &OperationRecord, trace: &Trace) -> Result<(), PlotError> {
+    let t_ms = |i: usize| (i as f64 - trace.pretrigger as f64) * trace.sample_period_s * 1e3;
+    let points = |samples: &[f32]| -> Vec<(f64, f64)> {
+        samples
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| (t_ms(i), x as f64))
+            .collect()
+    };
+    stacked_plot(
+        path,
+        &format!(
+            "Operation {} ({}, {}): contact voltage and current",
+            record.op,
+            crate::rows::kind_name(record.kind),
+            crate::rows::supply_name(record.supply)
+        ),
+        "time from trigger (ms)",
+        &[
+            (
+                "contact voltage (V)",
+                vec![line("voltage", points(&trace.volts))],
+            ),
+            ("current (A)", vec![line("current", points(&trace.amps))]),
+        ],
+    )
 }
 
 #[cfg(test)]

@@ -7,8 +7,8 @@
 use crate::output::{ms, CycleRow, FaultRow, Fixed, OperationRow, ResistanceRow, TruthRow};
 use hal_sim::OperationTruth;
 use station_core::record::{
-    CycleRecord, FaultKind, FaultRecord, OpKind, OpStatus, OperationRecord, ResistanceRecord,
-    RetryRecord, SupplyKind,
+    CycleRecord, FaultRecord, OpKind, OpStatus, OperationRecord, ResistanceRecord, RetryRecord,
+    SupplyKind,
 };
 use station_core::time::Duration;
 
@@ -46,7 +46,16 @@ pub fn status_name(s: OpStatus) -> String {
     }
 }
 
-/// The `operations.csv` row of a record.
+/// The first bounce B1 of a record in ms (0 for a make without bounce, as the thesis' means count it).
+pub fn first_bounce_ms(r: &OperationRecord) -> f64 {
+    if r.bounces > 0 {
+        r.intervals[1].as_millis_f64()
+    } else {
+        0.0
+    }
+}
+
+/// The `operations.csv` row of a record; `stop_mm` is the rig's stop setting at its make.
 pub fn operation_row(r: &OperationRecord, stop_mm: f64) -> OperationRow {
     let n = r.bounces as usize;
     // Slot 2k is I(k+1), slot 2k+1 is B(k+1); both exist when the make had at least k+1 bounces.
@@ -101,7 +110,8 @@ fn ns_ms(ns: Option<i64>) -> Fixed<4> {
     Fixed(ns.map(|v| v as f64 * 1e-6))
 }
 
-/// The `cycles.csv` row of a cycle record.
+/// The `cycles.csv` row of a cycle record; `stop_mm` is the stop setting of its cycle (the
+/// campaign's [`crate::campaign::StopSchedule::at_cycle`]).
 pub fn cycle_row(c: &CycleRecord, stop_mm: f64) -> CycleRow {
     let m = c.mechanical.as_ref();
     let e = c.electrical.as_ref();
@@ -132,31 +142,21 @@ pub fn resistance_row(r: &ResistanceRecord) -> ResistanceRow {
     }
 }
 
-/// Whether a fault stops the campaign: the analysis statuses spoil one operation and the campaign goes
-/// on; everything else (weld, silent recorder, force out of range, operator stop, ...) stops it.
-pub fn stops_campaign(f: FaultKind) -> bool {
-    !matches!(
-        f,
-        FaultKind::NoImpact
-            | FaultKind::StillBouncing
-            | FaultKind::ZeroTrace
-            | FaultKind::ArcBeyondRecord
-    )
-}
-
-/// The `faults.csv` row of a fault.
-pub fn fault_row(f: &FaultRecord, stopped_campaign: bool) -> FaultRow {
+/// The `faults.csv` row of a fault record. The firmware writes a fault record only as it stops
+/// the campaign (every `station_core::station::Fault` stops it: `Fault::stops_campaign`); what it
+/// goes on after is a retry record ([`retry_row`]) or an operation's status, never a fault record.
+pub fn fault_row(f: &FaultRecord) -> FaultRow {
     FaultRow {
         op: f.op,
         cycle: f.cycle,
         time_s: Fixed(Some(f.time.since_epoch().as_secs_f64())),
         fault: f.fault.to_string(),
-        stopped_campaign,
+        stopped_campaign: true,
         retry: String::new(),
     }
 }
 
-/// The `faults.csv` row of a retried recorder call.
+/// The `faults.csv` row of a recorder call the firmware retried: the campaign went on.
 pub fn retry_row(r: &RetryRecord) -> FaultRow {
     FaultRow {
         op: r.op,

@@ -1,24 +1,26 @@
-//! The host's running account of a campaign: what `summary.json` and the plots are made of,
-//! taken event by event as the rows are written ([`Tally::event`]).
+//! The summary builder: the host's running account of a campaign, what `summary.json` and the
+//! plots are made of, fed event by event ([`Tally::count`]) after the run has written the event's
+//! rows; [`Tally::summary`] makes the `summary.json` of a run that has ended.
 //!
 //! A [`Tally`] is serde, so a checkpoint ([`crate::checkpoint`]) keeps it next to the simulation
 //! and a resumed run goes on counting exactly where the interrupted one stood.
 //!
 //! # Contract
-//! - Every event's rows are written to [`Results`] before it is counted.
+//! - Every event's rows are written to [`crate::output::Results`] before it is counted.
 //! - The same events give the same tally, bit for bit, whether counted in one run or across a
 //!   checkpoint and a resume.
 
-use crate::output::Results;
-use crate::plots::{stacked_plot, Mark, Series};
-use crate::rows;
+use crate::campaign::Campaign;
+use crate::plots::CampaignPoints;
+use crate::rows::{self, first_bounce_ms};
 use crate::run::{
-    ErrorSummary, FaultSummary, RunError, RunOptions, SideSummary, TimebaseSummary,
-    STATUS_COMPLETED,
+    ErrorSummary, FaultSummary, SideSummary, Summary, TimebaseSummary, STATUS_COMPLETED,
 };
-use hal_sim::runner::{FinishStatus, SimEvent, Trace};
+use hal_sim::runner::{FinishStatus, SimEvent};
+use hal_sim::OperationTruth;
 use serde::{Deserialize, Serialize};
-use station_core::record::{OpKind, OperationRecord};
+use station_core::record::{CycleRecord, OpKind, OperationRecord};
+use station_core::station::Fault;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -70,15 +72,6 @@ impl<T> Thinned<T> {
     /// The points kept, in the order pushed.
     pub fn points(&self) -> &[T] {
         &self.kept
-    }
-}
-
-/// The first bounce B1 of a record in ms (0 for a make without bounce, as the thesis' means count it).
-fn first_bounce_ms(r: &OperationRecord) -> f64 {
-    if r.bounces > 0 {
-        r.intervals[1].as_millis_f64()
-    } else {
-        0.0
     }
 }
 
@@ -187,37 +180,40 @@ pub struct Tally {
     e_b1: Mean,
     e_t: Mean,
     e_arc: Mean,
-    pub(crate) recorded: BTreeMap<String, u64>,
-    pub(crate) by_status: BTreeMap<String, u64>,
+    recorded: BTreeMap<String, u64>,
+    by_status: BTreeMap<String, u64>,
     arc_total: f64,
-    pub(crate) cycles: u64,
-    pub(crate) faults: Vec<FaultSummary>,
-    pub(crate) timebase_changes: Vec<TimebaseSummary>,
-    pub(crate) bus_retries: u64,
-    pub(crate) stop_detail: Option<String>,
-    pub(crate) status: String,
-    pub(crate) op_points: Thinned<(OpKind, f64, f64, f64)>,
-    pub(crate) cycle_points: Thinned<(f64, f64)>,
-    pub(crate) res_points: Thinned<(f64, f64)>,
-    pub(crate) traces: Vec<(u32, PathBuf)>,
-    cycle_stop: f64,
+    cycles: u64,
+    faults: Vec<FaultSummary>,
+    timebase_changes: Vec<TimebaseSummary>,
+    bus_retries: u64,
+    stop_detail: Option<String>,
+    status: String,
+    op_points: Thinned<(OpKind, f64, f64, f64)>,
+    cycle_points: Thinned<(f64, f64)>,
+    res_points: Thinned<(f64, f64)>,
+    traces: Vec<(u32, PathBuf)>,
 }
 
-/// The means `summary.json` reports, out of a [`Tally`].
-pub(crate) struct Means {
-    pub(crate) mechanical: SideSummary,
-    pub(crate) electrical: SideSummary,
-    pub(crate) k_ms: Stat,
-    pub(crate) k1_ms: Stat,
-    pub(crate) k_subsequent_ms: Stat,
-    pub(crate) resistance_mohm: Stat,
-    pub(crate) arc_energy_total_j: f64,
-    pub(crate) measurement_error: ErrorSummary,
+/// How a run ended, for its summary: what the event source and the wall clock say.
+pub struct RunEnd {
+    /// Make operations performed (recorded or not).
+    pub operations: u64,
+    /// Virtual time the campaign took, s.
+    pub simulated_time_s: f64,
+    /// Wall-clock time of the run, s.
+    pub wall_time_s: f64,
+}
+
+impl Default for Tally {
+    fn default() -> Self {
+        Tally::new()
+    }
 }
 
 impl Tally {
-    /// Nothing counted yet; `first_stop_mm` is the campaign's first stop setting.
-    pub fn new(first_stop_mm: f64) -> Self {
+    /// Nothing counted yet.
+    pub fn new() -> Self {
         Tally {
             mech: SideStats::default(),
             elec: SideStats::default(),
@@ -241,13 +237,142 @@ impl Tally {
             cycle_points: Thinned::new(PLOT_POINTS),
             res_points: Thinned::new(PLOT_POINTS),
             traces: Vec::new(),
-            cycle_stop: first_stop_mm,
         }
     }
 
-    /// The means so far.
-    pub(crate) fn means(&self) -> Means {
-        Means {
+    /// Counts one event (its rows already written).
+    pub fn count(&mut self, event: &SimEvent) {
+        match event {
+            SimEvent::Operation { record, truth, .. } => {
+                self.count_operation(record);
+                if let Some(t) = truth {
+                    self.compare_with_truth(record, t);
+                }
+            }
+            SimEvent::Cycle(c) => self.count_cycle(c),
+            SimEvent::Resistance(r) => {
+                self.res.push(r.resistance_mohm as f64);
+                self.res_points
+                    .push((r.op as f64, r.resistance_mohm as f64));
+            }
+            SimEvent::Fault(f) => self.faults.push(FaultSummary::of_fault(f)),
+            SimEvent::Retry(r) => {
+                self.bus_retries += 1;
+                self.faults.push(FaultSummary::of_retry(r));
+            }
+            SimEvent::Timebase(t) => self.timebase_changes.push(TimebaseSummary::of(t)),
+            SimEvent::Finished(FinishStatus::Completed) => {}
+            SimEvent::Finished(FinishStatus::Stopped(fault)) => self.stopped(fault),
+        }
+    }
+
+    /// Notes the files of a kept trace of operation `op` (its CSV at `csv`, and its plot).
+    pub fn trace_written(&mut self, op: u32, csv: PathBuf) {
+        self.traces.push((op, csv));
+    }
+
+    fn count_operation(&mut self, record: &OperationRecord) {
+        *self
+            .recorded
+            .entry(rows::kind_name(record.kind).to_string())
+            .or_default() += 1;
+        *self
+            .by_status
+            .entry(rows::status_name(record.status))
+            .or_default() += 1;
+        self.arc_total += record.arc_energy_j as f64;
+        match record.kind {
+            OpKind::Mechanical => self.mech.push(record),
+            _ => self.elec.push(record),
+        }
+        if record.status.is_ok() {
+            self.op_points.push((
+                record.kind,
+                record.op as f64,
+                record.total_bounce.as_millis_f64(),
+                first_bounce_ms(record),
+            ));
+        }
+    }
+
+    /// The firmware's measurement against the rig's truth (operations with status ok).
+    fn compare_with_truth(&mut self, record: &OperationRecord, t: &OperationTruth) {
+        if !record.status.is_ok() {
+            return;
+        }
+        self.e_b1
+            .push((first_bounce_ms(record) - t.true_first_bounce_ms).abs());
+        self.e_t
+            .push((record.total_bounce.as_millis_f64() - t.true_total_bounce_ms).abs());
+        if record.kind == OpKind::Electrical && t.true_arc_energy_j > 1e-6 {
+            self.e_arc.push(
+                100.0 * (record.arc_energy_j as f64 - t.true_arc_energy_j).abs()
+                    / t.true_arc_energy_j,
+            );
+        }
+    }
+
+    fn count_cycle(&mut self, c: &CycleRecord) {
+        self.cycles += 1;
+        let ms = |ns: Option<i64>| ns.map(|v| v as f64 * 1e-6);
+        for (mean, v) in [
+            (&mut self.k, c.k_ns),
+            (&mut self.k1, c.k1_ns),
+            (&mut self.kp, c.k_sub_ns),
+        ] {
+            if let Some(v) = ms(v) {
+                mean.push(v);
+            }
+        }
+        if let (Some(m), Some(e)) = (c.mechanical, c.electrical) {
+            self.cycle_points.push((
+                m.subsequent_bounce.as_millis_f64(),
+                e.subsequent_bounce.as_millis_f64(),
+            ));
+        }
+    }
+
+    /// The firmware stopped the campaign with `fault`: its name as faults.csv writes it, the
+    /// firmware's words beside it.
+    fn stopped(&mut self, fault: &Fault) {
+        self.status = format!("stopped: {}", fault.kind());
+        self.stop_detail = Some(fault.to_string());
+    }
+
+    /// The points of the campaign's plots so far.
+    pub fn plot_points(&self) -> CampaignPoints<'_> {
+        CampaignPoints {
+            operations: self.op_points.points(),
+            cycles: self.cycle_points.points(),
+            resistance: self.res_points.points(),
+        }
+    }
+
+    /// The files of the kept traces: each one's CSV and plot, in operation order as kept.
+    pub fn trace_files(&self) -> Vec<String> {
+        let mut files = Vec::new();
+        for (op, p) in &self.traces {
+            files.push(
+                p.file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+            );
+            files.push(format!("trace_{op}.svg"));
+        }
+        files
+    }
+
+    /// The `summary.json` of `campaign`'s run that ended as `end`, having written `files`.
+    pub fn summary(&self, campaign: &Campaign, end: &RunEnd, files: Vec<String>) -> Summary {
+        Summary {
+            campaign: campaign.clone(),
+            status: self.status.clone(),
+            stop_detail: self.stop_detail.clone(),
+            operations: end.operations,
+            operations_planned: campaign.total_operations(),
+            recorded: self.recorded.clone(),
+            by_status: self.by_status.clone(),
+            cycles: self.cycles,
             mechanical: self.mech.summary(),
             electrical: self.elec.summary(),
             k_ms: self.k.into(),
@@ -261,222 +386,39 @@ impl Tally {
                 total_bounce_abs_error_ms: self.e_t.into(),
                 arc_energy_rel_error_pct: self.e_arc.into(),
             },
+            faults: self.faults.clone(),
+            bus_retries: self.bus_retries,
+            timebase_changes: self.timebase_changes.clone(),
+            simulated_time_s: end.simulated_time_s,
+            wall_time_s: end.wall_time_s,
+            speedup: if end.wall_time_s > 0.0 {
+                end.simulated_time_s / end.wall_time_s
+            } else {
+                0.0
+            },
+            files,
         }
     }
+}
 
-    /// Writes `event`'s rows and counts it.
-    pub fn event(
-        &mut self,
-        event: SimEvent,
-        results: &mut Results,
-        opts: &RunOptions,
-        bar: Option<&indicatif::ProgressBar>,
-    ) -> Result<(), RunError> {
-        match event {
-            SimEvent::Operation {
-                record,
-                truth,
-                stop_mm,
-                trace,
-            } => {
-                self.cycle_stop = stop_mm;
-                let row = rows::operation_row(&record, stop_mm);
-                let truth_row = truth.as_ref().map(|t| rows::truth_row(record.op, t));
-                results.operation(&row, truth_row.as_ref())?;
-                *self
-                    .recorded
-                    .entry(rows::kind_name(record.kind).to_string())
-                    .or_default() += 1;
-                *self.by_status.entry(row.status.clone()).or_default() += 1;
-                self.arc_total += record.arc_energy_j as f64;
-                match record.kind {
-                    OpKind::Mechanical => self.mech.push(&record),
-                    _ => self.elec.push(&record),
-                }
-                if record.status.is_ok() {
-                    let b1 = first_bounce_ms(&record);
-                    self.op_points.push((
-                        record.kind,
-                        record.op as f64,
-                        record.total_bounce.as_millis_f64(),
-                        b1,
-                    ));
-                    if let Some(t) = &truth {
-                        self.e_b1.push((b1 - t.true_first_bounce_ms).abs());
-                        self.e_t.push(
-                            (record.total_bounce.as_millis_f64() - t.true_total_bounce_ms).abs(),
-                        );
-                        if record.kind == OpKind::Electrical && t.true_arc_energy_j > 1e-6 {
-                            self.e_arc.push(
-                                100.0 * (record.arc_energy_j as f64 - t.true_arc_energy_j).abs()
-                                    / t.true_arc_energy_j,
-                            );
-                        }
-                    }
-                }
-                if let Some(tr) = trace {
-                    self.trace(&record, &tr, results, opts)?;
-                }
-                if opts.table {
-                    let b1 = first_bounce_ms(&record);
-                    crate::outln!(
-                        "{:>6} {:>5} {:<10} {:>3} {:>8.3} {:>8.3} {:>8.3} {:>9.4} {:>6}  {}",
-                        record.op,
-                        record.cycle,
-                        rows::kind_name(record.kind),
-                        record.bounces,
-                        b1,
-                        record.total_bounce.as_millis_f64(),
-                        record.subsequent_bounce.as_millis_f64(),
-                        record.arc_energy_j,
-                        record.vmin_v.map_or("-".to_string(), |v| format!("{v:.2}")),
-                        row.status
-                    );
-                }
-            }
-            SimEvent::Cycle(c) => {
-                self.cycles += 1;
-                let row = rows::cycle_row(&c, self.cycle_stop);
-                results.cycle(&row)?;
-                let f = |ns: Option<i64>| ns.map(|v| v as f64 * 1e-6);
-                if let Some(v) = f(c.k_ns) {
-                    self.k.push(v);
-                }
-                if let Some(v) = f(c.k1_ns) {
-                    self.k1.push(v);
-                }
-                if let Some(v) = f(c.k_sub_ns) {
-                    self.kp.push(v);
-                }
-                if let (Some(m), Some(e)) = (c.mechanical, c.electrical) {
-                    self.cycle_points.push((
-                        m.subsequent_bounce.as_millis_f64(),
-                        e.subsequent_bounce.as_millis_f64(),
-                    ));
-                }
-            }
-            SimEvent::Resistance(r) => {
-                results.resistance(&rows::resistance_row(&r))?;
-                self.res.push(r.resistance_mohm as f64);
-                self.res_points
-                    .push((r.op as f64, r.resistance_mohm as f64));
-            }
-            SimEvent::Fault(f) => {
-                let stopped_campaign = rows::stops_campaign(f.fault);
-                results.fault(&rows::fault_row(&f, stopped_campaign))?;
-                self.faults.push(FaultSummary {
-                    op: f.op,
-                    cycle: f.cycle,
-                    fault: f.fault.to_string(),
-                    time_s: f.time.since_epoch().as_secs_f64(),
-                    stopped_campaign,
-                    retry: None,
-                });
-            }
-            SimEvent::Retry(r) => {
-                let row = rows::retry_row(&r);
-                results.fault(&row)?;
-                self.bus_retries += 1;
-                self.faults.push(FaultSummary {
-                    op: r.op,
-                    cycle: r.cycle,
-                    fault: row.fault,
-                    time_s: r.time.since_epoch().as_secs_f64(),
-                    stopped_campaign: false,
-                    retry: Some(row.retry),
-                });
-            }
-            SimEvent::Timebase(t) => {
-                let change = TimebaseSummary {
-                    op: t.op,
-                    kind: rows::kind_name(t.kind).to_string(),
-                    status: rows::status_name(t.status),
-                    from_us: t.from.as_nanos() as f64 * 1e-3,
-                    to_us: t.to.as_nanos() as f64 * 1e-3,
-                };
-                let note = format!(
-                "note: operation {} ({}) ended {} in its record: {} operations now sampled at {} us (was {} us)",
-                change.op, change.kind, change.status, change.kind, change.to_us, change.from_us
-            );
-                match bar {
-                    Some(bar) => bar.println(note),
-                    None if opts.progress => eprintln!("{note}"),
-                    None => {}
-                }
-                self.timebase_changes.push(change);
-            }
-            SimEvent::Finished(FinishStatus::Completed) => {}
-            SimEvent::Finished(FinishStatus::Stopped(fault)) => {
-                // The fault's name as self.faults.csv writes it; the firmware's words beside it.
-                self.status = format!("stopped: {}", fault.kind());
-                self.stop_detail = Some(fault.to_string());
-            }
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thinning_keeps_an_even_bounded_subset_in_order() {
+        let mut t = Thinned::new(100);
+        for i in 0..10_000u32 {
+            t.push(i);
         }
-        Ok(())
-    }
-
-    /// Writes a kept trace, its CSV and its plot.
-    fn trace(
-        &mut self,
-        record: &OperationRecord,
-        tr: &Trace,
-        results: &Results,
-        opts: &RunOptions,
-    ) -> Result<(), RunError> {
-        let p = results.trace(
-            record.op,
-            tr.sample_period_s,
-            tr.pretrigger,
-            &tr.volts,
-            &tr.amps,
-        )?;
-        let svg = opts.out.join(format!("trace_{}.svg", record.op));
-        let t_ms = |i: usize| (i as f64 - tr.pretrigger as f64) * tr.sample_period_s * 1e3;
-        let v: Vec<(f64, f64)> = tr
-            .volts
-            .iter()
-            .enumerate()
-            .map(|(i, &x)| (t_ms(i), x as f64))
-            .collect();
-        let a: Vec<(f64, f64)> = tr
-            .amps
-            .iter()
-            .enumerate()
-            .map(|(i, &x)| (t_ms(i), x as f64))
-            .collect();
-        stacked_plot(
-            &svg,
-            &format!(
-                "Operation {} ({}, {}): contact voltage and current",
-                record.op,
-                rows::kind_name(record.kind),
-                rows::supply_name(record.supply)
-            ),
-            "time from trigger (ms)",
-            &[
-                (
-                    "contact voltage (V)",
-                    vec![Series {
-                        label: "voltage".into(),
-                        points: v,
-                        mark: Mark::Line,
-                    }],
-                ),
-                (
-                    "current (A)",
-                    vec![Series {
-                        label: "current".into(),
-                        points: a,
-                        mark: Mark::Line,
-                    }],
-                ),
-            ],
-        )
-        .map_err(|source| RunError::Plot {
-            path: svg.clone(),
-            source,
-        })?;
-        self.traces.push((record.op, p));
-        Ok(())
+        let p = t.points();
+        assert!(p.len() <= 100 && p.len() >= 50, "{}", p.len());
+        assert_eq!(p[0], 0);
+        let step = p[1] - p[0];
+        assert!(step.is_power_of_two());
+        assert!(p.windows(2).all(|w| w[1] - w[0] == step), "evenly spaced");
+        let mut short = Thinned::new(100);
+        (0..10u32).for_each(|i| short.push(i));
+        assert_eq!(short.points(), &(0..10).collect::<Vec<_>>()[..]);
     }
 }

@@ -1,0 +1,65 @@
+//! Where a run's events come from: the simulated station (the firmware in process or on a board
+//! over the link), or real hardware in real time.
+
+use super::{spec_of, RunError, RunOptions};
+use crate::campaign::Campaign;
+use hal_sim::runner::{Polled, Simulation};
+
+/// Where the events come from: the simulated station, or real hardware in real time.
+pub(super) enum Source {
+    Sim(Box<Simulation>),
+    Hardware(Box<crate::hardware::runner::HardwareRun>),
+}
+
+impl Source {
+    /// The next event or operation boundary; `None` when the campaign has ended.
+    pub(super) fn poll_event(&mut self) -> Option<Polled> {
+        match self {
+            Source::Sim(s) => s.poll_event(),
+            Source::Hardware(h) => h.next_event().map(Polled::Event),
+        }
+    }
+
+    /// The station's time now.
+    pub(super) fn now(&self) -> station_core::time::Instant {
+        match self {
+            Source::Sim(s) => s.now(),
+            Source::Hardware(h) => h.now(),
+        }
+    }
+
+    /// Operations done and planned.
+    pub(super) fn progress(&self) -> hal_sim::runner::Progress {
+        match self {
+            Source::Sim(s) => s.progress(),
+            Source::Hardware(h) => h.progress(),
+        }
+    }
+}
+
+/// The event source of a fresh run, and the QEMU process serving its firmware (kept alive by the
+/// caller for the run).
+pub(super) fn source(
+    campaign: &Campaign,
+    opts: &RunOptions,
+) -> Result<(Source, Option<crate::board::Qemu>), RunError> {
+    let spec = spec_of(campaign);
+    if let Some(target) = &opts.hardware {
+        let run = crate::hardware::runner::HardwareRun::connect(&spec, target)
+            .map_err(|e| RunError::Setup(e.to_string()))?;
+        return Ok((Source::Hardware(Box::new(run)), None));
+    }
+    match crate::board::connect(&opts.firmware).map_err(RunError::Link)? {
+        None => {
+            let sim = Simulation::new(spec).map_err(|e| RunError::Setup(e.to_string()))?;
+            Ok((Source::Sim(Box::new(sim)), None))
+        }
+        Some((link, qemu)) => {
+            let sim = Simulation::remote(spec, link, true).map_err(|e| match e {
+                hal_sim::runner::SetupError::Link(e) => RunError::Link(e),
+                e => RunError::Setup(e.to_string()),
+            })?;
+            Ok((Source::Sim(Box::new(sim)), qemu))
+        }
+    }
+}
