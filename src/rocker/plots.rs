@@ -108,6 +108,13 @@ fn plot(
 
 /// Writes the six figure files into `dir`.
 pub fn figures(case: &Case, dir: &Path) -> Result<(), PlotFileError> {
+    family_figures(case, dir)?;
+    actuator_speed_figure(case, dir)?;
+    beta_figure(case, dir)
+}
+
+/// The KE_i and BM families over springs and blade inertias (figs 4.20 to 4.23).
+fn family_figures(case: &Case, dir: &Path) -> Result<(), PlotFileError> {
     let springs = family(
         case,
         &|k| format!("K {k} N/mm"),
@@ -155,7 +162,12 @@ pub fn figures(case: &Case, dir: &Path) -> Result<(), PlotFileError> {
         "time to make (ms)",
         "KE_i (1e-4 J)",
         &pick(&springs, 2),
-    )?;
+    )
+}
+
+/// The actuator speed with the real and raised rocker inertia (fig 4.16), at the base case's hand
+/// speed (35.76 rad/s when it has none).
+fn actuator_speed_figure(case: &Case, dir: &Path) -> Result<(), PlotFileError> {
     let ad0 = if case.drive.alpha_dot_rad_s > 0.0 {
         case.drive.alpha_dot_rad_s
     } else {
@@ -200,7 +212,11 @@ pub fn figures(case: &Case, dir: &Path) -> Result<(), PlotFileError> {
         "t (ms)",
         "alpha_dot (rad/s)",
         &speeds,
-    )?;
+    )
+}
+
+/// The blade angle beta(t) to impact over a range of hand speeds (app. 1 fig 5).
+fn beta_figure(case: &Case, dir: &Path) -> Result<(), PlotFileError> {
     let betas: Vec<Series> = [15.0, 30.0, 45.0, 65.5, 80.0]
         .into_iter()
         .map(|v| Series {

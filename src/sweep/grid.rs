@@ -141,48 +141,8 @@ pub fn axes(text: &str, file: &str, experiment: Experiment) -> Result<Axes, Swee
             })
             .transpose()
     };
-    let contacts = r
-        .contacts
-        .as_ref()
-        .map(|s| {
-            list(&ctx, s, "sweep.contacts")?
-                .iter()
-                .map(|x| {
-                    ctx.choice(
-                        x,
-                        "sweep.contacts",
-                        &[("rivet", Contacts::Rivet), ("pivot", Contacts::Pivot)],
-                    )
-                })
-                .collect::<Result<Vec<_>, _>>()
-        })
-        .transpose()?;
-    let mode = match &r.mode {
-        Some(s) if experiment == Experiment::Exp2 => {
-            return Err(ctx
-                .err(
-                    Some(s.span()),
-                    "sweep.mode",
-                    "the cycle mode is Experiment 1's; remove it".into(),
-                )
-                .into())
-        }
-        Some(s) => Some(
-            list(&ctx, s, "sweep.mode")?
-                .iter()
-                .map(|x| {
-                    ctx.int_in(
-                        x,
-                        "sweep.mode",
-                        (1, 2),
-                        " (1: one, 2: five operations of each kind per cycle)",
-                    )
-                    .map(|m| m as u8)
-                })
-                .collect::<Result<Vec<_>, _>>()?,
-        ),
-        None => None,
-    };
+    let contacts = contacts_axis(&ctx, r.contacts.as_ref())?;
+    let mode = mode_axis(&ctx, r.mode.as_ref(), experiment)?;
     let axes = Axes {
         contacts,
         stop_mm: numbers(&r.stop_mm, "sweep.stop_mm", limits::STOP_MM, "mm")?,
@@ -201,6 +161,59 @@ pub fn axes(text: &str, file: &str, experiment: Experiment) -> Result<Axes, Swee
             .into());
     }
     Ok(axes)
+}
+
+/// The `sweep.contacts` list, when given.
+fn contacts_axis(
+    ctx: &Ctx<'_>,
+    v: Option<&Spanned<Val>>,
+) -> Result<Option<Vec<Contacts>>, SweepError> {
+    v.map(|s| {
+        list(ctx, s, "sweep.contacts")?
+            .iter()
+            .map(|x| {
+                ctx.choice(
+                    x,
+                    "sweep.contacts",
+                    &[("rivet", Contacts::Rivet), ("pivot", Contacts::Pivot)],
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()
+    })
+    .transpose()
+    .map_err(Into::into)
+}
+
+/// The `sweep.mode` list, when given (Experiment 1 only).
+fn mode_axis(
+    ctx: &Ctx<'_>,
+    v: Option<&Spanned<Val>>,
+    experiment: Experiment,
+) -> Result<Option<Vec<u8>>, SweepError> {
+    match v {
+        Some(s) if experiment == Experiment::Exp2 => Err(ctx
+            .err(
+                Some(s.span()),
+                "sweep.mode",
+                "the cycle mode is Experiment 1's; remove it".into(),
+            )
+            .into()),
+        Some(s) => Ok(Some(
+            list(ctx, s, "sweep.mode")?
+                .iter()
+                .map(|x| {
+                    ctx.int_in(
+                        x,
+                        "sweep.mode",
+                        (1, 2),
+                        " (1: one, 2: five operations of each kind per cycle)",
+                    )
+                    .map(|m| m as u8)
+                })
+                .collect::<Result<Vec<_>, _>>()?,
+        )),
+        None => Ok(None),
+    }
 }
 
 /// A non-empty list of at most [`limits::MAX_SWEEP`] values.

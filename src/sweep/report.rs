@@ -289,20 +289,33 @@ struct Group {
     total: Vec<(f64, f64)>,
 }
 
+/// The sweep's two plots in `out`.
 fn plot(
     sweep: &Sweep,
     out: &Path,
     done: &[Outcome],
     summary: &SweepSummary,
 ) -> Result<(), SweepError> {
-    let plot_err = |path: &Path, e: crate::plots::PlotError| {
-        SweepError::Write(PathError {
-            action: Action::Write,
-            path: path.to_path_buf(),
-            source: io::Error::other(e.to_string()),
-        })
-    };
-    // T'_e against T'_m, one colour per current, with the fitted line.
+    subsequent_bounce_plot(sweep, out, done, summary)?;
+    bounce_vs_stop_plot(sweep, out, done)
+}
+
+/// A plot file that could not be written, as the sweep's write error.
+fn plot_err(path: &Path, e: crate::plots::PlotError) -> SweepError {
+    SweepError::Write(PathError {
+        action: Action::Write,
+        path: path.to_path_buf(),
+        source: io::Error::other(e.to_string()),
+    })
+}
+
+/// T'_e against T'_m, one colour per current, with the fitted line (`subsequent_bounce.svg`).
+fn subsequent_bounce_plot(
+    sweep: &Sweep,
+    out: &Path,
+    done: &[Outcome],
+    summary: &SweepSummary,
+) -> Result<(), SweepError> {
     let mut series = Vec::new();
     let max_m = done
         .iter()
@@ -337,9 +350,12 @@ fn plot(
         "T'e, ms",
         &series,
     )
-    .map_err(|e| plot_err(&path, e))?;
+    .map_err(|e| plot_err(&path, e))
+}
 
-    // First and total mechanical bounce against the stop setting, per contacts and force.
+/// First and total mechanical bounce against the stop setting, per contacts and force
+/// (`bounce_vs_stop.svg`).
+fn bounce_vs_stop_plot(sweep: &Sweep, out: &Path, done: &[Outcome]) -> Result<(), SweepError> {
     let mut groups: Vec<Group> = Vec::new();
     for (p, d) in sweep.points.iter().zip(done) {
         let c = &p.campaign;
@@ -384,6 +400,5 @@ fn plot(
             ("total bounce T_m, ms", panel(|g| &g.total)),
         ],
     )
-    .map_err(|e| plot_err(&path, e))?;
-    Ok(())
+    .map_err(|e| plot_err(&path, e))
 }
