@@ -40,6 +40,17 @@ pub(super) struct Checkpointer {
 }
 
 impl Checkpointer {
+    /// A checkpointer for `identity` at `cadence` (`None`: never), counting from `ops_done`.
+    pub(super) fn new(cadence: Option<Cadence>, identity: String, ops_done: u64) -> Self {
+        Checkpointer {
+            cadence,
+            identity,
+            last_ops: ops_done,
+            last_at: WallInstant::now(),
+            written: 0,
+        }
+    }
+
     /// Writes a checkpoint at this operation boundary when one is due.
     pub(super) fn at_boundary(
         &mut self,
@@ -76,19 +87,6 @@ impl Checkpointer {
         self.last_ops = ops;
         self.last_at = WallInstant::now();
         Ok(())
-    }
-}
-
-impl Checkpointer {
-    /// A checkpointer for `identity` at `cadence` (`None`: never), counting from `ops_done`.
-    pub(super) fn new(cadence: Option<Cadence>, identity: String, ops_done: u64) -> Self {
-        Checkpointer {
-            cadence,
-            identity,
-            last_ops: ops_done,
-            last_at: WallInstant::now(),
-            written: 0,
-        }
     }
 }
 
