@@ -3,7 +3,7 @@
 //! and contact input of [`crate::pins::Board`], the simulated GP-IB bus with the DL1080, the load
 //! cell and the record sink, all at the virtual instants the runner chooses.
 //!
-//! [`RemoteFirmware`] stands in for the in-process [`crate::firmware::Firmware`] inside
+//! [`RemoteFirmware`] stands in for the in-process [`station_core::campaign::Firmware`] inside
 //! [`crate::runner::Simulation`] (`Simulation::remote`): each runner step answers the board's
 //! outstanding "poll ended" request with the next poll, serves the board's peripheral calls until
 //! it reports the end of that poll, and hands the report to the runner. The runner's own order of

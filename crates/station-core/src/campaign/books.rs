@@ -57,7 +57,7 @@ impl End {
     }
 }
 
-/// One experiment's own states and setup, driven by [`Books::poll`] inside a
+/// One experiment's own states and setup, driven by `Books::poll` inside a
 /// [`super::Campaign`]. Implemented by [`crate::exp1::BounceCycles`] and
 /// [`crate::exp2::Endurance`]; the [`Books`] it is handed can only be used from this crate.
 pub trait Experiment: Sized {
