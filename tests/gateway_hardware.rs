@@ -114,3 +114,30 @@ fn a_bad_hardware_url_is_bad_input_and_an_absent_adapter_an_error() {
         stderr(&o)
     );
 }
+
+#[test]
+fn a_stop_sweep_on_hardware_is_refused_before_the_adapter_is_opened() {
+    // the real rig's stop is set by hand: one stop height per hardware campaign
+    let file = campaign("exp1-mode2-rivet-stop-sweep.toml");
+    let out = scratch("gateway-hw", "sweep");
+    let o = output(&[
+        "run",
+        &file,
+        "--hardware",
+        "prologix://127.0.0.1:1",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("rig.stop_mm: a list of stop heights"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        !stderr(&o).contains("cannot reach the adapter"),
+        "{}",
+        stderr(&o)
+    );
+}

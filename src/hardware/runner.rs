@@ -60,6 +60,20 @@ impl std::fmt::Debug for HardwareRun {
 impl HardwareRun {
     /// Connects to `target` and sets the firmware of `spec` up on it.
     pub fn connect(spec: &CampaignSpec, target: &Target) -> Result<HardwareRun, HardwareError> {
+        // The real rig's stop is a micrometer set by hand before the run: a schedule of several
+        // stop heights cannot be followed (and the rows could not say which one a make had).
+        let first = spec
+            .stop_schedule_mm
+            .first()
+            .copied()
+            .unwrap_or(spec.rig.stop_mm);
+        if spec.stop_schedule_mm.iter().any(|&s| s != first) {
+            return Err(HardwareError::Setup(
+                "rig.stop_mm: a list of stop heights (a stop sweep) runs only on the simulated \
+                 rig; the real rig's stop is set by hand: run one campaign per stop height"
+                    .into(),
+            ));
+        }
         let link = target.open().map_err(HardwareError::Connect)?;
         let clock = WallClock::start();
         let adapter = SharedAdapter::new(link, target.config);
@@ -94,7 +108,7 @@ impl HardwareRun {
             staged: VecDeque::new(),
             finished: None,
             done: false,
-            stop_mm: spec.rig.stop_mm,
+            stop_mm: first,
         })
     }
 
