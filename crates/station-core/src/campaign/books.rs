@@ -62,7 +62,7 @@ impl End {
     }
 }
 
-/// One experiment's own states and setup, driven by the books' `poll` inside a
+/// One experiment's own states and setup, driven by `Books::poll` inside a
 /// [`super::Campaign`]. Implemented by [`crate::exp1::BounceCycles`] and
 /// [`crate::exp2::Endurance`]; the [`Books`] it is handed can only be used from this crate.
 pub trait Experiment: Sized {
