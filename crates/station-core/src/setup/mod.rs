@@ -566,24 +566,29 @@ fn supply_check(
     }
 }
 
-/// Plans the station for `s` on `rig`.
-pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, PlanError> {
-    validate(s)?;
-    let chain = rig.chain;
-    let supply = s.supply;
-    let arcs = supply.peak_voltage_v() > rig.min_arc_voltage_v;
-    let mech_make = estimate_make(s, rig, 0.0);
-    let elec_make = estimate_make(s, rig, if arcs { supply.peak_current_a() } else { 0.0 });
-    let post = |m: &MakeEstimate| m.duration_bound.saturating_add(rig.settle);
-    let too_long = |m: &MakeEstimate| PlanError::MakeTooLong {
-        duration_bound: m.duration_bound,
-    };
+/// The record after a make: the make's bound and the settling time.
+fn post(m: &MakeEstimate, rig: &RigConstants) -> Duration {
+    m.duration_bound.saturating_add(rig.settle)
+}
 
+/// The refusal of a make too long for any record.
+fn too_long(m: &MakeEstimate) -> PlanError {
+    PlanError::MakeTooLong {
+        duration_bound: m.duration_bound,
+    }
+}
+
+/// The mechanical (signal-circuit) make profile of [`plan`].
+fn mechanical_setup(
+    rig: &RigConstants,
+    mech_make: &MakeEstimate,
+    mech_post: Duration,
+) -> Result<OpSetup, PlanError> {
+    let chain = rig.chain;
     // Mechanical: the 2 V signal circuit, trigger on the fall of channel 1 through half the open
     // level, a tenth of the record before it.
     let open_sig = rig.signal_voltage_v * chain.divider;
-    let mech_post = post(&mech_make);
-    let (period, pre) = timebase(ninth(mech_post), mech_post, rig).ok_or(too_long(&mech_make))?;
+    let (period, pre) = timebase(ninth(mech_post), mech_post, rig).ok_or(too_long(mech_make))?;
     let (slice, hyst) = slice_for(rig.signal_voltage_v);
     let mut mechanical = OpSetup {
         settings: Settings {
@@ -608,7 +613,17 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
         rig,
         None,
     ));
+    Ok(mechanical)
+}
 
+/// The electrical (load-circuit) make profile of [`plan`], d.c. or a.c.
+fn electrical_setup(
+    supply: &Supply,
+    rig: &RigConstants,
+    elec_make: &MakeEstimate,
+    elec_post: Duration,
+) -> Result<OpSetup, PlanError> {
+    let chain = rig.chain;
     let i_pk = supply.peak_current_a();
     let i_range = range_for(i_pk * 1.5 * chain.shunt_ohm);
     // An open contact carries an arc above this current: at most 0.5 A (below Holm's minimum arc
@@ -621,12 +636,11 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
     let min_arc_a = (0.25 * i_pk).min(0.5).max(floor_a);
     let open_v = supply.peak_voltage_v();
     let (slice, hyst) = slice_for(open_v);
-    let elec_post = post(&elec_make);
     let mut electrical = match supply.kind {
         SupplyType::Dc => {
             let open_in = (open_v * chain.divider).min(rig.clip_v);
             let (period, pre) =
-                timebase(ninth(elec_post), elec_post, rig).ok_or(too_long(&elec_make))?;
+                timebase(ninth(elec_post), elec_post, rig).ok_or(too_long(elec_make))?;
             OpSetup {
                 settings: Settings {
                     channels: [ch(range_for(open_in * 1.1)), ch(i_range)],
@@ -654,8 +668,8 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
             // low current, or a long bounce) triggers only at a later closure, at worst the final
             // one, and then up to half a period (plus the rise to the level) late. So the whole
             // make bound and more than half a period are kept before the trigger.
-            let pre_t = ac_trigger_latency(&supply) + elec_make.duration_bound;
-            let (period, pre) = timebase(pre_t, elec_post, rig).ok_or(too_long(&elec_make))?;
+            let pre_t = ac_trigger_latency(supply) + elec_make.duration_bound;
+            let (period, pre) = timebase(pre_t, elec_post, rig).ok_or(too_long(elec_make))?;
             let ac_ch1_range = range_for((open_v * chain.divider).min(rig.clip_v) * 1.1);
             OpSetup {
                 settings: Settings {
@@ -672,9 +686,9 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
                     hysteresis_v: hyst,
                     min_arc_current_a: (0.1 * i_pk).min(0.5).max(floor_a),
                     energy_current_a: noise_a,
-                    ac_zero_window: zero_window(&supply, slice, period),
+                    ac_zero_window: zero_window(supply, slice, period),
                     no_voltage_v: no_voltage_v(ac_ch1_range, rig),
-                    ac_blind: blind_window(&supply, ac_ch1_range, rig),
+                    ac_blind: blind_window(supply, ac_ch1_range, rig),
                     ..AnalysisConfig::ac()
                 },
                 supply_check: None,
@@ -683,11 +697,16 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
     };
     let ac_hz = (supply.kind == SupplyType::Ac).then_some(supply.frequency_hz);
     electrical.supply_check = Some(supply_check(open_v, &electrical.settings, rig, ac_hz));
+    Ok(electrical)
+}
 
+/// The resistance-measurement profile of [`plan`].
+fn resistance_setup(rig: &RigConstants) -> OpSetup {
     // Resistance: the 24 V battery pulse, four-wire drop on channel 1 (no divider), trigger on the
     // pulse current, the whole pulse in the record.
+    let chain = rig.chain;
     let bat_range = range_for(rig.battery_current_a * 1.25 * chain.shunt_ohm);
-    let resistance = OpSetup {
+    OpSetup {
         settings: Settings {
             channels: [ch(0.02), ch(bat_range)],
             sample_period: Duration::from_micros(20),
@@ -701,7 +720,21 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
             ..AnalysisConfig::dc()
         },
         supply_check: None,
-    };
+    }
+}
+
+/// Plans the station for `s` on `rig`.
+pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, PlanError> {
+    validate(s)?;
+    let supply = s.supply;
+    let arcs = supply.peak_voltage_v() > rig.min_arc_voltage_v;
+    let mech_make = estimate_make(s, rig, 0.0);
+    let elec_make = estimate_make(s, rig, if arcs { supply.peak_current_a() } else { 0.0 });
+    let mech_post = post(&mech_make, rig);
+    let elec_post = post(&elec_make, rig);
+    let mechanical = mechanical_setup(rig, &mech_make, mech_post)?;
+    let electrical = electrical_setup(&supply, rig, &elec_make, elec_post)?;
+    let resistance = resistance_setup(rig);
 
     // The load must stay on until the recorder has triggered: an a.c. make may trigger up to the
     // make bound plus half a period (and the rise to the level) after its first touch.
