@@ -90,11 +90,14 @@ impl Quantizer {
         let mut over = false;
         for (ch, st) in store.iter_mut().enumerate() {
             let (g, off, pv) = (self.ground[ch], self.offset[ch], self.per_volt[ch]);
-            st.extend(v.iter().map(|s| {
-                let (c, o) = code_inline(g, off, pv, s[ch]);
+            let start = st.len();
+            st.resize(start + v.len(), 0);
+            // a plain loop over two slices (no capacity check per element)
+            for (c, s) in st[start..].iter_mut().zip(v) {
+                let (code, o) = code_inline(g, off, pv, s[ch]);
                 over |= o;
-                c
-            }));
+                *c = code;
+            }
         }
         over
     }
@@ -114,19 +117,15 @@ fn code_of(ground: bool, offset: f32, per_volt: f32, v: f32) -> (u8, bool) {
 
 #[inline(always)]
 fn code_inline(ground: bool, offset: f32, per_volt: f32, v: f32) -> (u8, bool) {
-    let mut x = if ground { 0.0 } else { v };
-    let mut over = false;
-    if x.is_nan() {
-        x = 0.0;
-        over = true;
-    }
-    if x.abs() > INPUT_LIMIT_V {
-        over = true;
-        x = x.clamp(-INPUT_LIMIT_V, INPUT_LIMIT_V);
-    }
+    // Selects, min/max and an i32 conversion rather than branches.
+    let x = if ground { 0.0 } else { v };
+    let nan = x.is_nan();
+    let x = if nan { 0.0 } else { x };
+    let over = nan | (x.abs() > INPUT_LIMIT_V);
+    let x = x.clamp(-INPUT_LIMIT_V, INPUT_LIMIT_V);
     let c = (128.0 + (x - offset) * per_volt).clamp(0.0, 255.0);
     // Exact rounding without a libm call: c is in 0..=255, so c - trunc(c) is exact.
-    let i = c as u32;
+    let i = c as i32;
     let code = if c - i as f32 >= 0.5 { i + 1 } else { i };
     (code.min(255) as u8, over)
 }
