@@ -3,15 +3,123 @@
 //!
 //! A block of samples (`AnalogSource::sample_block`) looks the circuit and the contact view up once
 //! when neither changes inside the block (the common case: a block spans at most a few hundred
-//! microseconds), and evaluates each sample with the very expressions of [`Rig::inputs_at`], so the
-//! values are bit-identical to sampling one by one. A block across a circuit change or a change of
-//! view falls back to sampling one by one.
+//! microseconds) and advances the source's waveform by rotation over the block
+//! ([`crate::circuit::SourceRun`], within 1e-6 V of [`Rig::inputs_at`]'s direct value); the contact
+//! state, the measurement chain and the noise are evaluated with the very expressions of
+//! [`Rig::inputs_at`]. A block across a circuit change or a change of view falls back to sampling one
+//! by one. The contact's voltage and current and the two recorder inputs at one instant are here too.
 
 use station_time::{Duration, Instant};
 
-use super::{after, secs, Arm, Rig, View, NOISE_PRE};
+use super::{after, rel_s, secs, Arm, Rig, View, NOISE_PRE};
 use crate::circuit::SourceRun;
+use crate::circuit::{CircuitKind, CircuitModel};
 use crate::event::ContactState;
+use crate::measurement::{divided_input, noise_pair, probe_input, shunt_input};
+
+impl Rig {
+    fn state_in(&self, view: &View<'_>, t: Instant) -> (ContactState, f64) {
+        match view {
+            View::Closed => (ContactState::Closed, self.contact_resistance_ohm()),
+            View::Open => (ContactState::Open, self.contact_resistance_ohm()),
+            View::Event(t0, ev) => (
+                ev.contact_at(&self.config.params, rel_s(t, *t0)),
+                ev.resistance_ohm,
+            ),
+        }
+    }
+
+    fn state_at(&self, t: Instant) -> (ContactState, f64) {
+        self.state_in(&self.view_at(t), t)
+    }
+
+    fn vi_in(&self, c: &CircuitModel, view: &View<'_>, t: Instant) -> (f64, f64) {
+        let ts = secs(t);
+        self.vi_with(c, view, t, || c.open_v(ts), || c.source_v(ts))
+    }
+
+    /// [`Rig::vi_in`] with the source's open-circuit and loaded voltage at `t` given (each asked for
+    /// only when the contact's state needs it).
+    #[inline(always)]
+    fn vi_with(
+        &self,
+        c: &CircuitModel,
+        view: &View<'_>,
+        t: Instant,
+        open_v: impl FnOnce() -> f64,
+        source_v: impl FnOnce() -> f64,
+    ) -> (f64, f64) {
+        if !c.is_live() {
+            return (0.0, 0.0);
+        }
+        let (state, r) = self.state_in(view, t);
+        match state {
+            ContactState::Closed => {
+                let i = source_v() / (c.series_ohm + r);
+                (i * r, i)
+            }
+            ContactState::Open => (open_v(), 0.0),
+            ContactState::Arc { volts } => {
+                let i = (source_v() - volts) / c.series_ohm;
+                if i * volts.signum() > 0.0 {
+                    (volts, i)
+                } else {
+                    (open_v(), 0.0)
+                }
+            }
+        }
+    }
+
+    /// Contact voltage and current at `t` (true values, before the measurement chain).
+    pub fn contact_vi(&self, t: Instant) -> (f64, f64) {
+        self.vi_in(&self.circuit_at(t), &self.view_at(t), t)
+    }
+
+    fn noisy_in(view: &View<'_>, t: Instant) -> bool {
+        match view {
+            View::Event(t0, ev) => t + NOISE_PRE >= *t0 && t <= after(*t0, ev.settle_s),
+            _ => false,
+        }
+    }
+
+    /// The two recorder inputs at `t`, V: input 1 (divided contact voltage, or the four-wire drop with
+    /// the probe relay on), input 2 (shunt).
+    pub fn inputs_at(&self, t: Instant) -> [f64; 2] {
+        self.inputs_in(&self.circuit_at(t), &self.view_at(t), t)
+    }
+
+    /// [`Rig::inputs_at`] with the circuit and the view in force at `t` already looked up.
+    #[inline(always)]
+    fn inputs_in(&self, c: &CircuitModel, view: &View<'_>, t: Instant) -> [f64; 2] {
+        let vi = self.vi_in(c, view, t);
+        self.chain_in(c, view, t, vi)
+    }
+
+    /// The measurement chain and the noise: the two recorder inputs for contact voltage and current
+    /// `(v, i)` at `t`.
+    #[inline(always)]
+    fn chain_in(
+        &self,
+        c: &CircuitModel,
+        view: &View<'_>,
+        t: Instant,
+        (v, i): (f64, f64),
+    ) -> [f64; 2] {
+        let p = &self.config.params.circuit;
+        let mut ch1 = if c.kind == CircuitKind::Resistance {
+            probe_input(p, v)
+        } else {
+            divided_input(p, v)
+        };
+        let mut ch2 = shunt_input(p, i);
+        if Self::noisy_in(view, t) {
+            let [n1, n2] = noise_pair(self.noise_key, t.as_nanos());
+            ch1 += p.ch1_noise_v * n1;
+            ch2 += p.ch2_noise_v * n2;
+        }
+        [ch1, ch2]
+    }
+}
 
 fn same_view(a: &View<'_>, b: &View<'_>) -> bool {
     match (a, b) {

@@ -51,14 +51,11 @@
 use std::collections::VecDeque;
 use std::fmt;
 
-use gpib::sim::{AttachError, BusTiming, SharedBus, SimBus};
+use gpib::sim::{BusTiming, SharedBus, SimBus};
 use gpib::Address;
-use serde::Deserialize;
 use station_core::board::Io;
 use station_core::campaign::Wake;
 use station_core::capture::Channel;
-use station_core::config::ConfigError;
-use station_core::config::{Exp1Config, Exp2Config};
 use station_core::dl1080::Dl1080 as Dl1080Driver;
 use station_core::fault::Fault;
 use station_core::record::{
@@ -66,55 +63,24 @@ use station_core::record::{
     TimebaseRecord,
 };
 use station_core::safety::Outputs;
-use station_core::setup::{PlanError, RigConstants, StationPlan, StationSettings, Supply};
 use station_time::{Duration, Instant};
 
 use crate::clock::SimClock;
 use crate::driver::Driver;
-use crate::injection::{Action, Injection, InjectionPlan};
+use crate::injection::{Action, InjectionPlan};
 use crate::load_cell::SimLoadCell;
 use crate::pins::{BusEvent, Line, SimContact, SimPin, SimPins};
 use crate::remote::{HostIo, RemoteFirmware, Transport};
-use crate::rig::{OperationTruth, Rig, RigConfig, SharedRig};
+use crate::rig::{OperationTruth, Rig, SharedRig};
 use crate::sink::SimSink;
-use station_core::setup::SupplyType;
 
 mod snapshot;
+mod spec;
 pub use snapshot::{BusSnapshot, FirmwareSnapshot, RestoreError, RunnerSnapshot, SimSnapshot};
+pub use spec::{plan, station_settings, CampaignSpec, ExperimentSpec, SetupError};
 
 /// The GP-IB address of the simulated DL1080.
 pub const RECORDER_ADDRESS: u8 = 5;
-
-/// A simulated campaign.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-pub struct CampaignSpec {
-    /// Name (for the output).
-    pub name: String,
-    /// Seed of the rig's randomness and the firmware's random delay.
-    pub seed: u64,
-    /// The rig.
-    pub rig: RigConfig,
-    /// One stop height (mm) per block of cycles, the cycles split evenly; empty = `rig.stop_mm`.
-    #[serde(default)]
-    pub stop_schedule_mm: Vec<f64>,
-    /// Experiment 1 or 2.
-    pub experiment: ExperimentSpec,
-    /// Faults to inject.
-    #[serde(default)]
-    pub faults: Vec<Injection>,
-    /// Operation numbers whose raw traces are handed out with their events.
-    #[serde(default)]
-    pub trace_ops: Vec<u32>,
-}
-
-/// Which experiment, with its settings.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
-pub enum ExperimentSpec {
-    /// Experiment 1 (d.c. cycles).
-    Exp1(Exp1Config),
-    /// Experiment 2 (a.c. endurance).
-    Exp2(Exp2Config),
-}
 
 /// The raw traces of one recorded operation, scaled back to the contacts.
 #[derive(Clone, Debug, PartialEq)]
@@ -203,74 +169,6 @@ pub struct Interlocks {
     /// (the "safe within one poll" rule; zero in a correct firmware). A stuck relay's line does not
     /// count: no firmware can move it.
     pub unsafe_after_fault: u64,
-}
-
-/// Why a simulation could not be set up.
-#[derive(Clone, Debug, PartialEq)]
-pub enum SetupError {
-    /// The experiment config or timing is out of range.
-    Config(ConfigError),
-    /// A rig setting is out of range.
-    Rig(&'static str),
-    /// The recorder could not be attached to the bus.
-    Bus(AttachError),
-    /// The outputs could not be driven to the safe state.
-    Pins,
-    /// The firmware cannot set the station up for these settings.
-    Plan(PlanError),
-    /// The board at the other end of the link could not be started (`Simulation::remote`).
-    Link(String),
-}
-
-impl fmt::Display for SetupError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            SetupError::Config(e) => write!(f, "{e}"),
-            SetupError::Rig(what) => write!(f, "rig setting out of range: {what}"),
-            SetupError::Bus(e) => write!(f, "cannot attach the recorder: {e:?}"),
-            SetupError::Pins => f.write_str("cannot drive the outputs safe"),
-            SetupError::Plan(e) => write!(f, "{e}"),
-            SetupError::Link(e) => write!(f, "{e}"),
-        }
-    }
-}
-
-impl std::error::Error for SetupError {}
-
-/// The station settings the firmware is set up from for the rig of `spec` at stop `stop_mm`.
-pub fn station_settings(spec: &CampaignSpec, stop_mm: f64) -> StationSettings {
-    let rc = &spec.rig;
-    let s = &rc.supply;
-    let supply = match s.kind {
-        SupplyType::Dc => Supply::dc(s.voltage_v as f32, s.current_a as f32),
-        SupplyType::Ac => Supply::ac(
-            s.voltage_v as f32,
-            s.current_a as f32,
-            s.frequency_hz as f32,
-        ),
-    };
-    StationSettings {
-        stop_mm: stop_mm as f32,
-        force_n: rc.force_n as f32,
-        supply,
-        load_on: match spec.experiment {
-            ExperimentSpec::Exp1(c) => c.load_on,
-            ExperimentSpec::Exp2(c) => c.load_on,
-        },
-    }
-}
-
-/// The firmware's plan of the station for `spec` ([`station_core::setup::plan`]); with a stop
-/// schedule, the plan of the stop setting that needs the longest records.
-pub fn plan(spec: &CampaignSpec) -> Result<StationPlan, PlanError> {
-    let at =
-        |h: f64| station_core::setup::plan(&station_settings(spec, h), &RigConstants::MCBRIDE_1986);
-    let (first, rest) = match spec.stop_schedule_mm.split_first() {
-        Some((first, rest)) => (*first, rest),
-        None => (spec.rig.stop_mm, &[][..]),
-    };
-    rest.iter()
-        .try_fold(at(first)?, |plan, &h| Ok(plan.cover(at(h)?)))
 }
 
 /// The firmware's GP-IB controller in the simulation: the shared simulated bus, with completed
