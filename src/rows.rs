@@ -143,7 +143,7 @@ pub fn resistance_row(r: &ResistanceRecord) -> ResistanceRow {
 }
 
 /// The `faults.csv` row of a fault record. The firmware writes a fault record only as it stops
-/// the campaign (every `station_core::fault::Fault` stops it: `Fault::stops_campaign`); what it
+/// the campaign (every `station_core::fault::Fault` stops it, docs of `station_core::fault`); what it
 /// goes on after is a retry record ([`retry_row`]) or an operation's status, never a fault record.
 pub fn fault_row(f: &FaultRecord) -> FaultRow {
     FaultRow {

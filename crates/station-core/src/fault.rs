@@ -4,7 +4,6 @@
 //! ```
 //! use station_core::fault::Fault;
 //! use station_core::record::FaultCode;
-//! assert!(Fault::OperatorStop.stops_campaign());
 //! assert_eq!(Fault::OperatorStop.code(), FaultCode::OperatorStop);
 //! assert_eq!(Fault::OperatorStop.name(), "operator_stop");
 //! ```
@@ -15,7 +14,7 @@
 //!   statuses of a captured make: no impact in the record, still bouncing at its end, zero trace,
 //!   arc beyond the record. They describe one transient, not the station. A GP-IB bus error within
 //!   the operation's retry budget ([`crate::timing::Timing::bus_retries`]) is retried and leaves a retry record.
-//! - **Campaign-stopping** ([`Fault`]): the contact did not open after the lift (a weld, or a
+//! - **Campaign-stopping** (every [`Fault`]; a per-operation outcome is never a `Fault`): the contact did not open after the lift (a weld, or a
 //!   solenoid that did not lift the arm: the load cell tells them apart), no supply or the wrong
 //!   supply across the open contacts (a stuck relay), the contact did not close after the release,
 //!   the recorder does not answer or errs (a bus error past the budget), the recorder did not
@@ -90,11 +89,6 @@ pub enum Fault {
 }
 
 impl Fault {
-    /// Always true: every `Fault` stops the campaign (per-operation outcomes are analysis statuses).
-    pub const fn stops_campaign(&self) -> bool {
-        true
-    }
-
     /// A short snake-case name (stable, for files and logs).
     pub const fn name(&self) -> &'static str {
         match self {
