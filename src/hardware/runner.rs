@@ -63,11 +63,7 @@ impl HardwareRun {
     pub fn connect(spec: &CampaignSpec, target: &Target) -> Result<HardwareRun, HardwareError> {
         // The real rig's stop is a micrometer set by hand before the run: a schedule of several
         // stop heights cannot be followed (and the rows could not say which one a make had).
-        let first = spec
-            .stop_schedule_mm
-            .first()
-            .copied()
-            .unwrap_or(spec.rig.stop_mm);
+        let first = spec.first_stop_mm();
         if spec.stop_schedule_mm.iter().any(|&s| s != first) {
             return Err(HardwareError::Setup(
                 "rig.stop_mm: a list of stop heights (a stop sweep) runs only on the simulated \

@@ -298,7 +298,7 @@ impl Simulation {
         }
         let clock = SimClock::new();
         let mut rig = Rig::new(spec.rig.clone(), spec.seed);
-        let stop_mm = spec.stop_schedule_mm.first().copied().unwrap_or(rc.stop_mm);
+        let stop_mm = spec.first_stop_mm();
         rig.set_stop_mm(stop_mm);
         let rig = SharedRig::new(rig);
         let address = Address::new(RECORDER_ADDRESS).ok_or(SetupError::Rig("recorder address"))?;

@@ -35,6 +35,16 @@ pub struct CampaignSpec {
     pub trace_ops: Vec<u32>,
 }
 
+impl CampaignSpec {
+    /// The stop height (mm) of the first cycle: the schedule's first, or `rig.stop_mm` without one.
+    pub fn first_stop_mm(&self) -> f64 {
+        self.stop_schedule_mm
+            .first()
+            .copied()
+            .unwrap_or(self.rig.stop_mm)
+    }
+}
+
 /// Which experiment, with its settings.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 pub enum ExperimentSpec {
@@ -104,10 +114,8 @@ pub fn station_settings(spec: &CampaignSpec, stop_mm: f64) -> StationSettings {
 pub fn plan(spec: &CampaignSpec) -> Result<StationPlan, PlanError> {
     let at =
         |h: f64| station_core::setup::plan(&station_settings(spec, h), &RigConstants::MCBRIDE_1986);
-    let (first, rest) = match spec.stop_schedule_mm.split_first() {
-        Some((first, rest)) => (*first, rest),
-        None => (spec.rig.stop_mm, &[][..]),
-    };
-    rest.iter()
-        .try_fold(at(first)?, |plan, &h| Ok(plan.cover(at(h)?)))
+    spec.stop_schedule_mm
+        .iter()
+        .skip(1)
+        .try_fold(at(spec.first_stop_mm())?, |plan, &h| Ok(plan.cover(at(h)?)))
 }
