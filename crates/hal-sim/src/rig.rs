@@ -42,6 +42,7 @@ use std::collections::VecDeque;
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 use station_time::{Duration, Instant};
 
@@ -247,12 +248,6 @@ fn after(t: Instant, s: f64) -> Instant {
     } else {
         t.saturating_sub(Duration::from_secs_f64(-s))
     }
-}
-
-fn normal(rng: &mut ChaCha8Rng) -> f64 {
-    let u1: f64 = rng.random::<f64>().max(1e-300);
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (core::f64::consts::TAU * u2).cos()
 }
 
 impl Rig {
@@ -488,9 +483,9 @@ impl Rig {
     fn draws(&mut self) -> EventDraws {
         let mut restitution = [0.0; 24];
         for r in restitution.iter_mut() {
-            *r = normal(&mut self.rng);
+            *r = self.rng.sample(StandardNormal);
         }
-        let support_frequency = normal(&mut self.rng);
+        let support_frequency = self.rng.sample(StandardNormal);
         EventDraws {
             bounce: BounceDraws {
                 restitution,
@@ -598,7 +593,7 @@ impl Rig {
             (rel_s(now, open_at) * a.lift_speed_m_s).clamp(0.0, full)
         };
         let draws = self.draws();
-        let jitter = normal(&mut self.rng) * a.release_jitter_s;
+        let jitter = self.rng.sample::<f64, _>(StandardNormal) * a.release_jitter_s;
         let fall_start = after(now, (a.release_delay_s + jitter).max(0.0));
         self.ops += 1;
         let input = EventInput {
