@@ -36,17 +36,19 @@
 //!
 //! # Modules
 //! - `parse`: the whole file, in the order it is checked (top-level keys, then one module per section:
-//!   `rig`, `supply`, `sequence`, `[output]` in `parse`, `faults`), and the firmware's plan check.
+//!   `rig`, `supply`, `sequence`, `[output]` in `parse`, `faults`, `limits`), and the firmware's
+//!   plan check.
 //! - `value`: turning one TOML value into the type its key needs, or into an error; `error`: the
 //!   error; `schedule`: the stop schedule; `record`: the JSON form.
-//! - [`limits`]: the allowed ranges, for the checks and the docs.
+//! - [`ranges`]: the allowed ranges, for the checks and the docs.
 
 use serde::{Deserialize, Serialize};
 
 mod error;
 mod faults;
-pub mod limits;
+mod limits;
 mod parse;
+pub mod ranges;
 mod record;
 mod rig;
 mod schedule;
@@ -56,6 +58,7 @@ pub(crate) mod value;
 
 pub use error::CampaignError;
 pub use faults::{Injection, InjectionKind};
+pub use limits::{firmware_limits, LimitAction, LimitSpec, LimitTable};
 pub use schedule::StopSchedule;
 pub use sequence::{Exp1Plan, Exp2Plan, ExperimentPlan, Sequence};
 pub use supply::Supply;
@@ -105,6 +108,8 @@ pub struct Campaign {
     pub trace_ops: Vec<u32>,
     /// Faults to inject.
     pub faults: Vec<Injection>,
+    /// The pass/fail limits the firmware judges (`[limits]`), by key; empty: none.
+    pub limits: LimitTable,
 }
 
 impl Campaign {

@@ -9,7 +9,8 @@
 //! # Contract
 //! - The codes are a public interface (scripts test them): they do not change meaning.
 //! - When two outcomes apply (a campaign stopped by a fault whose summary could not be printed),
-//!   [`Exit::worst`] picks the one with the higher precedence: I/O error, then stopped, then completed.
+//!   [`Exit::worst`] picks the one with the higher precedence: I/O error, then stopped, then
+//!   failed, then completed.
 
 use std::process::ExitCode;
 
@@ -27,6 +28,9 @@ pub enum Exit {
     Stopped,
     /// 4: the output directory is in use by another run (locked).
     Busy,
+    /// 5: the campaign ran, and the switch failed it: its verdict is `fail` (a stop limit of its
+    /// `[limits]` was reached, or the contacts welded); the results are written.
+    Failed,
 }
 
 /// The exit-code table as `--help` prints it (README "Exit codes" says the same).
@@ -37,7 +41,10 @@ Exit codes:
   2  bad command line or campaign file, or --out holds another campaign's results (use --replace)
   3  the campaign was stopped by a fault: results up to the fault are written, summary.json names it
      (sweep: a fault stopped one of its campaigns; the others ran, sweep.csv names it)
-  4  the output directory is in use by another run";
+  4  the output directory is in use by another run
+  5  the switch failed the campaign: its verdict is fail (a stop limit of [limits] was reached, or
+     the contacts welded); results up to the end of life are written, summary.json says where
+     (sweep: one of its campaigns failed, none was stopped by a station fault)";
 
 impl Exit {
     /// The process exit code.
@@ -48,6 +55,7 @@ impl Exit {
             Exit::BadInput => 2,
             Exit::Stopped => 3,
             Exit::Busy => 4,
+            Exit::Failed => 5,
         }
     }
 
@@ -55,8 +63,9 @@ impl Exit {
     pub fn worst(self, other: Exit) -> Exit {
         let rank = |e: Exit| match e {
             Exit::Completed => 0,
-            Exit::Stopped => 1,
-            Exit::Io | Exit::BadInput | Exit::Busy => 2,
+            Exit::Failed => 1,
+            Exit::Stopped => 2,
+            Exit::Io | Exit::BadInput | Exit::Busy => 3,
         };
         if rank(other) > rank(self) {
             other
@@ -106,23 +115,34 @@ impl From<&crate::sweep::SweepError> for Exit {
 
 impl From<&crate::sweep::report::SweepSummary> for Exit {
     /// [`Exit::Completed`] when every campaign of the sweep ran to its end, [`Exit::Stopped`] when
-    /// a fault stopped one (the sweep went on; the table names it).
+    /// a station fault stopped one (the sweep went on; the table names it), else [`Exit::Failed`]
+    /// when the switch failed one.
     fn from(s: &crate::sweep::report::SweepSummary) -> Self {
-        if s.by_status
-            .keys()
-            .all(|k| k == crate::run::STATUS_COMPLETED)
-        {
-            Exit::Completed
-        } else {
+        let count =
+            |m: &std::collections::BTreeMap<String, usize>, k: &str| m.get(k).copied().unwrap_or(0);
+        let completed = count(&s.by_status, crate::run::STATUS_COMPLETED);
+        let failed = count(&s.by_verdict, crate::run::VERDICT_FAIL);
+        if completed + failed < s.campaigns {
             Exit::Stopped
+        } else if failed > 0 {
+            Exit::Failed
+        } else {
+            Exit::Completed
         }
     }
 }
 
 impl From<&crate::run::Summary> for Exit {
-    /// [`Exit::Completed`] for a campaign that ran to its end, [`Exit::Stopped`] for one a fault stopped.
+    /// [`Exit::Failed`] for a campaign whose verdict is fail, [`Exit::Completed`] for one that ran
+    /// to its end, [`Exit::Stopped`] for one a fault stopped.
     fn from(s: &crate::run::Summary) -> Self {
-        if s.status == crate::run::STATUS_COMPLETED {
+        let failed = s
+            .verdict
+            .as_ref()
+            .is_some_and(|v| v.verdict == crate::run::VERDICT_FAIL);
+        if failed {
+            Exit::Failed
+        } else if s.status == crate::run::STATUS_COMPLETED {
             Exit::Completed
         } else {
             Exit::Stopped

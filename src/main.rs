@@ -355,7 +355,7 @@ fn check(campaign: PathBuf) -> Exit {
 }
 
 fn gateway(a: GatewayArgs) -> Exit {
-    use contact_station::gateway::{Gateway, GatewayConfig, Limits};
+    use contact_station::gateway::{Gateway, GatewayConfig, ServerLimits};
     let loaded = match &a.campaign {
         Some(path) => Campaign::load(path),
         None => Campaign::parse(DEFAULT_CAMPAIGN, "<built-in default campaign>"),
@@ -376,10 +376,10 @@ fn gateway(a: GatewayArgs) -> Exit {
     };
     let config = GatewayConfig {
         listen: std::net::SocketAddr::new(a.bind, a.port),
-        limits: Limits {
+        limits: ServerLimits {
             max_clients: usize::from(a.max_clients),
             idle_timeout: std::time::Duration::from_secs(a.idle_timeout),
-            ..Limits::default()
+            ..ServerLimits::default()
         },
         rig: spec.rig,
         seed: a.seed.unwrap_or(spec.seed),

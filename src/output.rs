@@ -87,6 +87,10 @@ pub struct OperationRow {
     pub status: String,
     /// The recorder's sample period for this record, us.
     pub sample_period_us: Fixed<3>,
+    /// `pass`, or `fail` when the record exceeded one of the campaign's `[limits]`.
+    pub verdict: &'static str,
+    /// The limits it exceeded, `;`-separated (empty when it passed).
+    pub violations: String,
 }
 
 /// One row of `truth.csv` (the simulator's ground truth for the same operation).
@@ -148,6 +152,10 @@ pub struct ResistanceRow {
     pub current_a: Fixed<3>,
     /// Contact resistance, mOhm.
     pub resistance_mohm: Fixed<4>,
+    /// `pass`, or `fail` when the measurement exceeded one of the campaign's `[limits]`.
+    pub verdict: &'static str,
+    /// The limits it exceeded, `;`-separated (empty when it passed).
+    pub violations: String,
 }
 
 /// One row of `faults.csv`.
@@ -275,6 +283,8 @@ fn empty_op() -> OperationRow {
         vmin_v: Fixed(None),
         status: String::new(),
         sample_period_us: Fixed(None),
+        verdict: "",
+        violations: String::new(),
     }
 }
 
@@ -327,6 +337,8 @@ impl Results {
                     volt_drop_mv: n,
                     current_a: Fixed(None),
                     resistance_mohm: n,
+                    verdict: "",
+                    violations: String::new(),
                 },
             )?,
             faults: Table::create(
@@ -483,11 +495,12 @@ mod tests {
         assert_eq!(
             lines.next().unwrap(),
             "op,cycle,kind,supply,current_a,stop_mm,force_n,bounces,i1_ms,b1_ms,i2_ms,b2_ms,i3_ms,b3_ms,\
-             total_bounce_ms,subsequent_bounce_ms,duration_ms,arc_energy_j,vmin_v,status,sample_period_us"
+             total_bounce_ms,subsequent_bounce_ms,duration_ms,arc_energy_j,vmin_v,status,sample_period_us,\
+             verdict,violations"
         );
         assert_eq!(
             lines.next().unwrap(),
-            "3,0,mechanical,,,,,0,,1.7000,,,,,,,,,,ok,"
+            "3,0,mechanical,,,,,0,,1.7000,,,,,,,,,,ok,,,"
         );
         assert_eq!(lines.next(), None);
         let hdr = std::fs::read_to_string(dir.join("truth.csv")).unwrap();
@@ -495,7 +508,10 @@ mod tests {
             "op,impact_velocity_m_s,true_first_bounce_ms,true_total_bounce_ms,true_arc_energy_j,true_bounces,true_resistance_mohm\n"
         ));
         let res = std::fs::read_to_string(dir.join("resistance.csv")).unwrap();
-        assert_eq!(res, "op,cycle,volt_drop_mv,current_a,resistance_mohm\n");
+        assert_eq!(
+            res,
+            "op,cycle,volt_drop_mv,current_a,resistance_mohm,verdict,violations\n"
+        );
         r.summary(&serde_json::json!({"a": 1})).unwrap();
         assert!(std::fs::read_to_string(dir.join("summary.json"))
             .unwrap()

@@ -6,6 +6,7 @@
 
 use crate::output::{ms, CycleRow, FaultRow, Fixed, OperationRow, ResistanceRow, TruthRow};
 use hal_sim::OperationTruth;
+use station_core::limits::Violations;
 use station_core::record::{
     CycleRecord, FaultRecord, OpKind, OpStatus, OperationRecord, ResistanceRecord, RetryRecord,
     SupplyKind,
@@ -90,7 +91,23 @@ pub fn operation_row(r: &OperationRecord, stop_mm: f64) -> OperationRow {
         vmin_v: Fixed(r.vmin_v.map(|v| v as f64)),
         status: status_name(r.status),
         sample_period_us: Fixed(Some(r.sample_period.as_nanos() as f64 * 1e-3)),
+        verdict: verdict_name(r.violations),
+        violations: violation_names(r.violations),
     }
+}
+
+/// A record's `verdict` column: `pass`, or `fail` when it exceeded a limit.
+pub fn verdict_name(v: Violations) -> &'static str {
+    if v.is_empty() {
+        "pass"
+    } else {
+        "fail"
+    }
+}
+
+/// A record's `violations` column: the limits it exceeded by their `[limits]` keys, `;`-separated.
+pub fn violation_names(v: Violations) -> String {
+    v.iter().map(|k| k.name()).collect::<Vec<_>>().join(";")
 }
 
 /// The `truth.csv` row of an operation.
@@ -139,6 +156,8 @@ pub fn resistance_row(r: &ResistanceRecord) -> ResistanceRow {
         volt_drop_mv: Fixed(Some(r.volt_drop_mv as f64)),
         current_a: Fixed(Some(r.current_a as f64)),
         resistance_mohm: Fixed(Some(r.resistance_mohm as f64)),
+        verdict: verdict_name(r.violations),
+        violations: violation_names(r.violations),
     }
 }
 

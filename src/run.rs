@@ -45,7 +45,8 @@ pub use checkpointer::Cadence;
 pub use print::{hms, print_summary};
 pub use spec::{describe_plan, spec_of};
 pub use summary::{
-    ErrorSummary, FaultSummary, SideSummary, Summary, TimebaseSummary, STATUS_COMPLETED,
+    ErrorSummary, FailurePoint, FaultSummary, SideSummary, Summary, TimebaseSummary,
+    VerdictSummary, STATUS_COMPLETED, VERDICT_FAIL,
 };
 
 /// How to run.

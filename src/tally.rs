@@ -14,7 +14,8 @@ use crate::campaign::Campaign;
 use crate::plots::CampaignPoints;
 use crate::rows::{self, first_bounce_ms};
 use crate::run::{
-    ErrorSummary, FaultSummary, SideSummary, Summary, TimebaseSummary, STATUS_COMPLETED,
+    ErrorSummary, FaultSummary, SideSummary, Summary, TimebaseSummary, VerdictSummary,
+    STATUS_COMPLETED,
 };
 use hal_sim::runner::{FinishStatus, SimEvent};
 use hal_sim::OperationTruth;
@@ -189,6 +190,9 @@ pub struct Tally {
     bus_retries: u64,
     stop_detail: Option<String>,
     status: String,
+    /// The firmware's verdict (its record comes just before the end).
+    #[serde(default)]
+    verdict: Option<VerdictSummary>,
     op_points: Thinned<(OpKind, f64, f64, f64)>,
     cycle_points: Thinned<(f64, f64)>,
     res_points: Thinned<(f64, f64)>,
@@ -233,6 +237,7 @@ impl Tally {
             bus_retries: 0,
             stop_detail: None,
             status: STATUS_COMPLETED.to_string(),
+            verdict: None,
             op_points: Thinned::new(PLOT_POINTS),
             cycle_points: Thinned::new(PLOT_POINTS),
             res_points: Thinned::new(PLOT_POINTS),
@@ -256,6 +261,10 @@ impl Tally {
                     .push((r.op as f64, r.resistance_mohm as f64));
             }
             SimEvent::Fault(f) => self.faults.push(FaultSummary::of_fault(f)),
+            SimEvent::Verdict(v) => {
+                let stop = self.faults.last().filter(|f| f.stopped_campaign);
+                self.verdict = Some(VerdictSummary::of(v, stop));
+            }
             SimEvent::Retry(r) => {
                 self.bus_retries += 1;
                 self.faults.push(FaultSummary::of_retry(r));
@@ -368,6 +377,12 @@ impl Tally {
             campaign: campaign.clone(),
             status: self.status.clone(),
             stop_detail: self.stop_detail.clone(),
+            verdict: self.verdict.clone().map(|mut v| {
+                if campaign.limits.is_empty() && v.verdict == "pass" {
+                    v.reason = "completed; the campaign sets no [limits]".into();
+                }
+                v
+            }),
             operations: end.operations,
             operations_planned: campaign.total_operations(),
             recorded: self.recorded.clone(),

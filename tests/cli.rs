@@ -131,14 +131,16 @@ fn a_run_writes_every_result_file_with_the_documented_columns() {
     assert_eq!(
         lines.next().unwrap(),
         "op,cycle,kind,supply,current_a,stop_mm,force_n,bounces,i1_ms,b1_ms,i2_ms,b2_ms,i3_ms,b3_ms,\
-         total_bounce_ms,subsequent_bounce_ms,duration_ms,arc_energy_j,vmin_v,status,sample_period_us"
+         total_bounce_ms,subsequent_bounce_ms,duration_ms,arc_energy_j,vmin_v,status,sample_period_us,\
+         verdict,violations"
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 20, "2 cycles of 5 + 5 recorded operations");
     let mech = rows.iter().filter(|r| r[2] == "mechanical").count();
     assert_eq!(mech, 10);
     for r in &rows {
-        assert_eq!(r.len(), 21);
+        assert_eq!(r.len(), 23);
+        assert_eq!((r[21], r[22]), ("pass", ""), "no [limits]: every row passes");
         let supply_ok = if r[2] == "mechanical" {
             r[3] == "signal"
         } else {
@@ -164,6 +166,7 @@ fn a_run_writes_every_result_file_with_the_documented_columns() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["status"], "completed");
+    assert_eq!(summary["verdict"]["verdict"], "pass");
     assert_eq!(summary["operations"], 20);
     assert!(summary["simulated_time_s"].as_f64().unwrap() > 20.0 * 90.0 * 0.9);
     assert!(summary["wall_time_s"].as_f64().unwrap() > 0.0);
@@ -221,7 +224,7 @@ fn a_killed_run_keeps_every_row_it_finished_and_no_summary() {
         lines.len()
     );
     for l in &lines {
-        assert_eq!(l.split(',').count(), 21, "half-written row: {l}");
+        assert_eq!(l.split(',').count(), 23, "half-written row: {l}");
     }
     assert!(
         !out.join("summary.json").exists(),
@@ -245,8 +248,8 @@ fn a_fault_that_stops_the_campaign_keeps_every_record_before_it() {
     ]);
     assert_eq!(
         o.status.code(),
-        Some(3),
-        "a campaign stopped by a fault exits 3: {}",
+        Some(5),
+        "a campaign whose contacts weld fails its verdict: exit 5: {}",
         String::from_utf8_lossy(&o.stderr)
     );
     let summary: serde_json::Value =

@@ -56,11 +56,19 @@ fn read_faults(out: &Path) -> Vec<Vec<String>> {
         .collect()
 }
 
-/// A campaign stopped by `fault` at `op`: exit 3, one stopping row naming it, the same words in
-/// summary.json's status.
+/// A campaign stopped by `fault` at `op`: exit 3 and verdict incomplete (a station fault) or exit
+/// 5 and verdict fail (welded contacts: the switch failed), one stopping row naming it, the same
+/// words in summary.json's status.
 fn assert_stopped(name: &str, base: &str, fault: &str, op: &str, named: &str) {
     let (code, rows, summary) = run(name, base, fault);
-    assert_eq!(code, 3, "{name}: {rows:?}");
+    let weld = fault.contains("\"weld\"");
+    assert_eq!(code, if weld { 5 } else { 3 }, "{name}: {rows:?}");
+    let verdict = &summary["verdict"];
+    assert_eq!(verdict["verdict"], if weld { "fail" } else { "incomplete" }, "{name}");
+    if weld {
+        assert_eq!(verdict["end_of_life"]["op"].as_u64().unwrap().to_string(), op);
+        assert_eq!(verdict["end_of_life"]["limit"], "weld");
+    }
     let last = rows.last().expect("a fault row");
     assert_eq!(last[0], op, "{name}: {rows:?}");
     assert_eq!(last[3], named, "{name}");

@@ -282,7 +282,7 @@ fn every_file_a_run_writes_is_one_replace_removes() {
         ),
     ] {
         let o = output(&["run", &file, "--out", out.to_str().unwrap(), "--quiet"]);
-        assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+        assert!(matches!(o.status.code(), Some(0 | 5)), "{}", stderr(&o));
         for e in std::fs::read_dir(&out).unwrap() {
             let name = e.unwrap().file_name().to_string_lossy().into_owned();
             assert!(

@@ -2,12 +2,12 @@
 //! through the rig I/O unit and reads it back from the DL1080, and a bounded abuse test (floods of
 //! malformed input, endless lines, too many connections, slow and silent clients) that ends with the
 //! server still answering `*IDN?` correctly.
-use contact_station::gateway::{Gateway, GatewayConfig, Limits};
+use contact_station::gateway::{Gateway, GatewayConfig, ServerLimits};
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::time::{Duration, Instant};
 
-fn start(limits: Limits) -> Gateway {
+fn start(limits: ServerLimits) -> Gateway {
     let config = GatewayConfig {
         listen: "127.0.0.1:0".parse().unwrap(),
         limits,
@@ -16,8 +16,8 @@ fn start(limits: Limits) -> Gateway {
     Gateway::start(config).expect("gateway starts")
 }
 
-fn quick_limits() -> Limits {
-    Limits {
+fn quick_limits() -> ServerLimits {
+    ServerLimits {
         max_clients: 4,
         idle_timeout: Duration::from_secs(2),
         write_timeout: Duration::from_secs(1),
@@ -66,7 +66,7 @@ fn pyvisa_open(c: &mut Client) {
 
 #[test]
 fn a_prologix_session_lifts_releases_and_reads_a_make() {
-    let gw = start(Limits::default());
+    let gw = start(ServerLimits::default());
     let mut c = Client::new(gw.local_addr());
     pyvisa_open(&mut c);
     c.send(b"++ver\n++addr\n");
@@ -209,7 +209,7 @@ fn the_firmware_prologix_controller_talks_to_the_gateway() {
     use gpib::prologix::controller::{Config, Prologix};
     use gpib::prologix::link::ThreadLink;
     use gpib::{Address, Controller, Terminator};
-    let gw = start(Limits::default());
+    let gw = start(ServerLimits::default());
     let mut p = Prologix::new(ThreadLink::tcp(gw.local_addr()).unwrap(), Config::default());
     let clock = std::time::Instant::now();
     let now = || gpib::Instant::from_nanos(clock.elapsed().as_nanos() as u64);

@@ -1,12 +1,13 @@
 //! The whole campaign file, in the order it is checked: the top-level keys, `[rig]`, `[supply]`,
-//! `[sequence]`, `[output]`, `[[fault]]`, then the firmware's own check of the settings.
+//! `[sequence]`, `[output]`, `[[fault]]`, `[limits]`, then the firmware's own check of the settings.
 
 use super::faults::RawFault;
+use super::limits::RawLimits;
 use super::rig::RawRig;
 use super::sequence::{RawSequence, SequenceTable};
 use super::supply::RawSupply;
 use super::value::{self, Ctx, FaultList, Section, Tab, Val};
-use super::{faults, rig, sequence, supply, Campaign, CampaignError, Contacts, Experiment};
+use super::{faults, limits, rig, sequence, supply, Campaign, CampaignError, Contacts, Experiment};
 use serde::Deserialize;
 use std::ops::Range;
 use toml::Spanned;
@@ -24,6 +25,7 @@ struct RawCampaign {
     output: Option<Spanned<Tab<RawOutput>>>,
     #[serde(default)]
     fault: FaultList<RawFault>,
+    limits: Option<Spanned<Tab<RawLimits>>>,
     /// A sweep file's grid (`station sweep`); refused in a campaign file.
     sweep: Option<Spanned<Val>>,
 }
@@ -80,6 +82,7 @@ pub(super) fn campaign(
     let op_range = (1, total_ops.min(u32::MAX as u64) as i64);
     let trace_ops = parse_trace_ops(&ctx, raw.output.as_ref(), total_ops, op_range)?;
     let faults = faults::parse(&ctx, &raw.fault, op_range)?;
+    let limits = limits::parse(&ctx, raw.limits.as_ref(), experiment == Experiment::Exp2)?;
     let campaign = Campaign {
         name,
         seed,
@@ -91,6 +94,7 @@ pub(super) fn campaign(
         plan,
         trace_ops,
         faults,
+        limits,
     };
     check_plan(&campaign, &ctx, seq.load_on_span())?;
     Ok(campaign)

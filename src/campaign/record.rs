@@ -6,7 +6,8 @@
 //! `summary.json`, is byte for byte what it was.
 
 use super::{
-    Campaign, Contacts, Exp1Plan, Exp2Plan, Experiment, ExperimentPlan, Injection, Sequence, Supply,
+    Campaign, Contacts, Exp1Plan, Exp2Plan, Experiment, ExperimentPlan, Injection, LimitTable,
+    Sequence, Supply,
 };
 use serde::{Deserialize, Serialize};
 
@@ -22,6 +23,10 @@ pub(super) struct CampaignRecord {
     sequence: SequenceRecord,
     trace_ops: Vec<u32>,
     faults: Vec<Injection>,
+    /// Left out when the campaign has none, so the JSON of a campaign without limits is what it
+    /// was before limits existed.
+    #[serde(default, skip_serializing_if = "LimitTable::is_empty")]
+    limits: LimitTable,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -76,6 +81,7 @@ impl From<Campaign> for CampaignRecord {
             },
             trace_ops: c.trace_ops,
             faults: c.faults,
+            limits: c.limits,
         }
     }
 }
@@ -115,6 +121,7 @@ impl TryFrom<CampaignRecord> for Campaign {
             plan,
             trace_ops: r.trace_ops,
             faults: r.faults,
+            limits: r.limits,
         })
     }
 }

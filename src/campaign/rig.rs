@@ -1,7 +1,7 @@
 //! The `[rig]` table: the stop settings and the static contact force.
 
 use super::value::{Ctx, Section, Tab, Val};
-use super::{limits, CampaignError};
+use super::{ranges, CampaignError};
 use serde::Deserialize;
 use toml::Spanned;
 
@@ -38,16 +38,16 @@ pub(super) fn parse(
     let force_n = ctx.float(
         &rig.force_n,
         "rig.force_n",
-        limits::FORCE_N,
+        ranges::FORCE_N,
         DEFAULT_FORCE_N,
         "N",
     )?;
     Ok((stops, force_n))
 }
 
-/// `rig.stop_mm`: a number, or a list of 1 to [`limits::MAX_SWEEP`] numbers.
+/// `rig.stop_mm`: a number, or a list of 1 to [`ranges::MAX_SWEEP`] numbers.
 fn parse_stops(ctx: &Ctx<'_>, s: &Spanned<Val>) -> Result<Vec<f64>, CampaignError> {
-    let range = limits::STOP_MM;
+    let range = ranges::STOP_MM;
     let values: Vec<f64> = match s.get_ref() {
         Val::Array(v) => v
             .iter()
@@ -60,20 +60,20 @@ fn parse_stops(ctx: &Ctx<'_>, s: &Spanned<Val>) -> Result<Vec<f64>, CampaignErro
                 "rig.stop_mm",
                 &format!(
                     "a number or a list of 1 to {} numbers (allowed {} to {} mm)",
-                    limits::MAX_SWEEP,
+                    ranges::MAX_SWEEP,
                     range.0,
                     range.1
                 ),
             ))
         }
     };
-    if values.is_empty() || values.len() > limits::MAX_SWEEP {
+    if values.is_empty() || values.len() > ranges::MAX_SWEEP {
         return Err(ctx.err(
             Some(s.span()),
             "rig.stop_mm",
             format!(
                 "a sweep lists 1 to {} stop settings, not {}",
-                limits::MAX_SWEEP,
+                ranges::MAX_SWEEP,
                 values.len()
             ),
         ));

@@ -1,7 +1,7 @@
 //! The `[sequence]` table: the operation sequence, shared part and the experiment's own.
 
 use super::value::{Ctx, Section, Tab, Val};
-use super::{limits, CampaignError, Experiment};
+use super::{ranges, CampaignError, Experiment};
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
 use toml::Spanned;
@@ -146,7 +146,7 @@ fn parse_exp1(
         "sequence.resistance_every",
         "applies to exp2 only",
     )?;
-    let per_cycle = |v: &Option<Spanned<Val>>, key: &str| ctx.int(v, key, limits::PER_CYCLE, 5);
+    let per_cycle = |v: &Option<Spanned<Val>>, key: &str| ctx.int(v, key, ranges::PER_CYCLE, 5);
     let mech = per_cycle(&seq.mechanical_per_cycle, "sequence.mechanical_per_cycle")?;
     let elec = per_cycle(&seq.electrical_per_cycle, "sequence.electrical_per_cycle")?;
     if mech == 0 && elec == 0 {
@@ -160,11 +160,11 @@ fn parse_exp1(
                 .to_string(),
         ));
     }
-    let cycles = ctx.int(&seq.cycles, "sequence.cycles", limits::CYCLES, 20)? as u32;
+    let cycles = ctx.int(&seq.cycles, "sequence.cycles", ranges::CYCLES, 20)? as u32;
     let additional_ops = ctx.int(
         &seq.additional_ops,
         "sequence.additional_ops",
-        limits::ADDITIONAL_OPS,
+        ranges::ADDITIONAL_OPS,
         0,
     )? as u16;
     let sequence = parse_timing(ctx, seq, cycles, 90.0)?;
@@ -190,7 +190,7 @@ fn parse_exp2(
     ] {
         ctx.not_for(v, key, "applies to exp1 only")?;
     }
-    let cycles = ctx.int(&seq.cycles, "sequence.cycles", limits::CYCLES, 10_000)?;
+    let cycles = ctx.int(&seq.cycles, "sequence.cycles", ranges::CYCLES, 10_000)?;
     // More than `cycles` would never record (or measure) at all: refused, not clamped.
     // Left out, they default to 50, or to `cycles` when the campaign is shorter.
     let every = |v: &Option<Spanned<Val>>, key: &str, what: &str| match v {
@@ -198,7 +198,7 @@ fn parse_exp2(
         Some(s) => ctx.int_in(
             s,
             key,
-            (limits::EVERY.0, cycles),
+            (ranges::EVERY.0, cycles),
             &format!(", sequence.cycles: more would never {what}"),
         ),
     };
@@ -226,14 +226,14 @@ fn parse_timing(
     let load_on_ms = ctx.float(
         &seq.load_on_ms,
         "sequence.load_on_ms",
-        limits::LOAD_ON_MS,
+        ranges::LOAD_ON_MS,
         130.0,
         "ms",
     )?;
     let cooldown_s = ctx.float(
         &seq.cooldown_s,
         "sequence.cooldown_s",
-        limits::COOLDOWN_S,
+        ranges::COOLDOWN_S,
         cooldown_default_s,
         "s",
     )?;

@@ -1,7 +1,7 @@
 //! The `[supply]` table: the load supply.
 
 use super::value::{Ctx, Section, Tab, Val};
-use super::{limits, CampaignError, Experiment};
+use super::{ranges, CampaignError, Experiment};
 use serde::{Deserialize, Serialize};
 use station_core::setup::SupplyType;
 use toml::Spanned;
@@ -110,8 +110,8 @@ pub(super) fn parse(
 fn parse_values(ctx: &Ctx<'_>, sp: &RawSupply, kind: SupplyType) -> Result<Supply, CampaignError> {
     let d = default_supply(kind);
     let (vrange, vunit) = match kind {
-        SupplyType::Dc => (limits::DC_VOLTAGE_V, "V"),
-        SupplyType::Ac => (limits::AC_VOLTAGE_V, "V r.m.s."),
+        SupplyType::Dc => (ranges::DC_VOLTAGE_V, "V"),
+        SupplyType::Ac => (ranges::AC_VOLTAGE_V, "V r.m.s."),
     };
     let voltage_v = ctx.float(
         &sp.voltage_v,
@@ -123,7 +123,7 @@ fn parse_values(ctx: &Ctx<'_>, sp: &RawSupply, kind: SupplyType) -> Result<Suppl
     let current_a = ctx.float(
         &sp.current_a,
         "supply.current_a",
-        limits::CURRENT_A,
+        ranges::CURRENT_A,
         d.current_a,
         "A",
     )?;
@@ -131,7 +131,7 @@ fn parse_values(ctx: &Ctx<'_>, sp: &RawSupply, kind: SupplyType) -> Result<Suppl
         SupplyType::Ac => ctx.float(
             &sp.frequency_hz,
             "supply.frequency_hz",
-            limits::FREQUENCY_HZ,
+            ranges::FREQUENCY_HZ,
             50.0,
             "Hz",
         )?,

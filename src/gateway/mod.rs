@@ -20,7 +20,7 @@
 //!
 //! # Contract
 //! - Binds to 127.0.0.1 unless told otherwise; every buffer, line, read and the number of clients
-//!   is bounded ([`Limits`], [`server::LINE_MAX`], [`bench::MAX_READ`]); malformed input gets an
+//!   is bounded ([`ServerLimits`], [`server::LINE_MAX`], [`bench::MAX_READ`]); malformed input gets an
 //!   error line or a disconnect and never stops the server.
 
 pub mod bench;
@@ -43,7 +43,7 @@ pub const DEFAULT_PORT: u16 = 1234;
 
 /// The bounds of the server.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Limits {
+pub struct ServerLimits {
     /// Connections served at once.
     pub max_clients: usize,
     /// A connection silent this long is closed.
@@ -56,9 +56,9 @@ pub struct Limits {
     pub lease: Duration,
 }
 
-impl Default for Limits {
+impl Default for ServerLimits {
     fn default() -> Self {
-        Limits {
+        ServerLimits {
             max_clients: 8,
             idle_timeout: Duration::from_secs(300),
             write_timeout: Duration::from_secs(10),
@@ -74,7 +74,7 @@ pub struct GatewayConfig {
     /// Where to listen (port 0: any free port).
     pub listen: SocketAddr,
     /// Bounds.
-    pub limits: Limits,
+    pub limits: ServerLimits,
     /// The rig behind the bus.
     pub rig: RigConfig,
     /// The rig's seed.
@@ -91,7 +91,7 @@ impl Default for GatewayConfig {
     fn default() -> Self {
         GatewayConfig {
             listen: SocketAddr::new(IpAddr::V4(Ipv4Addr::LOCALHOST), DEFAULT_PORT),
-            limits: Limits::default(),
+            limits: ServerLimits::default(),
             rig: RigConfig::default(),
             seed: 1986,
             recorder: Address::new(hal_sim::runner::RECORDER_ADDRESS).expect("5 is an address"),

@@ -12,7 +12,7 @@
 use super::bench::{BenchHandle, Reply, Request};
 use super::owner::{Acquired, Owner};
 use super::session::{Bus, BusFailure, Session, Settings};
-use super::Limits;
+use super::ServerLimits;
 use gpib::prologix::line::LineSplitter;
 use std::io::{self, Read, Write};
 use std::net::{TcpListener, TcpStream};
@@ -31,7 +31,7 @@ pub const MAX_BAD_LINES: u32 = 1000;
 pub(super) struct Shared {
     pub bench: BenchHandle,
     pub owner: Owner,
-    pub limits: Limits,
+    pub limits: ServerLimits,
     pub default_addr: u8,
     pub clients: AtomicUsize,
     pub next_id: AtomicU64,

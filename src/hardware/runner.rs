@@ -180,6 +180,7 @@ impl HardwareRun {
                 Ok(Record::Fault(f)) => SimEvent::Fault(f),
                 Ok(Record::Timebase(t)) => SimEvent::Timebase(t),
                 Ok(Record::Retry(r)) => SimEvent::Retry(r),
+                Ok(Record::Verdict(v)) => SimEvent::Verdict(v),
                 Ok(Record::CampaignEnd(_)) | Err(_) => continue,
             };
             self.staged.push_back(ev);

@@ -54,7 +54,8 @@ impl EventSink<'_> {
             SimEvent::Resistance(r) => self.results.resistance(&rows::resistance_row(r))?,
             SimEvent::Fault(f) => self.results.fault(&rows::fault_row(f))?,
             SimEvent::Retry(r) => self.results.fault(&rows::retry_row(r))?,
-            SimEvent::Timebase(_) | SimEvent::Finished(_) => {}
+            // The verdict goes to summary.json (the rows carry their own verdicts).
+            SimEvent::Timebase(_) | SimEvent::Verdict(_) | SimEvent::Finished(_) => {}
         }
         Ok(())
     }

@@ -64,6 +64,9 @@ pub fn print_summary(s: &Summary, out: &Path, w: &mut dyn Write) -> std::io::Res
         s.campaign.seed
     )?;
     writeln!(w, "status     {}", s.status)?;
+    if let Some(v) = &s.verdict {
+        writeln!(w, "verdict    {}: {}", v.verdict, v.reason)?;
+    }
     writeln!(
         w,
         "operations {} of {} ({} cycles)",

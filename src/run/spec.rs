@@ -30,6 +30,7 @@ pub fn spec_of(c: &Campaign) -> CampaignSpec {
         experiment: experiment_of(c),
         faults: c.faults.iter().map(injection_of).collect(),
         trace_ops: c.trace_ops.clone(),
+        limits: crate::campaign::firmware_limits(&c.limits),
     }
 }
 

@@ -5,7 +5,8 @@ use crate::campaign::Campaign;
 use crate::rows;
 use crate::tally::Stat;
 use serde::{Deserialize, Serialize};
-use station_core::record::{FaultRecord, RetryRecord, TimebaseRecord};
+use station_core::limits::{Verdict, Violation};
+use station_core::record::{FaultCode, FaultRecord, RetryRecord, TimebaseRecord, VerdictRecord};
 use std::collections::BTreeMap;
 
 /// Means of one kind of operation in `summary.json`.
@@ -73,6 +74,90 @@ pub struct TimebaseSummary {
     pub to_us: f64,
 }
 
+/// Where a record failed a limit, in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FailurePoint {
+    /// The record's operation.
+    pub op: u32,
+    /// Its cycle.
+    pub cycle: u32,
+    /// The limit (its `[limits]` key), or `weld`.
+    pub limit: String,
+}
+
+impl FailurePoint {
+    fn of(v: &Violation) -> Self {
+        FailurePoint {
+            op: v.op,
+            cycle: v.cycle,
+            limit: v.limit.name().to_string(),
+        }
+    }
+}
+
+/// The firmware's verdict on the campaign, in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VerdictSummary {
+    /// `pass`, `fail` or `incomplete`.
+    pub verdict: String,
+    /// Why, in words.
+    pub reason: String,
+    /// The first record that exceeded any limit.
+    pub first_failure: Option<FailurePoint>,
+    /// Where the switch failed: the record at which a stop limit was reached (or, for welded
+    /// contacts, the last operation done, limit `weld`).
+    pub end_of_life: Option<FailurePoint>,
+    /// Operations to end of life: the operation number of `end_of_life` (a failed verdict only).
+    pub operations_to_end_of_life: Option<u32>,
+    /// Records (operations and resistance measurements) that exceeded at least one limit.
+    pub records_failing_limits: u32,
+}
+
+/// `verdict` in `summary.json` of a failed campaign.
+pub const VERDICT_FAIL: &str = "fail";
+
+impl VerdictSummary {
+    /// The summary of the firmware's verdict record; `stop` is the fault record that stopped the
+    /// campaign (where a weld struck).
+    pub fn of(v: &VerdictRecord, stop: Option<&FaultSummary>) -> Self {
+        let end_of_life = match (v.verdict, v.end_of_life, v.fault, stop) {
+            (Verdict::Fail, Some(e), _, _) => Some(FailurePoint::of(&e)),
+            (Verdict::Fail, None, Some(FaultCode::Weld), Some(f)) => Some(FailurePoint {
+                op: f.op,
+                cycle: f.cycle,
+                limit: "weld".into(),
+            }),
+            _ => None,
+        };
+        let reason = match (v.verdict, &end_of_life) {
+            (Verdict::Fail, Some(e)) if e.limit == "weld" => {
+                format!("the contacts welded at operation {}", e.op)
+            }
+            (Verdict::Fail, Some(e)) => format!(
+                "the {} limit was reached at operation {} (cycle {})",
+                e.limit, e.op, e.cycle
+            ),
+            (Verdict::Pass, _) if v.records_violating > 0 => format!(
+                "completed; {} records exceeded a flag-only limit",
+                v.records_violating
+            ),
+            (Verdict::Pass, _) => "completed within its limits".into(),
+            (_, _) => match v.fault {
+                Some(f) => format!("stopped before the end: {f}"),
+                None => "stopped before the end".into(),
+            },
+        };
+        VerdictSummary {
+            verdict: v.verdict.name().to_string(),
+            reason,
+            first_failure: v.first_violation.as_ref().map(FailurePoint::of),
+            operations_to_end_of_life: end_of_life.as_ref().map(|e| e.op),
+            end_of_life,
+            records_failing_limits: v.records_violating,
+        }
+    }
+}
+
 /// `status` in `summary.json` of a campaign that ran to its end (otherwise `stopped: <fault>`).
 pub const STATUS_COMPLETED: &str = "completed";
 
@@ -86,6 +171,9 @@ pub struct Summary {
     /// What the firmware said about the fault that stopped the campaign.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stop_detail: Option<String>,
+    /// The firmware's verdict against the campaign's `[limits]` (`None` only when no verdict
+    /// record arrived: the record sink failed).
+    pub verdict: Option<VerdictSummary>,
     /// Make operations performed (recorded or not).
     pub operations: u64,
     /// Make operations planned.

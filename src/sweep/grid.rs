@@ -17,7 +17,7 @@
 //! its index ([`point_seed`]): the same point gets the same seed whatever the thread count.
 
 use super::SweepError;
-use crate::campaign::limits;
+use crate::campaign::ranges;
 use crate::campaign::value::{Ctx, Section, Tab, Val};
 use crate::campaign::{Campaign, CampaignError, Contacts, Experiment, ExperimentPlan};
 use serde::Deserialize;
@@ -145,9 +145,9 @@ pub fn axes(text: &str, file: &str, experiment: Experiment) -> Result<Axes, Swee
     let mode = mode_axis(&ctx, r.mode.as_ref(), experiment)?;
     let axes = Axes {
         contacts,
-        stop_mm: numbers(&r.stop_mm, "sweep.stop_mm", limits::STOP_MM, "mm")?,
-        force_n: numbers(&r.force_n, "sweep.force_n", limits::FORCE_N, "N")?,
-        current_a: numbers(&r.current_a, "sweep.current_a", limits::CURRENT_A, "A")?,
+        stop_mm: numbers(&r.stop_mm, "sweep.stop_mm", ranges::STOP_MM, "mm")?,
+        force_n: numbers(&r.force_n, "sweep.force_n", ranges::FORCE_N, "N")?,
+        current_a: numbers(&r.current_a, "sweep.current_a", ranges::CURRENT_A, "A")?,
         mode,
     };
     let n = axes.len();
@@ -216,20 +216,20 @@ fn mode_axis(
     }
 }
 
-/// A non-empty list of at most [`limits::MAX_SWEEP`] values.
+/// A non-empty list of at most [`ranges::MAX_SWEEP`] values.
 fn list<'v>(
     ctx: &Ctx<'_>,
     s: &'v Spanned<Val>,
     key: &str,
 ) -> Result<&'v [Spanned<Val>], CampaignError> {
     match s.get_ref() {
-        Val::Array(v) if !v.is_empty() && v.len() <= limits::MAX_SWEEP => Ok(v),
+        Val::Array(v) if !v.is_empty() && v.len() <= ranges::MAX_SWEEP => Ok(v),
         Val::Array(v) => Err(ctx.err(
             Some(s.span()),
             key,
             format!(
                 "a list of 1 to {} values, found {}",
-                limits::MAX_SWEEP,
+                ranges::MAX_SWEEP,
                 v.len()
             ),
         )),

@@ -40,6 +40,10 @@ pub struct SweepRow {
     pub seed: u64,
     /// `completed` or `stopped: <fault>`.
     pub status: String,
+    /// The firmware's verdict: `pass`, `fail` or `incomplete`.
+    pub verdict: String,
+    /// Operations to end of life (a failed verdict only).
+    pub operations_to_end_of_life: Option<u32>,
     /// Recorded operations.
     pub recorded: u64,
     /// Mean total mechanical bounce T_m.
@@ -102,6 +106,8 @@ pub struct SweepSummary {
     pub campaigns: usize,
     /// Campaigns by status.
     pub by_status: BTreeMap<String, usize>,
+    /// Campaigns by verdict (`pass`, `fail`, `incomplete`).
+    pub by_verdict: BTreeMap<String, usize>,
     /// Experiment 1: the reduction `T'_e = max(0, T'_m - c)` per current.
     pub reduction: Vec<CurrentFit>,
     /// Experiment 1, d.c.: eq. 2.26 against the measured arc energy.
@@ -160,6 +166,11 @@ fn row(p: &Point, s: &Summary) -> SweepRow {
         mode: p.mode,
         seed: c.seed,
         status: s.status.clone(),
+        verdict: s
+            .verdict
+            .as_ref()
+            .map_or_else(|| "incomplete".to_string(), |v| v.verdict.clone()),
+        operations_to_end_of_life: s.verdict.as_ref().and_then(|v| v.operations_to_end_of_life),
         recorded: s.recorded.values().sum(),
         t_m_ms: mean(&s.mechanical.total_bounce_ms),
         mb1_ms: mean(&s.mechanical.first_bounce_ms),
@@ -196,8 +207,10 @@ pub fn write(
     .map_err(SweepError::Write)?;
 
     let mut by_status = BTreeMap::new();
-    for d in done {
+    let mut by_verdict = BTreeMap::new();
+    for (d, row) in done.iter().zip(&rows) {
         *by_status.entry(d.summary.status.clone()).or_insert(0) += 1;
+        *by_verdict.entry(row.verdict.clone()).or_insert(0) += 1;
     }
     let exp1 = sweep.base.experiment() == Experiment::Exp1;
     let reduction = if exp1 { fits(sweep, done) } else { Vec::new() };
@@ -208,6 +221,7 @@ pub fn write(
         axes: sweep.axes.clone(),
         campaigns: sweep.points.len(),
         by_status,
+        by_verdict,
         reduction,
         energy,
         wall_time_s,

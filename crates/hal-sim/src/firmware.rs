@@ -59,6 +59,7 @@ pub fn start_of(spec: &CampaignSpec, measure: bool) -> Result<Start, SetupError>
         },
         seed: spec.seed,
         measure,
+        limits: spec.limits,
     })
 }
 

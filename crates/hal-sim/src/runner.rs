@@ -22,6 +22,7 @@
 //!     }),
 //!     faults: vec![],
 //!     trace_ops: vec![1],
+//!     limits: Default::default(),
 //! };
 //! let mut sim = Simulation::new(spec).unwrap();
 //! let mut ops = 0;
@@ -60,7 +61,7 @@ use station_core::dl1080::Dl1080 as Dl1080Driver;
 use station_core::fault::Fault;
 use station_core::record::{
     CycleRecord, FaultRecord, FrameDecoder, OperationRecord, Record, ResistanceRecord, RetryRecord,
-    TimebaseRecord,
+    TimebaseRecord, VerdictRecord,
 };
 use station_core::safety::Outputs;
 use station_time::{Duration, Instant};
@@ -131,6 +132,8 @@ pub enum SimEvent {
     Timebase(TimebaseRecord),
     /// The firmware retried a recorder call after a transient bus error.
     Retry(RetryRecord),
+    /// The firmware's verdict on the campaign (just before [`SimEvent::Finished`]).
+    Verdict(VerdictRecord),
     /// The end (always the last event).
     Finished(FinishStatus),
 }
@@ -684,6 +687,10 @@ impl Simulation {
                 },
                 Record::Retry(r) => Staged {
                     ev: SimEvent::Retry(r),
+                    wait: None,
+                },
+                Record::Verdict(v) => Staged {
+                    ev: SimEvent::Verdict(v),
                     wait: None,
                 },
                 Record::CampaignEnd(_) => continue,

@@ -46,6 +46,7 @@ fn position(i: u64) -> CampaignPosition {
         ops_done: i,
         recorded: i as u32,
         experiment,
+        judge: Default::default(),
     }
 }
 
@@ -315,6 +316,7 @@ fn any_position() -> impl Strategy<Value = CampaignPosition> {
             ops_done,
             recorded,
             experiment: e,
+            judge: Default::default(),
         }
     })
 }

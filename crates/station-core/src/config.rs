@@ -60,7 +60,7 @@ impl core::fmt::Display for InvalidField {
 impl core::error::Error for InvalidField {}
 
 /// The longest planned load on-time (after the impact) a configuration may ask for. The host's
-/// campaign check uses this limit too (`contact_station::campaign::limits::LOAD_ON_MS`); the
+/// campaign check uses this limit too (`contact_station::campaign::ranges::LOAD_ON_MS`); the
 /// interlock's own bound on one load on-time, which adds the fall of the arm and the margin, is
 /// [`crate::safety::MAX_LOAD_ON_TOTAL`].
 pub const MAX_LOAD_ON: Duration = Duration::from_millis(2_000);

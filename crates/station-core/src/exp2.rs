@@ -35,9 +35,10 @@ use crate::capture::Settings;
 use crate::config::ConfigError;
 use crate::config::{Exp2Config, InvalidField};
 use crate::fault::Fault;
+use crate::limits::Limits;
 use crate::operation::{Outcome, Plan, Sequencer, Step, SupplyCheck};
 use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Timebase};
-use crate::record::{OpKind, Record, ResistanceRecord};
+use crate::record::{OpKind, ResistanceRecord};
 use crate::safety::CircuitSelection;
 use crate::time::{Duration, Instant};
 use crate::timing::Timing;
@@ -84,8 +85,10 @@ pub struct Exp2Setup {
     pub make_analysis: AnalysisConfig,
     /// Circuit constants and minimum current of the volt-drop analysis.
     pub resistance_analysis: AnalysisConfig,
-    /// Sequence timing and limits.
+    /// Sequence timing and the station's own bounds (load on-time, force, retries).
     pub timing: Timing,
+    /// The pass/fail limits judged on the records, and when they stop the campaign.
+    pub limits: Limits,
     /// Read and check the static force before every operation.
     pub check_force: bool,
     /// Seed of the random delay.
@@ -104,6 +107,7 @@ impl Exp2Setup {
             make_analysis: AnalysisConfig::ac(),
             resistance_analysis: AnalysisConfig::dc(),
             timing: Timing::default(),
+            limits: Limits::NONE,
             check_force: true,
             seed,
             make_check: None,
@@ -158,6 +162,7 @@ impl Experiment for Endurance {
     fn start(setup: Exp2Setup, start: Instant) -> Result<Self, ConfigError> {
         setup.config.validate()?;
         setup.timing.validate()?;
+        setup.limits.validate()?;
         for a in [&setup.make_analysis, &setup.resistance_analysis] {
             a.validate().map_err(|e| InvalidField {
                 field: e.field,
@@ -368,6 +373,10 @@ impl Experiment for Endurance {
         self.state = State::Ended(end);
     }
 
+    fn limits(&self) -> &Limits {
+        &self.setup.limits
+    }
+
     fn timing(&self) -> &Timing {
         &self.setup.timing
     }
@@ -437,7 +446,7 @@ impl Endurance {
         )
         .map_err(|_| Fault::ResistanceFailed)?;
         let rec = ResistanceRecord::from_volt_drop(books.op, books.op, now, &v);
-        books.emit(&Record::Resistance(rec))
+        books.record_resistance(rec)
     }
 }
 
@@ -445,6 +454,7 @@ impl Endurance {
 mod tests {
     extern crate std;
     use super::*;
+    use crate::record::Record;
     use crate::testkit::{self, names, Ev, Inject};
     use std::vec::Vec;
 
@@ -473,6 +483,61 @@ mod tests {
     }
 
     #[test]
+    fn a_stop_limit_ends_the_campaign_after_its_record_with_a_fail_verdict() {
+        use crate::limits::{Action, Limit, LimitKind, Limits, Verdict};
+        let (mut io, w) = testkit::io(Inject::default());
+        let mut setup = Exp2Setup::new(
+            cfg(12, 3, 2),
+            testkit::elec_settings(),
+            testkit::resistance_settings(),
+            1,
+        );
+        // The test world's contacts measure 0.31 mOhm: a 0.2 mOhm bound fails every measurement,
+        // the third in a row ends the campaign.
+        setup.limits = Limits::NONE.with(
+            LimitKind::ResistanceMohm,
+            Limit {
+                max: 0.2,
+                action: Action::Stop {
+                    consecutive: 3,
+                    total: 0,
+                },
+            },
+        );
+        let mut e = Exp2::new(setup, Instant::ZERO).unwrap();
+        assert_eq!(
+            testkit::run(&mut e, &mut io, &w, 100_000, None),
+            Err(Fault::LimitReached(LimitKind::ResistanceMohm))
+        );
+        let recs = w.borrow().records();
+        let n = recs.len();
+        let flagged: Vec<u32> = recs
+            .iter()
+            .filter_map(|r| match r {
+                Record::Resistance(r) if r.violations.contains(LimitKind::ResistanceMohm) => {
+                    Some(r.op)
+                }
+                _ => None,
+            })
+            .collect();
+        assert_eq!(flagged, [2, 4, 6]);
+        assert!(matches!(recs[n - 4], Record::Resistance(r) if r.op == 6));
+        match (&recs[n - 3], &recs[n - 2], &recs[n - 1]) {
+            (Record::Fault(f), Record::Verdict(v), Record::CampaignEnd(end)) => {
+                assert_eq!(f.fault, crate::record::FaultCode::LimitReached);
+                assert_eq!(v.verdict, Verdict::Fail);
+                assert_eq!(v.limit, Some(LimitKind::ResistanceMohm));
+                assert_eq!(v.first_violation.map(|x| x.op), Some(2));
+                assert_eq!(v.end_of_life.map(|x| (x.op, x.cycle)), Some((6, 6)));
+                assert_eq!((v.ops, v.records_violating), (6, 3));
+                assert_eq!(end.reason, crate::record::EndReason::LimitReached);
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(io.outputs.state().is_safe());
+    }
+
+    #[test]
     fn one_in_n_recorded_and_resistance_every_m() {
         let (mut io, w) = testkit::io(Inject::default());
         let mut e = exp(cfg(6, 3, 2), 1);
@@ -487,13 +552,22 @@ mod tests {
             .map(|r| match r {
                 Record::Operation(o) => ('O', o.op),
                 Record::Resistance(r) => ('R', r.op),
+                Record::Verdict(v) => ('V', v.ops),
                 Record::CampaignEnd(end) => ('X', end.ops),
                 _ => ('?', 0),
             })
             .collect();
         assert_eq!(
             seq,
-            [('R', 2), ('O', 3), ('R', 4), ('O', 6), ('R', 6), ('X', 6)]
+            [
+                ('R', 2),
+                ('O', 3),
+                ('R', 4),
+                ('O', 6),
+                ('R', 6),
+                ('V', 6),
+                ('X', 6)
+            ]
         );
         if let Record::Resistance(r) = &recs[0] {
             assert!((r.volt_drop_mv - 5.0).abs() < 0.05, "{r:?}");
@@ -628,7 +702,7 @@ mod tests {
         );
         let recs = w.borrow().records();
         assert!(
-            matches!(recs[recs.len() - 2], Record::Fault(f) if f.fault == crate::record::FaultCode::ResistanceFailed)
+            matches!(recs[recs.len() - 3], Record::Fault(f) if f.fault == crate::record::FaultCode::ResistanceFailed)
         );
     }
 }
@@ -637,7 +711,7 @@ mod tests {
 mod proptests {
     extern crate std;
     use super::*;
-    use crate::record::EndReason;
+    use crate::record::{EndReason, Record};
     use crate::testkit::{self, Inject};
     use proptest::prelude::*;
 
@@ -673,7 +747,8 @@ mod proptests {
                     prop_assert_eq!(e.experiment().resistance_measurements(), 2);
                 }
                 Err(f) => {
-                    prop_assert!(matches!(recs[n - 2], Record::Fault(fr) if fr.fault == f.code()), "{:?}", &recs[n - 2]);
+                    prop_assert!(matches!(recs[n - 3], Record::Fault(fr) if fr.fault == f.code()), "{:?}", &recs[n - 3]);
+                    prop_assert!(matches!(recs[n - 2], Record::Verdict(v) if v.fault == Some(f.code())), "{:?}", &recs[n - 2]);
                     prop_assert!(matches!(recs[n - 1], Record::CampaignEnd(c) if c.reason != EndReason::Completed));
                 }
                 Ok(Wake::At(_)) => prop_assert!(false, "run returned while running"),

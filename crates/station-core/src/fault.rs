@@ -20,12 +20,15 @@
 //!   the recorder does not answer or errs (a bus error past the budget), the recorder did not
 //!   trigger, the static force is out of range or unreadable, operator stop, a pin error, an
 //!   interlock that had to act, a record that does not fit its frame, a full record outbox (the
-//!   sink does not keep up), a failing record sink.
+//!   sink does not keep up), a failing record sink, and a stop limit of the campaign reached (the
+//!   switch's end of life, [`crate::limits`]: not a fault of the station, but it stops the campaign
+//!   the same way and its verdict says fail).
 //!   Before the machine reports a `Fault` it has driven every output to the safe state (load first) and
 //!   written a fault record (except when the sink itself failed).
 
 use crate::capture::RecorderErrorKind;
 use crate::hal;
+use crate::limits::LimitKind;
 use crate::record::FaultCode;
 use crate::safety::{CircuitSelection, Line, SafetyError};
 use core::fmt;
@@ -86,6 +89,8 @@ pub enum Fault {
     Sink(hal::ErrorKind),
     /// A contact-resistance measurement gave no usable volt drop (no pulse current, off scale).
     ResistanceFailed,
+    /// A stop limit of the campaign was reached: the switch's end of life ([`crate::limits`]).
+    LimitReached(LimitKind),
 }
 
 impl Fault {
@@ -109,6 +114,7 @@ impl Fault {
             Fault::SolenoidFailure => "solenoid_failure",
             Fault::NoSupply { .. } => "no_supply",
             Fault::WrongSupply { .. } => "wrong_supply",
+            Fault::LimitReached(_) => "limit_reached",
         }
     }
 
@@ -131,6 +137,7 @@ impl Fault {
             Fault::Interlock(_) => FaultCode::Interlock,
             Fault::RecordTooLarge | Fault::OutboxFull | Fault::Sink(_) => FaultCode::SinkFailed,
             Fault::ResistanceFailed => FaultCode::ResistanceFailed,
+            Fault::LimitReached(_) => FaultCode::LimitReached,
         }
     }
 
@@ -197,6 +204,9 @@ impl fmt::Display for Fault {
             Fault::RecordTooLarge => f.write_str("a record does not fit its frame buffer"),
             Fault::OutboxFull => {
                 f.write_str("the record outbox is full (the record sink does not keep up)")
+            }
+            Fault::LimitReached(kind) => {
+                write!(f, "the {kind} limit was reached (end of life)")
             }
             Fault::Sink(k) => write!(f, "record sink: {k}"),
             Fault::ResistanceFailed => {

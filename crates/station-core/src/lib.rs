@@ -14,6 +14,7 @@
 //!   [`operation`]: the per-operation sequencer they share; [`safety`]: the output interlocks.
 //! - [`board`]: the I/O bundle a board lends the campaign; [`timing`]: sequence timing and limits;
 //!   [`fault`]: the campaign-stopping faults; [`outbox`]: record frames waiting for the sink.
+//! - [`limits`]: the campaign's pass/fail limits, judged as records are written, and its verdict.
 //! - [`position`]: the campaign position in NOR flash, power-loss safe, so a board resumes a campaign.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(unsafe_code)]
@@ -31,6 +32,7 @@ pub mod exp1;
 pub mod exp2;
 pub mod fault;
 pub mod hal;
+pub mod limits;
 pub mod operation;
 pub mod outbox;
 pub mod position;

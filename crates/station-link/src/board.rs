@@ -542,6 +542,7 @@ fn record_encode_ticks<T: Read + Write, P: Probe>(link: &Link<T, P>) -> u32 {
         arc_energy_j: 0.37,
         vmin_v: Some(12.5),
         current_a: 12.0,
+        violations: Default::default(),
     });
     let mut buf = [0u8; station_core::record::MAX_FRAME];
     let Ok(mut c) = link.try_borrow_mut() else {

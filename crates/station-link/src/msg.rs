@@ -272,6 +272,8 @@ pub struct Start {
     pub seed: u64,
     /// Measure polls on the board and send [`Request::Stats`] at the end.
     pub measure: bool,
+    /// The campaign's pass/fail limits ([`station_core::limits`]).
+    pub limits: station_core::limits::Limits,
 }
 
 /// Most stop settings in a [`Start`].

@@ -17,6 +17,7 @@
 //!     supply: WireSupply { ac: false, voltage_v: 24.0, current_a: 12.0, frequency_hz: 0.0 },
 //!     seed: 1,
 //!     measure: false,
+//!     limits: Default::default(),
 //! };
 //! use station_link::setup::Machine;
 //! let machine = Machine::build(&start).unwrap();
@@ -126,6 +127,7 @@ pub fn exp1_setup(start: &Start, stops_mm: &[f32]) -> Result<Option<Exp1Setup>, 
     setup.mechanical_check = p.mechanical.supply_check;
     setup.electrical_check = p.electrical.supply_check;
     setup.timing = timing(start, &p);
+    setup.limits = start.limits;
     Ok(Some(setup))
 }
 
@@ -145,6 +147,7 @@ pub fn exp2_setup(start: &Start, stops_mm: &[f32]) -> Result<Option<Exp2Setup>, 
     setup.make_check = p.electrical.supply_check;
     setup.resistance_analysis = p.resistance.analysis;
     setup.timing = timing(start, &p);
+    setup.limits = start.limits;
     Ok(Some(setup))
 }
 

@@ -21,7 +21,7 @@
 //!         cycles: 2, mechanical_per_cycle: 1, electrical_per_cycle: 1, additional_ops: 0,
 //!         load_on: Duration::from_millis(130), cooldown: Duration::from_secs(1),
 //!     }),
-//!     faults: vec![], trace_ops: vec![],
+//!     faults: vec![], trace_ops: vec![], limits: Default::default(),
 //! };
 //! let mut sim = Simulation::new(spec.clone()).unwrap();
 //! let snap = loop {

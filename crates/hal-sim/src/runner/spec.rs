@@ -33,6 +33,9 @@ pub struct CampaignSpec {
     /// Operation numbers whose raw traces are handed out with their events.
     #[serde(default)]
     pub trace_ops: Vec<u32>,
+    /// The pass/fail limits the firmware judges.
+    #[serde(default)]
+    pub limits: station_core::limits::Limits,
 }
 
 impl CampaignSpec {

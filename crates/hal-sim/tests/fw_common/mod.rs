@@ -48,6 +48,7 @@ pub fn spec(seed: u64, experiment: ExperimentSpec) -> CampaignSpec {
         experiment,
         faults: vec![],
         trace_ops: vec![],
+        limits: Default::default(),
     }
 }
 

@@ -15,8 +15,12 @@
 //!   in that poll, queues a fault record and a campaign-end record (not for a sink failure, and not
 //!   when the outbox is full), then drains the outbox on this and later polls; `poll` returns
 //!   `Err(fault)` once drained (at once for a sink failure) and on every poll after that.
-//! - A normal end queues the completed campaign-end record, drains it, drives the outputs safe and
-//!   returns `Wake::Finished` (then on every later poll).
+//! - A normal end queues the verdict and the completed campaign-end record, drains them, drives the
+//!   outputs safe and returns `Wake::Finished` (then on every later poll). A stop queues the fault
+//!   record, the verdict and the campaign-end record in that order.
+//! - Every operation and resistance record is judged against the campaign's limits before it is
+//!   queued ([`crate::limits::Judge`]); a stop limit reached stops the campaign with
+//!   [`Fault::LimitReached`] right after that record.
 
 use super::LastOp;
 use crate::analysis::{analyse_make, AnalysisConfig, MakeAnalysis, OpStatus};
@@ -26,12 +30,13 @@ use crate::capture::{Settings, SAMPLES, ZERO_CODE};
 use crate::config::ConfigError;
 use crate::config::InvalidField;
 use crate::fault::Fault;
+use crate::limits::{Judge, Limits, Verdict};
 use crate::operation::{Outcome, Sequencer, Step};
 use crate::outbox::Outbox;
 use crate::position::{CampaignId, CampaignPosition, ExperimentPosition};
 use crate::record::{
     CampaignEndRecord, EndReason, FaultCode, FaultRecord, OpHeader, OpKind, OperationRecord,
-    Record, RetryRecord, TimebaseRecord,
+    Record, ResistanceRecord, RetryRecord, TimebaseRecord, VerdictRecord,
 };
 use crate::setup::widen_settings;
 use crate::time::{Duration, Instant};
@@ -129,7 +134,10 @@ pub trait Experiment: Sized {
     /// Records how the campaign ends; the running states are left behind.
     fn set_end(&mut self, end: End);
 
-    /// The experiment's timing and limits.
+    /// The campaign's pass/fail limits.
+    fn limits(&self) -> &Limits;
+
+    /// The experiment's timing and station bounds.
     fn timing(&self) -> &Timing;
 
     /// The cycle a fault record names.
@@ -158,11 +166,13 @@ pub struct Books<K> {
     wake: Option<Instant>,
     /// Longest sample period the auto-ranging widens to.
     max_period: Duration,
+    /// Judges the records against the campaign's limits.
+    pub(crate) judge: Judge,
 }
 
 impl<K: Copy + PartialEq> Books<K> {
     /// A campaign that first needs a poll at `start`.
-    pub(crate) fn new(start: Instant, max_period: Duration) -> Self {
+    pub(crate) fn new(start: Instant, max_period: Duration, limits: Limits) -> Self {
         Books {
             op: 0,
             ops_done: 0,
@@ -174,6 +184,7 @@ impl<K: Copy + PartialEq> Books<K> {
             end_written: false,
             wake: Some(start),
             max_period,
+            judge: Judge::new(limits),
         }
     }
 
@@ -272,14 +283,19 @@ impl<K: Copy + PartialEq> Books<K> {
                 time: now,
                 fault: fault.code(),
             });
-            let reason = if fault == Fault::OperatorStop {
-                EndReason::OperatorStop
-            } else {
-                EndReason::Fault
+            let reason = match fault {
+                Fault::OperatorStop => EndReason::OperatorStop,
+                Fault::LimitReached(_) => EndReason::LimitReached,
+                _ => EndReason::Fault,
             };
+            let verdict = Record::Verdict(self.verdict(Some(fault)));
             let end = self.end_record(now, reason, 1, x.cycles_done(self));
             // A full outbox (a busy sink) cannot take them: the fault is still reported by `poll`.
-            let _ = self.outbox.push(&rec).and_then(|()| self.outbox.push(&end));
+            let _ = self
+                .outbox
+                .push(&rec)
+                .and_then(|()| self.outbox.push(&verdict))
+                .and_then(|()| self.outbox.push(&end));
         }
         x.set_end(End::Stopping(fault));
         self.finish_stop(x, now, io, fault)
@@ -312,6 +328,27 @@ impl<K: Copy + PartialEq> Books<K> {
                 self.wake = None;
                 Err(fault)
             }
+        }
+    }
+
+    /// The verdict of a campaign that completed (`None`) or was stopped by `fault`: a stop limit
+    /// reached or welded contacts fail the switch; any other stop leaves it untested to the end.
+    fn verdict(&self, fault: Option<Fault>) -> VerdictRecord {
+        let state = self.judge.state();
+        let (verdict, limit) = match fault {
+            None => (Verdict::Pass, None),
+            Some(Fault::LimitReached(kind)) => (Verdict::Fail, Some(kind)),
+            Some(Fault::ContactDidNotOpen) => (Verdict::Fail, None),
+            Some(_) => (Verdict::Incomplete, None),
+        };
+        VerdictRecord {
+            verdict,
+            limit,
+            fault: fault.map(|f| f.code()),
+            ops: self.ops_done.min(u32::MAX as u64) as u32,
+            first_violation: state.first_violation,
+            end_of_life: state.end_of_life,
+            records_violating: state.records_violating,
         }
     }
 
@@ -406,7 +443,9 @@ impl<K: Copy + PartialEq> Books<K> {
     ) -> Result<Option<Wake>, Fault> {
         if !self.end_written {
             self.end_written = true;
+            let verdict = Record::Verdict(self.verdict(None));
             let end = self.end_record(now, EndReason::Completed, 0, cycles);
+            self.outbox.push(&verdict)?;
             self.outbox.push(&end)?;
             return Ok(None);
         }
@@ -444,7 +483,9 @@ impl<K: Copy + PartialEq> Books<K> {
             sample_period: settings.sample_period,
             force_n,
         };
-        let rec = OperationRecord::from_analysis(header, &analysis);
+        let mut rec = OperationRecord::from_analysis(header, &analysis);
+        let judged = self.judge.operation(&rec);
+        rec.violations = judged.violations;
         self.outbox.push(&Record::Operation(rec))?;
         if matches!(
             analysis.status,
@@ -464,6 +505,21 @@ impl<K: Copy + PartialEq> Books<K> {
                 self.loaded = None;
             }
         }
-        Ok(analysis)
+        match judged.stop {
+            Some(kind) => Err(Fault::LimitReached(kind)),
+            None => Ok(analysis),
+        }
+    }
+
+    /// Judges a resistance measurement against the limits and queues its record; a stop limit
+    /// reached stops the campaign after it.
+    pub(crate) fn record_resistance(&mut self, mut rec: ResistanceRecord) -> Result<(), Fault> {
+        let judged = self.judge.resistance(&rec);
+        rec.violations = judged.violations;
+        self.outbox.push(&Record::Resistance(rec))?;
+        match judged.stop {
+            Some(kind) => Err(Fault::LimitReached(kind)),
+            None => Ok(()),
+        }
     }
 }

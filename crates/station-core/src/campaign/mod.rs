@@ -109,7 +109,11 @@ impl<E: Experiment> Campaign<E> {
         let id = E::campaign_id(&setup);
         let experiment = E::start(setup, start)?;
         Ok(Campaign {
-            books: Books::new(start, experiment.timing().max_sample_period),
+            books: Books::new(
+                start,
+                experiment.timing().max_sample_period,
+                *experiment.limits(),
+            ),
             experiment,
             id,
         })
@@ -136,6 +140,7 @@ impl<E: Experiment> Campaign<E> {
             .into());
         }
         c.experiment.restore(&mut c.books, position, start)?;
+        c.books.judge.restore(position.judge);
         Ok(c)
     }
 
@@ -151,6 +156,7 @@ impl<E: Experiment> Campaign<E> {
             ops_done: self.books.ops_done,
             recorded: self.books.recorded,
             experiment: self.experiment.position(),
+            judge: *self.books.judge.state(),
         })
     }
 

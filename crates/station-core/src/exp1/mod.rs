@@ -45,6 +45,7 @@ use crate::capture::Settings;
 use crate::config::ConfigError;
 use crate::config::{Exp1Config, InvalidField};
 use crate::fault::Fault;
+use crate::limits::Limits;
 use crate::operation::{Outcome, Plan, Sequencer, Step, SupplyCheck};
 use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Timebase};
 use crate::record::{CycleRecord, OpKind, Record};
@@ -65,8 +66,10 @@ pub struct Exp1Setup {
     pub mechanical_analysis: AnalysisConfig,
     /// Analysis of electrical operations.
     pub electrical_analysis: AnalysisConfig,
-    /// Sequence timing and limits.
+    /// Sequence timing and the station's own bounds (load on-time, force, retries).
     pub timing: Timing,
+    /// The pass/fail limits judged on the records, and when they stop the campaign.
+    pub limits: Limits,
     /// Read and check the static force before every operation.
     pub check_force: bool,
     /// The pre-make supply check of recorded mechanical operations (`None`: not checked).
@@ -85,6 +88,7 @@ impl Exp1Setup {
             mechanical_analysis: AnalysisConfig::signal(),
             electrical_analysis: AnalysisConfig::dc(),
             timing: Timing::default(),
+            limits: Limits::NONE,
             check_force: true,
             mechanical_check: None,
             electrical_check: None,
@@ -151,6 +155,7 @@ impl Experiment for BounceCycles {
     fn start(setup: Exp1Setup, start: Instant) -> Result<Self, ConfigError> {
         setup.config.validate()?;
         setup.timing.validate()?;
+        setup.limits.validate()?;
         for a in [&setup.mechanical_analysis, &setup.electrical_analysis] {
             a.validate().map_err(|e| InvalidField {
                 field: e.field,
@@ -323,6 +328,10 @@ impl Experiment for BounceCycles {
 
     fn set_end(&mut self, end: End) {
         self.state = State::Ended(end);
+    }
+
+    fn limits(&self) -> &Limits {
+        &self.setup.limits
     }
 
     fn timing(&self) -> &Timing {

@@ -73,6 +73,7 @@ mod sequencing {
             "record",
             "record",
             "record",
+            "record",
             "power_off",
             "probe_off",
             "signal_supply",
@@ -98,14 +99,17 @@ mod sequencing {
         assert_eq!(off - closed, Duration::from_millis(130));
         assert_eq!(next - off, Duration::from_secs(90));
         let recs = world.records();
-        assert_eq!(recs.len(), 4);
-        match (&recs[0], &recs[1], &recs[2], &recs[3]) {
+        assert_eq!(recs.len(), 5);
+        match (&recs[0], &recs[1], &recs[2], &recs[3], &recs[4]) {
             (
                 Record::Operation(m),
                 Record::Operation(el),
                 Record::Cycle(c),
+                Record::Verdict(v),
                 Record::CampaignEnd(end),
             ) => {
+                assert_eq!(v.verdict, crate::limits::Verdict::Pass);
+                assert_eq!((v.ops, v.first_violation), (2, None));
                 assert_eq!(
                     (m.op, m.kind, m.status),
                     (1, OpKind::Mechanical, OpStatus::Ok)
@@ -146,13 +150,14 @@ mod sequencing {
                 Record::Operation(o) if o.kind == OpKind::Mechanical => 'M',
                 Record::Operation(_) => 'E',
                 Record::Cycle(_) => 'C',
+                Record::Verdict(_) => 'V',
                 Record::CampaignEnd(_) => 'X',
                 _ => '?',
             })
             .collect();
         assert_eq!(
             kinds.iter().collect::<std::string::String>(),
-            "MMMMMEEEEECMMMMMEEEEECX"
+            "MMMMMEEEEECMMMMMEEEEECVX"
         );
         let ops: Vec<u32> = recs
             .iter()
@@ -244,12 +249,13 @@ mod sequencing {
 
     fn last_fault(recs: &[Record]) -> crate::record::FaultCode {
         let n = recs.len();
-        match (&recs[n - 2], &recs[n - 1]) {
-            (Record::Fault(f), Record::CampaignEnd(end)) => {
+        match (&recs[n - 3], &recs[n - 2], &recs[n - 1]) {
+            (Record::Fault(f), Record::Verdict(v), Record::CampaignEnd(end)) => {
                 assert_ne!(end.reason, EndReason::Completed);
+                assert_eq!(v.fault, Some(f.fault));
                 f.fault
             }
-            other => panic!("no fault + end record at the end: {other:?}"),
+            other => panic!("no fault + verdict + end record at the end: {other:?}"),
         }
     }
 
@@ -531,8 +537,9 @@ mod proptests {
                     prop_assert!(!matches!(f, Fault::Sink(_)));
                     prop_assert_eq!(ops, e.recorded());
                     let n = recs.len();
-                    prop_assert!(n >= 2);
-                    prop_assert!(matches!(recs[n - 2], Record::Fault(fr) if fr.fault == f.code()), "{:?}", &recs[n - 2]);
+                    prop_assert!(n >= 3);
+                    prop_assert!(matches!(recs[n - 3], Record::Fault(fr) if fr.fault == f.code()), "{:?}", &recs[n - 3]);
+                    prop_assert!(matches!(recs[n - 2], Record::Verdict(v) if v.fault == Some(f.code())), "{:?}", &recs[n - 2]);
                     prop_assert!(matches!(recs[n - 1], Record::CampaignEnd(c) if c.reason != EndReason::Completed));
                 }
                 Ok(Wake::At(_)) => prop_assert!(false, "run returned while running"),

@@ -5,7 +5,8 @@
 //! operation boundary ([`Exp1::checkpoint`], [`Exp2::checkpoint`]): the operation counters, the
 //! experiment's place in its sequence (Experiment 1: cycle, slot, unrecorded operations done and the
 //! running means of the cycle; Experiment 2: resistance measurements done and the state of the
-//! random-delay generator), the recorder timebases as the auto-ranging left them, and a
+//! random-delay generator), the recorder timebases as the auto-ranging left them, the limit judge's
+//! counters ([`crate::limits::JudgeState`]), and a
 //! [`CampaignId`] (CRC-32 of the experiment's settings) so a position saved by another campaign is
 //! refused. [`Exp1::resume`] / [`Exp2::resume`] build the state machine at that position.
 //!
@@ -31,6 +32,7 @@
 //!     ops_done: 7,
 //!     recorded: 7,
 //!     experiment: ExperimentPosition::Exp2 { resistance_done: 0, rng_state: 42, make: tb, resistance: tb },
+//!     judge: Default::default(),
 //! };
 //! let mut buf = [0u8; station_core::position::MAX_ENCODED];
 //! let bytes = pos.encode(&mut buf).unwrap();
@@ -62,6 +64,7 @@ use crate::capture::{Settings, SAMPLES};
 use crate::config::InvalidField;
 use crate::exp1::{Exp1Setup, Position};
 use crate::exp2::Exp2Setup;
+use crate::limits::JudgeState;
 use crate::time::Duration;
 use core::fmt;
 use core::ops::Range;
@@ -72,11 +75,11 @@ use sequential_storage::map::{MapConfig, MapStorage};
 use serde::{Deserialize, Serialize};
 
 /// Version of the stored record (its first byte).
-pub const POSITION_VERSION: u8 = 1;
+pub const POSITION_VERSION: u8 = 2;
 
-/// Longest encoded position: version byte, postcard body (127 bytes with every counter at its
-/// maximum; a real position is about 40), CRC.
-pub const MAX_ENCODED: usize = 132;
+/// Longest encoded position: version byte, postcard body (218 bytes with every counter at its
+/// maximum, 91 of them the limit judge's; a real position is about 60), CRC.
+pub const MAX_ENCODED: usize = 223;
 
 /// The one key of the position map.
 const KEY: u8 = 0x50;
@@ -85,7 +88,7 @@ const KEY: u8 = 0x50;
 const CRC32: Crc<u32, NoTable> = Crc::<u32, NoTable>::new(&CRC_32_ISCSI);
 
 /// Which campaign a position belongs to: CRC-32C of the experiment, its sequence settings, its
-/// recorder profiles as configured and (Experiment 2) its seed.
+/// recorder profiles as configured, its limits and (Experiment 2) its seed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct CampaignId(pub u32);
 
@@ -120,6 +123,7 @@ impl CampaignId {
         feed(&mut d, &setup.config);
         feed(&mut d, &setup.mechanical);
         feed(&mut d, &setup.electrical);
+        feed(&mut d, &setup.limits);
         CampaignId(d.finalize())
     }
 
@@ -131,6 +135,7 @@ impl CampaignId {
         feed(&mut d, &setup.make);
         feed(&mut d, &setup.resistance);
         feed(&mut d, &setup.seed);
+        feed(&mut d, &setup.limits);
         CampaignId(d.finalize())
     }
 }
@@ -194,6 +199,8 @@ pub struct CampaignPosition {
     pub recorded: u32,
     /// The experiment's own place.
     pub experiment: ExperimentPosition,
+    /// The limit judge's counters ([`crate::limits`]).
+    pub judge: JudgeState,
 }
 
 /// The experiment's own part of a [`CampaignPosition`].

@@ -29,6 +29,7 @@ fn largest() -> CampaignPosition {
                 pretrigger_samples: u16::MAX,
             },
         },
+        judge: crate::limits::JudgeState::saturated(),
     }
 }
 
@@ -54,6 +55,7 @@ fn every_bit_flip_and_truncation_is_refused() {
             make: tb(2),
             resistance: tb(20),
         },
+        judge: Default::default(),
     };
     let mut buf = [0u8; MAX_ENCODED];
     let bytes = p.encode(&mut buf).unwrap().to_vec();
@@ -67,11 +69,11 @@ fn every_bit_flip_and_truncation_is_refused() {
     }
     // Another version with a correct CRC is named as such.
     let mut b = bytes.clone();
-    b[0] = 2;
+    b[0] = POSITION_VERSION + 1;
     let n = b.len() - 4;
     let crc = CRC32.checksum(&b[..n]).to_le_bytes();
     b[n..].copy_from_slice(&crc);
-    assert_eq!(decode(&b), Err(DecodeError::Version(2)));
+    assert_eq!(decode(&b), Err(DecodeError::Version(POSITION_VERSION + 1)));
 }
 
 #[test]
@@ -210,9 +212,12 @@ mod resume {
             let mut joined = timeless(before);
             joined.extend(timeless(w.borrow().records()));
             if k == 24 {
-                // Resumed when finished: the campaign-end record comes once more, nothing else.
+                // Resumed when finished: the verdict and campaign-end records come once more,
+                // nothing else.
                 let end = joined.pop();
+                let verdict = joined.pop();
                 assert_eq!(end.as_ref(), all.last());
+                assert_eq!(verdict.as_ref(), all.get(all.len() - 2));
             }
             assert_eq!(joined, all, "resumed after {k} operations");
             assert_eq!(b.checkpoint().map(|p| p.ops_done), Some(24));
@@ -302,9 +307,12 @@ mod resume {
             let mut joined = timeless(before);
             joined.extend(timeless(w.borrow().records()));
             if k == 12 {
-                // Resumed when finished: the campaign-end record comes once more, nothing else.
+                // Resumed when finished: the verdict and campaign-end records come once more,
+                // nothing else.
                 let end = joined.pop();
+                let verdict = joined.pop();
                 assert_eq!(end.as_ref(), all.last());
+                assert_eq!(verdict.as_ref(), all.get(all.len() - 2));
             }
             assert_eq!(joined, all, "resumed after {k} operations");
             assert_eq!(b.experiment().resistance_measurements(), 3);

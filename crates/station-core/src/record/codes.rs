@@ -103,6 +103,8 @@ pub enum FaultCode {
     NoSupply,
     /// The contact did not close after the release (the arm did not drop).
     NoMake,
+    /// A stop limit of the campaign was reached: the switch's end of life ([`crate::limits`]).
+    LimitReached,
     /// A code this firmware does not know.
     Unknown(u8),
 }
@@ -123,6 +125,7 @@ wire_code!(FaultCode {
     ChangeOverStuck = 18,
     NoSupply = 19,
     NoMake = 20,
+    LimitReached = 21,
 });
 
 impl fmt::Display for FaultCode {
@@ -145,6 +148,7 @@ impl fmt::Display for FaultCode {
             }
             FaultCode::NoSupply => "no supply across the contacts (load relays did not close)",
             FaultCode::NoMake => "contact did not close (the arm did not drop)",
+            FaultCode::LimitReached => "a stop limit was reached (end of life)",
             FaultCode::Unknown(c) => return write!(f, "unknown fault {c}"),
         })
     }
@@ -159,11 +163,18 @@ pub enum EndReason {
     OperatorStop,
     /// A fault stopped it (the last [`FaultCode`] record says which).
     Fault,
+    /// A stop limit was reached: the switch's end of life (the verdict record says which).
+    LimitReached,
     /// A code this firmware does not know.
     Unknown(u8),
 }
 
-wire_code!(EndReason { Completed = 0, OperatorStop = 1, Fault = 2 });
+wire_code!(EndReason {
+    Completed = 0,
+    OperatorStop = 1,
+    Fault = 2,
+    LimitReached = 3,
+});
 
 impl SupplyKind {
     /// The wire code (0 signal, 1 d.c., 2 a.c.).

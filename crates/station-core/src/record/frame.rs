@@ -8,10 +8,10 @@ use postcard::accumulator::{CobsAccumulator, FeedResult};
 use serde::de::{Deserialize, Deserializer, SeqAccess, Visitor};
 
 /// The version byte of the current record layout.
-pub const FRAME_VERSION: u8 = 2;
+pub const FRAME_VERSION: u8 = 3;
 
 /// A buffer this long takes any encoded [`Record`]: the largest, an operation record with every
-/// varint at its longest, is 147 bytes (a test pins it); the rest is room for a later layout.
+/// varint at its longest, is 148 bytes (a test pins it); the rest is room for a later layout.
 pub const MAX_FRAME: usize = 192;
 
 /// Why a frame could not be made or read.

@@ -2,7 +2,8 @@
 //!
 //! A [`Record`] is one of: a recorded make operation ([`OperationRecord`]), the means of an
 //! Experiment 1 cycle ([`CycleRecord`]), a contact-resistance measurement ([`ResistanceRecord`]), a
-//! fault ([`FaultRecord`]), the end of the campaign ([`CampaignEndRecord`]), a timebase change
+//! fault ([`FaultRecord`]), the campaign's verdict ([`VerdictRecord`]), the end of the campaign
+//! ([`CampaignEndRecord`]), a timebase change
 //! of the firmware's auto-ranging ([`TimebaseRecord`]) or a retried recorder call
 //! ([`RetryRecord`]).
 //!
@@ -48,6 +49,7 @@ pub use frame::{decode, encode, FrameDecoder, FrameError, FRAME_VERSION, MAX_FRA
 pub use crate::analysis::{OpStatus, SupplyKind};
 
 use crate::analysis::{CycleMeans, MakeAnalysis, SideMeans, VoltDrop};
+use crate::limits::{LimitKind, Verdict, Violation, Violations};
 use crate::time::{Duration, Instant};
 use serde::{Deserialize, Serialize};
 
@@ -89,6 +91,8 @@ pub struct OperationRecord {
     pub vmin_v: Option<f32>,
     /// Steady closed current, amps.
     pub current_a: f32,
+    /// The campaign's limits this record exceeded ([`crate::limits`]).
+    pub violations: Violations,
 }
 
 /// What identifies a recorded operation and how it was captured, beside its analysis.
@@ -143,6 +147,7 @@ impl OperationRecord {
             arc_energy_j: a.arc_energy_j,
             vmin_v: a.vmin_v,
             current_a: a.current_a,
+            violations: Violations(0),
         }
     }
 }
@@ -199,6 +204,8 @@ pub struct ResistanceRecord {
     pub current_a: f32,
     /// Contact resistance, milliohms.
     pub resistance_mohm: f32,
+    /// The campaign's limits this record exceeded ([`crate::limits`]).
+    pub violations: Violations,
 }
 
 impl ResistanceRecord {
@@ -211,6 +218,7 @@ impl ResistanceRecord {
             volt_drop_mv: v.volt_drop_v * 1e3,
             current_a: v.current_a,
             resistance_mohm: v.resistance_ohm * 1e3,
+            violations: Violations(0),
         }
     }
 }
@@ -278,6 +286,25 @@ pub struct CampaignEndRecord {
     pub reason: EndReason,
 }
 
+/// The campaign's verdict, written just before its [`CampaignEndRecord`] ([`crate::limits`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct VerdictRecord {
+    /// Pass, fail or incomplete.
+    pub verdict: Verdict,
+    /// The stop limit whose bound ended the switch's life (a fail by limit).
+    pub limit: Option<LimitKind>,
+    /// The fault that stopped the campaign (a fail by a weld; an incomplete campaign's cause).
+    pub fault: Option<FaultCode>,
+    /// Make operations done.
+    pub ops: u32,
+    /// The first record that exceeded any limit.
+    pub first_violation: Option<Violation>,
+    /// The record at which a stop limit was reached: the end of life.
+    pub end_of_life: Option<Violation>,
+    /// Records that exceeded at least one limit.
+    pub records_violating: u32,
+}
+
 /// Anything the firmware emits.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Record {
@@ -295,4 +322,6 @@ pub enum Record {
     Timebase(TimebaseRecord),
     /// A retried recorder call.
     Retry(RetryRecord),
+    /// The campaign's verdict.
+    Verdict(VerdictRecord),
 }

@@ -74,15 +74,16 @@ fn golden_operation() -> Record {
         arc_energy_j: 0.5,
         vmin_v: Some(14.0625),
         current_a: 30.0,
+        violations: crate::limits::Violations(0),
     })
 }
 
 #[test]
 fn golden_fault_bytes() {
-    // version 2, variant 3 (Fault), op 7, cycle 3, time 1.5e9 ns (varint), fault code 5 (weld)
-    let payload = [0x02, 0x03, 0x07, 0x03, 0x80, 0xde, 0xa0, 0xcb, 0x05, 0x05];
+    // version 3, variant 3 (Fault), op 7, cycle 3, time 1.5e9 ns (varint), fault code 5 (weld)
+    let payload = [0x03, 0x03, 0x07, 0x03, 0x80, 0xde, 0xa0, 0xcb, 0x05, 0x05];
     let frame = [
-        0x0b, 0x02, 0x03, 0x07, 0x03, 0x80, 0xde, 0xa0, 0xcb, 0x05, 0x05, 0x00,
+        0x0b, 0x03, 0x03, 0x07, 0x03, 0x80, 0xde, 0xa0, 0xcb, 0x05, 0x05, 0x00,
     ];
     assert_eq!(cobs(&payload), frame);
     assert_eq!(enc(&golden_fault()), frame);
@@ -92,11 +93,11 @@ fn golden_fault_bytes() {
 #[test]
 fn golden_operation_bytes() {
     let frame = [
-        0x02, 0x02, 0x12, 0xd2, 0x09, 0xe9, 0x04, 0x01, 0x01, 0x80, 0xa8, 0xd6, 0xb9, 0x07, 0xd0,
+        0x02, 0x03, 0x12, 0xd2, 0x09, 0xe9, 0x04, 0x01, 0x01, 0x80, 0xa8, 0xd6, 0xb9, 0x07, 0xd0,
         0x0f, 0x33, 0x33, 0xb3, 0x3f, 0x0f, 0x02, 0xe0, 0xc7, 0x31, 0xf0, 0x84, 0x88, 0x02, 0x90,
         0xb5, 0x32, 0xc0, 0xce, 0x4e, 0x01, 0x0c, 0xb0, 0xd3, 0xd6, 0x02, 0xc0, 0xce, 0x4e, 0xa0,
         0xd0, 0xba, 0x03, 0x01, 0x01, 0x03, 0x3f, 0x01, 0x01, 0x03, 0x61, 0x41, 0x01, 0x03, 0xf0,
-        0x41, 0x00,
+        0x41, 0x01, 0x00,
     ];
     assert_eq!(enc(&golden_operation()), frame);
     assert_eq!(dec(&frame), Ok(golden_operation()));
@@ -113,8 +114,8 @@ fn golden_small_records() {
         time: Instant::from_nanos(5),
         reason: EndReason::Completed,
     });
-    // version 2, variant 4, 300 = ac 02, 150 = 96 01, 0, 5, reason 0
-    assert_eq!(cobs(&[2, 4, 0xac, 0x02, 0x96, 0x01, 0, 5, 0]), enc(&end));
+    // version 3, variant 4, 300 = ac 02, 150 = 96 01, 0, 5, reason 0
+    assert_eq!(cobs(&[3, 4, 0xac, 0x02, 0x96, 0x01, 0, 5, 0]), enc(&end));
     let r = Record::Resistance(ResistanceRecord {
         op: 50,
         cycle: 50,
@@ -122,10 +123,12 @@ fn golden_small_records() {
         volt_drop_mv: 4.0,
         current_a: 16.0,
         resistance_mohm: 0.25,
+        violations: crate::limits::Violations(0),
     });
     assert_eq!(
         cobs(&[
-            2, 2, 50, 50, 0, 0x00, 0x00, 0x80, 0x40, 0x00, 0x00, 0x80, 0x41, 0x00, 0x00, 0x80, 0x3e
+            3, 2, 50, 50, 0, 0x00, 0x00, 0x80, 0x40, 0x00, 0x00, 0x80, 0x41, 0x00, 0x00, 0x80,
+            0x3e, 0
         ]),
         enc(&r)
     );
@@ -146,7 +149,7 @@ fn golden_small_records() {
     });
     // i64 is zigzag: -1 -> 1, 1 -> 2
     assert_eq!(
-        cobs(&[2, 1, 1, 1, 1, 1, 3, 2, 1, 0, 0, 0, 1, 1, 1, 2]),
+        cobs(&[3, 1, 1, 1, 1, 1, 3, 2, 1, 0, 0, 0, 1, 1, 1, 2]),
         enc(&c)
     );
 }
@@ -181,9 +184,9 @@ fn bad_frames() {
     assert_eq!(dec(&[1, 0]), Err(FrameError::Empty)); // COBS of nothing
     assert_eq!(dec(&[5, 1, 2, 0]), Err(FrameError::Cobs)); // group past the end
     assert_eq!(dec(&[1, 0, 1]), Err(FrameError::Cobs)); // zero inside
-    assert_eq!(dec(&cobs(&[2, 9])), Err(FrameError::Malformed)); // no record variant 9
-    assert_eq!(dec(&cobs(&[2, 3, 7])), Err(FrameError::Malformed)); // cut short
-    let mut long = Vec::from(&cobs(&[2, 3, 7, 3, 5, 5])[..]);
+    assert_eq!(dec(&cobs(&[3, 9])), Err(FrameError::Malformed)); // no record variant 9
+    assert_eq!(dec(&cobs(&[3, 3, 7])), Err(FrameError::Malformed)); // cut short
+    let mut long = Vec::from(&cobs(&[3, 3, 7, 3, 5, 5])[..]);
     assert_eq!(
         dec(&long),
         Ok(Record::Fault(FaultRecord {
@@ -193,10 +196,10 @@ fn bad_frames() {
             fault: FaultCode::Weld
         }))
     );
-    long = cobs(&[2, 3, 7, 3, 5, 5, 0xff]);
+    long = cobs(&[3, 3, 7, 3, 5, 5, 0xff]);
     assert_eq!(dec(&long), Err(FrameError::TrailingBytes));
     // an unknown supply code is malformed, an unknown status or fault code is Unknown
-    let mut op = cobs(&[2, 3, 7, 3, 5, 99]);
+    let mut op = cobs(&[3, 3, 7, 3, 5, 99]);
     assert_eq!(
         dec(&op).unwrap(),
         Record::Fault(FaultRecord {
@@ -258,6 +261,24 @@ fn largest_records_fit_max_frame() {
             arc_energy_j: f32::MAX,
             vmin_v: Some(f32::MAX),
             current_a: f32::MAX,
+            violations: crate::limits::Violations(u8::MAX),
+        }),
+        Record::Verdict(VerdictRecord {
+            verdict: crate::limits::Verdict::Incomplete,
+            limit: Some(crate::limits::LimitKind::FailedMakes),
+            fault: Some(FaultCode::Unknown(255)),
+            ops: u32::MAX,
+            first_violation: Some(crate::limits::Violation {
+                op: u32::MAX,
+                cycle: u32::MAX,
+                limit: crate::limits::LimitKind::FailedMakes,
+            }),
+            end_of_life: Some(crate::limits::Violation {
+                op: u32::MAX,
+                cycle: u32::MAX,
+                limit: crate::limits::LimitKind::FailedMakes,
+            }),
+            records_violating: u32::MAX,
         }),
         Record::Cycle(CycleRecord {
             cycle: u32::MAX,
@@ -272,7 +293,7 @@ fn largest_records_fit_max_frame() {
     ];
     for r in &records {
         let f = enc(r);
-        assert!(f.len() <= 147, "{} bytes", f.len());
+        assert!(f.len() <= 148, "{} bytes", f.len());
         assert_eq!(dec(&f).as_ref(), Ok(r));
     }
 }
@@ -431,6 +452,7 @@ fn arb_record() -> impl Strategy<Value = Record> {
                     arc_energy_j: e,
                     vmin_v: vm,
                     current_a: i,
+                    violations: crate::limits::Violations(0),
                 })
             },
         );
@@ -484,6 +506,7 @@ fn arb_record() -> impl Strategy<Value = Record> {
                 volt_drop_mv: u,
                 current_a: i,
                 resistance_mohm: r,
+                violations: crate::limits::Violations(0),
             })
         });
     let fault =
