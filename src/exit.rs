@@ -24,7 +24,8 @@ pub enum Exit {
     /// 2: a bad command line or campaign file, or an output directory holding another run's results
     /// (without `--replace`).
     BadInput,
-    /// 3: the campaign was stopped by a fault; its results up to the fault are written.
+    /// 3: the campaign was stopped by a station fault or the operator (verdict `incomplete`); its
+    /// results up to the fault are written.
     Stopped,
     /// 4: the output directory is in use by another run (locked).
     Busy,
@@ -39,7 +40,8 @@ Exit codes:
   0  completed: the campaign ran to its end and its results are written (check: the file is valid)
   1  I/O or internal error: a file could not be read or written (the message names it)
   2  bad command line or campaign file, or --out holds another campaign's results (use --replace)
-  3  the campaign was stopped by a fault: results up to the fault are written, summary.json names it
+  3  the campaign was stopped by a station fault or the operator (verdict incomplete): results up to
+     the fault are written, summary.json names it
      (sweep: a fault stopped one of its campaigns; the others ran, sweep.csv names it)
   4  the output directory is in use by another run
   5  the switch failed the campaign: its verdict is fail (a stop limit of [limits] was reached, or

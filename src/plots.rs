@@ -192,6 +192,11 @@ pub struct CampaignPoints<'a> {
     pub cycles: &'a [(f64, f64)],
     /// Contact resistance.
     pub resistance: &'a [(f64, f64)],
+    /// The campaign's resistance bound, mOhm (its `resistance_mohm` limit, or the first
+    /// measurement plus its `resistance_rise_mohm` limit; the lower of the two).
+    pub resistance_limit_mohm: Option<f64>,
+    /// The end of life of a resistance limit: (operation, mOhm) of the measurement that reached it.
+    pub resistance_failure: Option<(f64, f64)>,
 }
 
 /// The campaign's three plots in `dir` (bounce_times.svg, subsequent_bounce.svg,
@@ -204,16 +209,41 @@ pub fn campaign_plots(dir: &Path, p: &CampaignPoints<'_>) -> Result<Vec<String>,
         plot_file(dir, "subsequent_bounce.svg", |path| {
             subsequent_bounce_plot(path, p.cycles)
         })?,
-        plot_file(dir, "resistance.svg", |path| {
-            xy_plot(
-                path,
-                "Contact resistance against operations",
-                "operation",
-                "resistance (mOhm)",
-                &[dots("four-wire R = U/I", p.resistance.to_vec())],
-            )
-        })?,
+        plot_file(dir, "resistance.svg", |path| resistance_plot(path, p))?,
     ])
+}
+
+/// Resistance against operations, with the campaign's limit as a line and the measurement that
+/// ended the switch's life marked.
+fn resistance_plot(path: &Path, p: &CampaignPoints<'_>) -> Result<(), PlotError> {
+    let mut series = vec![dots("four-wire R = U/I", p.resistance.to_vec())];
+    if let (Some(limit), Some(first), Some(last)) = (
+        p.resistance_limit_mohm,
+        p.resistance.first(),
+        p.resistance.last(),
+    ) {
+        let end = p
+            .resistance_failure
+            .map_or(last.0, |(op, _)| op.max(last.0));
+        series.push(line(
+            &format!("limit {limit:.3} mOhm"),
+            vec![(first.0, limit), (end, limit)],
+        ));
+    }
+    if let Some((op, r)) = p.resistance_failure {
+        series.push(Series {
+            label: format!("end of life: operation {op:.0}"),
+            points: vec![(op, r)],
+            mark: Mark::Dots,
+        });
+    }
+    xy_plot(
+        path,
+        "Contact resistance against operations",
+        "operation",
+        "resistance (mOhm)",
+        &series,
+    )
 }
 
 fn dots(label: &str, points: Vec<(f64, f64)>) -> Series {

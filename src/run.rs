@@ -239,7 +239,7 @@ fn finish(
     let mut files: Vec<String> = crate::checkpoint::CSV_FILES.map(String::from).to_vec();
     files.extend(crate::plots::campaign_plots(
         &opts.out,
-        &tally.plot_points(),
+        &tally.plot_points(campaign),
     )?);
     files.extend(tally.trace_files());
     files.push("summary.json".into());

@@ -349,11 +349,36 @@ impl Tally {
     }
 
     /// The points of the campaign's plots so far.
-    pub fn plot_points(&self) -> CampaignPoints<'_> {
+    /// The points of the plots of `campaign`'s run, with its resistance limit and end of life.
+    pub fn plot_points(&self, campaign: &Campaign) -> CampaignPoints<'_> {
+        let resistance = self.res_points.points();
+        let absolute = campaign.limits.get("resistance_mohm").map(|l| l.max);
+        let rise = campaign
+            .limits
+            .get("resistance_rise_mohm")
+            .zip(resistance.first())
+            .map(|(l, first)| first.1 + l.max);
+        let limit = match (absolute, rise) {
+            (Some(a), Some(r)) => Some(a.min(r)),
+            (a, r) => a.or(r),
+        };
+        let failure = self
+            .verdict
+            .as_ref()
+            .and_then(|v| v.end_of_life.as_ref())
+            .filter(|e| e.limit.starts_with("resistance"))
+            .and_then(|e| {
+                resistance
+                    .iter()
+                    .find(|(op, _)| *op == e.op as f64)
+                    .copied()
+            });
         CampaignPoints {
             operations: self.op_points.points(),
             cycles: self.cycle_points.points(),
-            resistance: self.res_points.points(),
+            resistance,
+            resistance_limit_mohm: limit,
+            resistance_failure: failure,
         }
     }
 

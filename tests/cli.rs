@@ -140,7 +140,11 @@ fn a_run_writes_every_result_file_with_the_documented_columns() {
     assert_eq!(mech, 10);
     for r in &rows {
         assert_eq!(r.len(), 23);
-        assert_eq!((r[21], r[22]), ("pass", ""), "no [limits]: every row passes");
+        assert_eq!(
+            (r[21], r[22]),
+            ("pass", ""),
+            "no [limits]: every row passes"
+        );
         let supply_ok = if r[2] == "mechanical" {
             r[3] == "signal"
         } else {

@@ -64,9 +64,16 @@ fn assert_stopped(name: &str, base: &str, fault: &str, op: &str, named: &str) {
     let weld = fault.contains("\"weld\"");
     assert_eq!(code, if weld { 5 } else { 3 }, "{name}: {rows:?}");
     let verdict = &summary["verdict"];
-    assert_eq!(verdict["verdict"], if weld { "fail" } else { "incomplete" }, "{name}");
+    assert_eq!(
+        verdict["verdict"],
+        if weld { "fail" } else { "incomplete" },
+        "{name}"
+    );
     if weld {
-        assert_eq!(verdict["end_of_life"]["op"].as_u64().unwrap().to_string(), op);
+        assert_eq!(
+            verdict["end_of_life"]["op"].as_u64().unwrap().to_string(),
+            op
+        );
         assert_eq!(verdict["end_of_life"]["limit"], "weld");
     }
     let last = rows.last().expect("a fault row");

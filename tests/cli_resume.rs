@@ -36,6 +36,11 @@ cycles = 600
 record_every = 10
 resistance_every = 25
 cooldown_s = 0.5
+# The limit judge's counters must survive a kill too: about half the rows are flagged, and the
+# stop bound counts without being reached.
+[limits]
+arc_energy_j = { max = 0.3 }
+total_bounce_ms = { max = 1.8, action = "stop", total = 1000 }
 "#;
 
 /// Every file of a finished run but the lock, summary.json without its wall-clock fields.

@@ -65,10 +65,22 @@ fn a_hardware_run_through_the_gateway_matches_the_simulation() {
             assert_eq!(a[col(n)], b[col(n)], "{n}");
         }
         let period_ms: f64 = b[col("sample_period_us")].parse::<f64>().unwrap() * 1e-3;
-        for n in ["b1_ms", "total_bounce_ms", "duration_ms"] {
+        // The wall clock releases the arm a little later than virtual time does, so an electrical
+        // make meets the d.c. supply's 100 Hz ripple at another phase: its arcing later bounces
+        // (the molten bridge grows with the current) move by up to 0.1 ms. B1 does not.
+        let ripple_ms = if b[col("kind")] == "electrical" {
+            0.1
+        } else {
+            0.0
+        };
+        for (n, extra) in [
+            ("b1_ms", 0.0),
+            ("total_bounce_ms", ripple_ms),
+            ("duration_ms", ripple_ms),
+        ] {
             let (x, y): (f64, f64) = (a[col(n)].parse().unwrap(), b[col(n)].parse().unwrap());
             assert!(
-                (x - y).abs() <= 3.0 * period_ms + 1e-9,
+                (x - y).abs() <= 3.0 * period_ms + extra + 1e-9,
                 "op {} {n}: hardware {x} ms, simulation {y} ms",
                 a[0]
             );

@@ -84,7 +84,14 @@ fn shipped_campaigns_give_their_golden_outputs() {
             "--out",
             &out.display().to_string(),
         ]);
-        assert!(o.status.success(), "{name}: {}", common::stderr(&o));
+        // An end-of-life campaign ends with a failed verdict (exit 5) by design.
+        let expected = if name.contains("end-of-life") { 5 } else { 0 };
+        assert_eq!(
+            o.status.code(),
+            Some(expected),
+            "{name}: {}",
+            common::stderr(&o)
+        );
         hash_outputs(&name, &out, &mut got);
     }
     let text: String = got.iter().map(|(k, v)| format!("{v}  {k}\n")).collect();

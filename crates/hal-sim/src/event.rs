@@ -162,8 +162,11 @@ impl MakeEvent {
         let e_arc: f64 =
             arcs.iter().map(|a| a.energy_j).sum::<f64>() + prestrike.map_or(0.0, |s| s.energy_j);
         surface.add_arc(cp, e_arc);
-        let resistance_ohm =
-            resistance::contact_resistance(&cp.resistance, input.force_n, surface.film);
+        let resistance_ohm = resistance::contact_resistance(
+            &cp.resistance,
+            input.force_n,
+            surface.blocked_fraction(),
+        );
         let settle_s = train.final_close_s + p.arm.settle_margin_s;
         MakeEvent {
             input: input.clone(),

@@ -8,6 +8,7 @@
 //! |---|---|
 //! | [`mechanics`] | solenoid lift, fall under gravity + spring against plunger drag, velocity-dependent restitution with adhesion, bounce flight, vibrating support |
 //! | [`surface`] | work hardening, arc roughening and heating, flattening by closures, erosion, film |
+//! | [`wear`] | the contact layer eroded through to copper: copper film, resistance rise, welding |
 //! | [`arc`] | arc at make: minimum arc voltage rising with the gap, minimum arc current, a.c. extinction, pre-strike, energy |
 //! | [`circuit`] | signal 2 V / 4 mA, d.c. load with ripple, a.c. load, 24 V resistance pulse |
 //! | [`resistance`] | Holm constriction + film, re-seating |
@@ -69,6 +70,7 @@ pub mod rig_io;
 pub mod runner;
 pub mod sink;
 pub mod surface;
+pub mod wear;
 
 pub use circuit::{CircuitKind, SupplyConfig};
 pub use params::{ContactKind, ModelParams};

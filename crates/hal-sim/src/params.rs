@@ -233,6 +233,57 @@ pub struct ContactParams {
     pub arc: ArcParams,
     /// Closed-contact resistance.
     pub resistance: ResistanceParams,
+    /// Wear-out: the contact layer over the copper base ([`crate::wear`]).
+    pub wear: WearParams,
+}
+
+/// The contact layer over the copper base and what exposed copper does ([`crate::wear`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WearParams {
+    /// Thickness of the silver-based layer over the copper, m: rivets 0.010 in (0.254 mm) of
+    /// Ag/Ni 80/20 at least (fig 5.1); the blade's fine-silver inlay 0.06 mm (1.1).
+    pub layer_thickness_m: f64,
+    /// Area the arc roots wander over and erode, m^2. Rivets: the part of the domed faces (dome
+    /// radius R = 0.312 in) whose gap stays below the first bounce's height z ~ 0.13 mm (Table
+    /// 5.1), `pi R z` = 3.2 mm^2. Pivot: the full pivot's 9 mm line of contact (5.4.4) by the
+    /// 1 mm width of its sectioned face, 9 mm^2.
+    pub footprint_m2: f64,
+    /// Scatter of the eroded depth over the footprint: local depths lie within `(1 ± s)` of the
+    /// mean (burning concentrates, 2.5.5). 0.5: copper shows at 2/3 of the layer's mean depth.
+    pub depth_scatter: f64,
+    /// Oxide and debris film growth on exposed copper per joule of arc energy (4.9.2: blackened,
+    /// oxidised copper). Twenty times the silver's.
+    pub copper_film_growth_per_j: f64,
+    /// Film the arcs clean off exposed copper per joule (copper oxide does not frit off as the
+    /// silver's film does: a fiftieth of the silver's cleaning).
+    pub copper_film_cleaning_per_j: f64,
+    /// Probability that a make on fully exposed copper at `weld_ref_current_a` welds the contacts
+    /// so that the solenoid cannot part them (welding failure, 2.5.5). Not calibrated (the thesis
+    /// ran no test to welding): an order of magnitude for bare copper at medium duty.
+    pub copper_weld_probability: f64,
+    /// Reference current of `copper_weld_probability`, A (the endurance tests' 16 A).
+    pub weld_ref_current_a: f64,
+}
+
+impl WearParams {
+    fn rivet() -> Self {
+        WearParams {
+            layer_thickness_m: 0.254e-3,
+            footprint_m2: 3.2e-6,
+            depth_scatter: 0.5,
+            copper_film_growth_per_j: 0.2,
+            copper_film_cleaning_per_j: 0.001,
+            copper_weld_probability: 5e-5,
+            weld_ref_current_a: 16.0,
+        }
+    }
+    fn pivot() -> Self {
+        WearParams {
+            layer_thickness_m: 0.06e-3,
+            footprint_m2: 9.0e-6,
+            ..WearParams::rivet()
+        }
+    }
 }
 
 /// The circuits and the measurement chain (rig description 3.4.2.4, fig 3.17).
@@ -445,12 +496,14 @@ impl Default for ModelParams {
                 surface: SurfaceParams::rivet(),
                 arc: ArcParams::rivet(),
                 resistance: ResistanceParams::rivet(),
+                wear: WearParams::rivet(),
             },
             pivot: ContactParams {
                 impact: ImpactParams::pivot(),
                 surface: SurfaceParams::pivot(),
                 arc: ArcParams::pivot(),
                 resistance: ResistanceParams::pivot(),
+                wear: WearParams::pivot(),
             },
             circuit: CircuitParams::default(),
         }

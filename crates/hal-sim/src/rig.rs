@@ -315,8 +315,11 @@ impl Rig {
 
     fn refresh_resistance(&mut self) {
         let cp = self.config.params.contact(self.config.contacts);
-        self.r_closed =
-            resistance::contact_resistance(&cp.resistance, self.config.force_n, self.surface.film);
+        self.r_closed = resistance::contact_resistance(
+            &cp.resistance,
+            self.config.force_n,
+            self.surface.blocked_fraction(),
+        );
     }
 
     /// Change the stop setting (takes effect at the next release).
@@ -346,6 +349,26 @@ impl Rig {
     /// Fault: the contacts are welded and do not part when the arm is lifted.
     pub fn inject_weld(&mut self, on: bool) {
         self.weld = on;
+    }
+
+    /// True once the contacts are welded (injected, or stuck on worn-through copper,
+    /// [`crate::wear`]): the next lift does not part them.
+    pub fn welded(&self) -> bool {
+        self.weld
+    }
+
+    /// A completed make at load current `current_a` on exposed copper may weld the contacts
+    /// ([`crate::wear::weld_probability`]); the draw is made only when copper shows, so the
+    /// random streams of unworn contacts are untouched.
+    fn stick_on_copper(&mut self, interrupted: bool, current_a: f64) {
+        let cp = self.config.params.contact(self.config.contacts);
+        let p = crate::wear::weld_probability(&cp.wear, self.surface.copper_exposed, current_a);
+        if interrupted || p <= 0.0 {
+            return;
+        }
+        if self.rng.random::<f64>() < p {
+            self.weld = true;
+        }
     }
 
     /// Fault: the solenoid does not lift the arm.
@@ -476,6 +499,8 @@ impl Rig {
         };
         self.surface = ev.surface_after.clone();
         self.refresh_resistance();
+        let load_a = (circuit.kind == CircuitKind::Load).then(|| circuit.nominal_current_a());
+        self.stick_on_copper(interrupted, load_a.unwrap_or(0.0));
         self.truth = Some(truth);
         self.last_make = Some((t0, ev));
     }

@@ -8,7 +8,8 @@
 //!   flattens part of it again (`R *= 1 - f`); a rough surface absorbs more (films 2 vs 3, Table 5.3);
 //! - temperature rise `dT` (K): arc energy and Joule heat warm the contact region (heat capacity `C`),
 //!   which cools exponentially; a hot surface is softer (lower restitution, 5.3.2's 40 s on-time);
-//! - erosion: the eroded volume grows with the arc energy.
+//! - erosion: the eroded volume grows with the arc energy; once it is through the contact layer,
+//!   the exposed copper films over ([`crate::wear`]).
 //!
 //! The film coverage that sets the contact resistance is kept here as well (see `resistance`).
 //!
@@ -52,6 +53,12 @@ pub struct SurfaceState {
     pub total_arc_energy_j: f64,
     /// Film coverage of the load-bearing area (0..1) that sets the contact resistance.
     pub film: f64,
+    /// Fraction of the arc footprint eroded through to the copper base ([`crate::wear`]).
+    #[serde(default)]
+    pub copper_exposed: f64,
+    /// Film coverage of the exposed copper (0..1).
+    #[serde(default)]
+    pub copper_film: f64,
 }
 
 impl SurfaceState {
@@ -66,7 +73,19 @@ impl SurfaceState {
             eroded_m3: 0.0,
             total_arc_energy_j: 0.0,
             film: p.resistance.initial_film,
+            copper_exposed: 0.0,
+            copper_film: 0.0,
         }
+    }
+
+    /// The non-conducting fraction of the load-bearing area: the silver's film on the part still
+    /// covered, the copper's film on the part worn through ([`crate::wear`]); the silver's film
+    /// alone, exactly, while no copper shows.
+    pub fn blocked_fraction(&self) -> f64 {
+        if self.copper_exposed <= 0.0 {
+            return self.film;
+        }
+        (1.0 - self.copper_exposed) * self.film + self.copper_exposed * self.copper_film
     }
 
     /// Temperature rise at time `t_s` (exponential cooling from the stamp).
@@ -123,6 +142,10 @@ impl SurfaceState {
         self.eroded_m3 += p.surface.erosion_m3_per_j * e;
         self.total_arc_energy_j += e;
         self.film = crate::resistance::arced_film(&p.resistance, self.film, e);
+        self.copper_exposed = crate::wear::exposed_fraction(&p.wear, self.eroded_m3);
+        if self.copper_exposed > 0.0 {
+            self.copper_film = crate::wear::copper_film(&p.wear, self.copper_film, e);
+        }
     }
 }
 

@@ -83,6 +83,10 @@ fn check(sim: &mut Simulation, faults: &[Injection]) -> FinishStatus {
     assert_eq!(sim.decode_errors(), 0);
     if let FinishStatus::Stopped(f) = status {
         match &events[events.len() - 2] {
+            SimEvent::Verdict(v) => assert_eq!(v.fault, Some(f.code()), "{v:?}"),
+            other => panic!("no verdict before the end of a stopped campaign ({f:?}): {other:?}"),
+        }
+        match &events[events.len() - 3] {
             SimEvent::Fault(r) => assert_eq!(
                 r.fault,
                 f.code(),
