@@ -152,6 +152,97 @@ fn faults_are_checked() {
 }
 
 #[test]
+fn limits_are_parsed_and_every_bad_one_is_named() {
+    const EXP2: &str = "experiment = \"exp2\"\n[sequence]\ncycles = 100\n";
+    let c = Campaign::parse(
+        &format!(
+            "{EXP2}[limits]\nresistance_mohm = {{ max = 0.75, action = \"stop\", consecutive = 3 }}\n\
+             total_bounce_ms = {{ max = 5 }}\nfailed_makes = {{ action = \"stop\", total = 5 }}\n\
+             [limits.arc_energy_j]\nmax = 1.5\naction = \"stop\"\n"
+        ),
+        "c.toml",
+    )
+    .unwrap();
+    let spec = |k: &str| c.limits.get(k).copied().unwrap();
+    assert_eq!(
+        spec("resistance_mohm"),
+        LimitSpec {
+            max: 0.75,
+            action: LimitAction::Stop,
+            consecutive: 3,
+            total: 0
+        }
+    );
+    assert_eq!(spec("total_bounce_ms").action, LimitAction::Flag);
+    assert_eq!(
+        (spec("failed_makes").max, spec("failed_makes").total),
+        (0.0, 5)
+    );
+    // A stop with neither count stops at the first violation.
+    assert_eq!(spec("arc_energy_j").consecutive, 1);
+    let fw = firmware_limits(&c.limits);
+    assert!(fw.validate().is_ok());
+    // The JSON form (summary.json, checkpoints) carries them and reads them back.
+    let back: Campaign = serde_json::from_value(serde_json::to_value(&c).unwrap()).unwrap();
+    assert_eq!(back, c);
+    // A campaign without limits writes no `limits` key: its JSON is what it was.
+    let plain = Campaign::parse(EXP2, "c.toml").unwrap();
+    assert!(serde_json::to_value(&plain)
+        .unwrap()
+        .get("limits")
+        .is_none());
+
+    let bad = |body: &str, key: &str, says: &str| {
+        let e = err(&format!("{EXP2}[limits]\n{body}\n"));
+        assert_eq!(e.key.as_deref(), Some(key), "{e}");
+        assert!(e.to_string().contains(says), "{e}");
+        assert!(e.position.is_some(), "{e}");
+    };
+    let e = err(&format!("{EXP2}[limits]\nresistance = {{ max = 1 }}\n"));
+    assert_eq!(e.position.map(|p| p.0), Some(5), "{e}");
+    assert!(e.message.contains("unknown field `resistance`"), "{e}");
+    bad(
+        "bounces = { max = -1 }",
+        "limits.bounces.max",
+        "out of range",
+    );
+    bad(
+        "bounces = { max = \"3\" }",
+        "limits.bounces.max",
+        "a number",
+    );
+    bad(
+        "bounces = { action = \"stop\" }",
+        "limits.bounces.max",
+        "missing",
+    );
+    bad(
+        "bounces = { max = 3, action = \"halt\" }",
+        "limits.bounces.action",
+        "\"flag\", \"stop\"",
+    );
+    bad(
+        "bounces = { max = 3, consecutive = 2 }",
+        "limits.bounces.consecutive",
+        "applies to action = \"stop\" only",
+    );
+    bad(
+        "bounces = { max = 3, action = \"stop\", total = 0 }",
+        "limits.bounces.total",
+        "allowed 1 to 65535",
+    );
+    bad(
+        "failed_makes = { max = 1, action = \"stop\" }",
+        "limits.failed_makes.max",
+        "does not apply",
+    );
+    bad("bounces = 3", "limits.bounces", "expected a table");
+    let e = err("experiment = \"exp1\"\n[limits]\nresistance_mohm = { max = 1 }\n");
+    assert_eq!(e.key.as_deref(), Some("limits.resistance_mohm"), "{e}");
+    assert!(e.message.contains("exp2"), "{e}");
+}
+
+#[test]
 fn every_shipped_campaign_is_valid() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("campaigns");
     let mut n = 0;

@@ -662,6 +662,46 @@ mod tests {
         );
     }
 
+    proptest::proptest! {
+        /// Over every documented range: the judge stops exactly where a plain count of the
+        /// violations says, flags every exceeding record and nothing else.
+        #[test]
+        fn stops_where_a_plain_count_says(
+            max in 0.0f32..2.0,
+            consecutive in 0u16..6,
+            total in 0u16..12,
+            flag in proptest::bool::ANY,
+            energies in proptest::collection::vec(0.0f32..2.5, 1..80),
+        ) {
+            let action = if flag || (consecutive == 0 && total == 0) {
+                Action::Flag
+            } else {
+                Action::Stop { consecutive, total }
+            };
+            let lim = Limits::NONE.with(LimitKind::ArcEnergyJ, Limit { max, action });
+            proptest::prop_assert!(lim.validate().is_ok());
+            let mut j = Judge::new(lim);
+            let (mut run, mut all) = (0u16, 0u16);
+            for (i, &e) in energies.iter().enumerate() {
+                let got = j.operation(&op(i as u32 + 1, OpStatus::Ok, 2, e));
+                let over = e > max;
+                proptest::prop_assert_eq!(got.violations.contains(LimitKind::ArcEnergyJ), over);
+                run = if over { run + 1 } else { 0 };
+                all += u16::from(over);
+                let want = match action {
+                    Action::Stop { consecutive: c, total: t } if over
+                        && ((c > 0 && run >= c) || (t > 0 && all >= t)) => Some(LimitKind::ArcEnergyJ),
+                    _ => None,
+                };
+                proptest::prop_assert_eq!(got.stop, want);
+                if want.is_some() {
+                    proptest::prop_assert_eq!(j.state().end_of_life.map(|v| v.op), Some(i as u32 + 1));
+                    break;
+                }
+            }
+        }
+    }
+
     #[test]
     fn violations_iterate_in_index_order() {
         let mut v = Violations::default();
