@@ -7,7 +7,7 @@
 use contact_station::campaign::Campaign;
 use contact_station::run::spec_of;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use hal_sim::runner::{SimEvent, Simulation};
+use station_sim::runner::{SimEvent, Simulation};
 use std::path::Path;
 use std::time::Duration;
 

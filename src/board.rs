@@ -1,6 +1,6 @@
 //! `station run FILE --firmware TARGET`: the firmware on a board instead of in process, its
 //! peripherals served from the simulation over the remote HAL link (`station_link`,
-//! `hal_sim::remote`, docs/link.md), in virtual time, so the results are the native run's.
+//! `station_sim::remote`, docs/link.md), in virtual time, so the results are the native run's.
 //!
 //! Targets: `native` (the default: in process), `qemu` (QEMU's `mps2-an386` with the image of
 //! `ports/qemu-an386`; `qemu:IMAGE` names another image), `tcp:HOST:PORT` (a board or an emulator
@@ -25,7 +25,7 @@ use std::process::{Child, Command, Stdio};
 use std::str::FromStr;
 use std::time::{Duration, Instant};
 
-use hal_sim::remote::Transport;
+use station_sim::remote::Transport;
 
 /// How long the host waits for a board's frame (and for QEMU to connect).
 pub const LINK_TIMEOUT: Duration = Duration::from_secs(30);

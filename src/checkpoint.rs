@@ -7,7 +7,7 @@
 //! "STATION-CHECKPOINT\n"  magic (19 bytes)
 //! u32 LE                  FORMAT
 //! postcard(Header, Body)  the program version, the campaign, the CSV lengths; the simulation
-//!                         (hal_sim::runner::SimSnapshot) and the host's tally
+//!                         (station_sim::runner::SimSnapshot) and the host's tally
 //! u64 LE                  CRC-64/XZ of everything before it
 //! ```
 //!
@@ -22,8 +22,8 @@
 
 use crate::path_error::{Action, PathError, WithPath};
 use crate::tally::Tally;
-use hal_sim::runner::SimSnapshot;
 use serde::{Deserialize, Serialize};
+use station_sim::runner::SimSnapshot;
 use std::fmt;
 use std::fs::{self, File};
 use std::io::Write;

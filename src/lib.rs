@@ -2,7 +2,7 @@
 //! their results. The `station` binary (src/main.rs) is a thin command line over this library.
 //!
 //! - [`campaign`]: the campaign file format, parsed and validated with errors that name file, line and key.
-//! - [`run`]: runs a campaign on the simulated station (`hal_sim::runner`) and writes the results.
+//! - [`run`]: runs a campaign on the simulated station (`station_sim::runner`) and writes the results.
 //! - [`rows`]: firmware records and rig truth to result-file rows.
 //! - [`output`]: the result files (CSV, JSON), written as the campaign runs.
 //! - [`plots`]: SVG plots of the results.

@@ -342,7 +342,7 @@ fn check(campaign: PathBuf) -> Exit {
                 c.name,
                 c.total_operations()
             );
-            if let Ok(plan) = hal_sim::runner::plan(&contact_station::run::spec_of(&c)) {
+            if let Ok(plan) = station_sim::runner::plan(&contact_station::run::spec_of(&c)) {
                 outln!("{}", contact_station::run::describe_plan(&plan));
             }
             Exit::Completed

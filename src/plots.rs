@@ -13,9 +13,9 @@
 //!   written (axes only) so the set of output files does not depend on the data.
 //! - Non-finite points are left out.
 
-use hal_sim::runner::Trace;
 use plotters::prelude::*;
 use station_core::record::{OpKind, OperationRecord};
+use station_sim::runner::Trace;
 use std::path::{Path, PathBuf};
 
 /// How a series is drawn.

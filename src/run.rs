@@ -26,8 +26,8 @@ use crate::path_error::PathError;
 use crate::plots::{PlotError, PlotFileError};
 use crate::tally::{RunEnd, Tally};
 use checkpointer::Checkpointer;
-use hal_sim::runner::{Polled, Simulation};
 use source::Source;
+use station_sim::runner::{Polled, Simulation};
 use std::fmt;
 use std::path::PathBuf;
 use std::time::Instant as WallInstant;
@@ -261,7 +261,7 @@ fn finish(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use hal_sim::runner::SimEvent;
+    use station_sim::runner::SimEvent;
 
     #[test]
     fn the_stop_schedule_gives_each_cycle_the_stop_its_operations_ran_at() {

@@ -16,11 +16,11 @@ use crate::rows::{self, first_bounce_ms};
 use crate::run::{
     ErrorSummary, FaultSummary, SideSummary, Summary, TimebaseSummary, STATUS_COMPLETED,
 };
-use hal_sim::runner::{FinishStatus, SimEvent};
 use hal_sim::OperationTruth;
 use serde::{Deserialize, Serialize};
 use station_core::fault::Fault;
 use station_core::record::{CycleRecord, OpKind, OperationRecord};
+use station_sim::runner::{FinishStatus, SimEvent};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 

@@ -11,12 +11,12 @@
 
 use contact_station::campaign::Campaign;
 use contact_station::run::spec_of;
-use hal_sim::runner::{FinishStatus, SimEvent, Simulation};
 use hal_sim::{CircuitKind, OperationTruth};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use station_core::capture::SAMPLES;
 use station_core::record::{OpKind, OpStatus, OperationRecord};
+use station_sim::runner::{FinishStatus, SimEvent, Simulation};
 use std::fmt::Write as _;
 
 /// A value drawn log-uniformly between `lo` and `hi`.

@@ -2,8 +2,8 @@
 
 use super::value::{self, Ctx, FaultList, Section, Val};
 use super::CampaignError;
-use hal_sim::injection::StuckPosition;
 use serde::{Deserialize, Serialize};
+use station_sim::injection::StuckPosition;
 use toml::Spanned;
 
 /// A fault to inject into the simulation.

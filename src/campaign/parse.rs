@@ -184,7 +184,7 @@ pub(super) fn check_plan(
     load_on_span: Option<Range<usize>>,
 ) -> Result<(), CampaignError> {
     use station_core::setup::PlanError;
-    match hal_sim::runner::plan(&crate::run::spec_of(campaign)) {
+    match station_sim::runner::plan(&crate::run::spec_of(campaign)) {
         Ok(_) => Ok(()),
         Err(e @ PlanError::LoadOnTooShort { .. }) => {
             Err(ctx.err(load_on_span, "sequence.load_on_ms", e.to_string()))

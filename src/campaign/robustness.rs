@@ -249,7 +249,7 @@ fn check(bytes: Vec<u8>) -> Result<(), TestCaseError> {
                 .trace_ops
                 .iter()
                 .all(|&op| op >= 1 && op as u64 <= c.total_operations()));
-            let sim = hal_sim::runner::Simulation::new(crate::run::spec_of(&c));
+            let sim = station_sim::runner::Simulation::new(crate::run::spec_of(&c));
             prop_assert!(
                 sim.is_ok(),
                 "a valid campaign the simulator refuses: {:?}",

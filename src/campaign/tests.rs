@@ -1,8 +1,8 @@
 //! Unit tests of the campaign parser: defaults, ranges, positions, keys of the other experiment.
 
 use super::*;
-use hal_sim::injection::StuckPosition;
 use station_core::setup::SupplyType;
+use station_sim::injection::StuckPosition;
 
 const BASE: &str = "experiment = \"exp1\"\n[sequence]\ncycles = 2\n";
 

@@ -94,7 +94,7 @@ impl Default for GatewayConfig {
             limits: Limits::default(),
             rig: RigConfig::default(),
             seed: 1986,
-            recorder: Address::new(hal_sim::runner::RECORDER_ADDRESS).expect("5 is an address"),
+            recorder: Address::new(station_sim::runner::RECORDER_ADDRESS).expect("5 is an address"),
             rig_io: Address::new(hal_sim::rig_io::DEFAULT_ADDRESS).expect("9 is an address"),
             verbose: false,
         }

@@ -13,14 +13,14 @@ use super::board::{FixedForce, RigPort, SharedAdapter, WallClock};
 use super::{HardwareError, Target};
 use gpib::Address;
 use hal_sim::rig_io::{OUT_CHANGEOVER, OUT_LOAD, OUT_PROBE, OUT_SOLENOID};
-use hal_sim::runner::{CampaignSpec, FinishStatus, Progress, SimEvent, RECORDER_ADDRESS};
-use hal_sim::sink::SimSink;
 use station_core::board::Io;
 use station_core::campaign::Firmware;
 use station_core::campaign::Wake;
 use station_core::dl1080::Dl1080;
 use station_core::record::{FrameDecoder, Record};
 use station_core::safety::Outputs;
+use station_sim::runner::{CampaignSpec, FinishStatus, Progress, SimEvent, RECORDER_ADDRESS};
+use station_sim::sink::SimSink;
 use station_time::Instant;
 use std::collections::VecDeque;
 
@@ -94,7 +94,7 @@ impl HardwareRun {
             sink: sink.clone(),
         };
         let (fw, _) =
-            hal_sim::firmware::build(spec).map_err(|e| HardwareError::Setup(e.to_string()))?;
+            station_sim::firmware::build(spec).map_err(|e| HardwareError::Setup(e.to_string()))?;
         Ok(HardwareRun {
             clock,
             port,

@@ -5,7 +5,7 @@ use super::RunError;
 use crate::output::Results;
 use crate::path_error::PathError;
 use crate::tally::Tally;
-use hal_sim::runner::Simulation;
+use station_sim::runner::Simulation;
 use std::path::Path;
 use std::time::Instant as WallInstant;
 

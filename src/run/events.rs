@@ -10,8 +10,8 @@ use crate::output::Results;
 use crate::plots::{self, PlotFileError};
 use crate::rows;
 use crate::tally::Tally;
-use hal_sim::runner::{SimEvent, Trace};
 use station_core::record::OperationRecord;
+use station_sim::runner::{SimEvent, Trace};
 
 /// What an event goes to.
 pub(super) struct EventSink<'a> {

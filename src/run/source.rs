@@ -3,7 +3,7 @@
 
 use super::{spec_of, RunError, RunOptions};
 use crate::campaign::Campaign;
-use hal_sim::runner::{Polled, Simulation};
+use station_sim::runner::{Polled, Simulation};
 
 /// Where the events come from: the simulated station, or real hardware in real time.
 pub(super) enum Source {
@@ -29,7 +29,7 @@ impl Source {
     }
 
     /// Operations done and planned.
-    pub(super) fn progress(&self) -> hal_sim::runner::Progress {
+    pub(super) fn progress(&self) -> station_sim::runner::Progress {
         match self {
             Source::Sim(s) => s.progress(),
             Source::Hardware(h) => h.progress(),
@@ -56,7 +56,7 @@ pub(super) fn source(
         }
         Some((link, qemu)) => {
             let sim = Simulation::remote(spec, link, true).map_err(|e| match e {
-                hal_sim::runner::SetupError::Link(e) => RunError::Link(e),
+                station_sim::runner::SetupError::Link(e) => RunError::Link(e),
                 e => RunError::Setup(e.to_string()),
             })?;
             Ok((Source::Sim(Box::new(sim)), qemu))

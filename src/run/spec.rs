@@ -2,11 +2,11 @@
 //! for it in words.
 
 use crate::campaign::{Campaign, Contacts, ExperimentPlan, Injection, InjectionKind};
-use hal_sim::injection::{self, Relay};
-use hal_sim::runner::{CampaignSpec, ExperimentSpec};
 use hal_sim::{ContactKind, RigConfig, SupplyConfig};
 use station_core::config::{Exp1Config, Exp2Config};
 use station_core::time::Duration;
+use station_sim::injection::{self, Relay};
+use station_sim::runner::{CampaignSpec, ExperimentSpec};
 
 /// The simulator's campaign description of a validated campaign file. The stop schedule is
 /// passed once, as `stop_schedule_mm`; the rig starts at its first value.

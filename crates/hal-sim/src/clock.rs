@@ -1,7 +1,7 @@
 //! The virtual clock of a simulation: one shared instant that only moves forward.
 //!
 //! The firmware never reads a clock (it is handed `now`), but the simulated peripherals need the time
-//! of each pin change they forward to the rig; they read this clock, which the runner sets before
+//! of each pin change they forward to the rig; they read this clock, which the runner (`station_sim::runner`) sets before
 //! every firmware poll.
 //!
 //! ```

@@ -1,5 +1,7 @@
 //! The simulated rig of the contact test station: the calibrated physical model of McBride's (1986)
-//! test apparatus, and (issue 4) the sim pins, clock, load cell, faults and the virtual-time runner.
+//! test apparatus, and (issue 4) its HAL side: the sim pins, clock, load cell, rig I/O unit and NOR
+//! flash. The station around it (the firmware on these pins, the virtual-time runner, fault
+//! injection, snapshots, the remote link's host side) is the `station-sim` crate.
 //!
 //! The model (issue 3) is physical: every behaviour comes from a mechanism with fitted parameters
 //! (`params`), documented with its equations in `docs/model.md`:
@@ -15,9 +17,10 @@
 //! | [`event`] | one make computed at release; O(log n) closed-form waveforms |
 //! | [`rig`] | the [`Rig`] facade, [`OperationTruth`], the `dl1080_sim::AnalogSource` impls |
 //! | [`rig_io`] | the rig I/O unit: a GP-IB digital I/O instrument whose port drives the rig (the gateway's) |
+//! | [`pins`], [`clock`], [`load_cell`] | the board's output lines and contact input, the virtual clock, the load cell: embedded-hal / `station_core::hal` devices on the rig |
 //! | [`calibration`] | harness that drives a [`Rig`] through the thesis' operation sequences (tests, fitting) |
 //!
-//! Public API used by the pins and the runner: [`Rig::new`], [`Rig::set_outputs`] with
+//! Public API used by the pins and the station's runner (`station_sim::runner`): [`Rig::new`], [`Rig::set_outputs`] with
 //! [`RigOutputs`], [`Rig::contact_closed`], [`Rig::next_event`], [`Rig::advance`],
 //! [`Rig::static_force_reading`], [`Rig::set_stop_mm`], [`Rig::set_force_n`], [`Rig::reseat`],
 //! [`Rig::take_truth`], [`Rig::relay_switched_under_load`], the faults [`Rig::inject_weld`] and
@@ -52,22 +55,16 @@ pub mod arc;
 pub mod calibration;
 pub mod circuit;
 pub mod clock;
-mod driver;
 pub mod event;
-pub mod firmware;
 pub mod flash;
-pub mod injection;
 pub mod load_cell;
 pub mod measurement;
 pub mod mechanics;
 pub mod params;
 pub mod pins;
-pub mod remote;
 pub mod resistance;
 pub mod rig;
 pub mod rig_io;
-pub mod runner;
-pub mod sink;
 pub mod surface;
 
 pub use circuit::{CircuitKind, SupplyConfig};

@@ -54,7 +54,7 @@ pub enum PinEvent {
     Stuck(Line, bool),
     /// The contact-status input was read (logged when the level differs from the last read).
     Contact(bool),
-    /// A GP-IB operation of the firmware's recorder driver completed (logged by the runner's bus).
+    /// A GP-IB operation of the firmware's recorder driver completed (logged by the runner's bus, `station_sim::runner::LoggedBus`).
     Bus(BusEvent),
 }
 

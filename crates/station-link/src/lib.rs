@@ -11,7 +11,7 @@
 //!   peripherals as calls over it, and the main loop.
 //! - [`wire`]: wire forms of the firmware's fault and GP-IB error types.
 //!
-//! The host side is `hal_sim::remote`. The protocol is documented in `docs/link.md`.
+//! The host side is `station_sim::remote`. The protocol is documented in `docs/link.md`.
 //!
 //! # Contract
 //! Nothing here panics on any bytes received, allocates, or blocks except in the transport's

@@ -1,11 +1,11 @@
 //! Speed of the virtual-time runner (the CLI's acceptance): Experiment 1 at >= 1000 recorded
 //! operations per wall second, a 10,000-cycle Experiment 2 (1 in 50 recorded, resistance every 50)
 //! in < 5 s. Wall-clock numbers only mean something in release mode:
-//! `cargo test --release -p hal-sim --test fw_speed -- --ignored --nocapture`.
+//! `cargo test --release -p station-sim --test fw_speed -- --ignored --nocapture`.
 mod fw_common;
 
 use fw_common::*;
-use hal_sim::runner::{ExperimentSpec, FinishStatus, SimEvent, Simulation};
+use station_sim::runner::{ExperimentSpec, FinishStatus, SimEvent, Simulation};
 use std::time::Instant as Wall;
 
 #[test]

@@ -1,11 +1,13 @@
 //! A snapshot taken at any operation boundary, through postcard and back, continues the
-//! simulation event for event and bit for bit (`hal_sim::runner::SimSnapshot`).
+//! simulation event for event and bit for bit (`station_sim::runner::SimSnapshot`).
 
 mod fw_common;
 
 use fw_common::{exp1, exp2, spec};
-use hal_sim::injection::Injection;
-use hal_sim::runner::{CampaignSpec, ExperimentSpec, Polled, SimEvent, SimSnapshot, Simulation};
+use station_sim::injection::Injection;
+use station_sim::runner::{
+    CampaignSpec, ExperimentSpec, Polled, SimEvent, SimSnapshot, Simulation,
+};
 
 /// Snapshot bytes, each with the number of events handed out before it.
 type Snapshots = Vec<(usize, Vec<u8>)>;

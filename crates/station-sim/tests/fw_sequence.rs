@@ -3,8 +3,8 @@
 mod fw_common;
 
 use fw_common::*;
-use hal_sim::runner::{ExperimentSpec, FinishStatus, SimEvent, Simulation};
 use station_core::record::OpKind;
+use station_sim::runner::{ExperimentSpec, FinishStatus, SimEvent, Simulation};
 
 /// Splits the log names into operations at each lift; the part before the first lift is returned
 /// first (set-up, settings of the first operation).

@@ -12,7 +12,7 @@
 //! the original would have.
 //!
 //! ```
-//! use hal_sim::runner::{CampaignSpec, ExperimentSpec, Polled, Simulation};
+//! use station_sim::runner::{CampaignSpec, ExperimentSpec, Polled, Simulation};
 //! use station_core::config::Exp1Config;
 //! use station_time::Duration;
 //! let spec = CampaignSpec {
@@ -55,8 +55,8 @@ use station_time::{Duration, Instant};
 
 use super::{Simulation, RECORDER_ADDRESS};
 use crate::driver::Driver;
-use crate::pins::BoardState;
-use crate::rig::{OperationTruth, Rig, SharedRig};
+use hal_sim::pins::BoardState;
+use hal_sim::rig::{OperationTruth, Rig, SharedRig};
 
 /// The firmware's part of a snapshot.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -5,8 +5,8 @@
 //!
 //! | fault | injected as | what the firmware sees |
 //! |---|---|---|
-//! | `StuckRelay { relay, at_op, position }` | the relay's contacts go to `position` (released by default: a coil or drive that failed; or energised: welded shut) and stay there ([`crate::pins::SimPins::stick_at`]) | the pre-make supply check of the next recorded make: no supply (load relays) or the wrong supply (change-over relay); campaign stops |
-//! | `Weld { at_op }` | the contacts do not part on the lift ([`crate::Rig::inject_weld`]) | contact did not open, the load cell reads tension: campaign stops (weld) |
+//! | `StuckRelay { relay, at_op, position }` | the relay's contacts go to `position` (released by default: a coil or drive that failed; or energised: welded shut) and stay there ([`hal_sim::pins::SimPins::stick_at`]) | the pre-make supply check of the next recorded make: no supply (load relays) or the wrong supply (change-over relay); campaign stops |
+//! | `Weld { at_op }` | the contacts do not part on the lift ([`hal_sim::Rig::inject_weld`]) | contact did not open, the load cell reads tension: campaign stops (weld) |
 //! | `RecorderSilent { at_op }` | the DL1080 stops answering on the bus | recorder silent: campaign stops |
 //! | `SolenoidFailure { at_op }` | the solenoid does not lift the arm | contact did not open, the load cell still reads the static force: campaign stops (solenoid failure) |
 //! | `BusErrors { at_op, count }` | the next `count` bus transfers fail | each failed call is retried (budget [`station_core::timing::Timing::bus_retries`] per operation, a retry record each); past the budget: bus error, campaign stops |
@@ -15,7 +15,7 @@
 //! In a campaign file (TOML, internally tagged by `kind`):
 //!
 //! ```
-//! use hal_sim::injection::{Injection, Relay, StuckPosition};
+//! use station_sim::injection::{Injection, Relay, StuckPosition};
 //! let f: Vec<Injection> = serde_json::from_str(
 //!     r#"[{"kind": "weld", "at_op": 12}, {"kind": "stuck_relay", "relay": "change_over", "at_op": 3},
 //!         {"kind": "bus_errors", "at_op": 5, "count": 2}]"#).unwrap();
@@ -34,7 +34,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::pins::Line;
+use hal_sim::pins::Line;
 
 /// A relay that can stick.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]

@@ -1,6 +1,6 @@
 //! The host side of the remote HAL link (`station_link`): the firmware runs on a board (QEMU, or a
 //! real MCU on a serial port) and this serves its peripherals from the simulation: the output pins
-//! and contact input of [`crate::pins::SimPins`], the simulated GP-IB bus with the DL1080, the load
+//! and contact input of [`hal_sim::pins::SimPins`], the simulated GP-IB bus with the DL1080, the load
 //! cell and the record sink, all at the virtual instants the runner chooses.
 //!
 //! [`RemoteFirmware`] stands in for the in-process [`station_core::campaign::Firmware`] inside
@@ -33,10 +33,10 @@ use station_link::msg::{
 use station_link::wire::hal_kind;
 use station_time::Instant;
 
-use crate::load_cell::SimLoadCell;
-use crate::pins::{SimContact, SimPin};
 use crate::runner::LoggedBus;
 use crate::sink::SimSink;
+use hal_sim::load_cell::SimLoadCell;
+use hal_sim::pins::{SimContact, SimPin};
 
 /// Bad frames in a row before the host gives up on the board.
 pub const MAX_BAD_FRAMES: u32 = 16;
@@ -635,9 +635,9 @@ pub(crate) fn recorder_capture(
     loaded: Option<&Settings>,
 ) -> Option<(Settings, [[u8; SAMPLES]; 2])> {
     let mut bus = bus.borrow_mut();
-    let d = bus.device_mut::<dl1080_sim::SimDl1080<crate::rig::SharedRig>>(gpib::Address::new(
-        crate::runner::RECORDER_ADDRESS,
-    )?)?;
+    let d = bus.device_mut::<dl1080_sim::SimDl1080<hal_sim::rig::SharedRig>>(
+        gpib::Address::new(crate::runner::RECORDER_ADDRESS)?,
+    )?;
     let mut stores = [[0u8; SAMPLES]; 2];
     for (ch, s) in stores.iter_mut().enumerate() {
         s.copy_from_slice(d.store(ch)?.get(..SAMPLES)?);

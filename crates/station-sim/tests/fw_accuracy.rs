@@ -3,9 +3,9 @@
 mod fw_common;
 
 use fw_common::*;
-use hal_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
 use hal_sim::{ContactKind, OperationTruth, RigConfig, SupplyConfig};
 use station_core::record::{OpKind, OpStatus, OperationRecord};
+use station_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
 
 /// The true I1, B1, I2, B2, ... in ms (first 6).
 fn true_intervals(t: &OperationTruth) -> Vec<f64> {

@@ -4,11 +4,11 @@
 mod fw_common;
 
 use fw_common::*;
-use hal_sim::injection::{Injection, Relay, StuckPosition};
-use hal_sim::runner::{ExperimentSpec, FinishStatus, SimEvent, Simulation};
 use proptest::prelude::*;
 use station_core::capture::RecorderErrorKind;
 use station_core::fault::Fault;
+use station_sim::injection::{Injection, Relay, StuckPosition};
+use station_sim::runner::{ExperimentSpec, FinishStatus, SimEvent, Simulation};
 
 fn fault_strategy(max_op: u32) -> impl Strategy<Value = Injection> {
     let op = 1..=max_op;

@@ -11,7 +11,7 @@ use station_core::setup::{
 };
 
 use crate::injection::Injection;
-use crate::rig::RigConfig;
+use hal_sim::rig::RigConfig;
 
 /// A simulated campaign.
 #[derive(Clone, Debug, PartialEq, Deserialize)]

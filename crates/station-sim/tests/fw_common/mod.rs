@@ -2,9 +2,9 @@
 #![allow(dead_code)]
 
 use hal_sim::pins::{BusEvent, Line, PinEvent};
-use hal_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
 use hal_sim::{ContactKind, RigConfig, SupplyConfig};
 use station_core::config::{Exp1Config, Exp2Config};
+use station_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
 use station_time::{Duration, Instant};
 
 pub fn exp1(cycles: u32, n: u16, m: u16, extra: u16) -> Exp1Config {

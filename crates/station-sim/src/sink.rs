@@ -5,7 +5,7 @@
 //! records take the same path (postcard, COBS, version byte) as on a real board.
 //!
 //! ```
-//! use hal_sim::sink::SimSink;
+//! use station_sim::sink::SimSink;
 //! use station_core::hal::RecordSink;
 //! let mut sink = SimSink::new();
 //! let host = sink.clone();

@@ -9,8 +9,8 @@ use std::net::{TcpListener, TcpStream};
 use std::time::Duration;
 
 use fw_common::{exp1, exp2, spec};
-use hal_sim::injection::Injection;
-use hal_sim::runner::{CampaignSpec, ExperimentSpec, SimEvent, Simulation};
+use station_sim::injection::Injection;
+use station_sim::runner::{CampaignSpec, ExperimentSpec, SimEvent, Simulation};
 
 use station_link::board::{Client, NoProbe};
 

@@ -8,7 +8,7 @@
 //! decoded with `station_core::record::FrameDecoder`; each recorded operation is paired with the rig's truth.
 //!
 //! ```
-//! use hal_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
+//! use station_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
 //! use station_core::config::Exp1Config;
 //! use station_time::Duration;
 //! let spec = CampaignSpec {
@@ -65,14 +65,14 @@ use station_core::record::{
 use station_core::safety::Outputs;
 use station_time::{Duration, Instant};
 
-use crate::clock::SimClock;
 use crate::driver::Driver;
 use crate::injection::{Action, InjectionPlan};
-use crate::load_cell::SimLoadCell;
-use crate::pins::{BusEvent, Line, SimContact, SimPin, SimPins};
 use crate::remote::{HostIo, RemoteFirmware, Transport};
-use crate::rig::{OperationTruth, Rig, SharedRig};
 use crate::sink::SimSink;
+use hal_sim::clock::SimClock;
+use hal_sim::load_cell::SimLoadCell;
+use hal_sim::pins::{BusEvent, Line, SimContact, SimPin, SimPins};
+use hal_sim::rig::{OperationTruth, Rig, SharedRig};
 
 mod snapshot;
 mod spec;

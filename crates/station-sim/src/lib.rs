@@ -1,0 +1,44 @@
+//! The simulated contact test station: the real firmware (`station_core`'s Experiment 1/2 state
+//! machines) wired to `hal_sim`'s rig and pins, the simulated GP-IB bus (`gpib::sim`) and the
+//! simulated DL1080 (`dl1080_sim`), run as a discrete-event loop in virtual time.
+//!
+//! `hal_sim` is the rig and its HAL side (pins, clock, load cell, flash); this crate is the
+//! station around it:
+//!
+//! | module | what it is |
+//! |---|---|
+//! | [`runner`] | [`runner::Simulation`]: the virtual-time runner, its [`runner::CampaignSpec`], events, interlock counters and snapshot/resume |
+//! | [`injection`] | the faults a campaign can inject ([`injection::Injection`]) and when each strikes |
+//! | [`firmware`] | the campaign's firmware as the runners build it ([`firmware::build`], [`firmware::start_of`]) |
+//! | [`remote`] | the host side of the remote HAL link: the firmware on a board, its peripherals served from the simulation |
+//! | [`sink`] | the simulated record sink (framed records into a shared byte stream) |
+//!
+//! ```
+//! use station_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
+//! use station_core::config::Exp1Config;
+//! use station_time::Duration;
+//! let spec = CampaignSpec {
+//!     name: "lib".into(), seed: 2, rig: hal_sim::RigConfig::default(), stop_schedule_mm: vec![],
+//!     experiment: ExperimentSpec::Exp1(Exp1Config {
+//!         cycles: 1, mechanical_per_cycle: 1, electrical_per_cycle: 1, additional_ops: 0,
+//!         load_on: Duration::from_millis(130), cooldown: Duration::from_secs(1),
+//!     }),
+//!     faults: vec![], trace_ops: vec![],
+//! };
+//! let mut sim = Simulation::new(spec).unwrap();
+//! let last = std::iter::from_fn(|| sim.next_event()).last();
+//! assert_eq!(last, Some(SimEvent::Finished(FinishStatus::Completed)));
+//! ```
+//!
+//! # Contract
+//! - Seeded and deterministic: the same spec gives the same events, bit for bit, in process, on a
+//!   board over the link, and resumed from a snapshot.
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
+
+mod driver;
+pub mod firmware;
+pub mod injection;
+pub mod remote;
+pub mod runner;
+pub mod sink;
