@@ -25,6 +25,7 @@ pub use station_time::{Duration, Instant};
 
 pub mod bitbang;
 mod opkey;
+pub use opkey::OpKey;
 pub mod prologix;
 #[cfg(feature = "sim")]
 pub mod sim;

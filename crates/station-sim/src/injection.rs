@@ -7,9 +7,9 @@
 //! |---|---|---|
 //! | `StuckRelay { relay, at_op, position }` | the relay's contacts go to `position` (released by default: a coil or drive that failed; or energised: welded shut) and stay there ([`hal_sim::pins::SimPins::stick_at`]) | the pre-make supply check of the next recorded make: no supply (load relays) or the wrong supply (change-over relay); campaign stops |
 //! | `Weld { at_op }` | the contacts do not part on the lift ([`hal_sim::Rig::inject_weld`]) | contact did not open, the load cell reads tension: campaign stops (weld) |
-//! | `RecorderSilent { at_op }` | the DL1080 stops answering on the bus | recorder silent: campaign stops |
+//! | `RecorderSilent { at_op }` | the DL1080 stops answering on the bus ([`crate::faults::SilenceableDevice`]) | recorder silent: campaign stops |
 //! | `SolenoidFailure { at_op }` | the solenoid does not lift the arm | contact did not open, the load cell still reads the static force: campaign stops (solenoid failure) |
-//! | `BusErrors { at_op, count }` | the next `count` bus transfers fail | each failed call is retried (budget [`station_core::timing::Timing::bus_retries`] per operation, a retry record each); past the budget: bus error, campaign stops |
+//! | `BusErrors { at_op, count }` | the next `count` bus transfers fail ([`crate::faults::FaultyBus`]) | each failed call is retried (budget [`station_core::timing::Timing::bus_retries`] per operation, a retry record each); past the budget: bus error, campaign stops |
 //! | `OperatorStop { at_op }` | `stop()` while that operation's load is on | operator stop: outputs safe at once |
 //!
 //! In a campaign file (TOML, internally tagged by `kind`):

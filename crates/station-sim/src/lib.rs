@@ -9,6 +9,7 @@
 //! |---|---|
 //! | [`runner`] | [`runner::Simulation`]: the virtual-time runner, its [`runner::CampaignSpec`], events, interlock counters and snapshot/resume |
 //! | [`injection`] | the faults a campaign can inject ([`injection::Injection`]) and when each strikes |
+//! | [`faults`] | the fault injectors: wrappers around the bus and the recorder that inject those faults |
 //! | [`firmware`] | the campaign's firmware as the runners build it ([`firmware::build`], [`firmware::start_of`]) |
 //! | [`remote`] | the host side of the remote HAL link: the firmware on a board, its peripherals served from the simulation |
 //! | [`sink`] | the simulated record sink (framed records into a shared byte stream) |
@@ -37,6 +38,7 @@
 #![warn(missing_docs)]
 
 mod driver;
+pub mod faults;
 pub mod firmware;
 pub mod injection;
 pub mod remote;

@@ -33,7 +33,7 @@ use station_link::msg::{
 use station_link::wire::hal_kind;
 use station_time::Instant;
 
-use crate::runner::LoggedBus;
+use crate::runner::{SimRecorder, StationBus};
 use crate::sink::SimSink;
 use hal_sim::load_cell::SimLoadCell;
 use hal_sim::pins::{SimContact, SimPin};
@@ -88,7 +88,7 @@ pub struct HostIo {
     /// The contact-status input.
     pub contact: SimContact,
     /// The GP-IB bus.
-    pub bus: LoggedBus,
+    pub bus: StationBus,
     /// The load cell.
     pub force: SimLoadCell,
     /// The record sink.
@@ -635,9 +635,9 @@ pub(crate) fn recorder_capture(
     loaded: Option<&Settings>,
 ) -> Option<(Settings, [[u8; SAMPLES]; 2])> {
     let mut bus = bus.borrow_mut();
-    let d = bus.device_mut::<dl1080_sim::SimDl1080<hal_sim::rig::SharedRig>>(
-        gpib::Address::new(crate::runner::RECORDER_ADDRESS)?,
-    )?;
+    let d = bus
+        .device_mut::<SimRecorder>(gpib::Address::new(crate::runner::RECORDER_ADDRESS)?)?
+        .inner();
     let mut stores = [[0u8; SAMPLES]; 2];
     for (ch, s) in stores.iter_mut().enumerate() {
         s.copy_from_slice(d.store(ch)?.get(..SAMPLES)?);

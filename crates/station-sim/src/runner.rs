@@ -66,6 +66,7 @@ use station_core::safety::Outputs;
 use station_time::{Duration, Instant};
 
 use crate::driver::Driver;
+use crate::faults::{BusFaults, FaultyBus, Silence, SilenceableDevice};
 use crate::injection::{Action, InjectionPlan};
 use crate::remote::{HostIo, RemoteFirmware, Transport};
 use crate::sink::SimSink;
@@ -214,8 +215,14 @@ impl gpib::Controller for LoggedBus {
     }
 }
 
+/// The firmware's GP-IB controller with its fault injector: [`LoggedBus`] behind a [`FaultyBus`].
+pub type StationBus = FaultyBus<LoggedBus>;
+
+/// The simulated DL1080 as it sits on the bus: behind a [`SilenceableDevice`].
+pub type SimRecorder = SilenceableDevice<dl1080_sim::SimDl1080<SharedRig>>;
+
 pub(crate) type SimIo =
-    Io<SimPin, SimPin, SimPin, SimPin, SimContact, Dl1080Driver<LoggedBus>, SimLoadCell, SimSink>;
+    Io<SimPin, SimPin, SimPin, SimPin, SimContact, Dl1080Driver<StationBus>, SimLoadCell, SimSink>;
 
 struct Staged {
     ev: SimEvent,
@@ -235,6 +242,8 @@ pub struct Simulation {
     fw: Driver,
     decoder: FrameDecoder,
     plan: InjectionPlan,
+    bus_faults: BusFaults,
+    silence: Silence,
     staged: VecDeque<Staged>,
     truths: VecDeque<OperationTruth>,
     finished: Option<FinishStatus>,
@@ -303,11 +312,21 @@ impl Simulation {
         let rig = SharedRig::new(rig);
         let address = Address::new(RECORDER_ADDRESS).ok_or(SetupError::Rig("recorder address"))?;
         let mut bus = SimBus::new(BusTiming::default());
-        bus.attach(Box::new(dl1080_sim::SimDl1080::new(address, rig.clone())))
+        let silence = Silence::default();
+        let recorder = dl1080_sim::SimDl1080::new(address, rig.clone());
+        bus.attach(Box::new(SilenceableDevice::new(recorder, silence.clone())))
             .map_err(SetupError::Bus)?;
         let bus = SharedBus::new(bus);
         let board = SimPins::new(rig.clone(), clock.clone());
         let sink = SimSink::new();
+        let bus_faults = BusFaults::default();
+        let station_bus = || {
+            let logged = LoggedBus {
+                bus: bus.clone(),
+                board: board.clone(),
+            };
+            FaultyBus::new(logged, bus_faults.clone(), BusTiming::default())
+        };
         let outputs = Outputs::new(
             board.pin(Line::Solenoid),
             board.pin(Line::Load),
@@ -318,13 +337,7 @@ impl Simulation {
         let io = Io {
             outputs,
             contact: board.contact(),
-            recorder: Dl1080Driver::new(
-                LoggedBus {
-                    bus: bus.clone(),
-                    board: board.clone(),
-                },
-                address,
-            ),
+            recorder: Dl1080Driver::new(station_bus(), address),
             force: SimLoadCell::new(rig.clone(), Duration::ZERO),
             sink: sink.clone(),
         };
@@ -342,10 +355,7 @@ impl Simulation {
                         board.pin(Line::Probe),
                     ],
                     contact: board.contact(),
-                    bus: LoggedBus {
-                        bus: bus.clone(),
-                        board: board.clone(),
-                    },
+                    bus: station_bus(),
                     force: SimLoadCell::new(rig.clone(), Duration::ZERO),
                     sink: sink.clone(),
                 };
@@ -368,6 +378,8 @@ impl Simulation {
             fw,
             decoder: FrameDecoder::new(),
             plan,
+            bus_faults,
+            silence,
             staged: VecDeque::new(),
             truths: VecDeque::new(),
             finished: None,
@@ -519,7 +531,9 @@ impl Simulation {
 
     fn snapshot_ready(&self) -> bool {
         let idle = self.fw.local().is_some_and(|f| f.session().is_some());
-        idle && self.io.recorder.idle_state().is_some() && self.bus.borrow().idle_state().is_some()
+        idle && self.io.recorder.idle_state().is_some()
+            && self.io.recorder.controller().is_idle()
+            && self.bus.borrow().idle_state().is_some()
     }
 
     fn step(&mut self) {
@@ -597,18 +611,8 @@ impl Simulation {
             Action::Stick(line, high) => self.board.stick_at(line, high),
             Action::Weld => self.rig.0.borrow_mut().inject_weld(true),
             Action::FailSolenoid => self.rig.0.borrow_mut().inject_solenoid_failure(true),
-            Action::SilenceRecorder => {
-                if let Some(address) = Address::new(RECORDER_ADDRESS) {
-                    if let Some(d) = self
-                        .bus
-                        .borrow_mut()
-                        .device_mut::<dl1080_sim::SimDl1080<SharedRig>>(address)
-                    {
-                        d.set_silent(true);
-                    }
-                }
-            }
-            Action::BusErrors(n) => self.bus.borrow_mut().fail_next_transfers(n),
+            Action::SilenceRecorder => self.silence.set(true),
+            Action::BusErrors(n) => self.bus_faults.fail_next_transfers(n),
             Action::Stop => self.fw.stop(),
         }
     }

@@ -53,10 +53,10 @@ use station_core::position::{CampaignPosition, Session};
 use station_core::safety::SavedOutputs;
 use station_time::{Duration, Instant};
 
-use super::{Simulation, RECORDER_ADDRESS};
+use super::{SimRecorder, Simulation, RECORDER_ADDRESS};
 use crate::driver::Driver;
 use hal_sim::pins::BoardState;
-use hal_sim::rig::{OperationTruth, Rig, SharedRig};
+use hal_sim::rig::{OperationTruth, Rig};
 
 /// The firmware's part of a snapshot.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -74,7 +74,7 @@ pub struct FirmwareSnapshot {
 pub struct BusSnapshot {
     /// The latest time the bus has seen.
     pub now: Instant,
-    /// Transfers still to fail.
+    /// Transfers still to fail (the station's [`crate::faults::BusFaults`]).
     pub fail_next: u32,
     /// REN asserted.
     pub remote: bool,
@@ -120,7 +120,7 @@ pub struct SimSnapshot {
     pub outputs: SavedOutputs,
     /// The bus.
     pub bus: BusSnapshot,
-    /// The recorder.
+    /// The recorder (its `silent`: the station's [`crate::faults::Silence`] of it).
     pub recorder: DeviceState,
     /// The recorder driver.
     pub driver: DriverState,
@@ -174,7 +174,11 @@ impl Simulation {
         let fw = self.fw.local()?;
         let (position, session) = (fw.checkpoint()?, fw.session()?);
         let bus = self.bus.borrow().idle_state()?;
-        let recorder = self.recorder_device(|d| d.device_state())??;
+        if !self.io.recorder.controller().is_idle() {
+            return None;
+        }
+        let mut recorder = self.recorder_device(|d| d.device_state())??;
+        recorder.silent = self.silence.is_silent();
         Some(SimSnapshot {
             firmware: FirmwareSnapshot {
                 position,
@@ -187,7 +191,7 @@ impl Simulation {
             outputs: self.io.outputs.saved(),
             bus: BusSnapshot {
                 now: bus.now,
-                fail_next: bus.fail_next,
+                fail_next: self.bus_faults.remaining(),
                 remote: bus.remote,
                 counts: [
                     bus.stats.operations,
@@ -235,7 +239,7 @@ impl Simulation {
         let b = &snap.bus;
         sim.bus.borrow_mut().restore_idle_state(BusState {
             now: b.now,
-            fail_next: b.fail_next,
+            fail_next: 0,
             remote: b.remote,
             stats: BusStats {
                 operations: b.counts[0],
@@ -245,7 +249,13 @@ impl Simulation {
                 errors: b.counts[3],
             },
         });
-        sim.recorder_device(|d| d.restore_state(snap.recorder.clone()))
+        sim.bus_faults.fail_next_transfers(b.fail_next);
+        sim.silence.set(snap.recorder.silent);
+        let recorder = DeviceState {
+            silent: false,
+            ..snap.recorder.clone()
+        };
+        sim.recorder_device(|d| d.restore_state(recorder))
             .ok_or(RestoreError::Part("recorder"))?
             .map_err(RestoreError::Part)?;
         sim.io.recorder.restore_idle_state(&snap.driver);
@@ -263,11 +273,11 @@ impl Simulation {
     /// Runs `f` on the simulated DL1080 (`None` if it is not on the bus).
     fn recorder_device<T>(
         &self,
-        f: impl FnOnce(&mut dl1080_sim::SimDl1080<SharedRig>) -> T,
+        f: impl FnOnce(&mut dl1080_sim::SimDl1080<hal_sim::SharedRig>) -> T,
     ) -> Option<T> {
         let address = Address::new(RECORDER_ADDRESS)?;
         let mut bus = self.bus.borrow_mut();
-        bus.device_mut::<dl1080_sim::SimDl1080<SharedRig>>(address)
-            .map(f)
+        bus.device_mut::<SimRecorder>(address)
+            .map(|d| f(d.inner_mut()))
     }
 }
