@@ -5,10 +5,11 @@
 //! each change is forwarded with the clock's time to [`crate::Rig::set_outputs`]. [`SimContact`] is
 //! the contact-status input ([`crate::Rig::contact_closed`] at the clock's time).
 //!
-//! Faults live here too: a line can be stuck (its relay contacts stay where they are whatever the
-//! coil is told: [`SimPins::stick`]), and a pin can report an error on its next write
-//! ([`SimPins::fail_next_write`]). An optional event log records every line change and contact read
-//! with its time, for ordering tests across pins and bus.
+//! A relay's contacts can also be moved without the firmware ([`SimPins::force`]: a relay that drops
+//! out or welds shut; the station's stuck-relay wrapper, `station_sim::faults::StuckRelay`, holds
+//! them there), and a pin can report an error on its next write ([`SimPins::fail_next_write`]). An
+//! optional event log records every line change and contact read with its time, for ordering tests
+//! across pins and bus.
 //!
 //! ```
 //! use embedded_hal::digital::{InputPin, OutputPin};
@@ -29,7 +30,8 @@
 //!
 //! # Contract
 //! - Writing the level a line already has is forwarded to nothing (no rig call).
-//! - A stuck line keeps its level; writes to it succeed (the coil is driven) but change nothing.
+//! - [`SimPins::force`] moves a line as the rig sees it without counting a write or an interlock
+//!   violation (it is not the firmware's doing).
 //! - `relay_changes_under_load` counts change-over/probe changes the rig saw while the load relays
 //!   were closed: the interlock violations as seen at the port (tests assert zero).
 
@@ -50,7 +52,7 @@ pub use station_core::safety::Line;
 pub enum PinEvent {
     /// An output line changed (after stuck lines are taken into account: what the rig saw).
     Set(Line, bool),
-    /// A write to a stuck line that changed nothing.
+    /// A write to a stuck line that changed nothing (logged by the station's stuck-relay wrapper).
     Stuck(Line, bool),
     /// The contact-status input was read (logged when the level differs from the last read).
     Contact(bool),
@@ -94,8 +96,6 @@ impl BusEvent {
 pub struct BoardState {
     /// The levels at the port.
     pub out: RigOutputs,
-    /// Lines stuck (solenoid, load, change-over, probe).
-    pub stuck: [bool; 4],
     /// Pin writes still to fail.
     pub fail_writes: u32,
     /// Relay changes under load.
@@ -109,20 +109,23 @@ struct Inner {
     rig: SharedRig,
     clock: SimClock,
     out: RigOutputs,
-    stuck: [bool; 4],
     fail_writes: u32,
     log: Option<Vec<(Instant, PinEvent)>>,
     under_load: u64,
     writes: u64,
 }
 
-fn index(line: Line) -> Option<usize> {
+fn is_output(line: Line) -> bool {
+    !matches!(line, Line::ContactStatus)
+}
+
+fn set_level(out: &mut RigOutputs, line: Line, high: bool) {
     match line {
-        Line::Solenoid => Some(0),
-        Line::Load => Some(1),
-        Line::ChangeOver => Some(2),
-        Line::Probe => Some(3),
-        Line::ContactStatus => None,
+        Line::Solenoid => out.solenoid = high,
+        Line::Load => out.load = high,
+        Line::ChangeOver => out.changeover = high,
+        Line::Probe => out.probe = high,
+        Line::ContactStatus => {}
     }
 }
 
@@ -147,7 +150,6 @@ impl SimPins {
             rig,
             clock,
             out: RigOutputs::default(),
-            stuck: [false; 4],
             fail_writes: 0,
             log: None,
             under_load: 0,
@@ -160,7 +162,6 @@ impl SimPins {
         let b = self.0.borrow();
         BoardState {
             out: b.out,
-            stuck: b.stuck,
             fail_writes: b.fail_writes,
             under_load: b.under_load,
             writes: b.writes,
@@ -172,7 +173,6 @@ impl SimPins {
     pub fn restore_state(&self, state: &BoardState) {
         let mut b = self.0.borrow_mut();
         b.out = state.out;
-        b.stuck = state.stuck;
         b.fail_writes = state.fail_writes;
         b.under_load = state.under_load;
         b.writes = state.writes;
@@ -198,30 +198,15 @@ impl SimPins {
         self.0.borrow().out
     }
 
-    /// Sticks (`true`) or frees a line's relay in its present position.
-    pub fn stick(&self, line: Line, stuck: bool) {
-        if let Some(i) = index(line) {
-            self.0.borrow_mut().stuck[i] = stuck;
-        }
-    }
-
-    /// Moves a line's relay to `high` (without the firmware: a relay that drops out or welds shut)
-    /// and sticks it there.
-    pub fn stick_at(&self, line: Line, high: bool) {
-        let Some(i) = index(line) else { return };
+    /// Moves a line's relay contacts to `high` without the firmware (a relay that drops out or
+    /// welds shut): the rig sees the change, no write or interlock violation is counted.
+    pub fn force(&self, line: Line, high: bool) {
         let mut b = self.0.borrow_mut();
-        b.stuck[i] = true;
-        if level(&b.out, line) == high {
+        if !is_output(line) || level(&b.out, line) == high {
             return;
         }
         let now = b.clock.now();
-        match line {
-            Line::Solenoid => b.out.solenoid = high,
-            Line::Load => b.out.load = high,
-            Line::ChangeOver => b.out.changeover = high,
-            Line::Probe => b.out.probe = high,
-            Line::ContactStatus => {}
-        }
+        set_level(&mut b.out, line, high);
         let out = b.out;
         if let Some(log) = b.log.as_mut() {
             log.push((now, PinEvent::Set(line, high)));
@@ -231,22 +216,9 @@ impl SimPins {
         rig.0.borrow_mut().set_outputs(now, out);
     }
 
-    /// True when the line's relay is stuck.
-    pub fn is_stuck(&self, line: Line) -> bool {
-        index(line).is_some_and(|i| self.0.borrow().stuck[i])
-    }
-
-    /// True when every line that is not stuck is de-energised (what the firmware can achieve).
-    pub fn is_safe(&self) -> bool {
-        let o = self.outputs();
-        [
-            (Line::Solenoid, o.solenoid),
-            (Line::Load, o.load),
-            (Line::ChangeOver, o.changeover),
-            (Line::Probe, o.probe),
-        ]
-        .iter()
-        .all(|(line, on)| !on || self.is_stuck(*line))
+    /// The level of an output line at the port (`false` for the contact input).
+    pub fn level(&self, line: Line) -> bool {
+        level(&self.0.borrow().out, line)
     }
 
     /// The next `n` pin writes fail with an error (nothing changes).
@@ -269,12 +241,13 @@ impl SimPins {
             .unwrap_or_default()
     }
 
-    /// Appends a bus event to the log (if logging).
-    pub fn log_bus(&self, ev: BusEvent) {
+    /// Appends an event to the log (if logging): the runner's bus operations, the stuck-relay
+    /// wrapper's ignored writes.
+    pub fn log(&self, ev: PinEvent) {
         let mut b = self.0.borrow_mut();
         let now = b.clock.now();
         if let Some(log) = b.log.as_mut() {
-            log.push((now, PinEvent::Bus(ev)));
+            log.push((now, ev));
         }
     }
 
@@ -300,27 +273,15 @@ impl SimPins {
             b.fail_writes -= 1;
             return Err(ErrorKind::Other);
         }
-        let Some(i) = index(line) else {
+        if !is_output(line) {
             return Err(ErrorKind::Other);
-        };
+        }
         if level(&b.out, line) == high {
             return Ok(());
         }
         let now = b.clock.now();
-        if b.stuck[i] {
-            if let Some(log) = b.log.as_mut() {
-                log.push((now, PinEvent::Stuck(line, high)));
-            }
-            return Ok(());
-        }
         let mut out = b.out;
-        match line {
-            Line::Solenoid => out.solenoid = high,
-            Line::Load => out.load = high,
-            Line::ChangeOver => out.changeover = high,
-            Line::Probe => out.probe = high,
-            Line::ContactStatus => {}
-        }
+        set_level(&mut out, line, high);
         if b.out.load && matches!(line, Line::ChangeOver | Line::Probe) {
             b.under_load += 1;
         }

@@ -6,6 +6,7 @@
 //! |---|---|---|---|
 //! | [`FaultyBus`] | the firmware's GP-IB controller | `BusErrors`: the next `n` transfers fail | [`BusFaults`] |
 //! | [`SilenceableDevice`] | a `gpib::sim::Device` (the DL1080) | `RecorderSilent`: the device stops answering | [`Silence`] |
+//! | [`StuckRelay`] | an output line of the board (`hal_sim::pins::SimPin`) | `StuckRelay`: the relay's contacts go to a level and stay there | [`StuckRelays`] |
 //!
 //! A weld and a solenoid failure are the rig's own physics (`hal_sim::Rig::inject_weld`,
 //! `inject_solenoid_failure`); the operator stop is the firmware's `stop()`.
@@ -41,6 +42,10 @@
 //!   every operation once the count is spent pass through unchanged.
 //! - [`SilenceableDevice`]: once silenced, the device neither listens, talks nor asserts SRQ
 //!   (`responds` and `srq` are false); it still advances in time, so a capture under way completes.
+//! - [`StuckRelay`]: [`StuckRelays::stick_at`] moves the line to the stuck level at once
+//!   (`hal_sim::pins::SimPins::force`: the rig sees it, no firmware write or interlock violation is
+//!   counted); from then on the firmware's writes to it succeed but change nothing (one that asks
+//!   for the other level is logged as `PinEvent::Stuck`).
 //! - The handles are shared (clones see one state) and serde-free: a snapshot reads and restores
 //!   them through their accessors.
 
@@ -48,8 +53,10 @@ use std::any::Any;
 use std::cell::Cell;
 use std::rc::Rc;
 
+use embedded_hal::digital::{self, OutputPin};
 use gpib::sim::{BusTiming, Device, InterfaceEvent, Talked};
 use gpib::{Address, Completion, Controller, ErrorKind, ErrorType, OpKey, Operation};
+use hal_sim::pins::{Line, PinEvent, SimPin, SimPins};
 use station_time::{Duration, Instant};
 
 /// How many transfers are still to fail: the handle of [`FaultyBus`].
@@ -240,5 +247,114 @@ impl<D: Device + 'static> Device for SilenceableDevice<D> {
     }
     fn as_any_mut(&mut self) -> &mut dyn Any {
         self
+    }
+}
+
+/// The output lines in the board's order (solenoid, load, change-over, probe).
+const LINES: [Line; 4] = [Line::Solenoid, Line::Load, Line::ChangeOver, Line::Probe];
+
+/// The stuck levels of the board's four output lines (`None`: free): the handle of its
+/// [`StuckRelay`]s.
+#[derive(Clone, Debug)]
+pub struct StuckRelays {
+    board: SimPins,
+    levels: Rc<Cell<[Option<bool>; 4]>>,
+}
+
+impl StuckRelays {
+    /// Every line of `board` free.
+    pub fn new(board: SimPins) -> Self {
+        StuckRelays {
+            board,
+            levels: Rc::new(Cell::new([None; 4])),
+        }
+    }
+
+    /// The firmware's pin for `line`, behind its stuck-relay wrapper.
+    pub fn pin(&self, line: Line) -> StuckRelay {
+        StuckRelay {
+            line,
+            pin: self.board.pin(line),
+            relays: self.clone(),
+        }
+    }
+
+    /// Moves `line`'s relay to `high` (without the firmware) and holds it there.
+    pub fn stick_at(&self, line: Line, high: bool) {
+        let Some(i) = LINES.iter().position(|l| *l == line) else {
+            return;
+        };
+        let mut levels = self.levels.get();
+        levels[i] = Some(high);
+        self.levels.set(levels);
+        self.board.force(line, high);
+    }
+
+    /// The level `line` is held at, `None` when it is free.
+    pub fn stuck_level(&self, line: Line) -> Option<bool> {
+        let i = LINES.iter().position(|l| *l == line)?;
+        self.levels.get()[i]
+    }
+
+    /// Which lines are stuck, in the board's order (for a checkpoint).
+    pub fn stuck(&self) -> [bool; 4] {
+        self.levels.get().map(|l| l.is_some())
+    }
+
+    /// Holds the lines marked in `stuck` (a [`StuckRelays::stuck`]) at their present levels and
+    /// frees the others; restore the board's port first.
+    pub fn restore(&self, stuck: &[bool; 4]) {
+        let board = &self.board;
+        let mut levels = [None; 4];
+        for ((level, line), s) in levels.iter_mut().zip(LINES).zip(stuck) {
+            *level = s.then(|| board.level(line));
+        }
+        self.levels.set(levels);
+    }
+
+    /// True when every line that is not stuck is de-energised (what the firmware can achieve).
+    pub fn is_safe(&self) -> bool {
+        let levels = self.levels.get();
+        LINES
+            .iter()
+            .zip(levels)
+            .all(|(line, stuck)| stuck.is_some() || !self.board.level(*line))
+    }
+}
+
+/// One output line of the board behind a relay that can stick ([`StuckRelays`]); see the module
+/// docs.
+#[derive(Clone, Debug)]
+pub struct StuckRelay {
+    line: Line,
+    pin: SimPin,
+    relays: StuckRelays,
+}
+
+impl StuckRelay {
+    fn drive(&mut self, high: bool) -> Result<(), digital::ErrorKind> {
+        match self.relays.stuck_level(self.line) {
+            None if high => self.pin.set_high(),
+            None => self.pin.set_low(),
+            Some(held) => {
+                if held != high {
+                    self.relays.board.log(PinEvent::Stuck(self.line, high));
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+impl digital::ErrorType for StuckRelay {
+    type Error = digital::ErrorKind;
+}
+
+impl OutputPin for StuckRelay {
+    fn set_low(&mut self) -> Result<(), digital::ErrorKind> {
+        self.drive(false)
+    }
+    fn set_high(&mut self) -> Result<(), digital::ErrorKind> {
+        self.drive(true)
     }
 }

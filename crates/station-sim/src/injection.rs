@@ -5,7 +5,7 @@
 //!
 //! | fault | injected as | what the firmware sees |
 //! |---|---|---|
-//! | `StuckRelay { relay, at_op, position }` | the relay's contacts go to `position` (released by default: a coil or drive that failed; or energised: welded shut) and stay there ([`hal_sim::pins::SimPins::stick_at`]) | the pre-make supply check of the next recorded make: no supply (load relays) or the wrong supply (change-over relay); campaign stops |
+//! | `StuckRelay { relay, at_op, position }` | the relay's contacts go to `position` (released by default: a coil or drive that failed; or energised: welded shut) and stay there ([`crate::faults::StuckRelay`]) | the pre-make supply check of the next recorded make: no supply (load relays) or the wrong supply (change-over relay); campaign stops |
 //! | `Weld { at_op }` | the contacts do not part on the lift ([`hal_sim::Rig::inject_weld`]) | contact did not open, the load cell reads tension: campaign stops (weld) |
 //! | `RecorderSilent { at_op }` | the DL1080 stops answering on the bus ([`crate::faults::SilenceableDevice`]) | recorder silent: campaign stops |
 //! | `SolenoidFailure { at_op }` | the solenoid does not lift the arm | contact did not open, the load cell still reads the static force: campaign stops (solenoid failure) |

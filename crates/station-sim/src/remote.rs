@@ -1,6 +1,6 @@
 //! The host side of the remote HAL link (`station_link`): the firmware runs on a board (QEMU, or a
 //! real MCU on a serial port) and this serves its peripherals from the simulation: the output pins
-//! and contact input of [`hal_sim::pins::SimPins`], the simulated GP-IB bus with the DL1080, the load
+//! (behind their [`crate::faults::StuckRelay`]s) and contact input of [`hal_sim::pins::SimPins`], the simulated GP-IB bus with the DL1080, the load
 //! cell and the record sink, all at the virtual instants the runner chooses.
 //!
 //! [`RemoteFirmware`] stands in for the in-process [`station_core::campaign::Firmware`] inside
@@ -33,10 +33,11 @@ use station_link::msg::{
 use station_link::wire::hal_kind;
 use station_time::Instant;
 
+use crate::faults::StuckRelay;
 use crate::runner::{SimRecorder, StationBus};
 use crate::sink::SimSink;
 use hal_sim::load_cell::SimLoadCell;
-use hal_sim::pins::{SimContact, SimPin};
+use hal_sim::pins::SimContact;
 
 /// Bad frames in a row before the host gives up on the board.
 pub const MAX_BAD_FRAMES: u32 = 16;
@@ -84,7 +85,7 @@ impl std::error::Error for HostError {}
 /// The host's simulated peripherals the board's calls reach.
 pub struct HostIo {
     /// Solenoid, load, change-over, probe.
-    pub pins: [SimPin; 4],
+    pub pins: [StuckRelay; 4],
     /// The contact-status input.
     pub contact: SimContact,
     /// The GP-IB bus.

@@ -66,18 +66,20 @@ use station_core::safety::Outputs;
 use station_time::{Duration, Instant};
 
 use crate::driver::Driver;
-use crate::faults::{BusFaults, FaultyBus, Silence, SilenceableDevice};
+use crate::faults::{BusFaults, FaultyBus, Silence, SilenceableDevice, StuckRelay, StuckRelays};
 use crate::injection::{Action, InjectionPlan};
 use crate::remote::{HostIo, RemoteFirmware, Transport};
 use crate::sink::SimSink;
 use hal_sim::clock::SimClock;
 use hal_sim::load_cell::SimLoadCell;
-use hal_sim::pins::{BusEvent, Line, SimContact, SimPin, SimPins};
+use hal_sim::pins::{BusEvent, Line, PinEvent, SimContact, SimPins};
 use hal_sim::rig::{OperationTruth, Rig, SharedRig};
 
 mod snapshot;
 mod spec;
-pub use snapshot::{BusSnapshot, FirmwareSnapshot, RestoreError, RunnerSnapshot, SimSnapshot};
+pub use snapshot::{
+    BoardSnapshot, BusSnapshot, FirmwareSnapshot, RestoreError, RunnerSnapshot, SimSnapshot,
+};
 pub use spec::{plan, station_settings, CampaignSpec, ExperimentSpec, SetupError};
 
 /// The GP-IB address of the simulated DL1080.
@@ -206,7 +208,7 @@ impl gpib::Controller for LoggedBus {
                 (_, Ok(gpib::Completion::Status(s))) => BusEvent::SerialPoll(*s),
                 _ => BusEvent::Other,
             };
-            self.board.log_bus(ev);
+            self.board.log(PinEvent::Bus(ev));
         }
         r
     }
@@ -221,8 +223,16 @@ pub type StationBus = FaultyBus<LoggedBus>;
 /// The simulated DL1080 as it sits on the bus: behind a [`SilenceableDevice`].
 pub type SimRecorder = SilenceableDevice<dl1080_sim::SimDl1080<SharedRig>>;
 
-pub(crate) type SimIo =
-    Io<SimPin, SimPin, SimPin, SimPin, SimContact, Dl1080Driver<StationBus>, SimLoadCell, SimSink>;
+pub(crate) type SimIo = Io<
+    StuckRelay,
+    StuckRelay,
+    StuckRelay,
+    StuckRelay,
+    SimContact,
+    Dl1080Driver<StationBus>,
+    SimLoadCell,
+    SimSink,
+>;
 
 struct Staged {
     ev: SimEvent,
@@ -237,6 +247,7 @@ pub struct Simulation {
     rig: SharedRig,
     bus: SharedBus,
     board: SimPins,
+    relays: StuckRelays,
     sink: SimSink,
     io: SimIo,
     fw: Driver,
@@ -318,6 +329,7 @@ impl Simulation {
             .map_err(SetupError::Bus)?;
         let bus = SharedBus::new(bus);
         let board = SimPins::new(rig.clone(), clock.clone());
+        let relays = StuckRelays::new(board.clone());
         let sink = SimSink::new();
         let bus_faults = BusFaults::default();
         let station_bus = || {
@@ -328,10 +340,10 @@ impl Simulation {
             FaultyBus::new(logged, bus_faults.clone(), BusTiming::default())
         };
         let outputs = Outputs::new(
-            board.pin(Line::Solenoid),
-            board.pin(Line::Load),
-            board.pin(Line::ChangeOver),
-            board.pin(Line::Probe),
+            relays.pin(Line::Solenoid),
+            relays.pin(Line::Load),
+            relays.pin(Line::ChangeOver),
+            relays.pin(Line::Probe),
         )
         .map_err(|_| SetupError::Pins)?;
         let io = Io {
@@ -349,10 +361,10 @@ impl Simulation {
                 drop(local);
                 let host = HostIo {
                     pins: [
-                        board.pin(Line::Solenoid),
-                        board.pin(Line::Load),
-                        board.pin(Line::ChangeOver),
-                        board.pin(Line::Probe),
+                        relays.pin(Line::Solenoid),
+                        relays.pin(Line::Load),
+                        relays.pin(Line::ChangeOver),
+                        relays.pin(Line::Probe),
                     ],
                     contact: board.contact(),
                     bus: station_bus(),
@@ -373,6 +385,7 @@ impl Simulation {
             rig,
             bus,
             board,
+            relays,
             sink,
             io,
             fw,
@@ -421,6 +434,11 @@ impl Simulation {
     /// The simulated board (port state, event log).
     pub fn board(&self) -> &SimPins {
         &self.board
+    }
+
+    /// The board's relays as the faults leave them (which are stuck; [`StuckRelays::is_safe`]).
+    pub fn relays(&self) -> &StuckRelays {
+        &self.relays
     }
 
     /// The simulated bus (statistics, devices).
@@ -574,7 +592,7 @@ impl Simulation {
             self.apply(action);
         }
         let r = self.fw.poll(t, &mut self.io);
-        if self.fw.fault().is_some() && !self.board.is_safe() {
+        if self.fw.fault().is_some() && !self.relays.is_safe() {
             self.unsafe_after_fault += 1;
         }
         if let Some(truth) = self.rig.0.borrow_mut().take_truth() {
@@ -608,7 +626,7 @@ impl Simulation {
 
     fn apply(&mut self, action: Action) {
         match action {
-            Action::Stick(line, high) => self.board.stick_at(line, high),
+            Action::Stick(line, high) => self.relays.stick_at(line, high),
             Action::Weld => self.rig.0.borrow_mut().inject_weld(true),
             Action::FailSolenoid => self.rig.0.borrow_mut().inject_solenoid_failure(true),
             Action::SilenceRecorder => self.silence.set(true),

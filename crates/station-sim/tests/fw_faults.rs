@@ -67,7 +67,7 @@ fn check(sim: &mut Simulation, faults: &[Injection]) -> FinishStatus {
         "an output was energised a poll after the fault"
     );
     assert!(
-        sim.board().is_safe(),
+        sim.relays().is_safe(),
         "outputs not safe at the end: {:?}",
         sim.board().outputs()
     );

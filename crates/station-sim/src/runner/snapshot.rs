@@ -56,6 +56,7 @@ use station_time::{Duration, Instant};
 use super::{SimRecorder, Simulation, RECORDER_ADDRESS};
 use crate::driver::Driver;
 use hal_sim::pins::BoardState;
+use hal_sim::rig::RigOutputs;
 use hal_sim::rig::{OperationTruth, Rig};
 
 /// The firmware's part of a snapshot.
@@ -82,6 +83,22 @@ pub struct BusSnapshot {
     pub counts: [u64; 4],
     /// Bus time charged.
     pub busy: Duration,
+}
+
+/// The board's port and which relays are stuck (`hal_sim::pins::BoardState` and the station's
+/// [`crate::faults::StuckRelays`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct BoardSnapshot {
+    /// The levels at the port.
+    pub out: RigOutputs,
+    /// Lines stuck (solenoid, load, change-over, probe).
+    pub stuck: [bool; 4],
+    /// Pin writes still to fail.
+    pub fail_writes: u32,
+    /// Relay changes under load.
+    pub under_load: u64,
+    /// Pin writes.
+    pub writes: u64,
 }
 
 /// The runner's own counters and queues.
@@ -114,8 +131,8 @@ pub struct SimSnapshot {
     pub rig: Rig,
     /// Virtual time.
     pub now: Instant,
-    /// The board's port.
-    pub board: BoardState,
+    /// The board's port and stuck relays.
+    pub board: BoardSnapshot,
     /// The output guard.
     pub outputs: SavedOutputs,
     /// The bus.
@@ -150,6 +167,16 @@ impl fmt::Display for RestoreError {
 }
 
 impl std::error::Error for RestoreError {}
+
+fn board_snapshot(b: BoardState, stuck: [bool; 4]) -> BoardSnapshot {
+    BoardSnapshot {
+        out: b.out,
+        stuck,
+        fail_writes: b.fail_writes,
+        under_load: b.under_load,
+        writes: b.writes,
+    }
+}
 
 fn stores_of(s: &[[u8; SAMPLES]; 2]) -> [Vec<u8>; 2] {
     [s[0].to_vec(), s[1].to_vec()]
@@ -187,7 +214,7 @@ impl Simulation {
             },
             rig: self.rig.0.borrow().clone(),
             now: self.clock.now(),
-            board: self.board.state(),
+            board: board_snapshot(self.board.state(), self.relays.stuck()),
             outputs: self.io.outputs.saved(),
             bus: BusSnapshot {
                 now: bus.now,
@@ -234,7 +261,14 @@ impl Simulation {
             .restore(&snap.outputs)
             .map_err(|_| RestoreError::Part("outputs"))?;
         *sim.rig.0.borrow_mut() = snap.rig.clone();
-        sim.board.restore_state(&snap.board);
+        let board = &snap.board;
+        sim.board.restore_state(&BoardState {
+            out: board.out,
+            fail_writes: board.fail_writes,
+            under_load: board.under_load,
+            writes: board.writes,
+        });
+        sim.relays.restore(&board.stuck);
         sim.clock.advance_to(snap.now);
         let b = &snap.bus;
         sim.bus.borrow_mut().restore_idle_state(BusState {
