@@ -32,8 +32,9 @@ use std::path::{Path, PathBuf};
 /// The checkpoint's file name in the output directory.
 pub const CHECKPOINT_FILE: &str = ".station-checkpoint";
 
-/// Format version of the file (after the magic).
-pub const FORMAT: u32 = 1;
+/// Format version of the file (after the magic). 2: the recorder's silence is the station's
+/// fault injector's (`RunnerSnapshot::recorder_silent`), no longer a field of the recorder's state.
+pub const FORMAT: u32 = 2;
 
 /// The program that writes and reads checkpoints: a checkpoint of another version is refused (the
 /// simulation it continues could differ).

@@ -95,8 +95,6 @@ pub struct DeviceState {
     pub rqs: bool,
     /// Masked status bits last seen.
     pub last_masked: u8,
-    /// Silent (fault).
-    pub silent: bool,
     /// In remote.
     pub remote: bool,
     /// The latest time seen.
@@ -135,7 +133,6 @@ pub struct SimDl1080<S> {
     out_pos: usize,
     rqs: bool,
     last_masked: u8,
-    silent: bool,
     remote: bool,
     now: Instant,
     stats: Dl1080Stats,
@@ -148,7 +145,6 @@ impl<S: AnalogSource> std::fmt::Debug for SimDl1080<S> {
             .field("panel", &self.panel)
             .field("state", &self.state())
             .field("error", &self.error)
-            .field("silent", &self.silent)
             .field("stats", &self.stats)
             .finish()
     }
@@ -176,7 +172,6 @@ impl<S: AnalogSource> SimDl1080<S> {
             out_pos: 0,
             rqs: false,
             last_masked: 0,
-            silent: false,
             remote: false,
             now: Instant::ZERO,
             stats: Dl1080Stats::default(),
@@ -190,14 +185,6 @@ impl<S: AnalogSource> SimDl1080<S> {
     /// The analog source, mutably.
     pub fn source_mut(&mut self) -> &mut S {
         &mut self.source
-    }
-    /// Fault: a silent recorder drives no line and answers nothing (no listener, no talker).
-    pub fn set_silent(&mut self, silent: bool) {
-        self.silent = silent;
-    }
-    /// Whether the recorder is silent.
-    pub fn is_silent(&self) -> bool {
-        self.silent
     }
     /// The front panel.
     pub fn panel(&self) -> &Panel {
@@ -255,7 +242,6 @@ impl<S: AnalogSource> SimDl1080<S> {
             out_pos: self.out_pos,
             rqs: self.rqs,
             last_masked: self.last_masked,
-            silent: self.silent,
             remote: self.remote,
             now: self.now,
             stats: self.stats,
@@ -280,7 +266,6 @@ impl<S: AnalogSource> SimDl1080<S> {
             out_pos,
             rqs,
             last_masked,
-            silent,
             remote,
             now,
             stats,
@@ -289,7 +274,7 @@ impl<S: AnalogSource> SimDl1080<S> {
         (self.panel, self.store, self.complete, self.overload) = (panel, store, complete, overload);
         (self.trigger_time, self.error, self.input) = (trigger_time, error, input);
         (self.overflow, self.output, self.out_pos, self.rqs) = (overflow, output, out_pos, rqs);
-        (self.last_masked, self.silent, self.remote) = (last_masked, silent, remote);
+        (self.last_masked, self.remote) = (last_masked, remote);
         (self.now, self.stats) = (now, stats);
         Ok(())
     }
@@ -510,9 +495,6 @@ impl<S: AnalogSource + 'static> Device for SimDl1080<S> {
     fn address(&self) -> Address {
         self.address
     }
-    fn responds(&self) -> bool {
-        !self.silent
-    }
     fn listen(&mut self, now: Instant, data: &[u8], end: bool) {
         self.advance(now);
         for &b in data {
@@ -580,7 +562,7 @@ impl<S: AnalogSource + 'static> Device for SimDl1080<S> {
         s
     }
     fn srq(&self) -> bool {
-        self.rqs && !self.silent
+        self.rqs
     }
     fn advance(&mut self, now: Instant) {
         if now < self.now {

@@ -5,7 +5,7 @@ use dl1080_sim::{
     AcqState, AnalogSource, SimDl1080, STB_ARMED, STB_COMPLETE, STB_ERROR, STB_OVERLOAD, STB_RQS,
 };
 use gpib::sim::{complete, BusTiming, SimBus};
-use gpib::{Address, Controller, ErrorKind, Instant, Terminator};
+use gpib::{Address, Controller, Instant, Terminator};
 use station_time::Duration;
 
 const A: u8 = 16;
@@ -255,7 +255,7 @@ fn errors_are_flagged_and_never_break_the_recorder() {
 }
 
 #[test]
-fn a_silent_recorder_is_absent_and_device_clear_aborts() {
+fn device_clear_aborts() {
     let mut bus = bus_with(Constant([0.0, 0.0]));
     let mut now = Instant::ZERO;
     send(&mut bus, &mut now, b"AR");
@@ -265,16 +265,6 @@ fn a_silent_recorder_is_absent_and_device_clear_aborts() {
     .unwrap()
     .unwrap();
     assert_eq!(text(&query(&mut bus, &mut now, b"ST?")), "IDLE\n");
-    bus.device_mut::<SimDl1080<Constant>>(addr())
-        .unwrap()
-        .set_silent(true);
-    let r = complete(&mut bus, &mut now, 10, |b, t| {
-        b.write(t, addr(), b"AR", true)
-    })
-    .unwrap();
-    assert_eq!(r, Err(ErrorKind::NoListener));
-    let r = complete(&mut bus, &mut now, 10, |b, t| b.serial_poll(t, addr())).unwrap();
-    assert_eq!(r, Err(ErrorKind::Timeout));
 }
 
 #[test]

@@ -102,8 +102,6 @@ pub struct BusStats {
 pub struct BusState {
     /// The latest time the bus has seen.
     pub now: Instant,
-    /// Transfers still to fail (fault injection).
-    pub fail_next: u32,
     /// REN asserted.
     pub remote: bool,
     /// The counters.
@@ -135,7 +133,6 @@ pub struct SimBus {
     pending: Option<Pending>,
     deferred: Option<DeferredWrite>,
     write_buf: Vec<u8>,
-    fail_next: u32,
     remote: bool,
     stats: BusStats,
 }
@@ -165,7 +162,6 @@ impl SimBus {
             pending: None,
             deferred: None,
             write_buf: Vec::new(),
-            fail_next: 0,
             remote: false,
             stats: BusStats::default(),
         }
@@ -238,7 +234,6 @@ impl SimBus {
         }
         Some(BusState {
             now: self.now,
-            fail_next: self.fail_next,
             remote: self.remote,
             stats: self.stats,
         })
@@ -250,7 +245,6 @@ impl SimBus {
         self.deferred = None;
         self.write_buf.clear();
         self.now = state.now;
-        self.fail_next = state.fail_next;
         self.remote = state.remote;
         self.stats = state.stats;
     }
@@ -293,12 +287,6 @@ impl SimBus {
         self.devices.iter().filter_map(|d| d.next_event()).min()
     }
 
-    /// Fault injection: the next `n` operations that move bytes (write, read, serial poll, device
-    /// clear, trigger) fail with [`ErrorKind::BusError`].
-    pub fn fail_next_transfers(&mut self, n: u32) {
-        self.fail_next = n;
-    }
-
     /// Whether REN is asserted.
     pub fn remote_enabled(&self) -> bool {
         self.remote
@@ -326,18 +314,6 @@ impl SimBus {
             data,
             busy: t.transfer_time(commands, data),
         };
-        let moves_bytes = matches!(
-            op,
-            Operation::Write { .. }
-                | Operation::Read { .. }
-                | Operation::SerialPoll { .. }
-                | Operation::DeviceClear(_)
-                | Operation::Trigger(_)
-        );
-        if moves_bytes && self.fail_next > 0 {
-            self.fail_next -= 1;
-            return done(0, 0, Err(ErrorKind::BusError));
-        }
         let timed_out = |commands: u64, kind: ErrorKind| Pending {
             key,
             done_at: now + t.timeout,
@@ -715,20 +691,6 @@ mod tests {
         assert_eq!(e, Err(ErrorKind::NoListener));
         let e = run(&mut bus, &mut now, |b, t| b.serial_poll(t, addr(5)));
         assert_eq!(e, Err(ErrorKind::Timeout));
-    }
-
-    #[test]
-    fn fault_injection_fails_the_next_transfers() {
-        let mut bus = SimBus::new(BusTiming::default());
-        bus.attach(Box::new(EchoDevice::new(addr(9)))).unwrap();
-        bus.fail_next_transfers(2);
-        let mut now = Instant::ZERO;
-        for _ in 0..2 {
-            let e = run(&mut bus, &mut now, |b, t| b.write(t, addr(9), b"a\n", true));
-            assert_eq!(e, Err(ErrorKind::BusError));
-        }
-        run(&mut bus, &mut now, |b, t| b.write(t, addr(9), b"a\n", true)).unwrap();
-        assert_eq!(bus.stats().errors, 2);
     }
 
     #[test]

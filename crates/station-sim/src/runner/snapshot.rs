@@ -6,7 +6,8 @@
 //! The [`SimSnapshot`] then holds everything that decides what the simulation does next: the
 //! firmware's position, session and last stores (`station_core::position`), the rig with its
 //! surface and random stream, the virtual clock, the board's port, the bus and the recorder's
-//! state (its loaded panel settings among it), the output guard, which faults have struck, and the
+//! state (its loaded panel settings among it), the output guard, which faults have struck and the
+//! fault injectors' state (stuck relays, transfers still to fail, a silenced recorder), and the
 //! runner's own counters and unmatched truths. [`Simulation::restore`] builds the simulation of the
 //! same [`CampaignSpec`] and puts it into that state: from there it hands out exactly the events
 //! the original would have.
@@ -120,6 +121,8 @@ pub struct RunnerSnapshot {
     pub boundary_ops: Option<u64>,
     /// Which faults have struck.
     pub struck: Vec<bool>,
+    /// The recorder is silenced ([`crate::faults::Silence`]).
+    pub recorder_silent: bool,
 }
 
 /// A whole simulation between operations (see the module docs).
@@ -137,7 +140,7 @@ pub struct SimSnapshot {
     pub outputs: SavedOutputs,
     /// The bus.
     pub bus: BusSnapshot,
-    /// The recorder (its `silent`: the station's [`crate::faults::Silence`] of it).
+    /// The recorder.
     pub recorder: DeviceState,
     /// The recorder driver.
     pub driver: DriverState,
@@ -204,8 +207,7 @@ impl Simulation {
         if !self.io.recorder.controller().is_idle() {
             return None;
         }
-        let mut recorder = self.recorder_device(|d| d.device_state())??;
-        recorder.silent = self.silence.is_silent();
+        let recorder = self.recorder_device(|d| d.device_state())??;
         Some(SimSnapshot {
             firmware: FirmwareSnapshot {
                 position,
@@ -239,6 +241,7 @@ impl Simulation {
                 unsafe_after_fault: self.unsafe_after_fault,
                 boundary_ops: self.boundary_ops,
                 struck: self.plan.struck(),
+                recorder_silent: self.silence.is_silent(),
             },
         })
     }
@@ -273,7 +276,6 @@ impl Simulation {
         let b = &snap.bus;
         sim.bus.borrow_mut().restore_idle_state(BusState {
             now: b.now,
-            fail_next: 0,
             remote: b.remote,
             stats: BusStats {
                 operations: b.counts[0],
@@ -284,12 +286,8 @@ impl Simulation {
             },
         });
         sim.bus_faults.fail_next_transfers(b.fail_next);
-        sim.silence.set(snap.recorder.silent);
-        let recorder = DeviceState {
-            silent: false,
-            ..snap.recorder.clone()
-        };
-        sim.recorder_device(|d| d.restore_state(recorder))
+        sim.silence.set(snap.runner.recorder_silent);
+        sim.recorder_device(|d| d.restore_state(snap.recorder.clone()))
             .ok_or(RestoreError::Part("recorder"))?
             .map_err(RestoreError::Part)?;
         sim.io.recorder.restore_idle_state(&snap.driver);
