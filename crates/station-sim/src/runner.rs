@@ -279,6 +279,44 @@ impl fmt::Debug for Simulation {
     }
 }
 
+/// Refuses a rig setting the simulation cannot run: a stop or force that is not a positive number.
+fn check_rig(spec: &CampaignSpec) -> Result<(), SetupError> {
+    let rc = &spec.rig;
+    if !(rc.stop_mm.is_finite() && rc.stop_mm > 0.0) {
+        return Err(SetupError::Rig("stop_mm"));
+    }
+    if !(rc.force_n.is_finite() && rc.force_n > 0.0) {
+        return Err(SetupError::Rig("force_n"));
+    }
+    if spec
+        .stop_schedule_mm
+        .iter()
+        .any(|h| !(h.is_finite() && *h > 0.0))
+    {
+        return Err(SetupError::Rig("stop_schedule_mm"));
+    }
+    Ok(())
+}
+
+/// The firmware of `spec` and its number of cycles: in process or, with `remote`, on the board at
+/// the other end of the transport, its peripherals served through `host`.
+fn driver(
+    spec: &CampaignSpec,
+    remote: Option<(Box<dyn Transport>, bool)>,
+    host: impl FnOnce() -> HostIo,
+) -> Result<(Driver, u32), SetupError> {
+    // The firmware is built here in either case: its setup errors are the same.
+    let (local, cycles) = crate::firmware::build(spec)?;
+    let Some((transport, measure)) = remote else {
+        return Ok((Driver::Local(local), cycles));
+    };
+    drop(local);
+    let start = crate::firmware::start_of(spec, measure)?;
+    let fw = RemoteFirmware::connect(transport, start, host())
+        .map_err(|e| SetupError::Link(e.to_string()))?;
+    Ok((Driver::Remote(Box::new(fw)), cycles))
+}
+
 impl Simulation {
     /// Sets up the rig, bus, recorder, board and firmware of `spec`, at time zero.
     pub fn new(spec: CampaignSpec) -> Result<Simulation, SetupError> {
@@ -302,20 +340,7 @@ impl Simulation {
         spec: CampaignSpec,
         remote: Option<(Box<dyn Transport>, bool)>,
     ) -> Result<Simulation, SetupError> {
-        let rc = &spec.rig;
-        if !(rc.stop_mm.is_finite() && rc.stop_mm > 0.0) {
-            return Err(SetupError::Rig("stop_mm"));
-        }
-        if !(rc.force_n.is_finite() && rc.force_n > 0.0) {
-            return Err(SetupError::Rig("force_n"));
-        }
-        if spec
-            .stop_schedule_mm
-            .iter()
-            .any(|h| !(h.is_finite() && *h > 0.0))
-        {
-            return Err(SetupError::Rig("stop_schedule_mm"));
-        }
+        check_rig(&spec)?;
         let clock = SimClock::new();
         let mut rig = Rig::new(spec.rig.clone(), spec.seed);
         let stop_mm = spec.first_stop_mm();
@@ -353,31 +378,18 @@ impl Simulation {
             force: SimLoadCell::new(rig.clone(), Duration::ZERO),
             sink: sink.clone(),
         };
-        // The firmware is built here in either case: its setup errors are the same.
-        let (local, cycles) = crate::firmware::build(&spec)?;
-        let fw = match remote {
-            None => Driver::Local(local),
-            Some((transport, measure)) => {
-                drop(local);
-                let host = HostIo {
-                    pins: [
-                        relays.pin(Line::Solenoid),
-                        relays.pin(Line::Load),
-                        relays.pin(Line::ChangeOver),
-                        relays.pin(Line::Probe),
-                    ],
-                    contact: board.contact(),
-                    bus: station_bus(),
-                    force: SimLoadCell::new(rig.clone(), Duration::ZERO),
-                    sink: sink.clone(),
-                };
-                let start = crate::firmware::start_of(&spec, measure)?;
-                Driver::Remote(Box::new(
-                    RemoteFirmware::connect(transport, start, host)
-                        .map_err(|e| SetupError::Link(e.to_string()))?,
-                ))
-            }
-        };
+        let (fw, cycles) = driver(&spec, remote, || HostIo {
+            pins: [
+                relays.pin(Line::Solenoid),
+                relays.pin(Line::Load),
+                relays.pin(Line::ChangeOver),
+                relays.pin(Line::Probe),
+            ],
+            contact: board.contact(),
+            bus: station_bus(),
+            force: SimLoadCell::new(rig.clone(), Duration::ZERO),
+            sink: sink.clone(),
+        })?;
         let plan = InjectionPlan::new(&spec.faults);
         Ok(Simulation {
             spec,
