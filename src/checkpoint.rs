@@ -7,7 +7,7 @@
 //! "STATION-CHECKPOINT\n"  magic (19 bytes)
 //! u32 LE                  FORMAT
 //! postcard(Header, Body)  the program version, the campaign, the CSV lengths; the simulation
-//!                         (hal_sim::runner::SimSnapshot) and the host's tally
+//!                         (station_sim::runner::SimSnapshot) and the host's tally
 //! u64 LE                  CRC-64/XZ of everything before it
 //! ```
 //!
@@ -22,8 +22,8 @@
 
 use crate::path_error::{Action, PathError, WithPath};
 use crate::tally::Tally;
-use hal_sim::runner::SimSnapshot;
 use serde::{Deserialize, Serialize};
+use station_sim::runner::SimSnapshot;
 use std::fmt;
 use std::fs::{self, File};
 use std::io::Write;
@@ -32,9 +32,11 @@ use std::path::{Path, PathBuf};
 /// The checkpoint's file name in the output directory.
 pub const CHECKPOINT_FILE: &str = ".station-checkpoint";
 
-/// Format version of the file (after the magic). 2: the simulation's firmware position holds the
-/// limit judge's counters and the summary builder the verdict.
-pub const FORMAT: u32 = 2;
+/// Format version of the file (after the magic). 2: the recorder's silence is the station's
+/// fault injector's (`RunnerSnapshot::recorder_silent`), no longer a field of the recorder's state.
+/// 3: the simulation's firmware position holds the limit judge's counters and the summary builder
+/// the verdict.
+pub const FORMAT: u32 = 3;
 
 /// The program that writes and reads checkpoints: a checkpoint of another version is refused (the
 /// simulation it continues could differ).

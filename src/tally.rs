@@ -17,11 +17,11 @@ use crate::run::{
     ErrorSummary, FaultSummary, SideSummary, Summary, TimebaseSummary, VerdictSummary,
     STATUS_COMPLETED,
 };
-use hal_sim::runner::{FinishStatus, SimEvent};
 use hal_sim::OperationTruth;
 use serde::{Deserialize, Serialize};
 use station_core::fault::Fault;
 use station_core::record::{CycleRecord, OpKind, OperationRecord};
+use station_sim::runner::{FinishStatus, SimEvent};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 

@@ -6,13 +6,14 @@
 //! The [`SimSnapshot`] then holds everything that decides what the simulation does next: the
 //! firmware's position, session and last stores (`station_core::position`), the rig with its
 //! surface and random stream, the virtual clock, the board's port, the bus and the recorder's
-//! state (its loaded panel settings among it), the output guard, which faults have struck, and the
+//! state (its loaded panel settings among it), the output guard, which faults have struck and the
+//! fault injectors' state (stuck relays, transfers still to fail, a silenced recorder), and the
 //! runner's own counters and unmatched truths. [`Simulation::restore`] builds the simulation of the
 //! same [`CampaignSpec`] and puts it into that state: from there it hands out exactly the events
 //! the original would have.
 //!
 //! ```
-//! use hal_sim::runner::{CampaignSpec, ExperimentSpec, Polled, Simulation};
+//! use station_sim::runner::{CampaignSpec, ExperimentSpec, Polled, Simulation};
 //! use station_core::config::Exp1Config;
 //! use station_time::Duration;
 //! let spec = CampaignSpec {
@@ -53,10 +54,11 @@ use station_core::position::{CampaignPosition, Session};
 use station_core::safety::SavedOutputs;
 use station_time::{Duration, Instant};
 
-use super::{Simulation, RECORDER_ADDRESS};
+use super::{SimRecorder, Simulation, RECORDER_ADDRESS};
 use crate::driver::Driver;
-use crate::pins::BoardState;
-use crate::rig::{OperationTruth, Rig, SharedRig};
+use hal_sim::pins::BoardState;
+use hal_sim::rig::RigOutputs;
+use hal_sim::rig::{OperationTruth, Rig};
 
 /// The firmware's part of a snapshot.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -74,7 +76,7 @@ pub struct FirmwareSnapshot {
 pub struct BusSnapshot {
     /// The latest time the bus has seen.
     pub now: Instant,
-    /// Transfers still to fail.
+    /// Transfers still to fail (the station's [`crate::faults::BusFaults`]).
     pub fail_next: u32,
     /// REN asserted.
     pub remote: bool,
@@ -82,6 +84,22 @@ pub struct BusSnapshot {
     pub counts: [u64; 4],
     /// Bus time charged.
     pub busy: Duration,
+}
+
+/// The board's port and which relays are stuck (`hal_sim::pins::BoardState` and the station's
+/// [`crate::faults::StuckRelays`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct BoardSnapshot {
+    /// The levels at the port.
+    pub out: RigOutputs,
+    /// Lines stuck (solenoid, load, change-over, probe).
+    pub stuck: [bool; 4],
+    /// Pin writes still to fail.
+    pub fail_writes: u32,
+    /// Relay changes under load.
+    pub under_load: u64,
+    /// Pin writes.
+    pub writes: u64,
 }
 
 /// The runner's own counters and queues.
@@ -103,6 +121,8 @@ pub struct RunnerSnapshot {
     pub boundary_ops: Option<u64>,
     /// Which faults have struck.
     pub struck: Vec<bool>,
+    /// The recorder is silenced ([`crate::faults::Silence`]).
+    pub recorder_silent: bool,
 }
 
 /// A whole simulation between operations (see the module docs).
@@ -114,8 +134,8 @@ pub struct SimSnapshot {
     pub rig: Rig,
     /// Virtual time.
     pub now: Instant,
-    /// The board's port.
-    pub board: BoardState,
+    /// The board's port and stuck relays.
+    pub board: BoardSnapshot,
     /// The output guard.
     pub outputs: SavedOutputs,
     /// The bus.
@@ -151,6 +171,16 @@ impl fmt::Display for RestoreError {
 
 impl std::error::Error for RestoreError {}
 
+fn board_snapshot(b: BoardState, stuck: [bool; 4]) -> BoardSnapshot {
+    BoardSnapshot {
+        out: b.out,
+        stuck,
+        fail_writes: b.fail_writes,
+        under_load: b.under_load,
+        writes: b.writes,
+    }
+}
+
 fn stores_of(s: &[[u8; SAMPLES]; 2]) -> [Vec<u8>; 2] {
     [s[0].to_vec(), s[1].to_vec()]
 }
@@ -174,6 +204,9 @@ impl Simulation {
         let fw = self.fw.local()?;
         let (position, session) = (fw.checkpoint()?, fw.session()?);
         let bus = self.bus.borrow().idle_state()?;
+        if !self.io.recorder.controller().is_idle() {
+            return None;
+        }
         let recorder = self.recorder_device(|d| d.device_state())??;
         Some(SimSnapshot {
             firmware: FirmwareSnapshot {
@@ -183,11 +216,11 @@ impl Simulation {
             },
             rig: self.rig.0.borrow().clone(),
             now: self.clock.now(),
-            board: self.board.state(),
+            board: board_snapshot(self.board.state(), self.relays.stuck()),
             outputs: self.io.outputs.saved(),
             bus: BusSnapshot {
                 now: bus.now,
-                fail_next: bus.fail_next,
+                fail_next: self.bus_faults.remaining(),
                 remote: bus.remote,
                 counts: [
                     bus.stats.operations,
@@ -208,6 +241,7 @@ impl Simulation {
                 unsafe_after_fault: self.unsafe_after_fault,
                 boundary_ops: self.boundary_ops,
                 struck: self.plan.struck(),
+                recorder_silent: self.silence.is_silent(),
             },
         })
     }
@@ -230,12 +264,18 @@ impl Simulation {
             .restore(&snap.outputs)
             .map_err(|_| RestoreError::Part("outputs"))?;
         *sim.rig.0.borrow_mut() = snap.rig.clone();
-        sim.board.restore_state(&snap.board);
+        let board = &snap.board;
+        sim.board.restore_state(&BoardState {
+            out: board.out,
+            fail_writes: board.fail_writes,
+            under_load: board.under_load,
+            writes: board.writes,
+        });
+        sim.relays.restore(&board.stuck);
         sim.clock.advance_to(snap.now);
         let b = &snap.bus;
         sim.bus.borrow_mut().restore_idle_state(BusState {
             now: b.now,
-            fail_next: b.fail_next,
             remote: b.remote,
             stats: BusStats {
                 operations: b.counts[0],
@@ -245,6 +285,8 @@ impl Simulation {
                 errors: b.counts[3],
             },
         });
+        sim.bus_faults.fail_next_transfers(b.fail_next);
+        sim.silence.set(snap.runner.recorder_silent);
         sim.recorder_device(|d| d.restore_state(snap.recorder.clone()))
             .ok_or(RestoreError::Part("recorder"))?
             .map_err(RestoreError::Part)?;
@@ -263,11 +305,11 @@ impl Simulation {
     /// Runs `f` on the simulated DL1080 (`None` if it is not on the bus).
     fn recorder_device<T>(
         &self,
-        f: impl FnOnce(&mut dl1080_sim::SimDl1080<SharedRig>) -> T,
+        f: impl FnOnce(&mut dl1080_sim::SimDl1080<hal_sim::SharedRig>) -> T,
     ) -> Option<T> {
         let address = Address::new(RECORDER_ADDRESS)?;
         let mut bus = self.bus.borrow_mut();
-        bus.device_mut::<dl1080_sim::SimDl1080<SharedRig>>(address)
-            .map(f)
+        bus.device_mut::<SimRecorder>(address)
+            .map(|d| f(d.inner_mut()))
     }
 }

@@ -4,11 +4,11 @@
 mod fw_common;
 
 use fw_common::*;
-use hal_sim::injection::{Injection, Relay, StuckPosition};
-use hal_sim::runner::{ExperimentSpec, FinishStatus, SimEvent, Simulation};
 use proptest::prelude::*;
 use station_core::capture::RecorderErrorKind;
 use station_core::fault::Fault;
+use station_sim::injection::{Injection, Relay, StuckPosition};
+use station_sim::runner::{ExperimentSpec, FinishStatus, SimEvent, Simulation};
 
 fn fault_strategy(max_op: u32) -> impl Strategy<Value = Injection> {
     let op = 1..=max_op;
@@ -67,7 +67,7 @@ fn check(sim: &mut Simulation, faults: &[Injection]) -> FinishStatus {
         "an output was energised a poll after the fault"
     );
     assert!(
-        sim.board().is_safe(),
+        sim.relays().is_safe(),
         "outputs not safe at the end: {:?}",
         sim.board().outputs()
     );

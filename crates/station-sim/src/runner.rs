@@ -8,7 +8,7 @@
 //! decoded with `station_core::record::FrameDecoder`; each recorded operation is paired with the rig's truth.
 //!
 //! ```
-//! use hal_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
+//! use station_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
 //! use station_core::config::Exp1Config;
 //! use station_time::Duration;
 //! let spec = CampaignSpec {
@@ -66,18 +66,21 @@ use station_core::record::{
 use station_core::safety::Outputs;
 use station_time::{Duration, Instant};
 
-use crate::clock::SimClock;
 use crate::driver::Driver;
+use crate::faults::{BusFaults, FaultyBus, Silence, SilenceableDevice, StuckRelay, StuckRelays};
 use crate::injection::{Action, InjectionPlan};
-use crate::load_cell::SimLoadCell;
-use crate::pins::{BusEvent, Line, SimContact, SimPin, SimPins};
 use crate::remote::{HostIo, RemoteFirmware, Transport};
-use crate::rig::{OperationTruth, Rig, SharedRig};
 use crate::sink::SimSink;
+use hal_sim::clock::SimClock;
+use hal_sim::load_cell::SimLoadCell;
+use hal_sim::pins::{BusEvent, Line, PinEvent, SimContact, SimPins};
+use hal_sim::rig::{OperationTruth, Rig, SharedRig};
 
 mod snapshot;
 mod spec;
-pub use snapshot::{BusSnapshot, FirmwareSnapshot, RestoreError, RunnerSnapshot, SimSnapshot};
+pub use snapshot::{
+    BoardSnapshot, BusSnapshot, FirmwareSnapshot, RestoreError, RunnerSnapshot, SimSnapshot,
+};
 pub use spec::{plan, station_settings, CampaignSpec, ExperimentSpec, SetupError};
 
 /// The GP-IB address of the simulated DL1080.
@@ -208,7 +211,7 @@ impl gpib::Controller for LoggedBus {
                 (_, Ok(gpib::Completion::Status(s))) => BusEvent::SerialPoll(*s),
                 _ => BusEvent::Other,
             };
-            self.board.log_bus(ev);
+            self.board.log(PinEvent::Bus(ev));
         }
         r
     }
@@ -217,8 +220,22 @@ impl gpib::Controller for LoggedBus {
     }
 }
 
-pub(crate) type SimIo =
-    Io<SimPin, SimPin, SimPin, SimPin, SimContact, Dl1080Driver<LoggedBus>, SimLoadCell, SimSink>;
+/// The firmware's GP-IB controller with its fault injector: [`LoggedBus`] behind a [`FaultyBus`].
+pub type StationBus = FaultyBus<LoggedBus>;
+
+/// The simulated DL1080 as it sits on the bus: behind a [`SilenceableDevice`].
+pub type SimRecorder = SilenceableDevice<dl1080_sim::SimDl1080<SharedRig>>;
+
+pub(crate) type SimIo = Io<
+    StuckRelay,
+    StuckRelay,
+    StuckRelay,
+    StuckRelay,
+    SimContact,
+    Dl1080Driver<StationBus>,
+    SimLoadCell,
+    SimSink,
+>;
 
 struct Staged {
     ev: SimEvent,
@@ -233,11 +250,14 @@ pub struct Simulation {
     rig: SharedRig,
     bus: SharedBus,
     board: SimPins,
+    relays: StuckRelays,
     sink: SimSink,
     io: SimIo,
     fw: Driver,
     decoder: FrameDecoder,
     plan: InjectionPlan,
+    bus_faults: BusFaults,
+    silence: Silence,
     staged: VecDeque<Staged>,
     truths: VecDeque<OperationTruth>,
     finished: Option<FinishStatus>,
@@ -260,6 +280,44 @@ impl fmt::Debug for Simulation {
             .field("finished", &self.finished)
             .finish_non_exhaustive()
     }
+}
+
+/// Refuses a rig setting the simulation cannot run: a stop or force that is not a positive number.
+fn check_rig(spec: &CampaignSpec) -> Result<(), SetupError> {
+    let rc = &spec.rig;
+    if !(rc.stop_mm.is_finite() && rc.stop_mm > 0.0) {
+        return Err(SetupError::Rig("stop_mm"));
+    }
+    if !(rc.force_n.is_finite() && rc.force_n > 0.0) {
+        return Err(SetupError::Rig("force_n"));
+    }
+    if spec
+        .stop_schedule_mm
+        .iter()
+        .any(|h| !(h.is_finite() && *h > 0.0))
+    {
+        return Err(SetupError::Rig("stop_schedule_mm"));
+    }
+    Ok(())
+}
+
+/// The firmware of `spec` and its number of cycles: in process or, with `remote`, on the board at
+/// the other end of the transport, its peripherals served through `host`.
+fn driver(
+    spec: &CampaignSpec,
+    remote: Option<(Box<dyn Transport>, bool)>,
+    host: impl FnOnce() -> HostIo,
+) -> Result<(Driver, u32), SetupError> {
+    // The firmware is built here in either case: its setup errors are the same.
+    let (local, cycles) = crate::firmware::build(spec)?;
+    let Some((transport, measure)) = remote else {
+        return Ok((Driver::Local(local), cycles));
+    };
+    drop(local);
+    let start = crate::firmware::start_of(spec, measure)?;
+    let fw = RemoteFirmware::connect(transport, start, host())
+        .map_err(|e| SetupError::Link(e.to_string()))?;
+    Ok((Driver::Remote(Box::new(fw)), cycles))
 }
 
 impl Simulation {
@@ -285,20 +343,7 @@ impl Simulation {
         spec: CampaignSpec,
         remote: Option<(Box<dyn Transport>, bool)>,
     ) -> Result<Simulation, SetupError> {
-        let rc = &spec.rig;
-        if !(rc.stop_mm.is_finite() && rc.stop_mm > 0.0) {
-            return Err(SetupError::Rig("stop_mm"));
-        }
-        if !(rc.force_n.is_finite() && rc.force_n > 0.0) {
-            return Err(SetupError::Rig("force_n"));
-        }
-        if spec
-            .stop_schedule_mm
-            .iter()
-            .any(|h| !(h.is_finite() && *h > 0.0))
-        {
-            return Err(SetupError::Rig("stop_schedule_mm"));
-        }
+        check_rig(&spec)?;
         let clock = SimClock::new();
         let mut rig = Rig::new(spec.rig.clone(), spec.seed);
         let stop_mm = spec.first_stop_mm();
@@ -306,59 +351,48 @@ impl Simulation {
         let rig = SharedRig::new(rig);
         let address = Address::new(RECORDER_ADDRESS).ok_or(SetupError::Rig("recorder address"))?;
         let mut bus = SimBus::new(BusTiming::default());
-        bus.attach(Box::new(dl1080_sim::SimDl1080::new(address, rig.clone())))
+        let silence = Silence::default();
+        let recorder = dl1080_sim::SimDl1080::new(address, rig.clone());
+        bus.attach(Box::new(SilenceableDevice::new(recorder, silence.clone())))
             .map_err(SetupError::Bus)?;
         let bus = SharedBus::new(bus);
         let board = SimPins::new(rig.clone(), clock.clone());
+        let relays = StuckRelays::new(board.clone());
         let sink = SimSink::new();
+        let bus_faults = BusFaults::default();
+        let station_bus = || {
+            let logged = LoggedBus {
+                bus: bus.clone(),
+                board: board.clone(),
+            };
+            FaultyBus::new(logged, bus_faults.clone(), BusTiming::default())
+        };
         let outputs = Outputs::new(
-            board.pin(Line::Solenoid),
-            board.pin(Line::Load),
-            board.pin(Line::ChangeOver),
-            board.pin(Line::Probe),
+            relays.pin(Line::Solenoid),
+            relays.pin(Line::Load),
+            relays.pin(Line::ChangeOver),
+            relays.pin(Line::Probe),
         )
         .map_err(|_| SetupError::Pins)?;
         let io = Io {
             outputs,
             contact: board.contact(),
-            recorder: Dl1080Driver::new(
-                LoggedBus {
-                    bus: bus.clone(),
-                    board: board.clone(),
-                },
-                address,
-            ),
+            recorder: Dl1080Driver::new(station_bus(), address),
             force: SimLoadCell::new(rig.clone(), Duration::ZERO),
             sink: sink.clone(),
         };
-        // The firmware is built here in either case: its setup errors are the same.
-        let (local, cycles) = crate::firmware::build(&spec)?;
-        let fw = match remote {
-            None => Driver::Local(local),
-            Some((transport, measure)) => {
-                drop(local);
-                let host = HostIo {
-                    pins: [
-                        board.pin(Line::Solenoid),
-                        board.pin(Line::Load),
-                        board.pin(Line::ChangeOver),
-                        board.pin(Line::Probe),
-                    ],
-                    contact: board.contact(),
-                    bus: LoggedBus {
-                        bus: bus.clone(),
-                        board: board.clone(),
-                    },
-                    force: SimLoadCell::new(rig.clone(), Duration::ZERO),
-                    sink: sink.clone(),
-                };
-                let start = crate::firmware::start_of(&spec, measure)?;
-                Driver::Remote(Box::new(
-                    RemoteFirmware::connect(transport, start, host)
-                        .map_err(|e| SetupError::Link(e.to_string()))?,
-                ))
-            }
-        };
+        let (fw, cycles) = driver(&spec, remote, || HostIo {
+            pins: [
+                relays.pin(Line::Solenoid),
+                relays.pin(Line::Load),
+                relays.pin(Line::ChangeOver),
+                relays.pin(Line::Probe),
+            ],
+            contact: board.contact(),
+            bus: station_bus(),
+            force: SimLoadCell::new(rig.clone(), Duration::ZERO),
+            sink: sink.clone(),
+        })?;
         let plan = InjectionPlan::new(&spec.faults);
         Ok(Simulation {
             spec,
@@ -366,11 +400,14 @@ impl Simulation {
             rig,
             bus,
             board,
+            relays,
             sink,
             io,
             fw,
             decoder: FrameDecoder::new(),
             plan,
+            bus_faults,
+            silence,
             staged: VecDeque::new(),
             truths: VecDeque::new(),
             finished: None,
@@ -412,6 +449,11 @@ impl Simulation {
     /// The simulated board (port state, event log).
     pub fn board(&self) -> &SimPins {
         &self.board
+    }
+
+    /// The board's relays as the faults leave them (which are stuck; [`StuckRelays::is_safe`]).
+    pub fn relays(&self) -> &StuckRelays {
+        &self.relays
     }
 
     /// The simulated bus (statistics, devices).
@@ -522,7 +564,9 @@ impl Simulation {
 
     fn snapshot_ready(&self) -> bool {
         let idle = self.fw.local().is_some_and(|f| f.session().is_some());
-        idle && self.io.recorder.idle_state().is_some() && self.bus.borrow().idle_state().is_some()
+        idle && self.io.recorder.idle_state().is_some()
+            && self.io.recorder.controller().is_idle()
+            && self.bus.borrow().idle_state().is_some()
     }
 
     fn step(&mut self) {
@@ -563,7 +607,7 @@ impl Simulation {
             self.apply(action);
         }
         let r = self.fw.poll(t, &mut self.io);
-        if self.fw.fault().is_some() && !self.board.is_safe() {
+        if self.fw.fault().is_some() && !self.relays.is_safe() {
             self.unsafe_after_fault += 1;
         }
         if let Some(truth) = self.rig.0.borrow_mut().take_truth() {
@@ -597,21 +641,11 @@ impl Simulation {
 
     fn apply(&mut self, action: Action) {
         match action {
-            Action::Stick(line, high) => self.board.stick_at(line, high),
+            Action::Stick(line, high) => self.relays.stick_at(line, high),
             Action::Weld => self.rig.0.borrow_mut().inject_weld(true),
             Action::FailSolenoid => self.rig.0.borrow_mut().inject_solenoid_failure(true),
-            Action::SilenceRecorder => {
-                if let Some(address) = Address::new(RECORDER_ADDRESS) {
-                    if let Some(d) = self
-                        .bus
-                        .borrow_mut()
-                        .device_mut::<dl1080_sim::SimDl1080<SharedRig>>(address)
-                    {
-                        d.set_silent(true);
-                    }
-                }
-            }
-            Action::BusErrors(n) => self.bus.borrow_mut().fail_next_transfers(n),
+            Action::SilenceRecorder => self.silence.set(true),
+            Action::BusErrors(n) => self.bus_faults.fail_next_transfers(n),
             Action::Stop => self.fw.stop(),
         }
     }
