@@ -54,6 +54,7 @@ use std::fmt;
 
 use gpib::sim::{BusTiming, SharedBus, SimBus};
 use gpib::Address;
+use station_core::analysis::MeasurementChain;
 use station_core::board::Io;
 use station_core::campaign::Wake;
 use station_core::capture::Channel;
@@ -656,7 +657,9 @@ impl Simulation {
         }
         // The profile the recorder holds is the one this record was captured with: the records of
         // an operation are collected in the poll that analysed it, before any other profile loads.
-        let p = &self.spec.rig.params.circuit;
+        // Scaled back to the contacts as the firmware scales them (its nominal chain), not with the
+        // simulated rig's true divider and shunt: the trace is the station's view.
+        let chain = MeasurementChain::RIG;
         let (settings, [ch1, ch2]) = match self.fw.stores() {
             Some(stores) => (*self.io.recorder.settings()?, *stores),
             // A remote board keeps its stores: the recorder's own hold the same capture.
@@ -667,11 +670,11 @@ impl Simulation {
             pretrigger: settings.pretrigger_samples as usize,
             volts: ch1
                 .iter()
-                .map(|c| (settings.volts(Channel::One, *c) as f64 / p.divider) as f32)
+                .map(|c| settings.volts(Channel::One, *c) / chain.divider)
                 .collect(),
             amps: ch2
                 .iter()
-                .map(|c| (settings.volts(Channel::Two, *c) as f64 / p.shunt_ohm) as f32)
+                .map(|c| settings.volts(Channel::Two, *c) / chain.shunt_ohm)
                 .collect(),
         })
     }
