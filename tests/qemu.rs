@@ -38,25 +38,42 @@ fn ready() -> bool {
     true
 }
 
-fn run(campaign: &str, out: &Path, firmware: &str) {
+fn run(campaign: &str, out: &Path, firmware: &str, code: i32) {
     let st = Command::new(env!("CARGO_BIN_EXE_station"))
         .current_dir(root())
         .args(["run", campaign, "--quiet", "--firmware", firmware, "--out"])
         .arg(out)
         .status()
         .unwrap();
-    assert_eq!(st.code(), Some(0), "{campaign} --firmware {firmware}");
+    assert_eq!(st.code(), Some(code), "{campaign} --firmware {firmware}");
 }
 
 fn same_as_native(campaign: &str) {
+    same_file_as_native(campaign, &format!("campaigns/{campaign}.toml"), 0);
+}
+
+/// Runs `file` natively and under QEMU (each exiting `code`) and compares the result files.
+fn same_file_as_native(name: &str, file: &str, code: i32) {
     if !ready() {
         return;
     }
-    let dir = std::env::temp_dir().join(format!("qemu-test-{}-{campaign}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("qemu-test-{}-{name}", std::process::id()));
     let (native, qemu) = (dir.join("native"), dir.join("qemu"));
     let _ = std::fs::remove_dir_all(&dir);
-    run(&format!("campaigns/{campaign}.toml"), &native, "native");
-    run(&format!("campaigns/{campaign}.toml"), &qemu, "qemu");
+    run(file, &native, "native", code);
+    run(file, &qemu, "qemu", code);
+    let verdict = |d: &Path| -> serde_json::Value {
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
+                .unwrap();
+        s["verdict"].clone()
+    };
+    assert_eq!(
+        verdict(&native),
+        verdict(&qemu),
+        "{name}: the verdicts differ"
+    );
+    let campaign = name;
     for f in COMPARED {
         if f.starts_with("trace_") && !native.join(f).exists() {
             continue;
@@ -76,6 +93,20 @@ fn exp1_under_qemu_is_byte_identical() {
 #[test]
 fn exp2_under_qemu_is_byte_identical() {
     same_as_native("ci-short-exp2");
+}
+
+/// The limits are judged on the board: flags and the end of life come out as in the native run.
+#[test]
+fn limits_judged_under_qemu_give_the_native_verdict() {
+    let text = std::fs::read_to_string(root().join("campaigns/ci-short-exp2.toml")).unwrap()
+        + "\n[limits]\narc_energy_j = { max = 0.2 }\n\
+           resistance_mohm = { max = 0.1, action = \"stop\", consecutive = 2 }\n";
+    let dir = std::env::temp_dir().join(format!("qemu-limits-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("limits.toml");
+    std::fs::write(&file, text).unwrap();
+    same_file_as_native("limits", file.to_str().unwrap(), 5);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
