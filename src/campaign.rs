@@ -58,7 +58,7 @@ pub(crate) mod value;
 
 pub use error::CampaignError;
 pub use faults::{Injection, InjectionKind};
-pub use limits::{firmware_limits, LimitAction, LimitSpec, LimitTable};
+pub use limits::{describe_limits, firmware_limits, LimitAction, LimitSpec, LimitTable};
 pub use schedule::StopSchedule;
 pub use sequence::{Exp1Plan, Exp2Plan, ExperimentPlan, Sequence};
 pub use supply::Supply;

@@ -345,6 +345,9 @@ fn check(campaign: PathBuf) -> Exit {
             if let Ok(plan) = station_sim::runner::plan(&contact_station::run::spec_of(&c)) {
                 outln!("{}", contact_station::run::describe_plan(&plan));
             }
+            if let Some(limits) = contact_station::campaign::describe_limits(&c.limits) {
+                outln!("{limits}");
+            }
             Exit::Completed
         }
         Err(e) => {

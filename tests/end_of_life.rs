@@ -46,6 +46,18 @@ fn ops_to_end_of_life(s: &serde_json::Value) -> u64 {
 fn the_shipped_campaign_fails_at_its_resistance_limit_the_same_way_every_time() {
     let dir = scratch("eol", "shipped");
     let file = campaign("exp2-pivot-end-of-life.toml");
+    // `check` says what the firmware will judge.
+    let o = output(&["check", &file]);
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        said.contains("resistance_mohm <= 0.75: stop after 3 in a row"),
+        "{said}"
+    );
+    assert!(
+        said.contains("total_bounce_ms <= 5: flag the row"),
+        "{said}"
+    );
     let (code, s) = run(&file, &dir.join("a"));
     assert_eq!(code, 5, "a failed verdict exits 5: {s}");
     let n = ops_to_end_of_life(&s);

@@ -241,6 +241,36 @@ fn parse_one(
     })
 }
 
+/// The bounds in words, one per line (`station check`): `resistance_mohm <= 0.75: stop after 3 in a
+/// row`; `None` without any.
+pub fn describe_limits(table: &LimitTable) -> Option<String> {
+    if table.is_empty() {
+        return None;
+    }
+    let lines: Vec<String> = LimitKind::ALL
+        .into_iter()
+        .filter_map(|kind| table.get(kind.name()).map(|s| (kind, s)))
+        .map(|(kind, s)| {
+            let bound = if kind == LimitKind::FailedMakes {
+                "failed_makes (every make that does not close)".to_string()
+            } else {
+                format!("{} <= {}", kind.name(), s.max)
+            };
+            let action = match (s.action, s.consecutive, s.total) {
+                (LimitAction::Flag, _, _) => "flag the row".to_string(),
+                (LimitAction::Stop, c, 0) => format!("stop after {c} in a row"),
+                (LimitAction::Stop, 0, t) => format!("stop after {t} in all"),
+                (LimitAction::Stop, c, t) => format!("stop after {c} in a row or {t} in all"),
+            };
+            format!("  {bound}: {action}")
+        })
+        .collect();
+    Some(format!(
+        "limits (judged by the firmware):\n{}",
+        lines.join("\n")
+    ))
+}
+
 /// The firmware's form of a campaign's bounds (keys not named by [`LimitKind::name`] are ignored;
 /// the parser writes none).
 pub fn firmware_limits(table: &LimitTable) -> fw::Limits {
