@@ -419,16 +419,15 @@ impl Endurance {
         }
         let s = &mut self.setup;
         let op = books.op;
-        books
-            .record_make(
-                now,
-                &outcome,
-                op,
-                OpKind::Electrical,
-                &mut s.make,
-                &s.make_analysis,
-            )
-            .map(|_| ())
+        books.record_make(
+            now,
+            &outcome,
+            op,
+            OpKind::Electrical,
+            &mut s.make,
+            &s.make_analysis,
+            |_| {},
+        )
     }
 
     fn complete_resistance(

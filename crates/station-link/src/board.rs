@@ -26,6 +26,7 @@ use core::fmt;
 
 use embedded_hal::digital::{ErrorKind as PinKind, ErrorType as PinErrorType, InputPin, OutputPin};
 use embedded_io::{Read, Write};
+use serde::Deserialize;
 use station_core::board::Io;
 use station_core::hal;
 use station_core::safety::Outputs;
@@ -34,7 +35,7 @@ use station_time::Instant;
 use crate::frame::{self, Accumulator, Fed, FrameError, MAX_FRAME};
 use crate::msg::{
     BoardStats, End, GpibOp, GpibResult, NakReason, Nb, OutLine, PollResult, Report, Request,
-    Response, Until, CHUNK,
+    Response, Start, StartTag, Until, CHUNK,
 };
 use crate::setup::Machine;
 use station_core::campaign::Firmware;
@@ -140,6 +141,24 @@ impl<T: Read + Write, P: Probe> Client<T, P> {
         }
     }
 
+    /// Counts one poll of `ticks` in the statistics: an analysis poll when it `analysed` (recorded
+    /// a make), an idle one when it sent no request but contact reads.
+    fn count_poll(&mut self, ticks: u64, analysed: bool) {
+        self.stats.polls += 1;
+        self.stats.poll_ticks += ticks;
+        if analysed {
+            self.stats.analysis_polls += 1;
+            self.stats.analysis_ticks += ticks;
+            self.stats.analysis_max_ticks = self
+                .stats
+                .analysis_max_ticks
+                .max(u32::try_from(ticks).unwrap_or(u32::MAX));
+        } else if self.busy_requests == 0 {
+            self.stats.idle_polls += 1;
+            self.stats.idle_ticks += ticks;
+        }
+    }
+
     /// The first link failure since the last [`Client::take_failure`].
     pub fn take_failure(&mut self) -> Option<LinkError> {
         self.failed.take()
@@ -160,8 +179,17 @@ impl<T: Read + Write, P: Probe> Client<T, P> {
         }
     }
 
-    /// Sends `req` and waits for its response.
-    pub fn call(&mut self, req: &Request<'_>) -> Result<Response<'_>, LinkError> {
+    /// Sends `req` and waits for its response (a [`Response::Start`] comes without its `Start`:
+    /// [`Client::call_as`] parses that).
+    pub fn call(&mut self, req: &Request<'_>) -> Result<Response<'_, StartTag>, LinkError> {
+        self.call_as(req)
+    }
+
+    /// [`Client::call`], with the response's [`Response::Start`] holding an `S`.
+    pub fn call_as<'s, S: Deserialize<'s>>(
+        &'s mut self,
+        req: &Request<'_>,
+    ) -> Result<Response<'s, S>, LinkError> {
         if !matches!(
             req,
             Request::ReadContact | Request::Polled(_) | Request::Ready(_)
@@ -200,7 +228,7 @@ impl<T: Read + Write, P: Probe> Client<T, P> {
                         Err(e) => Some(LinkError::Frame(e)),
                         Ok((seq, body)) => {
                             let f = self.rx.frame(n);
-                            match frame::parse::<Response<'_>>(&f[body.clone()]) {
+                            match frame::parse::<Response<'_, StartTag>>(&f[body.clone()]) {
                                 Err(e) => Some(LinkError::Frame(e)),
                                 Ok(Response::Nak(r)) => Some(LinkError::Nak(r)),
                                 Ok(_) if seq != self.seq => {
@@ -234,7 +262,7 @@ pub type Link<T, P> = RefCell<Client<T, P>>;
 fn with<T: Read + Write, P: Probe, R>(
     link: &Link<T, P>,
     req: &Request<'_>,
-    f: impl FnOnce(Response<'_>) -> Option<R>,
+    f: impl FnOnce(Response<'_, StartTag>) -> Option<R>,
 ) -> Option<R> {
     let mut c = link.try_borrow_mut().ok()?;
     let r = c.call(req).ok().and_then(f);
@@ -521,7 +549,9 @@ fn report<B>(m: &dyn Firmware<B>, result: Option<PollResult>, refused: u32) -> R
     }
 }
 
-/// Measures the encoding of one operation record (once, at start).
+/// Measures the encoding of one operation record (once, at start; not inlined, so that its
+/// record and buffer are not in [`run`]'s frame).
+#[inline(never)]
 fn record_encode_ticks<T: Read + Write, P: Probe>(link: &Link<T, P>) -> u32 {
     use station_core::record::{OpKind, OpStatus, OperationRecord, Record, SupplyKind};
     use station_time::Duration;
@@ -555,6 +585,39 @@ fn record_encode_ticks<T: Read + Write, P: Probe>(link: &Link<T, P>) -> u32 {
     u32::try_from(c.probe.ticks().wrapping_sub(t0)).unwrap_or(u32::MAX)
 }
 
+/// `Hello`, the host's [`Start`] and the machine built from it into `slot`: the machine and
+/// whether to measure, or `None` once the host was told that the setup failed. Not inlined, so
+/// that the `Start` and the construction's temporaries are not in [`run`]'s frame while it polls.
+#[inline(never)]
+fn start<'m, T: Read + Write, P: Probe>(
+    link: &Link<T, P>,
+    board: &str,
+    slot: &'m mut Option<Machine>,
+) -> Result<Option<(&'m mut Machine, bool)>, LinkError> {
+    let start: Start = {
+        let mut c = link.try_borrow_mut().map_err(|_| LinkError::Unexpected)?;
+        match c.call_as(&Request::Hello { board })? {
+            Response::Start(s) => s,
+            _ => return Err(LinkError::Unexpected),
+        }
+    };
+    let built = Machine::build_into(slot, &start);
+    let built = match (built, slot.as_mut()) {
+        (Ok(()), Some(m)) => m,
+        (Err(e), _) => {
+            let mut c = link.try_borrow_mut().map_err(|_| LinkError::Unexpected)?;
+            c.call(&Request::SetupFailed { field: e.what() })?;
+            return Ok(None);
+        }
+        (Ok(()), None) => return Err(LinkError::Unexpected),
+    };
+    if let Ok(mut c) = link.try_borrow_mut() {
+        c.stats.build_stack_peak = c.probe.stack_peak();
+        c.probe.restart_stack_peak();
+    }
+    Ok(Some((built, start.measure)))
+}
+
 /// The firmware's main loop on a board whose peripherals the host serves: `Hello`, the machine
 /// built from the host's [`crate::msg::Start`], then polls at the virtual instants the host gives
 /// until it halts. Returns `Ok` when the host halted the campaign.
@@ -566,27 +629,9 @@ pub fn run<T: Read + Write, P: Probe>(
     slot: &mut Option<Machine>,
 ) -> Result<(), LinkError> {
     let encode_ticks = record_encode_ticks(link);
-    let start = {
-        let mut c = link.try_borrow_mut().map_err(|_| LinkError::Unexpected)?;
-        match c.call(&Request::Hello { board })? {
-            Response::Start(s) => s,
-            _ => return Err(LinkError::Unexpected),
-        }
+    let Some((built, measure)) = start(link, board, slot)? else {
+        return Ok(());
     };
-    let built = Machine::build_into(slot, &start);
-    let built = match (built, slot.as_mut()) {
-        (Ok(()), Some(m)) => m,
-        (Err(e), _) => {
-            let mut c = link.try_borrow_mut().map_err(|_| LinkError::Unexpected)?;
-            c.call(&Request::SetupFailed { field: e.what() })?;
-            return Ok(());
-        }
-        (Ok(()), None) => return Err(LinkError::Unexpected),
-    };
-    if let Ok(mut c) = link.try_borrow_mut() {
-        c.stats.build_stack_peak = c.probe.stack_peak();
-        c.probe.restart_stack_peak();
-    }
     let pin = |line| RemotePin { link, line };
     let outputs = Outputs::new(
         pin(OutLine::Solenoid),
@@ -624,7 +669,7 @@ pub fn run<T: Read + Write, P: Probe>(
                 (now, stop)
             }
             Response::Halt => {
-                if start.measure {
+                if measure {
                     let mut stats = c.stats;
                     stats.record_encode_ticks = encode_ticks;
                     stats.stack_peak = c.probe.stack_peak();
@@ -645,19 +690,7 @@ pub fn run<T: Read + Write, P: Probe>(
         let r = machine.poll(now, &mut io);
         let mut c = link.try_borrow_mut().map_err(|_| LinkError::Unexpected)?;
         let ticks = c.probe.ticks().wrapping_sub(t0).saturating_sub(c.io_ticks);
-        c.stats.polls += 1;
-        c.stats.poll_ticks += ticks;
-        if machine.recorded() > recorded {
-            c.stats.analysis_polls += 1;
-            c.stats.analysis_ticks += ticks;
-            c.stats.analysis_max_ticks = c
-                .stats
-                .analysis_max_ticks
-                .max(u32::try_from(ticks).unwrap_or(u32::MAX));
-        } else if c.busy_requests == 0 {
-            c.stats.idle_polls += 1;
-            c.stats.idle_ticks += ticks;
-        }
+        c.count_poll(ticks, machine.recorded() > recorded);
         if let Some(e) = c.take_failure() {
             return Err(e);
         }

@@ -77,12 +77,17 @@ pub enum Request<'a> {
 }
 
 /// The host's answer.
+///
+/// `S` is what [`Response::Start`] holds: the [`Start`] itself (the host's side, and the board's
+/// answer to `Hello`), or [`StartTag`], which parses the same bytes without the `Start`: the board
+/// parses every other response so, and a response on its poll path is a few bytes, not the
+/// `Start`'s few hundred (every temporary of one would be on the board's stack).
 // `Start` is sent once; boxing it would need a heap on the board.
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Response<'a> {
+pub enum Response<'a, S = Start> {
     /// What to run.
-    Start(Start),
+    Start(S),
     /// Poll the machine at `now`.
     Poll {
         /// Virtual time.
@@ -117,6 +122,11 @@ pub enum Response<'a> {
     /// again, or give up.
     Nak(NakReason),
 }
+
+/// A [`Response::Start`] whose [`Start`] was left unparsed (postcard reads nothing for it, and
+/// the bytes after the variant are ignored): see [`Response`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+pub struct StartTag;
 
 /// Why the host refused a request.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

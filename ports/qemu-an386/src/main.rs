@@ -19,7 +19,7 @@ use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::debug;
-use station_link::board::{self, Client, Probe};
+use station_link::board::{self, Client, Link, Probe};
 use station_link::setup::Machine;
 
 mod uart;
@@ -125,13 +125,21 @@ fn main() -> ! {
     cp.SYST.clear_current();
     cp.SYST.enable_interrupt();
     cp.SYST.enable_counter();
-    let link = RefCell::new(Client::new(uart::Uart0::init(), An386Probe));
+    let Some(link) = link() else { exit(false) };
     // The machine lives in .bss, not on the stack.
     let Some(slot) = cortex_m::singleton!(: Option<Machine> = None) else {
         exit(false)
     };
-    let ok = board::run(&link, "qemu mps2-an386 (Cortex-M4F)", slot).is_ok();
+    let ok = board::run(link, "qemu mps2-an386 (Cortex-M4F)", slot).is_ok();
     exit(ok)
+}
+
+/// The link client, in `.bss` (once). Not inlined: the temporaries of its construction (a frame
+/// buffer's worth) are in this frame, gone before the firmware runs, not in `main`'s.
+#[inline(never)]
+fn link() -> Option<&'static mut Link<uart::Uart0, An386Probe>> {
+    cortex_m::singleton!(: Link<uart::Uart0, An386Probe> =
+        RefCell::new(Client::new(uart::Uart0::init(), An386Probe)))
 }
 
 fn exit(ok: bool) -> ! {

@@ -108,11 +108,10 @@ pub fn analyse_make_n<const N: usize>(
     cfg.validate()?;
     validate_settings(settings)?;
 
-    // Flat trace: a dead input or a stuck recorder; a real make always moves the voltage.
-    let (lo, hi) = ch1
-        .iter()
-        .fold((u8::MAX, u8::MIN), |(lo, hi), &c| (lo.min(c), hi.max(c)));
-    if lo == hi {
+    // Flat trace: a dead input or a stuck recorder; a real make always moves the voltage. (Every
+    // code equal to the first: the scan ends at the first that moves, not after all 4096.)
+    let first = ch1[0];
+    if ch1.iter().all(|&c| c == first) {
         return Ok(MakeAnalysis::empty(OpStatus::ZeroTrace));
     }
 

@@ -460,6 +460,11 @@ impl<K: Copy + PartialEq> Books<K> {
     /// Auto-ranging: when the record ended before the make did (still bouncing, arc beyond the
     /// record), `settings` gets the next longer timebase (up to `timing.max_sample_period`), the
     /// profile is loaded again before its next use and a [`TimebaseRecord`] says so.
+    ///
+    /// `use_analysis` sees the analysis once the records are queued and no stop limit was reached
+    /// (a callback, not a return value: the analysis is not copied out through the frames of a
+    /// board's stack).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn record_make(
         &mut self,
         now: Instant,
@@ -468,7 +473,8 @@ impl<K: Copy + PartialEq> Books<K> {
         kind: OpKind,
         settings: &mut Settings,
         acfg: &AnalysisConfig,
-    ) -> Result<MakeAnalysis, Fault> {
+        use_analysis: impl FnOnce(&MakeAnalysis),
+    ) -> Result<(), Fault> {
         self.recorded += 1;
         let analysis = analyse_make(settings, &self.bufs[0], &self.bufs[1], acfg)
             .unwrap_or_else(|_| MakeAnalysis::empty(OpStatus::ZeroTrace));
@@ -507,7 +513,10 @@ impl<K: Copy + PartialEq> Books<K> {
         }
         match judged.stop {
             Some(kind) => Err(Fault::LimitReached(kind)),
-            None => Ok(analysis),
+            None => {
+                use_analysis(&analysis);
+                Ok(())
+            }
         }
     }
 

@@ -240,7 +240,6 @@ pub struct Dl1080<C> {
     config: Config,
     op: OpState,
     lines: [Line; 8],
-    readback: [Line; 8],
     cmd: heapless::Vec<u8, 16>,
     scratch: [u8; SCRATCH],
     text: TextState,
@@ -283,7 +282,6 @@ impl<C: Controller> Dl1080<C> {
                 deadline: Instant::ZERO,
             },
             lines: Default::default(),
-            readback: Default::default(),
             cmd: heapless::Vec::new(),
             scratch: [0; SCRATCH],
             text: TextState::default(),
@@ -323,6 +321,17 @@ impl<C: Controller> Dl1080<C> {
     /// Gives the controller back.
     pub fn release(self) -> C {
         self.bus
+    }
+
+    /// The profile lines of `settings` into `self.lines`. Not inlined: the encoder's line
+    /// texts are temporaries of this frame only, not of every caller's (the sequencer's poll).
+    #[inline(never)]
+    fn encode_lines(
+        &mut self,
+        settings: &Settings,
+        options: &Options,
+    ) -> Result<(), SettingsError> {
+        profile::encode_into(settings, options, &mut self.lines)
     }
 
     fn begin(&mut self, now: Instant, m: Method) -> Result<(), Dl1080Error<C::Error>> {
@@ -413,8 +422,8 @@ impl<C: Controller> Dl1080<C> {
                         l = rest;
                     }
                     let i = (s - 1) as usize;
-                    self.readback[i].clear();
-                    if self.readback[i].extend_from_slice(l).is_err() {
+                    self.lines[i].clear();
+                    if self.lines[i].extend_from_slice(l).is_err() {
                         return self.fail(Dl1080Error::Protocol);
                     }
                     let last = s == 8;
@@ -423,7 +432,7 @@ impl<C: Controller> Dl1080<C> {
                     }
                     if last {
                         self.done();
-                        return match profile::decode(self.readback.iter().map(|l| &l[..])) {
+                        return match profile::decode(self.lines.iter().map(|l| &l[..])) {
                             Ok(s) => Ok(s),
                             Err(_) => Err(nb::Error::Other(Dl1080Error::Protocol)),
                         };
@@ -575,6 +584,7 @@ impl<C: Controller> Dl1080<C> {
 impl<C: Controller> Recorder for Dl1080<C> {
     type Error = Dl1080Error<C::Error>;
 
+    #[inline(never)]
     fn load_settings(&mut self, now: Instant, settings: &Settings) -> nb::Result<(), Self::Error> {
         self.begin(now, Method::Load).map_err(nb::Error::Other)?;
         if self.op.err_step.is_some() {
@@ -587,9 +597,8 @@ impl<C: Controller> Recorder for Dl1080<C> {
                         address: self.address.get(),
                         ..self.config.options
                     };
-                    match profile::encode(settings, &options) {
-                        Ok(l) => self.lines = l,
-                        Err(e) => return self.fail(Dl1080Error::Settings(e)),
+                    if let Err(e) = self.encode_lines(settings, &options) {
+                        return self.fail(Dl1080Error::Settings(e));
                     }
                     self.op.step = 1;
                 }
@@ -619,6 +628,7 @@ impl<C: Controller> Recorder for Dl1080<C> {
         }
     }
 
+    #[inline(never)]
     fn arm(&mut self, now: Instant) -> nb::Result<(), Self::Error> {
         self.begin(now, Method::Arm).map_err(nb::Error::Other)?;
         if self.op.err_step.is_some() {
@@ -646,6 +656,7 @@ impl<C: Controller> Recorder for Dl1080<C> {
         }
     }
 
+    #[inline(never)]
     fn capture_complete(&mut self, now: Instant) -> nb::Result<bool, Self::Error> {
         self.begin(now, Method::Complete)
             .map_err(nb::Error::Other)?;
@@ -667,6 +678,7 @@ impl<C: Controller> Recorder for Dl1080<C> {
         }
     }
 
+    #[inline(never)]
     fn read_channel(
         &mut self,
         now: Instant,
@@ -681,6 +693,7 @@ impl<C: Controller> Recorder for Dl1080<C> {
         }
     }
 
+    #[inline(never)]
     fn levels(&mut self, now: Instant) -> nb::Result<[u8; 2], Self::Error> {
         self.begin(now, Method::Levels).map_err(nb::Error::Other)?;
         if self.op.step == 0 {

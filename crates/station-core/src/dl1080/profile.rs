@@ -188,6 +188,14 @@ fn finish(line: &[u8; LINE_LEN]) -> Line {
 
 /// The 8 settings lines for `s`.
 pub fn encode(s: &Settings, o: &Options) -> Result<[Line; 8], SettingsError> {
+    let mut out: [Line; 8] = Default::default();
+    encode_into(s, o, &mut out)?;
+    Ok(out)
+}
+
+/// [`encode`] into `out` (written only when `s` encodes): the lines are built in place, not
+/// returned by value (a board's stack holds one set of them, not three).
+pub fn encode_into(s: &Settings, o: &Options, out: &mut [Line; 8]) -> Result<(), SettingsError> {
     let ra = range_index(s.channels[0].range_v).ok_or(SettingsError::Range(Channel::One))?;
     let rb = range_index(s.channels[1].range_v).ok_or(SettingsError::Range(Channel::Two))?;
     let za = zero_code(&s.channels[0]).ok_or(SettingsError::Offset(Channel::One))?;
@@ -253,7 +261,10 @@ pub fn encode(s: &Settings, o: &Options) -> Result<[Line; 8], SettingsError> {
     put(&mut l[6], 16, b"ADDRESS");
     put_num(&mut l[6], 24, 2, o.address.min(99) as u32);
     put(&mut l[7], 1, b"8 END OF SETTINGS");
-    Ok(l.each_ref().map(finish))
+    for (line, text) in out.iter_mut().zip(&l) {
+        *line = finish(text);
+    }
+    Ok(())
 }
 
 /// Digits at 1-based columns `from..=to` (leading blanks allowed).

@@ -407,11 +407,13 @@ impl BounceCycles {
             _ => (&mut self.setup.electrical, &self.setup.electrical_analysis),
         };
         let cycle = self.pos.cycle;
-        let analysis = books.record_make(now, &outcome, cycle, kind, settings, acfg)?;
-        match kind {
-            OpKind::Mechanical => self.stats.push_mechanical(&analysis),
-            _ => self.stats.push_electrical(&analysis),
-        };
+        let stats = &mut self.stats;
+        books.record_make(now, &outcome, cycle, kind, settings, acfg, |analysis| {
+            match kind {
+                OpKind::Mechanical => stats.push_mechanical(analysis),
+                _ => stats.push_electrical(analysis),
+            };
+        })?;
         self.pos.extra_done = 0;
         self.pos.slot += 1;
         if self.pos.slot >= self.slots() {
