@@ -315,6 +315,10 @@ impl Verdict {
     }
 }
 
+/// How a record's bounce figures bound their true values ([`Measured::Exact`] or
+/// [`Measured::AtLeast`]).
+type Bound = fn(f32) -> Measured;
+
 /// A value measured for a bound: exact, or a lower bound (the make outlasted its record).
 #[derive(Clone, Copy)]
 enum Measured {
@@ -356,22 +360,24 @@ impl Judge {
     /// Judges an operation record.
     pub fn operation(&mut self, rec: &OperationRecord) -> Judgement {
         let ms = |d: crate::time::Duration| d.as_nanos() as f32 / 1e6;
-        let (bounce, arc) = match rec.status {
-            OpStatus::Ok => (true, Some(Measured::Exact(rec.arc_energy_j))),
-            OpStatus::StillBouncing => (false, Some(Measured::Exact(rec.arc_energy_j))),
-            OpStatus::ArcBeyondRecord => (false, Some(Measured::AtLeast(rec.arc_energy_j))),
-            _ => (false, None),
+        // The bounce figures and the arc energy of a make that outlasted its record are lower
+        // bounds; a record without a make has neither.
+        let (times, arc): (Option<Bound>, _) = match rec.status {
+            OpStatus::Ok => (
+                Some(Measured::Exact),
+                Some(Measured::Exact(rec.arc_energy_j)),
+            ),
+            OpStatus::StillBouncing => (
+                Some(Measured::AtLeast),
+                Some(Measured::Exact(rec.arc_energy_j)),
+            ),
+            OpStatus::ArcBeyondRecord => (
+                Some(Measured::AtLeast),
+                Some(Measured::AtLeast(rec.arc_energy_j)),
+            ),
+            _ => (None, None),
         };
-        let has_make = arc.is_some();
-        let times = |v: f32| {
-            if !has_make {
-                None
-            } else if bounce {
-                Some(Measured::Exact(v))
-            } else {
-                Some(Measured::AtLeast(v))
-            }
-        };
+        let times = |v: f32| times.map(|m| m(v));
         let failed = match rec.status {
             OpStatus::NoImpact => Some(Measured::Exact(1.0)),
             OpStatus::ZeroTrace | OpStatus::Unknown(_) => None,

@@ -345,16 +345,21 @@ impl<K: Copy + PartialEq> Books<K> {
             verdict,
             limit,
             fault: fault.map(|f| f.code()),
-            ops: self.ops_done.min(u32::MAX as u64) as u32,
+            ops: self.ops_u32(),
             first_violation: state.first_violation,
             end_of_life: state.end_of_life,
             records_violating: state.records_violating,
         }
     }
 
+    /// Operations done, as the verdict and campaign-end records count them.
+    fn ops_u32(&self) -> u32 {
+        self.ops_done.min(u32::MAX as u64) as u32
+    }
+
     fn end_record(&self, now: Instant, reason: EndReason, faults: u32, cycles: u32) -> Record {
         Record::CampaignEnd(CampaignEndRecord {
-            ops: self.ops_done.min(u32::MAX as u64) as u32,
+            ops: self.ops_u32(),
             cycles,
             faults,
             time: now,
