@@ -22,6 +22,9 @@ pub const SAMPLES: usize = 4096;
 /// Mid-scale code: 0 V at the recorder input.
 pub const ZERO_CODE: u8 = 128;
 
+/// The two channel stores of one record (channel 1, channel 2), as read back from the recorder.
+pub type Stores = [[u8; SAMPLES]; 2];
+
 /// One of the two input channels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Channel {

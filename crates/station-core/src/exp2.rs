@@ -31,7 +31,7 @@ use crate::analysis::{volt_drop, AnalysisConfig};
 use crate::board::Board;
 use crate::campaign::Wake;
 use crate::campaign::{Books, Campaign, End, Experiment, LastOp};
-use crate::capture::Settings;
+use crate::capture::{Settings, Stores};
 use crate::config::ConfigError;
 use crate::config::{Exp2Config, InvalidField};
 use crate::fault::Fault;
@@ -159,7 +159,7 @@ impl Experiment for Endurance {
     type Profile = Profile;
     const BETWEEN_OPS_FIELD: &'static str = "position.ops_done";
 
-    fn start(setup: Exp2Setup, start: Instant) -> Result<Self, ConfigError> {
+    fn validate(setup: &Exp2Setup) -> Result<(), ConfigError> {
         setup.config.validate()?;
         setup.timing.validate()?;
         setup.limits.validate()?;
@@ -169,13 +169,18 @@ impl Experiment for Endurance {
                 expected: "usable",
             })?;
         }
-        Ok(Endurance {
+        Ok(())
+    }
+
+    #[inline(always)]
+    fn start(setup: Exp2Setup, start: Instant) -> Self {
+        Endurance {
             setup,
             state: State::Idle { start_at: start },
             resistance_done: 0,
             rng: SplitMix64::new(setup.seed),
             last: None,
-        })
+        }
     }
 
     fn campaign_id(setup: &Exp2Setup) -> CampaignId {
@@ -284,6 +289,7 @@ impl Experiment for Endurance {
     fn advance<B: Board>(
         &mut self,
         books: &mut Books<Profile>,
+        stores: &mut Stores,
         now: Instant,
         io: &mut B,
     ) -> Result<Option<Wake>, Fault> {
@@ -308,27 +314,29 @@ impl Experiment for Endurance {
                 };
                 self.state = State::Making(Sequencer::new(plan, now));
             }
-            State::Making(seq) => match books.run_op(seq, now, io, &self.setup.timing, books.op)? {
-                Step::Wait(t) => return Ok(Some(Wake::At(t))),
-                Step::Done(outcome) => {
-                    let recorded = seq.is_recorded_make();
-                    self.complete_make(books, now, outcome, recorded)?;
-                    let off = outcome.power_off_at.unwrap_or(now);
-                    let delay = Duration::from_nanos(
-                        self.rng
-                            .below(cfg.max_random_delay.as_nanos().saturating_add(1)),
-                    );
-                    let then = (off + cfg.cooldown + delay).max(now);
-                    let measure = books.op.is_multiple_of(cfg.resistance_every);
-                    self.state = State::Draining { then, measure };
+            State::Making(seq) => {
+                match books.run_op(seq, stores, now, io, &self.setup.timing, books.op)? {
+                    Step::Wait(t) => return Ok(Some(Wake::At(t))),
+                    Step::Done(outcome) => {
+                        let recorded = seq.is_recorded_make();
+                        self.complete_make(books, stores, now, outcome, recorded)?;
+                        let off = outcome.power_off_at.unwrap_or(now);
+                        let delay = Duration::from_nanos(
+                            self.rng
+                                .below(cfg.max_random_delay.as_nanos().saturating_add(1)),
+                        );
+                        let then = (off + cfg.cooldown + delay).max(now);
+                        let measure = books.op.is_multiple_of(cfg.resistance_every);
+                        self.state = State::Draining { then, measure };
+                    }
                 }
-            },
+            }
             State::Measuring { seq, then } => {
                 let then = *then;
-                match books.run_op(seq, now, io, &self.setup.timing, books.op)? {
+                match books.run_op(seq, stores, now, io, &self.setup.timing, books.op)? {
                     Step::Wait(t) => return Ok(Some(Wake::At(t))),
                     Step::Done(_) => {
-                        self.complete_resistance(books, now)?;
+                        self.complete_resistance(books, stores, now)?;
                         self.state = State::Draining {
                             then,
                             measure: false,
@@ -402,6 +410,7 @@ impl Endurance {
     fn complete_make(
         &mut self,
         books: &mut Books<Profile>,
+        stores: &Stores,
         now: Instant,
         outcome: Outcome,
         recorded: bool,
@@ -420,6 +429,7 @@ impl Endurance {
         let s = &mut self.setup;
         let op = books.op;
         books.record_make(
+            stores,
             now,
             &outcome,
             op,
@@ -433,14 +443,15 @@ impl Endurance {
     fn complete_resistance(
         &mut self,
         books: &mut Books<Profile>,
+        stores: &Stores,
         now: Instant,
     ) -> Result<(), Fault> {
         self.resistance_done += 1;
         let s = &self.setup;
         let v = volt_drop(
             &s.resistance,
-            &books.bufs[0],
-            &books.bufs[1],
+            &stores[0],
+            &stores[1],
             &s.resistance_analysis,
         )
         .map_err(|_| Fault::ResistanceFailed)?;

@@ -5,7 +5,9 @@
 //!
 //! ```ignore
 //! let link = core::cell::RefCell::new(Client::new(uart, probe));
-//! match station_link::board::run(&link, "my-board") {
+//! // The machine (about 10 KiB with its channel stores): a `static` of the board's.
+//! let slot: &'static mut Option<Machine> = ..;
+//! match station_link::board::run(&link, "my-board", slot) {
 //!     Ok(()) => exit(0),             // the host halted the campaign
 //!     Err(e) => { report(e); exit(1) } // the link failed: the outputs were driven safe first
 //! }
@@ -24,10 +26,12 @@
 use core::cell::RefCell;
 use core::fmt;
 
+use core::borrow::BorrowMut;
 use embedded_hal::digital::{ErrorKind as PinKind, ErrorType as PinErrorType, InputPin, OutputPin};
 use embedded_io::{Read, Write};
 use serde::Deserialize;
 use station_core::board::Io;
+use station_core::capture::{Stores, SAMPLES, ZERO_CODE};
 use station_core::hal;
 use station_core::safety::Outputs;
 use station_time::Instant;
@@ -585,23 +589,30 @@ fn record_encode_ticks<T: Read + Write, P: Probe>(link: &Link<T, P>) -> u32 {
     u32::try_from(c.probe.ticks().wrapping_sub(t0)).unwrap_or(u32::MAX)
 }
 
-/// `Hello`, the host's [`Start`] and the machine built from it into `slot`: the machine and
-/// whether to measure, or `None` once the host was told that the setup failed. Not inlined, so
-/// that the `Start` and the construction's temporaries are not in [`run`]'s frame while it polls.
+/// `Hello` and the host's answer, the [`Start`]. Not inlined: the response's temporaries are
+/// gone before the machine is built.
 #[inline(never)]
-fn start<'m, T: Read + Write, P: Probe>(
+fn hello<T: Read + Write, P: Probe>(link: &Link<T, P>, board: &str) -> Result<Start, LinkError> {
+    let mut c = link.try_borrow_mut().map_err(|_| LinkError::Unexpected)?;
+    match c.call_as(&Request::Hello { board })? {
+        Response::Start(s) => Ok(s),
+        _ => Err(LinkError::Unexpected),
+    }
+}
+
+/// `Hello`, the host's [`Start`] and the machine built from it into `slot` (with `stores` as its
+/// channel stores): the machine and whether to measure, or `None` once the host was told that
+/// the setup failed. Not inlined, so that the `Start` and the construction's temporaries are not
+/// in [`run`]'s frame while it polls.
+#[inline(never)]
+fn start<'m, S: BorrowMut<Stores>, T: Read + Write, P: Probe>(
     link: &Link<T, P>,
     board: &str,
-    slot: &'m mut Option<Machine>,
-) -> Result<Option<(&'m mut Machine, bool)>, LinkError> {
-    let start: Start = {
-        let mut c = link.try_borrow_mut().map_err(|_| LinkError::Unexpected)?;
-        match c.call_as(&Request::Hello { board })? {
-            Response::Start(s) => s,
-            _ => return Err(LinkError::Unexpected),
-        }
-    };
-    let built = Machine::build_into(slot, &start);
+    slot: &'m mut Option<Machine<S>>,
+    stores: S,
+) -> Result<Option<(&'m mut Machine<S>, bool)>, LinkError> {
+    let start = hello(link, board)?;
+    let built = Machine::build_into(slot, &start, stores);
     let built = match (built, slot.as_mut()) {
         (Ok(()), Some(m)) => m,
         (Err(e), _) => {
@@ -619,19 +630,56 @@ fn start<'m, T: Read + Write, P: Probe>(
 }
 
 /// The firmware's main loop on a board whose peripherals the host serves: `Hello`, the machine
-/// built from the host's [`crate::msg::Start`], then polls at the virtual instants the host gives
-/// until it halts. Returns `Ok` when the host halted the campaign.
+/// built from the host's [`crate::msg::Start`] into `slot`, then polls at the virtual instants
+/// the host gives until it halts. Returns `Ok` when the host halted the campaign.
 ///
-/// The machine is built into `slot` (about 10 KiB: give it a `static`, so it is not on the stack).
+/// The machine has its channel stores inside (about 10 KiB in all: give it a `static`, or a
+/// `Box` on a host); a board with little RAM uses [`run_with_stores`].
 pub fn run<T: Read + Write, P: Probe>(
     link: &Link<T, P>,
     board: &str,
     slot: &mut Option<Machine>,
 ) -> Result<(), LinkError> {
+    run_in(link, board, slot, [[ZERO_CODE; SAMPLES]; 2])
+}
+
+/// [`run`] with the machine's channel stores (8 KiB) borrowed from `stores`: give `slot` (about
+/// 2 KiB) and `stores` each a `static`, so that neither is on the stack and the stores never
+/// move.
+pub fn run_with_stores<'s, T: Read + Write, P: Probe>(
+    link: &Link<T, P>,
+    board: &str,
+    slot: &mut Option<Machine<&'s mut Stores>>,
+    stores: &'s mut Stores,
+) -> Result<(), LinkError> {
+    run_in(link, board, slot, stores)
+}
+
+/// [`run`] with `stores` as the machine's. The construction and the polling are calls of their
+/// own, one after the other: the stack holds one of them at a time.
+fn run_in<S: BorrowMut<Stores>, T: Read + Write, P: Probe>(
+    link: &Link<T, P>,
+    board: &str,
+    slot: &mut Option<Machine<S>>,
+    stores: S,
+) -> Result<(), LinkError> {
     let encode_ticks = record_encode_ticks(link);
-    let Some((built, measure)) = start(link, board, slot)? else {
+    let Some((built, measure)) = start(link, board, slot, stores)? else {
         return Ok(());
     };
+    poll_loop(link, built.firmware(), measure, encode_ticks)
+}
+
+/// The polls of [`run`], on `machine` (`measure`: report the board's figures at the halt, with
+/// `encode_ticks` for a record frame). Not inlined: the I/O bundle (the DL1080 driver's buffers)
+/// is in this frame, not under the construction's.
+#[inline(never)]
+fn poll_loop<'l, T: Read + Write, P: Probe>(
+    link: &'l Link<T, P>,
+    machine: &mut dyn Firmware<RemoteIo<'l, T, P>>,
+    measure: bool,
+    encode_ticks: u32,
+) -> Result<(), LinkError> {
     let pin = |line| RemotePin { link, line };
     let outputs = Outputs::new(
         pin(OutLine::Solenoid),
@@ -655,7 +703,6 @@ pub fn run<T: Read + Write, P: Probe>(
         force: RemoteForce { link },
         sink: RemoteSink { link },
     };
-    let machine: &mut dyn Firmware<RemoteIo<'_, T, P>> = built.firmware();
     let mut msg = Request::Ready(report(machine, None, 0));
     loop {
         let mut c = link.try_borrow_mut().map_err(|_| LinkError::Unexpected)?;

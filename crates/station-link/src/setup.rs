@@ -20,19 +20,24 @@
 //!     limits: Default::default(),
 //! };
 //! use station_link::setup::Machine;
-//! let machine = Machine::build(&start).unwrap();
-//! assert!(matches!(machine, Machine::Exp1(ref e) if e.progress() == (0, 2)));
+//! // The machine with stores of its own; a board with little RAM passes `&mut` stores of a
+//! // `static` instead.
+//! let mut slot: Option<Machine> = None;
+//! Machine::build_into(&mut slot, &start, [[0u8; 4096]; 2]).unwrap();
+//! assert!(matches!(slot, Some(Machine::Exp1(ref e)) if e.progress() == (0, 2)));
 //! ```
 //!
 //! # Contract
 //! - A pure function of the [`Start`]: the same start gives the same machine on every target.
 
 use crate::msg::{Experiment, Start};
+use core::borrow::BorrowMut;
 use station_core::board::Board;
-use station_core::campaign::Firmware;
+use station_core::campaign::{Campaign, Firmware};
+use station_core::capture::Stores;
 use station_core::config::ConfigError;
-use station_core::exp1::{Exp1, Exp1Setup};
-use station_core::exp2::{Exp2, Exp2Setup};
+use station_core::exp1::{BounceCycles, Exp1Setup};
+use station_core::exp2::{Endurance, Exp2Setup};
 use station_core::setup::{PlanError, RigConstants, StationPlan, StationSettings, Supply};
 use station_core::timing::Timing;
 use station_time::Instant;
@@ -95,15 +100,20 @@ pub fn plan(start: &Start) -> Result<StationPlan, BuildError> {
 }
 
 /// [`plan`] over these stop settings instead of the start's own (a host with a longer stop
-/// schedule than a [`Start`] holds).
+/// schedule than a [`Start`] holds). Not inlined: the plans' temporaries are gone once it
+/// returns.
+#[inline(never)]
 pub fn plan_stops(start: &Start, stops_mm: &[f32]) -> Result<StationPlan, BuildError> {
     let at = |h: f32| {
         station_core::setup::plan(&station_settings(start, h), &RigConstants::MCBRIDE_1986)
             .map_err(BuildError::Plan)
     };
     let (first, rest) = stops_mm.split_first().ok_or(BuildError::NoStops)?;
-    rest.iter()
-        .try_fold(at(*first)?, |plan, &h| Ok(plan.cover(at(h)?)))
+    let mut plan = at(*first)?;
+    for &h in rest {
+        plan.include(&at(h)?);
+    }
+    Ok(plan)
 }
 
 fn timing(start: &Start, plan: &StationPlan) -> Timing {
@@ -117,26 +127,45 @@ fn timing(start: &Start, plan: &StationPlan) -> Timing {
 
 /// Experiment 1's setup at these stop settings (`None` for an Experiment 2 start).
 pub fn exp1_setup(start: &Start, stops_mm: &[f32]) -> Result<Option<Exp1Setup>, BuildError> {
+    match start.experiment {
+        Experiment::Exp1(_) => Ok(exp1_of(start, &plan_stops(start, stops_mm)?)),
+        Experiment::Exp2(_) => Ok(None),
+    }
+}
+
+/// Experiment 2's setup at these stop settings (`None` for an Experiment 1 start).
+pub fn exp2_setup(start: &Start, stops_mm: &[f32]) -> Result<Option<Exp2Setup>, BuildError> {
+    match start.experiment {
+        Experiment::Exp2(_) => Ok(exp2_of(start, &plan_stops(start, stops_mm)?)),
+        Experiment::Exp1(_) => Ok(None),
+    }
+}
+
+/// Experiment 1's setup of `start` with the station plan `p` (`None` for an Experiment 2
+/// start). Not inlined (nor is [`exp2_of`]): a board builds it in a frame of its own, beside the
+/// plan's.
+#[inline(never)]
+fn exp1_of(start: &Start, p: &StationPlan) -> Option<Exp1Setup> {
     let Experiment::Exp1(c) = start.experiment else {
-        return Ok(None);
+        return None;
     };
-    let p = plan_stops(start, stops_mm)?;
     let mut setup = Exp1Setup::new(c, p.mechanical.settings, p.electrical.settings);
     setup.mechanical_analysis = p.mechanical.analysis;
     setup.electrical_analysis = p.electrical.analysis;
     setup.mechanical_check = p.mechanical.supply_check;
     setup.electrical_check = p.electrical.supply_check;
-    setup.timing = timing(start, &p);
+    setup.timing = timing(start, p);
     setup.limits = start.limits;
-    Ok(Some(setup))
+    Some(setup)
 }
 
-/// Experiment 2's setup at these stop settings (`None` for an Experiment 1 start).
-pub fn exp2_setup(start: &Start, stops_mm: &[f32]) -> Result<Option<Exp2Setup>, BuildError> {
+/// Experiment 2's setup of `start` with the station plan `p` (`None` for an Experiment 1
+/// start).
+#[inline(never)]
+fn exp2_of(start: &Start, p: &StationPlan) -> Option<Exp2Setup> {
     let Experiment::Exp2(c) = start.experiment else {
-        return Ok(None);
+        return None;
     };
-    let p = plan_stops(start, stops_mm)?;
     let mut setup = Exp2Setup::new(
         c,
         p.electrical.settings,
@@ -146,55 +175,37 @@ pub fn exp2_setup(start: &Start, stops_mm: &[f32]) -> Result<Option<Exp2Setup>, 
     setup.make_analysis = p.electrical.analysis;
     setup.make_check = p.electrical.supply_check;
     setup.resistance_analysis = p.resistance.analysis;
-    setup.timing = timing(start, &p);
+    setup.timing = timing(start, p);
     setup.limits = start.limits;
-    Ok(Some(setup))
+    Some(setup)
 }
 
-/// One experiment's machine (the board holds one at a time).
+/// One experiment's machine (the board holds one at a time), with its channel stores held in
+/// `S`: its own ([`Stores`], the default: about 10 KiB in all) or borrowed (`&mut Stores`: a
+/// board with little RAM keeps the stores in a `static`, so they never move, and the machine
+/// beside them is about 2 KiB).
 // The variants are the two machines themselves; a board holds exactly one.
 #[allow(clippy::large_enum_variant)]
-pub enum Machine {
+pub enum Machine<S = Stores> {
     /// Experiment 1.
-    Exp1(Exp1),
+    Exp1(Campaign<BounceCycles, S>),
     /// Experiment 2.
-    Exp2(Exp2),
+    Exp2(Campaign<Endurance, S>),
 }
 
-impl Machine {
-    /// The machine of `start`, started at time zero.
-    pub fn build(start: &Start) -> Result<Machine, BuildError> {
-        if let Some(s) = exp1_setup(start, &start.stops_mm)? {
-            return Exp1::new(s, Instant::ZERO)
-                .map(Machine::Exp1)
-                .map_err(BuildError::Config);
-        }
-        match exp2_setup(start, &start.stops_mm)? {
-            Some(s) => Exp2::new(s, Instant::ZERO)
-                .map(Machine::Exp2)
-                .map_err(BuildError::Config),
-            None => Err(BuildError::NoStops),
-        }
-    }
-    /// Builds the machine of `start` into `slot` (a board's `static`), with the constructor's
-    /// temporaries in this function's own frame, gone before the first poll.
-    #[inline(never)]
-    pub fn build_into(slot: &mut Option<Machine>, start: &Start) -> Result<(), BuildError> {
+impl<S: BorrowMut<Stores>> Machine<S> {
+    /// Builds the machine of `start`, started at time zero, into `slot` (a board's `static`),
+    /// with `stores` as its channel stores; the constructor's temporaries (the machine without
+    /// its stores, about 2 KiB) are in the frames of this call, gone before the first poll.
+    pub fn build_into(
+        slot: &mut Option<Machine<S>>,
+        start: &Start,
+        stores: S,
+    ) -> Result<(), BuildError> {
         *slot = None;
-        if let Some(s) = exp1_setup(start, &start.stops_mm)? {
-            *slot = Some(Machine::Exp1(
-                Exp1::new(s, Instant::ZERO).map_err(BuildError::Config)?,
-            ));
-            return Ok(());
-        }
-        match exp2_setup(start, &start.stops_mm)? {
-            Some(s) => {
-                *slot = Some(Machine::Exp2(
-                    Exp2::new(s, Instant::ZERO).map_err(BuildError::Config)?,
-                ));
-                Ok(())
-            }
-            None => Err(BuildError::NoStops),
+        match start.experiment {
+            Experiment::Exp1(_) => build_exp1(slot, start, stores),
+            Experiment::Exp2(_) => build_exp2(slot, start, stores),
         }
     }
     /// The machine as the firmware a board's main loop drives (board type `B`).
@@ -204,4 +215,33 @@ impl Machine {
             Machine::Exp2(e) => e,
         }
     }
+}
+
+/// Experiment 1's machine of `start` into `slot`. Not inlined (nor is [`build_exp2`]): one
+/// experiment's construction at a time is on the stack.
+#[inline(never)]
+fn build_exp1<S: BorrowMut<Stores>>(
+    slot: &mut Option<Machine<S>>,
+    start: &Start,
+    stores: S,
+) -> Result<(), BuildError> {
+    let p = plan(start)?;
+    let setup = exp1_of(start, &p).ok_or(BuildError::NoStops)?;
+    Campaign::start_into(slot, Machine::Exp1, setup, Instant::ZERO, stores)
+        .map_err(BuildError::Config)?;
+    Ok(())
+}
+
+/// Experiment 2's machine of `start` into `slot`.
+#[inline(never)]
+fn build_exp2<S: BorrowMut<Stores>>(
+    slot: &mut Option<Machine<S>>,
+    start: &Start,
+    stores: S,
+) -> Result<(), BuildError> {
+    let p = plan(start)?;
+    let setup = exp2_of(start, &p).ok_or(BuildError::NoStops)?;
+    Campaign::start_into(slot, Machine::Exp2, setup, Instant::ZERO, stores)
+        .map_err(BuildError::Config)?;
+    Ok(())
 }

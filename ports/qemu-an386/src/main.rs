@@ -19,6 +19,8 @@ use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::debug;
+use static_cell::ConstStaticCell;
+use station_core::capture::{Stores, SAMPLES};
 use station_link::board::{self, Client, Link, Probe};
 use station_link::setup::Machine;
 
@@ -28,6 +30,9 @@ mod uart;
 const CORE_HZ: u32 = 25_000_000;
 
 static WRAPS: AtomicU32 = AtomicU32::new(0);
+
+/// The two channel stores of the machine (8 KiB), taken once by `main`.
+static STORES: ConstStaticCell<Stores> = ConstStaticCell::new([[0; SAMPLES]; 2]);
 
 #[exception]
 unsafe fn DefaultHandler(_irq: i16) {
@@ -126,11 +131,15 @@ fn main() -> ! {
     cp.SYST.enable_interrupt();
     cp.SYST.enable_counter();
     let Some(link) = link() else { exit(false) };
-    // The machine lives in .bss, not on the stack.
-    let Some(slot) = cortex_m::singleton!(: Option<Machine> = None) else {
+    // The machine and its channel stores live in .bss, not on the stack. The stores are a
+    // constant-initialised static (zeros, in .bss), so they are never built on the stack.
+    let Some(slot) = cortex_m::singleton!(: Option<Machine<&'static mut Stores>> = None) else {
         exit(false)
     };
-    let ok = board::run(link, "qemu mps2-an386 (Cortex-M4F)", slot).is_ok();
+    let Some(stores) = STORES.try_take() else {
+        exit(false)
+    };
+    let ok = board::run_with_stores(link, "qemu mps2-an386 (Cortex-M4F)", slot, stores).is_ok();
     exit(ok)
 }
 

@@ -26,7 +26,7 @@ use super::LastOp;
 use crate::analysis::{analyse_make, AnalysisConfig, MakeAnalysis, OpStatus};
 use crate::board::Board;
 use crate::campaign::Wake;
-use crate::capture::{Settings, SAMPLES, ZERO_CODE};
+use crate::capture::{Settings, Stores};
 use crate::config::ConfigError;
 use crate::config::InvalidField;
 use crate::fault::Fault;
@@ -78,9 +78,11 @@ pub trait Experiment: Sized {
     /// The field a session refused for not being between operations names.
     const BETWEEN_OPS_FIELD: &'static str;
 
-    /// The experiment at its first operation, due at `start`; refuses a setup that does not
-    /// validate.
-    fn start(setup: Self::Setup, start: Instant) -> Result<Self, ConfigError>;
+    /// Refuses (naming the field) a setup the experiment cannot run.
+    fn validate(setup: &Self::Setup) -> Result<(), ConfigError>;
+
+    /// The experiment at its first operation, due at `start` (of a setup that validates).
+    fn start(setup: Self::Setup, start: Instant) -> Self;
 
     /// The identity of a campaign of `setup`, as its positions carry it.
     fn campaign_id(setup: &Self::Setup) -> CampaignId;
@@ -120,10 +122,12 @@ pub trait Experiment: Sized {
     fn last_op(&self) -> Option<&LastOp>;
 
     /// One transition at `now`: `Ok(Some(wake))` ends the poll with `wake`, `Ok(None)` when the
-    /// state moved on and the next transition may follow in the same poll.
+    /// state moved on and the next transition may follow in the same poll. A recorded operation
+    /// reads its traces into `stores`.
     fn advance<B: Board>(
         &mut self,
         books: &mut Books<Self::Profile>,
+        stores: &mut Stores,
         now: Instant,
         io: &mut B,
     ) -> Result<Option<Wake>, Fault>;
@@ -157,8 +161,6 @@ pub struct Books<K> {
     pub(crate) ops_done: u64,
     /// Recorded operations so far.
     pub(crate) recorded: u32,
-    /// Channel 1 and 2 stores of the last recorded operation.
-    pub(crate) bufs: [[u8; SAMPLES]; 2],
     outbox: Outbox,
     loaded: Option<K>,
     stop_requested: bool,
@@ -172,12 +174,12 @@ pub struct Books<K> {
 
 impl<K: Copy + PartialEq> Books<K> {
     /// A campaign that first needs a poll at `start`.
+    #[inline(always)]
     pub(crate) fn new(start: Instant, max_period: Duration, limits: Limits) -> Self {
         Books {
             op: 0,
             ops_done: 0,
             recorded: 0,
-            bufs: [[ZERO_CODE; SAMPLES]; 2],
             outbox: Outbox::new(),
             loaded: None,
             stop_requested: false,
@@ -193,16 +195,10 @@ impl<K: Copy + PartialEq> Books<K> {
         (self.wake, self.loaded)
     }
 
-    /// Restores what [`Books::session_parts`] and the stores took.
-    pub(crate) fn restore_session(
-        &mut self,
-        wake: Option<Instant>,
-        loaded: Option<K>,
-        bufs: &[[u8; SAMPLES]; 2],
-    ) {
+    /// Restores what [`Books::session_parts`] took.
+    pub(crate) fn restore_session(&mut self, wake: Option<Instant>, loaded: Option<K>) {
         self.wake = wake;
         self.loaded = loaded;
-        self.bufs = *bufs;
     }
 
     /// Requests an operator stop for the next poll.
@@ -216,10 +212,12 @@ impl<K: Copy + PartialEq> Books<K> {
         self.wake
     }
 
-    /// Makes progress at `now`: the experiment's transitions, or the stop sequence.
+    /// Makes progress at `now`: the experiment's transitions (into the channel stores `stores`),
+    /// or the stop sequence.
     pub(crate) fn poll<X: Experiment<Profile = K>, B: Board>(
         &mut self,
         x: &mut X,
+        stores: &mut Stores,
         now: Instant,
         io: &mut B,
     ) -> Result<Wake, Fault> {
@@ -235,7 +233,7 @@ impl<K: Copy + PartialEq> Books<K> {
             }
             // Once the campaign end is queued only the draining is left: a stop changes nothing.
             None if self.stop_requested && !self.end_written => Err(Fault::OperatorStop),
-            None => self.transitions(x, now, io),
+            None => self.transitions(x, stores, now, io),
         };
         match r {
             Ok(w) => {
@@ -255,12 +253,13 @@ impl<K: Copy + PartialEq> Books<K> {
     fn transitions<X: Experiment<Profile = K>, B: Board>(
         &mut self,
         x: &mut X,
+        stores: &mut Stores,
         now: Instant,
         io: &mut B,
     ) -> Result<Wake, Fault> {
         io.io().outputs.check(now)?;
         for _ in 0..MAX_TRANSITIONS {
-            if let Some(w) = x.advance(self, now, io)? {
+            if let Some(w) = x.advance(self, stores, now, io)? {
                 return Ok(w);
             }
         }
@@ -390,20 +389,21 @@ impl<K: Copy + PartialEq> Books<K> {
         self.outbox.push(record)
     }
 
-    /// Polls the operation's sequencer into the channel stores; a wait is cut short to the load
-    /// on-time bound of the outputs.
+    /// Polls the operation's sequencer into the channel stores `stores`; a wait is cut short to
+    /// the load on-time bound of the outputs.
     /// A bus-error retry of the sequencer is queued as a retry record of operation `op` in
     /// `cycle`.
     pub(crate) fn run_op<B: Board>(
         &mut self,
         seq: &mut Sequencer,
+        stores: &mut Stores,
         now: Instant,
         io: &mut B,
         timing: &Timing,
         cycle: u32,
     ) -> Result<Step, Fault> {
         let io = io.io();
-        let step = seq.poll(now, io, timing, &mut self.bufs);
+        let step = seq.poll(now, io, timing, stores);
         if let Some(r) = seq.take_retry() {
             let rec = Record::Retry(RetryRecord {
                 op: self.op,
@@ -458,7 +458,7 @@ impl<K: Copy + PartialEq> Books<K> {
         Ok(Some(Wake::Finished))
     }
 
-    /// Analyses the recorded make in the stores with `settings`/`acfg` and queues its operation
+    /// Analyses the recorded make in `stores` with `settings`/`acfg` and queues its operation
     /// record (operation [`Books::op`] of `cycle`); an analysis that fails becomes a zero-trace record,
     /// not a panic (settings and configs were validated at construction).
     ///
@@ -472,6 +472,7 @@ impl<K: Copy + PartialEq> Books<K> {
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn record_make(
         &mut self,
+        stores: &Stores,
         now: Instant,
         outcome: &Outcome,
         cycle: u32,
@@ -481,7 +482,7 @@ impl<K: Copy + PartialEq> Books<K> {
         use_analysis: impl FnOnce(&MakeAnalysis),
     ) -> Result<(), Fault> {
         self.recorded += 1;
-        let analysis = analyse_make(settings, &self.bufs[0], &self.bufs[1], acfg)
+        let analysis = analyse_make(settings, &stores[0], &stores[1], acfg)
             .unwrap_or_else(|_| MakeAnalysis::empty(OpStatus::ZeroTrace));
         let force_n = outcome.force_mn.map_or(f32::NAN, |mn| mn as f32 / 1000.0);
         let time = outcome.impact_at.unwrap_or(now);

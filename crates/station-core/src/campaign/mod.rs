@@ -52,7 +52,7 @@ mod books;
 pub use books::{Books, End, Experiment, MAX_TRANSITIONS};
 
 use crate::board::Board;
-use crate::capture::SAMPLES;
+use crate::capture::{Stores, SAMPLES, ZERO_CODE};
 use crate::config::ConfigError;
 use crate::config::InvalidField;
 use crate::fault::Fault;
@@ -60,6 +60,7 @@ use crate::operation::Outcome;
 use crate::position::{CampaignId, CampaignPosition, Session};
 use crate::record::OpKind;
 use crate::time::Instant;
+use core::borrow::BorrowMut;
 
 /// What `poll` asks for next.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -85,15 +86,19 @@ pub struct LastOp {
     pub outcome: Outcome,
 }
 
-/// One campaign of experiment `E`: the shared book-keeping and the experiment's own states.
+/// One campaign of experiment `E`: the shared book-keeping, the experiment's own states and the
+/// channel stores of the last record, held in `S`: its own ([`Stores`], the default: about 8 KiB
+/// inside the campaign) or borrowed (`&mut Stores`: a board keeps them in a `static` and builds
+/// the rest with [`Campaign::with_stores`], so the stores never move).
 #[derive(Clone)]
-pub struct Campaign<E: Experiment> {
+pub struct Campaign<E: Experiment, S = Stores> {
     books: Books<E::Profile>,
     experiment: E,
     id: CampaignId,
+    stores: S,
 }
 
-impl<E: Experiment + core::fmt::Debug> core::fmt::Debug for Campaign<E> {
+impl<E: Experiment + core::fmt::Debug, S> core::fmt::Debug for Campaign<E, S> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("Campaign")
             .field("experiment", &self.experiment)
@@ -104,19 +109,10 @@ impl<E: Experiment + core::fmt::Debug> core::fmt::Debug for Campaign<E> {
 }
 
 impl<E: Experiment> Campaign<E> {
-    /// A campaign that starts its first operation at `start`.
+    /// A campaign that starts its first operation at `start`, with stores of its own
+    /// ([`Campaign::with_stores`]).
     pub fn new(setup: E::Setup, start: Instant) -> Result<Self, ConfigError> {
-        let id = E::campaign_id(&setup);
-        let experiment = E::start(setup, start)?;
-        Ok(Campaign {
-            books: Books::new(
-                start,
-                experiment.timing().max_sample_period,
-                *experiment.limits(),
-            ),
-            experiment,
-            id,
-        })
+        Self::with_stores(setup, start, [[ZERO_CODE; SAMPLES]; 2])
     }
 
     /// A campaign that continues at `position` (a [`Campaign::checkpoint`] of the same campaign,
@@ -132,16 +128,102 @@ impl<E: Experiment> Campaign<E> {
         position: &CampaignPosition,
     ) -> Result<Self, ConfigError> {
         let mut c = Self::new(setup, start)?;
-        if position.campaign != c.id {
+        c.restore(position, start)?;
+        Ok(c)
+    }
+
+    /// The campaign at `position` with `session` and the last `stores`, exactly as it was when
+    /// they were taken ([`Campaign::session`]); refuses what [`Campaign::resume`] refuses, a
+    /// finished position and an unknown profile code.
+    pub fn resume_session(
+        setup: E::Setup,
+        position: &CampaignPosition,
+        session: &Session,
+        stores: &Stores,
+    ) -> Result<Self, ConfigError> {
+        E::validate(&setup)?;
+        let mut c = Self::assemble(setup, session.start_at, *stores);
+        c.restore(position, session.start_at)?;
+        c.restore_session(session)?;
+        Ok(c)
+    }
+}
+
+impl<E: Experiment, S> Campaign<E, S> {
+    /// The campaign of `setup` (validated) before its first operation (due at `start`), holding
+    /// `stores` as they are.
+    #[inline(always)]
+    fn assemble(setup: E::Setup, start: Instant, stores: S) -> Self {
+        let id = E::campaign_id(&setup);
+        let experiment = E::start(setup, start);
+        Campaign {
+            books: Books::new(
+                start,
+                experiment.timing().max_sample_period,
+                *experiment.limits(),
+            ),
+            experiment,
+            id,
+            stores,
+        }
+    }
+
+    /// Moves the campaign to `position` ([`Campaign::resume`]), its next operation due at `start`.
+    fn restore(&mut self, position: &CampaignPosition, start: Instant) -> Result<(), ConfigError> {
+        if position.campaign != self.id {
             return Err(InvalidField {
                 field: "position.campaign",
                 expected: "consistent with this campaign",
             }
             .into());
         }
-        c.experiment.restore(&mut c.books, position, start)?;
-        c.books.judge.restore(position.judge);
-        Ok(c)
+        self.experiment.restore(&mut self.books, position, start)?;
+        self.books.judge.restore(position.judge);
+        Ok(())
+    }
+
+    /// Takes the wake and loaded profile of `session` ([`Campaign::resume_session`]).
+    fn restore_session(&mut self, session: &Session) -> Result<(), ConfigError> {
+        let bad = |field| InvalidField {
+            field,
+            expected: "a session between operations",
+        };
+        if self.experiment.next_start().is_none() {
+            return Err(bad(E::BETWEEN_OPS_FIELD).into());
+        }
+        let loaded = match session.loaded {
+            None => None,
+            Some(code) => Some(E::profile_of_code(code).ok_or(bad("session.loaded"))?),
+        };
+        self.books.restore_session(session.wake, loaded);
+        Ok(())
+    }
+}
+
+impl<E: Experiment, S: BorrowMut<Stores>> Campaign<E, S> {
+    /// A campaign that starts its first operation at `start`, reading its records into `stores`
+    /// (cleared to [`ZERO_CODE`] here); refuses a setup that does not validate.
+    ///
+    /// With `S = &mut Stores` the campaign is about 2 KiB beside the stores it borrows: a board
+    /// with little RAM keeps the stores in a `static` and builds the campaign without them ever
+    /// being on the stack.
+    pub fn with_stores(setup: E::Setup, start: Instant, stores: S) -> Result<Self, ConfigError> {
+        E::validate(&setup)?;
+        Ok(Self::assemble(setup, start, cleared(stores)))
+    }
+
+    /// [`Campaign::with_stores`] into `slot`, as `wrap` makes of the campaign (e.g. a board's enum
+    /// of the experiments): the campaign is built where it stays, not returned through the
+    /// caller's frames (a board's `static` slot and stack).
+    pub fn start_into<T>(
+        slot: &mut Option<T>,
+        wrap: impl FnOnce(Self) -> T,
+        setup: E::Setup,
+        start: Instant,
+        stores: S,
+    ) -> Result<&mut T, ConfigError> {
+        E::validate(&setup)?;
+        Ok(slot.insert(wrap(Self::assemble(setup, start, cleared(stores)))))
     }
 
     /// Where the campaign is, at an operation boundary (between operations, every record of the
@@ -173,29 +255,25 @@ impl<E: Experiment> Campaign<E> {
         })
     }
 
-    /// The campaign at `position` with `session` and the last `stores`, exactly as it was when
-    /// they were taken ([`Campaign::session`]); refuses what [`Campaign::resume`] refuses, a
-    /// finished position and an unknown profile code.
-    pub fn resume_session(
-        setup: E::Setup,
+    /// Replaces this campaign by the same campaign at `position` with `session` and the last
+    /// `stores` (copied into its own), as [`Campaign::resume_session`] with this campaign's setup
+    /// builds it; on `Err` it is left as it was.
+    pub fn resume_session_here(
+        &mut self,
         position: &CampaignPosition,
         session: &Session,
-        stores: &[[u8; SAMPLES]; 2],
-    ) -> Result<Self, ConfigError> {
-        let mut c = Self::resume(setup, session.start_at, position)?;
-        let bad = |field| InvalidField {
-            field,
-            expected: "a session between operations",
-        };
-        if c.experiment.next_start().is_none() {
-            return Err(bad(E::BETWEEN_OPS_FIELD).into());
-        }
-        let loaded = match session.loaded {
-            None => None,
-            Some(code) => Some(E::profile_of_code(code).ok_or(bad("session.loaded"))?),
-        };
-        c.books.restore_session(session.wake, loaded, stores);
-        Ok(c)
+        stores: &Stores,
+    ) -> Result<(), ConfigError> {
+        let setup = self.setup().clone();
+        E::validate(&setup)?;
+        let mut c = Campaign::<E, ()>::assemble(setup, session.start_at, ());
+        c.restore(position, session.start_at)?;
+        c.restore_session(session)?;
+        self.books = c.books;
+        self.experiment = c.experiment;
+        self.id = c.id;
+        *self.stores.borrow_mut() = *stores;
+        Ok(())
     }
 
     /// The identity of this campaign, as its positions carry it.
@@ -253,8 +331,8 @@ impl<E: Experiment> Campaign<E> {
     }
 
     /// The channel stores of the last recorded operation (or resistance measurement).
-    pub fn stores(&self) -> &[[u8; SAMPLES]; 2] {
-        &self.books.bufs
+    pub fn stores(&self) -> &Stores {
+        self.stores.borrow()
     }
 
     /// The fault that stopped the campaign, once stopped.
@@ -269,8 +347,17 @@ impl<E: Experiment> Campaign<E> {
 
     /// Makes progress at `now`.
     pub fn poll<B: Board>(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault> {
-        self.books.poll(&mut self.experiment, now, io)
+        self.books
+            .poll(&mut self.experiment, self.stores.borrow_mut(), now, io)
     }
+}
+
+/// `stores`, every code [`ZERO_CODE`].
+fn cleared<S: BorrowMut<Stores>>(mut stores: S) -> S {
+    for store in stores.borrow_mut() {
+        store.fill(ZERO_CODE);
+    }
+    stores
 }
 
 /// A running campaign as a runner, a board's main loop or a test drives it, whichever the
@@ -294,7 +381,7 @@ pub trait Firmware<B> {
     /// The last completed operation ([`Campaign::last_op`]).
     fn last_op(&self) -> Option<LastOp>;
     /// The channel stores of the last recorded operation ([`Campaign::stores`]).
-    fn stores(&self) -> &[[u8; SAMPLES]; 2];
+    fn stores(&self) -> &Stores;
     /// The fault that stopped the campaign ([`Campaign::fault`]).
     fn fault(&self) -> Option<Fault>;
     /// True once completed normally ([`Campaign::is_finished`]).
@@ -311,11 +398,11 @@ pub trait Firmware<B> {
         &mut self,
         position: &CampaignPosition,
         session: &Session,
-        stores: &[[u8; SAMPLES]; 2],
+        stores: &Stores,
     ) -> Result<(), ConfigError>;
 }
 
-impl<E: Experiment, B: Board> Firmware<B> for Campaign<E> {
+impl<E: Experiment, B: Board, S: BorrowMut<Stores>> Firmware<B> for Campaign<E, S> {
     fn poll(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault> {
         Campaign::poll(self, now, io)
     }
@@ -340,7 +427,7 @@ impl<E: Experiment, B: Board> Firmware<B> for Campaign<E> {
     fn last_op(&self) -> Option<LastOp> {
         Campaign::last_op(self).copied()
     }
-    fn stores(&self) -> &[[u8; SAMPLES]; 2] {
+    fn stores(&self) -> &Stores {
         Campaign::stores(self)
     }
     fn fault(&self) -> Option<Fault> {
@@ -362,9 +449,8 @@ impl<E: Experiment, B: Board> Firmware<B> for Campaign<E> {
         &mut self,
         position: &CampaignPosition,
         session: &Session,
-        stores: &[[u8; SAMPLES]; 2],
+        stores: &Stores,
     ) -> Result<(), ConfigError> {
-        *self = Campaign::resume_session(self.setup().clone(), position, session, stores)?;
-        Ok(())
+        Campaign::resume_session_here(self, position, session, stores)
     }
 }

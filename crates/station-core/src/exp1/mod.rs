@@ -41,7 +41,7 @@ use crate::analysis::{AnalysisConfig, CycleStats};
 use crate::board::Board;
 use crate::campaign::Wake;
 use crate::campaign::{Books, Campaign, End, Experiment, LastOp};
-use crate::capture::Settings;
+use crate::capture::{Settings, Stores};
 use crate::config::ConfigError;
 use crate::config::{Exp1Config, InvalidField};
 use crate::fault::Fault;
@@ -152,7 +152,7 @@ impl Experiment for BounceCycles {
     type Profile = OpKind;
     const BETWEEN_OPS_FIELD: &'static str = "position.position";
 
-    fn start(setup: Exp1Setup, start: Instant) -> Result<Self, ConfigError> {
+    fn validate(setup: &Exp1Setup) -> Result<(), ConfigError> {
         setup.config.validate()?;
         setup.timing.validate()?;
         setup.limits.validate()?;
@@ -162,7 +162,12 @@ impl Experiment for BounceCycles {
                 expected: "usable",
             })?;
         }
-        Ok(BounceCycles {
+        Ok(())
+    }
+
+    #[inline(always)]
+    fn start(setup: Exp1Setup, start: Instant) -> Self {
+        BounceCycles {
             setup,
             state: State::Idle { start_at: start },
             pos: Position {
@@ -172,7 +177,7 @@ impl Experiment for BounceCycles {
             },
             stats: CycleStats::new(),
             last: None,
-        })
+        }
     }
 
     fn campaign_id(setup: &Exp1Setup) -> CampaignId {
@@ -280,6 +285,7 @@ impl Experiment for BounceCycles {
     fn advance<B: Board>(
         &mut self,
         books: &mut Books<OpKind>,
+        stores: &mut Stores,
         now: Instant,
         io: &mut B,
     ) -> Result<Option<Wake>, Fault> {
@@ -292,11 +298,11 @@ impl Experiment for BounceCycles {
                 self.state = State::Running(Sequencer::new(plan, now));
             }
             State::Running(seq) => {
-                match books.run_op(seq, now, io, &self.setup.timing, self.pos.cycle)? {
+                match books.run_op(seq, stores, now, io, &self.setup.timing, self.pos.cycle)? {
                     Step::Wait(t) => return Ok(Some(Wake::At(t))),
                     Step::Done(outcome) => {
                         let recorded = seq.is_recorded_make();
-                        self.complete(books, now, outcome, recorded)?;
+                        self.complete(books, stores, now, outcome, recorded)?;
                         let off = outcome.power_off_at.unwrap_or(now);
                         let then = (off + self.setup.config.cooldown).max(now);
                         self.state = State::Draining { then };
@@ -385,6 +391,7 @@ impl BounceCycles {
     fn complete(
         &mut self,
         books: &mut Books<OpKind>,
+        stores: &Stores,
         now: Instant,
         outcome: Outcome,
         recorded: bool,
@@ -408,12 +415,21 @@ impl BounceCycles {
         };
         let cycle = self.pos.cycle;
         let stats = &mut self.stats;
-        books.record_make(now, &outcome, cycle, kind, settings, acfg, |analysis| {
-            match kind {
-                OpKind::Mechanical => stats.push_mechanical(analysis),
-                _ => stats.push_electrical(analysis),
-            };
-        })?;
+        books.record_make(
+            stores,
+            now,
+            &outcome,
+            cycle,
+            kind,
+            settings,
+            acfg,
+            |analysis| {
+                match kind {
+                    OpKind::Mechanical => stats.push_mechanical(analysis),
+                    _ => stats.push_electrical(analysis),
+                };
+            },
+        )?;
         self.pos.extra_done = 0;
         self.pos.slot += 1;
         if self.pos.slot >= self.slots() {

@@ -296,6 +296,12 @@ impl StationPlan {
     /// make operation the profile with the longer record, the longer make timeout and the longer
     /// shortest load on-time.
     pub fn cover(mut self, other: StationPlan) -> StationPlan {
+        self.include(&other);
+        self
+    }
+
+    /// [`StationPlan::cover`] in place: this plan serves the settings of `other` as well.
+    pub fn include(&mut self, other: &StationPlan) {
         if other.mechanical.window() > self.mechanical.window() {
             self.mechanical = other.mechanical;
         }
@@ -305,7 +311,6 @@ impl StationPlan {
         }
         self.make_timeout = self.make_timeout.max(other.make_timeout);
         self.min_load_on = self.min_load_on.max(other.min_load_on);
-        self
     }
 }
 
