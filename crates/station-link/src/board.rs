@@ -42,7 +42,9 @@ use crate::msg::{
     Response, Start, StartTag, Until, CHUNK,
 };
 use crate::setup::Machine;
-use station_core::campaign::Firmware;
+use station_core::board::Board;
+use station_core::campaign::{Firmware, Wake};
+use station_core::fault::Fault;
 
 /// Times a request is sent again after a bad frame or a NAK.
 pub const RESENDS: u32 = 3;
@@ -538,7 +540,55 @@ pub type RemoteIo<'a, T, P> = Io<
 /// The GP-IB address of the DL1080 on the host's bus.
 pub const RECORDER_ADDRESS: u8 = 5;
 
-fn report<B>(m: &dyn Firmware<B>, result: Option<PollResult>, refused: u32) -> Report {
+/// The part of [`Firmware`] the main loop calls: its trait object leaves out (and so does the
+/// image) what a board never calls here (checkpoints, sessions, resuming).
+trait Polled<B> {
+    fn poll(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault>;
+    fn poll_at(&self) -> Option<Instant>;
+    fn stop(&mut self);
+    fn op(&self) -> u32;
+    fn cycle(&self) -> u32;
+    fn progress(&self) -> (u64, u64);
+    fn recorded(&self) -> u32;
+    fn fault(&self) -> Option<Fault>;
+}
+
+impl<B, F: Firmware<B>> Polled<B> for F {
+    fn poll(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault> {
+        Firmware::poll(self, now, io)
+    }
+    fn poll_at(&self) -> Option<Instant> {
+        Firmware::poll_at(self)
+    }
+    fn stop(&mut self) {
+        Firmware::stop(self)
+    }
+    fn op(&self) -> u32 {
+        Firmware::op(self)
+    }
+    fn cycle(&self) -> u32 {
+        Firmware::cycle(self)
+    }
+    fn progress(&self) -> (u64, u64) {
+        Firmware::progress(self)
+    }
+    fn recorded(&self) -> u32 {
+        Firmware::recorded(self)
+    }
+    fn fault(&self) -> Option<Fault> {
+        Firmware::fault(self)
+    }
+}
+
+/// `machine` as the main loop polls it, on board type `B`.
+fn polled<B: Board, S: BorrowMut<Stores>>(machine: &mut Machine<S>) -> &mut dyn Polled<B> {
+    match machine {
+        Machine::Exp1(e) => e,
+        Machine::Exp2(e) => e,
+    }
+}
+
+fn report<B>(m: &dyn Polled<B>, result: Option<PollResult>, refused: u32) -> Report {
     let (ops_done, ops_total) = m.progress();
     Report {
         result,
@@ -667,7 +717,7 @@ fn run_in<S: BorrowMut<Stores>, T: Read + Write, P: Probe>(
     let Some((built, measure)) = start(link, board, slot, stores)? else {
         return Ok(());
     };
-    poll_loop(link, built.firmware(), measure, encode_ticks)
+    poll_loop(link, polled(built), measure, encode_ticks)
 }
 
 /// The polls of [`run`], on `machine` (`measure`: report the board's figures at the halt, with
@@ -676,7 +726,7 @@ fn run_in<S: BorrowMut<Stores>, T: Read + Write, P: Probe>(
 #[inline(never)]
 fn poll_loop<'l, T: Read + Write, P: Probe>(
     link: &'l Link<T, P>,
-    machine: &mut dyn Firmware<RemoteIo<'l, T, P>>,
+    machine: &mut dyn Polled<RemoteIo<'l, T, P>>,
     measure: bool,
     encode_ticks: u32,
 ) -> Result<(), LinkError> {

@@ -32,8 +32,7 @@
 
 use crate::msg::{Experiment, Start};
 use core::borrow::BorrowMut;
-use station_core::board::Board;
-use station_core::campaign::{Campaign, Firmware};
+use station_core::campaign::Campaign;
 use station_core::capture::Stores;
 use station_core::config::ConfigError;
 use station_core::exp1::{BounceCycles, Exp1Setup};
@@ -206,13 +205,6 @@ impl<S: BorrowMut<Stores>> Machine<S> {
         match start.experiment {
             Experiment::Exp1(_) => build_exp1(slot, start, stores),
             Experiment::Exp2(_) => build_exp2(slot, start, stores),
-        }
-    }
-    /// The machine as the firmware a board's main loop drives (board type `B`).
-    pub fn firmware<B: Board>(&mut self) -> &mut dyn Firmware<B> {
-        match self {
-            Machine::Exp1(e) => e,
-            Machine::Exp2(e) => e,
         }
     }
 }
