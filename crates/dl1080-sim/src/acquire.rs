@@ -92,11 +92,18 @@ impl Quantizer {
             let (g, off, pv) = (self.ground[ch], self.offset[ch], self.per_volt[ch]);
             let start = st.len();
             st.resize(start + v.len(), 0);
-            // a plain loop over two slices (no capacity check per element)
-            for (c, s) in st[start..].iter_mut().zip(v) {
-                let (code, o) = code_inline(g, off, pv, s[ch]);
-                over |= o;
-                *c = code;
+            // one channel's inputs gathered into a contiguous run first, so that the code loop
+            // reads and writes plain slices and vectorises
+            for (codes, v) in st[start..].chunks_mut(BLOCK).zip(v.chunks(BLOCK)) {
+                let mut x = [0.0f32; BLOCK];
+                for (x, s) in x.iter_mut().zip(v) {
+                    *x = s[ch];
+                }
+                for (c, &x) in codes.iter_mut().zip(&x[..v.len()]) {
+                    let (code, o) = code_inline(g, off, pv, x);
+                    over |= o;
+                    *c = code;
+                }
             }
         }
         over
@@ -124,10 +131,18 @@ fn code_inline(ground: bool, offset: f32, per_volt: f32, v: f32) -> (u8, bool) {
     let over = nan | (x.abs() > INPUT_LIMIT_V);
     let x = x.clamp(-INPUT_LIMIT_V, INPUT_LIMIT_V);
     let c = (128.0 + (x - offset) * per_volt).clamp(0.0, 255.0);
-    // Exact rounding without a libm call: c is in 0..=255, so c - trunc(c) is exact.
-    let i = c as i32;
-    let code = if c - i as f32 >= 0.5 { i + 1 } else { i };
-    (code.min(255) as u8, over)
+    (round_code(c).min(255) as u8, over)
+}
+
+/// `c` in `0.0..=255.0` rounded to the nearest integer, halves away from zero, without a libm call
+/// or a float-to-integer conversion (neither vectorises): adding 2^23 leaves `c` rounded to an
+/// integer (ties to even) in the low mantissa bits, and a tie that went down is taken up.
+#[inline(always)]
+fn round_code(c: f32) -> u32 {
+    const TWO_23: f32 = 8_388_608.0;
+    let t = c + TWO_23;
+    let r = t - TWO_23; // exact
+    (t.to_bits() - TWO_23.to_bits()) + u32::from(c - r >= 0.5)
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -575,6 +590,30 @@ mod tests {
         assert_eq!(q.codes([-10.0, 0.078125]).0, [0, 129]);
         assert_eq!(q.codes([25.0, 0.0]), ([255, 128], true));
         assert_eq!(q.codes([f32::NAN, 0.0]), ([128, 128], true));
+    }
+
+    /// `round_code` is round-half-away-from-zero at every half and whole code and the floats
+    /// next to them, and on a dense grid over the whole range.
+    #[test]
+    fn code_rounding_is_exact() {
+        let check = |c: f32| {
+            if (0.0..=255.0).contains(&c) {
+                assert_eq!(round_code(c), (c as f64).round() as u32, "{c:e}");
+            }
+        };
+        for k in 0..=510 {
+            let mut c = k as f32 * 0.5;
+            let mut d = c;
+            for _ in 0..8 {
+                check(c);
+                check(d);
+                c = c.next_up();
+                d = d.next_down();
+            }
+        }
+        for k in 0..2_000_000 {
+            check(k as f32 * (255.0 / 2_000_000.0));
+        }
     }
 
     proptest::proptest! {

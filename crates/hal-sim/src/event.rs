@@ -24,6 +24,7 @@
 //! # Contract
 //! - `compute` is a pure function of its inputs and the draws: the same draws give the same event.
 //! - `contact_at` is O(log n) in the number of bounces and allocates nothing.
+//! - `piece_at` agrees with `contact_at` at every instant up to the edge it returns (tested).
 
 use serde::{Deserialize, Serialize};
 
@@ -88,6 +89,16 @@ pub enum ContactState {
         /// Signed arc voltage, V.
         volts: f64,
     },
+}
+
+/// A stretch of a make event over which the contact's state is one expression of time: a fixed
+/// state, or the arc of one bounce (its voltage follows the gap).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Piece {
+    /// The same state throughout.
+    Fixed(ContactState),
+    /// The arc of bounce `n` (index into the train and the arcs).
+    Arc(usize),
 }
 
 /// A computed make event.
@@ -219,6 +230,55 @@ impl MakeEvent {
         ContactState::Closed
     }
 
+    /// The contact's state at `t` s since first touch as a [`Piece`], and the time up to which
+    /// (exclusive) that piece holds: for every `u` in `[t, edge)`, [`MakeEvent::contact_at`]`(u)`
+    /// is [`MakeEvent::piece_state`] of the piece at `u`. Block sampling walks the pieces instead of
+    /// searching the bounces at every sample.
+    #[inline]
+    pub fn piece_at(&self, p: &ModelParams, t: f64) -> (Piece, f64) {
+        if t < 0.0 {
+            return match self.prestrike {
+                Some(ps) if t >= ps.start_s => {
+                    let v = p.contact(self.input.kind).arc.min_arc_voltage_v;
+                    (Piece::Fixed(ContactState::Arc { volts: ps.sign * v }), 0.0)
+                }
+                Some(ps) => (Piece::Fixed(ContactState::Open), ps.start_s),
+                None => (Piece::Fixed(ContactState::Open), 0.0),
+            };
+        }
+        let bs = &self.train.bounces;
+        let idx = bs.partition_point(|b| b.close_s <= t);
+        let Some(b) = bs.get(idx) else {
+            return (Piece::Fixed(ContactState::Closed), f64::INFINITY);
+        };
+        if t < b.open_s {
+            return (Piece::Fixed(ContactState::Closed), b.open_s);
+        }
+        let a = &self.arcs[idx];
+        if a.ignited && t < a.end_s {
+            (Piece::Arc(idx), a.end_s.min(b.close_s))
+        } else {
+            (Piece::Fixed(ContactState::Open), b.close_s)
+        }
+    }
+
+    /// The contact state at `t` s since first touch within `piece` (as [`MakeEvent::contact_at`]).
+    #[inline]
+    pub fn piece_state(&self, p: &ModelParams, piece: Piece, t: f64) -> ContactState {
+        match piece {
+            Piece::Fixed(s) => s,
+            Piece::Arc(idx) => {
+                let v = arc::arc_voltage(
+                    &p.contact(self.input.kind).arc,
+                    self.train.bounces[idx].gap_m(t),
+                );
+                ContactState::Arc {
+                    volts: self.arcs[idx].sign * v,
+                }
+            }
+        }
+    }
+
     /// Next bounce edge (or settle) strictly after `t` s since first touch.
     pub fn next_edge_after(&self, t: f64) -> Option<f64> {
         if t < 0.0 {
@@ -346,5 +406,51 @@ mod tests {
         ev.change_circuit(&p, mid, CircuitModel::NONE);
         assert!(ev.arc_energy_j() < 0.6 * full && ev.arc_energy_j() > 0.3 * full);
         assert!(ev.arcs.iter().skip(1).all(|a| !a.ignited));
+    }
+
+    /// `piece_at` and `piece_state` give `contact_at` at every instant, and a piece holds up to
+    /// its edge: on a fine grid, at every edge and just before it, for d.c. and a.c. events with
+    /// and without a pre-strike.
+    #[test]
+    fn pieces_agree_with_contact_at() {
+        let p0 = ModelParams::default();
+        let mut draws = EventDraws::zero();
+        for (supply, prestrike) in [
+            (SupplyConfig::dc(120.0, 12.0), 1.0),
+            (SupplyConfig::dc(120.0, 30.0), 0.0),
+            (SupplyConfig::ac(200.0, 16.0, 50.0), 0.0),
+            (SupplyConfig::ac(60.0, 2.0, 46.3), 1.0),
+        ] {
+            draws.prestrike_occurs = prestrike;
+            let p = ModelParams::default();
+            let input = EventInput {
+                kind: ContactKind::Rivet,
+                gap_m: 1.2e-3,
+                force_n: 2.7,
+                fall_start_s: 1.0,
+                circuit: CircuitModel::load(&supply, &p0.circuit),
+                surface: SurfaceState::new(p.contact(ContactKind::Rivet)),
+            };
+            let ev = MakeEvent::compute(&p, &input, &draws);
+            let mut times: Vec<f64> = (-2000..20_000).map(|k| k as f64 * 0.25e-6).collect();
+            for b in &ev.train.bounces {
+                times.extend([b.open_s, b.close_s]);
+            }
+            times.extend(ev.arcs.iter().map(|a| a.end_s));
+            times.extend(ev.prestrike.map(|s| s.start_s));
+            for t in times {
+                let (piece, edge) = ev.piece_at(&p, t);
+                assert!(edge > t, "edge {edge} after {t}");
+                assert_eq!(ev.piece_state(&p, piece, t), ev.contact_at(&p, t), "at {t}");
+                let before = edge.next_down().max(t);
+                if edge.is_finite() {
+                    assert_eq!(
+                        ev.piece_state(&p, piece, before),
+                        ev.contact_at(&p, before),
+                        "just before the edge {edge}"
+                    );
+                }
+            }
+        }
     }
 }
