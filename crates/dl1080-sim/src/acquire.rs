@@ -24,7 +24,6 @@
 use crate::panel::{Coupling, Panel, TriggerSource, INPUT_LIMIT_V, SAMPLES};
 use crate::AnalogSource;
 use station_time::Instant;
-use std::collections::VecDeque;
 
 /// Samples the prediction looks ahead while the inputs change.
 pub(crate) const LOOKAHEAD: u64 = 256;
@@ -145,6 +144,76 @@ fn round_code(c: f32) -> u32 {
     (t.to_bits() - TWO_23.to_bits()) + u32::from(c - r >= 0.5)
 }
 
+/// The codes of the last `cap` samples taken while waiting (the pre-trigger part of the record):
+/// a fixed ring written in runs, oldest overwritten first.
+#[derive(Debug)]
+struct PreRing {
+    buf: Vec<[u8; 2]>,
+    cap: usize,
+    /// Where the next code goes.
+    head: usize,
+    len: usize,
+}
+
+impl PreRing {
+    fn new(cap: usize) -> Self {
+        PreRing {
+            buf: vec![[0; 2]; cap],
+            cap,
+            head: 0,
+            len: 0,
+        }
+    }
+
+    /// Appends `n` copies of `c`.
+    fn push_repeat(&mut self, c: [u8; 2], n: u64) {
+        if self.cap == 0 || n == 0 {
+            return;
+        }
+        let n = usize::try_from(n).unwrap_or(usize::MAX);
+        if n >= self.cap {
+            self.buf.fill(c);
+            (self.head, self.len) = (0, self.cap);
+            return;
+        }
+        let first = n.min(self.cap - self.head);
+        self.buf[self.head..self.head + first].fill(c);
+        self.buf[..n - first].fill(c);
+        self.advance(n);
+    }
+
+    /// Appends the codes `cs` in order.
+    fn push_slice(&mut self, cs: &[[u8; 2]]) {
+        if self.cap == 0 || cs.is_empty() {
+            return;
+        }
+        let cs = &cs[cs.len().saturating_sub(self.cap)..];
+        let first = cs.len().min(self.cap - self.head);
+        self.buf[self.head..self.head + first].copy_from_slice(&cs[..first]);
+        self.buf[..cs.len() - first].copy_from_slice(&cs[first..]);
+        self.advance(cs.len());
+    }
+
+    fn clear(&mut self) {
+        (self.head, self.len) = (0, 0);
+    }
+
+    fn advance(&mut self, n: usize) {
+        self.head = (self.head + n) % self.cap;
+        self.len = (self.len + n).min(self.cap);
+    }
+
+    /// The codes held, oldest first, as two runs.
+    fn halves(&self) -> (&[[u8; 2]], &[[u8; 2]]) {
+        if self.len < self.cap {
+            (&self.buf[..self.len], &[])
+        } else {
+            let (newer, older) = self.buf.split_at(self.head);
+            (older, newer)
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug)]
 struct WaitState {
     k: u64,
@@ -170,11 +239,33 @@ pub struct Acquisition {
     trig_ch: Option<usize>,
     q: Quantizer,
     forced_at: Option<Instant>,
-    ring: VecDeque<[u8; 2]>,
+    ring: PreRing,
     store: [Vec<u8>; 2],
     phase: Phase,
     overload: bool,
     trigger_time: Option<Instant>,
+    /// The last look-ahead of [`Acquisition::predict_completion`].
+    lookahead: std::cell::Cell<Option<Lookahead>>,
+}
+
+/// A trigger search ahead of the capture: begun at sample `from` for the inputs `key` (the
+/// source's revision and the manual trigger request), it either found the sample that fires or
+/// stopped at a state.
+#[derive(Clone, Copy, Debug)]
+struct Lookahead {
+    key: (u64, Option<Instant>),
+    from: u64,
+    outcome: Result<u64, WaitState>,
+}
+
+impl Lookahead {
+    /// The last sample a prediction can continue from.
+    fn reached(&self) -> u64 {
+        match self.outcome {
+            Ok(fire_k) => fire_k,
+            Err(end) => end.k,
+        }
+    }
 }
 
 impl Acquisition {
@@ -193,7 +284,7 @@ impl Acquisition {
             },
             q: Quantizer::new(p),
             forced_at: None,
-            ring: VecDeque::with_capacity(p.pretrigger as usize),
+            ring: PreRing::new(p.pretrigger as usize),
             store: [Vec::with_capacity(SAMPLES), Vec::with_capacity(SAMPLES)],
             phase: Phase::Waiting(WaitState {
                 k: 0,
@@ -202,6 +293,7 @@ impl Acquisition {
             }),
             overload: false,
             trigger_time: None,
+            lookahead: std::cell::Cell::new(None),
         }
     }
 
@@ -296,27 +388,15 @@ impl Acquisition {
     }
 
     fn push_ring(&mut self, c: [u8; 2], n: u64) {
-        if self.pre == 0 {
-            return;
-        }
-        if n as usize >= self.pre {
-            self.ring.clear();
-            self.ring.extend(std::iter::repeat_n(c, self.pre));
-            return;
-        }
-        for _ in 0..n {
-            if self.ring.len() == self.pre {
-                self.ring.pop_front();
-            }
-            self.ring.push_back(c);
-        }
+        self.ring.push_repeat(c, n);
     }
 
     fn start_post(&mut self, trigger_k: u64, c: [u8; 2]) {
         for ch in 0..2 {
             self.store[ch].clear();
             // The ring holds exactly `pre` samples once a trigger is accepted.
-            self.store[ch].extend(self.ring.iter().map(|s| s[ch]));
+            let (older, newer) = self.ring.halves();
+            self.store[ch].extend(older.iter().chain(newer).map(|s| s[ch]));
             self.store[ch].push(c[ch]);
         }
         self.ring.clear();
@@ -348,18 +428,24 @@ impl Acquisition {
         let mut overs = [false; BLOCK];
         self.q
             .codes_each(&buf[..b], &mut codes[..b], &mut overs[..b]);
-        for (&c, &over) in codes[..b].iter().zip(&overs[..b]) {
+        // the samples before the one that fires (all of them if none does) go to the ring at once
+        let mut fired = None;
+        for (j, (&c, &over)) in codes[..b].iter().zip(&overs[..b]).enumerate() {
             self.overload |= over;
             if self.fires(&st, c) {
-                self.start_post(st.k, c);
-                return;
+                fired = Some((j, c));
+                break;
             }
-            self.push_ring(c, 1);
             st.k += 1;
             st.filled = st.filled.saturating_add(1);
             st.prev = Some(c[self.trig_ch.unwrap_or(0)]);
         }
-        self.phase = Phase::Waiting(st);
+        let taken = fired.map_or(b, |(j, _)| j);
+        self.ring.push_slice(&codes[..taken]);
+        match fired {
+            Some((_, c)) => self.start_post(st.k, c),
+            None => self.phase = Phase::Waiting(st),
+        }
     }
 
     /// Processes every sample with `t <= limit`.
@@ -442,6 +528,10 @@ impl Acquisition {
     /// When the capture will be complete (a hint): exact once triggered; while waiting, from a
     /// short look-ahead of the current inputs, else the end of the look-ahead; `None` when nothing
     /// will change (the inputs are quiet for ever and no manual trigger is pending).
+    ///
+    /// A look-ahead is kept while the source's [`AnalogSource::revision`] stays the same: a
+    /// later prediction from inside it continues where it stopped (or returns the trigger it
+    /// found) instead of synthesising the same samples again.
     pub fn predict_completion<S: AnalogSource + ?Sized>(&self, src: &S) -> Option<Instant> {
         match self.phase {
             Phase::Done => None,
@@ -450,6 +540,7 @@ impl Acquisition {
                 let mut st = st;
                 let t0 = self.t(st.k);
                 let q = src.quiet_until(t0);
+                let key = src.revision().map(|r| (r, self.forced_at));
                 if q > t0 {
                     let m = self.points_before(st.k, q);
                     let (c, _) = self.q.codes(src.sample(t0));
@@ -464,26 +555,76 @@ impl Acquisition {
                     st.filled = st.filled.saturating_add(m);
                     st.k += m;
                 }
-                // the look-ahead in short blocks, as the capture itself takes its samples (a
-                // trigger often comes early: no need to synthesise the whole look-ahead)
-                let mut buf = [[0.0f32; 2]; LOOKAHEAD_CHUNK];
-                for _ in 0..LOOKAHEAD as usize / LOOKAHEAD_CHUNK {
-                    src.sample_block(self.t(st.k), self.period_ns, &mut buf);
-                    let mut codes = [[0u8; 2]; LOOKAHEAD_CHUNK];
-                    self.q
-                        .codes_each(&buf, &mut codes, &mut [false; LOOKAHEAD_CHUNK]);
-                    for &c in &codes {
-                        if self.fires(&st, c) {
-                            return Some(self.completion_for(st.k));
-                        }
-                        st.prev = Some(c[self.trig_ch.unwrap_or(0)]);
-                        st.filled += 1;
-                        st.k += 1;
-                    }
+                let until = st.k + LOOKAHEAD;
+                let kept = self
+                    .lookahead
+                    .get()
+                    .filter(|la| Some(la.key) == key && la.from <= st.k && st.k <= la.reached());
+                if let Some(la) = kept {
+                    // Inside a look-ahead made from the same inputs: go on from where it stopped.
+                    return Some(match la.outcome {
+                        Ok(fire_k) => self.completion_for(fire_k),
+                        Err(end) => self.resume_lookahead(src, la.key, la.from, end, until),
+                    });
                 }
-                Some(self.t(st.k))
+                Some(match key {
+                    Some(key) => self.resume_lookahead(src, key, st.k, st, until),
+                    None => match self.scan(src, st, until) {
+                        Ok(fire_k) => self.completion_for(fire_k),
+                        Err(end) => self.t(end.k),
+                    },
+                })
             }
         }
+    }
+
+    /// Scans from `st` up to sample `until` and keeps the look-ahead (begun at sample `from`) for
+    /// the inputs `key`; the completion time if a sample fires, else the time of `until`.
+    fn resume_lookahead<S: AnalogSource + ?Sized>(
+        &self,
+        src: &S,
+        key: (u64, Option<Instant>),
+        from: u64,
+        st: WaitState,
+        until: u64,
+    ) -> Instant {
+        let outcome = self.scan(src, st, until);
+        self.lookahead.set(Some(Lookahead { key, from, outcome }));
+        match outcome {
+            Ok(fire_k) => self.completion_for(fire_k),
+            Err(end) => self.t(end.k),
+        }
+    }
+
+    /// The trigger search over the samples from `st.k` up to (not including) `until`, in short
+    /// blocks as the capture itself takes its samples (a trigger often comes early: no need to
+    /// synthesise the whole look-ahead): the sample that fires, or the state at `until`.
+    fn scan<S: AnalogSource + ?Sized>(
+        &self,
+        src: &S,
+        mut st: WaitState,
+        until: u64,
+    ) -> Result<u64, WaitState> {
+        let mut buf = [[0.0f32; 2]; LOOKAHEAD_CHUNK];
+        let mut codes = [[0u8; 2]; LOOKAHEAD_CHUNK];
+        while st.k < until {
+            let b = (until - st.k).min(LOOKAHEAD_CHUNK as u64) as usize;
+            src.sample_block(self.t(st.k), self.period_ns, &mut buf[..b]);
+            self.q.codes_each(
+                &buf[..b],
+                &mut codes[..b],
+                &mut [false; LOOKAHEAD_CHUNK][..b],
+            );
+            for &c in &codes[..b] {
+                if self.fires(&st, c) {
+                    return Ok(st.k);
+                }
+                st.prev = Some(c[self.trig_ch.unwrap_or(0)]);
+                st.filled += 1;
+                st.k += 1;
+            }
+        }
+        Err(st)
     }
 
     /// The finished record of both channels.
@@ -616,7 +757,78 @@ mod tests {
         }
     }
 
+    /// A slow sine that crosses the trigger level now and then, busy everywhere; with or
+    /// without a revision (so with or without the kept look-ahead).
+    struct Wave {
+        revision: Option<u64>,
+        samples: Cell<u64>,
+    }
+    impl AnalogSource for Wave {
+        fn sample(&self, t: Instant) -> [f32; 2] {
+            self.samples.set(self.samples.get() + 1);
+            let x = t.as_nanos() as f64 * 1e-9;
+            [(9.0 * (x * 2100.0).sin()) as f32, 0.0]
+        }
+        fn quiet_until(&self, t: Instant) -> Instant {
+            t
+        }
+        fn revision(&self) -> Option<u64> {
+            self.revision
+        }
+    }
+
     proptest::proptest! {
+        /// Predictions that continue a kept look-ahead are the predictions made afresh, at every
+        /// point of a capture, and the kept look-ahead synthesises fewer samples.
+        #[test]
+        fn kept_lookahead_predicts_as_a_fresh_one(
+            steps in proptest::collection::vec((1u64..400, 1usize..4), 1..40),
+        ) {
+            let p = panel();
+            let kept = Wave { revision: Some(7), samples: Cell::new(0) };
+            let fresh = Wave { revision: None, samples: Cell::new(0) };
+            let (mut a, mut b) = (Acquisition::new(&p, Instant::ZERO), Acquisition::new(&p, Instant::ZERO));
+            let mut now = Instant::ZERO;
+            for (us, predictions) in steps {
+                now += station_time::Duration::from_micros(us);
+                a.run_to(&kept, now);
+                b.run_to(&fresh, now);
+                for _ in 0..predictions {
+                    proptest::prop_assert_eq!(a.predict_completion(&kept), b.predict_completion(&fresh));
+                }
+            }
+            proptest::prop_assert!(kept.samples.get() <= fresh.samples.get());
+        }
+
+        /// The pre-trigger ring holds what a plain bounded queue holds after the same runs of
+        /// repeated codes and slices, for every capacity (0 included).
+        #[test]
+        fn pre_ring_is_a_bounded_queue(
+            cap in 0usize..40,
+            ops in proptest::collection::vec((proptest::bool::ANY, 0u64..90, 0u8..255), 0..30),
+        ) {
+            let mut ring = PreRing::new(cap);
+            let mut model = std::collections::VecDeque::new();
+            for (k, (slice, n, code)) in ops.into_iter().enumerate() {
+                let run: Vec<[u8; 2]> = (0..n).map(|j| [code.wrapping_add(j as u8), k as u8]).collect();
+                if slice {
+                    ring.push_slice(&run);
+                } else {
+                    ring.push_repeat([code, k as u8], n);
+                }
+                let pushed: Vec<[u8; 2]> = if slice { run } else { vec![[code, k as u8]; n as usize] };
+                for c in pushed {
+                    model.push_back(c);
+                    if model.len() > cap {
+                        model.pop_front();
+                    }
+                }
+                let (a, b) = ring.halves();
+                let held: Vec<[u8; 2]> = a.iter().chain(b).copied().collect();
+                proptest::prop_assert_eq!(&held, &model.iter().copied().collect::<Vec<_>>());
+            }
+        }
+
         /// The block quantizer gives, sample by sample, what the per-sample one gives (codes and
         /// protection-limit flags), over the whole input range and beyond it, NaN included.
         #[test]

@@ -58,6 +58,12 @@ pub trait AnalogSource {
             t += station_time::Duration::from_nanos(period_ns);
         }
     }
+    /// A number that stays the same as long as the inputs at times not sampled yet stay the same
+    /// (and is never reused for other inputs), so that the recorder may keep a look-ahead it
+    /// worked out from them; `None` (the default): the inputs may change at any time.
+    fn revision(&self) -> Option<u64> {
+        None
+    }
 }
 
 impl<T: AnalogSource + ?Sized> AnalogSource for &T {
@@ -69,6 +75,9 @@ impl<T: AnalogSource + ?Sized> AnalogSource for &T {
     }
     fn sample_block(&self, t0: Instant, period_ns: u64, out: &mut [[f32; 2]]) {
         T::sample_block(self, t0, period_ns, out)
+    }
+    fn revision(&self) -> Option<u64> {
+        T::revision(self)
     }
 }
 
@@ -82,6 +91,9 @@ impl<T: AnalogSource + ?Sized> AnalogSource for Box<T> {
     fn sample_block(&self, t0: Instant, period_ns: u64, out: &mut [[f32; 2]]) {
         T::sample_block(self, t0, period_ns, out)
     }
+    fn revision(&self) -> Option<u64> {
+        T::revision(self)
+    }
 }
 
 impl<T: AnalogSource + ?Sized> AnalogSource for std::rc::Rc<T> {
@@ -93,5 +105,8 @@ impl<T: AnalogSource + ?Sized> AnalogSource for std::rc::Rc<T> {
     }
     fn sample_block(&self, t0: Instant, period_ns: u64, out: &mut [[f32; 2]]) {
         T::sample_block(self, t0, period_ns, out)
+    }
+    fn revision(&self) -> Option<u64> {
+        T::revision(self)
     }
 }

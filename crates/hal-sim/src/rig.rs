@@ -220,6 +220,15 @@ pub struct Rig {
     weld: bool,
     solenoid_failed: bool,
     last_now: Instant,
+    /// Changes whenever the inputs the recorder would see may change (see [`Rig::revision`]).
+    #[serde(skip, default = "fresh_revision")]
+    revision: u64,
+}
+
+/// A revision number no rig has had yet in this process.
+fn fresh_revision() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 const NOISE_PRE: Duration = Duration::from_micros(50);
@@ -273,6 +282,7 @@ impl Rig {
             weld: false,
             solenoid_failed: false,
             last_now: Instant::ZERO,
+            revision: fresh_revision(),
         };
         rig.refresh_resistance();
         rig
@@ -324,23 +334,27 @@ impl Rig {
 
     /// Change the stop setting (takes effect at the next release).
     pub fn set_stop_mm(&mut self, h: f64) {
+        self.revision = fresh_revision();
         self.config.stop_mm = h.max(0.0);
     }
 
     /// Change the spring force (static force and fall drive).
     pub fn set_force_n(&mut self, f: f64) {
+        self.revision = fresh_revision();
         self.config.force_n = f.max(0.0);
         self.refresh_resistance();
     }
 
     /// Change the load supply (takes effect at the next circuit change).
     pub fn set_supply(&mut self, s: SupplyConfig) {
+        self.revision = fresh_revision();
         self.config.supply = s;
     }
 
     /// Re-seat the contacts (force to zero and back): they land partly on filmed, eroded ground,
     /// which raises the resistance (fig 5.25).
     pub fn reseat(&mut self) {
+        self.revision = fresh_revision();
         let cp = self.config.params.contact(self.config.contacts);
         self.surface.film = resistance::reseat_film(&cp.resistance, self.surface.film);
         self.refresh_resistance();
@@ -348,6 +362,7 @@ impl Rig {
 
     /// Fault: the contacts are welded and do not part when the arm is lifted.
     pub fn inject_weld(&mut self, on: bool) {
+        self.revision = fresh_revision();
         self.weld = on;
     }
 
@@ -373,6 +388,7 @@ impl Rig {
 
     /// Fault: the solenoid does not lift the arm.
     pub fn inject_solenoid_failure(&mut self, on: bool) {
+        self.revision = fresh_revision();
         self.solenoid_failed = on;
     }
 
@@ -405,6 +421,14 @@ impl Rig {
         self.circuits.front().map_or(CircuitModel::NONE, |c| c.1)
     }
 
+    /// A number that changes whenever the recorder's inputs at times not yet sampled may change
+    /// (an output, a setting, an injected fault, a make completing), and is new to the process
+    /// each time: equal revisions mean the same inputs, so the recorder may keep what it worked
+    /// out from them.
+    pub fn revision(&self) -> u64 {
+        self.revision
+    }
+
     /// Let the rig's own processes run up to `now` (completes a settled make).
     pub fn advance(&mut self, now: Instant) {
         let now = now.max(self.last_now);
@@ -417,6 +441,7 @@ impl Rig {
     }
 
     fn finish_make(&mut self, now: Instant, interrupted: bool) {
+        self.revision = fresh_revision();
         let arm = core::mem::replace(&mut self.arm, Arm::Resting);
         let Arm::Make {
             release,
@@ -523,6 +548,7 @@ impl Rig {
 
     /// Apply the controller's outputs at `now`.
     pub fn set_outputs(&mut self, now: Instant, out: RigOutputs) {
+        self.revision = fresh_revision();
         self.advance(now);
         let now = self.last_now;
         let old = self.outputs;

@@ -406,6 +406,9 @@ impl dl1080_sim::AnalogSource for Rig {
     fn sample_block(&self, t0: Instant, period_ns: u64, out: &mut [[f32; 2]]) {
         self.inputs_block(t0, period_ns, out)
     }
+    fn revision(&self) -> Option<u64> {
+        Some(Rig::revision(self))
+    }
 }
 
 /// A cheap shared handle to a [`Rig`]: the pins and the recorder hold clones of it.
@@ -429,5 +432,8 @@ impl dl1080_sim::AnalogSource for SharedRig {
     }
     fn sample_block(&self, t0: Instant, period_ns: u64, out: &mut [[f32; 2]]) {
         self.0.borrow().inputs_block(t0, period_ns, out)
+    }
+    fn revision(&self) -> Option<u64> {
+        Some(self.0.borrow().revision())
     }
 }
