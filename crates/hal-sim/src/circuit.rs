@@ -248,7 +248,25 @@ impl CircuitModel {
 /// campaign has run (no large-argument reduction, and no precision lost to it).
 #[inline]
 fn turns(cycles: f64) -> f64 {
-    core::f64::consts::TAU * (cycles - cycles.floor())
+    core::f64::consts::TAU * (cycles - floor(cycles))
+}
+
+/// `x.floor()`, bit for bit, without the library call `f64::floor` is on x86-64 without SSE4.1:
+/// below 2^52 in magnitude the truncating conversion is exact, and a negative fraction steps
+/// down one.
+#[inline]
+fn floor(x: f64) -> f64 {
+    const EXACT: f64 = 4_503_599_627_370_496.0; // 2^52: every float at or above is whole
+    if x.abs() < EXACT {
+        let w = x as i64 as f64;
+        if w > x {
+            w - 1.0
+        } else {
+            w.copysign(x) // -0.0 stays -0.0
+        }
+    } else {
+        x.floor()
+    }
 }
 
 /// The source voltages of a circuit at equally spaced instants `t0 + k period`: the waveform's
@@ -337,6 +355,39 @@ mod tests {
                 assert!((open - c.open_v(t)).abs() < 1e-6, "{c:?} open at {k}");
                 assert!((loaded - c.source_v(t)).abs() < 1e-6, "{c:?} loaded at {k}");
             }
+        }
+    }
+
+    /// The inline floor is `f64::floor` at whole numbers, halves, their neighbours and signed
+    /// zeros, both signs, up to and beyond 2^52, and at the non-finite values.
+    #[test]
+    fn floor_is_exact() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            4.5e15,
+            -4.5e15,
+        ];
+        for k in -2000..2000 {
+            let x = k as f64 * 0.5;
+            xs.extend([x, x.next_up(), x.next_down()]);
+        }
+        for e in 0..64 {
+            let x = 2f64.powi(e);
+            xs.extend([
+                x,
+                x.next_up(),
+                x.next_down(),
+                -x,
+                -x.next_up(),
+                -x.next_down(),
+            ]);
+        }
+        for x in xs {
+            assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "{x:e}");
         }
     }
 
