@@ -19,7 +19,8 @@
 //! Modules, one concept each: [`params`] (the switch, its documented ranges), [`geometry`] (the contact
 //! constraint, Eqs 4.10/4.11), [`dynamics`] (the four-state equations of motion), [`dopri`] (the
 //! Dormand-Prince integrator), [`simulate`] (one run with event location and named outcomes),
-//! [`statics`] (Table 4.4), [`blade`] (Eq 4.20, Table 4.5).
+//! [`statics`] (Table 4.4), [`blade`] (Eq 4.20, Table 4.5), [`report`] (the impact values as the thesis'
+//! programme ENERGY reported them, on its 25-µs output grid, for comparisons with its tables).
 //!
 //! # Contract
 //! - `no_std` without the `std` feature; no heap anywhere; libm for the maths.
@@ -37,6 +38,7 @@ pub mod dopri;
 pub mod dynamics;
 pub mod geometry;
 pub mod params;
+pub mod report;
 pub mod simulate;
 pub mod statics;
 

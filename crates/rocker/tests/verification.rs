@@ -2,7 +2,8 @@
 //! Run with `--nocapture` to see thesis vs model.
 use rocker::blade::Blade;
 use rocker::{
-    run, statics, Actuator, Drive, NoTrace, Outcome, RunResult, Settings, SpringSeat, Start, Switch,
+    report, run, statics, Actuator, Drive, NoTrace, Outcome, RunResult, Settings, SpringSeat,
+    Start, Switch,
 };
 
 fn hand(sw: &Switch, alpha_dot: f64) -> RunResult {
@@ -82,9 +83,11 @@ const TABLE_4_3: [(&str, &str, char, f64); 9] = [
     ("L", "H", 'c', 74.70),
 ];
 
+/// A Table 4.3 variant. `K` is the listing's 1.308 N/mm: ENERGY was DYNAMICS looped over the
+/// parameters, and the caption's "K = 1.3 N/mm" is that value to two figures (docs/rocker.md).
 fn table_4_3_switch(r: &str, h: &str, e: char) -> Switch {
     let mut sw = Switch::standard();
-    sw.k_n_per_m = 1.3e3;
+    sw.k_n_per_m = 1.308e3;
     sw.tip_radius_m = match r {
         "H" => 2.0e-3,
         "N" => 1.82e-3,
@@ -103,33 +106,40 @@ fn table_4_3_switch(r: &str, h: &str, e: char) -> Switch {
 
 #[test]
 fn table_4_3_geometry_variants() {
-    let mut model = [0.0; 9];
+    let mut reported = [0.0; 9];
     for (i, &(r, h, e, thesis)) in TABLE_4_3.iter().enumerate() {
-        let (_, _, ke) = impact(&table_4_3_switch(r, h, e), 30.0);
-        model[i] = ke * 1e5;
+        let sw = table_4_3_switch(r, h, e);
+        let (_, _, located) = impact(&sw, 30.0);
+        // as ENERGY reported it: the first 25-us output point after impact (rocker::report)
+        let grid = report::energy_report(&sw, &Drive::hand(30.0), &Settings::default())
+            .unwrap()
+            .unwrap();
+        reported[i] = grid.ke_j * 1e5;
+        let err = |v: f64| (v / thesis - 1.0) * 100.0;
         println!(
-            "Table 4.3 r={r} h={h} e={e}: thesis {thesis:.2}, model {:.2} (1e-5 J), {:+.1} %",
-            model[i],
-            (model[i] / thesis - 1.0) * 100.0
+            "Table 4.3 r={r} h={h} e={e}: thesis {thesis:.2}, reported {:.2} ({:+.2} %) at {:.3} ms, \
+             located {:.2} ({:+.2} %) (1e-5 J)",
+            reported[i],
+            err(reported[i]),
+            grid.t_s * 1e3,
+            located * 1e5,
+            err(located * 1e5)
         );
-        assert!((model[i] / thesis - 1.0).abs() < 0.06, "row {i}");
+        // the issue's tolerance on both; the thesis' convention reproduces every row within 1.1 %
+        assert!(err(located * 1e5).abs() < 6.0, "row {i} located");
+        assert!(err(reported[i]).abs() < 1.5, "row {i} reported");
     }
-    // Rank order: every pair the thesis separates by more than 2 % is in the same order; the two pairs
-    // it separates by less (HHv/HLc 0.9 %, NNc/HHc 0.5 %, inside the thesis' own 25-us output-grid
-    // error of 0.5-2.5 %) must stay within 2 % of each other.
+    // the same rank order, every pair, the near-ties HHv/HLc (0.9 %) and NNc/HHc (0.5 %) included
     for i in 0..9 {
         for j in 0..9 {
-            let (ti, tj) = (TABLE_4_3[i].3, TABLE_4_3[j].3);
-            if ti < tj * 0.98 {
-                assert!(model[i] < model[j], "rank of rows {i} and {j}");
-            } else if ti < tj {
-                assert!((model[i] / model[j] - 1.0).abs() < 0.02, "near-tie {i} {j}");
+            if TABLE_4_3[i].3 < TABLE_4_3[j].3 {
+                assert!(reported[i] < reported[j], "rank of rows {i} and {j}");
             }
         }
     }
     // the largest reduction is r and h both high (4.7.3.1)
-    let min = model.iter().cloned().fold(f64::INFINITY, f64::min);
-    assert!(model[0] <= min * 1.02);
+    let min = reported.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert_eq!(reported[0], min);
 }
 
 #[test]
@@ -267,7 +277,10 @@ fn parameter_effects_stated_in_chapter_4() {
     // smaller B_MAX: shorter time, lower beta_dot_i and KE_i (4.7.3.3)
     let (t, bd, ke) = with(&|s| s.bmax_rad = 0.18);
     assert!(t < t0 && bd < bd0 && ke < ke0);
-    // IR-2 -> IR-6: slightly shorter time (fig 4.19c)
+    // IR-2 -> IR-6 (fig 4.19c): the thesis reads "only a small influence on reducing the time to
+    // impact". Here the lighter actuator is slowed by the blade reaction and impacts later; the change
+    // is under 2 %, and on DYNAMICS' 0.1-ms output grid both runs impact in the same interval, so the
+    // thesis' printout could not tell them apart (docs/rocker.md: no reading gives the direction).
     let d6 = Drive {
         alpha_dot_rad_s: 35.76,
         actuator: Actuator::Hand {
@@ -275,19 +288,39 @@ fn parameter_effects_stated_in_chapter_4() {
         },
     };
     let r6 = run(&sw, &d6, Start::Rest, &Settings::default(), &mut NoTrace).unwrap();
-    println!(
-        "IR-6: {:.4} ms vs IR-2 {:.4} ms",
-        r6.end.t_s * 1e3,
-        t0 * 1e3
-    );
-    // integral contact, IB 41 -> 28.85e-9: about 20 % less KE_i (4.7.3.4)
-    let (_, _, ke) = with(&|s| s.blade_inertia_kg_m2 = 28.85e-9);
-    let cut = 1.0 - ke / ke0;
-    println!(
-        "integral contact: KE_i {:.1} % lower (thesis about 20 %)",
-        cut * 100.0
-    );
-    assert!(cut > 0.12 && cut < 0.28);
+    assert_eq!(r6.outcome, Outcome::Impact);
+    let t6 = r6.end.t_s;
+    println!("IR-6: {:.4} ms vs IR-2 {:.4} ms", t6 * 1e3, t0 * 1e3);
+    assert!((t6 / t0 - 1.0).abs() < 0.02);
+    assert_eq!((t6 / 1e-4).floor(), (t0 / 1e-4).floor());
+}
+
+/// The integral contact (4.7.3.4): `IB` 41 -> 28.85e-9 "produced a reduction of approximately 20
+/// percent" in `KE_i`, at a hand speed the text does not give. The cut falls as the hand speed rises;
+/// about 20 % holds at the low speeds of the redesigned switches, not at the verification-2 speed
+/// (docs/rocker.md has the conventions and parameters tried).
+#[test]
+fn integral_contact_cuts_the_impact_energy() {
+    let cut = |alpha_dot: f64| {
+        let sw = Switch::standard();
+        let mut light = sw;
+        light.blade_inertia_kg_m2 = 28.85e-9;
+        1.0 - impact(&light, alpha_dot).2 / impact(&sw, alpha_dot).2
+    };
+    let speeds = [12.0, 15.0, 30.0, 35.76, 50.0, 65.5];
+    let cuts = speeds.map(cut);
+    for (a, c) in speeds.iter().zip(cuts) {
+        println!(
+            "integral contact at {a} rad/s: KE_i {:.1} % lower (thesis about 20 %)",
+            c * 100.0
+        );
+    }
+    // SWITCH 3's 15 rad/s: within 3 points of "approximately 20 %" (18.2 %)
+    assert!((cuts[1] - 0.20).abs() < 0.03, "{}", cuts[1]);
+    // the verification-2 speed: 13.9 %, the gap that stays open
+    assert!(cuts[3] > 0.12 && cuts[3] < 0.16, "{}", cuts[3]);
+    // the cut shrinks as the hand speed rises
+    assert!(cuts.windows(2).all(|w| w[1] < w[0]));
 }
 
 #[test]
