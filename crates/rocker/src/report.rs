@@ -19,6 +19,8 @@
 //! let grid = report::energy_report(&sw, &d, &Settings::default()).unwrap().unwrap();
 //! assert!(grid.t_s >= exact.end.t_s && grid.t_s < exact.end.t_s + report::ENERGY_GRID_S);
 //! assert!(grid.beta_rad > sw.bmax_rad && grid.ke_j >= exact.end.ke_j);
+//! let k = grid.t_s / report::ENERGY_GRID_S;
+//! assert!((k - k.round()).abs() < 1e-6);
 //! ```
 //!
 //! # Contract

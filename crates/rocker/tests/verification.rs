@@ -137,9 +137,13 @@ fn table_4_3_geometry_variants() {
             }
         }
     }
-    // the largest reduction is r and h both high (4.7.3.1)
+    // "the maximum reduction of 18 percent occurs with r and h high" (4.7.3.1): the smallest value is
+    // H,H,v, and the standard geometry N,N,c lies 18 % above it ((58.10 - 49.25) / 49.25)
     let min = reported.iter().cloned().fold(f64::INFINITY, f64::min);
     assert_eq!(reported[0], min);
+    let excess = (reported[4] / reported[0] - 1.0) * 100.0;
+    println!("Table 4.3: N,N,c above H,H,v by {excess:.1} % (thesis 18.0 %)");
+    assert!((excess - 18.0).abs() < 2.0, "{excess}");
 }
 
 #[test]
