@@ -1,12 +1,13 @@
-//! The book-keeping both experiments share ([`Books`]): operation counters, the channel stores, the
-//! record outbox, the recorder profile last loaded, operator stop, the fault path (safe state, fault
-//! and campaign-end records, draining) and the normal end (campaign-end record, safe state,
-//! finished); and [`Experiment`], what an experiment adds to it.
+//! The book-keeping both experiments share ([`Books`]): operation counters, the record outbox, the
+//! recorder profile last loaded, operator stop, the fault path (safe state, fault and campaign-end
+//! records, draining) and the normal end (campaign-end record, safe state, finished); and
+//! [`Experiment`], what an experiment adds to it.
 //!
 //! An experiment ([`crate::exp1::BounceCycles`], [`crate::exp2::Endurance`]) keeps its own states
 //! and implements [`Experiment`]: one transition of those states per call. [`Books::poll`] runs the
 //! experiment's transitions and turns any fault into the stop sequence, the same way for both;
-//! [`super::Campaign`] holds the two side by side.
+//! [`super::Campaign`] holds the two side by side, with the channel stores, which it lends to each
+//! poll (a recorded operation reads its traces into them, the analysis reads them).
 //!
 //! # Contract
 //! - [`Books::poll`] makes at most [`MAX_TRANSITIONS`] experiment transitions per call, after the

@@ -2,8 +2,11 @@
 //! next to the experiment's own states (`E`: [`crate::exp1::BounceCycles`] or
 //! [`crate::exp2::Endurance`]) and offers the one public API of a running campaign (start, resume,
 //! checkpoint, poll, stop, progress, ...). [`Firmware`] is the same API as an object-safe trait
-//! over the board type, so the simulator's runner, a remote board's main loop and the tests drive
-//! either experiment through one `&mut dyn Firmware<B>`.
+//! over the board type, so the simulator's runner and the tests drive either experiment through
+//! one `&mut dyn Firmware<B>` (a remote board's main loop through a trait of the few calls it
+//! makes, implemented for every `Firmware`). A campaign keeps its channel stores in a type
+//! parameter: its own, or borrowed from a board's `static` ([`Campaign::with_stores`],
+//! [`Campaign::start_into`]), so that they never move.
 //!
 //! ```
 //! use station_core::campaign::Firmware;
