@@ -26,7 +26,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::circuit::{CircuitKind, CircuitModel};
+use crate::circuit::{CircuitKind, CircuitModel, Waveform};
 use crate::mechanics::Bounce;
 use crate::params::ArcParams;
 
@@ -120,6 +120,22 @@ pub fn integrate(a: f64, b: f64, piece: f64, mut f: impl FnMut(f64) -> f64) -> f
     sum * 0.5 * h
 }
 
+/// An upper bound of how fast the arc current of bounce `b` on the a.c. `circuit` can change, A/s
+/// (infinite, so nothing is skipped, when the circuit is not a.c. or the bound is not finite).
+fn ac_current_slope(p: &ArcParams, circuit: &CircuitModel, b: &Bounce) -> f64 {
+    let Waveform::Ac { peak, hz } = circuit.waveform else {
+        return f64::INFINITY;
+    };
+    let slope = (peak.abs() * core::f64::consts::TAU * hz.abs()
+        + p.arc_voltage_per_m.abs() * b.separation_velocity_m_s.abs())
+        / circuit.series_ohm.abs();
+    if slope.is_finite() && slope > 0.0 {
+        slope
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// Work out the arc of bounce `b` carrying `circuit` (absolute time of first touch `t0_abs`).
 pub fn arc_span(p: &ArcParams, circuit: &CircuitModel, b: &Bounce, t0_abs: f64) -> ArcSpan {
     let i0 = ignition_current(p, circuit, t0_abs + b.open_s);
@@ -138,13 +154,25 @@ pub fn arc_span(p: &ArcParams, circuit: &CircuitModel, b: &Bounce, t0_abs: f64) 
     let mut extinguished = false;
     if circuit.is_ac() {
         // Scan for the current falling below I_m, then bisect.
-        let burning =
-            |t: f64| sign * arc_current(p, circuit, b, sign, t, t0_abs) >= p.min_arc_current_a;
+        let margin =
+            |t: f64| sign * arc_current(p, circuit, b, sign, t, t0_abs) - p.min_arc_current_a;
+        let burning = |t: f64| margin(t) >= 0.0;
+        // The current cannot fall faster than the wave's slope plus the arc voltage's rise with
+        // the gap (at most its slope times the separation speed), over R: a step whose current is
+        // well above I_m proves the steps it cannot reach I_m in burning, so they are not
+        // evaluated (their times are still formed one by one; the outcome is the same).
+        let fall_rate = ac_current_slope(p, circuit, b);
+        let mut proven_until = f64::NEG_INFINITY;
         let step = 20e-6;
         let mut lo = b.open_s;
         let mut t = b.open_s + step;
         while t < b.close_s {
-            if !burning(t) {
+            let burns = t < proven_until || {
+                let m = margin(t);
+                proven_until = t + 0.5 * m / fall_rate;
+                m >= 0.0
+            };
+            if !burns {
                 let mut hi = t;
                 for _ in 0..30 {
                     let mid = 0.5 * (lo + hi);
@@ -282,5 +310,87 @@ mod tests {
     fn quadrature_is_exact_for_cubics() {
         let v = integrate(0.0, 2.0, 0.7, |x| x * x * x - x);
         assert!((v - (4.0 - 2.0)).abs() < 1e-12);
+    }
+
+    /// The extinction the a.c. scan finds, evaluating every step (the scan before steps were
+    /// skipped): the first 20-us step that is not burning, then 30 bisections.
+    fn extinction_by_every_step(
+        p: &ArcParams,
+        c: &CircuitModel,
+        b: &Bounce,
+        t0: f64,
+    ) -> Option<f64> {
+        let sign = if c.source_v(t0 + b.open_s) >= 0.0 {
+            1.0
+        } else {
+            -1.0
+        };
+        let burning = |t: f64| sign * arc_current(p, c, b, sign, t, t0) >= p.min_arc_current_a;
+        let (mut lo, mut t) = (b.open_s, b.open_s + 20e-6);
+        while t < b.close_s {
+            if !burning(t) {
+                let mut hi = t;
+                for _ in 0..30 {
+                    let mid = 0.5 * (lo + hi);
+                    if burning(mid) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                return Some(hi);
+            }
+            lo = t;
+            t += 20e-6;
+        }
+        None
+    }
+
+    /// Skipping the steps the current's slope proves burning finds the very extinction the
+    /// step-by-step scan finds, over supplies, currents, phases and bounce shapes.
+    #[test]
+    fn skipped_scan_finds_the_same_extinction() {
+        let p = ModelParams::default();
+        let arc = &p.contact(crate::params::ContactKind::Rivet).arc;
+        let mut checked = 0;
+        for (volts, amps, hz) in [
+            (200.0, 16.0, 50.0),
+            (60.0, 2.0, 46.3),
+            (240.0, 30.0, 60.0),
+            (100.0, 5.0, 50.0),
+        ] {
+            let c = CircuitModel::load(
+                &SupplyConfig::ac(volts, amps, hz),
+                &CircuitParams::default(),
+            );
+            for k in 0..200 {
+                let t0 = 1.0 + k as f64 * 0.000_37;
+                for (dur, v) in [(0.3e-3, 0.05), (1.5e-3, 0.2), (4e-3, 0.4), (9e-3, 0.1)] {
+                    let b = Bounce {
+                        separation_velocity_m_s: v,
+                        ..bounce(1e-4, 1e-4 + dur)
+                    };
+                    let span = arc_span(arc, &c, &b, t0);
+                    if !span.ignited {
+                        continue;
+                    }
+                    checked += 1;
+                    match extinction_by_every_step(arc, &c, &b, t0) {
+                        Some(end) => {
+                            assert!(span.extinguished);
+                            assert_eq!(
+                                span.end_s.to_bits(),
+                                end.to_bits(),
+                                "{volts} V {amps} A at {t0}"
+                            );
+                        }
+                        None => {
+                            assert!(span.end_s >= b.close_s - 1e-9, "{volts} V {amps} A at {t0}")
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 1000, "{checked} arcs");
     }
 }
