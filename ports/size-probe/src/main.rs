@@ -14,15 +14,15 @@
 #![cfg_attr(target_os = "none", no_main)]
 
 use core::hint::black_box;
+use station_core::board::Io;
+use station_core::capture::{Channel, ChannelSettings, Settings, Slope};
 use station_core::config::{Exp1Config, Exp2Config};
 use station_core::dl1080::Dl1080;
 use station_core::exp1::{Exp1, Exp1Setup};
 use station_core::exp2::{Exp2, Exp2Setup};
 use station_core::hal::{self, ForceSensor, RecordSink};
 use station_core::position::PositionStore;
-use station_core::capture::{Channel, ChannelSettings, Settings, Slope};
 use station_core::safety::Outputs;
-use station_core::board::Io;
 use station_core::time::{Duration, Instant};
 
 /// An output line.
