@@ -158,10 +158,20 @@ fn first(data: &[u8], lo: u8, span: u8, inside: bool) -> usize {
     let mut chunks = data.chunks_exact(CHUNK);
     let mut base = 0;
     for ch in &mut chunks {
+        // four codes a step (the loop's own instructions once per four, at any opt-level)
+        let quads = ch.chunks_exact(4);
         let any = if inside {
-            ch.iter().fold(u8::MAX, |m, &c| m.min(c.wrapping_sub(lo))) <= span
+            quads.fold(u8::MAX, |m, q| {
+                let (a, b) = (q[0].wrapping_sub(lo), q[1].wrapping_sub(lo));
+                let (c, d) = (q[2].wrapping_sub(lo), q[3].wrapping_sub(lo));
+                m.min(a.min(b)).min(c.min(d))
+            }) <= span
         } else {
-            ch.iter().fold(0, |m, &c| m.max(c.wrapping_sub(lo))) > span
+            quads.fold(0, |m, q| {
+                let (a, b) = (q[0].wrapping_sub(lo), q[1].wrapping_sub(lo));
+                let (c, d) = (q[2].wrapping_sub(lo), q[3].wrapping_sub(lo));
+                m.max(a.max(b)).max(c.max(d))
+            }) > span
         };
         if any {
             return base + ch.iter().position(|&c| hit(c)).unwrap_or(CHUNK);

@@ -401,8 +401,16 @@ fn closed_current(
     supply: SupplyKind,
 ) -> f32 {
     let to = from + find_not_in(not_open, &ch1[from..]);
+    // four codes a step: the same integer sums, with a quarter of the loop's own instructions
     let (mut s, mut sq) = (0i32, 0i32);
-    for &c in &ch2[from..to] {
+    let run = &ch2[from..to];
+    let mut quads = run.chunks_exact(4);
+    for q in &mut quads {
+        let (a, b, c, d) = (centred(q[0]), centred(q[1]), centred(q[2]), centred(q[3]));
+        s += a + b + c + d;
+        sq += a * a + b * b + c * c + d * d;
+    }
+    for &c in quads.remainder() {
         let y = centred(c);
         s += y;
         sq += y * y;
