@@ -569,10 +569,7 @@ impl Acquisition {
                 }
                 Some(match key {
                     Some(key) => self.resume_lookahead(src, key, st.k, st, until),
-                    None => match self.scan(src, st, until) {
-                        Ok(fire_k) => self.completion_for(fire_k),
-                        Err(end) => self.t(end.k),
-                    },
+                    None => self.scan_time(self.scan(src, st, until)),
                 })
             }
         }
@@ -590,6 +587,12 @@ impl Acquisition {
     ) -> Instant {
         let outcome = self.scan(src, st, until);
         self.lookahead.set(Some(Lookahead { key, from, outcome }));
+        self.scan_time(outcome)
+    }
+
+    /// What a look-ahead predicts: the completion for the sample that fires, else the time the
+    /// scan reached.
+    fn scan_time(&self, outcome: Result<u64, WaitState>) -> Instant {
         match outcome {
             Ok(fire_k) => self.completion_for(fire_k),
             Err(end) => self.t(end.k),

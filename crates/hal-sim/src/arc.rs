@@ -136,6 +136,20 @@ fn ac_current_slope(p: &ArcParams, circuit: &CircuitModel, b: &Bounce) -> f64 {
     }
 }
 
+/// The extinction between a burning instant `lo` and a later one `hi` that is not: 30 bisections,
+/// the first instant found not burning.
+fn extinction_between(mut lo: f64, mut hi: f64, burning: impl Fn(f64) -> bool) -> f64 {
+    for _ in 0..30 {
+        let mid = 0.5 * (lo + hi);
+        if burning(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
 /// Work out the arc of bounce `b` carrying `circuit` (absolute time of first touch `t0_abs`).
 pub fn arc_span(p: &ArcParams, circuit: &CircuitModel, b: &Bounce, t0_abs: f64) -> ArcSpan {
     let i0 = ignition_current(p, circuit, t0_abs + b.open_s);
@@ -173,16 +187,7 @@ pub fn arc_span(p: &ArcParams, circuit: &CircuitModel, b: &Bounce, t0_abs: f64) 
                 m >= 0.0
             };
             if !burns {
-                let mut hi = t;
-                for _ in 0..30 {
-                    let mid = 0.5 * (lo + hi);
-                    if burning(mid) {
-                        lo = mid;
-                    } else {
-                        hi = mid;
-                    }
-                }
-                end = hi;
+                end = extinction_between(lo, t, burning);
                 extinguished = true;
                 break;
             }
@@ -313,7 +318,7 @@ mod tests {
     }
 
     /// The extinction the a.c. scan finds, evaluating every step (the scan before steps were
-    /// skipped): the first 20-us step that is not burning, then 30 bisections.
+    /// skipped): the first 20-us step that is not burning, then the same bisection.
     fn extinction_by_every_step(
         p: &ArcParams,
         c: &CircuitModel,
@@ -329,16 +334,7 @@ mod tests {
         let (mut lo, mut t) = (b.open_s, b.open_s + 20e-6);
         while t < b.close_s {
             if !burning(t) {
-                let mut hi = t;
-                for _ in 0..30 {
-                    let mid = 0.5 * (lo + hi);
-                    if burning(mid) {
-                        lo = mid;
-                    } else {
-                        hi = mid;
-                    }
-                }
-                return Some(hi);
+                return Some(extinction_between(lo, t, burning));
             }
             lo = t;
             t += 20e-6;

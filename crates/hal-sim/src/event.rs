@@ -329,6 +329,10 @@ mod tests {
     use crate::circuit::SupplyConfig;
 
     fn event(circuit: CircuitModel) -> (ModelParams, MakeEvent) {
+        event_with(circuit, &EventDraws::zero())
+    }
+
+    fn event_with(circuit: CircuitModel, draws: &EventDraws) -> (ModelParams, MakeEvent) {
         let p = ModelParams::default();
         let input = EventInput {
             kind: ContactKind::Rivet,
@@ -338,7 +342,7 @@ mod tests {
             circuit,
             surface: SurfaceState::new(p.contact(ContactKind::Rivet)),
         };
-        let ev = MakeEvent::compute(&p, &input, &EventDraws::zero());
+        let ev = MakeEvent::compute(&p, &input, draws);
         (p, ev)
     }
 
@@ -422,16 +426,7 @@ mod tests {
             (SupplyConfig::ac(60.0, 2.0, 46.3), 1.0),
         ] {
             draws.prestrike_occurs = prestrike;
-            let p = ModelParams::default();
-            let input = EventInput {
-                kind: ContactKind::Rivet,
-                gap_m: 1.2e-3,
-                force_n: 2.7,
-                fall_start_s: 1.0,
-                circuit: CircuitModel::load(&supply, &p0.circuit),
-                surface: SurfaceState::new(p.contact(ContactKind::Rivet)),
-            };
-            let ev = MakeEvent::compute(&p, &input, &draws);
+            let (p, ev) = event_with(CircuitModel::load(&supply, &p0.circuit), &draws);
             let mut times: Vec<f64> = (-2000..20_000).map(|k| k as f64 * 0.25e-6).collect();
             for b in &ev.train.bounces {
                 times.extend([b.open_s, b.close_s]);

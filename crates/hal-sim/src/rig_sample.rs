@@ -62,14 +62,7 @@ impl Rig {
                 (i * r, i)
             }
             ContactState::Open => (open_v(), 0.0),
-            ContactState::Arc { volts } => {
-                let i = (source_v() - volts) / c.series_ohm;
-                if i * volts.signum() > 0.0 {
-                    (volts, i)
-                } else {
-                    (open_v(), 0.0)
-                }
-            }
+            ContactState::Arc { volts } => arc_vi(c, volts, open_v, source_v()),
         }
     }
 
@@ -338,7 +331,7 @@ impl Rig {
                         let ContactState::Arc { volts } = ev.piece_state(p, piece, rel(j)) else {
                             unreachable!("an arc piece is an arc")
                         };
-                        let (v, i) = arc_vi(c, volts, open, loaded);
+                        let (v, i) = arc_vi(c, volts, || open, loaded);
                         chain.put(out, j, v, i);
                     }
                 }
@@ -376,7 +369,7 @@ fn fill_state(
         ContactState::Arc { volts } => {
             for k in range {
                 let (open, loaded) = source.next_v();
-                let (v, i) = arc_vi(c, volts, open, loaded);
+                let (v, i) = arc_vi(c, volts, || open, loaded);
                 chain.put(out, k, v, i);
             }
         }
@@ -385,13 +378,14 @@ fn fill_state(
 
 /// Contact voltage and current across an arc of signed voltage `volts` (as in `Rig::vi_with`): the
 /// arc holds while the source drives current through it in its direction, else the gap is open.
+/// `open` is asked for only when the gap is open (an a.c. open-circuit voltage costs a sine).
 #[inline(always)]
-fn arc_vi(c: &CircuitModel, volts: f64, open: f64, loaded: f64) -> (f64, f64) {
+fn arc_vi(c: &CircuitModel, volts: f64, open: impl FnOnce() -> f64, loaded: f64) -> (f64, f64) {
     let i = (loaded - volts) / c.series_ohm;
     if i * volts.signum() > 0.0 {
         (volts, i)
     } else {
-        (open, 0.0)
+        (open(), 0.0)
     }
 }
 
