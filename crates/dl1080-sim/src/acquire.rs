@@ -6,7 +6,7 @@
 //! span as one value repeated: a 90 s cool-down costs one query, not 45 million samples. The last
 //! `pretrigger` samples are kept in a ring, so the pre-trigger part of the record never needs
 //! history from the source. Busy inputs are taken in blocks of up to 256 samples
-//! ([`AnalogSource::sample_block`], bit-identical to sampling one by one), with one
+//! ([`AnalogSource::sample_block`], the values of sampling one by one), with one
 //! `quiet_until` query per block.
 //!
 //! # Contract
@@ -67,45 +67,99 @@ impl Quantizer {
         ([a, b], oa | ob)
     }
 
-    /// Codes of a block of samples into `codes` (one per sample), with per sample whether an input
-    /// exceeded the protection limit: the same as [`Quantizer::codes`] on each sample, computed a
-    /// channel at a time over the block (so the loop vectorises).
-    pub fn codes_each(&self, v: &[[f32; 2]], codes: &mut [[u8; 2]], over: &mut [bool]) {
-        let n = v.len().min(codes.len()).min(over.len());
-        over[..n].fill(false);
-        for ch in 0..2 {
-            let (g, off, pv) = (self.ground[ch], self.offset[ch], self.per_volt[ch]);
-            for ((s, c), o) in v[..n].iter().zip(&mut codes[..n]).zip(&mut over[..n]) {
-                let (code, ov) = code_inline(g, off, pv, s[ch]);
-                c[ch] = code;
-                *o |= ov;
+    /// Codes of a block of samples (`v[ch][k]`: input `ch + 1` of sample `k`) into `codes` (one
+    /// per sample), with per sample whether an input exceeded the protection limit: the same as
+    /// [`Quantizer::codes`] on each sample, computed a channel at a time (so the loop vectorises).
+    pub fn codes_each(&self, v: [&[f32]; 2], codes: &mut [[u8; 2]], over: &mut [bool]) {
+        let n = v[0].len().min(v[1].len()).min(codes.len()).min(over.len());
+        let mut start = 0;
+        while start < n {
+            let m = (n - start).min(BLOCK);
+            let mut c = [[0u8; BLOCK]; 2];
+            let mut o = [[false; BLOCK]; 2];
+            for ch in 0..2 {
+                self.channel(
+                    ch,
+                    &v[ch][start..start + m],
+                    &mut c[ch][..m],
+                    &mut o[ch][..m],
+                );
             }
+            for j in 0..m {
+                codes[start + j] = [c[0][j], c[1][j]];
+                over[start + j] = o[0][j] | o[1][j];
+            }
+            start += m;
         }
     }
 
-    /// Codes of a block of samples, appended channel by channel to `store`; whether an input
-    /// exceeded the protection limit. The same codes as [`Quantizer::codes`] on each sample.
-    pub fn codes_block(&self, v: &[[f32; 2]], store: &mut [Vec<u8>; 2]) -> bool {
+    /// Codes of a block of samples (`v[ch][k]`: input `ch + 1` of sample `k`), appended channel by
+    /// channel to `store`; whether an input exceeded the protection limit. The same codes as
+    /// [`Quantizer::codes`] on each sample.
+    pub fn codes_block(&self, v: [&[f32]; 2], store: &mut [Vec<u8>; 2]) -> bool {
         let mut over = false;
         for (ch, st) in store.iter_mut().enumerate() {
-            let (g, off, pv) = (self.ground[ch], self.offset[ch], self.per_volt[ch]);
+            let law = self.law(ch);
             let start = st.len();
-            st.resize(start + v.len(), 0);
-            // one channel's inputs gathered into a contiguous run first, so that the code loop
-            // reads and writes plain slices and vectorises
-            for (codes, v) in st[start..].chunks_mut(BLOCK).zip(v.chunks(BLOCK)) {
-                let mut x = [0.0f32; BLOCK];
-                for (x, s) in x.iter_mut().zip(v) {
-                    *x = s[ch];
-                }
-                for (c, &x) in codes.iter_mut().zip(&x[..v.len()]) {
-                    let (code, o) = code_inline(g, off, pv, x);
-                    over |= o;
-                    *c = code;
-                }
+            st.resize(start + v[ch].len(), 0);
+            for (c, &x) in st[start..].iter_mut().zip(v[ch]) {
+                let (code, o) = law.code(x);
+                over |= o;
+                *c = code;
             }
         }
         over
+    }
+
+    /// One channel's codes of `v` into `codes`, and per sample whether it exceeded the limit.
+    #[inline(always)]
+    fn channel(&self, ch: usize, v: &[f32], codes: &mut [u8], over: &mut [bool]) {
+        let law = self.law(ch);
+        for ((c, o), &x) in codes.iter_mut().zip(over.iter_mut()).zip(v) {
+            (*c, *o) = law.code(x);
+        }
+    }
+
+    /// Channel `ch`'s code law folded for a loop over its inputs.
+    #[inline(always)]
+    fn law(&self, ch: usize) -> Law {
+        let (offset, per_volt) = (self.offset[ch], self.per_volt[ch]);
+        let y = |x: f32| (128.0 + (x - offset) * per_volt).clamp(0.0, 255.0);
+        Law {
+            ground: self.ground[ch],
+            offset,
+            per_volt,
+            lo: y(-INPUT_LIMIT_V),
+            hi: y(INPUT_LIMIT_V),
+        }
+    }
+}
+
+/// One channel's code law in a form that vectorises: [`Quantizer::codes`]' two clamps (the input
+/// to the protection limit, the code to 0..=255) folded into one of the code to `lo..=hi`, the
+/// codes of the limits. The same codes: rounding is monotone, so the code of a clamped input is the
+/// clamped code.
+#[derive(Clone, Copy)]
+struct Law {
+    ground: bool,
+    offset: f32,
+    per_volt: f32,
+    lo: f32,
+    hi: f32,
+}
+
+impl Law {
+    /// The code of `v` and whether it exceeded the protection limit (as [`code_inline`]).
+    #[inline(always)]
+    fn code(&self, v: f32) -> (u8, bool) {
+        let x = if self.ground { 0.0 } else { v };
+        let nan = x.is_nan();
+        let over = nan | (x.abs() > INPUT_LIMIT_V);
+        let x = if nan { 0.0 } else { x };
+        let y = 128.0 + (x - self.offset) * self.per_volt;
+        let y = if y < self.lo { self.lo } else { y };
+        let y = if y > self.hi { self.hi } else { y };
+        (round_code(y) as u8, over)
     }
 }
 
@@ -421,13 +475,14 @@ impl Acquisition {
     /// sample is processed exactly as a one-point span would be; the phase is left waiting after
     /// the last one, or in the post-trigger record from the sample that fires.
     fn wait_block<S: AnalogSource + ?Sized>(&mut self, src: &S, mut st: WaitState, avail: u64) {
-        let mut buf = [[0.0f32; 2]; BLOCK];
+        let mut buf = [[0.0f32; BLOCK]; 2];
         let b = avail.min(BLOCK as u64) as usize;
-        src.sample_block(self.t(st.k), self.period_ns, &mut buf[..b]);
+        let [b1, b2] = &mut buf;
+        src.sample_block(self.t(st.k), self.period_ns, [&mut b1[..b], &mut b2[..b]]);
         let mut codes = [[0u8; 2]; BLOCK];
         let mut overs = [false; BLOCK];
         self.q
-            .codes_each(&buf[..b], &mut codes[..b], &mut overs[..b]);
+            .codes_each([&b1[..b], &b2[..b]], &mut codes[..b], &mut overs[..b]);
         // the samples before the one that fires (all of them if none does) go to the ring at once
         let mut fired = None;
         for (j, (&c, &over)) in codes[..b].iter().zip(&overs[..b]).enumerate() {
@@ -488,7 +543,8 @@ impl Acquisition {
                     }
                     let need = (SAMPLES - self.store[0].len()) as u64;
                     let n = avail.min(need);
-                    let mut buf = [[0.0f32; 2]; BLOCK];
+                    let mut buf = [[0.0f32; BLOCK]; 2];
+                    let [b1, b2] = &mut buf;
                     let mut j = 0u64;
                     while j < n {
                         let t = self.t(k + j);
@@ -502,8 +558,9 @@ impl Acquisition {
                             j += m;
                         } else {
                             let b = (n - j).min(BLOCK as u64) as usize;
-                            src.sample_block(t, self.period_ns, &mut buf[..b]);
-                            self.overload |= self.q.codes_block(&buf[..b], &mut self.store);
+                            src.sample_block(t, self.period_ns, [&mut b1[..b], &mut b2[..b]]);
+                            self.overload |=
+                                self.q.codes_block([&b1[..b], &b2[..b]], &mut self.store);
                             j += b as u64;
                         }
                     }
@@ -608,13 +665,14 @@ impl Acquisition {
         mut st: WaitState,
         until: u64,
     ) -> Result<u64, WaitState> {
-        let mut buf = [[0.0f32; 2]; LOOKAHEAD_CHUNK];
+        let mut buf = [[0.0f32; LOOKAHEAD_CHUNK]; 2];
+        let [b1, b2] = &mut buf;
         let mut codes = [[0u8; 2]; LOOKAHEAD_CHUNK];
         while st.k < until {
             let b = (until - st.k).min(LOOKAHEAD_CHUNK as u64) as usize;
-            src.sample_block(self.t(st.k), self.period_ns, &mut buf[..b]);
+            src.sample_block(self.t(st.k), self.period_ns, [&mut b1[..b], &mut b2[..b]]);
             self.q.codes_each(
-                &buf[..b],
+                [&b1[..b], &b2[..b]],
                 &mut codes[..b],
                 &mut [false; LOOKAHEAD_CHUNK][..b],
             );
@@ -843,13 +901,19 @@ mod tests {
             )
         ) {
             let q = Quantizer::new(&panel());
-            let v: Vec<[f32; 2]> = v.into_iter().map(|(a, b)| [a, b]).collect();
-            let mut codes = vec![[0u8; 2]; v.len()];
-            let mut over = vec![true; v.len()];
-            q.codes_each(&v, &mut codes, &mut over);
-            for (j, s) in v.iter().enumerate() {
-                proptest::prop_assert_eq!((codes[j], over[j]), q.codes(*s), "sample {}", j);
+            let (a, b): (Vec<f32>, Vec<f32>) = v.into_iter().unzip();
+            let mut codes = vec![[0u8; 2]; a.len()];
+            let mut over = vec![true; a.len()];
+            q.codes_each([&a, &b], &mut codes, &mut over);
+            let mut store = [vec![7u8], vec![9u8]];
+            let any_over = q.codes_block([&a, &b], &mut store);
+            for j in 0..a.len() {
+                let want = q.codes([a[j], b[j]]);
+                proptest::prop_assert_eq!((codes[j], over[j]), want, "sample {}", j);
+                proptest::prop_assert_eq!([store[0][j + 1], store[1][j + 1]], want.0, "sample {}", j);
             }
+            proptest::prop_assert_eq!(any_over, over.iter().any(|&o| o));
+            proptest::prop_assert_eq!((store[0][0], store[1][0]), (7, 9), "appended");
         }
     }
 }

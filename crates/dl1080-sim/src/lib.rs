@@ -49,12 +49,15 @@ pub trait AnalogSource {
     fn sample(&self, t: Instant) -> [f32; 2];
     /// The end of the quiet span that starts at `t`.
     fn quiet_until(&self, t: Instant) -> Instant;
-    /// Fills `out[k]` with `sample(t0 + k x period_ns)`: the same values, bit for bit, as sampling
-    /// one by one (a source overrides it to share the work between the samples of a block).
-    fn sample_block(&self, t0: Instant, period_ns: u64, out: &mut [[f32; 2]]) {
+    /// Fills `out[ch][k]` with input `ch + 1` of `sample(t0 + k x period_ns)`, for
+    /// `k < out[0].len()` (`out[1]` is as long): the values of sampling one by one, up to the
+    /// rounding the source documents (a source overrides it to share the work between the samples
+    /// of a block; the default samples one by one).
+    fn sample_block(&self, t0: Instant, period_ns: u64, out: [&mut [f32]; 2]) {
+        let [a, b] = out;
         let mut t = t0;
-        for o in out.iter_mut() {
-            *o = self.sample(t);
+        for (a, b) in a.iter_mut().zip(b.iter_mut()) {
+            [*a, *b] = self.sample(t);
             t += station_time::Duration::from_nanos(period_ns);
         }
     }
@@ -73,7 +76,7 @@ impl<T: AnalogSource + ?Sized> AnalogSource for &T {
     fn quiet_until(&self, t: Instant) -> Instant {
         T::quiet_until(self, t)
     }
-    fn sample_block(&self, t0: Instant, period_ns: u64, out: &mut [[f32; 2]]) {
+    fn sample_block(&self, t0: Instant, period_ns: u64, out: [&mut [f32]; 2]) {
         T::sample_block(self, t0, period_ns, out)
     }
     fn revision(&self) -> Option<u64> {
@@ -88,7 +91,7 @@ impl<T: AnalogSource + ?Sized> AnalogSource for Box<T> {
     fn quiet_until(&self, t: Instant) -> Instant {
         T::quiet_until(self, t)
     }
-    fn sample_block(&self, t0: Instant, period_ns: u64, out: &mut [[f32; 2]]) {
+    fn sample_block(&self, t0: Instant, period_ns: u64, out: [&mut [f32]; 2]) {
         T::sample_block(self, t0, period_ns, out)
     }
     fn revision(&self) -> Option<u64> {
@@ -103,7 +106,7 @@ impl<T: AnalogSource + ?Sized> AnalogSource for std::rc::Rc<T> {
     fn quiet_until(&self, t: Instant) -> Instant {
         T::quiet_until(self, t)
     }
-    fn sample_block(&self, t0: Instant, period_ns: u64, out: &mut [[f32; 2]]) {
+    fn sample_block(&self, t0: Instant, period_ns: u64, out: [&mut [f32]; 2]) {
         T::sample_block(self, t0, period_ns, out)
     }
     fn revision(&self) -> Option<u64> {

@@ -269,18 +269,23 @@ fn floor(x: f64) -> f64 {
     }
 }
 
+/// Instants a [`SourceRun`] advances side by side.
+pub const LANES: usize = 4;
+
 /// The source voltages of a circuit at equally spaced instants `t0 + k period`: the waveform's
-/// phase advances by rotation (one sine and cosine for the whole run, then two multiply-adds per
-/// sample) instead of a trigonometric call per sample. Over a whole 4096-sample record it stays
-/// within 1e-6 V of the directly computed value (a recorder step is 0.16 V); the recorder starts a
-/// new run every block of 256 samples.
+/// phase advances by rotation (sines and cosines once per run, then multiply-adds per sample)
+/// instead of a trigonometric call per sample. The rotation runs in [`LANES`] independent lanes,
+/// lane `j` at instants `j, j + LANES, ...`, each turned by `LANES` periods a step: the lanes'
+/// arithmetic vectorises and no sample waits for the one before it. Over a whole 4096-sample
+/// record it stays within 1e-6 V of the directly computed value (a recorder step is 0.16 V); the
+/// recorder starts a new run every block of 256 samples.
 #[derive(Clone, Copy, Debug)]
 pub struct SourceRun {
     waveform: Waveform,
-    /// cos and sin of the phase at the current instant.
-    cos: f64,
-    sin: f64,
-    /// cos and sin of the phase step.
+    /// cos and sin of the phase at the next [`LANES`] instants.
+    cos: [f64; LANES],
+    sin: [f64; LANES],
+    /// cos and sin of the phase step of one lane ([`LANES`] periods).
     step_cos: f64,
     step_sin: f64,
 }
@@ -292,31 +297,81 @@ impl SourceRun {
             Waveform::RippleDc { hz, .. } | Waveform::Ac { hz, .. } => hz,
             Waveform::Off | Waveform::Dc { .. } => 0.0,
         };
-        let (sin, cos) = turns(hz * t0_s).sin_cos();
-        let (step_sin, step_cos) = turns(hz * period_s).sin_cos();
-        SourceRun {
+        let mut run = SourceRun {
             waveform: circuit.waveform,
-            cos,
-            sin,
-            step_cos,
-            step_sin,
+            cos: [1.0; LANES],
+            sin: [0.0; LANES],
+            step_cos: 1.0,
+            step_sin: 0.0,
+        };
+        if hz != 0.0 {
+            let (s1, c1) = turns(hz * period_s).sin_cos();
+            let (s, c) = turns(hz * t0_s).sin_cos();
+            (run.sin[0], run.cos[0]) = (s, c);
+            for j in 1..LANES {
+                let (c, s) = (run.cos[j - 1], run.sin[j - 1]);
+                run.cos[j] = c * c1 - s * s1;
+                run.sin[j] = s * c1 + c * s1;
+            }
+            (run.step_sin, run.step_cos) = turns(hz * period_s * LANES as f64).sin_cos();
+        }
+        run
+    }
+
+    /// The open-circuit and loaded source voltages ([`CircuitModel::open_v`],
+    /// [`CircuitModel::source_v`]) at the next `open.len()` instants (`loaded` as long), in order;
+    /// the run goes on from there when the length is a multiple of [`LANES`].
+    #[inline]
+    pub fn fill(&mut self, open: &mut [f64], loaded: &mut [f64]) {
+        let n = open.len().min(loaded.len());
+        let (open, loaded) = (&mut open[..n], &mut loaded[..n]);
+        match self.waveform {
+            Waveform::Off => {
+                open.fill(0.0);
+                loaded.fill(0.0);
+            }
+            Waveform::Dc { volts } => {
+                open.fill(volts);
+                loaded.fill(volts);
+            }
+            Waveform::RippleDc { volts, ripple, .. } => {
+                open.fill(volts);
+                self.lanes(loaded, |c, _| volts * (1.0 + ripple * c));
+            }
+            Waveform::Ac { peak, .. } => {
+                self.lanes(loaded, |_, s| peak * s);
+                open.copy_from_slice(loaded);
+            }
         }
     }
 
-    /// The open-circuit and loaded source voltage ([`CircuitModel::open_v`], [`CircuitModel::source_v`]) at
-    /// the current instant; then steps to the next.
-    #[inline]
-    pub fn next_v(&mut self) -> (f64, f64) {
-        let v = match self.waveform {
-            Waveform::Off => (0.0, 0.0),
-            Waveform::Dc { volts } => (volts, volts),
-            Waveform::RippleDc { volts, ripple, .. } => (volts, volts * (1.0 + ripple * self.cos)),
-            Waveform::Ac { peak, .. } => (peak * self.sin, peak * self.sin),
-        };
-        let (c, s) = (self.cos, self.sin);
-        self.cos = c * self.step_cos - s * self.step_sin;
-        self.sin = s * self.step_cos + c * self.step_sin;
-        v
+    /// `out[k] = f(cos, sin)` of the phase at the `k`-th next instant, lane by lane.
+    #[inline(always)]
+    fn lanes(&mut self, out: &mut [f64], f: impl Fn(f64, f64) -> f64) {
+        let (sc, ss) = (self.step_cos, self.step_sin);
+        let mut groups = out.chunks_exact_mut(LANES);
+        for g in &mut groups {
+            for ((g, &c), &s) in g.iter_mut().zip(&self.cos).zip(&self.sin) {
+                *g = f(c, s);
+            }
+            self.turn(sc, ss);
+        }
+        let rest = groups.into_remainder();
+        for (j, o) in rest.iter_mut().enumerate() {
+            *o = f(self.cos[j], self.sin[j]);
+        }
+        if !rest.is_empty() {
+            self.turn(sc, ss);
+        }
+    }
+
+    #[inline(always)]
+    fn turn(&mut self, sc: f64, ss: f64) {
+        for j in 0..LANES {
+            let (c, s) = (self.cos[j], self.sin[j]);
+            self.cos[j] = c * sc - s * ss;
+            self.sin[j] = s * sc + c * ss;
+        }
     }
 }
 
@@ -349,9 +404,14 @@ mod tests {
             // only good to ~1e-7 V there (absolute time in f64 seconds); a recorder step is 0.16 V
             let (t0, dt) = (3_600.123_456_7, 2e-6);
             let mut run = SourceRun::new(&c, t0, dt);
-            for k in 0..4096 {
+            // in pieces of 256 as the recorder asks, the last one not a whole number of lanes
+            let (mut opens, mut loads) = (vec![0.0; 4093], vec![0.0; 4093]);
+            for (o, l) in opens.chunks_mut(256).zip(loads.chunks_mut(256)) {
+                run.fill(o, l);
+            }
+            for k in 0..4093 {
                 let t = t0 + k as f64 * dt;
-                let (open, loaded) = run.next_v();
+                let (open, loaded) = (opens[k], loads[k]);
                 assert!((open - c.open_v(t)).abs() < 1e-6, "{c:?} open at {k}");
                 assert!((loaded - c.source_v(t)).abs() < 1e-6, "{c:?} loaded at {k}");
             }

@@ -67,10 +67,12 @@ pub fn gauss_hash(key: u64, x: u64) -> f64 {
 pub fn noise_pair(key: u64, x: u64) -> [f64; 2] {
     const SCALE: f64 = 2.449_489_742_783_178 / 65536.0; // sqrt(6) / 2^16
     let h = mix64(key ^ x.wrapping_mul(0x9E37_79B9_7F4A_7C15));
-    let q = |k: u32| ((h >> k) & 0xFFFF) as f64;
+    // each pair of 16-bit fields summed (and centred) as integers: exact, so the same value as
+    // summing them as floats, with one conversion a channel
+    let q = |k: u32| ((h >> k) & 0xFFFF) as i32;
     [
-        (q(0) + q(16) - 65535.0) * SCALE,
-        (q(32) + q(48) - 65535.0) * SCALE,
+        (q(0) + q(16) - 65535) as f64 * SCALE,
+        (q(32) + q(48) - 65535) as f64 * SCALE,
     ]
 }
 

@@ -223,6 +223,9 @@ pub struct Rig {
     /// Changes whenever the inputs the recorder would see may change (see [`Rig::revision`]).
     #[serde(skip, default = "fresh_revision")]
     revision: u64,
+    /// Working arrays of block sampling (not state: a clone or a restored rig gets its own).
+    #[serde(skip)]
+    scratch: block::Scratch,
 }
 
 /// A revision number no rig has had yet in this process.
@@ -283,6 +286,7 @@ impl Rig {
             solenoid_failed: false,
             last_now: Instant::ZERO,
             revision: fresh_revision(),
+            scratch: block::Scratch::default(),
         };
         rig.refresh_resistance();
         rig
@@ -755,6 +759,8 @@ impl Rig {
     }
 }
 
+#[path = "rig_block.rs"]
+mod block;
 #[path = "rig_sample.rs"]
 mod sample;
 pub use sample::SharedRig;
