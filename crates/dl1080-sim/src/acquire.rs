@@ -22,6 +22,7 @@
 //!   [`AnalogSource::sample`], so predicting does not move the source's history horizon.
 
 use crate::panel::{Coupling, Panel, TriggerSource, INPUT_LIMIT_V, SAMPLES};
+use crate::scanned::{Key, Scanned};
 use crate::AnalogSource;
 use station_time::Instant;
 
@@ -300,6 +301,8 @@ pub struct Acquisition {
     trigger_time: Option<Instant>,
     /// The last look-ahead of [`Acquisition::predict_completion`].
     lookahead: std::cell::Cell<Option<Lookahead>>,
+    /// The codes the look-ahead synthesised, for the capture to take.
+    scanned: std::cell::RefCell<Scanned>,
 }
 
 /// A trigger search ahead of the capture: begun at sample `from` for the inputs `key` (the
@@ -348,6 +351,7 @@ impl Acquisition {
             overload: false,
             trigger_time: None,
             lookahead: std::cell::Cell::new(None),
+            scanned: std::cell::RefCell::new(Scanned::new()),
         }
     }
 
@@ -474,7 +478,7 @@ impl Acquisition {
     /// The trigger search over up to [`BLOCK`] busy samples from `st.k` (at most `avail`): each
     /// sample is processed exactly as a one-point span would be; the phase is left waiting after
     /// the last one, or in the post-trigger record from the sample that fires.
-    fn wait_block<S: AnalogSource + ?Sized>(&mut self, src: &S, mut st: WaitState, avail: u64) {
+    fn wait_block<S: AnalogSource + ?Sized>(&mut self, src: &S, st: WaitState, avail: u64) {
         let mut buf = [[0.0f32; BLOCK]; 2];
         let b = avail.min(BLOCK as u64) as usize;
         let [b1, b2] = &mut buf;
@@ -483,9 +487,16 @@ impl Acquisition {
         let mut overs = [false; BLOCK];
         self.q
             .codes_each([&b1[..b], &b2[..b]], &mut codes[..b], &mut overs[..b]);
+        self.take_codes(st, &codes[..b], &overs[..b]);
+    }
+
+    /// The trigger search over the codes `codes` of the samples from `st.k` (with their
+    /// protection-limit flags `overs`): the phase is left waiting after the last one, or in the
+    /// post-trigger record from the sample that fires.
+    fn take_codes(&mut self, mut st: WaitState, codes: &[[u8; 2]], overs: &[bool]) {
         // the samples before the one that fires (all of them if none does) go to the ring at once
         let mut fired = None;
-        for (j, (&c, &over)) in codes[..b].iter().zip(&overs[..b]).enumerate() {
+        for (j, (&c, &over)) in codes.iter().zip(overs).enumerate() {
             self.overload |= over;
             if self.fires(&st, c) {
                 fired = Some((j, c));
@@ -495,12 +506,38 @@ impl Acquisition {
             st.filled = st.filled.saturating_add(1);
             st.prev = Some(c[self.trig_ch.unwrap_or(0)]);
         }
-        let taken = fired.map_or(b, |(j, _)| j);
+        let taken = fired.map_or(codes.len(), |(j, _)| j);
         self.ring.push_slice(&codes[..taken]);
         match fired {
             Some((_, c)) => self.start_post(st.k, c),
             None => self.phase = Phase::Waiting(st),
         }
+    }
+
+    /// [`Acquisition::take_codes`] over the codes a look-ahead left for the samples from `st.k`
+    /// (at most `avail`), if it was made from the inputs the source has now; whether it had any.
+    fn take_scanned<S: AnalogSource + ?Sized>(
+        &mut self,
+        src: &S,
+        st: WaitState,
+        avail: u64,
+    ) -> bool {
+        let Some(key) = src.revision().map(|r| (r, self.forced_at)) else {
+            return false;
+        };
+        let mut codes = [[0u8; 2]; BLOCK];
+        let mut overs = [false; BLOCK];
+        let n = {
+            let held = self.scanned.borrow();
+            let Some((c, o)) = held.get(key, st.k, avail.min(BLOCK as u64) as usize) else {
+                return false;
+            };
+            codes[..c.len()].copy_from_slice(c);
+            overs[..o.len()].copy_from_slice(o);
+            c.len()
+        };
+        self.take_codes(st, &codes[..n], &overs[..n]);
+        true
     }
 
     /// Processes every sample with `t <= limit`.
@@ -512,6 +549,10 @@ impl Acquisition {
                     let avail = self.points_to(st.k, limit);
                     if avail == 0 {
                         return;
+                    }
+                    if self.take_scanned(src, st, avail) {
+                        // samples the look-ahead already made from the same inputs
+                        continue;
                     }
                     let t = self.t(st.k);
                     let m = self.points_before(st.k, src.quiet_until(t)).min(avail);
@@ -594,6 +635,7 @@ impl Acquisition {
             Phase::Done => None,
             Phase::Post { trigger_k, .. } => Some(self.completion_for(trigger_k)),
             Phase::Waiting(st) => {
+                let at = st.k; // where the capture stands
                 let mut st = st;
                 let t0 = self.t(st.k);
                 let q = src.quiet_until(t0);
@@ -621,28 +663,31 @@ impl Acquisition {
                     // Inside a look-ahead made from the same inputs: go on from where it stopped.
                     return Some(match la.outcome {
                         Ok(fire_k) => self.completion_for(fire_k),
-                        Err(end) => self.resume_lookahead(src, la.key, la.from, end, until),
+                        Err(end) => self.resume_lookahead(src, la.key, (la.from, at), end, until),
                     });
                 }
                 Some(match key {
-                    Some(key) => self.resume_lookahead(src, key, st.k, st, until),
-                    None => self.scan_time(self.scan(src, st, until)),
+                    Some(key) => self.resume_lookahead(src, key, (st.k, at), st, until),
+                    None => self.scan_time(self.scan(src, st, until, None)),
                 })
             }
         }
     }
 
     /// Scans from `st` up to sample `until` and keeps the look-ahead (begun at sample `from`) for
-    /// the inputs `key`; the completion time if a sample fires, else the time of `until`.
+    /// the inputs `key`, and its codes for the capture (which stands at sample `at`); the
+    /// completion time if a sample fires, else the time of `until`.
     fn resume_lookahead<S: AnalogSource + ?Sized>(
         &self,
         src: &S,
-        key: (u64, Option<Instant>),
-        from: u64,
+        key: Key,
+        (from, at): (u64, u64),
         st: WaitState,
         until: u64,
     ) -> Instant {
-        let outcome = self.scan(src, st, until);
+        let mut held = self.scanned.borrow_mut();
+        held.begin(key, st.k, at);
+        let outcome = self.scan(src, st, until, Some(&mut held));
         self.lookahead.set(Some(Lookahead { key, from, outcome }));
         self.scan_time(outcome)
     }
@@ -658,24 +703,27 @@ impl Acquisition {
 
     /// The trigger search over the samples from `st.k` up to (not including) `until`, in short
     /// blocks as the capture itself takes its samples (a trigger often comes early: no need to
-    /// synthesise the whole look-ahead): the sample that fires, or the state at `until`.
+    /// synthesise the whole look-ahead): the sample that fires, or the state at `until`. The
+    /// codes made go to `keep`, if given.
     fn scan<S: AnalogSource + ?Sized>(
         &self,
         src: &S,
         mut st: WaitState,
         until: u64,
+        mut keep: Option<&mut Scanned>,
     ) -> Result<u64, WaitState> {
         let mut buf = [[0.0f32; LOOKAHEAD_CHUNK]; 2];
         let [b1, b2] = &mut buf;
         let mut codes = [[0u8; 2]; LOOKAHEAD_CHUNK];
+        let mut overs = [false; LOOKAHEAD_CHUNK];
         while st.k < until {
             let b = (until - st.k).min(LOOKAHEAD_CHUNK as u64) as usize;
             src.sample_block(self.t(st.k), self.period_ns, [&mut b1[..b], &mut b2[..b]]);
-            self.q.codes_each(
-                [&b1[..b], &b2[..b]],
-                &mut codes[..b],
-                &mut [false; LOOKAHEAD_CHUNK][..b],
-            );
+            self.q
+                .codes_each([&b1[..b], &b2[..b]], &mut codes[..b], &mut overs[..b]);
+            if let Some(keep) = keep.as_deref_mut() {
+                keep.push(&codes[..b], &overs[..b]);
+            }
             for &c in &codes[..b] {
                 if self.fires(&st, c) {
                     return Ok(st.k);
@@ -840,7 +888,8 @@ mod tests {
 
     proptest::proptest! {
         /// Predictions that continue a kept look-ahead are the predictions made afresh, at every
-        /// point of a capture, and the kept look-ahead synthesises fewer samples.
+        /// point of a capture, the kept look-ahead synthesises fewer samples, and the capture
+        /// that takes the look-ahead's codes records what one that makes them all records.
         #[test]
         fn kept_lookahead_predicts_as_a_fresh_one(
             steps in proptest::collection::vec((1u64..400, 1usize..4), 1..40),
@@ -859,6 +908,17 @@ mod tests {
                 }
             }
             proptest::prop_assert!(kept.samples.get() <= fresh.samples.get());
+            // and the record the capture takes partly from the look-ahead's codes is the record
+            // of a capture that made every sample itself
+            let plain = Wave { revision: None, samples: Cell::new(0) };
+            let mut c = Acquisition::new(&p, Instant::ZERO);
+            c.run_to(&plain, now);
+            let end = now + station_time::Duration::from_millis(50);
+            a.run_to(&kept, end);
+            c.run_to(&plain, end);
+            proptest::prop_assert_eq!(a.trigger_time(), c.trigger_time());
+            proptest::prop_assert_eq!(a.overload(), c.overload());
+            proptest::prop_assert_eq!(a.into_store(), c.into_store());
         }
 
         /// The pre-trigger ring holds what a plain bounded queue holds after the same runs of

@@ -29,6 +29,7 @@ pub mod acquire;
 pub mod command;
 mod device;
 pub mod panel;
+mod scanned;
 pub mod sources;
 
 pub use device::{

@@ -290,13 +290,53 @@ pub struct SourceRun {
     step_sin: f64,
 }
 
+/// The phase steps of a [`SourceRun`] for one frequency and sample period: sine and cosine of one
+/// period's phase advance and of [`LANES`] periods'. They cost two `sin_cos`; a caller that starts
+/// many runs at the same frequency and period keeps them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Steps {
+    hz: f64,
+    period_s: f64,
+    one: (f64, f64),
+    lanes: (f64, f64),
+}
+
+impl Steps {
+    /// The steps of `circuit`'s source sampled every `period_s` seconds.
+    pub fn new(circuit: &CircuitModel, period_s: f64) -> Steps {
+        let hz = source_hz(circuit);
+        let (s1, c1) = turns(hz * period_s).sin_cos();
+        let (sl, cl) = turns(hz * period_s * LANES as f64).sin_cos();
+        Steps {
+            hz,
+            period_s,
+            one: (s1, c1),
+            lanes: (sl, cl),
+        }
+    }
+
+    /// Whether these are the steps of `circuit`'s source sampled every `period_s` seconds.
+    pub fn fit(&self, circuit: &CircuitModel, period_s: f64) -> bool {
+        self.hz == source_hz(circuit) && self.period_s == period_s
+    }
+}
+
+/// The frequency of a circuit's waveform, Hz (0 for a constant one).
+fn source_hz(circuit: &CircuitModel) -> f64 {
+    match circuit.waveform {
+        Waveform::RippleDc { hz, .. } | Waveform::Ac { hz, .. } => hz,
+        Waveform::Off | Waveform::Dc { .. } => 0.0,
+    }
+}
+
 impl SourceRun {
     /// A run of `circuit`'s source from `t0_s` on, one instant every `period_s` (both seconds).
     pub fn new(circuit: &CircuitModel, t0_s: f64, period_s: f64) -> SourceRun {
-        let hz = match circuit.waveform {
-            Waveform::RippleDc { hz, .. } | Waveform::Ac { hz, .. } => hz,
-            Waveform::Off | Waveform::Dc { .. } => 0.0,
-        };
+        SourceRun::with_steps(circuit, t0_s, &Steps::new(circuit, period_s))
+    }
+
+    /// [`SourceRun::new`] with the steps given (those of the same circuit and period).
+    pub fn with_steps(circuit: &CircuitModel, t0_s: f64, steps: &Steps) -> SourceRun {
         let mut run = SourceRun {
             waveform: circuit.waveform,
             cos: [1.0; LANES],
@@ -304,16 +344,16 @@ impl SourceRun {
             step_cos: 1.0,
             step_sin: 0.0,
         };
-        if hz != 0.0 {
-            let (s1, c1) = turns(hz * period_s).sin_cos();
-            let (s, c) = turns(hz * t0_s).sin_cos();
+        if steps.hz != 0.0 {
+            let (s1, c1) = steps.one;
+            let (s, c) = turns(steps.hz * t0_s).sin_cos();
             (run.sin[0], run.cos[0]) = (s, c);
             for j in 1..LANES {
                 let (c, s) = (run.cos[j - 1], run.sin[j - 1]);
                 run.cos[j] = c * c1 - s * s1;
                 run.sin[j] = s * c1 + c * s1;
             }
-            (run.step_sin, run.step_cos) = turns(hz * period_s * LANES as f64).sin_cos();
+            (run.step_sin, run.step_cos) = steps.lanes;
         }
         run
     }

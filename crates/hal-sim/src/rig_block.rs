@@ -20,7 +20,7 @@ use station_time::{Duration, Instant};
 
 use super::sample::arc_vi;
 use super::{after, rel_s, secs, Rig, View, NOISE_PRE};
-use crate::circuit::{CircuitKind, CircuitModel, SourceRun};
+use crate::circuit::{CircuitKind, CircuitModel, SourceRun, Steps};
 use crate::event::{ContactState, MakeEvent, Piece};
 use crate::measurement::noise_pair;
 use crate::params::CircuitParams;
@@ -34,6 +34,8 @@ const CHUNK: usize = 256;
 struct Chunk {
     a: [f64; CHUNK],
     b: [f64; CHUNK],
+    /// The source's phase steps of the last block.
+    steps: Option<Steps>,
 }
 
 /// A rig's [`Chunk`], kept so that a block does not clear 4 KiB of stack before it starts. It is
@@ -45,6 +47,7 @@ impl Default for Scratch {
         Scratch(core::cell::RefCell::new(Box::new(Chunk {
             a: [0.0; CHUNK],
             b: [0.0; CHUNK],
+            steps: None,
         })))
     }
 }
@@ -161,9 +164,14 @@ impl Rig {
         };
         let p = &self.config.params.circuit;
         let probe = c.kind == CircuitKind::Resistance;
-        let mut source = SourceRun::new(c, secs(t0), period_ns as f64 * 1e-9);
         let mut w = self.scratch.0.borrow_mut();
         let w = &mut **w;
+        let period_s = period_ns as f64 * 1e-9;
+        let steps = match w.steps {
+            Some(s) if s.fit(c, period_s) => s,
+            _ => *w.steps.insert(Steps::new(c, period_s)),
+        };
+        let mut source = SourceRun::with_steps(c, secs(t0), &steps);
         let n = o1.len();
         let mut base = 0;
         while base < n {
