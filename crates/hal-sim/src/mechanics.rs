@@ -48,6 +48,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::params::{ArmParams, ImpactParams};
 
+mod flight;
+use flight::Flight;
+
 /// Result of a fall from the stop.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Fall {
@@ -138,20 +141,41 @@ pub struct Support {
 }
 
 impl Support {
+    /// Offset of `t` from the reference time (0 before it), s.
+    #[inline]
+    pub fn offset(&self, t: f64) -> f64 {
+        (t - self.t_ref).max(0.0)
+    }
+
     /// Displacement and velocity at `t`.
     pub fn at(&self, t: f64) -> (f64, f64) {
-        let s = (t - self.t_ref).max(0.0);
+        self.at_offset(self.offset(t))
+    }
+
+    /// Displacement and velocity `s >= 0` after the reference time.
+    pub fn at_offset(&self, s: f64) -> (f64, f64) {
         let d = (-self.sigma * s).exp();
         let (sn, cs) = (self.omega * s).sin_cos();
-        let b = (self.v0 + self.sigma * self.y0) / self.omega;
+        let b = self.sine_coefficient();
         let y = d * (self.y0 * cs + b * sn);
         let v = -self.sigma * y + d * (-self.y0 * self.omega * sn + b * self.omega * cs);
         (y, v)
     }
 
-    /// Re-reference at `t` and add a velocity kick.
-    pub fn kick(&mut self, t: f64, dv: f64) {
-        let (y, v) = self.at(t);
+    /// `b` of `y = exp(-sigma s) (y0 cos(omega s) + b sin(omega s))`, m.
+    #[inline]
+    fn sine_coefficient(&self) -> f64 {
+        (self.v0 + self.sigma * self.y0) / self.omega
+    }
+
+    /// Amplitude at the reference time, `sqrt(y0^2 + b^2)`, m: no later displacement exceeds it.
+    pub fn amplitude(&self) -> f64 {
+        self.y0.hypot(self.sine_coefficient())
+    }
+
+    /// Re-reference at `t`, where the displacement and velocity are `(y, v)` (as [`Support::at`]
+    /// gives them), and add a velocity kick `dv`.
+    pub fn kick(&mut self, t: f64, (y, v): (f64, f64), dv: f64) {
         self.t_ref = t;
         self.y0 = y;
         self.v0 = v + dv;
@@ -272,30 +296,8 @@ pub fn bounce_train(
     let va = adhesion_velocity(p, inp.force_n);
     let max_imp = p.max_impacts.min(draws.restitution.len()).max(1);
     for k in 0..max_imp {
-        let scatter_i =
-            (1.0 + p.impact_duration_scatter * draws.restitution[(k + 12) % 24]).max(0.5);
-        let rough = if k == 0 {
-            inp.impact_duration_factor.max(0.1)
-        } else {
-            1.0
-        };
-        let closed = impact_duration(p, w) * rough * scatter_i;
-        let t_sep = t + closed;
-        let scatter = if k == 0 {
-            p.first_impact_scatter
-        } else {
-            p.later_impact_scatter
-        };
-        let e = (if k == 0 {
-            plastic_restitution(p, w, inp.force_n).min(p.first_restitution_max)
-        } else {
-            restitution(p, w, inp.force_n)
-        } * if k == 0 {
-            inp.restitution_factor
-        } else {
-            inp.later_restitution_factor
-        } * (1.0 + scatter * draws.restitution[k]))
-            .clamp(0.0, 0.98);
+        let t_sep = t + closed_duration(p, inp, draws, k, w);
+        let e = impact_restitution(p, inp, draws, k, w);
         let ew = e * w;
         let v2 = ew * ew - va * va - weld_loss;
         let v_rel = if v2 > 0.0 { v2.sqrt() } else { 0.0 };
@@ -308,39 +310,16 @@ pub fn bounce_train(
         let a = (f_ret - f_arc) / m_b;
         let (ys, vs) = support.at(t_sep);
         let v_abs = vs + v_rel;
-        support.kick(t_sep, -p.support_mass_ratio * (1.0 + e) * w);
-        let gap = |tau: f64| -> f64 {
-            let zc = ys + v_abs * tau - 0.5 * a * tau * tau;
-            zc - support.at(t_sep + tau).0
-        };
+        support.kick(t_sep, (ys, vs), -p.support_mass_ratio * (1.0 + e) * w);
         let t_ball = 2.0 * v_rel / a;
         let period = core::f64::consts::TAU / omega;
-        let step = (t_ball / 16.0).min(period / 6.0).max(1e-7);
-        let t_max = 2.0 * t_ball + 4.0 * period;
-        let mut lo = 0.0;
-        let mut hi = f64::NAN;
-        let mut tau = step.min(t_ball * 0.5);
-        while tau < t_max {
-            if gap(tau) <= 0.0 {
-                hi = tau;
-                break;
-            }
-            lo = tau;
-            tau += step;
+        let flight = Flight {
+            support,
+            ys,
+            v_abs,
+            a,
         }
-        let flight = if hi.is_nan() {
-            t_ball
-        } else {
-            for _ in 0..30 {
-                let mid = 0.5 * (lo + hi);
-                if gap(mid) <= 0.0 {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            hi
-        };
+        .time(t_ball, period);
         if flight < p.min_interval_s {
             out.final_close_s = t;
             break;
@@ -370,6 +349,49 @@ pub fn bounce_train(
         w = w_next;
     }
     out
+}
+
+/// How long impact `k` (0: the first) at approach velocity `w` keeps the contacts closed, s.
+fn closed_duration(
+    p: &ImpactParams,
+    inp: &BounceInput,
+    draws: &BounceDraws,
+    k: usize,
+    w: f64,
+) -> f64 {
+    let scatter_i = (1.0 + p.impact_duration_scatter * draws.restitution[(k + 12) % 24]).max(0.5);
+    let rough = if k == 0 {
+        inp.impact_duration_factor.max(0.1)
+    } else {
+        1.0
+    };
+    impact_duration(p, w) * rough * scatter_i
+}
+
+/// Restitution of impact `k` (0: the first, with its own elastic limit and surface factor) at
+/// approach velocity `w`, with its scatter.
+fn impact_restitution(
+    p: &ImpactParams,
+    inp: &BounceInput,
+    draws: &BounceDraws,
+    k: usize,
+    w: f64,
+) -> f64 {
+    let scatter = if k == 0 {
+        p.first_impact_scatter
+    } else {
+        p.later_impact_scatter
+    };
+    (if k == 0 {
+        plastic_restitution(p, w, inp.force_n).min(p.first_restitution_max)
+    } else {
+        restitution(p, w, inp.force_n)
+    } * if k == 0 {
+        inp.restitution_factor
+    } else {
+        inp.later_restitution_factor
+    } * (1.0 + scatter * draws.restitution[k]))
+        .clamp(0.0, 0.98)
 }
 
 #[cfg(test)]
