@@ -38,11 +38,21 @@ pub fn arc_voltage(p: &ArcParams, gap_m: f64) -> f64 {
 /// Whether an arc is drawn when contacts carrying `circuit` part at absolute time `t_abs`, and its
 /// current magnitude at that instant (0 if none).
 pub fn ignition_current(p: &ArcParams, circuit: &CircuitModel, t_abs: f64) -> f64 {
-    if circuit.kind != CircuitKind::Load || !circuit.is_live() {
+    if !can_arc(circuit) {
         return 0.0;
     }
-    let i = circuit.source_v(t_abs) / circuit.series_ohm;
-    let drive = (circuit.source_v(t_abs).abs() - p.min_arc_voltage_v) / circuit.series_ohm;
+    ignition_at(p, circuit, circuit.source_v(t_abs))
+}
+
+/// True for a live load circuit (the only one that can draw an arc).
+fn can_arc(circuit: &CircuitModel) -> bool {
+    circuit.kind == CircuitKind::Load && circuit.is_live()
+}
+
+/// [`ignition_current`] of a live load circuit whose source is at `source_v` volts.
+fn ignition_at(p: &ArcParams, circuit: &CircuitModel, source_v: f64) -> f64 {
+    let i = source_v / circuit.series_ohm;
+    let drive = (source_v.abs() - p.min_arc_voltage_v) / circuit.series_ohm;
     if i.abs() >= p.min_arc_current_a && drive >= p.min_arc_current_a {
         i.abs()
     } else {
@@ -136,12 +146,56 @@ fn ac_current_slope(p: &ArcParams, circuit: &CircuitModel, b: &Bounce) -> f64 {
     }
 }
 
+/// Signed arc current of bounce `b` at `t` when the source is at `source_v`, less `I_m`: the arc
+/// burns while this is `>= 0`. Monotone in `source_v` (each rounding step is), so a bracket of the
+/// source voltage whose ends agree settles the sign.
+#[inline]
+fn burn_margin(
+    p: &ArcParams,
+    circuit: &CircuitModel,
+    b: &Bounce,
+    sign: f64,
+    t: f64,
+    source_v: f64,
+) -> f64 {
+    let v = arc_voltage(p, b.gap_m(t));
+    sign * ((source_v - sign * v) / circuit.series_ohm) - p.min_arc_current_a
+}
+
+/// True while the arc of bounce `b` (polarity `sign`) burns at `t`, evaluated in full.
+fn burning_exact(
+    p: &ArcParams,
+    circuit: &CircuitModel,
+    b: &Bounce,
+    sign: f64,
+    t: f64,
+    t0_abs: f64,
+) -> bool {
+    burn_margin(p, circuit, b, sign, t, circuit.source_v(t0_abs + t)) >= 0.0
+}
+
 /// The extinction between a burning instant `lo` and a later one `hi` that is not: 30 bisections,
-/// the first instant found not burning.
-fn extinction_between(mut lo: f64, mut hi: f64, burning: impl Fn(f64) -> bool) -> f64 {
+/// the first instant found not burning. On an a.c. source each test is first settled from
+/// [`LocalSine`]'s bracket of the source voltage; only a test the bracket leaves open evaluates the
+/// source (the outcome, and so the instant, is that of evaluating every test).
+fn extinction_between(
+    p: &ArcParams,
+    circuit: &CircuitModel,
+    b: &Bounce,
+    sign: f64,
+    t0_abs: f64,
+    (mut lo, mut hi): (f64, f64),
+) -> f64 {
+    let local = LocalSine::new(circuit, t0_abs, lo, hi);
     for _ in 0..30 {
         let mid = 0.5 * (lo + hi);
-        if burning(mid) {
+        let settled = local.and_then(|l| {
+            let (v, err) = l.eval(mid);
+            let low = burn_margin(p, circuit, b, sign, mid, v - err) >= 0.0;
+            let high = burn_margin(p, circuit, b, sign, mid, v + err) >= 0.0;
+            (low == high).then_some(low)
+        });
+        if settled.unwrap_or_else(|| burning_exact(p, circuit, b, sign, mid, t0_abs)) {
             lo = mid;
         } else {
             hi = mid;
@@ -150,55 +204,119 @@ fn extinction_between(mut lo: f64, mut hi: f64, burning: impl Fn(f64) -> bool) -
     hi
 }
 
+/// The a.c. source `peak sin(2 pi hz t_abs)` near the middle `t_c` of a short bracket, as
+/// `peak (s cos x + c sin x)`, `x = omega (t - t_c)`, with degree-7 polynomials for `cos x` and
+/// `sin x`, and a bound `err` of its distance from [`CircuitModel::source_v`] over the bracket: the
+/// polynomials' remainder plus an allowance for the rounding of both phases and of the sines:
+/// `1e-13 + 2e-15 Phi` of the peak, `Phi` the phase in radians since time zero (the products
+/// `hz t_abs` round relative to it), against a worst case of `3.3e-15 + 2.2e-16 Phi`.
+#[derive(Clone, Copy, Debug)]
+struct LocalSine {
+    t_c: f64,
+    omega: f64,
+    peak_sin: f64,
+    peak_cos: f64,
+    err: f64,
+}
+
+impl LocalSine {
+    /// The expansion for `t` (s since first touch) in `[lo, hi]`; `None` unless the source is a.c.
+    /// into a positive finite series resistance (where the burn margin is monotone and finite).
+    fn new(circuit: &CircuitModel, t0_abs: f64, lo: f64, hi: f64) -> Option<LocalSine> {
+        let Waveform::Ac { peak, hz } = circuit.waveform else {
+            return None;
+        };
+        if !(circuit.series_ohm > 0.0 && circuit.series_ohm.is_finite()) {
+            return None;
+        }
+        let t_c = 0.5 * (lo + hi);
+        let cycles = hz * (t0_abs + t_c);
+        let (sn, cs) = (core::f64::consts::TAU * (cycles - cycles.floor())).sin_cos();
+        let omega = core::f64::consts::TAU * hz;
+        let x = (omega * (hi - lo)).abs();
+        let remainder = 2.0 * x.powi(8) / 40_320.0;
+        let phase = core::f64::consts::TAU * hz.abs() * (t0_abs.abs() + lo.abs().max(hi.abs()));
+        let err = peak.abs() * (remainder + 1e-13 + 2e-15 * phase);
+        (err.is_finite() && x < 1.0).then_some(LocalSine {
+            t_c,
+            omega,
+            peak_sin: peak * sn,
+            peak_cos: peak * cs,
+            err,
+        })
+    }
+
+    /// The source voltage at `t` (s since first touch) and its error bound.
+    fn eval(&self, t: f64) -> (f64, f64) {
+        let x = self.omega * (t - self.t_c);
+        let x2 = x * x;
+        let cos = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0));
+        let sin = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0)));
+        (self.peak_sin * cos + self.peak_cos * sin, self.err)
+    }
+}
+
+/// The a.c. arc's extinction before the re-closure of bounce `b`, if it goes out: a scan in 20 us
+/// steps for the current falling below `I_m`, then [`extinction_between`].
+fn ac_extinction(
+    p: &ArcParams,
+    circuit: &CircuitModel,
+    b: &Bounce,
+    sign: f64,
+    t0_abs: f64,
+) -> Option<f64> {
+    let burning = |t: f64| burning_exact(p, circuit, b, sign, t, t0_abs);
+    // The current cannot fall faster than the wave's slope plus the arc voltage's rise with the gap
+    // (at most its slope times the separation speed), over R: a step whose current is well above
+    // I_m proves the steps it cannot reach I_m in burning, so they are not evaluated (their times
+    // are still formed one by one; the outcome is the same). The same proof covers the last check
+    // just before the re-closure.
+    let fall_rate = ac_current_slope(p, circuit, b);
+    let (mut proven_from, mut proven_until) = (f64::INFINITY, f64::NEG_INFINITY);
+    let step = 20e-6;
+    let mut lo = b.open_s;
+    let mut t = b.open_s + step;
+    while t < b.close_s {
+        let burns = t < proven_until || {
+            let m = burn_margin(p, circuit, b, sign, t, circuit.source_v(t0_abs + t));
+            let reach = 0.5 * m / fall_rate;
+            (proven_from, proven_until) = (t - reach, t + reach);
+            m >= 0.0
+        };
+        if !burns {
+            return Some(extinction_between(p, circuit, b, sign, t0_abs, (lo, t)));
+        }
+        if proven_until >= b.close_s {
+            break; // every later step is proven burning
+        }
+        lo = t;
+        t += step;
+    }
+    let last = b.close_s - 1e-9;
+    let proven = last > proven_from && last < proven_until;
+    (!proven && !burning(last)).then_some(last)
+}
+
 /// Work out the arc of bounce `b` carrying `circuit` (absolute time of first touch `t0_abs`).
 pub fn arc_span(p: &ArcParams, circuit: &CircuitModel, b: &Bounce, t0_abs: f64) -> ArcSpan {
-    let i0 = ignition_current(p, circuit, t0_abs + b.open_s);
-    if i0 <= 0.0 {
-        return ArcSpan {
-            end_s: b.open_s,
-            ..ArcSpan::default()
-        };
-    }
-    let sign = if circuit.source_v(t0_abs + b.open_s) >= 0.0 {
-        1.0
-    } else {
-        -1.0
+    let no_arc = ArcSpan {
+        end_s: b.open_s,
+        ..ArcSpan::default()
     };
-    let mut end = b.close_s;
-    let mut extinguished = false;
-    if circuit.is_ac() {
-        // Scan for the current falling below I_m, then bisect.
-        let margin =
-            |t: f64| sign * arc_current(p, circuit, b, sign, t, t0_abs) - p.min_arc_current_a;
-        let burning = |t: f64| margin(t) >= 0.0;
-        // The current cannot fall faster than the wave's slope plus the arc voltage's rise with
-        // the gap (at most its slope times the separation speed), over R: a step whose current is
-        // well above I_m proves the steps it cannot reach I_m in burning, so they are not
-        // evaluated (their times are still formed one by one; the outcome is the same).
-        let fall_rate = ac_current_slope(p, circuit, b);
-        let mut proven_until = f64::NEG_INFINITY;
-        let step = 20e-6;
-        let mut lo = b.open_s;
-        let mut t = b.open_s + step;
-        while t < b.close_s {
-            let burns = t < proven_until || {
-                let m = margin(t);
-                proven_until = t + 0.5 * m / fall_rate;
-                m >= 0.0
-            };
-            if !burns {
-                end = extinction_between(lo, t, burning);
-                extinguished = true;
-                break;
-            }
-            lo = t;
-            t += step;
-        }
-        if !extinguished && !burning(b.close_s - 1e-9) {
-            end = b.close_s - 1e-9;
-            extinguished = true;
-        }
+    if !can_arc(circuit) {
+        return no_arc;
     }
+    let v_open = circuit.source_v(t0_abs + b.open_s);
+    if ignition_at(p, circuit, v_open) <= 0.0 {
+        return no_arc;
+    }
+    let sign = if v_open >= 0.0 { 1.0 } else { -1.0 };
+    let out = if circuit.is_ac() {
+        ac_extinction(p, circuit, b, sign, t0_abs)
+    } else {
+        None
+    };
+    let end = out.unwrap_or(b.close_s);
     let energy_j = integrate(b.open_s, end, 0.5e-3, |t| {
         let v = arc_voltage(p, b.gap_m(t));
         let i = sign * (circuit.source_v(t0_abs + t) - sign * v) / circuit.series_ohm;
@@ -213,7 +331,7 @@ pub fn arc_span(p: &ArcParams, circuit: &CircuitModel, b: &Bounce, t0_abs: f64) 
         ignited: true,
         sign,
         end_s: end,
-        extinguished,
+        extinguished: out.is_some(),
         energy_j,
         peak_voltage_v: arc_voltage(p, b.gap_m(t_peak)),
     }
@@ -317,8 +435,23 @@ mod tests {
         assert!((v - (4.0 - 2.0)).abs() < 1e-12);
     }
 
-    /// The extinction the a.c. scan finds, evaluating every step (the scan before steps were
-    /// skipped): the first 20-us step that is not burning, then the same bisection.
+    /// 30 bisections between a burning `lo` and a later `hi` that is not, evaluating every test in
+    /// full (the bisection before its tests were settled from a bracket of the source).
+    fn bisect_every_test(mut lo: f64, mut hi: f64, burning: impl Fn(f64) -> bool) -> f64 {
+        for _ in 0..30 {
+            let mid = 0.5 * (lo + hi);
+            if burning(mid) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        hi
+    }
+
+    /// The extinction the a.c. scan finds, evaluating every step and every bisection test in
+    /// full (the search before steps were skipped and tests bracketed): the first 20-us step that
+    /// is not burning, then the bisection; or the instant just before the re-closure.
     fn extinction_by_every_step(
         p: &ArcParams,
         c: &CircuitModel,
@@ -334,16 +467,18 @@ mod tests {
         let (mut lo, mut t) = (b.open_s, b.open_s + 20e-6);
         while t < b.close_s {
             if !burning(t) {
-                return Some(extinction_between(lo, t, burning));
+                return Some(bisect_every_test(lo, t, burning));
             }
             lo = t;
             t += 20e-6;
         }
-        None
+        let last = b.close_s - 1e-9;
+        (!burning(last)).then_some(last)
     }
 
-    /// Skipping the steps the current's slope proves burning finds the very extinction the
-    /// step-by-step scan finds, over supplies, currents, phases and bounce shapes.
+    /// Skipping the steps the current's slope proves burning, and settling the bisection's tests
+    /// from a bracket of the source, finds the very extinction the search evaluating everything
+    /// finds, over supplies, currents, phases (early and late in a campaign) and bounce shapes.
     #[test]
     fn skipped_scan_finds_the_same_extinction() {
         let p = ModelParams::default();
@@ -360,7 +495,7 @@ mod tests {
                 &CircuitParams::default(),
             );
             for k in 0..200 {
-                let t0 = 1.0 + k as f64 * 0.000_37;
+                let t0 = [1.0, 1234.5, 20_000.0][k % 3] + k as f64 * 0.000_37;
                 for (dur, v) in [(0.3e-3, 0.05), (1.5e-3, 0.2), (4e-3, 0.4), (9e-3, 0.1)] {
                     let b = Bounce {
                         separation_velocity_m_s: v,
@@ -371,22 +506,45 @@ mod tests {
                         continue;
                     }
                     checked += 1;
-                    match extinction_by_every_step(arc, &c, &b, t0) {
-                        Some(end) => {
-                            assert!(span.extinguished);
-                            assert_eq!(
-                                span.end_s.to_bits(),
-                                end.to_bits(),
-                                "{volts} V {amps} A at {t0}"
-                            );
-                        }
-                        None => {
-                            assert!(span.end_s >= b.close_s - 1e-9, "{volts} V {amps} A at {t0}")
-                        }
-                    }
+                    let want = extinction_by_every_step(arc, &c, &b, t0);
+                    assert_eq!(
+                        span.extinguished,
+                        want.is_some(),
+                        "{volts} V {amps} A at {t0}"
+                    );
+                    assert_eq!(
+                        span.end_s.to_bits(),
+                        want.unwrap_or(b.close_s).to_bits(),
+                        "{volts} V {amps} A at {t0}"
+                    );
                 }
             }
         }
         assert!(checked > 1000, "{checked} arcs");
+    }
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+        /// The local sine is within its bound of the source over its bracket (a 20-us scan step and
+        /// the bisection inside it), early and late in a campaign, and the bound is tight enough to
+        /// settle all but the last bisections.
+        #[test]
+        fn local_sine_is_within_its_bound(
+            volts in 20.0f64..300.0,
+            hz in 40.0f64..70.0,
+            t0 in proptest::prop_oneof![0.0f64..10.0, 10.0f64..30_000.0],
+            lo in 0.0f64..0.02,
+            frac in proptest::collection::vec(0.0f64..1.0, 16),
+        ) {
+            let c = CircuitModel::load(&SupplyConfig::ac(volts, 10.0, hz), &CircuitParams::default());
+            let hi = lo + 20e-6;
+            let local = LocalSine::new(&c, t0, lo, hi).expect("a.c. into a resistance");
+            for u in frac {
+                let t = lo + u * (hi - lo);
+                let (v, err) = local.eval(t);
+                let exact = c.source_v(t0 + t);
+                proptest::prop_assert!((v - exact).abs() <= err, "{} vs {} (err {})", v, exact, err);
+                proptest::prop_assert!(err < 1e-6 * volts);
+            }
+        }
     }
 }

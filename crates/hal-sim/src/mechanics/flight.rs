@@ -13,7 +13,7 @@
 //! from `y` is evaluated exactly, so the flight is bit for bit the one of evaluating every point:
 //! - scan: `|y| <= A = sqrt(y0^2 + b^2)`, the oscillation's amplitude at the reference time
 //!   (it only decays after it), with a relative margin for the rounding of `Support::at`;
-//! - bisection: a degree-16 Taylor polynomial of `y` about the middle of the bracket, its
+//! - bisection: a degree-14 Taylor polynomial of `y` about the middle of the bracket, its
 //!   derivatives from the oscillator's equation `y'' = -2 sigma y' - (sigma^2 + omega^2) y`.
 //!   Its error bound is the Lagrange remainder (`|y^(n)| <= A |lambda|^n`,
 //!   `|lambda| = sqrt(sigma^2 + omega^2)`) plus an allowance for the rounding of the polynomial
@@ -22,11 +22,12 @@
 
 use super::Support;
 
-/// Degree of the bisection's Taylor polynomial.
-const DEGREE: usize = 16;
+/// Degree of the bisection's Taylor polynomial (its remainder is below `1e-16` of the amplitude
+/// over a bracket of a sixth of the support's period).
+const DEGREE: usize = 14;
 
 /// `(DEGREE + 1)!`.
-const FACT_NEXT: f64 = 355_687_428_096_000.0;
+const FACT_NEXT: f64 = 1_307_674_368_000.0;
 
 /// Rounding allowance per unit amplitude and per radian of phase (see the module docs).
 const ROUNDING: f64 = 1e-13;
@@ -59,7 +60,8 @@ impl Flight {
     pub fn time(&self, t_ball: f64, period: f64) -> f64 {
         let step = (t_ball / 16.0).min(period / 6.0).max(1e-7);
         let t_max = 2.0 * t_ball + 4.0 * period;
-        let bound = self.support.amplitude() * (1.0 + 1e-12) + 1e-300;
+        let amplitude = self.support.amplitude();
+        let bound = amplitude * (1.0 + 1e-12) + 1e-300;
         let mut lo = 0.0;
         let mut tau = step.min(t_ball * 0.5);
         while tau < t_max {
@@ -72,7 +74,7 @@ impl Flight {
                 self.closed_exact(tau)
             };
             if closed {
-                return self.bisect(lo, tau);
+                return self.bisect(lo, tau, amplitude);
             }
             lo = tau;
             tau += step;
@@ -81,8 +83,8 @@ impl Flight {
     }
 
     /// 30 bisections of `[lo, hi]` (open at `lo`, closed at `hi`): the first closed instant found.
-    fn bisect(&self, mut lo: f64, mut hi: f64) -> f64 {
-        let local = Local::new(&self.support, lo, hi);
+    fn bisect(&self, mut lo: f64, mut hi: f64, amplitude: f64) -> f64 {
+        let local = Local::new(&self.support, amplitude, lo, hi);
         for _ in 0..30 {
             let mid = 0.5 * (lo + hi);
             let z = self.z(mid);
@@ -104,9 +106,9 @@ impl Flight {
     }
 }
 
-/// A Taylor polynomial of the support's displacement about the offset `s_c` (s since `t_ref`), with
-/// an error bound `err` against [`Support::at`] that holds for offsets within the bracket it was
-/// made for.
+/// A Taylor polynomial of degree [`DEGREE`] of the support's displacement about the offset `s_c`
+/// (s since `t_ref`), with an error bound `err` against [`Support::at`] that holds for offsets
+/// within the bracket it was made for.
 struct Local {
     s_c: f64,
     coef: [f64; DEGREE + 1],
@@ -114,8 +116,9 @@ struct Local {
 }
 
 impl Local {
-    /// The polynomial for the instants `t_ref + tau`, `tau` in `[lo, hi]`.
-    fn new(support: &Support, lo: f64, hi: f64) -> Local {
+    /// The polynomial for the instants `t_ref + tau`, `tau` in `[lo, hi]`, of a support whose
+    /// [`Support::amplitude`] is `amplitude`.
+    fn new(support: &Support, amplitude: f64, lo: f64, hi: f64) -> Local {
         let s_lo = support.offset(support.t_ref + lo);
         let s_hi = support.offset(support.t_ref + hi);
         let s_c = 0.5 * (s_lo + s_hi);
@@ -137,7 +140,7 @@ impl Local {
         Local {
             s_c,
             coef,
-            err: support.amplitude() * (truncation + rounding) + 1e-300,
+            err: amplitude * (truncation + rounding) + 1e-300,
         }
     }
 
@@ -237,8 +240,8 @@ mod tests {
             let f = flight(t_sep, 0.1, 50.0, hz, y0, v0, 0.0);
             let s = &f.support;
             let hi = lo + (1.0 / hz) / 6.0;
-            let local = Local::new(s, lo, hi);
             let amp = s.amplitude();
+            let local = Local::new(s, amp, lo, hi);
             for u in frac {
                 let tau = lo + u * (hi - lo);
                 let y = s.at(s.t_ref + tau).0;
