@@ -44,6 +44,16 @@ pub fn ignition_current(p: &ArcParams, circuit: &CircuitModel, t_abs: f64) -> f6
     ignition_at(p, circuit, circuit.source_v(t_abs))
 }
 
+/// [`ignition_current`] at `t_abs`, and the source voltage it was read from (`None` for a circuit
+/// that cannot arc), for [`arc_span_parted`].
+pub(crate) fn ignition(p: &ArcParams, circuit: &CircuitModel, t_abs: f64) -> (f64, Option<f64>) {
+    if !can_arc(circuit) {
+        return (0.0, None);
+    }
+    let v = circuit.source_v(t_abs);
+    (ignition_at(p, circuit, v), Some(v))
+}
+
 /// True for a live load circuit (the only one that can draw an arc).
 fn can_arc(circuit: &CircuitModel) -> bool {
     circuit.kind == CircuitKind::Load && circuit.is_live()
@@ -299,14 +309,26 @@ fn ac_extinction(
 
 /// Work out the arc of bounce `b` carrying `circuit` (absolute time of first touch `t0_abs`).
 pub fn arc_span(p: &ArcParams, circuit: &CircuitModel, b: &Bounce, t0_abs: f64) -> ArcSpan {
+    let v_open = can_arc(circuit).then(|| circuit.source_v(t0_abs + b.open_s));
+    arc_span_parted(p, circuit, b, t0_abs, v_open)
+}
+
+/// [`arc_span`] given the source voltage at the parting, `circuit.source_v(t0_abs + b.open_s)`
+/// (`None` for a circuit that cannot arc), as [`ignition`] read it.
+pub(crate) fn arc_span_parted(
+    p: &ArcParams,
+    circuit: &CircuitModel,
+    b: &Bounce,
+    t0_abs: f64,
+    v_open: Option<f64>,
+) -> ArcSpan {
     let no_arc = ArcSpan {
         end_s: b.open_s,
         ..ArcSpan::default()
     };
-    if !can_arc(circuit) {
+    let Some(v_open) = v_open else {
         return no_arc;
-    }
-    let v_open = circuit.source_v(t0_abs + b.open_s);
+    };
     if ignition_at(p, circuit, v_open) <= 0.0 {
         return no_arc;
     }

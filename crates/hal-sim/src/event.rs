@@ -153,13 +153,28 @@ impl MakeEvent {
             arc_voltage_v: cp.arc.min_arc_voltage_v,
         };
         let circuit = input.circuit;
-        let train = mechanics::bounce_train(&cp.impact, &binp, &draws.bounce, |t| ArcDrive {
-            current_a: arc::ignition_current(&cp.arc, &circuit, t0_abs + t),
+        // The source at the first partings (most makes have one or two), read for the ignition
+        // and kept for the arc's span; a later parting's span reads it again.
+        let mut partings = [(f64::NAN, None); 4];
+        let mut n = 0;
+        let train = mechanics::bounce_train(&cp.impact, &binp, &draws.bounce, |t| {
+            let (current_a, v) = arc::ignition(&cp.arc, &circuit, t0_abs + t);
+            if let Some(slot) = partings.get_mut(n) {
+                *slot = (t, v);
+            }
+            n += 1;
+            ArcDrive { current_a }
         });
         let arcs: Vec<ArcSpan> = train
             .bounces
             .iter()
-            .map(|b| arc::arc_span(&cp.arc, &circuit, b, t0_abs))
+            .enumerate()
+            .map(|(k, b)| match partings.get(k) {
+                Some(&(t, v)) if t.to_bits() == b.open_s.to_bits() => {
+                    arc::arc_span_parted(&cp.arc, &circuit, b, t0_abs, v)
+                }
+                _ => arc::arc_span(&cp.arc, &circuit, b, t0_abs),
+            })
             .collect();
         let prestrike = arc::pre_strike(
             &cp.arc,

@@ -265,7 +265,8 @@ pub struct BounceTrain {
 }
 
 /// Compute the bounce train after the first touch. `arc(t)` tells whether an arc burns when the
-/// contacts part at `t` (s since first touch) and with what current.
+/// contacts part at `t` (s since first touch) and with what current; it is called once for each
+/// bounce in order, at its `open_s` (and at most once more, for a parting that is not kept).
 pub fn bounce_train(
     p: &ImpactParams,
     inp: &BounceInput,
@@ -308,7 +309,13 @@ pub fn bounce_train(
         let drive = arc(t_sep);
         let f_arc = (inp.arc_force_n_per_a * drive.current_a).min(0.8 * f_ret);
         let a = (f_ret - f_arc) / m_b;
-        let (ys, vs) = support.at(t_sep);
+        // The first rebound finds the support at rest (`Support::at` gives zeros there, up to the
+        // sign of a zero, which no later sum sees: each adds a nonzero term).
+        let (ys, vs) = if k == 0 {
+            (0.0, 0.0)
+        } else {
+            support.at(t_sep)
+        };
         let v_abs = vs + v_rel;
         support.kick(t_sep, (ys, vs), -p.support_mass_ratio * (1.0 + e) * w);
         let t_ball = 2.0 * v_rel / a;

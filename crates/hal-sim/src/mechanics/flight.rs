@@ -136,7 +136,8 @@ impl Local {
         let x = lam2.sqrt() * h_max;
         let truncation = x.powi(DEGREE as i32 + 1) / FACT_NEXT;
         let phase = 1.0 + (support.omega + support.sigma) * s_hi.max(0.0);
-        let rounding = ROUNDING * phase * (1.0 + x.exp());
+        // e^x <= 1 / (1 - x) below 1 (the Horner sum's magnitude); no bound from 1 up.
+        let rounding = ROUNDING * phase * (1.0 + 1.0 / (1.0 - x).max(0.0));
         Local {
             s_c,
             coef,
