@@ -463,4 +463,48 @@ mod tests {
             }
         }
     }
+    /// The arcs `compute` works out from the source read at the ignition are the ones
+    /// `arc::arc_span` works out reading it again, for every bounce (past the four kept partings
+    /// too) on d.c., a.c. and signal circuits, over scattered draws.
+    #[test]
+    fn kept_partings_give_the_same_arcs() {
+        // Livelier contacts than the calibrated ones, for trains past the kept partings.
+        let mut p0 = ModelParams::default();
+        let imp = &mut p0.rivet.impact;
+        (imp.adhesion_velocity_m_s, imp.restitution_ref) = (0.0, 0.9);
+        (imp.restitution_max, imp.first_restitution_max) = (0.9, 0.9);
+        let cp = p0.contact(ContactKind::Rivet);
+        let mut draws = EventDraws::zero();
+        let (mut bounces, mut longest) = (0, 0);
+        for k in 0..60 {
+            for (n, r) in draws.bounce.restitution.iter_mut().enumerate() {
+                *r = ((k * 31 + n * 17) % 23) as f64 / 11.0 - 1.0;
+            }
+            draws.bounce.support_frequency = (k % 7) as f64 / 3.0 - 1.0;
+            for circuit in [
+                CircuitModel::load(&SupplyConfig::dc(120.0, 12.0), &p0.circuit),
+                CircuitModel::load(&SupplyConfig::ac(200.0, 16.0, 50.0), &p0.circuit),
+                CircuitModel::signal(&p0.circuit),
+            ] {
+                let input = EventInput {
+                    kind: ContactKind::Rivet,
+                    gap_m: [0.3e-3, 1.2e-3][k % 2],
+                    force_n: [0.5, 1.4, 2.7][k % 3],
+                    fall_start_s: 1.0 + k as f64 * 0.0137,
+                    circuit,
+                    surface: SurfaceState::new(cp),
+                };
+                let ev = MakeEvent::compute(&p0, &input, &draws);
+                for (b, a) in ev.train.bounces.iter().zip(&ev.arcs) {
+                    assert_eq!(*a, arc::arc_span(&cp.arc, &circuit, b, ev.t0_abs_s));
+                }
+                bounces += ev.train.bounces.len();
+                longest = longest.max(ev.train.bounces.len());
+            }
+        }
+        assert!(
+            bounces > 200 && longest > 4,
+            "{bounces} bounces, {longest} at most"
+        );
+    }
 }

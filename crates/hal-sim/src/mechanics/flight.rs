@@ -12,7 +12,9 @@
 //! and `sin_cos`, from a bound on the computed `y`; a point whose `z` the bound does not separate
 //! from `y` is evaluated exactly, so the flight is bit for bit the one of evaluating every point:
 //! - scan: `|y| <= A = sqrt(y0^2 + b^2)`, the oscillation's amplitude at the reference time
-//!   (it only decays after it), with a relative margin for the rounding of `Support::at`;
+//!   (it only decays after it), with a relative margin for the rounding of `Support::at`; a point
+//!   well above `A` proves the points up to its mirror image in the parabola's peak open too, so
+//!   they are stepped over without forming `z`;
 //! - bisection: a degree-14 Taylor polynomial of `y` about the middle of the bracket, its
 //!   derivatives from the oscillator's equation `y'' = -2 sigma y' - (sigma^2 + omega^2) y`.
 //!   Its error bound is the Lagrange remainder (`|y^(n)| <= A |lambda|^n`,
@@ -62,11 +64,26 @@ impl Flight {
         let t_max = 2.0 * t_ball + 4.0 * period;
         let amplitude = self.support.amplitude();
         let bound = amplitude * (1.0 + 1e-12) + 1e-300;
+        // The parabola is at least as high as at `tau` until its mirror point `2 v_abs / a - tau`
+        // (taken a little short): a point above the bound by more than twice the rounding of `z`
+        // proves the points up to there open, and they are stepped over (still one by one).
+        let mirror = 2.0 * self.v_abs / self.a * (1.0 - 1e-12);
+        let wobble =
+            4e-15 * (self.ys.abs() + self.v_abs.abs() * t_max + 0.5 * self.a.abs() * t_max * t_max);
+        let mut proven_until = f64::NEG_INFINITY;
         let mut lo = 0.0;
         let mut tau = step.min(t_ball * 0.5);
         while tau < t_max {
+            if tau < proven_until {
+                lo = tau;
+                tau += step;
+                continue;
+            }
             let z = self.z(tau);
             let closed = if z > bound {
+                if self.a > 0.0 && z > bound + 2.0 * wobble {
+                    proven_until = mirror - tau;
+                }
                 false
             } else if z < -bound {
                 true
