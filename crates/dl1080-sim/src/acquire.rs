@@ -22,6 +22,7 @@
 //!   [`AnalogSource::sample`], so predicting does not move the source's history horizon.
 
 use crate::panel::{Coupling, Panel, TriggerSource, INPUT_LIMIT_V, SAMPLES};
+use crate::ring::PreRing;
 use crate::scanned::{Key, Scanned};
 use crate::AnalogSource;
 use station_time::Instant;
@@ -197,76 +198,6 @@ fn round_code(c: f32) -> u32 {
     let t = c + TWO_23;
     let r = t - TWO_23; // exact
     (t.to_bits() - TWO_23.to_bits()) + u32::from(c - r >= 0.5)
-}
-
-/// The codes of the last `cap` samples taken while waiting (the pre-trigger part of the record):
-/// a fixed ring written in runs, oldest overwritten first.
-#[derive(Debug)]
-struct PreRing {
-    buf: Vec<[u8; 2]>,
-    cap: usize,
-    /// Where the next code goes.
-    head: usize,
-    len: usize,
-}
-
-impl PreRing {
-    fn new(cap: usize) -> Self {
-        PreRing {
-            buf: vec![[0; 2]; cap],
-            cap,
-            head: 0,
-            len: 0,
-        }
-    }
-
-    /// Appends `n` copies of `c`.
-    fn push_repeat(&mut self, c: [u8; 2], n: u64) {
-        if self.cap == 0 || n == 0 {
-            return;
-        }
-        let n = usize::try_from(n).unwrap_or(usize::MAX);
-        if n >= self.cap {
-            self.buf.fill(c);
-            (self.head, self.len) = (0, self.cap);
-            return;
-        }
-        let first = n.min(self.cap - self.head);
-        self.buf[self.head..self.head + first].fill(c);
-        self.buf[..n - first].fill(c);
-        self.advance(n);
-    }
-
-    /// Appends the codes `cs` in order.
-    fn push_slice(&mut self, cs: &[[u8; 2]]) {
-        if self.cap == 0 || cs.is_empty() {
-            return;
-        }
-        let cs = &cs[cs.len().saturating_sub(self.cap)..];
-        let first = cs.len().min(self.cap - self.head);
-        self.buf[self.head..self.head + first].copy_from_slice(&cs[..first]);
-        self.buf[..cs.len() - first].copy_from_slice(&cs[first..]);
-        self.advance(cs.len());
-    }
-
-    fn clear(&mut self) {
-        (self.head, self.len) = (0, 0);
-    }
-
-    fn advance(&mut self, n: usize) {
-        self.head = (self.head + n) % self.cap;
-        self.len = (self.len + n).min(self.cap);
-    }
-
-    /// The codes held, oldest first, as two runs.
-    fn halves(&self) -> (&[[u8; 2]], &[[u8; 2]]) {
-        if self.len < self.cap {
-            (&self.buf[..self.len], &[])
-        } else {
-            let (newer, older) = self.buf.split_at(self.head);
-            (older, newer)
-        }
-    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -514,6 +445,50 @@ impl Acquisition {
         }
     }
 
+    /// Within a span in which the trigger input stays constant ([`AnalogSource::steady_until`]),
+    /// from `st.k` (at most `avail` samples): the first sample is taken as usual (it may fire on
+    /// the way into the span), then the samples before the last `pretrigger` ones of the span or of
+    /// the run (whichever ends first) are counted without being made. No sample in the span after
+    /// the first can fire, and the ring drops them all before any trigger comes (the last
+    /// `pretrigger` samples, all final, follow), so the record is the one of taking every sample.
+    /// Whether it took any.
+    fn skip_steady<S: AnalogSource + ?Sized>(
+        &mut self,
+        src: &S,
+        mut st: WaitState,
+        avail: u64,
+    ) -> bool {
+        let (Some(ch), None) = (self.trig_ch, self.forced_at) else {
+            return false;
+        };
+        let t = self.t(st.k);
+        let q = src.steady_until(t, ch);
+        if q <= t {
+            return false;
+        }
+        // the last `pretrigger` samples before the end of the span or of this run (whichever
+        // comes first: the inputs after `limit` may still change) are taken as usual
+        let skip = self
+            .points_before(st.k, q)
+            .min(avail)
+            .saturating_sub(1 + self.pre as u64);
+        if skip == 0 {
+            return false;
+        }
+        let c = self.codes_at(src, t);
+        if self.fires(&st, c) {
+            self.start_post(st.k, c);
+            return true;
+        }
+        // the skipped samples' place in the ring, overwritten before it is read
+        self.push_ring(c, 1 + skip);
+        st.k += 1 + skip;
+        st.filled = st.filled.saturating_add(1 + skip);
+        st.prev = Some(c[ch]);
+        self.phase = Phase::Waiting(st);
+        true
+    }
+
     /// [`Acquisition::take_codes`] over the codes a look-ahead left for the samples from `st.k`
     /// (at most `avail`), if it was made from the inputs the source has now; whether it had any.
     fn take_scanned<S: AnalogSource + ?Sized>(
@@ -550,8 +525,9 @@ impl Acquisition {
                     if avail == 0 {
                         return;
                     }
-                    if self.take_scanned(src, st, avail) {
-                        // samples the look-ahead already made from the same inputs
+                    if self.take_scanned(src, st, avail) || self.skip_steady(src, st, avail) {
+                        // samples the look-ahead already made from the same inputs, or a span
+                        // in which the trigger input stays the same
                         continue;
                     }
                     let t = self.t(st.k);
@@ -717,6 +693,20 @@ impl Acquisition {
         let mut codes = [[0u8; 2]; LOOKAHEAD_CHUNK];
         let mut overs = [false; LOOKAHEAD_CHUNK];
         while st.k < until {
+            if let Some(m) = self.steady_span(src, &st, until) {
+                // the trigger input stays the same: only the span's first sample can fire
+                let (c, _) = self.q.codes(src.sample(self.t(st.k)));
+                if self.fires(&st, c) {
+                    return Ok(st.k);
+                }
+                st.prev = Some(c[self.trig_ch.unwrap_or(0)]);
+                st.filled += m;
+                st.k += m;
+                if let Some(keep) = keep.as_deref_mut() {
+                    keep.skip_to(st.k);
+                }
+                continue;
+            }
             let b = (until - st.k).min(LOOKAHEAD_CHUNK as u64) as usize;
             src.sample_block(self.t(st.k), self.period_ns, [&mut b1[..b], &mut b2[..b]]);
             self.q
@@ -736,6 +726,27 @@ impl Acquisition {
         Err(st)
     }
 
+    /// The samples from `st.k` (up to `until`) in a span in which the trigger input stays
+    /// constant, when there are two or more and no manual trigger is pending.
+    fn steady_span<S: AnalogSource + ?Sized>(
+        &self,
+        src: &S,
+        st: &WaitState,
+        until: u64,
+    ) -> Option<u64> {
+        let (Some(ch), None) = (self.trig_ch, self.forced_at) else {
+            return None;
+        };
+        let t = self.t(st.k);
+        let q = src.steady_until(t, ch);
+        let m = if q > t {
+            self.points_before(st.k, q).min(until - st.k)
+        } else {
+            0
+        };
+        (m > 1).then_some(m)
+    }
+
     /// The finished record of both channels.
     pub fn into_store(self) -> Option<[Vec<u8>; 2]> {
         self.done().then_some(self.store)
@@ -743,237 +754,5 @@ impl Acquisition {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::panel::Period;
-    use std::cell::Cell;
-
-    /// Low until `step`, then high; counts the calls.
-    struct Step {
-        step: Instant,
-        samples: Cell<u64>,
-    }
-    impl AnalogSource for Step {
-        fn sample(&self, t: Instant) -> [f32; 2] {
-            self.samples.set(self.samples.get() + 1);
-            if t >= self.step {
-                [5.0, -2.0]
-            } else {
-                [0.0, 0.0]
-            }
-        }
-        fn quiet_until(&self, t: Instant) -> Instant {
-            if t < self.step {
-                self.step
-            } else {
-                Instant::MAX
-            }
-        }
-    }
-
-    fn panel() -> Panel {
-        Panel {
-            range: [9, 9],
-            period: Period::from_nanos(1000).unwrap(),
-            level: 140,
-            pretrigger: 100,
-            ..Panel::default()
-        }
-    }
-
-    #[test]
-    fn quiet_spans_are_skipped_and_the_record_is_exact() {
-        let src = Step {
-            step: Instant::from_millis(90_000) + station_time::Duration::from_nanos(1500),
-            samples: Cell::new(0),
-        };
-        let p = panel();
-        let mut a = Acquisition::new(&p, Instant::ZERO);
-        a.run_to(&src, Instant::from_millis(45_000));
-        assert!(a.waiting());
-        let pred = a.predict_completion(&src).unwrap();
-        a.run_to(&src, Instant::from_millis(100_000));
-        assert!(a.done());
-        // Trigger at the first sample at or after the step: t = 90 s + 2 us.
-        let trig = Instant::from_millis(90_000) + station_time::Duration::from_micros(2);
-        assert_eq!(a.trigger_time(), Some(trig));
-        assert!(
-            pred <= trig + station_time::Duration::from_micros(3995),
-            "{pred}"
-        );
-        assert!(
-            src.samples.get() < 100,
-            "sampled {} times",
-            src.samples.get()
-        );
-        let store = a.into_store().unwrap();
-        let q = Quantizer::new(&p);
-        let lo = q.codes([0.0, 0.0]).0;
-        let hi = q.codes([5.0, -2.0]).0;
-        for (i, (&a, &b)) in store[0].iter().zip(store[1].iter()).enumerate() {
-            let want = if i < 100 { lo } else { hi };
-            assert_eq!([a, b], want, "sample {i}");
-        }
-    }
-
-    #[test]
-    fn trigger_waits_for_a_full_pretrigger_ring() {
-        // The step comes 10 samples after arming but the ring needs 100: no trigger (the signal
-        // never crosses again).
-        let src = Step {
-            step: Instant::from_micros(10),
-            samples: Cell::new(0),
-        };
-        let mut a = Acquisition::new(&panel(), Instant::ZERO);
-        a.run_to(&src, Instant::from_millis(10));
-        assert!(a.waiting());
-        a.force_trigger(Instant::from_millis(10));
-        a.run_to(&src, Instant::from_millis(20));
-        assert!(a.done());
-        assert_eq!(a.trigger_time(), Some(Instant::from_micros(10_001)));
-    }
-
-    #[test]
-    fn quantizer_clips_and_rounds() {
-        let q = Quantizer::new(&panel()); // +-10 V, 78.125 mV per LSB
-        assert_eq!(q.codes([0.0, 10.0]).0, [128, 255]);
-        assert_eq!(q.codes([-10.0, 0.078125]).0, [0, 129]);
-        assert_eq!(q.codes([25.0, 0.0]), ([255, 128], true));
-        assert_eq!(q.codes([f32::NAN, 0.0]), ([128, 128], true));
-    }
-
-    /// `round_code` is round-half-away-from-zero at every half and whole code and the floats
-    /// next to them, and on a dense grid over the whole range.
-    #[test]
-    fn code_rounding_is_exact() {
-        let check = |c: f32| {
-            if (0.0..=255.0).contains(&c) {
-                assert_eq!(round_code(c), (c as f64).round() as u32, "{c:e}");
-            }
-        };
-        for k in 0..=510 {
-            let mut c = k as f32 * 0.5;
-            let mut d = c;
-            for _ in 0..8 {
-                check(c);
-                check(d);
-                c = c.next_up();
-                d = d.next_down();
-            }
-        }
-        for k in 0..2_000_000 {
-            check(k as f32 * (255.0 / 2_000_000.0));
-        }
-    }
-
-    /// A slow sine that crosses the trigger level now and then, busy everywhere; with or
-    /// without a revision (so with or without the kept look-ahead).
-    struct Wave {
-        revision: Option<u64>,
-        samples: Cell<u64>,
-    }
-    impl AnalogSource for Wave {
-        fn sample(&self, t: Instant) -> [f32; 2] {
-            self.samples.set(self.samples.get() + 1);
-            let x = t.as_nanos() as f64 * 1e-9;
-            [(9.0 * (x * 2100.0).sin()) as f32, 0.0]
-        }
-        fn quiet_until(&self, t: Instant) -> Instant {
-            t
-        }
-        fn revision(&self) -> Option<u64> {
-            self.revision
-        }
-    }
-
-    proptest::proptest! {
-        /// Predictions that continue a kept look-ahead are the predictions made afresh, at every
-        /// point of a capture, the kept look-ahead synthesises fewer samples, and the capture
-        /// that takes the look-ahead's codes records what one that makes them all records.
-        #[test]
-        fn kept_lookahead_predicts_as_a_fresh_one(
-            steps in proptest::collection::vec((1u64..400, 1usize..4), 1..40),
-        ) {
-            let p = panel();
-            let kept = Wave { revision: Some(7), samples: Cell::new(0) };
-            let fresh = Wave { revision: None, samples: Cell::new(0) };
-            let (mut a, mut b) = (Acquisition::new(&p, Instant::ZERO), Acquisition::new(&p, Instant::ZERO));
-            let mut now = Instant::ZERO;
-            for (us, predictions) in steps {
-                now += station_time::Duration::from_micros(us);
-                a.run_to(&kept, now);
-                b.run_to(&fresh, now);
-                for _ in 0..predictions {
-                    proptest::prop_assert_eq!(a.predict_completion(&kept), b.predict_completion(&fresh));
-                }
-            }
-            proptest::prop_assert!(kept.samples.get() <= fresh.samples.get());
-            // and the record the capture takes partly from the look-ahead's codes is the record
-            // of a capture that made every sample itself
-            let plain = Wave { revision: None, samples: Cell::new(0) };
-            let mut c = Acquisition::new(&p, Instant::ZERO);
-            c.run_to(&plain, now);
-            let end = now + station_time::Duration::from_millis(50);
-            a.run_to(&kept, end);
-            c.run_to(&plain, end);
-            proptest::prop_assert_eq!(a.trigger_time(), c.trigger_time());
-            proptest::prop_assert_eq!(a.overload(), c.overload());
-            proptest::prop_assert_eq!(a.into_store(), c.into_store());
-        }
-
-        /// The pre-trigger ring holds what a plain bounded queue holds after the same runs of
-        /// repeated codes and slices, for every capacity (0 included).
-        #[test]
-        fn pre_ring_is_a_bounded_queue(
-            cap in 0usize..40,
-            ops in proptest::collection::vec((proptest::bool::ANY, 0u64..90, 0u8..255), 0..30),
-        ) {
-            let mut ring = PreRing::new(cap);
-            let mut model = std::collections::VecDeque::new();
-            for (k, (slice, n, code)) in ops.into_iter().enumerate() {
-                let run: Vec<[u8; 2]> = (0..n).map(|j| [code.wrapping_add(j as u8), k as u8]).collect();
-                if slice {
-                    ring.push_slice(&run);
-                } else {
-                    ring.push_repeat([code, k as u8], n);
-                }
-                let pushed: Vec<[u8; 2]> = if slice { run } else { vec![[code, k as u8]; n as usize] };
-                for c in pushed {
-                    model.push_back(c);
-                    if model.len() > cap {
-                        model.pop_front();
-                    }
-                }
-                let (a, b) = ring.halves();
-                let held: Vec<[u8; 2]> = a.iter().chain(b).copied().collect();
-                proptest::prop_assert_eq!(&held, &model.iter().copied().collect::<Vec<_>>());
-            }
-        }
-
-        /// The block quantizer gives, sample by sample, what the per-sample one gives (codes and
-        /// protection-limit flags), over the whole input range and beyond it, NaN included.
-        #[test]
-        fn block_codes_match_per_sample(
-            v in proptest::collection::vec(
-                (proptest::prop_oneof![-30.0f32..30.0, proptest::strategy::Just(f32::NAN)],
-                 -30.0f32..30.0),
-                0..300,
-            )
-        ) {
-            let q = Quantizer::new(&panel());
-            let (a, b): (Vec<f32>, Vec<f32>) = v.into_iter().unzip();
-            let mut codes = vec![[0u8; 2]; a.len()];
-            let mut over = vec![true; a.len()];
-            q.codes_each([&a, &b], &mut codes, &mut over);
-            let mut store = [vec![7u8], vec![9u8]];
-            let any_over = q.codes_block([&a, &b], &mut store);
-            for j in 0..a.len() {
-                let want = q.codes([a[j], b[j]]);
-                proptest::prop_assert_eq!((codes[j], over[j]), want, "sample {}", j);
-                proptest::prop_assert_eq!([store[0][j + 1], store[1][j + 1]], want.0, "sample {}", j);
-            }
-            proptest::prop_assert_eq!(any_over, over.iter().any(|&o| o));
-            proptest::prop_assert_eq!((store[0][0], store[1][0]), (7, 9), "appended");
-        }
-    }
-}
+#[path = "acquire_tests.rs"]
+mod tests;

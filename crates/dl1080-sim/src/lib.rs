@@ -29,6 +29,7 @@ pub mod acquire;
 pub mod command;
 mod device;
 pub mod panel;
+mod ring;
 mod scanned;
 pub mod sources;
 
@@ -62,6 +63,14 @@ pub trait AnalogSource {
             t += station_time::Duration::from_nanos(period_ns);
         }
     }
+    /// The end of the span from `t` over which input `ch` (0 or 1) stays constant and neither
+    /// input leaves the recorder's protection limit ([`panel::INPUT_LIMIT_V`]), NaN excluded; `t`
+    /// itself (the default) when the source does not say. A recorder waiting for a trigger on
+    /// input `ch` takes such a span without the samples that the pre-trigger ring would drop.
+    fn steady_until(&self, t: Instant, ch: usize) -> Instant {
+        let _ = ch;
+        t
+    }
     /// A number that stays the same as long as the inputs at times not sampled yet stay the same
     /// (and is never reused for other inputs), so that the recorder may keep a look-ahead it
     /// worked out from them; `None` (the default): the inputs may change at any time.
@@ -80,6 +89,9 @@ impl<T: AnalogSource + ?Sized> AnalogSource for &T {
     fn sample_block(&self, t0: Instant, period_ns: u64, out: [&mut [f32]; 2]) {
         T::sample_block(self, t0, period_ns, out)
     }
+    fn steady_until(&self, t: Instant, ch: usize) -> Instant {
+        T::steady_until(self, t, ch)
+    }
     fn revision(&self) -> Option<u64> {
         T::revision(self)
     }
@@ -95,6 +107,9 @@ impl<T: AnalogSource + ?Sized> AnalogSource for Box<T> {
     fn sample_block(&self, t0: Instant, period_ns: u64, out: [&mut [f32]; 2]) {
         T::sample_block(self, t0, period_ns, out)
     }
+    fn steady_until(&self, t: Instant, ch: usize) -> Instant {
+        T::steady_until(self, t, ch)
+    }
     fn revision(&self) -> Option<u64> {
         T::revision(self)
     }
@@ -109,6 +124,9 @@ impl<T: AnalogSource + ?Sized> AnalogSource for std::rc::Rc<T> {
     }
     fn sample_block(&self, t0: Instant, period_ns: u64, out: [&mut [f32]; 2]) {
         T::sample_block(self, t0, period_ns, out)
+    }
+    fn steady_until(&self, t: Instant, ch: usize) -> Instant {
+        T::steady_until(self, t, ch)
     }
     fn revision(&self) -> Option<u64> {
         T::revision(self)

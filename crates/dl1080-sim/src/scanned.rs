@@ -51,6 +51,14 @@ impl Scanned {
         }
     }
 
+    /// Goes on from sample `k` (the samples before it skipped): what is held stays only if it
+    /// ends at `k`.
+    pub(crate) fn skip_to(&mut self, k: u64) {
+        if self.from + self.len as u64 != k {
+            (self.from, self.len) = (k, 0);
+        }
+    }
+
     /// Appends the codes of the next samples (the oldest are dropped when full).
     pub(crate) fn push(&mut self, codes: &[[u8; 2]], over: &[bool]) {
         let n = codes.len().min(over.len()).min(CAP);

@@ -172,6 +172,40 @@ pub(super) fn arc_vi(
     }
 }
 
+impl Rig {
+    /// End of the span from `t` over which input `ch` is constant and both inputs stay within the
+    /// recorder's protection limit (`dl1080_sim::AnalogSource::steady_until`): for the current
+    /// input, while no current flows and no noise is on (the contact open before a make's noise
+    /// window and its pre-strike, or open with no make to come), provided the zener clip is within
+    /// the limit; `t` otherwise.
+    pub fn steady_until_at(&self, t: Instant, ch: usize) -> Instant {
+        let clip_v = self.config.params.circuit.clip_v;
+        if ch != 1 || clip_v.is_nan() || clip_v > f64::from(dl1080_sim::panel::INPUT_LIMIT_V) {
+            return t;
+        }
+        let end = match self.view_at(t) {
+            View::Open => Instant::MAX,
+            View::Event(te, ev) => {
+                let noise = te.saturating_sub(NOISE_PRE);
+                let end = ev
+                    .prestrike
+                    .map_or(noise, |ps| noise.min(after(te, ps.start_s)));
+                if t >= end {
+                    return t;
+                }
+                end
+            }
+            View::Closed => return t,
+        };
+        // a later circuit change in the history ends it too
+        self.circuits
+            .iter()
+            .map(|c| c.0)
+            .filter(|s| *s > t)
+            .fold(end, Instant::min)
+    }
+}
+
 impl dl1080_sim::AnalogSource for Rig {
     fn sample(&self, t: Instant) -> [f32; 2] {
         let [a, b] = self.inputs_at(t);
@@ -179,6 +213,9 @@ impl dl1080_sim::AnalogSource for Rig {
     }
     fn quiet_until(&self, t: Instant) -> Instant {
         self.quiet_until_at(t)
+    }
+    fn steady_until(&self, t: Instant, ch: usize) -> Instant {
+        self.steady_until_at(t, ch)
     }
     fn sample_block(&self, t0: Instant, period_ns: u64, out: [&mut [f32]; 2]) {
         self.inputs_block(t0, period_ns, out)
@@ -206,6 +243,9 @@ impl dl1080_sim::AnalogSource for SharedRig {
     }
     fn quiet_until(&self, t: Instant) -> Instant {
         self.0.borrow().quiet_until_at(t)
+    }
+    fn steady_until(&self, t: Instant, ch: usize) -> Instant {
+        self.0.borrow().steady_until_at(t, ch)
     }
     fn sample_block(&self, t0: Instant, period_ns: u64, out: [&mut [f32]; 2]) {
         self.0.borrow().inputs_block(t0, period_ns, out)

@@ -4,7 +4,8 @@
 //! `f32`'s rounding, over the whole documented settings range: both contact kinds, stop heights,
 //! forces, d.c. and a.c. supplies and currents, mechanical and electrical makes, the resistance
 //! measurement's probe circuit, sample periods from 50 ns to 10 us, and blocks that straddle the
-//! make's edges, its settling and the relays' circuit changes.
+//! make's edges, its settling and the relays' circuit changes. The spans in which the rig says
+//! the current input is steady (`Rig::steady_until_at`) are checked the same way.
 
 use hal_sim::calibration::{Harness, OpKind};
 use hal_sim::{ContactKind, RigConfig, SupplyConfig};
@@ -88,6 +89,23 @@ proptest! {
                 let edge = truth.impact + Duration::from_secs_f64(edge_ms * 1e-3);
                 let t0 = edge.saturating_sub(Duration::from_nanos(37 * 500));
                 check_block(&hs, t0, 500, 75).map_err(TestCaseError::fail)?;
+            }
+        }
+        // the spans the rig calls steady for the current input hold: the current does not change
+        // and neither input leaves the recorder's 20 V limit
+        for &(offset_us, _, _) in &blocks {
+            let t = truth.release + Duration::from_micros(offset_us.unsigned_abs() % 60_000);
+            let q = hs.rig.steady_until_at(t, 1);
+            prop_assert!(q >= t);
+            let span = (q - t).as_nanos().min(80_000_000);
+            let at_t = hs.rig.inputs_at(t);
+            for j in 0..200u64 {
+                let u = t + Duration::from_nanos(span * j / 200);
+                let x = hs.rig.inputs_at(u);
+                if q > t {
+                    prop_assert_eq!(x[1], at_t[1], "current at {:?} in [{:?}, {:?})", u, t, q);
+                    prop_assert!(x[0].abs() <= 20.0 && x[1].abs() <= 20.0);
+                }
             }
         }
         // ... and the resistance measurement's probe circuit, its relays switching inside blocks
