@@ -213,7 +213,7 @@ proptest::proptest! {
 
     /// A capture that skips the spans in which its trigger input is steady records what one
     /// that takes every sample records, for any rise time, pre-trigger length, level and run
-    /// and prediction pattern; after a long steady span it makes far fewer samples.
+    /// and prediction pattern.
     #[test]
     fn steady_spans_give_the_same_record(
         rise_us in 0u64..30_000, pre in 0u16..3000, level in 129u8..150,
@@ -258,10 +258,6 @@ proptest::proptest! {
         proptest::prop_assert_eq!(a.trigger_time(), b.trigger_time());
         proptest::prop_assert_eq!(a.overload(), b.overload());
         proptest::prop_assert_eq!(a.into_store(), b.into_store());
-        if rise_us > 20_000 && pre < 1_000 && switch == 0 {
-            // 1 us samples: some 20,000 before the rise that need not be made
-            proptest::prop_assert!(2 * steady.samples.get() < every.samples.get());
-        }
     }
 
     /// The pre-trigger ring holds what a plain bounded queue holds after the same runs of
@@ -318,4 +314,32 @@ proptest::proptest! {
         proptest::prop_assert_eq!(any_over, over.iter().any(|&o| o));
         proptest::prop_assert_eq!((store[0][0], store[1][0]), (7, 9), "appended");
     }
+}
+
+/// After a long steady span the capture makes only the samples it records (and the first of
+/// the span), not the 20,000 before the rise.
+#[test]
+fn a_steady_span_is_not_made() {
+    let p = Panel {
+        trigger_source: TriggerSource::B,
+        rising: true,
+        level: 140,
+        pretrigger: 500,
+        range: [9, 7],
+        ..panel()
+    };
+    let src = Burst {
+        rise_ns: Cell::new(20_000_000),
+        steady: true,
+        samples: Cell::new(0),
+    };
+    let mut a = Acquisition::new(&p, Instant::ZERO);
+    a.predict_completion(&src);
+    a.run_to(&src, Instant::from_millis(40));
+    assert!(a.done());
+    assert!(
+        src.samples.get() < 6_000,
+        "{} samples made",
+        src.samples.get()
+    );
 }
