@@ -458,23 +458,16 @@ impl Acquisition {
         mut st: WaitState,
         avail: u64,
     ) -> bool {
-        let (Some(ch), None) = (self.trig_ch, self.forced_at) else {
+        let Some(m) = self.steady_span(src, &st, st.k + avail) else {
             return false;
         };
-        let t = self.t(st.k);
-        let q = src.steady_until(t, ch);
-        if q <= t {
-            return false;
-        }
         // the last `pretrigger` samples before the end of the span or of this run (whichever
         // comes first: the inputs after `limit` may still change) are taken as usual
-        let skip = self
-            .points_before(st.k, q)
-            .min(avail)
-            .saturating_sub(1 + self.pre as u64);
+        let skip = m.saturating_sub(1 + self.pre as u64);
         if skip == 0 {
             return false;
         }
+        let t = self.t(st.k);
         let c = self.codes_at(src, t);
         if self.fires(&st, c) {
             self.start_post(st.k, c);
@@ -484,7 +477,7 @@ impl Acquisition {
         self.push_ring(c, 1 + skip);
         st.k += 1 + skip;
         st.filled = st.filled.saturating_add(1 + skip);
-        st.prev = Some(c[ch]);
+        st.prev = Some(c[self.trig_ch.unwrap_or(0)]);
         self.phase = Phase::Waiting(st);
         true
     }

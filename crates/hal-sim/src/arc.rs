@@ -97,8 +97,22 @@ pub fn arc_current(
     t: f64,
     t0_abs: f64,
 ) -> f64 {
+    current_with(p, circuit, b, sign, t, circuit.source_v(t0_abs + t))
+}
+
+/// Signed arc current of bounce `b` at `t` (s since first touch) when the source is at
+/// `source_v`.
+#[inline]
+fn current_with(
+    p: &ArcParams,
+    circuit: &CircuitModel,
+    b: &Bounce,
+    sign: f64,
+    t: f64,
+    source_v: f64,
+) -> f64 {
     let v = arc_voltage(p, b.gap_m(t));
-    (circuit.source_v(t0_abs + t) - sign * v) / circuit.series_ohm
+    (source_v - sign * v) / circuit.series_ohm
 }
 
 const GL_X: [f64; 8] = [
@@ -168,8 +182,7 @@ fn burn_margin(
     t: f64,
     source_v: f64,
 ) -> f64 {
-    let v = arc_voltage(p, b.gap_m(t));
-    sign * ((source_v - sign * v) / circuit.series_ohm) - p.min_arc_current_a
+    sign * current_with(p, circuit, b, sign, t, source_v) - p.min_arc_current_a
 }
 
 /// True while the arc of bounce `b` (polarity `sign`) burns at `t`, evaluated in full.

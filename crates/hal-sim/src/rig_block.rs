@@ -22,7 +22,7 @@ use super::sample::arc_vi;
 use super::{after, rel_s, secs, Rig, View, NOISE_PRE};
 use crate::circuit::{CircuitKind, CircuitModel, SourceRun, Steps};
 use crate::event::{ContactState, MakeEvent, Piece};
-use crate::measurement::noise_pair;
+use crate::measurement::{divided_input, noise_pair, probe_input, shunt_input};
 use crate::params::CircuitParams;
 
 /// Samples made at a time (a multiple of the source's lanes, so a run goes on across chunks).
@@ -292,21 +292,13 @@ fn state_pass(c: &CircuitModel, st: ContactState, r: f64, v: &mut [f64], i: &mut
 }
 
 /// Pass 3: the measurement chain, in place: the contact's voltage `v` becomes input 1 (divided,
-/// or undivided with the probe relay on) and its current `i` input 2 (shunt), both clipped (as
-/// [`crate::measurement::divided_input`], [`crate::measurement::probe_input`],
-/// [`crate::measurement::shunt_input`]).
+/// or undivided with the probe relay on) and its current `i` input 2 (shunt), both clipped:
+/// [`divided_input`] or [`probe_input`], and [`shunt_input`], over the chunk.
 fn chain_pass(p: &CircuitParams, probe: bool, v: &mut [f64], i: &mut [f64]) {
-    let (lo, hi) = (-p.clip_v, p.clip_v);
     if probe {
-        for v in v.iter_mut() {
-            *v = v.clamp(lo, hi);
-        }
+        v.iter_mut().for_each(|v| *v = probe_input(p, *v));
     } else {
-        for v in v.iter_mut() {
-            *v = (*v * p.divider).clamp(lo, hi);
-        }
+        v.iter_mut().for_each(|v| *v = divided_input(p, *v));
     }
-    for i in i.iter_mut() {
-        *i = (*i * p.shunt_ohm).clamp(lo, hi);
-    }
+    i.iter_mut().for_each(|i| *i = shunt_input(p, *i));
 }

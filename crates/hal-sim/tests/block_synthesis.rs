@@ -7,31 +7,15 @@
 //! make's edges, its settling and the relays' circuit changes. The spans in which the rig says
 //! the current input is steady (`Rig::steady_until_at`) are checked the same way.
 
+mod common;
+
+use common::config;
 use hal_sim::calibration::{Harness, OpKind};
-use hal_sim::{ContactKind, RigConfig, SupplyConfig};
 use proptest::prelude::*;
 use station_time::{Duration, Instant};
 
 /// Largest difference allowed, V: the rotation's 1e-6 V and the rounding to `f32` at 20 V.
 const TOLERANCE_V: f64 = 4e-6;
-
-fn config(pivot: bool, h: f64, f: f64, i: f64, ac: bool) -> RigConfig {
-    RigConfig {
-        contacts: if pivot {
-            ContactKind::Pivot
-        } else {
-            ContactKind::Rivet
-        },
-        stop_mm: h,
-        force_n: f,
-        supply: if ac {
-            SupplyConfig::ac(200.0, i, 50.0)
-        } else {
-            SupplyConfig::dc(120.0, i)
-        },
-        ..RigConfig::default()
-    }
-}
 
 /// Checks one block of `n` samples from `t0`, `period_ns` apart; the first sample that differs.
 fn check_block(hs: &Harness, t0: Instant, period_ns: u64, n: usize) -> Result<(), String> {

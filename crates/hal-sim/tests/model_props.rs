@@ -1,27 +1,11 @@
 //! Property tests of the make-event model over the whole settings range: the bounce train is
 //! well-formed, energies and resistances are finite and physical, and the rig is deterministic.
 
-use hal_sim::calibration::{Harness, OpKind};
-use hal_sim::{ContactKind, RigConfig, SupplyConfig};
-use proptest::prelude::*;
+mod common;
 
-fn config(pivot: bool, h: f64, f: f64, i: f64, ac: bool) -> RigConfig {
-    RigConfig {
-        contacts: if pivot {
-            ContactKind::Pivot
-        } else {
-            ContactKind::Rivet
-        },
-        stop_mm: h,
-        force_n: f,
-        supply: if ac {
-            SupplyConfig::ac(240.0, i, 50.0)
-        } else {
-            SupplyConfig::dc(120.0, i)
-        },
-        ..RigConfig::default()
-    }
-}
+use common::config;
+use hal_sim::calibration::{Harness, OpKind};
+use proptest::prelude::*;
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
