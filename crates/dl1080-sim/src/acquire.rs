@@ -73,6 +73,15 @@ impl Quantizer {
     /// per sample), with per sample whether an input exceeded the protection limit: the same as
     /// [`Quantizer::codes`] on each sample, computed a channel at a time (so the loop vectorises).
     pub fn codes_each(&self, v: [&[f32]; 2], codes: &mut [[u8; 2]], over: &mut [bool]) {
+        simd_dispatch::widest(
+            #[inline(always)]
+            || self.codes_each_here(v, codes, over),
+        )
+    }
+
+    /// [`Quantizer::codes_each`], inlined into [`simd_dispatch::widest`]'s copies.
+    #[inline(always)]
+    fn codes_each_here(&self, v: [&[f32]; 2], codes: &mut [[u8; 2]], over: &mut [bool]) {
         let n = v[0].len().min(v[1].len()).min(codes.len()).min(over.len());
         let mut start = 0;
         while start < n {
@@ -99,6 +108,15 @@ impl Quantizer {
     /// channel to `store`; whether an input exceeded the protection limit. The same codes as
     /// [`Quantizer::codes`] on each sample.
     pub fn codes_block(&self, v: [&[f32]; 2], store: &mut [Vec<u8>; 2]) -> bool {
+        simd_dispatch::widest(
+            #[inline(always)]
+            || self.codes_block_here(v, store),
+        )
+    }
+
+    /// [`Quantizer::codes_block`], inlined into [`simd_dispatch::widest`]'s copies.
+    #[inline(always)]
+    fn codes_block_here(&self, v: [&[f32]; 2], store: &mut [Vec<u8>; 2]) -> bool {
         let mut over = false;
         for (ch, st) in store.iter_mut().enumerate() {
             let law = self.law(ch);

@@ -361,7 +361,7 @@ impl SourceRun {
     /// The open-circuit and loaded source voltages ([`CircuitModel::open_v`],
     /// [`CircuitModel::source_v`]) at the next `open.len()` instants (`loaded` as long), in order;
     /// the run goes on from there when the length is a multiple of [`LANES`].
-    #[inline]
+    #[inline(always)]
     pub fn fill(&mut self, open: &mut [f64], loaded: &mut [f64]) {
         let n = open.len().min(loaded.len());
         let (open, loaded) = (&mut open[..n], &mut loaded[..n]);

@@ -24,25 +24,25 @@
 use crate::params::CircuitParams;
 
 /// Input 1 for a contact voltage `v` in the signal/load positions: divided, zener-clipped.
-#[inline]
+#[inline(always)]
 pub fn divided_input(p: &CircuitParams, v: f64) -> f64 {
     (v * p.divider).clamp(-p.clip_v, p.clip_v)
 }
 
 /// Input 1 with the probe relay on: the undivided four-wire drop, clipped.
-#[inline]
+#[inline(always)]
 pub fn probe_input(p: &CircuitParams, v: f64) -> f64 {
     v.clamp(-p.clip_v, p.clip_v)
 }
 
 /// Input 2 for a current `i`: the shunt drop.
-#[inline]
+#[inline(always)]
 pub fn shunt_input(p: &CircuitParams, i: f64) -> f64 {
     (i * p.shunt_ohm).clamp(-p.clip_v, p.clip_v)
 }
 
 /// SplitMix64 finaliser.
-#[inline]
+#[inline(always)]
 pub fn mix64(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -51,7 +51,7 @@ pub fn mix64(mut z: u64) -> u64 {
 }
 
 /// Approximately standard-normal value determined by `(key, x)` (Irwin-Hall of four 16-bit uniforms).
-#[inline]
+#[inline(always)]
 pub fn gauss_hash(key: u64, x: u64) -> f64 {
     let h = mix64(key ^ mix64(x));
     let mut s = 0.0;
@@ -63,7 +63,7 @@ pub fn gauss_hash(key: u64, x: u64) -> f64 {
 
 /// Two cheap, approximately normal values (unit variance, triangular shape: sums of two 16-bit
 /// uniforms) from one hash of `(key, x)`, for the two recorder inputs.
-#[inline]
+#[inline(always)]
 pub fn noise_pair(key: u64, x: u64) -> [f64; 2] {
     const SCALE: f64 = 2.449_489_742_783_178 / 65536.0; // sqrt(6) / 2^16
     let h = mix64(key ^ x.wrapping_mul(0x9E37_79B9_7F4A_7C15));

@@ -134,12 +134,18 @@ impl Rig {
                 }
                 end = hi;
             }
-            self.constant_block(&c, &view, t, period, [&mut o1[k..end], &mut o2[k..end]]);
+            let out = [&mut o1[k..end], &mut o2[k..end]];
+            simd_dispatch::widest(
+                #[inline(always)]
+                || self.constant_block(&c, &view, t, period, out),
+            );
             k = end;
         }
     }
 
     /// [`Rig::inputs_block`] over samples in which neither the circuit `c` nor the view changes.
+    /// Inlined into [`simd_dispatch::widest`]'s copies, with the passes it calls.
+    #[inline(always)]
     fn constant_block(
         &self,
         c: &CircuitModel,
@@ -252,6 +258,7 @@ impl Rig {
     }
 
     /// Pass 4: the noise of the samples `range` of the chunk (sample `base` of the block first).
+    #[inline(always)]
     fn noise_pass(
         &self,
         p: &CircuitParams,
@@ -294,6 +301,7 @@ fn state_pass(c: &CircuitModel, st: ContactState, r: f64, v: &mut [f64], i: &mut
 /// Pass 3: the measurement chain, in place: the contact's voltage `v` becomes input 1 (divided,
 /// or undivided with the probe relay on) and its current `i` input 2 (shunt), both clipped:
 /// [`divided_input`] or [`probe_input`], and [`shunt_input`], over the chunk.
+#[inline(always)]
 fn chain_pass(p: &CircuitParams, probe: bool, v: &mut [f64], i: &mut [f64]) {
     if probe {
         v.iter_mut().for_each(|v| *v = probe_input(p, *v));

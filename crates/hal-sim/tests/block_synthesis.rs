@@ -5,7 +5,9 @@
 //! forces, d.c. and a.c. supplies and currents, mechanical and electrical makes, the resistance
 //! measurement's probe circuit, sample periods from 50 ns to 10 us, and blocks that straddle the
 //! make's edges, its settling and the relays' circuit changes. The spans in which the rig says
-//! the current input is steady (`Rig::steady_until_at`) are checked the same way.
+//! the current input is steady (`Rig::steady_until_at`) are checked the same way, and every block
+//! is the same bit for bit on the baseline path as with the vector unit chosen at run time
+//! (`simd_dispatch`).
 
 mod common;
 
@@ -21,6 +23,15 @@ const TOLERANCE_V: f64 = 4e-6;
 fn check_block(hs: &Harness, t0: Instant, period_ns: u64, n: usize) -> Result<(), String> {
     let (mut a, mut b) = (vec![f32::NAN; n], vec![f32::NAN; n]);
     hs.rig.inputs_block(t0, period_ns, [&mut a, &mut b]);
+    // the vector unit chosen at run time (AVX2 where the CPU has it) changes no bit
+    let (mut a0, mut b0) = (vec![f32::NAN; n], vec![f32::NAN; n]);
+    simd_dispatch::baseline_only(|| hs.rig.inputs_block(t0, period_ns, [&mut a0, &mut b0]));
+    let bits = |x: &[f32]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    if bits(&a) != bits(&a0) || bits(&b) != bits(&b0) {
+        return Err(format!(
+            "block of {n} ({period_ns} ns from {t0:?}) differs on the baseline path"
+        ));
+    }
     for k in 0..n {
         let t = t0 + Duration::from_nanos(period_ns * k as u64);
         let want = hs.rig.inputs_at(t);
