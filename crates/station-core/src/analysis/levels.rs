@@ -152,7 +152,8 @@ const CHUNK: usize = 32;
 
 /// Index of the first code of `data` whose offset `c - lo` (wrapping) is at most `span` (`inside`)
 /// or above it. Whole chunks are tested with a min/max reduction the compiler vectorises.
-#[inline]
+#[cfg_attr(not(feature = "std"), inline)]
+#[cfg_attr(feature = "std", inline(always))]
 fn first(data: &[u8], lo: u8, span: u8, inside: bool) -> usize {
     let hit = |c: u8| (c.wrapping_sub(lo) <= span) == inside;
     let mut chunks = data.chunks_exact(CHUNK);
@@ -183,6 +184,7 @@ fn first(data: &[u8], lo: u8, span: u8, inside: bool) -> usize {
 }
 
 /// Index of the first code of `data` in `r` (`data.len()` if none).
+#[cfg_attr(feature = "std", inline(always))]
 pub(crate) fn find_in(r: CodeRange, data: &[u8]) -> usize {
     if r.empty {
         return data.len();
@@ -191,6 +193,7 @@ pub(crate) fn find_in(r: CodeRange, data: &[u8]) -> usize {
 }
 
 /// Index of the first code of `data` not in `r` (`data.len()` if none).
+#[cfg_attr(feature = "std", inline(always))]
 pub(crate) fn find_not_in(r: CodeRange, data: &[u8]) -> usize {
     if r.empty {
         return 0;

@@ -16,12 +16,21 @@ use crate::time::Duration;
 /// `ch1` is channel 1's raw store (contact voltage through the divider), `ch2` channel 2's (load
 /// current through the shunt), both as read with `settings`. See the [module docs](super) for the
 /// contract.
+///
+/// With the `std` feature (the host) it runs compiled for AVX2 where the CPU has it
+/// (`simd_dispatch::widest`: the same results bit for bit); the target's build is unchanged.
 pub fn analyse_make(
     settings: &Settings,
     ch1: &[u8; SAMPLES],
     ch2: &[u8; SAMPLES],
     cfg: &AnalysisConfig,
 ) -> Result<MakeAnalysis<DEFAULT_INTERVALS>, InvalidConfig> {
+    #[cfg(feature = "std")]
+    return simd_dispatch::widest(
+        #[inline(always)]
+        || analyse_make_n::<DEFAULT_INTERVALS>(settings, ch1, ch2, cfg),
+    );
+    #[cfg(not(feature = "std"))]
     analyse_make_n::<DEFAULT_INTERVALS>(settings, ch1, ch2, cfg)
 }
 
@@ -98,7 +107,9 @@ struct Levels {
     no_voltage: CodeRange,
 }
 
-/// As [`analyse_make`], keeping up to `N` intervals.
+/// As [`analyse_make`], keeping up to `N` intervals. (Inlined on the host, into
+/// [`analyse_make`]'s dispatched copies, with the scans it calls.)
+#[cfg_attr(feature = "std", inline(always))]
 pub fn analyse_make_n<const N: usize>(
     settings: &Settings,
     ch1: &[u8; SAMPLES],
@@ -157,9 +168,7 @@ pub fn analyse_make_n<const N: usize>(
     };
 
     let mut out = MakeAnalysis::<N>::empty(OpStatus::Ok);
-    let mut arc = ArcSums::default();
-    let mut arc_samples = 0u32;
-    let mut vmin = ArcExtremes::NONE;
+    let mut arc = ArcTally::default();
     let mut open = true;
     let mut open_start = 0usize;
     let mut first_impact: Option<usize> = None;
@@ -168,21 +177,6 @@ pub fn analyse_make_n<const N: usize>(
     let push = |out: &mut MakeAnalysis<N>, d: Duration| {
         if out.intervals.push(d).is_err() {
             out.intervals_truncated = true;
-        }
-    };
-    // the arc of an open interval [a, b): energy over all of it, V_min `skip` samples in from both
-    // ends, after the first impact only (not the pre-strike)
-    let close_open_interval = |arc: &mut ArcSums,
-                               n: &mut u32,
-                               vmin: &mut ArcExtremes,
-                               a: usize,
-                               b: usize,
-                               bounce: bool| {
-        arc.add_span(lv.no_energy, &ch1[a..b], &ch2[a..b]);
-        *n += count_outside(lv.no_flow, &ch2[a..b]);
-        let (ia, ib) = (a + skip, b.saturating_sub(skip));
-        if bounce && ia < ib {
-            vmin.add_span(lv.closed, lv.no_flow, &ch1[ia..ib], &ch2[ia..ib]);
         }
     };
 
@@ -261,14 +255,7 @@ pub fn analyse_make_n<const N: usize>(
                 }
             }
             open = false;
-            close_open_interval(
-                &mut arc,
-                &mut arc_samples,
-                &mut vmin,
-                open_start,
-                k,
-                first_impact.is_some(),
-            );
+            arc.add_interval(&lv, [ch1, ch2], skip, open_start..k, first_impact.is_some());
             match first_impact {
                 None => first_impact = Some(k),
                 Some(_) => {
@@ -332,12 +319,11 @@ pub fn analyse_make_n<const N: usize>(
         k += 1;
     }
     if open {
-        close_open_interval(
-            &mut arc,
-            &mut arc_samples,
-            &mut vmin,
-            open_start,
-            SAMPLES,
+        arc.add_interval(
+            &lv,
+            [ch1, ch2],
+            skip,
+            open_start..SAMPLES,
             first_impact.is_some(),
         );
     }
@@ -345,7 +331,7 @@ pub fn analyse_make_n<const N: usize>(
     let Some(t1) = first_impact else {
         return Ok(MakeAnalysis {
             status: OpStatus::NoImpact,
-            ..finish_arc(out, &arc, arc_samples, &vlin, &ilin, period)
+            ..finish_arc(out, &arc, &vlin, &ilin, period)
         });
     };
     out.first_impact_index = Some(t1 as u16);
@@ -374,24 +360,67 @@ pub fn analyse_make_n<const N: usize>(
         }
     }
     out.subsequent_bounce = out.total_bounce - out.first_bounce();
-    out.vmin_v = vmin.min_abs(&vlin);
-    Ok(finish_arc(out, &arc, arc_samples, &vlin, &ilin, period))
+    out.vmin_v = arc.vmin.min_abs(&vlin);
+    Ok(finish_arc(out, &arc, &vlin, &ilin, period))
 }
 
 fn finish_arc<const N: usize>(
     mut out: MakeAnalysis<N>,
-    arc: &ArcSums,
-    arc_samples: u32,
+    arc: &ArcTally,
     vlin: &Linear,
     ilin: &Linear,
     period: Duration,
 ) -> MakeAnalysis<N> {
-    out.arc_duration = period.saturating_mul(arc_samples as u64);
-    out.arc_energy_j = (arc.power_sum(vlin, ilin) * period.as_secs_f64()) as f32;
+    out.arc_duration = period.saturating_mul(arc.samples as u64);
+    out.arc_energy_j = (arc.sums.power_sum(vlin, ilin) * period.as_secs_f64()) as f32;
     out
 }
 
+/// The arc's sums over the open intervals of a record.
+struct ArcTally {
+    /// Energy sums over every sample where current flows.
+    sums: ArcSums,
+    /// Samples where current flows.
+    samples: u32,
+    /// The arc codes nearest the closed range, after the first impact.
+    vmin: ArcExtremes,
+}
+
+impl Default for ArcTally {
+    fn default() -> Self {
+        ArcTally {
+            sums: ArcSums::default(),
+            samples: 0,
+            vmin: ArcExtremes::NONE,
+        }
+    }
+}
+
+impl ArcTally {
+    /// Takes in the arc of the open interval `span` of the record `[ch1, ch2]`: energy over all
+    /// of it, V_min `skip` samples in from both ends and only after the first impact (`bounce`,
+    /// not the pre-strike).
+    fn add_interval(
+        &mut self,
+        lv: &Levels,
+        [ch1, ch2]: [&[u8; SAMPLES]; 2],
+        skip: usize,
+        span: core::ops::Range<usize>,
+        bounce: bool,
+    ) {
+        let (a, b) = (span.start, span.end);
+        self.sums.add_span(lv.no_energy, &ch1[a..b], &ch2[a..b]);
+        self.samples += count_outside(lv.no_flow, &ch2[a..b]);
+        let (ia, ib) = (a + skip, b.saturating_sub(skip));
+        if bounce && ia < ib {
+            self.vmin
+                .add_span(lv.closed, lv.no_flow, &ch1[ia..ib], &ch2[ia..ib]);
+        }
+    }
+}
+
 /// Mean (a.c.: r.m.s.) current magnitude over the closed run that starts at `from`.
+#[cfg_attr(feature = "std", inline(always))]
 fn closed_current(
     ch1: &[u8; SAMPLES],
     ch2: &[u8; SAMPLES],

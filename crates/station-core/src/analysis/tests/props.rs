@@ -156,6 +156,17 @@ proptest! {
         let _ = volt_drop(&s, &c1, &c2, &cfg);
     }
 
+    /// The host's analysis runs compiled for AVX2 where the CPU has it (`simd_dispatch`); it gives
+    /// what the baseline build gives, to the bit.
+    #[cfg(feature = "std")]
+    #[test]
+    fn the_dispatched_analysis_is_the_baselines(ch1 in arb_store(), ch2 in arb_store(), s in arb_settings(), cfg in arb_config()) {
+        let (c1, c2) = (to_store(&ch1), to_store(&ch2));
+        let wide = analyse_make(&s, &c1, &c2, &cfg);
+        let base = simd_dispatch::baseline_only(|| analyse_make(&s, &c1, &c2, &cfg));
+        prop_assert_eq!(std::format!("{wide:?}"), std::format!("{base:?}"));
+    }
+
     #[test]
     fn intervals_sum_to_duration(ch1 in arb_store(), ch2 in arb_store(), supply in 0u8..3) {
         let cfg = AnalysisConfig::for_supply(match supply { 0 => SupplyKind::Signal, 1 => SupplyKind::Dc, _ => SupplyKind::Ac });
