@@ -211,6 +211,7 @@ impl Rig {
 
     /// Pass 2 during the make event `ev` (first touch at `te`): the chunk's samples (sample `base`
     /// of the block first) piece by piece.
+    #[inline(always)]
     fn event_pass(
         &self,
         c: &CircuitModel,
@@ -244,12 +245,27 @@ impl Rig {
                 Piece::Fixed(st) => {
                     state_pass(c, st, ev.resistance_ohm, &mut v[k..m], &mut i[k..m])
                 }
-                Piece::Arc(_) => {
-                    for j in k..m {
-                        let ContactState::Arc { volts } = ev.piece_state(p, piece, rel(j)) else {
-                            unreachable!("an arc piece is an arc")
-                        };
-                        (v[j], i[j]) = arc_vi(c, volts, || v[j], i[j]);
+                Piece::Arc(idx) => {
+                    let from_ns = grid.ns(base + k);
+                    let arc = BounceArc {
+                        params: &p.contact(ev.input.kind).arc,
+                        bounce: &ev.train.bounces[idx],
+                        sign: ev.arcs[idx].sign,
+                    };
+                    let exact = from_ns >= te.as_nanos()
+                        && (from_ns - te.as_nanos()) + grid.period_ns * ((m - k) as u64) < 1 << 53;
+                    if exact {
+                        let d0 = (from_ns - te.as_nanos()) as f64;
+                        let p = grid.period_ns as f64;
+                        arc.pass(c, (d0, p), &mut v[k..m], &mut i[k..m]);
+                    } else {
+                        for j in k..m {
+                            let ContactState::Arc { volts } = ev.piece_state(p, piece, rel(j))
+                            else {
+                                unreachable!("an arc piece is an arc")
+                            };
+                            (v[j], i[j]) = arc_vi(c, volts, || v[j], i[j]);
+                        }
                     }
                 }
             }
@@ -272,6 +288,58 @@ impl Rig {
             let [n1, n2] = noise_pair(self.noise_key, grid.ns(base + j));
             ch1[j] += p.ch1_noise_v * n1;
             ch2[j] += p.ch2_noise_v * n2;
+        }
+    }
+}
+
+/// Sample indices as `f64`, so that a loop over a chunk takes its index from memory rather than
+/// converting it (which does not vectorise).
+const INDEX: [f64; CHUNK] = {
+    let mut a = [0.0; CHUNK];
+    let mut k = 0;
+    while k < CHUNK {
+        a[k] = k as f64;
+        k += 1;
+    }
+    a
+};
+
+/// The arc of one bounce, for pass 2 over its piece.
+struct BounceArc<'a> {
+    params: &'a crate::params::ArcParams,
+    bounce: &'a crate::mechanics::Bounce,
+    sign: f64,
+}
+
+impl BounceArc<'_> {
+    /// Pass 2 over the arc piece whose first sample is `d0` ns after first touch, the samples
+    /// `period` ns apart (`(d0, period)`), in place as [`state_pass`]: the expressions of
+    /// [`MakeEvent::piece_state`] and [`arc_vi`] written as one loop with selects, which
+    /// vectorises. Sample `j`'s time `(d0 + period j) 1e-9` s is the same `f64` as the one-sample
+    /// path's `(t - te) as f64 * 1e-9`, both sums being exact integers below 2^53 (the caller
+    /// checks).
+    #[inline(always)]
+    fn pass(&self, c: &CircuitModel, (d0, period): (f64, f64), v: &mut [f64], i: &mut [f64]) {
+        let b = self.bounce;
+        let (speed, open_s, big_t) = (b.separation_velocity_m_s, b.open_s, b.duration_s());
+        let (v_min, per_m) = (self.params.min_arc_voltage_v, self.params.arc_voltage_per_m);
+        debug_assert!(v.len() <= CHUNK && i.len() == v.len(), "one chunk's piece");
+        for ((v, i), &j) in v.iter_mut().zip(i.iter_mut()).zip(&INDEX) {
+            let t = (d0 + period * j) * 1e-9;
+            // `Bounce::gap_m`, `arc::arc_voltage`
+            let tau = t - open_s;
+            let outside = tau <= 0.0 || tau >= big_t || big_t <= 0.0;
+            let gap = if outside {
+                0.0
+            } else {
+                speed * tau * (1.0 - tau / big_t)
+            };
+            let volts = self.sign * (v_min + per_m * gap.max(0.0));
+            // `arc_vi`
+            let current = (*i - volts) / c.series_ohm;
+            let burns = current * volts.signum() > 0.0;
+            *v = if burns { volts } else { *v };
+            *i = if burns { current } else { 0.0 };
         }
     }
 }
