@@ -444,21 +444,15 @@ impl Acquisition {
     /// post-trigger record from the sample that fires.
     fn take_codes(&mut self, mut st: WaitState, codes: &[[u8; 2]], overs: &[bool]) {
         // the samples before the one that fires (all of them if none does) go to the ring at once
-        let mut fired = None;
-        for (j, (&c, &over)) in codes.iter().zip(overs).enumerate() {
-            self.overload |= over;
-            if self.fires(&st, c) {
-                fired = Some((j, c));
-                break;
-            }
-            st.k += 1;
-            st.filled = st.filled.saturating_add(1);
-            st.prev = Some(c[self.trig_ch.unwrap_or(0)]);
-        }
-        let taken = fired.map_or(codes.len(), |(j, _)| j);
+        let fired = self.first_firing(&st, codes);
+        let taken = fired.unwrap_or(codes.len());
+        // the protection limit counts up to the sample that fires, that one included
+        let seen = fired.map_or(codes.len(), |j| j + 1);
+        self.overload |= overs[..seen].iter().any(|&o| o);
+        self.advance(&mut st, &codes[..taken]);
         self.ring.push_slice(&codes[..taken]);
         match fired {
-            Some((_, c)) => self.start_post(st.k, c),
+            Some(j) => self.start_post(st.k, codes[j]),
             None => self.phase = Phase::Waiting(st),
         }
     }
@@ -725,13 +719,9 @@ impl Acquisition {
             if let Some(keep) = keep.as_deref_mut() {
                 keep.push(&codes[..b], &overs[..b]);
             }
-            for &c in &codes[..b] {
-                if self.fires(&st, c) {
-                    return Ok(st.k);
-                }
-                st.prev = Some(c[self.trig_ch.unwrap_or(0)]);
-                st.filled += 1;
-                st.k += 1;
+            match self.first_firing(&st, &codes[..b]) {
+                Some(j) => return Ok(st.k + j as u64),
+                None => self.advance(&mut st, &codes[..b]),
             }
         }
         Err(st)
@@ -767,3 +757,6 @@ impl Acquisition {
 #[cfg(test)]
 #[path = "acquire_tests.rs"]
 mod tests;
+
+#[path = "acquire_trigger.rs"]
+mod trigger;
