@@ -135,6 +135,9 @@ pub struct SimBus {
     write_buf: Vec<u8>,
     remote: bool,
     stats: BusStats,
+    /// Every device has been advanced to `now` and none has been called since: advancing to `now`
+    /// again has nothing to do ([`Device::advance`] is idempotent at one instant).
+    settled: bool,
 }
 
 impl fmt::Debug for SimBus {
@@ -164,6 +167,7 @@ impl SimBus {
             write_buf: Vec::new(),
             remote: false,
             stats: BusStats::default(),
+            settled: false,
         }
     }
 
@@ -190,6 +194,7 @@ impl SimBus {
             return Err(AttachError::BusFull);
         }
         self.devices.push(device);
+        self.settled = false;
         Ok(())
     }
 
@@ -219,6 +224,7 @@ impl SimBus {
 
     /// The device at `address` as its concrete type `T`, mutably.
     pub fn device_mut<T: 'static>(&mut self, address: Address) -> Option<&mut T> {
+        self.settled = false;
         self.devices
             .iter_mut()
             .find(|d| d.address() == address)?
@@ -244,6 +250,7 @@ impl SimBus {
         self.pending = None;
         self.deferred = None;
         self.write_buf.clear();
+        self.settled = false;
         self.now = state.now;
         self.remote = state.remote;
         self.stats = state.stats;
@@ -255,7 +262,9 @@ impl SimBus {
     }
 
     /// Lets every device progress to `now` (earlier times than already seen are ignored), and
-    /// delivers a completed write on the way.
+    /// delivers a completed write on the way. Advancing again to the same instant with no device
+    /// called in between is skipped: the host loop and each poll of the controller advance the
+    /// bus, mostly to an instant it has reached already.
     pub fn advance(&mut self, now: Instant) {
         if let Some(d) = &self.deferred {
             if d.at <= now {
@@ -270,15 +279,17 @@ impl SimBus {
                         dev.listen(at, &self.write_buf, d.eoi);
                     }
                 }
+                self.settled = false;
             }
         }
-        if now < self.now {
+        if now < self.now || (now == self.now && self.settled) {
             return;
         }
         self.now = now;
         for dev in self.devices.iter_mut() {
             dev.advance(now);
         }
+        self.settled = true;
     }
 
     /// The earliest time some device changes state on its own (a capture completes, ...).
@@ -304,6 +315,8 @@ impl SimBus {
     }
 
     fn start(&mut self, now: Instant, op: &mut Operation<'_>) -> Pending {
+        // The operation may call the devices.
+        self.settled = false;
         let t = self.timing;
         let key = OpKey::of(op);
         let done = |commands: u64, data: u64, result: Result<Completion, ErrorKind>| Pending {

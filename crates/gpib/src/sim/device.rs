@@ -14,6 +14,8 @@
 //!   `stop_after` when given, and after the last byte of a message (which it reports with
 //!   `eoi: true`); unread bytes stay queued for the next call. No output pending gives `len: 0`.
 //! - `now` never goes backwards across the calls a bus makes. Devices must not panic on any input.
+//! - [`Device::advance`] is idempotent at one instant: a second `advance(now)` with no other call
+//!   in between changes nothing (the message-level bus skips it).
 
 use crate::{Address, Instant};
 use std::any::Any;
