@@ -565,10 +565,12 @@ impl Rig {
             let since = self.circuits.back().map_or(now, |c| c.0);
             let dt = rel_s(now, since).max(0.0);
             let i = prev.nominal_current_a();
-            let cp = self.config.params.contact(self.config.contacts).clone();
-            self.surface.cool_to(&cp, secs(now));
-            let r_heat = cp.surface.joule_heating_ohm + self.contact_resistance_ohm();
-            self.surface.add_heat(&cp, i * i * r_heat * dt);
+            // (a borrow of the parameters beside the surface, not a copy of them)
+            let r_closed = self.contact_resistance_ohm();
+            let cp = self.config.params.contact(self.config.contacts);
+            self.surface.cool_to(cp, secs(now));
+            let r_heat = cp.surface.joule_heating_ohm + r_closed;
+            self.surface.add_heat(cp, i * i * r_heat * dt);
         }
         self.outputs = out;
         let new_circuit = self.circuit_for(out.circuit_kind());

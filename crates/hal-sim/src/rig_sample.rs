@@ -22,10 +22,6 @@ impl Rig {
         }
     }
 
-    fn state_at(&self, t: Instant) -> (ContactState, f64) {
-        self.state_in(&self.view_at(t), t)
-    }
-
     fn vi_in(&self, c: &CircuitModel, view: &View<'_>, t: Instant) -> (f64, f64) {
         let ts = secs(t);
         self.vi_with(c, view, t, || c.open_v(ts), || c.source_v(ts))
@@ -111,7 +107,8 @@ impl Rig {
     /// End of the span from `t` over which both inputs are constant (`t` itself if they vary now).
     pub fn quiet_until_at(&self, t: Instant) -> Instant {
         // The next scheduled change of the contact or of the noise window.
-        let next = match self.view_at(t) {
+        let view = self.view_at(t);
+        let next = match view {
             View::Event(t0, ev) => {
                 let start = t0.saturating_sub(NOISE_PRE);
                 if t < start {
@@ -130,17 +127,12 @@ impl Rig {
             View::Open => Instant::MAX,
         };
         // A later circuit change in the history (sampling in the past).
-        let next = self
-            .circuits
-            .iter()
-            .map(|c| c.0)
-            .filter(|s| *s > t)
-            .fold(next, Instant::min);
-        let c = self.circuit_at(t);
+        let (c, later) = self.circuit_span_at(t);
+        let next = later.map_or(next, |l| next.min(l));
         if !c.is_live() {
             return next;
         }
-        let closed = matches!(self.state_at(t).0, ContactState::Closed);
+        let closed = matches!(self.state_in(&view, t).0, ContactState::Closed);
         let varies = match c.waveform {
             crate::circuit::Waveform::Ac { .. } => true,
             crate::circuit::Waveform::RippleDc { ripple, .. } => closed && ripple > 0.0,
@@ -151,6 +143,23 @@ impl Rig {
         } else {
             next
         }
+    }
+}
+
+impl Rig {
+    /// The circuit in force at `t` ([`Rig::circuit_at`]) and the first change of circuit after
+    /// `t` in the history, in one pass from the newest entry back (the history is in time order,
+    /// so the changes after `t` are its tail).
+    fn circuit_span_at(&self, t: Instant) -> (CircuitModel, Option<Instant>) {
+        let mut later = None;
+        for (since, c) in self.circuits.iter().rev() {
+            if *since <= t {
+                return (*c, later);
+            }
+            later = Some(*since);
+        }
+        let first = self.circuits.front().map_or(CircuitModel::NONE, |c| c.1);
+        (first, later)
     }
 }
 
@@ -252,5 +261,43 @@ impl dl1080_sim::AnalogSource for SharedRig {
     }
     fn revision(&self) -> Option<u64> {
         Some(self.0.borrow().revision())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{RigConfig, RigOutputs};
+    use super::*;
+    use proptest::prelude::*;
+    use station_time::Duration;
+
+    proptest! {
+        /// The one-pass circuit look-up gives what the full scan of the history it replaces gave:
+        /// the earliest change after `t` and the circuit in force at `t`.
+        #[test]
+        fn circuit_span_matches_the_full_scan(
+            steps in proptest::collection::vec((0u64..5_000, 0u8..16), 1..40),
+            probes in proptest::collection::vec(0u64..250_000, 1..20),
+        ) {
+            let mut rig = Rig::new(RigConfig::default(), 7);
+            let mut now = Instant::ZERO;
+            for (dt, bits) in steps {
+                now += Duration::from_micros(dt);
+                let out = RigOutputs {
+                    solenoid: bits & 1 != 0,
+                    load: bits & 2 != 0,
+                    changeover: bits & 4 != 0,
+                    probe: bits & 8 != 0,
+                };
+                rig.set_outputs(now, out);
+            }
+            for p in probes {
+                let t = Instant::ZERO + Duration::from_micros(p);
+                let later = rig.circuits.iter().map(|c| c.0).filter(|s| *s > t).min();
+                let (c, got) = rig.circuit_span_at(t);
+                prop_assert_eq!(got, later);
+                prop_assert!(c == rig.circuit_at(t));
+            }
+        }
     }
 }
