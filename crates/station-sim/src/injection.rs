@@ -143,6 +143,9 @@ impl Injection {
 #[derive(Clone, Debug, Default)]
 pub struct InjectionPlan {
     faults: Vec<(Injection, bool)>,
+    /// The lowest `at_op` of the faults not yet struck (`u32::MAX` when all have): before that
+    /// operation [`InjectionPlan::due`] has nothing to look at.
+    next_at: u32,
 }
 
 /// What a fault does when it strikes (the runner carries it out).
@@ -165,16 +168,99 @@ pub enum Action {
 impl InjectionPlan {
     /// The plan of `faults`.
     pub fn new(faults: &[Injection]) -> Self {
-        InjectionPlan {
+        let mut plan = InjectionPlan {
             faults: faults.iter().map(|f| (*f, false)).collect(),
-        }
+            next_at: 0,
+        };
+        plan.refresh_next_at();
+        plan
+    }
+
+    fn refresh_next_at(&mut self) {
+        self.next_at = self
+            .faults
+            .iter()
+            .filter(|(_, done)| !*done)
+            .map(|(f, _)| f.at_op())
+            .min()
+            .unwrap_or(u32::MAX);
+    }
+
+    /// Whether some fault can strike during operation `op` (a cheap test: false means
+    /// [`InjectionPlan::due`] would return nothing).
+    pub fn may_strike(&self, op: u32) -> bool {
+        op != 0 && op >= self.next_at
     }
 
     /// The actions due at a poll during operation `op` (`load_on`: the load relays are closed,
     /// `op_over`: the firmware has moved past `op`'s make); each fault strikes once.
     pub fn due(&mut self, op: u32, load_on: bool) -> Vec<Action> {
         let mut out = Vec::new();
+        // Nothing can strike before the earliest unstruck fault's operation.
+        if !self.may_strike(op) {
+            return out;
+        }
         for (f, done) in self.faults.iter_mut() {
+            if *done || op < f.at_op() || op == 0 {
+                continue;
+            }
+            let action = match *f {
+                Injection::StuckRelay {
+                    relay, position, ..
+                } => Action::Stick(relay.line(), position == StuckPosition::Energised),
+                Injection::Weld { .. } => Action::Weld,
+                Injection::RecorderSilent { .. } => Action::SilenceRecorder,
+                Injection::SolenoidFailure { .. } => Action::FailSolenoid,
+                Injection::BusErrors { count, .. } => Action::BusErrors(count),
+                Injection::OperatorStop { at_op } => {
+                    if op == at_op && !load_on {
+                        continue;
+                    }
+                    Action::Stop
+                }
+            };
+            *done = true;
+            out.push(action);
+        }
+        if !out.is_empty() {
+            self.refresh_next_at();
+        }
+        out
+    }
+
+    /// Which faults have struck, in the campaign's order (for a checkpoint).
+    pub fn struck(&self) -> Vec<bool> {
+        self.faults.iter().map(|(_, d)| *d).collect()
+    }
+
+    /// Marks the faults that have struck (a [`InjectionPlan::struck`] of the same plan); refuses a
+    /// list of another length.
+    pub fn restore_struck(&mut self, struck: &[bool]) -> Result<(), &'static str> {
+        if struck.len() != self.faults.len() {
+            return Err("fault plan length");
+        }
+        for ((_, d), s) in self.faults.iter_mut().zip(struck) {
+            *d = *s;
+        }
+        self.refresh_next_at();
+        Ok(())
+    }
+
+    /// True when every fault has struck.
+    pub fn all_struck(&self) -> bool {
+        self.faults.iter().all(|(_, d)| *d)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// [`InjectionPlan::due`] as it was before the early-out: a scan of every fault each poll.
+    fn due_by_scan(faults: &mut [(Injection, bool)], op: u32, load_on: bool) -> Vec<Action> {
+        let mut out = Vec::new();
+        for (f, done) in faults.iter_mut() {
             if *done || op < f.at_op() || op == 0 {
                 continue;
             }
@@ -199,25 +285,52 @@ impl InjectionPlan {
         out
     }
 
-    /// Which faults have struck, in the campaign's order (for a checkpoint).
-    pub fn struck(&self) -> Vec<bool> {
-        self.faults.iter().map(|(_, d)| *d).collect()
+    fn injection() -> impl Strategy<Value = Injection> {
+        (0u8..6, 0u32..12, 0u32..4).prop_map(|(kind, at_op, n)| match kind {
+            0 => Injection::StuckRelay {
+                relay: [Relay::Load, Relay::ChangeOver, Relay::Probe][n as usize % 3],
+                at_op,
+                position: if n % 2 == 0 {
+                    StuckPosition::Released
+                } else {
+                    StuckPosition::Energised
+                },
+            },
+            1 => Injection::Weld { at_op },
+            2 => Injection::RecorderSilent { at_op },
+            3 => Injection::SolenoidFailure { at_op },
+            4 => Injection::BusErrors { at_op, count: n },
+            _ => Injection::OperatorStop { at_op },
+        })
     }
 
-    /// Marks the faults that have struck (a [`InjectionPlan::struck`] of the same plan); refuses a
-    /// list of another length.
-    pub fn restore_struck(&mut self, struck: &[bool]) -> Result<(), &'static str> {
-        if struck.len() != self.faults.len() {
-            return Err("fault plan length");
+    proptest! {
+        /// The plan with its cached earliest operation strikes what the full scan strikes, at the
+        /// same polls, and says so through `may_strike`; also after a restore.
+        #[test]
+        fn due_matches_the_full_scan(
+            faults in proptest::collection::vec(injection(), 0..6),
+            polls in proptest::collection::vec((0u32..3, any::<bool>()), 1..60),
+            restore_at in 0usize..60,
+        ) {
+            let mut plan = InjectionPlan::new(&faults);
+            let mut reference: Vec<(Injection, bool)> = faults.iter().map(|f| (*f, false)).collect();
+            let mut op = 0;
+            for (i, (step, load_on)) in polls.into_iter().enumerate() {
+                op += step;
+                if i == restore_at {
+                    let struck = plan.struck();
+                    plan = InjectionPlan::new(&faults);
+                    plan.restore_struck(&struck).unwrap();
+                }
+                let want = due_by_scan(&mut reference, op, load_on);
+                if !plan.may_strike(op) {
+                    prop_assert!(want.is_empty());
+                }
+                prop_assert_eq!(plan.due(op, load_on), want);
+                let struck: Vec<bool> = reference.iter().map(|(_, d)| *d).collect();
+                prop_assert_eq!(plan.struck(), struck);
+            }
         }
-        for ((_, d), s) in self.faults.iter_mut().zip(struck) {
-            *d = *s;
-        }
-        Ok(())
-    }
-
-    /// True when every fault has struck.
-    pub fn all_struck(&self) -> bool {
-        self.faults.iter().all(|(_, d)| *d)
     }
 }

@@ -256,6 +256,8 @@ pub struct Simulation {
     io: SimIo,
     fw: Driver,
     decoder: FrameDecoder,
+    /// The record bytes of the current step (kept between steps for its buffer).
+    rx: Vec<u8>,
     plan: InjectionPlan,
     bus_faults: BusFaults,
     silence: Silence,
@@ -406,6 +408,7 @@ impl Simulation {
             io,
             fw,
             decoder: FrameDecoder::new(),
+            rx: Vec::new(),
             plan,
             bus_faults,
             silence,
@@ -580,12 +583,14 @@ impl Simulation {
         };
         let rig_at = self.rig.0.borrow().next_event(now);
         let bus_at = self.bus.borrow().next_event().filter(|t| *t > now);
-        let mut t = [Some(fw_at), rig_at, bus_at]
-            .into_iter()
-            .flatten()
-            .min()
-            .unwrap_or(fw_at)
-            .max(now);
+        let mut t = fw_at;
+        if let Some(r) = rig_at {
+            t = t.min(r);
+        }
+        if let Some(b) = bus_at {
+            t = t.min(b);
+        }
+        let mut t = t.max(now);
         if t == now {
             self.same_instant += 1;
             if self.same_instant > 10_000 {
@@ -600,12 +605,14 @@ impl Simulation {
         self.bus.borrow_mut().advance(t);
         self.rig.0.borrow_mut().advance(t);
         self.apply_stop_schedule();
-        let load_on = self.board.outputs().load;
         // The operation running now or, between operations, the next one: a fault "at operation N"
         // is in place before N's first step (a weld at N makes N's own lift fail).
         let current_op = u32::try_from(self.fw.progress().0.saturating_add(1)).unwrap_or(u32::MAX);
-        for action in self.plan.due(current_op, load_on) {
-            self.apply(action);
+        if self.plan.may_strike(current_op) {
+            let load_on = self.board.outputs().load;
+            for action in self.plan.due(current_op, load_on) {
+                self.apply(action);
+            }
         }
         let r = self.fw.poll(t, &mut self.io);
         if self.fw.fault().is_some() && !self.relays.is_safe() {
@@ -680,11 +687,19 @@ impl Simulation {
     }
 
     fn collect_records(&mut self) {
-        let bytes = self.sink.take_bytes();
-        if bytes.is_empty() {
+        if self.sink.is_empty() {
             return;
         }
-        let mut rest = &bytes[..];
+        // The sink and the runner swap two buffers: no allocation per record.
+        let mut bytes = std::mem::take(&mut self.rx);
+        self.sink.take_into(&mut bytes);
+        self.decode_records(&bytes);
+        self.rx = bytes;
+    }
+
+    /// Stages the events of the records in `bytes` (framed, as the firmware wrote them).
+    fn decode_records(&mut self, bytes: &[u8]) {
+        let mut rest = bytes;
         while let Some(r) = self.decoder.next_record(&mut rest) {
             let rec = match r {
                 Ok(rec) => rec,
@@ -739,6 +754,9 @@ impl Simulation {
     /// Pairs waiting operation events with the rig's truths (by operation number); an operation
     /// whose make the rig has moved past without a truth is released without one.
     fn match_truths(&mut self) {
+        if self.staged.is_empty() {
+            return;
+        }
         let rig_ops = self.rig.0.borrow().operations();
         for s in self.staged.iter_mut() {
             let Some(op) = s.wait else { continue };

@@ -12,11 +12,18 @@
 //! sink.write_record(&[1, 2, 0]).unwrap();
 //! assert_eq!(host.take_bytes(), vec![1, 2, 0]);
 //! assert_eq!(host.frames_written(), 1);
+//! let mut rx = Vec::new();
+//! sink.write_record(&[3, 0]).unwrap();
+//! host.take_into(&mut rx);
+//! assert_eq!(rx, vec![3, 0]);
+//! assert!(host.is_empty());
+//! host.take_into(&mut rx);
+//! assert!(rx.is_empty());
 //! ```
 //!
 //! # Contract
-//! - Clones share the stream; [`SimSink::take_bytes`] hands over everything written since the last
-//!   call.
+//! - Clones share the stream; [`SimSink::take_bytes`] and [`SimSink::take_into`] hand over
+//!   everything written since the last call.
 //! - After [`SimSink::fail_after`] `n` more frames, every write fails with `ErrorKind::Full`; a
 //!   failed frame is not added to the stream.
 
@@ -45,6 +52,18 @@ impl SimSink {
     /// Takes the bytes written so far.
     pub fn take_bytes(&self) -> Vec<u8> {
         std::mem::take(&mut self.0.borrow_mut().bytes)
+    }
+
+    /// True when nothing has been written since the last take.
+    pub fn is_empty(&self) -> bool {
+        self.0.borrow().bytes.is_empty()
+    }
+
+    /// Moves the bytes written so far into `out` (cleared first), and keeps `out`'s old buffer for
+    /// the stream: a host that polls every step and passes the same `out` allocates nothing.
+    pub fn take_into(&self, out: &mut Vec<u8>) {
+        out.clear();
+        std::mem::swap(out, &mut self.0.borrow_mut().bytes);
     }
 
     /// Frames accepted so far.
