@@ -17,6 +17,10 @@
 //!   going, or killed) or complete.
 //! - Numbers are printed with fixed precision, so two runs with the same seed give byte-identical files.
 //!   An absent value (an interval after the last bounce) is an empty field.
+//! - A number's text is that of `format!("{v:.D$}")`, made by [`fixed`] without that allocation and,
+//!   nearly always, without core's bignum fallback.
+
+pub mod fixed;
 
 use crate::path_error::{Action, PathError, WithPath};
 use serde::Serialize;
@@ -24,14 +28,15 @@ use std::fs::File;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
-/// A number printed with fixed decimals (empty when absent).
+/// A number printed with `D` decimals, as `format!("{v:.D$}")` would (empty when absent or not
+/// finite).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Fixed<const D: usize>(pub Option<f64>);
 
 impl<const D: usize> Serialize for Fixed<D> {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         match self.0 {
-            Some(v) if v.is_finite() => s.serialize_str(&format!("{v:.D$}")),
+            Some(v) if v.is_finite() => fixed::with_fixed(v, D, |text| s.serialize_str(text)),
             _ => s.serialize_str(""),
         }
     }
@@ -428,7 +433,8 @@ impl Results {
         self.faults.row(row)
     }
 
-    /// Writes one operation's trace as `trace_<op>.csv`.
+    /// Writes one operation's trace as `trace_<op>.csv` (time with 4 decimals, volts and amps with 3),
+    /// each line built in one reused buffer.
     pub fn trace(
         &self,
         op: u32,
@@ -439,9 +445,18 @@ impl Results {
     ) -> Result<PathBuf, PathError> {
         write_atomically(&self.dir.join(format!("trace_{op}.csv")), |w| {
             writeln!(w, "t_ms,volts,amps")?;
+            let mut line = Vec::with_capacity(64);
             for (i, (v, a)) in volts.iter().zip(amps).enumerate() {
                 let t_ms = (i as f64 - pretrigger as f64) * sample_period_s * 1e3;
-                writeln!(w, "{t_ms:.4},{v:.3},{a:.3}")?;
+                line.clear();
+                fixed::push_fixed(&mut line, t_ms, 4);
+                line.push(b',');
+                // An f32 widens to f64 exactly, so its printed decimals are the same.
+                fixed::push_fixed(&mut line, f64::from(*v), 3);
+                line.push(b',');
+                fixed::push_fixed(&mut line, f64::from(*a), 3);
+                line.push(b'\n');
+                w.write_all(&line)?;
             }
             Ok(())
         })
