@@ -400,6 +400,7 @@ impl ArcTally {
     /// Takes in the arc of the open interval `span` of the record `[ch1, ch2]`: energy over all
     /// of it, V_min `skip` samples in from both ends and only after the first impact (`bounce`,
     /// not the pre-strike).
+    #[cfg_attr(not(feature = "std"), inline(always))]
     fn add_interval(
         &mut self,
         lv: &Levels,
