@@ -9,8 +9,10 @@
 //! supply voltage (no re-strike at these voltages and gaps). A pre-strike arc (breakdown of the
 //! closing gap or vaporised asperities) may burn for a few microseconds before the first touch.
 //!
-//! The arc energy `E = int v i dt` (eq. 2.10) is integrated by Gauss-Legendre quadrature over each
-//! arcing interval (closed form integrand: parabolic gap, sinusoidal ripple or a.c. source).
+//! The arc energy `E = int v i dt` (eq. 2.10) over each arcing interval is worked out in closed
+//! form (`energy`: the arc voltage is a quadratic in time over the parabolic gap, the source a
+//! constant plus a sinusoid); [`integrate`], Gauss-Legendre quadrature, serves an arc cut short by
+//! a circuit change.
 //!
 //! ```
 //! use hal_sim::arc::arc_voltage;
@@ -29,6 +31,8 @@ use serde::{Deserialize, Serialize};
 use crate::circuit::{CircuitKind, CircuitModel, Waveform};
 use crate::mechanics::Bounce;
 use crate::params::ArcParams;
+
+mod energy;
 
 /// Arc voltage at a gap of `gap_m` metres, V.
 pub fn arc_voltage(p: &ArcParams, gap_m: f64) -> f64 {
@@ -320,6 +324,20 @@ fn ac_extinction(
     (!proven && !burning(last)).then_some(last)
 }
 
+/// The arc voltage of bounce `b` from its parting to `end`, about the middle of that interval:
+/// [`arc_voltage`] over the parabolic gap `v_sep tau (1 - tau / T)`.
+fn bounce_voltage(p: &ArcParams, b: &Bounce, end: f64) -> energy::Quadratic {
+    let tau_m = 0.5 * (end - b.open_s);
+    let big_t = b.duration_s();
+    // A negative speed gives a negative gap, which `arc_voltage` reads as none.
+    let g = p.arc_voltage_per_m * b.separation_velocity_m_s.max(0.0);
+    energy::Quadratic {
+        a0: p.min_arc_voltage_v + g * tau_m * (1.0 - tau_m / big_t),
+        a1: g * (1.0 - 2.0 * tau_m / big_t),
+        a2: -g / big_t,
+    }
+}
+
 /// Work out the arc of bounce `b` carrying `circuit` (absolute time of first touch `t0_abs`).
 pub fn arc_span(p: &ArcParams, circuit: &CircuitModel, b: &Bounce, t0_abs: f64) -> ArcSpan {
     let v_open = can_arc(circuit).then(|| circuit.source_v(t0_abs + b.open_s));
@@ -352,11 +370,13 @@ pub(crate) fn arc_span_parted(
         None
     };
     let end = out.unwrap_or(b.close_s);
-    let energy_j = integrate(b.open_s, end, 0.5e-3, |t| {
-        let v = arc_voltage(p, b.gap_m(t));
-        let i = sign * (circuit.source_v(t0_abs + t) - sign * v) / circuit.series_ohm;
-        v * i.max(0.0)
-    });
+    let energy_j = energy::energy(
+        circuit,
+        sign,
+        t0_abs,
+        (b.open_s, end),
+        bounce_voltage(p, b, end),
+    );
     let t_peak = if end >= 0.5 * (b.open_s + b.close_s) {
         0.5 * (b.open_s + b.close_s)
     } else {
@@ -400,11 +420,12 @@ pub fn pre_strike(
     }
     let len = (0.1 + 0.9 * u_len) * p.prestrike_max_s;
     let sign = v.signum();
-    let energy_j = integrate(-len, 0.0, 1e-3, |t| {
-        let i =
-            sign * (circuit.source_v(t0_abs + t) - sign * p.min_arc_voltage_v) / circuit.series_ohm;
-        p.min_arc_voltage_v * i.max(0.0)
-    });
+    let steady = energy::Quadratic {
+        a0: p.min_arc_voltage_v,
+        a1: 0.0,
+        a2: 0.0,
+    };
+    let energy_j = energy::energy(circuit, sign, t0_abs, (-len, 0.0), steady);
     Some(PreStrike {
         start_s: -len,
         sign,
