@@ -102,11 +102,21 @@ pub fn restitution(p: &ImpactParams, w: f64, force_n: f64) -> f64 {
 
 /// The elastic-plastic restitution law without the cap `restitution_max`.
 pub fn plastic_restitution(p: &ImpactParams, w: f64, force_n: f64) -> f64 {
-    let w = w.max(1e-6);
+    plastic_restitution_at(p, w, force_factor(p, force_n))
+}
+
+/// The force term `(F / F_0)^s` of the restitution law (the same for every impact of a make).
+fn force_factor(p: &ImpactParams, force_n: f64) -> f64 {
     let f = (force_n / p.restitution_ref_force_n.max(1e-6)).max(1e-3);
+    f.powf(p.restitution_force_exponent)
+}
+
+/// [`plastic_restitution`] given its force term [`force_factor`].
+fn plastic_restitution_at(p: &ImpactParams, w: f64, force_factor: f64) -> f64 {
+    let w = w.max(1e-6);
     p.restitution_ref
         * (w / p.restitution_ref_velocity_m_s).powf(-p.restitution_exponent)
-        * f.powf(p.restitution_force_exponent)
+        * force_factor
 }
 
 /// Adhesion velocity at static force `force_n`: the cold-welded junctions cover the Holm
@@ -296,9 +306,9 @@ pub fn bounce_train(
     let mut welded = false;
     let va = adhesion_velocity(p, inp.force_n);
     let max_imp = p.max_impacts.min(draws.restitution.len()).max(1);
+    let force_factor = force_factor(p, inp.force_n);
     for k in 0..max_imp {
-        let t_sep = t + closed_duration(p, inp, draws, k, w);
-        let e = impact_restitution(p, inp, draws, k, w);
+        let e = impact_restitution(p, inp, draws, k, (w, force_factor));
         let ew = e * w;
         let v2 = ew * ew - va * va - weld_loss;
         let v_rel = if v2 > 0.0 { v2.sqrt() } else { 0.0 };
@@ -306,6 +316,8 @@ pub fn bounce_train(
             out.final_close_s = t;
             break;
         }
+        // The closed duration only matters for an impact the contacts part from.
+        let t_sep = t + closed_duration(p, inp, draws, k, w);
         let drive = arc(t_sep);
         let f_arc = (inp.arc_force_n_per_a * drive.current_a).min(0.8 * f_ret);
         let a = (f_ret - f_arc) / m_b;
@@ -376,23 +388,24 @@ fn closed_duration(
 }
 
 /// Restitution of impact `k` (0: the first, with its own elastic limit and surface factor) at
-/// approach velocity `w`, with its scatter.
+/// approach velocity `w`, with its scatter (`force_factor`: [`force_factor`] of the static force).
 fn impact_restitution(
     p: &ImpactParams,
     inp: &BounceInput,
     draws: &BounceDraws,
     k: usize,
-    w: f64,
+    (w, force_factor): (f64, f64),
 ) -> f64 {
     let scatter = if k == 0 {
         p.first_impact_scatter
     } else {
         p.later_impact_scatter
     };
+    let plastic = plastic_restitution_at(p, w, force_factor);
     (if k == 0 {
-        plastic_restitution(p, w, inp.force_n).min(p.first_restitution_max)
+        plastic.min(p.first_restitution_max)
     } else {
-        restitution(p, w, inp.force_n)
+        plastic.min(p.restitution_max)
     } * if k == 0 {
         inp.restitution_factor
     } else {

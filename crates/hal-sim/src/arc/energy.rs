@@ -36,6 +36,34 @@ pub(super) struct Quadratic {
 /// Terms of the power series of the moments (the last below `1e-18` of the first at `omega H = 1`).
 const SERIES_TERMS: usize = 11;
 
+/// Coefficients in `h^2` of the moments' power series, `h = omega H`: term `n` of `cos x` is
+/// `(-1)^n x^2n / (2n)!` and of `x sin x` is `(-1)^n x^(2n+2) / (2n+1)!`, integrated against 1 and
+/// the power `u^power` over `[-H, H]` (`odd`: 1 for the sine, 0 for the cosine):
+/// `(-1)^n / ((2n + odd)! (2n + 1 + odd + power))`.
+const fn series(odd: usize, power: usize) -> [f64; SERIES_TERMS] {
+    let mut out = [0.0; SERIES_TERMS];
+    let mut factorial = 1.0; // (2n + odd)!
+    let mut n = 0;
+    while n < SERIES_TERMS {
+        let k = (2 * n + odd) as f64;
+        let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
+        out[n] = sign / (factorial * (k + 1.0 + power as f64));
+        factorial *= (k + 1.0) * (k + 2.0);
+        n += 1;
+    }
+    out
+}
+
+/// The series of `int cos`, `int u^2 cos` and `int u sin`.
+const COS0: [f64; SERIES_TERMS] = series(0, 0);
+const COS2: [f64; SERIES_TERMS] = series(0, 2);
+const SIN1: [f64; SERIES_TERMS] = series(1, 1);
+
+/// `sum c_n x^n`.
+fn horner(c: &[f64; SERIES_TERMS], x: f64) -> f64 {
+    c.iter().rev().fold(0.0, |acc, c| acc * x + c)
+}
+
 /// `int v i dt` over `[lo, hi]` (s since first touch, first touch at absolute `t0_abs`) for the arc
 /// voltage `v` (about the middle of the interval) and polarity `sign` on `circuit`, J; zero unless
 /// `hi > lo`.
@@ -98,22 +126,11 @@ impl Moments {
         let h = omega.abs() * half;
         let h3 = half * half * half;
         if h <= 1.0 {
-            // Term n of cos x = (-1)^n x^2n / (2n)!, integrated against 1 and u^2; of x sin x =
-            // (-1)^n x^(2n+2) / (2n+1)!.
-            let (mut c0, mut c2, mut s1) = (0.0, 0.0, 0.0);
-            let mut term = 1.0; // (-1)^n h^2n / (2n)!
-            for n in 0..SERIES_TERMS {
-                let k = 2.0 * n as f64;
-                c0 += term / (k + 1.0);
-                c2 += term / (k + 3.0);
-                let odd = term / (k + 1.0); // (-1)^n h^2n / (2n+1)!
-                s1 += odd / (k + 3.0);
-                term *= -h * h / ((k + 1.0) * (k + 2.0));
-            }
+            let x = h * h;
             Moments {
-                cos0: 2.0 * half * c0,
-                cos2: 2.0 * h3 * c2,
-                sin1: 2.0 * h3 * omega * s1,
+                cos0: 2.0 * half * horner(&COS0, x),
+                cos2: 2.0 * h3 * horner(&COS2, x),
+                sin1: 2.0 * h3 * omega * horner(&SIN1, x),
             }
         } else {
             let (s, c) = h.sin_cos();
@@ -213,6 +230,37 @@ mod tests {
         assert!(worst_fine[0] < 1e-11, "{worst_fine:?}");
         assert!(worst_fine[1] < 5e-9, "{worst_fine:?}");
         assert!(worst_old < 1e-6, "{worst_old:e}");
+    }
+
+    /// The moments' power series and their antiderivatives agree where either could serve, and
+    /// each agrees with a fine quadrature of its integrand.
+    #[test]
+    fn moments_agree_across_the_switch() {
+        use super::Moments;
+        for h in [0.01, 0.3, 0.7, 0.999, 1.0, 1.001, 1.5, 3.0] {
+            let (omega, half) = (314.159, h / 314.159);
+            let m = Moments::new(omega, half);
+            let (s, c) = f64::sin_cos(h);
+            let closed = [
+                2.0 * s / omega,
+                2.0 * (h * h * s + 2.0 * h * c - 2.0 * s) / omega.powi(3),
+                2.0 * (s - h * c) / omega.powi(2),
+            ];
+            let quad = [
+                integrate(-half, half, half / 50.0, |u| (omega * u).cos()),
+                integrate(-half, half, half / 50.0, |u| u * u * (omega * u).cos()),
+                integrate(-half, half, half / 50.0, |u| u * (omega * u).sin()),
+            ];
+            for (k, got) in [m.cos0, m.cos2, m.sin1].into_iter().enumerate() {
+                assert!((got - quad[k]).abs() <= 1e-12 * quad[k].abs(), "{h} {k}");
+                if h > 0.5 {
+                    assert!(
+                        (got - closed[k]).abs() <= 1e-12 * closed[k].abs(),
+                        "{h} {k}"
+                    );
+                }
+            }
+        }
     }
 
     /// The pre-strike's closed form agrees with a fine quadrature over the phases of the period.
