@@ -36,8 +36,9 @@ fn run_timed(c: &Campaign) -> (u64, f64) {
 }
 
 /// Prints recorded operations per wall second and the simulated-to-wall time ratio (median of
-/// `n` whole runs).
+/// `n` whole runs, after one untimed run that warms the caches and the allocator).
 fn report(name: &str, c: &Campaign, n: usize) {
+    std::hint::black_box(run_timed(c));
     let mut walls: Vec<f64> = (0..n)
         .map(|_| {
             let s = std::time::Instant::now();
