@@ -114,6 +114,30 @@ pub enum Injection {
 }
 
 impl Injection {
+    /// What the fault does at a poll during operation `op` (`load_on`: the load relays are
+    /// closed), if it strikes there: from its operation on (never at operation 0); an operator
+    /// stop at its own operation only once the load is on.
+    fn action_at(&self, op: u32, load_on: bool) -> Option<Action> {
+        if op < self.at_op() || op == 0 {
+            return None;
+        }
+        Some(match *self {
+            Injection::StuckRelay {
+                relay, position, ..
+            } => Action::Stick(relay.line(), position == StuckPosition::Energised),
+            Injection::Weld { .. } => Action::Weld,
+            Injection::RecorderSilent { .. } => Action::SilenceRecorder,
+            Injection::SolenoidFailure { .. } => Action::FailSolenoid,
+            Injection::BusErrors { count, .. } => Action::BusErrors(count),
+            Injection::OperatorStop { at_op } => {
+                if op == at_op && !load_on {
+                    return None;
+                }
+                Action::Stop
+            }
+        })
+    }
+
     /// The operation at which the fault strikes.
     pub fn at_op(&self) -> u32 {
         match *self {
@@ -201,23 +225,11 @@ impl InjectionPlan {
             return out;
         }
         for (f, done) in self.faults.iter_mut() {
-            if *done || op < f.at_op() || op == 0 {
+            if *done {
                 continue;
             }
-            let action = match *f {
-                Injection::StuckRelay {
-                    relay, position, ..
-                } => Action::Stick(relay.line(), position == StuckPosition::Energised),
-                Injection::Weld { .. } => Action::Weld,
-                Injection::RecorderSilent { .. } => Action::SilenceRecorder,
-                Injection::SolenoidFailure { .. } => Action::FailSolenoid,
-                Injection::BusErrors { count, .. } => Action::BusErrors(count),
-                Injection::OperatorStop { at_op } => {
-                    if op == at_op && !load_on {
-                        continue;
-                    }
-                    Action::Stop
-                }
+            let Some(action) = f.action_at(op, load_on) else {
+                continue;
             };
             *done = true;
             out.push(action);
@@ -261,23 +273,11 @@ mod tests {
     fn due_by_scan(faults: &mut [(Injection, bool)], op: u32, load_on: bool) -> Vec<Action> {
         let mut out = Vec::new();
         for (f, done) in faults.iter_mut() {
-            if *done || op < f.at_op() || op == 0 {
+            if *done {
                 continue;
             }
-            let action = match *f {
-                Injection::StuckRelay {
-                    relay, position, ..
-                } => Action::Stick(relay.line(), position == StuckPosition::Energised),
-                Injection::Weld { .. } => Action::Weld,
-                Injection::RecorderSilent { .. } => Action::SilenceRecorder,
-                Injection::SolenoidFailure { .. } => Action::FailSolenoid,
-                Injection::BusErrors { count, .. } => Action::BusErrors(count),
-                Injection::OperatorStop { at_op } => {
-                    if op == at_op && !load_on {
-                        continue;
-                    }
-                    Action::Stop
-                }
+            let Some(action) = f.action_at(op, load_on) else {
+                continue;
             };
             *done = true;
             out.push(action);
