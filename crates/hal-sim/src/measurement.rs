@@ -61,18 +61,31 @@ pub fn gauss_hash(key: u64, x: u64) -> f64 {
     (s - 2.0) * 3.0f64.sqrt()
 }
 
+/// Multiplier of [`noise_pair`]'s sample time (the SplitMix64 increment).
+pub const NOISE_SPREAD: u64 = 0x9E37_79B9_7F4A_7C15;
+
 /// Two cheap, approximately normal values (unit variance, triangular shape: sums of two 16-bit
 /// uniforms) from one hash of `(key, x)`, for the two recorder inputs.
 #[inline(always)]
 pub fn noise_pair(key: u64, x: u64) -> [f64; 2] {
+    noise_pair_spread(key, x.wrapping_mul(NOISE_SPREAD))
+}
+
+/// [`noise_pair`] from `x` already multiplied by [`NOISE_SPREAD`] (wrapping): a block of samples
+/// `t0 + k period` steps this by `period x NOISE_SPREAD` (wrapping multiplication distributes over
+/// wrapping addition), one addition a sample instead of two 64-bit multiplications.
+#[inline(always)]
+pub fn noise_pair_spread(key: u64, spread: u64) -> [f64; 2] {
     const SCALE: f64 = 2.449_489_742_783_178 / 65536.0; // sqrt(6) / 2^16
-    let h = mix64(key ^ x.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    const LOW_FIELDS: u64 = 0x0000_FFFF_0000_FFFF;
+    let h = mix64(key ^ spread);
     // each pair of 16-bit fields summed (and centred) as integers: exact, so the same value as
-    // summing them as floats, with one conversion a channel
-    let q = |k: u32| ((h >> k) & 0xFFFF) as i32;
+    // summing them as floats, with one conversion a channel; both pairs in one 64-bit addition
+    // (fields 0 + 1 in the low half, 2 + 3 in the high half: no carry crosses, each sum < 2^17)
+    let sums = (h & LOW_FIELDS) + ((h >> 16) & LOW_FIELDS);
     [
-        (q(0) + q(16) - 65535) as f64 * SCALE,
-        (q(32) + q(48) - 65535) as f64 * SCALE,
+        (sums as u32 as i32 - 65535) as f64 * SCALE,
+        ((sums >> 32) as u32 as i32 - 65535) as f64 * SCALE,
     ]
 }
 
@@ -114,6 +127,26 @@ mod tests {
             assert!(mean.abs() < 0.03 && (s2[k] / n as f64 - 1.0).abs() < 0.05);
         }
         assert!((c / n as f64).abs() < 0.03, "channels independent");
+    }
+
+    proptest::proptest! {
+        /// The paired-field sums are each channel's two 16-bit fields added one by one, and a
+        /// sample time stepped in spread form is the time multiplied out.
+        #[test]
+        fn noise_pair_is_its_fields_and_steps(
+            key: u64, t0: u64, period in 1u64..1_000_000, k in 0u64..100_000,
+        ) {
+            let x = t0.wrapping_add(period.wrapping_mul(k));
+            let h = mix64(key ^ x.wrapping_mul(NOISE_SPREAD));
+            let q = |s: u32| ((h >> s) & 0xFFFF) as f64;
+            let scale = 6.0f64.sqrt() / 65536.0;
+            let want = [(q(0) + q(16) - 65535.0) * scale, (q(32) + q(48) - 65535.0) * scale];
+            proptest::prop_assert_eq!(noise_pair(key, x), want);
+            let stepped = (0..k).fold(t0.wrapping_mul(NOISE_SPREAD), |s, _| {
+                s.wrapping_add(period.wrapping_mul(NOISE_SPREAD))
+            });
+            proptest::prop_assert_eq!(noise_pair_spread(key, stepped), want);
+        }
     }
 
     #[test]

@@ -22,7 +22,9 @@ use super::sample::arc_vi;
 use super::{after, rel_s, secs, Rig, View, NOISE_PRE};
 use crate::circuit::{CircuitKind, CircuitModel, SourceRun, Steps};
 use crate::event::{ContactState, MakeEvent, Piece};
-use crate::measurement::{divided_input, noise_pair, probe_input, shunt_input};
+use crate::measurement::{
+    divided_input, noise_pair_spread, probe_input, shunt_input, NOISE_SPREAD,
+};
 use crate::params::CircuitParams;
 
 /// Samples made at a time (a multiple of the source's lanes, so a run goes on across chunks).
@@ -284,10 +286,15 @@ impl Rig {
         ch1: &mut [f64],
         ch2: &mut [f64],
     ) {
-        for j in range {
-            let [n1, n2] = noise_pair(self.noise_key, grid.ns(base + j));
-            ch1[j] += p.ch1_noise_v * n1;
-            ch2[j] += p.ch2_noise_v * n2;
+        // sample `base + j`'s time times NOISE_SPREAD, stepped from the range's first sample
+        let mut spread = grid.ns(base + range.start).wrapping_mul(NOISE_SPREAD);
+        let step = grid.period_ns.wrapping_mul(NOISE_SPREAD);
+        let (ch1, ch2) = (&mut ch1[range.clone()], &mut ch2[range]);
+        for (a, b) in ch1.iter_mut().zip(ch2.iter_mut()) {
+            let [n1, n2] = noise_pair_spread(self.noise_key, spread);
+            *a += p.ch1_noise_v * n1;
+            *b += p.ch2_noise_v * n2;
+            spread = spread.wrapping_add(step);
         }
     }
 }
