@@ -54,7 +54,8 @@ pub enum PinEvent {
     Set(Line, bool),
     /// A write to a stuck line that changed nothing (logged by the station's stuck-relay wrapper).
     Stuck(Line, bool),
-    /// The contact-status input was read (logged when the level differs from the last read).
+    /// The contact-status input was read (logged when it differs from the last logged event: a
+    /// change of level, or the first read after another event).
     Contact(bool),
     /// A GP-IB operation of the firmware's recorder driver completed (logged by the runner's bus, `station_sim::runner::LoggedBus`).
     Bus(BusEvent),

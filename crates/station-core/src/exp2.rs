@@ -286,6 +286,13 @@ impl Experiment for Endurance {
         self.last.as_ref()
     }
 
+    fn running(&self) -> Option<&Sequencer> {
+        match &self.state {
+            State::Making(seq) => Some(seq),
+            _ => None,
+        }
+    }
+
     fn advance<B: Board>(
         &mut self,
         books: &mut Books<Profile>,

@@ -33,6 +33,14 @@ impl Driver {
             Driver::Remote(r) => r.report().poll_at,
         }
     }
+    /// [`station_core::campaign::Campaign::idle_until`]; a remote board makes no such promise
+    /// (its polls are its own).
+    pub(crate) fn idle_until(&self, io: &mut SimIo) -> Option<Instant> {
+        match self {
+            Driver::Local(f) => f.idle_until(io),
+            Driver::Remote(_) => None,
+        }
+    }
     pub(crate) fn op(&self) -> u32 {
         match self {
             Driver::Local(f) => f.op(),

@@ -268,6 +268,9 @@ pub struct Simulation {
     stop_mm: f64,
     cycles: u32,
     steps: u64,
+    /// Whether the firmware is polled at every wake it asks for, also while it only waits on the
+    /// contact input ([`Simulation::poll_every_wake`]).
+    every_wake: bool,
     same_instant: u32,
     decode_errors: u64,
     unsafe_after_fault: u64,
@@ -419,6 +422,7 @@ impl Simulation {
             stop_mm,
             cycles,
             steps: 0,
+            every_wake: false,
             same_instant: 0,
             decode_errors: 0,
             unsafe_after_fault: 0,
@@ -478,6 +482,17 @@ impl Simulation {
     /// Loop steps (firmware polls) so far.
     pub fn steps(&self) -> u64 {
         self.steps
+    }
+
+    /// Polls the firmware at every wake it asks for (`true`), or (the default) skips the polls in
+    /// which it only re-reads an unchanged contact input ([`Campaign::idle_until`]: while it waits
+    /// for the make, the next poll is at the rig's or the bus' next event, the make timeout or the
+    /// load's deadline). Both give the same events, records and outputs; skipping takes fewer
+    /// steps.
+    ///
+    /// [`Campaign::idle_until`]: station_core::campaign::Campaign::idle_until
+    pub fn poll_every_wake(&mut self, every: bool) {
+        self.every_wake = every;
     }
 
     /// Operations the firmware recorded so far (each one's record reaches [`Simulation::next_event`]).
@@ -581,6 +596,10 @@ impl Simulation {
             self.finished.get_or_insert(FinishStatus::Completed);
             return;
         };
+        // The operation running now or, between operations, the next one: a fault "at operation N"
+        // is in place before N's first step (a weld at N makes N's own lift fail).
+        let current_op = u32::try_from(self.fw.progress().0.saturating_add(1)).unwrap_or(u32::MAX);
+        let fw_at = self.idle_wake(fw_at, current_op);
         let rig_at = self.rig.0.borrow().next_event(now);
         let bus_at = self.bus.borrow().next_event().filter(|t| *t > now);
         let mut t = fw_at;
@@ -605,9 +624,6 @@ impl Simulation {
         self.bus.borrow_mut().advance(t);
         self.rig.0.borrow_mut().advance(t);
         self.apply_stop_schedule();
-        // The operation running now or, between operations, the next one: a fault "at operation N"
-        // is in place before N's first step (a weld at N makes N's own lift fail).
-        let current_op = u32::try_from(self.fw.progress().0.saturating_add(1)).unwrap_or(u32::MAX);
         if self.plan.may_strike(current_op) {
             let load_on = self.board.outputs().load;
             for action in self.plan.due(current_op, load_on) {
@@ -630,6 +646,20 @@ impl Simulation {
         }
         if self.finished.is_some() {
             self.collect_records();
+        }
+    }
+
+    /// The firmware's wake `fw_at`, or later while it only waits on the contact input: the rig
+    /// polls it at every change of that input (each is a rig event), so the polls before the end
+    /// of its wait read what the last one read and change nothing but the next wake. Not while an
+    /// injected fault may strike in operation `op` (its actions are applied at each step).
+    fn idle_wake(&mut self, fw_at: Instant, op: u32) -> Instant {
+        if self.every_wake || self.plan.may_strike(op) {
+            return fw_at;
+        }
+        match self.fw.idle_until(&mut self.io) {
+            Some(idle) if idle > fw_at => idle,
+            _ => fw_at,
         }
     }
 

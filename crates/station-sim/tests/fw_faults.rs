@@ -10,36 +10,6 @@ use station_core::fault::Fault;
 use station_sim::injection::{Injection, Relay, StuckPosition};
 use station_sim::runner::{ExperimentSpec, FinishStatus, SimEvent, Simulation};
 
-fn fault_strategy(max_op: u32) -> impl Strategy<Value = Injection> {
-    let op = 1..=max_op;
-    prop_oneof![
-        (
-            prop_oneof![
-                Just(Relay::Load),
-                Just(Relay::ChangeOver),
-                Just(Relay::Probe)
-            ],
-            op.clone(),
-            prop_oneof![
-                Just(StuckPosition::Released),
-                Just(StuckPosition::Energised)
-            ]
-        )
-            .prop_map(|(relay, at_op, position)| Injection::StuckRelay {
-                relay,
-                at_op,
-                position
-            }),
-        op.clone().prop_map(|at_op| Injection::Weld { at_op }),
-        op.clone()
-            .prop_map(|at_op| Injection::RecorderSilent { at_op }),
-        op.clone()
-            .prop_map(|at_op| Injection::SolenoidFailure { at_op }),
-        (op.clone(), 1..6u32).prop_map(|(at_op, count)| Injection::BusErrors { at_op, count }),
-        op.prop_map(|at_op| Injection::OperatorStop { at_op }),
-    ]
-}
-
 /// Checks the invariants of a finished faulty campaign; returns the finish status.
 fn check(sim: &mut Simulation, faults: &[Injection]) -> FinishStatus {
     let events = run(sim);

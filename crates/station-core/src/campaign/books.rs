@@ -122,6 +122,9 @@ pub trait Experiment: Sized {
     /// The last completed operation.
     fn last_op(&self) -> Option<&LastOp>;
 
+    /// The operation running now, if any.
+    fn running(&self) -> Option<&Sequencer>;
+
     /// One transition at `now`: `Ok(Some(wake))` ends the poll with `wake`, `Ok(None)` when the
     /// state moved on and the next transition may follow in the same poll. A recorded operation
     /// reads its traces into `stores`.
@@ -211,6 +214,22 @@ impl<K: Copy + PartialEq> Books<K> {
     /// When the campaign next needs a poll (`None` once finished or stopped).
     pub(crate) fn poll_at(&self) -> Option<Instant> {
         self.wake
+    }
+
+    /// Until when the campaign only waits on the contact-status input (see
+    /// [`super::Campaign::idle_until`]): the running operation's [`Sequencer::idle_until`], no
+    /// later than the load's deadline (`load_deadline`, which a poll enforces); `None` with a stop
+    /// requested, records still to write or the campaign ended.
+    pub(crate) fn idle_until<X: Experiment<Profile = K>>(
+        &self,
+        x: &X,
+        load_deadline: Option<Instant>,
+    ) -> Option<Instant> {
+        if self.stop_requested || !self.outbox.is_empty() || x.end().is_some() {
+            return None;
+        }
+        let idle = x.running()?.idle_until()?;
+        Some(load_deadline.map_or(idle, |d| d.min(idle)))
     }
 
     /// Makes progress at `now`: the experiment's transitions (into the channel stores `stores`),

@@ -306,6 +306,17 @@ impl<E: Experiment, S: BorrowMut<Stores>> Campaign<E, S> {
         self.books.poll_at()
     }
 
+    /// Until when the campaign only waits for the contact-status input to change: a poll before
+    /// the returned instant, with that input reading as at the last poll, changes nothing but the
+    /// next wake. A board may sleep until the input changes or the instant comes (the make
+    /// timeout, or the load's deadline if sooner) instead of polling at [`Campaign::poll_at`]; the
+    /// simulation skips those polls. `None`: no such promise (a stop requested, records to write,
+    /// any phase but the wait for the make).
+    pub fn idle_until<B: Board>(&self, io: &mut B) -> Option<Instant> {
+        let load_deadline = io.io().outputs.load_deadline();
+        self.books.idle_until(&self.experiment, load_deadline)
+    }
+
     /// The current (or last) operation number, 1-based; 0 before the first.
     pub fn op(&self) -> u32 {
         self.books.op
@@ -371,6 +382,8 @@ pub trait Firmware<B> {
     fn poll(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault>;
     /// When it next needs a poll ([`Campaign::poll_at`]).
     fn poll_at(&self) -> Option<Instant>;
+    /// Until when it only waits on the contact-status input ([`Campaign::idle_until`]).
+    fn idle_until(&self, io: &mut B) -> Option<Instant>;
     /// Requests an operator stop ([`Campaign::stop`]).
     fn stop(&mut self);
     /// The current (or last) operation number ([`Campaign::op`]).
@@ -411,6 +424,9 @@ impl<E: Experiment, B: Board, S: BorrowMut<Stores>> Firmware<B> for Campaign<E, 
     }
     fn poll_at(&self) -> Option<Instant> {
         Campaign::poll_at(self)
+    }
+    fn idle_until(&self, io: &mut B) -> Option<Instant> {
+        Campaign::idle_until(self, io)
     }
     fn stop(&mut self) {
         Campaign::stop(self)

@@ -282,6 +282,13 @@ impl Experiment for BounceCycles {
         self.last.as_ref()
     }
 
+    fn running(&self) -> Option<&Sequencer> {
+        match &self.state {
+            State::Running(seq) => Some(seq),
+            _ => None,
+        }
+    }
+
     fn advance<B: Board>(
         &mut self,
         books: &mut Books<OpKind>,

@@ -279,6 +279,16 @@ impl Sequencer {
         self.wake
     }
 
+    /// Until when the operation only waits for the contact to close (after the release, up to
+    /// the make timeout): each poll before that instant reads the contact-status input and, while
+    /// it reads open, changes nothing but the next wake. `None` in every other phase.
+    pub fn idle_until(&self) -> Option<Instant> {
+        match self.phase {
+            Phase::WaitMake { give_up } => Some(give_up),
+            _ => None,
+        }
+    }
+
     /// True once the operation has completed.
     pub fn is_done(&self) -> bool {
         self.phase == Phase::Done

@@ -295,3 +295,67 @@ fn bus_errors_are_retried_within_the_budget() {
     assert_eq!(r, Err(Fault::Recorder(RecorderErrorKind::Bus)));
     assert_eq!(retries.len(), 3);
 }
+
+/// Drives a sequencer on the test kit's mini rig to its end as [`run_kit`], but while it only
+/// waits for the make polls it at [`Sequencer::idle_until`] instead of every wake (as a board
+/// that sleeps until the contact input changes, which the mini rig's never does before the make
+/// instant it reports); the result and the polls made.
+fn run_kit_idle(plan: Plan, inject: Inject) -> (Result<Outcome, Fault>, usize) {
+    let (mut io, w) = testkit::io(inject);
+    let t = Timing::default();
+    let mut bufs = [[0u8; SAMPLES]; 2];
+    let mut seq = Sequencer::new(plan, Instant::from_millis(1_000));
+    for polls in 1..100_000 {
+        let make_at = {
+            let w = w.borrow();
+            w.released_at
+                .filter(|_| !w.stuck)
+                .map(|t| t + testkit::FALL)
+        };
+        let now = match seq.idle_until() {
+            Some(idle) => idle.min(make_at.unwrap_or(Instant::MAX)),
+            None => seq.wake_at(),
+        };
+        w.borrow_mut().now = now;
+        match seq.poll(now, &mut io, &t, &mut bufs) {
+            Ok(Step::Wait(_)) => continue,
+            Ok(Step::Done(o)) => return (Ok(o), polls),
+            Err(f) => return (Err(f), polls),
+        }
+    }
+    panic!("operation did not end");
+}
+
+/// While it waits for the make the sequencer is idle until the make timeout: polling only then
+/// (or at the make) ends the operation as polling every millisecond does.
+#[test]
+fn waiting_for_the_make_is_idle_until_the_timeout() {
+    let plan = unrecorded_signal_make();
+    let (every, _, _) = run_kit(plan, Inject::default());
+    let (idle, _) = run_kit_idle(plan, Inject::default());
+    assert_eq!(every, idle);
+    let stuck = Inject {
+        stuck_at_release: Some(1),
+        ..Inject::default()
+    };
+    let (every, _, _) = run_kit(plan, stuck);
+    let (idle, polls) = run_kit_idle(plan, stuck);
+    assert_eq!(every, Err(Fault::NoMake));
+    assert_eq!(idle, Err(Fault::NoMake));
+    let t = Timing::default();
+    let waits = (t.make_timeout.as_nanos() / t.poll_interval.as_nanos()) as usize;
+    assert!(polls < 20 && polls + waits / 2 < waits, "{polls} polls");
+
+    // idle only in the wait for the make, and until its timeout
+    let (mut io, w) = testkit::io(stuck);
+    let mut bufs = [[0u8; SAMPLES]; 2];
+    let mut seq = Sequencer::new(plan, Instant::ZERO);
+    while !matches!(seq.phase, Phase::WaitMake { .. }) {
+        assert_eq!(seq.idle_until(), None);
+        let now = seq.wake_at();
+        w.borrow_mut().now = now;
+        seq.poll(now, &mut io, &t, &mut bufs).unwrap();
+    }
+    let released = seq.outcome.released_at.unwrap();
+    assert_eq!(seq.idle_until(), Some(released + t.make_timeout));
+}

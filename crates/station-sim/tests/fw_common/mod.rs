@@ -3,7 +3,9 @@
 
 use hal_sim::pins::{BusEvent, Line, PinEvent};
 use hal_sim::{ContactKind, RigConfig, SupplyConfig};
+use proptest::prelude::*;
 use station_core::config::{Exp1Config, Exp2Config};
+use station_sim::injection::{Injection, Relay, StuckPosition};
 use station_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
 use station_time::{Duration, Instant};
 
@@ -127,4 +129,35 @@ pub fn assert_in_order(names: &[&str], expected: &[&str]) {
             "`{e}` missing or out of order in {names:?}"
         );
     }
+}
+
+/// One injected fault at an operation in `1..=max_op`, of any kind.
+pub fn fault_strategy(max_op: u32) -> impl Strategy<Value = Injection> {
+    let op = 1..=max_op;
+    prop_oneof![
+        (
+            prop_oneof![
+                Just(Relay::Load),
+                Just(Relay::ChangeOver),
+                Just(Relay::Probe)
+            ],
+            op.clone(),
+            prop_oneof![
+                Just(StuckPosition::Released),
+                Just(StuckPosition::Energised)
+            ]
+        )
+            .prop_map(|(relay, at_op, position)| Injection::StuckRelay {
+                relay,
+                at_op,
+                position
+            }),
+        op.clone().prop_map(|at_op| Injection::Weld { at_op }),
+        op.clone()
+            .prop_map(|at_op| Injection::RecorderSilent { at_op }),
+        op.clone()
+            .prop_map(|at_op| Injection::SolenoidFailure { at_op }),
+        (op.clone(), 1..6u32).prop_map(|(at_op, count)| Injection::BusErrors { at_op, count }),
+        op.prop_map(|at_op| Injection::OperatorStop { at_op }),
+    ]
 }

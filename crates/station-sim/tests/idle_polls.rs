@@ -1,0 +1,166 @@
+//! Skipping the firmware's idle polls (`Campaign::idle_until`: while it waits for the make, the
+//! simulation polls it only at the rig's and the bus' events, the make timeout and the load's
+//! deadline) changes nothing: over the settings space and with injected faults, a campaign gives the
+//! same events (records, truths, faults, end), output and bus log, contact changes seen by the
+//! firmware and interlock counts as polling at every wake the firmware asks for, in fewer steps.
+mod fw_common;
+
+use fw_common::*;
+use hal_sim::pins::PinEvent;
+use hal_sim::{ContactKind, SupplyConfig};
+use proptest::prelude::*;
+use station_sim::injection::Injection;
+use station_sim::runner::{CampaignSpec, ExperimentSpec, Interlocks, SimEvent, Simulation};
+use station_time::Instant;
+
+/// Everything a run shows, and its step count.
+struct Seen {
+    events: Vec<SimEvent>,
+    log: Vec<(Instant, PinEvent)>,
+    interlocks: Interlocks,
+    steps: u64,
+}
+
+fn run_with(spec: &CampaignSpec, every_wake: bool) -> Seen {
+    let mut sim = Simulation::new(spec.clone()).expect("the campaign starts");
+    sim.poll_every_wake(every_wake);
+    sim.board().enable_log();
+    let events = run(&mut sim);
+    Seen {
+        events,
+        log: sim.board().take_log(),
+        interlocks: sim.interlocks(),
+        steps: sim.steps(),
+    }
+}
+
+/// The log without the contact reads (which skipping makes fewer of).
+fn outputs_and_bus(log: &[(Instant, PinEvent)]) -> Vec<(Instant, PinEvent)> {
+    log.iter()
+        .filter(|(_, e)| !matches!(e, PinEvent::Contact(_)))
+        .copied()
+        .collect()
+}
+
+/// The contact readings at which the firmware saw the contact change (the first reading, then
+/// each reading that differs from the one before).
+fn contact_changes(log: &[(Instant, PinEvent)]) -> Vec<(Instant, bool)> {
+    let mut seen: Vec<(Instant, bool)> = Vec::new();
+    for (t, e) in log {
+        if let PinEvent::Contact(c) = e {
+            if seen.last().is_none_or(|(_, last)| last != c) {
+                seen.push((*t, *c));
+            }
+        }
+    }
+    seen
+}
+
+/// Runs `spec` both ways and compares; returns the steps (every wake, skipping).
+fn same_both_ways(spec: &CampaignSpec) -> (u64, u64) {
+    let every = run_with(spec, true);
+    let skip = run_with(spec, false);
+    assert_eq!(every.events, skip.events, "events differ");
+    assert_eq!(
+        outputs_and_bus(&every.log),
+        outputs_and_bus(&skip.log),
+        "outputs or bus differ"
+    );
+    assert_eq!(
+        contact_changes(&every.log),
+        contact_changes(&skip.log),
+        "contact seen otherwise"
+    );
+    assert_eq!(every.interlocks, skip.interlocks, "interlock counts differ");
+    assert!(
+        skip.steps <= every.steps,
+        "{} > {}",
+        skip.steps,
+        every.steps
+    );
+    (every.steps, skip.steps)
+}
+
+/// A rig anywhere in the documented ranges: stop 0.25-2 mm, force 0.5-4 N, 1-30 A, d.c. or 50/60 Hz
+/// a.c., either contacts.
+fn rig_settings(
+    spec: &mut CampaignSpec,
+    (stop_mm, force_n, amps): (f64, f64, f64),
+    supply: u8,
+    pivot: bool,
+) {
+    spec.rig.stop_mm = stop_mm;
+    spec.rig.force_n = force_n;
+    spec.rig.contacts = if pivot {
+        ContactKind::Pivot
+    } else {
+        ContactKind::Rivet
+    };
+    spec.rig.supply = match supply {
+        0 => SupplyConfig::dc(120.0, amps),
+        1 => SupplyConfig::ac(200.0, amps, 50.0),
+        _ => SupplyConfig::ac(200.0, amps, 60.0),
+    };
+}
+
+fn settings() -> impl Strategy<Value = (f64, f64, f64)> {
+    (0.25f64..2.0, 0.5f64..4.0, 1.0f64..30.0)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, .. ProptestConfig::default() })]
+
+    #[test]
+    fn exp1_skipping_changes_nothing(
+        seed in 0u64..10_000,
+        rig in settings(),
+        supply in 0u8..3,
+        pivot: bool,
+        fault in proptest::option::of(fault_strategy(6)),
+    ) {
+        let mut s = spec(seed, ExperimentSpec::Exp1(exp1(3, 1, 1, 0)));
+        rig_settings(&mut s, rig, supply, pivot);
+        s.faults = fault.into_iter().collect();
+        same_both_ways(&s);
+    }
+
+    #[test]
+    fn exp2_skipping_changes_nothing(
+        seed in 0u64..10_000,
+        rig in settings(),
+        supply in 0u8..3,
+        pivot: bool,
+        fault in proptest::option::of(fault_strategy(8)),
+    ) {
+        let mut s = spec(seed, ExperimentSpec::Exp2(exp2(8, 2, 4)));
+        rig_settings(&mut s, rig, supply, pivot);
+        s.faults = fault.into_iter().collect();
+        same_both_ways(&s);
+    }
+}
+
+/// The shipped endurance settings: a third of the polls of a fault-free campaign go.
+#[test]
+fn skipping_takes_fewer_steps() {
+    let s = spec(5, ExperimentSpec::Exp2(exp2(30, 10, 10)));
+    let (every, skip) = same_both_ways(&s);
+    assert!(
+        skip * 3 < every * 2,
+        "{skip} steps skipping, {every} polling every wake"
+    );
+}
+
+/// Faults that strike mid-operation (a weld at the lift, a solenoid that fails): skipping pauses
+/// while a fault may strike and resumes after, and the campaign ends the same way. (A make that
+/// never comes, timing out, is station-core's `waiting_for_the_make_is_idle_until_the_timeout`.)
+#[test]
+fn struck_faults_end_the_same_way() {
+    for fault in [
+        Injection::SolenoidFailure { at_op: 2 },
+        Injection::Weld { at_op: 2 },
+    ] {
+        let mut s = spec(7, ExperimentSpec::Exp1(exp1(2, 1, 1, 0)));
+        s.faults = vec![fault];
+        same_both_ways(&s);
+    }
+}
