@@ -8,7 +8,8 @@
 //! ```
 //!
 //! Arguments: a campaign file and how many times to run it (default 1). Prints the recorded
-//! operations, the wall time per run and the recorded operations per second.
+//! operations and the simulation's steps (firmware polls) a run, the wall time per run and the
+//! recorded operations per second.
 
 use contact_station::campaign::Campaign;
 use contact_station::run::spec_of;
@@ -38,7 +39,7 @@ fn main() -> ExitCode {
     };
     campaign.trace_ops.clear();
     let start = std::time::Instant::now();
-    let mut recorded = 0u64;
+    let (mut recorded, mut steps) = (0u64, 0u64);
     for _ in 0..runs {
         let mut sim = match Simulation::new(spec_of(&campaign)) {
             Ok(s) => s,
@@ -52,11 +53,13 @@ fn main() -> ExitCode {
                 recorded += 1;
             }
         }
+        steps += sim.steps();
     }
     let wall = start.elapsed().as_secs_f64();
     println!(
-        "{} recorded operations a run, {:.4} s a run, {:.0} recorded operations/s",
+        "{} recorded operations and {} steps a run, {:.4} s a run, {:.0} recorded operations/s",
         recorded / u64::from(runs),
+        steps / u64::from(runs),
         wall / f64::from(runs),
         recorded as f64 / wall
     );

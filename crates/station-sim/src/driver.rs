@@ -6,6 +6,7 @@
 use station_core::campaign::Wake;
 use station_core::capture::SAMPLES;
 use station_core::fault::Fault;
+use station_core::operation::Idle;
 use station_time::Instant;
 
 use crate::remote::RemoteFirmware;
@@ -33,11 +34,11 @@ impl Driver {
             Driver::Remote(r) => r.report().poll_at,
         }
     }
-    /// [`station_core::campaign::Campaign::idle_until`]; a remote board makes no such promise
-    /// (its polls are its own).
-    pub(crate) fn idle_until(&self, io: &mut SimIo) -> Option<Instant> {
+    /// [`station_core::campaign::Campaign::idle`]; a remote board makes no such promise (its
+    /// polls are its own).
+    pub(crate) fn idle(&self, io: &mut SimIo) -> Option<Idle> {
         match self {
-            Driver::Local(f) => f.idle_until(io),
+            Driver::Local(f) => f.idle(io),
             Driver::Remote(_) => None,
         }
     }

@@ -60,6 +60,7 @@ use station_core::campaign::Wake;
 use station_core::capture::Channel;
 use station_core::dl1080::Dl1080 as Dl1080Driver;
 use station_core::fault::Fault;
+use station_core::operation::Idle;
 use station_core::record::{
     CycleRecord, FaultRecord, FrameDecoder, OperationRecord, Record, ResistanceRecord, RetryRecord,
     TimebaseRecord, VerdictRecord,
@@ -484,13 +485,13 @@ impl Simulation {
         self.steps
     }
 
-    /// Polls the firmware at every wake it asks for (`true`), or (the default) skips the polls in
-    /// which it only re-reads an unchanged contact input ([`Campaign::idle_until`]: while it waits
-    /// for the make, the next poll is at the rig's or the bus' next event, the make timeout or the
-    /// load's deadline). Both give the same events, records and outputs; skipping takes fewer
-    /// steps.
+    /// Polls the firmware at every wake it asks for and at every event of the rig and the bus
+    /// (`true`), or (the default) skips the polls that change nothing ([`Campaign::idle`]): in a
+    /// timed wait the next poll is at its end, in the wait for the make at the rig's or the bus'
+    /// next event, the make timeout or the load's deadline. Both give the same events, records and
+    /// outputs (the pin log has fewer contact reads); skipping takes fewer steps.
     ///
-    /// [`Campaign::idle_until`]: station_core::campaign::Campaign::idle_until
+    /// [`Campaign::idle`]: station_core::campaign::Campaign::idle
     pub fn poll_every_wake(&mut self, every: bool) {
         self.every_wake = every;
     }
@@ -599,9 +600,15 @@ impl Simulation {
         // The operation running now or, between operations, the next one: a fault "at operation N"
         // is in place before N's first step (a weld at N makes N's own lift fail).
         let current_op = u32::try_from(self.fw.progress().0.saturating_add(1)).unwrap_or(u32::MAX);
-        let fw_at = self.idle_wake(fw_at, current_op);
-        let rig_at = self.rig.0.borrow().next_event(now);
-        let bus_at = self.bus.borrow().next_event().filter(|t| *t > now);
+        let (fw_at, asleep) = self.idle_wake(fw_at, current_op);
+        let (rig_at, bus_at) = if asleep {
+            (None, None)
+        } else {
+            (
+                self.rig.0.borrow().next_event(now),
+                self.bus.borrow().next_event().filter(|t| *t > now),
+            )
+        };
         let mut t = fw_at;
         if let Some(r) = rig_at {
             t = t.min(r);
@@ -649,17 +656,23 @@ impl Simulation {
         }
     }
 
-    /// The firmware's wake `fw_at`, or later while it only waits on the contact input: the rig
-    /// polls it at every change of that input (each is a rig event), so the polls before the end
-    /// of its wait read what the last one read and change nothing but the next wake. Not while an
-    /// injected fault may strike in operation `op` (its actions are applied at each step).
-    fn idle_wake(&mut self, fw_at: Instant, op: u32) -> Instant {
+    /// When the firmware needs its next poll, and whether the rig's and the bus' events before it
+    /// can go without one (`true`: the step jumps straight there). `fw_at` is the wake it asked
+    /// for; in an idle wait ([`Campaign::idle`]) it is the wait's end instead: in a timed wait no
+    /// input is read before it (rig and bus advance to it in one step, as their `advance`
+    /// contracts allow), in the wait for the make only the contact input, and every change of that
+    /// is a rig event, at which it is still polled. Not while an injected fault may strike in
+    /// operation `op` (its actions are applied at each step).
+    ///
+    /// [`Campaign::idle`]: station_core::campaign::Campaign::idle
+    fn idle_wake(&mut self, fw_at: Instant, op: u32) -> (Instant, bool) {
         if self.every_wake || self.plan.may_strike(op) {
-            return fw_at;
+            return (fw_at, false);
         }
-        match self.fw.idle_until(&mut self.io) {
-            Some(idle) if idle > fw_at => idle,
-            _ => fw_at,
+        match self.fw.idle(&mut self.io) {
+            Some(Idle::Until(t)) => (t.max(fw_at), true),
+            Some(Idle::ContactUntil(t)) => (t.max(fw_at), false),
+            None => (fw_at, false),
         }
     }
 

@@ -1,6 +1,6 @@
-//! Skipping the firmware's idle polls (`Campaign::idle_until`: while it waits for the make, the
-//! simulation polls it only at the rig's and the bus' events, the make timeout and the load's
-//! deadline) changes nothing: over the settings space and with injected faults, a campaign gives the
+//! Skipping the firmware's idle polls (`Campaign::idle`: in a timed wait the simulation polls it
+//! only at the wait's end; while it waits for the make, only at the rig's and the bus' events, the
+//! make timeout and the load's deadline) changes nothing: over the settings space and with injected faults, a campaign gives the
 //! same events (records, truths, faults, end), output and bus log, contact changes seen by the
 //! firmware and interlock counts as polling at every wake the firmware asks for, in fewer steps.
 mod fw_common;
@@ -139,7 +139,7 @@ proptest! {
     }
 }
 
-/// The shipped endurance settings: a third of the polls of a fault-free campaign go.
+/// The endurance settings: over half of the steps of a fault-free campaign go.
 #[test]
 fn skipping_takes_fewer_steps() {
     let s = spec(5, ExperimentSpec::Exp2(exp2(30, 10, 10)));

@@ -32,7 +32,7 @@ use crate::config::ConfigError;
 use crate::config::InvalidField;
 use crate::fault::Fault;
 use crate::limits::{Judge, Limits, Verdict};
-use crate::operation::{Outcome, Sequencer, Step};
+use crate::operation::{Idle, Outcome, Sequencer, Step};
 use crate::outbox::Outbox;
 use crate::position::{CampaignId, CampaignPosition, ExperimentPosition};
 use crate::record::{
@@ -216,20 +216,19 @@ impl<K: Copy + PartialEq> Books<K> {
         self.wake
     }
 
-    /// Until when the campaign only waits on the contact-status input (see
-    /// [`super::Campaign::idle_until`]): the running operation's [`Sequencer::idle_until`], no
-    /// later than the load's deadline (`load_deadline`, which a poll enforces); `None` with a stop
-    /// requested, records still to write or the campaign ended.
-    pub(crate) fn idle_until<X: Experiment<Profile = K>>(
+    /// The campaign's idle wait (see [`super::Campaign::idle`]): the running operation's
+    /// [`Sequencer::idle`], ending no later than the load's deadline (`load_deadline`, which a
+    /// poll enforces); `None` with a stop requested, records still to write or the campaign ended.
+    pub(crate) fn idle<X: Experiment<Profile = K>>(
         &self,
         x: &X,
         load_deadline: Option<Instant>,
-    ) -> Option<Instant> {
+    ) -> Option<Idle> {
         if self.stop_requested || !self.outbox.is_empty() || x.end().is_some() {
             return None;
         }
-        let idle = x.running()?.idle_until()?;
-        Some(load_deadline.map_or(idle, |d| d.min(idle)))
+        let idle = x.running()?.idle()?;
+        Some(load_deadline.map_or(idle, |d| idle.min(d)))
     }
 
     /// Makes progress at `now`: the experiment's transitions (into the channel stores `stores`),

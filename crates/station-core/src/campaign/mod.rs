@@ -59,7 +59,7 @@ use crate::capture::{Stores, SAMPLES, ZERO_CODE};
 use crate::config::ConfigError;
 use crate::config::InvalidField;
 use crate::fault::Fault;
-use crate::operation::Outcome;
+use crate::operation::{Idle, Outcome};
 use crate::position::{CampaignId, CampaignPosition, Session};
 use crate::record::OpKind;
 use crate::time::Instant;
@@ -306,15 +306,16 @@ impl<E: Experiment, S: BorrowMut<Stores>> Campaign<E, S> {
         self.books.poll_at()
     }
 
-    /// Until when the campaign only waits for the contact-status input to change: a poll before
-    /// the returned instant, with that input reading as at the last poll, changes nothing but the
-    /// next wake. A board may sleep until the input changes or the instant comes (the make
-    /// timeout, or the load's deadline if sooner) instead of polling at [`Campaign::poll_at`]; the
-    /// simulation skips those polls. `None`: no such promise (a stop requested, records to write,
-    /// any phase but the wait for the make).
-    pub fn idle_until<B: Board>(&self, io: &mut B) -> Option<Instant> {
+    /// The wait the campaign is in, if its polls change nothing until it ends: [`Idle::Until`]
+    /// (a timed wait: no input is read before that instant) or [`Idle::ContactUntil`] (the wait
+    /// for the make: only the contact-status input is read, and while it reads as at the last poll
+    /// nothing changes but the next wake), ending no later than the load's deadline. A board may
+    /// sleep until then (or until the contact input changes) instead of polling at
+    /// [`Campaign::poll_at`]; the simulation skips those polls. `None`: no such promise (a stop
+    /// requested, records to write, any other phase).
+    pub fn idle<B: Board>(&self, io: &mut B) -> Option<Idle> {
         let load_deadline = io.io().outputs.load_deadline();
-        self.books.idle_until(&self.experiment, load_deadline)
+        self.books.idle(&self.experiment, load_deadline)
     }
 
     /// The current (or last) operation number, 1-based; 0 before the first.
@@ -382,8 +383,8 @@ pub trait Firmware<B> {
     fn poll(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault>;
     /// When it next needs a poll ([`Campaign::poll_at`]).
     fn poll_at(&self) -> Option<Instant>;
-    /// Until when it only waits on the contact-status input ([`Campaign::idle_until`]).
-    fn idle_until(&self, io: &mut B) -> Option<Instant>;
+    /// The wait it is in, if its polls change nothing until it ends ([`Campaign::idle`]).
+    fn idle(&self, io: &mut B) -> Option<Idle>;
     /// Requests an operator stop ([`Campaign::stop`]).
     fn stop(&mut self);
     /// The current (or last) operation number ([`Campaign::op`]).
@@ -425,8 +426,8 @@ impl<E: Experiment, B: Board, S: BorrowMut<Stores>> Firmware<B> for Campaign<E, 
     fn poll_at(&self) -> Option<Instant> {
         Campaign::poll_at(self)
     }
-    fn idle_until(&self, io: &mut B) -> Option<Instant> {
-        Campaign::idle_until(self, io)
+    fn idle(&self, io: &mut B) -> Option<Idle> {
+        Campaign::idle(self, io)
     }
     fn stop(&mut self) {
         Campaign::stop(self)

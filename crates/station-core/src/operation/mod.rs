@@ -168,6 +168,34 @@ enum Phase {
     Done,
 }
 
+/// A wait in which polls change nothing but the next wake ([`Sequencer::idle`],
+/// [`crate::campaign::Campaign::idle`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Idle {
+    /// Nothing is read before this instant: a poll before it changes nothing, whatever the inputs.
+    Until(Instant),
+    /// Only the contact-status input is read until this instant: a poll before it, with that
+    /// input reading as at the last poll, changes nothing but the next wake.
+    ContactUntil(Instant),
+}
+
+impl Idle {
+    /// The instant the wait ends.
+    pub fn until(self) -> Instant {
+        match self {
+            Idle::Until(t) | Idle::ContactUntil(t) => t,
+        }
+    }
+
+    /// The same wait, ending no later than `t`.
+    pub fn min(self, t: Instant) -> Idle {
+        match self {
+            Idle::Until(u) => Idle::Until(u.min(t)),
+            Idle::ContactUntil(u) => Idle::ContactUntil(u.min(t)),
+        }
+    }
+}
+
 /// The per-operation state machine.
 #[derive(Clone, Debug)]
 pub struct Sequencer {
@@ -279,12 +307,16 @@ impl Sequencer {
         self.wake
     }
 
-    /// Until when the operation only waits for the contact to close (after the release, up to
-    /// the make timeout): each poll before that instant reads the contact-status input and, while
-    /// it reads open, changes nothing but the next wake. `None` in every other phase.
-    pub fn idle_until(&self) -> Option<Instant> {
+    /// What the operation waits for until its next step, where its polls change nothing: a
+    /// timed wait (the lift's settling and re-checks, the recorder's pre-trigger fill, the load's
+    /// on-time) or the wait for the contact to close (up to the make timeout). `None` in every
+    /// other phase.
+    pub fn idle(&self) -> Option<Idle> {
         match self.phase {
-            Phase::WaitMake { give_up } => Some(give_up),
+            Phase::Lift { check_at: at, .. }
+            | Phase::PreFill { until: at }
+            | Phase::LoadOn { off_at: at } => Some(Idle::Until(at)),
+            Phase::WaitMake { give_up } => Some(Idle::ContactUntil(give_up)),
             _ => None,
         }
     }

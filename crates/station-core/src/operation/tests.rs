@@ -296,10 +296,9 @@ fn bus_errors_are_retried_within_the_budget() {
     assert_eq!(retries.len(), 3);
 }
 
-/// Drives a sequencer on the test kit's mini rig to its end as [`run_kit`], but while it only
-/// waits for the make polls it at [`Sequencer::idle_until`] instead of every wake (as a board
-/// that sleeps until the contact input changes, which the mini rig's never does before the make
-/// instant it reports); the result and the polls made.
+/// Drives a sequencer on the test kit's mini rig to its end as [`run_kit`], but in an idle wait
+/// ([`Sequencer::idle`]) polls it only at the wait's end or, waiting for the make, at the make (as
+/// a board that sleeps until the contact input changes); the result and the polls made.
 fn run_kit_idle(plan: Plan, inject: Inject) -> (Result<Outcome, Fault>, usize) {
     let (mut io, w) = testkit::io(inject);
     let t = Timing::default();
@@ -312,8 +311,9 @@ fn run_kit_idle(plan: Plan, inject: Inject) -> (Result<Outcome, Fault>, usize) {
                 .filter(|_| !w.stuck)
                 .map(|t| t + testkit::FALL)
         };
-        let now = match seq.idle_until() {
-            Some(idle) => idle.min(make_at.unwrap_or(Instant::MAX)),
+        let now = match seq.idle() {
+            Some(Idle::Until(t)) => t,
+            Some(Idle::ContactUntil(t)) => t.min(make_at.unwrap_or(Instant::MAX)),
             None => seq.wake_at(),
         };
         w.borrow_mut().now = now;
@@ -326,8 +326,8 @@ fn run_kit_idle(plan: Plan, inject: Inject) -> (Result<Outcome, Fault>, usize) {
     panic!("operation did not end");
 }
 
-/// While it waits for the make the sequencer is idle until the make timeout: polling only then
-/// (or at the make) ends the operation as polling every millisecond does.
+/// Polling only at the ends of the idle waits (or at the make) ends the operation as polling at
+/// every wake does, also when the make never comes (its timeout's poll still comes).
 #[test]
 fn waiting_for_the_make_is_idle_until_the_timeout() {
     let plan = unrecorded_signal_make();
@@ -346,16 +346,21 @@ fn waiting_for_the_make_is_idle_until_the_timeout() {
     let waits = (t.make_timeout.as_nanos() / t.poll_interval.as_nanos()) as usize;
     assert!(polls < 20 && polls + waits / 2 < waits, "{polls} polls");
 
-    // idle only in the wait for the make, and until its timeout
+    // before the make: timed waits end at the wake asked for; then the make's, at its timeout
     let (mut io, w) = testkit::io(stuck);
     let mut bufs = [[0u8; SAMPLES]; 2];
     let mut seq = Sequencer::new(plan, Instant::ZERO);
     while !matches!(seq.phase, Phase::WaitMake { .. }) {
-        assert_eq!(seq.idle_until(), None);
+        if let Some(idle) = seq.idle() {
+            assert_eq!(idle, Idle::Until(seq.wake_at()));
+        }
         let now = seq.wake_at();
         w.borrow_mut().now = now;
         seq.poll(now, &mut io, &t, &mut bufs).unwrap();
     }
     let released = seq.outcome.released_at.unwrap();
-    assert_eq!(seq.idle_until(), Some(released + t.make_timeout));
+    assert_eq!(
+        seq.idle(),
+        Some(Idle::ContactUntil(released + t.make_timeout))
+    );
 }
