@@ -21,6 +21,11 @@
 //!   `|lambda| = sqrt(sigma^2 + omega^2)`) plus an allowance for the rounding of the polynomial
 //!   and of `Support::at`, whose phase `omega s` carries a relative rounding error (so the
 //!   allowance grows with `omega s`); the allowance is some thirty times the worst case estimate.
+//!   The polynomial is evaluated by Estrin's scheme (a short dependency chain: the bisection's
+//!   steps wait on each other), whose terms pass through fewer roundings than Horner's rule; its
+//!   coefficients' recurrence multiplies by precomputed `1 / ((n + 1) (n + 2))` (one rounding
+//!   more a coefficient than dividing). Neither changes a decision: a bound that holds settles
+//!   a sign as the exact evaluation does.
 
 use super::Support;
 
@@ -30,6 +35,21 @@ const DEGREE: usize = 14;
 
 /// `(DEGREE + 1)!`.
 const FACT_NEXT: f64 = 1_307_674_368_000.0;
+
+/// `1 / ((n + 1) (n + 2))`, the step of the Taylor coefficients' recurrence from `n + 1` to
+/// `n + 2` (a product where a quotient would stand: one rounding more, inside the allowance).
+const INV_RISE: [f64; DEGREE - 1] = {
+    let mut out = [0.0; DEGREE - 1];
+    let mut n = 0;
+    while n < DEGREE - 1 {
+        out[n] = 1.0 / (((n + 1) * (n + 2)) as f64);
+        n += 1;
+    }
+    out
+};
+
+// `Local::eval`'s Estrin scheme is written out for this degree.
+const _: () = assert!(DEGREE == 14);
 
 /// Rounding allowance per unit amplitude and per radian of phase (see the module docs).
 const ROUNDING: f64 = 1e-13;
@@ -146,8 +166,7 @@ impl Local {
         coef[1] = v;
         for n in 0..DEGREE - 1 {
             let k = (n + 1) as f64;
-            coef[n + 2] =
-                (-2.0 * support.sigma * k * coef[n + 1] - lam2 * coef[n]) / (k * (k + 1.0));
+            coef[n + 2] = (-2.0 * support.sigma * k * coef[n + 1] - lam2 * coef[n]) * INV_RISE[n];
         }
         let h_max = (s_hi - s_c).abs().max((s_c - s_lo).abs()) * (1.0 + 1e-12);
         let x = lam2.sqrt() * h_max;
@@ -162,10 +181,21 @@ impl Local {
         }
     }
 
-    /// The displacement at offset `s` and its error bound.
+    /// The displacement at offset `s` and its error bound: the polynomial by Estrin's scheme
+    /// (pairs, then pairs of pairs in `h^2`, `h^4`, `h^8`), four multiply-add levels deep where
+    /// Horner's rule is fourteen, each term through fewer roundings than Horner's.
     fn eval(&self, s: f64) -> (f64, f64) {
         let h = s - self.s_c;
-        let y = self.coef.iter().rev().fold(0.0, |acc, c| acc * h + c);
+        let c = &self.coef;
+        let h2 = h * h;
+        let h4 = h2 * h2;
+        let h8 = h4 * h4;
+        let pair = |i: usize| c[i] + c[i + 1] * h;
+        let q0 = pair(0) + pair(2) * h2;
+        let q1 = pair(4) + pair(6) * h2;
+        let q2 = pair(8) + pair(10) * h2;
+        let q3 = pair(12) + c[14] * h2;
+        let y = (q0 + q1 * h4) + (q2 + q3 * h4) * h8;
         (y, self.err)
     }
 }
