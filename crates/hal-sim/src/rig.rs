@@ -226,6 +226,25 @@ pub struct Rig {
     /// Working arrays of block sampling (not state: a clone or a restored rig gets its own).
     #[serde(skip)]
     scratch: block::Scratch,
+    /// The settle instant of the make in progress, for [`Rig::advance`] (not state: a memo).
+    #[serde(skip)]
+    settle: SettleMemo,
+}
+
+/// A memo of `after(t0, settle_s)` (the instant a make settles, which [`Rig::advance`] asks at
+/// every call) with the arguments it was worked out from, `(t0, settle_s bits, instant)`: worked
+/// out again when they differ, so never stale (the default, zero for `(0, 0.0)`, is right too).
+#[derive(Clone, Copy, Debug, Default)]
+struct SettleMemo(Instant, u64, Instant);
+
+impl SettleMemo {
+    #[inline]
+    fn get(&mut self, t0: Instant, settle_s: f64) -> Instant {
+        if self.0 != t0 || self.1 != settle_s.to_bits() {
+            *self = SettleMemo(t0, settle_s.to_bits(), after(t0, settle_s));
+        }
+        self.2
+    }
 }
 
 /// A revision number no rig has had yet in this process.
@@ -287,6 +306,7 @@ impl Rig {
             last_now: Instant::ZERO,
             revision: fresh_revision(),
             scratch: block::Scratch::default(),
+            settle: SettleMemo::default(),
         };
         rig.refresh_resistance();
         rig
@@ -438,7 +458,7 @@ impl Rig {
         let now = now.max(self.last_now);
         self.last_now = now;
         if let Arm::Make { t0, ev, .. } = &self.arm {
-            if now >= after(*t0, ev.settle_s) {
+            if now >= self.settle.get(*t0, ev.settle_s) {
                 self.finish_make(now, false);
             }
         }
