@@ -23,7 +23,6 @@
 //!
 //! # Contract
 //! - `compute` is a pure function of its inputs and the draws: the same draws give the same event.
-//! - `compute` allocates nothing (the bounces and their arcs are in fixed capacity, [`Arcs`]).
 //! - `contact_at` is O(log n) in the number of bounces and allocates nothing.
 //! - `piece_at` agrees with `contact_at` at every instant up to the edge it returns (tested).
 
@@ -31,7 +30,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::arc::{self, ArcSpan, PreStrike};
 use crate::circuit::CircuitModel;
-use crate::mechanics::{self, ArcDrive, BounceDraws, BounceInput, BounceTrain, MAX_IMPACTS};
+use crate::mechanics::{self, ArcDrive, BounceDraws, BounceInput, BounceTrain};
 use crate::params::{ContactKind, ModelParams};
 use crate::resistance;
 use crate::surface::SurfaceState;
@@ -52,7 +51,7 @@ impl EventDraws {
     pub fn zero() -> Self {
         EventDraws {
             bounce: BounceDraws {
-                restitution: [0.0; MAX_IMPACTS],
+                restitution: [0.0; 24],
                 support_frequency: 0.0,
             },
             prestrike_occurs: 1.0,
@@ -102,9 +101,6 @@ pub enum Piece {
     Arc(usize),
 }
 
-/// The arcs of one make's bounces, one a bounce (no allocation).
-pub type Arcs = heapless::Vec<ArcSpan, MAX_IMPACTS>;
-
 /// A computed make event.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MakeEvent {
@@ -121,7 +117,7 @@ pub struct MakeEvent {
     /// The bounce train, times in s since first touch.
     pub train: BounceTrain,
     /// The arc of each bounce (same length as `train.bounces`).
-    pub arcs: Arcs,
+    pub arcs: Vec<ArcSpan>,
     /// Pre-strike arc, if any.
     pub prestrike: Option<PreStrike>,
     /// Closed-contact resistance during and after the event, ohm.
@@ -169,7 +165,7 @@ impl MakeEvent {
             n += 1;
             ArcDrive { current_a }
         });
-        let arcs: Arcs = train
+        let arcs: Vec<ArcSpan> = train
             .bounces
             .iter()
             .enumerate()

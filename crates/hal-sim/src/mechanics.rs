@@ -39,9 +39,8 @@
 //! ```
 //!
 //! # Contract
-//! - Pure functions; the bounce simulation is bounded (`max_impacts`, at most [`MAX_IMPACTS`],
-//!   bounded scan) and allocates nothing: its bounces (one an impact at most) fill a
-//!   fixed-capacity [`Bounces`].
+//! - Pure functions; the bounce simulation is bounded (`max_impacts`, bounded scan) and allocates
+//!   only its output vector.
 //! - A stalled fall (drag above the driving force at a tiny gap) still arrives, at a creep velocity of
 //!   5 mm/s, so every release ends in a make.
 
@@ -224,18 +223,11 @@ pub struct BounceInput {
     pub arc_voltage_v: f64,
 }
 
-/// Most impacts of one make: one restitution draw each ([`BounceDraws::restitution`]), so also
-/// the most bounces a [`BounceTrain`] holds (each impact parts at most once).
-pub const MAX_IMPACTS: usize = 24;
-
-/// The open intervals of one make, in a fixed capacity of [`MAX_IMPACTS`] (no allocation).
-pub type Bounces = heapless::Vec<Bounce, MAX_IMPACTS>;
-
 /// Random numbers drawn once per make (kept so a recomputation is identical).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BounceDraws {
     /// Standard-normal draws for the restitution scatter of each impact.
-    pub restitution: [f64; MAX_IMPACTS],
+    pub restitution: [f64; 24],
     /// Standard-normal draw for the support frequency.
     pub support_frequency: f64,
 }
@@ -275,7 +267,7 @@ impl Bounce {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct BounceTrain {
     /// Open intervals in order.
-    pub bounces: Bounces,
+    pub bounces: Vec<Bounce>,
     /// Last closure, s since first touch (end of the final impact's start).
     pub final_close_s: f64,
     /// Number of impacts (bounces + 1).
@@ -292,7 +284,7 @@ pub fn bounce_train(
     mut arc: impl FnMut(f64) -> ArcDrive,
 ) -> BounceTrain {
     let mut out = BounceTrain {
-        bounces: Bounces::new(),
+        bounces: Vec::with_capacity(8),
         final_close_s: 0.0,
         impacts: 1,
     };
@@ -354,17 +346,13 @@ pub fn bounce_train(
         let t_close = t_sep + flight;
         let (_, vs_close) = support.at(t_close);
         let w_next = (vs_close - (v_abs - a * flight)).max(1e-6);
-        // One bounce an impact, at most `MAX_IMPACTS` impacts: it always fits.
-        let bounce = Bounce {
+        out.bounces.push(Bounce {
             open_s: t_sep,
             close_s: t_close,
             separation_velocity_m_s: v_rel,
             closing_velocity_m_s: w_next,
             arc_current_a: drive.current_a,
-        };
-        out.bounces
-            .push(bounce)
-            .expect("at most one bounce an impact");
+        });
         // A re-closure onto the spot an arc melted tears a molten bridge at the next parting (once per
         // make: the later arcs burn on the already torn, solidifying spot).
         let arc_energy = inp.arc_voltage_v * drive.current_a * flight;
@@ -390,8 +378,7 @@ fn closed_duration(
     k: usize,
     w: f64,
 ) -> f64 {
-    let scatter_i =
-        (1.0 + p.impact_duration_scatter * draws.restitution[(k + 12) % MAX_IMPACTS]).max(0.5);
+    let scatter_i = (1.0 + p.impact_duration_scatter * draws.restitution[(k + 12) % 24]).max(0.5);
     let rough = if k == 0 {
         inp.impact_duration_factor.max(0.1)
     } else {
@@ -511,19 +498,6 @@ mod tests {
         let va = adhesion_velocity(&p, 1.4);
         let want = ((p.first_restitution_max * w).powi(2) - va * va).sqrt();
         assert!((v1 - want).abs() < 1e-9, "{v1} vs {want}");
-    }
-
-    /// Lively contacts bounce at every impact up to the last one: [`MAX_IMPACTS`] bounces, which
-    /// the fixed capacity holds (however many impacts the parameters allow).
-    #[test]
-    fn the_longest_train_fits() {
-        let mut p = ModelParams::default().rivet.impact;
-        (p.adhesion_velocity_m_s, p.restitution_ref) = (0.0, 0.95);
-        (p.restitution_max, p.first_restitution_max) = (0.95, 0.95);
-        p.max_impacts = usize::MAX;
-        let b = bounce_train(&p, &input(0.3, 1.4), &DRAWS, |_| ArcDrive::default());
-        assert_eq!(b.bounces.len(), MAX_IMPACTS);
-        assert_eq!(b.impacts, MAX_IMPACTS + 1);
     }
 
     #[test]

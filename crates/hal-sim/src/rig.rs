@@ -49,7 +49,7 @@ use station_time::{Duration, Instant};
 use crate::circuit::{CircuitKind, CircuitModel, SupplyConfig};
 use crate::event::{ContactState, EventDraws, EventInput, MakeEvent};
 use crate::measurement::{gauss_hash, mix64};
-use crate::mechanics::{BounceDraws, MAX_IMPACTS};
+use crate::mechanics::BounceDraws;
 use crate::params::{ContactKind, ModelParams};
 use crate::resistance;
 use crate::surface::SurfaceState;
@@ -555,7 +555,7 @@ impl Rig {
     }
 
     fn draws(&mut self) -> EventDraws {
-        let mut restitution = [0.0; MAX_IMPACTS];
+        let mut restitution = [0.0; 24];
         for r in restitution.iter_mut() {
             *r = self.rng.sample(StandardNormal);
         }
