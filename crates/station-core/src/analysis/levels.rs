@@ -63,14 +63,10 @@ impl Linear {
 
     /// The codes whose `|value|` is below `limit` (`strict`) or at most `limit`.
     pub fn range_within(&self, limit: f32, strict: bool) -> CodeRange {
-        let ok = |c: u8| {
-            let v = self.abs_f32(c);
-            if strict {
-                v < limit
-            } else {
-                v <= limit
-            }
-        };
+        // `|value| < limit` is `|value| <= ` the next float below `limit` (both false for a NaN
+        // `|value|` or `limit`): one comparison in the search, whichever the level.
+        let limit = if strict { limit.next_down() } else { limit };
+        let ok = |c: u8| self.abs_f32(c) <= limit;
         // |value| is V-shaped in the code, lowest at the zero code (or a neighbour after rounding)
         let m = self.zero_code();
         let Some(seed) = [m, m.saturating_sub(1), m.saturating_add(1)]
@@ -215,7 +211,6 @@ impl ArcSums {
     /// Adds the arc samples of `ch1`/`ch2` (equal lengths, at most `SAMPLES`).
     pub fn add_span(&mut self, no_flow: CodeRange, ch1: &[u8], ch2: &[u8]) {
         let (lo, span, empty) = (no_flow.lo, no_flow.span, no_flow.empty);
-        // 256 centred codes sum to -32768..=32512: 16-bit lanes per chunk, widened once per chunk
         // 256 centred codes sum to -32768..=32512: 16-bit lanes per chunk, widened once per chunk
         for (c1, c2) in ch1.chunks(256).zip(ch2.chunks(256)) {
             let (mut n, mut s1, mut s2, mut s12) = (0i16, 0i16, 0i16, 0i32);

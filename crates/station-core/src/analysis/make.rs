@@ -400,7 +400,12 @@ impl ArcTally {
     /// Takes in the arc of the open interval `span` of the record `[ch1, ch2]`: energy over all
     /// of it, V_min `skip` samples in from both ends and only after the first impact (`bounce`,
     /// not the pre-strike).
-    #[cfg_attr(not(feature = "std"), inline(always))]
+    ///
+    /// Inlined everywhere: out of line it cost the target's analysis 2,000 instructions, and on
+    /// the host it kept its scans out of the AVX2 copy. (`ArcSums::add_span` itself stays out of
+    /// line on the host: inlined into that copy it took 3.5 M instructions more in 300 Exp1
+    /// makes.)
+    #[inline(always)]
     fn add_interval(
         &mut self,
         lv: &Levels,

@@ -323,6 +323,11 @@ impl Sequencer {
     }
 
     /// One phase: `Ok(Some(t))` to wait until `t`, `Ok(None)` when the phase moved on.
+    ///
+    /// Out of line: inlined into [`Sequencer::poll`]'s loop, the compiler computed every phase's
+    /// deadlines (`now` plus each timing field, saturating) up front on every poll, whichever
+    /// phase was due.
+    #[inline(never)]
     fn step<B: Board>(
         &mut self,
         now: Instant,
