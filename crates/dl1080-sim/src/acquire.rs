@@ -9,6 +9,10 @@
 //! ([`AnalogSource::sample_block`], the values of sampling one by one), with one
 //! `quiet_until` query per block.
 //!
+//! The completion hint ([`Acquisition::predict_completion`]: its trigger look-ahead, kept while
+//! the inputs stay the same, and the prediction kept for a capture inside a quiet span) is in
+//! `acquire_predict.rs`; the trigger search over a run of codes in `acquire_trigger.rs`.
+//!
 //! # Contract
 //! - [`Acquisition::run_to`] processes exactly the samples with `t <= limit` and queries the source
 //!   only at times it has not passed yet (monotone), as the [`AnalogSource`] contract asks.
@@ -23,7 +27,7 @@
 
 use crate::panel::{Coupling, Panel, TriggerSource, INPUT_LIMIT_V, SAMPLES};
 use crate::ring::PreRing;
-use crate::scanned::{Key, Scanned};
+use crate::scanned::Scanned;
 use crate::AnalogSource;
 use station_time::Instant;
 
@@ -171,11 +175,12 @@ struct Law {
 impl Law {
     /// The code of `v` and whether it exceeded the protection limit (as [`code_inline`]).
     #[inline(always)]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // the negation is what takes NaN in
     fn code(&self, v: f32) -> (u8, bool) {
         let x = if self.ground { 0.0 } else { v };
-        let nan = x.is_nan();
-        let over = nan | (x.abs() > INPUT_LIMIT_V);
-        let x = if nan { 0.0 } else { x };
+        // over the limit or NaN, in one unordered comparison
+        let over = !(x.abs() <= INPUT_LIMIT_V);
+        let x = if x.is_nan() { 0.0 } else { x };
         let y = 128.0 + (x - self.offset) * self.per_volt;
         let y = if y < self.lo { self.lo } else { y };
         let y = if y > self.hi { self.hi } else { y };
@@ -252,6 +257,8 @@ pub struct Acquisition {
     lookahead: std::cell::Cell<Option<Lookahead>>,
     /// The codes the look-ahead synthesised, for the capture to take.
     scanned: std::cell::RefCell<Scanned>,
+    /// The last prediction made from a quiet span, if a later one inside it gives it again.
+    quiet: std::cell::Cell<Option<predict::QuietPrediction>>,
 }
 
 /// A trigger search ahead of the capture: begun at sample `from` for the inputs `key` (the
@@ -301,6 +308,7 @@ impl Acquisition {
             trigger_time: None,
             lookahead: std::cell::Cell::new(None),
             scanned: std::cell::RefCell::new(Scanned::new()),
+            quiet: std::cell::Cell::new(None),
         }
     }
 
@@ -399,12 +407,11 @@ impl Acquisition {
     }
 
     fn start_post(&mut self, trigger_k: u64, c: [u8; 2]) {
-        for ch in 0..2 {
-            self.store[ch].clear();
+        for (ch, (store, &code)) in self.store.iter_mut().zip(&c).enumerate() {
+            store.clear();
             // The ring holds exactly `pre` samples once a trigger is accepted.
-            let (older, newer) = self.ring.halves();
-            self.store[ch].extend(older.iter().chain(newer).map(|s| s[ch]));
-            self.store[ch].push(c[ch]);
+            self.ring.append_to(ch, store);
+            store.push(code);
         }
         self.ring.clear();
         self.trigger_time = Some(self.t(trigger_k));
@@ -505,17 +512,19 @@ impl Acquisition {
         let Some(key) = src.revision().map(|r| (r, self.forced_at)) else {
             return false;
         };
+        let held = self.scanned.borrow();
+        let Some((c, o)) = held.get(key, st.k, avail.min(BLOCK as u64) as usize) else {
+            return false;
+        };
+        // the buffers are made (and zeroed) only once there are codes to take
         let mut codes = [[0u8; 2]; BLOCK];
         let mut overs = [false; BLOCK];
         let n = {
-            let held = self.scanned.borrow();
-            let Some((c, o)) = held.get(key, st.k, avail.min(BLOCK as u64) as usize) else {
-                return false;
-            };
             codes[..c.len()].copy_from_slice(c);
             overs[..o.len()].copy_from_slice(o);
             c.len()
         };
+        drop(held);
         self.take_codes(st, &codes[..n], &overs[..n]);
         true
     }
@@ -604,129 +613,6 @@ impl Acquisition {
         self.t(trigger_k + (SAMPLES - self.pre - 1) as u64)
     }
 
-    /// When the capture will be complete (a hint): exact once triggered; while waiting, from a
-    /// short look-ahead of the current inputs, else the end of the look-ahead; `None` when nothing
-    /// will change (the inputs are quiet for ever and no manual trigger is pending).
-    ///
-    /// A look-ahead is kept while the source's [`AnalogSource::revision`] stays the same: a
-    /// later prediction from inside it continues where it stopped (or returns the trigger it
-    /// found) instead of synthesising the same samples again.
-    pub fn predict_completion<S: AnalogSource + ?Sized>(&self, src: &S) -> Option<Instant> {
-        match self.phase {
-            Phase::Done => None,
-            Phase::Post { trigger_k, .. } => Some(self.completion_for(trigger_k)),
-            Phase::Waiting(st) => {
-                let at = st.k; // where the capture stands
-                let mut st = st;
-                let t0 = self.t(st.k);
-                let q = src.quiet_until(t0);
-                let key = src.revision().map(|r| (r, self.forced_at));
-                if q > t0 {
-                    let m = self.points_before(st.k, q);
-                    let (c, _) = self.q.codes(src.sample(t0));
-                    if let Some(j) = self.fires_in_span(&st, c, m) {
-                        return Some(self.completion_for(st.k + j));
-                    }
-                    if q == Instant::MAX {
-                        return None;
-                    }
-                    // Skip the quiet span, then look ahead into what follows it.
-                    st.prev = Some(c[self.trig_ch.unwrap_or(0)]);
-                    st.filled = st.filled.saturating_add(m);
-                    st.k += m;
-                }
-                let until = st.k + LOOKAHEAD;
-                let kept = self
-                    .lookahead
-                    .get()
-                    .filter(|la| Some(la.key) == key && la.from <= st.k && st.k <= la.reached());
-                if let Some(la) = kept {
-                    // Inside a look-ahead made from the same inputs: go on from where it stopped.
-                    return Some(match la.outcome {
-                        Ok(fire_k) => self.completion_for(fire_k),
-                        Err(end) => self.resume_lookahead(src, la.key, (la.from, at), end, until),
-                    });
-                }
-                Some(match key {
-                    Some(key) => self.resume_lookahead(src, key, (st.k, at), st, until),
-                    None => self.scan_time(self.scan(src, st, until, None)),
-                })
-            }
-        }
-    }
-
-    /// Scans from `st` up to sample `until` and keeps the look-ahead (begun at sample `from`) for
-    /// the inputs `key`, and its codes for the capture (which stands at sample `at`); the
-    /// completion time if a sample fires, else the time of `until`.
-    fn resume_lookahead<S: AnalogSource + ?Sized>(
-        &self,
-        src: &S,
-        key: Key,
-        (from, at): (u64, u64),
-        st: WaitState,
-        until: u64,
-    ) -> Instant {
-        let mut held = self.scanned.borrow_mut();
-        held.begin(key, st.k, at);
-        let outcome = self.scan(src, st, until, Some(&mut held));
-        self.lookahead.set(Some(Lookahead { key, from, outcome }));
-        self.scan_time(outcome)
-    }
-
-    /// What a look-ahead predicts: the completion for the sample that fires, else the time the
-    /// scan reached.
-    fn scan_time(&self, outcome: Result<u64, WaitState>) -> Instant {
-        match outcome {
-            Ok(fire_k) => self.completion_for(fire_k),
-            Err(end) => self.t(end.k),
-        }
-    }
-
-    /// The trigger search over the samples from `st.k` up to (not including) `until`, in short
-    /// blocks as the capture itself takes its samples (a trigger often comes early: no need to
-    /// synthesise the whole look-ahead): the sample that fires, or the state at `until`. The
-    /// codes made go to `keep`, if given.
-    fn scan<S: AnalogSource + ?Sized>(
-        &self,
-        src: &S,
-        mut st: WaitState,
-        until: u64,
-        mut keep: Option<&mut Scanned>,
-    ) -> Result<u64, WaitState> {
-        let mut buf = [[0.0f32; LOOKAHEAD_CHUNK]; 2];
-        let [b1, b2] = &mut buf;
-        let mut codes = [[0u8; 2]; LOOKAHEAD_CHUNK];
-        let mut overs = [false; LOOKAHEAD_CHUNK];
-        while st.k < until {
-            if let Some(m) = self.steady_span(src, &st, until) {
-                // the trigger input stays the same: only the span's first sample can fire
-                let (c, _) = self.q.codes(src.sample(self.t(st.k)));
-                if self.fires(&st, c) {
-                    return Ok(st.k);
-                }
-                st.prev = Some(c[self.trig_ch.unwrap_or(0)]);
-                st.filled += m;
-                st.k += m;
-                if let Some(keep) = keep.as_deref_mut() {
-                    keep.skip_to(st.k);
-                }
-                continue;
-            }
-            let b = (until - st.k).min(LOOKAHEAD_CHUNK as u64) as usize;
-            src.sample_block(self.t(st.k), self.period_ns, [&mut b1[..b], &mut b2[..b]]);
-            self.q
-                .codes_each([&b1[..b], &b2[..b]], &mut codes[..b], &mut overs[..b]);
-            if let Some(keep) = keep.as_deref_mut() {
-                keep.push(&codes[..b], &overs[..b]);
-            }
-            match self.first_firing(&st, &codes[..b]) {
-                Some(j) => return Ok(st.k + j as u64),
-                None => self.advance(&mut st, &codes[..b]),
-            }
-        }
-        Err(st)
-    }
-
     /// The samples from `st.k` (up to `until`) in a span in which the trigger input stays
     /// constant, when there are two or more and no manual trigger is pending.
     fn steady_span<S: AnalogSource + ?Sized>(
@@ -757,6 +643,9 @@ impl Acquisition {
 #[cfg(test)]
 #[path = "acquire_tests.rs"]
 mod tests;
+
+#[path = "acquire_predict.rs"]
+mod predict;
 
 #[path = "acquire_trigger.rs"]
 mod trigger;

@@ -283,8 +283,14 @@ proptest::proptest! {
                     model.pop_front();
                 }
             }
-            let (a, b) = ring.halves();
-            let held: Vec<[u8; 2]> = a.iter().chain(b).copied().collect();
+            let channel = |ch| {
+                let mut held = vec![1, 2];
+                ring.append_to(ch, &mut held);
+                held.split_off(2)
+            };
+            let (a, b) = (channel(0), channel(1));
+            let held: Vec<[u8; 2]> = a.iter().zip(&b).map(|(&x, &y)| [x, y]).collect();
+            proptest::prop_assert_eq!(a.len(), b.len());
             proptest::prop_assert_eq!(&held, &model.iter().copied().collect::<Vec<_>>());
         }
     }
@@ -342,4 +348,87 @@ fn a_steady_span_is_not_made() {
         "{} samples made",
         src.samples.get()
     );
+}
+
+/// Inputs constant between the changes (time in ns, both voltages), which say how long they
+/// stay quiet; a change added in the future takes a new revision.
+struct Plateaus {
+    changes: std::cell::RefCell<Vec<(u64, [f32; 2])>>,
+    revision: Cell<u64>,
+}
+impl AnalogSource for Plateaus {
+    fn sample(&self, t: Instant) -> [f32; 2] {
+        let changes = self.changes.borrow();
+        let at = changes.partition_point(|c| c.0 <= t.as_nanos());
+        at.checked_sub(1).map_or([0.0, 0.0], |j| changes[j].1)
+    }
+    fn quiet_until(&self, t: Instant) -> Instant {
+        let changes = self.changes.borrow();
+        let at = changes.partition_point(|c| c.0 <= t.as_nanos());
+        changes
+            .get(at)
+            .map_or(Instant::MAX, |c| Instant::from_nanos(c.0))
+    }
+    fn revision(&self) -> Option<u64> {
+        Some(self.revision.get())
+    }
+}
+
+proptest::proptest! {
+    /// A prediction kept from the start of a quiet span is, at every later point of the capture,
+    /// the prediction worked out afresh, and working it out afresh leaves the look-ahead and its
+    /// codes as they are: two captures, one of which forgets the kept prediction before each,
+    /// predict alike, keep alike and record alike, with changes added on the way and manual
+    /// triggers.
+    #[test]
+    fn a_kept_quiet_prediction_is_the_fresh_one(
+        changes in proptest::collection::vec((0u64..20_000, 0usize..4, 0usize..4), 0..12),
+        steps in proptest::collection::vec((0u64..600, 0usize..4, 0u8..12), 1..40),
+        pre in 0u16..400,
+    ) {
+        let p = Panel { pretrigger: pre, ..panel() };
+        let volts = [0.0, 2.0, -1.0, 5.0];
+        let mut changes: Vec<(u64, [f32; 2])> =
+            changes.into_iter().map(|(us, a, b)| (us * 1000, [volts[a], volts[b]])).collect();
+        changes.sort_by_key(|c| c.0);
+        let src = Plateaus { changes: std::cell::RefCell::new(changes), revision: Cell::new(1) };
+        let (mut a, mut b) = (Acquisition::new(&p, Instant::ZERO), Acquisition::new(&p, Instant::ZERO));
+        let mut now = Instant::ZERO;
+        for (us, predictions, action) in steps {
+            now += station_time::Duration::from_micros(us);
+            match action {
+                0 => {
+                    // a change 0.5 ms ahead: new inputs, a new revision
+                    let at = now.as_nanos() + 500_000;
+                    let mut changes = src.changes.borrow_mut();
+                    let j = changes.partition_point(|c| c.0 <= at);
+                    changes.insert(j, (at, [volts[predictions], 0.0]));
+                    src.revision.set(src.revision.get() + 1);
+                }
+                1 => {
+                    a.force_trigger(now);
+                    b.force_trigger(now);
+                }
+                _ => {}
+            }
+            a.run_to(&src, now);
+            b.run_to(&src, now);
+            for _ in 0..predictions {
+                b.quiet.set(None);
+                proptest::prop_assert_eq!(a.predict_completion(&src), b.predict_completion(&src));
+                proptest::prop_assert_eq!(
+                    format!("{:?}", (a.lookahead.get(), &*a.scanned.borrow())),
+                    format!("{:?}", (b.lookahead.get(), &*b.scanned.borrow()))
+                );
+            }
+        }
+        a.force_trigger(now);
+        b.force_trigger(now);
+        let end = now + station_time::Duration::from_millis(10);
+        a.run_to(&src, end);
+        b.run_to(&src, end);
+        proptest::prop_assert!(a.done() && b.done());
+        proptest::prop_assert_eq!(a.trigger_time(), b.trigger_time());
+        proptest::prop_assert_eq!(a.into_store(), b.into_store());
+    }
 }
