@@ -259,6 +259,19 @@ pub struct Acquisition {
     scanned: std::cell::RefCell<Scanned>,
     /// The last prediction made from a quiet span, if a later one inside it gives it again.
     quiet: std::cell::Cell<Option<predict::QuietPrediction>>,
+    /// The quiet span the capture last took (made from inputs with a revision).
+    quiet_span: Option<QuietSpan>,
+}
+
+/// A span of the inputs `revision` quiet from `from` until `until` (the source's
+/// [`AnalogSource::quiet_until`] at `from`), with the codes of its samples: the codes at any later
+/// time inside it, as long as the inputs are the same.
+#[derive(Clone, Copy, Debug)]
+struct QuietSpan {
+    revision: u64,
+    from: Instant,
+    until: Instant,
+    codes: [u8; 2],
 }
 
 /// A trigger search ahead of the capture: begun at sample `from` for the inputs `key` (the
@@ -309,6 +322,7 @@ impl Acquisition {
             lookahead: std::cell::Cell::new(None),
             scanned: std::cell::RefCell::new(Scanned::new()),
             quiet: std::cell::Cell::new(None),
+            quiet_span: None,
         }
     }
 
@@ -431,6 +445,31 @@ impl Acquisition {
         c
     }
 
+    /// The codes of the span from `t` quiet until `q`: those of the quiet span the capture last
+    /// took, if `t` is inside it (the inputs are the same: the same revision, and `q` its end),
+    /// else the codes of a sample at `t`.
+    fn quiet_codes<S: AnalogSource + ?Sized>(
+        &mut self,
+        src: &S,
+        t: Instant,
+        q: Instant,
+    ) -> [u8; 2] {
+        let revision = src.revision();
+        if let Some(span) = self.quiet_span {
+            if revision == Some(span.revision) && span.from <= t && q == span.until {
+                return span.codes;
+            }
+        }
+        let codes = self.codes_at(src, t);
+        self.quiet_span = revision.map(|revision| QuietSpan {
+            revision,
+            from: t,
+            until: q,
+            codes,
+        });
+        codes
+    }
+
     /// The trigger search over up to [`BLOCK`] busy samples from `st.k` (at most `avail`): each
     /// sample is processed exactly as a one-point span would be; the phase is left waiting after
     /// the last one, or in the post-trigger record from the sample that fires.
@@ -545,13 +584,14 @@ impl Acquisition {
                         continue;
                     }
                     let t = self.t(st.k);
-                    let m = self.points_before(st.k, src.quiet_until(t)).min(avail);
+                    let src_q = src.quiet_until(t);
+                    let m = self.points_before(st.k, src_q).min(avail);
                     if m == 1 {
                         // Busy inputs: a block of samples, searched one by one.
                         self.wait_block(src, st, avail);
                         continue;
                     }
-                    let c = self.codes_at(src, t);
+                    let c = self.quiet_codes(src, t, src_q);
                     match self.fires_in_span(&st, c, m) {
                         Some(j) => {
                             self.push_ring(c, j);
@@ -579,10 +619,11 @@ impl Acquisition {
                     let mut j = 0u64;
                     while j < n {
                         let t = self.t(k + j);
-                        let m = self.points_before(k + j, src.quiet_until(t)).min(n - j);
+                        let q = src.quiet_until(t);
+                        let m = self.points_before(k + j, q).min(n - j);
                         if m > 1 {
                             // A constant span: the same codes at every point in it.
-                            let c = self.codes_at(src, t);
+                            let c = self.quiet_codes(src, t, q);
                             for (store, &code) in self.store.iter_mut().zip(c.iter()) {
                                 store.extend(std::iter::repeat_n(code, m as usize));
                             }

@@ -374,12 +374,24 @@ impl AnalogSource for Plateaus {
     }
 }
 
+/// A source's inputs without its revision: nothing worked out from them may be kept.
+struct Forgetful<'a, S>(&'a S);
+impl<S: AnalogSource> AnalogSource for Forgetful<'_, S> {
+    fn sample(&self, t: Instant) -> [f32; 2] {
+        self.0.sample(t)
+    }
+    fn quiet_until(&self, t: Instant) -> Instant {
+        self.0.quiet_until(t)
+    }
+}
+
 proptest::proptest! {
     /// A prediction kept from the start of a quiet span is, at every later point of the capture,
     /// the prediction worked out afresh, and working it out afresh leaves the look-ahead and its
     /// codes as they are: two captures, one of which forgets the kept prediction before each,
     /// predict alike, keep alike and record alike, with changes added on the way and manual
-    /// triggers.
+    /// triggers; and the record is that of a capture of the same inputs without a revision
+    /// (which keeps no quiet span's codes).
     #[test]
     fn a_kept_quiet_prediction_is_the_fresh_one(
         changes in proptest::collection::vec((0u64..20_000, 0usize..4, 0usize..4), 0..12),
@@ -393,6 +405,7 @@ proptest::proptest! {
         changes.sort_by_key(|c| c.0);
         let src = Plateaus { changes: std::cell::RefCell::new(changes), revision: Cell::new(1) };
         let (mut a, mut b) = (Acquisition::new(&p, Instant::ZERO), Acquisition::new(&p, Instant::ZERO));
+        let mut c = Acquisition::new(&p, Instant::ZERO);
         let mut now = Instant::ZERO;
         for (us, predictions, action) in steps {
             now += station_time::Duration::from_micros(us);
@@ -408,11 +421,13 @@ proptest::proptest! {
                 1 => {
                     a.force_trigger(now);
                     b.force_trigger(now);
+                    c.force_trigger(now);
                 }
                 _ => {}
             }
             a.run_to(&src, now);
             b.run_to(&src, now);
+            c.run_to(&Forgetful(&src), now);
             for _ in 0..predictions {
                 b.quiet.set(None);
                 proptest::prop_assert_eq!(a.predict_completion(&src), b.predict_completion(&src));
@@ -424,11 +439,17 @@ proptest::proptest! {
         }
         a.force_trigger(now);
         b.force_trigger(now);
+        c.force_trigger(now);
         let end = now + station_time::Duration::from_millis(10);
         a.run_to(&src, end);
         b.run_to(&src, end);
-        proptest::prop_assert!(a.done() && b.done());
+        c.run_to(&Forgetful(&src), end);
+        proptest::prop_assert!(a.done() && b.done() && c.done());
         proptest::prop_assert_eq!(a.trigger_time(), b.trigger_time());
-        proptest::prop_assert_eq!(a.into_store(), b.into_store());
+        proptest::prop_assert_eq!(a.trigger_time(), c.trigger_time());
+        proptest::prop_assert_eq!(a.overload(), c.overload());
+        let store = a.into_store();
+        proptest::prop_assert_eq!(&store, &b.into_store());
+        proptest::prop_assert_eq!(store, c.into_store());
     }
 }
