@@ -269,8 +269,8 @@ pub struct Simulation {
     stop_mm: f64,
     cycles: u32,
     steps: u64,
-    /// Whether the firmware is polled at every wake it asks for, also while it only waits on the
-    /// contact input ([`Simulation::poll_every_wake`]).
+    /// Whether the firmware is polled at every wake it asks for and every rig and bus event, also
+    /// in its idle waits ([`Simulation::poll_every_wake`]).
     every_wake: bool,
     same_instant: u32,
     decode_errors: u64,

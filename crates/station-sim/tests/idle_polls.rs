@@ -107,32 +107,28 @@ fn settings() -> impl Strategy<Value = (f64, f64, f64)> {
     (0.25f64..2.0, 0.5f64..4.0, 1.0f64..30.0)
 }
 
+/// A short campaign of either experiment (Experiment 1: 3 cycles of 1:1, 6 operations;
+/// Experiment 2: 8 cycles), with a fault at any of its operations or none.
+fn campaign() -> impl Strategy<Value = (ExperimentSpec, Option<Injection>)> {
+    prop_oneof![
+        Just((ExperimentSpec::Exp1(exp1(3, 1, 1, 0)), 6)),
+        Just((ExperimentSpec::Exp2(exp2(8, 2, 4)), 8)),
+    ]
+    .prop_flat_map(|(e, ops)| (Just(e), proptest::option::of(fault_strategy(ops))))
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, .. ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 128, .. ProptestConfig::default() })]
 
     #[test]
-    fn exp1_skipping_changes_nothing(
+    fn skipping_changes_nothing(
+        (experiment, fault) in campaign(),
         seed in 0u64..10_000,
         rig in settings(),
         supply in 0u8..3,
         pivot: bool,
-        fault in proptest::option::of(fault_strategy(6)),
     ) {
-        let mut s = spec(seed, ExperimentSpec::Exp1(exp1(3, 1, 1, 0)));
-        rig_settings(&mut s, rig, supply, pivot);
-        s.faults = fault.into_iter().collect();
-        same_both_ways(&s);
-    }
-
-    #[test]
-    fn exp2_skipping_changes_nothing(
-        seed in 0u64..10_000,
-        rig in settings(),
-        supply in 0u8..3,
-        pivot: bool,
-        fault in proptest::option::of(fault_strategy(8)),
-    ) {
-        let mut s = spec(seed, ExperimentSpec::Exp2(exp2(8, 2, 4)));
+        let mut s = spec(seed, experiment);
         rig_settings(&mut s, rig, supply, pivot);
         s.faults = fault.into_iter().collect();
         same_both_ways(&s);

@@ -180,13 +180,6 @@ pub enum Idle {
 }
 
 impl Idle {
-    /// The instant the wait ends.
-    pub fn until(self) -> Instant {
-        match self {
-            Idle::Until(t) | Idle::ContactUntil(t) => t,
-        }
-    }
-
     /// The same wait, ending no later than `t`.
     pub fn min(self, t: Instant) -> Idle {
         match self {
