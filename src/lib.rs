@@ -18,6 +18,7 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod aggregate;
 pub mod board;
 pub mod campaign;
 pub mod checkpoint;
@@ -26,6 +27,7 @@ pub mod exit;
 pub mod gateway;
 pub mod hardware;
 pub mod input;
+pub mod life;
 pub mod outdir;
 pub mod output;
 pub mod path_error;

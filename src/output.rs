@@ -155,12 +155,20 @@ pub struct ResistanceRow {
     pub volt_drop_mv: Fixed<4>,
     /// Pulse current, A.
     pub current_a: Fixed<3>,
-    /// Contact resistance, mOhm.
+    /// Contact resistance, mOhm (empty for contacts open at the probe).
     pub resistance_mohm: Fixed<4>,
     /// `pass`, or `fail` when the measurement exceeded one of the campaign's `[limits]`.
     pub verdict: &'static str,
     /// The limits it exceeded, `;`-separated (empty when it passed).
     pub violations: String,
+    /// `exact`, or `lower` when `resistance_mohm` is a lower bound.
+    pub bound: &'static str,
+    /// What the probe found: `ok`, `over_range` (beyond the top range) or `open`.
+    pub status: &'static str,
+    /// The recorder range the volt drop was measured on (half span), mV.
+    pub range_mv: Fixed<0>,
+    /// One recorder step of the volt drop over the current, mOhm: the measurement's resolution.
+    pub resolution_mohm: Fixed<5>,
 }
 
 /// One row of `faults.csv`.
@@ -344,6 +352,10 @@ impl Results {
                     resistance_mohm: n,
                     verdict: "",
                     violations: String::new(),
+                    bound: "",
+                    status: "",
+                    range_mv: Fixed(None),
+                    resolution_mohm: Fixed(None),
                 },
             )?,
             faults: Table::create(
@@ -525,7 +537,8 @@ mod tests {
         let res = std::fs::read_to_string(dir.join("resistance.csv")).unwrap();
         assert_eq!(
             res,
-            "op,cycle,volt_drop_mv,current_a,resistance_mohm,verdict,violations\n"
+            "op,cycle,volt_drop_mv,current_a,resistance_mohm,verdict,violations,bound,status,range_mv,\
+             resolution_mohm\n"
         );
         r.summary(&serde_json::json!({"a": 1})).unwrap();
         assert!(std::fs::read_to_string(dir.join("summary.json"))

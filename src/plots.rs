@@ -13,8 +13,10 @@
 //!   written (axes only) so the set of output files does not depend on the data.
 //! - Non-finite points are left out.
 
+use crate::aggregate::{self, Shape};
+use crate::tally::OperationSeries;
 use plotters::prelude::*;
-use station_core::record::{OpKind, OperationRecord};
+use station_core::record::OperationRecord;
 use station_sim::runner::Trace;
 use std::path::{Path, PathBuf};
 
@@ -25,6 +27,10 @@ pub enum Mark {
     Dots,
     /// A line through the points in order.
     Line,
+    /// A filled, translucent area: the points are its outline (an aggregated series' maxima
+    /// forward, then its minima back). It takes the colour of the series after it and has no
+    /// legend entry of its own.
+    Band,
 }
 
 /// One named data series.
@@ -100,7 +106,8 @@ where
         .x_desc(x_label)
         .y_desc(y_label)
         .draw()?;
-    for (i, s) in series.iter().enumerate() {
+    let mut i = 0;
+    for s in series {
         let color = COLORS[(i + color_offset) % COLORS.len()];
         let pts: Vec<(f64, f64)> = s
             .points
@@ -113,7 +120,12 @@ where
                 chart.draw_series(pts.iter().map(|&p| Circle::new(p, 2, color.filled())))?
             }
             Mark::Line => chart.draw_series(LineSeries::new(pts, color.stroke_width(1)))?,
+            Mark::Band => {
+                chart.draw_series(std::iter::once(Polygon::new(pts, color.mix(0.25).filled())))?;
+                continue;
+            }
         };
+        i += 1;
         drawn
             .label(s.label.clone())
             .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 12, y + 4)], color.filled()));
@@ -183,20 +195,27 @@ fn plot_file(
     Ok(file.to_string())
 }
 
-/// The points of a campaign's plots: (kind, operation, T ms, B1 ms) of each recorded operation
-/// with status ok, (T'm, T'e) ms of each cycle, (operation, mOhm) of each resistance measurement.
+/// The series of a campaign's plots: the bounce times of the recorded operations with status ok,
+/// (T'm, T'e) ms of each cycle, the resistance measurements (exact ones and lower bounds) against
+/// the operation number.
 pub struct CampaignPoints<'a> {
-    /// Recorded operations.
-    pub operations: &'a [(OpKind, f64, f64, f64)],
+    /// Total and first bounce of the recorded operations, ms.
+    pub operations: &'a OperationSeries,
     /// Cycle means.
     pub cycles: &'a [(f64, f64)],
-    /// Contact resistance.
-    pub resistance: &'a [(f64, f64)],
+    /// Contact resistance, exact measurements, mOhm.
+    pub resistance: &'a aggregate::Series,
+    /// Contact resistance, lower bounds (over range), mOhm.
+    pub resistance_bounds: &'a aggregate::Series,
     /// The campaign's resistance bound, mOhm (its `resistance_mohm` limit, or the first
     /// measurement plus its `resistance_rise_mohm` limit; the lower of the two).
     pub resistance_limit_mohm: Option<f64>,
     /// The end of life of a resistance limit: (operation, mOhm) of the measurement that reached it.
     pub resistance_failure: Option<(f64, f64)>,
+    /// The fresh contact's resistance band, mOhm ([`crate::life`]).
+    pub initial_band_mohm: Option<[f64; 2]>,
+    /// Where the resistance left it: (operation, mOhm).
+    pub band_exit: Option<(f64, f64)>,
 }
 
 /// The campaign's three plots in `dir` (bounce_times.svg, subsequent_bounce.svg,
@@ -213,22 +232,36 @@ pub fn campaign_plots(dir: &Path, p: &CampaignPoints<'_>) -> Result<Vec<String>,
     ])
 }
 
-/// Resistance against operations, with the campaign's limit as a line and the measurement that
-/// ended the switch's life marked.
+/// Resistance against operations, with the campaign's limit as a line, the fresh contact's band,
+/// where the resistance left it, and the measurement that ended the switch's life marked.
 fn resistance_plot(path: &Path, p: &CampaignPoints<'_>) -> Result<(), PlotError> {
-    let mut series = vec![dots("four-wire R = U/I", p.resistance.to_vec())];
-    if let (Some(limit), Some(first), Some(last)) = (
-        p.resistance_limit_mohm,
-        p.resistance.first(),
-        p.resistance.last(),
-    ) {
-        let end = p
-            .resistance_failure
-            .map_or(last.0, |(op, _)| op.max(last.0));
+    let mut series = drawn("four-wire R = U/I", p.resistance);
+    if !p.resistance_bounds.is_empty() {
+        series.extend(drawn(
+            "lower bound (beyond the top range)",
+            p.resistance_bounds,
+        ));
+    }
+    let span = x_span(&[p.resistance, p.resistance_bounds]);
+    if let (Some(limit), Some((first, last))) = (p.resistance_limit_mohm, span) {
+        let end = p.resistance_failure.map_or(last, |(op, _)| op.max(last));
         series.push(line(
             &format!("limit {limit:.3} mOhm"),
-            vec![(first.0, limit), (end, limit)],
+            vec![(first, limit), (end, limit)],
         ));
+    }
+    if let (Some([lo, hi]), Some((first, last)), Some((op, r))) =
+        (p.initial_band_mohm, span, p.band_exit)
+    {
+        series.push(line(
+            &format!("initial band {lo:.3}-{hi:.3} mOhm"),
+            vec![(first, hi), (last, hi), (last, lo), (first, lo)],
+        ));
+        series.push(Series {
+            label: format!("left the initial band: operation {op:.0}, {r:.3} mOhm"),
+            points: vec![(op, r)],
+            mark: Mark::Dots,
+        });
     }
     if let Some((op, r)) = p.resistance_failure {
         series.push(Series {
@@ -244,6 +277,45 @@ fn resistance_plot(path: &Path, p: &CampaignPoints<'_>) -> Result<(), PlotError>
         "resistance (mOhm)",
         &series,
     )
+}
+
+/// The first and last x of the series' points or bins.
+fn x_span(series: &[&aggregate::Series]) -> Option<(f64, f64)> {
+    let mut span: Option<(f64, f64)> = None;
+    for s in series {
+        let xs: Vec<f64> = match s.shape() {
+            Shape::Points(p) => p.iter().map(|p| p.0).collect(),
+            Shape::Bins(b) => b.iter().map(|b| b.x).collect(),
+        };
+        for x in xs {
+            span = Some(span.map_or((x, x), |(a, b)| (a.min(x), b.max(x))));
+        }
+    }
+    span
+}
+
+/// How an aggregated series is drawn: its points as dots while there are few, else its bins'
+/// min-max band and a line through their means.
+fn drawn(label: &str, s: &aggregate::Series) -> Vec<Series> {
+    match s.shape() {
+        Shape::Points(p) => vec![dots(label, p.to_vec())],
+        Shape::Bins(bins) => {
+            let per_bin = s.len() as f64 / bins.len().max(1) as f64;
+            let mut outline: Vec<(f64, f64)> = bins.iter().map(|b| (b.x, b.max)).collect();
+            outline.extend(bins.iter().rev().map(|b| (b.x, b.min)));
+            vec![
+                Series {
+                    label: String::new(),
+                    points: outline,
+                    mark: Mark::Band,
+                },
+                line(
+                    &format!("{label}: mean and min-max of {per_bin:.0} a bin"),
+                    bins.iter().map(|b| (b.x, b.mean())).collect(),
+                ),
+            ]
+        }
+    }
 }
 
 fn dots(label: &str, points: Vec<(f64, f64)>) -> Series {
@@ -263,24 +335,22 @@ fn line(label: &str, points: Vec<(f64, f64)>) -> Series {
 }
 
 /// Total and first bounce of each kind against the operation number.
-fn bounce_times_plot(path: &Path, ops: &[(OpKind, f64, f64, f64)]) -> Result<(), PlotError> {
-    let pick = |k: OpKind, total: bool| -> Vec<(f64, f64)> {
-        ops.iter()
-            .filter(|o| o.0 == k)
-            .map(|o| (o.1, if total { o.2 } else { o.3 }))
-            .collect()
-    };
+fn bounce_times_plot(path: &Path, ops: &OperationSeries) -> Result<(), PlotError> {
+    let mut series = Vec::new();
+    for (label, s) in [
+        ("total, mechanical", &ops.total_mechanical),
+        ("total, electrical", &ops.total_electrical),
+        ("first bounce, mechanical", &ops.first_mechanical),
+        ("first bounce, electrical", &ops.first_electrical),
+    ] {
+        series.extend(drawn(label, s));
+    }
     xy_plot(
         path,
         "Bounce times against operation number",
         "operation",
         "time (ms)",
-        &[
-            dots("total, mechanical", pick(OpKind::Mechanical, true)),
-            dots("total, electrical", pick(OpKind::Electrical, true)),
-            dots("first bounce, mechanical", pick(OpKind::Mechanical, false)),
-            dots("first bounce, electrical", pick(OpKind::Electrical, false)),
-        ],
+        &series,
     )
 }
 

@@ -8,8 +8,8 @@ use crate::output::{ms, CycleRow, FaultRow, Fixed, OperationRow, ResistanceRow, 
 use hal_sim::OperationTruth;
 use station_core::limits::Violations;
 use station_core::record::{
-    CycleRecord, FaultRecord, OpKind, OpStatus, OperationRecord, ResistanceRecord, RetryRecord,
-    SupplyKind,
+    Bound, CycleRecord, FaultRecord, OpKind, OpStatus, OperationRecord, ResistanceRecord,
+    RetryRecord, SupplyKind,
 };
 use station_core::time::Duration;
 
@@ -158,6 +158,13 @@ pub fn resistance_row(r: &ResistanceRecord) -> ResistanceRow {
         resistance_mohm: Fixed(Some(r.resistance_mohm as f64)),
         verdict: verdict_name(r.violations),
         violations: violation_names(r.violations),
+        bound: match r.bound() {
+            Bound::Exact => "exact",
+            Bound::Lower => "lower",
+        },
+        status: r.status.name(),
+        range_mv: Fixed((r.range_mv > 0.0).then_some(r.range_mv as f64)),
+        resolution_mohm: Fixed(Some(r.resolution_mohm() as f64)),
     }
 }
 

@@ -10,24 +10,28 @@
 //! - The same events give the same tally, bit for bit, whether counted in one run or across a
 //!   checkpoint and a resume.
 
+use crate::aggregate;
 use crate::campaign::Campaign;
+use crate::life::ResistanceLife;
 use crate::plots::CampaignPoints;
 use crate::rows::{self, first_bounce_ms};
 use crate::run::{
     ErrorSummary, FaultSummary, SideSummary, Summary, TimebaseSummary, VerdictSummary,
     STATUS_COMPLETED,
 };
-use hal_sim::OperationTruth;
+use hal_sim::{OperationTruth, ProbeTruth};
 use serde::{Deserialize, Serialize};
 use station_core::fault::Fault;
-use station_core::record::{CycleRecord, OpKind, OperationRecord};
+use station_core::record::{Bound, CycleRecord, OpKind, OperationRecord, ResistanceRecord};
 use station_sim::runner::{FinishStatus, SimEvent};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-/// The most points one plot keeps: a longer campaign is thinned evenly (every 2nd, 4th, ... point),
-/// so memory and SVG size stay bounded whatever the campaign's length.
-pub const PLOT_POINTS: usize = 20_000;
+/// The most points the cycle plot (T'e against T'm, a scatter with no operation axis to bin along)
+/// keeps: a longer campaign is thinned evenly (every 2nd, 4th, ... cycle), so memory and SVG size
+/// stay bounded whatever the campaign's length. The plots against the operation number aggregate
+/// instead ([`crate::aggregate`]).
+pub const PLOT_POINTS: usize = crate::aggregate::RAW_POINTS;
 
 /// A deterministic, evenly thinned series of at most `cap` points (every `stride`-th point pushed).
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -193,10 +197,29 @@ pub struct Tally {
     /// The firmware's verdict (its record comes just before the end).
     #[serde(default)]
     verdict: Option<VerdictSummary>,
-    op_points: Thinned<(OpKind, f64, f64, f64)>,
+    op_points: OperationSeries,
     cycle_points: Thinned<(f64, f64)>,
-    res_points: Thinned<(f64, f64)>,
+    res_points: aggregate::Series,
+    res_bounds: aggregate::Series,
+    /// The first exact resistance measurement, mOhm.
+    res_first: Option<f64>,
+    /// The last resistance measurement: operation, mOhm.
+    res_last: Option<(u32, f64)>,
+    life: ResistanceLife,
     traces: Vec<(u32, PathBuf)>,
+}
+
+/// The bounce-time series of the plots: total and first bounce, mechanical and electrical.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct OperationSeries {
+    /// Total bounce T of the mechanical operations.
+    pub total_mechanical: aggregate::Series,
+    /// Total bounce T of the electrical operations.
+    pub total_electrical: aggregate::Series,
+    /// First bounce B1 of the mechanical operations.
+    pub first_mechanical: aggregate::Series,
+    /// First bounce B1 of the electrical operations.
+    pub first_electrical: aggregate::Series,
 }
 
 /// How a run ended, for its summary: what the event source and the wall clock say.
@@ -238,9 +261,13 @@ impl Tally {
             stop_detail: None,
             status: STATUS_COMPLETED.to_string(),
             verdict: None,
-            op_points: Thinned::new(PLOT_POINTS),
+            op_points: OperationSeries::default(),
             cycle_points: Thinned::new(PLOT_POINTS),
-            res_points: Thinned::new(PLOT_POINTS),
+            res_points: aggregate::Series::default(),
+            res_bounds: aggregate::Series::default(),
+            res_first: None,
+            res_last: None,
+            life: ResistanceLife::default(),
             traces: Vec::new(),
         }
     }
@@ -255,11 +282,8 @@ impl Tally {
                 }
             }
             SimEvent::Cycle(c) => self.count_cycle(c),
-            SimEvent::Resistance(r) => {
-                self.res.push(r.resistance_mohm as f64);
-                self.res_points
-                    .push((r.op as f64, r.resistance_mohm as f64));
-            }
+            SimEvent::Resistance { record, truth } => self.count_resistance(record, truth),
+            SimEvent::Range(c) => self.life.range_changed(c),
             SimEvent::Fault(f) => self.faults.push(FaultSummary::of_fault(f)),
             SimEvent::Verdict(v) => {
                 let stop = self.faults.last().filter(|f| f.stopped_campaign);
@@ -295,13 +319,38 @@ impl Tally {
             _ => self.elec.push(record),
         }
         if record.status.is_ok() {
-            self.op_points.push((
-                record.kind,
-                record.op as f64,
-                record.total_bounce.as_millis_f64(),
-                first_bounce_ms(record),
-            ));
+            let p = &mut self.op_points;
+            let (total, first) = match record.kind {
+                OpKind::Mechanical => (&mut p.total_mechanical, &mut p.first_mechanical),
+                _ => (&mut p.total_electrical, &mut p.first_electrical),
+            };
+            let op = record.op as f64;
+            total.push(op, record.total_bounce.as_millis_f64());
+            first.push(op, first_bounce_ms(record));
         }
+    }
+
+    /// A resistance measurement: exact values go into the means and the plot's measured series,
+    /// lower bounds into its bound series; both into the account of the contact's life.
+    fn count_resistance(&mut self, r: &ResistanceRecord, truth: &Option<ProbeTruth>) {
+        let value = r.resistance_mohm as f64;
+        self.res_last = Some((r.op, value));
+        match r.bound() {
+            Bound::Exact => {
+                self.res_first.get_or_insert(value);
+                self.res.push(value);
+                self.res_points.push(r.op as f64, value);
+            }
+            Bound::Lower => self.res_bounds.push(r.op as f64, value),
+        }
+        let true_ohm = truth.map(|t| {
+            if t.closed {
+                t.resistance_ohm
+            } else {
+                f64::INFINITY
+            }
+        });
+        self.life.count(r, true_ohm);
     }
 
     /// The firmware's measurement against the rig's truth (operations with status ok).
@@ -348,16 +397,16 @@ impl Tally {
         self.stop_detail = Some(fault.to_string());
     }
 
-    /// The points of the campaign's plots so far.
-    /// The points of the plots of `campaign`'s run, with its resistance limit and end of life.
+    /// The series of the plots of `campaign`'s run, with its resistance limit, initial band and
+    /// end of life.
     pub fn plot_points(&self, campaign: &Campaign) -> CampaignPoints<'_> {
-        let resistance = self.res_points.points();
         let absolute = campaign.limits.get("resistance_mohm").map(|l| l.max);
+        let initial = self.initial_resistance_mohm();
         let rise = campaign
             .limits
             .get("resistance_rise_mohm")
-            .zip(resistance.first())
-            .map(|(l, first)| first.1 + l.max);
+            .zip(initial)
+            .map(|(l, first)| first + l.max);
         let limit = match (absolute, rise) {
             (Some(a), Some(r)) => Some(a.min(r)),
             (a, r) => a.or(r),
@@ -368,18 +417,28 @@ impl Tally {
             .and_then(|v| v.end_of_life.as_ref())
             .filter(|e| e.limit.starts_with("resistance"))
             .and_then(|e| {
-                resistance
-                    .iter()
-                    .find(|(op, _)| *op == e.op as f64)
-                    .copied()
+                self.res_last
+                    .filter(|(op, _)| *op == e.op)
+                    .map(|(op, v)| (op as f64, v))
             });
         CampaignPoints {
-            operations: self.op_points.points(),
+            operations: &self.op_points,
             cycles: self.cycle_points.points(),
-            resistance,
+            resistance: &self.res_points,
+            resistance_bounds: &self.res_bounds,
             resistance_limit_mohm: limit,
             resistance_failure: failure,
+            initial_band_mohm: self.life.band(),
+            band_exit: self
+                .life
+                .band_exit()
+                .map(|e| (e.op as f64, e.resistance_mohm)),
         }
+    }
+
+    /// The campaign's first exact resistance measurement, mOhm (what a rise limit adds to).
+    fn initial_resistance_mohm(&self) -> Option<f64> {
+        self.res_first
     }
 
     /// The files of the kept traces: each one's CSV and plot, in operation order as kept.
@@ -419,6 +478,7 @@ impl Tally {
             k1_ms: self.k1.into(),
             k_subsequent_ms: self.kp.into(),
             resistance_mohm: self.res.into(),
+            resistance: (!self.life.is_empty()).then(|| self.life.summary()),
             arc_energy_total_j: (self.arc_total * 1e6).round() / 1e6,
             measurement_error: ErrorSummary {
                 compared: self.e_t.n,

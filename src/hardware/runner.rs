@@ -176,7 +176,11 @@ impl HardwareRun {
                     trace: None,
                 },
                 Ok(Record::Cycle(c)) => SimEvent::Cycle(c),
-                Ok(Record::Resistance(r)) => SimEvent::Resistance(r),
+                Ok(Record::Resistance(record)) => SimEvent::Resistance {
+                    record,
+                    truth: None,
+                },
+                Ok(Record::Range(r)) => SimEvent::Range(r),
                 Ok(Record::Fault(f)) => SimEvent::Fault(f),
                 Ok(Record::Timebase(t)) => SimEvent::Timebase(t),
                 Ok(Record::Retry(r)) => SimEvent::Retry(r),

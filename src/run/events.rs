@@ -51,11 +51,16 @@ impl EventSink<'_> {
                 let row = rows::cycle_row(c, self.stops.at_cycle(c.cycle));
                 self.results.cycle(&row)?;
             }
-            SimEvent::Resistance(r) => self.results.resistance(&rows::resistance_row(r))?,
+            SimEvent::Resistance { record, .. } => {
+                self.results.resistance(&rows::resistance_row(record))?
+            }
             SimEvent::Fault(f) => self.results.fault(&rows::fault_row(f))?,
             SimEvent::Retry(r) => self.results.fault(&rows::retry_row(r))?,
             // The verdict goes to summary.json (the rows carry their own verdicts).
-            SimEvent::Timebase(_) | SimEvent::Verdict(_) | SimEvent::Finished(_) => {}
+            SimEvent::Timebase(_)
+            | SimEvent::Range(_)
+            | SimEvent::Verdict(_)
+            | SimEvent::Finished(_) => {}
         }
         Ok(())
     }

@@ -194,8 +194,12 @@ pub struct Summary {
     pub k1_ms: Stat,
     /// Per-cycle K' = T'_e - T'_m, ms.
     pub k_subsequent_ms: Stat,
-    /// Contact resistance, mOhm.
+    /// Contact resistance, mOhm (exact measurements).
     pub resistance_mohm: Stat,
+    /// The resistance over the contact's life (Experiment 2): statuses, the firmware's range
+    /// changes, error against the truth, the initial band and where the resistance left it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub resistance: Option<crate::life::LifeSummary>,
     /// Arc energy of all recorded operations, J.
     pub arc_energy_total_j: f64,
     /// Measurement against truth.

@@ -71,4 +71,4 @@ pub mod wear;
 
 pub use circuit::{CircuitKind, SupplyConfig};
 pub use params::{ContactKind, ModelParams};
-pub use rig::{OperationTruth, Rig, RigConfig, RigOutputs, SharedRig, TrueInterval};
+pub use rig::{OperationTruth, ProbeTruth, Rig, RigConfig, RigOutputs, SharedRig, TrueInterval};

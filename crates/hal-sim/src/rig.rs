@@ -182,6 +182,17 @@ pub struct OperationTruth {
     pub relay_switched_under_load: u64,
 }
 
+/// What a resistance pulse met: the truth of a resistance measurement.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ProbeTruth {
+    /// When the pulse began (the resistance circuit closed).
+    pub at: Instant,
+    /// True closed-contact resistance, ohm (the contacts' resistance even when open).
+    pub resistance_ohm: f64,
+    /// Whether the contacts were closed.
+    pub closed: bool,
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 enum Arm {
     /// Resting on the fixed contact at force F.
@@ -220,6 +231,9 @@ pub struct Rig {
     weld: bool,
     solenoid_failed: bool,
     last_now: Instant,
+    /// What the last resistance pulse met.
+    #[serde(default)]
+    last_probe: Option<ProbeTruth>,
     /// Changes whenever the inputs the recorder would see may change (see [`Rig::revision`]).
     #[serde(skip, default = "fresh_revision")]
     revision: u64,
@@ -304,6 +318,7 @@ impl Rig {
             weld: false,
             solenoid_failed: false,
             last_now: Instant::ZERO,
+            last_probe: None,
             revision: fresh_revision(),
             scratch: block::Scratch::default(),
             settle: SettleMemo::default(),
@@ -414,6 +429,11 @@ impl Rig {
     pub fn inject_solenoid_failure(&mut self, on: bool) {
         self.revision = fresh_revision();
         self.solenoid_failed = on;
+    }
+
+    /// What the last resistance pulse met (the truth of the last resistance measurement).
+    pub fn last_probe(&self) -> Option<ProbeTruth> {
+        self.last_probe
     }
 
     /// Truth of the last completed make (taken once).
@@ -600,6 +620,13 @@ impl Rig {
             }
             self.circuits.push_back((now, new_circuit));
             self.on_circuit_change(now, new_circuit);
+            if out.circuit_kind() == CircuitKind::Resistance {
+                self.last_probe = Some(ProbeTruth {
+                    at: now,
+                    resistance_ohm: self.contact_resistance_ohm(),
+                    closed: self.contact_closed(now),
+                });
+            }
         }
         if out.solenoid && !old.solenoid {
             self.on_solenoid_on(now);

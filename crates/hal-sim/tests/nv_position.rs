@@ -28,6 +28,7 @@ fn position(i: u64) -> CampaignPosition {
             rng_state: i.wrapping_mul(0x9E37_79B9_7F4A_7C15),
             make: tb(2_000, 100),
             resistance: tb(20_000 + i, 50),
+            resistance_range: (i % 11) as u8,
         }
     } else {
         ExperimentPosition::Exp1 {
@@ -290,14 +291,20 @@ fn wear_is_spread_over_the_pages() {
 
 fn any_position() -> impl Strategy<Value = CampaignPosition> {
     let tbs = (1u64..10_000_000, 0u16..4096).prop_map(|(p, n)| tb(p, n));
-    let exp2 = (any::<u32>(), any::<u64>(), tbs.clone(), tbs.clone()).prop_map(|(r, s, a, b)| {
-        ExperimentPosition::Exp2 {
+    let exp2 = (
+        any::<u32>(),
+        any::<u64>(),
+        tbs.clone(),
+        tbs.clone(),
+        0u8..11,
+    )
+        .prop_map(|(r, s, a, b, range)| ExperimentPosition::Exp2 {
             resistance_done: r,
             rng_state: s,
             make: a,
             resistance: b,
-        }
-    });
+            resistance_range: range,
+        });
     let exp1 = (any::<u32>(), any::<u16>(), any::<u16>(), tbs.clone(), tbs).prop_map(
         |(cycle, slot, extra_done, a, b)| ExperimentPosition::Exp1 {
             position: station_core::exp1::Position {

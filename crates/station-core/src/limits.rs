@@ -16,7 +16,7 @@
 //!
 //! ```
 //! use station_core::limits::{Action, Judge, Limit, LimitKind, Limits};
-//! use station_core::record::ResistanceRecord;
+//! use station_core::record::{ResistanceRecord, ResistanceStatus};
 //! use station_core::time::Instant;
 //! let limits = Limits::NONE.with(
 //!     LimitKind::ResistanceMohm,
@@ -25,7 +25,8 @@
 //! let mut judge = Judge::new(limits);
 //! let r = |op, mohm| ResistanceRecord {
 //!     op, cycle: op, time: Instant::ZERO, volt_drop_mv: 0.0, current_a: 16.0,
-//!     resistance_mohm: mohm, violations: Default::default(),
+//!     resistance_mohm: mohm, range_mv: 20.0, status: ResistanceStatus::Ok,
+//!     violations: Default::default(),
 //! };
 //! assert!(judge.resistance(&r(50, 0.3)).violations.is_empty());
 //! let j = judge.resistance(&r(100, 1.4));
@@ -44,12 +45,15 @@
 //!   arc at the end, of the arc energy): they violate a bound when they already exceed it and are
 //!   not judged otherwise. A record without a make ([`OpStatus::NoImpact`], [`OpStatus::ZeroTrace`])
 //!   has no bounce or arc figures; `NoImpact` is a failed make.
+//! - A resistance record that is a lower bound ([`crate::record::Bound::Lower`]: over the top
+//!   range, or contacts open at the probe) is judged as those: it violates a bound it already
+//!   exceeds. The resistance rise is taken over the campaign's first exact measurement.
 //! - Values equal to the bound pass (a bound is a maximum).
 //! - Fixed size, no heap: the judge is a few counters per bound.
 
 use crate::analysis::OpStatus;
 use crate::config::InvalidField;
-use crate::record::{OperationRecord, ResistanceRecord};
+use crate::record::{self, OperationRecord, ResistanceRecord};
 use serde::{Deserialize, Serialize};
 
 /// How many kinds of bound there are.
@@ -249,7 +253,7 @@ pub struct JudgeState {
     pub consecutive: [u16; LIMIT_KINDS],
     /// Violations in all, per kind.
     pub total: [u32; LIMIT_KINDS],
-    /// The campaign's first resistance measurement, milliohms, as `f32` bits (so the state
+    /// The campaign's first exact resistance measurement, milliohms, as `f32` bits (so the state
     /// compares exactly; [`JudgeState::initial_resistance_mohm`] reads it).
     pub initial_resistance_bits: Option<u32>,
     /// The first record that exceeded any bound.
@@ -396,15 +400,21 @@ impl Judge {
     /// Judges a resistance record (the first one sets the initial resistance).
     pub fn resistance(&mut self, rec: &ResistanceRecord) -> Judgement {
         let r = rec.resistance_mohm;
-        let initial = f32::from_bits(
-            *self
-                .state
-                .initial_resistance_bits
-                .get_or_insert(r.to_bits()),
-        );
+        let exact = rec.bound() == record::Bound::Exact;
+        if exact && self.state.initial_resistance_bits.is_none() {
+            self.state.initial_resistance_bits = Some(r.to_bits());
+        }
+        let initial = self.state.initial_resistance_bits.map(f32::from_bits);
+        let measured = |v: f32| {
+            if exact {
+                Measured::Exact(v)
+            } else {
+                Measured::AtLeast(v)
+            }
+        };
         self.judge(rec.op, rec.cycle, |kind| match kind {
-            LimitKind::ResistanceMohm => Some(Measured::Exact(r)),
-            LimitKind::ResistanceRiseMohm => Some(Measured::Exact(r - initial)),
+            LimitKind::ResistanceMohm => Some(measured(r)),
+            LimitKind::ResistanceRiseMohm => initial.map(|i| measured(r - i)),
             _ => None,
         })
     }
@@ -461,7 +471,7 @@ mod tests {
     extern crate std;
     use super::*;
     use crate::analysis::SupplyKind;
-    use crate::record::{OpKind, RECORD_INTERVALS};
+    use crate::record::{OpKind, ResistanceStatus, RECORD_INTERVALS};
     use crate::time::{Duration, Instant};
     use std::vec::Vec;
 
@@ -571,6 +581,8 @@ mod tests {
             volt_drop_mv: 5.0,
             current_a: 16.0,
             resistance_mohm: 0.3,
+            range_mv: 20.0,
+            status: ResistanceStatus::Ok,
             violations: Violations::default(),
         };
         assert!(j.resistance(&r).violations.is_empty());
@@ -591,6 +603,55 @@ mod tests {
     }
 
     #[test]
+    fn resistance_lower_bounds_violate_only_what_they_exceed() {
+        let lim = Limits::NONE
+            .with(
+                LimitKind::ResistanceMohm,
+                Limit {
+                    max: 5.0,
+                    action: stop(2, 0),
+                },
+            )
+            .with(
+                LimitKind::ResistanceRiseMohm,
+                Limit {
+                    max: 100.0,
+                    action: Action::Flag,
+                },
+            );
+        let mut j = Judge::new(lim);
+        let r = |op, mohm, status| ResistanceRecord {
+            op,
+            cycle: op,
+            time: Instant::ZERO,
+            volt_drop_mv: 0.0,
+            current_a: 16.0,
+            resistance_mohm: mohm,
+            range_mv: 20_000.0,
+            status,
+            violations: Violations::default(),
+        };
+        // A lower bound first: no initial value for the rise yet, nothing exceeded.
+        assert!(j
+            .resistance(&r(1, 3.0, ResistanceStatus::OverRange))
+            .violations
+            .is_empty());
+        assert_eq!(j.state().initial_resistance_mohm(), None);
+        assert!(j
+            .resistance(&r(2, 0.3, ResistanceStatus::Ok))
+            .violations
+            .is_empty());
+        assert_eq!(j.state().initial_resistance_mohm(), Some(0.3));
+        // 6 mOhm or more exceeds 5; an open contact exceeds every bound.
+        let v = j.resistance(&r(3, 6.0, ResistanceStatus::OverRange));
+        assert!(v.violations.contains(LimitKind::ResistanceMohm));
+        assert!(!v.violations.contains(LimitKind::ResistanceRiseMohm));
+        let v = j.resistance(&r(4, f32::INFINITY, ResistanceStatus::Open));
+        assert!(v.violations.contains(LimitKind::ResistanceRiseMohm));
+        assert_eq!(v.stop, Some(LimitKind::ResistanceMohm));
+    }
+
+    #[test]
     fn resistance_rise_is_over_the_first_measurement() {
         let lim = Limits::NONE.with(
             LimitKind::ResistanceRiseMohm,
@@ -607,6 +668,8 @@ mod tests {
             volt_drop_mv: 0.0,
             current_a: 16.0,
             resistance_mohm: mohm,
+            range_mv: 20.0,
+            status: ResistanceStatus::Ok,
             violations: Violations::default(),
         };
         assert_eq!(j.resistance(&r(50, 2.0)).stop, None);

@@ -55,6 +55,14 @@ pub struct Inject {
     pub open_v: Option<f32>,
     /// Recorder calls that fail with a GP-IB bus error (0-based counts of recorder calls).
     pub bus_error_calls: &'static [u32],
+    /// The contact resistance (ohm) the resistance pulses see after the n-th lift (1-based,
+    /// the last value from there on): the pulse is the rig's 24 V battery behind 24/16.4 ohm,
+    /// with the volt drop clipped at 20 V. Empty: the fixed 5 mV at 16 A of [`trace`].
+    pub probe_ohm: &'static [f32],
+    /// From this lift on (1-based) the contact reads open once the load is off after the make.
+    pub open_at_probe_from_lift: Option<u32>,
+    /// The battery gives no pulse (a relay or the battery failed).
+    pub battery_dead: bool,
 }
 
 /// A make trace that fails one of the analysis' safety checks.
@@ -93,6 +101,12 @@ pub struct World {
     pub armed: bool,
     pub readouts: u32,
     pub sink_calls: u32,
+    /// The volt drop and current of the resistance pulse applied since the recorder was armed.
+    pub pulse: Option<(f32, f32)>,
+    /// The load went off after the last release.
+    pub load_off_after_release: bool,
+    /// Resistance pulses applied.
+    pub pulses: u32,
 }
 
 pub type Shared = Rc<RefCell<World>>;
@@ -107,6 +121,11 @@ impl World {
         if self.welded || self.solenoid_failed {
             return true;
         }
+        if let Some(n) = self.inject.open_at_probe_from_lift {
+            if self.lifts >= n && !self.out.solenoid && self.load_off_after_release {
+                return false;
+            }
+        }
         if self.out.solenoid {
             return match self.lifted_at {
                 Some(t) => self.now < t + OPEN_DELAY,
@@ -119,6 +138,19 @@ impl World {
             None => true,
         }
     }
+    /// The volt drop (clipped at the zeners' 20 V) and current of a resistance pulse now.
+    fn probe_pulse(&self) -> (f32, f32) {
+        if self.inject.battery_dead || !self.contact_closed() {
+            return (if self.inject.battery_dead { 0.0 } else { 20.0 }, 0.0);
+        }
+        let r = match self.inject.probe_ohm {
+            [] => return (0.005, 16.0),
+            list => list[(self.lifts.max(1) as usize - 1).min(list.len() - 1)],
+        };
+        let i = 24.0 / (24.0 / 16.4 + r);
+        ((i * r).min(20.0), i)
+    }
+
     fn ev(&mut self, e: Ev) {
         let now = self.now;
         self.log.push((now, e));
@@ -176,13 +208,23 @@ impl Pin {
                         w.solenoid_failed = true;
                     }
                 } else if !high && w.out.solenoid {
+                    w.load_off_after_release = false;
                     w.releases += 1;
                     w.released_at = Some(now);
                     w.stuck = w.inject.stuck_at_release == Some(w.releases);
                 }
                 w.out.solenoid = high;
             }
-            Line::Load => w.out.load = high,
+            Line::Load => {
+                if high && w.out.probe {
+                    w.pulses += 1;
+                    w.pulse = Some(w.probe_pulse());
+                }
+                if !high && w.out.load && w.released_at.is_some() {
+                    w.load_off_after_release = true;
+                }
+                w.out.load = high
+            }
             Line::ChangeOver => {
                 if w.out.load && w.out.change_over != high {
                     w.violations += 1;
@@ -345,13 +387,23 @@ impl Recorder for Rec {
         self.call()?;
         let mut w = self.w.borrow_mut();
         w.armed = true;
+        w.pulse = None;
         w.ev(Ev::Arm);
         Ok(())
     }
     fn capture_complete(&mut self, _now: Instant) -> nb::Result<bool, Self::Error> {
         self.call()?;
         let mut w = self.w.borrow_mut();
-        let done = w.armed;
+        let done = match (w.loaded, w.pulse) {
+            // A resistance pulse fires the trigger on its current or its volt drop.
+            (Some(s), Some((v, i))) if !w.inject.probe_ohm.is_empty() || w.inject.battery_dead => {
+                match s.trigger_source {
+                    Channel::One => v >= s.trigger_level_v,
+                    Channel::Two => i * 0.1 >= s.trigger_level_v,
+                }
+            }
+            _ => w.armed,
+        };
         w.ev(Ev::Capture(done));
         Ok(done)
     }
@@ -369,8 +421,15 @@ impl Recorder for Rec {
         if ch == Channel::One {
             w.readouts += 1;
         }
-        *buf = match w.inject.bad_trace {
-            Some((from, bad)) if w.readouts >= from && s.trigger_source == Channel::One => {
+        *buf = match (w.inject.bad_trace, w.pulse) {
+            (_, Some((v, i))) if !w.inject.probe_ohm.is_empty() => {
+                let (c, x) = match ch {
+                    Channel::One => (&s.channels[0], v),
+                    Channel::Two => (&s.channels[1], i * 0.1),
+                };
+                [code(c, x); SAMPLES]
+            }
+            (Some((from, bad)), _) if w.readouts >= from && s.trigger_source == Channel::One => {
                 bad_trace(&s, ch, bad)
             }
             _ => trace(&s, ch),

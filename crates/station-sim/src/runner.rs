@@ -62,8 +62,8 @@ use station_core::dl1080::Dl1080 as Dl1080Driver;
 use station_core::fault::Fault;
 use station_core::operation::Idle;
 use station_core::record::{
-    CycleRecord, FaultRecord, FrameDecoder, OperationRecord, Record, ResistanceRecord, RetryRecord,
-    TimebaseRecord, VerdictRecord,
+    CycleRecord, FaultRecord, FrameDecoder, OperationRecord, RangeRecord, Record, ResistanceRecord,
+    RetryRecord, TimebaseRecord, VerdictRecord,
 };
 use station_core::safety::Outputs;
 use station_time::{Duration, Instant};
@@ -76,7 +76,7 @@ use crate::sink::SimSink;
 use hal_sim::clock::SimClock;
 use hal_sim::load_cell::SimLoadCell;
 use hal_sim::pins::{BusEvent, Line, PinEvent, SimContact, SimPins};
-use hal_sim::rig::{OperationTruth, Rig, SharedRig};
+use hal_sim::rig::{OperationTruth, ProbeTruth, Rig, SharedRig};
 
 mod snapshot;
 mod spec;
@@ -130,7 +130,14 @@ pub enum SimEvent {
     /// The means of an Experiment 1 cycle.
     Cycle(CycleRecord),
     /// A contact-resistance measurement.
-    Resistance(ResistanceRecord),
+    Resistance {
+        /// What the firmware measured.
+        record: ResistanceRecord,
+        /// What the pulse met (`None` if the rig saw no resistance pulse).
+        truth: Option<ProbeTruth>,
+    },
+    /// The firmware moved the resistance measurement to another recorder range.
+    Range(RangeRecord),
     /// A fault record.
     Fault(FaultRecord),
     /// The firmware widened a recorder timebase (auto-ranging).
@@ -729,6 +736,11 @@ impl Simulation {
         })
     }
 
+    /// The rig's truth of the last resistance pulse.
+    fn probe_truth(&self) -> Option<ProbeTruth> {
+        self.rig().last_probe()
+    }
+
     fn collect_records(&mut self) {
         if self.sink.is_empty() {
             return;
@@ -768,8 +780,15 @@ impl Simulation {
                     ev: SimEvent::Cycle(c),
                     wait: None,
                 },
-                Record::Resistance(r) => Staged {
-                    ev: SimEvent::Resistance(r),
+                Record::Resistance(record) => Staged {
+                    ev: SimEvent::Resistance {
+                        record,
+                        truth: self.probe_truth(),
+                    },
+                    wait: None,
+                },
+                Record::Range(r) => Staged {
+                    ev: SimEvent::Range(r),
                     wait: None,
                 },
                 Record::Fault(f) => Staged {

@@ -188,13 +188,13 @@ fn exp2_order_with_resistance_measurements() {
         .iter()
         .filter_map(|e| match e {
             SimEvent::Operation { record, .. } => Some(('O', record.op)),
-            SimEvent::Resistance(r) => Some(('R', r.op)),
+            SimEvent::Resistance { record: r, .. } => Some(('R', r.op)),
             _ => None,
         })
         .collect();
     assert_eq!(seq, [('R', 2), ('O', 3), ('R', 4), ('O', 6), ('R', 6)]);
     for e in &events {
-        if let SimEvent::Resistance(r) = e {
+        if let SimEvent::Resistance { record: r, .. } = e {
             assert!(r.resistance_mohm > 0.05 && r.resistance_mohm < 2.0, "{r:?}");
             assert!((r.current_a - 16.4).abs() < 1.0, "{r:?}");
         }

@@ -43,7 +43,7 @@ fn exp2_ten_thousand_cycles_under_five_seconds() {
         .count();
     let res = events
         .iter()
-        .filter(|e| matches!(e, SimEvent::Resistance(_)))
+        .filter(|e| matches!(e, SimEvent::Resistance { .. }))
         .count();
     eprintln!(
         "Exp2: 10000 cycles, {ops} recorded, {res} resistance in {wall:.3} s wall, {:.0} s simulated, {} steps",

@@ -114,7 +114,7 @@ pub use cycle::{
     dc_arc_energy_estimate, min_arc_voltage_estimate, CycleMeans, CycleStats, SideMeans,
 };
 pub use make::{analyse_make, analyse_make_n};
-pub use volt_drop::{volt_drop, VoltDrop, VoltDropError};
+pub use volt_drop::{pulse_means, volt_drop, PulseMeans, VoltDrop, VoltDropError};
 
 use crate::time::Duration;
 use core::fmt;

@@ -95,6 +95,43 @@ pub fn volt_drop(
     ch2: &[u8; SAMPLES],
     cfg: &AnalysisConfig,
 ) -> Result<VoltDrop, VoltDropError> {
+    let m = pulse_means(settings, ch1, ch2, cfg)?;
+    if let Some(channel) = m.clipped {
+        return Err(VoltDropError::Clipped { channel });
+    }
+    let (u, i) = (m.volt_drop_v as f64, m.current_a as f64);
+    if i.is_nan() || i <= cfg.min_arc_current_a as f64 || i == 0.0 {
+        return Err(VoltDropError::NoCurrent {
+            current_a: i as f32,
+        });
+    }
+    Ok(VoltDrop {
+        volt_drop_v: u as f32,
+        current_a: i as f32,
+        resistance_ohm: (u / i) as f32,
+    })
+}
+
+/// The means of a resistance record's second half, whether or not a sample is off scale.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PulseMeans {
+    /// Magnitude of the mean volt drop, volts: with a channel-1 sample off scale, a lower bound
+    /// of the true mean (an off-scale sample reads at the end of the scale, short of its value).
+    pub volt_drop_v: f32,
+    /// Magnitude of the mean current, amps.
+    pub current_a: f32,
+    /// The first channel with a sample at the end of the recorder's scale.
+    pub clipped: Option<Channel>,
+}
+
+/// The means of samples `SAMPLES/2..SAMPLES` of both channels of a resistance record (see
+/// [`volt_drop`]), with the first channel that is off scale.
+pub fn pulse_means(
+    settings: &Settings,
+    ch1: &[u8; SAMPLES],
+    ch2: &[u8; SAMPLES],
+    cfg: &AnalysisConfig,
+) -> Result<PulseMeans, VoltDropError> {
     validate_settings(settings)?;
     if !finite_pos(cfg.chain.probe_gain) {
         return Err(InvalidConfig {
@@ -116,15 +153,15 @@ pub fn volt_drop(
     }
     let half = SAMPLES / 2;
     let mut sums = [0i64; 2];
+    let mut clipped = None;
     for (ch, (store, sum)) in [ch1, ch2].into_iter().zip(sums.iter_mut()).enumerate() {
         let tail = &store[half..];
         // three plain reductions, each vectorised
         let lo = tail.iter().fold(u8::MAX, |m, &c| m.min(c));
         let hi = tail.iter().fold(0u8, |m, &c| m.max(c));
         let total: u32 = tail.iter().map(|&c| c as u32).sum();
-        if lo == 0 || hi == u8::MAX {
-            let channel = if ch == 0 { Channel::One } else { Channel::Two };
-            return Err(VoltDropError::Clipped { channel });
+        if (lo == 0 || hi == u8::MAX) && clipped.is_none() {
+            clipped = Some(if ch == 0 { Channel::One } else { Channel::Two });
         }
         *sum = total as i64 - ZERO_CODE as i64 * tail.len() as i64;
     }
@@ -134,14 +171,9 @@ pub fn volt_drop(
     );
     let i =
         libm::fabs(Linear::new(settings, Channel::Two, cfg.chain.shunt_ohm).mean_value(sums[1], n));
-    if i.is_nan() || i <= cfg.min_arc_current_a as f64 || i == 0.0 {
-        return Err(VoltDropError::NoCurrent {
-            current_a: i as f32,
-        });
-    }
-    Ok(VoltDrop {
+    Ok(PulseMeans {
         volt_drop_v: u as f32,
         current_a: i as f32,
-        resistance_ohm: (u / i) as f32,
+        clipped,
     })
 }

@@ -403,6 +403,12 @@ impl<K: Copy + PartialEq> Books<K> {
         load
     }
 
+    /// The recorder no longer holds the profile last loaded (a profile's settings changed, or
+    /// another was loaded in its place): the next use loads it.
+    pub(crate) fn profile_changed(&mut self) {
+        self.loaded = None;
+    }
+
     /// Queues `record` for the sink.
     pub(crate) fn emit(&mut self, record: &Record) -> Result<(), Fault> {
         self.outbox.push(record)

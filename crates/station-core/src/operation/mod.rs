@@ -733,15 +733,14 @@ impl Sequencer {
             Ok(false) => {
                 self.rec_deadline = None;
                 if now >= give_up {
-                    // An answering recorder that saw no resistance pulse: no current flowed, so the
-                    // load relays did not close (the contacts are closed for this measurement).
-                    return Err(if self.is_resistance() {
-                        Fault::NoSupply {
-                            selected: CircuitSelection::Resistance,
-                        }
-                    } else {
-                        Fault::RecorderNotTriggered
-                    });
+                    // An answering recorder that saw no resistance pulse: the measurement is done
+                    // with nothing captured, and the experiment tells a contact of ohms from a
+                    // pulse that never came.
+                    if self.is_resistance() {
+                        self.phase = Phase::Done;
+                        return Ok(None);
+                    }
+                    return Err(Fault::RecorderNotTriggered);
                 }
                 let next_query = (now + t.poll_interval).min(give_up);
                 self.phase = Phase::WaitCapture {

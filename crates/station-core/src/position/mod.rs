@@ -31,7 +31,7 @@
 //!     campaign: CampaignId(0x1986),
 //!     ops_done: 7,
 //!     recorded: 7,
-//!     experiment: ExperimentPosition::Exp2 { resistance_done: 0, rng_state: 42, make: tb, resistance: tb },
+//!     experiment: ExperimentPosition::Exp2 { resistance_done: 0, rng_state: 42, make: tb, resistance: tb, resistance_range: 1 },
 //!     judge: Default::default(),
 //! };
 //! let mut buf = [0u8; station_core::position::MAX_ENCODED];
@@ -75,7 +75,7 @@ use sequential_storage::map::{MapConfig, MapStorage};
 use serde::{Deserialize, Serialize};
 
 /// Version of the stored record (its first byte).
-pub const POSITION_VERSION: u8 = 2;
+pub const POSITION_VERSION: u8 = 3;
 
 /// Longest encoded position: version byte, postcard body (218 bytes with every counter at its
 /// maximum, 91 of them the limit judge's; a real position is about 60), CRC.
@@ -228,6 +228,9 @@ pub enum ExperimentPosition {
         make: Timebase,
         /// The resistance profile's timebase.
         resistance: Timebase,
+        /// The ladder index of the resistance measurement's volt-drop range
+        /// ([`crate::exp2::ranging::RANGES_V`]).
+        resistance_range: u8,
     },
 }
 

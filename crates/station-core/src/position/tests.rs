@@ -54,6 +54,7 @@ fn every_bit_flip_and_truncation_is_refused() {
             rng_state: 0xDEAD_BEEF,
             make: tb(2),
             resistance: tb(20),
+            resistance_range: 1,
         },
         judge: Default::default(),
     };

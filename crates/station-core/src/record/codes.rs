@@ -68,6 +68,75 @@ impl fmt::Display for OpKind {
     }
 }
 
+/// What the resistance probe found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ResistanceStatus {
+    /// The volt drop and current of the closed contacts, within the recorder's range.
+    Ok,
+    /// The volt drop is beyond the top range (the recorder's zeners clip it) or the pulse current
+    /// is too small to trigger on: the value is a lower bound.
+    OverRange,
+    /// The contact-status input reads the contacts open at the probe: no pulse is applied, the
+    /// resistance is unbounded.
+    Open,
+    /// A code this firmware does not know.
+    Unknown(u8),
+}
+
+wire_code!(ResistanceStatus {
+    Ok = 0,
+    OverRange = 1,
+    Open = 2,
+});
+
+impl ResistanceStatus {
+    /// A short snake-case name (stable, for files and logs).
+    pub const fn name(self) -> &'static str {
+        match self {
+            ResistanceStatus::Ok => "ok",
+            ResistanceStatus::OverRange => "over_range",
+            ResistanceStatus::Open => "open",
+            ResistanceStatus::Unknown(_) => "unknown",
+        }
+    }
+}
+
+/// Why the resistance measurement changed range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RangeReason {
+    /// The volt drop clipped: the measurement is made again on a wider range.
+    Clipped,
+    /// The volt drop used more than the upper part of the range: the next measurement widens it.
+    NearTop,
+    /// The volt drop used less than the lower part of the range: the next measurement narrows it.
+    Small,
+    /// The pulse did not trigger the recorder on its current: the measurement is made again
+    /// triggering on the volt drop, on the top range.
+    NoTrigger,
+    /// A code this firmware does not know.
+    Unknown(u8),
+}
+
+wire_code!(RangeReason {
+    Clipped = 0,
+    NearTop = 1,
+    Small = 2,
+    NoTrigger = 3,
+});
+
+impl RangeReason {
+    /// A short snake-case name (stable, for files and logs).
+    pub const fn name(self) -> &'static str {
+        match self {
+            RangeReason::Clipped => "clipped",
+            RangeReason::NearTop => "near_top",
+            RangeReason::Small => "small",
+            RangeReason::NoTrigger => "no_trigger",
+            RangeReason::Unknown(_) => "unknown",
+        }
+    }
+}
+
 /// Why the firmware stopped the campaign (the record code of a [`crate::fault::Fault`]), or, in a
 /// retry record, what it retried. Codes 1 to 4 and 15 (the analysis statuses and an invalid
 /// configuration, which are never written as fault records) are retired and read as `Unknown`.

@@ -8,7 +8,7 @@ use postcard::accumulator::{CobsAccumulator, FeedResult};
 use serde::de::{Deserialize, Deserializer, SeqAccess, Visitor};
 
 /// The version byte of the current record layout.
-pub const FRAME_VERSION: u8 = 3;
+pub const FRAME_VERSION: u8 = 4;
 
 /// A buffer this long takes any encoded [`Record`]: the largest, an operation record with every
 /// varint at its longest, is 148 bytes (a test pins it); the rest is room for a later layout.

@@ -4,8 +4,8 @@
 //! Experiment 1 cycle ([`CycleRecord`]), a contact-resistance measurement ([`ResistanceRecord`]), a
 //! fault ([`FaultRecord`]), the campaign's verdict ([`VerdictRecord`]), the end of the campaign
 //! ([`CampaignEndRecord`]), a timebase change
-//! of the firmware's auto-ranging ([`TimebaseRecord`]) or a retried recorder call
-//! ([`RetryRecord`]).
+//! of the firmware's auto-ranging ([`TimebaseRecord`]), a range change of the resistance
+//! measurement ([`RangeRecord`]) or a retried recorder call ([`RetryRecord`]).
 //!
 //! A frame is `COBS(FRAME_VERSION ++ postcard(record)) ++ 0x00`: [`encode`] writes one into a caller's
 //! buffer without allocating, [`decode`] reads one back, and [`FrameDecoder`] splits a byte stream
@@ -43,7 +43,7 @@ mod frame;
 #[cfg(test)]
 mod tests;
 
-pub use codes::{EndReason, FaultCode, OpKind};
+pub use codes::{EndReason, FaultCode, OpKind, RangeReason, ResistanceStatus};
 pub use frame::{decode, encode, FrameDecoder, FrameError, FRAME_VERSION, MAX_FRAME};
 
 pub use crate::analysis::{OpStatus, SupplyKind};
@@ -190,6 +190,11 @@ impl CycleRecord {
 }
 
 /// One contact-resistance measurement (Experiment 2).
+///
+/// `status` says what the probe found and how the value bounds the contact's resistance: an
+/// [`ResistanceStatus::Ok`] record is a measurement ([`Bound::Exact`]); an over-range or open one
+/// is a lower bound ([`Bound::Lower`]: the resistance is at least `resistance_mohm`, infinite for
+/// contacts open at the probe).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ResistanceRecord {
     /// Operation number after which it was measured.
@@ -198,19 +203,33 @@ pub struct ResistanceRecord {
     pub cycle: u32,
     /// When it was measured.
     pub time: Instant,
-    /// Contact volt drop, millivolts.
+    /// Contact volt drop, millivolts (a lower bound when over range).
     pub volt_drop_mv: f32,
     /// Pulse current, amps.
     pub current_a: f32,
-    /// Contact resistance, milliohms.
+    /// Contact resistance, milliohms (a lower bound unless `status` is `Ok`).
     pub resistance_mohm: f32,
+    /// Half span of the recorder range the volt drop was measured on, millivolts (0 when no
+    /// pulse was applied).
+    pub range_mv: f32,
+    /// What the probe found.
+    pub status: ResistanceStatus,
     /// The campaign's limits this record exceeded ([`crate::limits`]).
     pub violations: Violations,
 }
 
+/// What a resistance value is: the resistance itself, or a floor under it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Bound {
+    /// The measured resistance.
+    Exact,
+    /// The resistance is at least this.
+    Lower,
+}
+
 impl ResistanceRecord {
-    /// The record of a volt-drop measurement.
-    pub fn from_volt_drop(op: u32, cycle: u32, time: Instant, v: &VoltDrop) -> Self {
+    /// The record of a volt-drop measurement on a channel-1 range of `range_v` volts.
+    pub fn from_volt_drop(op: u32, cycle: u32, time: Instant, v: &VoltDrop, range_v: f32) -> Self {
         ResistanceRecord {
             op,
             cycle,
@@ -218,8 +237,24 @@ impl ResistanceRecord {
             volt_drop_mv: v.volt_drop_v * 1e3,
             current_a: v.current_a,
             resistance_mohm: v.resistance_ohm * 1e3,
+            range_mv: range_v * 1e3,
+            status: ResistanceStatus::Ok,
             violations: Violations(0),
         }
+    }
+
+    /// How `resistance_mohm` bounds the contact's resistance.
+    pub fn bound(&self) -> Bound {
+        match self.status {
+            ResistanceStatus::Ok => Bound::Exact,
+            _ => Bound::Lower,
+        }
+    }
+
+    /// One recorder step of the volt drop over the pulse current, milliohms: the resolution the
+    /// record was measured with (infinite without current).
+    pub fn resolution_mohm(&self) -> f32 {
+        self.range_mv / 128.0 / self.current_a
     }
 }
 
@@ -252,6 +287,22 @@ pub struct TimebaseRecord {
     pub from: Duration,
     /// The sample period from the next recorded operation of this kind on.
     pub to: Duration,
+}
+
+/// The firmware moved the resistance measurement to another recorder range (auto-ranging of the
+/// contact volt drop, channel 1).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RangeRecord {
+    /// The operation after which the measurement was made.
+    pub op: u32,
+    /// Its cycle.
+    pub cycle: u32,
+    /// The range before, half span in millivolts.
+    pub from_mv: f32,
+    /// The range from now on, half span in millivolts.
+    pub to_mv: f32,
+    /// Why it changed.
+    pub reason: RangeReason,
 }
 
 /// A recorder call failed with a transient error and was made again (the campaign goes on).
@@ -324,4 +375,6 @@ pub enum Record {
     Retry(RetryRecord),
     /// The campaign's verdict.
     Verdict(VerdictRecord),
+    /// A range change of the resistance measurement (auto-ranging).
+    Range(RangeRecord),
 }

@@ -80,10 +80,10 @@ fn golden_operation() -> Record {
 
 #[test]
 fn golden_fault_bytes() {
-    // version 3, variant 3 (Fault), op 7, cycle 3, time 1.5e9 ns (varint), fault code 5 (weld)
-    let payload = [0x03, 0x03, 0x07, 0x03, 0x80, 0xde, 0xa0, 0xcb, 0x05, 0x05];
+    // version 4, variant 3 (Fault), op 7, cycle 3, time 1.5e9 ns (varint), fault code 5 (weld)
+    let payload = [0x04, 0x03, 0x07, 0x03, 0x80, 0xde, 0xa0, 0xcb, 0x05, 0x05];
     let frame = [
-        0x0b, 0x03, 0x03, 0x07, 0x03, 0x80, 0xde, 0xa0, 0xcb, 0x05, 0x05, 0x00,
+        0x0b, 0x04, 0x03, 0x07, 0x03, 0x80, 0xde, 0xa0, 0xcb, 0x05, 0x05, 0x00,
     ];
     assert_eq!(cobs(&payload), frame);
     assert_eq!(enc(&golden_fault()), frame);
@@ -93,7 +93,7 @@ fn golden_fault_bytes() {
 #[test]
 fn golden_operation_bytes() {
     let frame = [
-        0x02, 0x03, 0x12, 0xd2, 0x09, 0xe9, 0x04, 0x01, 0x01, 0x80, 0xa8, 0xd6, 0xb9, 0x07, 0xd0,
+        0x02, 0x04, 0x12, 0xd2, 0x09, 0xe9, 0x04, 0x01, 0x01, 0x80, 0xa8, 0xd6, 0xb9, 0x07, 0xd0,
         0x0f, 0x33, 0x33, 0xb3, 0x3f, 0x0f, 0x02, 0xe0, 0xc7, 0x31, 0xf0, 0x84, 0x88, 0x02, 0x90,
         0xb5, 0x32, 0xc0, 0xce, 0x4e, 0x01, 0x0c, 0xb0, 0xd3, 0xd6, 0x02, 0xc0, 0xce, 0x4e, 0xa0,
         0xd0, 0xba, 0x03, 0x01, 0x01, 0x03, 0x3f, 0x01, 0x01, 0x03, 0x61, 0x41, 0x01, 0x03, 0xf0,
@@ -114,8 +114,8 @@ fn golden_small_records() {
         time: Instant::from_nanos(5),
         reason: EndReason::Completed,
     });
-    // version 3, variant 4, 300 = ac 02, 150 = 96 01, 0, 5, reason 0
-    assert_eq!(cobs(&[3, 4, 0xac, 0x02, 0x96, 0x01, 0, 5, 0]), enc(&end));
+    // version 4, variant 4, 300 = ac 02, 150 = 96 01, 0, 5, reason 0
+    assert_eq!(cobs(&[4, 4, 0xac, 0x02, 0x96, 0x01, 0, 5, 0]), enc(&end));
     let r = Record::Resistance(ResistanceRecord {
         op: 50,
         cycle: 50,
@@ -123,12 +123,16 @@ fn golden_small_records() {
         volt_drop_mv: 4.0,
         current_a: 16.0,
         resistance_mohm: 0.25,
+        range_mv: 20.0,
+        status: ResistanceStatus::Ok,
         violations: crate::limits::Violations(0),
     });
     assert_eq!(
         cobs(&[
-            3, 2, 50, 50, 0, 0x00, 0x00, 0x80, 0x40, 0x00, 0x00, 0x80, 0x41, 0x00, 0x00, 0x80,
-            0x3e, 0
+            // version 4, variant 2, op, cycle, time, then f32s: 4 mV, 16 A, 0.25 mOhm, range
+            // 20 mV; status 0 (ok), no violations
+            4, 2, 50, 50, 0, 0x00, 0x00, 0x80, 0x40, 0x00, 0x00, 0x80, 0x41, 0x00, 0x00, 0x80, 0x3e,
+            0x00, 0x00, 0xa0, 0x41, 0, 0
         ]),
         enc(&r)
     );
@@ -149,7 +153,7 @@ fn golden_small_records() {
     });
     // i64 is zigzag: -1 -> 1, 1 -> 2
     assert_eq!(
-        cobs(&[3, 1, 1, 1, 1, 1, 3, 2, 1, 0, 0, 0, 1, 1, 1, 2]),
+        cobs(&[4, 1, 1, 1, 1, 1, 3, 2, 1, 0, 0, 0, 1, 1, 1, 2]),
         enc(&c)
     );
 }
@@ -184,9 +188,9 @@ fn bad_frames() {
     assert_eq!(dec(&[1, 0]), Err(FrameError::Empty)); // COBS of nothing
     assert_eq!(dec(&[5, 1, 2, 0]), Err(FrameError::Cobs)); // group past the end
     assert_eq!(dec(&[1, 0, 1]), Err(FrameError::Cobs)); // zero inside
-    assert_eq!(dec(&cobs(&[3, 9])), Err(FrameError::Malformed)); // no record variant 9
-    assert_eq!(dec(&cobs(&[3, 3, 7])), Err(FrameError::Malformed)); // cut short
-    let mut long = Vec::from(&cobs(&[3, 3, 7, 3, 5, 5])[..]);
+    assert_eq!(dec(&cobs(&[4, 9])), Err(FrameError::Malformed)); // no record variant 9
+    assert_eq!(dec(&cobs(&[4, 3, 7])), Err(FrameError::Malformed)); // cut short
+    let mut long = Vec::from(&cobs(&[4, 3, 7, 3, 5, 5])[..]);
     assert_eq!(
         dec(&long),
         Ok(Record::Fault(FaultRecord {
@@ -196,10 +200,10 @@ fn bad_frames() {
             fault: FaultCode::Weld
         }))
     );
-    long = cobs(&[3, 3, 7, 3, 5, 5, 0xff]);
+    long = cobs(&[4, 3, 7, 3, 5, 5, 0xff]);
     assert_eq!(dec(&long), Err(FrameError::TrailingBytes));
     // an unknown supply code is malformed, an unknown status or fault code is Unknown
-    let mut op = cobs(&[3, 3, 7, 3, 5, 99]);
+    let mut op = cobs(&[4, 3, 7, 3, 5, 99]);
     assert_eq!(
         dec(&op).unwrap(),
         Record::Fault(FaultRecord {
@@ -323,7 +327,7 @@ fn from_analysis_keeps_three_pairs() {
         current_a: 16.4,
         resistance_ohm: 0.0003,
     };
-    let rr = ResistanceRecord::from_volt_drop(50, 50, Instant::ZERO, &v);
+    let rr = ResistanceRecord::from_volt_drop(50, 50, Instant::ZERO, &v, 0.02);
     assert!((rr.volt_drop_mv - 5.0).abs() < 1e-5 && (rr.resistance_mohm - 0.3).abs() < 1e-6);
 }
 
@@ -506,6 +510,8 @@ fn arb_record() -> impl Strategy<Value = Record> {
                 volt_drop_mv: u,
                 current_a: i,
                 resistance_mohm: r,
+                range_mv: 20.0,
+                status: ResistanceStatus::Ok,
                 violations: crate::limits::Violations(0),
             })
         });

@@ -7,6 +7,14 @@
 //! 24 V d.c. pulse for `Timing::resistance_pulse`, load off, probe back, both channels read,
 //! [`crate::analysis::volt_drop`] -> a resistance record.
 //!
+//! The measurement follows the contact over its whole life ([`ranging`]): the recorder range of
+//! the volt drop moves with the reading (each change a [`crate::record::RangeRecord`]), a clipped
+//! reading is made again on a wider range, and past the top range the record is a lower bound
+//! ([`ResistanceStatus::OverRange`]). Contacts that the contact-status input reads open at the
+//! probe are recorded as [`ResistanceStatus::Open`], with no pulse. A pulse that does not trigger
+//! the recorder on its current is made again triggering on the volt drop: a contact of ohms shows
+//! one (a lower bound, or a reading), a pulse that never came shows none.
+//!
 //! Before each operation the pause is `cooldown` plus a random delay in `[0, max_random_delay]`,
 //! drawn from a small seeded generator in the firmware state (SplitMix64), so the impact falls at a
 //! random phase of the mains wave and a seed gives the same campaign every time.
@@ -24,13 +32,18 @@
 //!
 //! # Contract
 //! [`Exp2`] is the [`Campaign`] of [`Endurance`]: its API and contract are the campaign's
-//! ([`crate::campaign`]). A resistance measurement that gives no usable volt drop stops the campaign
+//! ([`crate::campaign`]). Only a station failure stops a resistance measurement: no voltage and no
+//! current in the pulse ([`Fault::NoSupply`]: the relays or the battery), a current off the
+//! recorder's scale or a volt drop with no current on the closed contacts
 //! ([`Fault::ResistanceFailed`]).
 
-use crate::analysis::{volt_drop, AnalysisConfig};
+pub mod ranging;
+
+use crate::analysis::{pulse_means, AnalysisConfig};
 use crate::board::Board;
 use crate::campaign::Wake;
 use crate::campaign::{Books, Campaign, End, Experiment, LastOp};
+use crate::capture::{Channel, Slope};
 use crate::capture::{Settings, Stores};
 use crate::config::ConfigError;
 use crate::config::{Exp2Config, InvalidField};
@@ -38,10 +51,11 @@ use crate::fault::Fault;
 use crate::limits::Limits;
 use crate::operation::{Outcome, Plan, Sequencer, Step, SupplyCheck};
 use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Timebase};
-use crate::record::{OpKind, ResistanceRecord};
+use crate::record::{OpKind, RangeReason, RangeRecord, Record, ResistanceRecord, ResistanceStatus};
 use crate::safety::CircuitSelection;
 use crate::time::{Duration, Instant};
 use crate::timing::Timing;
+use embedded_hal::digital::InputPin;
 
 /// A small deterministic generator (SplitMix64, Steele et al. 2014): 8 bytes of state, no tables.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -126,10 +140,22 @@ pub enum Profile {
 
 #[derive(Clone, Debug)]
 enum State {
-    Idle { start_at: Instant },
+    Idle {
+        start_at: Instant,
+    },
     Making(Sequencer),
-    Measuring { seq: Sequencer, then: Instant },
-    Draining { then: Instant, measure: bool },
+    Measuring {
+        seq: Sequencer,
+        then: Instant,
+        /// Pulses of this measurement so far (the one running included).
+        attempt: u8,
+        /// Triggered on the volt drop (the pulse current did not trigger).
+        by_drop: bool,
+    },
+    Draining {
+        then: Instant,
+        measure: bool,
+    },
     Ended(End),
 }
 
@@ -206,6 +232,7 @@ impl Experiment for Endurance {
             rng_state,
             make,
             resistance,
+            resistance_range,
         } = p.experiment
         else {
             return Err(bad("position.experiment"));
@@ -221,6 +248,13 @@ impl Experiment for Endurance {
         let max = self.setup.timing.max_sample_period;
         make.apply(&mut self.setup.make, max, "position.make")?;
         resistance.apply(&mut self.setup.resistance, max, "position.resistance")?;
+        let range = ranging::RANGES_V
+            .get(resistance_range as usize)
+            .ok_or(InvalidField {
+                field: "position.resistance_range",
+                expected: "a range of the recorder",
+            })?;
+        self.setup.resistance.channels[0].range_v = *range;
         books.op = ops as u32;
         books.ops_done = ops;
         books.recorded = p.recorded;
@@ -244,6 +278,7 @@ impl Experiment for Endurance {
             rng_state: self.rng.state(),
             make: Timebase::of(&self.setup.make),
             resistance: Timebase::of(&self.setup.resistance),
+            resistance_range: ranging::index_of(self.setup.resistance.channels[0].range_v) as u8,
         }
     }
 
@@ -338,15 +373,29 @@ impl Experiment for Endurance {
                     }
                 }
             }
-            State::Measuring { seq, then } => {
-                let then = *then;
+            State::Measuring {
+                seq,
+                then,
+                attempt,
+                by_drop,
+            } => {
+                let (then, attempt, by_drop) = (*then, *attempt, *by_drop);
                 match books.run_op(seq, stores, now, io, &self.setup.timing, books.op)? {
                     Step::Wait(t) => return Ok(Some(Wake::At(t))),
-                    Step::Done(_) => {
-                        self.complete_resistance(books, stores, now)?;
-                        self.state = State::Draining {
-                            then,
-                            measure: false,
+                    Step::Done(outcome) => {
+                        let again = self
+                            .complete_resistance(books, stores, now, &outcome, attempt, by_drop)?;
+                        self.state = match again {
+                            Some(by_drop) => State::Measuring {
+                                seq: Sequencer::new(self.resistance_plan(books, by_drop), now),
+                                then,
+                                attempt: attempt + 1,
+                                by_drop,
+                            },
+                            None => State::Draining {
+                                then,
+                                measure: false,
+                            },
                         };
                     }
                 }
@@ -357,13 +406,24 @@ impl Experiment for Endurance {
                     return Ok(Some(w));
                 }
                 if measure {
-                    let plan = Plan::Resistance {
-                        settings: self.profile(books, Profile::Resistance),
-                        after: CircuitSelection::Load,
-                    };
+                    let closed = io
+                        .io()
+                        .contact
+                        .is_high()
+                        .map_err(|_| Fault::Pin(crate::safety::Line::ContactStatus))?;
+                    if !closed {
+                        self.record_open(books, now)?;
+                        self.state = State::Draining {
+                            then,
+                            measure: false,
+                        };
+                        return Ok(None);
+                    }
                     self.state = State::Measuring {
-                        seq: Sequencer::new(plan, now),
+                        seq: Sequencer::new(self.resistance_plan(books, false), now),
                         then,
+                        attempt: 1,
+                        by_drop: false,
                     };
                 } else if books.ops_done >= cfg.cycles as u64 {
                     return books.complete(now, io, self.cycles_done(books));
@@ -447,329 +507,185 @@ impl Endurance {
         )
     }
 
+    /// The resistance plan: the resistance profile, or with `by_drop` its variant that triggers
+    /// on the volt drop on the top range.
+    fn resistance_plan(&mut self, books: &mut Books<Profile>, by_drop: bool) -> Plan {
+        let (mut settings, load) = self.profile(books, Profile::Resistance);
+        let mut load = load;
+        if by_drop {
+            settings = drop_triggered(&settings);
+            books.profile_changed();
+            load = true;
+        }
+        Plan::Resistance {
+            settings: (settings, load),
+            after: CircuitSelection::Load,
+        }
+    }
+
+    /// Analyses a resistance pulse: `Ok(Some(by_drop))` to make it again (on the range set now,
+    /// triggering on the volt drop or not), `Ok(None)` once its record is queued.
     fn complete_resistance(
         &mut self,
         books: &mut Books<Profile>,
         stores: &Stores,
         now: Instant,
-    ) -> Result<(), Fault> {
-        self.resistance_done += 1;
+        outcome: &Outcome,
+        attempt: u8,
+        by_drop: bool,
+    ) -> Result<Option<bool>, Fault> {
+        let index = ranging::index_of(self.setup.resistance.channels[0].range_v);
+        if by_drop {
+            // The drop-triggered profile was loaded in place of the resistance profile.
+            books.profile_changed();
+        }
+        if !outcome.captured {
+            if by_drop || attempt >= ranging::MAX_ATTEMPTS {
+                // No current and no volt drop: the pulse never reached the contacts.
+                return Err(Fault::NoSupply {
+                    selected: CircuitSelection::Resistance,
+                });
+            }
+            let top = ranging::RANGES_V.len() - 1;
+            self.log_range(books, index, top, RangeReason::NoTrigger)?;
+            return Ok(Some(true));
+        }
         let s = &self.setup;
-        let v = volt_drop(
-            &s.resistance,
-            &stores[0],
-            &stores[1],
-            &s.resistance_analysis,
-        )
-        .map_err(|_| Fault::ResistanceFailed)?;
-        let rec = ResistanceRecord::from_volt_drop(books.op, books.op, now, &v);
-        books.record_resistance(rec)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    extern crate std;
-    use super::*;
-    use crate::record::Record;
-    use crate::testkit::{self, names, Ev, Inject};
-    use std::vec::Vec;
-
-    fn cfg(cycles: u32, record_every: u32, resistance_every: u32) -> Exp2Config {
-        Exp2Config {
-            cycles,
-            record_every,
-            resistance_every,
-            load_on: Duration::from_millis(130),
-            cooldown: Duration::from_secs(2),
-            max_random_delay: Duration::from_millis(20),
-        }
-    }
-
-    fn exp(c: Exp2Config, seed: u64) -> Exp2 {
-        Exp2::new(
-            Exp2Setup::new(
-                c,
-                testkit::elec_settings(),
-                testkit::resistance_settings(),
-                seed,
-            ),
-            Instant::ZERO,
-        )
-        .unwrap()
-    }
-
-    #[test]
-    fn a_stop_limit_ends_the_campaign_after_its_record_with_a_fail_verdict() {
-        use crate::limits::{Action, Limit, LimitKind, Limits, Verdict};
-        let (mut io, w) = testkit::io(Inject::default());
-        let mut setup = Exp2Setup::new(
-            cfg(12, 3, 2),
-            testkit::elec_settings(),
-            testkit::resistance_settings(),
-            1,
-        );
-        // The test world's contacts measure 0.31 mOhm: a 0.2 mOhm bound fails every measurement,
-        // the third in a row ends the campaign.
-        setup.limits = Limits::NONE.with(
-            LimitKind::ResistanceMohm,
-            Limit {
-                max: 0.2,
-                action: Action::Stop {
-                    consecutive: 3,
-                    total: 0,
-                },
-            },
-        );
-        let mut e = Exp2::new(setup, Instant::ZERO).unwrap();
-        assert_eq!(
-            testkit::run(&mut e, &mut io, &w, 100_000, None),
-            Err(Fault::LimitReached(LimitKind::ResistanceMohm))
-        );
-        let recs = w.borrow().records();
-        let n = recs.len();
-        let flagged: Vec<u32> = recs
-            .iter()
-            .filter_map(|r| match r {
-                Record::Resistance(r) if r.violations.contains(LimitKind::ResistanceMohm) => {
-                    Some(r.op)
-                }
-                _ => None,
-            })
-            .collect();
-        assert_eq!(flagged, [2, 4, 6]);
-        assert!(matches!(recs[n - 4], Record::Resistance(r) if r.op == 6));
-        match (&recs[n - 3], &recs[n - 2], &recs[n - 1]) {
-            (Record::Fault(f), Record::Verdict(v), Record::CampaignEnd(end)) => {
-                assert_eq!(f.fault, crate::record::FaultCode::LimitReached);
-                assert_eq!(v.verdict, Verdict::Fail);
-                assert_eq!(v.limit, Some(LimitKind::ResistanceMohm));
-                assert_eq!(v.first_violation.map(|x| x.op), Some(2));
-                assert_eq!(v.end_of_life.map(|x| (x.op, x.cycle)), Some((6, 6)));
-                assert_eq!((v.ops, v.records_violating), (6, 3));
-                assert_eq!(end.reason, crate::record::EndReason::LimitReached);
-            }
-            other => panic!("{other:?}"),
-        }
-        assert!(io.outputs.state().is_safe());
-    }
-
-    #[test]
-    fn one_in_n_recorded_and_resistance_every_m() {
-        let (mut io, w) = testkit::io(Inject::default());
-        let mut e = exp(cfg(6, 3, 2), 1);
-        assert_eq!(
-            testkit::run(&mut e, &mut io, &w, 100_000, None),
-            Ok(Wake::Finished)
-        );
-        let world = w.borrow();
-        let recs = world.records();
-        let seq: Vec<(char, u32)> = recs
-            .iter()
-            .map(|r| match r {
-                Record::Operation(o) => ('O', o.op),
-                Record::Resistance(r) => ('R', r.op),
-                Record::Verdict(v) => ('V', v.ops),
-                Record::CampaignEnd(end) => ('X', end.ops),
-                _ => ('?', 0),
-            })
-            .collect();
-        assert_eq!(
-            seq,
-            [
-                ('R', 2),
-                ('O', 3),
-                ('R', 4),
-                ('O', 6),
-                ('R', 6),
-                ('V', 6),
-                ('X', 6)
-            ]
-        );
-        if let Record::Resistance(r) = &recs[0] {
-            assert!((r.volt_drop_mv - 5.0).abs() < 0.05, "{r:?}");
-            assert!((r.current_a - 16.0).abs() < 0.1, "{r:?}");
-        }
-        assert_eq!(world.lifts, 6);
-        assert_eq!(e.experiment().resistance_measurements(), 3);
-        // Resistance measurement order (after operation 2): settings, probe with the load off, arm,
-        // pulse, load off, probe back, readout.
-        let n = names(&world.log);
-        let first_probe = n.iter().position(|s| *s == "probe_on").unwrap();
-        assert_eq!(
-            &n[first_probe - 1..first_probe + 8],
-            &[
-                "settings",
-                "probe_on",
-                "arm",
-                "power_on",
-                "power_off",
-                "probe_off",
-                "captured",
-                "read1",
-                "read2"
-            ]
-        );
-        // Pulse length.
-        let on: Vec<Instant> = world
-            .log
-            .iter()
-            .filter(|(_, e)| *e == Ev::Set(crate::safety::Line::Load, true))
-            .map(|(t, _)| *t)
-            .collect();
-        let off: Vec<Instant> = world
-            .log
-            .iter()
-            .filter(|(_, e)| *e == Ev::Set(crate::safety::Line::Load, false))
-            .map(|(t, _)| *t)
-            .collect();
-        // Third load-on is the first resistance pulse (ops 1 and 2 came before).
-        assert_eq!(off[2] - on[2], Duration::from_millis(100));
-    }
-
-    /// One make operation is one cycle: while an operation runs (and its resistance measurement)
-    /// the cycle is its number; between operations it is the next one's.
-    #[test]
-    fn cycle_is_the_running_or_next_operation() {
-        let (mut io, w) = testkit::io(Inject::default());
-        let mut e = exp(cfg(4, 2, 2), 5);
-        assert_eq!(e.cycle(), 1);
-        let mut seen = Vec::new();
-        while let Some(t) = e.poll_at() {
-            let now = t.max(w.borrow().now);
-            w.borrow_mut().now = now;
-            if e.poll(now, &mut io).is_err() {
-                break;
-            }
-            let between = e.session().is_some();
-            let expected = if between { e.op() + 1 } else { e.op() };
-            assert_eq!(e.cycle(), expected, "between operations: {between}");
-            seen.push((between, e.cycle()));
-        }
-        assert!(e.is_finished());
-        assert!(seen.contains(&(false, 3)) && seen.contains(&(true, 4)));
-    }
-
-    #[test]
-    fn random_delay_is_seeded_and_bounded() {
-        let starts = |seed| {
-            let (mut io, w) = testkit::io(Inject::default());
-            let mut e = exp(cfg(20, 50, 50), seed);
-            assert_eq!(
-                testkit::run(&mut e, &mut io, &w, 100_000, None),
-                Ok(Wake::Finished)
-            );
-            let w = w.borrow();
-            let lifts: Vec<Instant> = w
-                .log
-                .iter()
-                .filter(|(_, e)| *e == Ev::Set(crate::safety::Line::Solenoid, true))
-                .map(|(t, _)| *t)
-                .collect();
-            let offs: Vec<Instant> = w
-                .log
-                .iter()
-                .filter(|(_, e)| *e == Ev::Set(crate::safety::Line::Load, false))
-                .map(|(t, _)| *t)
-                .collect();
-            lifts
-                .iter()
-                .skip(1)
-                .zip(offs.iter())
-                .map(|(l, o)| *l - *o)
-                .collect::<Vec<Duration>>()
+        let settings = if by_drop {
+            drop_triggered(&s.resistance)
+        } else {
+            s.resistance
         };
-        let a = starts(11);
-        assert_eq!(a, starts(11));
-        assert_ne!(a, starts(12));
-        for d in &a {
-            assert!(
-                *d >= Duration::from_secs(2) && *d <= Duration::from_millis(2_020),
-                "{d}"
-            );
-        }
-        // Not all the same: the phase is random.
-        assert!(a.iter().any(|d| *d != a[0]));
-    }
-
-    #[test]
-    fn stop_during_resistance_pulse_is_safe() {
-        for stop_at in 0..60 {
-            let (mut io, w) = testkit::io(Inject::default());
-            let mut e = exp(cfg(4, 2, 1), 3);
-            let r = testkit::run(&mut e, &mut io, &w, 100_000, Some(stop_at));
-            assert_eq!(r, Err(Fault::OperatorStop));
-        }
-    }
-
-    #[test]
-    fn no_pulse_current_is_resistance_failed() {
-        let (mut io, w) = testkit::io(Inject::default());
-        let mut setup = Exp2Setup::new(
-            cfg(4, 2, 1),
-            testkit::elec_settings(),
-            testkit::resistance_settings(),
-            3,
-        );
-        setup.resistance_analysis.min_arc_current_a = 100.0;
-        let mut e = Exp2::new(setup, Instant::ZERO).unwrap();
-        assert_eq!(
-            testkit::run(&mut e, &mut io, &w, 100_000, None),
-            Err(Fault::ResistanceFailed)
-        );
-        let recs = w.borrow().records();
-        assert!(
-            matches!(recs[recs.len() - 3], Record::Fault(f) if f.fault == crate::record::FaultCode::ResistanceFailed)
-        );
-    }
-}
-
-#[cfg(test)]
-mod proptests {
-    extern crate std;
-    use super::*;
-    use crate::record::{EndReason, Record};
-    use crate::testkit::{self, Inject};
-    use proptest::prelude::*;
-
-    proptest! {
-        #![proptest_config(ProptestConfig { cases: 150, .. ProptestConfig::default() })]
-
-        /// As Experiment 1's property, through the resistance measurements (probe relay) too.
-        #[test]
-        fn faults_stop_safely_and_lose_no_record(
-            weld in proptest::option::of(1u32..8),
-            silent in proptest::option::of(0u32..80),
-            pin in proptest::option::of(0u32..80),
-            stop in proptest::option::of(0usize..500),
-            seed in 0u64..100,
-        ) {
-            let inj = Inject { weld_at_lift: weld, recorder_silent_at_call: silent, pin_error_at_write: pin, sink_busy: seed % 2 == 0, ..Inject::default() };
-            let (mut io, w) = testkit::io(inj);
-            let cfg = Exp2Config {
-                cycles: 8, record_every: 2, resistance_every: 3,
-                load_on: Duration::from_millis(130), cooldown: Duration::from_secs(2),
-                max_random_delay: Duration::from_millis(20),
-            };
-            let setup = Exp2Setup::new(cfg, testkit::elec_settings(), testkit::resistance_settings(), seed);
-            let mut e = Exp2::new(setup, Instant::ZERO).unwrap();
-            let r = testkit::run(&mut e, &mut io, &w, 1_000_000, stop);
-            let recs = w.borrow().records();
-            let ops = recs.iter().filter(|r| matches!(r, Record::Operation(_))).count() as u32;
-            prop_assert_eq!(ops, e.recorded());
-            let n = recs.len();
-            match r {
-                Ok(Wake::Finished) => {
-                    prop_assert!(matches!(recs[n - 1], Record::CampaignEnd(c) if c.reason == EndReason::Completed));
-                    prop_assert_eq!(e.experiment().resistance_measurements(), 2);
+        let m = pulse_means(&settings, &stores[0], &stores[1], &s.resistance_analysis)
+            .map_err(|_| Fault::ResistanceFailed)?;
+        let range_v = settings.channels[0].range_v;
+        let min_current = s.resistance_analysis.min_arc_current_a;
+        match m.clipped {
+            // A current beyond the battery's: not the resistance circuit.
+            Some(Channel::Two) => return Err(Fault::ResistanceFailed),
+            Some(Channel::One) => {
+                if let Some(wider) = ranging::after_clip(ranging::index_of(range_v)) {
+                    if attempt < ranging::MAX_ATTEMPTS {
+                        self.log_range(books, index, wider, RangeReason::Clipped)?;
+                        return Ok(Some(by_drop));
+                    }
                 }
-                Err(f) => {
-                    prop_assert!(matches!(recs[n - 3], Record::Fault(fr) if fr.fault == f.code()), "{:?}", &recs[n - 3]);
-                    prop_assert!(matches!(recs[n - 2], Record::Verdict(v) if v.fault == Some(f.code())), "{:?}", &recs[n - 2]);
-                    prop_assert!(matches!(recs[n - 1], Record::CampaignEnd(c) if c.reason != EndReason::Completed));
-                }
-                Ok(Wake::At(_)) => prop_assert!(false, "run returned while running"),
+            }
+            None => {}
+        }
+        let current_ok = m.current_a.is_finite() && m.current_a > min_current;
+        let at = ranging::index_of(range_v);
+        let next = ranging::after_reading(at, m.volt_drop_v);
+        if let (None, true, Some(narrower)) = (m.clipped, current_ok, next) {
+            // Too few recorder steps for a measurement: made again at once on a narrower range.
+            if narrower < at && !by_drop && attempt < ranging::MAX_ATTEMPTS {
+                self.log_range(books, at, narrower, RangeReason::Small)?;
+                return Ok(Some(false));
             }
         }
+        let status = match (m.clipped, current_ok) {
+            (None, true) => ResistanceStatus::Ok,
+            // A volt drop on the closed contacts with a pulse current below the trigger: ohms.
+            (_, false) if by_drop && m.volt_drop_v > 0.0 => ResistanceStatus::OverRange,
+            (_, false) => return Err(Fault::ResistanceFailed),
+            (Some(_), true) => ResistanceStatus::OverRange,
+        };
+        // Below the smallest current the analysis takes, the bound divides by that current.
+        let current_a = m.current_a.max(min_current.max(f32::MIN_POSITIVE));
+        self.resistance_done += 1;
+        let rec = ResistanceRecord {
+            op: books.op,
+            cycle: books.op,
+            time: now,
+            volt_drop_mv: m.volt_drop_v * 1e3,
+            current_a: m.current_a,
+            resistance_mohm: m.volt_drop_v / current_a * 1e3,
+            range_mv: range_v * 1e3,
+            status,
+            violations: Default::default(),
+        };
+        if status == ResistanceStatus::Ok {
+            if let Some(next) = next {
+                let reason = if next > at {
+                    RangeReason::NearTop
+                } else {
+                    RangeReason::Small
+                };
+                self.log_range(books, at, next, reason)?;
+            } else if by_drop {
+                // Measured on the top range: the resistance profile takes it from here.
+                self.set_range(books, at);
+            }
+        }
+        books.record_resistance(rec)?;
+        Ok(None)
+    }
+
+    /// Queues the record of contacts read open at the probe: no pulse, an unbounded resistance.
+    fn record_open(&mut self, books: &mut Books<Profile>, now: Instant) -> Result<(), Fault> {
+        self.resistance_done += 1;
+        books.record_resistance(ResistanceRecord {
+            op: books.op,
+            cycle: books.op,
+            time: now,
+            volt_drop_mv: 0.0,
+            current_a: 0.0,
+            resistance_mohm: f32::INFINITY,
+            range_mv: 0.0,
+            status: ResistanceStatus::Open,
+            violations: Default::default(),
+        })
+    }
+
+    /// Moves the resistance profile's channel-1 range from ladder index `from` to `to` and logs it.
+    fn log_range(
+        &mut self,
+        books: &mut Books<Profile>,
+        from: usize,
+        to: usize,
+        reason: RangeReason,
+    ) -> Result<(), Fault> {
+        if from == to {
+            return Ok(());
+        }
+        books.emit(&Record::Range(RangeRecord {
+            op: books.op,
+            cycle: books.op,
+            from_mv: ranging::RANGES_V[from] * 1e3,
+            to_mv: ranging::RANGES_V[to] * 1e3,
+            reason,
+        }))?;
+        self.set_range(books, to);
+        Ok(())
+    }
+
+    fn set_range(&mut self, books: &mut Books<Profile>, index: usize) {
+        let r = ranging::RANGES_V[index.min(ranging::RANGES_V.len() - 1)];
+        if self.setup.resistance.channels[0].range_v != r {
+            self.setup.resistance.channels[0].range_v = r;
+            books.profile_changed();
+        }
     }
 }
+
+/// The resistance profile triggering on the volt drop (channel 1, rising, on the top range) in
+/// place of the pulse current: for a contact whose resistance keeps the current below the
+/// current trigger.
+fn drop_triggered(s: &Settings) -> Settings {
+    let mut out = *s;
+    let top = ranging::RANGES_V[ranging::RANGES_V.len() - 1];
+    out.channels[0].range_v = top;
+    out.channels[0].offset_v = 0.0;
+    out.trigger_source = Channel::One;
+    out.trigger_slope = Slope::Rising;
+    out.trigger_level_v = DROP_TRIGGER_V;
+    out
+}
+
+/// The volt drop the drop-triggered profile fires at: 8 recorder steps of the top range, far below
+/// the drop across any contact whose current the current trigger misses (more than 20 V: at 2 A the
+/// battery circuit leaves over 20 V for the contacts).
+const DROP_TRIGGER_V: f32 = 1.25;
+
+#[cfg(test)]
+mod tests;
