@@ -157,6 +157,35 @@ fn load_relays_that_do_not_close_leave_no_supply() {
 }
 
 #[test]
+fn load_relays_stuck_closed_run_on_in_exp1_and_stop_exp2_at_its_resistance_pulse() {
+    // Experiment 1 has no check with the load off: it runs on.
+    let (code, _, summary) = run(
+        "load-on-exp1",
+        EXP1,
+        "kind = \"stuck_load\"\nat_op = 2\nposition = \"energised\"",
+    );
+    assert_eq!(code, 0);
+    assert_eq!(summary["status"], "completed");
+    // Experiment 2's resistance pulse (after op 5) carries the a.c. load current: a relay fault.
+    assert_stopped(
+        "load-on-exp2",
+        EXP2,
+        "kind = \"stuck_load\"\nat_op = 2\nposition = \"energised\"",
+        "5",
+        "relay fault",
+    );
+    let (_, _, summary) = run(
+        "load-on-exp2",
+        EXP2,
+        "kind = \"stuck_load\"\nat_op = 2\nposition = \"energised\"",
+    );
+    assert!(summary["stop_detail"]
+        .as_str()
+        .unwrap()
+        .contains("load relays stuck closed"));
+}
+
+#[test]
 fn bus_errors_within_the_budget_are_retried_and_the_campaign_goes_on() {
     for count in 1..=3u32 {
         let (code, rows, summary) = run(

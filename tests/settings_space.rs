@@ -9,13 +9,14 @@
 //! (default 2,000), `SPACE_SEED` the draw (default 86), `SPACE_LOG_BEYOND_2=1` prints every `ok`
 //! operation more than 2 sample periods off.
 
+mod common;
+
+use common::truth::{confirm, within};
 use contact_station::campaign::Campaign;
 use contact_station::run::spec_of;
-use hal_sim::{CircuitKind, OperationTruth};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use station_core::capture::SAMPLES;
-use station_core::record::{OpKind, OpStatus, OperationRecord};
+use station_core::record::{OpKind, OpStatus};
 use station_sim::runner::{FinishStatus, SimEvent, Simulation};
 use std::fmt::Write as _;
 
@@ -101,36 +102,6 @@ struct Tally {
     energy: usize,
     energy_ok: usize,
     energy_bad: Vec<String>,
-}
-
-/// Tolerance of a time: `k` sample periods.
-fn within(measured_ms: f64, true_ms: f64, period_ms: f64, k: f64) -> bool {
-    (measured_ms - true_ms).abs() <= k * period_ms + 1e-9
-}
-
-/// Whether the rig's truth bears a non-`ok` status out (a necessary condition for each): a make
-/// still bouncing or arcing at the end of its record must last longer than the part of the record
-/// after its first touch, which is at least half the record (the firmware keeps at most half of
-/// it before the trigger); a zero trace needs a dead circuit; no impact needs a make that did not
-/// touch.
-fn confirm(record: &OperationRecord, truth: &OperationTruth) -> Result<(), String> {
-    let half_record_ms = 0.5 * SAMPLES as f64 * record.sample_period.as_millis_f64();
-    let ok = match record.status {
-        OpStatus::StillBouncing | OpStatus::ArcBeyondRecord => truth.duration_ms > half_record_ms,
-        OpStatus::ZeroTrace => truth.circuit == CircuitKind::None || truth.current_a <= 0.0,
-        OpStatus::NoImpact => {
-            truth.intervals.is_empty() && truth.bounces == 0 && truth.duration_ms <= 0.0
-        }
-        _ => false,
-    };
-    if ok {
-        Ok(())
-    } else {
-        Err(format!(
-            "the truth does not show it (make {:.3} ms, half the record {half_record_ms:.3} ms, {:?} circuit, {:.3} A)",
-            truth.duration_ms, truth.circuit, truth.current_a
-        ))
-    }
 }
 
 fn run_one(text: &str, load_on_ms: f64, tally: &mut Tally) {

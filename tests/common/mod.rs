@@ -2,6 +2,8 @@
 //! `tests/rocker_cli.rs`): each test file uses some of them.
 #![allow(dead_code)]
 
+pub mod truth;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

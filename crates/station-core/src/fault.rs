@@ -87,8 +87,12 @@ pub enum Fault {
     OutboxFull,
     /// The record sink failed.
     Sink(hal::ErrorKind),
-    /// A contact-resistance measurement gave no usable volt drop (no pulse current, off scale).
+    /// A contact-resistance measurement gave no usable volt drop: a volt drop on the closed
+    /// contacts with no current, or a current beyond the battery's.
     ResistanceFailed,
+    /// The resistance pulse's current is not the battery's steady d.c. but swings: load current
+    /// flows through the contacts with the load switched off (the load relays are stuck closed).
+    LoadStuckClosed,
     /// A stop limit of the campaign was reached: the switch's end of life ([`crate::limits`]).
     LimitReached(LimitKind),
 }
@@ -111,6 +115,7 @@ impl Fault {
             Fault::OutboxFull => "outbox_full",
             Fault::Sink(_) => "sink_failure",
             Fault::ResistanceFailed => "resistance_failed",
+            Fault::LoadStuckClosed => "load_stuck_closed",
             Fault::SolenoidFailure => "solenoid_failure",
             Fault::NoSupply { .. } => "no_supply",
             Fault::WrongSupply { .. } => "wrong_supply",
@@ -137,6 +142,7 @@ impl Fault {
             Fault::Interlock(_) => FaultCode::Interlock,
             Fault::RecordTooLarge | Fault::OutboxFull | Fault::Sink(_) => FaultCode::SinkFailed,
             Fault::ResistanceFailed => FaultCode::ResistanceFailed,
+            Fault::LoadStuckClosed => FaultCode::RelayFault,
             Fault::LimitReached(_) => FaultCode::LimitReached,
         }
     }
@@ -212,6 +218,9 @@ impl fmt::Display for Fault {
             Fault::ResistanceFailed => {
                 f.write_str("the resistance measurement gave no usable volt drop")
             }
+            Fault::LoadStuckClosed => f.write_str(
+                "the resistance pulse carried a swinging load current with the load off (load relays stuck closed)",
+            ),
         }
     }
 }

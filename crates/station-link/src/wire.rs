@@ -44,8 +44,10 @@ pub enum WireFault {
     /// A fault this protocol version does not know (the wire code of its record code,
     /// `Fault::code`).
     Unknown(u8),
-    /// Last so the variants before it keep their wire indices.
+    /// After the others so the variants before it keep their wire indices.
     OutboxFull,
+    /// After the others so the variants before it keep their wire indices.
+    LoadStuckClosed,
 }
 
 fn circuit(c: CircuitSelection) -> u8 {
@@ -157,6 +159,7 @@ impl From<Fault> for WireFault {
             Fault::OutboxFull => WireFault::OutboxFull,
             Fault::Sink(k) => WireFault::Sink(hal_kind(k)),
             Fault::ResistanceFailed => WireFault::ResistanceFailed,
+            Fault::LoadStuckClosed => WireFault::LoadStuckClosed,
             other => WireFault::Unknown(other.code().code()),
         }
     }
@@ -195,6 +198,7 @@ impl From<WireFault> for Fault {
             WireFault::OutboxFull => Fault::OutboxFull,
             WireFault::Sink(k) => Fault::Sink(hal_kind_of(k)),
             WireFault::ResistanceFailed => Fault::ResistanceFailed,
+            WireFault::LoadStuckClosed => Fault::LoadStuckClosed,
             WireFault::Unknown(_) => Fault::Recorder(RecorderErrorKind::Other),
         }
     }

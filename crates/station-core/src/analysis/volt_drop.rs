@@ -122,6 +122,19 @@ pub struct PulseMeans {
     pub current_a: f32,
     /// The first channel with a sample at the end of the recorder's scale.
     pub clipped: Option<Channel>,
+    /// Highest minus lowest code of the current (channel 2) over the averaged half.
+    pub current_spread_codes: u8,
+}
+
+impl PulseMeans {
+    /// The current is the battery's steady d.c.: its codes spread by at most 4 recorder steps,
+    /// or a quarter of their mean distance from zero. A current that swings more is not the
+    /// battery pulse (an a.c. load current through the contacts).
+    pub fn current_is_steady(&self, settings: &Settings, shunt_ohm: f32) -> bool {
+        let step_a = settings.volts_per_lsb(Channel::Two) / shunt_ohm;
+        let mean_codes = self.current_a / step_a;
+        (self.current_spread_codes as f32) <= (0.25 * mean_codes).max(4.0)
+    }
 }
 
 /// The means of samples `SAMPLES/2..SAMPLES` of both channels of a resistance record (see
@@ -154,6 +167,7 @@ pub fn pulse_means(
     let half = SAMPLES / 2;
     let mut sums = [0i64; 2];
     let mut clipped = None;
+    let mut current_spread_codes = 0;
     for (ch, (store, sum)) in [ch1, ch2].into_iter().zip(sums.iter_mut()).enumerate() {
         let tail = &store[half..];
         // three plain reductions, each vectorised
@@ -164,6 +178,7 @@ pub fn pulse_means(
             clipped = Some(if ch == 0 { Channel::One } else { Channel::Two });
         }
         *sum = total as i64 - ZERO_CODE as i64 * tail.len() as i64;
+        current_spread_codes = hi - lo;
     }
     let n = (SAMPLES - half) as u32;
     let u = libm::fabs(
@@ -175,5 +190,52 @@ pub fn pulse_means(
         volt_drop_v: u as f32,
         current_a: i as f32,
         clipped,
+        current_spread_codes,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::capture::{ChannelSettings, Slope};
+    use crate::time::Duration;
+
+    fn settings() -> Settings {
+        Settings {
+            channels: [
+                ChannelSettings {
+                    range_v: 0.02,
+                    offset_v: 0.0,
+                },
+                ChannelSettings {
+                    range_v: 5.0,
+                    offset_v: 0.0,
+                },
+            ],
+            sample_period: Duration::from_micros(20),
+            trigger_source: Channel::Two,
+            trigger_slope: Slope::Rising,
+            trigger_level_v: 0.2,
+            pretrigger_samples: 0,
+        }
+    }
+
+    #[test]
+    fn a_battery_pulse_is_steady_and_a_mains_current_is_not() {
+        let s = settings();
+        let cfg = AnalysisConfig::dc();
+        let ch1 = [128 + 40; SAMPLES];
+        let dc = [128 + 42; SAMPLES]; // 1.64 V: 16.4 A through 0.1 ohm
+        let m = pulse_means(&s, &ch1, &dc, &cfg).unwrap();
+        assert!(m.current_is_steady(&s, cfg.chain.shunt_ohm));
+        assert_eq!(m.clipped, None);
+        // 16 A r.m.s. at 50 Hz sampled every 20 us: +-58 codes around zero
+        let mut ac = [0u8; SAMPLES];
+        for (k, c) in ac.iter_mut().enumerate() {
+            let phase = k as f64 * 20e-6 * 50.0 * core::f64::consts::TAU;
+            *c = (128.0 + 58.0 * libm::sin(phase)).round() as u8;
+        }
+        let m = pulse_means(&s, &ch1, &ac, &cfg).unwrap();
+        assert!(!m.current_is_steady(&s, cfg.chain.shunt_ohm), "{m:?}");
+    }
 }

@@ -33,9 +33,10 @@
 //! # Contract
 //! [`Exp2`] is the [`Campaign`] of [`Endurance`]: its API and contract are the campaign's
 //! ([`crate::campaign`]). Only a station failure stops a resistance measurement: no voltage and no
-//! current in the pulse ([`Fault::NoSupply`]: the relays or the battery), a current off the
-//! recorder's scale or a volt drop with no current on the closed contacts
-//! ([`Fault::ResistanceFailed`]).
+//! current in the pulse ([`Fault::NoSupply`]: the relays or the battery), a current that swings
+//! instead of the battery's steady d.c. ([`Fault::LoadStuckClosed`]: load current through the
+//! contacts with the load off), a current off the recorder's scale or a volt drop with no current
+//! on the closed contacts ([`Fault::ResistanceFailed`]).
 
 pub mod ranging;
 
@@ -560,6 +561,9 @@ impl Endurance {
             .map_err(|_| Fault::ResistanceFailed)?;
         let range_v = settings.channels[0].range_v;
         let min_current = s.resistance_analysis.min_arc_current_a;
+        if !m.current_is_steady(&settings, s.resistance_analysis.chain.shunt_ohm) {
+            return Err(Fault::LoadStuckClosed);
+        }
         match m.clipped {
             // A current beyond the battery's: not the resistance circuit.
             Some(Channel::Two) => return Err(Fault::ResistanceFailed),
