@@ -8,7 +8,8 @@
 //!   no lower bound above the truth; a status other than `ok` is borne out by the truth;
 //! - the recorded makes stay true as copper is exposed and films grow: every status other than
 //!   `ok` confirmed, at least 99 % of the `ok` times within 2 sample periods and none beyond 5,
-//!   the arc energies within the tolerance of `tests/settings_space.rs`.
+//!   the arc energies within the tolerance of `tests/settings_space.rs`, V_min between the
+//!   material's minimum arc voltage and the arc's peak (within two recorder steps).
 //!
 //! `cargo test --test whole_life` runs a few campaigns; the ignored `whole_life_long` runs dozens
 //! (`cargo test --release --test whole_life -- --ignored --nocapture`; `LIFE_CAMPAIGNS` sets how
@@ -114,6 +115,8 @@ struct Life {
     beyond_5: Vec<String>,
     energy: usize,
     energy_bad: Vec<String>,
+    vmin: usize,
+    vmin_bad: Vec<String>,
 }
 
 impl Life {
@@ -123,7 +126,7 @@ impl Life {
             "{} campaigns, {} makes, {} ended by a weld, {} stopped; resistance: {} records, {:.2} % within 5 % \
              of the truth, {} beyond 20 %, {} lower bounds ({} above the truth), true R up to {:.2} mOhm; \
              {} recorded makes ({} on exposed copper), {:.2} % ok, of ok {:.2} % within 2 periods, \
-             {} beyond 5, arc energy {} of {} within tolerance",
+             {} beyond 5, arc energy {} of {} within tolerance, V_min {} of {} within the arc's voltages",
             self.campaigns,
             self.makes,
             self.welded,
@@ -140,7 +143,9 @@ impl Life {
             pct(self.within_2, self.timed),
             self.beyond_5.len(),
             self.energy - self.energy_bad.len(),
-            self.energy
+            self.energy,
+            self.vmin - self.vmin_bad.len(),
+            self.vmin
         )
     }
 }
@@ -239,6 +244,23 @@ fn run_one(text: &str, life: &mut Life) {
                     life.beyond_5
                         .push(format!("{label} op {}: {pairs:?}", record.op));
                 }
+                if let (Some(v), Some(lo), Some(hi)) = (
+                    record.vmin_v,
+                    truth.min_arc_voltage_v,
+                    truth.peak_arc_voltage_v,
+                ) {
+                    // between the material's minimum arc voltage and the arc's peak, give or
+                    // take two steps of channel 1 at the contact (+-20 V range over the 0.125
+                    // divider: 2.5 V) and its noise
+                    life.vmin += 1;
+                    let tol = 2.0 * 20.0 / 128.0 / 0.125 + 0.2;
+                    if (v as f64) < lo - tol || (v as f64) > hi + tol {
+                        life.vmin_bad.push(format!(
+                            "{label} op {}: V_min {v} V, the arc burned at {lo}-{hi} V",
+                            record.op
+                        ));
+                    }
+                }
                 if record.kind == OpKind::Electrical {
                     life.energy += 1;
                     let rel = if ac { 0.10 } else { 0.05 };
@@ -315,6 +337,11 @@ fn assert_true_over_life(life: &Life) {
         life.energy_bad.is_empty(),
         "arc energy off:\n{}",
         show(&life.energy_bad)
+    );
+    assert!(
+        life.vmin_bad.is_empty(),
+        "V_min off:\n{}",
+        show(&life.vmin_bad)
     );
 }
 
