@@ -430,3 +430,50 @@ fn ohms_are_measured_or_bounded_end_to_end() {
         "{seen:?}"
     );
 }
+
+/// A campaign snapshotted after its resistance measurement has changed range (a contact worn
+/// through at 30 A) and restored goes on exactly as the uninterrupted one: the range is part of
+/// the firmware's position.
+#[test]
+fn a_worn_contact_resumes_on_its_range() {
+    use station_sim::runner::Polled;
+    let text = "name = \"worn\"\nexperiment = \"exp2\"\nseed = 2\ncontacts = \"pivot\"\n\
+                [supply]\nkind = \"ac\"\nvoltage_v = 200\ncurrent_a = 30\n\
+                [sequence]\ncycles = 12000\nrecord_every = 100\nresistance_every = 50\n";
+    let c = Campaign::parse(text, "worn.toml").unwrap();
+    let whole: Vec<String> = {
+        let mut sim = Simulation::new(spec_of(&c)).unwrap();
+        std::iter::from_fn(|| sim.next_event())
+            .map(|e| format!("{e:?}"))
+            .collect()
+    };
+    let mut sim = Simulation::new(spec_of(&c)).unwrap();
+    let mut before = Vec::new();
+    let snap = loop {
+        match sim
+            .poll_event()
+            .expect("the campaign runs past the snapshot")
+        {
+            Polled::Event(e) => before.push(format!("{e:?}")),
+            // on a range the campaign file's profile does not start on (20 mV)
+            Polled::Boundary
+                if before
+                    .iter()
+                    .rfind(|e| e.starts_with("Range"))
+                    .is_some_and(|e| !e.contains("to_mv: 20.0"))
+                    && sim.progress().ops_done % 50 == 10 =>
+            {
+                break sim.snapshot().expect("a snapshot at a boundary");
+            }
+            Polled::Boundary => {}
+        }
+    };
+    let mut resumed = Simulation::restore(spec_of(&c), &snap).unwrap();
+    let after: Vec<String> = std::iter::from_fn(|| resumed.next_event())
+        .map(|e| format!("{e:?}"))
+        .collect();
+    assert_eq!(whole.len(), before.len() + after.len());
+    assert_eq!(&whole[..before.len()], &before[..]);
+    assert_eq!(&whole[before.len()..], &after[..]);
+    assert!(after.iter().any(|e| e.starts_with("Resistance")));
+}
