@@ -47,6 +47,7 @@ use serde::{Deserialize, Serialize};
 mod error;
 mod faults;
 mod limits;
+pub mod name;
 mod parse;
 pub mod ranges;
 mod record;

@@ -16,7 +16,9 @@
 //!   fsynced and renamed over the old checkpoint, then the directory is fsynced. A process killed
 //!   at any moment leaves the old checkpoint or the new one, never a mix.
 //! - [`read()`] refuses, naming the file and the reason, a file that is not a checkpoint, is cut
-//!   short or corrupt (CRC), or was written by another format or program version.
+//!   short or corrupt (CRC), or was written by another format or program version, and one that is
+//!   not a regular file or is over [`MAX_BYTES`] (read with [`crate::input::read_bounded`]: no
+//!   endless read of `/dev/zero`, no hang on a FIFO).
 //! - The CSV lengths in the header are each file's byte length when the checkpoint was taken,
 //!   every row of events before it flushed.
 
@@ -41,6 +43,9 @@ pub const FORMAT: u32 = 3;
 /// The program that writes and reads checkpoints: a checkpoint of another version is refused (the
 /// simulation it continues could differ).
 pub const PROGRAM: &str = concat!("station ", env!("CARGO_PKG_VERSION"));
+
+/// The largest checkpoint read (one is tens of kilobytes; docs/resume.md, "Cost").
+pub const MAX_BYTES: u64 = 64 * 1024 * 1024;
 
 const MAGIC: &[u8] = b"STATION-CHECKPOINT\n";
 
@@ -172,15 +177,21 @@ pub fn sync_dir(dir: &Path) -> Result<(), PathError> {
 /// Reads and checks the checkpoint in `dir`: `Ok(None)` when there is none.
 pub fn read(dir: &Path) -> Result<Option<Checkpoint>, CheckpointError> {
     let path = dir.join(CHECKPOINT_FILE);
-    let bytes = match fs::read(&path) {
+    let bytes = match crate::input::read_bounded(&path, "a checkpoint", MAX_BYTES) {
         Ok(b) => b,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(source) => {
+        Err(e) if e.is_not_found() => return Ok(None),
+        Err(crate::input::InputError::Io { path, source }) => {
             return Err(CheckpointError::Io(PathError {
                 action: Action::Read,
                 path,
                 source,
             }))
+        }
+        Err(e) => {
+            return Err(CheckpointError::Refused {
+                path,
+                reason: e.reason(),
+            })
         }
     };
     decode(&bytes)

@@ -89,8 +89,8 @@ impl From<&crate::run::RunError> for Exit {
         use crate::run::RunError;
         match e {
             RunError::OutDir(OutDirError::Busy { .. }) => Exit::Busy,
-            RunError::OutDir(OutDirError::Used { .. }) => Exit::BadInput,
-            RunError::OutDir(OutDirError::Io(_))
+            RunError::OutDir(e) if e.is_refusal() => Exit::BadInput,
+            RunError::OutDir(_)
             | RunError::Io(_)
             | RunError::Plot { .. }
             | RunError::Setup(_)
@@ -106,8 +106,8 @@ impl From<&crate::sweep::SweepError> for Exit {
         match e {
             SweepError::Campaign(_) => Exit::BadInput,
             SweepError::OutDir(OutDirError::Busy { .. }) => Exit::Busy,
-            SweepError::OutDir(OutDirError::Used { .. }) => Exit::BadInput,
-            SweepError::OutDir(OutDirError::Io(_))
+            SweepError::OutDir(e) if e.is_refusal() => Exit::BadInput,
+            SweepError::OutDir(_)
             | SweepError::Run { .. }
             | SweepError::Write(_)
             | SweepError::Threads(_) => Exit::Io,
@@ -161,11 +161,13 @@ impl From<&crate::resume::ResumeError> for Exit {
         use crate::run::RunError;
         match e {
             ResumeError::OutDir(OutDirError::Busy { .. }) => Exit::Busy,
+            ResumeError::OutDir(e) if e.is_refusal() => Exit::BadInput,
             ResumeError::OutDir(_) => Exit::Io,
             ResumeError::Checkpoint(crate::checkpoint::CheckpointError::Io(_)) => Exit::Io,
             ResumeError::Run(RunError::Setup(_)) => Exit::BadInput,
             ResumeError::Run(r) => Exit::from(r),
             ResumeError::NoRun(_)
+            | ResumeError::Results { .. }
             | ResumeError::Finished(_)
             | ResumeError::Campaign { .. }
             | ResumeError::Checkpoint(_) => Exit::BadInput,

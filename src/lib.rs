@@ -7,14 +7,17 @@
 //! - [`output`]: the result files (CSV, JSON), written as the campaign runs.
 //! - [`plots`]: SVG plots of the results.
 //! - [`rocker`]: `station rocker`, the rocker-switch dynamics model (chapter 4) on switch files.
-//! - [`outdir`]: the output directory: one run at a time (a lock), no stale results (`--replace`).
+//! - [`outdir`]: the output directory: one run at a time (a lock), no stale results (`--replace`),
+//!   never a file the station did not write removed or overwritten.
+//! - [`marker`]: the output directory's marker, the files a command wrote there.
 //! - [`path_error`]: I/O errors that name their path.
 //! - [`console`]: terminal output that survives a closed standard output (`| head`).
 //! - [`exit`]: the exit codes.
+//! - [`stop`]: SIGINT and SIGTERM as the operator stop of a run.
 //! - [`board`]: `station run --firmware`, the firmware on a board (QEMU, a real MCU) over the remote HAL link.
 //! - [`hardware`]: `station run --hardware`, the firmware in real time through a Prologix adapter.
 //! - [`gateway`]: `station gateway`, a Prologix-compatible GP-IB gateway in front of the simulated bench.
-//! - [`input`]: reading a campaign file safely (regular file, size cap, UTF-8).
+//! - [`input`]: reading input files safely (regular file, size cap, no hang on a FIFO; UTF-8).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -26,6 +29,7 @@ pub mod exit;
 pub mod gateway;
 pub mod hardware;
 pub mod input;
+pub mod marker;
 pub mod outdir;
 pub mod output;
 pub mod path_error;
@@ -34,5 +38,6 @@ pub mod resume;
 pub mod rocker;
 pub mod rows;
 pub mod run;
+pub mod stop;
 pub mod sweep;
 pub mod tally;

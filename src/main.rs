@@ -207,6 +207,7 @@ fn dispatch(command: Command) -> Exit {
         Command::Rocker { cmd } => match contact_station::rocker::execute(cmd) {
             0 => Exit::Completed,
             2 => Exit::BadInput,
+            4 => Exit::Busy,
             _ => Exit::Io,
         },
         Command::Check { campaign } => check(campaign),
@@ -246,6 +247,10 @@ fn dispatch(command: Command) -> Exit {
                 checkpoints,
                 firmware,
             };
+            // SIGINT and SIGTERM stop the run as the operator stop does (results written, exit 3).
+            if let Err(e) = contact_station::stop::install() {
+                errln!("warning: stop signals end the run at once: {e}");
+            }
             match resume {
                 Some(dir) => resume_command(campaign, dir, seed, how),
                 None => run_command(campaign, out, seed, how),

@@ -296,9 +296,9 @@ fn empty_op() -> OperationRow {
 impl Results {
     /// Creates `dir` (and parents) and the CSV files with their headers.
     pub fn create(dir: &Path) -> Result<Results, PathError> {
+        // The output directory ([`crate::outdir::OutDir`]) has no summary.json left by then, so none
+        // describes this run's partial files.
         std::fs::create_dir_all(dir).at(Action::CreateDir, dir)?;
-        // A previous run's summary in the same directory must not describe this run's partial files.
-        let _ = std::fs::remove_file(dir.join("summary.json"));
         let n = Fixed(None);
         Ok(Results {
             dir: dir.to_path_buf(),
@@ -482,12 +482,19 @@ pub fn write_atomically(
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let tmp = path.with_file_name(format!(".{name}.tmp"));
-    {
-        let mut w = io::BufWriter::new(File::create(&tmp).at(Action::Create, &tmp)?);
-        f(&mut w).at(Action::Write, &tmp)?;
-        w.flush().at(Action::Write, &tmp)?;
+    let written = File::create(&tmp)
+        .at(Action::Create, &tmp)
+        .and_then(|file| {
+            let mut w = io::BufWriter::new(file);
+            f(&mut w).at(Action::Write, &tmp)?;
+            w.flush().at(Action::Write, &tmp)
+        })
+        .and_then(|()| std::fs::rename(&tmp, path).at(Action::Rename, path));
+    if written.is_err() {
+        // A full disk leaves no half-written temporary behind.
+        let _ = std::fs::remove_file(&tmp);
     }
-    std::fs::rename(&tmp, path).at(Action::Rename, path)?;
+    written?;
     Ok(path.to_path_buf())
 }
 

@@ -10,7 +10,8 @@
 //!
 //! # Contract
 //! - Each function writes one complete SVG file or returns an error; a plot with no points is still
-//!   written (axes only) so the set of output files does not depend on the data.
+//!   written (axes only) so the set of output files does not depend on the data. The file is
+//!   written atomically (a temporary `.NAME.tmp` beside it, then a rename): never half a plot.
 //! - Non-finite points are left out.
 
 use plotters::prelude::*;
@@ -135,11 +136,21 @@ pub fn xy_plot(
     y_label: &str,
     series: &[Series],
 ) -> Result<(), PlotError> {
-    let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let refs: Vec<&Series> = series.iter().collect();
-    draw_panel(&root, title, x_label, y_label, &refs, 0)?;
-    root.present()?;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 560)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let refs: Vec<&Series> = series.iter().collect();
+        draw_panel(&root, title, x_label, y_label, &refs, 0)?;
+        root.present()?;
+    }
+    write_svg(path, &svg)
+}
+
+/// Writes a drawn SVG atomically ([`crate::output::write_atomically`]): a full disk or a kill
+/// leaves the old file or none, never half a plot.
+fn write_svg(path: &Path, svg: &str) -> Result<(), PlotError> {
+    crate::output::write_atomically(path, |w| std::io::Write::write_all(w, svg.as_bytes()))?;
     Ok(())
 }
 
@@ -151,16 +162,19 @@ pub fn stacked_plot(
     panels: &[(&str, Vec<Series>)],
 ) -> Result<(), PlotError> {
     let height = 320 * panels.len().max(1) as u32;
-    let root = SVGBackend::new(path, (900, height)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let areas = root.split_evenly((panels.len().max(1), 1));
-    for (i, ((y_label, series), area)) in panels.iter().zip(areas.iter()).enumerate() {
-        let refs: Vec<&Series> = series.iter().collect();
-        let t = if i == 0 { title } else { "" };
-        draw_panel(area, t, x_label, y_label, &refs, i)?;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, height)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let areas = root.split_evenly((panels.len().max(1), 1));
+        for (i, ((y_label, series), area)) in panels.iter().zip(areas.iter()).enumerate() {
+            let refs: Vec<&Series> = series.iter().collect();
+            let t = if i == 0 { title } else { "" };
+            draw_panel(area, t, x_label, y_label, &refs, i)?;
+        }
+        root.present()?;
     }
-    root.present()?;
-    Ok(())
+    write_svg(path, &svg)
 }
 
 /// A plot file that could not be written.

@@ -4,9 +4,11 @@
 //! - The directory's lock is taken first and held to the end, as for any run (a directory in use
 //!   is refused, [`ResumeError::OutDir`] with `Busy`).
 //! - Refused, naming the file and the reason: a directory without a run's marker, a run that has
-//!   finished (`summary.json` is there), a campaign file (with `--seed`) other than the one the
+//!   finished (`summary.json` is there, no checkpoint: a run stopped by a signal keeps its
+//!   checkpoint and continues), a campaign file (with `--seed`) other than the one the
 //!   directory's run was started with, and a checkpoint that is corrupt or of another format,
-//!   program version or campaign.
+//!   program version or campaign, not a regular file or too large, and CSVs that are missing or
+//!   shorter than the checkpoint counts (cut short, or the checkpoint is of a later point).
 //! - With a checkpoint the run continues from it: every CSV is cut back to its length at the
 //!   checkpoint and the simulation and the host's tally are restored, so the files end byte for
 //!   byte as an uninterrupted run writes them (`summary.json` but its wall-clock fields). Without
@@ -35,6 +37,14 @@ pub enum ResumeError {
     },
     /// The checkpoint cannot be used.
     Checkpoint(CheckpointError),
+    /// A result file the checkpoint counts is missing, not a regular file, or shorter than it
+    /// was at the checkpoint.
+    Results {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
     /// The directory cannot be locked (in use, I/O).
     OutDir(OutDirError),
     /// The resumed run failed.
@@ -59,6 +69,11 @@ impl fmt::Display for ResumeError {
                 write!(f, "cannot resume from {}: {reason}", path.display())
             }
             ResumeError::Checkpoint(e) => write!(f, "{e}"),
+            ResumeError::Results { path, reason } => write!(
+                f,
+                "cannot resume: {} {reason}; run the campaign again (with --replace)",
+                path.display()
+            ),
             ResumeError::OutDir(e) => write!(f, "{e}"),
             ResumeError::Run(e) => write!(f, "{e}"),
         }
@@ -66,6 +81,29 @@ impl fmt::Display for ResumeError {
 }
 
 impl std::error::Error for ResumeError {}
+
+/// Refuses a resume whose CSVs are not all there, regular files, at least as long as at the
+/// checkpoint (a deleted or cut-short file, or a checkpoint of a later point of the campaign).
+fn check_results(dir: &Path, lengths: &[u64; 5]) -> Result<(), ResumeError> {
+    for (name, &want) in checkpoint::CSV_FILES.iter().zip(lengths) {
+        let path = dir.join(name);
+        let reason = match std::fs::symlink_metadata(&path) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                "is missing, and the checkpoint counts its rows".to_string()
+            }
+            Err(e) => format!("cannot be read: {e}"),
+            Ok(m) if !m.is_file() => "is not a regular file".to_string(),
+            Ok(m) if m.len() < want => format!(
+                "is {} bytes, shorter than the {want} the checkpoint counts (cut short, or the \
+                 checkpoint is of a later point of the run)",
+                m.len()
+            ),
+            Ok(_) => continue,
+        };
+        return Err(ResumeError::Results { path, reason });
+    }
+    Ok(())
+}
 
 fn describe(identity: &str) -> String {
     match serde_json::from_str::<Campaign>(identity) {
@@ -82,11 +120,14 @@ pub fn resume_dir(
     given: Option<Campaign>,
     opts: &RunOptions,
 ) -> Result<(Campaign, Summary), ResumeError> {
-    let Some((out_dir, identity)) = OutDir::lock_existing(dir).map_err(ResumeError::OutDir)? else {
+    let Some(mut out_dir) = OutDir::lock_existing(dir).map_err(ResumeError::OutDir)? else {
         return Err(ResumeError::NoRun(dir.to_path_buf()));
     };
+    let identity = out_dir.identity().to_string();
     let summary = dir.join("summary.json");
-    if summary.exists() {
+    // A run stopped by a signal has its summary and keeps its checkpoint: it continues.
+    let finished = std::fs::symlink_metadata(&summary).is_ok();
+    if finished && std::fs::symlink_metadata(dir.join(CHECKPOINT_FILE)).is_err() {
         return Err(ResumeError::Finished(summary));
     }
     let marker = dir.join(MARKER_FILE);
@@ -121,6 +162,18 @@ pub fn resume_dir(
                 ),
             }));
         }
+    }
+    if let Some(cp) = &cp {
+        check_results(dir, &cp.header.csv_lengths)?;
+    }
+    // The stopped run's summary.json (the station's, unchanged) goes until the resumed run
+    // writes its own.
+    if finished
+        && !out_dir
+            .remove_if_proven("summary.json")
+            .map_err(ResumeError::OutDir)?
+    {
+        return Err(ResumeError::Finished(summary));
     }
     let summary = crate::run::resume(&campaign, opts, out_dir, cp).map_err(ResumeError::Run)?;
     Ok((campaign, summary))

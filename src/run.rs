@@ -125,6 +125,27 @@ pub fn identity_of(campaign: &Campaign) -> String {
     serde_json::to_string(campaign).unwrap_or_default()
 }
 
+/// The plots a run writes ([`crate::plots::campaign_plots`]).
+pub const PLOT_FILES: [&str; 3] = [
+    "bounce_times.svg",
+    "subsequent_bounce.svg",
+    "resistance.svg",
+];
+
+/// Every file a run of `campaign` may write into its output directory (its temporaries aside):
+/// the CSVs, plots, kept traces, `summary.json` and the checkpoint.
+pub fn files_of(campaign: &Campaign) -> Vec<String> {
+    let mut files: Vec<String> = crate::checkpoint::CSV_FILES.map(String::from).to_vec();
+    files.extend(PLOT_FILES.map(String::from));
+    for op in &campaign.trace_ops {
+        files.push(format!("trace_{op}.csv"));
+        files.push(format!("trace_{op}.svg"));
+    }
+    files.push("summary.json".into());
+    files.push(crate::checkpoint::CHECKPOINT_FILE.into());
+    files
+}
+
 /// Where a run starts: from nothing, or from a checkpoint.
 enum Start {
     Fresh,
@@ -136,8 +157,8 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
     let identity = identity_of(campaign);
     // The simulator's refusal comes before anything is written.
     let (sim, _qemu) = source::source(campaign, opts)?;
-    let out_dir =
-        OutDir::prepare_for(&opts.out, opts.replace, Some(&identity)).map_err(RunError::OutDir)?;
+    let out_dir = OutDir::prepare_for(&opts.out, opts.replace, &identity, &files_of(campaign))
+        .map_err(RunError::OutDir)?;
     drive(campaign, &run_opts(opts), out_dir, sim, Start::Fresh)
 }
 
@@ -146,12 +167,14 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
 pub fn resume(
     campaign: &Campaign,
     opts: &RunOptions,
-    out_dir: OutDir,
+    mut out_dir: OutDir,
     checkpoint: Option<crate::checkpoint::Checkpoint>,
 ) -> Result<Summary, RunError> {
     match checkpoint {
         None => {
-            out_dir.remove_results().map_err(RunError::OutDir)?;
+            out_dir
+                .remove_results(&files_of(campaign))
+                .map_err(RunError::OutDir)?;
             let (sim, _qemu) = source::source(campaign, opts)?;
             drive(campaign, &run_opts(opts), out_dir, sim, Start::Fresh)
         }
@@ -180,7 +203,7 @@ fn run_opts(opts: &RunOptions) -> std::borrow::Cow<'_, RunOptions> {
 fn drive(
     campaign: &Campaign,
     opts: &RunOptions,
-    out_dir: OutDir,
+    mut out_dir: OutDir,
     mut sim: Source,
     start: Start,
 ) -> Result<Summary, RunError> {
@@ -192,6 +215,7 @@ fn drive(
             cp.tally,
         ),
     };
+    checkpointer::record_csvs(&mut out_dir, &results)?;
     let cadence = matches!(sim, Source::Sim(_))
         .then_some(opts.checkpoints)
         .flatten();
@@ -201,9 +225,14 @@ fn drive(
     if opts.table {
         print::table_header();
     }
+    // A stop signal ([`crate::stop`]) presses the operator stop at the next operation boundary,
+    // after a checkpoint there that the stopped run keeps, so `--resume` continues from it.
+    let (mut pressed, mut keep_checkpoint) = (false, false);
     while let Some(polled) = sim.poll_event() {
+        let boundary = matches!(polled, Polled::Boundary);
         match polled {
             Polled::Event(event) => events::EventSink {
+                out_dir: &mut out_dir,
                 results: &mut results,
                 tally: &mut tally,
                 opts,
@@ -213,16 +242,26 @@ fn drive(
             .take(event)?,
             Polled::Boundary => {
                 if let Source::Sim(s) = &sim {
-                    checkpoints.at_boundary(s, &results, &tally)?;
+                    checkpoints.at_boundary(s, &results, &tally, &mut out_dir)?;
                 }
             }
+        }
+        if !pressed && crate::stop::requested() && (boundary || !checkpoints.enabled()) {
+            if let Source::Sim(s) = &sim {
+                keep_checkpoint = checkpoints.write_now(s, &results, &tally, &mut out_dir)?;
+            }
+            sim.stop();
+            pressed = true;
         }
         progress.tick(&sim);
     }
     progress.finish();
     let summary = finish(campaign, opts, &sim, &tally, wall)?;
     results.summary(&summary)?;
-    checkpointer::remove_checkpoint(out_dir.path())?;
+    if !keep_checkpoint {
+        checkpointer::remove_checkpoint(out_dir.path())?;
+    }
+    out_dir.record(&summary.files)?;
     drop(out_dir);
     Ok(summary)
 }

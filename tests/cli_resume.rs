@@ -43,14 +43,22 @@ arc_energy_j = { max = 0.3 }
 total_bounce_ms = { max = 1.8, action = "stop", total = 1000 }
 "#;
 
-/// Every file of a finished run but the lock, summary.json without its wall-clock fields.
+/// Every file of a finished run but the lock and the marker, summary.json without its wall-clock
+/// fields; the marker (which hashes summary.json, wall clock and all) must list each file as it is.
 fn results(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     let mut m = BTreeMap::new();
+    let marker = contact_station::marker::Marker::read(dir).unwrap().unwrap();
     for e in std::fs::read_dir(dir).unwrap() {
         let name = e.unwrap().file_name().to_string_lossy().into_owned();
         let bytes = std::fs::read(dir.join(&name)).unwrap();
+        if name != ".station.lock" && name != ".station-results" {
+            assert!(
+                marker.proves(dir, &name),
+                "{name} is not in the marker as it is"
+            );
+        }
         match name.as_str() {
-            ".station.lock" => {}
+            ".station.lock" | ".station-results" => {}
             "summary.json" => {
                 let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
                 let o = v.as_object_mut().unwrap();

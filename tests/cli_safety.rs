@@ -7,7 +7,8 @@ mod common;
 
 use common::{campaign, output, scratch, station, stderr};
 use contact_station::exit;
-use contact_station::outdir::{is_station_file, OutDir, LOCK_FILE};
+use contact_station::marker::{Entry, Marker};
+use contact_station::outdir::{OutDir, LOCK_FILE, MARKER_FILE};
 use std::collections::BTreeSet;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
@@ -267,7 +268,7 @@ fn a_used_directory_is_refused_and_replace_leaves_no_stale_file() {
 }
 
 #[test]
-fn every_file_a_run_writes_is_one_replace_removes() {
+fn every_file_a_run_writes_is_listed_in_its_marker() {
     let dir = scratch("safety", "known");
     for (file, out) in [
         (campaign("ci-short.toml"), dir.join("a")),
@@ -283,11 +284,18 @@ fn every_file_a_run_writes_is_one_replace_removes() {
     ] {
         let o = output(&["run", &file, "--out", out.to_str().unwrap(), "--quiet"]);
         assert!(matches!(o.status.code(), Some(0 | 5)), "{}", stderr(&o));
+        let marker = Marker::read(&out).unwrap().unwrap();
         for e in std::fs::read_dir(&out).unwrap() {
             let name = e.unwrap().file_name().to_string_lossy().into_owned();
+            if name == LOCK_FILE || name == MARKER_FILE {
+                continue;
+            }
             assert!(
-                name == LOCK_FILE || is_station_file(&name),
-                "{name} is written by a run but not known to outdir::is_station_file"
+                marker
+                    .entries()
+                    .any(|(n, e)| n == name && matches!(e, Entry::File { .. }))
+                    && marker.proves(&out, &name),
+                "{name} is written by a run but its marker does not list it as it is"
             );
         }
     }
@@ -610,14 +618,12 @@ fn the_same_campaign_run_again_replaces_its_own_results() {
     let o = output(&args);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let first = std::fs::read(out.join("operations.csv")).unwrap();
-    std::fs::write(out.join("trace_99.csv"), "stale").unwrap();
+    // Named like a trace, but the station did not write it: it stays.
+    std::fs::write(out.join("trace_99.csv"), "mine").unwrap();
     let o = output(&args);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert_eq!(std::fs::read(out.join("operations.csv")).unwrap(), first);
-    assert!(
-        !out.join("trace_99.csv").exists(),
-        "old files removed first"
-    );
+    assert_eq!(std::fs::read(out.join("trace_99.csv")).unwrap(), b"mine");
     // another seed is another campaign: refused without --replace
     let o = output(&[
         "run",

@@ -135,7 +135,7 @@ fn io_errors_exit_1_naming_the_path() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("missing.toml: cannot be read"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("missing.toml: cannot read the file"));
 }
 
 #[test]

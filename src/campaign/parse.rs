@@ -113,17 +113,9 @@ fn parse_name(
             Experiment::Exp2 => "exp2".to_string(),
         });
     };
-    const RULE: &str = "1 to 80 characters: letters, digits, space, - _ .; not . or ..";
+    use super::name::RULE;
     let s = ctx.string(n, "name", RULE)?.trim();
-    let one_component = matches!(
-        std::path::Path::new(s).components().collect::<Vec<_>>()[..],
-        [std::path::Component::Normal(_)]
-    );
-    let ok = !s.is_empty()
-        && s.len() <= 80
-        && one_component
-        && s.chars()
-            .all(|c| c.is_ascii_alphanumeric() || "-_. ".contains(c));
+    let ok = super::name::is_plain(s);
     if !ok {
         return Err(ctx.err(
             Some(n.span()),

@@ -52,17 +52,45 @@ impl Target {
     }
 }
 
-/// A `--hardware` value that is not understood.
+/// A `--hardware` value that is not understood, or names a file that is no serial device.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct TargetError(String);
+pub enum TargetError {
+    /// Not of the form of a target.
+    Syntax(String),
+    /// `prologix-serial://PATH` where PATH exists and is not a terminal or character device.
+    NotSerial(PathBuf),
+}
 
 impl fmt::Display for TargetError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{}: expected prologix://HOST:PORT or prologix-serial:///dev/DEVICE",
-            self.0
-        )
+        match self {
+            TargetError::Syntax(s) => write!(
+                f,
+                "{s}: expected prologix://HOST:PORT or prologix-serial:///dev/DEVICE"
+            ),
+            TargetError::NotSerial(p) => write!(
+                f,
+                "{} is not a terminal or serial device (prologix-serial:// needs one, e.g. /dev/ttyUSB0); nothing was written to it",
+                p.display()
+            ),
+        }
+    }
+}
+
+/// Refuses a path that exists and is not a character device (a regular file, a directory, a
+/// FIFO); the link checks that the device is a terminal when it opens it.
+fn check_serial(path: &std::path::Path) -> Result<(), TargetError> {
+    let Ok(meta) = std::fs::metadata(path) else {
+        return Ok(()); // missing: opening it names the error
+    };
+    #[cfg(unix)]
+    let serial = std::os::unix::fs::FileTypeExt::is_char_device(&meta.file_type());
+    #[cfg(not(unix))]
+    let serial = !meta.is_file() && !meta.is_dir();
+    if serial {
+        Ok(())
+    } else {
+        Err(TargetError::NotSerial(path.to_path_buf()))
     }
 }
 
@@ -71,7 +99,7 @@ impl std::error::Error for TargetError {}
 impl FromStr for Target {
     type Err = TargetError;
     fn from_str(s: &str) -> Result<Self, TargetError> {
-        let bad = || TargetError(s.to_string());
+        let bad = || TargetError::Syntax(s.to_string());
         let link = if let Some(rest) = s.strip_prefix("prologix://") {
             let (host, port) = rest.rsplit_once(':').ok_or_else(bad)?;
             if host.is_empty() || port.parse::<u16>().is_err() {
@@ -82,6 +110,7 @@ impl FromStr for Target {
             if !path.starts_with('/') {
                 return Err(bad());
             }
+            check_serial(path.as_ref())?;
             Link::Serial(PathBuf::from(path))
         } else {
             return Err(bad());

@@ -123,6 +123,11 @@ impl HardwareRun {
         }
     }
 
+    /// Presses the operator stop now (the firmware makes every output safe at its next poll).
+    pub fn stop(&mut self) {
+        self.fw.stop();
+    }
+
     /// Runs until there is an event to report.
     pub fn next_event(&mut self) -> Option<SimEvent> {
         loop {

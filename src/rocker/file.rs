@@ -157,8 +157,12 @@ pub struct FileError {
 /// What is wrong in a switch file.
 #[derive(Debug)]
 pub enum FileErrorKind {
-    /// The file could not be read.
-    Read(std::io::Error),
+    /// The file could not be read: missing, not a regular file, too large (the reason).
+    Read(String),
+    /// The file is not UTF-8 text.
+    NotText,
+    /// A `name` that is not one plain path component (it names the output directory).
+    BadName(String),
     /// Not valid TOML.
     Syntax(Box<toml::de::Error>),
     /// A section or key the format does not have.
@@ -192,6 +196,9 @@ pub enum FileErrorKind {
     TooManyRuns(usize),
 }
 
+/// The largest switch file read: 1 MiB, as a campaign file ([`crate::input::MAX_BYTES`]).
+pub const MAX_FILE_BYTES: u64 = crate::input::MAX_BYTES;
+
 /// Largest sweep accepted.
 pub const MAX_RUNS: usize = 100_000;
 
@@ -206,7 +213,14 @@ impl fmt::Display for FileError {
             write!(f, "{} ", self.key)?;
         }
         match &self.kind {
-            FileErrorKind::Read(e) => write!(f, "cannot be read: {e}"),
+            FileErrorKind::Read(e) => write!(f, "{e}"),
+            FileErrorKind::NotText => write!(f, "the file is not UTF-8 text"),
+            FileErrorKind::BadName(v) => write!(
+                f,
+                "value {:?} is not a valid name ({})",
+                crate::campaign::value::short(v),
+                crate::campaign::name::RULE
+            ),
             FileErrorKind::Syntax(e) if e.message().starts_with("unknown field") => {
                 write!(
                     f,
@@ -309,11 +323,20 @@ impl SwitchFile {
     /// Reads and parses a file.
     pub fn load(path: &Path) -> Result<Self, FileError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| FileError {
+        let bytes =
+            crate::input::read_bounded(path, "a switch file", MAX_FILE_BYTES).map_err(|e| {
+                FileError {
+                    file: name.clone(),
+                    position: None,
+                    key: String::new(),
+                    kind: FileErrorKind::Read(e.reason()),
+                }
+            })?;
+        let text = crate::input::text_of(bytes, &name).map_err(|e| FileError {
             file: name.clone(),
-            position: None,
+            position: e.position,
             key: String::new(),
-            kind: FileErrorKind::Read(e),
+            kind: FileErrorKind::NotText,
         })?;
         let mut f = Self::parse(&text, &name)?;
         if f.name.is_empty() {
@@ -360,6 +383,13 @@ impl SwitchFile {
             text: text.to_string(),
             spans: BTreeMap::new(),
         };
+        if let Some(n) = &raw.name {
+            // The name makes the default output directory out/rocker-<name>: one plain component.
+            if !crate::campaign::name::is_plain(n.get_ref()) {
+                let kind = FileErrorKind::BadName(n.get_ref().clone());
+                return Err(out.err(Some(&n.span()), "name", kind));
+            }
+        }
         let defs = key_defs();
         let sections = [
             ("geometry", &raw.geometry),
@@ -552,6 +582,11 @@ impl SwitchFile {
             i /= ax.values.len();
         }
         idx
+    }
+
+    /// The file's text.
+    pub fn text(&self) -> &str {
+        &self.text
     }
 
     /// The file name as given.

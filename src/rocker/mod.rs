@@ -3,7 +3,12 @@
 //!
 //! ```no_run
 //! use contact_station::rocker::{execute, RockerCommand};
-//! let code = execute(RockerCommand::Run { file: "switches/standard.toml".into(), out: None, quiet: true });
+//! let code = execute(RockerCommand::Run {
+//!     file: "switches/standard.toml".into(),
+//!     out: None,
+//!     quiet: true,
+//!     replace: false,
+//! });
 //! assert_eq!(code, 0);
 //! ```
 //!
@@ -14,15 +19,17 @@
 //!
 //! # Contract
 //! - [`execute`] returns the process exit code: 0 done, 1 an output file could not be written (the message
-//!   names it), 2 a bad switch file (`error: file:line:col: key ...` on stderr) or no feasible design.
+//!   names it), 2 a bad switch file (`error: file:line:col: key ...` on stderr), no feasible design
+//!   or an output directory holding another run's results, 4 an output directory in use ([`dir`]).
 
+pub mod dir;
 pub mod file;
 pub mod optimise;
 pub mod output;
 pub mod plots;
 
 use file::SwitchFile;
-use output::{OutputError, Row};
+use output::Row;
 use rocker::{run, statics, Sample, Start};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -41,6 +48,10 @@ pub enum RockerCommand {
         /// Print nothing but errors.
         #[arg(long, short)]
         quiet: bool,
+        /// Remove an earlier run's results from the output directory first (only the files the
+        /// station wrote there, unchanged); without it such a directory is refused.
+        #[arg(long)]
+        replace: bool,
     },
     /// Search spring, geometry and blade inertia for the lowest KE_i at the file's hand speed, keeping the
     /// standard switch's static pivot and main-contact forces; writes optimised.toml and optimise.json.
@@ -53,6 +64,10 @@ pub enum RockerCommand {
         /// Print nothing but errors.
         #[arg(long, short)]
         quiet: bool,
+        /// Remove an earlier run's results from the output directory first (only the files the
+        /// station wrote there, unchanged); without it such a directory is refused.
+        #[arg(long)]
+        replace: bool,
     },
 }
 
@@ -61,9 +76,19 @@ pub const MAX_TRAJECTORIES: usize = 200;
 
 /// Runs a subcommand; returns the exit code.
 pub fn execute(cmd: RockerCommand) -> u8 {
-    let (path, out, quiet, optimise) = match cmd {
-        RockerCommand::Run { file, out, quiet } => (file, out, quiet, false),
-        RockerCommand::Optimise { file, out, quiet } => (file, out, quiet, true),
+    let (path, out, quiet, replace, optimise) = match cmd {
+        RockerCommand::Run {
+            file,
+            out,
+            quiet,
+            replace,
+        } => (file, out, quiet, replace, false),
+        RockerCommand::Optimise {
+            file,
+            out,
+            quiet,
+            replace,
+        } => (file, out, quiet, replace, true),
     };
     let f = match SwitchFile::load(&path) {
         Ok(f) => f,
@@ -75,15 +100,29 @@ pub fn execute(cmd: RockerCommand) -> u8 {
     let suffix = if optimise { "-optimised" } else { "" };
     let out =
         out.unwrap_or_else(|| PathBuf::from("out").join(format!("rocker-{}{suffix}", f.name)));
-    if let Err(source) = std::fs::create_dir_all(&out) {
-        eprintln!("error: {}", OutputError { path: out, source });
-        return 1;
-    }
+    let writes = if optimise {
+        dir::optimise_files()
+    } else {
+        dir::run_files()
+    };
+    let mut out_dir = match dir::prepare(&f, &out, replace, optimise, &writes) {
+        Ok(d) => d,
+        Err(code) => return code,
+    };
     let res = if optimise {
         optimise_cmd(&f, &out, quiet)
     } else {
         run_cmd(&f, &out, quiet).map(|_| 0)
     };
+    // Every file written is listed in the marker, so a later run may replace it.
+    let written: Vec<String> = writes
+        .into_iter()
+        .filter(|n| out.join(n).is_file())
+        .collect();
+    if let Err(e) = out_dir.record(&written) {
+        eprintln!("error: {e}");
+        return 1;
+    }
     match res {
         Ok(code) => code,
         Err(e) => {

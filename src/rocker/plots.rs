@@ -106,6 +106,16 @@ fn plot(
     })
 }
 
+/// The six figure files [`figures`] writes.
+pub const FIGURES: [&str; 6] = [
+    "ke_vs_alpha_dot.svg",
+    "bm_vs_alpha_dot.svg",
+    "ke_vs_alpha_dot_ib.svg",
+    "ke_vs_bm.svg",
+    "actuator_speed.svg",
+    "beta_t.svg",
+];
+
 /// Writes the six figure files into `dir`.
 pub fn figures(case: &Case, dir: &Path) -> Result<(), PlotFileError> {
     family_figures(case, dir)?;

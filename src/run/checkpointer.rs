@@ -2,6 +2,7 @@
 //! removal when the run ends.
 
 use super::RunError;
+use crate::outdir::OutDir;
 use crate::output::Results;
 use crate::path_error::PathError;
 use crate::tally::Tally;
@@ -57,6 +58,7 @@ impl Checkpointer {
         sim: &Simulation,
         results: &Results,
         tally: &Tally,
+        out_dir: &mut OutDir,
     ) -> Result<(), RunError> {
         let Some(c) = self.cadence else {
             return Ok(());
@@ -64,11 +66,32 @@ impl Checkpointer {
         let ops = sim.progress().ops_done;
         let due = ops >= self.last_ops + c.every_ops.max(1)
             || (ops > self.last_ops && self.last_at.elapsed() >= c.every);
-        if !due {
-            return Ok(());
+        if due {
+            self.write_now(sim, results, tally, out_dir)?;
         }
+        Ok(())
+    }
+
+    /// Whether this run writes checkpoints.
+    pub(super) fn enabled(&self) -> bool {
+        self.cadence.is_some()
+    }
+
+    /// Writes a checkpoint at this operation boundary, due or not (an operator stop by a signal);
+    /// whether one was written (none when checkpoints are off or the simulation has no snapshot).
+    pub(super) fn write_now(
+        &mut self,
+        sim: &Simulation,
+        results: &Results,
+        tally: &Tally,
+        out_dir: &mut OutDir,
+    ) -> Result<bool, RunError> {
+        if self.cadence.is_none() {
+            return Ok(false);
+        }
+        let ops = sim.progress().ops_done;
         let Some(snap) = sim.snapshot() else {
-            return Ok(());
+            return Ok(false);
         };
         results.sync()?;
         let header = crate::checkpoint::Header {
@@ -84,10 +107,26 @@ impl Checkpointer {
         };
         self.written += 1;
         crate::checkpoint::write(results.dir(), &cp, self.written)?;
+        out_dir.record_open(&open_csvs(&header.csv_lengths))?;
         self.last_ops = ops;
         self.last_at = WallInstant::now();
-        Ok(())
+        Ok(true)
     }
+}
+
+/// The CSVs with their lengths, as the marker lists files being appended to.
+fn open_csvs(lengths: &[u64; 5]) -> Vec<(&'static str, u64)> {
+    crate::checkpoint::CSV_FILES
+        .iter()
+        .copied()
+        .zip(lengths.iter().copied())
+        .collect()
+}
+
+/// Lists the CSVs in the marker as being appended to, as far as they are written now (their
+/// header, or a resume's checkpoint), so a killed run's CSVs are recognised as its own.
+pub(super) fn record_csvs(out_dir: &mut OutDir, results: &Results) -> Result<(), RunError> {
+    Ok(out_dir.record_open(&open_csvs(&results.lengths()?))?)
 }
 
 /// Removes the checkpoint of a run that has ended (a finished run is not resumed), with any

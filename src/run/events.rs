@@ -15,6 +15,8 @@ use station_sim::runner::{SimEvent, Trace};
 
 /// What an event goes to.
 pub(super) struct EventSink<'a> {
+    /// The output directory, whose marker lists each trace file once written.
+    pub(super) out_dir: &'a mut crate::outdir::OutDir,
     pub(super) results: &'a mut Results,
     pub(super) tally: &'a mut Tally,
     pub(super) opts: &'a RunOptions,
@@ -72,6 +74,10 @@ impl EventSink<'_> {
         let svg = self.opts.out.join(format!("trace_{}.svg", record.op));
         plots::trace_plot(&svg, record, tr)
             .map_err(|source| PlotFileError { path: svg, source })?;
+        self.out_dir.record(&[
+            format!("trace_{}.csv", record.op),
+            format!("trace_{}.svg", record.op),
+        ])?;
         self.tally.trace_written(record.op, csv);
         Ok(())
     }

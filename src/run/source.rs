@@ -20,6 +20,14 @@ impl Source {
         }
     }
 
+    /// Presses the operator stop (it takes effect at the firmware's next poll).
+    pub(super) fn stop(&mut self) {
+        match self {
+            Source::Sim(s) => s.stop(),
+            Source::Hardware(h) => h.stop(),
+        }
+    }
+
     /// The station's time now.
     pub(super) fn now(&self) -> station_core::time::Instant {
         match self {

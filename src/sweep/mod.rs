@@ -18,7 +18,11 @@
 //! # Contract
 //! - Every grid point is checked as a campaign file would be before anything runs; a point the
 //!   station cannot be set up for is an error naming it (exit 2).
-//! - The output directory is locked and marked like a campaign's; each campaign directory too.
+//! - The output directory is locked and marked like a campaign's ([`crate::outdir`]); each
+//!   campaign directory too. The sweep's marker names its base campaign and its grid
+//!   ([`Sweep::identity`]) and lists its files and its campaigns' directories: another sweep into
+//!   the same directory is refused without `--replace`, and with it the old campaigns'
+//!   directories go too (the files the station wrote in them, then each directory left empty).
 //! - A campaign stopped by a fault is kept in the table with its status; the sweep goes on.
 
 pub mod analysis;
@@ -132,18 +136,19 @@ impl Sweep {
 
     /// The directory of a point's results inside the sweep's `out`.
     pub fn point_dir(out: &Path, p: &Point) -> PathBuf {
-        out.join(format!("{:03}-{}", p.index, p.label()))
+        out.join(point_name(p))
     }
 
     /// Runs every campaign and writes the sweep's files; the summary of the whole sweep.
     pub fn run(&self, opts: &SweepOptions) -> Result<report::SweepSummary, SweepError> {
         let wall = std::time::Instant::now();
-        let identity = format!(
-            "sweep:{}",
-            serde_json::to_string(&self.base).unwrap_or_default()
-        );
-        let out = OutDir::prepare_for(&opts.out, opts.replace, Some(&identity))
+        let writes = SWEEP_FILES.map(String::from);
+        let mut out = OutDir::prepare_for(&opts.out, opts.replace, &self.identity(), &writes)
             .map_err(SweepError::OutDir)?;
+        for p in &self.points {
+            out.record_dir(&point_name(p))
+                .map_err(|e| SweepError::OutDir(e.into()))?;
+        }
         let threads = opts.jobs.unwrap_or(0);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -178,8 +183,33 @@ impl Sweep {
         for r in results {
             done.push(r?);
         }
-        report::write(self, out.path(), &done, wall.elapsed().as_secs_f64())
+        let summary = report::write(self, out.path(), &done, wall.elapsed().as_secs_f64())?;
+        out.record(&writes).map_err(SweepError::Write)?;
+        Ok(summary)
     }
+
+    /// What the sweep's marker names: its base campaign and its grid, so another grid into the
+    /// same directory is another sweep.
+    pub fn identity(&self) -> String {
+        format!(
+            "sweep:{} grid:{}",
+            serde_json::to_string(&self.base).unwrap_or_default(),
+            serde_json::to_string(&self.axes).unwrap_or_default()
+        )
+    }
+}
+
+/// The sweep's own files in its output directory.
+pub const SWEEP_FILES: [&str; 4] = [
+    "sweep.csv",
+    "sweep-summary.json",
+    "subsequent_bounce.svg",
+    "bounce_vs_stop.svg",
+];
+
+/// The name of a point's directory inside the sweep's `out`.
+fn point_name(p: &Point) -> String {
+    format!("{:03}-{}", p.index, p.label())
 }
 
 /// Runs one grid point into its directory; its summary and its cycles' (T'_m, T'_e) means.

@@ -107,12 +107,24 @@ impl ThreadLink {
     }
 
     /// A serial adapter's device file (a Prologix GPIB-USB or an AR488), opened read-write. Set the
-    /// line up first (`stty -F /dev/ttyUSB0 115200 raw -echo`).
+    /// line up first (`stty -F /dev/ttyUSB0 115200 raw -echo`). Anything that is not a terminal
+    /// (a serial port is one) is refused before a byte is written: a regular file, a pipe,
+    /// `/dev/null` (`ErrorKind::InvalidInput`).
     pub fn serial(path: &std::path::Path) -> io::Result<Self> {
+        use std::io::IsTerminal;
         let f = std::fs::OpenOptions::new()
             .read(true)
             .write(true)
             .open(path)?;
+        if !f.is_terminal() {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!(
+                    "{} is not a terminal or serial device; nothing was written to it",
+                    path.display()
+                ),
+            ));
+        }
         let r = f.try_clone()?;
         Self::new(r, f)
     }
