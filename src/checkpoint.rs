@@ -6,8 +6,10 @@
 //! ```text
 //! "STATION-CHECKPOINT\n"  magic (19 bytes)
 //! u32 LE                  FORMAT
-//! postcard(Header, Body)  the program version, the campaign, the CSV lengths; the simulation
-//!                         (station_sim::runner::SimSnapshot) and the host's tally
+//! postcard(Header)        the program version, the campaign, the CSV lengths
+//! deflate(postcard(Body)) the simulation (station_sim::runner::SimSnapshot) and the host's
+//!                         tally, deflated (raw DEFLATE, miniz_oxide): the tally's plot points
+//!                         are most of it and shrink about 4x
 //! u64 LE                  CRC-64/XZ of everything before it
 //! ```
 //!
@@ -37,8 +39,15 @@ pub const CHECKPOINT_FILE: &str = ".station-checkpoint";
 /// Format version of the file (after the magic). 2: the recorder's silence is the station's
 /// fault injector's (`RunnerSnapshot::recorder_silent`), no longer a field of the recorder's state.
 /// 3: the simulation's firmware position holds the limit judge's counters and the summary builder
-/// the verdict.
-pub const FORMAT: u32 = 3;
+/// the verdict. 4: the body (simulation and tally) is deflated after the header.
+pub const FORMAT: u32 = 4;
+
+/// The largest body a checkpoint inflates to (a corrupt or hostile file stops there).
+pub const MAX_BODY_BYTES: usize = 256 * 1024 * 1024;
+
+/// The deflate level of the body: fast (level 1 takes a few milliseconds for the largest
+/// checkpoints and leaves them at most a few percent larger than level 6).
+const DEFLATE_LEVEL: u8 = 1;
 
 /// The program that writes and reads checkpoints: a checkpoint of another version is refused (the
 /// simulation it continues could differ).
@@ -84,7 +93,7 @@ pub struct Checkpoint {
     pub tally: Tally,
 }
 
-/// A checkpoint to write, by reference (encodes exactly as [`Checkpoint`]).
+/// A checkpoint to write, by reference.
 #[derive(Serialize)]
 pub struct CheckpointRef<'a> {
     /// About it.
@@ -143,10 +152,14 @@ pub fn write(dir: &Path, cp: &CheckpointRef<'_>, count: u64) -> Result<(), PathE
     let tmp = dir.join(format!("{CHECKPOINT_FILE}.tmp"));
     let mut bytes = MAGIC.to_vec();
     bytes.extend_from_slice(&FORMAT.to_le_bytes());
-    let bytes = postcard::to_extend(cp, bytes)
-        .map_err(std::io::Error::other)
-        .at(Action::Write, &path)?;
-    let mut bytes = bytes;
+    let encode = |e: postcard::Error| PathError {
+        action: Action::Write,
+        path: path.clone(),
+        source: std::io::Error::other(e),
+    };
+    let mut bytes = postcard::to_extend(cp.header, bytes).map_err(encode)?;
+    let body = postcard::to_allocvec(&(cp.sim, cp.tally)).map_err(encode)?;
+    bytes.extend_from_slice(&miniz_oxide::deflate::compress_to_vec(&body, DEFLATE_LEVEL));
     let crc = CRC64.checksum(&bytes);
     bytes.extend_from_slice(&crc.to_le_bytes());
     let mut f = File::create(&tmp).at(Action::Create, &tmp)?;
@@ -222,7 +235,7 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint, String> {
     let payload = &body[MAGIC.len() + 4..];
     // The header first, so a checkpoint of another program is named as such even when its body
     // no longer decodes.
-    let (header, _) = postcard::take_from_bytes::<Header>(payload)
+    let (header, deflated) = postcard::take_from_bytes::<Header>(payload)
         .map_err(|e| format!("the header does not decode: {e}"))?;
     if header.program != PROGRAM {
         return Err(format!(
@@ -230,5 +243,9 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint, String> {
             header.program
         ));
     }
-    postcard::from_bytes(payload).map_err(|e| format!("the body does not decode: {e}"))
+    let body = miniz_oxide::inflate::decompress_to_vec_with_limit(deflated, MAX_BODY_BYTES)
+        .map_err(|e| format!("the body does not inflate: {e}"))?;
+    let (sim, tally) =
+        postcard::from_bytes(&body).map_err(|e| format!("the body does not decode: {e}"))?;
+    Ok(Checkpoint { header, sim, tally })
 }

@@ -200,6 +200,19 @@ impl Marker {
         self.entries.iter().map(|(n, e)| (n.as_str(), *e))
     }
 
+    /// Lists `name` as about to be written (an open entry of no bytes yet), so a kill before it
+    /// is listed in full leaves it recognised: the file was not there when the command started
+    /// (it refuses a directory where it is), and only the command holding the lock writes it.
+    pub fn expect(&mut self, name: &str) {
+        self.set(
+            name,
+            Entry::Open {
+                len: 0,
+                hash: FNV_START,
+            },
+        );
+    }
+
     /// Lists the finished file `dir/name` as it is now.
     pub fn record(&mut self, dir: &Path, name: &str) -> Result<(), PathError> {
         let path = dir.join(name);

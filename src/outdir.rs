@@ -240,6 +240,14 @@ impl OutDir {
         Ok(true)
     }
 
+    /// Lists the files `names` as about to be written ([`Marker::expect`]).
+    pub fn expect(&mut self, names: &[String]) -> Result<(), PathError> {
+        for n in names {
+            self.marker.expect(n);
+        }
+        self.marker.save(&self.dir)
+    }
+
     /// Lists the finished files `names` (written by this command) in the marker.
     pub fn record(&mut self, names: &[String]) -> Result<(), PathError> {
         for n in names {
@@ -313,26 +321,25 @@ fn remove_proven(dir: &Path, old: &Marker) -> Result<(), OutDirError> {
 }
 
 /// Cleans the sub-directory `sub` of an earlier command (a sweep's campaign) by its own marker:
-/// its proven files, then its marker and lock, then the directory if nothing else is left.
+/// its proven files, then its marker and lock, then the directory if nothing else is left (a
+/// directory without a marker is left as it is).
 fn remove_dir_results(sub: &Path) -> Result<(), OutDirError> {
     let is_dir = fs::symlink_metadata(sub).is_ok_and(|m| m.is_dir());
     if !is_dir {
         return Ok(());
     }
     let lock = lock(sub)?;
-    if let Some(m) = Marker::read(sub).map_err(OutDirError::Marker)? {
-        remove_proven(sub, &m)?;
-        let p = sub.join(MARKER_FILE);
+    let Some(m) = Marker::read(sub).map_err(OutDirError::Marker)? else {
+        return Ok(()); // not a station directory (any more): left as it is
+    };
+    remove_proven(sub, &m)?;
+    for name in [MARKER_FILE, LOCK_FILE] {
+        let p = sub.join(name);
         fs::remove_file(&p).at(Action::Remove, &p)?;
     }
-    let only_lock = fs::read_dir(sub)
-        .at(Action::List, sub)?
-        .filter_map(Result::ok)
-        .all(|e| e.file_name() == LOCK_FILE);
-    if only_lock {
-        let p = sub.join(LOCK_FILE);
-        fs::remove_file(&p).at(Action::Remove, &p)?;
-        drop(lock);
+    drop(lock);
+    let empty = fs::read_dir(sub).at(Action::List, sub)?.next().is_none();
+    if empty {
         fs::remove_dir(sub).at(Action::Remove, sub)?;
     }
     Ok(())

@@ -209,7 +209,10 @@ fn drive(
 ) -> Result<Summary, RunError> {
     let wall = WallInstant::now();
     let (mut results, mut tally) = match start {
-        Start::Fresh => (Results::create(out_dir.path())?, Tally::new()),
+        Start::Fresh => {
+            out_dir.expect(&crate::checkpoint::CSV_FILES.map(String::from))?;
+            (Results::create(out_dir.path())?, Tally::new())
+        }
         Start::Resume(cp) => (
             Results::reopen(out_dir.path(), &cp.header.csv_lengths)?,
             cp.tally,
@@ -256,6 +259,9 @@ fn drive(
         progress.tick(&sim);
     }
     progress.finish();
+    let mut last: Vec<String> = PLOT_FILES.map(String::from).to_vec();
+    last.push("summary.json".into());
+    out_dir.expect(&last)?;
     let summary = finish(campaign, opts, &sim, &tally, wall)?;
     results.summary(&summary)?;
     if !keep_checkpoint {

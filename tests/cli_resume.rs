@@ -322,3 +322,153 @@ fn other_version(bytes: &[u8]) -> Vec<u8> {
     v.extend_from_slice(&crc.to_le_bytes());
     v
 }
+
+/// A run of `file` in `base/name` killed (by the test hook) after its `n`-th checkpoint.
+fn killed_at(base: &Path, name: &str, file: &str, n: u32) -> std::path::PathBuf {
+    let out = base.join(name);
+    let o = station()
+        .args(["run", file, "--out", out.to_str().unwrap(), "-q"])
+        .args(["--checkpoint-every", "3"])
+        .env("STATION_CRASH_AT_CHECKPOINT", format!("{n}:done"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    out
+}
+
+#[test]
+fn a_resume_refused_for_its_files_exits_2_naming_the_file() {
+    let base = scratch("resume", "codes");
+    let file = write_campaign(&base, EXP1);
+    // A checkpoint of a later point of the same campaign than the CSVs.
+    let early = killed_at(&base, "early", &file, 1);
+    let late = killed_at(&base, "late", &file, 4);
+    let cp = ".station-checkpoint";
+    std::fs::copy(late.join(cp), early.join(cp)).unwrap();
+    let dir = early.to_str().unwrap();
+    refused(&["run", "--resume", dir], 2, "shorter than the");
+    // The CSVs cut short, or deleted.
+    let dir = late.to_str().unwrap();
+    let ops = late.join("operations.csv");
+    let text = std::fs::read(&ops).unwrap();
+    std::fs::write(&ops, &text[..40]).unwrap();
+    refused(&["run", "--resume", dir], 2, "operations.csv is 40 bytes");
+    std::fs::remove_file(&ops).unwrap();
+    refused(&["run", "--resume", dir], 2, "operations.csv is missing");
+    std::fs::write(&ops, &text).unwrap();
+    // A checkpoint that is a directory, /dev/zero or a FIFO: refused at once.
+    let good = std::fs::read(late.join(cp)).unwrap();
+    std::fs::remove_file(late.join(cp)).unwrap();
+    std::fs::create_dir(late.join(cp)).unwrap();
+    refused(
+        &["run", "--resume", dir],
+        2,
+        "not a regular file (a directory)",
+    );
+    std::fs::remove_dir(late.join(cp)).unwrap();
+    #[cfg(unix)]
+    {
+        std::os::unix::fs::symlink("/dev/zero", late.join(cp)).unwrap();
+        refused(
+            &["run", "--resume", dir],
+            2,
+            ".station-checkpoint: not a regular file",
+        );
+        std::fs::remove_file(late.join(cp)).unwrap();
+        if common::mkfifo(&late.join(cp)) {
+            let (o, hung) = common::output_within(&["run", "--resume", dir, "-q"], 30);
+            assert!(!hung, "a FIFO checkpoint hangs the resume");
+            assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+            assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+            std::fs::remove_file(late.join(cp)).unwrap();
+        }
+    }
+    // Put back, the run continues.
+    std::fs::write(late.join(cp), good).unwrap();
+    let o = output(&["run", "--resume", dir, "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+/// Waits for `path` to appear (at most 60 s).
+fn wait_for(path: &Path) {
+    let t = std::time::Instant::now();
+    while !path.exists() {
+        assert!(
+            t.elapsed() < Duration::from_secs(60),
+            "{} never appeared",
+            path.display()
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn a_stop_signal_is_an_operator_stop_that_resumes_byte_for_byte() {
+    let base = scratch("resume", "signal");
+    let file = write_campaign(&base, &EXP1.replace("cycles = 6", "cycles = 400"));
+    let expect = reference(&base, &file);
+    for sig in ["INT", "TERM"] {
+        let out = base.join(sig);
+        let child = station()
+            .args(["run", &file, "--out", out.to_str().unwrap(), "-q"])
+            .args(["--checkpoint-every", "20"])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        wait_for(&out.join(".station-checkpoint"));
+        let killed = std::process::Command::new("kill")
+            .args([&format!("-{sig}"), &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(killed.success());
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(3), "SIG{sig}: {}", stderr(&o));
+        let summary: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(
+            summary["status"], "stopped: stopped by the operator",
+            "SIG{sig}"
+        );
+        assert_eq!(summary["verdict"]["verdict"], "incomplete");
+        assert!(summary["operations"].as_u64().unwrap() < 1600);
+        assert!(
+            out.join(".station-checkpoint").exists(),
+            "kept for --resume"
+        );
+        let o = output(&["run", "--resume", out.to_str().unwrap(), "-q"]);
+        assert!(o.status.success(), "SIG{sig}: {}", stderr(&o));
+        assert!(
+            results(&out) == expect,
+            "SIG{sig}: not the uninterrupted run's files"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn a_checkpoint_is_small() {
+    // docs/resume.md, "Cost": about 4 KB for the default campaign.
+    let base = scratch("resume", "size");
+    let out = base.join("o");
+    let o = station()
+        .args([
+            "run",
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+            "--checkpoint-every",
+            "150",
+        ])
+        .env("STATION_CRASH_AT_CHECKPOINT", "1:done")
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let len = std::fs::metadata(out.join(".station-checkpoint"))
+        .unwrap()
+        .len();
+    assert!((1_000..8_000).contains(&len), "{len} bytes");
+    let _ = std::fs::remove_dir_all(&base);
+}

@@ -23,7 +23,7 @@ fn sweep_into(file: &Path, out: &Path, jobs: &str) -> std::process::Output {
 }
 
 /// Every file under `dir` (relative path, bytes), sorted; summary files without their wall-clock
-/// fields.
+/// fields, no lock files and no markers (a marker hashes its summary.json, wall clock and all).
 fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut out = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
@@ -40,7 +40,7 @@ fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
                     v.as_object_mut().unwrap().remove(k);
                 }
                 out.push((name, v.to_string().into_bytes()));
-            } else if !name.ends_with(".lock") {
+            } else if !name.ends_with(".lock") && !name.ends_with(".station-results") {
                 out.push((name, std::fs::read(&p).unwrap()));
             }
         }

@@ -64,6 +64,11 @@ impl EventSink<'_> {
 
     /// Writes a kept trace: its CSV and its plot.
     fn trace(&mut self, record: &OperationRecord, tr: &Trace) -> Result<(), RunError> {
+        let names = [
+            format!("trace_{}.csv", record.op),
+            format!("trace_{}.svg", record.op),
+        ];
+        self.out_dir.expect(&names)?;
         let csv = self.results.trace(
             record.op,
             tr.sample_period_s,
@@ -74,10 +79,7 @@ impl EventSink<'_> {
         let svg = self.opts.out.join(format!("trace_{}.svg", record.op));
         plots::trace_plot(&svg, record, tr)
             .map_err(|source| PlotFileError { path: svg, source })?;
-        self.out_dir.record(&[
-            format!("trace_{}.csv", record.op),
-            format!("trace_{}.svg", record.op),
-        ])?;
+        self.out_dir.record(&names)?;
         self.tally.trace_written(record.op, csv);
         Ok(())
     }
