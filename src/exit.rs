@@ -21,8 +21,9 @@ pub enum Exit {
     Completed,
     /// 1: an I/O error (named with its path) or an internal error.
     Io,
-    /// 2: a bad command line or campaign file, or an output directory holding another run's results
-    /// (without `--replace`).
+    /// 2: a bad command line or input file, an output directory holding another run's results
+    /// (without `--replace`) or a file the station did not write where it would write one, or a
+    /// refused resume.
     BadInput,
     /// 3: the campaign was stopped by a station fault or the operator (verdict `incomplete`); its
     /// results up to the fault are written.
@@ -39,9 +40,10 @@ pub const HELP: &str = "\
 Exit codes:
   0  completed: the campaign ran to its end and its results are written (check: the file is valid)
   1  I/O or internal error: a file could not be read or written (the message names it)
-  2  bad command line or campaign file, or --out holds another campaign's results (use --replace)
-  3  the campaign was stopped by a station fault or the operator (verdict incomplete): results up to
-     the fault are written, summary.json names it
+  2  bad command line or input file, or --out holds another campaign's results (use --replace) or
+     a file the station did not write where it would write one; a refused --resume
+  3  the campaign was stopped by a station fault or the operator (verdict incomplete; SIGINT and
+     SIGTERM are the operator stop): results up to the fault are written, summary.json names it
      (sweep: a fault stopped one of its campaigns; the others ran, sweep.csv names it)
   4  the output directory is in use by another run
   5  the switch failed the campaign: its verdict is fail (a stop limit of [limits] was reached, or

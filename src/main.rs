@@ -29,8 +29,10 @@ every recorded make), truth.csv (the simulator's ground truth for the same rows)
 SVG plots, and summary.json last. Campaign file format: docs/campaigns.md.
 
 One run at a time per output directory (a second is refused, exit 4). A directory holding an earlier
-run's results is refused (exit 2) unless --replace is given, which removes those results (only the
-files a run writes) first; a missing or empty directory is fine.";
+run's results is refused (exit 2) unless --replace is given, which removes those results first: only
+the files its marker (.station-results) lists, unchanged; a file of yours where the run would write
+one is never overwritten (exit 2). A missing or empty directory is fine. SIGINT and SIGTERM stop a
+run as the operator (results written, exit 3, resumable with --resume).";
 
 #[derive(Subcommand)]
 enum Command {
