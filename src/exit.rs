@@ -107,9 +107,16 @@ impl From<&crate::sweep::SweepError> for Exit {
         use crate::sweep::SweepError;
         match e {
             SweepError::Campaign(_) => Exit::BadInput,
-            SweepError::OutDir(OutDirError::Busy { .. }) => Exit::Busy,
-            SweepError::OutDir(e) if e.is_refusal() => Exit::BadInput,
+            SweepError::OutDir(OutDirError::Busy { .. })
+            | SweepError::PointDir {
+                error: OutDirError::Busy { .. },
+                ..
+            } => Exit::Busy,
+            SweepError::OutDir(e) | SweepError::PointDir { error: e, .. } if e.is_refusal() => {
+                Exit::BadInput
+            }
             SweepError::OutDir(_)
+            | SweepError::PointDir { .. }
             | SweepError::Run { .. }
             | SweepError::Write(_)
             | SweepError::Threads(_) => Exit::Io,

@@ -476,3 +476,79 @@ fn a_full_disk_leaves_no_half_written_plot() {
     assert!(files.contains_key("operations.csv"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Runs `args` with standard output to /dev/full (`full`) or to a pipe closed at once.
+#[cfg(target_os = "linux")]
+fn with_bad_stdout(args: &[&str], full: bool) -> std::process::Output {
+    use std::process::Stdio;
+    let mut cmd = common::station();
+    cmd.args(args).stderr(Stdio::piped());
+    if full {
+        let f = std::fs::File::options()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        return cmd.stdout(f).output().unwrap();
+    }
+    let mut child = cmd.stdout(Stdio::piped()).spawn().unwrap();
+    drop(child.stdout.take()); // closed before anything is written
+    child.wait_with_output().unwrap()
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_or_closed_stdout_changes_no_refusal_and_loses_no_result() {
+    let dir = scratch("hostile", "stdout");
+    let camp = dir.join("camp");
+    expect(&["run", &ci(), "--out", s(&camp), "-q"], 0, "");
+    let before = snapshot(&camp);
+    let sweep = dir.join("sweep.toml");
+    std::fs::write(&sweep, SWEEP).unwrap();
+    let std_toml = switch("standard.toml");
+    let opt_toml = switch("optimise.toml");
+    let c = ci();
+    for full in [true, false] {
+        for args in [
+            vec!["run", &c, "--seed", "9", "--out", s(&camp)],
+            vec!["sweep", s(&sweep), "--out", s(&camp)],
+            vec!["rocker", "run", &std_toml, "--out", s(&camp)],
+            vec!["rocker", "optimise", &opt_toml, "--out", s(&camp)],
+        ] {
+            let o = with_bad_stdout(&args, full);
+            let e = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{args:?} (full {full}): {e}");
+            assert!(!e.contains("panicked"), "{e}");
+            assert_eq!(snapshot(&camp), before, "{args:?}");
+        }
+        // A sweep whose summary cannot be printed still writes every result: exit 1 when the
+        // device is full, 0 when the reader went away.
+        let out = dir.join(format!("sweep-{full}"));
+        let o = with_bad_stdout(&["sweep", s(&sweep), "--out", s(&out)], full);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(if full { 1 } else { 0 }), "{e}");
+        assert!(!e.contains("panicked"), "{e}");
+        assert!(out.join("sweep-summary.json").is_file() && out.join("sweep.csv").is_file());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_users_file_in_a_sweep_campaigns_directory_refuses_the_sweep() {
+    let dir = scratch("hostile", "pointdir");
+    let sweep = dir.join("sweep.toml");
+    std::fs::write(&sweep, SWEEP).unwrap();
+    let out = dir.join("o");
+    expect(&["sweep", s(&sweep), "--out", s(&out), "-q"], 0, "");
+    // One campaign's directory is the user's now: no marker, a summary.json of their own.
+    let point = out.join(&point_dirs(&out)[0]);
+    std::fs::remove_dir_all(&point).unwrap();
+    std::fs::create_dir(&point).unwrap();
+    std::fs::write(point.join("summary.json"), "mine").unwrap();
+    expect(
+        &["sweep", s(&sweep), "--out", s(&out), "-q"],
+        2,
+        "is in the way",
+    );
+    assert_eq!(std::fs::read(point.join("summary.json")).unwrap(), b"mine");
+    let _ = std::fs::remove_dir_all(&dir);
+}

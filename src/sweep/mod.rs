@@ -87,6 +87,14 @@ pub enum SweepError {
         /// What happened.
         error: String,
     },
+    /// A campaign's directory cannot be used (in use, or a file the station did not write is
+    /// where the campaign writes one).
+    PointDir {
+        /// The campaign's directory.
+        dir: PathBuf,
+        /// Why.
+        error: OutDirError,
+    },
     /// Writing the sweep's own files failed.
     Write(crate::path_error::PathError),
     /// The thread pool could not start.
@@ -105,6 +113,7 @@ impl fmt::Display for SweepError {
             SweepError::Campaign(e) => write!(f, "{e}"),
             SweepError::OutDir(e) => write!(f, "{e}"),
             SweepError::Run { dir, error } => write!(f, "{}: {error}", dir.display()),
+            SweepError::PointDir { error, .. } => write!(f, "{error}"),
             SweepError::Write(e) => write!(f, "{e}"),
             SweepError::Threads(e) => write!(f, "cannot start the worker threads: {e}"),
         }
@@ -225,9 +234,15 @@ fn run_point(out: &Path, p: &Point, replace: bool) -> Result<Outcome, SweepError
         checkpoints: None,
         firmware: crate::board::FirmwareTarget::Native,
     };
-    let summary = crate::run::run(&p.campaign, &opts).map_err(|e: RunError| SweepError::Run {
-        dir: dir.clone(),
-        error: e.to_string(),
+    let summary = crate::run::run(&p.campaign, &opts).map_err(|e: RunError| match e {
+        RunError::OutDir(error) => SweepError::PointDir {
+            dir: dir.clone(),
+            error,
+        },
+        e => SweepError::Run {
+            dir: dir.clone(),
+            error: e.to_string(),
+        },
     })?;
     let cycles = report::cycle_means(&dir.join("cycles.csv")).map_err(SweepError::Write)?;
     Ok(Outcome { summary, cycles })

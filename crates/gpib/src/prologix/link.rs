@@ -195,3 +195,22 @@ impl embedded_io::Write for ThreadLink {
         self.writer.flush().map_err(|e| LinkError(e.kind()))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_serial_link_refuses_a_regular_file_and_leaves_it_as_it_was() {
+        let path = std::env::temp_dir().join(format!("gpib-link-test-{}", std::process::id()));
+        std::fs::write(&path, "my notes").unwrap();
+        let e = ThreadLink::serial(&path).err().expect("refused");
+        assert_eq!(e.kind(), io::ErrorKind::InvalidInput);
+        assert!(
+            e.to_string().contains("not a terminal or serial device"),
+            "{e}"
+        );
+        assert_eq!(std::fs::read(&path).unwrap(), b"my notes");
+        std::fs::remove_file(&path).unwrap();
+    }
+}
