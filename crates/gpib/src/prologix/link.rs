@@ -204,7 +204,9 @@ mod tests {
     fn a_serial_link_refuses_a_regular_file_and_leaves_it_as_it_was() {
         let path = std::env::temp_dir().join(format!("gpib-link-test-{}", std::process::id()));
         std::fs::write(&path, "my notes").unwrap();
-        let e = ThreadLink::serial(&path).err().expect("refused");
+        let Err(e) = ThreadLink::serial(&path) else {
+            panic!("a regular file is no serial device");
+        };
         assert_eq!(e.kind(), io::ErrorKind::InvalidInput);
         assert!(
             e.to_string().contains("not a terminal or serial device"),
