@@ -15,7 +15,10 @@
 //!   `status` naming it. [`RunError`] is for what keeps results from being written at all (I/O, a
 //!   campaign the simulator refuses, an output directory in use or holding an earlier run's results:
 //!   [`crate::outdir`]). Every I/O error names its path.
-//! - The run holds the output directory's lock from before the first file until it returns.
+//! - The run holds the output directory's lock from before the first file until it returns, and
+//!   lists each file in the directory's marker before and after it writes it ([`crate::outdir`]).
+//! - A stop signal ([`crate::stop`]) presses the operator stop at the next operation boundary,
+//!   after a checkpoint there that the run keeps: the stopped run is resumable.
 //! - Terminal output (`table`) goes through [`crate::console`]: when standard output goes away
 //!   (`| head`), the run still completes and writes every result file.
 
