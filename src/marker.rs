@@ -213,9 +213,14 @@ impl Marker {
         );
     }
 
-    /// Lists the finished file `dir/name` as it is now.
+    /// Lists the finished file `dir/name` as it is now (a file that was expected but not written
+    /// is no longer listed).
     pub fn record(&mut self, dir: &Path, name: &str) -> Result<(), PathError> {
         let path = dir.join(name);
+        if std::fs::symlink_metadata(&path).is_err() {
+            self.entries.remove(name);
+            return Ok(());
+        }
         let (len, hash) = match self.entries.get(name) {
             // A CSV the run appended to: hash only what came after its open entry.
             Some(Entry::Open { len, hash }) => {

@@ -264,9 +264,11 @@ impl OutDir {
         self.marker.save(&self.dir)
     }
 
-    /// Lists the sub-directory `name` (with a marker of its own).
-    pub fn record_dir(&mut self, name: &str) -> Result<(), PathError> {
-        self.marker.set(name, Entry::Dir);
+    /// Lists the sub-directories `names` (each with a marker of its own).
+    pub fn record_dirs(&mut self, names: &[String]) -> Result<(), PathError> {
+        for n in names {
+            self.marker.set(n, Entry::Dir);
+        }
         self.marker.save(&self.dir)
     }
 }

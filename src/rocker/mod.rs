@@ -109,17 +109,18 @@ pub fn execute(cmd: RockerCommand) -> u8 {
         Ok(d) => d,
         Err(code) => return code,
     };
+    if let Err(e) = out_dir.expect(&writes) {
+        eprintln!("error: {e}");
+        return 1;
+    }
     let res = if optimise {
         optimise_cmd(&f, &out, quiet)
     } else {
         run_cmd(&f, &out, quiet).map(|_| 0)
     };
-    // Every file written is listed in the marker, so a later run may replace it.
-    let written: Vec<String> = writes
-        .into_iter()
-        .filter(|n| out.join(n).is_file())
-        .collect();
-    if let Err(e) = out_dir.record(&written) {
+    // Every file written is listed in the marker (one not written no longer is), so a later run
+    // may replace it.
+    if let Err(e) = out_dir.record(&writes) {
         eprintln!("error: {e}");
         return 1;
     }

@@ -154,10 +154,10 @@ impl Sweep {
         let writes = SWEEP_FILES.map(String::from);
         let mut out = OutDir::prepare_for(&opts.out, opts.replace, &self.identity(), &writes)
             .map_err(SweepError::OutDir)?;
-        for p in &self.points {
-            out.record_dir(&point_name(p))
-                .map_err(|e| SweepError::OutDir(e.into()))?;
-        }
+        let dirs: Vec<String> = self.points.iter().map(point_name).collect();
+        out.record_dirs(&dirs)
+            .and_then(|()| out.expect(&writes))
+            .map_err(SweepError::Write)?;
         let threads = opts.jobs.unwrap_or(0);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
