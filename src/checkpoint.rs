@@ -162,7 +162,7 @@ pub fn write(dir: &Path, cp: &CheckpointRef<'_>, count: u64) -> Result<(), PathE
     bytes.extend_from_slice(&miniz_oxide::deflate::compress_to_vec(&body, DEFLATE_LEVEL));
     let crc = CRC64.checksum(&bytes);
     bytes.extend_from_slice(&crc.to_le_bytes());
-    let mut f = File::create(&tmp).at(Action::Create, &tmp)?;
+    let mut f = crate::output::create_temporary(&tmp).at(Action::Create, &tmp)?;
     let half = bytes.len() / 2;
     f.write_all(&bytes[..half]).at(Action::Write, &tmp)?;
     crash_hook(count, "tmp");

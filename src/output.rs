@@ -471,6 +471,16 @@ impl Results {
     }
 }
 
+/// Creates (or truncates) the temporary file `path`, never through a symbolic link (`O_NOFOLLOW`:
+/// a link planted there is an error, its target untouched).
+pub fn create_temporary(path: &Path) -> io::Result<File> {
+    let mut o = std::fs::OpenOptions::new();
+    o.write(true).create(true).truncate(true);
+    #[cfg(unix)]
+    std::os::unix::fs::OpenOptionsExt::custom_flags(&mut o, libc::O_NOFOLLOW);
+    o.open(path)
+}
+
 /// Writes a file through a temporary sibling `.NAME.tmp` and a rename, so readers see all of it or
 /// none; an error names the file it happened on.
 pub fn write_atomically(
@@ -482,7 +492,7 @@ pub fn write_atomically(
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let tmp = path.with_file_name(format!(".{name}.tmp"));
-    let written = File::create(&tmp)
+    let written = create_temporary(&tmp)
         .at(Action::Create, &tmp)
         .and_then(|file| {
             let mut w = io::BufWriter::new(file);

@@ -552,3 +552,23 @@ fn a_users_file_in_a_sweep_campaigns_directory_refuses_the_sweep() {
     assert_eq!(std::fs::read(point.join("summary.json")).unwrap(), b"mine");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[cfg(unix)]
+#[test]
+fn a_symbolic_link_planted_as_a_temporary_is_not_followed() {
+    let dir = scratch("hostile", "tmplink");
+    let target = dir.join("precious.txt");
+    std::fs::write(&target, "precious").unwrap();
+    let out = dir.join("o");
+    std::fs::create_dir(&out).unwrap();
+    std::os::unix::fs::symlink(&target, out.join(".summary.json.tmp")).unwrap();
+    let e = expect(
+        &["run", &ci(), "--out", s(&out), "-q"],
+        1,
+        ".summary.json.tmp",
+    );
+    assert!(!e.contains("panicked"), "{e}");
+    assert_eq!(std::fs::read(&target).unwrap(), b"precious");
+    assert!(!out.join("summary.json").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
