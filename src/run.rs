@@ -265,8 +265,16 @@ fn drive(
     let mut last: Vec<String> = PLOT_FILES.map(String::from).to_vec();
     last.push("summary.json".into());
     out_dir.expect(&last)?;
-    let summary = finish(campaign, opts, &sim, &tally, wall)?;
-    results.summary(&summary)?;
+    let ended = finish(campaign, opts, &sim, &tally, wall)
+        .and_then(|summary| Ok(results.summary(&summary).map(|_| summary)?));
+    let summary = match ended {
+        Ok(s) => s,
+        Err(e) => {
+            // The files written are listed whole, those that are not are no longer listed.
+            let _ = out_dir.record(&last);
+            return Err(e);
+        }
+    };
     if !keep_checkpoint {
         checkpointer::remove_checkpoint(out_dir.path())?;
     }
