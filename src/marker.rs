@@ -70,8 +70,8 @@ pub struct Marker {
     entries: BTreeMap<String, Entry>,
 }
 
-/// FNV-1a 64 offset basis.
-const FNV_START: u64 = 0xcbf2_9ce4_8422_2325;
+/// FNV-1a 64 offset basis: the hash of no bytes, where [`fnv1a`] starts.
+pub const FNV_START: u64 = 0xcbf2_9ce4_8422_2325;
 
 /// Continues an FNV-1a 64 hash over `bytes`.
 pub fn fnv1a(mut hash: u64, bytes: &[u8]) -> u64 {

@@ -29,7 +29,7 @@ pub fn optimise_files() -> Vec<String> {
 
 /// What the marker of a rocker command on `f` names.
 pub fn identity(f: &SwitchFile, optimise: bool) -> String {
-    let hash = crate::marker::fnv1a(0xcbf2_9ce4_8422_2325, f.text().as_bytes());
+    let hash = crate::marker::fnv1a(crate::marker::FNV_START, f.text().as_bytes());
     let cmd = if optimise { "optimise" } else { "run" };
     format!("rocker {cmd}: {} {hash:016x}", f.name)
 }
