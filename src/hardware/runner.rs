@@ -137,6 +137,11 @@ impl HardwareRun {
             if self.done {
                 return None;
             }
+            // A stop signal ([`crate::stop`]) is the operator stop at once: a real rig waits for
+            // no operation boundary.
+            if crate::stop::requested() && self.finished.is_none() {
+                self.fw.stop();
+            }
             if let Some(status) = self.finished {
                 self.port.safe();
                 self.done = true;
