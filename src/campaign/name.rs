@@ -1,5 +1,5 @@
-//! Names that become directory names: a campaign's `name` (out/<name>) and a switch file's
-//! (out/rocker-<name>).
+//! Names that become directory names: a campaign's `name` (`out/<name>`) and a switch file's
+//! (`out/rocker-<name>`).
 //!
 //! ```
 //! use contact_station::campaign::name::is_plain;
