@@ -123,6 +123,11 @@ impl HardwareRun {
         }
     }
 
+    /// Presses the operator stop now (the firmware makes every output safe at its next poll).
+    pub fn stop(&mut self) {
+        self.fw.stop();
+    }
+
     /// Runs until there is an event to report.
     pub fn next_event(&mut self) -> Option<SimEvent> {
         loop {
@@ -131,6 +136,11 @@ impl HardwareRun {
             }
             if self.done {
                 return None;
+            }
+            // A stop signal ([`crate::stop`]) is the operator stop at once: a real rig waits for
+            // no operation boundary.
+            if crate::stop::requested() && self.finished.is_none() {
+                self.fw.stop();
             }
             if let Some(status) = self.finished {
                 self.port.safe();

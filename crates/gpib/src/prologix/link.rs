@@ -107,12 +107,24 @@ impl ThreadLink {
     }
 
     /// A serial adapter's device file (a Prologix GPIB-USB or an AR488), opened read-write. Set the
-    /// line up first (`stty -F /dev/ttyUSB0 115200 raw -echo`).
+    /// line up first (`stty -F /dev/ttyUSB0 115200 raw -echo`). Anything that is not a terminal
+    /// (a serial port is one) is refused before a byte is written: a regular file, a pipe,
+    /// `/dev/null` (`ErrorKind::InvalidInput`).
     pub fn serial(path: &std::path::Path) -> io::Result<Self> {
+        use std::io::IsTerminal;
         let f = std::fs::OpenOptions::new()
             .read(true)
             .write(true)
             .open(path)?;
+        if !f.is_terminal() {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!(
+                    "{} is not a terminal or serial device; nothing was written to it",
+                    path.display()
+                ),
+            ));
+        }
         let r = f.try_clone()?;
         Self::new(r, f)
     }
@@ -181,5 +193,26 @@ impl embedded_io::Write for ThreadLink {
     }
     fn flush(&mut self) -> Result<(), LinkError> {
         self.writer.flush().map_err(|e| LinkError(e.kind()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_serial_link_refuses_a_regular_file_and_leaves_it_as_it_was() {
+        let path = std::env::temp_dir().join(format!("gpib-link-test-{}", std::process::id()));
+        std::fs::write(&path, "my notes").unwrap();
+        let Err(e) = ThreadLink::serial(&path) else {
+            panic!("a regular file is no serial device");
+        };
+        assert_eq!(e.kind(), io::ErrorKind::InvalidInput);
+        assert!(
+            e.to_string().contains("not a terminal or serial device"),
+            "{e}"
+        );
+        assert_eq!(std::fs::read(&path).unwrap(), b"my notes");
+        std::fs::remove_file(&path).unwrap();
     }
 }
