@@ -127,6 +127,19 @@ impl Series {
     }
 }
 
+/// The bounce-time series of the plots: total and first bounce, mechanical and electrical.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct OperationSeries {
+    /// Total bounce T of the mechanical operations.
+    pub total_mechanical: Series,
+    /// Total bounce T of the electrical operations.
+    pub total_electrical: Series,
+    /// First bounce B1 of the mechanical operations.
+    pub first_mechanical: Series,
+    /// First bounce B1 of the electrical operations.
+    pub first_electrical: Series,
+}
+
 fn empty_bins(width: f64) -> Vec<Bin> {
     (0..BINS)
         .map(|i| Bin {

@@ -14,8 +14,7 @@
 //!   written atomically (a temporary `.NAME.tmp` beside it, then a rename): never half a plot.
 //! - Non-finite points are left out.
 
-use crate::aggregate::{self, Shape};
-use crate::tally::OperationSeries;
+use crate::aggregate::{self, OperationSeries, Shape};
 use plotters::prelude::*;
 use station_core::record::OperationRecord;
 use station_sim::runner::Trace;

@@ -10,7 +10,7 @@
 //! - The same events give the same tally, bit for bit, whether counted in one run or across a
 //!   checkpoint and a resume.
 
-use crate::aggregate;
+use crate::aggregate::{self, OperationSeries};
 use crate::campaign::Campaign;
 use crate::life::ResistanceLife;
 use crate::plots::CampaignPoints;
@@ -207,19 +207,6 @@ pub struct Tally {
     res_last: Option<(u32, f64)>,
     life: ResistanceLife,
     traces: Vec<(u32, PathBuf)>,
-}
-
-/// The bounce-time series of the plots: total and first bounce, mechanical and electrical.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct OperationSeries {
-    /// Total bounce T of the mechanical operations.
-    pub total_mechanical: aggregate::Series,
-    /// Total bounce T of the electrical operations.
-    pub total_electrical: aggregate::Series,
-    /// First bounce B1 of the mechanical operations.
-    pub first_mechanical: aggregate::Series,
-    /// First bounce B1 of the electrical operations.
-    pub first_electrical: aggregate::Series,
 }
 
 /// How a run ended, for its summary: what the event source and the wall clock say.

@@ -67,6 +67,7 @@ pub mod resistance;
 pub mod rig;
 pub mod rig_io;
 pub mod surface;
+pub mod truth;
 pub mod wear;
 
 pub use circuit::{CircuitKind, SupplyConfig};

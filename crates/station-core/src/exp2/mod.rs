@@ -40,7 +40,7 @@
 
 pub mod ranging;
 
-use crate::analysis::{pulse_means, AnalysisConfig};
+use crate::analysis::{pulse_means, AnalysisConfig, PulseMeans};
 use crate::board::Board;
 use crate::campaign::Wake;
 use crate::campaign::{Books, Campaign, End, Experiment, LastOp};
@@ -384,20 +384,7 @@ impl Experiment for Endurance {
                 match books.run_op(seq, stores, now, io, &self.setup.timing, books.op)? {
                     Step::Wait(t) => return Ok(Some(Wake::At(t))),
                     Step::Done(outcome) => {
-                        let again = self
-                            .complete_resistance(books, stores, now, &outcome, attempt, by_drop)?;
-                        self.state = match again {
-                            Some(by_drop) => State::Measuring {
-                                seq: Sequencer::new(self.resistance_plan(books, by_drop), now),
-                                then,
-                                attempt: attempt + 1,
-                                by_drop,
-                            },
-                            None => State::Draining {
-                                then,
-                                measure: false,
-                            },
-                        };
+                        self.after_pulse(books, stores, now, &outcome, then, attempt, by_drop)?
                     }
                 }
             }
@@ -407,25 +394,7 @@ impl Experiment for Endurance {
                     return Ok(Some(w));
                 }
                 if measure {
-                    let closed = io
-                        .io()
-                        .contact
-                        .is_high()
-                        .map_err(|_| Fault::Pin(crate::safety::Line::ContactStatus))?;
-                    if !closed {
-                        self.record_open(books, now)?;
-                        self.state = State::Draining {
-                            then,
-                            measure: false,
-                        };
-                        return Ok(None);
-                    }
-                    self.state = State::Measuring {
-                        seq: Sequencer::new(self.resistance_plan(books, false), now),
-                        then,
-                        attempt: 1,
-                        by_drop: false,
-                    };
+                    self.start_measurement(books, now, io, then)?;
                 } else if books.ops_done >= cfg.cycles as u64 {
                     return books.complete(now, io, self.cycles_done(books));
                 } else {
@@ -508,6 +477,65 @@ impl Endurance {
         )
     }
 
+    /// Starts the resistance measurement after operation `books.op`, once its records are out: the
+    /// contact-status input first, then the pulse (contacts open: their record, no pulse).
+    fn start_measurement<B: Board>(
+        &mut self,
+        books: &mut Books<Profile>,
+        now: Instant,
+        io: &mut B,
+        then: Instant,
+    ) -> Result<(), Fault> {
+        let closed = io
+            .io()
+            .contact
+            .is_high()
+            .map_err(|_| Fault::Pin(crate::safety::Line::ContactStatus))?;
+        self.state = if closed {
+            State::Measuring {
+                seq: Sequencer::new(self.resistance_plan(books, false), now),
+                then,
+                attempt: 1,
+                by_drop: false,
+            }
+        } else {
+            self.record_open(books, now)?;
+            State::Draining {
+                then,
+                measure: false,
+            }
+        };
+        Ok(())
+    }
+
+    /// A resistance pulse is done: its record, or the pulse again on another range or trigger.
+    #[allow(clippy::too_many_arguments)]
+    fn after_pulse(
+        &mut self,
+        books: &mut Books<Profile>,
+        stores: &Stores,
+        now: Instant,
+        outcome: &Outcome,
+        then: Instant,
+        attempt: u8,
+        by_drop: bool,
+    ) -> Result<(), Fault> {
+        let again = self.complete_resistance(books, stores, now, outcome, attempt, by_drop)?;
+        self.state = match again {
+            Some(by_drop) => State::Measuring {
+                seq: Sequencer::new(self.resistance_plan(books, by_drop), now),
+                then,
+                attempt: attempt + 1,
+                by_drop,
+            },
+            None => State::Draining {
+                then,
+                measure: false,
+            },
+        };
+        Ok(())
+    }
+
     /// The resistance plan: the resistance profile, or with `by_drop` its variant that triggers
     /// on the volt drop on the top range.
     fn resistance_plan(&mut self, books: &mut Books<Profile>, by_drop: bool) -> Plan {
@@ -535,7 +563,6 @@ impl Endurance {
         attempt: u8,
         by_drop: bool,
     ) -> Result<Option<bool>, Fault> {
-        let index = ranging::index_of(self.setup.resistance.channels[0].range_v);
         if by_drop {
             // The drop-triggered profile was loaded in place of the resistance profile.
             books.profile_changed();
@@ -547,6 +574,7 @@ impl Endurance {
                     selected: CircuitSelection::Resistance,
                 });
             }
+            let index = ranging::index_of(self.setup.resistance.channels[0].range_v);
             let top = ranging::RANGES_V.len() - 1;
             self.log_range(books, index, top, RangeReason::NoTrigger)?;
             return Ok(Some(true));
@@ -559,70 +587,106 @@ impl Endurance {
         };
         let m = pulse_means(&settings, &stores[0], &stores[1], &s.resistance_analysis)
             .map_err(|_| Fault::ResistanceFailed)?;
-        let range_v = settings.channels[0].range_v;
-        let min_current = s.resistance_analysis.min_arc_current_a;
-        if !m.current_is_steady(&settings, s.resistance_analysis.chain.shunt_ohm) {
+        let at = ranging::index_of(settings.channels[0].range_v);
+        match self.judge_pulse(&settings, &m, attempt, by_drop)? {
+            Pulse::Again { to, reason } => {
+                self.log_range(books, at, to, reason)?;
+                Ok(Some(by_drop))
+            }
+            Pulse::Record { status, next } => {
+                self.resistance_done += 1;
+                let rec = self.pulse_record(books.op, now, &m, &settings, status);
+                match (status, next) {
+                    (ResistanceStatus::Ok, Some(next)) => {
+                        let reason = if next > at {
+                            RangeReason::NearTop
+                        } else {
+                            RangeReason::Small
+                        };
+                        self.log_range(books, at, next, reason)?;
+                    }
+                    // Measured on the top range: the resistance profile takes it from here.
+                    (ResistanceStatus::Ok, None) if by_drop => self.set_range(books, at),
+                    _ => {}
+                }
+                books.record_resistance(rec)?;
+                Ok(None)
+            }
+        }
+    }
+
+    /// What a captured pulse's means `m` (measured with `settings`) are: a reading or a bound to
+    /// record, or a reason to pulse again on another range; or a station fault.
+    fn judge_pulse(
+        &self,
+        settings: &Settings,
+        m: &PulseMeans,
+        attempt: u8,
+        by_drop: bool,
+    ) -> Result<Pulse, Fault> {
+        let analysis = &self.setup.resistance_analysis;
+        if !m.current_is_steady(settings, analysis.chain.shunt_ohm) {
             return Err(Fault::LoadStuckClosed);
         }
+        let at = ranging::index_of(settings.channels[0].range_v);
+        let more = attempt < ranging::MAX_ATTEMPTS;
         match m.clipped {
             // A current beyond the battery's: not the resistance circuit.
             Some(Channel::Two) => return Err(Fault::ResistanceFailed),
             Some(Channel::One) => {
-                if let Some(wider) = ranging::after_clip(ranging::index_of(range_v)) {
-                    if attempt < ranging::MAX_ATTEMPTS {
-                        self.log_range(books, index, wider, RangeReason::Clipped)?;
-                        return Ok(Some(by_drop));
-                    }
+                if let (Some(to), true) = (ranging::after_clip(at), more) {
+                    return Ok(Pulse::Again {
+                        to,
+                        reason: RangeReason::Clipped,
+                    });
                 }
             }
             None => {}
         }
-        let current_ok = m.current_a.is_finite() && m.current_a > min_current;
-        let at = ranging::index_of(range_v);
+        let current_ok = m.current_a.is_finite() && m.current_a > analysis.min_arc_current_a;
         let next = ranging::after_reading(at, m.volt_drop_v);
-        if let (None, true, Some(narrower)) = (m.clipped, current_ok, next) {
+        if let (None, true, Some(to)) = (m.clipped, current_ok, next) {
             // Too few recorder steps for a measurement: made again at once on a narrower range.
-            if narrower < at && !by_drop && attempt < ranging::MAX_ATTEMPTS {
-                self.log_range(books, at, narrower, RangeReason::Small)?;
-                return Ok(Some(false));
+            if to < at && !by_drop && more {
+                return Ok(Pulse::Again {
+                    to,
+                    reason: RangeReason::Small,
+                });
             }
         }
         let status = match (m.clipped, current_ok) {
             (None, true) => ResistanceStatus::Ok,
+            (Some(_), true) => ResistanceStatus::OverRange,
             // A volt drop on the closed contacts with a pulse current below the trigger: ohms.
             (_, false) if by_drop && m.volt_drop_v > 0.0 => ResistanceStatus::OverRange,
             (_, false) => return Err(Fault::ResistanceFailed),
-            (Some(_), true) => ResistanceStatus::OverRange,
         };
-        // Below the smallest current the analysis takes, the bound divides by that current.
+        Ok(Pulse::Record { status, next })
+    }
+
+    /// The record of a pulse after operation `op`: below the smallest current the analysis takes,
+    /// a bound divides by that current.
+    fn pulse_record(
+        &self,
+        op: u32,
+        now: Instant,
+        m: &PulseMeans,
+        settings: &Settings,
+        status: ResistanceStatus,
+    ) -> ResistanceRecord {
+        let min_current = self.setup.resistance_analysis.min_arc_current_a;
         let current_a = m.current_a.max(min_current.max(f32::MIN_POSITIVE));
-        self.resistance_done += 1;
-        let rec = ResistanceRecord {
-            op: books.op,
-            cycle: books.op,
+        ResistanceRecord {
+            op,
+            cycle: op,
             time: now,
             volt_drop_mv: m.volt_drop_v * 1e3,
             current_a: m.current_a,
             resistance_mohm: m.volt_drop_v / current_a * 1e3,
-            range_mv: range_v * 1e3,
+            range_mv: settings.channels[0].range_v * 1e3,
             status,
             violations: Default::default(),
-        };
-        if status == ResistanceStatus::Ok {
-            if let Some(next) = next {
-                let reason = if next > at {
-                    RangeReason::NearTop
-                } else {
-                    RangeReason::Small
-                };
-                self.log_range(books, at, next, reason)?;
-            } else if by_drop {
-                // Measured on the top range: the resistance profile takes it from here.
-                self.set_range(books, at);
-            }
         }
-        books.record_resistance(rec)?;
-        Ok(None)
     }
 
     /// Queues the record of contacts read open at the probe: no pulse, an unbounded resistance.
@@ -670,6 +734,24 @@ impl Endurance {
             books.profile_changed();
         }
     }
+}
+
+/// What a captured resistance pulse is.
+enum Pulse {
+    /// Pulse again on range `to`.
+    Again {
+        /// The ladder index of the range to measure on.
+        to: usize,
+        /// Why.
+        reason: RangeReason,
+    },
+    /// Record it with `status`; the next measurement on range `next` (`None`: this one's).
+    Record {
+        /// What the pulse found.
+        status: ResistanceStatus,
+        /// The ladder index for the next measurement.
+        next: Option<usize>,
+    },
 }
 
 /// The resistance profile triggering on the volt drop (channel 1, rising, on the top range) in
