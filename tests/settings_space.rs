@@ -11,7 +11,7 @@
 
 mod common;
 
-use common::truth::{confirm, within};
+use common::truth::{all_within, confirm, energy_within, time_pairs};
 use contact_station::campaign::Campaign;
 use contact_station::run::spec_of;
 use rand::{RngExt, SeedableRng};
@@ -155,15 +155,9 @@ fn run_one(text: &str, load_on_ms: f64, tally: &mut Tally) {
                 }
                 tally.ok += 1;
                 tally.timed += 1;
-                let b1 = record.intervals.get(1).map_or(0.0, |d| d.as_millis_f64());
-                let t = record.total_bounce.as_millis_f64();
-                let ts = record.subsequent_bounce.as_millis_f64();
-                let pairs = [
-                    (b1, truth.true_first_bounce_ms),
-                    (t, truth.true_total_bounce_ms),
-                    (ts, truth.true_subsequent_bounce_ms),
-                ];
-                if pairs.iter().all(|(m, w)| within(*m, *w, period_ms, 2.0)) {
+                let pairs = time_pairs(&record, &truth);
+                let [(b1, _), (t, _), (ts, _)] = pairs;
+                if all_within(&record, &pairs, 2.0) {
                     tally.within_2 += 1;
                 } else if std::env::var_os("SPACE_LOG_BEYOND_2").is_some() {
                     // SPACE_LOG_BEYOND_2=1: every ok time off by more than 2 periods, one line each
@@ -176,7 +170,7 @@ fn run_one(text: &str, load_on_ms: f64, tally: &mut Tally) {
                         record.op, record.kind, c.supply.kind, off.join(" "), record.bounces, truth.bounces
                     );
                 }
-                if !pairs.iter().all(|(m, w)| within(*m, *w, period_ms, 5.0)) {
+                if !all_within(&record, &pairs, 5.0) {
                     if std::env::var_os("SPACE_DUMP").is_some() && tally.beyond_5.len() < 3 {
                         eprintln!("--- {text}\nmeasured {:?}\ntruth {:?}", record, truth);
                     }
@@ -194,13 +188,8 @@ fn run_one(text: &str, load_on_ms: f64, tally: &mut Tally) {
                 if record.kind == OpKind::Electrical {
                     tally.energy += 1;
                     let ac = c.supply.kind == station_core::setup::SupplyType::Ac;
-                    let rel = if ac { 0.10 } else { 0.05 };
                     let (m, w) = (record.arc_energy_j as f64, truth.true_arc_energy_j);
-                    // the recorder resolves an arc's ends to a sample each: two samples of a
-                    // 15 V arc at the peak current are the floor below which no relative bound holds
-                    let peak = c.supply.current_a * if ac { 2f64.sqrt() } else { 1.0 };
-                    let floor = 2.0 * period_ms * 1e-3 * 15.0 * peak;
-                    if (m - w).abs() <= rel * w.abs() + floor {
+                    if energy_within(&record, &truth, ac, c.supply.current_a) {
                         tally.energy_ok += 1;
                     } else {
                         tally.energy_bad.push(format!(

@@ -17,7 +17,7 @@
 
 mod common;
 
-use common::truth::{confirm, within};
+use common::truth::{all_within, confirm, energy_within, time_pairs};
 use contact_station::campaign::Campaign;
 use contact_station::run::spec_of;
 use rand::{RngExt, SeedableRng};
@@ -224,23 +224,11 @@ fn run_one(text: &str, life: &mut Life) {
                 }
                 life.ok += 1;
                 life.timed += 1;
-                let period_ms = record.sample_period.as_millis_f64();
-                let b1 = record.intervals.get(1).map_or(0.0, |d| d.as_millis_f64());
-                let pairs = [
-                    (b1, truth.true_first_bounce_ms),
-                    (
-                        record.total_bounce.as_millis_f64(),
-                        truth.true_total_bounce_ms,
-                    ),
-                    (
-                        record.subsequent_bounce.as_millis_f64(),
-                        truth.true_subsequent_bounce_ms,
-                    ),
-                ];
-                if pairs.iter().all(|(m, w)| within(*m, *w, period_ms, 2.0)) {
+                let pairs = time_pairs(&record, &truth);
+                if all_within(&record, &pairs, 2.0) {
                     life.within_2 += 1;
                 }
-                if !pairs.iter().all(|(m, w)| within(*m, *w, period_ms, 5.0)) {
+                if !all_within(&record, &pairs, 5.0) {
                     life.beyond_5
                         .push(format!("{label} op {}: {pairs:?}", record.op));
                 }
@@ -263,14 +251,10 @@ fn run_one(text: &str, life: &mut Life) {
                 }
                 if record.kind == OpKind::Electrical {
                     life.energy += 1;
-                    let rel = if ac { 0.10 } else { 0.05 };
-                    let (m, w) = (record.arc_energy_j as f64, truth.true_arc_energy_j);
-                    let peak = c.supply.current_a * if ac { 2f64.sqrt() } else { 1.0 };
-                    let floor = 2.0 * period_ms * 1e-3 * 15.0 * peak;
-                    if (m - w).abs() > rel * w.abs() + floor {
+                    if !energy_within(&record, &truth, ac, c.supply.current_a) {
                         life.energy_bad.push(format!(
-                            "{label} op {}: arc energy {m:.5} J vs true {w:.5} J",
-                            record.op
+                            "{label} op {}: arc energy {} J vs true {} J",
+                            record.op, record.arc_energy_j, truth.true_arc_energy_j
                         ));
                     }
                 }

@@ -34,3 +34,43 @@ pub fn confirm(record: &OperationRecord, truth: &OperationTruth) -> Result<(), S
         ))
     }
 }
+
+/// B1, T and T' of an `ok` record against the truth: (measured, true) ms.
+pub fn time_pairs(record: &OperationRecord, truth: &OperationTruth) -> [(f64, f64); 3] {
+    let b1 = record.intervals.get(1).map_or(0.0, |d| d.as_millis_f64());
+    [
+        (b1, truth.true_first_bounce_ms),
+        (
+            record.total_bounce.as_millis_f64(),
+            truth.true_total_bounce_ms,
+        ),
+        (
+            record.subsequent_bounce.as_millis_f64(),
+            truth.true_subsequent_bounce_ms,
+        ),
+    ]
+}
+
+/// Whether every pair is within `k` sample periods of `record`.
+pub fn all_within(record: &OperationRecord, pairs: &[(f64, f64)], k: f64) -> bool {
+    let period_ms = record.sample_period.as_millis_f64();
+    pairs.iter().all(|(m, w)| within(*m, *w, period_ms, k))
+}
+
+/// Whether an electrical record's arc energy is within 5 % (d.c.) or 10 % (a.c.) of the truth,
+/// or within the energy of two samples of a 15 V arc at the peak current (`current_a` r.m.s.
+/// for a.c.): the recorder resolves an arc's ends to a sample each, and below that floor no
+/// relative bound holds.
+pub fn energy_within(
+    record: &OperationRecord,
+    truth: &OperationTruth,
+    ac: bool,
+    current_a: f64,
+) -> bool {
+    let period_ms = record.sample_period.as_millis_f64();
+    let rel = if ac { 0.10 } else { 0.05 };
+    let (m, w) = (record.arc_energy_j as f64, truth.true_arc_energy_j);
+    let peak = current_a * if ac { 2f64.sqrt() } else { 1.0 };
+    let floor = 2.0 * period_ms * 1e-3 * 15.0 * peak;
+    (m - w).abs() <= rel * w.abs() + floor
+}

@@ -475,6 +475,21 @@ mod tests {
     use crate::time::{Duration, Instant};
     use std::vec::Vec;
 
+    /// A resistance record of `mohm` after operation `op`.
+    fn res(op: u32, mohm: f32, status: ResistanceStatus) -> ResistanceRecord {
+        ResistanceRecord {
+            op,
+            cycle: op,
+            time: Instant::ZERO,
+            volt_drop_mv: mohm * 16.0,
+            current_a: 16.0,
+            resistance_mohm: mohm,
+            range_mv: 20.0,
+            status,
+            violations: Violations::default(),
+        }
+    }
+
     fn op(n: u32, status: OpStatus, total_ms: u64, energy: f32) -> OperationRecord {
         OperationRecord {
             op: n,
@@ -574,17 +589,7 @@ mod tests {
         let mut j = Judge::new(lim);
         assert_eq!(j.operation(&op(1, OpStatus::Ok, 5, 0.0)).stop, None);
         // A resistance record and a failed make in between: no bounce figure.
-        let r = ResistanceRecord {
-            op: 1,
-            cycle: 1,
-            time: Instant::ZERO,
-            volt_drop_mv: 5.0,
-            current_a: 16.0,
-            resistance_mohm: 0.3,
-            range_mv: 20.0,
-            status: ResistanceStatus::Ok,
-            violations: Violations::default(),
-        };
+        let r = res(1, 0.3, ResistanceStatus::Ok);
         assert!(j.resistance(&r).violations.is_empty());
         assert!(j
             .operation(&op(2, OpStatus::NoImpact, 0, 0.0))
@@ -620,17 +625,7 @@ mod tests {
                 },
             );
         let mut j = Judge::new(lim);
-        let r = |op, mohm, status| ResistanceRecord {
-            op,
-            cycle: op,
-            time: Instant::ZERO,
-            volt_drop_mv: 0.0,
-            current_a: 16.0,
-            resistance_mohm: mohm,
-            range_mv: 20_000.0,
-            status,
-            violations: Violations::default(),
-        };
+        let r = res;
         // A lower bound first: no initial value for the rise yet, nothing exceeded.
         assert!(j
             .resistance(&r(1, 3.0, ResistanceStatus::OverRange))
@@ -661,17 +656,7 @@ mod tests {
             },
         );
         let mut j = Judge::new(lim);
-        let r = |op, mohm| ResistanceRecord {
-            op,
-            cycle: op,
-            time: Instant::ZERO,
-            volt_drop_mv: 0.0,
-            current_a: 16.0,
-            resistance_mohm: mohm,
-            range_mv: 20.0,
-            status: ResistanceStatus::Ok,
-            violations: Violations::default(),
-        };
+        let r = |op, mohm| res(op, mohm, ResistanceStatus::Ok);
         assert_eq!(j.resistance(&r(50, 2.0)).stop, None);
         assert_eq!(j.resistance(&r(100, 2.5)).stop, None);
         assert_eq!(

@@ -7,6 +7,18 @@ use core::fmt;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 macro_rules! wire_code {
+    ($ty:ident { $($var:ident = $code:literal => $name:literal),* $(,)? }) => {
+        wire_code!($ty { $($var = $code),* });
+        impl $ty {
+            /// A short snake-case name (stable, for files and logs; `unknown` for an unlisted code).
+            pub const fn name(self) -> &'static str {
+                match self {
+                    $($ty::$var => $name,)*
+                    $ty::Unknown(_) => "unknown",
+                }
+            }
+        }
+    };
     ($ty:ident { $($var:ident = $code:literal),* $(,)? }) => {
         impl $ty {
             /// The wire code.
@@ -84,22 +96,10 @@ pub enum ResistanceStatus {
 }
 
 wire_code!(ResistanceStatus {
-    Ok = 0,
-    OverRange = 1,
-    Open = 2,
+    Ok = 0 => "ok",
+    OverRange = 1 => "over_range",
+    Open = 2 => "open",
 });
-
-impl ResistanceStatus {
-    /// A short snake-case name (stable, for files and logs).
-    pub const fn name(self) -> &'static str {
-        match self {
-            ResistanceStatus::Ok => "ok",
-            ResistanceStatus::OverRange => "over_range",
-            ResistanceStatus::Open => "open",
-            ResistanceStatus::Unknown(_) => "unknown",
-        }
-    }
-}
 
 /// Why the resistance measurement changed range.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -118,24 +118,11 @@ pub enum RangeReason {
 }
 
 wire_code!(RangeReason {
-    Clipped = 0,
-    NearTop = 1,
-    Small = 2,
-    NoTrigger = 3,
+    Clipped = 0 => "clipped",
+    NearTop = 1 => "near_top",
+    Small = 2 => "small",
+    NoTrigger = 3 => "no_trigger",
 });
-
-impl RangeReason {
-    /// A short snake-case name (stable, for files and logs).
-    pub const fn name(self) -> &'static str {
-        match self {
-            RangeReason::Clipped => "clipped",
-            RangeReason::NearTop => "near_top",
-            RangeReason::Small => "small",
-            RangeReason::NoTrigger => "no_trigger",
-            RangeReason::Unknown(_) => "unknown",
-        }
-    }
-}
 
 /// Why the firmware stopped the campaign (the record code of a [`crate::fault::Fault`]), or, in a
 /// retry record, what it retried. Codes 1 to 4 and 15 (the analysis statuses and an invalid
