@@ -16,6 +16,8 @@
 //!   dropped silently. Any other failure is kept and [`stdout_failure`] returns it, for the CLI to
 //!   report once at the end (exit code 1).
 //! - Standard error is best effort: when it fails there is nowhere left to report, so it is ignored.
+//! - Control characters (but newline and tab) in what is written to either stream are escaped
+//!   ([`crate::show::escape`]): a file name or value quoted in a message cannot clear the terminal.
 
 use std::fmt;
 use std::io::{self, Write};
@@ -30,8 +32,12 @@ pub fn out(args: fmt::Arguments<'_>) {
     if STDOUT_GONE.load(Ordering::Relaxed) {
         return;
     }
+    let text = args.to_string();
     let mut lock = io::stdout().lock();
-    if let Err(e) = lock.write_fmt(args).and_then(|()| lock.flush()) {
+    let written = lock
+        .write_all(crate::show::escape(&text).as_bytes())
+        .and_then(|()| lock.flush());
+    if let Err(e) = written {
         STDOUT_GONE.store(true, Ordering::Relaxed);
         if e.kind() != io::ErrorKind::BrokenPipe {
             if let Ok(mut f) = STDOUT_FAILURE.lock() {
@@ -43,7 +49,10 @@ pub fn out(args: fmt::Arguments<'_>) {
 
 /// Writes formatted text to standard error, ignoring failure. Prefer [`errln!`](crate::errln).
 pub fn err(args: fmt::Arguments<'_>) {
-    let _ = io::stderr().lock().write_fmt(args);
+    let text = args.to_string();
+    let _ = io::stderr()
+        .lock()
+        .write_all(crate::show::escape(&text).as_bytes());
 }
 
 /// Flushes standard output and takes the first failure that was not a broken pipe, if any.

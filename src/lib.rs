@@ -11,6 +11,7 @@
 //! - [`path_error`]: I/O errors that name their path.
 //! - [`console`]: terminal output that survives a closed standard output (`| head`).
 //! - [`exit`]: the exit codes.
+//! - [`show`]: numbers and user text in messages (cut to a readable length, control characters escaped).
 //! - [`board`]: `station run --firmware`, the firmware on a board (QEMU, a real MCU) over the remote HAL link.
 //! - [`hardware`]: `station run --hardware`, the firmware in real time through a Prologix adapter.
 //! - [`gateway`]: `station gateway`, a Prologix-compatible GP-IB gateway in front of the simulated bench.
@@ -34,5 +35,6 @@ pub mod resume;
 pub mod rocker;
 pub mod rows;
 pub mod run;
+pub mod show;
 pub mod sweep;
 pub mod tally;

@@ -170,8 +170,11 @@ fn main() -> ExitCode {
         .mut_subcommand("run", |c| c.after_help(exit::HELP))
         .mut_subcommand("check", |c| c.after_help(exit::HELP))
         .mut_subcommand("sweep", |c| c.after_help(exit::HELP))
-        .get_matches();
-    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+        .try_get_matches();
+    let cli = match matches.and_then(|m| Cli::from_arg_matches(&m)) {
+        Ok(cli) => cli,
+        Err(e) => return command_line_end(&e).into(),
+    };
     let command = cli.command.unwrap_or(Command::Run {
         campaign: None,
         out: None,
@@ -200,6 +203,27 @@ fn main() -> ExitCode {
         None => outcome,
     };
     outcome.into()
+}
+
+/// How a command line that does not run a command ends: `--help` and `--version` print onto
+/// standard output (a full one is exit 1, a closed one is the reader's choice), a bad command
+/// line prints its error onto standard error, its control characters escaped (exit 2).
+fn command_line_end(e: &clap::Error) -> Exit {
+    if e.use_stderr() {
+        errln!("{}", e.render().to_string().trim_end());
+        return if e.exit_code() == 0 {
+            Exit::Completed
+        } else {
+            Exit::BadInput
+        };
+    }
+    match e.print() {
+        Err(err) if err.kind() != std::io::ErrorKind::BrokenPipe => {
+            errln!("error: writing to standard output: {err}");
+            Exit::Io
+        }
+        _ => Exit::Completed,
+    }
 }
 
 fn dispatch(command: Command) -> Exit {
@@ -393,6 +417,12 @@ fn gateway(a: GatewayArgs) -> Exit {
     match Gateway::start(config) {
         Ok(gw) => {
             outln!("listening on {}", gw.local_addr());
+            // The line is how a caller learns the bench is ready: a gateway that cannot print
+            // it ends at once (a closed standard output is the reader's choice and serves on).
+            if let Some(e) = console::stdout_failure() {
+                errln!("error: writing to standard output: {e}");
+                return Exit::Io;
+            }
             errln!(
                 "gateway: DL1080 at GPIB::{}, rig I/O unit at GPIB::{}; rig of {} (seed {})",
                 a.recorder_address,

@@ -15,12 +15,15 @@
 //! # Contract
 //! - [`execute`] returns the process exit code: 0 done, 1 an output file could not be written (the message
 //!   names it), 2 a bad switch file (`error: file:line:col: key ...` on stderr) or no feasible design.
+//! - It prints through [`crate::console`]: a closed or full standard output never stops the work
+//!   (every file is still written) and the CLI reports a full one once at the end.
 
 pub mod file;
 pub mod optimise;
 pub mod output;
 pub mod plots;
 
+use crate::{errln, outln};
 use file::SwitchFile;
 use output::{OutputError, Row};
 use rocker::{run, statics, Sample, Start};
@@ -68,7 +71,7 @@ pub fn execute(cmd: RockerCommand) -> u8 {
     let f = match SwitchFile::load(&path) {
         Ok(f) => f,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return 2;
         }
     };
@@ -76,7 +79,7 @@ pub fn execute(cmd: RockerCommand) -> u8 {
     let out =
         out.unwrap_or_else(|| PathBuf::from("out").join(format!("rocker-{}{suffix}", f.name)));
     if let Err(source) = std::fs::create_dir_all(&out) {
-        eprintln!("error: {}", OutputError { path: out, source });
+        errln!("error: {}", OutputError { path: out, source });
         return 1;
     }
     let res = if optimise {
@@ -87,7 +90,7 @@ pub fn execute(cmd: RockerCommand) -> u8 {
     match res {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             1
         }
     }
@@ -144,11 +147,11 @@ fn run_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<(), Box<dyn std::e
         &output::summary_json(&f.name, f.file(), &axes, &rows, wall),
     )?;
     if !quiet {
-        println!("{}: {} run(s) into {}", f.name, rows.len(), out.display());
+        outln!("{}: {} run(s) into {}", f.name, rows.len(), out.display());
         for (i, r) in rows.iter().enumerate().take(20) {
             let res = &r.result;
             match (res.time_to_make_s(), res.ke_impact_j()) {
-                (Some(t), Some(ke)) => println!(
+                (Some(t), Some(ke)) => outln!(
                     "  run {:>3}: K {:.3} N/mm, alpha_dot {:.2} rad/s: BM {:.3} ms, beta_dot_i {:.1} rad/s, KE_i {:.3e} J",
                     i + 1,
                     r.case.switch.k_n_per_m / 1e3,
@@ -157,11 +160,11 @@ fn run_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<(), Box<dyn std::e
                     res.end.beta_dot_rad_s,
                     ke
                 ),
-                _ => println!("  run {:>3}: {} at {:.3} ms", i + 1, res.outcome, res.end.t_s * 1e3),
+                _ => outln!("  run {:>3}: {} at {:.3} ms", i + 1, res.outcome, res.end.t_s * 1e3),
             }
         }
         if rows.len() > 20 {
-            println!("  ... {} more in runs.csv", rows.len() - 20);
+            outln!("  ... {} more in runs.csv", rows.len() - 20);
         }
     }
     Ok(())
@@ -172,7 +175,7 @@ fn optimise_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<u8, Box<dyn s
     let o = match optimise::optimise(f) {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("error: {}: {e}", f.file());
+            errln!("error: {}: {e}", f.file());
             return Ok(2);
         }
     };
@@ -189,7 +192,7 @@ fn optimise_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<u8, Box<dyn s
     )?;
     if !quiet {
         let (b, s) = (&o.best, &o.standard);
-        println!(
+        outln!(
             "at {:.2} rad/s: KE_i {:.3e} J (standard {:.3e} J, {:.1} % lower), BM {:.3} ms (standard {:.3} ms)",
             b.case.drive.alpha_dot_rad_s,
             b.ke_j,
@@ -198,7 +201,7 @@ fn optimise_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<u8, Box<dyn s
             b.bm_s * 1e3,
             s.bm_s * 1e3
         );
-        println!(
+        outln!(
             "forces F1 pivot {:.3} N (>= {:.3}), F2 main {:.3} N (>= {:.3}), F3 {:.3} N",
             b.forces.f1_pivot_n,
             s.forces.f1_pivot_n,
@@ -208,9 +211,9 @@ fn optimise_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<u8, Box<dyn s
         );
         for (&(k, lo, hi), v) in o.bounds.iter().zip(&o.values) {
             // significant digits, not decimals: the blade inertia is of order 1e-8
-            println!("  {k} = {}   (bounds {lo} .. {hi})", output::tidy(*v));
+            outln!("  {k} = {}   (bounds {lo} .. {hi})", output::tidy(*v));
         }
-        println!(
+        outln!(
             "wrote {} and {}",
             out.join("optimised.toml").display(),
             out.join("optimise.json").display()

@@ -3,6 +3,7 @@
 
 use super::print::hms;
 use super::source::Source;
+use crate::errln;
 use std::time::Instant as WallInstant;
 
 /// The bar of a run, redrawn at most every 100 ms of wall time.
@@ -51,7 +52,7 @@ impl Progress {
     pub(super) fn note(&self, note: String) {
         match &self.bar {
             Some(bar) => bar.println(note),
-            None if self.notes => eprintln!("{note}"),
+            None if self.notes => errln!("{note}"),
             None => {}
         }
     }

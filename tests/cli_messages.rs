@@ -1,0 +1,237 @@
+//! What every subcommand prints, and how: a closed standard output (`| head -1`) lets the work go
+//! on quietly with the command's own exit code, a full one (`> /dev/full`) is reported once at
+//! the end (exit 1) after every result is written, and no path ever panics.
+mod common;
+
+use common::{root, scratch, station, stderr};
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// A small sweep: two campaigns of two cycles.
+const SWEEP: &str = "name = \"msg-sweep\"\nexperiment = \"exp1\"\nseed = 5\n\
+[sequence]\ncycles = 2\nmechanical_per_cycle = 1\nelectrical_per_cycle = 1\n\
+[sweep]\nstop_mm = [0.5, 1.5]\n";
+
+/// The commands that print on standard output, with the result file each must still write.
+fn commands(dir: &Path) -> Vec<(Vec<String>, Option<&'static str>)> {
+    let sweep = dir.join("s.toml");
+    std::fs::write(&sweep, SWEEP).unwrap();
+    let s = |p: &Path| p.display().to_string();
+    let at = |name: &str| s(&dir.join(name));
+    vec![
+        (
+            vec!["check".into(), s(&root().join("campaigns/ci-short.toml"))],
+            None,
+        ),
+        (
+            vec!["sweep".into(), s(&sweep), "--out".into(), at("sweep")],
+            Some("sweep.csv"),
+        ),
+        (
+            vec![
+                "rocker".into(),
+                "run".into(),
+                s(&root().join("switches/sweep-spring-speed.toml")),
+                "--out".into(),
+                at("rocker"),
+            ],
+            Some("summary.json"),
+        ),
+        (
+            vec![
+                "rocker".into(),
+                "optimise".into(),
+                s(&root().join("switches/optimise.toml")),
+                "--out".into(),
+                at("optimise"),
+            ],
+            Some("optimise.json"),
+        ),
+    ]
+}
+
+fn spawn(args: &[String], stdout: Stdio) -> Child {
+    station()
+        .args(args)
+        .stdout(stdout)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// The result file a command writes into its `--out` (the argument after it).
+fn written(args: &[String], file: Option<&str>) -> bool {
+    let Some(file) = file else { return true };
+    let out = args.iter().position(|a| a == "--out").unwrap() + 1;
+    let path = Path::new(&args[out]).join(file);
+    path.metadata().map(|m| m.len() > 0).unwrap_or(false)
+}
+
+fn no_panic(o: &Output, what: &str) {
+    let err = stderr(o);
+    assert!(
+        !err.contains("panicked") && !err.contains("internal error"),
+        "{what}: {err}"
+    );
+}
+
+#[test]
+fn a_reader_that_goes_away_leaves_the_work_and_the_exit_code_alone() {
+    let dir = scratch("messages", "closed");
+    for (args, file) in commands(&dir) {
+        // `| head -1`: one line read, then the pipe closed while the command goes on.
+        let mut child = spawn(&args, Stdio::piped());
+        let mut reader = BufReader::new(child.stdout.take().unwrap());
+        let mut line = String::new();
+        reader.read_line(&mut line).unwrap();
+        assert!(!line.is_empty(), "{args:?} printed nothing");
+        drop(reader);
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        no_panic(&o, &format!("{args:?}"));
+        assert!(written(&args, file), "{args:?}: {file:?} not written");
+
+        // The pipe closed before the first line: every line the command prints meets it.
+        let mut child = spawn(&args, Stdio::piped());
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        no_panic(&o, &format!("{args:?}, closed at once"));
+        assert!(
+            stderr(&o).lines().all(|l| !l.starts_with("error")),
+            "{}",
+            stderr(&o)
+        );
+        assert!(written(&args, file), "{args:?}: {file:?} not written");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[cfg(target_os = "linux")]
+fn full() -> std::fs::File {
+    std::fs::File::options()
+        .write(true)
+        .open("/dev/full")
+        .unwrap()
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_standard_output_is_exit_1_once_after_the_results_are_written() {
+    let dir = scratch("messages", "full");
+    for (args, file) in commands(&dir) {
+        let o = spawn(&args, full().into()).wait_with_output().unwrap();
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        no_panic(&o, &format!("{args:?}"));
+        assert_eq!(
+            err.matches("error: writing to standard output: No space left on device")
+                .count(),
+            1,
+            "{args:?}: {err}"
+        );
+        assert!(written(&args, file), "{args:?}: {file:?} not written");
+    }
+    for args in [
+        &["--help"][..],
+        &["--version"],
+        &["run", "--help"],
+        &["rocker", "run", "--help"],
+        &["gateway", "--help"],
+        &["help", "sweep"],
+    ] {
+        let o = station().args(args).stdout(full()).output().unwrap();
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        no_panic(&o, &format!("{args:?}"));
+        assert!(
+            stderr(&o).contains("error: writing to standard output"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+        let o = station().args(args).output().unwrap();
+        assert_eq!(o.status.code(), Some(0), "{args:?}");
+        assert!(!o.stdout.is_empty(), "{args:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_bad_file_with_standard_error_gone_is_still_exit_2() {
+    let dir = scratch("messages", "stderr");
+    let switch = dir.join("bad-switch.toml");
+    std::fs::write(&switch, "[spring]\nk_n_per_mm = 90\n").unwrap();
+    let campaign = dir.join("bad.toml");
+    std::fs::write(&campaign, "experiment = 1\n").unwrap();
+    let (sw, ca) = (switch.to_str().unwrap(), campaign.to_str().unwrap());
+    for args in [
+        &["rocker", "run", sw][..],
+        &["rocker", "optimise", sw],
+        &["sweep", ca],
+        &["gateway", ca],
+        &["run", ca],
+        &["run", "--bogus-flag"],
+    ] {
+        let o = station().args(args).stderr(full()).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Waits up to `secs` for the child to end.
+fn wait_for(child: &mut Child, secs: u64) -> Option<std::process::ExitStatus> {
+    let t0 = Instant::now();
+    while t0.elapsed() < Duration::from_secs(secs) {
+        if let Some(s) = child.try_wait().unwrap() {
+            return Some(s);
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    None
+}
+
+#[test]
+fn the_gateway_serves_on_when_its_reader_goes_away() {
+    let mut child = spawn(
+        &["gateway".into(), "--port".into(), "0".into()],
+        Stdio::piped(),
+    );
+    let mut reader = BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    reader.read_line(&mut line).unwrap();
+    drop(reader);
+    let addr = line
+        .trim()
+        .strip_prefix("listening on ")
+        .unwrap_or_else(|| panic!("{line}"))
+        .to_string();
+    std::thread::sleep(Duration::from_millis(200));
+    assert!(child.try_wait().unwrap().is_none(), "the gateway ended");
+    assert!(std::net::TcpStream::connect(&addr).is_ok(), "{addr}");
+    child.kill().unwrap();
+    let o = child.wait_with_output().unwrap();
+    no_panic(&o, "gateway");
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_gateway_that_cannot_say_where_it_listens_ends_with_exit_1() {
+    let mut child = spawn(
+        &["gateway".into(), "--port".into(), "0".into()],
+        full().into(),
+    );
+    let status = wait_for(&mut child, 30);
+    if status.is_none() {
+        child.kill().unwrap();
+    }
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(status.and_then(|s| s.code()), Some(1), "{}", stderr(&o));
+    no_panic(&o, "gateway");
+    assert!(
+        stderr(&o).contains("error: writing to standard output"),
+        "{}",
+        stderr(&o)
+    );
+}
