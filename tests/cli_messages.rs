@@ -235,3 +235,141 @@ fn a_gateway_that_cannot_say_where_it_listens_ends_with_exit_1() {
         stderr(&o)
     );
 }
+
+/// Runs `station ARGS...` on a file holding `text`; its standard error.
+fn refused(dir: &Path, args: &[&str], name: &str, text: &str) -> String {
+    let f = dir.join(name);
+    std::fs::write(&f, text).unwrap();
+    let o = station()
+        .args(args)
+        .arg(&f)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{args:?} {text}: {}", stderr(&o));
+    no_panic(&o, text);
+    stderr(&o)
+}
+
+#[test]
+fn numbers_in_messages_are_cut_to_a_readable_length() {
+    let dir = scratch("messages", "numbers");
+    let e = refused(
+        &dir,
+        &["run"],
+        "c.toml",
+        "experiment = \"exp1\"\n[rig]\nstop_mm = 1e308\n",
+    );
+    assert!(
+        e.contains("key `rig.stop_mm`: value 1e308 is out of range (allowed 0.1 to 5 mm)"),
+        "{e}"
+    );
+    assert!(e.len() < 200, "{e}");
+    let e = refused(
+        &dir,
+        &["rocker", "run"],
+        "s.toml",
+        "[spring]\nk_n_per_mm = 1e308\n",
+    );
+    assert!(
+        e.contains("spring.k_n_per_mm = 1e308 is outside the allowed range [0.3, 6]"),
+        "{e}"
+    );
+    // A float is shown as one, whatever its value.
+    let e = refused(
+        &dir,
+        &["run"],
+        "f.toml",
+        "experiment = \"exp1\"\n[sequence]\ncycles = 2.0\n",
+    );
+    assert!(
+        e.contains("expected an integer (allowed 1 to 1000000), found float 2.0"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn control_characters_of_the_users_input_are_escaped_in_every_message() {
+    let dir = scratch("messages", "control");
+    let clear = "\u{1b}[2J";
+    let no_escape = |e: &str| {
+        assert!(!e.contains('\u{1b}'), "{e:?}");
+        assert!(e.contains("\\u{1b}[2J"), "{e:?}");
+    };
+    no_escape(&refused(
+        &dir,
+        &["run"],
+        "c.toml",
+        "experiment = \"exp1\"\nname = \"\\u001b[2J\"\n",
+    ));
+    no_escape(&refused(
+        &dir,
+        &["sweep"],
+        "s.toml",
+        "experiment = \"exp1\"\n[sweep]\ncontacts = [\"\\u001b[2J\"]\n",
+    ));
+    no_escape(&refused(
+        &dir,
+        &["rocker", "run"],
+        "r.toml",
+        "[drive]\nactuator = \"\\u001b[2J\"\n",
+    ));
+    // A file name on the command line.
+    let o = station()
+        .args(["check", &format!("{clear}.toml")])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    no_escape(&stderr(&o));
+    // A switch file's name, printed on standard output.
+    let f = dir.join("n.toml");
+    std::fs::write(&f, "name = \"\\u001b[2J\"\n").unwrap();
+    let o = station()
+        .args(["rocker", "run"])
+        .arg(&f)
+        .arg("--out")
+        .arg(dir.join("n"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    no_escape(&String::from_utf8_lossy(&o.stdout));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_key_or_table_given_twice_is_named_with_both_lines() {
+    let dir = scratch("messages", "duplicate");
+    let e = refused(
+        &dir,
+        &["run"],
+        "c.toml",
+        "experiment = \"exp1\"\n[rig]\nstop_mm = 0.75\n[rig]\nforce_n = 2\n",
+    );
+    assert!(
+        e.contains("c.toml:4:2: key `rig`: the table [rig] is defined twice, on lines 2 and 4"),
+        "{e}"
+    );
+    let e = refused(
+        &dir,
+        &["run"],
+        "k.toml",
+        "experiment = \"exp1\"\n[rig]\nstop_mm = 0.75\nforce_n = 2\nstop_mm = 1\n",
+    );
+    assert!(
+        e.contains("k.toml:5:1: key `rig.stop_mm`: the key is given twice, on lines 3 and 5"),
+        "{e}"
+    );
+    let e = refused(
+        &dir,
+        &["rocker", "run"],
+        "r.toml",
+        "[spring]\nk_n_per_mm = 1\n[spring]\nfree_length_mm = 8\n",
+    );
+    assert!(
+        e.contains("r.toml:3:2: spring is defined twice as a table, on lines 1 and 3"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

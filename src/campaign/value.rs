@@ -11,7 +11,9 @@
 //! # Contract
 //! - Deserialising a [`Val`] never fails on its type; a sub-table given as something else fails
 //!   with a message that names the table ([`Tab`], [`FaultList`]).
-//! - Values quoted in messages are cut to [`SHOW_CHARS`] characters with an ellipsis ([`short`]).
+//! - Values quoted in messages are cut to [`SHOW_CHARS`] characters with an ellipsis ([`short`]);
+//!   numbers to 12 significant digits ([`crate::show::num`]), a float written so it reads as one
+//!   (`float 2.0`).
 //! - Positions are 1-based lines and columns (in characters); a span outside the text or inside a
 //!   character is clamped, never a panic.
 
@@ -57,7 +59,7 @@ impl fmt::Display for Val {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Val::Int(x) => write!(f, "integer {x}"),
-            Val::Float(x) => write!(f, "float {x}"),
+            Val::Float(x) => write!(f, "float {}", crate::show::float(*x)),
             Val::Str(s) => write!(f, "string \"{}\"", short(s)),
             Val::Bool(b) => write!(f, "boolean {b}"),
             Val::Array(v) if v.len() == 1 => write!(f, "array of 1 value"),
@@ -316,6 +318,80 @@ fn integer_beyond_i64(literal: &str) -> bool {
         && i64::from_str_radix(&format!("{sign}{body}"), radix).is_err()
 }
 
+/// The header path of a table line (`[rig]` -> `rig`, `[[fault]]` -> `fault`), spaces removed.
+fn header_of(line: &str) -> Option<String> {
+    let t = line.trim();
+    let inner = t.strip_prefix('[')?;
+    let inner = inner.split(']').next()?.trim_start_matches('[');
+    Some(inner.chars().filter(|c| !c.is_whitespace()).collect())
+}
+
+/// A key or table that toml found given twice ("duplicate key"), found again in the text.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Duplicate {
+    /// The dotted key, or the table's path.
+    pub key: String,
+    /// Whether it is a table header (`[rig]` twice).
+    pub table: bool,
+    /// The line it was first given on, when the text shows it.
+    pub first_line: Option<usize>,
+    /// The line toml refused.
+    pub line: usize,
+}
+
+impl Duplicate {
+    /// The duplicate at 1-based `line`, where toml's span holds the repeated `name`.
+    pub fn find(text: &str, line: usize, name: &str) -> Duplicate {
+        let lines: Vec<&str> = text.split('\n').collect();
+        let here = lines.get(line.saturating_sub(1)).copied().unwrap_or("");
+        if let Some(table) = header_of(here) {
+            let first = (1..line).find(|&l| header_of(lines[l - 1]).as_deref() == Some(&*table));
+            return Duplicate {
+                key: table,
+                table: true,
+                first_line: first,
+                line,
+            };
+        }
+        let full =
+            key_on_line(text, line).unwrap_or_else(|| short(name.trim().trim_matches(['"', '\''])));
+        let first = (1..line).find(|&l| key_on_line(text, l).as_deref() == Some(&*full));
+        Duplicate {
+            key: full,
+            table: false,
+            first_line: first,
+            line,
+        }
+    }
+
+    /// Where it was given: "on lines 2 and 4" (or "above" when the first place is not known).
+    pub fn lines(&self) -> String {
+        match self.first_line {
+            Some(l) => format!("on lines {l} and {}", self.line),
+            None => format!(
+                "on line {} and above (by a header or a dotted key)",
+                self.line
+            ),
+        }
+    }
+}
+
+impl fmt::Display for Duplicate {
+    /// The message after the key: "the table [rig] is defined twice, on lines 2 and 4".
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.table {
+            write!(
+                f,
+                "the table [{}] is defined twice, {}",
+                self.key,
+                self.lines()
+            )
+        } else {
+            write!(f, "the key is given twice, {}", self.lines())
+        }
+    }
+}
+
 /// The file being checked, for positions and errors.
 pub struct Ctx<'a> {
     /// The file's name, for messages.
@@ -359,6 +435,13 @@ impl Ctx<'_> {
         let literal = e.span().and_then(|s| self.text.get(s));
         if literal.is_some_and(integer_beyond_i64) {
             message = "number too large (TOML integers are -2^63 to 2^63-1)".to_string();
+        }
+        let mut key = key;
+        if let (true, Some((line, _)), Some(name)) =
+            (message.starts_with("duplicate key"), position, literal)
+        {
+            let d = Duplicate::find(self.text, line, name);
+            (key, message) = (Some(d.key.clone()), d.to_string());
         }
         CampaignError {
             file: self.file.to_string(),
@@ -410,7 +493,8 @@ impl Ctx<'_> {
         range: (f64, f64),
         unit: &str,
     ) -> Result<f64, CampaignError> {
-        let allowed = format!("allowed {} to {} {unit}", range.0, range.1);
+        let show = crate::show::num;
+        let allowed = format!("allowed {} to {} {unit}", show(range.0), show(range.1));
         let x = match s.get_ref() {
             Val::Int(x) => *x as f64,
             Val::Float(x) => *x,
@@ -422,7 +506,7 @@ impl Ctx<'_> {
             Err(self.err(
                 Some(s.span()),
                 key,
-                format!("value {x} is out of range ({allowed})"),
+                format!("value {} is out of range ({allowed})", show(x)),
             ))
         }
     }

@@ -188,6 +188,8 @@ pub enum FileErrorKind {
     Invalid(ParamError),
     /// An `[optimise]` bound that is not `[min, max]` with min < max inside the key's range.
     BadBounds,
+    /// A key or table given twice (the message names both lines).
+    Duplicate(Box<crate::campaign::value::Duplicate>),
     /// The sweep has more than [`MAX_RUNS`] points.
     TooManyRuns(usize),
 }
@@ -215,10 +217,21 @@ impl fmt::Display for FileError {
                 )
             }
             FileErrorKind::Syntax(e) => write!(f, "is not valid TOML: {}", e.message()),
+            FileErrorKind::Duplicate(d) if d.table => {
+                write!(f, "is defined twice as a table, {}", d.lines())
+            }
+            FileErrorKind::Duplicate(d) => write!(f, "is given twice, {}", d.lines()),
             FileErrorKind::UnknownKey => write!(f, "is not a known key (see docs/rocker.md)"),
             FileErrorKind::WrongType { expected } => write!(f, "must be {expected}"),
             FileErrorKind::OutOfRange { value, min, max } => {
-                write!(f, "= {value} is outside the allowed range [{min}, {max}]")
+                let show = crate::show::num;
+                write!(
+                    f,
+                    "= {} is outside the allowed range [{}, {}]",
+                    show(*value),
+                    show(*min),
+                    show(*max)
+                )
             }
             FileErrorKind::BadChoice { value, allowed } => {
                 write!(f, "= \"{value}\" is not one of {allowed}")
@@ -297,6 +310,29 @@ fn position(text: &str, at: usize) -> (usize, usize) {
     (line, col)
 }
 
+/// The error of text that does not parse; a key or table given twice is named with both lines.
+fn syntax_error(text: &str, file: &str, e: toml::de::Error) -> FileError {
+    let position = e.span().map(|s| position(text, s.start));
+    let name = e.span().and_then(|s| text.get(s));
+    if let (true, Some((line, _)), Some(name)) =
+        (e.message().starts_with("duplicate key"), position, name)
+    {
+        let d = crate::campaign::value::Duplicate::find(text, line, name);
+        return FileError {
+            file: file.to_string(),
+            position,
+            key: d.key.clone(),
+            kind: FileErrorKind::Duplicate(Box::new(d)),
+        };
+    }
+    FileError {
+        file: file.to_string(),
+        position,
+        key: String::new(),
+        kind: FileErrorKind::Syntax(Box::new(e)),
+    }
+}
+
 fn number(v: &toml::Value) -> Option<f64> {
     match v {
         toml::Value::Float(f) => Some(*f),
@@ -335,12 +371,7 @@ impl SwitchFile {
 
     /// Parses file text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Self, FileError> {
-        let raw: RawFile = toml::from_str(text).map_err(|e| FileError {
-            file: file.to_string(),
-            position: e.span().map(|s| position(text, s.start)),
-            key: String::new(),
-            kind: FileErrorKind::Syntax(Box::new(e)),
-        })?;
+        let raw: RawFile = toml::from_str(text).map_err(|e| syntax_error(text, file, e))?;
         let mut out = SwitchFile {
             name: raw
                 .name
