@@ -41,9 +41,11 @@
 //! - `value`: turning one TOML value into the type its key needs, or into an error; `error`: the
 //!   error; `schedule`: the stop schedule; `record`: the JSON form.
 //! - [`ranges`]: the allowed ranges, for the checks and the docs.
+//! - [`duration`]: the longest a campaign can last in simulated time, against the clock's limit.
 
 use serde::{Deserialize, Serialize};
 
+pub mod duration;
 mod error;
 mod faults;
 mod limits;
@@ -131,11 +133,13 @@ impl Campaign {
         parse::campaign(text, file, true)
     }
 
-    /// Re-checks the plan of a campaign changed from a validated one (a sweep's grid point):
-    /// errors name `file` and `key` (the sweep key whose values made the point).
+    /// Checks a campaign changed from a validated one (a sweep's grid point) as a campaign file
+    /// is checked where the change can matter (operation numbers, the firmware's plan, the
+    /// simulated clock): errors name `file`, and `key` (the point and its swept values) before
+    /// the key at fault.
     pub(crate) fn check_point(&self, file: &str, key: &str) -> Result<(), CampaignError> {
         let ctx = value::Ctx { file, text: "" };
-        parse::check_plan(self, &ctx, None).map_err(|mut e| {
+        parse::check_derived(self, &ctx).map_err(|mut e| {
             e.key = Some(e.key.map_or(key.to_string(), |k| format!("{key} -> {k}")));
             e
         })

@@ -281,3 +281,104 @@ fn a_fault_that_stops_the_campaign_keeps_every_record_before_it() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_campaign_that_could_outlast_the_simulated_clock_is_refused_by_check_and_run() {
+    let dir = scratch("cli", "clock");
+    let long = write(
+        &dir,
+        "long.toml",
+        "experiment = \"exp1\"\n[sequence]\ncycles = 6000\nmechanical_per_cycle = 1\n\
+         electrical_per_cycle = 0\nadditional_ops = 1000\ncooldown_s = 3600\n",
+    );
+    let out = dir.join("o");
+    for args in [
+        vec!["check", long.to_str().unwrap()],
+        vec![
+            "run",
+            long.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    ] {
+        let o = output(&args);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        for part in [
+            "long.toml:2:1: key `sequence`: the campaign could last up to 2.176e10 s",
+            "6006000 operations",
+            "cooldown_s 3600",
+            "beyond the simulated clock's 1.845e10 s",
+            "sequence.cycles, mechanical_per_cycle, electrical_per_cycle, additional_ops",
+        ] {
+            assert!(e.contains(part), "{part}: {e}");
+        }
+        assert!(!e.contains("panicked"), "{e}");
+    }
+    assert!(!out.exists(), "nothing runs");
+    // The same campaign with a fifth of the cycles fits the clock.
+    let fits = write(
+        &dir,
+        "fits.toml",
+        "experiment = \"exp1\"\n[sequence]\ncycles = 1200\nmechanical_per_cycle = 1\n\
+         electrical_per_cycle = 0\nadditional_ops = 1000\ncooldown_s = 3600\n",
+    );
+    assert!(output(&["check", fits.to_str().unwrap()]).status.success());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn two_faults_of_one_kind_at_one_operation_are_refused_naming_both() {
+    let dir = scratch("cli", "twice");
+    let fault = |kind: &str, at: u32, extra: &str| {
+        format!("[[fault]]\nkind = \"{kind}\"\nat_op = {at}\n{extra}")
+    };
+    let file = |faults: &str| write(&dir, "f.toml", &format!("experiment = \"exp1\"\n{faults}"));
+    let twice = file(&format!(
+        "{}{}",
+        fault("bus_errors", 80, "count = 1000000\n"),
+        fault("bus_errors", 80, "count = 1\n")
+    ));
+    let o = output(&["check", twice.to_str().unwrap()]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains(
+            "f.toml:8:9: key `fault[1].at_op`: fault[1] repeats fault[0] (line 4): both are \
+             bus_errors at operation 80"
+        ) && e.contains("with the counts added in one count"),
+        "{e}"
+    );
+    let o = output(&[
+        "run",
+        twice.to_str().unwrap(),
+        "--out",
+        dir.join("o").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let welds = file(&format!("{}{}", fault("weld", 9, ""), fault("weld", 9, "")));
+    let o = output(&["check", welds.to_str().unwrap()]);
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("f.toml:7:9: key `fault[1].at_op`: fault[1] repeats fault[0] (line 4): both are weld at operation 9"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // Other kinds at one operation, or one kind at two, are faults of their own.
+    for ok in [
+        format!("{}{}", fault("bus_errors", 80, ""), fault("weld", 80, "")),
+        format!(
+            "{}{}",
+            fault("bus_errors", 80, ""),
+            fault("bus_errors", 81, "")
+        ),
+    ] {
+        let f = file(&ok);
+        let o = output(&["check", f.to_str().unwrap()]);
+        assert!(
+            o.status.success(),
+            "{ok}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

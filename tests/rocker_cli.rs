@@ -222,3 +222,47 @@ fn the_shipped_switch_files_run() {
         );
     }
 }
+
+#[test]
+fn sweep_sizes_are_counted_without_overflow_and_bounded() {
+    use contact_station::rocker::file::{key_defs, Target};
+    // 16 keys of 16 values each: 2^64 runs, which a usize product wraps to 0.
+    let mut sections: std::collections::BTreeMap<&str, String> = Default::default();
+    let defs = key_defs();
+    let keys = defs
+        .iter()
+        .filter(|d| !matches!(d.target, Target::EFixed | Target::Stack))
+        .take(16);
+    for d in keys {
+        let (sec, key) = d.name.split_once('.').unwrap();
+        let values: Vec<String> = (0..16)
+            .map(|i| {
+                format!(
+                    "{:e}",
+                    d.min
+                        + (d.max - d.min) * f64::from(i) / 15.0 * 0.999
+                        + (d.max - d.min) * 0.0005
+                )
+            })
+            .collect();
+        let entry = sections.entry(sec).or_default();
+        entry.push_str(&format!("{key} = [{}]\n", values.join(", ")));
+    }
+    let text: String = sections
+        .iter()
+        .map(|(s, body)| format!("[{s}]\n{body}"))
+        .collect();
+    assert_eq!(text.matches(" = [").count(), 16, "{text}");
+    let e = bad(&text);
+    assert!(
+        e.contains("the sweep has more than") && e.contains("at most 100000 are allowed"),
+        "{e}"
+    );
+    assert!(!e.contains("panicked"), "{e}");
+    // Within usize but above the bound: named with its count.
+    let e = bad("[spring]\nk_n_per_mm = [1, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2]\n[drive]\nalpha_dot_rad_s = [10, 11, 12, 13, 14, 15, 16, 17, 18, 19]\n[friction]\nmu_blade = [0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.1]\nmu_bore = [0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.1]\n[solver]\nrtol = [1e-8, 1e-9, 1e-10, 1e-11, 1e-7, 1e-6, 1e-5, 2e-8, 3e-8, 4e-8]\n");
+    assert!(
+        e.contains("the sweep has 110000 runs; at most 100000 are allowed"),
+        "{e}"
+    );
+}

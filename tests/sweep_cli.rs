@@ -197,3 +197,50 @@ fn bad_sweep_files_are_refused_with_key_and_place() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("station sweep FILE"), "{}", stderr(&o));
 }
+
+#[test]
+fn every_grid_point_gets_the_checks_of_a_campaign_file() {
+    // Mode 2 makes 100 operations; the mode-1 point has 20, without operation 80.
+    let base = "name = \"m\"\nexperiment = \"exp1\"\n[sequence]\ncycles = 10\n";
+    refused(
+        &format!("{base}[output]\ntrace_ops = [80]\n[[fault]]\nkind = \"weld\"\nat_op = 80\n[sweep]\nmode = [2, 1]\n"),
+        &[
+            "bad.toml: key `sweep point 1 (mode = 1) -> output.trace_ops`: value 80 is out of \
+             range (allowed 1 to 20, the campaign's operations)",
+        ],
+    );
+    refused(
+        &format!("{base}[[fault]]\nkind = \"weld\"\nat_op = 80\n[sweep]\nstop_mm = [0.5, 1]\nmode = [2, 1]\n"),
+        &["key `sweep point 1 (stop_mm = 0.5, mode = 1) -> fault[0].at_op`: value 80 is out of range"],
+    );
+    // The same values in a campaign file are refused the same way.
+    let dir = scratch("sweep", "mode1");
+    let file = dir.join("c.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "{}[output]\ntrace_ops = [80]\n",
+            base.replace(
+                "cycles = 10",
+                "cycles = 10\nmechanical_per_cycle = 1\nelectrical_per_cycle = 1"
+            )
+        ),
+    )
+    .unwrap();
+    let o = output(&["check", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("value 80 is out of range (allowed 1 to 20"),
+        "{}",
+        stderr(&o)
+    );
+    // A point whose mode makes it outlast the simulated clock.
+    refused(
+        "name = \"m\"\nexperiment = \"exp1\"\n[sequence]\ncycles = 2000\nmechanical_per_cycle = 1\n\
+         electrical_per_cycle = 1\nadditional_ops = 1000\ncooldown_s = 3600\n[sweep]\nmode = [1, 2]\n",
+        &[
+            "key `sweep point 1 (mode = 2) -> sequence`: the campaign could last up to",
+            "beyond the simulated clock's",
+        ],
+    );
+}

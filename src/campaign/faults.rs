@@ -44,6 +44,19 @@ impl InjectionKind {
     const NAMES: &'static str =
         "weld, solenoid_failure, recorder_silent, bus_errors, stuck_changeover, stuck_load, operator_stop";
 
+    /// The name campaign files use.
+    pub fn name(self) -> &'static str {
+        match self {
+            InjectionKind::Weld => "weld",
+            InjectionKind::SolenoidFailure => "solenoid_failure",
+            InjectionKind::RecorderSilent => "recorder_silent",
+            InjectionKind::BusErrors => "bus_errors",
+            InjectionKind::StuckChangeover => "stuck_changeover",
+            InjectionKind::StuckLoad => "stuck_load",
+            InjectionKind::OperatorStop => "operator_stop",
+        }
+    }
+
     fn from_name(s: &str) -> Option<Self> {
         Some(match s {
             "weld" => InjectionKind::Weld,
@@ -79,11 +92,49 @@ pub(super) fn parse(
     raw: &FaultList<RawFault>,
     op_range: (i64, i64),
 ) -> Result<Vec<Injection>, CampaignError> {
-    raw.0
+    let faults = raw
+        .0
         .iter()
         .enumerate()
         .map(|(i, f)| parse_one(ctx, &f.get_ref().0, i, op_range))
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    refuse_repeats(ctx, raw, &faults)?;
+    Ok(faults)
+}
+
+/// Two faults of one kind at one operation would replace each other in the simulation (one
+/// `bus_errors` count would be lost): the second is refused, naming the first.
+fn refuse_repeats(
+    ctx: &Ctx<'_>,
+    raw: &FaultList<RawFault>,
+    faults: &[Injection],
+) -> Result<(), CampaignError> {
+    for (j, b) in faults.iter().enumerate() {
+        let Some(i) = faults[..j]
+            .iter()
+            .position(|a| a.kind == b.kind && a.at_op == b.at_op)
+        else {
+            continue;
+        };
+        let (first, second) = (&raw.0[i].get_ref().0, &raw.0[j].get_ref().0);
+        let (line, _) = ctx.position(&first.at_op.span());
+        let merge = if b.kind == InjectionKind::BusErrors {
+            ", with the counts added in one count"
+        } else {
+            ""
+        };
+        return Err(ctx.err(
+            Some(second.at_op.span()),
+            &format!("fault[{j}].at_op"),
+            format!(
+                "fault[{j}] repeats fault[{i}] (line {line}): both are {} at operation {}, and \
+                 one would replace the other; give one [[fault]]{merge}",
+                b.kind.name(),
+                b.at_op
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The `i`-th `[[fault]]` table.

@@ -97,7 +97,38 @@ pub(super) fn campaign(
         limits,
     };
     check_plan(&campaign, &ctx, seq.load_on_span())?;
+    if let Some(why) = super::duration::beyond_the_clock(&campaign) {
+        return Err(ctx.err(seq.span.clone(), "sequence", why));
+    }
     Ok(campaign)
+}
+
+/// The checks of a campaign changed from a validated one (a sweep's grid point, whose cycle mode
+/// changes its operations), in the order a campaign file gets them: `output.trace_ops` and each
+/// fault's `at_op` among its operations, the firmware's plan, the simulated clock. Errors carry
+/// no position: the values are the point's, not the file's.
+pub(super) fn check_derived(campaign: &Campaign, ctx: &Ctx<'_>) -> Result<(), CampaignError> {
+    let total = campaign.total_operations();
+    let outside = |op: u32| op == 0 || u64::from(op) > total;
+    let range = |op: u32| {
+        format!("value {op} is out of range (allowed 1 to {total}, the campaign's operations)")
+    };
+    if let Some(&op) = campaign.trace_ops.iter().find(|&&op| outside(op)) {
+        return Err(ctx.err(None, "output.trace_ops", range(op)));
+    }
+    if let Some((i, f)) = campaign
+        .faults
+        .iter()
+        .enumerate()
+        .find(|(_, f)| outside(f.at_op))
+    {
+        return Err(ctx.err(None, &format!("fault[{i}].at_op"), range(f.at_op)));
+    }
+    check_plan(campaign, ctx, None)?;
+    match super::duration::beyond_the_clock(campaign) {
+        Some(why) => Err(ctx.err(None, "sequence", why)),
+        None => Ok(()),
+    }
 }
 
 /// The campaign's name (the experiment's when left out): it names the default output directory

@@ -190,8 +190,8 @@ pub enum FileErrorKind {
     BadBounds,
     /// A key or table given twice (the message names both lines).
     Duplicate(Box<crate::campaign::value::Duplicate>),
-    /// The sweep has more than [`MAX_RUNS`] points.
-    TooManyRuns(usize),
+    /// The sweep has more than [`MAX_RUNS`] points (`None`: more than `usize` counts).
+    TooManyRuns(Option<usize>),
 }
 
 /// Largest sweep accepted.
@@ -241,9 +241,14 @@ impl fmt::Display for FileError {
                 f,
                 "must be [min, max] with min < max, both inside the key's allowed range"
             ),
-            FileErrorKind::TooManyRuns(n) => {
+            FileErrorKind::TooManyRuns(Some(n)) => {
                 write!(f, "the sweep has {n} runs; at most {MAX_RUNS} are allowed")
             }
+            FileErrorKind::TooManyRuns(None) => write!(
+                f,
+                "the sweep has more than {} runs; at most {MAX_RUNS} are allowed",
+                usize::MAX
+            ),
         }
     }
 }
@@ -409,10 +414,11 @@ impl SwitchFile {
         for (k, v) in raw.optimise.iter().flatten() {
             out.bound(&defs, k, v)?;
         }
-        let n: usize = out.axes.iter().map(|a| a.values.len()).product();
-        if n > MAX_RUNS {
+        let n = out.runs().filter(|&n| n <= MAX_RUNS);
+        if n.is_none() {
             let span = out.axes.first().map(|a| a.span.clone());
-            return Err(out.err(span.as_ref(), "", FileErrorKind::TooManyRuns(n)));
+            let kind = FileErrorKind::TooManyRuns(out.runs());
+            return Err(out.err(span.as_ref(), "", kind));
         }
         out.cases()?;
         Ok(out)
@@ -553,10 +559,23 @@ impl SwitchFile {
         }
     }
 
+    /// How many runs the lists make (their lengths multiplied); `None` beyond `usize`.
+    pub fn runs(&self) -> Option<usize> {
+        self.axes
+            .iter()
+            .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
+    }
+
     /// Every sweep point (the cartesian product of the lists, last axis fastest), validated.
     pub fn cases(&self) -> Result<Vec<Case>, FileError> {
         let defs = key_defs();
-        let n: usize = self.axes.iter().map(|a| a.values.len()).product();
+        let n = match self.runs() {
+            Some(n) if n <= MAX_RUNS => n,
+            n => {
+                let span = self.axes.first().map(|a| &a.span);
+                return Err(self.err(span, "", FileErrorKind::TooManyRuns(n)));
+            }
+        };
         let mut out = Vec::with_capacity(n);
         for i in 0..n {
             let mut c = self.base;

@@ -248,6 +248,29 @@ impl Axes {
             * n(self.mode.as_ref().map(Vec::len))
     }
 
+    /// The swept keys of one point with their values, as a sweep file writes them:
+    /// `contacts = "pivot", mode = 1`.
+    fn swept(&self, c: Contacts, h: Option<f64>, f: f64, i: f64, m: Option<u8>) -> String {
+        let show = crate::show::num;
+        let mut parts = Vec::new();
+        if self.contacts.is_some() {
+            parts.push(format!("contacts = \"{}\"", contacts_name(c)));
+        }
+        if let Some(h) = h {
+            parts.push(format!("stop_mm = {}", show(h)));
+        }
+        if self.force_n.is_some() {
+            parts.push(format!("force_n = {}", show(f)));
+        }
+        if self.current_a.is_some() {
+            parts.push(format!("current_a = {}", show(i)));
+        }
+        if let Some(m) = m {
+            parts.push(format!("mode = {m}"));
+        }
+        parts.join(", ")
+    }
+
     /// True when the grid is a single campaign (no key swept).
     pub fn is_empty(&self) -> bool {
         self.len() == 0
@@ -297,10 +320,10 @@ impl Axes {
                                 campaign,
                                 mode: m.or_else(|| mode_of(base)),
                             };
-                            point.campaign.check_point(
-                                file,
-                                &format!("sweep point {index} ({})", point.label()),
-                            )?;
+                            let swept = self.swept(c, h, f, i, m);
+                            point
+                                .campaign
+                                .check_point(file, &format!("sweep point {index} ({swept})"))?;
                             out.push(point);
                         }
                     }
