@@ -73,7 +73,10 @@ fn a_list_makes_a_sweep_with_its_columns() {
 }
 
 fn bad(text: &str) -> String {
-    let d = scratch("rocker", "bad");
+    // A directory of its own per call: the tests that call this run in parallel.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let d = scratch("rocker", &format!("bad-{n}"));
     let f = d.join("bad.toml");
     std::fs::write(&f, text).unwrap();
     let o = station()
@@ -263,6 +266,140 @@ fn sweep_sizes_are_counted_without_overflow_and_bounded() {
     let e = bad("[spring]\nk_n_per_mm = [1, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2]\n[drive]\nalpha_dot_rad_s = [10, 11, 12, 13, 14, 15, 16, 17, 18, 19]\n[friction]\nmu_blade = [0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.1]\nmu_bore = [0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.1]\n[solver]\nrtol = [1e-8, 1e-9, 1e-10, 1e-11, 1e-7, 1e-6, 1e-5, 2e-8, 3e-8, 4e-8]\n");
     assert!(
         e.contains("the sweep has 110000 runs; at most 100000 are allowed"),
+        "{e}"
+    );
+}
+
+/// `(min, max)` of a range as docs/rocker.md writes it: `10-20`, `-0.05 … -0.002`, `5e-9 … 1e-7`.
+fn doc_range(text: &str) -> Option<(f64, f64)> {
+    let text = text.split([',', ';']).next()?.trim();
+    let (lo, hi) = match text.split_once('…') {
+        Some(pair) => pair,
+        None => {
+            // The separating hyphen: not a leading sign, not an exponent's.
+            let b = text.as_bytes();
+            let at = (1..b.len()).find(|&i| b[i] == b'-' && b[i - 1] != b'e')?;
+            (&text[..at], &text[at + 1..])
+        }
+    };
+    Some((lo.trim().parse().ok()?, hi.trim().parse().ok()?))
+}
+
+/// Every `key (range)` of docs/rocker.md's key table, as `section.key` and its range.
+fn documented_ranges() -> Vec<(String, (f64, f64))> {
+    let doc = std::fs::read_to_string(root().join("docs/rocker.md")).unwrap();
+    let mut out = Vec::new();
+    for row in doc.lines().filter(|l| l.starts_with("| `[")) {
+        let mut cols = row.split('|').map(str::trim).filter(|c| !c.is_empty());
+        let section = cols.next().unwrap().trim_matches(['`', '[', ']']);
+        let keys = cols.next().unwrap();
+        // `a`, `b` (range) `c` (range) ...: the keys before a parenthesis share its range.
+        let mut pending: Vec<String> = Vec::new();
+        let mut rest = keys;
+        while let Some(i) = rest.find(['`', '(']) {
+            if rest.as_bytes()[i] == b'`' {
+                let after = &rest[i + 1..];
+                let end = after.find('`').unwrap();
+                let name = &after[..end];
+                if name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+                    pending.push(format!("{section}.{name}"));
+                }
+                rest = &after[end + 1..];
+            } else {
+                let after = &rest[i + 1..];
+                let end = after.find(')').unwrap();
+                if let Some(r) = doc_range(&after[..end]) {
+                    out.extend(pending.drain(..).map(|k| (k, r)));
+                }
+                pending.clear();
+                rest = &after[end + 1..];
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_documented_ranges_are_the_parsers() {
+    use contact_station::rocker::file::key_defs;
+    let documented = documented_ranges();
+    let defs = key_defs();
+    for d in &defs {
+        let Some((_, (lo, hi))) = documented.iter().find(|(k, _)| k == d.name) else {
+            panic!("{} is not in docs/rocker.md's key table", d.name);
+        };
+        let same = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
+        assert!(
+            same(*lo, d.min) && same(*hi, d.max),
+            "{}: docs/rocker.md says {lo} to {hi}, the parser takes {} to {}",
+            d.name,
+            d.min,
+            d.max
+        );
+    }
+    for (k, _) in &documented {
+        assert!(
+            defs.iter().any(|d| d.name == k),
+            "docs/rocker.md documents {k}, which the parser does not know"
+        );
+    }
+    assert_eq!(documented.len(), defs.len());
+    // Both ends of every range are accepted, just outside refused (at its place, with the range).
+    for d in &defs {
+        let (sec, key) = d.name.split_once('.').unwrap();
+        for v in [d.min, d.max] {
+            let text = format!("[{sec}]\n{key} = {v:e}\n");
+            if let Err(e) = contact_station::rocker::file::SwitchFile::parse(&text, "s.toml") {
+                // A bound of one key may not make a valid switch with the standard one's others:
+                // that is the combination check, never the range.
+                assert!(
+                    !e.to_string().contains("outside the allowed range"),
+                    "{text}: {e}"
+                );
+            }
+        }
+        let out = if d.max > 0.0 {
+            d.max * 1.01
+        } else {
+            d.max * 0.99
+        };
+        let text = format!("[{sec}]\n{key} = {out:e}\n");
+        let e = contact_station::rocker::file::SwitchFile::parse(&text, "s.toml").unwrap_err();
+        assert!(
+            e.to_string().contains("outside the allowed range"),
+            "{text}: {e}"
+        );
+    }
+}
+
+#[test]
+fn a_documented_bound_is_accepted_and_alternatives_are_refused_together() {
+    let out = scratch("rocker", "bounds");
+    for angle in ["5.7", "22.9"] {
+        let f = out.join("a.toml");
+        std::fs::write(&f, format!("[geometry]\nstatic_angle_deg = {angle}\n")).unwrap();
+        let o = station()
+            .args(["rocker", "run", "-q"])
+            .arg(&f)
+            .arg("--out")
+            .arg(out.join("o"))
+            .output()
+            .unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{angle}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let e = bad("[spring]\ne_mm = 5.76\nstack_mm = 7.78\n");
+    assert!(
+        e.contains("bad.toml:3:12: spring.stack_mm and spring.e_mm (line 2) are alternatives"),
+        "{e}"
+    );
+    let e = bad("[spring]\nstack_mm = [7, 7.78]\ne_mm = 5.76\n");
+    assert!(
+        e.contains("bad.toml:3:8: spring.e_mm and spring.stack_mm (line 2) are alternatives"),
         "{e}"
     );
 }

@@ -92,11 +92,14 @@ pub fn key_defs() -> Vec<KeyDef> {
         .iter()
         .map(|&(name, to_si, p)| {
             let r = rocker::params::range_of(p);
+            // In file units, to the digits docs/rocker.md gives (12 significant: 10 mm, not
+            // 10.000000000000002).
+            let file_units = |si: f64| crate::show::num(si / to_si).parse().unwrap_or(si / to_si);
             KeyDef {
                 name,
                 to_si,
-                min: r.min / to_si,
-                max: r.max / to_si,
+                min: file_units(r.min),
+                max: file_units(r.max),
                 target: if p == Param::SpringLengthAtZero {
                     Target::EFixed
                 } else {
@@ -188,6 +191,13 @@ pub enum FileErrorKind {
     Invalid(ParamError),
     /// An `[optimise]` bound that is not `[min, max]` with min < max inside the key's range.
     BadBounds,
+    /// A key given with another that is its alternative (`spring.e_mm` and `spring.stack_mm`).
+    Alternatives {
+        /// The other key, given first.
+        first: &'static str,
+        /// Its line.
+        line: usize,
+    },
     /// A key or table given twice (the message names both lines).
     Duplicate(Box<crate::campaign::value::Duplicate>),
     /// The sweep has more than [`MAX_RUNS`] points (`None`: more than `usize` counts).
@@ -217,6 +227,11 @@ impl fmt::Display for FileError {
                 )
             }
             FileErrorKind::Syntax(e) => write!(f, "is not valid TOML: {}", e.message()),
+            FileErrorKind::Alternatives { first, line } => write!(
+                f,
+                "and {first} (line {line}) are alternatives (spring.e_mm fixes e, spring.stack_mm \
+                 makes it follow h: e = h - b - stack); give one"
+            ),
             FileErrorKind::Duplicate(d) if d.table => {
                 write!(f, "is defined twice as a table, {}", d.lines())
             }
@@ -411,6 +426,7 @@ impl SwitchFile {
                 out.key(&defs, sec, k, v)?;
             }
         }
+        out.alternatives("spring.e_mm", "spring.stack_mm")?;
         for (k, v) in raw.optimise.iter().flatten() {
             out.bound(&defs, k, v)?;
         }
@@ -485,6 +501,25 @@ impl SwitchFile {
             });
         }
         Ok(())
+    }
+
+    /// Refuses two keys that set the same thing in two ways (`e_mm` fixes `e`, `stack_mm` makes it
+    /// follow `h`), at the later one.
+    fn alternatives(&self, a: &'static str, b: &'static str) -> Result<(), FileError> {
+        let (Some(sa), Some(sb)) = (self.spans.get(a), self.spans.get(b)) else {
+            return Ok(());
+        };
+        let ((first, fs), (second, ss)) = if sa.start <= sb.start {
+            ((a, sa), (b, sb))
+        } else {
+            ((b, sb), (a, sa))
+        };
+        let (line, _) = position(&self.text, fs.start);
+        Err(self.err(
+            Some(ss),
+            second,
+            FileErrorKind::Alternatives { first, line },
+        ))
     }
 
     /// String-valued keys; `Ok(false)` when `full` is not one of them.
@@ -610,9 +645,27 @@ impl SwitchFile {
     }
 }
 
+/// A value at a bound of its key in file units, moved onto the SI bound it stands for when the
+/// unit conversion rounded it just outside (by at most a few units in the last place).
+fn onto_range(p: Param, si: f64) -> f64 {
+    let r = rocker::params::range_of(p);
+    let near = |b: f64| (si - b).abs() <= 1e-12 * b.abs().max(f64::MIN_POSITIVE);
+    if si < r.min && near(r.min) {
+        r.min
+    } else if si > r.max && near(r.max) {
+        r.max
+    } else {
+        si
+    }
+}
+
 /// Sets one numeric key on a case.
 pub fn apply(c: &mut Case, d: &KeyDef, v: f64) {
-    let si = v * d.to_si;
+    let si = match d.target {
+        Target::Switch(p) => onto_range(p, v * d.to_si),
+        Target::EFixed => onto_range(Param::SpringLengthAtZero, v * d.to_si),
+        _ => v * d.to_si,
+    };
     let s = &mut c.switch;
     match d.target {
         Target::Switch(p) => match p {

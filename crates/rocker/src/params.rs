@@ -293,6 +293,9 @@ const fn range(param: Param, min: f64, max: f64) -> Range {
     Range { param, min, max }
 }
 
+/// One degree in radians: `alpha_s` is bounded in whole tenths of a degree, as switch files give it.
+const DEG: f64 = core::f64::consts::PI / 180.0;
+
 /// The documented parameter ranges: roughly a factor of two to five around the thesis' switches, wide
 /// enough for the design study and Table 4.3/4.5, narrow enough that the model's assumptions hold.
 pub const RANGES: &[Range] = &[
@@ -312,7 +315,7 @@ pub const RANGES: &[Range] = &[
     range(Param::PlungerMass, 0.0, 1.0e-3),
     range(Param::PlungerCg, 0.0, 8.0e-3),
     range(Param::ContactArm, 4.0e-3, 15.0e-3),
-    range(Param::StaticAngle, 0.10, 0.40),
+    range(Param::StaticAngle, 5.7 * DEG, 22.9 * DEG),
 ];
 
 /// The range of one parameter.
