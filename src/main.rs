@@ -42,7 +42,7 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// Override the campaign's random seed (0 to 2^63-1, as in the file).
-        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(0..=i64::MAX as u64))]
+        #[arg(long, value_name = "N", value_parser = seed_range())]
         seed: Option<u64>,
         /// Print one line per recorded operation.
         #[arg(long)]
@@ -132,6 +132,11 @@ enum Command {
     },
 }
 
+/// The range of `--seed`, the campaign file's `seed` (0 to 2^63-1), for every command that takes it.
+fn seed_range() -> clap::builder::RangedU64ValueParser<u64> {
+    clap::value_parser!(u64).range(0..=i64::MAX as u64)
+}
+
 /// `station gateway` options.
 #[derive(clap::Args)]
 struct GatewayArgs {
@@ -143,8 +148,8 @@ struct GatewayArgs {
     /// Address to listen on (another than 127.0.0.1 exposes the bench to the network).
     #[arg(long, default_value = "127.0.0.1")]
     bind: std::net::IpAddr,
-    /// Override the campaign's seed.
-    #[arg(long, value_name = "N")]
+    /// Override the campaign's seed (0 to 2^63-1, as in the file).
+    #[arg(long, value_name = "N", value_parser = seed_range())]
     seed: Option<u64>,
     /// GP-IB address of the DL1080 (1-30).
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u8).range(1..=30))]

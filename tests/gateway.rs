@@ -263,3 +263,36 @@ fn the_firmware_prologix_controller_talks_to_the_gateway() {
     assert_eq!((d.len, buf[0]), (1, b'\n'));
     gw.stop();
 }
+
+#[test]
+fn a_slow_reader_is_cut_off_at_the_write_timeout_not_a_multiple_of_it() {
+    let limits = ServerLimits {
+        idle_timeout: Duration::from_secs(60),
+        write_timeout: Duration::from_secs(2),
+        ..quick_limits()
+    };
+    let gw = start(limits);
+    // Asks for far more than the socket buffers hold, and never reads.
+    let mut slow = Client::new(gw.local_addr());
+    let asks = b"++help\n".repeat(40_000);
+    let sender = std::thread::spawn(move || {
+        let _ = slow.0.write_all(&asks);
+        slow
+    });
+    let t0 = Instant::now();
+    while gw.clients() == 0 && t0.elapsed() < Duration::from_secs(5) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    while gw.clients() > 0 && t0.elapsed() < Duration::from_secs(30) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let cut = t0.elapsed();
+    assert_eq!(gw.clients(), 0, "still served after {cut:?}");
+    // The answer that stalls starts within a moment of the first line; it is given 2 s.
+    assert!(
+        cut >= Duration::from_millis(1900) && cut < Duration::from_millis(3500),
+        "cut off after {cut:?}, not the write timeout's 2 s"
+    );
+    drop(sender.join());
+    gw.stop();
+}

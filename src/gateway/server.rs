@@ -4,7 +4,8 @@
 //! - At most `max_clients` connections are served; one more is told
 //!   `Error: too many connections` and closed.
 //! - A connection that sends nothing for `idle_timeout` (idle, or half-open: the peer vanished) is
-//!   closed; so is one that does not take its answers within `write_timeout` (a slow reader).
+//!   closed; so is one that does not take an answer within `write_timeout` of its start (a slow
+//!   reader): the limit holds for the whole answer, not for each piece the socket takes.
 //! - A line longer than [`LINE_MAX`] bytes is answered `Error: line too long` and dropped; a client
 //!   that sends more than [`MAX_BAD_LINES`] refused lines in a row is disconnected.
 //! - When the bus owner leaves, the rig I/O unit's port is driven to 0 (everything off, load first).
@@ -19,6 +20,7 @@ use std::net::{TcpListener, TcpStream};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::thread;
+use std::time::{Duration, Instant};
 
 /// The longest line a client may send (after unescaping), bytes.
 pub const LINE_MAX: usize = 1024;
@@ -68,8 +70,11 @@ pub(super) fn accept_loop(listener: TcpListener, shared: Arc<Shared>) {
         let n = shared.clients.fetch_add(1, Ordering::SeqCst);
         if n >= shared.limits.max_clients {
             shared.clients.fetch_sub(1, Ordering::SeqCst);
-            let _ = stream.set_write_timeout(Some(shared.limits.write_timeout));
-            let _ = (&stream).write_all(b"Error: too many connections; try again later\n");
+            let _ = write_within(
+                &stream,
+                b"Error: too many connections; try again later\n",
+                shared.limits.write_timeout,
+            );
             continue;
         }
         let id = shared.next_id.fetch_add(1, Ordering::SeqCst);
@@ -103,6 +108,27 @@ enum Ended {
     Io(io::ErrorKind),
 }
 
+/// Writes all of `data` within `limit` of now, or fails with `TimedOut`. A socket's own write
+/// timeout restarts at each write call that moves some bytes, so a reader that takes a little now
+/// and then would stretch it many times over; here each call gets only what is left.
+fn write_within(mut stream: &TcpStream, mut data: &[u8], limit: Duration) -> io::Result<()> {
+    let deadline = Instant::now() + limit;
+    while !data.is_empty() {
+        let left = deadline.saturating_duration_since(Instant::now());
+        if left.is_zero() {
+            return Err(io::ErrorKind::TimedOut.into());
+        }
+        stream.set_write_timeout(Some(left))?;
+        match stream.write(data) {
+            Ok(0) => return Err(io::ErrorKind::WriteZero.into()),
+            Ok(n) => data = &data[n..],
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(())
+}
+
 fn serve(stream: TcpStream, id: u64, shared: Arc<Shared>) -> Ended {
     let limits = shared.limits;
     if stream.set_read_timeout(Some(limits.idle_timeout)).is_err()
@@ -125,7 +151,7 @@ fn serve(stream: TcpStream, id: u64, shared: Arc<Shared>) -> Ended {
     let mut out = Vec::new();
     let mut bad = 0u32;
     let mut reader = &stream;
-    let mut writer = &stream;
+    let write = |data: &[u8]| write_within(&stream, data, limits.write_timeout);
     loop {
         if shared.stop.load(Ordering::Relaxed) {
             return Ended::Closed;
@@ -151,19 +177,19 @@ fn serve(stream: TcpStream, id: u64, shared: Arc<Shared>) -> Ended {
             let refused = out[before..].starts_with(b"Error: ");
             bad = if refused { bad + 1 } else { 0 };
             if bad > MAX_BAD_LINES {
-                let _ = writer.write_all(&out);
-                let _ = writer.write_all(b"Error: too many bad lines; disconnecting\n");
+                let _ = write(&out);
+                let _ = write(b"Error: too many bad lines; disconnecting\n");
                 return Ended::TooManyBadLines;
             }
             if out.len() >= 64 * 1024 {
-                if let Err(e) = writer.write_all(&out) {
+                if let Err(e) = write(&out) {
                     return Ended::Io(e.kind());
                 }
                 out.clear();
             }
         }
         if !out.is_empty() {
-            if let Err(e) = writer.write_all(&out) {
+            if let Err(e) = write(&out) {
                 return Ended::Io(e.kind());
             }
             out.clear();
