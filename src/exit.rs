@@ -94,6 +94,7 @@ impl From<&crate::run::RunError> for Exit {
             | RunError::Io(_)
             | RunError::Plot { .. }
             | RunError::Setup(_)
+            | RunError::Hardware(_)
             | RunError::Link(_) => Exit::Io,
         }
     }

@@ -74,6 +74,9 @@ pub struct RunOptions {
 pub enum RunError {
     /// The simulator refused the campaign.
     Setup(String),
+    /// A hardware run (`--hardware`) could not start: the adapter, the rig or its firmware
+    /// refused it.
+    Hardware(String),
     /// The link to the board running the firmware failed (`--firmware`).
     Link(String),
     /// The output directory cannot be used (in use, holds an earlier run's results, I/O).
@@ -93,6 +96,7 @@ impl fmt::Display for RunError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             RunError::Setup(e) => write!(f, "the simulator refused the campaign: {e}"),
+            RunError::Hardware(e) => write!(f, "the hardware run cannot start: {e}"),
             RunError::Link(e) => write!(f, "the firmware's board: {e}"),
             RunError::OutDir(e) => write!(f, "{e}"),
             RunError::Io(e) => write!(f, "{e}"),

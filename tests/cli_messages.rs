@@ -388,3 +388,24 @@ fn the_gateway_takes_the_seeds_of_a_campaign_with_the_same_error() {
     assert!(stderr(&run).starts_with(&want), "{}", stderr(&run));
     assert_eq!(stderr(&gateway), stderr(&run));
 }
+
+#[test]
+fn a_hardware_run_that_cannot_start_says_the_hardware_refused_not_the_simulator() {
+    let dir = scratch("messages", "hardware");
+    // Nothing listens on port 1 of the loopback: the adapter cannot be reached.
+    let o = station()
+        .args(["run", &common::campaign("ci-short.toml"), "--hardware"])
+        .arg("prologix://127.0.0.1:1")
+        .arg("--out")
+        .arg(dir.join("o"))
+        .output()
+        .unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("error: the hardware run cannot start: cannot reach the adapter"),
+        "{e}"
+    );
+    assert!(!e.contains("simulator"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

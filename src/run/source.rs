@@ -46,7 +46,7 @@ pub(super) fn source(
     let spec = spec_of(campaign);
     if let Some(target) = &opts.hardware {
         let run = crate::hardware::runner::HardwareRun::connect(&spec, target)
-            .map_err(|e| RunError::Setup(e.to_string()))?;
+            .map_err(|e| RunError::Hardware(e.to_string()))?;
         return Ok((Source::Hardware(Box::new(run)), None));
     }
     match crate::board::connect(&opts.firmware).map_err(RunError::Link)? {
