@@ -41,10 +41,12 @@
 //! - `value`: turning one TOML value into the type its key needs, or into an error; `error`: the
 //!   error; `schedule`: the stop schedule; `record`: the JSON form.
 //! - [`ranges`]: the allowed ranges, for the checks and the docs.
+//! - `diff`: the first setting in which two campaigns differ ([`first_difference`]).
 //! - [`duration`]: the longest a campaign can last in simulated time, against the clock's limit.
 
 use serde::{Deserialize, Serialize};
 
+mod diff;
 pub mod duration;
 mod error;
 mod faults;
@@ -58,6 +60,7 @@ mod sequence;
 mod supply;
 pub(crate) mod value;
 
+pub use diff::{first_difference, Difference};
 pub use error::CampaignError;
 pub use faults::{Injection, InjectionKind};
 pub use limits::{describe_limits, firmware_limits, LimitAction, LimitSpec, LimitTable};

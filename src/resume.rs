@@ -74,6 +74,12 @@ fn describe(identity: &str) -> String {
     }
 }
 
+/// The first setting in which two campaign identities differ, in words.
+fn differing(first: &str, second: &str) -> String {
+    crate::campaign::first_difference(first, second)
+        .map_or_else(|| "the same settings".into(), |d| d.to_string())
+}
+
 /// Resumes the run in `dir` (`opts.out` is `dir`). `given` is the campaign named on the command
 /// line (with `--seed` applied), checked against the directory's; without one the directory's own
 /// campaign is run. Returns the campaign and the summary.
@@ -95,9 +101,10 @@ pub fn resume_dir(
             return Err(ResumeError::Campaign {
                 path: marker,
                 reason: format!(
-                    "the directory holds a run of campaign {}, not {} (settings or seed differ)",
+                    "the directory holds a run of campaign {}, not {}: {}",
                     describe(&identity),
-                    describe(&identity_of(&c))
+                    describe(&identity_of(&c)),
+                    differing(&identity, &identity_of(&c))
                 ),
             })
         }
@@ -115,9 +122,10 @@ pub fn resume_dir(
             return Err(ResumeError::Checkpoint(CheckpointError::Refused {
                 path: dir.join(CHECKPOINT_FILE),
                 reason: format!(
-                    "it was written by campaign {}, the directory holds {}",
+                    "it was written by campaign {}, the directory holds {}: {}",
                     describe(&cp.header.campaign),
-                    describe(&identity)
+                    describe(&identity),
+                    differing(&cp.header.campaign, &identity)
                 ),
             }));
         }

@@ -409,3 +409,44 @@ fn a_hardware_run_that_cannot_start_says_the_hardware_refused_not_the_simulator(
     assert!(!e.contains("simulator"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_resume_with_another_campaign_names_the_setting_that_differs() {
+    let dir = scratch("messages", "resume");
+    let out = dir.join("o");
+    let o = station()
+        .args(["run", "-q", &common::campaign("ci-short.toml"), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    // As if the run had been killed before its end.
+    std::fs::remove_file(out.join("summary.json")).unwrap();
+    let text = std::fs::read_to_string(root().join("campaigns/ci-short.toml")).unwrap();
+    let other = dir.join("other.toml");
+    std::fs::write(
+        &other,
+        text.replace(
+            "electrical_per_cycle = 5",
+            "electrical_per_cycle = 5\ncooldown_s = 30",
+        ),
+    )
+    .unwrap();
+    let o = station()
+        .args(["run", "-q"])
+        .arg(&other)
+        .arg("--resume")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains(
+            "the directory holds a run of campaign `ci-short` (seed 7), not `ci-short` (seed 7): \
+             `sequence.cooldown_s` differs: 90.0, not 30.0"
+        ),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
