@@ -463,7 +463,8 @@ struct How {
 fn cadence(every_ops: u64, secs: f64) -> Result<Option<Cadence>, String> {
     if !(secs.is_finite() && (0.0..=1e6).contains(&secs)) {
         return Err(format!(
-            "--checkpoint-secs {secs} is out of range (allowed 0 to 1000000)"
+            "--checkpoint-secs {} is out of range (allowed 0 to 1000000)",
+            contact_station::show::num(secs)
         ));
     }
     Ok((every_ops > 0).then(|| Cadence {

@@ -276,6 +276,16 @@ fn numbers_in_messages_are_cut_to_a_readable_length() {
         e.contains("spring.k_n_per_mm = 1e308 is outside the allowed range [0.3, 6]"),
         "{e}"
     );
+    let o = station()
+        .args(["run", "--checkpoint-secs", "1e300"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("error: --checkpoint-secs 1e300 is out of range"),
+        "{}",
+        stderr(&o)
+    );
     // A float is shown as one, whatever its value.
     let e = refused(
         &dir,

@@ -254,7 +254,7 @@ pub fn describe_limits(table: &LimitTable) -> Option<String> {
             let bound = if kind == LimitKind::FailedMakes {
                 "failed_makes (every make that does not close)".to_string()
             } else {
-                format!("{} <= {}", kind.name(), s.max)
+                format!("{} <= {}", kind.name(), crate::show::num(s.max))
             };
             let action = match (s.action, s.consecutive, s.total) {
                 (LimitAction::Flag, _, _) => "flag the row".to_string(),
