@@ -127,7 +127,10 @@ fn the_thesis_grid_fits_a_reduction_that_grows_with_the_current() {
 }
 
 fn refused(text: &str, expect: &[&str]) {
-    let dir = scratch("sweep", "bad");
+    // A directory of its own per call: the tests that call this run in parallel.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = scratch("sweep", &format!("bad-{n}"));
     let file = dir.join("bad.toml");
     std::fs::write(&file, text).unwrap();
     let o = output(&[
