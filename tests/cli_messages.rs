@@ -388,12 +388,23 @@ fn a_key_or_table_given_twice_is_named_with_both_lines() {
 fn the_gateway_takes_the_seeds_of_a_campaign_with_the_same_error() {
     let too_big = "9223372036854775808";
     let run = station().args(["run", "--seed", too_big]).output().unwrap();
-    let gateway = station()
-        .args(["gateway", "--port", "0", "--seed", too_big])
-        .output()
-        .unwrap();
+    // A gateway that took the seed would serve until killed.
+    let mut child = spawn(
+        &["gateway", "--port", "0", "--seed", too_big].map(String::from),
+        Stdio::null(),
+    );
+    let status = wait_for(&mut child, 10);
+    if status.is_none() {
+        child.kill().unwrap();
+    }
+    let gateway = child.wait_with_output().unwrap();
     assert_eq!(run.status.code(), Some(2));
-    assert_eq!(gateway.status.code(), Some(2), "{}", stderr(&gateway));
+    assert_eq!(
+        status.and_then(|s| s.code()),
+        Some(2),
+        "{}",
+        stderr(&gateway)
+    );
     let want = format!("error: invalid value '{too_big}' for '--seed <N>': {too_big} is not in 0..=9223372036854775807");
     assert!(stderr(&run).starts_with(&want), "{}", stderr(&run));
     assert_eq!(stderr(&gateway), stderr(&run));
