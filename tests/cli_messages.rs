@@ -26,6 +26,16 @@ fn commands(dir: &Path) -> Vec<(Vec<String>, Option<&'static str>)> {
             None,
         ),
         (
+            vec![
+                "run".into(),
+                s(&root().join("campaigns/ci-short.toml")),
+                "--table".into(),
+                "--out".into(),
+                at("run"),
+            ],
+            Some("summary.json"),
+        ),
+        (
             vec!["sweep".into(), s(&sweep), "--out".into(), at("sweep")],
             Some("sweep.csv"),
         ),
