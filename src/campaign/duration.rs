@@ -4,7 +4,8 @@
 //! 584 years); a campaign that could outlast it is refused by the check, not stopped by the
 //! interlock when the clock runs out. The bound is conservative: every operation is taken at its
 //! cool-down and load on-time plus every phase of the firmware's sequence at its timeout
-//! ([`station_core::timing::Timing`]), and Experiment 2's longest random delay.
+//! ([`station_core::timing::Timing`]), with Experiment 2's longest random delay and a resistance
+//! measurement.
 //!
 //! ```
 //! use contact_station::campaign::{duration, Campaign};
@@ -21,7 +22,8 @@ pub const CLOCK_LIMIT_S: f64 = station_core::time::Duration::MAX.as_nanos() as f
 /// What one operation can take beyond its cool-down and load on-time, seconds: each phase of the
 /// firmware's sequence at its timeout (lift and open, relay and power settling, arming, the make,
 /// the extra load on-time the interlock allows, the capture, four recorder calls, a resistance
-/// pulse, the bus retries) and Experiment 2's longest random delay (one mains period).
+/// pulse, the bus retries); for Experiment 2 also its longest random delay (one mains period) and
+/// a whole resistance measurement.
 pub fn overhead_per_op_s(c: &Campaign) -> f64 {
     let t = Timing::default();
     let phases = [
@@ -40,11 +42,24 @@ pub fn overhead_per_op_s(c: &Campaign) -> f64 {
     let fixed: f64 = phases.iter().map(|d| d.as_secs_f64()).sum();
     let recorder = 4.0 * t.recorder_timeout.as_secs_f64();
     let retries = f64::from(t.bus_retries) * t.retry_delay.as_secs_f64();
-    let random_delay = match c.plan {
+    // Experiment 2: the random delay, and a resistance measurement (relays there and back,
+    // arming, the pulse, the capture, both channels read), taken as if every operation had one.
+    let exp2 = match c.plan {
         ExperimentPlan::Exp1(_) => 0.0,
-        ExperimentPlan::Exp2(_) => 1.0 / c.supply.frequency_hz.max(1.0),
+        ExperimentPlan::Exp2(_) => {
+            let resistance = [
+                t.relay_settle,
+                t.relay_settle,
+                t.arm_timeout,
+                t.resistance_pulse,
+                t.capture_timeout,
+            ];
+            1.0 / c.supply.frequency_hz.max(1.0)
+                + resistance.iter().map(|d| d.as_secs_f64()).sum::<f64>()
+                + 2.0 * t.recorder_timeout.as_secs_f64()
+        }
     };
-    fixed + recorder + retries + random_delay
+    fixed + recorder + retries + exp2
 }
 
 /// The most simulated time one operation of `c` can take, seconds.
