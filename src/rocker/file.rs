@@ -16,6 +16,9 @@
 //!   (docs/rocker.md) and invalid combinations are [`FileError`]s naming file:line:col, the key, the value
 //!   and the allowed range. Keys left out take the appendix-5 standard switch's values.
 //! - `[optimise]` keys are `[min, max]` bounds, not sweeps.
+//! - The ranges in file units are docs/rocker.md's (both ends accepted); `spring.e_mm` and
+//!   `spring.stack_mm` are alternatives, refused together; a key or table given twice is named
+//!   with both lines; a sweep holds at most [`MAX_RUNS`] runs, counted without overflow.
 
 use rocker::{Actuator, Drive, Param, ParamError, Settings, SpringSeat, Switch, TipArm};
 use std::collections::BTreeMap;
