@@ -258,7 +258,7 @@ fn sweep_sizes_are_counted_without_overflow_and_bounded() {
     assert_eq!(text.matches(" = [").count(), 16, "{text}");
     let e = bad(&text);
     assert!(
-        e.contains("the sweep has more than") && e.contains("at most 100000 are allowed"),
+        e.contains("the sweep has more than 1.8e19 runs; at most 100000 are allowed"),
         "{e}"
     );
     assert!(!e.contains("panicked"), "{e}");

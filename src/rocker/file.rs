@@ -264,8 +264,8 @@ impl fmt::Display for FileError {
             }
             FileErrorKind::TooManyRuns(None) => write!(
                 f,
-                "the sweep has more than {} runs; at most {MAX_RUNS} are allowed",
-                usize::MAX
+                "the sweep has more than {:.1e} runs; at most {MAX_RUNS} are allowed",
+                usize::MAX as f64
             ),
         }
     }
