@@ -44,7 +44,7 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// Override the campaign's random seed (0 to 2^63-1, as in the file).
-        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(0..=i64::MAX as u64))]
+        #[arg(long, value_name = "N", value_parser = seed_range())]
         seed: Option<u64>,
         /// Print one line per recorded operation.
         #[arg(long)]
@@ -134,6 +134,11 @@ enum Command {
     },
 }
 
+/// The range of `--seed`, the campaign file's `seed` (0 to 2^63-1), for every command that takes it.
+fn seed_range() -> clap::builder::RangedU64ValueParser<u64> {
+    clap::value_parser!(u64).range(0..=i64::MAX as u64)
+}
+
 /// `station gateway` options.
 #[derive(clap::Args)]
 struct GatewayArgs {
@@ -145,8 +150,8 @@ struct GatewayArgs {
     /// Address to listen on (another than 127.0.0.1 exposes the bench to the network).
     #[arg(long, default_value = "127.0.0.1")]
     bind: std::net::IpAddr,
-    /// Override the campaign's seed.
-    #[arg(long, value_name = "N")]
+    /// Override the campaign's seed (0 to 2^63-1, as in the file).
+    #[arg(long, value_name = "N", value_parser = seed_range())]
     seed: Option<u64>,
     /// GP-IB address of the DL1080 (1-30).
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u8).range(1..=30))]
@@ -172,8 +177,11 @@ fn main() -> ExitCode {
         .mut_subcommand("run", |c| c.after_help(exit::HELP))
         .mut_subcommand("check", |c| c.after_help(exit::HELP))
         .mut_subcommand("sweep", |c| c.after_help(exit::HELP))
-        .get_matches();
-    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+        .try_get_matches();
+    let cli = match matches.and_then(|m| Cli::from_arg_matches(&m)) {
+        Ok(cli) => cli,
+        Err(e) => return command_line_end(&e).into(),
+    };
     let command = cli.command.unwrap_or(Command::Run {
         campaign: None,
         out: None,
@@ -202,6 +210,27 @@ fn main() -> ExitCode {
         None => outcome,
     };
     outcome.into()
+}
+
+/// How a command line that does not run a command ends: `--help` and `--version` print onto
+/// standard output (a full one is exit 1, a closed one is the reader's choice), a bad command
+/// line prints its error onto standard error, its control characters escaped (exit 2).
+fn command_line_end(e: &clap::Error) -> Exit {
+    if e.use_stderr() {
+        errln!("{}", e.render().to_string().trim_end());
+        return if e.exit_code() == 0 {
+            Exit::Completed
+        } else {
+            Exit::BadInput
+        };
+    }
+    match e.print() {
+        Err(err) if err.kind() != std::io::ErrorKind::BrokenPipe => {
+            errln!("error: writing to standard output: {err}");
+            Exit::Io
+        }
+        _ => Exit::Completed,
+    }
 }
 
 fn dispatch(command: Command) -> Exit {
@@ -400,6 +429,12 @@ fn gateway(a: GatewayArgs) -> Exit {
     match Gateway::start(config) {
         Ok(gw) => {
             outln!("listening on {}", gw.local_addr());
+            // The line is how a caller learns the bench is ready: a gateway that cannot print
+            // it ends at once (a closed standard output is the reader's choice and serves on).
+            if let Some(e) = console::stdout_failure() {
+                errln!("error: writing to standard output: {e}");
+                return Exit::Io;
+            }
             errln!(
                 "gateway: DL1080 at GPIB::{}, rig I/O unit at GPIB::{}; rig of {} (seed {})",
                 a.recorder_address,
@@ -435,7 +470,8 @@ struct How {
 fn cadence(every_ops: u64, secs: f64) -> Result<Option<Cadence>, String> {
     if !(secs.is_finite() && (0.0..=1e6).contains(&secs)) {
         return Err(format!(
-            "--checkpoint-secs {secs} is out of range (allowed 0 to 1000000)"
+            "--checkpoint-secs {} is out of range (allowed 0 to 1000000)",
+            contact_station::show::num(secs)
         ));
     }
     Ok((every_ops > 0).then(|| Cadence {

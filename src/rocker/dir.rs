@@ -8,6 +8,7 @@
 //!   text: the same file run again replaces its own results, any other is another run's.
 
 use super::file::SwitchFile;
+use crate::errln;
 use crate::outdir::{OutDir, OutDirError};
 use std::path::Path;
 
@@ -44,7 +45,7 @@ pub fn prepare(
     writes: &[String],
 ) -> Result<OutDir, u8> {
     OutDir::prepare_for(out, replace, &identity(f, optimise), writes).map_err(|e| {
-        eprintln!("error: {e}");
+        errln!("error: {e}");
         match e {
             OutDirError::Busy { .. } => 4,
             e if e.is_refusal() => 2,

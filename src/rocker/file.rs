@@ -16,6 +16,9 @@
 //!   (docs/rocker.md) and invalid combinations are [`FileError`]s naming file:line:col, the key, the value
 //!   and the allowed range. Keys left out take the appendix-5 standard switch's values.
 //! - `[optimise]` keys are `[min, max]` bounds, not sweeps.
+//! - The ranges in file units are docs/rocker.md's (both ends accepted); `spring.e_mm` and
+//!   `spring.stack_mm` are alternatives, refused together; a key or table given twice is named
+//!   with both lines; a sweep holds at most [`MAX_RUNS`] runs, counted without overflow.
 
 use rocker::{Actuator, Drive, Param, ParamError, Settings, SpringSeat, Switch, TipArm};
 use std::collections::BTreeMap;
@@ -92,11 +95,14 @@ pub fn key_defs() -> Vec<KeyDef> {
         .iter()
         .map(|&(name, to_si, p)| {
             let r = rocker::params::range_of(p);
+            // In file units, to the digits docs/rocker.md gives (12 significant: 10 mm, not
+            // 10.000000000000002).
+            let file_units = |si: f64| crate::show::num(si / to_si).parse().unwrap_or(si / to_si);
             KeyDef {
                 name,
                 to_si,
-                min: r.min / to_si,
-                max: r.max / to_si,
+                min: file_units(r.min),
+                max: file_units(r.max),
                 target: if p == Param::SpringLengthAtZero {
                     Target::EFixed
                 } else {
@@ -192,8 +198,17 @@ pub enum FileErrorKind {
     Invalid(ParamError),
     /// An `[optimise]` bound that is not `[min, max]` with min < max inside the key's range.
     BadBounds,
-    /// The sweep has more than [`MAX_RUNS`] points.
-    TooManyRuns(usize),
+    /// A key given with another that is its alternative (`spring.e_mm` and `spring.stack_mm`).
+    Alternatives {
+        /// The other key, given first.
+        first: &'static str,
+        /// Its line.
+        line: usize,
+    },
+    /// A key or table given twice (the message names both lines).
+    Duplicate(Box<crate::campaign::value::Duplicate>),
+    /// The sweep has more than [`MAX_RUNS`] points (`None`: more than `usize` counts).
+    TooManyRuns(Option<usize>),
 }
 
 /// The largest switch file read: 1 MiB, as a campaign file ([`crate::input::MAX_BYTES`]).
@@ -229,10 +244,26 @@ impl fmt::Display for FileError {
                 )
             }
             FileErrorKind::Syntax(e) => write!(f, "is not valid TOML: {}", e.message()),
+            FileErrorKind::Alternatives { first, line } => write!(
+                f,
+                "and {first} (line {line}) are alternatives (spring.e_mm fixes e, spring.stack_mm \
+                 makes it follow h: e = h - b - stack); give one"
+            ),
+            FileErrorKind::Duplicate(d) if d.table => {
+                write!(f, "is defined twice as a table, {}", d.lines())
+            }
+            FileErrorKind::Duplicate(d) => write!(f, "is given twice, {}", d.lines()),
             FileErrorKind::UnknownKey => write!(f, "is not a known key (see docs/rocker.md)"),
             FileErrorKind::WrongType { expected } => write!(f, "must be {expected}"),
             FileErrorKind::OutOfRange { value, min, max } => {
-                write!(f, "= {value} is outside the allowed range [{min}, {max}]")
+                let show = crate::show::num;
+                write!(
+                    f,
+                    "= {} is outside the allowed range [{}, {}]",
+                    show(*value),
+                    show(*min),
+                    show(*max)
+                )
             }
             FileErrorKind::BadChoice { value, allowed } => {
                 write!(f, "= \"{value}\" is not one of {allowed}")
@@ -242,9 +273,14 @@ impl fmt::Display for FileError {
                 f,
                 "must be [min, max] with min < max, both inside the key's allowed range"
             ),
-            FileErrorKind::TooManyRuns(n) => {
+            FileErrorKind::TooManyRuns(Some(n)) => {
                 write!(f, "the sweep has {n} runs; at most {MAX_RUNS} are allowed")
             }
+            FileErrorKind::TooManyRuns(None) => write!(
+                f,
+                "the sweep has more than {:.1e} runs; at most {MAX_RUNS} are allowed",
+                usize::MAX as f64
+            ),
         }
     }
 }
@@ -311,6 +347,29 @@ fn position(text: &str, at: usize) -> (usize, usize) {
     (line, col)
 }
 
+/// The error of text that does not parse; a key or table given twice is named with both lines.
+fn syntax_error(text: &str, file: &str, e: toml::de::Error) -> FileError {
+    let position = e.span().map(|s| position(text, s.start));
+    let name = e.span().and_then(|s| text.get(s));
+    if let (true, Some((line, _)), Some(name)) =
+        (e.message().starts_with("duplicate key"), position, name)
+    {
+        let d = crate::campaign::value::Duplicate::find(text, line, name);
+        return FileError {
+            file: file.to_string(),
+            position,
+            key: d.key.clone(),
+            kind: FileErrorKind::Duplicate(Box::new(d)),
+        };
+    }
+    FileError {
+        file: file.to_string(),
+        position,
+        key: String::new(),
+        kind: FileErrorKind::Syntax(Box::new(e)),
+    }
+}
+
 fn number(v: &toml::Value) -> Option<f64> {
     match v {
         toml::Value::Float(f) => Some(*f),
@@ -358,12 +417,7 @@ impl SwitchFile {
 
     /// Parses file text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Self, FileError> {
-        let raw: RawFile = toml::from_str(text).map_err(|e| FileError {
-            file: file.to_string(),
-            position: e.span().map(|s| position(text, s.start)),
-            key: String::new(),
-            kind: FileErrorKind::Syntax(Box::new(e)),
-        })?;
+        let raw: RawFile = toml::from_str(text).map_err(|e| syntax_error(text, file, e))?;
         let mut out = SwitchFile {
             name: raw
                 .name
@@ -405,13 +459,15 @@ impl SwitchFile {
                 out.key(&defs, sec, k, v)?;
             }
         }
+        out.alternatives("spring.e_mm", "spring.stack_mm")?;
         for (k, v) in raw.optimise.iter().flatten() {
             out.bound(&defs, k, v)?;
         }
-        let n: usize = out.axes.iter().map(|a| a.values.len()).product();
-        if n > MAX_RUNS {
+        let n = out.runs().filter(|&n| n <= MAX_RUNS);
+        if n.is_none() {
             let span = out.axes.first().map(|a| a.span.clone());
-            return Err(out.err(span.as_ref(), "", FileErrorKind::TooManyRuns(n)));
+            let kind = FileErrorKind::TooManyRuns(out.runs());
+            return Err(out.err(span.as_ref(), "", kind));
         }
         out.cases()?;
         Ok(out)
@@ -478,6 +534,25 @@ impl SwitchFile {
             });
         }
         Ok(())
+    }
+
+    /// Refuses two keys that set the same thing in two ways (`e_mm` fixes `e`, `stack_mm` makes it
+    /// follow `h`), at the later one.
+    fn alternatives(&self, a: &'static str, b: &'static str) -> Result<(), FileError> {
+        let (Some(sa), Some(sb)) = (self.spans.get(a), self.spans.get(b)) else {
+            return Ok(());
+        };
+        let ((first, fs), (second, ss)) = if sa.start <= sb.start {
+            ((a, sa), (b, sb))
+        } else {
+            ((b, sb), (a, sa))
+        };
+        let (line, _) = position(&self.text, fs.start);
+        Err(self.err(
+            Some(ss),
+            second,
+            FileErrorKind::Alternatives { first, line },
+        ))
     }
 
     /// String-valued keys; `Ok(false)` when `full` is not one of them.
@@ -552,10 +627,23 @@ impl SwitchFile {
         }
     }
 
+    /// How many runs the lists make (their lengths multiplied); `None` beyond `usize`.
+    pub fn runs(&self) -> Option<usize> {
+        self.axes
+            .iter()
+            .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
+    }
+
     /// Every sweep point (the cartesian product of the lists, last axis fastest), validated.
     pub fn cases(&self) -> Result<Vec<Case>, FileError> {
         let defs = key_defs();
-        let n: usize = self.axes.iter().map(|a| a.values.len()).product();
+        let n = match self.runs() {
+            Some(n) if n <= MAX_RUNS => n,
+            n => {
+                let span = self.axes.first().map(|a| &a.span);
+                return Err(self.err(span, "", FileErrorKind::TooManyRuns(n)));
+            }
+        };
         let mut out = Vec::with_capacity(n);
         for i in 0..n {
             let mut c = self.base;
@@ -595,9 +683,27 @@ impl SwitchFile {
     }
 }
 
+/// A value at a bound of its key in file units, moved onto the SI bound it stands for when the
+/// unit conversion rounded it just outside (by at most a few units in the last place).
+fn onto_range(p: Param, si: f64) -> f64 {
+    let r = rocker::params::range_of(p);
+    let near = |b: f64| (si - b).abs() <= 1e-12 * b.abs().max(f64::MIN_POSITIVE);
+    if si < r.min && near(r.min) {
+        r.min
+    } else if si > r.max && near(r.max) {
+        r.max
+    } else {
+        si
+    }
+}
+
 /// Sets one numeric key on a case.
 pub fn apply(c: &mut Case, d: &KeyDef, v: f64) {
-    let si = v * d.to_si;
+    let si = match d.target {
+        Target::Switch(p) => onto_range(p, v * d.to_si),
+        Target::EFixed => onto_range(Param::SpringLengthAtZero, v * d.to_si),
+        _ => v * d.to_si,
+    };
     let s = &mut c.switch;
     match d.target {
         Target::Switch(p) => match p {
