@@ -41,6 +41,9 @@ pub const MAX_BYTES: u64 = 4 * 1024 * 1024;
 const HEADER: &str = "station results: the files below were written here by a station command; \
                       --replace removes those unchanged";
 
+/// How the markers of earlier versions of the station began (they listed no files).
+const LEGACY_HEADER: &str = "This directory holds the results of a `station run`";
+
 /// What the marker knows of one file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Entry {
@@ -164,6 +167,18 @@ impl Marker {
             m.entries.insert(name.to_string(), e);
         }
         Some(m)
+    }
+
+    /// True when `dir`'s marker is one an earlier version of the station wrote: it names the
+    /// campaign but lists none of the files, so none of them can be proven the station's.
+    pub fn is_legacy(dir: &Path) -> bool {
+        read_bounded(
+            &dir.join(MARKER_FILE),
+            "the marker of a station run",
+            MAX_BYTES,
+        )
+        .map(|b| b.starts_with(LEGACY_HEADER.as_bytes()))
+        .unwrap_or(false)
     }
 
     /// The marker in `dir`: `Ok(None)` when there is none.

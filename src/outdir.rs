@@ -78,6 +78,8 @@ pub enum OutDirError {
     Foreign {
         /// The file.
         path: PathBuf,
+        /// The directory's marker is an earlier version's, which lists no files.
+        legacy: bool,
     },
 }
 
@@ -112,12 +114,21 @@ impl fmt::Display for OutDirError {
                  pass --replace to remove them first, or choose another --out",
                 dir.display()
             ),
-            OutDirError::Foreign { path } => write!(
-                f,
-                "{} is in the way: the station did not write it there, or it has changed since, \
-                 so it is neither removed nor overwritten; move it away or choose another --out",
-                path.display()
-            ),
+            OutDirError::Foreign { path, legacy } => {
+                write!(
+                    f,
+                    "{} is in the way: the station did not write it there, or it has changed since, \
+                     so it is neither removed nor overwritten; move it away or choose another --out",
+                    path.display()
+                )?;
+                if *legacy {
+                    f.write_str(
+                        " (the directory's marker is from an earlier version of the station, which \
+                         did not list the files it wrote: remove the directory yourself to reuse it)",
+                    )?;
+                }
+                Ok(())
+            }
         }
     }
 }
@@ -354,7 +365,10 @@ fn refuse_foreign(dir: &Path, writes: &[String]) -> Result<(), OutDirError> {
         .map(|n| dir.join(n))
         .find(|p| fs::symlink_metadata(p).is_ok())
     {
-        Some(path) => Err(OutDirError::Foreign { path }),
+        Some(path) => Err(OutDirError::Foreign {
+            path,
+            legacy: Marker::is_legacy(dir),
+        }),
         None => Ok(()),
     }
 }

@@ -84,6 +84,39 @@ fn replace_never_removes_files_no_marker_lists() {
 }
 
 #[test]
+fn a_directory_of_an_earlier_version_is_refused_saying_so_and_left_whole() {
+    let dir = scratch("hostile", "legacy");
+    expect(&["run", &ci(), "--out", s(&dir), "-q"], 0, "");
+    // What an earlier version wrote: its marker named the campaign but listed no files.
+    let marker = dir.join(".station-results");
+    let text = std::fs::read_to_string(&marker).unwrap();
+    let identity = text.lines().nth(1).unwrap();
+    std::fs::write(
+        &marker,
+        format!("This directory holds the results of a `station run`; `station run --replace` removes them.\n{identity}\n"),
+    )
+    .unwrap();
+    let mut before = snapshot(&dir);
+    before.remove(".station.lock");
+    let c = ci();
+    for extra in [None, Some("--replace")] {
+        let mut args = vec!["run", &c, "--out", s(&dir), "-q"];
+        args.extend(extra);
+        let e = expect(&args, 2, "an earlier version of the station");
+        assert!(e.contains("operations.csv is in the way"), "{e}");
+        let mut now = snapshot(&dir);
+        now.remove(".station.lock");
+        let changed: Vec<_> = before
+            .keys()
+            .chain(now.keys())
+            .filter(|k| before.get(*k) != now.get(*k))
+            .collect();
+        assert!(changed.is_empty(), "changed: {changed:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn a_result_file_the_user_changed_stays() {
     let dir = scratch("hostile", "changed");
     expect(&["run", &ci(), "--out", s(&dir), "-q"], 0, "");
