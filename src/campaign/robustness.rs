@@ -1,4 +1,4 @@
-//! Tests of what the campaign parser refuses and how it says so (issue 9), and bounded random-input
+//! Tests of what the campaign parser refuses and how it says so, and bounded random-input
 //! tests: arbitrary bytes, TOML-like text and mutated shipped campaigns never panic and always give
 //! a [`CampaignError`] naming the file and, where the TOML has one, a position.
 

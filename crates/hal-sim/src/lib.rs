@@ -1,9 +1,9 @@
 //! The simulated rig of the contact test station: the calibrated physical model of McBride's (1986)
-//! test apparatus, and (issue 4) its HAL side: the sim pins, clock, load cell, rig I/O unit and NOR
+//! test apparatus, and its HAL side: the sim pins, clock, load cell, rig I/O unit and NOR
 //! flash. The station around it (the firmware on these pins, the virtual-time runner, fault
 //! injection, snapshots, the remote link's host side) is the `station-sim` crate.
 //!
-//! The model (issue 3) is physical: every behaviour comes from a mechanism with fitted parameters
+//! The model is physical: every behaviour comes from a mechanism with fitted parameters
 //! (`params`), documented with its equations in `docs/model.md`:
 //!
 //! | module | mechanism |
