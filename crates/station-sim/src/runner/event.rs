@@ -70,7 +70,7 @@ pub enum SimEvent {
     Finished(FinishStatus),
 }
 
-/// What [`Simulation::poll_event`] returns.
+/// What [`Simulation::poll_event`](super::Simulation::poll_event) returns.
 // As `SimEvent`: handed out one at a time.
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
@@ -78,6 +78,6 @@ pub enum Polled {
     /// The next event.
     Event(SimEvent),
     /// An operation boundary: the firmware is between operations and every event so far has been
-    /// handed out; [`Simulation::snapshot`] is `Some` now. Reported once per operation.
+    /// handed out; [`Simulation::snapshot`](super::Simulation::snapshot) is `Some` now. Reported once per operation.
     Boundary,
 }
