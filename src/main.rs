@@ -379,7 +379,8 @@ fn check(campaign: PathBuf) -> Exit {
                 c.total_operations()
             );
             if let Ok(plan) = station_sim::runner::plan(&contact_station::run::spec_of(&c)) {
-                outln!("{}", contact_station::run::describe_plan(&plan));
+                let exp2 = c.experiment() == contact_station::campaign::Experiment::Exp2;
+                outln!("{}", contact_station::run::describe_plan(&plan, exp2));
             }
             if let Some(limits) = contact_station::campaign::describe_limits(&c.limits) {
                 outln!("{limits}");

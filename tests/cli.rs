@@ -28,7 +28,16 @@ fn check_accepts_every_shipped_campaign() {
             "{name}: {}",
             String::from_utf8_lossy(&out.stderr)
         );
-        assert!(String::from_utf8_lossy(&out.stdout).contains("ok"));
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(text.contains("ok"));
+        // Experiment 2 says how its resistance measurement ranges, Experiment 1 has none.
+        assert_eq!(
+            text.contains(
+                "resistance  the battery pulse, volt drop from +-20 mV auto-ranged to +-20 V"
+            ),
+            name.starts_with("exp2"),
+            "{name}: {text}"
+        );
     }
 }
 

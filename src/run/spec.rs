@@ -100,7 +100,7 @@ fn injection_of(f: &Injection) -> injection::Injection {
 }
 
 /// What the firmware chose for a campaign, in a few lines (`station check` prints it).
-pub fn describe_plan(p: &station_core::setup::StationPlan) -> String {
+pub fn describe_plan(p: &station_core::setup::StationPlan, resistance: bool) -> String {
     let line = |what: &str, o: &station_core::setup::OpSetup| {
         format!(
             "  {what:<11} sample period {} us, record {:.1} ms ({:.1} ms before the trigger), \
@@ -113,7 +113,7 @@ pub fn describe_plan(p: &station_core::setup::StationPlan) -> String {
             o.analysis.slice_v,
         )
     };
-    format!(
+    let mut text = format!(
         "the firmware's setup (make up to {:.1} ms after the first touch, impact at {:.2} m/s):\n{}\n{}\n  \
          load on-time at least {:.1} ms, make timeout {:.0} ms",
         p.make.duration_bound.as_millis_f64(),
@@ -122,5 +122,16 @@ pub fn describe_plan(p: &station_core::setup::StationPlan) -> String {
         line("electrical", &p.electrical),
         p.min_load_on.as_millis_f64(),
         p.make_timeout.as_millis_f64(),
-    )
+    );
+    if resistance {
+        let r = &p.resistance.settings;
+        text.push_str(&format!(
+            "\n  resistance  the battery pulse, volt drop from +-{} mV auto-ranged to +-{} V (each reading \
+             20-80 % of its range), current +-{} V",
+            r.channels[0].range_v * 1e3,
+            station_core::exp2::ranging::RANGES_V[station_core::exp2::ranging::RANGES_V.len() - 1],
+            r.channels[1].range_v,
+        ));
+    }
+    text
 }
