@@ -95,6 +95,7 @@ impl EventSink<'_> {
             SimEvent::Timebase(t) => self
                 .progress
                 .note(print::timebase_note(&TimebaseSummary::of(t))),
+            SimEvent::Range(r) => self.progress.note(print::range_note(r)),
             _ => {}
         }
     }

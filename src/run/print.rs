@@ -4,6 +4,7 @@
 use super::summary::{Summary, TimebaseSummary};
 use crate::rows;
 use station_core::record::OperationRecord;
+use station_core::record::RangeReason;
 use std::io::Write;
 use std::path::Path;
 
@@ -45,6 +46,21 @@ pub(super) fn timebase_note(change: &TimebaseSummary) -> String {
     format!(
         "note: operation {} ({}) ended {} in its record: {} operations now sampled at {} us (was {} us)",
         change.op, change.kind, change.status, change.kind, change.to_us, change.from_us
+    )
+}
+
+/// The note a range change of the resistance measurement prints.
+pub(super) fn range_note(change: &station_core::record::RangeRecord) -> String {
+    let why = match change.reason {
+        RangeReason::Clipped => "the volt drop clipped",
+        RangeReason::NearTop => "the volt drop neared the top of its range",
+        RangeReason::Small => "the volt drop was small for its range",
+        RangeReason::NoTrigger => "the pulse current was too small to trigger on",
+        RangeReason::Unknown(_) => "an unknown reason",
+    };
+    format!(
+        "note: resistance after operation {}: {why}; measured on +-{} mV from now on (was +-{} mV)",
+        change.op, change.to_mv, change.from_mv
     )
 }
 
