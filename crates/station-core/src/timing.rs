@@ -42,8 +42,8 @@ pub struct Timing {
     pub force_min_n: f32,
     /// Highest accepted static contact force, newtons.
     pub force_max_n: f32,
-    /// Longest sample period the auto-ranging widens a recorder profile to (default: the plan's
-    /// longest, [`crate::setup::RigConstants::max_period`]).
+    /// Longest sample period the auto-ranging widens a recorder profile to (default
+    /// [`LONGEST_SAMPLE_PERIOD`], the longest the station plans with).
     pub max_sample_period: Duration,
     /// Transient GP-IB errors retried per operation before the campaign stops (each retry is
     /// reported in a retry record).
@@ -51,6 +51,9 @@ pub struct Timing {
     /// Wait before a retried recorder call.
     pub retry_delay: Duration,
 }
+
+/// The longest sample period the station uses: the thesis rig's 4096 samples then hold 410 ms.
+pub const LONGEST_SAMPLE_PERIOD: Duration = Duration::from_micros(100);
 
 impl Default for Timing {
     fn default() -> Self {
@@ -69,7 +72,7 @@ impl Default for Timing {
             resistance_pulse: Duration::from_millis(100),
             force_min_n: 0.2,
             force_max_n: 20.0,
-            max_sample_period: crate::setup::RigConstants::MCBRIDE_1986.max_period,
+            max_sample_period: LONGEST_SAMPLE_PERIOD,
             bus_retries: 3,
             retry_delay: Duration::from_millis(2),
         }

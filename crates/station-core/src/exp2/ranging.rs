@@ -39,7 +39,7 @@
 //! - [`after_clip`] returns a wider range, or `None` on the top one.
 
 /// The DL1080's input ranges (half span, volts): the 1-2-5 ladder of its range indices 00-10.
-pub const RANGES_V: [f32; 11] = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0];
+pub use crate::dl1080::profile::RANGES_V;
 
 /// Below this fraction of its range a reading moves the next measurement to a narrower range.
 pub const LOW_FRACTION: f32 = 0.2;

@@ -230,7 +230,7 @@ impl RigConstants {
         noise_v: [0.004, 0.002],
         settle: Duration::from_millis(5),
         min_period: Duration::from_micros(2),
-        max_period: Duration::from_micros(100),
+        max_period: crate::timing::LONGEST_SAMPLE_PERIOD,
     };
 }
 
