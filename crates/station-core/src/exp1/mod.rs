@@ -79,6 +79,17 @@ pub struct Exp1Setup {
 }
 
 impl Exp1Setup {
+    /// The identity of a campaign started with this setup, as its positions carry it: CRC-32C of
+    /// the sequence, both recorder profiles as configured and the limits.
+    pub fn campaign_id(&self) -> CampaignId {
+        CampaignId::builder(b"exp1")
+            .feed(&self.config)
+            .feed(&self.mechanical)
+            .feed(&self.electrical)
+            .feed(&self.limits)
+            .finish()
+    }
+
     /// A setup with the default timing, signal/d.c. analysis configs and force checks.
     pub fn new(config: Exp1Config, mechanical: Settings, electrical: Settings) -> Self {
         Exp1Setup {
@@ -96,16 +107,8 @@ impl Exp1Setup {
     }
 }
 
-/// Where the campaign is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-pub struct Position {
-    /// Cycle, 1-based.
-    pub cycle: u32,
-    /// Recorded operation within the cycle, 0-based (mechanical first).
-    pub slot: u16,
-    /// Unrecorded operations done before this slot's recorded one.
-    pub extra_done: u16,
-}
+/// Where the campaign is: cycle, slot and unrecorded operations done.
+pub use crate::position::CyclePosition as Position;
 
 // No heap in the firmware: the running operation's sequencer lives in the state itself (boxing
 // it is not an option), and the machine is one value either way.
@@ -181,7 +184,7 @@ impl Experiment for BounceCycles {
     }
 
     fn campaign_id(setup: &Exp1Setup) -> CampaignId {
-        CampaignId::exp1(setup)
+        setup.campaign_id()
     }
 
     fn setup(&self) -> &Exp1Setup {

@@ -113,6 +113,18 @@ pub struct Exp2Setup {
 }
 
 impl Exp2Setup {
+    /// The identity of a campaign started with this setup, as its positions carry it: CRC-32C of
+    /// the sequence, both recorder profiles as configured, the seed and the limits.
+    pub fn campaign_id(&self) -> CampaignId {
+        CampaignId::builder(b"exp2")
+            .feed(&self.config)
+            .feed(&self.make)
+            .feed(&self.resistance)
+            .feed(&self.seed)
+            .feed(&self.limits)
+            .finish()
+    }
+
     /// A setup with the default timing, the a.c. analysis and force checks.
     pub fn new(config: Exp2Config, make: Settings, resistance: Settings, seed: u64) -> Self {
         Exp2Setup {
@@ -211,7 +223,7 @@ impl Experiment for Endurance {
     }
 
     fn campaign_id(setup: &Exp2Setup) -> CampaignId {
-        CampaignId::exp2(setup)
+        setup.campaign_id()
     }
 
     fn setup(&self) -> &Exp2Setup {

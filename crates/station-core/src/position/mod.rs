@@ -62,8 +62,6 @@
 use crate::analysis::CycleStats;
 use crate::capture::{Settings, SAMPLES};
 use crate::config::InvalidField;
-use crate::exp1::{Exp1Setup, Position};
-use crate::exp2::Exp2Setup;
 use crate::limits::JudgeState;
 use crate::time::Duration;
 use core::fmt;
@@ -116,28 +114,42 @@ fn feed<T: Serialize>(digest: &mut crc::Digest<'_, u32, NoTable>, value: &T) {
 }
 
 impl CampaignId {
-    /// The identity of an Experiment 1 campaign (computed from the setup it starts with).
-    pub fn exp1(setup: &Exp1Setup) -> Self {
-        let mut d = CRC32.digest();
-        d.update(b"exp1");
-        feed(&mut d, &setup.config);
-        feed(&mut d, &setup.mechanical);
-        feed(&mut d, &setup.electrical);
-        feed(&mut d, &setup.limits);
-        CampaignId(d.finalize())
+    /// An identity built from an experiment's tag and the parts of its setup, in order (each
+    /// experiment's `campaign_id` says which).
+    pub fn builder(tag: &[u8]) -> IdBuilder {
+        let mut digest = CRC32.digest();
+        digest.update(tag);
+        IdBuilder { digest }
+    }
+}
+
+/// A [`CampaignId`] in the making: CRC-32C of the tag and of each part's postcard encoding.
+pub struct IdBuilder {
+    digest: crc::Digest<'static, u32, NoTable>,
+}
+
+impl IdBuilder {
+    /// Feeds `part`.
+    pub fn feed<T: Serialize>(mut self, part: &T) -> Self {
+        feed(&mut self.digest, part);
+        self
     }
 
-    /// The identity of an Experiment 2 campaign (computed from the setup it starts with).
-    pub fn exp2(setup: &Exp2Setup) -> Self {
-        let mut d = CRC32.digest();
-        d.update(b"exp2");
-        feed(&mut d, &setup.config);
-        feed(&mut d, &setup.make);
-        feed(&mut d, &setup.resistance);
-        feed(&mut d, &setup.seed);
-        feed(&mut d, &setup.limits);
-        CampaignId(d.finalize())
+    /// The identity.
+    pub fn finish(self) -> CampaignId {
+        CampaignId(self.digest.finalize())
     }
+}
+
+/// Where an Experiment 1 campaign is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct CyclePosition {
+    /// Cycle, 1-based.
+    pub cycle: u32,
+    /// Recorded operation within the cycle, 0-based (mechanical first).
+    pub slot: u16,
+    /// Unrecorded operations done before this slot's recorded one.
+    pub extra_done: u16,
 }
 
 impl fmt::Display for CampaignId {
@@ -209,7 +221,7 @@ pub enum ExperimentPosition {
     /// Experiment 1.
     Exp1 {
         /// Cycle, slot and unrecorded operations done.
-        position: Position,
+        position: CyclePosition,
         /// The running sums of the current cycle's operations (its cycle record comes after the
         /// resume).
         cycle_stats: CycleStats,

@@ -1,5 +1,7 @@
 //! The record encoding, the campaign identity, and resuming Experiment 1 and 2 from a checkpoint.
 use super::*;
+use crate::exp1::Exp1Setup;
+use crate::exp2::Exp2Setup;
 
 fn tb(us: u64) -> Timebase {
     Timebase {
@@ -14,7 +16,7 @@ fn largest() -> CampaignPosition {
         ops_done: u64::MAX,
         recorded: u32::MAX,
         experiment: ExperimentPosition::Exp1 {
-            position: Position {
+            position: CyclePosition {
                 cycle: u32::MAX,
                 slot: u16::MAX,
                 extra_done: u16::MAX,
@@ -90,14 +92,14 @@ fn campaign_id_follows_the_settings() {
     };
     let m = crate::testkit::mech_settings();
     let e = crate::testkit::elec_settings();
-    let a = CampaignId::exp1(&Exp1Setup::new(c, m, e));
-    assert_eq!(a, CampaignId::exp1(&Exp1Setup::new(c, m, e)));
+    let a = Exp1Setup::new(c, m, e).campaign_id();
+    assert_eq!(a, Exp1Setup::new(c, m, e).campaign_id());
     let mut c2 = c;
     c2.cycles = 21;
-    assert_ne!(a, CampaignId::exp1(&Exp1Setup::new(c2, m, e)));
+    assert_ne!(a, Exp1Setup::new(c2, m, e).campaign_id());
     let mut m2 = m;
     m2.trigger_level_v += 0.5;
-    assert_ne!(a, CampaignId::exp1(&Exp1Setup::new(c, m2, e)));
+    assert_ne!(a, Exp1Setup::new(c, m2, e).campaign_id());
     let c = Exp2Config {
         cycles: 10,
         record_every: 2,
@@ -107,8 +109,8 @@ fn campaign_id_follows_the_settings() {
         max_random_delay: Duration::from_millis(20),
     };
     let r = crate::testkit::resistance_settings();
-    let b = CampaignId::exp2(&Exp2Setup::new(c, e, r, 1));
-    assert_ne!(b, CampaignId::exp2(&Exp2Setup::new(c, e, r, 2)));
+    let b = Exp2Setup::new(c, e, r, 1).campaign_id();
+    assert_ne!(b, Exp2Setup::new(c, e, r, 2).campaign_id());
     assert_ne!(a, b);
 }
 
