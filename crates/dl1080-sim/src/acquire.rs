@@ -27,12 +27,9 @@
 
 use crate::panel::{Coupling, Panel, TriggerSource, INPUT_LIMIT_V, SAMPLES};
 use crate::ring::PreRing;
-use crate::scanned::Scanned;
+use crate::scanned::{Scanned, LOOKAHEAD};
 use crate::AnalogSource;
 use station_time::Instant;
-
-/// Samples the prediction looks ahead while the inputs change.
-pub(crate) const LOOKAHEAD: u64 = 256;
 
 /// The look-ahead is synthesised this many samples at a time (a divisor of [`LOOKAHEAD`]).
 const LOOKAHEAD_CHUNK: usize = 32;

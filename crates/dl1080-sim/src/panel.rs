@@ -30,7 +30,7 @@
 //!   [`ErrorCode`]. Lines 1, 5 and 8 are checked but change nothing; line 7's address is read-only.
 //! - `lines()` followed by `apply_line` of each line leaves the panel unchanged.
 
-use crate::command::ErrorCode;
+use crate::error_code::ErrorCode;
 use station_core::dl1080::profile::RANGES_V;
 use station_time::Duration;
 

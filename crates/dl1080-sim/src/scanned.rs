@@ -8,7 +8,8 @@
 
 use station_time::Instant;
 
-use crate::acquire::LOOKAHEAD;
+/// Samples the trigger prediction looks ahead while the inputs change.
+pub(crate) const LOOKAHEAD: u64 = 256;
 
 /// Samples held: a look-ahead and the part of the one before it the capture has not reached.
 const CAP: usize = 2 * LOOKAHEAD as usize;
