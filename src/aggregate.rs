@@ -120,11 +120,6 @@ impl Series {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
-
-    /// The first point pushed while the series held its points (`None` once aggregated).
-    pub fn first_point(&self) -> Option<(f64, f64)> {
-        self.points.first().copied()
-    }
 }
 
 /// The bounce-time series of the plots: total and first bounce, mechanical and electrical.

@@ -33,7 +33,7 @@
 //!   account is serde, kept in the checkpoint with the rest of the tally).
 
 use serde::{Deserialize, Serialize};
-use station_core::record::{Bound, RangeRecord, ResistanceRecord, ResistanceStatus};
+use station_core::record::{Bound, RangeRecord, ResistanceRecord};
 use std::collections::BTreeMap;
 
 /// Exact measurements that make the initial band.
@@ -83,7 +83,7 @@ pub enum BoundName {
 #[derive(Clone, Debug, Serialize)]
 pub struct LifeSummary {
     /// Measurements by status (`ok`, `over_range`, `open`).
-    pub statuses: BTreeMap<&'static str, u64>,
+    pub statuses: BTreeMap<String, u64>,
     /// The initial band, mOhm: `[low, high]` (`None` before its samples are in).
     pub initial_band_mohm: Option<[f64; 2]>,
     /// Where the resistance left the initial band (`None`: it stayed in it).
@@ -179,7 +179,7 @@ impl ResistanceLife {
             return;
         }
         let value = r.resistance_mohm as f64;
-        let exact = r.bound() == Bound::Exact && r.status == ResistanceStatus::Ok;
+        let exact = r.bound() == Bound::Exact;
         let Some([_, high]) = self.band else {
             if exact {
                 self.band_samples.push((value, r.resolution_mohm() as f64));
@@ -219,13 +219,8 @@ impl ResistanceLife {
 
     /// The `resistance` block of `summary.json`.
     pub fn summary(&self) -> LifeSummary {
-        let statuses = self
-            .statuses
-            .iter()
-            .map(|(k, v)| (status_key(k), *v))
-            .collect();
         LifeSummary {
-            statuses,
+            statuses: self.statuses.clone(),
             initial_band_mohm: self.band,
             left_initial_band: self.left,
             range_changes_total: self.ranges_total,
@@ -237,19 +232,6 @@ impl ResistanceLife {
             lower_bounds_above_truth: self.bounds_above_truth,
         }
     }
-}
-
-/// The static name of a status key (the keys are the record's status names).
-fn status_key(k: &str) -> &'static str {
-    [
-        ResistanceStatus::Ok,
-        ResistanceStatus::OverRange,
-        ResistanceStatus::Open,
-    ]
-    .into_iter()
-    .map(ResistanceStatus::name)
-    .find(|n| *n == k)
-    .unwrap_or("unknown")
 }
 
 /// The band of `(value, resolution)` samples, mOhm.
@@ -273,6 +255,7 @@ fn round6(v: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use station_core::record::ResistanceStatus;
     use station_core::time::Instant;
 
     fn rec(op: u32, mohm: f32, status: ResistanceStatus) -> ResistanceRecord {

@@ -551,13 +551,14 @@ impl Endurance {
     /// The resistance plan: the resistance profile, or with `by_drop` its variant that triggers
     /// on the volt drop on the top range.
     fn resistance_plan(&mut self, books: &mut Books<Profile>, by_drop: bool) -> Plan {
-        let (mut settings, load) = self.profile(books, Profile::Resistance);
-        let mut load = load;
-        if by_drop {
-            settings = drop_triggered(&settings);
+        let (settings, load) = self.profile(books, Profile::Resistance);
+        let (settings, load) = if by_drop {
+            // Loaded in place of the resistance profile, which is loaded again after it.
             books.profile_changed();
-            load = true;
-        }
+            (drop_triggered(&settings), true)
+        } else {
+            (settings, load)
+        };
         Plan::Resistance {
             settings: (settings, load),
             after: CircuitSelection::Load,
