@@ -20,7 +20,8 @@
 //! "#;
 //! let c = Campaign::parse(text, "demo.toml").unwrap();
 //! assert_eq!(c.sequence.cycles, 2);
-//! assert_eq!(c.stop_schedule().stops_mm(), &[0.75]);
+//! assert_eq!(c.stop_mm(), &[0.75]);
+//! assert_eq!(c.description().stop_at_cycle(2), 0.75);
 //! let ExperimentPlan::Exp1(plan) = c.plan else { panic!("an exp1 campaign") };
 //! assert_eq!(plan.mechanical_per_cycle, 5);
 //! ```
@@ -31,32 +32,36 @@
 //!   offending value and the allowed range.
 //! - Keys that are left out take the documented defaults (docs/campaigns.md), which are the thesis' values.
 //! - A [`Campaign`] holds what its experiment uses and nothing else ([`ExperimentPlan`]); its stop
-//!   settings are one [`StopSchedule`]. Its JSON form (`summary.json`'s `campaign`, the output
-//!   directory's marker, checkpoints) is the flat one it always had (module `record`).
+//!   settings are one list, run by the firmware description's rule
+//!   ([`station_core::spec::Stops::at_cycle`]). Its JSON form (`summary.json`'s `campaign`, the
+//!   output directory's marker, checkpoints) is flat (module `record`).
+//! - [`Campaign::description`] is the firmware's description of it, built in one place.
 //!
 //! # Modules
 //! - `parse`: the whole file, in the order it is checked (top-level keys, then one module per section:
 //!   `rig`, `supply`, `sequence`, `[output]` in `parse`, `faults`, `limits`), and the firmware's
 //!   plan check.
 //! - `value`: turning one TOML value into the type its key needs, or into an error; `error`: the
-//!   error; `schedule`: the stop schedule; `record`: the JSON form.
+//!   error; `file`: reading the file; `description`: the firmware's description; `record`: the JSON
+//!   form.
 //! - [`ranges`]: the allowed ranges, for the checks and the docs.
 //! - `diff`: the first setting in which two campaigns differ ([`first_difference`]).
 //! - [`duration`]: the longest a campaign can last in simulated time, against the clock's limit.
 
 use serde::{Deserialize, Serialize};
 
+mod description;
 mod diff;
 pub mod duration;
 mod error;
 mod faults;
+mod file;
 mod limits;
 pub mod name;
 mod parse;
 pub mod ranges;
 mod record;
 mod rig;
-mod schedule;
 mod sequence;
 mod supply;
 pub(crate) mod value;
@@ -64,8 +69,8 @@ pub(crate) mod value;
 pub use diff::{first_difference, Difference};
 pub use error::CampaignError;
 pub use faults::{Injection, InjectionKind};
+pub use file::{read_campaign_file, text_of};
 pub use limits::{describe_limits, firmware_limits, LimitAction, LimitSpec, LimitTable};
-pub use schedule::StopSchedule;
 pub use sequence::{Exp1Plan, Exp2Plan, ExperimentPlan, Sequence};
 pub use supply::Supply;
 
@@ -100,7 +105,7 @@ pub struct Campaign {
     /// Which contact pair.
     pub contacts: Contacts,
     /// Stop settings h in mm: one value, or one per block of cycles (a sweep); never empty.
-    /// Read through [`Campaign::stop_schedule`].
+    /// Read through [`Campaign::stop_mm`].
     stop_mm: Vec<f64>,
     /// Static contact force F in newtons.
     pub force_n: f64,
@@ -120,9 +125,9 @@ pub struct Campaign {
 
 impl Campaign {
     /// Reads and validates a campaign file: a regular file of at most [`crate::input::MAX_BYTES`]
-    /// of UTF-8 text ([`crate::input::read_campaign_file`]).
+    /// of UTF-8 text ([`read_campaign_file`]).
     pub fn load(path: &std::path::Path) -> Result<Campaign, CampaignError> {
-        let text = crate::input::read_campaign_file(path)?;
+        let text = read_campaign_file(path)?;
         Campaign::parse(&text, &path.display().to_string())
     }
 
@@ -152,11 +157,6 @@ impl Campaign {
     /// Which experiment the campaign runs.
     pub fn experiment(&self) -> Experiment {
         self.plan.experiment()
-    }
-
-    /// The stop settings over the campaign's cycles: the one place they are held.
-    pub fn stop_schedule(&self) -> StopSchedule<'_> {
-        StopSchedule::new(&self.stop_mm, self.sequence.cycles)
     }
 
     /// Sets one stop setting for the whole campaign (a sweep's grid point).

@@ -43,5 +43,6 @@ pub mod rows;
 pub mod run;
 pub mod show;
 pub mod stop;
+pub mod summary;
 pub mod sweep;
 pub mod tally;

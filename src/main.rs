@@ -378,7 +378,7 @@ fn check(campaign: PathBuf) -> Exit {
                 c.name,
                 c.total_operations()
             );
-            if let Ok(plan) = station_sim::runner::plan(&contact_station::run::spec_of(&c)) {
+            if let Ok(plan) = c.description().plan() {
                 let exp2 = c.experiment() == contact_station::campaign::Experiment::Exp2;
                 outln!("{}", contact_station::run::describe_plan(&plan, exp2));
             }
@@ -421,8 +421,8 @@ fn gateway(a: GatewayArgs) -> Exit {
             idle_timeout: std::time::Duration::from_secs(a.idle_timeout),
             ..ServerLimits::default()
         },
-        rig: spec.rig,
-        seed: a.seed.unwrap_or(spec.seed),
+        rig: spec.rig(),
+        seed: a.seed.unwrap_or(spec.campaign.seed),
         recorder,
         rig_io,
         verbose: a.verbose,
@@ -441,7 +441,7 @@ fn gateway(a: GatewayArgs) -> Exit {
                 a.recorder_address,
                 a.rig_io_address,
                 c.name,
-                a.seed.unwrap_or(spec.seed)
+                a.seed.unwrap_or(spec.campaign.seed)
             );
             gw.join();
             Exit::Completed

@@ -128,7 +128,7 @@ fn ns_ms(ns: Option<i64>) -> Fixed<4> {
 }
 
 /// The `cycles.csv` row of a cycle record; `stop_mm` is the stop setting of its cycle (the
-/// campaign's [`crate::campaign::StopSchedule::at_cycle`]).
+/// campaign's [`station_core::spec::CampaignSpec::stop_at_cycle`]).
 pub fn cycle_row(c: &CycleRecord, stop_mm: f64) -> CycleRow {
     let m = c.mechanical.as_ref();
     let e = c.electrical.as_ref();

@@ -5,7 +5,7 @@
 //! [`crate::output`]), its trace files and its table line (`print`), then feeds it to the summary
 //! builder ([`crate::tally::Tally`]); at operation boundaries `checkpointer` writes checkpoints;
 //! when the campaign ends the plots ([`crate::plots::campaign_plots`]) and `summary.json`
-//! ([`Summary`], module `summary`) are written. `spec` makes the simulator's campaign
+//! ([`Summary`], [`crate::summary`]) are written. `spec` makes the simulator's campaign
 //! description; `progress` is the progress bar.
 //!
 //! # Contract
@@ -41,16 +41,16 @@ mod print;
 mod progress;
 mod source;
 mod spec;
-mod summary;
 
-pub use crate::tally::{Stat, Thinned, PLOT_POINTS};
-pub use checkpointer::Cadence;
-pub use print::{hms, print_summary};
-pub use spec::{describe_plan, spec_of};
-pub use summary::{
+pub use crate::summary::Stat;
+pub use crate::summary::{
     ErrorSummary, FailurePoint, FaultSummary, SideSummary, Summary, TimebaseSummary,
     VerdictSummary, STATUS_COMPLETED, VERDICT_FAIL,
 };
+pub use crate::tally::{Thinned, PLOT_POINTS};
+pub use checkpointer::Cadence;
+pub use print::{hms, print_summary};
+pub use spec::{describe_plan, spec_of};
 
 /// How to run.
 #[derive(Clone, Debug)]
@@ -215,6 +215,7 @@ fn drive(
     start: Start,
 ) -> Result<Summary, RunError> {
     let wall = WallInstant::now();
+    let description = campaign.description();
     let (mut results, mut tally) = match start {
         Start::Fresh => {
             out_dir.expect(&crate::checkpoint::CSV_FILES.map(String::from))?;
@@ -247,7 +248,7 @@ fn drive(
                 tally: &mut tally,
                 opts,
                 progress: &progress,
-                stops: campaign.stop_schedule(),
+                description: &description,
             }
             .take(event)?,
             Polled::Boundary => {
@@ -332,7 +333,7 @@ mod tests {
             "c.toml",
         )
         .unwrap();
-        let stops = c.stop_schedule();
+        let stops = c.description();
         let mut sim = Simulation::new(spec_of(&c)).unwrap();
         let mut seen = Vec::new();
         while let Some(event) = sim.next_event() {
@@ -340,7 +341,12 @@ mod tests {
                 record, stop_mm, ..
             } = event
             {
-                assert_eq!(stop_mm, stops.at_cycle(record.cycle), "op {}", record.op);
+                assert_eq!(
+                    stop_mm,
+                    stops.stop_at_cycle(record.cycle),
+                    "op {}",
+                    record.op
+                );
                 if seen.last() != Some(&stop_mm) {
                     seen.push(stop_mm);
                 }

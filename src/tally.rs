@@ -15,8 +15,8 @@ use crate::campaign::Campaign;
 use crate::life::ResistanceLife;
 use crate::plots::CampaignPoints;
 use crate::rows::{self, first_bounce_ms};
-use crate::run::{
-    ErrorSummary, FaultSummary, SideSummary, Summary, TimebaseSummary, VerdictSummary,
+use crate::summary::{
+    ErrorSummary, FaultSummary, SideSummary, Stat, Summary, TimebaseSummary, VerdictSummary,
     STATUS_COMPLETED,
 };
 use hal_sim::{OperationTruth, ProbeTruth};
@@ -106,19 +106,6 @@ impl Mean {
     fn mean(&self) -> Option<f64> {
         (self.n > 0).then(|| self.sum / self.n as f64)
     }
-}
-
-/// Mean, minimum, maximum and count of one quantity in `summary.json`.
-#[derive(Clone, Copy, Debug, Serialize)]
-pub struct Stat {
-    /// Values averaged.
-    pub n: u64,
-    /// Mean.
-    pub mean: Option<f64>,
-    /// Minimum.
-    pub min: Option<f64>,
-    /// Maximum.
-    pub max: Option<f64>,
 }
 
 impl From<Mean> for Stat {

@@ -187,7 +187,7 @@ fn run_one(text: &str, load_on_ms: f64, tally: &mut Tally) {
                 }
                 if record.kind == OpKind::Electrical {
                     tally.energy += 1;
-                    let ac = c.supply.kind == station_core::setup::SupplyType::Ac;
+                    let ac = c.supply.kind == station_core::spec::SupplyType::Ac;
                     let (m, w) = (record.arc_energy_j as f64, truth.true_arc_energy_j);
                     if energy_within(&record, &truth, ac, c.supply.current_a) {
                         tally.energy_ok += 1;

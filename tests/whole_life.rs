@@ -155,7 +155,7 @@ fn run_one(text: &str, life: &mut Life) {
     let mut sim = Simulation::new(spec_of(&c)).unwrap_or_else(|e| panic!("setup: {e}\n{text}"));
     life.campaigns += 1;
     let label = c.name.clone();
-    let ac = c.supply.kind == station_core::setup::SupplyType::Ac;
+    let ac = c.supply.kind == station_core::spec::SupplyType::Ac;
     while let Some(ev) = sim.next_event() {
         match ev {
             SimEvent::Resistance { record, truth } => {
@@ -386,7 +386,7 @@ fn ohms_are_measured_or_bounded_end_to_end() {
     let mut seen = std::collections::BTreeSet::new();
     for scale in [1.0, 30.0, 1e3, 1e4, 3e4, 1e5, 1e6] {
         let mut spec = spec_of(&c);
-        spec.rig.params.rivet.resistance.resistivity_ohm_m *= scale;
+        spec.model.rivet.resistance.resistivity_ohm_m *= scale;
         let mut sim = Simulation::new(spec).unwrap();
         while let Some(ev) = sim.next_event() {
             match ev {

@@ -204,14 +204,14 @@ fn parse_trace_ops(
 }
 
 /// Refuses settings the firmware cannot set the station up for (docs/campaigns.md, "What the
-/// firmware chooses"): the same [`station_core::setup::plan`] the run uses.
+/// firmware chooses"): the same plan of the campaign's description the run uses.
 pub(super) fn check_plan(
     campaign: &Campaign,
     ctx: &Ctx<'_>,
     load_on_span: Option<Range<usize>>,
 ) -> Result<(), CampaignError> {
     use station_core::setup::PlanError;
-    match station_sim::runner::plan(&crate::run::spec_of(campaign)) {
+    match campaign.description().plan() {
         Ok(_) => Ok(()),
         Err(e @ PlanError::LoadOnTooShort { .. }) => {
             Err(ctx.err(load_on_span, "sequence.load_on_ms", e.to_string()))

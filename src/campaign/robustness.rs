@@ -3,7 +3,7 @@
 //! a [`CampaignError`] naming the file and, where the TOML has one, a position.
 
 use super::*;
-use crate::input::text_of;
+use crate::campaign::text_of;
 use proptest::prelude::*;
 
 fn err(text: &str) -> CampaignError {
@@ -122,7 +122,7 @@ fn what_cannot_run_as_written_is_refused_with_the_reason() {
         "c",
     )
     .unwrap();
-    assert_eq!(c.stop_schedule().stops_mm().len(), 2);
+    assert_eq!(c.stop_mm().len(), 2);
     for key in ["record_every", "resistance_every"] {
         let e = err(&format!(
             "experiment = \"exp2\"\n[sequence]\ncycles = 10\n{key} = 11\n"
@@ -243,7 +243,7 @@ fn check(bytes: Vec<u8>) -> Result<(), TestCaseError> {
     let lines = bytes.iter().filter(|&&b| b == b'\n').count() + 1;
     match text_of(bytes, "fuzz.toml").and_then(|t| Campaign::parse(&t, "fuzz.toml")) {
         Ok(c) => {
-            prop_assert!(c.stop_schedule().stops_mm().len() as u64 <= c.sequence.cycles as u64);
+            prop_assert!(c.stop_mm().len() as u64 <= c.sequence.cycles as u64);
             prop_assert!(c.total_operations() >= 1);
             prop_assert!(c
                 .trace_ops

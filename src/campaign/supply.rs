@@ -2,44 +2,10 @@
 
 use super::value::{Ctx, Section, Tab, Val};
 use super::{ranges, CampaignError, Experiment};
-use serde::{Deserialize, Serialize};
-use station_core::setup::SupplyType;
+use serde::Deserialize;
+pub use station_core::spec::Supply;
+use station_core::spec::SupplyType;
 use toml::Spanned;
-
-/// A [`SupplyType`] as the campaign file spells it: `"dc"` or `"ac"`.
-mod lowercase {
-    use serde::{de, Deserialize, Deserializer, Serializer};
-    use station_core::setup::SupplyType;
-
-    pub fn serialize<S: Serializer>(k: &SupplyType, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(match k {
-            SupplyType::Dc => "dc",
-            SupplyType::Ac => "ac",
-        })
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<SupplyType, D::Error> {
-        match String::deserialize(d)?.as_str() {
-            "dc" => Ok(SupplyType::Dc),
-            "ac" => Ok(SupplyType::Ac),
-            other => Err(de::Error::unknown_variant(other, &["dc", "ac"])),
-        }
-    }
-}
-
-/// The load supply.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Supply {
-    /// d.c. or a.c. (written `"dc"` / `"ac"`, as in the campaign file).
-    #[serde(with = "lowercase")]
-    pub kind: SupplyType,
-    /// Open-circuit voltage (d.c.) or r.m.s. voltage (a.c.), volts.
-    pub voltage_v: f64,
-    /// Steady load current (d.c.) or r.m.s. current (a.c.), amperes.
-    pub current_a: f64,
-    /// Mains frequency (a.c.), hertz; 0 for a d.c. supply.
-    pub frequency_hz: f64,
-}
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -1,7 +1,7 @@
 //! Unit tests of the campaign parser: defaults, ranges, positions, keys of the other experiment.
 
 use super::*;
-use station_core::setup::SupplyType;
+use station_core::spec::SupplyType;
 use station_sim::injection::StuckPosition;
 
 const BASE: &str = "experiment = \"exp1\"\n[sequence]\ncycles = 2\n";
@@ -105,7 +105,7 @@ fn integers_are_accepted_for_real_values_and_sweeps_parse() {
         "c.toml",
     )
     .unwrap();
-    assert_eq!(c.stop_schedule().stops_mm(), &[1.0, 0.75, 2.0]);
+    assert_eq!(c.stop_mm(), &[1.0, 0.75, 2.0]);
     assert_eq!(c.force_n, 3.0);
 }
 

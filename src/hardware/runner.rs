@@ -19,7 +19,8 @@ use station_core::campaign::Wake;
 use station_core::dl1080::Dl1080;
 use station_core::record::{FrameDecoder, Record};
 use station_core::safety::Outputs;
-use station_sim::runner::{CampaignSpec, FinishStatus, Progress, SimEvent, RECORDER_ADDRESS};
+use station_core::spec::CampaignSpec;
+use station_sim::runner::{FinishStatus, Progress, SimEvent, RECORDER_ADDRESS};
 use station_sim::sink::SimSink;
 use station_time::Instant;
 use std::collections::VecDeque;
@@ -63,8 +64,8 @@ impl HardwareRun {
     pub fn connect(spec: &CampaignSpec, target: &Target) -> Result<HardwareRun, HardwareError> {
         // The real rig's stop is a micrometer set by hand before the run: a schedule of several
         // stop heights cannot be followed (and the rows could not say which one a make had).
-        let first = spec.first_stop_mm();
-        if spec.stop_schedule_mm.iter().any(|&s| s != first) {
+        let first = spec.stops.first();
+        if spec.stops.as_slice().iter().any(|&s| s != first) {
             return Err(HardwareError::Setup(
                 "rig.stop_mm: a list of stop heights (a stop sweep) runs only on the simulated \
                  rig; the real rig's stop is set by hand: run one campaign per stop height"
@@ -90,7 +91,7 @@ impl HardwareRun {
             outputs,
             contact: port.contact(),
             recorder: Dl1080::new(adapter, recorder),
-            force: FixedForce(spec.rig.force_n as f32),
+            force: FixedForce(spec.force_n as f32),
             sink: sink.clone(),
         };
         let (fw, _) =

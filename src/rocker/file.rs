@@ -391,7 +391,7 @@ impl SwitchFile {
                     kind: FileErrorKind::Read(e.reason()),
                 }
             })?;
-        let text = crate::input::text_of(bytes, &name).map_err(|e| FileError {
+        let text = crate::campaign::text_of(bytes, &name).map_err(|e| FileError {
             file: name.clone(),
             position: e.position,
             key: String::new(),

@@ -3,14 +3,14 @@
 
 use super::print;
 use super::progress::Progress;
-use super::summary::TimebaseSummary;
 use super::{RunError, RunOptions};
-use crate::campaign::StopSchedule;
 use crate::output::Results;
 use crate::plots::{self, PlotFileError};
 use crate::rows;
+use crate::summary::TimebaseSummary;
 use crate::tally::Tally;
 use station_core::record::OperationRecord;
+use station_core::spec::CampaignSpec;
 use station_sim::runner::{SimEvent, Trace};
 
 /// What an event goes to.
@@ -22,7 +22,7 @@ pub(super) struct EventSink<'a> {
     pub(super) opts: &'a RunOptions,
     pub(super) progress: &'a Progress,
     /// The campaign's stop settings: a cycle row's stop is its cycle's.
-    pub(super) stops: StopSchedule<'a>,
+    pub(super) description: &'a CampaignSpec,
 }
 
 impl EventSink<'_> {
@@ -50,7 +50,7 @@ impl EventSink<'_> {
                 }
             }
             SimEvent::Cycle(c) => {
-                let row = rows::cycle_row(c, self.stops.at_cycle(c.cycle));
+                let row = rows::cycle_row(c, self.description.stop_at_cycle(c.cycle));
                 self.results.cycle(&row)?;
             }
             SimEvent::Resistance { record, .. } => {

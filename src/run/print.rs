@@ -1,8 +1,8 @@
 //! What a run prints: the table of recorded operations (`--table`), notes on stderr, the human
 //! summary at the end. Terminal output goes through [`crate::console`].
 
-use super::summary::{Summary, TimebaseSummary};
 use crate::rows;
+use crate::summary::{Summary, TimebaseSummary};
 use station_core::record::OperationRecord;
 use station_core::record::RangeReason;
 use std::io::Write;

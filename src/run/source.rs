@@ -53,7 +53,7 @@ pub(super) fn source(
 ) -> Result<(Source, Option<crate::board::Qemu>), RunError> {
     let spec = spec_of(campaign);
     if let Some(target) = &opts.hardware {
-        let run = crate::hardware::runner::HardwareRun::connect(&spec, target)
+        let run = crate::hardware::runner::HardwareRun::connect(&spec.campaign, target)
             .map_err(|e| RunError::Hardware(e.to_string()))?;
         return Ok((Source::Hardware(Box::new(run)), None));
     }
@@ -64,7 +64,7 @@ pub(super) fn source(
         }
         Some((link, qemu)) => {
             let sim = Simulation::remote(spec, link, true).map_err(|e| match e {
-                station_sim::runner::SetupError::Link(e) => RunError::Link(e),
+                station_sim::runner::SetupError::Link(e) => RunError::Link(e.to_string()),
                 e => RunError::Setup(e.to_string()),
             })?;
             Ok((Source::Sim(Box::new(sim)), qemu))

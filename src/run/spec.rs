@@ -1,76 +1,24 @@
-//! From a validated campaign to the simulator's campaign description, and the firmware's plan
-//! for it in words.
+//! From a validated campaign to the simulator's campaign (the firmware's description plus the
+//! rig and the faults to inject), and the firmware's plan for it in words.
 
-use crate::campaign::{Campaign, Contacts, ExperimentPlan, Injection, InjectionKind};
-use hal_sim::{ContactKind, RigConfig, SupplyConfig};
-use station_core::config::{Exp1Config, Exp2Config};
-use station_core::time::Duration;
+use crate::campaign::{Campaign, Contacts, Injection, InjectionKind};
+use hal_sim::{ContactKind, ModelParams};
 use station_sim::injection::{self, Relay};
-use station_sim::runner::{CampaignSpec, ExperimentSpec};
+use station_sim::runner::SimSpec;
 
-/// The simulator's campaign description of a validated campaign file. The stop schedule is
-/// passed once, as `stop_schedule_mm`; the rig starts at its first value.
-pub fn spec_of(c: &Campaign) -> CampaignSpec {
-    let stops = c.stop_schedule();
-    let rig = RigConfig {
+/// The simulator's campaign of a validated campaign file: its description
+/// ([`Campaign::description`]) on the calibrated rig with its contacts.
+pub fn spec_of(c: &Campaign) -> SimSpec {
+    SimSpec {
+        name: c.name.clone(),
+        campaign: c.description(),
         contacts: match c.contacts {
             Contacts::Rivet => ContactKind::Rivet,
             Contacts::Pivot => ContactKind::Pivot,
         },
-        stop_mm: stops.first_mm(),
-        force_n: c.force_n,
-        supply: supply_of(c),
-        ..RigConfig::default()
-    };
-    CampaignSpec {
-        name: c.name.clone(),
-        seed: c.seed,
-        rig,
-        stop_schedule_mm: stops.stops_mm().to_vec(),
-        experiment: experiment_of(c),
+        model: ModelParams::default(),
         faults: c.faults.iter().map(injection_of).collect(),
         trace_ops: c.trace_ops.clone(),
-        limits: crate::campaign::firmware_limits(&c.limits),
-    }
-}
-
-/// The rig's load supply (a d.c. supply keeps the rig's 50 Hz, which it does not use).
-fn supply_of(c: &Campaign) -> SupplyConfig {
-    SupplyConfig {
-        kind: c.supply.kind,
-        voltage_v: c.supply.voltage_v,
-        current_a: c.supply.current_a,
-        frequency_hz: if c.supply.frequency_hz > 0.0 {
-            c.supply.frequency_hz
-        } else {
-            50.0
-        },
-    }
-}
-
-/// The firmware's configuration of the campaign's experiment.
-fn experiment_of(c: &Campaign) -> ExperimentSpec {
-    let s = &c.sequence;
-    let load_on = Duration::from_secs_f64(s.load_on_ms * 1e-3);
-    let cooldown = Duration::from_secs_f64(s.cooldown_s);
-    match c.plan {
-        ExperimentPlan::Exp1(p) => ExperimentSpec::Exp1(Exp1Config {
-            cycles: s.cycles,
-            mechanical_per_cycle: p.mechanical_per_cycle,
-            electrical_per_cycle: p.electrical_per_cycle,
-            additional_ops: p.additional_ops,
-            load_on,
-            cooldown,
-        }),
-        ExperimentPlan::Exp2(p) => ExperimentSpec::Exp2(Exp2Config {
-            cycles: s.cycles,
-            record_every: p.record_every,
-            resistance_every: p.resistance_every,
-            load_on,
-            cooldown,
-            // At least one mains period, so the impact phase is uniformly random.
-            max_random_delay: Duration::from_secs_f64(1.0 / c.supply.frequency_hz.max(1.0)),
-        }),
     }
 }
 

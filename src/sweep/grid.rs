@@ -86,7 +86,7 @@ impl Point {
         let mut s = format!(
             "{}-h{}-F{}-{}A",
             contacts_name(c.contacts),
-            c.stop_schedule().first_mm(),
+            c.first_stop_mm(),
             c.force_n,
             c.supply.current_a
         );

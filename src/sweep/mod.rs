@@ -126,7 +126,7 @@ impl Sweep {
     /// Reads and checks the sweep file at `path` (a regular file of at most
     /// [`crate::input::MAX_BYTES`] of UTF-8 text).
     pub fn load(path: &Path) -> Result<Sweep, SweepError> {
-        let text = crate::input::read_campaign_file(path)?;
+        let text = crate::campaign::read_campaign_file(path)?;
         Sweep::parse(&text, &path.display().to_string())
     }
 

@@ -9,7 +9,7 @@ use crate::path_error::{Action, PathError, WithPath};
 use crate::plots::{stacked_plot, xy_plot, Mark, Series};
 use crate::run::Summary;
 use serde::Serialize;
-use station_core::setup::SupplyType;
+use station_core::spec::SupplyType;
 use std::collections::BTreeMap;
 use std::io;
 use std::path::Path;
@@ -160,7 +160,7 @@ fn row(p: &Point, s: &Summary) -> SweepRow {
         name: c.name.clone(),
         dir: Sweep::point_dir(Path::new(""), p).display().to_string(),
         contacts: contacts_name(c.contacts),
-        stop_mm: Fixed(Some(c.stop_schedule().first_mm())),
+        stop_mm: Fixed(Some(c.first_stop_mm())),
         force_n: Fixed(Some(c.force_n)),
         current_a: Fixed(Some(c.supply.current_a)),
         mode: p.mode,
@@ -375,7 +375,7 @@ fn bounce_vs_stop_plot(sweep: &Sweep, out: &Path, done: &[Outcome]) -> Result<()
     for (p, d) in sweep.points.iter().zip(done) {
         let c = &p.campaign;
         let label = format!("{} {} N", contacts_name(c.contacts), c.force_n);
-        let h = c.stop_schedule().first_mm();
+        let h = c.first_stop_mm();
         let at = match groups.iter().position(|g| g.label == label) {
             Some(i) => i,
             None => {

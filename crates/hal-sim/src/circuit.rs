@@ -28,48 +28,10 @@
 use serde::{Deserialize, Serialize};
 
 use crate::params::CircuitParams;
-use station_core::setup::SupplyType;
+use station_core::spec::SupplyType;
 
-/// The campaign's load ("electrical") supply.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SupplyConfig {
-    /// d.c. or a.c.
-    pub kind: SupplyType,
-    /// d.c. volts, or a.c. r.m.s. volts.
-    pub voltage_v: f64,
-    /// Closed-circuit current (a.c.: r.m.s.), A.
-    pub current_a: f64,
-    /// a.c. frequency, Hz (ignored for d.c.).
-    pub frequency_hz: f64,
-}
-
-impl SupplyConfig {
-    /// A d.c. supply.
-    pub fn dc(voltage_v: f64, current_a: f64) -> Self {
-        SupplyConfig {
-            kind: SupplyType::Dc,
-            voltage_v,
-            current_a,
-            frequency_hz: 0.0,
-        }
-    }
-    /// A 50/60 Hz a.c. supply (r.m.s. values).
-    pub fn ac(voltage_v: f64, current_a: f64, frequency_hz: f64) -> Self {
-        SupplyConfig {
-            kind: SupplyType::Ac,
-            voltage_v,
-            current_a,
-            frequency_hz,
-        }
-    }
-}
-
-impl Default for SupplyConfig {
-    /// Experiment 1's 120 V, 12 A d.c.
-    fn default() -> Self {
-        SupplyConfig::dc(120.0, 12.0)
-    }
-}
+/// The campaign's load ("electrical") supply: the firmware's description of it.
+pub use station_core::spec::Supply as SupplyConfig;
 
 /// Which circuit the relays select (docs/architecture.md, circuit-selection table).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]

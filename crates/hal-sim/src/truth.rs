@@ -5,7 +5,7 @@
 
 use crate::circuit::CircuitKind;
 use serde::{Deserialize, Serialize};
-use station_core::setup::SupplyType;
+use station_core::spec::SupplyType;
 use station_time::Instant;
 
 /// One true open interval after the first impact, ms since the first touch.

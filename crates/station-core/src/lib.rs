@@ -33,12 +33,14 @@ pub mod exp2;
 pub mod fault;
 pub mod hal;
 pub mod limits;
+pub mod machine;
 pub mod operation;
 pub mod outbox;
 pub mod position;
 pub mod record;
 pub mod safety;
 pub mod setup;
+pub mod spec;
 #[cfg(test)]
 mod testkit;
 pub mod timing;

@@ -41,10 +41,10 @@ use crate::msg::{
     BoardStats, End, GpibOp, GpibResult, NakReason, Nb, OutLine, PollResult, Report, Request,
     Response, Start, StartTag, Until, CHUNK,
 };
-use crate::setup::Machine;
 use station_core::board::Board;
 use station_core::campaign::{Firmware, Wake};
 use station_core::fault::Fault;
+use station_core::machine::Machine;
 
 /// Times a request is sent again after a bad frame or a NAK.
 pub const RESENDS: u32 = 3;
@@ -662,7 +662,7 @@ fn start<'m, S: BorrowMut<Stores>, T: Read + Write, P: Probe>(
     stores: S,
 ) -> Result<Option<(&'m mut Machine<S>, bool)>, LinkError> {
     let start = hello(link, board)?;
-    let built = Machine::build_into(slot, &start, stores);
+    let built = Machine::build_into(slot, &start.spec, stores);
     let built = match (built, slot.as_mut()) {
         (Ok(()), Some(m)) => m,
         (Err(e), _) => {

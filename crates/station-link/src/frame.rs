@@ -29,7 +29,7 @@ use core::fmt;
 use serde::{Deserialize, Serialize};
 
 /// The protocol version the first byte of every frame carries.
-pub const PROTOCOL_VERSION: u8 = 2;
+pub const PROTOCOL_VERSION: u8 = 3;
 
 /// Largest postcard body of a frame.
 pub const MAX_BODY: usize = 384;

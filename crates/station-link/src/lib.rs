@@ -4,9 +4,9 @@
 //! clock from the simulation, in virtual time.
 //!
 //! - [`frame`]: the frame codec, `COBS(version ++ seq ++ postcard(body) ++ crc32c) ++ 0`.
-//! - [`msg`]: the requests of the board and the responses of the host.
-//! - [`setup`]: the machine of a campaign, built from the host's [`msg::Start`] the same way on
-//!   every board and in the native runner.
+//! - [`msg`]: the requests of the board and the responses of the host; the host's first answer
+//!   is the campaign's description (`station_core::spec::CampaignSpec`), from which the board
+//!   builds its machine (`station_core::machine`) as the native runner does.
 //! - [`board`]: the board side, `no_std` and heap-free: a client over `embedded_io`, the
 //!   peripherals as calls over it, and the main loop.
 //! - [`wire`]: wire forms of the firmware's fault and GP-IB error types.
@@ -23,5 +23,4 @@
 pub mod board;
 pub mod frame;
 pub mod msg;
-pub mod setup;
 pub mod wire;

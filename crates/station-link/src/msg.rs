@@ -14,7 +14,7 @@
 
 use serde::{Deserialize, Serialize};
 use station_core::campaign::Wake;
-use station_core::config::{Exp1Config, Exp2Config};
+use station_core::spec::{CampaignSpec, BOARD_STOPS};
 use station_time::Instant;
 
 pub use crate::wire::{WireFault, WireGpibError};
@@ -263,52 +263,15 @@ pub enum GpibResult<'a> {
     Err(WireGpibError),
 }
 
-/// What to run: the campaign's settings, from which the board's firmware plans its setup
-/// ([`crate::setup`]) exactly as the native runner's firmware does.
+/// What to run: the campaign's description as the board takes it (at most
+/// [`BOARD_STOPS`] stop settings), from which the board's firmware builds its machine
+/// ([`station_core::machine`]) exactly as the native runner's firmware does.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Start {
-    /// Experiment 1 or 2 with its sequence.
-    pub experiment: Experiment,
-    /// The distinct stop settings of the campaign in their first order, mm (at least one; the
-    /// plan covers them all).
-    pub stops_mm: heapless::Vec<f32, MAX_STOPS>,
-    /// Static contact force, N.
-    pub force_n: f32,
-    /// The accepted static force range, N (`Timing::force_min_n`, `force_max_n`).
-    pub force_range_n: (f32, f32),
-    /// The load supply: d.c. (`frequency_hz` 0) or a.c.
-    pub supply: WireSupply,
-    /// Seed of the campaign (Experiment 2's random delay is seeded from it).
-    pub seed: u64,
+    /// The campaign.
+    pub spec: CampaignSpec<BOARD_STOPS>,
     /// Measure polls on the board and send [`Request::Stats`] at the end.
     pub measure: bool,
-    /// The campaign's pass/fail limits ([`station_core::limits`]).
-    pub limits: station_core::limits::Limits,
-}
-
-/// Most stop settings in a [`Start`].
-pub const MAX_STOPS: usize = 64;
-
-/// The experiment and its sequence.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Experiment {
-    /// Experiment 1.
-    Exp1(Exp1Config),
-    /// Experiment 2.
-    Exp2(Exp2Config),
-}
-
-/// The load supply.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct WireSupply {
-    /// a.c. (true) or d.c.
-    pub ac: bool,
-    /// Volts (r.m.s. for a.c.).
-    pub voltage_v: f32,
-    /// Amps (r.m.s. for a.c.).
-    pub current_a: f32,
-    /// Hz (a.c.).
-    pub frequency_hz: f32,
 }
 
 /// The machine's state after a poll: what the host's runner asks the firmware between polls.

@@ -10,7 +10,7 @@ use station_core::operation::Idle;
 use station_time::Instant;
 
 use crate::remote::RemoteFirmware;
-use crate::runner::SimIo;
+use crate::wiring::SimIo;
 use station_core::campaign::Firmware;
 
 pub(crate) enum Driver {

@@ -7,7 +7,7 @@
 //!
 //! | module | what it is |
 //! |---|---|
-//! | [`runner`] | [`runner::Simulation`]: the virtual-time runner, its [`runner::CampaignSpec`], events, interlock counters and snapshot/resume |
+//! | [`runner`] | [`runner::Simulation`]: the virtual-time runner, its [`runner::SimSpec`], events, interlock counters and snapshot/resume |
 //! | [`injection`] | the faults a campaign can inject ([`injection::Injection`]) and when each strikes |
 //! | [`faults`] | the fault injectors: wrappers around the bus and the recorder that inject those faults |
 //! | [`firmware`] | the campaign's firmware as the runners build it ([`firmware::build`], [`firmware::start_of`]) |
@@ -15,17 +15,19 @@
 //! | [`sink`] | the simulated record sink (framed records into a shared byte stream) |
 //!
 //! ```
-//! use station_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
+//! use station_sim::runner::{FinishStatus, SimEvent, SimSpec, Simulation};
 //! use station_core::config::Exp1Config;
+//! use station_core::spec::{CampaignSpec, Experiment, Stops, Supply};
 //! use station_time::Duration;
-//! let spec = CampaignSpec {
-//!     name: "lib".into(), seed: 2, rig: hal_sim::RigConfig::default(), stop_schedule_mm: vec![],
-//!     experiment: ExperimentSpec::Exp1(Exp1Config {
+//! let campaign = CampaignSpec {
+//!     experiment: Experiment::Exp1(Exp1Config {
 //!         cycles: 1, mechanical_per_cycle: 1, electrical_per_cycle: 1, additional_ops: 0,
 //!         load_on: Duration::from_millis(130), cooldown: Duration::from_secs(1),
 //!     }),
-//!     faults: vec![], trace_ops: vec![], limits: Default::default(),
+//!     stops: Stops::one(0.75), force_n: 2.7, supply: Supply::dc(120.0, 12.0), seed: 2,
+//!     limits: Default::default(),
 //! };
+//! let spec = SimSpec::new("lib", campaign, hal_sim::ContactKind::Rivet);
 //! let mut sim = Simulation::new(spec).unwrap();
 //! let last = std::iter::from_fn(|| sim.next_event()).last();
 //! assert_eq!(last, Some(SimEvent::Finished(FinishStatus::Completed)));
@@ -44,3 +46,5 @@ pub mod injection;
 pub mod remote;
 pub mod runner;
 pub mod sink;
+mod spec;
+mod wiring;

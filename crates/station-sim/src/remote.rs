@@ -34,8 +34,8 @@ use station_link::wire::hal_kind;
 use station_time::Instant;
 
 use crate::faults::StuckRelay;
-use crate::runner::{SimRecorder, StationBus};
 use crate::sink::SimSink;
+use crate::wiring::{SimRecorder, StationBus};
 use hal_sim::load_cell::SimLoadCell;
 use hal_sim::pins::SimContact;
 
@@ -637,7 +637,7 @@ pub(crate) fn recorder_capture(
 ) -> Option<(Settings, [[u8; SAMPLES]; 2])> {
     let mut bus = bus.borrow_mut();
     let d = bus
-        .device_mut::<SimRecorder>(gpib::Address::new(crate::runner::RECORDER_ADDRESS)?)?
+        .device_mut::<SimRecorder>(gpib::Address::new(crate::wiring::RECORDER_ADDRESS)?)?
         .inner();
     let mut stores = [[0u8; SAMPLES]; 2];
     for (ch, s) in stores.iter_mut().enumerate() {

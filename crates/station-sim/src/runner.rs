@@ -8,22 +8,20 @@
 //! decoded with `station_core::record::FrameDecoder`; each recorded operation is paired with the rig's truth.
 //!
 //! ```
-//! use station_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
+//! use station_sim::runner::{FinishStatus, SimEvent, SimSpec, Simulation};
 //! use station_core::config::Exp1Config;
+//! use station_core::spec::{CampaignSpec, Experiment, Stops, Supply};
 //! use station_time::Duration;
-//! let spec = CampaignSpec {
-//!     name: "doc".into(),
-//!     seed: 1,
-//!     rig: hal_sim::RigConfig::default(),
-//!     stop_schedule_mm: vec![],
-//!     experiment: ExperimentSpec::Exp1(Exp1Config {
+//! let campaign = CampaignSpec {
+//!     experiment: Experiment::Exp1(Exp1Config {
 //!         cycles: 2, mechanical_per_cycle: 1, electrical_per_cycle: 1, additional_ops: 0,
 //!         load_on: Duration::from_millis(130), cooldown: Duration::from_secs(90),
 //!     }),
-//!     faults: vec![],
-//!     trace_ops: vec![1],
+//!     stops: Stops::one(0.75), force_n: 2.7, supply: Supply::dc(120.0, 12.0), seed: 1,
 //!     limits: Default::default(),
 //! };
+//! let mut spec = SimSpec::new("doc", campaign, hal_sim::ContactKind::Rivet);
+//! spec.trace_ops = vec![1];
 //! let mut sim = Simulation::new(spec).unwrap();
 //! let mut ops = 0;
 //! while let Some(ev) = sim.next_event() {
@@ -43,11 +41,11 @@
 //! ```
 //!
 //! # Contract
-//! - Deterministic: the same [`CampaignSpec`] gives the same events, bit for bit.
+//! - Deterministic: the same [`SimSpec`] gives the same events, bit for bit.
 //! - `next_event` returns events in the order the firmware wrote the records; after
 //!   [`SimEvent::Finished`] it returns `None`.
 //! - The recorder profiles, analysis levels and make timeout are the firmware's own choice
-//!   ([`station_core::setup::plan`], see [`plan`]).
+//!   (`station_core::spec::CampaignSpec::plan`).
 
 use std::collections::VecDeque;
 use std::fmt;
@@ -65,26 +63,24 @@ use station_core::safety::Outputs;
 use station_time::{Duration, Instant};
 
 use crate::driver::Driver;
-use crate::faults::{BusFaults, FaultyBus, Silence, SilenceableDevice, StuckRelay, StuckRelays};
+use crate::faults::{BusFaults, FaultyBus, Silence, SilenceableDevice, StuckRelays};
 use crate::injection::{Action, InjectionPlan};
 use crate::remote::{HostIo, RemoteFirmware, Transport};
 use crate::sink::SimSink;
 use hal_sim::clock::SimClock;
 use hal_sim::load_cell::SimLoadCell;
-use hal_sim::pins::{BusEvent, Line, PinEvent, SimContact, SimPins};
+use hal_sim::pins::{Line, SimPins};
 use hal_sim::rig::{OperationTruth, ProbeTruth, Rig, SharedRig};
 
 mod event;
 mod snapshot;
-mod spec;
+pub use crate::spec::{SetupError, SimSpec};
+use crate::wiring::SimIo;
+pub use crate::wiring::{LoggedBus, SimRecorder, StationBus, RECORDER_ADDRESS};
 pub use event::{FinishStatus, Polled, SimEvent, Trace};
 pub use snapshot::{
     BoardSnapshot, BusSnapshot, FirmwareSnapshot, RestoreError, RunnerSnapshot, SimSnapshot,
 };
-pub use spec::{plan, station_settings, CampaignSpec, ExperimentSpec, SetupError};
-
-/// The GP-IB address of the simulated DL1080.
-pub const RECORDER_ADDRESS: u8 = 5;
 
 /// Operations done and planned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -110,66 +106,6 @@ pub struct Interlocks {
     pub unsafe_after_fault: u64,
 }
 
-/// The firmware's GP-IB controller in the simulation: the shared simulated bus, with completed
-/// operations logged into the board's event log when it is on.
-#[derive(Clone, Debug)]
-pub struct LoggedBus {
-    bus: SharedBus,
-    board: SimPins,
-}
-
-impl gpib::ErrorType for LoggedBus {
-    type Error = gpib::ErrorKind;
-}
-
-impl gpib::Controller for LoggedBus {
-    fn poll_op(
-        &mut self,
-        now: Instant,
-        op: &mut gpib::Operation<'_>,
-    ) -> nb::Result<gpib::Completion, gpib::ErrorKind> {
-        let r = self.bus.poll_op(now, op);
-        if r.is_ok() && self.board.logging() {
-            let ev = match (&*op, &r) {
-                (gpib::Operation::Write { data, .. }, _) => {
-                    let mut head = [0u8; 8];
-                    let n = data.len().min(8);
-                    head[..n].copy_from_slice(&data[..n]);
-                    BusEvent::Write {
-                        head,
-                        len: data.len(),
-                    }
-                }
-                (_, Ok(gpib::Completion::Read(d))) => BusEvent::Read { len: d.len },
-                (_, Ok(gpib::Completion::Status(s))) => BusEvent::SerialPoll(*s),
-                _ => BusEvent::Other,
-            };
-            self.board.log(PinEvent::Bus(ev));
-        }
-        r
-    }
-    fn ready_at(&self) -> Option<Instant> {
-        gpib::Controller::ready_at(&self.bus)
-    }
-}
-
-/// The firmware's GP-IB controller with its fault injector: [`LoggedBus`] behind a [`FaultyBus`].
-pub type StationBus = FaultyBus<LoggedBus>;
-
-/// The simulated DL1080 as it sits on the bus: behind a [`SilenceableDevice`].
-pub type SimRecorder = SilenceableDevice<dl1080_sim::SimDl1080<SharedRig>>;
-
-pub(crate) type SimIo = Io<
-    StuckRelay,
-    StuckRelay,
-    StuckRelay,
-    StuckRelay,
-    SimContact,
-    Dl1080Driver<StationBus>,
-    SimLoadCell,
-    SimSink,
->;
-
 struct Staged {
     ev: SimEvent,
     /// An operation event still waiting for its truth (the op number).
@@ -178,7 +114,7 @@ struct Staged {
 
 /// A running simulated campaign.
 pub struct Simulation {
-    spec: CampaignSpec,
+    spec: SimSpec,
     clock: SimClock,
     rig: SharedRig,
     bus: SharedBus,
@@ -221,20 +157,14 @@ impl fmt::Debug for Simulation {
 }
 
 /// Refuses a rig setting the simulation cannot run: a stop or force that is not a positive number.
-fn check_rig(spec: &CampaignSpec) -> Result<(), SetupError> {
-    let rc = &spec.rig;
-    if !(rc.stop_mm.is_finite() && rc.stop_mm > 0.0) {
+fn check_rig(spec: &SimSpec) -> Result<(), SetupError> {
+    let c = &spec.campaign;
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    if c.stops.as_slice().is_empty() || !c.stops.as_slice().iter().all(|h| positive(*h)) {
         return Err(SetupError::Rig("stop_mm"));
     }
-    if !(rc.force_n.is_finite() && rc.force_n > 0.0) {
+    if !positive(c.force_n) {
         return Err(SetupError::Rig("force_n"));
-    }
-    if spec
-        .stop_schedule_mm
-        .iter()
-        .any(|h| !(h.is_finite() && *h > 0.0))
-    {
-        return Err(SetupError::Rig("stop_schedule_mm"));
     }
     Ok(())
 }
@@ -242,25 +172,24 @@ fn check_rig(spec: &CampaignSpec) -> Result<(), SetupError> {
 /// The firmware of `spec` and its number of cycles: in process or, with `remote`, on the board at
 /// the other end of the transport, its peripherals served through `host`.
 fn driver(
-    spec: &CampaignSpec,
+    spec: &SimSpec,
     remote: Option<(Box<dyn Transport>, bool)>,
     host: impl FnOnce() -> HostIo,
 ) -> Result<(Driver, u32), SetupError> {
     // The firmware is built here in either case: its setup errors are the same.
-    let (local, cycles) = crate::firmware::build(spec)?;
+    let (local, cycles) = crate::firmware::build(&spec.campaign)?;
     let Some((transport, measure)) = remote else {
         return Ok((Driver::Local(local), cycles));
     };
     drop(local);
     let start = crate::firmware::start_of(spec, measure)?;
-    let fw = RemoteFirmware::connect(transport, start, host())
-        .map_err(|e| SetupError::Link(e.to_string()))?;
+    let fw = RemoteFirmware::connect(transport, start, host()).map_err(SetupError::Link)?;
     Ok((Driver::Remote(Box::new(fw)), cycles))
 }
 
 impl Simulation {
     /// Sets up the rig, bus, recorder, board and firmware of `spec`, at time zero.
-    pub fn new(spec: CampaignSpec) -> Result<Simulation, SetupError> {
+    pub fn new(spec: SimSpec) -> Result<Simulation, SetupError> {
         Simulation::setup(spec, None)
     }
 
@@ -270,7 +199,7 @@ impl Simulation {
     /// the board measures itself and sends its figures at the end
     /// ([`Simulation::board_stats`]).
     pub fn remote(
-        spec: CampaignSpec,
+        spec: SimSpec,
         transport: Box<dyn Transport>,
         measure: bool,
     ) -> Result<Simulation, SetupError> {
@@ -278,13 +207,13 @@ impl Simulation {
     }
 
     fn setup(
-        spec: CampaignSpec,
+        spec: SimSpec,
         remote: Option<(Box<dyn Transport>, bool)>,
     ) -> Result<Simulation, SetupError> {
         check_rig(&spec)?;
         let clock = SimClock::new();
-        let mut rig = Rig::new(spec.rig.clone(), spec.seed);
-        let stop_mm = spec.first_stop_mm();
+        let mut rig = Rig::new(spec.rig(), spec.campaign.seed);
+        let stop_mm = spec.campaign.stops.first();
         rig.set_stop_mm(stop_mm);
         let rig = SharedRig::new(rig);
         let address = Address::new(RECORDER_ADDRESS).ok_or(SetupError::Rig("recorder address"))?;
@@ -363,7 +292,7 @@ impl Simulation {
     }
 
     /// The campaign.
-    pub fn spec(&self) -> &CampaignSpec {
+    pub fn spec(&self) -> &SimSpec {
         &self.spec
     }
 
@@ -607,14 +536,13 @@ impl Simulation {
         }
     }
 
+    /// Sets the rig's micrometer to the stop setting of the firmware's cycle.
     fn apply_stop_schedule(&mut self) {
-        let n = self.spec.stop_schedule_mm.len();
-        if n < 2 {
+        let stops = &self.spec.campaign.stops;
+        if stops.as_slice().len() < 2 {
             return;
         }
-        let cycle = self.fw.cycle().clamp(1, self.cycles.max(1));
-        let block = ((cycle as u64 - 1) * n as u64 / self.cycles.max(1) as u64) as usize;
-        let h = self.spec.stop_schedule_mm[block.min(n - 1)];
+        let h = stops.at_cycle(self.fw.cycle(), self.cycles);
         if h != self.stop_mm {
             self.stop_mm = h;
             self.rig.0.borrow_mut().set_stop_mm(h);

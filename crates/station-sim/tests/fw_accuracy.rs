@@ -3,9 +3,10 @@
 mod fw_common;
 
 use fw_common::*;
-use hal_sim::{ContactKind, OperationTruth, RigConfig, SupplyConfig};
+use hal_sim::{ContactKind, OperationTruth};
 use station_core::record::{OpKind, OpStatus, OperationRecord};
-use station_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
+use station_core::spec::{Experiment, Stops, Supply};
+use station_sim::runner::{FinishStatus, SimEvent, SimSpec, Simulation};
 
 /// The true I1, B1, I2, B2, ... in ms (first 6).
 fn true_intervals(t: &OperationTruth) -> Vec<f64> {
@@ -28,7 +29,7 @@ struct Score {
     worst_energy: f64,
 }
 
-fn score(spec: CampaignSpec) -> Score {
+fn score(spec: SimSpec) -> Score {
     let mut sim = Simulation::new(spec).unwrap();
     let events = run(&mut sim);
     assert_eq!(finish(&events), FinishStatus::Completed);
@@ -109,28 +110,23 @@ fn assert_score(name: &str, s: &Score) {
 
 #[test]
 fn exp1_rivets_mode2_timing_and_energy_match_truth() {
-    let s = score(spec(21, ExperimentSpec::Exp1(exp1(20, 5, 5, 0))));
+    let s = score(spec(21, Experiment::Exp1(exp1(20, 5, 5, 0))));
     assert!(s.arcs > 50);
     assert_score("rivet 12 A mode 2", &s);
 }
 
 #[test]
 fn exp1_pivot_20a_mode1_timing_and_energy_match_truth() {
-    let mut sp = spec(22, ExperimentSpec::Exp1(exp1(100, 1, 1, 0)));
-    sp.rig = RigConfig {
-        contacts: ContactKind::Pivot,
-        stop_mm: 1.0,
-        force_n: 2.7,
-        supply: SupplyConfig::dc(120.0, 20.0),
-        ..RigConfig::default()
-    };
-    sp.stop_schedule_mm = vec![0.5, 1.0, 2.0];
+    let mut sp = spec(22, Experiment::Exp1(exp1(100, 1, 1, 0)));
+    sp.contacts = ContactKind::Pivot;
+    sp.campaign.supply = Supply::dc(120.0, 20.0);
+    sp.campaign.stops = Stops::from_slice(&[0.5, 1.0, 2.0]).unwrap();
     assert_score("pivot 20 A mode 1", &score(sp));
 }
 
 #[test]
 fn exp2_ac_timing_matches_truth() {
-    let s = score(spec(23, ExperimentSpec::Exp2(exp2(300, 2, 50))));
+    let s = score(spec(23, Experiment::Exp2(exp2(300, 2, 50))));
     // a.c. energies are checked by the analysis' own tests; here the timing. (An a.c. make that parts
     // right at a voltage zero shows an open contact below the slice level with no current; the
     // analysis' current cross-reference has to carry those.)

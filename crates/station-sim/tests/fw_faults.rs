@@ -7,8 +7,9 @@ use fw_common::*;
 use proptest::prelude::*;
 use station_core::capture::RecorderErrorKind;
 use station_core::fault::Fault;
+use station_core::spec::Experiment;
 use station_sim::injection::{Injection, Relay, StuckPosition};
-use station_sim::runner::{ExperimentSpec, FinishStatus, SimEvent, Simulation};
+use station_sim::runner::{FinishStatus, SimEvent, Simulation};
 
 /// Checks the invariants of a finished faulty campaign; returns the finish status.
 fn check(sim: &mut Simulation, faults: &[Injection]) -> FinishStatus {
@@ -137,7 +138,7 @@ proptest! {
     #[test]
     fn exp1_random_faults(f in fault_strategy(6), g in proptest::option::of(fault_strategy(6)), seed in 0u64..1000) {
         let faults: Vec<Injection> = std::iter::once(f).chain(g).collect();
-        let mut s = spec(seed, ExperimentSpec::Exp1(exp1(3, 1, 1, 0)));
+        let mut s = spec(seed, Experiment::Exp1(exp1(3, 1, 1, 0)));
         s.faults = faults.clone();
         let mut sim = Simulation::new(s).unwrap();
         check(&mut sim, &faults);
@@ -146,7 +147,7 @@ proptest! {
     #[test]
     fn exp2_random_faults(f in fault_strategy(6), seed in 0u64..1000) {
         let faults = vec![f];
-        let mut s = spec(seed, ExperimentSpec::Exp2(exp2(8, 2, 4)));
+        let mut s = spec(seed, Experiment::Exp2(exp2(8, 2, 4)));
         s.faults = faults.clone();
         let mut sim = Simulation::new(s).unwrap();
         check(&mut sim, &faults);
@@ -155,7 +156,7 @@ proptest! {
 
 #[test]
 fn weld_names_weld_and_keeps_earlier_records() {
-    let mut s = spec(1, ExperimentSpec::Exp1(exp1(3, 1, 1, 0)));
+    let mut s = spec(1, Experiment::Exp1(exp1(3, 1, 1, 0)));
     s.faults = vec![Injection::Weld { at_op: 4 }];
     let mut sim = Simulation::new(s.clone()).unwrap();
     let status = check(&mut sim, &s.faults);
@@ -166,7 +167,7 @@ fn weld_names_weld_and_keeps_earlier_records() {
 #[test]
 fn operator_stop_mid_operation() {
     for at_op in 1..=4 {
-        let mut s = spec(2, ExperimentSpec::Exp1(exp1(2, 1, 1, 0)));
+        let mut s = spec(2, Experiment::Exp1(exp1(2, 1, 1, 0)));
         s.faults = vec![Injection::OperatorStop { at_op }];
         let mut sim = Simulation::new(s.clone()).unwrap();
         assert_eq!(

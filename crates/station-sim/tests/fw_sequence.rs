@@ -4,7 +4,8 @@ mod fw_common;
 
 use fw_common::*;
 use station_core::record::OpKind;
-use station_sim::runner::{ExperimentSpec, FinishStatus, SimEvent, Simulation};
+use station_core::spec::Experiment;
+use station_sim::runner::{FinishStatus, SimEvent, Simulation};
 
 /// Splits the log names into operations at each lift; the part before the first lift is returned
 /// first (set-up, settings of the first operation).
@@ -24,8 +25,7 @@ fn pos(chunk: &[&str], name: &str) -> Option<usize> {
 }
 
 fn check_exp1(n: u16, m: u16, extra: u16, cycles: u32) {
-    let mut sim =
-        Simulation::new(spec(3, ExperimentSpec::Exp1(exp1(cycles, n, m, extra)))).unwrap();
+    let mut sim = Simulation::new(spec(3, Experiment::Exp1(exp1(cycles, n, m, extra)))).unwrap();
     sim.board().enable_log();
     let events = run(&mut sim);
     assert_eq!(finish(&events), FinishStatus::Completed);
@@ -136,7 +136,7 @@ fn exp1_three_two_with_additional_ops_order() {
 
 #[test]
 fn exp2_order_with_resistance_measurements() {
-    let mut sim = Simulation::new(spec(5, ExperimentSpec::Exp2(exp2(6, 3, 2)))).unwrap();
+    let mut sim = Simulation::new(spec(5, Experiment::Exp2(exp2(6, 3, 2)))).unwrap();
     sim.board().enable_log();
     let events = run(&mut sim);
     assert_eq!(finish(&events), FinishStatus::Completed);
@@ -208,9 +208,9 @@ fn exp2_order_with_resistance_measurements() {
 
 #[test]
 fn same_seed_same_events() {
-    let a = run(&mut Simulation::new(spec(9, ExperimentSpec::Exp2(exp2(60, 10, 20)))).unwrap());
-    let b = run(&mut Simulation::new(spec(9, ExperimentSpec::Exp2(exp2(60, 10, 20)))).unwrap());
-    let c = run(&mut Simulation::new(spec(10, ExperimentSpec::Exp2(exp2(60, 10, 20)))).unwrap());
+    let a = run(&mut Simulation::new(spec(9, Experiment::Exp2(exp2(60, 10, 20)))).unwrap());
+    let b = run(&mut Simulation::new(spec(9, Experiment::Exp2(exp2(60, 10, 20)))).unwrap());
+    let c = run(&mut Simulation::new(spec(10, Experiment::Exp2(exp2(60, 10, 20)))).unwrap());
     assert_eq!(a, b);
     assert_ne!(a, c);
 }

@@ -5,13 +5,14 @@
 mod fw_common;
 
 use fw_common::*;
-use station_sim::runner::{ExperimentSpec, FinishStatus, SimEvent, Simulation};
+use station_core::spec::Experiment;
+use station_sim::runner::{FinishStatus, SimEvent, Simulation};
 use std::time::Instant as Wall;
 
 #[test]
 #[ignore = "wall-clock: run in release with --ignored"]
 fn exp1_recorded_ops_per_second() {
-    let mut sim = Simulation::new(spec(1, ExperimentSpec::Exp1(exp1(100, 5, 5, 0)))).unwrap();
+    let mut sim = Simulation::new(spec(1, Experiment::Exp1(exp1(100, 5, 5, 0)))).unwrap();
     let t0 = Wall::now();
     let events = run(&mut sim);
     let wall = t0.elapsed().as_secs_f64();
@@ -32,7 +33,7 @@ fn exp1_recorded_ops_per_second() {
 #[test]
 #[ignore = "wall-clock: run in release with --ignored"]
 fn exp2_ten_thousand_cycles_under_five_seconds() {
-    let mut sim = Simulation::new(spec(2, ExperimentSpec::Exp2(exp2(10_000, 50, 50)))).unwrap();
+    let mut sim = Simulation::new(spec(2, Experiment::Exp2(exp2(10_000, 50, 50)))).unwrap();
     let t0 = Wall::now();
     let events = run(&mut sim);
     let wall = t0.elapsed().as_secs_f64();

@@ -7,10 +7,11 @@ mod fw_common;
 
 use fw_common::*;
 use hal_sim::pins::PinEvent;
-use hal_sim::{ContactKind, SupplyConfig};
+use hal_sim::ContactKind;
 use proptest::prelude::*;
+use station_core::spec::{Experiment, Stops, Supply};
 use station_sim::injection::Injection;
-use station_sim::runner::{CampaignSpec, ExperimentSpec, Interlocks, SimEvent, Simulation};
+use station_sim::runner::{Interlocks, SimEvent, SimSpec, Simulation};
 use station_time::Instant;
 
 /// Everything a run shows, and its step count.
@@ -21,7 +22,7 @@ struct Seen {
     steps: u64,
 }
 
-fn run_with(spec: &CampaignSpec, every_wake: bool) -> Seen {
+fn run_with(spec: &SimSpec, every_wake: bool) -> Seen {
     let mut sim = Simulation::new(spec.clone()).expect("the campaign starts");
     sim.poll_every_wake(every_wake);
     sim.board().enable_log();
@@ -57,7 +58,7 @@ fn contact_changes(log: &[(Instant, PinEvent)]) -> Vec<(Instant, bool)> {
 }
 
 /// Runs `spec` both ways and compares; returns the steps (every wake, skipping).
-fn same_both_ways(spec: &CampaignSpec) -> (u64, u64) {
+fn same_both_ways(spec: &SimSpec) -> (u64, u64) {
     let every = run_with(spec, true);
     let skip = run_with(spec, false);
     assert_eq!(every.events, skip.events, "events differ");
@@ -84,22 +85,22 @@ fn same_both_ways(spec: &CampaignSpec) -> (u64, u64) {
 /// A rig anywhere in the documented ranges: stop 0.25-2 mm, force 0.5-4 N, 1-30 A, d.c. or 50/60 Hz
 /// a.c., either contacts.
 fn rig_settings(
-    spec: &mut CampaignSpec,
+    spec: &mut SimSpec,
     (stop_mm, force_n, amps): (f64, f64, f64),
     supply: u8,
     pivot: bool,
 ) {
-    spec.rig.stop_mm = stop_mm;
-    spec.rig.force_n = force_n;
-    spec.rig.contacts = if pivot {
+    spec.campaign.stops = Stops::one(stop_mm);
+    spec.campaign.force_n = force_n;
+    spec.contacts = if pivot {
         ContactKind::Pivot
     } else {
         ContactKind::Rivet
     };
-    spec.rig.supply = match supply {
-        0 => SupplyConfig::dc(120.0, amps),
-        1 => SupplyConfig::ac(200.0, amps, 50.0),
-        _ => SupplyConfig::ac(200.0, amps, 60.0),
+    spec.campaign.supply = match supply {
+        0 => Supply::dc(120.0, amps),
+        1 => Supply::ac(200.0, amps, 50.0),
+        _ => Supply::ac(200.0, amps, 60.0),
     };
 }
 
@@ -109,10 +110,10 @@ fn settings() -> impl Strategy<Value = (f64, f64, f64)> {
 
 /// A short campaign of either experiment (Experiment 1: 3 cycles of 1:1, 6 operations;
 /// Experiment 2: 8 cycles), with a fault at any of its operations or none.
-fn campaign() -> impl Strategy<Value = (ExperimentSpec, Option<Injection>)> {
+fn campaign() -> impl Strategy<Value = (Experiment, Option<Injection>)> {
     prop_oneof![
-        Just((ExperimentSpec::Exp1(exp1(3, 1, 1, 0)), 6)),
-        Just((ExperimentSpec::Exp2(exp2(8, 2, 4)), 8)),
+        Just((Experiment::Exp1(exp1(3, 1, 1, 0)), 6)),
+        Just((Experiment::Exp2(exp2(8, 2, 4)), 8)),
     ]
     .prop_flat_map(|(e, ops)| (Just(e), proptest::option::of(fault_strategy(ops))))
 }
@@ -138,7 +139,7 @@ proptest! {
 /// The endurance settings: over half of the steps of a fault-free campaign go.
 #[test]
 fn skipping_takes_fewer_steps() {
-    let s = spec(5, ExperimentSpec::Exp2(exp2(30, 10, 10)));
+    let s = spec(5, Experiment::Exp2(exp2(30, 10, 10)));
     let (every, skip) = same_both_ways(&s);
     assert!(
         skip * 3 < every * 2,
@@ -155,7 +156,7 @@ fn struck_faults_end_the_same_way() {
         Injection::SolenoidFailure { at_op: 2 },
         Injection::Weld { at_op: 2 },
     ] {
-        let mut s = spec(7, ExperimentSpec::Exp1(exp1(2, 1, 1, 0)));
+        let mut s = spec(7, Experiment::Exp1(exp1(2, 1, 1, 0)));
         s.faults = vec![fault];
         same_both_ways(&s);
     }

@@ -9,8 +9,9 @@ use std::net::{TcpListener, TcpStream};
 use std::time::Duration;
 
 use fw_common::{exp1, exp2, spec};
+use station_core::spec::Experiment;
 use station_sim::injection::Injection;
-use station_sim::runner::{CampaignSpec, ExperimentSpec, SimEvent, Simulation};
+use station_sim::runner::{SimEvent, SimSpec, Simulation};
 
 use station_link::board::{Client, NoProbe};
 
@@ -69,7 +70,7 @@ fn events(mut sim: Simulation) -> Vec<SimEvent> {
     v
 }
 
-fn remote_events(s: CampaignSpec) -> Vec<SimEvent> {
+fn remote_events(s: SimSpec) -> Vec<SimEvent> {
     let (host, board) = pair();
     let t = std::thread::spawn(move || {
         let link = core::cell::RefCell::new(Client::new(Stream(board), NoProbe));
@@ -84,7 +85,7 @@ fn remote_events(s: CampaignSpec) -> Vec<SimEvent> {
 
 #[test]
 fn remote_exp1_gives_the_native_events() {
-    let mut s = spec(3, ExperimentSpec::Exp1(exp1(2, 2, 2, 1)));
+    let mut s = spec(3, Experiment::Exp1(exp1(2, 2, 2, 1)));
     s.trace_ops = vec![2, 5]; // traces too: the host takes them from the simulated recorder
     assert_eq!(
         remote_events(s.clone()),
@@ -94,7 +95,7 @@ fn remote_exp1_gives_the_native_events() {
 
 #[test]
 fn remote_exp2_gives_the_native_events() {
-    let s = spec(4, ExperimentSpec::Exp2(exp2(12, 4, 6)));
+    let s = spec(4, Experiment::Exp2(exp2(12, 4, 6)));
     assert_eq!(
         remote_events(s.clone()),
         events(Simulation::new(s).unwrap())
@@ -108,7 +109,7 @@ fn remote_faults_give_the_native_events() {
         Injection::Weld { at_op: 3 },
         Injection::OperatorStop { at_op: 2 },
     ] {
-        let mut s = spec(5, ExperimentSpec::Exp1(exp1(2, 2, 2, 0)));
+        let mut s = spec(5, Experiment::Exp1(exp1(2, 2, 2, 0)));
         s.faults = vec![f];
         assert_eq!(
             remote_events(s.clone()),
@@ -129,7 +130,7 @@ fn host_error(bytes: Vec<u8>) -> String {
         let _ = board.read_to_end(&mut sink);
         sink
     });
-    let s = spec(1, ExperimentSpec::Exp1(exp1(1, 1, 1, 0)));
+    let s = spec(1, Experiment::Exp1(exp1(1, 1, 1, 0)));
     let e = Simulation::remote(s, Box::new(host), false)
         .unwrap_err()
         .to_string();

@@ -22,7 +22,7 @@ use cortex_m_semihosting::debug;
 use static_cell::ConstStaticCell;
 use station_core::capture::{Stores, SAMPLES};
 use station_link::board::{self, Client, Link, Probe};
-use station_link::setup::Machine;
+use station_core::machine::Machine;
 
 mod uart;
 

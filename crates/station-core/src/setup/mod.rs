@@ -28,7 +28,8 @@
 //! minimum arc voltage (an arc counts as open); the arc-current threshold follows the load current.
 //!
 //! ```
-//! use station_core::setup::{plan, RigConstants, StationSettings, Supply};
+//! use station_core::setup::{plan, RigConstants, StationSettings};
+//! use station_core::spec::Supply;
 //! use station_core::time::Duration;
 //! let s = StationSettings {
 //!     stop_mm: 0.75,
@@ -56,67 +57,9 @@ use crate::analysis::{AnalysisConfig, MeasurementChain};
 use crate::capture::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
 use crate::dl1080::profile::RANGES_V;
 use crate::operation::SupplyCheck;
+use crate::spec::{CampaignSpec, Supply, SupplyType};
 use crate::time::Duration;
 use core::fmt;
-
-/// The kind of load supply: the one type of it, which the simulator (`hal_sim::SupplyConfig`) and
-/// the host's campaign files use too. Not [`crate::analysis::SupplyKind`], the supply one make
-/// operation closed onto (signal or load).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-pub enum SupplyType {
-    /// d.c. (resistive load).
-    Dc,
-    /// a.c. mains through the isolating transformer.
-    Ac,
-}
-
-/// The load supply of electrical operations.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Supply {
-    /// d.c. or a.c.
-    pub kind: SupplyType,
-    /// Open-circuit (d.c.) or r.m.s. (a.c.) voltage, V.
-    pub voltage_v: f32,
-    /// Steady (d.c.) or r.m.s. (a.c.) load current, A.
-    pub current_a: f32,
-    /// Mains frequency (a.c.), Hz; ignored for d.c.
-    pub frequency_hz: f32,
-}
-
-impl Supply {
-    /// A d.c. supply.
-    pub const fn dc(voltage_v: f32, current_a: f32) -> Self {
-        Supply {
-            kind: SupplyType::Dc,
-            voltage_v,
-            current_a,
-            frequency_hz: 0.0,
-        }
-    }
-    /// An a.c. supply.
-    pub const fn ac(voltage_v: f32, current_a: f32, frequency_hz: f32) -> Self {
-        Supply {
-            kind: SupplyType::Ac,
-            voltage_v,
-            current_a,
-            frequency_hz,
-        }
-    }
-    /// Peak load current, A.
-    pub fn peak_current_a(&self) -> f32 {
-        match self.kind {
-            SupplyType::Dc => self.current_a,
-            SupplyType::Ac => self.current_a * core::f32::consts::SQRT_2,
-        }
-    }
-    /// Peak open-circuit voltage, V.
-    pub fn peak_voltage_v(&self) -> f32 {
-        match self.kind {
-            SupplyType::Dc => self.voltage_v,
-            SupplyType::Ac => self.voltage_v * core::f32::consts::SQRT_2,
-        }
-    }
-}
 
 /// What the station is set to for a block of operations.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -340,6 +283,8 @@ pub enum PlanError {
         /// The make bound.
         duration_bound: Duration,
     },
+    /// The campaign has no stop setting.
+    NoStops,
 }
 
 impl fmt::Display for PlanError {
@@ -363,6 +308,7 @@ impl fmt::Display for PlanError {
                 "a make of up to {:.1} ms does not fit a record at the longest sample period",
                 duration_bound.as_millis_f64()
             ),
+            PlanError::NoStops => f.write_str("stop_mm: no stop setting"),
         }
     }
 }
@@ -385,12 +331,12 @@ fn check(setting: &'static str, value: f32, (min, max): (f32, f32)) -> Result<()
 fn validate(s: &StationSettings) -> Result<(), PlanError> {
     check("stop_mm", s.stop_mm, ranges::STOP_MM)?;
     check("force_n", s.force_n, ranges::FORCE_N)?;
-    check("current_a", s.supply.current_a, ranges::CURRENT_A)?;
+    check("current_a", s.supply.amps(), ranges::CURRENT_A)?;
     match s.supply.kind {
-        SupplyType::Dc => check("voltage_v", s.supply.voltage_v, ranges::DC_VOLTAGE_V),
+        SupplyType::Dc => check("voltage_v", s.supply.volts(), ranges::DC_VOLTAGE_V),
         SupplyType::Ac => {
-            check("voltage_v", s.supply.voltage_v, ranges::AC_VOLTAGE_V)?;
-            check("frequency_hz", s.supply.frequency_hz, ranges::FREQUENCY_HZ)
+            check("voltage_v", s.supply.volts(), ranges::AC_VOLTAGE_V)?;
+            check("frequency_hz", s.supply.hertz(), ranges::FREQUENCY_HZ)
         }
     }
 }
@@ -504,7 +450,7 @@ fn slice_for(open_v: f32) -> (f32, f32) {
 /// How late after its final closure an a.c. make can trigger on the current rising through a
 /// fifth of its peak: half a period, the rise to the level (a fifth of that) and 1 ms of margin.
 fn ac_trigger_latency(supply: &Supply) -> Duration {
-    let half = secs(0.5 / supply.frequency_hz.max(1.0));
+    let half = secs(0.5 / supply.hertz().max(1.0));
     half + Duration::from_nanos(half.as_nanos() / 5) + Duration::from_millis(1)
 }
 
@@ -512,7 +458,7 @@ fn ac_trigger_latency(supply: &Supply) -> Duration {
 /// zeros (`2 slice / (V_peak 2 pi f)`), with half as much again and three samples of margin: a
 /// voltage "closure" this short without current is the supply crossing zero across an open gap.
 fn zero_window(supply: &Supply, slice_v: f32, period: Duration) -> Duration {
-    let slope = supply.peak_voltage_v() * 2.0 * core::f32::consts::PI * supply.frequency_hz;
+    let slope = supply.peak_voltage_v() * 2.0 * core::f32::consts::PI * supply.hertz();
     let dip = 2.0 * slice_v / slope.max(1.0);
     (secs(1.5 * dip) + period.saturating_mul(3)).max(Duration::from_micros(100))
 }
@@ -530,7 +476,7 @@ fn no_voltage_v(range_v: f32, rig: &RigConstants) -> f32 {
 fn blind_window(supply: &Supply, range_v: f32, rig: &RigConstants) -> Duration {
     let lsb = range_v / 128.0 / rig.chain.divider;
     let steps = libm::floorf(no_voltage_v(range_v, rig) / lsb);
-    let slope = supply.peak_voltage_v() * 2.0 * core::f32::consts::PI * supply.frequency_hz;
+    let slope = supply.peak_voltage_v() * 2.0 * core::f32::consts::PI * supply.hertz();
     secs((steps + 0.5) * lsb / slope.max(1.0))
 }
 
@@ -700,7 +646,7 @@ fn electrical_setup(
             }
         }
     };
-    let ac_hz = (supply.kind == SupplyType::Ac).then_some(supply.frequency_hz);
+    let ac_hz = (supply.kind == SupplyType::Ac).then_some(supply.hertz());
     electrical.supply_check = Some(supply_check(open_v, &electrical.settings, rig, ac_hz));
     Ok(electrical)
 }
@@ -765,6 +711,36 @@ pub fn plan(s: &StationSettings, rig: &RigConstants) -> Result<StationPlan, Plan
         min_load_on,
         make_timeout,
     })
+}
+
+impl<const N: usize> CampaignSpec<N> {
+    /// The station's settings at stop `stop_mm`, in the firmware's single precision.
+    pub fn settings_at(&self, stop_mm: f64) -> StationSettings {
+        StationSettings {
+            stop_mm: stop_mm as f32,
+            force_n: self.force_n as f32,
+            supply: self.supply,
+            load_on: self.experiment.load_on(),
+        }
+    }
+
+    /// The station's plan for the whole campaign on the thesis' rig: with several stop settings,
+    /// for each kind of operation the plan of the one that needs the longest records
+    /// ([`StationPlan::include`]). Not inlined: the plans' temporaries are gone once it returns.
+    #[inline(never)]
+    pub fn plan(&self) -> Result<StationPlan, PlanError> {
+        let at = |h: f64| plan(&self.settings_at(h), &RigConstants::MCBRIDE_1986);
+        let (first, rest) = self
+            .stops
+            .as_slice()
+            .split_first()
+            .ok_or(PlanError::NoStops)?;
+        let mut plan = at(*first)?;
+        for &h in rest {
+            plan.include(&at(h)?);
+        }
+        Ok(plan)
+    }
 }
 
 /// The next longer timebase of `settings`: the next 1-2-5 sample period, the same time before the

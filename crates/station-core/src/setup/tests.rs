@@ -7,9 +7,9 @@ use crate::dl1080::profile::{encode, Options};
 use proptest::prelude::*;
 
 fn settings() -> impl Strategy<Value = StationSettings> {
-    let dc = (1.0f32..=250.0, 0.1f32..=40.0).prop_map(|(v, i)| Supply::dc(v, i));
+    let dc = (1.0f64..=250.0, 0.1f64..=40.0).prop_map(|(v, i)| Supply::dc(v, i));
     let ac =
-        (50.0f32..=250.0, 0.1f32..=40.0, 40.0f32..=70.0).prop_map(|(v, i, f)| Supply::ac(v, i, f));
+        (50.0f64..=250.0, 0.1f64..=40.0, 40.0f64..=70.0).prop_map(|(v, i, f)| Supply::ac(v, i, f));
     (0.1f32..=5.0, 0.5f32..=5.0, prop_oneof![dc, ac], 1u64..=2000).prop_map(
         |(stop_mm, force_n, supply, ms)| StationSettings {
             stop_mm,

@@ -9,21 +9,23 @@
 //! state (its loaded panel settings among it), the output guard, which faults have struck and the
 //! fault injectors' state (stuck relays, transfers still to fail, a silenced recorder), and the
 //! runner's own counters and unmatched truths. [`Simulation::restore`] builds the simulation of the
-//! same [`CampaignSpec`] and puts it into that state: from there it hands out exactly the events
+//! same [`SimSpec`] and puts it into that state: from there it hands out exactly the events
 //! the original would have.
 //!
 //! ```
-//! use station_sim::runner::{CampaignSpec, ExperimentSpec, Polled, Simulation};
+//! use station_sim::runner::{Polled, SimSpec, Simulation};
 //! use station_core::config::Exp1Config;
+//! use station_core::spec::{CampaignSpec, Experiment, Stops, Supply};
 //! use station_time::Duration;
-//! let spec = CampaignSpec {
-//!     name: "doc".into(), seed: 3, rig: hal_sim::RigConfig::default(), stop_schedule_mm: vec![],
-//!     experiment: ExperimentSpec::Exp1(Exp1Config {
+//! let campaign = CampaignSpec {
+//!     experiment: Experiment::Exp1(Exp1Config {
 //!         cycles: 2, mechanical_per_cycle: 1, electrical_per_cycle: 1, additional_ops: 0,
 //!         load_on: Duration::from_millis(130), cooldown: Duration::from_secs(1),
 //!     }),
-//!     faults: vec![], trace_ops: vec![], limits: Default::default(),
+//!     stops: Stops::one(0.75), force_n: 2.7, supply: Supply::dc(120.0, 12.0), seed: 3,
+//!     limits: Default::default(),
 //! };
+//! let spec = SimSpec::new("doc", campaign, hal_sim::ContactKind::Rivet);
 //! let mut sim = Simulation::new(spec.clone()).unwrap();
 //! let snap = loop {
 //!     if let Some(Polled::Boundary) = sim.poll_event() {
@@ -149,12 +151,12 @@ pub struct SimSnapshot {
 }
 
 /// Why a snapshot cannot be restored.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug)]
 pub enum RestoreError {
     /// The campaign itself cannot be set up.
     Setup(super::SetupError),
     /// The firmware refused the position or session.
-    Firmware(String),
+    Firmware(station_core::config::ConfigError),
     /// A part does not fit this campaign's simulation.
     Part(&'static str),
 }
@@ -248,11 +250,11 @@ impl Simulation {
 
     /// The simulation of `spec` in the state of `snap` (a [`Simulation::snapshot`] of a
     /// simulation of the same spec).
-    pub fn restore(spec: super::CampaignSpec, snap: &SimSnapshot) -> Result<Self, RestoreError> {
+    pub fn restore(spec: super::SimSpec, snap: &SimSnapshot) -> Result<Self, RestoreError> {
         let mut sim = Simulation::new(spec).map_err(RestoreError::Setup)?;
         let f = &snap.firmware;
         let stores = stores_from(&f.stores)?;
-        let refused = |e: station_core::config::ConfigError| RestoreError::Firmware(e.to_string());
+        let refused = RestoreError::Firmware;
         match &mut sim.fw {
             Driver::Local(fw) => fw
                 .resume_session(&f.position, &f.session, &stores)

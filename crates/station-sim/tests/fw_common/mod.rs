@@ -2,11 +2,13 @@
 #![allow(dead_code)]
 
 use hal_sim::pins::{BusEvent, Line, PinEvent};
-use hal_sim::{ContactKind, RigConfig, SupplyConfig};
+use hal_sim::ContactKind;
 use proptest::prelude::*;
 use station_core::config::{Exp1Config, Exp2Config};
+use station_core::spec::Experiment;
+use station_core::spec::{CampaignSpec, Stops, Supply};
 use station_sim::injection::{Injection, Relay, StuckPosition};
-use station_sim::runner::{CampaignSpec, ExperimentSpec, FinishStatus, SimEvent, Simulation};
+use station_sim::runner::{FinishStatus, SimEvent, SimSpec, Simulation};
 use station_time::{Duration, Instant};
 
 pub fn exp1(cycles: u32, n: u16, m: u16, extra: u16) -> Exp1Config {
@@ -31,27 +33,20 @@ pub fn exp2(cycles: u32, record_every: u32, resistance_every: u32) -> Exp2Config
     }
 }
 
-pub fn spec(seed: u64, experiment: ExperimentSpec) -> CampaignSpec {
-    let rig = match experiment {
-        ExperimentSpec::Exp1(_) => RigConfig::default(),
-        ExperimentSpec::Exp2(_) => RigConfig {
-            contacts: ContactKind::Rivet,
-            stop_mm: 0.5,
-            force_n: 1.4,
-            supply: SupplyConfig::ac(200.0, 16.0, 50.0),
-            ..RigConfig::default()
-        },
+pub fn spec(seed: u64, experiment: Experiment) -> SimSpec {
+    let (stop_mm, force_n, supply) = match experiment {
+        Experiment::Exp1(_) => (0.75, 2.7, Supply::dc(120.0, 12.0)),
+        Experiment::Exp2(_) => (0.5, 1.4, Supply::ac(200.0, 16.0, 50.0)),
     };
-    CampaignSpec {
-        name: "test".into(),
-        seed,
-        rig,
-        stop_schedule_mm: vec![],
+    let campaign = CampaignSpec {
         experiment,
-        faults: vec![],
-        trace_ops: vec![],
+        stops: Stops::one(stop_mm),
+        force_n,
+        supply,
+        seed,
         limits: Default::default(),
-    }
+    };
+    SimSpec::new("test", campaign, ContactKind::Rivet)
 }
 
 /// Runs a simulation to its end and returns all events (the last is `Finished`).

@@ -3,11 +3,23 @@
 
 use crate::campaign::Campaign;
 use crate::rows;
-use crate::tally::Stat;
 use serde::{Deserialize, Serialize};
 use station_core::limits::{Verdict, Violation};
 use station_core::record::{FaultCode, FaultRecord, RetryRecord, TimebaseRecord, VerdictRecord};
 use std::collections::BTreeMap;
+
+/// Mean, minimum, maximum and count of one quantity in `summary.json`.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Stat {
+    /// Values averaged.
+    pub n: u64,
+    /// Mean.
+    pub mean: Option<f64>,
+    /// Minimum.
+    pub min: Option<f64>,
+    /// Maximum.
+    pub max: Option<f64>,
+}
 
 /// Means of one kind of operation in `summary.json`.
 #[derive(Debug, Serialize)]
