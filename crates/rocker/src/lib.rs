@@ -20,7 +20,8 @@
 //! constraint, Eqs 4.10/4.11), [`dynamics`] (the four-state equations of motion), [`dopri`] (the
 //! Dormand-Prince integrator), [`simulate`] (one run with event location and named outcomes),
 //! [`statics`] (Table 4.4), [`blade`] (Eq 4.20, Table 4.5), [`report`] (the impact values as the thesis'
-//! programme ENERGY reported them, on its 25-µs output grid, for comparisons with its tables).
+//! programme ENERGY reported them, on its 25-µs output grid, for comparisons with its tables), and the
+//! private `validate` ([`Switch::validate`]: the ranges and the start geometry together).
 //!
 //! # Contract
 //! - `no_std` without the `std` feature; no heap anywhere; libm for the maths.
@@ -41,6 +42,7 @@ pub mod params;
 pub mod report;
 pub mod simulate;
 pub mod statics;
+mod validate;
 
 pub use dynamics::Actuator;
 pub use params::{Param, ParamError, SpringSeat, Switch, TipArm, RANGES};

@@ -169,43 +169,6 @@ impl Switch {
             Param::StaticAngle => self.static_angle_rad,
         }
     }
-
-    /// Checks every field against [`RANGES`] and the start geometry.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        for r in RANGES {
-            let v = self.get(r.param);
-            if !(v.is_finite() && v >= r.min && v <= r.max) {
-                return Err(ParamError::OutOfRange {
-                    param: r.param,
-                    value: v,
-                    min: r.min,
-                    max: r.max,
-                });
-            }
-        }
-        let c = self.tip_offset_m();
-        if self.h_m < c + 5.0e-3 {
-            return Err(ParamError::RockerTooLow {
-                h_m: self.h_m,
-                min_m: c + 5.0e-3,
-            });
-        }
-        let x0 = crate::geometry::extension_at(self, 0.0, self.beta0_rad)
-            .map_err(|_| ParamError::NoStartGeometry)?;
-        match crate::geometry::pose(self, 0.0, x0) {
-            Ok(p) if p.s > 1e-6 => {
-                if p.g - self.plunger_cg_m - self.mu_bore * self.tip_radius_m < 0.5e-3 {
-                    return Err(ParamError::PlungerCgOutside);
-                }
-            }
-            _ => return Err(ParamError::NoStartGeometry),
-        }
-        let f0 = self.spring_force_n(x0);
-        if f0 <= 0.0 {
-            return Err(ParamError::SpringNotCompressed { force_n: f0 });
-        }
-        Ok(())
-    }
 }
 
 impl Default for Switch {

@@ -408,35 +408,17 @@ pub fn run<O: Observer + ?Sized>(
     observer: &mut O,
 ) -> Result<RunResult, RunError> {
     sw.validate()?;
-    let ad0 = drive.alpha_dot_rad_s;
-    let factor_ok = match drive.actuator {
-        Actuator::Hand { inertia_factor } => inertia_factor.is_finite() && inertia_factor >= 1.0,
-        _ => true,
-    };
-    if !(ad0.is_finite() && (0.0..=500.0).contains(&ad0) && factor_ok) {
-        return Err(RunError::Drive);
-    }
+    check_drive(drive)?;
     let y0 = start_state(sw, drive, start).map_err(RunError::Start)?;
     let model = Model::new(sw, drive.actuator);
-    let reversal = drive.actuator != Actuator::Prescribed && ad0 > 0.0;
+    let reversal = drive.actuator != Actuator::Prescribed && drive.alpha_dot_rad_s > 0.0;
     let f =
         |_t: f64, y: &[f64; 4]| -> Result<[f64; 4], EvalError> { model.eval(y).map(|e| e.deriv) };
     let mut integ = match Dopri5::new(0.0, y0, 1e-6, &f) {
         Ok(i) => i,
         Err(_) => return Err(RunError::Start(GeometryError::Degenerate)),
     };
-    let scale_a = 0.3;
-    let scale_x = sw.tip_offset_m();
-    let scale_ad = ad0.max(10.0);
-    let tol = Tolerance {
-        rtol: settings.rtol,
-        atol: [
-            settings.rtol * scale_a,
-            settings.rtol * scale_x,
-            settings.rtol * scale_ad,
-            settings.rtol * scale_x * scale_ad,
-        ],
-    };
+    let tol = tolerance(sw, settings, drive.alpha_dot_rad_s);
     let first = sample(&model, 0.0, &y0, None);
     observer.sample(&first);
     let mut res = RunResult {
@@ -449,25 +431,14 @@ pub fn run<O: Observer + ?Sized>(
     let mut next_out = settings.output_dt_s;
     let mut last = first;
     loop {
-        if integ.t() >= settings.t_max_s {
-            res.outcome = Outcome::Timeout;
-            break;
-        }
-        if res.steps + res.rejected >= settings.max_steps {
-            res.outcome = Outcome::SolverFailure;
+        if let Some(outcome) = limit_reached(&integ, &res, settings) {
+            res.outcome = outcome;
             break;
         }
         let h = integ.next_h().min(settings.t_max_s - integ.t()).max(1e-13);
         match integ.step(h, &tol, &f) {
             Err(_) => {
-                // Step-size underflow: almost always the approach to s = 0.
-                let y = *integ.y();
-                let ev = Events::at(&model, &y);
-                res.outcome = if ev.overtaken < 1e-6 * sw.tip_offset_m() {
-                    Outcome::PlungerOvertaken
-                } else {
-                    Outcome::SolverFailure
-                };
+                res.outcome = underflow_outcome(&model, integ.y());
                 break;
             }
             Ok(false) => {
@@ -481,13 +452,14 @@ pub fn run<O: Observer + ?Sized>(
             res.outcome = Outcome::SolverFailure;
             break;
         }
-        let ev1 = Events::at(&model, &y1);
-        if let Some(kind) = ev1.fired(reversal) {
-            let (t_ev, y_ev, kind) = locate(&model, &integ, reversal, kind);
-            emit_grid(&model, &integ, settings, &mut next_out, t_ev, observer);
-            last = sample(&model, t_ev, &y_ev, None);
-            observer.sample(&last);
-            res.outcome = kind;
+        if let Some(kind) = Events::at(&model, &y1).fired(reversal) {
+            let snap = Snap {
+                model: &model,
+                integ: &integ,
+                settings,
+                reversal,
+            };
+            (last, res.outcome) = snap.end_at_event(kind, &mut next_out, observer);
             break;
         }
         emit_grid(&model, &integ, settings, &mut next_out, integ.t(), observer);
@@ -505,6 +477,89 @@ pub fn run<O: Observer + ?Sized>(
     }
     res.end = last;
     Ok(res)
+}
+
+/// Rejects a drive outside its documented range: a hand speed in `0..=500` rad/s and a hand inertia
+/// factor of at least 1.
+fn check_drive(drive: &Drive) -> Result<(), RunError> {
+    let ad0 = drive.alpha_dot_rad_s;
+    let factor_ok = match drive.actuator {
+        Actuator::Hand { inertia_factor } => inertia_factor.is_finite() && inertia_factor >= 1.0,
+        _ => true,
+    };
+    if !(ad0.is_finite() && (0.0..=500.0).contains(&ad0) && factor_ok) {
+        return Err(RunError::Drive);
+    }
+    Ok(())
+}
+
+/// The integrator's tolerance: `rtol` of the settings, absolute tolerances scaled to each state's size.
+fn tolerance(sw: &Switch, settings: &Settings, ad0: f64) -> Tolerance<4> {
+    let scale_a = 0.3;
+    let scale_x = sw.tip_offset_m();
+    let scale_ad = ad0.max(10.0);
+    Tolerance {
+        rtol: settings.rtol,
+        atol: [
+            settings.rtol * scale_a,
+            settings.rtol * scale_x,
+            settings.rtol * scale_ad,
+            settings.rtol * scale_x * scale_ad,
+        ],
+    }
+}
+
+/// The outcome when the run hits its time or step budget before any event.
+fn limit_reached(integ: &Dopri5<4>, res: &RunResult, settings: &Settings) -> Option<Outcome> {
+    if integ.t() >= settings.t_max_s {
+        Some(Outcome::Timeout)
+    } else if res.steps + res.rejected >= settings.max_steps {
+        Some(Outcome::SolverFailure)
+    } else {
+        None
+    }
+}
+
+/// The outcome of a step-size underflow: almost always the approach to `s = 0`, the plunger overtaken.
+fn underflow_outcome(model: &Model, y: &[f64; 4]) -> Outcome {
+    let ev = Events::at(model, y);
+    if ev.overtaken < 1e-6 * model.switch().tip_offset_m() {
+        Outcome::PlungerOvertaken
+    } else {
+        Outcome::SolverFailure
+    }
+}
+
+/// The state of a run at the step in which an event fired.
+struct Snap<'a> {
+    model: &'a Model,
+    integ: &'a Dopri5<4>,
+    settings: &'a Settings,
+    reversal: bool,
+}
+
+impl Snap<'_> {
+    /// Locates the event inside the last step, emits the grid up to it and the event state; returns that
+    /// state and the outcome.
+    fn end_at_event<O: Observer + ?Sized>(
+        &self,
+        kind: Outcome,
+        next_out: &mut f64,
+        observer: &mut O,
+    ) -> (Sample, Outcome) {
+        let (t_ev, y_ev, kind) = locate(self.model, self.integ, self.reversal, kind);
+        emit_grid(
+            self.model,
+            self.integ,
+            self.settings,
+            next_out,
+            t_ev,
+            observer,
+        );
+        let last = sample(self.model, t_ev, &y_ev, None);
+        observer.sample(&last);
+        (last, kind)
+    }
 }
 
 /// Emits the grid points of the last step up to (excluding) `t_stop`.

@@ -1,0 +1,59 @@
+//! Acceptance of a switch design: [`Switch::validate`], the documented ranges of [`crate::params`] and
+//! the start geometry of [`crate::geometry`].
+//!
+//! The check lives here, above both modules, because it needs the geometry while the geometry needs the
+//! switch's parameters.
+
+use crate::geometry;
+use crate::params::{ParamError, Switch, RANGES};
+
+impl Switch {
+    /// Checks every field against [`RANGES`] and the start geometry.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.check_ranges()?;
+        self.check_start_geometry()
+    }
+
+    /// Every parameter inside its documented range, and the rocker high enough for the plunger to fit.
+    fn check_ranges(&self) -> Result<(), ParamError> {
+        for r in RANGES {
+            let v = self.get(r.param);
+            if !(v.is_finite() && v >= r.min && v <= r.max) {
+                return Err(ParamError::OutOfRange {
+                    param: r.param,
+                    value: v,
+                    min: r.min,
+                    max: r.max,
+                });
+            }
+        }
+        let c = self.tip_offset_m();
+        if self.h_m < c + 5.0e-3 {
+            return Err(ParamError::RockerTooLow {
+                h_m: self.h_m,
+                min_m: c + 5.0e-3,
+            });
+        }
+        Ok(())
+    }
+
+    /// The plunger tip touches the blade at `alpha = 0`, `beta = beta_0`, its centre of gravity lies below
+    /// the rocker pivot and the spring is compressed there.
+    fn check_start_geometry(&self) -> Result<(), ParamError> {
+        let x0 = geometry::extension_at(self, 0.0, self.beta0_rad)
+            .map_err(|_| ParamError::NoStartGeometry)?;
+        match geometry::pose(self, 0.0, x0) {
+            Ok(p) if p.s > 1e-6 => {
+                if p.g - self.plunger_cg_m - self.mu_bore * self.tip_radius_m < 0.5e-3 {
+                    return Err(ParamError::PlungerCgOutside);
+                }
+            }
+            _ => return Err(ParamError::NoStartGeometry),
+        }
+        let f0 = self.spring_force_n(x0);
+        if f0 <= 0.0 {
+            return Err(ParamError::SpringNotCompressed { force_n: f0 });
+        }
+        Ok(())
+    }
+}
