@@ -290,16 +290,7 @@ pub fn bounce_train(
     };
     let m_b = p.tip_mass_kg.max(1e-6);
     let f_ret = inp.force_n.max(0.01);
-    let omega = core::f64::consts::TAU
-        * p.support_frequency_hz.max(1.0)
-        * (1.0 + p.support_frequency_jitter * draws.support_frequency).max(0.5);
-    let mut support = Support {
-        t_ref: 0.0,
-        y0: 0.0,
-        v0: 0.0,
-        omega,
-        sigma: p.support_decay_per_s.max(0.0),
-    };
+    let mut support = Support::at_rest(p, draws);
     let mut t = 0.0; // current impact onset
     let mut w = inp.impact_velocity_m_s.max(1e-6);
     let mut weld_loss = 0.0;
@@ -309,9 +300,7 @@ pub fn bounce_train(
     let force_factor = force_factor(p, inp.force_n);
     for k in 0..max_imp {
         let e = impact_restitution(p, inp, draws, k, (w, force_factor));
-        let ew = e * w;
-        let v2 = ew * ew - va * va - weld_loss;
-        let v_rel = if v2 > 0.0 { v2.sqrt() } else { 0.0 };
+        let v_rel = separation_velocity(e * w, va, weld_loss);
         if v_rel <= 0.0 {
             out.final_close_s = t;
             break;
@@ -321,24 +310,8 @@ pub fn bounce_train(
         let drive = arc(t_sep);
         let f_arc = (inp.arc_force_n_per_a * drive.current_a).min(0.8 * f_ret);
         let a = (f_ret - f_arc) / m_b;
-        // The first rebound finds the support at rest (`Support::at` gives zeros there, up to the
-        // sign of a zero, which no later sum sees: each adds a nonzero term).
-        let (ys, vs) = if k == 0 {
-            (0.0, 0.0)
-        } else {
-            support.at(t_sep)
-        };
-        let v_abs = vs + v_rel;
-        support.kick(t_sep, (ys, vs), -p.support_mass_ratio * (1.0 + e) * w);
-        let t_ball = 2.0 * v_rel / a;
-        let period = core::f64::consts::TAU / omega;
-        let flight = Flight {
-            support,
-            ys,
-            v_abs,
-            a,
-        }
-        .time(t_ball, period);
+        let kick = -p.support_mass_ratio * (1.0 + e) * w;
+        let (v_abs, flight) = rebound(&mut support, k == 0, t_sep, v_rel, a, kick);
         if flight < p.min_interval_s {
             out.final_close_s = t;
             break;
@@ -353,21 +326,85 @@ pub fn bounce_train(
             closing_velocity_m_s: w_next,
             arc_current_a: drive.current_a,
         });
-        // A re-closure onto the spot an arc melted tears a molten bridge at the next parting (once per
-        // make: the later arcs burn on the already torn, solidifying spot).
-        let arc_energy = inp.arc_voltage_v * drive.current_a * flight;
-        weld_loss = if !welded && drive.current_a > 0.0 && arc_energy >= inp.melt_energy_j {
-            welded = true;
-            2.0 * inp.weld_energy_j_per_a * drive.current_a / m_b
-        } else {
-            0.0
-        };
+        weld_loss = bridge_loss(inp, drive.current_a, flight, m_b, &mut welded);
         out.impacts += 1;
         out.final_close_s = t_close;
         t = t_close;
         w = w_next;
     }
     out
+}
+
+impl Support {
+    /// The fixed contact's support before the first impact: at rest, at its drawn frequency.
+    fn at_rest(p: &ImpactParams, draws: &BounceDraws) -> Support {
+        let omega = core::f64::consts::TAU
+            * p.support_frequency_hz.max(1.0)
+            * (1.0 + p.support_frequency_jitter * draws.support_frequency).max(0.5);
+        Support {
+            t_ref: 0.0,
+            y0: 0.0,
+            v0: 0.0,
+            omega,
+            sigma: p.support_decay_per_s.max(0.0),
+        }
+    }
+}
+
+/// Relative separation velocity after an impact that returns `ew` (restitution times approach
+/// velocity), less the adhesion `va` and the molten-bridge loss: `sqrt((e w)^2 - v_a^2 - loss)`, or 0
+/// when the contacts stay closed.
+#[inline]
+fn separation_velocity(ew: f64, va: f64, weld_loss: f64) -> f64 {
+    let v2 = ew * ew - va * va - weld_loss;
+    if v2 > 0.0 {
+        v2.sqrt()
+    } else {
+        0.0
+    }
+}
+
+/// One rebound from the parting at `t_sep`: the support is kicked by `kick` there and the tip flies
+/// at relative speed `v_rel` under deceleration `a` until it meets the support again. Returns the
+/// tip's absolute separation velocity and the flight time, s.
+#[inline]
+fn rebound(
+    support: &mut Support,
+    first: bool,
+    t_sep: f64,
+    v_rel: f64,
+    a: f64,
+    kick: f64,
+) -> (f64, f64) {
+    // The first rebound finds the support at rest (`Support::at` gives zeros there, up to the
+    // sign of a zero, which no later sum sees: each adds a nonzero term).
+    let (ys, vs) = if first { (0.0, 0.0) } else { support.at(t_sep) };
+    let v_abs = vs + v_rel;
+    support.kick(t_sep, (ys, vs), kick);
+    let t_ball = 2.0 * v_rel / a;
+    let period = core::f64::consts::TAU / support.omega;
+    let flight = Flight {
+        support: *support,
+        ys,
+        v_abs,
+        a,
+    }
+    .time(t_ball, period);
+    (v_abs, flight)
+}
+
+/// The molten-bridge loss (in velocity squared) at the next parting: a re-closure onto the spot an
+/// arc melted tears a molten bridge there, once per make (`welded` records it: the later arcs burn on
+/// the already torn, solidifying spot).
+#[inline]
+fn bridge_loss(inp: &BounceInput, current_a: f64, flight: f64, m_b: f64, welded: &mut bool) -> f64 {
+    let arc_energy = inp.arc_voltage_v * current_a * flight;
+    if !*welded && current_a > 0.0 && arc_energy >= inp.melt_energy_j {
+        *welded = true;
+        2.0 * inp.weld_energy_j_per_a * current_a / m_b
+    } else {
+        0.0
+    }
 }
 
 /// How long impact `k` (0: the first) at approach velocity `w` keeps the contacts closed, s.

@@ -1,7 +1,7 @@
 //! The recorder's view of the rig: the contact's voltage and current and the two recorder inputs
 //! at one instant ([`Rig::contact_vi`], [`Rig::inputs_at`]), how long they stay constant
 //! ([`Rig::quiet_until_at`]), and the `dl1080_sim::AnalogSource` impls of [`Rig`] and
-//! [`SharedRig`] (blocks of samples are made in `rig_block.rs`, [`Rig::inputs_block`]).
+//! [`SharedRig`] (blocks of samples are made in the sibling `block` module, [`Rig::inputs_block`]).
 
 use station_time::Instant;
 
