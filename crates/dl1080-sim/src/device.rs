@@ -331,23 +331,27 @@ impl<S: AnalogSource> SimDl1080<S> {
         }
     }
 
-    fn respond(&mut self, fresh: &mut bool, bytes: &[u8]) {
+    /// Starts the output message of a program message at its first response (or when the last one
+    /// has been read out); later responses of the same message are appended to it.
+    fn begin_response(&mut self, fresh: &mut bool) {
         if *fresh || self.out_pos >= self.output.len() {
             self.output.clear();
             self.out_pos = 0;
             *fresh = false;
         }
+    }
+
+    /// Appends `bytes` to the output message.
+    fn respond(&mut self, fresh: &mut bool, bytes: &[u8]) {
+        self.begin_response(fresh);
         self.output.extend_from_slice(bytes);
     }
 
+    /// Appends the read-out of one channel's store, in the asked or the panel's format.
     fn readout(&mut self, fresh: &mut bool, r: Readout) {
         let format = r.format.unwrap_or(self.panel.format);
         let every = r.every.unwrap_or(self.panel.every).max(1) as usize;
-        if *fresh || self.out_pos >= self.output.len() {
-            self.output.clear();
-            self.out_pos = 0;
-            *fresh = false;
-        }
+        self.begin_response(fresh);
         let store = &self.store[r.channel as usize & 1];
         let n = SAMPLES.div_ceil(every);
         let out = &mut self.output;
@@ -373,108 +377,145 @@ impl<S: AnalogSource> SimDl1080<S> {
         out.push(b'\n');
     }
 
+    /// Executes one program message: its `;`-separated units in order, the responses of its queries
+    /// gathered into one output message.
     fn execute(&mut self, now: Instant, message: &[u8]) {
         let mut fresh = true;
         for unit in message.split(|&b| b == b';') {
             self.stats.commands += 1;
-            let cmd = match parse(unit) {
-                Ok(c) => c,
-                Err(e) => {
+            match parse(unit) {
+                Ok(cmd) => self.command(now, &mut fresh, cmd),
+                Err(e) => self.raise(e),
+            }
+        }
+    }
+
+    /// Executes one command, by its family.
+    fn command(&mut self, now: Instant, fresh: &mut bool, cmd: Command<'_>) {
+        match cmd {
+            Command::Empty => {}
+            Command::Arm | Command::Disarm | Command::Trigger | Command::StateQuery => {
+                self.acquisition_command(now, fresh, cmd)
+            }
+            Command::Readout(r) => self.readout(fresh, r),
+            Command::LevelsQuery => {
+                let (c, _) = Quantizer::new(&self.panel).codes(self.source.sample(now));
+                let s = format!("{:03},{:03}\n", c[0], c[1]);
+                self.respond(fresh, s.as_bytes());
+            }
+            Command::SettingsQuery | Command::SettingsLine(_) | Command::Reset => {
+                self.settings_command(fresh, cmd)
+            }
+            Command::StatusQuery
+            | Command::SetSrqMask(_)
+            | Command::SrqMaskQuery
+            | Command::ErrorQuery
+            | Command::ClearStatus
+            | Command::OperationComplete => self.status_command(fresh, cmd),
+            Command::Firmware => self.respond(fresh, b"DL1080 FIRMWARE REV 1.0 SIMULATED\n"),
+            Command::Identify => {
+                let s = format!(
+                    "DATA LABORATORIES,DL1080,SIM{:02},1.0\n",
+                    self.address.get()
+                );
+                self.respond(fresh, s.as_bytes());
+            }
+        }
+    }
+
+    /// The acquisition commands: arm, disarm, trigger and the state query (other commands are not
+    /// of this family and do nothing here).
+    fn acquisition_command(&mut self, now: Instant, fresh: &mut bool, cmd: Command<'_>) {
+        match cmd {
+            Command::Arm => {
+                self.acq = Some(Acquisition::new(&self.panel, now));
+                self.complete = false;
+                self.overload = false;
+                self.stats.arms += 1;
+                // A capture may complete at once (a manual trigger cannot, a level can't
+                // either: it needs a previous sample), so nothing more to do here.
+            }
+            Command::Disarm => self.acq = None,
+            Command::Trigger => match self.acq.as_mut() {
+                Some(a) => a.force_trigger(now),
+                None => self.raise(ErrorCode::WrongState),
+            },
+            Command::StateQuery => {
+                let s = match self.state() {
+                    AcqState::Idle => "IDLE\n",
+                    AcqState::Waiting => "WAITING\n",
+                    AcqState::Recording => "RECORDING\n",
+                    AcqState::Complete => "COMPLETE\n",
+                };
+                self.respond(fresh, s.as_bytes());
+            }
+            _ => {}
+        }
+    }
+
+    /// The settings commands: the settings lines out and in, and the reset to power-on settings
+    /// (other commands are not of this family and do nothing here).
+    fn settings_command(&mut self, fresh: &mut bool, cmd: Command<'_>) {
+        match cmd {
+            Command::SettingsQuery => {
+                let mut text = String::new();
+                for l in self.panel.lines() {
+                    text.push_str(&l);
+                    text.push('\n');
+                }
+                self.respond(fresh, text.as_bytes());
+            }
+            Command::SettingsLine(l) => {
+                if let Err(e) = self.panel.apply_line(l) {
                     self.raise(e);
-                    continue;
-                }
-            };
-            match cmd {
-                Command::Empty => {}
-                Command::Arm => {
-                    self.acq = Some(Acquisition::new(&self.panel, now));
-                    self.complete = false;
-                    self.overload = false;
-                    self.stats.arms += 1;
-                    // A capture may complete at once (a manual trigger cannot, a level can't
-                    // either: it needs a previous sample), so nothing more to do here.
-                }
-                Command::Disarm => self.acq = None,
-                Command::Trigger => match self.acq.as_mut() {
-                    Some(a) => a.force_trigger(now),
-                    None => self.raise(ErrorCode::WrongState),
-                },
-                Command::Readout(r) => self.readout(&mut fresh, r),
-                Command::SettingsQuery => {
-                    let mut text = String::new();
-                    for l in self.panel.lines() {
-                        text.push_str(&l);
-                        text.push('\n');
-                    }
-                    self.respond(&mut fresh, text.as_bytes());
-                }
-                Command::SettingsLine(l) => {
-                    if let Err(e) = self.panel.apply_line(l) {
-                        self.raise(e);
-                    }
-                }
-                Command::Firmware => {
-                    self.respond(&mut fresh, b"DL1080 FIRMWARE REV 1.0 SIMULATED\n")
-                }
-                Command::Identify => {
-                    let s = format!(
-                        "DATA LABORATORIES,DL1080,SIM{:02},1.0\n",
-                        self.address.get()
-                    );
-                    self.respond(&mut fresh, s.as_bytes());
-                }
-                Command::Reset => {
-                    self.panel = Panel {
-                        address: self.address.get(),
-                        ..Panel::default()
-                    };
-                    self.acq = None;
-                    self.store = [vec![128; SAMPLES], vec![128; SAMPLES]];
-                    self.complete = false;
-                    self.overload = false;
-                    self.trigger_time = None;
-                    self.error = None;
-                    self.output.clear();
-                    self.out_pos = 0;
-                }
-                Command::ClearStatus => {
-                    self.error = None;
-                    self.rqs = false;
-                }
-                Command::StatusQuery => {
-                    let s = self.status_byte();
-                    let mss = if s & self.panel.srq_mask != 0 {
-                        STB_RQS
-                    } else {
-                        0
-                    };
-                    self.respond(&mut fresh, format!("{}\n", s | mss).as_bytes());
-                }
-                Command::SetSrqMask(m) => self.panel.srq_mask = m & !STB_RQS,
-                Command::SrqMaskQuery => {
-                    let s = format!("{}\n", self.panel.srq_mask);
-                    self.respond(&mut fresh, s.as_bytes());
-                }
-                Command::OperationComplete => self.respond(&mut fresh, b"1\n"),
-                Command::ErrorQuery => {
-                    let c = self.error.take().map_or(0, |e| e.code());
-                    self.respond(&mut fresh, format!("{c}\n").as_bytes());
-                }
-                Command::LevelsQuery => {
-                    let (c, _) = Quantizer::new(&self.panel).codes(self.source.sample(now));
-                    let s = format!("{:03},{:03}\n", c[0], c[1]);
-                    self.respond(&mut fresh, s.as_bytes());
-                }
-                Command::StateQuery => {
-                    let s = match self.state() {
-                        AcqState::Idle => "IDLE\n",
-                        AcqState::Waiting => "WAITING\n",
-                        AcqState::Recording => "RECORDING\n",
-                        AcqState::Complete => "COMPLETE\n",
-                    };
-                    self.respond(&mut fresh, s.as_bytes());
                 }
             }
+            Command::Reset => {
+                self.panel = Panel {
+                    address: self.address.get(),
+                    ..Panel::default()
+                };
+                self.acq = None;
+                self.store = [vec![128; SAMPLES], vec![128; SAMPLES]];
+                self.complete = false;
+                self.overload = false;
+                self.trigger_time = None;
+                self.error = None;
+                self.output.clear();
+                self.out_pos = 0;
+            }
+            _ => {}
+        }
+    }
+
+    /// The status-reporting commands: the status byte, the service-request mask, the error code
+    /// and operation complete (other commands are not of this family and do nothing here).
+    fn status_command(&mut self, fresh: &mut bool, cmd: Command<'_>) {
+        match cmd {
+            Command::StatusQuery => {
+                let s = self.status_byte();
+                let mss = if s & self.panel.srq_mask != 0 {
+                    STB_RQS
+                } else {
+                    0
+                };
+                self.respond(fresh, format!("{}\n", s | mss).as_bytes());
+            }
+            Command::SetSrqMask(m) => self.panel.srq_mask = m & !STB_RQS,
+            Command::SrqMaskQuery => {
+                let s = format!("{}\n", self.panel.srq_mask);
+                self.respond(fresh, s.as_bytes());
+            }
+            Command::ErrorQuery => {
+                let c = self.error.take().map_or(0, |e| e.code());
+                self.respond(fresh, format!("{c}\n").as_bytes());
+            }
+            Command::ClearStatus => {
+                self.error = None;
+                self.rqs = false;
+            }
+            Command::OperationComplete => self.respond(fresh, b"1\n"),
+            _ => {}
         }
     }
 

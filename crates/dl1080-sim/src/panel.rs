@@ -214,6 +214,7 @@ fn field_num(line: &[u8], from: usize, to: usize) -> Option<u32> {
     any.then_some(v)
 }
 
+/// The byte at 1-based column `col`, or `None` when the line is shorter.
 fn field_char(line: &[u8], col: usize) -> Option<u8> {
     line.get(col - 1).copied()
 }
@@ -296,104 +297,145 @@ impl Panel {
     /// Loads one settings line (without its line end). Whole or nothing.
     pub fn apply_line(&mut self, line: &[u8]) -> Result<(), ErrorCode> {
         let bad = ErrorCode::BadSettingsLine;
-        let mut line = line;
-        while let Some((&last, rest)) = line.split_last() {
-            if last == b'\r' || last == b'\n' || last == b' ' {
-                line = rest;
-            } else {
-                break;
-            }
-        }
+        let line = trim_line_end(line);
         if line.len() < 2 || line[1] != b' ' {
             return Err(bad);
         }
+        // Each line is applied to a copy, kept only when the whole line is good.
         let mut p = *self;
-        let cpl = |c: Option<u8>| match c {
-            Some(b'D') => Ok(Coupling::Dc),
-            Some(b'G') => Ok(Coupling::Ground),
-            _ => Err(bad),
-        };
         match line[0] {
-            b'1' => {
-                if line.get(..8) != Some(&b"1 DL1080"[..]) {
-                    return Err(bad);
-                }
-            }
-            b'2' => {
-                p.coupling = [cpl(field_char(line, 15))?, cpl(field_char(line, 30))?];
-                let zero = field_num(line, 41, 43).ok_or(bad)?;
-                let ra = field_num(line, 46, 47).ok_or(bad)?;
-                let rb = field_num(line, 54, 55).ok_or(bad)?;
-                if zero > 255 || ra as usize >= RANGES_V.len() || rb as usize >= RANGES_V.len() {
-                    return Err(ErrorCode::SettingOutOfRange);
-                }
-                p.zero[0] = zero as u8;
-                p.range = [ra as u8, rb as u8];
-            }
-            b'3' => {
-                let zero = field_num(line, 5, 7).ok_or(bad)?;
-                let exp = field_num(line, 39, 39).ok_or(bad)?;
-                let value = field_num(line, 44, 47).ok_or(bad)?;
-                let period = Period {
-                    exp: exp as u8,
-                    value: value as u16,
-                };
-                if zero > 255 || period.nanos().is_none() {
-                    return Err(ErrorCode::SettingOutOfRange);
-                }
-                p.zero[1] = zero as u8;
-                p.period = period;
-            }
-            b'4' => {
-                p.trigger_source = match field_char(line, 14) {
-                    Some(b'A') => TriggerSource::A,
-                    Some(b'B') => TriggerSource::B,
-                    Some(b'M') => TriggerSource::Manual,
-                    _ => return Err(bad),
-                };
-                p.rising = match field_char(line, 22) {
-                    Some(b'+') => true,
-                    Some(b'-') => false,
-                    _ => return Err(bad),
-                };
-                let level = field_num(line, 30, 32).ok_or(bad)?;
-                let pre = field_num(line, 43, 46).ok_or(bad)?;
-                if level > 255 || pre as usize >= SAMPLES {
-                    return Err(ErrorCode::SettingOutOfRange);
-                }
-                p.level = level as u8;
-                p.pretrigger = pre as u16;
-            }
-            b'5' => {
-                if field_num(line, 17, 20) != Some(4096) || line.get(26..29) != Some(&b"SGL"[..]) {
-                    return Err(ErrorCode::SettingOutOfRange);
-                }
-            }
-            b'6' => {
-                let f = field_num(line, 18, 19).ok_or(bad)?;
-                let every = field_num(line, 27, 30).ok_or(bad)?;
-                p.format = Format::from_number(f).ok_or(ErrorCode::SettingOutOfRange)?;
-                if every == 0 || every as usize > SAMPLES {
-                    return Err(ErrorCode::SettingOutOfRange);
-                }
-                p.every = every as u16;
-            }
-            b'7' => {
-                let mask = field_num(line, 12, 14).ok_or(bad)?;
-                if mask > 255 {
-                    return Err(ErrorCode::SettingOutOfRange);
-                }
-                p.srq_mask = mask as u8 & !0x40;
-            }
-            b'8' => {
-                if line.get(..5) != Some(&b"8 END"[..]) {
-                    return Err(bad);
-                }
-            }
+            b'1' => check_prefix(line, b"1 DL1080")?,
+            b'2' => p.apply_inputs(line)?,
+            b'3' => p.apply_timebase(line)?,
+            b'4' => p.apply_trigger(line)?,
+            b'5' => check_record(line)?,
+            b'6' => p.apply_output(line)?,
+            b'7' => p.apply_srq_mask(line)?,
+            b'8' => check_prefix(line, b"8 END")?,
             _ => return Err(bad),
         }
         *self = p;
         Ok(())
+    }
+
+    /// Line 2: both couplings, channel A's zero and both input ranges.
+    fn apply_inputs(&mut self, line: &[u8]) -> Result<(), ErrorCode> {
+        let bad = ErrorCode::BadSettingsLine;
+        self.coupling = [
+            coupling(field_char(line, 15))?,
+            coupling(field_char(line, 30))?,
+        ];
+        let zero = field_num(line, 41, 43).ok_or(bad)?;
+        let ra = field_num(line, 46, 47).ok_or(bad)?;
+        let rb = field_num(line, 54, 55).ok_or(bad)?;
+        if zero > 255 || ra as usize >= RANGES_V.len() || rb as usize >= RANGES_V.len() {
+            return Err(ErrorCode::SettingOutOfRange);
+        }
+        self.zero[0] = zero as u8;
+        self.range = [ra as u8, rb as u8];
+        Ok(())
+    }
+
+    /// Line 3: channel B's zero and the sample period.
+    fn apply_timebase(&mut self, line: &[u8]) -> Result<(), ErrorCode> {
+        let bad = ErrorCode::BadSettingsLine;
+        let zero = field_num(line, 5, 7).ok_or(bad)?;
+        let exp = field_num(line, 39, 39).ok_or(bad)?;
+        let value = field_num(line, 44, 47).ok_or(bad)?;
+        let period = Period {
+            exp: exp as u8,
+            value: value as u16,
+        };
+        if zero > 255 || period.nanos().is_none() {
+            return Err(ErrorCode::SettingOutOfRange);
+        }
+        self.zero[1] = zero as u8;
+        self.period = period;
+        Ok(())
+    }
+
+    /// Line 4: the trigger source, slope, level and the pre-trigger length.
+    fn apply_trigger(&mut self, line: &[u8]) -> Result<(), ErrorCode> {
+        let bad = ErrorCode::BadSettingsLine;
+        self.trigger_source = match field_char(line, 14) {
+            Some(b'A') => TriggerSource::A,
+            Some(b'B') => TriggerSource::B,
+            Some(b'M') => TriggerSource::Manual,
+            _ => return Err(bad),
+        };
+        self.rising = match field_char(line, 22) {
+            Some(b'+') => true,
+            Some(b'-') => false,
+            _ => return Err(bad),
+        };
+        let level = field_num(line, 30, 32).ok_or(bad)?;
+        let pre = field_num(line, 43, 46).ok_or(bad)?;
+        if level > 255 || pre as usize >= SAMPLES {
+            return Err(ErrorCode::SettingOutOfRange);
+        }
+        self.level = level as u8;
+        self.pretrigger = pre as u16;
+        Ok(())
+    }
+
+    /// Line 6: the output format and the read-out decimation.
+    fn apply_output(&mut self, line: &[u8]) -> Result<(), ErrorCode> {
+        let bad = ErrorCode::BadSettingsLine;
+        let f = field_num(line, 18, 19).ok_or(bad)?;
+        let every = field_num(line, 27, 30).ok_or(bad)?;
+        self.format = Format::from_number(f).ok_or(ErrorCode::SettingOutOfRange)?;
+        if every == 0 || every as usize > SAMPLES {
+            return Err(ErrorCode::SettingOutOfRange);
+        }
+        self.every = every as u16;
+        Ok(())
+    }
+
+    /// Line 7: the service-request mask (the address on it is read-only).
+    fn apply_srq_mask(&mut self, line: &[u8]) -> Result<(), ErrorCode> {
+        let mask = field_num(line, 12, 14).ok_or(ErrorCode::BadSettingsLine)?;
+        if mask > 255 {
+            return Err(ErrorCode::SettingOutOfRange);
+        }
+        self.srq_mask = mask as u8 & !0x40;
+        Ok(())
+    }
+}
+
+/// The line without trailing CR, LF and blanks.
+fn trim_line_end(mut line: &[u8]) -> &[u8] {
+    while let Some((&last, rest)) = line.split_last() {
+        if last == b'\r' || last == b'\n' || last == b' ' {
+            line = rest;
+        } else {
+            break;
+        }
+    }
+    line
+}
+
+/// A fixed line (1 or 8) that must begin with `prefix` and changes nothing.
+fn check_prefix(line: &[u8], prefix: &[u8]) -> Result<(), ErrorCode> {
+    if line.get(..prefix.len()) != Some(prefix) {
+        return Err(ErrorCode::BadSettingsLine);
+    }
+    Ok(())
+}
+
+/// Line 5: the record length and mode, which the recorder has only one of (4096 samples, single).
+fn check_record(line: &[u8]) -> Result<(), ErrorCode> {
+    if field_num(line, 17, 20) != Some(4096) || line.get(26..29) != Some(&b"SGL"[..]) {
+        return Err(ErrorCode::SettingOutOfRange);
+    }
+    Ok(())
+}
+
+/// The coupling letter of a settings line: `D` d.c., `G` ground.
+fn coupling(c: Option<u8>) -> Result<Coupling, ErrorCode> {
+    match c {
+        Some(b'D') => Ok(Coupling::Dc),
+        Some(b'G') => Ok(Coupling::Ground),
+        _ => Err(ErrorCode::BadSettingsLine),
     }
 }
 

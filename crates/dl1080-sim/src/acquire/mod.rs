@@ -10,8 +10,8 @@
 //! `quiet_until` query per block.
 //!
 //! The completion hint ([`Acquisition::predict_completion`]: its trigger look-ahead, kept while
-//! the inputs stay the same, and the prediction kept for a capture inside a quiet span) is in
-//! `acquire_predict.rs`; the trigger search over a run of codes in `acquire_trigger.rs`.
+//! the inputs stay the same, and the prediction kept for a capture inside a quiet span) is in the
+//! submodule `predict`; the trigger search over a run of codes in `trigger`.
 //!
 //! # Contract
 //! - [`Acquisition::run_to`] processes exactly the samples with `t <= limit` and queries the source
@@ -678,12 +678,8 @@ impl Acquisition {
     }
 }
 
-#[cfg(test)]
-#[path = "acquire_tests.rs"]
-mod tests;
-
-#[path = "acquire_predict.rs"]
 mod predict;
-
-#[path = "acquire_trigger.rs"]
 mod trigger;
+
+#[cfg(test)]
+mod tests;
