@@ -185,6 +185,67 @@ struct Job {
     budget: u16,
 }
 
+impl Job {
+    /// A job for the operation `key` that must be done by `deadline`, to run `prog` from its start.
+    fn new(key: OpKey, deadline: Instant, prog: Program) -> Job {
+        Job {
+            key,
+            deadline,
+            prog: prog.steps,
+            len: prog.len as u8,
+            pc: 0,
+            cmds: prog.cmds,
+            pos: 0,
+            hs: Hs::SrcStart,
+            wait_until: None,
+            no_listener_since: None,
+            latched: (0, false),
+            end: None,
+            status: 0,
+            srq: false,
+            read_len: 0,
+            budget: 0,
+        }
+    }
+}
+
+/// A job's program while it is planned: its steps and the command bytes its `Cmds` steps send.
+struct Program {
+    steps: [Step; MAX_STEPS],
+    len: usize,
+    cmds: [u8; MAX_CMDS],
+    cmds_len: usize,
+}
+
+impl Program {
+    /// An empty program.
+    fn new() -> Program {
+        Program {
+            steps: [Step::AtnOn; MAX_STEPS],
+            len: 0,
+            cmds: [0; MAX_CMDS],
+            cmds_len: 0,
+        }
+    }
+
+    /// Appends one step.
+    fn push(&mut self, s: Step) {
+        self.steps[self.len] = s;
+        self.len += 1;
+    }
+
+    /// Appends ATN asserted and then the interface command bytes `bytes`.
+    fn commands(&mut self, bytes: impl IntoIterator<Item = u8>) {
+        self.push(Step::AtnOn);
+        let from = self.cmds_len;
+        for b in bytes {
+            self.cmds[self.cmds_len] = b;
+            self.cmds_len += 1;
+        }
+        self.push(Step::Cmds(from as u8, self.cmds_len as u8));
+    }
+}
+
 enum Prog {
     /// The step is finished.
     Done,
@@ -226,138 +287,66 @@ impl<L: BusLines> BitBang<L> {
         self.lines
     }
 
+    /// The job that carries out `op` from `now`: its program of steps and the command bytes they send.
     fn plan(&self, op: &Operation<'_>, now: Instant) -> Result<Job, ErrorKind> {
         let me = self.cfg.own_address;
-        let mut job = Job {
-            key: OpKey::of(op),
-            deadline: now + self.cfg.timeout,
-            prog: [Step::AtnOn; MAX_STEPS],
-            len: 0,
-            pc: 0,
-            cmds: [0; MAX_CMDS],
-            pos: 0,
-            hs: Hs::SrcStart,
-            wait_until: None,
-            no_listener_since: None,
-            latched: (0, false),
-            end: None,
-            status: 0,
-            srq: false,
-            read_len: 0,
-            budget: 0,
-        };
-        let mut steps: [Step; MAX_STEPS] = [Step::AtnOn; MAX_STEPS];
-        let mut n = 0usize;
-        let mut c = 0usize;
-        let mut push = |s: Step, steps: &mut [Step; MAX_STEPS]| {
-            steps[n] = s;
-            n += 1;
-        };
-        // Command bytes, as a Cmds step.
-        let mut cmds = |bytes: &[u8], job: &mut Job| -> Step {
-            let from = c;
-            for &b in bytes {
-                job.cmds[c] = b;
-                c += 1;
-            }
-            Step::Cmds(from as u8, c as u8)
-        };
+        let mut prog = Program::new();
         // An abandoned operation leaves devices addressed: un-address them first.
         let traffic = !matches!(
             op,
             Operation::InterfaceClear | Operation::RemoteEnable(_) | Operation::SrqState
         );
         if self.dirty && traffic {
-            push(Step::AtnOn, &mut steps);
-            let s = cmds(&[command::UNT, command::UNL], &mut job);
-            push(s, &mut steps);
+            prog.commands([command::UNT, command::UNL]);
         }
         match op {
             Operation::InterfaceClear => {
-                push(Step::IfcOn, &mut steps);
-                push(Step::IfcOff, &mut steps);
-                push(Step::AtnOn, &mut steps);
+                prog.push(Step::IfcOn);
+                prog.push(Step::IfcOff);
+                prog.push(Step::AtnOn);
             }
-            Operation::RemoteEnable(on) => push(Step::Ren(*on), &mut steps),
-            Operation::SrqState => push(Step::Srq, &mut steps),
+            Operation::RemoteEnable(on) => prog.push(Step::Ren(*on)),
+            Operation::SrqState => prog.push(Step::Srq),
             Operation::Write { to, .. } => {
-                push(Step::AtnOn, &mut steps);
-                let s = cmds(
-                    &[command::UNL, me.talk_command(), to.listen_command()],
-                    &mut job,
-                );
-                push(s, &mut steps);
-                push(Step::AtnOffTalk, &mut steps);
-                push(Step::Send, &mut steps);
-                push(Step::AtnOn, &mut steps);
-                let s = cmds(&[command::UNL], &mut job);
-                push(s, &mut steps);
+                prog.commands([command::UNL, me.talk_command(), to.listen_command()]);
+                prog.push(Step::AtnOffTalk);
+                prog.push(Step::Send);
+                prog.commands([command::UNL]);
             }
             Operation::Read { from, .. } => {
-                push(Step::AtnOn, &mut steps);
-                let s = cmds(
-                    &[command::UNL, me.listen_command(), from.talk_command()],
-                    &mut job,
-                );
-                push(s, &mut steps);
-                push(Step::AtnOffListen, &mut steps);
-                push(Step::Receive, &mut steps);
-                push(Step::AtnOn, &mut steps);
-                let s = cmds(&[command::UNT], &mut job);
-                push(s, &mut steps);
+                prog.commands([command::UNL, me.listen_command(), from.talk_command()]);
+                prog.push(Step::AtnOffListen);
+                prog.push(Step::Receive);
+                prog.commands([command::UNT]);
             }
             Operation::SerialPoll { of } => {
-                push(Step::AtnOn, &mut steps);
-                let s = cmds(
-                    &[
-                        command::UNL,
-                        me.listen_command(),
-                        command::SPE,
-                        of.talk_command(),
-                    ],
-                    &mut job,
-                );
-                push(s, &mut steps);
-                push(Step::AtnOffListen, &mut steps);
-                push(Step::ReceiveStatus, &mut steps);
-                push(Step::AtnOn, &mut steps);
-                let s = cmds(&[command::SPD, command::UNT], &mut job);
-                push(s, &mut steps);
+                prog.commands([
+                    command::UNL,
+                    me.listen_command(),
+                    command::SPE,
+                    of.talk_command(),
+                ]);
+                prog.push(Step::AtnOffListen);
+                prog.push(Step::ReceiveStatus);
+                prog.commands([command::SPD, command::UNT]);
             }
             Operation::DeviceClear(Some(a)) => {
-                push(Step::AtnOn, &mut steps);
-                let s = cmds(
-                    &[command::UNL, a.listen_command(), command::SDC, command::UNL],
-                    &mut job,
-                );
-                push(s, &mut steps);
+                prog.commands([command::UNL, a.listen_command(), command::SDC, command::UNL]);
             }
-            Operation::DeviceClear(None) => {
-                push(Step::AtnOn, &mut steps);
-                let s = cmds(&[command::DCL], &mut job);
-                push(s, &mut steps);
-            }
+            Operation::DeviceClear(None) => prog.commands([command::DCL]),
             Operation::Trigger(list) => {
                 if list.len() > 15 {
                     return Err(ErrorKind::Other);
                 }
-                push(Step::AtnOn, &mut steps);
-                let from = c;
-                job.cmds[c] = command::UNL;
-                c += 1;
-                for a in list.iter() {
-                    job.cmds[c] = a.listen_command();
-                    c += 1;
-                }
-                job.cmds[c] = command::GET;
-                job.cmds[c + 1] = command::UNL;
-                c += 2;
-                push(Step::Cmds(from as u8, c as u8), &mut steps);
+                let listeners = list.iter().map(|a| a.listen_command());
+                prog.commands(
+                    core::iter::once(command::UNL)
+                        .chain(listeners)
+                        .chain([command::GET, command::UNL]),
+                );
             }
         }
-        job.prog = steps;
-        job.len = n as u8;
-        Ok(job)
+        Ok(Job::new(OpKey::of(op), now + self.cfg.timeout, prog))
     }
 
     /// Releases everything but ATN, asserts ATN (best effort).
@@ -471,6 +460,7 @@ impl<L: BusLines> BitBang<L> {
         }
     }
 
+    /// Waits until `job.wait_until`, set to `now + dt` when no wait is under way.
     fn wait(job: &mut Job, now: Instant, dt: Duration) -> Prog {
         let t = *job.wait_until.get_or_insert(now + dt);
         if now >= t {
@@ -481,6 +471,7 @@ impl<L: BusLines> BitBang<L> {
         }
     }
 
+    /// Runs the job's current step as far as the lines allow.
     fn run_step(
         &mut self,
         job: &mut Job,
@@ -490,108 +481,27 @@ impl<L: BusLines> BitBang<L> {
         let p = BitBangError::Pin;
         let step = job.prog[job.pc as usize];
         match step {
-            Step::AtnOn => {
-                if !self.atn {
-                    // ATN first: a talker must stop before we stop holding off its next byte.
-                    self.lines.set(Line::Atn, true).map_err(p)?;
-                    self.lines.set(Line::Nrfd, false).map_err(p)?;
-                    self.lines.set(Line::Ndac, false).map_err(p)?;
-                    self.lines.set(Line::Dav, false).map_err(p)?;
-                    self.lines.set(Line::Eoi, false).map_err(p)?;
-                    self.lines.set_data(None).map_err(p)?;
-                    self.atn = true;
-                    job.wait_until = Some(now + self.cfg.settle);
+            Step::AtnOn => self.atn_on(job, now),
+            Step::AtnOffTalk => self.atn_off(job, now, false),
+            Step::AtnOffListen => self.atn_off(job, now, true),
+            // The command bytes `job.cmds[from..to]`, under ATN.
+            Step::Cmds(from, to) => self.send(job, now, (to - from) as usize, |job| {
+                (job.cmds[from as usize + job.pos], false)
+            }),
+            // The data bytes of a write, EOI with the last one when the write asks for it.
+            Step::Send => match op {
+                Operation::Write { data, eoi, .. } => {
+                    let (data, eoi) = (&**data, *eoi);
+                    self.send(job, now, data.len(), |job| {
+                        (data[job.pos], eoi && job.pos + 1 == data.len())
+                    })
                 }
-                Ok(Self::wait(job, now, Duration::ZERO))
-            }
-            Step::AtnOffTalk | Step::AtnOffListen => {
-                if self.atn {
-                    if step == Step::AtnOffListen {
-                        self.lines.set(Line::Ndac, true).map_err(p)?;
-                        self.lines.set(Line::Nrfd, true).map_err(p)?;
-                    } else {
-                        self.lines.set(Line::Nrfd, false).map_err(p)?;
-                        self.lines.set(Line::Ndac, false).map_err(p)?;
-                    }
-                    self.lines.set(Line::Atn, false).map_err(p)?;
-                    self.atn = false;
-                    job.wait_until = Some(now + self.cfg.settle);
-                }
-                job.hs = if step == Step::AtnOffListen {
-                    Hs::AccReady
-                } else {
-                    Hs::SrcStart
-                };
-                Ok(Self::wait(job, now, Duration::ZERO))
-            }
-            Step::Cmds(from, to) => {
-                while job.pos < (to - from) as usize {
-                    let b = job.cmds[from as usize + job.pos];
-                    match self.source(job, now, b, false)? {
-                        Prog::Done => job.pos += 1,
-                        w => return Ok(w),
-                    }
-                    if Self::budget_spent(job) {
-                        return Ok(Prog::Wait(Some(now)));
-                    }
-                }
-                Ok(Prog::Done)
-            }
-            Step::Send => {
-                let Operation::Write { data, eoi, .. } = op else {
-                    return Ok(Prog::Done);
-                };
-                while job.pos < data.len() {
-                    let last = job.pos + 1 == data.len();
-                    match self.source(job, now, data[job.pos], *eoi && last)? {
-                        Prog::Done => job.pos += 1,
-                        w => return Ok(w),
-                    }
-                    if Self::budget_spent(job) {
-                        return Ok(Prog::Wait(Some(now)));
-                    }
-                }
-                Ok(Prog::Done)
-            }
-            Step::Receive => {
-                let Operation::Read { buf, until, .. } = op else {
-                    return Ok(Prog::Done);
-                };
-                if buf.is_empty() {
-                    job.end = Some(ReadEnd::Full);
-                    return Ok(Prog::Done);
-                }
-                loop {
-                    match self.accept(job)? {
-                        Prog::Done => {}
-                        w => return Ok(w),
-                    }
-                    let (b, e) = job.latched;
-                    buf[job.pos] = b;
-                    job.pos += 1;
-                    let end = if e {
-                        Some(ReadEnd::Eoi)
-                    } else if matches!(until, Terminator::EoiOrByte(t) if *t == b) {
-                        Some(ReadEnd::Terminator)
-                    } else if job.pos == buf.len() {
-                        if *until == Terminator::Count {
-                            Some(ReadEnd::Full)
-                        } else {
-                            return Err(BitBangError::Bus(ErrorKind::Overrun));
-                        }
-                    } else {
-                        None
-                    };
-                    if let Some(end) = end {
-                        job.end = Some(end);
-                        job.read_len = job.pos;
-                        return Ok(Prog::Done);
-                    }
-                    if Self::budget_spent(job) {
-                        return Ok(Prog::Wait(Some(now)));
-                    }
-                }
-            }
+                _ => Ok(Prog::Done),
+            },
+            Step::Receive => match op {
+                Operation::Read { buf, until, .. } => self.receive(job, now, buf, *until),
+                _ => Ok(Prog::Done),
+            },
             Step::ReceiveStatus => match self.accept(job)? {
                 Prog::Done => {
                     job.status = job.latched.0;
@@ -618,6 +528,119 @@ impl<L: BusLines> BitBang<L> {
             Step::Srq => {
                 job.srq = self.lines.is_asserted(Line::Srq).map_err(p)?;
                 Ok(Prog::Done)
+            }
+        }
+    }
+
+    /// Asserts ATN with every handshake and data line released, then waits the settling time.
+    #[inline]
+    fn atn_on(&mut self, job: &mut Job, now: Instant) -> Result<Prog, BitBangError<L::Error>> {
+        let p = BitBangError::Pin;
+        if !self.atn {
+            // ATN first: a talker must stop before we stop holding off its next byte.
+            self.lines.set(Line::Atn, true).map_err(p)?;
+            self.lines.set(Line::Nrfd, false).map_err(p)?;
+            self.lines.set(Line::Ndac, false).map_err(p)?;
+            self.lines.set(Line::Dav, false).map_err(p)?;
+            self.lines.set(Line::Eoi, false).map_err(p)?;
+            self.lines.set_data(None).map_err(p)?;
+            self.atn = true;
+            job.wait_until = Some(now + self.cfg.settle);
+        }
+        Ok(Self::wait(job, now, Duration::ZERO))
+    }
+
+    /// Releases ATN for the data phase, the controller then a listener (holding NRFD and NDAC) or the
+    /// talker, and waits the settling time.
+    #[inline]
+    fn atn_off(
+        &mut self,
+        job: &mut Job,
+        now: Instant,
+        listen: bool,
+    ) -> Result<Prog, BitBangError<L::Error>> {
+        let p = BitBangError::Pin;
+        if self.atn {
+            if listen {
+                self.lines.set(Line::Ndac, true).map_err(p)?;
+                self.lines.set(Line::Nrfd, true).map_err(p)?;
+            } else {
+                self.lines.set(Line::Nrfd, false).map_err(p)?;
+                self.lines.set(Line::Ndac, false).map_err(p)?;
+            }
+            self.lines.set(Line::Atn, false).map_err(p)?;
+            self.atn = false;
+            job.wait_until = Some(now + self.cfg.settle);
+        }
+        job.hs = if listen { Hs::AccReady } else { Hs::SrcStart };
+        Ok(Self::wait(job, now, Duration::ZERO))
+    }
+
+    /// Sources `len` bytes as the controller talks, `byte(job)` giving the one at `job.pos` and
+    /// whether it carries EOI.
+    #[inline]
+    fn send(
+        &mut self,
+        job: &mut Job,
+        now: Instant,
+        len: usize,
+        byte: impl Fn(&Job) -> (u8, bool),
+    ) -> Result<Prog, BitBangError<L::Error>> {
+        while job.pos < len {
+            let (b, eoi) = byte(job);
+            match self.source(job, now, b, eoi)? {
+                Prog::Done => job.pos += 1,
+                w => return Ok(w),
+            }
+            if Self::budget_spent(job) {
+                return Ok(Prog::Wait(Some(now)));
+            }
+        }
+        Ok(Prog::Done)
+    }
+
+    /// Accepts the bytes of a read into `buf` until EOI, the terminator byte or a full buffer (an
+    /// overrun unless the read asked for a count).
+    #[inline]
+    fn receive(
+        &mut self,
+        job: &mut Job,
+        now: Instant,
+        buf: &mut [u8],
+        until: Terminator,
+    ) -> Result<Prog, BitBangError<L::Error>> {
+        if buf.is_empty() {
+            job.end = Some(ReadEnd::Full);
+            return Ok(Prog::Done);
+        }
+        loop {
+            match self.accept(job)? {
+                Prog::Done => {}
+                w => return Ok(w),
+            }
+            let (b, e) = job.latched;
+            buf[job.pos] = b;
+            job.pos += 1;
+            let end = if e {
+                Some(ReadEnd::Eoi)
+            } else if matches!(until, Terminator::EoiOrByte(t) if t == b) {
+                Some(ReadEnd::Terminator)
+            } else if job.pos == buf.len() {
+                if until == Terminator::Count {
+                    Some(ReadEnd::Full)
+                } else {
+                    return Err(BitBangError::Bus(ErrorKind::Overrun));
+                }
+            } else {
+                None
+            };
+            if let Some(end) = end {
+                job.end = Some(end);
+                job.read_len = job.pos;
+                return Ok(Prog::Done);
+            }
+            if Self::budget_spent(job) {
+                return Ok(Prog::Wait(Some(now)));
             }
         }
     }

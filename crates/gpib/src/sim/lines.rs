@@ -122,36 +122,51 @@ impl Inner {
 
 impl Node {
     /// One pass of the interface functions; (anything changed, a command byte was latched).
+    #[inline]
     fn step(&mut self, l: u16, now: Instant, stats: &mut LineStats) -> (bool, bool) {
-        let before = (
+        let before = self.state();
+        if !self.dev.responds() {
+            self.go_silent();
+            return (before != self.state(), false);
+        }
+        let atn = l & ATN != 0;
+        self.sense_interface(l, now);
+        self.source(l, now, atn, stats);
+        let cmd_latched = self.acceptor(l, now, atn, stats);
+        if self.dev.srq() {
+            self.drive |= SRQ;
+        } else {
+            self.drive &= !SRQ;
+        }
+        (before != self.state(), cmd_latched)
+    }
+
+    /// What a pass may change: the lines driven, the acceptor and source states and the addressing.
+    #[inline]
+    fn state(&self) -> (u16, Acc, bool, bool, bool, bool) {
+        (
             self.drive,
             self.acc,
             self.sending,
             self.listen,
             self.talk,
             self.spoll,
-        );
-        let mut cmd_latched = false;
-        if !self.dev.responds() {
-            self.drive = 0;
-            self.listen = false;
-            self.talk = false;
-            self.acc = Acc::Off;
-            self.sending = false;
-            return (
-                before
-                    != (
-                        self.drive,
-                        self.acc,
-                        self.sending,
-                        self.listen,
-                        self.talk,
-                        self.spoll,
-                    ),
-                false,
-            );
-        }
-        let atn = l & ATN != 0;
+        )
+    }
+
+    /// A silent device drives nothing and is neither addressed nor handshaking.
+    #[inline]
+    fn go_silent(&mut self) {
+        self.drive = 0;
+        self.listen = false;
+        self.talk = false;
+        self.acc = Acc::Off;
+        self.sending = false;
+    }
+
+    /// IFC asserted un-addresses the device; a change of REN is passed on to it.
+    #[inline]
+    fn sense_interface(&mut self, l: u16, now: Instant) {
         let ifc = l & IFC != 0;
         if ifc && !self.ifc_seen {
             self.listen = false;
@@ -165,7 +180,13 @@ impl Node {
             self.ren_seen = ren;
             self.dev.interface(now, InterfaceEvent::RemoteEnable(ren));
         }
-        // Source.
+    }
+
+    /// The source handshake (SH): ends a byte once it is accepted (or ATN stops it), and as
+    /// addressed talker puts the next one (the status byte in a serial poll) when the acceptors are
+    /// ready.
+    #[inline]
+    fn source(&mut self, l: u16, now: Instant, atn: bool, stats: &mut LineStats) {
         if self.sending && (atn || l & NDAC == 0) {
             if !atn {
                 stats.data_bytes_out += 1;
@@ -191,56 +212,50 @@ impl Node {
                 self.sending = true;
             }
         }
-        // Acceptor.
+    }
+
+    /// The acceptor handshake (AH) under ATN or as addressed listener: latches a command or data
+    /// byte on DAV; true when it latched a command byte.
+    #[inline]
+    fn acceptor(&mut self, l: u16, now: Instant, atn: bool, stats: &mut LineStats) -> bool {
+        let mut cmd_latched = false;
         let participating = (atn || self.listen) && !self.sending;
         if !participating {
             self.drive &= !(NRFD | NDAC);
             self.acc = Acc::Off;
-        } else {
-            match self.acc {
-                Acc::Off => {
+            return false;
+        }
+        match self.acc {
+            Acc::Off => {
+                self.drive = (self.drive | NDAC) & !NRFD;
+                self.acc = Acc::Ready;
+            }
+            Acc::Ready => {
+                if l & DAV != 0 {
+                    self.drive |= NRFD;
+                    let byte = (l & DIO) as u8;
+                    if atn {
+                        cmd_latched = true;
+                        self.command(now, byte);
+                    } else {
+                        stats.data_bytes_in += 1;
+                        self.dev.listen(now, &[byte], l & EOI != 0);
+                    }
+                    self.drive &= !NDAC;
+                    self.acc = Acc::Accepted;
+                }
+            }
+            Acc::Accepted => {
+                if l & DAV == 0 {
                     self.drive = (self.drive | NDAC) & !NRFD;
                     self.acc = Acc::Ready;
                 }
-                Acc::Ready => {
-                    if l & DAV != 0 {
-                        self.drive |= NRFD;
-                        let byte = (l & DIO) as u8;
-                        if atn {
-                            cmd_latched = true;
-                            self.command(now, byte);
-                        } else {
-                            stats.data_bytes_in += 1;
-                            self.dev.listen(now, &[byte], l & EOI != 0);
-                        }
-                        self.drive &= !NDAC;
-                        self.acc = Acc::Accepted;
-                    }
-                }
-                Acc::Accepted => {
-                    if l & DAV == 0 {
-                        self.drive = (self.drive | NDAC) & !NRFD;
-                        self.acc = Acc::Ready;
-                    }
-                }
             }
         }
-        if self.dev.srq() {
-            self.drive |= SRQ;
-        } else {
-            self.drive &= !SRQ;
-        }
-        let after = (
-            self.drive,
-            self.acc,
-            self.sending,
-            self.listen,
-            self.talk,
-            self.spoll,
-        );
-        (before != after, cmd_latched)
+        cmd_latched
     }
 
+    /// Decodes one interface command byte latched under ATN.
     fn command(&mut self, now: Instant, b: u8) {
         let me = self.dev.address();
         match b {

@@ -2,15 +2,14 @@
 //!
 //! See the [module docs](super) for an example and the contract.
 
-use super::device::{Device, InterfaceEvent};
+use super::device::Device;
 use crate::opkey::OpKey;
-use crate::{
-    Address, Completion, Controller, Duration, ErrorKind, ErrorType, Instant, Operation, ReadDone,
-    ReadEnd, Terminator,
-};
+use crate::{Address, Completion, Controller, Duration, ErrorKind, ErrorType, Instant, Operation};
 use std::cell::{Ref, RefCell, RefMut};
 use std::fmt;
 use std::rc::Rc;
+
+mod operation;
 
 /// Devices that can be attached besides the controller (IEEE-488.1: 15 devices on one bus in all).
 pub const MAX_DEVICES: usize = 14;
@@ -314,176 +313,6 @@ impl SimBus {
             .find(|d| d.address() == a && d.responds())
     }
 
-    fn start(&mut self, now: Instant, op: &mut Operation<'_>) -> Pending {
-        // The operation may call the devices.
-        self.settled = false;
-        let t = self.timing;
-        let key = OpKey::of(op);
-        let done = |commands: u64, data: u64, result: Result<Completion, ErrorKind>| Pending {
-            key,
-            done_at: now + t.transfer_time(commands, data),
-            result,
-            commands,
-            data,
-            busy: t.transfer_time(commands, data),
-        };
-        let timed_out = |commands: u64, kind: ErrorKind| Pending {
-            key,
-            done_at: now + t.timeout,
-            result: Err(kind),
-            commands,
-            data: 0,
-            busy: t.timeout,
-        };
-        match op {
-            Operation::InterfaceClear => {
-                for d in self.devices.iter_mut().filter(|d| d.responds()) {
-                    d.interface(now, InterfaceEvent::InterfaceClear);
-                }
-                Pending {
-                    key,
-                    done_at: now + t.ifc_pulse,
-                    result: Ok(Completion::Done),
-                    commands: 0,
-                    data: 0,
-                    busy: t.ifc_pulse,
-                }
-            }
-            Operation::RemoteEnable(on) => {
-                let on = *on;
-                if on != self.remote {
-                    self.remote = on;
-                    for d in self.devices.iter_mut().filter(|d| d.responds()) {
-                        d.interface(now, InterfaceEvent::RemoteEnable(on));
-                    }
-                }
-                Pending {
-                    key,
-                    done_at: now,
-                    result: Ok(Completion::Done),
-                    commands: 0,
-                    data: 0,
-                    busy: Duration::ZERO,
-                }
-            }
-            Operation::SrqState => {
-                let srq = self.devices.iter().any(|d| d.responds() && d.srq());
-                Pending {
-                    key,
-                    done_at: now,
-                    result: Ok(Completion::Srq(srq)),
-                    commands: 0,
-                    data: 0,
-                    busy: Duration::ZERO,
-                }
-            }
-            Operation::Write { to, data, eoi } => {
-                // UNL, MTA, LAD ... data ... UNL
-                if self.responding(*to).is_none() {
-                    return done(3, 0, Err(ErrorKind::NoListener));
-                }
-                let p = done(4, data.len() as u64, Ok(Completion::Done));
-                self.write_buf.clear();
-                self.write_buf.extend_from_slice(data);
-                self.deferred = Some(DeferredWrite {
-                    at: p.done_at,
-                    to: *to,
-                    eoi: *eoi,
-                });
-                p
-            }
-            Operation::Read { from, buf, until } => {
-                // UNL, MLA, TAD ... data ... UNT
-                let Some(dev) = self.responding(*from) else {
-                    return timed_out(3, ErrorKind::NoTalker);
-                };
-                if buf.is_empty() {
-                    return done(
-                        4,
-                        0,
-                        Ok(Completion::Read(ReadDone {
-                            len: 0,
-                            end: ReadEnd::Full,
-                        })),
-                    );
-                }
-                let stop = match until {
-                    Terminator::EoiOrByte(b) => Some(*b),
-                    _ => None,
-                };
-                let talked = dev.talk(now, buf, stop);
-                let n = talked.len.min(buf.len());
-                let end = if n == 0 {
-                    None
-                } else if talked.eoi {
-                    Some(Ok(ReadEnd::Eoi))
-                } else if stop.is_some() && stop == Some(buf[n - 1]) {
-                    Some(Ok(ReadEnd::Terminator))
-                } else if n == buf.len() {
-                    Some(if *until == Terminator::Count {
-                        Ok(ReadEnd::Full)
-                    } else {
-                        Err(ErrorKind::Overrun)
-                    })
-                } else {
-                    None
-                };
-                match end {
-                    Some(Ok(end)) => {
-                        done(4, n as u64, Ok(Completion::Read(ReadDone { len: n, end })))
-                    }
-                    Some(Err(e)) => done(4, n as u64, Err(e)),
-                    None => {
-                        let mut p = timed_out(3, ErrorKind::Timeout);
-                        p.data = n as u64;
-                        p
-                    }
-                }
-            }
-            Operation::SerialPoll { of } => {
-                // UNL, MLA, SPE, TAD, status, SPD, UNT
-                match self.responding(*of) {
-                    Some(dev) => {
-                        let s = dev.serial_poll(now);
-                        done(6, 1, Ok(Completion::Status(s)))
-                    }
-                    None => timed_out(4, ErrorKind::Timeout),
-                }
-            }
-            Operation::DeviceClear(Some(a)) => match self.responding(*a) {
-                Some(dev) => {
-                    dev.interface(now, InterfaceEvent::DeviceClear);
-                    done(4, 0, Ok(Completion::Done))
-                }
-                None => done(2, 0, Err(ErrorKind::NoListener)),
-            },
-            Operation::DeviceClear(None) => {
-                let mut any = false;
-                for d in self.devices.iter_mut().filter(|d| d.responds()) {
-                    d.interface(now, InterfaceEvent::DeviceClear);
-                    any = true;
-                }
-                if any {
-                    done(1, 0, Ok(Completion::Done))
-                } else {
-                    done(1, 0, Err(ErrorKind::NoListener))
-                }
-            }
-            Operation::Trigger(list) => {
-                let n = list.len() as u64;
-                if list.iter().any(|a| self.responding(*a).is_none()) {
-                    return done(1 + n, 0, Err(ErrorKind::NoListener));
-                }
-                for a in list.iter() {
-                    if let Some(d) = self.responding(*a) {
-                        d.interface(now, InterfaceEvent::Trigger);
-                    }
-                }
-                done(3 + n, 0, Ok(Completion::Done))
-            }
-        }
-    }
-
     fn finish(&mut self, p: Pending) -> nb::Result<Completion, ErrorKind> {
         self.stats.operations += 1;
         self.stats.command_bytes += p.commands;
@@ -575,6 +404,7 @@ impl Controller for SharedBus {
 mod tests {
     use super::super::EchoDevice;
     use super::*;
+    use crate::{ReadDone, ReadEnd, Terminator};
 
     fn addr(n: u8) -> Address {
         Address::new(n).unwrap()
