@@ -187,6 +187,44 @@ fn driver(
     Ok((Driver::Remote(Box::new(fw)), cycles))
 }
 
+/// The simulated GP-IB bus with the DL1080 at `address` on it, behind its silencer.
+fn recorder_bus(
+    address: Address,
+    rig: &SharedRig,
+    silence: &Silence,
+) -> Result<SharedBus, SetupError> {
+    let mut bus = SimBus::new(BusTiming::default());
+    let recorder = dl1080_sim::SimDl1080::new(address, rig.clone());
+    bus.attach(Box::new(SilenceableDevice::new(recorder, silence.clone())))
+        .map_err(SetupError::Bus)?;
+    Ok(SharedBus::new(bus))
+}
+
+/// The in-process firmware's I/O bundle: the outputs through the stuck-relay wrappers (driven
+/// safe), the contact input, the DL1080 driver, the load cell and the record sink.
+fn firmware_io(
+    relays: &StuckRelays,
+    board: &SimPins,
+    recorder: Dl1080Driver<StationBus>,
+    rig: &SharedRig,
+    sink: &SimSink,
+) -> Result<SimIo, SetupError> {
+    let outputs = Outputs::new(
+        relays.pin(Line::Solenoid),
+        relays.pin(Line::Load),
+        relays.pin(Line::ChangeOver),
+        relays.pin(Line::Probe),
+    )
+    .map_err(|_| SetupError::Pins)?;
+    Ok(Io {
+        outputs,
+        contact: board.contact(),
+        recorder,
+        force: SimLoadCell::new(rig.clone(), Duration::ZERO),
+        sink: sink.clone(),
+    })
+}
+
 impl Simulation {
     /// Sets up the rig, bus, recorder, board and firmware of `spec`, at time zero.
     pub fn new(spec: SimSpec) -> Result<Simulation, SetupError> {
@@ -217,12 +255,8 @@ impl Simulation {
         rig.set_stop_mm(stop_mm);
         let rig = SharedRig::new(rig);
         let address = Address::new(RECORDER_ADDRESS).ok_or(SetupError::Rig("recorder address"))?;
-        let mut bus = SimBus::new(BusTiming::default());
         let silence = Silence::default();
-        let recorder = dl1080_sim::SimDl1080::new(address, rig.clone());
-        bus.attach(Box::new(SilenceableDevice::new(recorder, silence.clone())))
-            .map_err(SetupError::Bus)?;
-        let bus = SharedBus::new(bus);
+        let bus = recorder_bus(address, &rig, &silence)?;
         let board = SimPins::new(rig.clone(), clock.clone());
         let relays = StuckRelays::new(board.clone());
         let sink = SimSink::new();
@@ -234,20 +268,13 @@ impl Simulation {
             };
             FaultyBus::new(logged, bus_faults.clone(), BusTiming::default())
         };
-        let outputs = Outputs::new(
-            relays.pin(Line::Solenoid),
-            relays.pin(Line::Load),
-            relays.pin(Line::ChangeOver),
-            relays.pin(Line::Probe),
-        )
-        .map_err(|_| SetupError::Pins)?;
-        let io = Io {
-            outputs,
-            contact: board.contact(),
-            recorder: Dl1080Driver::new(station_bus(), address),
-            force: SimLoadCell::new(rig.clone(), Duration::ZERO),
-            sink: sink.clone(),
-        };
+        let io = firmware_io(
+            &relays,
+            &board,
+            Dl1080Driver::new(station_bus(), address),
+            &rig,
+            &sink,
+        )?;
         let (fw, cycles) = driver(&spec, remote, || HostIo {
             pins: [
                 relays.pin(Line::Solenoid),
