@@ -117,7 +117,8 @@ impl HardwareRun {
 
     /// Operations done and planned.
     pub fn progress(&self) -> Progress {
-        let (ops_done, ops_total) = self.fw.progress();
+        let s = self.fw.status();
+        let (ops_done, ops_total) = (s.ops_done, s.ops_total);
         Progress {
             ops_done,
             ops_total,
@@ -153,7 +154,7 @@ impl HardwareRun {
     }
 
     fn step(&mut self) {
-        let Some(at) = self.fw.poll_at() else {
+        let Some(at) = self.fw.status().poll_at else {
             self.finished.get_or_insert(FinishStatus::Completed);
             return;
         };

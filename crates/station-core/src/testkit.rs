@@ -641,7 +641,7 @@ pub fn run(
         if stop_at == Some(k) {
             m.stop();
         }
-        let now = match m.poll_at() {
+        let now = match m.status().poll_at {
             Some(t) => t.max(w.borrow().now),
             None => return last,
         };
@@ -652,7 +652,7 @@ pub fn run(
             world.violations, 0,
             "a relay changed over while the load was on"
         );
-        if last.is_err() || m.fault().is_some() {
+        if last.is_err() || m.status().fault.is_some() {
             assert!(
                 world.out.is_safe(),
                 "outputs not safe after the fault poll: {:?}",

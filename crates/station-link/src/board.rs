@@ -42,7 +42,7 @@ use crate::msg::{
     Response, Start, StartTag, Until, CHUNK,
 };
 use station_core::board::Board;
-use station_core::campaign::{Firmware, Wake};
+use station_core::campaign::{Firmware, Status, Wake};
 use station_core::fault::Fault;
 use station_core::machine::Machine;
 
@@ -544,39 +544,19 @@ pub const RECORDER_ADDRESS: u8 = 5;
 /// image) what a board never calls here (checkpoints, sessions, resuming).
 trait Polled<B> {
     fn poll(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault>;
-    fn poll_at(&self) -> Option<Instant>;
     fn stop(&mut self);
-    fn op(&self) -> u32;
-    fn cycle(&self) -> u32;
-    fn progress(&self) -> (u64, u64);
-    fn recorded(&self) -> u32;
-    fn fault(&self) -> Option<Fault>;
+    fn status(&self) -> Status;
 }
 
 impl<B, F: Firmware<B>> Polled<B> for F {
     fn poll(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault> {
         Firmware::poll(self, now, io)
     }
-    fn poll_at(&self) -> Option<Instant> {
-        Firmware::poll_at(self)
-    }
     fn stop(&mut self) {
         Firmware::stop(self)
     }
-    fn op(&self) -> u32 {
-        Firmware::op(self)
-    }
-    fn cycle(&self) -> u32 {
-        Firmware::cycle(self)
-    }
-    fn progress(&self) -> (u64, u64) {
-        Firmware::progress(self)
-    }
-    fn recorded(&self) -> u32 {
-        Firmware::recorded(self)
-    }
-    fn fault(&self) -> Option<Fault> {
-        Firmware::fault(self)
+    fn status(&self) -> Status {
+        Firmware::status(self)
     }
 }
 
@@ -589,18 +569,7 @@ fn polled<B: Board, S: BorrowMut<Stores>>(machine: &mut Machine<S>) -> &mut dyn 
 }
 
 fn report<B>(m: &dyn Polled<B>, result: Option<PollResult>, refused: u32) -> Report {
-    let (ops_done, ops_total) = m.progress();
-    Report {
-        result,
-        poll_at: m.poll_at(),
-        ops_done,
-        ops_total,
-        op: m.op(),
-        cycle: m.cycle(),
-        recorded: m.recorded(),
-        fault: m.fault().map(Into::into),
-        refused,
-    }
+    Report::new(result, &m.status(), refused)
 }
 
 /// Measures the encoding of one operation record (once, at start; not inlined, so that its
@@ -753,7 +722,10 @@ fn poll_loop<'l, T: Read + Write, P: Probe>(
         force: RemoteForce { link },
         sink: RemoteSink { link },
     };
-    let mut msg = Request::Ready(report(machine, None, 0));
+    let ready = report(machine, None, 0);
+    // The recorded count of the last report: a poll that raises it analysed a make.
+    let mut recorded = ready.recorded;
+    let mut msg = Request::Ready(ready);
     loop {
         let mut c = link.try_borrow_mut().map_err(|_| LinkError::Unexpected)?;
         let (now, stop) = match c.call(&msg)? {
@@ -778,7 +750,6 @@ fn poll_loop<'l, T: Read + Write, P: Probe>(
         };
         c.io_ticks = 0;
         c.busy_requests = 0;
-        let recorded = machine.recorded();
         let t0 = c.probe.ticks();
         drop(c);
         if stop {
@@ -787,14 +758,16 @@ fn poll_loop<'l, T: Read + Write, P: Probe>(
         let r = machine.poll(now, &mut io);
         let mut c = link.try_borrow_mut().map_err(|_| LinkError::Unexpected)?;
         let ticks = c.probe.ticks().wrapping_sub(t0).saturating_sub(c.io_ticks);
-        c.count_poll(ticks, machine.recorded() > recorded);
-        if let Some(e) = c.take_failure() {
-            return Err(e);
-        }
-        msg = Request::Polled(report(
+        let polled = report(
             machine,
             Some(PollResult::from_poll(&r)),
             io.outputs.refused_changes(),
-        ));
+        );
+        c.count_poll(ticks, polled.recorded > recorded);
+        recorded = polled.recorded;
+        if let Some(e) = c.take_failure() {
+            return Err(e);
+        }
+        msg = Request::Polled(polled);
     }
 }

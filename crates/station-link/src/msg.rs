@@ -13,7 +13,7 @@
 //!   a [`crate::frame::FrameError::Body`] (a new variant means a new protocol version).
 
 use serde::{Deserialize, Serialize};
-use station_core::campaign::Wake;
+use station_core::campaign::{Status, Wake};
 use station_core::spec::{CampaignSpec, BOARD_STOPS};
 use station_time::Instant;
 
@@ -274,7 +274,8 @@ pub struct Start {
     pub measure: bool,
 }
 
-/// The machine's state after a poll: what the host's runner asks the firmware between polls.
+/// The machine's state after a poll: its [`Status`] (what the host's runner asks the firmware
+/// between polls), the poll's result and the relay changes the board's output guard refused.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Report {
     /// The poll's result (`None` for [`Request::Ready`]).
@@ -295,6 +296,37 @@ pub struct Report {
     pub fault: Option<WireFault>,
     /// Relay changes the output guard refused.
     pub refused: u32,
+}
+
+impl Report {
+    /// The report of a poll that returned `result` (`None` for [`Request::Ready`]), with the
+    /// campaign at `status` and `refused` relay changes refused so far.
+    pub fn new(result: Option<PollResult>, status: &Status, refused: u32) -> Self {
+        Report {
+            result,
+            poll_at: status.poll_at,
+            ops_done: status.ops_done,
+            ops_total: status.ops_total,
+            op: status.op,
+            cycle: status.cycle,
+            recorded: status.recorded,
+            fault: status.fault.map(Into::into),
+            refused,
+        }
+    }
+
+    /// The campaign's status as the board reported it.
+    pub fn status(&self) -> Status {
+        Status {
+            poll_at: self.poll_at,
+            ops_done: self.ops_done,
+            ops_total: self.ops_total,
+            op: self.op,
+            cycle: self.cycle,
+            recorded: self.recorded,
+            fault: self.fault.map(Into::into),
+        }
+    }
 }
 
 /// What `poll` returned.

@@ -330,10 +330,10 @@ impl Simulation {
 
     /// Operations done and planned.
     pub fn progress(&self) -> Progress {
-        let (ops_done, ops_total) = self.fw.progress();
+        let s = self.fw.status();
         Progress {
-            ops_done,
-            ops_total,
+            ops_done: s.ops_done,
+            ops_total: s.ops_total,
         }
     }
 
@@ -385,7 +385,7 @@ impl Simulation {
 
     /// Operations the firmware recorded so far (each one's record reaches [`Simulation::next_event`]).
     pub fn recorded_by_firmware(&self) -> u32 {
-        self.fw.recorded()
+        self.fw.status().recorded
     }
 
     /// Frames the host decoder could not decode (zero unless something is broken).
@@ -458,7 +458,7 @@ impl Simulation {
 
     /// True once per operation count when the simulation can be snapshotted.
     fn at_new_boundary(&mut self) -> bool {
-        let ops = self.fw.progress().0;
+        let ops = self.fw.status().ops_done;
         if self.boundary_ops == Some(ops) || !self.staged.is_empty() || self.finished.is_some() {
             return false;
         }
@@ -479,14 +479,15 @@ impl Simulation {
     fn step(&mut self) {
         self.steps += 1;
         let now = self.clock.now();
-        let Some(fw_at) = self.fw.poll_at() else {
+        let status = self.fw.status();
+        let Some(fw_at) = status.poll_at else {
             // The firmware reports its end through `poll`; a machine without a wake has ended.
             self.finished.get_or_insert(FinishStatus::Completed);
             return;
         };
         // The operation running now or, between operations, the next one: a fault "at operation N"
         // is in place before N's first step (a weld at N makes N's own lift fail).
-        let current_op = u32::try_from(self.fw.progress().0.saturating_add(1)).unwrap_or(u32::MAX);
+        let current_op = u32::try_from(status.ops_done.saturating_add(1)).unwrap_or(u32::MAX);
         let (fw_at, asleep) = self.idle_wake(fw_at, current_op);
         let (rig_at, bus_at) = if asleep {
             (None, None)
@@ -517,7 +518,7 @@ impl Simulation {
         self.clock.advance_to(t);
         self.bus.borrow_mut().advance(t);
         self.rig.0.borrow_mut().advance(t);
-        self.apply_stop_schedule();
+        self.apply_stop_schedule(status.cycle);
         if self.plan.may_strike(current_op) {
             let load_on = self.board.outputs().load;
             for action in self.plan.due(current_op, load_on) {
@@ -525,7 +526,7 @@ impl Simulation {
             }
         }
         let r = self.fw.poll(t, &mut self.io);
-        if self.fw.fault().is_some() && !self.relays.is_safe() {
+        if self.fw.status().fault.is_some() && !self.relays.is_safe() {
             self.unsafe_after_fault += 1;
         }
         if let Some(truth) = self.rig.0.borrow_mut().take_truth() {
@@ -563,13 +564,13 @@ impl Simulation {
         }
     }
 
-    /// Sets the rig's micrometer to the stop setting of the firmware's cycle.
-    fn apply_stop_schedule(&mut self) {
+    /// Sets the rig's micrometer to the stop setting of the firmware's `cycle`.
+    fn apply_stop_schedule(&mut self, cycle: u32) {
         let stops = &self.spec.campaign.stops;
         if stops.as_slice().len() < 2 {
             return;
         }
-        let h = stops.at_cycle(self.fw.cycle(), self.cycles);
+        let h = stops.at_cycle(cycle, self.cycles);
         if h != self.stop_mm {
             self.stop_mm = h;
             self.rig.0.borrow_mut().set_stop_mm(h);
@@ -713,7 +714,7 @@ impl Simulation {
                     *truth = t;
                 }
                 s.wait = None;
-            } else if rig_ops > op as u64 || self.fw.op() > op {
+            } else if rig_ops > op as u64 || self.fw.status().op > op {
                 s.wait = None;
             }
         }

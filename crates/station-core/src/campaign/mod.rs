@@ -355,6 +355,20 @@ impl<E: Experiment, S: BorrowMut<Stores>> Campaign<E, S> {
         self.experiment.end().and_then(End::fault)
     }
 
+    /// Where the campaign is: its next poll, progress, operation, cycle, records and fault.
+    pub fn status(&self) -> Status {
+        let (ops_done, ops_total) = self.progress();
+        Status {
+            poll_at: self.poll_at(),
+            ops_done,
+            ops_total,
+            op: self.op(),
+            cycle: self.cycle(),
+            recorded: self.recorded(),
+            fault: self.fault(),
+        }
+    }
+
     /// True once the campaign has completed normally.
     pub fn is_finished(&self) -> bool {
         self.experiment.end() == Some(End::Finished)
@@ -375,34 +389,42 @@ fn cleared<S: BorrowMut<Stores>>(mut stores: S) -> S {
     stores
 }
 
+/// Where a campaign is between polls ([`Campaign::status`]): the one answer a runner gets,
+/// from the firmware in process or from a board over the link.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Status {
+    /// When it next needs a poll (`None` once it has ended).
+    pub poll_at: Option<Instant>,
+    /// Operations completed (recorded and unrecorded).
+    pub ops_done: u64,
+    /// Operations of the whole campaign.
+    pub ops_total: u64,
+    /// The current (or last) operation number.
+    pub op: u32,
+    /// The cycle of the running or next operation.
+    pub cycle: u32,
+    /// Operations recorded so far.
+    pub recorded: u32,
+    /// The fault that stopped the campaign.
+    pub fault: Option<Fault>,
+}
+
 /// A running campaign as a runner, a board's main loop or a test drives it, whichever the
 /// experiment: object safe, over the board type `B` it is polled with (the [`Campaign`] methods of
 /// the same names).
 pub trait Firmware<B> {
     /// Makes progress at `now` ([`Campaign::poll`]).
     fn poll(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault>;
-    /// When it next needs a poll ([`Campaign::poll_at`]).
-    fn poll_at(&self) -> Option<Instant>;
+    /// Where it is: what a runner asks between polls ([`Campaign::status`]).
+    fn status(&self) -> Status;
     /// The wait it is in, if its polls change nothing until it ends ([`Campaign::idle`]).
     fn idle(&self, io: &mut B) -> Option<Idle>;
     /// Requests an operator stop ([`Campaign::stop`]).
     fn stop(&mut self);
-    /// The current (or last) operation number ([`Campaign::op`]).
-    fn op(&self) -> u32;
-    /// The cycle of the running or next operation ([`Campaign::cycle`]).
-    fn cycle(&self) -> u32;
-    /// Operations completed and the campaign's total ([`Campaign::progress`]).
-    fn progress(&self) -> (u64, u64);
-    /// Recorded operations so far ([`Campaign::recorded`]).
-    fn recorded(&self) -> u32;
     /// The last completed operation ([`Campaign::last_op`]).
     fn last_op(&self) -> Option<LastOp>;
     /// The channel stores of the last recorded operation ([`Campaign::stores`]).
     fn stores(&self) -> &Stores;
-    /// The fault that stopped the campaign ([`Campaign::fault`]).
-    fn fault(&self) -> Option<Fault>;
-    /// True once completed normally ([`Campaign::is_finished`]).
-    fn is_finished(&self) -> bool;
     /// The identity of the campaign ([`Campaign::campaign_id`]).
     fn campaign_id(&self) -> CampaignId;
     /// The position at an operation boundary ([`Campaign::checkpoint`]).
@@ -423,8 +445,8 @@ impl<E: Experiment, B: Board, S: BorrowMut<Stores>> Firmware<B> for Campaign<E, 
     fn poll(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault> {
         Campaign::poll(self, now, io)
     }
-    fn poll_at(&self) -> Option<Instant> {
-        Campaign::poll_at(self)
+    fn status(&self) -> Status {
+        Campaign::status(self)
     }
     fn idle(&self, io: &mut B) -> Option<Idle> {
         Campaign::idle(self, io)
@@ -432,29 +454,11 @@ impl<E: Experiment, B: Board, S: BorrowMut<Stores>> Firmware<B> for Campaign<E, 
     fn stop(&mut self) {
         Campaign::stop(self)
     }
-    fn op(&self) -> u32 {
-        Campaign::op(self)
-    }
-    fn cycle(&self) -> u32 {
-        Campaign::cycle(self)
-    }
-    fn progress(&self) -> (u64, u64) {
-        Campaign::progress(self)
-    }
-    fn recorded(&self) -> u32 {
-        Campaign::recorded(self)
-    }
     fn last_op(&self) -> Option<LastOp> {
         Campaign::last_op(self).copied()
     }
     fn stores(&self) -> &Stores {
         Campaign::stores(self)
-    }
-    fn fault(&self) -> Option<Fault> {
-        Campaign::fault(self)
-    }
-    fn is_finished(&self) -> bool {
-        Campaign::is_finished(self)
     }
     fn campaign_id(&self) -> CampaignId {
         Campaign::campaign_id(self)

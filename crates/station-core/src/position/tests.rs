@@ -164,7 +164,8 @@ mod resume {
                 return (p, w.borrow().records());
             }
             let now = m
-                .poll_at()
+                .status()
+                .poll_at
                 .expect("ended before the checkpoint")
                 .max(w.borrow().now);
             w.borrow_mut().now = now;
