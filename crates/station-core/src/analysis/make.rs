@@ -107,6 +107,143 @@ struct Levels {
     no_voltage: CodeRange,
 }
 
+impl Levels {
+    /// The configuration's slice, current and voltage levels as the codes of the two channels.
+    #[inline(always)]
+    fn new(vlin: &Linear, ilin: &Linear, cfg: &AnalysisConfig) -> Self {
+        let closed_below = cfg.slice_v - cfg.hysteresis_v;
+        Levels {
+            closed: vlin.range_within(closed_below, true),
+            not_open: vlin.range_within(cfg.slice_v, false),
+            no_flow: ilin.range_within(cfg.min_arc_current_a, false),
+            no_energy: ilin.range_within(cfg.energy_current_a, false),
+            no_voltage: match cfg.supply {
+                SupplyKind::Ac => vlin.range_within(cfg.no_voltage_v, false),
+                SupplyKind::Signal | SupplyKind::Dc => CodeRange::EMPTY,
+            },
+        }
+    }
+
+    /// Whether the ch2 code `c2` carries arc current.
+    #[inline(always)]
+    fn flows(&self, c2: u8) -> bool {
+        !self.no_flow.contains(c2)
+    }
+}
+
+/// The analysis' time windows in samples, at the record's sample period.
+struct Windows {
+    /// The sample period.
+    period: Duration,
+    /// Closed this long after the last edge: the final closure.
+    settle: usize,
+    /// a.c.: the longest dip through a supply zero (0: d.c., no dip rule).
+    zero_window: usize,
+    /// Samples left out of V_min at both ends of an open interval.
+    skip: usize,
+    /// a.c.: the blind window of a supply zero, rounded (the shift that puts an edge seen at its
+    /// end in its middle).
+    blind: usize,
+    /// a.c.: the longest run of no-voltage samples an open gap can show, the whole blind window
+    /// and a sample (none without a blind window: the rule is off).
+    quiet_max: usize,
+}
+
+impl Windows {
+    /// The configuration's windows at sample period `period`.
+    #[inline(always)]
+    fn new(cfg: &AnalysisConfig, period: Duration) -> Self {
+        Windows {
+            period,
+            settle: samples_in(cfg.settle, period),
+            zero_window: match cfg.supply {
+                SupplyKind::Ac => samples_in(cfg.ac_zero_window, period),
+                SupplyKind::Signal | SupplyKind::Dc => 0,
+            },
+            skip: samples_in(cfg.arc_edge_skip, period),
+            blind: match cfg.supply {
+                SupplyKind::Ac => rounded_samples(cfg.ac_blind, period),
+                SupplyKind::Signal | SupplyKind::Dc => 0,
+            },
+            quiet_max: match cfg.supply {
+                SupplyKind::Ac if cfg.ac_blind > Duration::ZERO => {
+                    samples_in(cfg.ac_blind.saturating_mul(2), period) + 1
+                }
+                _ => usize::MAX,
+            },
+        }
+    }
+
+    /// The duration of `samples` samples.
+    #[inline(always)]
+    fn dur(&self, samples: usize) -> Duration {
+        self.period.saturating_mul(samples as u64)
+    }
+}
+
+/// Where the scan for the next closure of an open contact ended.
+enum Touch {
+    /// The contact closed at this sample.
+    At(usize),
+    /// a.c.: a dip through a supply zero that reopened at this sample; the contact is still open.
+    Reopened(usize),
+    /// Open to the end of the record.
+    End,
+}
+
+/// Where the scan for the next parting of a closed contact ended.
+enum Parting {
+    /// The contact parted at this sample.
+    At(usize),
+    /// Closed for the settle time: the final closure.
+    Settled,
+    /// Closed to the end of the record before the settle time.
+    End,
+}
+
+/// What the a.c. dip scan found below the slice after a closed sample.
+struct Dip {
+    /// Where the scan stopped: the first sample above the slice, the end of the window or the
+    /// record, or where current flowed or the gap was at rest.
+    end: usize,
+    /// Current flowed in the dip: a closure.
+    current: bool,
+    /// The last sample that still showed the open gap's voltage.
+    last_gap_v: Option<usize>,
+    /// Samples with no voltage at all.
+    no_v: usize,
+    /// The first of them.
+    first_no_v: Option<usize>,
+    /// Where a run of no voltage longer than an open gap can show began.
+    at_rest: Option<usize>,
+}
+
+/// The edge scan over one record and what it has found so far.
+struct EdgeScan<'a, const N: usize> {
+    /// The levels as codes.
+    lv: &'a Levels,
+    /// Channel 1's store (contact voltage).
+    ch1: &'a [u8; SAMPLES],
+    /// Channel 2's store (load current).
+    ch2: &'a [u8; SAMPLES],
+    /// The windows in samples.
+    w: &'a Windows,
+    /// The result so far.
+    out: &'a mut MakeAnalysis<N>,
+    /// The arc's sums so far.
+    arc: &'a mut ArcTally,
+    /// The contact is open at the scan position.
+    open: bool,
+    /// Where the open interval in progress began.
+    open_start: usize,
+    /// The first closure (t1).
+    first_impact: Option<usize>,
+    /// The last edge found.
+    last_edge: usize,
+    /// Where the final closure began.
+    final_close: Option<usize>,
+}
+
 /// As [`analyse_make`], keeping up to `N` intervals. (Inlined on the host, into
 /// [`analyse_make`]'s dispatched copies, with the scans it calls.)
 #[cfg_attr(feature = "std", inline(always))]
@@ -128,242 +265,324 @@ pub fn analyse_make_n<const N: usize>(
 
     let vlin = Linear::new(settings, Channel::One, cfg.chain.divider);
     let ilin = Linear::new(settings, Channel::Two, cfg.chain.shunt_ohm);
-    let closed_below = cfg.slice_v - cfg.hysteresis_v;
-    let lv = Levels {
-        closed: vlin.range_within(closed_below, true),
-        not_open: vlin.range_within(cfg.slice_v, false),
-        no_flow: ilin.range_within(cfg.min_arc_current_a, false),
-        no_energy: ilin.range_within(cfg.energy_current_a, false),
-        no_voltage: match cfg.supply {
-            SupplyKind::Ac => vlin.range_within(cfg.no_voltage_v, false),
-            SupplyKind::Signal | SupplyKind::Dc => CodeRange::EMPTY,
-        },
-    };
+    let lv = Levels::new(&vlin, &ilin, cfg);
     if find_not_in(lv.not_open, ch1) == SAMPLES {
         return Ok(MakeAnalysis::empty(OpStatus::ZeroTrace));
     }
-    let flows = |c2: u8| !lv.no_flow.contains(c2);
-
-    let period = settings.sample_period;
-    let dur = |samples: usize| period.saturating_mul(samples as u64);
-    let settle = samples_in(cfg.settle, period);
-    let zero_window = match cfg.supply {
-        SupplyKind::Ac => samples_in(cfg.ac_zero_window, period),
-        SupplyKind::Signal | SupplyKind::Dc => 0,
-    };
-    let skip = samples_in(cfg.arc_edge_skip, period);
-    // a.c.: the blind window of a supply zero in samples, rounded (the shift that puts an edge
-    // seen at its end in its middle)
-    let blind = match cfg.supply {
-        SupplyKind::Ac => rounded_samples(cfg.ac_blind, period),
-        SupplyKind::Signal | SupplyKind::Dc => 0,
-    };
-    // a.c.: the longest run of no-voltage samples an open gap can show, the whole blind window
-    // and a sample (none without a blind window: the rule is off)
-    let quiet_max = match cfg.supply {
-        SupplyKind::Ac if cfg.ac_blind > Duration::ZERO => {
-            samples_in(cfg.ac_blind.saturating_mul(2), period) + 1
-        }
-        _ => usize::MAX,
-    };
-
+    let w = Windows::new(cfg, settings.sample_period);
     let mut out = MakeAnalysis::<N>::empty(OpStatus::Ok);
     let mut arc = ArcTally::default();
-    let mut open = true;
-    let mut open_start = 0usize;
-    let mut first_impact: Option<usize> = None;
-    let mut last_edge = 0usize;
-    let mut final_close: Option<usize> = None;
-    let push = |out: &mut MakeAnalysis<N>, d: Duration| {
-        if out.intervals.push(d).is_err() {
-            out.intervals_truncated = true;
-        }
+    let mut scan = EdgeScan {
+        lv: &lv,
+        ch1,
+        ch2,
+        w: &w,
+        out: &mut out,
+        arc: &mut arc,
+        open: true,
+        open_start: 0,
+        first_impact: None,
+        last_edge: 0,
+        final_close: None,
     };
+    scan.run();
+    scan.conclude(&vlin, &ilin, cfg.supply);
+    Ok(finish_arc(out, &arc, &vlin, &ilin, w.period))
+}
 
-    // Two vectorised scans alternate: while open, look for the next closed sample; while closed,
-    // for the next open sample or the settle time.
-    let mut k = 0usize;
-    while k < SAMPLES {
-        if open {
-            k += find_in(lv.closed, &ch1[k..]);
-            if k == SAMPLES {
-                break;
-            }
-            if zero_window > 0 {
-                // a.c.: a short dip through zero without current is the supply voltage crossing
-                // zero across the open contact, not a closure. If the contact does close in such a
-                // dip, it closed after the last sample that still showed the open gap's voltage.
-                let mut j = k;
-                let mut current = false;
-                let mut last_gap_v = None;
-                let (mut no_v, mut first_no_v) = (0usize, None);
-                let (mut quiet_from, mut quiet) = (k, 0usize);
-                let mut at_rest = None;
-                while j < SAMPLES && j - k < zero_window && lv.not_open.contains(ch1[j]) {
-                    if flows(ch2[j]) {
-                        current = true;
+impl<const N: usize> EdgeScan<'_, N> {
+    /// Scans the record for its edges, taking in each interval's arc. Two vectorised scans
+    /// alternate: while open, look for the next closed sample; while closed, for the next open
+    /// sample or the settle time.
+    #[inline(always)]
+    fn run(&mut self) {
+        let mut k = 0usize;
+        while k < SAMPLES {
+            if self.open {
+                match self.next_touch(k) {
+                    Touch::At(c) => {
+                        k = c;
+                        self.touch(c);
+                    }
+                    Touch::Reopened(j) => {
+                        k = j;
+                        continue;
+                    }
+                    Touch::End => break,
+                }
+            } else {
+                match self.next_parting(k) {
+                    Parting::At(p) => {
+                        k = p;
+                        self.part(p);
+                    }
+                    Parting::Settled => {
+                        self.final_close = Some(self.last_edge);
                         break;
                     }
-                    if !lv.no_voltage.contains(ch1[j]) {
-                        last_gap_v = Some(j);
-                        quiet = 0;
-                    } else {
-                        no_v += 1;
-                        first_no_v = first_no_v.or(Some(j));
-                        if quiet == 0 {
-                            quiet_from = j;
-                        }
-                        quiet += 1;
-                        if quiet > quiet_max {
-                            at_rest = Some(quiet_from);
-                            break;
-                        }
-                    }
-                    j += 1;
-                }
-                if let Some(q) = at_rest {
-                    // No voltage for longer than an open gap can show it (a zero's whole blind
-                    // window): the contact closed where that run began, or, when the gap voltage
-                    // fell into it down the smallest step, inside its blind window (the middle).
-                    k = q;
-                    if q > 0 && full_step_before(lv.no_voltage, &ch1[..q], 2 * blind) {
-                        k = q + blind;
-                    }
-                } else {
-                    if !current && j < SAMPLES && !lv.not_open.contains(ch1[j]) {
-                        // Reopened within the window: a zero crossing of the open gap, unless the
-                        // dip showed no voltage at all on most samples (a touch on a current zero).
-                        match first_no_v.filter(|_| touch_in_dip(no_v, j - k, zero_window)) {
-                            Some(t) => k = t,
-                            None => {
-                                k = j;
-                                continue;
-                            }
-                        }
-                        last_gap_v = None;
-                    }
-                    if let Some(z) = last_gap_v.filter(|&z| z + 1 < SAMPLES) {
-                        // Its last step of gap voltage the smallest one: the gap voltage fell into
-                        // the blind window of a supply zero, and the contact closed somewhere in
-                        // it, at worst at its end. Take its middle (never past where the dip scan
-                        // stopped).
-                        k = z + 1;
-                        if blind > 0 && full_step_before(lv.no_voltage, &ch1[..=z], 2 * blind) {
-                            k = (z + 1 + blind).min(j.max(z + 1));
-                        }
-                    }
+                    Parting::End => break,
                 }
             }
-            open = false;
-            arc.add_interval(&lv, [ch1, ch2], skip, open_start..k, first_impact.is_some());
-            match first_impact {
-                None => first_impact = Some(k),
-                Some(_) => {
-                    let d = dur(k - last_edge);
-                    out.total_bounce += d;
-                    push(&mut out, d);
-                }
-            }
-            last_edge = k;
-        } else {
-            let limit = last_edge.saturating_add(settle).min(SAMPLES);
-            let from = k;
-            k += find_not_in(lv.not_open, &ch1[k..limit]);
-            if zero_window > 0 {
-                // a.c.: a contact that parts near a current zero without an arc shows gap voltage
-                // below the slice first (the supply ramping up from zero); a closed one shows none,
-                // or carries current.
-                if let Some(j) =
-                    (from..k).find(|&j| !lv.no_voltage.contains(ch1[j]) && !flows(ch2[j]))
-                {
-                    k = j;
-                }
-            }
-            if k == SAMPLES {
-                break;
-            }
-            if k == limit {
-                final_close = Some(last_edge);
-                break;
-            }
-            open = true;
-            let mut edge = k;
-            if zero_window > 0 {
-                // a.c.: parted near a current zero without an arc, the gap voltage rising from
-                // below the slice; it parted at the first sample of the currentless stretch before
-                // `k` that shows gap voltage (a closed contact shows none).
-                let mut j = k;
-                while j > last_edge + 1 && k - j < zero_window && !flows(ch2[j - 1]) {
-                    j -= 1;
-                    if !lv.no_voltage.contains(ch1[j]) {
-                        edge = j;
-                    }
-                }
-                // Its first step of gap voltage the smallest one: the gap parted somewhere in the
-                // blind window of a supply zero that ends there. Take the window's middle, within
-                // the currentless stretch.
-                if blind > 0 && full_step_after(lv.no_voltage, &ch1[edge..], 2 * blind) {
-                    let quiet = |i: usize| lv.no_voltage.contains(ch1[i]) && !flows(ch2[i]);
-                    let mut e = edge;
-                    while e > last_edge + 1 && edge - e < blind && quiet(e - 1) {
-                        e -= 1;
-                    }
-                    edge = e;
-                }
-            }
-            out.bounces = out.bounces.saturating_add(1);
-            push(&mut out, dur(edge - last_edge));
-            last_edge = edge;
-            open_start = edge;
+            k += 1;
         }
-        k += 1;
+        if self.open {
+            self.take_arc(SAMPLES);
+        }
     }
-    if open {
-        arc.add_interval(
-            &lv,
-            [ch1, ch2],
-            skip,
-            open_start..SAMPLES,
-            first_impact.is_some(),
+
+    /// Takes in the arc of the open interval that ends at sample `end`.
+    #[inline(always)]
+    fn take_arc(&mut self, end: usize) {
+        self.arc.add_interval(
+            self.lv,
+            [self.ch1, self.ch2],
+            self.w.skip,
+            self.open_start..end,
+            self.first_impact.is_some(),
         );
     }
 
-    let Some(t1) = first_impact else {
-        return Ok(MakeAnalysis {
-            status: OpStatus::NoImpact,
-            ..finish_arc(out, &arc, &vlin, &ilin, period)
-        });
-    };
-    out.first_impact_index = Some(t1 as u16);
-
-    if !open && final_close.is_none() {
-        // closed up to the end of the record
-        final_close = Some(last_edge);
-    }
-    match final_close {
-        Some(fc) => {
-            out.final_close_index = Some(fc as u16);
-            out.duration = dur(fc - t1);
-            out.current_a = closed_current(ch1, ch2, lv.not_open, fc, &ilin, cfg.supply);
+    /// Keeps the interval `d` (past the first `N`, only the count of being truncated).
+    #[inline(always)]
+    fn push(&mut self, d: Duration) {
+        if self.out.intervals.push(d).is_err() {
+            self.out.intervals_truncated = true;
         }
-        None => {
-            // still open at the end: the last open interval is cut at the end of the record
-            let d = dur(SAMPLES - last_edge);
-            out.total_bounce += d;
-            push(&mut out, d);
-            out.duration = dur(SAMPLES - t1);
-            out.status = if flows(ch2[SAMPLES - 1]) {
-                OpStatus::ArcBeyondRecord
-            } else {
-                OpStatus::StillBouncing
+    }
+
+    /// The next closure of the open contact from sample `k` on.
+    #[inline(always)]
+    fn next_touch(&self, k: usize) -> Touch {
+        let k = k + find_in(self.lv.closed, &self.ch1[k..]);
+        if k == SAMPLES {
+            return Touch::End;
+        }
+        if self.w.zero_window > 0 {
+            return self.ac_touch(k);
+        }
+        Touch::At(k)
+    }
+
+    /// a.c.: the closed sample `k` after a short dip through zero without current is the supply
+    /// voltage crossing zero across the open contact, not a closure. If the contact does close in
+    /// such a dip, it closed after the last sample that still showed the open gap's voltage.
+    #[inline(always)]
+    fn ac_touch(&self, k: usize) -> Touch {
+        let (lv, ch1, blind) = (self.lv, self.ch1, self.w.blind);
+        let dip = self.scan_dip(k);
+        if let Some(q) = dip.at_rest {
+            // No voltage for longer than an open gap can show it (a zero's whole blind window):
+            // the contact closed where that run began, or, when the gap voltage fell into it down
+            // the smallest step, inside its blind window (the middle).
+            if q > 0 && full_step_before(lv.no_voltage, &ch1[..q], 2 * blind) {
+                return Touch::At(q + blind);
+            }
+            return Touch::At(q);
+        }
+        let j = dip.end;
+        if !dip.current && j < SAMPLES && !lv.not_open.contains(ch1[j]) {
+            // Reopened within the window: a zero crossing of the open gap, unless the dip showed
+            // no voltage at all on most samples (a touch on a current zero).
+            return match dip
+                .first_no_v
+                .filter(|_| touch_in_dip(dip.no_v, j - k, self.w.zero_window))
+            {
+                Some(t) => Touch::At(t),
+                None => Touch::Reopened(j),
             };
         }
+        match dip.last_gap_v.filter(|&z| z + 1 < SAMPLES) {
+            // Its last step of gap voltage the smallest one: the gap voltage fell into the blind
+            // window of a supply zero, and the contact closed somewhere in it, at worst at its
+            // end. Take its middle (never past where the dip scan stopped).
+            Some(z) if blind > 0 && full_step_before(lv.no_voltage, &ch1[..=z], 2 * blind) => {
+                Touch::At((z + 1 + blind).min(j.max(z + 1)))
+            }
+            Some(z) => Touch::At(z + 1),
+            None => Touch::At(k),
+        }
     }
-    out.subsequent_bounce = out.total_bounce - out.first_bounce();
-    out.vmin_v = arc.vmin.min_abs(&vlin);
-    Ok(finish_arc(out, &arc, &vlin, &ilin, period))
+
+    /// a.c.: scans the dip below the slice that begins at the closed sample `k`, up to the zero
+    /// window, for current, gap voltage and runs of no voltage.
+    #[inline(always)]
+    fn scan_dip(&self, k: usize) -> Dip {
+        let (lv, ch1, ch2) = (self.lv, self.ch1, self.ch2);
+        let mut j = k;
+        let mut current = false;
+        let mut last_gap_v = None;
+        let (mut no_v, mut first_no_v) = (0usize, None);
+        let (mut quiet_from, mut quiet) = (k, 0usize);
+        let mut at_rest = None;
+        while j < SAMPLES && j - k < self.w.zero_window && lv.not_open.contains(ch1[j]) {
+            if lv.flows(ch2[j]) {
+                current = true;
+                break;
+            }
+            if !lv.no_voltage.contains(ch1[j]) {
+                last_gap_v = Some(j);
+                quiet = 0;
+            } else {
+                no_v += 1;
+                first_no_v = first_no_v.or(Some(j));
+                if quiet == 0 {
+                    quiet_from = j;
+                }
+                quiet += 1;
+                if quiet > self.w.quiet_max {
+                    at_rest = Some(quiet_from);
+                    break;
+                }
+            }
+            j += 1;
+        }
+        Dip {
+            end: j,
+            current,
+            last_gap_v,
+            no_v,
+            first_no_v,
+            at_rest,
+        }
+    }
+
+    /// The contact closes at sample `k`: the open interval before it adds its arc, and the
+    /// closure is the first impact or ends a bounce.
+    #[inline(always)]
+    fn touch(&mut self, k: usize) {
+        self.open = false;
+        self.take_arc(k);
+        match self.first_impact {
+            None => self.first_impact = Some(k),
+            Some(_) => {
+                let d = self.w.dur(k - self.last_edge);
+                self.out.total_bounce += d;
+                self.push(d);
+            }
+        }
+        self.last_edge = k;
+    }
+
+    /// The next parting of the closed contact from sample `k` on, within the settle time after
+    /// the last edge.
+    #[inline(always)]
+    fn next_parting(&self, k: usize) -> Parting {
+        let (lv, ch1, ch2) = (self.lv, self.ch1, self.ch2);
+        let limit = self.last_edge.saturating_add(self.w.settle).min(SAMPLES);
+        let from = k;
+        let mut k = k + find_not_in(lv.not_open, &ch1[k..limit]);
+        if self.w.zero_window > 0 {
+            // a.c.: a contact that parts near a current zero without an arc shows gap voltage
+            // below the slice first (the supply ramping up from zero); a closed one shows none,
+            // or carries current.
+            if let Some(j) =
+                (from..k).find(|&j| !lv.no_voltage.contains(ch1[j]) && !lv.flows(ch2[j]))
+            {
+                k = j;
+            }
+        }
+        if k == SAMPLES {
+            return Parting::End;
+        }
+        if k == limit {
+            return Parting::Settled;
+        }
+        Parting::At(k)
+    }
+
+    /// The contact parts at sample `k` (a.c.: at the edge [`EdgeScan::ac_parting_edge`] finds
+    /// before it): one bounce more, and the closed interval before it.
+    #[inline(always)]
+    fn part(&mut self, k: usize) {
+        self.open = true;
+        let edge = if self.w.zero_window > 0 {
+            self.ac_parting_edge(k)
+        } else {
+            k
+        };
+        self.out.bounces = self.out.bounces.saturating_add(1);
+        self.push(self.w.dur(edge - self.last_edge));
+        self.last_edge = edge;
+        self.open_start = edge;
+    }
+
+    /// a.c.: parted near a current zero without an arc, the gap voltage rising from below the
+    /// slice; it parted at the first sample of the currentless stretch before `k` that shows gap
+    /// voltage (a closed contact shows none).
+    #[inline(always)]
+    fn ac_parting_edge(&self, k: usize) -> usize {
+        let (lv, ch1, ch2, last_edge) = (self.lv, self.ch1, self.ch2, self.last_edge);
+        let mut edge = k;
+        let mut j = k;
+        while j > last_edge + 1 && k - j < self.w.zero_window && !lv.flows(ch2[j - 1]) {
+            j -= 1;
+            if !lv.no_voltage.contains(ch1[j]) {
+                edge = j;
+            }
+        }
+        // Its first step of gap voltage the smallest one: the gap parted somewhere in the blind
+        // window of a supply zero that ends there. Take the window's middle, within the
+        // currentless stretch.
+        let blind = self.w.blind;
+        if blind > 0 && full_step_after(lv.no_voltage, &ch1[edge..], 2 * blind) {
+            let quiet = |i: usize| lv.no_voltage.contains(ch1[i]) && !lv.flows(ch2[i]);
+            let mut e = edge;
+            while e > last_edge + 1 && edge - e < blind && quiet(e - 1) {
+                e -= 1;
+            }
+            edge = e;
+        }
+        edge
+    }
+
+    /// The result from the edges found: the impact times, the final closure or the record's
+    /// end, the bounce totals and the arc's minimum voltage (no impact: none of them).
+    #[inline(always)]
+    fn conclude(&mut self, vlin: &Linear, ilin: &Linear, supply: SupplyKind) {
+        let Some(t1) = self.first_impact else {
+            self.out.status = OpStatus::NoImpact;
+            return;
+        };
+        self.out.first_impact_index = Some(t1 as u16);
+
+        if !self.open && self.final_close.is_none() {
+            // closed up to the end of the record
+            self.final_close = Some(self.last_edge);
+        }
+        match self.final_close {
+            Some(fc) => self.final_closure(t1, fc, ilin, supply),
+            None => self.open_at_end(t1),
+        }
+        self.out.subsequent_bounce = self.out.total_bounce - self.out.first_bounce();
+        self.out.vmin_v = self.arc.vmin.min_abs(vlin);
+    }
+
+    /// The final closure from sample `fc` on: the make's duration from the first impact `t1`
+    /// and the settled current.
+    #[inline(always)]
+    fn final_closure(&mut self, t1: usize, fc: usize, ilin: &Linear, supply: SupplyKind) {
+        self.out.final_close_index = Some(fc as u16);
+        self.out.duration = self.w.dur(fc - t1);
+        self.out.current_a = closed_current(self.ch1, self.ch2, self.lv.not_open, fc, ilin, supply);
+    }
+
+    /// Still open at the end of the record: the last open interval is cut there, and the make is
+    /// an arc beyond the record or still bouncing.
+    #[inline(always)]
+    fn open_at_end(&mut self, t1: usize) {
+        let d = self.w.dur(SAMPLES - self.last_edge);
+        self.out.total_bounce += d;
+        self.push(d);
+        self.out.duration = self.w.dur(SAMPLES - t1);
+        self.out.status = if self.lv.flows(self.ch2[SAMPLES - 1]) {
+            OpStatus::ArcBeyondRecord
+        } else {
+            OpStatus::StillBouncing
+        };
+    }
 }
 
+/// The arc's duration and energy from its sums, into `out`.
 fn finish_arc<const N: usize>(
     mut out: MakeAnalysis<N>,
     arc: &ArcTally,
