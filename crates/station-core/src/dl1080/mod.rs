@@ -504,26 +504,7 @@ impl<C: Controller> Dl1080<C> {
         loop {
             match self.op.step {
                 0 => {
-                    {
-                        self.cmd.clear();
-                        let _ = self.cmd.extend_from_slice(if ch == Channel::One {
-                            b"IS0 F20,"
-                        } else {
-                            b"IS1 F20,"
-                        });
-                        let mut digits = [0u8; 5];
-                        let mut n = every;
-                        let mut k = digits.len();
-                        loop {
-                            k -= 1;
-                            digits[k] = b'0' + (n % 10) as u8;
-                            n /= 10;
-                            if n == 0 {
-                                break;
-                            }
-                        }
-                        let _ = self.cmd.extend_from_slice(&digits[k..]);
-                    }
+                    self.text_command(ch, every);
                     bus!(self, self.bus.write(now, self.address, &self.cmd, true));
                     self.op.step = 1;
                 }
@@ -537,39 +518,9 @@ impl<C: Controller> Dl1080<C> {
                             Terminator::Count
                         )
                     );
-                    let expected = SAMPLES.div_ceil(every);
-                    let n = d.len.min(64);
-                    for i in 0..n {
-                        let b = self.scratch[i];
-                        let t = &mut self.text;
-                        match b {
-                            b'0'..=b'9' => {
-                                t.value = t.value * 10 + (b - b'0') as u16;
-                                t.digits += 1;
-                                if t.digits > 3 {
-                                    return self.fail(Dl1080Error::Protocol);
-                                }
-                            }
-                            b',' | b'\n' => {
-                                let start = t.idx as usize * every;
-                                if t.digits == 0 || t.value > 255 || start >= SAMPLES {
-                                    return self.fail(Dl1080Error::Protocol);
-                                }
-                                let end = (start + every).min(SAMPLES);
-                                buf[start..end].fill(t.value as u8);
-                                t.idx += 1;
-                                t.value = 0;
-                                t.digits = 0;
-                                let last = i + 1 == n && d.end == ReadEnd::Eoi;
-                                if (b == b'\n') != last {
-                                    return self.fail(Dl1080Error::Protocol);
-                                }
-                            }
-                            _ => return self.fail(Dl1080Error::Protocol),
-                        }
-                    }
+                    self.take_text(d.len.min(64), d.end, every, buf)?;
                     if d.end == ReadEnd::Eoi || d.len == 0 {
-                        if self.text.idx as usize != expected {
+                        if self.text.idx as usize != SAMPLES.div_ceil(every) {
                             return self.fail(Dl1080Error::Protocol);
                         }
                         self.done();
@@ -578,6 +529,73 @@ impl<C: Controller> Dl1080<C> {
                 }
             }
         }
+    }
+
+    /// Puts the text readout command of channel `ch` in `cmd`: `IS0 F20,<every>` (every
+    /// `every`-th sample, in decimal).
+    #[inline(always)]
+    fn text_command(&mut self, ch: Channel, every: usize) {
+        self.cmd.clear();
+        let _ = self.cmd.extend_from_slice(if ch == Channel::One {
+            b"IS0 F20,"
+        } else {
+            b"IS1 F20,"
+        });
+        let mut digits = [0u8; 5];
+        let mut n = every;
+        let mut k = digits.len();
+        loop {
+            k -= 1;
+            digits[k] = b'0' + (n % 10) as u8;
+            n /= 10;
+            if n == 0 {
+                break;
+            }
+        }
+        let _ = self.cmd.extend_from_slice(&digits[k..]);
+    }
+
+    /// Parses the first `n` bytes of `scratch`, one piece of a text readout that ended with
+    /// `end`: each comma- or newline-ended code fills its `every` samples of `buf`, the newline
+    /// ends the last piece and only it. Anything else is a protocol error (ending the op).
+    #[inline(always)]
+    fn take_text(
+        &mut self,
+        n: usize,
+        end: ReadEnd,
+        every: usize,
+        buf: &mut [u8; SAMPLES],
+    ) -> Res<(), C> {
+        for i in 0..n {
+            let b = self.scratch[i];
+            let t = &mut self.text;
+            match b {
+                b'0'..=b'9' => {
+                    t.value = t.value * 10 + (b - b'0') as u16;
+                    t.digits += 1;
+                    if t.digits > 3 {
+                        return self.fail(Dl1080Error::Protocol);
+                    }
+                }
+                b',' | b'\n' => {
+                    let start = t.idx as usize * every;
+                    if t.digits == 0 || t.value > 255 || start >= SAMPLES {
+                        return self.fail(Dl1080Error::Protocol);
+                    }
+                    let stop = (start + every).min(SAMPLES);
+                    buf[start..stop].fill(t.value as u8);
+                    t.idx += 1;
+                    t.value = 0;
+                    t.digits = 0;
+                    let last = i + 1 == n && end == ReadEnd::Eoi;
+                    if (b == b'\n') != last {
+                        return self.fail(Dl1080Error::Protocol);
+                    }
+                }
+                _ => return self.fail(Dl1080Error::Protocol),
+            }
+        }
+        Ok(())
     }
 }
 
