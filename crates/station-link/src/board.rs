@@ -38,8 +38,8 @@ use station_time::Instant;
 
 use crate::frame::{self, Accumulator, Fed, FrameError, MAX_FRAME};
 use crate::msg::{
-    BoardStats, End, GpibOp, GpibResult, NakReason, Nb, OutLine, PollResult, Report, Request,
-    Response, Start, StartTag, Until, CHUNK,
+    BoardStats, NakReason, Nb, OutLine, PollResult, Report, Request, Response, Start, StartTag,
+    CHUNK,
 };
 use crate::setup::Machine;
 use station_core::board::Board;
@@ -412,85 +412,12 @@ impl<T: Read + Write, P: Probe> gpib::Controller for RemoteBus<'_, T, P> {
     ) -> nb::Result<gpib::Completion, gpib::ErrorKind> {
         let other = nb::Error::Other(gpib::ErrorKind::Other);
         let mut list = [0u8; 15];
-        let wire = match &*op {
-            gpib::Operation::InterfaceClear => GpibOp::InterfaceClear,
-            gpib::Operation::RemoteEnable(on) => GpibOp::RemoteEnable(*on),
-            gpib::Operation::Write { to, data, eoi } => {
-                if data.len() > CHUNK {
-                    return Err(other);
-                }
-                GpibOp::Write {
-                    buf: data.as_ptr() as usize as u32,
-                    to: to.get(),
-                    data,
-                    eoi: *eoi,
-                }
-            }
-            gpib::Operation::Read { from, buf, until } => GpibOp::Read {
-                buf: buf.as_ptr() as usize as u32,
-                from: from.get(),
-                max: u32::try_from(buf.len()).map_err(|_| other)?,
-                until: match until {
-                    gpib::Terminator::Eoi => Until::Eoi,
-                    gpib::Terminator::EoiOrByte(b) => Until::EoiOrByte(*b),
-                    gpib::Terminator::Count => Until::Count,
-                },
-            },
-            gpib::Operation::SerialPoll { of } => GpibOp::SerialPoll { of: of.get() },
-            gpib::Operation::DeviceClear(a) => GpibOp::DeviceClear(a.map(|a| a.get())),
-            gpib::Operation::Trigger(to) => {
-                if to.len() > list.len() {
-                    return Err(other);
-                }
-                for (slot, a) in list.iter_mut().zip(to.iter()) {
-                    *slot = a.get();
-                }
-                GpibOp::Trigger {
-                    buf: to.as_ptr() as usize as u32,
-                    to: &list[..to.len()],
-                }
-            }
-            gpib::Operation::SrqState => GpibOp::SrqState,
-        };
+        let wire = wire_op(op, &mut list).ok_or(other)?;
         let Ok(mut c) = self.link.try_borrow_mut() else {
             return Err(other);
         };
         let (done, ready_at) = match c.call(&Request::Gpib { now, op: wire }) {
-            Ok(Response::Gpib { result, ready_at }) => {
-                let done = match result {
-                    GpibResult::Done => Ok(gpib::Completion::Done),
-                    GpibResult::Status(s) => Ok(gpib::Completion::Status(s)),
-                    GpibResult::Srq(s) => Ok(gpib::Completion::Srq(s)),
-                    GpibResult::WouldBlock => Err(nb::Error::WouldBlock),
-                    GpibResult::Err(k) => Err(nb::Error::Other(k.into())),
-                    GpibResult::Read { len, end, first } => match op {
-                        gpib::Operation::Read { buf, .. }
-                            if len as usize <= buf.len() && first.len() <= len as usize =>
-                        {
-                            buf[..first.len()].copy_from_slice(first);
-                            Ok(gpib::Completion::Read(gpib::ReadDone {
-                                len: first.len(),
-                                end: match end {
-                                    End::Eoi => gpib::ReadEnd::Eoi,
-                                    End::Terminator => gpib::ReadEnd::Terminator,
-                                    End::Full => gpib::ReadEnd::Full,
-                                },
-                            }))
-                            .map(|c| (c, len as usize))
-                            .map(|(c, total)| {
-                                if let gpib::Completion::Read(mut d) = c {
-                                    d.len = total;
-                                    gpib::Completion::Read(d)
-                                } else {
-                                    c
-                                }
-                            })
-                        }
-                        _ => Err(other),
-                    },
-                };
-                (done, ready_at)
-            }
+            Ok(Response::Gpib { result, ready_at }) => (completion(result, op), ready_at),
             Ok(_) => {
                 c.failed.get_or_insert(LinkError::Unexpected);
                 return Err(other);
@@ -498,25 +425,8 @@ impl<T: Read + Write, P: Probe> gpib::Controller for RemoteBus<'_, T, P> {
             Err(_) => return Err(other),
         };
         c.bus_ready_at = ready_at;
-        // The rest of a long read, piece by piece.
         if let (Ok(gpib::Completion::Read(d)), gpib::Operation::Read { buf, .. }) = (&done, op) {
-            let mut got = d.len.min(CHUNK);
-            while got < d.len {
-                let offset = u32::try_from(got).map_err(|_| other)?;
-                match c.call(&Request::ReadMore { offset }) {
-                    Ok(Response::Data(piece))
-                        if !piece.is_empty() && got + piece.len() <= d.len =>
-                    {
-                        buf[got..got + piece.len()].copy_from_slice(piece);
-                        got += piece.len();
-                    }
-                    Ok(_) => {
-                        c.failed.get_or_insert(LinkError::Unexpected);
-                        return Err(other);
-                    }
-                    Err(_) => return Err(other),
-                }
-            }
+            read_rest(&mut c, buf, d.len)?;
         }
         done
     }
@@ -524,6 +434,9 @@ impl<T: Read + Write, P: Probe> gpib::Controller for RemoteBus<'_, T, P> {
         self.link.try_borrow().ok().and_then(|c| c.bus_ready_at)
     }
 }
+
+mod bus_wire;
+use bus_wire::{completion, read_rest, wire_op};
 
 /// The I/O bundle of a remote board.
 pub type RemoteIo<'a, T, P> = Io<
