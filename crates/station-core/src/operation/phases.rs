@@ -6,8 +6,8 @@
 //! power off, the circuit after it and the capture. Where the two differ, the phase that ends
 //! names which phase follows for each plan.
 //!
-//! The phases are inlined into [`Sequencer::step`], so a step keeps one stack frame whichever
-//! phase runs.
+//! The phases marked `#[inline(always)]` are inlined into [`Sequencer::step`]: they share its one
+//! stack frame, whichever of them runs.
 
 use super::{nb_wait, Phase, Plan, Sequencer, SupplyCheck};
 use crate::board::Board;
