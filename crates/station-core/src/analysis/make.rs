@@ -342,7 +342,7 @@ impl<const N: usize> EdgeScan<'_, N> {
         );
     }
 
-    /// Keeps the interval `d` (past the first `N`, only the count of being truncated).
+    /// Keeps the interval `d` (past the first `N`, only the mark that the list is truncated).
     #[inline(always)]
     fn push(&mut self, d: Duration) {
         if self.out.intervals.push(d).is_err() {
