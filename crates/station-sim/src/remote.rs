@@ -511,100 +511,120 @@ impl RemoteFirmware {
     /// Runs one `poll_op` on the host's bus; a completed read's data is kept for `ReadMore`.
     fn gpib(&mut self, now: Instant, op: GpibOp<'_>) -> (GpibResult<'static>, Vec<u8>) {
         let addr = |a: u8| gpib::Address::new(a);
-        let bad = (GpibResult::Err(gpib::ErrorKind::Other.into()), Vec::new());
-        let mut list = Vec::new();
+        let bus = |s: &mut Self, mut op: gpib::Operation<'_>| Some(s.io.bus.poll_op(now, &mut op));
         let result = match op {
-            GpibOp::InterfaceClear => self
-                .io
-                .bus
-                .poll_op(now, &mut gpib::Operation::InterfaceClear),
-            GpibOp::RemoteEnable(on) => self
-                .io
-                .bus
-                .poll_op(now, &mut gpib::Operation::RemoteEnable(on)),
-            GpibOp::Write { buf, to, data, eoi } => {
-                let (Some(to), true) = (addr(to), data.len() <= CHUNK) else {
-                    return bad;
-                };
-                let staged = self.writes.select(buf, data.len());
-                staged.copy_from_slice(data);
-                let staged: &[u8] = staged;
-                self.io.bus.poll_op(
-                    now,
-                    &mut gpib::Operation::Write {
-                        to,
-                        data: staged,
-                        eoi,
-                    },
-                )
-            }
+            GpibOp::InterfaceClear => bus(self, gpib::Operation::InterfaceClear),
+            GpibOp::RemoteEnable(on) => bus(self, gpib::Operation::RemoteEnable(on)),
+            GpibOp::Write { buf, to, data, eoi } => self.gpib_write(now, buf, to, data, eoi),
             GpibOp::Read {
                 buf,
                 from,
                 max,
                 until,
-            } => {
-                let (Some(from), true) = (addr(from), (max as usize) <= MAX_READ) else {
-                    return bad;
-                };
-                let staged = self.reads.select(buf, max as usize);
-                let until = match until {
-                    Until::Eoi => gpib::Terminator::Eoi,
-                    Until::EoiOrByte(b) => gpib::Terminator::EoiOrByte(b),
-                    Until::Count => gpib::Terminator::Count,
-                };
-                let r = self.io.bus.poll_op(
-                    now,
-                    &mut gpib::Operation::Read {
-                        from,
-                        buf: staged,
-                        until,
-                    },
-                );
-                if let Ok(gpib::Completion::Read(d)) = &r {
-                    let n = d.len.min(staged.len());
-                    self.read = staged[..n].to_vec();
-                }
-                r
-            }
+            } => self.gpib_read(now, buf, from, max, until),
             GpibOp::SerialPoll { of } => {
-                let Some(of) = addr(of) else { return bad };
-                self.io
-                    .bus
-                    .poll_op(now, &mut gpib::Operation::SerialPoll { of })
+                addr(of).and_then(|of| bus(self, gpib::Operation::SerialPoll { of }))
             }
-            GpibOp::DeviceClear(a) => {
-                let a = match a {
-                    Some(a) => match addr(a) {
-                        Some(a) => Some(a),
-                        None => return bad,
-                    },
-                    None => None,
-                };
-                self.io
-                    .bus
-                    .poll_op(now, &mut gpib::Operation::DeviceClear(a))
+            GpibOp::DeviceClear(None) => bus(self, gpib::Operation::DeviceClear(None)),
+            GpibOp::DeviceClear(Some(a)) => {
+                addr(a).and_then(|a| bus(self, gpib::Operation::DeviceClear(Some(a))))
             }
-            GpibOp::Trigger { buf, to } => {
-                for a in to {
-                    match addr(*a) {
-                        Some(a) => list.push(a),
-                        None => return bad,
-                    }
-                }
-                // The staged list's address follows the board's (see `Twin`).
-                let _ = self.triggers.select(buf, 0);
-                let which = self.triggers.which;
-                let slot = &mut self.trigger_lists[which];
-                slot.clear();
-                slot.extend_from_slice(&list);
-                let slot: &[gpib::Address] = slot;
-                self.io
-                    .bus
-                    .poll_op(now, &mut gpib::Operation::Trigger(slot))
-            }
-            GpibOp::SrqState => self.io.bus.poll_op(now, &mut gpib::Operation::SrqState),
+            GpibOp::Trigger { buf, to } => self.gpib_trigger(now, buf, to),
+            GpibOp::SrqState => bus(self, gpib::Operation::SrqState),
         };
+        match result {
+            Some(r) => self.wire_result(r),
+            None => (GpibResult::Err(gpib::ErrorKind::Other.into()), Vec::new()),
+        }
+    }
+
+    /// A write of `data` to `to`, staged in the board's buffer `buf`'s twin (`None`: a bad
+    /// address or length).
+    fn gpib_write(
+        &mut self,
+        now: Instant,
+        buf: u32,
+        to: u8,
+        data: &[u8],
+        eoi: bool,
+    ) -> Option<nb::Result<gpib::Completion, gpib::ErrorKind>> {
+        let (Some(to), true) = (gpib::Address::new(to), data.len() <= CHUNK) else {
+            return None;
+        };
+        let staged = self.writes.select(buf, data.len());
+        staged.copy_from_slice(data);
+        let staged: &[u8] = staged;
+        let mut op = gpib::Operation::Write {
+            to,
+            data: staged,
+            eoi,
+        };
+        Some(self.io.bus.poll_op(now, &mut op))
+    }
+
+    /// A read of at most `max` bytes from `from` into the twin of the board's buffer `buf`; a
+    /// completed read's bytes are kept for `ReadMore` (`None`: a bad address or length).
+    fn gpib_read(
+        &mut self,
+        now: Instant,
+        buf: u32,
+        from: u8,
+        max: u32,
+        until: Until,
+    ) -> Option<nb::Result<gpib::Completion, gpib::ErrorKind>> {
+        let (Some(from), true) = (gpib::Address::new(from), (max as usize) <= MAX_READ) else {
+            return None;
+        };
+        let staged = self.reads.select(buf, max as usize);
+        let until = match until {
+            Until::Eoi => gpib::Terminator::Eoi,
+            Until::EoiOrByte(b) => gpib::Terminator::EoiOrByte(b),
+            Until::Count => gpib::Terminator::Count,
+        };
+        let mut op = gpib::Operation::Read {
+            from,
+            buf: staged,
+            until,
+        };
+        let r = self.io.bus.poll_op(now, &mut op);
+        if let Ok(gpib::Completion::Read(d)) = &r {
+            let n = d.len.min(staged.len());
+            self.read = staged[..n].to_vec();
+        }
+        Some(r)
+    }
+
+    /// A group execute trigger to `to`, the list staged in the twin of the board's list `buf`
+    /// (`None`: a bad address).
+    fn gpib_trigger(
+        &mut self,
+        now: Instant,
+        buf: u32,
+        to: &[u8],
+    ) -> Option<nb::Result<gpib::Completion, gpib::ErrorKind>> {
+        let list = to
+            .iter()
+            .map(|a| gpib::Address::new(*a))
+            .collect::<Option<Vec<_>>>()?;
+        // The staged list's address follows the board's (see `Twin`).
+        let _ = self.triggers.select(buf, 0);
+        let which = self.triggers.which;
+        let slot = &mut self.trigger_lists[which];
+        slot.clear();
+        slot.extend_from_slice(&list);
+        let slot: &[gpib::Address] = slot;
+        Some(
+            self.io
+                .bus
+                .poll_op(now, &mut gpib::Operation::Trigger(slot)),
+        )
+    }
+
+    /// A bus operation's result as the wire gives it, with the first bytes of a completed read.
+    fn wire_result(
+        &self,
+        result: nb::Result<gpib::Completion, gpib::ErrorKind>,
+    ) -> (GpibResult<'static>, Vec<u8>) {
         match result {
             Ok(gpib::Completion::Done) => (GpibResult::Done, Vec::new()),
             Ok(gpib::Completion::Status(s)) => (GpibResult::Status(s), Vec::new()),

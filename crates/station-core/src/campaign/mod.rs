@@ -31,7 +31,7 @@
 //! assert_eq!(exp.cycle(), 1);
 //! // A runner drives Experiment 1 and 2 alike through the trait object, for its board type `B`:
 //! fn next_poll<B>(fw: &dyn Firmware<B>) -> Option<Instant> {
-//!     fw.poll_at()
+//!     fw.status().poll_at
 //! }
 //! assert_eq!(exp.poll_at(), Some(Instant::ZERO));
 //! // The board's main loop: sleep until `exp.poll_at()`, then

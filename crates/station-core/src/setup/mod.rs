@@ -53,13 +53,16 @@
 //! - [`widen_settings`] gives the next longer timebase of a profile (same time before the trigger,
 //!   up to a longest period), or `None` at the limit: the experiments' auto-ranging.
 
-use crate::analysis::{AnalysisConfig, MeasurementChain};
+use crate::analysis::AnalysisConfig;
 use crate::capture::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
 use crate::dl1080::profile::RANGES_V;
 use crate::operation::SupplyCheck;
 use crate::spec::{CampaignSpec, Supply, SupplyType};
 use crate::time::Duration;
 use core::fmt;
+
+mod rig;
+pub use rig::RigConstants;
 
 /// What the station is set to for a block of operations.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -88,93 +91,6 @@ pub mod ranges {
     pub const CURRENT_A: (f32, f32) = (0.1, 40.0);
     /// Mains frequency, Hz.
     pub const FREQUENCY_HZ: (f32, f32) = (40.0, 70.0);
-}
-
-/// The rig's nominal constants the plan works from: its mechanics, its circuits and the
-/// measurement chain. A board with another rig states its own.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RigConstants {
-    /// The measurement chain (divider, shunt, probe gain).
-    pub chain: MeasurementChain,
-    /// Actual gap per stop setting (thesis 5.2.1: 1.204).
-    pub gap_factor: f32,
-    /// Arm inertia referred to the contact during the fall, kg.
-    pub fall_mass_kg: f32,
-    /// Spring rate at the contact, N/m.
-    pub spring_rate_n_per_m: f32,
-    /// Plunger drag during the fall, N.
-    pub plunger_drag_n: f32,
-    /// Slowest impact of a creeping arm, m/s.
-    pub creep_velocity_m_s: f32,
-    /// Moving contact tip mass in the bounce, kg.
-    pub tip_mass_kg: f32,
-    /// Restitution at the reference velocity and force.
-    pub restitution_ref: f32,
-    /// Reference impact velocity of the restitution law, m/s.
-    pub restitution_ref_velocity_m_s: f32,
-    /// Velocity exponent of the restitution law.
-    pub restitution_exponent: f32,
-    /// Reference force of the restitution law, N.
-    pub restitution_ref_force_n: f32,
-    /// Force exponent of the restitution law.
-    pub restitution_force_exponent: f32,
-    /// Highest first-impact restitution.
-    pub restitution_max: f32,
-    /// Arc repulsion per ampere, N/A.
-    pub arc_force_n_per_a: f32,
-    /// Lowest minimum arc voltage of the contact materials, V (rivet 14 V, pivot 15 V).
-    pub min_arc_voltage_v: f32,
-    /// Make bound = `duration_factor` x the geometric bounce estimate + `duration_extra`.
-    pub duration_factor: f32,
-    /// See [`RigConstants::duration_factor`].
-    pub duration_extra: Duration,
-    /// Signal-circuit open-circuit voltage, V.
-    pub signal_voltage_v: f32,
-    /// Resistance-circuit battery current, A.
-    pub battery_current_a: f32,
-    /// Zener clipping level at the recorder input, V.
-    pub clip_v: f32,
-    /// Noise floor (r.m.s.) at the recorder inputs, V: channel 1, channel 2. Thresholds stay five
-    /// times above it.
-    pub noise_v: [f32; 2],
-    /// A closed interval this long is the final closure.
-    pub settle: Duration,
-    /// Shortest sample period the plan uses.
-    pub min_period: Duration,
-    /// Longest sample period the plan (and auto-ranging) uses.
-    pub max_period: Duration,
-}
-
-impl RigConstants {
-    /// The rig of the thesis (chapters 3 and 5): arm fit to Table 5.1, restitution law to
-    /// Tables 5.1 and 5.3, 0.125 divider, 0.1 ohm shunt, 20 V zeners, 2 V signal circuit,
-    /// 16.4 A battery pulse.
-    pub const MCBRIDE_1986: RigConstants = RigConstants {
-        chain: MeasurementChain::RIG,
-        gap_factor: 1.204,
-        fall_mass_kg: 0.080,
-        spring_rate_n_per_m: 1350.0,
-        plunger_drag_n: 1.30,
-        creep_velocity_m_s: 0.005,
-        tip_mass_kg: 0.027,
-        restitution_ref: 0.36,
-        restitution_ref_velocity_m_s: 0.3,
-        restitution_exponent: 0.5,
-        restitution_ref_force_n: 1.4,
-        restitution_force_exponent: 0.2,
-        restitution_max: 0.62,
-        arc_force_n_per_a: 0.004,
-        min_arc_voltage_v: 14.0,
-        duration_factor: 1.5,
-        duration_extra: Duration::from_millis(2),
-        signal_voltage_v: 2.0,
-        battery_current_a: 16.4,
-        clip_v: 20.0,
-        noise_v: [0.004, 0.002],
-        settle: Duration::from_millis(5),
-        min_period: Duration::from_micros(2),
-        max_period: crate::timing::LONGEST_SAMPLE_PERIOD,
-    };
 }
 
 /// The estimate of one make.
@@ -567,6 +483,48 @@ fn mechanical_setup(
     Ok(mechanical)
 }
 
+/// The load circuit's levels both electrical profiles share: the current range, the arc and
+/// noise currents, the open-circuit peak voltage and the slice level with its hysteresis.
+struct LoadLevels {
+    i_pk: f32,
+    i_range: f32,
+    noise_a: f32,
+    floor_a: f32,
+    min_arc_a: f32,
+    open_v: f32,
+    slice: f32,
+    hyst: f32,
+}
+
+impl LoadLevels {
+    #[inline(always)]
+    fn of(supply: &Supply, rig: &RigConstants) -> Self {
+        let chain = rig.chain;
+        let i_pk = supply.peak_current_a();
+        let i_range = range_for(i_pk * 1.5 * chain.shunt_ohm);
+        // An open contact carries an arc above this current: at most 0.5 A (below Holm's minimum
+        // arc currents of 0.4-0.43 A nothing burns), a quarter of a small load's peak, and at
+        // least four recorder steps and five times the noise above zero.
+        let lsb_a = i_range / 128.0 / chain.shunt_ohm;
+        // Five times the current channel's noise: below it a sample adds no arc energy.
+        let noise_a = 5.0 * rig.noise_v[1] / chain.shunt_ohm;
+        let floor_a = (4.0 * lsb_a).max(noise_a);
+        let min_arc_a = (0.25 * i_pk).min(0.5).max(floor_a);
+        let open_v = supply.peak_voltage_v();
+        let (slice, hyst) = slice_for(open_v);
+        LoadLevels {
+            i_pk,
+            i_range,
+            noise_a,
+            floor_a,
+            min_arc_a,
+            open_v,
+            slice,
+            hyst,
+        }
+    }
+}
+
 /// The electrical (load-circuit) make profile of [`plan`], d.c. or a.c.
 fn electrical_setup(
     supply: &Supply,
@@ -574,81 +532,89 @@ fn electrical_setup(
     elec_make: &MakeEstimate,
     elec_post: Duration,
 ) -> Result<OpSetup, PlanError> {
-    let chain = rig.chain;
-    let i_pk = supply.peak_current_a();
-    let i_range = range_for(i_pk * 1.5 * chain.shunt_ohm);
-    // An open contact carries an arc above this current: at most 0.5 A (below Holm's minimum arc
-    // currents of 0.4-0.43 A nothing burns), a quarter of a small load's peak, and at least four
-    // recorder steps and five times the noise above zero.
-    let lsb_a = i_range / 128.0 / chain.shunt_ohm;
-    // Five times the current channel's noise: below it a sample adds no arc energy.
-    let noise_a = 5.0 * rig.noise_v[1] / chain.shunt_ohm;
-    let floor_a = (4.0 * lsb_a).max(noise_a);
-    let min_arc_a = (0.25 * i_pk).min(0.5).max(floor_a);
-    let open_v = supply.peak_voltage_v();
-    let (slice, hyst) = slice_for(open_v);
+    let l = LoadLevels::of(supply, rig);
     let mut electrical = match supply.kind {
-        SupplyType::Dc => {
-            let open_in = (open_v * chain.divider).min(rig.clip_v);
-            let (period, pre) =
-                timebase(ninth(elec_post), elec_post, rig).ok_or(too_long(elec_make))?;
-            OpSetup {
-                settings: Settings {
-                    channels: [ch(range_for(open_in * 1.1)), ch(i_range)],
-                    sample_period: period,
-                    trigger_source: Channel::One,
-                    trigger_slope: Slope::Falling,
-                    trigger_level_v: open_in / 2.0,
-                    pretrigger_samples: pre,
-                },
-                analysis: AnalysisConfig {
-                    chain,
-                    slice_v: slice,
-                    hysteresis_v: hyst,
-                    min_arc_current_a: min_arc_a,
-                    energy_current_a: noise_a,
-                    ..AnalysisConfig::dc()
-                },
-                supply_check: None,
-            }
-        }
-        SupplyType::Ac => {
-            // Trigger on the current rising through a fifth of its peak. Current flows only while
-            // the contact is closed (or an arc burns) in a positive half-wave: a first touch in the
-            // negative half-wave followed by a bounce that spans the next positive one (no arc at a
-            // low current, or a long bounce) triggers only at a later closure, at worst the final
-            // one, and then up to half a period (plus the rise to the level) late. So the whole
-            // make bound and more than half a period are kept before the trigger.
-            let pre_t = ac_trigger_latency(supply) + elec_make.duration_bound;
-            let (period, pre) = timebase(pre_t, elec_post, rig).ok_or(too_long(elec_make))?;
-            let ac_ch1_range = range_for((open_v * chain.divider).min(rig.clip_v) * 1.1);
-            OpSetup {
-                settings: Settings {
-                    channels: [ch(ac_ch1_range), ch(i_range)],
-                    sample_period: period,
-                    trigger_source: Channel::Two,
-                    trigger_slope: Slope::Rising,
-                    trigger_level_v: 0.2 * i_pk * chain.shunt_ohm,
-                    pretrigger_samples: pre,
-                },
-                analysis: AnalysisConfig {
-                    chain,
-                    slice_v: slice,
-                    hysteresis_v: hyst,
-                    min_arc_current_a: (0.1 * i_pk).min(0.5).max(floor_a),
-                    energy_current_a: noise_a,
-                    ac_zero_window: zero_window(supply, slice, period),
-                    no_voltage_v: no_voltage_v(ac_ch1_range, rig),
-                    ac_blind: blind_window(supply, ac_ch1_range, rig),
-                    ..AnalysisConfig::ac()
-                },
-                supply_check: None,
-            }
-        }
+        SupplyType::Dc => dc_electrical(&l, rig, elec_make, elec_post)?,
+        SupplyType::Ac => ac_electrical(&l, supply, rig, elec_make, elec_post)?,
     };
     let ac_hz = (supply.kind == SupplyType::Ac).then_some(supply.hertz());
-    electrical.supply_check = Some(supply_check(open_v, &electrical.settings, rig, ac_hz));
+    electrical.supply_check = Some(supply_check(l.open_v, &electrical.settings, rig, ac_hz));
     Ok(electrical)
+}
+
+/// The d.c. electrical profile: trigger on the contact voltage falling through half its open
+/// level, the make after a ninth of the record.
+#[inline(always)]
+fn dc_electrical(
+    l: &LoadLevels,
+    rig: &RigConstants,
+    elec_make: &MakeEstimate,
+    elec_post: Duration,
+) -> Result<OpSetup, PlanError> {
+    let chain = rig.chain;
+    let open_in = (l.open_v * chain.divider).min(rig.clip_v);
+    let (period, pre) = timebase(ninth(elec_post), elec_post, rig).ok_or(too_long(elec_make))?;
+    Ok(OpSetup {
+        settings: Settings {
+            channels: [ch(range_for(open_in * 1.1)), ch(l.i_range)],
+            sample_period: period,
+            trigger_source: Channel::One,
+            trigger_slope: Slope::Falling,
+            trigger_level_v: open_in / 2.0,
+            pretrigger_samples: pre,
+        },
+        analysis: AnalysisConfig {
+            chain,
+            slice_v: l.slice,
+            hysteresis_v: l.hyst,
+            min_arc_current_a: l.min_arc_a,
+            energy_current_a: l.noise_a,
+            ..AnalysisConfig::dc()
+        },
+        supply_check: None,
+    })
+}
+
+/// The a.c. electrical profile. It triggers on the current rising through a fifth of its peak.
+/// Current flows only while the contact is closed (or an arc burns) in a positive half-wave: a
+/// first touch in the negative half-wave followed by a bounce that spans the next positive one (no
+/// arc at a low current, or a long bounce) triggers only at a later closure, at worst the final
+/// one, and then up to half a period (plus the rise to the level) late. So the whole make bound
+/// and more than half a period are kept before the trigger.
+#[inline(always)]
+fn ac_electrical(
+    l: &LoadLevels,
+    supply: &Supply,
+    rig: &RigConstants,
+    elec_make: &MakeEstimate,
+    elec_post: Duration,
+) -> Result<OpSetup, PlanError> {
+    let chain = rig.chain;
+    let pre_t = ac_trigger_latency(supply) + elec_make.duration_bound;
+    let (period, pre) = timebase(pre_t, elec_post, rig).ok_or(too_long(elec_make))?;
+    let ac_ch1_range = range_for((l.open_v * chain.divider).min(rig.clip_v) * 1.1);
+    Ok(OpSetup {
+        settings: Settings {
+            channels: [ch(ac_ch1_range), ch(l.i_range)],
+            sample_period: period,
+            trigger_source: Channel::Two,
+            trigger_slope: Slope::Rising,
+            trigger_level_v: 0.2 * l.i_pk * chain.shunt_ohm,
+            pretrigger_samples: pre,
+        },
+        analysis: AnalysisConfig {
+            chain,
+            slice_v: l.slice,
+            hysteresis_v: l.hyst,
+            min_arc_current_a: (0.1 * l.i_pk).min(0.5).max(l.floor_a),
+            energy_current_a: l.noise_a,
+            ac_zero_window: zero_window(supply, l.slice, period),
+            no_voltage_v: no_voltage_v(ac_ch1_range, rig),
+            ac_blind: blind_window(supply, ac_ch1_range, rig),
+            ..AnalysisConfig::ac()
+        },
+        supply_check: None,
+    })
 }
 
 /// The resistance-measurement profile of [`plan`].

@@ -61,7 +61,7 @@ pub trait Experiment: Sized {
     fn ops_total(&self) -> u64;
 
     /// The cycle of the running operation or, between operations, of the next one (see
-    /// [`crate::campaign::Firmware::cycle`]).
+    /// [`crate::campaign::Campaign::cycle`]).
     fn cycle(&self, books: &Books<Self::Profile>) -> u32;
 
     /// The last completed operation.
