@@ -6,7 +6,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use station_core::analysis::{analyse_make, volt_drop, AnalysisConfig};
 use station_core::capture::{Channel, ChannelSettings, Settings, Slope, SAMPLES};
 use station_core::record::{
-    decode, encode, OpHeader, OpKind, OperationRecord, Record, SupplyKind, MAX_FRAME,
+    decode, encode, OpHeader, OpKind, OperationRecord, Record, SupplyKind, MAX_RECORD_FRAME,
 };
 use station_core::time::{Duration, Instant};
 use std::hint::black_box;
@@ -78,7 +78,7 @@ fn bench(c: &mut Criterion) {
     ));
     c.bench_function("encode + decode operation record", |b| {
         b.iter(|| {
-            let mut buf = [0u8; MAX_FRAME];
+            let mut buf = [0u8; MAX_RECORD_FRAME];
             let n = encode(black_box(&rec), &mut buf)
                 .map(|f| f.len())
                 .unwrap_or(0);

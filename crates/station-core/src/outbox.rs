@@ -5,7 +5,7 @@ use crate::hal;
 use crate::record::Record;
 
 /// Longest encoded record frame the experiments emit (COBS frame with its terminating zero).
-pub const FRAME_LEN: usize = crate::record::MAX_FRAME;
+pub const FRAME_LEN: usize = crate::record::MAX_RECORD_FRAME;
 
 /// Frames the experiments can hold for a sink that is busy.
 pub const OUTBOX_FRAMES: usize = 6;

@@ -510,7 +510,7 @@ fn record_encode_ticks<T: Read + Write, P: Probe>(link: &Link<T, P>) -> u32 {
         current_a: 12.0,
         violations: Default::default(),
     });
-    let mut buf = [0u8; station_core::record::MAX_FRAME];
+    let mut buf = [0u8; station_core::record::MAX_RECORD_FRAME];
     let Ok(mut c) = link.try_borrow_mut() else {
         return 0;
     };

@@ -3,7 +3,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use station_core::record::{FrameDecoder, MAX_FRAME};
+use station_core::record::{FrameDecoder, MAX_RECORD_FRAME};
 
 fuzz_target!(|data: &[u8]| {
     let Some((&step, stream)) = data.split_first() else {
@@ -16,6 +16,6 @@ fuzz_target!(|data: &[u8]| {
         while let Some(r) = dec.next_record(&mut rest) {
             let _ = r;
         }
-        assert!(dec.pending() <= MAX_FRAME);
+        assert!(dec.pending() <= MAX_RECORD_FRAME);
     }
 });

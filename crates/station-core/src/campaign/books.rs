@@ -1,10 +1,10 @@
 //! The book-keeping both experiments share ([`Books`]): operation counters, the record outbox, the
 //! recorder profile last loaded, operator stop, the fault path (safe state, fault and campaign-end
 //! records, draining) and the normal end (campaign-end record, safe state, finished); and
-//! [`Experiment`], what an experiment adds to it.
+//! [`Procedure`], what an experiment adds to it.
 //!
 //! An experiment ([`crate::exp1::BounceCycles`], [`crate::exp2::Endurance`]) keeps its own states
-//! and implements [`Experiment`]: one transition of those states per call. [`Books::poll`] runs the
+//! and implements [`Procedure`]: one transition of those states per call. [`Books::poll`] runs the
 //! experiment's transitions and turns any fault into the stop sequence, the same way for both;
 //! [`super::Campaign`] holds the two side by side, with the channel stores, which it lends to each
 //! poll (a recorded operation reads its traces into them, the analysis reads them).
@@ -39,8 +39,8 @@ use crate::setup::widen_settings;
 use crate::time::{Duration, Instant};
 use crate::timing::Timing;
 
-mod experiment;
-pub use experiment::Experiment;
+mod procedure;
+pub use procedure::Procedure;
 
 /// Most experiment transitions one poll makes.
 pub const MAX_TRANSITIONS: usize = 4;
@@ -131,7 +131,7 @@ impl<K: Copy + PartialEq> Books<K> {
     /// The campaign's idle wait (see [`super::Campaign::idle`]): the running operation's
     /// [`Sequencer::idle`], ending no later than the load's deadline (`load_deadline`, which a
     /// poll enforces); `None` with a stop requested, records still to write or the campaign ended.
-    pub(crate) fn idle<X: Experiment<Profile = K>>(
+    pub(crate) fn idle<X: Procedure<Profile = K>>(
         &self,
         x: &X,
         load_deadline: Option<Instant>,
@@ -145,7 +145,7 @@ impl<K: Copy + PartialEq> Books<K> {
 
     /// Makes progress at `now`: the experiment's transitions (into the channel stores `stores`),
     /// or the stop sequence.
-    pub(crate) fn poll<X: Experiment<Profile = K>, B: Board>(
+    pub(crate) fn poll<X: Procedure<Profile = K>, B: Board>(
         &mut self,
         x: &mut X,
         stores: &mut Stores,
@@ -181,7 +181,7 @@ impl<K: Copy + PartialEq> Books<K> {
         }
     }
 
-    fn transitions<X: Experiment<Profile = K>, B: Board>(
+    fn transitions<X: Procedure<Profile = K>, B: Board>(
         &mut self,
         x: &mut X,
         stores: &mut Stores,
@@ -197,7 +197,7 @@ impl<K: Copy + PartialEq> Books<K> {
         Ok(Wake::At(now))
     }
 
-    fn enter_stop<X: Experiment<Profile = K>, B: Board>(
+    fn enter_stop<X: Procedure<Profile = K>, B: Board>(
         &mut self,
         x: &mut X,
         now: Instant,
@@ -231,7 +231,7 @@ impl<K: Copy + PartialEq> Books<K> {
         self.finish_stop(x, now, io, fault)
     }
 
-    fn finish_stop<X: Experiment<Profile = K>, B: Board>(
+    fn finish_stop<X: Procedure<Profile = K>, B: Board>(
         &mut self,
         x: &mut X,
         now: Instant,

@@ -52,7 +52,7 @@
 
 mod books;
 
-pub use books::{Books, End, Experiment, MAX_TRANSITIONS};
+pub use books::{Books, End, Procedure, MAX_TRANSITIONS};
 
 use crate::board::Board;
 use crate::capture::{Stores, SAMPLES, ZERO_CODE};
@@ -94,14 +94,14 @@ pub struct LastOp {
 /// inside the campaign) or borrowed (`&mut Stores`: a board keeps them in a `static` and builds
 /// the rest with [`Campaign::with_stores`], so the stores never move).
 #[derive(Clone)]
-pub struct Campaign<E: Experiment, S = Stores> {
+pub struct Campaign<E: Procedure, S = Stores> {
     books: Books<E::Profile>,
     experiment: E,
     id: CampaignId,
     stores: S,
 }
 
-impl<E: Experiment + core::fmt::Debug, S> core::fmt::Debug for Campaign<E, S> {
+impl<E: Procedure + core::fmt::Debug, S> core::fmt::Debug for Campaign<E, S> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("Campaign")
             .field("experiment", &self.experiment)
@@ -111,7 +111,7 @@ impl<E: Experiment + core::fmt::Debug, S> core::fmt::Debug for Campaign<E, S> {
     }
 }
 
-impl<E: Experiment> Campaign<E> {
+impl<E: Procedure> Campaign<E> {
     /// A campaign that starts its first operation at `start`, with stores of its own
     /// ([`Campaign::with_stores`]).
     pub fn new(setup: E::Setup, start: Instant) -> Result<Self, ConfigError> {
@@ -119,7 +119,7 @@ impl<E: Experiment> Campaign<E> {
     }
 
     /// A campaign that continues at `position` (a [`Campaign::checkpoint`] of the same campaign,
-    /// e.g. loaded from flash after a power cut): its next operation starts at `start` (Experiment
+    /// e.g. loaded from flash after a power cut): its next operation starts at `start` (Procedure
     /// 2's random delays continue the generator's sequence). The recorder profiles are loaded again
     /// before their first use.
     ///
@@ -152,7 +152,7 @@ impl<E: Experiment> Campaign<E> {
     }
 }
 
-impl<E: Experiment, S> Campaign<E, S> {
+impl<E: Procedure, S> Campaign<E, S> {
     /// The campaign of `setup` (validated) before its first operation (due at `start`), holding
     /// `stores` as they are.
     #[inline(always)]
@@ -203,7 +203,7 @@ impl<E: Experiment, S> Campaign<E, S> {
     }
 }
 
-impl<E: Experiment, S: BorrowMut<Stores>> Campaign<E, S> {
+impl<E: Procedure, S: BorrowMut<Stores>> Campaign<E, S> {
     /// A campaign that starts its first operation at `start`, reading its records into `stores`
     /// (cleared to [`ZERO_CODE`] here); refuses a setup that does not validate.
     ///
@@ -441,7 +441,7 @@ pub trait Firmware<B> {
     ) -> Result<(), ConfigError>;
 }
 
-impl<E: Experiment, B: Board, S: BorrowMut<Stores>> Firmware<B> for Campaign<E, S> {
+impl<E: Procedure, B: Board, S: BorrowMut<Stores>> Firmware<B> for Campaign<E, S> {
     fn poll(&mut self, now: Instant, io: &mut B) -> Result<Wake, Fault> {
         Campaign::poll(self, now, io)
     }

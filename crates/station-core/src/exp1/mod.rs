@@ -40,13 +40,13 @@
 use crate::analysis::{AnalysisConfig, CycleStats};
 use crate::board::Board;
 use crate::campaign::Wake;
-use crate::campaign::{Books, Campaign, End, Experiment, LastOp};
+use crate::campaign::{Books, Campaign, End, LastOp, Procedure};
 use crate::capture::{Settings, Stores};
 use crate::config::ConfigError;
 use crate::config::{Exp1Config, InvalidField};
 use crate::fault::Fault;
 use crate::limits::Limits;
-use crate::operation::{Outcome, Plan, Sequencer, Step, SupplyCheck};
+use crate::operation::{Order, Outcome, Sequencer, Step, SupplyCheck};
 use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Timebase};
 use crate::record::{CycleRecord, OpKind, Record};
 use crate::safety::CircuitSelection;
@@ -150,7 +150,7 @@ impl BounceCycles {
     }
 }
 
-impl Experiment for BounceCycles {
+impl Procedure for BounceCycles {
     type Setup = Exp1Setup;
     type Profile = OpKind;
     const BETWEEN_OPS_FIELD: &'static str = "position.position";
@@ -368,7 +368,7 @@ impl BounceCycles {
         self.setup.config.mechanical_per_cycle + self.setup.config.electrical_per_cycle
     }
 
-    fn plan(&self, books: &mut Books<OpKind>) -> Plan {
+    fn plan(&self, books: &mut Books<OpKind>) -> Order {
         let kind = self.current_kind();
         let recorded = self.pos.extra_done >= self.setup.config.additional_ops;
         let (circuit, profile, supply_check) = match kind {
@@ -388,7 +388,7 @@ impl BounceCycles {
         } else {
             None
         };
-        Plan::Make {
+        Order::Make {
             circuit,
             settings,
             load_on: self.setup.config.load_on,

@@ -43,14 +43,14 @@ pub mod ranging;
 use crate::analysis::{pulse_means, AnalysisConfig, PulseMeans};
 use crate::board::Board;
 use crate::campaign::Wake;
-use crate::campaign::{Books, Campaign, End, Experiment, LastOp};
+use crate::campaign::{Books, Campaign, End, LastOp, Procedure};
 use crate::capture::{Channel, Slope};
 use crate::capture::{Settings, Stores};
 use crate::config::ConfigError;
 use crate::config::{Exp2Config, InvalidField};
 use crate::fault::Fault;
 use crate::limits::Limits;
-use crate::operation::{Outcome, Plan, Sequencer, Step, SupplyCheck};
+use crate::operation::{Order, Outcome, Sequencer, Step, SupplyCheck};
 use crate::position::{CampaignId, CampaignPosition, ExperimentPosition, Timebase};
 use crate::record::{OpKind, RangeReason, RangeRecord, Record, ResistanceRecord, ResistanceStatus};
 use crate::safety::CircuitSelection;
@@ -193,7 +193,7 @@ impl Endurance {
     }
 }
 
-impl Experiment for Endurance {
+impl Procedure for Endurance {
     type Setup = Exp2Setup;
     type Profile = Profile;
     const BETWEEN_OPS_FIELD: &'static str = "position.ops_done";
@@ -360,7 +360,7 @@ impl Experiment for Endurance {
                 } else {
                     None
                 };
-                let plan = Plan::Make {
+                let plan = Order::Make {
                     circuit: CircuitSelection::Load,
                     settings,
                     load_on: cfg.load_on,
@@ -550,7 +550,7 @@ impl Endurance {
 
     /// The resistance plan: the resistance profile, or with `by_drop` its variant that triggers
     /// on the volt drop on the top range.
-    fn resistance_plan(&mut self, books: &mut Books<Profile>, by_drop: bool) -> Plan {
+    fn resistance_plan(&mut self, books: &mut Books<Profile>, by_drop: bool) -> Order {
         let (settings, load) = self.profile(books, Profile::Resistance);
         let (settings, load) = if by_drop {
             // Loaded in place of the resistance profile, which is loaded again after it.
@@ -559,7 +559,7 @@ impl Endurance {
         } else {
             (settings, load)
         };
-        Plan::Resistance {
+        Order::Resistance {
             settings: (settings, load),
             after: CircuitSelection::Load,
         }

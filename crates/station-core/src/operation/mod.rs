@@ -26,10 +26,10 @@
 //! power off, select the circuit the experiment continues with, read both channels.
 //!
 //! ```
-//! use station_core::operation::{Plan, Sequencer};
+//! use station_core::operation::{Order, Sequencer};
 //! use station_core::safety::CircuitSelection;
 //! use station_core::time::{Duration, Instant};
-//! let seq = Sequencer::new(Plan::Make {
+//! let seq = Sequencer::new(Order::Make {
 //!     circuit: CircuitSelection::Signal,
 //!     settings: None,
 //!     load_on: Duration::from_millis(130),
@@ -66,9 +66,10 @@ use crate::timing::Timing;
 /// Most phase transitions one poll makes.
 pub const MAX_STEPS: usize = 16;
 
-/// What to do.
+/// What an experiment orders the sequencer to do: one make operation or one resistance
+/// measurement.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Plan {
+pub enum Order {
     /// One make operation.
     Make {
         /// Signal or load circuit.
@@ -191,7 +192,7 @@ impl Idle {
 /// The per-operation state machine.
 #[derive(Clone, Debug)]
 pub struct Sequencer {
-    plan: Plan,
+    plan: Order,
     phase: Phase,
     wake: Instant,
     outcome: Outcome,
@@ -261,7 +262,7 @@ fn nb_wait(now: Instant, hint: Option<Instant>, t: &Timing) -> Instant {
 
 impl Sequencer {
     /// A sequencer that starts `plan` at `start`.
-    pub fn new(plan: Plan, start: Instant) -> Self {
+    pub fn new(plan: Order, start: Instant) -> Self {
         Sequencer {
             plan,
             phase: Phase::Start,
@@ -279,7 +280,7 @@ impl Sequencer {
     }
 
     /// The plan.
-    pub fn plan(&self) -> &Plan {
+    pub fn plan(&self) -> &Order {
         &self.plan
     }
 
@@ -287,7 +288,7 @@ impl Sequencer {
     pub fn is_recorded_make(&self) -> bool {
         matches!(
             self.plan,
-            Plan::Make {
+            Order::Make {
                 settings: Some(_),
                 ..
             }
@@ -320,13 +321,13 @@ impl Sequencer {
 
     fn settings(&self) -> Option<(Settings, bool)> {
         match self.plan {
-            Plan::Make { settings, .. } => settings,
-            Plan::Resistance { settings, .. } => Some(settings),
+            Order::Make { settings, .. } => settings,
+            Order::Resistance { settings, .. } => Some(settings),
         }
     }
 
     fn is_resistance(&self) -> bool {
-        matches!(self.plan, Plan::Resistance { .. })
+        matches!(self.plan, Order::Resistance { .. })
     }
 
     /// Makes progress at `now`. `bufs[0]`/`bufs[1]` receive channel 1/2 of a recorded operation.

@@ -9,7 +9,7 @@
 //! The phases marked `#[inline(always)]` are inlined into [`Sequencer::step`]: they share its one
 //! stack frame, whichever of them runs.
 
-use super::{nb_wait, Phase, Plan, Sequencer, SupplyCheck};
+use super::{nb_wait, Order, Phase, Sequencer, SupplyCheck};
 use crate::board::Board;
 use crate::capture::{Channel, Recorder, RecorderError, SAMPLES};
 use crate::fault::Fault;
@@ -83,7 +83,7 @@ impl Sequencer {
     #[inline(always)]
     fn begin(&mut self, now: Instant, t: &Timing) -> Next {
         self.enter(match self.plan {
-            Plan::Make {
+            Order::Make {
                 check_force: true, ..
             } => Phase::Force {
                 give_up: now + t.force_timeout,
@@ -142,8 +142,8 @@ impl Sequencer {
             }
         }
         match self.plan {
-            Plan::Make { .. } => self.lift(now, io, t),
-            Plan::Resistance { .. } => self.enter(Phase::Select),
+            Order::Make { .. } => self.lift(now, io, t),
+            Order::Resistance { .. } => self.enter(Phase::Select),
         }
     }
 
@@ -195,8 +195,8 @@ impl Sequencer {
     fn select_circuit<B: Board>(&mut self, now: Instant, io: &mut B, t: &Timing) -> Next {
         let io = io.io();
         let circuit = match self.plan {
-            Plan::Make { circuit, .. } => circuit,
-            Plan::Resistance { .. } => CircuitSelection::Resistance,
+            Order::Make { circuit, .. } => circuit,
+            Order::Resistance { .. } => CircuitSelection::Resistance,
         };
         let before = io.outputs.state();
         io.outputs.select(circuit)?;
@@ -214,8 +214,8 @@ impl Sequencer {
     #[inline(always)]
     fn relay_settled<B: Board>(&mut self, now: Instant, io: &mut B, t: &Timing) -> Next {
         match self.plan {
-            Plan::Make { load_on, .. } => self.power_on(now, io, t, load_on),
-            Plan::Resistance { .. } => self.enter(Phase::Arm {
+            Order::Make { load_on, .. } => self.power_on(now, io, t, load_on),
+            Order::Resistance { .. } => self.enter(Phase::Arm {
                 give_up: now + t.arm_timeout,
             }),
         }
@@ -258,8 +258,8 @@ impl Sequencer {
         let io = io.io();
         match io.recorder.arm(now) {
             Ok(()) => match self.plan {
-                Plan::Resistance { .. } => self.pulse(now, io, t),
-                Plan::Make { .. } => self.fill_pretrigger(now),
+                Order::Resistance { .. } => self.pulse(now, io, t),
+                Order::Make { .. } => self.fill_pretrigger(now),
             },
             Err(nb::Error::WouldBlock) => {
                 if now >= give_up {
@@ -335,8 +335,8 @@ impl Sequencer {
         if closed {
             self.outcome.impact_at = Some(now);
             let load_on = match self.plan {
-                Plan::Make { load_on, .. } => load_on,
-                Plan::Resistance { .. } => Duration::ZERO,
+                Order::Make { load_on, .. } => load_on,
+                Order::Resistance { .. } => Duration::ZERO,
             };
             let off_at = now + load_on;
             self.phase = Phase::LoadOn { off_at };
@@ -360,7 +360,7 @@ impl Sequencer {
     /// on with; then a recorded operation waits for the capture, an unrecorded one is done.
     #[inline(always)]
     fn after_select<B: Board>(&mut self, now: Instant, io: &mut B, t: &Timing) -> Next {
-        if let Plan::Resistance { after, .. } = self.plan {
+        if let Order::Resistance { after, .. } = self.plan {
             io.io().outputs.select(after)?;
         }
         self.enter(if self.settings().is_some() {
@@ -405,7 +405,7 @@ impl Sequencer {
     /// The plan's supply check: a recorded make's, if it has one.
     fn supply_check(&self) -> Option<SupplyCheck> {
         match self.plan {
-            Plan::Make {
+            Order::Make {
                 settings: Some(_),
                 supply_check,
                 ..
@@ -431,7 +431,7 @@ impl Sequencer {
         else {
             return Ok(None);
         };
-        let (Some(check), Some((settings, _)), Plan::Make { circuit, .. }) =
+        let (Some(check), Some((settings, _)), Order::Make { circuit, .. }) =
             (self.supply_check(), self.settings(), self.plan)
         else {
             return self.enter(Phase::PreFill { until: fill_end });

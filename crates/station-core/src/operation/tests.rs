@@ -39,8 +39,8 @@ impl Pins {
 }
 
 /// An unrecorded signal-circuit make without the force check.
-fn unrecorded_signal_make() -> Plan {
-    Plan::Make {
+fn unrecorded_signal_make() -> Order {
+    Order::Make {
         circuit: CircuitSelection::Signal,
         settings: None,
         load_on: Duration::from_millis(50),
@@ -80,7 +80,7 @@ fn recorded_electrical_make_pin_sequence() {
         ],
     );
     let (mut io, w) = pins.io();
-    let plan = Plan::Make {
+    let plan = Order::Make {
         circuit: CircuitSelection::Load,
         settings: Some((testkit::elec_settings(), true)),
         load_on: Duration::from_millis(130),
@@ -150,7 +150,7 @@ fn closed_contact_with_the_static_force_is_a_solenoid_failure() {
 
 /// Drives a sequencer on the test kit's mini rig to its end; the retries it made.
 fn run_kit(
-    plan: Plan,
+    plan: Order,
     inject: Inject,
 ) -> (
     Result<Outcome, Fault>,
@@ -176,12 +176,12 @@ fn run_kit(
     panic!("operation did not end");
 }
 
-fn checked_make(circuit: CircuitSelection) -> Plan {
+fn checked_make(circuit: CircuitSelection) -> Order {
     let (settings, open_v) = match circuit {
         CircuitSelection::Load => (testkit::elec_settings(), 120.0),
         _ => (testkit::mech_settings(), 2.0),
     };
-    Plan::Make {
+    Order::Make {
         circuit,
         settings: Some((settings, true)),
         load_on: Duration::from_millis(130),
@@ -198,7 +198,7 @@ fn checked_make(circuit: CircuitSelection) -> Plan {
 
 #[test]
 fn welded_contacts_pull_the_load_cell_into_tension() {
-    let plan = Plan::Make {
+    let plan = Order::Make {
         circuit: CircuitSelection::Signal,
         settings: None,
         load_on: Duration::from_millis(50),
@@ -299,7 +299,7 @@ fn bus_errors_are_retried_within_the_budget() {
 /// Drives a sequencer on the test kit's mini rig to its end as [`run_kit`], but in an idle wait
 /// ([`Sequencer::idle`]) polls it only at the wait's end or, waiting for the make, at the make (as
 /// a board that sleeps until the contact input changes); the result and the polls made.
-fn run_kit_idle(plan: Plan, inject: Inject) -> (Result<Outcome, Fault>, usize) {
+fn run_kit_idle(plan: Order, inject: Inject) -> (Result<Outcome, Fault>, usize) {
     let (mut io, w) = testkit::io(inject);
     let t = Timing::default();
     let mut bufs = [[0u8; SAMPLES]; 2];

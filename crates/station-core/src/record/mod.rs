@@ -12,7 +12,7 @@
 //! on the zero bytes with a buffer of one frame (no `std`, no allocation). COBS is postcard's own.
 //!
 //! ```
-//! use station_core::record::{decode, encode, FaultCode, FaultRecord, Record, MAX_FRAME};
+//! use station_core::record::{decode, encode, FaultCode, FaultRecord, Record, MAX_RECORD_FRAME};
 //! use station_core::time::Instant;
 //!
 //! let rec = Record::Fault(FaultRecord {
@@ -21,11 +21,11 @@
 //!     time: Instant::from_millis(1_500),
 //!     fault: FaultCode::Weld,
 //! });
-//! let mut buf = [0u8; MAX_FRAME];
+//! let mut buf = [0u8; MAX_RECORD_FRAME];
 //! let frame = encode(&rec, &mut buf).unwrap();
 //! assert_eq!(frame.last(), Some(&0)); // the terminating zero
 //! assert!(frame[..frame.len() - 1].iter().all(|&b| b != 0));
-//! let mut copy = [0u8; MAX_FRAME];
+//! let mut copy = [0u8; MAX_RECORD_FRAME];
 //! copy[..frame.len()].copy_from_slice(frame);
 //! assert_eq!(decode(&mut copy[..frame.len()]).unwrap(), rec);
 //! ```
@@ -34,9 +34,9 @@
 //! - The byte layout is postcard 1.x of the types here (field order is the wire order); changing it
 //!   means a new [`FRAME_VERSION`]. Golden-byte tests pin the layout.
 //! - Small enums are one-byte wire codes; the growing ones decode unlisted codes as `Unknown(raw)`.
-//! - Every record encodes into [`MAX_FRAME`] bytes.
-//! - [`decode`] never panics on any bytes: it gives a [`FrameError`], a frame of another version is
-//!   [`FrameError::VersionMismatch`], and bytes after the record are [`FrameError::TrailingBytes`].
+//! - Every record encodes into [`MAX_RECORD_FRAME`] bytes.
+//! - [`decode`] never panics on any bytes: it gives a [`RecordFrameError`], a frame of another version is
+//!   [`RecordFrameError::VersionMismatch`], and bytes after the record are [`RecordFrameError::TrailingBytes`].
 
 mod codes;
 mod frame;
@@ -44,7 +44,7 @@ mod frame;
 mod tests;
 
 pub use codes::{EndReason, FaultCode, OpKind, RangeReason, ResistanceStatus};
-pub use frame::{decode, encode, FrameDecoder, FrameError, FRAME_VERSION, MAX_FRAME};
+pub use frame::{decode, encode, FrameDecoder, RecordFrameError, FRAME_VERSION, MAX_RECORD_FRAME};
 
 pub use crate::analysis::{OpStatus, SupplyKind};
 

@@ -8,11 +8,11 @@ use proptest::prelude::*;
 use std::vec::Vec;
 
 fn enc(r: &Record) -> Vec<u8> {
-    let mut buf = [0u8; MAX_FRAME];
+    let mut buf = [0u8; MAX_RECORD_FRAME];
     encode(r, &mut buf).unwrap().to_vec()
 }
 
-fn dec(frame: &[u8]) -> Result<Record, FrameError> {
+fn dec(frame: &[u8]) -> Result<Record, RecordFrameError> {
     let mut v = frame.to_vec();
     decode(&mut v)
 }
@@ -160,18 +160,18 @@ fn golden_small_records() {
 
 #[test]
 fn version_mismatch_is_rejected() {
-    let mut buf = [0u8; MAX_FRAME];
+    let mut buf = [0u8; MAX_RECORD_FRAME];
     let f = postcard::to_slice_cobs(&(1u8, &golden_fault()), &mut buf)
         .unwrap()
         .to_vec();
     assert_eq!(
         dec(&f),
-        Err(FrameError::VersionMismatch {
+        Err(RecordFrameError::VersionMismatch {
             found: 1,
             expected: FRAME_VERSION
         })
     );
-    let e = FrameError::VersionMismatch {
+    let e = RecordFrameError::VersionMismatch {
         found: 2,
         expected: 1,
     };
@@ -183,13 +183,13 @@ fn version_mismatch_is_rejected() {
 
 #[test]
 fn bad_frames() {
-    assert_eq!(dec(&[]), Err(FrameError::Empty));
-    assert_eq!(dec(&[0]), Err(FrameError::Empty));
-    assert_eq!(dec(&[1, 0]), Err(FrameError::Empty)); // COBS of nothing
-    assert_eq!(dec(&[5, 1, 2, 0]), Err(FrameError::Cobs)); // group past the end
-    assert_eq!(dec(&[1, 0, 1]), Err(FrameError::Cobs)); // zero inside
-    assert_eq!(dec(&cobs(&[4, 9])), Err(FrameError::Malformed)); // no record variant 9
-    assert_eq!(dec(&cobs(&[4, 3, 7])), Err(FrameError::Malformed)); // cut short
+    assert_eq!(dec(&[]), Err(RecordFrameError::Empty));
+    assert_eq!(dec(&[0]), Err(RecordFrameError::Empty));
+    assert_eq!(dec(&[1, 0]), Err(RecordFrameError::Empty)); // COBS of nothing
+    assert_eq!(dec(&[5, 1, 2, 0]), Err(RecordFrameError::Cobs)); // group past the end
+    assert_eq!(dec(&[1, 0, 1]), Err(RecordFrameError::Cobs)); // zero inside
+    assert_eq!(dec(&cobs(&[4, 9])), Err(RecordFrameError::Malformed)); // no record variant 9
+    assert_eq!(dec(&cobs(&[4, 3, 7])), Err(RecordFrameError::Malformed)); // cut short
     let mut long = Vec::from(&cobs(&[4, 3, 7, 3, 5, 5])[..]);
     assert_eq!(
         dec(&long),
@@ -201,7 +201,7 @@ fn bad_frames() {
         }))
     );
     long = cobs(&[4, 3, 7, 3, 5, 5, 0xff]);
-    assert_eq!(dec(&long), Err(FrameError::TrailingBytes));
+    assert_eq!(dec(&long), Err(RecordFrameError::TrailingBytes));
     // an unknown supply code is malformed, an unknown status or fault code is Unknown
     let mut op = cobs(&[4, 3, 7, 3, 5, 99]);
     assert_eq!(
@@ -215,12 +215,12 @@ fn bad_frames() {
     );
     let mut payload = Vec::new();
     payload.push(FRAME_VERSION);
-    let mut tmp = [0u8; MAX_FRAME];
+    let mut tmp = [0u8; MAX_RECORD_FRAME];
     payload.extend_from_slice(postcard::to_slice(&golden_operation(), &mut tmp).unwrap());
     // payload[0] version, [1] variant, [2..4] op 1234, [4..6] cycle 617, [6] kind, [7] supply
     payload[7] = 3;
     op = cobs(&payload);
-    assert_eq!(dec(&op), Err(FrameError::Malformed));
+    assert_eq!(dec(&op), Err(RecordFrameError::Malformed));
     payload[7] = 1;
     payload[8 + 5 + 2 + 4] = 42; // status after time (5 bytes), sample period (2) and force (4)
     match dec(&cobs(&payload)) {
@@ -234,7 +234,7 @@ fn encode_needs_room() {
     let mut small = [0u8; 8];
     assert_eq!(
         encode(&golden_operation(), &mut small),
-        Err(FrameError::BufferTooSmall)
+        Err(RecordFrameError::BufferTooSmall)
     );
 }
 
@@ -362,7 +362,7 @@ fn frame_decoder_splits_and_recovers() {
     assert_eq!(out.len(), 4, "{out:?}");
     assert!(out[0].is_err());
     assert_eq!(out[1], Ok(golden_fault()));
-    assert_eq!(out[2], Err(FrameError::TooLong));
+    assert_eq!(out[2], Err(RecordFrameError::TooLong));
     assert_eq!(out[3], Ok(golden_operation()));
     assert_eq!(d.pending(), 0);
 }
@@ -370,19 +370,22 @@ fn frame_decoder_splits_and_recovers() {
 #[test]
 fn frame_decoder_limit_is_max_frame() {
     let mut d = FrameDecoder::new();
-    // MAX_FRAME bytes before the zero are a frame (not valid COBS here), one more is too long
-    let mut at_limit = std::vec![0x01u8; MAX_FRAME];
+    // MAX_RECORD_FRAME bytes before the zero are a frame (not valid COBS here), one more is too long
+    let mut at_limit = std::vec![0x01u8; MAX_RECORD_FRAME];
     at_limit.push(0);
     let mut bytes = &at_limit[..];
     assert!(!matches!(
         d.next_record(&mut bytes),
-        Some(Err(FrameError::TooLong)) | None
+        Some(Err(RecordFrameError::TooLong)) | None
     ));
-    let mut over = std::vec![0x01u8; MAX_FRAME + 1];
+    let mut over = std::vec![0x01u8; MAX_RECORD_FRAME + 1];
     over.push(0);
     over.extend(enc(&golden_fault()));
     let mut bytes = &over[..];
-    assert_eq!(d.next_record(&mut bytes), Some(Err(FrameError::TooLong)));
+    assert_eq!(
+        d.next_record(&mut bytes),
+        Some(Err(RecordFrameError::TooLong))
+    );
     assert_eq!(d.next_record(&mut bytes), Some(Ok(golden_fault())));
     assert!(bytes.is_empty() && d.pending() == 0);
 }
@@ -547,7 +550,7 @@ proptest! {
     #[test]
     fn round_trip(r in arb_record()) {
         let f = enc(&r);
-        prop_assert!(f.len() <= MAX_FRAME);
+        prop_assert!(f.len() <= MAX_RECORD_FRAME);
         prop_assert_eq!(f.last(), Some(&0));
         prop_assert!(f[..f.len() - 1].iter().all(|&b| b != 0));
         prop_assert_eq!(dec(&f), Ok(r));

@@ -1,4 +1,4 @@
-//! [`Experiment`]: what an experiment adds to the [`Books`] both share, one transition of its own
+//! [`Procedure`]: what an experiment adds to the [`Books`] both share, one transition of its own
 //! states per call.
 
 use super::{Books, End};
@@ -16,7 +16,7 @@ use crate::timing::Timing;
 /// One experiment's own states and setup, driven by `Books::poll` inside a
 /// [`crate::campaign::Campaign`]. Implemented by [`crate::exp1::BounceCycles`] and
 /// [`crate::exp2::Endurance`]; the [`Books`] it is handed can only be used from this crate.
-pub trait Experiment: Sized {
+pub trait Procedure: Sized {
     /// Everything the experiment needs to start.
     type Setup: Clone;
     /// What names a recorder profile of the experiment.
