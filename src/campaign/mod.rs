@@ -171,7 +171,7 @@ impl Campaign {
 }
 
 /// The built-in default campaign: Experiment 1, cycle mode 2, rivets, 12 A d.c. (thesis Table 5.3's settings).
-pub const DEFAULT_CAMPAIGN: &str = include_str!("../campaigns/default.toml");
+pub const DEFAULT_CAMPAIGN: &str = include_str!("../../campaigns/default.toml");
 
 #[cfg(test)]
 mod robustness;
