@@ -100,7 +100,7 @@ fn checkpoints(c: &mut Criterion) {
         replace: true,
         hardware: None,
         checkpoints,
-        firmware: contact_station::board::FirmwareTarget::Native,
+        firmware: contact_station::firmware_target::FirmwareTarget::Native,
     };
     let mut g = c.benchmark_group("checkpoints");
     g.sample_size(10).measurement_time(Duration::from_secs(20));

@@ -15,7 +15,8 @@
 //! - [`exit`]: the exit codes.
 //! - [`stop`]: SIGINT and SIGTERM as the operator stop of a run.
 //! - [`show`]: numbers and user text in messages (cut to a readable length, control characters escaped).
-//! - [`board`]: `station run --firmware`, the firmware on a board (QEMU, a real MCU) over the remote HAL link.
+//! - [`firmware_target`]: `station run --firmware`, where the firmware runs (in process, QEMU, a real MCU
+//!   over the remote HAL link): the choice, the connection to the board and the board's own measurements.
 //! - [`hardware`]: `station run --hardware`, the firmware in real time through a Prologix adapter.
 //! - [`gateway`]: `station gateway`, a Prologix-compatible GP-IB gateway in front of the simulated bench.
 //! - [`input`]: reading input files safely (regular file, size cap, no hang on a FIFO; UTF-8).
@@ -23,11 +24,11 @@
 #![warn(missing_docs)]
 
 pub mod aggregate;
-pub mod board;
 pub mod campaign;
 pub mod checkpoint;
 pub mod console;
 pub mod exit;
+pub mod firmware_target;
 pub mod gateway;
 pub mod hardware;
 pub mod input;

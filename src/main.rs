@@ -87,7 +87,7 @@ enum Command {
             default_value = "native",
             conflicts_with = "hardware"
         )]
-        firmware: contact_station::board::FirmwareTarget,
+        firmware: contact_station::firmware_target::FirmwareTarget,
     },
     /// Run a sweep: a grid of campaigns from one file, in parallel, with the thesis' analysis.
     ///
@@ -193,7 +193,7 @@ fn main() -> ExitCode {
         resume: None,
         checkpoint_every: 100_000,
         checkpoint_secs: 5.0,
-        firmware: contact_station::board::FirmwareTarget::Native,
+        firmware: contact_station::firmware_target::FirmwareTarget::Native,
     });
     let outcome = match std::panic::catch_unwind(|| dispatch(command)) {
         Ok(e) => e,
@@ -464,7 +464,7 @@ struct How {
     replace: bool,
     hardware: Option<contact_station::hardware::Target>,
     checkpoints: Option<Cadence>,
-    firmware: contact_station::board::FirmwareTarget,
+    firmware: contact_station::firmware_target::FirmwareTarget,
 }
 
 /// The checkpoint cadence of `--checkpoint-every` and `--checkpoint-secs`.

@@ -23,8 +23,8 @@ fn root() -> PathBuf {
 fn ready() -> bool {
     let image = std::env::var_os("STATION_QEMU_IMAGE")
         .map(PathBuf::from)
-        .unwrap_or_else(|| root().join(contact_station::board::DEFAULT_IMAGE));
-    if !contact_station::board::qemu_available() {
+        .unwrap_or_else(|| root().join(contact_station::firmware_target::DEFAULT_IMAGE));
+    if !contact_station::firmware_target::qemu_available() {
         eprintln!("SKIPPED: qemu-system-arm is not installed (apt-get install qemu-system-arm)");
         return false;
     }

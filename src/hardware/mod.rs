@@ -3,7 +3,7 @@
 //! (GPIB-ETHERNET, or GPIB-USB / AR488 on a serial port) in a lab.
 //!
 //! - [`Target`]: the adapter, parsed from `prologix://HOST:PORT` or `prologix-serial:///dev/ttyUSB0`.
-//! - [`board`]: the rig I/O unit's port as pins, the adapter shared with the DL1080 driver.
+//! - [`rig_port`]: the rig I/O unit's port as the firmware's pins, the adapter shared with the DL1080 driver.
 //! - [`runner`]: the real-time loop, giving the simulation's events.
 //!
 //! ```
@@ -13,7 +13,7 @@
 //! assert!("prologix://nohost".parse::<Target>().is_err());
 //! ```
 
-pub mod board;
+pub mod rig_port;
 pub mod runner;
 
 use gpib::prologix::controller::Config;

@@ -9,7 +9,7 @@
 //!   are handed out in the order the firmware wrote them; after [`SimEvent::Finished`], `None`.
 //! - When the run ends or fails, the port is driven to 0.
 
-use super::board::{FixedForce, RigPort, SharedAdapter, WallClock};
+use super::rig_port::{FixedForce, RigPort, SharedAdapter, WallClock};
 use super::{HardwareError, Target};
 use gpib::Address;
 use hal_sim::rig_io::{OUT_CHANGEOVER, OUT_LOAD, OUT_PROBE, OUT_SOLENOID};
@@ -26,11 +26,11 @@ use station_time::Instant;
 use std::collections::VecDeque;
 
 type HwIo = Io<
-    super::board::PortPin,
-    super::board::PortPin,
-    super::board::PortPin,
-    super::board::PortPin,
-    super::board::ContactInput,
+    super::rig_port::PortPin,
+    super::rig_port::PortPin,
+    super::rig_port::PortPin,
+    super::rig_port::PortPin,
+    super::rig_port::ContactInput,
     Dl1080<SharedAdapter>,
     FixedForce,
     SimSink,

@@ -69,7 +69,7 @@ pub struct RunOptions {
     /// firmware on a board never does: its state is on the board).
     pub checkpoints: Option<Cadence>,
     /// Where the firmware runs (in process by default; `--firmware`).
-    pub firmware: crate::board::FirmwareTarget,
+    pub firmware: crate::firmware_target::FirmwareTarget,
 }
 
 /// What keeps a run from writing its results.
@@ -196,7 +196,8 @@ pub fn resume(
 
 /// `opts` for the run itself: a firmware on a board writes no checkpoints (its state is there).
 fn run_opts(opts: &RunOptions) -> std::borrow::Cow<'_, RunOptions> {
-    if opts.firmware == crate::board::FirmwareTarget::Native || opts.checkpoints.is_none() {
+    if opts.firmware == crate::firmware_target::FirmwareTarget::Native || opts.checkpoints.is_none()
+    {
         std::borrow::Cow::Borrowed(opts)
     } else {
         std::borrow::Cow::Owned(RunOptions {
@@ -309,7 +310,7 @@ fn finish(
             return Err(RunError::Link(e.to_string()));
         }
         if let (Some(stats), true) = (s.board_stats(), opts.progress) {
-            crate::errln!("{}", crate::board::describe_stats(stats));
+            crate::errln!("{}", crate::firmware_target::describe_stats(stats));
         }
     }
     let end = RunEnd {

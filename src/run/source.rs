@@ -50,14 +50,14 @@ impl Source {
 pub(super) fn source(
     campaign: &Campaign,
     opts: &RunOptions,
-) -> Result<(Source, Option<crate::board::Qemu>), RunError> {
+) -> Result<(Source, Option<crate::firmware_target::Qemu>), RunError> {
     let spec = spec_of(campaign);
     if let Some(target) = &opts.hardware {
         let run = crate::hardware::runner::HardwareRun::connect(&spec.campaign, target)
             .map_err(|e| RunError::Hardware(e.to_string()))?;
         return Ok((Source::Hardware(Box::new(run)), None));
     }
-    match crate::board::connect(&opts.firmware).map_err(RunError::Link)? {
+    match crate::firmware_target::connect(&opts.firmware).map_err(RunError::Link)? {
         None => {
             let sim = Simulation::new(spec).map_err(|e| RunError::Setup(e.to_string()))?;
             Ok((Source::Sim(Box::new(sim)), None))

@@ -232,7 +232,7 @@ fn run_point(out: &Path, p: &Point, replace: bool) -> Result<Outcome, SweepError
         hardware: None,
         // A sweep's campaigns are short and independent: a killed sweep is run again.
         checkpoints: None,
-        firmware: crate::board::FirmwareTarget::Native,
+        firmware: crate::firmware_target::FirmwareTarget::Native,
     };
     let summary = crate::run::run(&p.campaign, &opts).map_err(|e: RunError| match e {
         RunError::OutDir(error) => SweepError::PointDir {

@@ -7,7 +7,7 @@
 //! whose serial port listens there), `serial:/dev/ttyACM0` (a real board on a USB serial port).
 //!
 //! ```
-//! use contact_station::board::FirmwareTarget;
+//! use contact_station::firmware_target::FirmwareTarget;
 //! assert_eq!("native".parse::<FirmwareTarget>().unwrap(), FirmwareTarget::Native);
 //! assert!(matches!("qemu".parse::<FirmwareTarget>().unwrap(), FirmwareTarget::Qemu(None)));
 //! assert!("tcp:nowhere".parse::<FirmwareTarget>().is_err());

@@ -1,5 +1,5 @@
-//! The board of a real-time run: the rig I/O unit's port as the firmware's pins, the DL1080 over
-//! the same adapter, all on one shared Prologix controller.
+//! The rig I/O of a real-time run: the rig I/O unit's port as the firmware's pins, the DL1080
+//! over the same adapter, all on one shared Prologix controller.
 //!
 //! Output lines are bits of the unit's port (0 load, 1 solenoid, 2 change-over, 3 probe): a pin
 //! write sends `OUT <port>`. The contact-status input is bit 7 of the unit's serial-poll byte (one
