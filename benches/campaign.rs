@@ -4,27 +4,27 @@
 //! Each iteration runs the whole station: firmware state machines, simulated pins and rig, the GP-IB
 //! bus, the DL1080 capture and 2 x 4096-sample readout, analysis and record framing.
 
-use contact_station::campaign::Campaign;
+use contact_station::campaign::CampaignFile;
 use contact_station::run::spec_of;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use station_sim::runner::{SimEvent, Simulation};
 use std::path::Path;
 use std::time::Duration;
 
-fn load(name: &str) -> Campaign {
+fn load(name: &str) -> CampaignFile {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("campaigns")
         .join(name);
-    Campaign::load(&p).expect("shipped campaign is valid")
+    CampaignFile::load(&p).expect("shipped campaign is valid")
 }
 
 /// Runs a campaign to its end; returns the number of recorded operations.
-fn run_all(c: &Campaign) -> u64 {
+fn run_all(c: &CampaignFile) -> u64 {
     run_timed(c).0
 }
 
 /// Runs a campaign to its end; returns the recorded operations and the simulated time, s.
-fn run_timed(c: &Campaign) -> (u64, f64) {
+fn run_timed(c: &CampaignFile) -> (u64, f64) {
     let mut sim = Simulation::new(spec_of(c)).expect("simulation starts");
     let mut recorded = 0;
     while let Some(ev) = sim.next_event() {
@@ -37,7 +37,7 @@ fn run_timed(c: &Campaign) -> (u64, f64) {
 
 /// Prints recorded operations per wall second and the simulated-to-wall time ratio (median of
 /// `n` whole runs, after one untimed run that warms the caches and the allocator).
-fn report(name: &str, c: &Campaign, n: usize) {
+fn report(name: &str, c: &CampaignFile, n: usize) {
     std::hint::black_box(run_timed(c));
     let mut walls: Vec<f64> = (0..n)
         .map(|_| {

@@ -11,7 +11,7 @@
 //! operations and the simulation's steps (firmware polls) a run, the wall time per run and the
 //! recorded operations per second.
 
-use contact_station::campaign::Campaign;
+use contact_station::campaign::CampaignFile;
 use contact_station::run::spec_of;
 use station_sim::runner::{SimEvent, Simulation};
 use std::process::ExitCode;
@@ -30,7 +30,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let mut campaign = match Campaign::load(std::path::Path::new(&path)) {
+    let mut campaign = match CampaignFile::load(std::path::Path::new(&path)) {
         Ok(c) => c,
         Err(e) => {
             eprintln!("profile_campaign: {e}");

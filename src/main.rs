@@ -4,7 +4,7 @@
 //! or campaign file, 3 campaign stopped by a fault, 4 output directory in use). Output to a closed
 //! terminal or pipe never panics ([`contact_station::console`]).
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
-use contact_station::campaign::{Campaign, DEFAULT_CAMPAIGN};
+use contact_station::campaign::{CampaignFile, DEFAULT_CAMPAIGN};
 use contact_station::exit::{self, Exit};
 use contact_station::rocker::RockerCommand;
 use contact_station::run::{print_summary, run, Cadence, RunOptions};
@@ -370,7 +370,7 @@ fn sweep_command(
 }
 
 fn check(campaign: PathBuf) -> Exit {
-    match Campaign::load(&campaign) {
+    match CampaignFile::load(&campaign) {
         Ok(c) => {
             outln!(
                 "{}: ok ({}, {} operations)",
@@ -397,8 +397,8 @@ fn check(campaign: PathBuf) -> Exit {
 fn gateway(a: GatewayArgs) -> Exit {
     use contact_station::gateway::{Gateway, GatewayConfig, ServerLimits};
     let loaded = match &a.campaign {
-        Some(path) => Campaign::load(path),
-        None => Campaign::parse(DEFAULT_CAMPAIGN, "<built-in default campaign>"),
+        Some(path) => CampaignFile::load(path),
+        None => CampaignFile::parse(DEFAULT_CAMPAIGN, "<built-in default campaign>"),
     };
     let c = match loaded {
         Ok(c) => c,
@@ -482,10 +482,10 @@ fn cadence(every_ops: u64, secs: f64) -> Result<Option<Cadence>, String> {
 }
 
 /// The campaign of the command line (the built-in default without a file), `--seed` applied.
-fn load_campaign(campaign: Option<&PathBuf>, seed: Option<u64>) -> Result<Campaign, Exit> {
+fn load_campaign(campaign: Option<&PathBuf>, seed: Option<u64>) -> Result<CampaignFile, Exit> {
     let loaded = match campaign {
-        Some(path) => Campaign::load(path),
-        None => Campaign::parse(DEFAULT_CAMPAIGN, "<built-in default campaign>"),
+        Some(path) => CampaignFile::load(path),
+        None => CampaignFile::parse(DEFAULT_CAMPAIGN, "<built-in default campaign>"),
     };
     let mut c = loaded.map_err(|e| {
         errln!("error: {e}");

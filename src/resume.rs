@@ -14,7 +14,7 @@
 //!   byte as an uninterrupted run writes them (`summary.json` but its wall-clock fields). Without
 //!   one (killed before its first checkpoint) the run starts again from scratch in the directory.
 
-use crate::campaign::Campaign;
+use crate::campaign::CampaignFile;
 use crate::checkpoint::{self, CheckpointError, CHECKPOINT_FILE};
 use crate::outdir::{OutDir, OutDirError, MARKER_FILE};
 use crate::run::{identity_of, RunError, RunOptions, Summary};
@@ -106,7 +106,7 @@ fn check_results(dir: &Path, lengths: &[u64; 5]) -> Result<(), ResumeError> {
 }
 
 fn describe(identity: &str) -> String {
-    match serde_json::from_str::<Campaign>(identity) {
+    match serde_json::from_str::<CampaignFile>(identity) {
         Ok(c) => format!("`{}` (seed {})", c.name, c.seed),
         Err(_) => "an unreadable one".into(),
     }
@@ -123,9 +123,9 @@ fn differing(first: &str, second: &str) -> String {
 /// campaign is run. Returns the campaign and the summary.
 pub fn resume_dir(
     dir: &Path,
-    given: Option<Campaign>,
+    given: Option<CampaignFile>,
     opts: &RunOptions,
-) -> Result<(Campaign, Summary), ResumeError> {
+) -> Result<(CampaignFile, Summary), ResumeError> {
     let Some(mut out_dir) = OutDir::lock_existing(dir).map_err(ResumeError::OutDir)? else {
         return Err(ResumeError::NoRun(dir.to_path_buf()));
     };

@@ -1,7 +1,7 @@
 //! `summary.json`: what a run reports when it ends, made by the summary builder
 //! ([`crate::tally::Tally`]) from the run's events.
 
-use crate::campaign::Campaign;
+use crate::campaign::CampaignFile;
 use crate::rows;
 use serde::{Deserialize, Serialize};
 use station_core::limits::{Verdict, Violation};
@@ -177,7 +177,7 @@ pub const STATUS_COMPLETED: &str = "completed";
 #[derive(Debug, Serialize)]
 pub struct Summary {
     /// The campaign as run (after `--seed`).
-    pub campaign: Campaign,
+    pub campaign: CampaignFile,
     /// `completed`, or `stopped: ` and the fault that stopped the campaign (as in faults.csv).
     pub status: String,
     /// What the firmware said about the fault that stopped the campaign.

@@ -11,7 +11,7 @@
 //!   checkpoint and a resume.
 
 use crate::aggregate::{self, OperationSeries};
-use crate::campaign::Campaign;
+use crate::campaign::CampaignFile;
 use crate::life::ResistanceLife;
 use crate::plots::CampaignPoints;
 use crate::rows::{self, first_bounce_ms};
@@ -373,7 +373,7 @@ impl Tally {
 
     /// The series of the plots of `campaign`'s run, with its resistance limit, initial band and
     /// end of life.
-    pub fn plot_points(&self, campaign: &Campaign) -> CampaignPoints<'_> {
+    pub fn plot_points(&self, campaign: &CampaignFile) -> CampaignPoints<'_> {
         let absolute = campaign.limits.get("resistance_mohm").map(|l| l.max);
         let initial = self.initial_resistance_mohm();
         let rise = campaign
@@ -430,7 +430,7 @@ impl Tally {
     }
 
     /// The `summary.json` of `campaign`'s run that ended as `end`, having written `files`.
-    pub fn summary(&self, campaign: &Campaign, end: &RunEnd, files: Vec<String>) -> Summary {
+    pub fn summary(&self, campaign: &CampaignFile, end: &RunEnd, files: Vec<String>) -> Summary {
         Summary {
             campaign: campaign.clone(),
             status: self.status.clone(),

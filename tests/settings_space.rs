@@ -12,7 +12,7 @@
 mod common;
 
 use common::truth::{all_within, confirm, energy_within, time_pairs};
-use contact_station::campaign::Campaign;
+use contact_station::campaign::CampaignFile;
 use contact_station::run::spec_of;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -105,7 +105,7 @@ struct Tally {
 }
 
 fn run_one(text: &str, load_on_ms: f64, tally: &mut Tally) {
-    let c = match Campaign::parse(text, "random.toml") {
+    let c = match CampaignFile::parse(text, "random.toml") {
         Ok(c) => c,
         Err(e) => {
             // Settings the firmware cannot plan for are refused before a run (station check).

@@ -18,7 +18,7 @@
 mod common;
 
 use common::truth::{all_within, confirm, energy_within, time_pairs};
-use contact_station::campaign::Campaign;
+use contact_station::campaign::CampaignFile;
 use contact_station::run::spec_of;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -151,7 +151,7 @@ impl Life {
 }
 
 fn run_one(text: &str, life: &mut Life) {
-    let c = Campaign::parse(text, "life.toml").unwrap_or_else(|e| panic!("{e}\n{text}"));
+    let c = CampaignFile::parse(text, "life.toml").unwrap_or_else(|e| panic!("{e}\n{text}"));
     let mut sim = Simulation::new(spec_of(&c)).unwrap_or_else(|e| panic!("setup: {e}\n{text}"));
     life.campaigns += 1;
     let label = c.name.clone();
@@ -382,7 +382,7 @@ fn whole_life_long() {
 fn ohms_are_measured_or_bounded_end_to_end() {
     let text = "name = \"ohms\"\nexperiment = \"exp2\"\nseed = 4\ncontacts = \"rivet\"\n\
                 [sequence]\ncycles = 6\nrecord_every = 6\nresistance_every = 1\n";
-    let c = Campaign::parse(text, "ohms.toml").unwrap();
+    let c = CampaignFile::parse(text, "ohms.toml").unwrap();
     let mut seen = std::collections::BTreeSet::new();
     for scale in [1.0, 30.0, 1e3, 1e4, 3e4, 1e5, 1e6] {
         let mut spec = spec_of(&c);
@@ -424,7 +424,7 @@ fn a_worn_contact_resumes_on_its_range() {
     let text = "name = \"worn\"\nexperiment = \"exp2\"\nseed = 2\ncontacts = \"pivot\"\n\
                 [supply]\nkind = \"ac\"\nvoltage_v = 200\ncurrent_a = 30\n\
                 [sequence]\ncycles = 12000\nrecord_every = 100\nresistance_every = 50\n";
-    let c = Campaign::parse(text, "worn.toml").unwrap();
+    let c = CampaignFile::parse(text, "worn.toml").unwrap();
     let whole: Vec<String> = {
         let mut sim = Simulation::new(spec_of(&c)).unwrap();
         std::iter::from_fn(|| sim.next_event())

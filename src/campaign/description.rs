@@ -1,7 +1,7 @@
 //! The firmware's description of a validated campaign ([`station_core::spec::CampaignSpec`]):
 //! built here once, for the run, `station check` and the firmware's planner alike.
 
-use super::{ranges, Campaign, ExperimentPlan};
+use super::{ranges, CampaignFile, ExperimentPlan};
 use station_core::config::{Exp1Config, Exp2Config};
 use station_core::spec::{CampaignSpec, Experiment, Stops, HOST_STOPS};
 use station_core::time::Duration;
@@ -9,7 +9,7 @@ use station_core::time::Duration;
 // A campaign file's stop schedule always fits the host's description.
 const _: () = assert!(ranges::MAX_SWEEP <= HOST_STOPS);
 
-impl Campaign {
+impl CampaignFile {
     /// What the firmware is asked to do for this campaign.
     pub fn description(&self) -> CampaignSpec {
         CampaignSpec {

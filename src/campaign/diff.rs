@@ -2,9 +2,9 @@
 //! resume with another campaign file than the directory's run).
 //!
 //! ```
-//! use contact_station::campaign::{first_difference, Campaign};
-//! let a = Campaign::parse("experiment = \"exp1\"\n", "a").unwrap();
-//! let b = Campaign::parse("experiment = \"exp1\"\n[sequence]\ncooldown_s = 2\n", "b").unwrap();
+//! use contact_station::campaign::{first_difference, CampaignFile};
+//! let a = CampaignFile::parse("experiment = \"exp1\"\n", "a").unwrap();
+//! let b = CampaignFile::parse("experiment = \"exp1\"\n[sequence]\ncooldown_s = 2\n", "b").unwrap();
 //! let (a, b) = (serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap());
 //! let d = first_difference(&a, &b).unwrap();
 //! assert_eq!(d.to_string(), "`sequence.cooldown_s` differs: 90.0, not 2.0");
@@ -107,10 +107,10 @@ pub fn first_difference(a: &str, b: &str) -> Option<Difference> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::campaign::Campaign;
+    use crate::campaign::CampaignFile;
 
     fn json(extra: &str) -> String {
-        let c = Campaign::parse(&format!("experiment = \"exp1\"\n{extra}"), "c").unwrap();
+        let c = CampaignFile::parse(&format!("experiment = \"exp1\"\n{extra}"), "c").unwrap();
         serde_json::to_string(&c).unwrap()
     }
 

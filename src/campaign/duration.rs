@@ -8,12 +8,12 @@
 //! measurement.
 //!
 //! ```
-//! use contact_station::campaign::{duration, Campaign};
-//! let c = Campaign::parse("experiment = \"exp1\"\n", "c.toml").unwrap();
+//! use contact_station::campaign::{duration, CampaignFile};
+//! let c = CampaignFile::parse("experiment = \"exp1\"\n", "c.toml").unwrap();
 //! assert!(duration::bound_s(&c) < duration::CLOCK_LIMIT_S);
 //! ```
 
-use super::{Campaign, ExperimentPlan};
+use super::{CampaignFile, ExperimentPlan};
 use station_core::timing::Timing;
 
 /// The longest simulated time the clock can count, seconds.
@@ -24,7 +24,7 @@ pub const CLOCK_LIMIT_S: f64 = station_core::time::Duration::MAX.as_nanos() as f
 /// the extra load on-time the interlock allows, the capture, four recorder calls, a resistance
 /// pulse, the bus retries); for Experiment 2 also its longest random delay (one mains period) and
 /// a whole resistance measurement.
-pub fn overhead_per_op_s(c: &Campaign) -> f64 {
+pub fn overhead_per_op_s(c: &CampaignFile) -> f64 {
     let t = Timing::default();
     let phases = [
         t.lift_settle,
@@ -63,17 +63,17 @@ pub fn overhead_per_op_s(c: &Campaign) -> f64 {
 }
 
 /// The most simulated time one operation of `c` can take, seconds.
-pub fn per_op_s(c: &Campaign) -> f64 {
+pub fn per_op_s(c: &CampaignFile) -> f64 {
     c.sequence.cooldown_s + c.sequence.load_on_ms * 1e-3 + overhead_per_op_s(c)
 }
 
 /// The longest the whole campaign can last in simulated time, seconds.
-pub fn bound_s(c: &Campaign) -> f64 {
+pub fn bound_s(c: &CampaignFile) -> f64 {
     c.total_operations() as f64 * per_op_s(c)
 }
 
 /// Why a campaign may outlast the simulated clock, in words; `None` when it fits.
-pub fn beyond_the_clock(c: &Campaign) -> Option<String> {
+pub fn beyond_the_clock(c: &CampaignFile) -> Option<String> {
     let bound = bound_s(c);
     if bound <= CLOCK_LIMIT_S {
         return None;
@@ -102,8 +102,8 @@ pub fn beyond_the_clock(c: &Campaign) -> Option<String> {
 mod tests {
     use super::*;
 
-    fn campaign(seq: &str) -> Result<Campaign, crate::campaign::CampaignError> {
-        Campaign::parse(
+    fn campaign(seq: &str) -> Result<CampaignFile, crate::campaign::CampaignError> {
+        CampaignFile::parse(
             &format!("experiment = \"exp1\"\n[sequence]\n{seq}"),
             "c.toml",
         )
@@ -144,7 +144,7 @@ mod tests {
     #[test]
     fn the_bound_is_above_what_a_run_takes() {
         // The default campaign's 200 operations take 17,971 s (README).
-        let c = Campaign::parse(crate::campaign::DEFAULT_CAMPAIGN, "d").unwrap();
+        let c = CampaignFile::parse(crate::campaign::DEFAULT_CAMPAIGN, "d").unwrap();
         assert!(bound_s(&c) > 17_971.0 && bound_s(&c) < 10.0 * 17_971.0);
     }
 }

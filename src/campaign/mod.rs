@@ -1,7 +1,7 @@
 //! Campaign files: the TOML description of a simulated test campaign, parsed and validated.
 //!
 //! ```
-//! use contact_station::campaign::{Campaign, ExperimentPlan};
+//! use contact_station::campaign::{CampaignFile, ExperimentPlan};
 //! let text = r#"
 //! name = "demo"
 //! experiment = "exp1"
@@ -18,7 +18,7 @@
 //! mechanical_per_cycle = 5
 //! electrical_per_cycle = 5
 //! "#;
-//! let c = Campaign::parse(text, "demo.toml").unwrap();
+//! let c = CampaignFile::parse(text, "demo.toml").unwrap();
 //! assert_eq!(c.sequence.cycles, 2);
 //! assert_eq!(c.stop_mm(), &[0.75]);
 //! assert_eq!(c.description().stop_at_cycle(2), 0.75);
@@ -31,11 +31,11 @@
 //!   chosen experiment are errors. A [`CampaignError`] names the file, the line and column, the key, the
 //!   offending value and the allowed range.
 //! - Keys that are left out take the documented defaults (docs/campaigns.md), which are the thesis' values.
-//! - A [`Campaign`] holds what its experiment uses and nothing else ([`ExperimentPlan`]); its stop
+//! - A [`CampaignFile`] holds what its experiment uses and nothing else ([`ExperimentPlan`]); its stop
 //!   settings are one list, run by the firmware description's rule
 //!   ([`station_core::spec::Stops::at_cycle`]). Its JSON form (`summary.json`'s `campaign`, the
 //!   output directory's marker, checkpoints) is flat (module `record`).
-//! - [`Campaign::description`] is the firmware's description of it, built in one place.
+//! - [`CampaignFile::description`] is the firmware's description of it, built in one place.
 //!
 //! # Modules
 //! - `parse`: the whole file, in the order it is checked (top-level keys, then one module per section:
@@ -94,10 +94,11 @@ pub enum Contacts {
     Pivot,
 }
 
-/// A validated campaign.
+/// A campaign file, parsed and validated: the host's campaign (the firmware's is
+/// [`station_core::campaign::Campaign`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(into = "record::CampaignRecord", try_from = "record::CampaignRecord")]
-pub struct Campaign {
+pub struct CampaignFile {
     /// Name, used in the summary and the default output directory.
     pub name: String,
     /// Random seed of the simulation.
@@ -105,7 +106,7 @@ pub struct Campaign {
     /// Which contact pair.
     pub contacts: Contacts,
     /// Stop settings h in mm: one value, or one per block of cycles (a sweep); never empty.
-    /// Read through [`Campaign::stop_mm`].
+    /// Read through [`CampaignFile::stop_mm`].
     stop_mm: Vec<f64>,
     /// Static contact force F in newtons.
     pub force_n: f64,
@@ -123,22 +124,22 @@ pub struct Campaign {
     pub limits: LimitTable,
 }
 
-impl Campaign {
+impl CampaignFile {
     /// Reads and validates a campaign file: a regular file of at most [`crate::input::MAX_BYTES`]
     /// of UTF-8 text ([`read_campaign_file`]).
-    pub fn load(path: &std::path::Path) -> Result<Campaign, CampaignError> {
+    pub fn load(path: &std::path::Path) -> Result<CampaignFile, CampaignError> {
         let text = read_campaign_file(path)?;
-        Campaign::parse(&text, &path.display().to_string())
+        CampaignFile::parse(&text, &path.display().to_string())
     }
 
     /// Parses and validates campaign text; `file` names it in errors.
-    pub fn parse(text: &str, file: &str) -> Result<Campaign, CampaignError> {
+    pub fn parse(text: &str, file: &str) -> Result<CampaignFile, CampaignError> {
         parse::campaign(text, file, false)
     }
 
     /// Parses and validates the campaign part of a sweep file (its `[sweep]` table is read by
     /// [`crate::sweep`]).
-    pub(crate) fn parse_sweep_base(text: &str, file: &str) -> Result<Campaign, CampaignError> {
+    pub(crate) fn parse_sweep_base(text: &str, file: &str) -> Result<CampaignFile, CampaignError> {
         parse::campaign(text, file, true)
     }
 

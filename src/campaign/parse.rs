@@ -7,7 +7,9 @@ use super::rig::RawRig;
 use super::sequence::{RawSequence, SequenceTable};
 use super::supply::RawSupply;
 use super::value::{self, Ctx, FaultList, Section, Tab, Val};
-use super::{faults, limits, rig, sequence, supply, Campaign, CampaignError, Contacts, Experiment};
+use super::{
+    faults, limits, rig, sequence, supply, CampaignError, CampaignFile, Contacts, Experiment,
+};
 use serde::Deserialize;
 use std::ops::Range;
 use toml::Spanned;
@@ -47,7 +49,7 @@ pub(super) fn campaign(
     text: &str,
     file: &str,
     sweep_allowed: bool,
-) -> Result<Campaign, CampaignError> {
+) -> Result<CampaignFile, CampaignError> {
     let ctx = Ctx { file, text };
     let raw: RawCampaign = toml::from_str(text).map_err(|e| ctx.toml_error(&e))?;
     if let (Some(s), false) = (&raw.sweep, sweep_allowed) {
@@ -83,7 +85,7 @@ pub(super) fn campaign(
     let trace_ops = parse_trace_ops(&ctx, raw.output.as_ref(), total_ops, op_range)?;
     let faults = faults::parse(&ctx, &raw.fault, op_range)?;
     let limits = limits::parse(&ctx, raw.limits.as_ref(), experiment == Experiment::Exp2)?;
-    let campaign = Campaign {
+    let campaign = CampaignFile {
         name,
         seed,
         contacts,
@@ -107,7 +109,7 @@ pub(super) fn campaign(
 /// changes its operations), in the order a campaign file gets them: `output.trace_ops` and each
 /// fault's `at_op` among its operations, the firmware's plan, the simulated clock. Errors carry
 /// no position: the values are the point's, not the file's.
-pub(super) fn check_derived(campaign: &Campaign, ctx: &Ctx<'_>) -> Result<(), CampaignError> {
+pub(super) fn check_derived(campaign: &CampaignFile, ctx: &Ctx<'_>) -> Result<(), CampaignError> {
     let total = campaign.total_operations();
     let outside = |op: u32| op == 0 || u64::from(op) > total;
     let range = |op: u32| {
@@ -206,7 +208,7 @@ fn parse_trace_ops(
 /// Refuses settings the firmware cannot set the station up for (docs/campaigns.md, "What the
 /// firmware chooses"): the same plan of the campaign's description the run uses.
 pub(super) fn check_plan(
-    campaign: &Campaign,
+    campaign: &CampaignFile,
     ctx: &Ctx<'_>,
     load_on_span: Option<Range<usize>>,
 ) -> Result<(), CampaignError> {

@@ -1,4 +1,4 @@
-//! The JSON form of a [`Campaign`]: the flat layout `summary.json`, the output directory's marker
+//! The JSON form of a [`CampaignFile`]: the flat layout `summary.json`, the output directory's marker
 //! and checkpoints have always used. Its `sequence` lists every key of both experiments; the keys
 //! of the other experiment hold the values the parser used to fill in for them (Experiment 1:
 //! `record_every` 1, `resistance_every` 0; Experiment 2: `mechanical_per_cycle`,
@@ -6,7 +6,7 @@
 //! `summary.json`, is byte for byte what it was.
 
 use super::{
-    Campaign, Contacts, Exp1Plan, Exp2Plan, Experiment, ExperimentPlan, Injection, LimitTable,
+    CampaignFile, Contacts, Exp1Plan, Exp2Plan, Experiment, ExperimentPlan, Injection, LimitTable,
     Sequence, Supply,
 };
 use serde::{Deserialize, Serialize};
@@ -41,8 +41,8 @@ struct SequenceRecord {
     cooldown_s: f64,
 }
 
-impl From<Campaign> for CampaignRecord {
-    fn from(c: Campaign) -> Self {
+impl From<CampaignFile> for CampaignRecord {
+    fn from(c: CampaignFile) -> Self {
         let s = c.sequence;
         let (exp1, exp2) = match c.plan {
             ExperimentPlan::Exp1(p) => (
@@ -86,7 +86,7 @@ impl From<Campaign> for CampaignRecord {
     }
 }
 
-impl TryFrom<CampaignRecord> for Campaign {
+impl TryFrom<CampaignRecord> for CampaignFile {
     type Error = &'static str;
 
     /// The campaign of a record; the keys of the other experiment are not read.
@@ -106,7 +106,7 @@ impl TryFrom<CampaignRecord> for Campaign {
                 resistance_every: s.resistance_every,
             }),
         };
-        Ok(Campaign {
+        Ok(CampaignFile {
             name: r.name,
             seed: r.seed,
             contacts: r.contacts,
@@ -128,11 +128,11 @@ impl TryFrom<CampaignRecord> for Campaign {
 
 #[cfg(test)]
 mod tests {
-    use crate::campaign::{Campaign, DEFAULT_CAMPAIGN};
+    use crate::campaign::{CampaignFile, DEFAULT_CAMPAIGN};
 
     #[test]
     fn the_json_form_is_the_flat_one_and_reads_back() {
-        let c = Campaign::parse(DEFAULT_CAMPAIGN, "default").unwrap();
+        let c = CampaignFile::parse(DEFAULT_CAMPAIGN, "default").unwrap();
         let json = serde_json::to_string(&c).unwrap();
         assert!(
             json.contains(
@@ -145,12 +145,12 @@ mod tests {
             json.starts_with("{\"name\":\"default-exp1-mode2-rivet-12A\",\"experiment\":\"exp1\","),
             "{json}"
         );
-        assert_eq!(serde_json::from_str::<Campaign>(&json).unwrap(), c);
-        let e = Campaign::parse("experiment = \"exp2\"\n", "c.toml").unwrap();
+        assert_eq!(serde_json::from_str::<CampaignFile>(&json).unwrap(), c);
+        let e = CampaignFile::parse("experiment = \"exp2\"\n", "c.toml").unwrap();
         let json = serde_json::to_string(&e).unwrap();
         assert!(json.contains("\"mechanical_per_cycle\":0,\"electrical_per_cycle\":0,\"record_every\":50,\"resistance_every\":50,\"additional_ops\":0"), "{json}");
-        assert_eq!(serde_json::from_str::<Campaign>(&json).unwrap(), e);
+        assert_eq!(serde_json::from_str::<CampaignFile>(&json).unwrap(), e);
         let no_stops = json.replacen("\"stop_mm\":[0.75]", "\"stop_mm\":[]", 1);
-        assert!(serde_json::from_str::<Campaign>(&no_stops).is_err());
+        assert!(serde_json::from_str::<CampaignFile>(&no_stops).is_err());
     }
 }

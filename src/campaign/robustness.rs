@@ -7,7 +7,7 @@ use crate::campaign::text_of;
 use proptest::prelude::*;
 
 fn err(text: &str) -> CampaignError {
-    Campaign::parse(text, "c.toml").unwrap_err()
+    CampaignFile::parse(text, "c.toml").unwrap_err()
 }
 
 #[test]
@@ -101,8 +101,8 @@ fn names_are_one_path_component() {
         assert!(e.message.contains("not . or .."), "{e}");
     }
     for good in ["a.b", "...x", "exp1 run-2_b"] {
-        let c =
-            Campaign::parse(&format!("experiment = \"exp1\"\nname = \"{good}\"\n"), "c").unwrap();
+        let c = CampaignFile::parse(&format!("experiment = \"exp1\"\nname = \"{good}\"\n"), "c")
+            .unwrap();
         assert_eq!(c.name, good);
     }
 }
@@ -117,7 +117,7 @@ fn what_cannot_run_as_written_is_refused_with_the_reason() {
         "{e}"
     );
     // As many values as cycles: each value runs one cycle.
-    let c = Campaign::parse(
+    let c = CampaignFile::parse(
         "experiment = \"exp1\"\n[rig]\nstop_mm = [0.5, 1]\n[sequence]\ncycles = 2\n",
         "c",
     )
@@ -136,7 +136,7 @@ fn what_cannot_run_as_written_is_refused_with_the_reason() {
         );
     }
     // Left out, they follow a short campaign (documented: 50, or `cycles` when fewer).
-    let c = Campaign::parse("experiment = \"exp2\"\n[sequence]\ncycles = 10\n", "c").unwrap();
+    let c = CampaignFile::parse("experiment = \"exp2\"\n[sequence]\ncycles = 10\n", "c").unwrap();
     assert_eq!(
         c.plan,
         ExperimentPlan::Exp2(Exp2Plan {
@@ -241,7 +241,7 @@ fn apply(text: &[u8], m: &Mutation) -> Vec<u8> {
 /// campaign that passes is one the simulator accepts.
 fn check(bytes: Vec<u8>) -> Result<(), TestCaseError> {
     let lines = bytes.iter().filter(|&&b| b == b'\n').count() + 1;
-    match text_of(bytes, "fuzz.toml").and_then(|t| Campaign::parse(&t, "fuzz.toml")) {
+    match text_of(bytes, "fuzz.toml").and_then(|t| CampaignFile::parse(&t, "fuzz.toml")) {
         Ok(c) => {
             prop_assert!(c.stop_mm().len() as u64 <= c.sequence.cycles as u64);
             prop_assert!(c.total_operations() >= 1);

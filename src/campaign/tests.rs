@@ -7,12 +7,12 @@ use station_sim::injection::StuckPosition;
 const BASE: &str = "experiment = \"exp1\"\n[sequence]\ncycles = 2\n";
 
 fn err(text: &str) -> CampaignError {
-    Campaign::parse(text, "c.toml").unwrap_err()
+    CampaignFile::parse(text, "c.toml").unwrap_err()
 }
 
 #[test]
 fn default_campaign_is_valid() {
-    let c = Campaign::parse(DEFAULT_CAMPAIGN, "default").unwrap();
+    let c = CampaignFile::parse(DEFAULT_CAMPAIGN, "default").unwrap();
     assert_eq!(c.experiment(), Experiment::Exp1);
     assert_eq!(c.contacts, Contacts::Rivet);
     assert_eq!(c.supply.kind, SupplyType::Dc);
@@ -29,12 +29,12 @@ fn default_campaign_is_valid() {
 
 #[test]
 fn defaults_are_the_thesis_values() {
-    let c = Campaign::parse(BASE, "c.toml").unwrap();
+    let c = CampaignFile::parse(BASE, "c.toml").unwrap();
     assert_eq!(c.sequence.load_on_ms, 130.0);
     assert_eq!(c.sequence.cooldown_s, 90.0);
     assert_eq!(c.supply.voltage_v, 120.0);
     assert_eq!(c.total_operations(), 20);
-    let c = Campaign::parse("experiment = \"exp2\"\n", "c.toml").unwrap();
+    let c = CampaignFile::parse("experiment = \"exp2\"\n", "c.toml").unwrap();
     assert_eq!(c.sequence.cycles, 10_000);
     assert_eq!(
         c.plan,
@@ -100,7 +100,7 @@ fn keys_of_the_other_experiment_are_refused() {
 
 #[test]
 fn integers_are_accepted_for_real_values_and_sweeps_parse() {
-    let c = Campaign::parse(
+    let c = CampaignFile::parse(
         "experiment = \"exp1\"\n[rig]\nstop_mm = [1, 0.75, 2]\nforce_n = 3\n",
         "c.toml",
     )
@@ -111,7 +111,7 @@ fn integers_are_accepted_for_real_values_and_sweeps_parse() {
 
 #[test]
 fn faults_are_checked() {
-    let c = Campaign::parse(
+    let c = CampaignFile::parse(
         "experiment = \"exp1\"\n[sequence]\ncycles = 2\n[[fault]]\nkind = \"bus_errors\"\nat_op = 3\ncount = 2\n",
         "c.toml",
     )
@@ -125,7 +125,7 @@ fn faults_are_checked() {
             position: None,
         }]
     );
-    let c = Campaign::parse(
+    let c = CampaignFile::parse(
         "experiment = \"exp2\"\n[sequence]\ncycles = 4\n[[fault]]\nkind = \"stuck_changeover\"\nat_op = 2\n[[fault]]\nkind = \"stuck_load\"\nat_op = 3\nposition = \"energised\"\n",
         "c.toml",
     )
@@ -154,7 +154,7 @@ fn faults_are_checked() {
 #[test]
 fn limits_are_parsed_and_every_bad_one_is_named() {
     const EXP2: &str = "experiment = \"exp2\"\n[sequence]\ncycles = 100\n";
-    let c = Campaign::parse(
+    let c = CampaignFile::parse(
         &format!(
             "{EXP2}[limits]\nresistance_mohm = {{ max = 0.75, action = \"stop\", consecutive = 3 }}\n\
              total_bounce_ms = {{ max = 5 }}\nfailed_makes = {{ action = \"stop\", total = 5 }}\n\
@@ -183,10 +183,10 @@ fn limits_are_parsed_and_every_bad_one_is_named() {
     let fw = firmware_limits(&c.limits);
     assert!(fw.validate().is_ok());
     // The JSON form (summary.json, checkpoints) carries them and reads them back.
-    let back: Campaign = serde_json::from_value(serde_json::to_value(&c).unwrap()).unwrap();
+    let back: CampaignFile = serde_json::from_value(serde_json::to_value(&c).unwrap()).unwrap();
     assert_eq!(back, c);
     // A campaign without limits writes no `limits` key: its JSON is what it was.
-    let plain = Campaign::parse(EXP2, "c.toml").unwrap();
+    let plain = CampaignFile::parse(EXP2, "c.toml").unwrap();
     assert!(serde_json::to_value(&plain)
         .unwrap()
         .get("limits")
@@ -249,7 +249,7 @@ fn every_shipped_campaign_is_valid() {
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "toml") {
-            Campaign::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            CampaignFile::load(&path).unwrap_or_else(|e| panic!("{e}"));
             n += 1;
         }
     }

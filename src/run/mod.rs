@@ -22,7 +22,7 @@
 //! - Terminal output (`table`) goes through [`crate::console`]: when standard output goes away
 //!   (`| head`), the run still completes and writes every result file.
 
-use crate::campaign::Campaign;
+use crate::campaign::CampaignFile;
 use crate::outdir::{OutDir, OutDirError};
 use crate::output::Results;
 use crate::path_error::PathError;
@@ -128,7 +128,7 @@ impl From<PlotFileError> for RunError {
 }
 
 /// The campaign's identity as the directory's marker and the checkpoint record it.
-pub fn identity_of(campaign: &Campaign) -> String {
+pub fn identity_of(campaign: &CampaignFile) -> String {
     serde_json::to_string(campaign).unwrap_or_default()
 }
 
@@ -141,7 +141,7 @@ pub const PLOT_FILES: [&str; 3] = [
 
 /// Every file a run of `campaign` may write into its output directory (its temporaries aside):
 /// the CSVs, plots, kept traces, `summary.json` and the checkpoint.
-pub fn files_of(campaign: &Campaign) -> Vec<String> {
+pub fn files_of(campaign: &CampaignFile) -> Vec<String> {
     let mut files: Vec<String> = crate::checkpoint::CSV_FILES.map(String::from).to_vec();
     files.extend(PLOT_FILES.map(String::from));
     for op in &campaign.trace_ops {
@@ -160,7 +160,7 @@ enum Start {
 }
 
 /// Runs a campaign and writes its results into `opts.out`.
-pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> {
+pub fn run(campaign: &CampaignFile, opts: &RunOptions) -> Result<Summary, RunError> {
     let identity = identity_of(campaign);
     // The simulator's refusal comes before anything is written.
     let (sim, _qemu) = source::source(campaign, opts)?;
@@ -172,7 +172,7 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
 /// Continues the interrupted run of `campaign` in `out_dir` (locked; its marker names
 /// `campaign`) from its checkpoint, or from scratch when it has none.
 pub fn resume(
-    campaign: &Campaign,
+    campaign: &CampaignFile,
     opts: &RunOptions,
     mut out_dir: OutDir,
     checkpoint: Option<crate::checkpoint::Checkpoint>,
@@ -209,7 +209,7 @@ fn run_opts(opts: &RunOptions) -> std::borrow::Cow<'_, RunOptions> {
 
 /// Runs the campaign from `start` to its end, then writes its plots and summary.
 fn drive(
-    campaign: &Campaign,
+    campaign: &CampaignFile,
     opts: &RunOptions,
     mut out_dir: OutDir,
     mut sim: Source,
@@ -291,7 +291,7 @@ fn drive(
 
 /// The plots and the summary of a run that has ended.
 fn finish(
-    campaign: &Campaign,
+    campaign: &CampaignFile,
     opts: &RunOptions,
     sim: &Source,
     tally: &Tally,
@@ -328,7 +328,7 @@ mod tests {
 
     #[test]
     fn the_stop_schedule_gives_each_cycle_the_stop_its_operations_ran_at() {
-        let c = Campaign::parse(
+        let c = CampaignFile::parse(
             "experiment = \"exp1\"\nseed = 3\n[rig]\nstop_mm = [0.5, 1.0, 1.5]\n[sequence]\n\
              cycles = 7\nmechanical_per_cycle = 1\nelectrical_per_cycle = 1\ncooldown_s = 0\n",
             "c.toml",

@@ -2,7 +2,7 @@
 //! over the link), or real hardware in real time.
 
 use super::{spec_of, RunError, RunOptions};
-use crate::campaign::Campaign;
+use crate::campaign::CampaignFile;
 use station_sim::runner::{Polled, Simulation};
 
 /// Where the events come from: the simulated station, or real hardware in real time.
@@ -48,7 +48,7 @@ impl Source {
 /// The event source of a fresh run, and the QEMU process serving its firmware (kept alive by the
 /// caller for the run).
 pub(super) fn source(
-    campaign: &Campaign,
+    campaign: &CampaignFile,
     opts: &RunOptions,
 ) -> Result<(Source, Option<crate::firmware_target::Qemu>), RunError> {
     let spec = spec_of(campaign);

@@ -1,14 +1,14 @@
 //! From a validated campaign to the simulator's campaign (the firmware's description plus the
 //! rig and the faults to inject), and the firmware's plan for it in words.
 
-use crate::campaign::{Campaign, Contacts, Injection, InjectionKind};
+use crate::campaign::{CampaignFile, Contacts, Injection, InjectionKind};
 use hal_sim::{ContactKind, ModelParams};
 use station_sim::injection::{self, Relay};
 use station_sim::runner::SimSpec;
 
 /// The simulator's campaign of a validated campaign file: its description
-/// ([`Campaign::description`]) on the calibrated rig with its contacts.
-pub fn spec_of(c: &Campaign) -> SimSpec {
+/// ([`CampaignFile::description`]) on the calibrated rig with its contacts.
+pub fn spec_of(c: &CampaignFile) -> SimSpec {
     SimSpec {
         name: c.name.clone(),
         campaign: c.description(),

@@ -19,7 +19,7 @@
 use super::SweepError;
 use crate::campaign::ranges;
 use crate::campaign::value::{Ctx, Section, Tab, Val};
-use crate::campaign::{Campaign, CampaignError, Contacts, Experiment, ExperimentPlan};
+use crate::campaign::{CampaignError, CampaignFile, Contacts, Experiment, ExperimentPlan};
 use serde::Deserialize;
 use std::fmt::Write as _;
 use toml::Spanned;
@@ -74,7 +74,7 @@ pub struct Point {
     /// Position in the grid, from 0.
     pub index: usize,
     /// The campaign (named `<base>-<index>`, seeded by [`point_seed`]).
-    pub campaign: Campaign,
+    pub campaign: CampaignFile,
     /// Its cycle mode (Experiment 1), when the operations per cycle are those of a mode.
     pub mode: Option<u8>,
 }
@@ -278,7 +278,7 @@ impl Axes {
 
     /// The grid's campaigns: `base` with each combination put in, checked like a campaign file
     /// (a combination the station cannot be set up for is an error naming it).
-    pub fn points(&self, base: &Campaign, file: &str) -> Result<Vec<Point>, SweepError> {
+    pub fn points(&self, base: &CampaignFile, file: &str) -> Result<Vec<Point>, SweepError> {
         let one = |v: &Option<Vec<f64>>, b: f64| v.clone().unwrap_or_else(|| vec![b]);
         let contacts = self.contacts.clone().unwrap_or_else(|| vec![base.contacts]);
         let stops = self
@@ -336,7 +336,7 @@ impl Axes {
 
 /// The cycle mode of an Experiment 1 campaign whose operations per cycle are a mode's (1 or 5 of
 /// each kind).
-fn mode_of(c: &Campaign) -> Option<u8> {
+fn mode_of(c: &CampaignFile) -> Option<u8> {
     match c.plan {
         ExperimentPlan::Exp1(p) => match (p.mechanical_per_cycle, p.electrical_per_cycle) {
             (1, 1) => Some(1),

@@ -29,7 +29,7 @@ pub mod analysis;
 pub mod grid;
 pub mod report;
 
-use crate::campaign::{Campaign, CampaignError};
+use crate::campaign::{CampaignError, CampaignFile};
 use crate::outdir::{OutDir, OutDirError};
 use crate::run::{RunError, RunOptions, Summary};
 use rayon::prelude::*;
@@ -53,7 +53,7 @@ pub struct Sweep {
     /// The file it came from, for messages.
     pub file: String,
     /// The base campaign.
-    pub base: Campaign,
+    pub base: CampaignFile,
     /// What is swept.
     pub axes: Axes,
     /// The grid's campaigns, in grid order.
@@ -132,7 +132,7 @@ impl Sweep {
 
     /// Parses and checks sweep text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Sweep, SweepError> {
-        let base = Campaign::parse_sweep_base(text, file)?;
+        let base = CampaignFile::parse_sweep_base(text, file)?;
         let axes = grid::axes(text, file, base.experiment())?;
         let points = axes.points(&base, file)?;
         Ok(Sweep {
