@@ -94,9 +94,10 @@ impl From<&crate::run::RunError> for Exit {
             RunError::OutDir(e) if e.is_refusal() => Exit::BadInput,
             RunError::OutDir(_)
             | RunError::Io(_)
-            | RunError::Plot { .. }
+            | RunError::Plot(_)
             | RunError::Setup(_)
             | RunError::Hardware(_)
+            | RunError::BoardStart(_)
             | RunError::Link(_) => Exit::Io,
         }
     }

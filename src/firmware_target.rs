@@ -7,10 +7,13 @@
 //! whose serial port listens there), `serial:/dev/ttyACM0` (a real board on a USB serial port).
 //!
 //! ```
-//! use contact_station::firmware_target::FirmwareTarget;
+//! use contact_station::firmware_target::{FirmwareTarget, FirmwareTargetError};
 //! assert_eq!("native".parse::<FirmwareTarget>().unwrap(), FirmwareTarget::Native);
 //! assert!(matches!("qemu".parse::<FirmwareTarget>().unwrap(), FirmwareTarget::Qemu(None)));
-//! assert!("tcp:nowhere".parse::<FirmwareTarget>().is_err());
+//! assert_eq!(
+//!     "tcp:nowhere".parse::<FirmwareTarget>(),
+//!     Err(FirmwareTargetError::Address("nowhere".into()))
+//! );
 //! ```
 //!
 //! # Contract
@@ -46,48 +49,62 @@ pub enum FirmwareTarget {
     Serial(PathBuf),
 }
 
-/// A `--firmware` value that is none of the forms.
+/// A `--firmware` value that is none of the forms, by the form it fails.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct TargetError(String);
+pub enum FirmwareTargetError {
+    /// `qemu:` without an image.
+    NoImage,
+    /// `tcp:ADDRESS` whose address is not HOST:PORT (a host and a port number).
+    Address(String),
+    /// `serial:` without a device.
+    NoDevice,
+    /// A value of no known form.
+    Unknown(String),
+}
 
-impl fmt::Display for TargetError {
+impl fmt::Display for FirmwareTargetError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let given = match self {
+            FirmwareTargetError::NoImage => "qemu:".to_string(),
+            FirmwareTargetError::Address(a) => format!("tcp:{a}"),
+            FirmwareTargetError::NoDevice => "serial:".to_string(),
+            FirmwareTargetError::Unknown(s) => s.clone(),
+        };
         write!(
             f,
-            "`{}` is not a firmware target: use native, qemu, qemu:IMAGE, tcp:HOST:PORT or serial:DEVICE",
-            self.0
+            "`{given}` is not a firmware target: use native, qemu, qemu:IMAGE, tcp:HOST:PORT or serial:DEVICE"
         )
     }
 }
 
-impl std::error::Error for TargetError {}
+impl std::error::Error for FirmwareTargetError {}
 
 impl FromStr for FirmwareTarget {
-    type Err = TargetError;
-    fn from_str(s: &str) -> Result<Self, TargetError> {
-        let bad = || TargetError(s.to_string());
+    type Err = FirmwareTargetError;
+    fn from_str(s: &str) -> Result<Self, FirmwareTargetError> {
         if s == "native" {
             Ok(FirmwareTarget::Native)
         } else if s == "qemu" {
             Ok(FirmwareTarget::Qemu(None))
         } else if let Some(p) = s.strip_prefix("qemu:") {
             if p.is_empty() {
-                return Err(bad());
+                return Err(FirmwareTargetError::NoImage);
             }
             Ok(FirmwareTarget::Qemu(Some(PathBuf::from(p))))
         } else if let Some(a) = s.strip_prefix("tcp:") {
-            let (host, port) = a.rsplit_once(':').ok_or_else(bad)?;
-            if host.is_empty() || port.parse::<u16>().is_err() {
-                return Err(bad());
+            match a.rsplit_once(':') {
+                Some((host, port)) if !host.is_empty() && port.parse::<u16>().is_ok() => {
+                    Ok(FirmwareTarget::Tcp(a.to_string()))
+                }
+                _ => Err(FirmwareTargetError::Address(a.to_string())),
             }
-            Ok(FirmwareTarget::Tcp(a.to_string()))
         } else if let Some(p) = s.strip_prefix("serial:") {
             if p.is_empty() {
-                return Err(bad());
+                return Err(FirmwareTargetError::NoDevice);
             }
             Ok(FirmwareTarget::Serial(PathBuf::from(p)))
         } else {
-            Err(bad())
+            Err(FirmwareTargetError::Unknown(s.to_string()))
         }
     }
 }
@@ -268,4 +285,30 @@ pub fn describe_stats(s: &station_link::msg::BoardStats) -> String {
         s.build_stack_peak,
         s.static_ram
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_refused_target_is_named_as_given() {
+        for given in [
+            "qemu:",
+            "tcp:nowhere",
+            "tcp::80",
+            "tcp:host:port",
+            "serial:",
+            "usb",
+        ] {
+            let e = given.parse::<FirmwareTarget>().unwrap_err();
+            assert_eq!(
+                e.to_string(),
+                format!(
+                    "`{given}` is not a firmware target: use native, qemu, qemu:IMAGE, \
+                     tcp:HOST:PORT or serial:DEVICE"
+                )
+            );
+        }
+    }
 }

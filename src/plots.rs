@@ -188,7 +188,8 @@ pub fn stacked_plot(
     write_svg(path, &svg)
 }
 
-/// A plot file that could not be written.
+/// A plot file that could not be written: the campaign's plots, a kept trace's, a switch's
+/// figures. Its text is `PATH: WHY`.
 #[derive(Debug)]
 pub struct PlotFileError {
     /// The plot file.
@@ -197,8 +198,16 @@ pub struct PlotFileError {
     pub source: PlotError,
 }
 
-/// One plot into `dir/file`, its failure naming the file.
-fn plot_file(
+impl std::fmt::Display for PlotFileError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.path.display(), self.source)
+    }
+}
+
+impl std::error::Error for PlotFileError {}
+
+/// One plot into `dir/file`, its failure naming the file; `file` on success.
+pub(crate) fn plot_file(
     dir: &Path,
     file: &str,
     draw: impl FnOnce(&Path) -> Result<(), PlotError>,

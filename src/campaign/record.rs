@@ -1,9 +1,9 @@
-//! The JSON form of a [`CampaignFile`]: the flat layout `summary.json`, the output directory's marker
-//! and checkpoints have always used. Its `sequence` lists every key of both experiments; the keys
-//! of the other experiment hold the values the parser used to fill in for them (Experiment 1:
-//! `record_every` 1, `resistance_every` 0; Experiment 2: `mechanical_per_cycle`,
-//! `electrical_per_cycle` and `additional_ops` 0), so the identity of a campaign, and every
-//! `summary.json`, is byte for byte what it was.
+//! The JSON form of a [`CampaignFile`]: the flat layout of `summary.json`, the output directory's
+//! marker and checkpoints. Its `sequence` lists every key of both experiments; the keys of the
+//! other experiment hold fixed values (Experiment 1: `record_every` 1, `resistance_every` 0;
+//! Experiment 2: `mechanical_per_cycle`, `electrical_per_cycle` and `additional_ops` 0), so a
+//! campaign's identity, and its `summary.json`, match byte for byte the ones in the output
+//! directories and checkpoints the station reads back.
 
 use super::{
     CampaignFile, Contacts, Exp1Plan, Exp2Plan, Experiment, ExperimentPlan, Injection, LimitTable,
@@ -23,8 +23,7 @@ pub(super) struct CampaignRecord {
     sequence: SequenceRecord,
     trace_ops: Vec<u32>,
     faults: Vec<Injection>,
-    /// Left out when the campaign has none, so the JSON of a campaign without limits is what it
-    /// was before limits existed.
+    /// Left out when the campaign has none, so a campaign without limits has no `limits` key.
     #[serde(default, skip_serializing_if = "LimitTable::is_empty")]
     limits: LimitTable,
 }

@@ -185,7 +185,7 @@ fn limits_are_parsed_and_every_bad_one_is_named() {
     // The JSON form (summary.json, checkpoints) carries them and reads them back.
     let back: CampaignFile = serde_json::from_value(serde_json::to_value(&c).unwrap()).unwrap();
     assert_eq!(back, c);
-    // A campaign without limits writes no `limits` key: its JSON is what it was.
+    // A campaign without limits writes no `limits` key.
     let plain = CampaignFile::parse(EXP2, "c.toml").unwrap();
     assert!(serde_json::to_value(&plain)
         .unwrap()

@@ -13,9 +13,9 @@
 //!   not impact are left out of the KE/BM curves. Six files, always written (axes only when empty).
 
 use super::file::Case;
-use crate::plots::{xy_plot, Mark, Series};
+use crate::plots::{plot_file, xy_plot, Mark, PlotFileError, Series};
 use rocker::{run, Actuator, Drive, NoTrace, Sample, Settings, Start};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Hand speeds of the KE/BM curves, rad/s.
 pub fn hand_speeds() -> Vec<f64> {
@@ -74,23 +74,6 @@ fn trace(case: &Case, drive: Drive) -> Vec<Sample> {
     v
 }
 
-/// A plot could not be written.
-#[derive(Debug)]
-pub struct PlotFileError {
-    /// The file.
-    pub path: PathBuf,
-    /// Why (plotters' error, as text).
-    pub message: String,
-}
-
-impl std::fmt::Display for PlotFileError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}: {}", self.path.display(), self.message)
-    }
-}
-
-impl std::error::Error for PlotFileError {}
-
 fn plot(
     dir: &Path,
     name: &str,
@@ -99,11 +82,7 @@ fn plot(
     y: &str,
     s: &[Series],
 ) -> Result<(), PlotFileError> {
-    let path = dir.join(name);
-    xy_plot(&path, title, x, y, s).map_err(|e| PlotFileError {
-        path,
-        message: e.to_string(),
-    })
+    plot_file(dir, name, |path| xy_plot(path, title, x, y, s)).map(drop)
 }
 
 /// The six figure files [`figures`] writes.

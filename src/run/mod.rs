@@ -26,10 +26,11 @@ use crate::campaign::CampaignFile;
 use crate::outdir::{OutDir, OutDirError};
 use crate::output::Results;
 use crate::path_error::PathError;
-use crate::plots::{PlotError, PlotFileError};
+use crate::plots::PlotFileError;
 use crate::tally::{RunEnd, Tally};
 use checkpointer::Checkpointer;
 use source::Source;
+use station_sim::remote::HostError;
 use station_sim::runner::{Polled, Simulation};
 use std::fmt;
 use std::path::PathBuf;
@@ -80,19 +81,17 @@ pub enum RunError {
     /// A hardware run (`--hardware`) could not start: the adapter, the rig or its firmware
     /// refused it.
     Hardware(String),
-    /// The link to the board running the firmware failed (`--firmware`).
+    /// The board running the firmware could not be started over the link (`--firmware`).
+    BoardStart(HostError),
+    /// The link to the board running the firmware failed (`--firmware`): it could not be opened,
+    /// or it failed during the run.
     Link(String),
     /// The output directory cannot be used (in use, holds an earlier run's results, I/O).
     OutDir(OutDirError),
     /// Writing a result file failed.
     Io(PathError),
     /// Drawing a plot failed.
-    Plot {
-        /// The plot file.
-        path: PathBuf,
-        /// What went wrong.
-        source: PlotError,
-    },
+    Plot(PlotFileError),
 }
 
 impl fmt::Display for RunError {
@@ -100,12 +99,11 @@ impl fmt::Display for RunError {
         match self {
             RunError::Setup(e) => write!(f, "the simulator refused the campaign: {e}"),
             RunError::Hardware(e) => write!(f, "the hardware run cannot start: {e}"),
+            RunError::BoardStart(e) => write!(f, "the firmware's board: {e}"),
             RunError::Link(e) => write!(f, "the firmware's board: {e}"),
             RunError::OutDir(e) => write!(f, "{e}"),
             RunError::Io(e) => write!(f, "{e}"),
-            RunError::Plot { path, source } => {
-                write!(f, "writing the plot {}: {source}", path.display())
-            }
+            RunError::Plot(e) => write!(f, "writing the plot {e}"),
         }
     }
 }
@@ -120,10 +118,7 @@ impl From<PathError> for RunError {
 
 impl From<PlotFileError> for RunError {
     fn from(e: PlotFileError) -> Self {
-        RunError::Plot {
-            path: e.path,
-            source: e.source,
-        }
+        RunError::Plot(e)
     }
 }
 
@@ -276,7 +271,7 @@ fn drive(
     let summary = match ended {
         Ok(s) => s,
         Err(e) => {
-            // The files written are listed whole, those that are not are no longer listed.
+            // The marker lists the files written whole and leaves out those that are not.
             let _ = out_dir.record(&last);
             return Err(e);
         }

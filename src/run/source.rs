@@ -64,7 +64,7 @@ pub(super) fn source(
         }
         Some((link, qemu)) => {
             let sim = Simulation::remote(spec, link, true).map_err(|e| match e {
-                station_sim::runner::SetupError::Link(e) => RunError::Link(e.to_string()),
+                station_sim::runner::SetupError::Link(e) => RunError::BoardStart(e),
                 e => RunError::Setup(e.to_string()),
             })?;
             Ok((Source::Sim(Box::new(sim)), qemu))
