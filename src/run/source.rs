@@ -2,7 +2,7 @@
 //! over the link), or real hardware in real time.
 
 use super::{spec_of, RunError, RunOptions};
-use crate::campaign::Campaign;
+use crate::campaign::CampaignFile;
 use station_sim::runner::{Polled, Simulation};
 
 /// Where the events come from: the simulated station, or real hardware in real time.
@@ -48,23 +48,23 @@ impl Source {
 /// The event source of a fresh run, and the QEMU process serving its firmware (kept alive by the
 /// caller for the run).
 pub(super) fn source(
-    campaign: &Campaign,
+    campaign: &CampaignFile,
     opts: &RunOptions,
-) -> Result<(Source, Option<crate::board::Qemu>), RunError> {
+) -> Result<(Source, Option<crate::firmware_target::Qemu>), RunError> {
     let spec = spec_of(campaign);
     if let Some(target) = &opts.hardware {
         let run = crate::hardware::runner::HardwareRun::connect(&spec.campaign, target)
             .map_err(|e| RunError::Hardware(e.to_string()))?;
         return Ok((Source::Hardware(Box::new(run)), None));
     }
-    match crate::board::connect(&opts.firmware).map_err(RunError::Link)? {
+    match crate::firmware_target::connect(&opts.firmware).map_err(RunError::Link)? {
         None => {
             let sim = Simulation::new(spec).map_err(|e| RunError::Setup(e.to_string()))?;
             Ok((Source::Sim(Box::new(sim)), None))
         }
         Some((link, qemu)) => {
             let sim = Simulation::remote(spec, link, true).map_err(|e| match e {
-                station_sim::runner::SetupError::Link(e) => RunError::Link(e.to_string()),
+                station_sim::runner::SetupError::Link(e) => RunError::BoardStart(e),
                 e => RunError::Setup(e.to_string()),
             })?;
             Ok((Source::Sim(Box::new(sim)), qemu))

@@ -22,14 +22,15 @@
 //! - Terminal output (`table`) goes through [`crate::console`]: when standard output goes away
 //!   (`| head`), the run still completes and writes every result file.
 
-use crate::campaign::Campaign;
+use crate::campaign::CampaignFile;
 use crate::outdir::{OutDir, OutDirError};
 use crate::output::Results;
 use crate::path_error::PathError;
-use crate::plots::{PlotError, PlotFileError};
+use crate::plots::PlotFileError;
 use crate::tally::{RunEnd, Tally};
 use checkpointer::Checkpointer;
 use source::Source;
+use station_sim::remote::HostError;
 use station_sim::runner::{Polled, Simulation};
 use std::fmt;
 use std::path::PathBuf;
@@ -69,7 +70,7 @@ pub struct RunOptions {
     /// firmware on a board never does: its state is on the board).
     pub checkpoints: Option<Cadence>,
     /// Where the firmware runs (in process by default; `--firmware`).
-    pub firmware: crate::board::FirmwareTarget,
+    pub firmware: crate::firmware_target::FirmwareTarget,
 }
 
 /// What keeps a run from writing its results.
@@ -80,19 +81,17 @@ pub enum RunError {
     /// A hardware run (`--hardware`) could not start: the adapter, the rig or its firmware
     /// refused it.
     Hardware(String),
-    /// The link to the board running the firmware failed (`--firmware`).
+    /// The board running the firmware could not be started over the link (`--firmware`).
+    BoardStart(HostError),
+    /// The link to the board running the firmware failed (`--firmware`): it could not be opened,
+    /// or it failed during the run.
     Link(String),
     /// The output directory cannot be used (in use, holds an earlier run's results, I/O).
     OutDir(OutDirError),
     /// Writing a result file failed.
     Io(PathError),
     /// Drawing a plot failed.
-    Plot {
-        /// The plot file.
-        path: PathBuf,
-        /// What went wrong.
-        source: PlotError,
-    },
+    Plot(PlotFileError),
 }
 
 impl fmt::Display for RunError {
@@ -100,12 +99,11 @@ impl fmt::Display for RunError {
         match self {
             RunError::Setup(e) => write!(f, "the simulator refused the campaign: {e}"),
             RunError::Hardware(e) => write!(f, "the hardware run cannot start: {e}"),
+            RunError::BoardStart(e) => write!(f, "the firmware's board: {e}"),
             RunError::Link(e) => write!(f, "the firmware's board: {e}"),
             RunError::OutDir(e) => write!(f, "{e}"),
             RunError::Io(e) => write!(f, "{e}"),
-            RunError::Plot { path, source } => {
-                write!(f, "writing the plot {}: {source}", path.display())
-            }
+            RunError::Plot(e) => write!(f, "writing the plot {e}"),
         }
     }
 }
@@ -120,15 +118,12 @@ impl From<PathError> for RunError {
 
 impl From<PlotFileError> for RunError {
     fn from(e: PlotFileError) -> Self {
-        RunError::Plot {
-            path: e.path,
-            source: e.source,
-        }
+        RunError::Plot(e)
     }
 }
 
 /// The campaign's identity as the directory's marker and the checkpoint record it.
-pub fn identity_of(campaign: &Campaign) -> String {
+pub fn identity_of(campaign: &CampaignFile) -> String {
     serde_json::to_string(campaign).unwrap_or_default()
 }
 
@@ -141,7 +136,7 @@ pub const PLOT_FILES: [&str; 3] = [
 
 /// Every file a run of `campaign` may write into its output directory (its temporaries aside):
 /// the CSVs, plots, kept traces, `summary.json` and the checkpoint.
-pub fn files_of(campaign: &Campaign) -> Vec<String> {
+pub fn files_of(campaign: &CampaignFile) -> Vec<String> {
     let mut files: Vec<String> = crate::checkpoint::CSV_FILES.map(String::from).to_vec();
     files.extend(PLOT_FILES.map(String::from));
     for op in &campaign.trace_ops {
@@ -160,7 +155,7 @@ enum Start {
 }
 
 /// Runs a campaign and writes its results into `opts.out`.
-pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> {
+pub fn run(campaign: &CampaignFile, opts: &RunOptions) -> Result<Summary, RunError> {
     let identity = identity_of(campaign);
     // The simulator's refusal comes before anything is written.
     let (sim, _qemu) = source::source(campaign, opts)?;
@@ -172,7 +167,7 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<Summary, RunError> 
 /// Continues the interrupted run of `campaign` in `out_dir` (locked; its marker names
 /// `campaign`) from its checkpoint, or from scratch when it has none.
 pub fn resume(
-    campaign: &Campaign,
+    campaign: &CampaignFile,
     opts: &RunOptions,
     mut out_dir: OutDir,
     checkpoint: Option<crate::checkpoint::Checkpoint>,
@@ -196,7 +191,8 @@ pub fn resume(
 
 /// `opts` for the run itself: a firmware on a board writes no checkpoints (its state is there).
 fn run_opts(opts: &RunOptions) -> std::borrow::Cow<'_, RunOptions> {
-    if opts.firmware == crate::board::FirmwareTarget::Native || opts.checkpoints.is_none() {
+    if opts.firmware == crate::firmware_target::FirmwareTarget::Native || opts.checkpoints.is_none()
+    {
         std::borrow::Cow::Borrowed(opts)
     } else {
         std::borrow::Cow::Owned(RunOptions {
@@ -208,7 +204,7 @@ fn run_opts(opts: &RunOptions) -> std::borrow::Cow<'_, RunOptions> {
 
 /// Runs the campaign from `start` to its end, then writes its plots and summary.
 fn drive(
-    campaign: &Campaign,
+    campaign: &CampaignFile,
     opts: &RunOptions,
     mut out_dir: OutDir,
     mut sim: Source,
@@ -275,7 +271,7 @@ fn drive(
     let summary = match ended {
         Ok(s) => s,
         Err(e) => {
-            // The files written are listed whole, those that are not are no longer listed.
+            // The marker lists the files written whole and leaves out those that are not.
             let _ = out_dir.record(&last);
             return Err(e);
         }
@@ -290,7 +286,7 @@ fn drive(
 
 /// The plots and the summary of a run that has ended.
 fn finish(
-    campaign: &Campaign,
+    campaign: &CampaignFile,
     opts: &RunOptions,
     sim: &Source,
     tally: &Tally,
@@ -309,7 +305,7 @@ fn finish(
             return Err(RunError::Link(e.to_string()));
         }
         if let (Some(stats), true) = (s.board_stats(), opts.progress) {
-            crate::errln!("{}", crate::board::describe_stats(stats));
+            crate::errln!("{}", crate::firmware_target::describe_stats(stats));
         }
     }
     let end = RunEnd {
@@ -327,7 +323,7 @@ mod tests {
 
     #[test]
     fn the_stop_schedule_gives_each_cycle_the_stop_its_operations_ran_at() {
-        let c = Campaign::parse(
+        let c = CampaignFile::parse(
             "experiment = \"exp1\"\nseed = 3\n[rig]\nstop_mm = [0.5, 1.0, 1.5]\n[sequence]\n\
              cycles = 7\nmechanical_per_cycle = 1\nelectrical_per_cycle = 1\ncooldown_s = 0\n",
             "c.toml",
