@@ -1,4 +1,4 @@
-//! `station run --resume DIR` (issue 9 items 4 and 6): runs killed with SIGKILL at random moments
+//! `station run --resume DIR`: runs killed with SIGKILL at random moments
 //! and at every step of a checkpoint write, in both experiments and during resumes, end with the
 //! files of an uninterrupted run, byte for byte (summary.json but its wall-clock fields); and every
 //! refusal names its file and reason.

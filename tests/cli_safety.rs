@@ -1,4 +1,4 @@
-//! End-to-end tests of the `station` binary for issue 9, "runs that keep users' files safe": closed
+//! End-to-end tests of the `station` binary: runs that keep users' files safe: closed
 //! terminals and pipes, exit codes, one run per output directory, no stale results, I/O errors that
 //! name their path, and campaign files that are refused (with file:line:col, key, type and range)
 //! rather than read forever, run differently from what they say, or written outside `out/`.

@@ -1,4 +1,4 @@
-//! End of life (issue 15): the shipped endurance campaign runs its pivot contacts until the
+//! End of life: the shipped endurance campaign runs its pivot contacts until the
 //! resistance limit stops it; the verdict, the row verdicts and the operations to end of life are
 //! deterministic per seed and move the right way with the current (sooner) and the force (later).
 

@@ -1,4 +1,4 @@
-//! Acceptance (issue 15): wear-out against what the thesis reports. After 10,000 a.c. makes at
+//! Acceptance: wear-out against what the thesis reports. After 10,000 a.c. makes at
 //! 200 V 16 A (h 0.5 mm, F 1.4 N) neither the rivets' Ag/Ni overlay (fig 5.23) nor the blade's
 //! silver inlay (fig 5.24) is worn through to copper; the thin inlay wears through soon after
 //! (the rig's arcs alone; a hand-operated switch, about ten times as severe per make (4.9.1),

@@ -48,13 +48,7 @@ impl SimSpec {
     /// The rig as the campaign starts: its contacts and model, set to the first stop setting, the
     /// force and the supply of the description.
     pub fn rig(&self) -> RigConfig {
-        RigConfig {
-            contacts: self.contacts,
-            stop_mm: self.campaign.stops.first(),
-            force_n: self.campaign.force_n,
-            supply: self.campaign.supply,
-            params: self.model.clone(),
-        }
+        RigConfig::for_campaign(self.contacts, &self.campaign, self.model.clone())
     }
 }
 

@@ -170,7 +170,7 @@ mod tests {
     }
 
     /// The closed form agrees with a fine quadrature to 1e-11 of each arc's energy early in a
-    /// campaign and 5e-9 late (and the old 0.5-ms quadrature to 1e-6; measured: 1.2e-12, 1.2e-9
+    /// campaign and 5e-9 late (a 0.5-ms quadrature only to 1e-6; measured: 1.2e-12, 1.2e-9
     /// and 1.3e-9) over the documented ranges: stop 0.25-2 mm, force 0.5-4 N,
     /// 1-30 A, 50/60 Hz a.c. and rippled d.c., partings over the whole period, early and late in a
     /// campaign, contacts fresh and worn.

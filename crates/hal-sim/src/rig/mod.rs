@@ -73,6 +73,24 @@ pub struct RigConfig {
     pub params: ModelParams,
 }
 
+impl RigConfig {
+    /// The rig as `campaign` starts: `contacts` mounted, the model `params`, set to the
+    /// campaign's first stop setting, its force and its supply.
+    pub fn for_campaign<const N: usize>(
+        contacts: ContactKind,
+        campaign: &station_core::spec::CampaignSpec<N>,
+        params: ModelParams,
+    ) -> Self {
+        RigConfig {
+            contacts,
+            stop_mm: campaign.stops.first(),
+            force_n: campaign.force_n,
+            supply: campaign.supply,
+            params,
+        }
+    }
+}
+
 impl Default for RigConfig {
     /// Rivets, h = 0.75 mm, F = 2.7 N, 120 V 12 A d.c. (Table 5.3's settings).
     fn default() -> Self {
