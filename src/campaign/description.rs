@@ -3,35 +3,32 @@
 
 use super::{ranges, CampaignFile, ExperimentPlan};
 use station_core::config::{Exp1Config, Exp2Config};
-use station_core::spec::{CampaignSpec, Experiment, Stops, HOST_STOPS};
+use station_core::spec::{CampaignSpec, Experiment, HOST_STOPS};
 use station_core::time::Duration;
 
 // A campaign file's stop schedule always fits the host's description.
 const _: () = assert!(ranges::MAX_SWEEP <= HOST_STOPS);
 
 impl CampaignFile {
-    /// What the firmware is asked to do for this campaign.
+    /// What the firmware is asked to do for this campaign: the thesis' description of its
+    /// experiment, with each section's part set by the section.
     pub fn description(&self) -> CampaignSpec {
-        CampaignSpec {
-            experiment: self.experiment_config(),
-            // A validated campaign has 1 to `MAX_SWEEP` stop settings; a NaN stop is refused by
-            // the simulator, never run.
-            stops: Stops::from_slice(&self.stop_mm).unwrap_or_else(|| Stops::one(f64::NAN)),
-            force_n: self.force_n,
-            supply: self.supply,
-            seed: self.seed,
-            limits: super::firmware_limits(&self.limits),
-        }
+        let mut spec = CampaignSpec::new(self.experiment_config());
+        self.rig.describe(&mut spec);
+        spec.supply = self.supply;
+        spec.seed = self.seed;
+        spec.limits = super::firmware_limits(&self.limits);
+        spec
     }
 
     /// The stop settings in the order they run, mm (one per block of cycles).
     pub fn stop_mm(&self) -> &[f64] {
-        &self.stop_mm
+        self.rig.stop_mm()
     }
 
     /// The stop setting the campaign starts with, mm.
     pub fn first_stop_mm(&self) -> f64 {
-        self.stop_mm.first().copied().unwrap_or(f64::NAN)
+        self.rig.stop_mm().first().copied().unwrap_or(f64::NAN)
     }
 
     /// The firmware's configuration of the campaign's experiment.

@@ -44,7 +44,7 @@ impl fmt::Display for Difference {
 /// The file key of a campaign JSON's top-level key.
 fn file_key(json_key: &str) -> String {
     match json_key {
-        "stop_mm" | "force_n" => format!("rig.{json_key}"),
+        k if super::RigSettings::JSON_KEYS.contains(&k) => format!("rig.{k}"),
         "faults" => "fault".to_string(),
         "trace_ops" => "output.trace_ops".to_string(),
         k => k.to_string(),

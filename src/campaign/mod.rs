@@ -71,6 +71,7 @@ pub use error::CampaignError;
 pub use faults::{Injection, InjectionKind};
 pub use file::{read_campaign_file, text_of};
 pub use limits::{describe_limits, firmware_limits, LimitAction, LimitSpec, LimitTable};
+pub use rig::RigSettings;
 pub use sequence::{Exp1Plan, Exp2Plan, ExperimentPlan, Sequence};
 pub use supply::Supply;
 
@@ -105,11 +106,8 @@ pub struct CampaignFile {
     pub seed: u64,
     /// Which contact pair.
     pub contacts: Contacts,
-    /// Stop settings h in mm: one value, or one per block of cycles (a sweep); never empty.
-    /// Read through [`CampaignFile::stop_mm`].
-    stop_mm: Vec<f64>,
-    /// Static contact force F in newtons.
-    pub force_n: f64,
+    /// The `[rig]` table: the stop settings and the static force.
+    pub rig: RigSettings,
     /// The load supply.
     pub supply: Supply,
     /// The part of the operation sequence both experiments have.
@@ -162,7 +160,7 @@ impl CampaignFile {
 
     /// Sets one stop setting for the whole campaign (a sweep's grid point).
     pub(crate) fn set_stop_mm(&mut self, h: f64) {
-        self.stop_mm = vec![h];
+        self.rig.set_stop_mm(h);
     }
 
     /// The number of make operations the campaign performs (recorded or not).

@@ -74,12 +74,12 @@ pub(super) fn campaign(
         )?,
         None => Contacts::Rivet,
     };
-    let (stop_mm, force_n) = rig::parse(&ctx, raw.rig.as_ref())?;
+    let rig = rig::parse(&ctx, raw.rig.as_ref())?;
     let supply = supply::parse(&ctx, raw.supply.as_ref(), experiment)?;
     let empty = RawSequence::default();
     let seq = SequenceTable::of(raw.sequence.as_ref(), &empty);
     let (sequence, plan) = sequence::parse(&ctx, &seq, experiment)?;
-    check_sweep_fits(&ctx, raw.rig.as_ref(), stop_mm.len(), sequence.cycles)?;
+    check_sweep_fits(&ctx, raw.rig.as_ref(), rig.stop_mm().len(), sequence.cycles)?;
     let total_ops = plan.total_operations(sequence.cycles);
     let op_range = (1, total_ops.min(u32::MAX as u64) as i64);
     let trace_ops = parse_trace_ops(&ctx, raw.output.as_ref(), total_ops, op_range)?;
@@ -89,8 +89,7 @@ pub(super) fn campaign(
         name,
         seed,
         contacts,
-        stop_mm,
-        force_n,
+        rig,
         supply,
         sequence,
         plan,

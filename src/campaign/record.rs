@@ -7,7 +7,7 @@
 
 use super::{
     CampaignFile, Contacts, Exp1Plan, Exp2Plan, Experiment, ExperimentPlan, Injection, LimitTable,
-    Sequence, Supply,
+    RigSettings, Sequence, Supply,
 };
 use serde::{Deserialize, Serialize};
 
@@ -17,8 +17,9 @@ pub(super) struct CampaignRecord {
     experiment: Experiment,
     seed: u64,
     contacts: Contacts,
-    stop_mm: Vec<f64>,
-    force_n: f64,
+    /// `stop_mm` and `force_n`, in place.
+    #[serde(flatten)]
+    rig: RigSettings,
     supply: Supply,
     sequence: SequenceRecord,
     trace_ops: Vec<u32>,
@@ -65,8 +66,7 @@ impl From<CampaignFile> for CampaignRecord {
             name: c.name,
             seed: c.seed,
             contacts: c.contacts,
-            stop_mm: c.stop_mm,
-            force_n: c.force_n,
+            rig: c.rig,
             supply: c.supply,
             sequence: SequenceRecord {
                 cycles: s.cycles,
@@ -90,9 +90,7 @@ impl TryFrom<CampaignRecord> for CampaignFile {
 
     /// The campaign of a record; the keys of the other experiment are not read.
     fn try_from(r: CampaignRecord) -> Result<Self, Self::Error> {
-        if r.stop_mm.is_empty() {
-            return Err("a campaign needs at least one stop setting (stop_mm)");
-        }
+        r.rig.check()?;
         let s = r.sequence;
         let plan = match r.experiment {
             Experiment::Exp1 => ExperimentPlan::Exp1(Exp1Plan {
@@ -109,8 +107,7 @@ impl TryFrom<CampaignRecord> for CampaignFile {
             name: r.name,
             seed: r.seed,
             contacts: r.contacts,
-            stop_mm: r.stop_mm,
-            force_n: r.force_n,
+            rig: r.rig,
             supply: r.supply,
             sequence: Sequence {
                 cycles: s.cycles,

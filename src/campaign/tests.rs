@@ -106,7 +106,7 @@ fn integers_are_accepted_for_real_values_and_sweeps_parse() {
     )
     .unwrap();
     assert_eq!(c.stop_mm(), &[1.0, 0.75, 2.0]);
-    assert_eq!(c.force_n, 3.0);
+    assert_eq!(c.rig.force_n, 3.0);
 }
 
 #[test]

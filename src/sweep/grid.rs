@@ -87,7 +87,7 @@ impl Point {
             "{}-h{}-F{}-{}A",
             contacts_name(c.contacts),
             c.first_stop_mm(),
-            c.force_n,
+            c.rig.force_n,
             c.supply.current_a
         );
         if let Some(m) = self.mode {
@@ -286,7 +286,7 @@ impl Axes {
             .clone()
             .map(|v| v.into_iter().map(Some).collect::<Vec<_>>());
         let stops = stops.unwrap_or_else(|| vec![None]);
-        let forces = one(&self.force_n, base.force_n);
+        let forces = one(&self.force_n, base.rig.force_n);
         let currents = one(&self.current_a, base.supply.current_a);
         let modes: Vec<Option<u8>> = match &self.mode {
             Some(m) => m.iter().copied().map(Some).collect(),
@@ -306,7 +306,7 @@ impl Axes {
                             if let Some(h) = h {
                                 campaign.set_stop_mm(h);
                             }
-                            campaign.force_n = f;
+                            campaign.rig.force_n = f;
                             campaign.supply.current_a = i;
                             if let Some(m) = m {
                                 if let ExperimentPlan::Exp1(p) = &mut campaign.plan {

@@ -161,7 +161,7 @@ fn row(p: &Point, s: &Summary) -> SweepRow {
         dir: Sweep::point_dir(Path::new(""), p).display().to_string(),
         contacts: contacts_name(c.contacts),
         stop_mm: Fixed(Some(c.first_stop_mm())),
-        force_n: Fixed(Some(c.force_n)),
+        force_n: Fixed(Some(c.rig.force_n)),
         current_a: Fixed(Some(c.supply.current_a)),
         mode: p.mode,
         seed: c.seed,
@@ -374,7 +374,7 @@ fn bounce_vs_stop_plot(sweep: &Sweep, out: &Path, done: &[Outcome]) -> Result<()
     let mut groups: Vec<Group> = Vec::new();
     for (p, d) in sweep.points.iter().zip(done) {
         let c = &p.campaign;
-        let label = format!("{} {} N", contacts_name(c.contacts), c.force_n);
+        let label = format!("{} {} N", contacts_name(c.contacts), c.rig.force_n);
         let h = c.first_stop_mm();
         let at = match groups.iter().position(|g| g.label == label) {
             Some(i) => i,

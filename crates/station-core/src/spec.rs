@@ -255,6 +255,19 @@ pub struct CampaignSpec<const N: usize = HOST_STOPS> {
 }
 
 impl<const N: usize> CampaignSpec<N> {
+    /// A campaign of `experiment` at the settings of the thesis' Table 5.3 (h 0.75 mm, F 2.7 N,
+    /// 120 V 12 A d.c.), seed 0 and no limits: a base that a host sets part by part.
+    pub fn new(experiment: Experiment) -> Self {
+        CampaignSpec {
+            experiment,
+            stops: Stops::one(0.75),
+            force_n: 2.7,
+            supply: Supply::default(),
+            seed: 0,
+            limits: Limits::NONE,
+        }
+    }
+
     /// The stop setting in force in `cycle` (1-based), mm.
     pub fn stop_at_cycle(&self, cycle: u32) -> f64 {
         self.stops.at_cycle(cycle, self.experiment.cycles())
