@@ -379,7 +379,7 @@ fn check(campaign: PathBuf) -> Exit {
                 c.total_operations()
             );
             if let Ok(plan) = c.description().plan() {
-                let exp2 = c.experiment() == contact_station::campaign::Experiment::Exp2;
+                let exp2 = c.experiment() == contact_station::campaign::ExperimentKind::Exp2;
                 outln!("{}", contact_station::run::describe_plan(&plan, exp2));
             }
             if let Some(limits) = contact_station::campaign::describe_limits(&c.limits) {

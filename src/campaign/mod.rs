@@ -75,10 +75,12 @@ pub use rig::RigSettings;
 pub use sequence::{Exp1Plan, Exp2Plan, ExperimentPlan, Sequence};
 pub use supply::Supply;
 
-/// Which experiment a campaign runs.
+/// Which experiment a campaign file runs (its `experiment` key), without settings: the key that
+/// decides which of the file's sections apply. The firmware's choice, with its settings, is
+/// [`station_core::spec::Experiment`] ([`CampaignFile::description`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum Experiment {
+pub enum ExperimentKind {
     /// Experiment 1: d.c. mechanical/electrical bounce cycles.
     Exp1,
     /// Experiment 2: a.c. make-only endurance with contact-resistance monitoring.
@@ -154,7 +156,7 @@ impl CampaignFile {
     }
 
     /// Which experiment the campaign runs.
-    pub fn experiment(&self) -> Experiment {
+    pub fn experiment(&self) -> ExperimentKind {
         self.plan.experiment()
     }
 

@@ -8,7 +8,7 @@ use super::sequence::{RawSequence, SequenceTable};
 use super::supply::RawSupply;
 use super::value::{self, Ctx, FaultList, Section, Tab, Val};
 use super::{
-    faults, limits, rig, sequence, supply, CampaignError, CampaignFile, Contacts, Experiment,
+    faults, limits, rig, sequence, supply, CampaignError, CampaignFile, Contacts, ExperimentKind,
 };
 use serde::Deserialize;
 use std::ops::Range;
@@ -62,7 +62,10 @@ pub(super) fn campaign(
     let experiment = ctx.choice(
         &raw.experiment,
         "experiment",
-        &[("exp1", Experiment::Exp1), ("exp2", Experiment::Exp2)],
+        &[
+            ("exp1", ExperimentKind::Exp1),
+            ("exp2", ExperimentKind::Exp2),
+        ],
     )?;
     let name = parse_name(&ctx, raw.name.as_ref(), experiment)?;
     let seed = ctx.int(&raw.seed, "seed", (0, i64::MAX), 1)? as u64;
@@ -84,7 +87,11 @@ pub(super) fn campaign(
     let op_range = (1, total_ops.min(u32::MAX as u64) as i64);
     let trace_ops = parse_trace_ops(&ctx, raw.output.as_ref(), total_ops, op_range)?;
     let faults = faults::parse(&ctx, &raw.fault, op_range)?;
-    let limits = limits::parse(&ctx, raw.limits.as_ref(), experiment == Experiment::Exp2)?;
+    let limits = limits::parse(
+        &ctx,
+        raw.limits.as_ref(),
+        experiment == ExperimentKind::Exp2,
+    )?;
     let campaign = CampaignFile {
         name,
         seed,
@@ -137,12 +144,12 @@ pub(super) fn check_derived(campaign: &CampaignFile, ctx: &Ctx<'_>) -> Result<()
 fn parse_name(
     ctx: &Ctx<'_>,
     raw: Option<&Spanned<Val>>,
-    experiment: Experiment,
+    experiment: ExperimentKind,
 ) -> Result<String, CampaignError> {
     let Some(n) = raw else {
         return Ok(match experiment {
-            Experiment::Exp1 => "exp1".to_string(),
-            Experiment::Exp2 => "exp2".to_string(),
+            ExperimentKind::Exp1 => "exp1".to_string(),
+            ExperimentKind::Exp2 => "exp2".to_string(),
         });
     };
     use super::name::RULE;

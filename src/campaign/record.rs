@@ -6,15 +6,15 @@
 //! directories and checkpoints the station reads back.
 
 use super::{
-    CampaignFile, Contacts, Exp1Plan, Exp2Plan, Experiment, ExperimentPlan, Injection, LimitTable,
-    RigSettings, Sequence, Supply,
+    CampaignFile, Contacts, Exp1Plan, Exp2Plan, ExperimentKind, ExperimentPlan, Injection,
+    LimitTable, RigSettings, Sequence, Supply,
 };
 use serde::{Deserialize, Serialize};
 
 #[derive(Serialize, Deserialize)]
 pub(super) struct CampaignRecord {
     name: String,
-    experiment: Experiment,
+    experiment: ExperimentKind,
     seed: u64,
     contacts: Contacts,
     /// `stop_mm` and `force_n`, in place.
@@ -93,12 +93,12 @@ impl TryFrom<CampaignRecord> for CampaignFile {
         r.rig.check()?;
         let s = r.sequence;
         let plan = match r.experiment {
-            Experiment::Exp1 => ExperimentPlan::Exp1(Exp1Plan {
+            ExperimentKind::Exp1 => ExperimentPlan::Exp1(Exp1Plan {
                 mechanical_per_cycle: s.mechanical_per_cycle,
                 electrical_per_cycle: s.electrical_per_cycle,
                 additional_ops: s.additional_ops,
             }),
-            Experiment::Exp2 => ExperimentPlan::Exp2(Exp2Plan {
+            ExperimentKind::Exp2 => ExperimentPlan::Exp2(Exp2Plan {
                 record_every: s.record_every,
                 resistance_every: s.resistance_every,
             }),

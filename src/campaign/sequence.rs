@@ -1,7 +1,7 @@
 //! The `[sequence]` table: the operation sequence, shared part and the experiment's own.
 
 use super::value::{Ctx, Section, Tab, Val};
-use super::{ranges, CampaignError, Experiment};
+use super::{ranges, CampaignError, ExperimentKind};
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
 use toml::Spanned;
@@ -48,10 +48,10 @@ pub enum ExperimentPlan {
 
 impl ExperimentPlan {
     /// Which experiment.
-    pub fn experiment(&self) -> Experiment {
+    pub fn experiment(&self) -> ExperimentKind {
         match self {
-            ExperimentPlan::Exp1(_) => Experiment::Exp1,
-            ExperimentPlan::Exp2(_) => Experiment::Exp2,
+            ExperimentPlan::Exp1(_) => ExperimentKind::Exp1,
+            ExperimentPlan::Exp2(_) => ExperimentKind::Exp2,
         }
     }
 
@@ -122,11 +122,11 @@ impl<'r> SequenceTable<'r> {
 pub(super) fn parse(
     ctx: &Ctx<'_>,
     table: &SequenceTable<'_>,
-    experiment: Experiment,
+    experiment: ExperimentKind,
 ) -> Result<(Sequence, ExperimentPlan), CampaignError> {
     match experiment {
-        Experiment::Exp1 => parse_exp1(ctx, table),
-        Experiment::Exp2 => parse_exp2(ctx, table),
+        ExperimentKind::Exp1 => parse_exp1(ctx, table),
+        ExperimentKind::Exp2 => parse_exp2(ctx, table),
     }
 }
 

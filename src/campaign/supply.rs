@@ -1,7 +1,7 @@
 //! The `[supply]` table: the load supply.
 
 use super::value::{Ctx, Section, Tab, Val};
-use super::{ranges, CampaignError, Experiment};
+use super::{ranges, CampaignError, ExperimentKind};
 use serde::Deserialize;
 pub use station_core::spec::Supply;
 use station_core::spec::SupplyType;
@@ -44,11 +44,11 @@ fn default_supply(kind: SupplyType) -> Supply {
 pub(super) fn parse(
     ctx: &Ctx<'_>,
     raw: Option<&Spanned<Tab<RawSupply>>>,
-    experiment: Experiment,
+    experiment: ExperimentKind,
 ) -> Result<Supply, CampaignError> {
     let default_kind = match experiment {
-        Experiment::Exp1 => SupplyType::Dc,
-        Experiment::Exp2 => SupplyType::Ac,
+        ExperimentKind::Exp1 => SupplyType::Dc,
+        ExperimentKind::Exp2 => SupplyType::Ac,
     };
     let Some(table) = raw else {
         return Ok(default_supply(default_kind));
@@ -62,7 +62,7 @@ pub(super) fn parse(
         )?,
         None => default_kind,
     };
-    if experiment == Experiment::Exp1 && kind != SupplyType::Dc {
+    if experiment == ExperimentKind::Exp1 && kind != SupplyType::Dc {
         return Err(ctx.err(
             sp.kind.as_ref().map(|k| k.span()).or(Some(table.span())),
             "supply.kind",

@@ -13,7 +13,7 @@ fn err(text: &str) -> CampaignError {
 #[test]
 fn default_campaign_is_valid() {
     let c = CampaignFile::parse(DEFAULT_CAMPAIGN, "default").unwrap();
-    assert_eq!(c.experiment(), Experiment::Exp1);
+    assert_eq!(c.experiment(), ExperimentKind::Exp1);
     assert_eq!(c.contacts, Contacts::Rivet);
     assert_eq!(c.supply.kind, SupplyType::Dc);
     assert_eq!(c.supply.current_a, 12.0);

@@ -19,7 +19,7 @@
 use super::SweepError;
 use crate::campaign::ranges;
 use crate::campaign::value::{Ctx, Section, Tab, Val};
-use crate::campaign::{CampaignError, CampaignFile, Contacts, Experiment, ExperimentPlan};
+use crate::campaign::{CampaignError, CampaignFile, Contacts, ExperimentKind, ExperimentPlan};
 use serde::Deserialize;
 use std::fmt::Write as _;
 use toml::Spanned;
@@ -116,7 +116,7 @@ pub fn point_seed(base: u64, index: usize) -> u64 {
 
 /// Reads the `[sweep]` table of `text` (its values checked against the campaign ranges, at their
 /// place in the file).
-pub fn axes(text: &str, file: &str, experiment: Experiment) -> Result<Axes, SweepError> {
+pub fn axes(text: &str, file: &str, experiment: ExperimentKind) -> Result<Axes, SweepError> {
     let ctx = Ctx { file, text };
     let raw: SweepOnly = toml::from_str(text).map_err(|e| ctx.toml_error(&e))?;
     let Some(sweep) = raw.sweep else {
@@ -188,10 +188,10 @@ fn contacts_axis(
 fn mode_axis(
     ctx: &Ctx<'_>,
     v: Option<&Spanned<Val>>,
-    experiment: Experiment,
+    experiment: ExperimentKind,
 ) -> Result<Option<Vec<u8>>, SweepError> {
     match v {
-        Some(s) if experiment == Experiment::Exp2 => Err(ctx
+        Some(s) if experiment == ExperimentKind::Exp2 => Err(ctx
             .err(
                 Some(s.span()),
                 "sweep.mode",

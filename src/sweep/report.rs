@@ -3,7 +3,7 @@
 use super::analysis::{bootstrap_sd, eq_2_26, fit_reduction, Reduction};
 use super::grid::{contacts_name, Axes};
 use super::{Outcome, Point, Sweep, SweepError};
-use crate::campaign::{Contacts, Experiment};
+use crate::campaign::{Contacts, ExperimentKind};
 use crate::output::{write_atomically, Fixed};
 use crate::path_error::{Action, PathError, WithPath};
 use crate::plots::{stacked_plot, xy_plot, Mark, Series};
@@ -145,7 +145,7 @@ fn min_arc_voltage(c: Contacts) -> f64 {
 fn row(p: &Point, s: &Summary) -> SweepRow {
     let c = &p.campaign;
     let mean = |st: &crate::run::Stat| Fixed(st.mean);
-    let dc = c.supply.kind == SupplyType::Dc && c.experiment() == Experiment::Exp1;
+    let dc = c.supply.kind == SupplyType::Dc && c.experiment() == ExperimentKind::Exp1;
     let n_e = s.electrical.total_bounce_ms.n as f64;
     let eq = s.electrical.total_bounce_ms.mean.filter(|_| dc).map(|t| {
         eq_2_26(
@@ -212,7 +212,7 @@ pub fn write(
         *by_status.entry(d.summary.status.clone()).or_insert(0) += 1;
         *by_verdict.entry(row.verdict.clone()).or_insert(0) += 1;
     }
-    let exp1 = sweep.base.experiment() == Experiment::Exp1;
+    let exp1 = sweep.base.experiment() == ExperimentKind::Exp1;
     let reduction = if exp1 { fits(sweep, done) } else { Vec::new() };
     let energy = (exp1 && sweep.base.supply.kind == SupplyType::Dc).then(|| energy(&rows));
     let summary = SweepSummary {
