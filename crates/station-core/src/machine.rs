@@ -32,7 +32,7 @@
 
 use crate::campaign::Campaign;
 use crate::capture::Stores;
-use crate::config::ConfigError;
+use crate::config::{ConfigError, Exp1Config, Exp2Config};
 use crate::exp1::{BounceCycles, Exp1Setup};
 use crate::exp2::{Endurance, Exp2Setup};
 use crate::setup::{PlanError, StationPlan};
@@ -86,7 +86,11 @@ fn timing<const N: usize>(spec: &CampaignSpec<N>, plan: &StationPlan) -> Timing 
 /// Experiment 1's setup of `spec` (`None` for an Experiment 2 campaign).
 pub fn exp1_setup<const N: usize>(spec: &CampaignSpec<N>) -> Result<Option<Exp1Setup>, BuildError> {
     match spec.experiment {
-        Experiment::Exp1(_) => Ok(exp1_of(spec, &spec.plan().map_err(BuildError::Plan)?)),
+        Experiment::Exp1(c) => Ok(Some(exp1_of(
+            spec,
+            c,
+            &spec.plan().map_err(BuildError::Plan)?,
+        ))),
         Experiment::Exp2(_) => Ok(None),
     }
 }
@@ -94,18 +98,19 @@ pub fn exp1_setup<const N: usize>(spec: &CampaignSpec<N>) -> Result<Option<Exp1S
 /// Experiment 2's setup of `spec` (`None` for an Experiment 1 campaign).
 pub fn exp2_setup<const N: usize>(spec: &CampaignSpec<N>) -> Result<Option<Exp2Setup>, BuildError> {
     match spec.experiment {
-        Experiment::Exp2(_) => Ok(exp2_of(spec, &spec.plan().map_err(BuildError::Plan)?)),
+        Experiment::Exp2(c) => Ok(Some(exp2_of(
+            spec,
+            c,
+            &spec.plan().map_err(BuildError::Plan)?,
+        ))),
         Experiment::Exp1(_) => Ok(None),
     }
 }
 
-/// Experiment 1's setup of `spec` with the station plan `p` (`None` for Experiment 2). Not
+/// Experiment 1's setup of `spec`, whose sequence is `c`, with the station plan `p`. Not
 /// inlined (nor is [`exp2_of`]): a board builds it in a frame of its own, beside the plan's.
 #[inline(never)]
-fn exp1_of<const N: usize>(spec: &CampaignSpec<N>, p: &StationPlan) -> Option<Exp1Setup> {
-    let Experiment::Exp1(c) = spec.experiment else {
-        return None;
-    };
+fn exp1_of<const N: usize>(spec: &CampaignSpec<N>, c: Exp1Config, p: &StationPlan) -> Exp1Setup {
     let mut setup = Exp1Setup::new(c, p.mechanical.settings, p.electrical.settings);
     setup.mechanical_analysis = p.mechanical.analysis;
     setup.electrical_analysis = p.electrical.analysis;
@@ -113,15 +118,12 @@ fn exp1_of<const N: usize>(spec: &CampaignSpec<N>, p: &StationPlan) -> Option<Ex
     setup.electrical_check = p.electrical.supply_check;
     setup.timing = timing(spec, p);
     setup.limits = spec.limits;
-    Some(setup)
+    setup
 }
 
-/// Experiment 2's setup of `spec` with the station plan `p` (`None` for Experiment 1).
+/// Experiment 2's setup of `spec`, whose sequence is `c`, with the station plan `p`.
 #[inline(never)]
-fn exp2_of<const N: usize>(spec: &CampaignSpec<N>, p: &StationPlan) -> Option<Exp2Setup> {
-    let Experiment::Exp2(c) = spec.experiment else {
-        return None;
-    };
+fn exp2_of<const N: usize>(spec: &CampaignSpec<N>, c: Exp2Config, p: &StationPlan) -> Exp2Setup {
     let mut setup = Exp2Setup::new(
         c,
         p.electrical.settings,
@@ -133,7 +135,7 @@ fn exp2_of<const N: usize>(spec: &CampaignSpec<N>, p: &StationPlan) -> Option<Ex
     setup.resistance_analysis = p.resistance.analysis;
     setup.timing = timing(spec, p);
     setup.limits = spec.limits;
-    Some(setup)
+    setup
 }
 
 /// One experiment's machine (the board holds one at a time), with its channel stores held in
@@ -160,8 +162,8 @@ impl<S: BorrowMut<Stores>> Machine<S> {
     ) -> Result<(), BuildError> {
         *slot = None;
         match spec.experiment {
-            Experiment::Exp1(_) => build_exp1(slot, spec, stores),
-            Experiment::Exp2(_) => build_exp2(slot, spec, stores),
+            Experiment::Exp1(c) => build_exp1(slot, spec, c, stores),
+            Experiment::Exp2(c) => build_exp2(slot, spec, c, stores),
         }
     }
 }
@@ -172,10 +174,11 @@ impl<S: BorrowMut<Stores>> Machine<S> {
 fn build_exp1<S: BorrowMut<Stores>, const N: usize>(
     slot: &mut Option<Machine<S>>,
     spec: &CampaignSpec<N>,
+    c: Exp1Config,
     stores: S,
 ) -> Result<(), BuildError> {
     let p = spec.plan().map_err(BuildError::Plan)?;
-    let setup = exp1_of(spec, &p).ok_or(BuildError::Plan(PlanError::NoStops))?;
+    let setup = exp1_of(spec, c, &p);
     Campaign::start_into(slot, Machine::Exp1, setup, Instant::ZERO, stores)
         .map_err(BuildError::Config)?;
     Ok(())
@@ -186,10 +189,11 @@ fn build_exp1<S: BorrowMut<Stores>, const N: usize>(
 fn build_exp2<S: BorrowMut<Stores>, const N: usize>(
     slot: &mut Option<Machine<S>>,
     spec: &CampaignSpec<N>,
+    c: Exp2Config,
     stores: S,
 ) -> Result<(), BuildError> {
     let p = spec.plan().map_err(BuildError::Plan)?;
-    let setup = exp2_of(spec, &p).ok_or(BuildError::Plan(PlanError::NoStops))?;
+    let setup = exp2_of(spec, c, &p);
     Campaign::start_into(slot, Machine::Exp2, setup, Instant::ZERO, stores)
         .map_err(BuildError::Config)?;
     Ok(())
