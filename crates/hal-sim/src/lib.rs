@@ -56,6 +56,7 @@ pub mod arc;
 pub mod calibration;
 pub mod circuit;
 pub mod clock;
+pub mod current_law;
 pub mod event;
 pub mod flash;
 pub mod load_cell;
