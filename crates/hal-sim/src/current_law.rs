@@ -27,9 +27,8 @@ const CALIBRATION_CUT_S: f64 = 0.3e-3;
 /// The cut `c(I, F)` of the subsequent bounce time, s, for an arc current `current_a` (A) and a
 /// static contact force `force_n` (N). Zero without current (no arc: the mechanical bounce).
 pub fn cut_s(p: &ModelParams, contacts: ContactKind, current_a: f64, force_n: f64) -> f64 {
-    let _ = contacts;
     let i = current_a.abs();
-    if i < p.arc.min_arc_current_a || !(force_n > 0.0) {
+    if i < p.contact(contacts).arc.min_arc_current_a || force_n.is_nan() || force_n <= 0.0 {
         return 0.0;
     }
     CALIBRATION_CUT_S * (i / CALIBRATION_CURRENT_A) * (CALIBRATION_FORCE_N / force_n)
