@@ -170,3 +170,42 @@ pub fn cv(x: &[f64]) -> f64 {
     let var = x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (x.len() - 1) as f64;
     var.sqrt() / m.abs()
 }
+
+/// The cycle means `(T'_m, T'_e)`, ms, of an Experiment 1 campaign in cycle mode 2 (5 mechanical
+/// then 5 electrical operations a cycle) of `cycles` cycles, after the first `skip` (new contacts
+/// hardening).
+pub fn mode2_cycle_means(
+    cfg: RigConfig,
+    (cycles, skip): (usize, usize),
+    seed: u64,
+) -> Vec<(f64, f64)> {
+    let mut h = Harness::new(cfg, seed);
+    let mut out = Vec::with_capacity(cycles);
+    for c in 0..cycles {
+        let m: Vec<f64> = (0..5)
+            .map(|_| h.op(OpKind::Mechanical).true_subsequent_bounce_ms)
+            .collect();
+        let e: Vec<f64> = (0..5)
+            .map(|_| h.op(OpKind::Electrical).true_subsequent_bounce_ms)
+            .collect();
+        if c >= skip {
+            out.push((mean(&m), mean(&e)));
+        }
+    }
+    out
+}
+
+/// The least-squares cut `c`, ms, of `T'_e = max(0, T'_m - c)` over `(T'_m, T'_e)` pairs in ms
+/// (searched over 0..3 ms in 1 us steps).
+pub fn fit_subsequent_cut(points: &[(f64, f64)]) -> f64 {
+    let sse = |c: f64| -> f64 {
+        points
+            .iter()
+            .map(|(m, e)| (e - (m - c).max(0.0)).powi(2))
+            .sum()
+    };
+    (0..=3000)
+        .map(|k| f64::from(k) * 1e-3)
+        .min_by(|a, b| sse(*a).total_cmp(&sse(*b)))
+        .unwrap_or(0.0)
+}

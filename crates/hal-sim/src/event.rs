@@ -148,9 +148,8 @@ impl MakeEvent {
             .restitution_factor(cp, temp),
             impact_duration_factor: surface.impact_duration_factor(cp),
             arc_force_n_per_a: cp.arc.arc_force_n_per_a,
-            weld_energy_j_per_a: cp.arc.weld_energy_j_per_a,
-            melt_energy_j: cp.arc.melt_energy_j,
-            arc_voltage_v: cp.arc.min_arc_voltage_v,
+            molten_loss_j: cp.arc.molten_loss_j,
+            melt_current_a: cp.arc.melt_current_a,
         };
         let circuit = input.circuit;
         // The source at the first partings (most makes have one or two), read for the ignition

@@ -215,12 +215,11 @@ pub struct BounceInput {
     pub impact_duration_factor: f64,
     /// Arc force per ampere, N/A.
     pub arc_force_n_per_a: f64,
-    /// Energy to tear a molten bridge per ampere of the melting arc's current, J/A.
-    pub weld_energy_j_per_a: f64,
-    /// Energy to leave a molten spot, J, and the arc voltage used for that estimate, V.
-    pub melt_energy_j: f64,
-    /// Minimum arc voltage, V.
-    pub arc_voltage_v: f64,
+    /// Rebound energy the impact onto a molten pool absorbs per unit of the pool's depth factor
+    /// `I / I_m - I_m / I`, J.
+    pub molten_loss_j: f64,
+    /// Arc current below which the arc root does not melt the contact surface, A.
+    pub melt_current_a: f64,
 }
 
 /// Random numbers drawn once per make (kept so a recomputation is identical).
@@ -294,7 +293,7 @@ pub fn bounce_train(
     let mut t = 0.0; // current impact onset
     let mut w = inp.impact_velocity_m_s.max(1e-6);
     let mut weld_loss = 0.0;
-    let mut welded = false;
+    let mut melted = false;
     let va = adhesion_velocity(p, inp.force_n);
     let max_imp = p.max_impacts.min(draws.restitution.len()).max(1);
     let force_factor = force_factor(p, inp.force_n);
@@ -326,7 +325,7 @@ pub fn bounce_train(
             closing_velocity_m_s: w_next,
             arc_current_a: drive.current_a,
         });
-        weld_loss = bridge_loss(inp, drive.current_a, flight, m_b, &mut welded);
+        weld_loss = molten_loss(inp, drive.current_a, m_b, &mut melted);
         out.impacts += 1;
         out.final_close_s = t_close;
         t = t_close;
@@ -393,18 +392,19 @@ fn rebound(
     (v_abs, flight)
 }
 
-/// The molten-bridge loss (in velocity squared) at the next parting: a re-closure onto the spot an
-/// arc melted tears a molten bridge there, once per make (`welded` records it: the later arcs burn on
-/// the already torn, solidifying spot).
+/// The molten-pool loss (in velocity squared) at the parting after the re-closure onto the spot the
+/// first melting arc of the make left (`melted` records it; the later arcs burn on the torn,
+/// solidifying spot). An arc above the melting current `I_m` melts a pool whose depth under the root
+/// is `(a / 2)(I / I_m - I_m / I)` (the on-axis steady temperature of a uniform disc source on a
+/// half-space), and the impact onto it spends `W_0 (I / I_m - I_m / I)` of the rebound energy.
 #[inline]
-fn bridge_loss(inp: &BounceInput, current_a: f64, flight: f64, m_b: f64, welded: &mut bool) -> f64 {
-    let arc_energy = inp.arc_voltage_v * current_a * flight;
-    if !*welded && current_a > 0.0 && arc_energy >= inp.melt_energy_j {
-        *welded = true;
-        2.0 * inp.weld_energy_j_per_a * current_a / m_b
-    } else {
-        0.0
+fn molten_loss(inp: &BounceInput, current_a: f64, m_b: f64, melted: &mut bool) -> f64 {
+    let i_m = inp.melt_current_a;
+    if *melted || i_m.is_nan() || i_m <= 0.0 || current_a <= i_m {
+        return 0.0;
     }
+    *melted = true;
+    2.0 * inp.molten_loss_j * (current_a / i_m - i_m / current_a) / m_b
 }
 
 /// How long impact `k` (0: the first) at approach velocity `w` keeps the contacts closed, s.
@@ -464,9 +464,8 @@ mod tests {
             later_restitution_factor: 1.0,
             impact_duration_factor: 1.0,
             arc_force_n_per_a: 0.0,
-            weld_energy_j_per_a: 0.0,
-            melt_energy_j: 1.0,
-            arc_voltage_v: 14.0,
+            molten_loss_j: 0.0,
+            melt_current_a: 1.0e9,
         }
     }
     const DRAWS: BounceDraws = BounceDraws {

@@ -185,13 +185,21 @@ pub struct ArcParams {
     /// Repulsive force of the arc (vapour pressure, electrodynamic blow-off) per ampere of arc current,
     /// N/A: lengthens the arcing first bounce. Fitted to K1 = +66 us (12 A, mode 1, fig 5.13).
     pub arc_force_n_per_a: f64,
-    /// Work to tear the molten bridge per ampere of arc current, J/A: when the contacts re-close on
-    /// the spot the previous bounce's arc melted (the dynamic weld of Erk and Finke), the next parting
-    /// spends `kappa_w I` of the rebound energy. Fitted to T'_e = T'_m - 0.3 ms at 12 A (fig 5.15/5.16)
-    /// and T'_e of Table 5.3; it predicts the cut at other currents.
-    pub weld_energy_j_per_a: f64,
-    /// Arc energy a bounce must dissipate to leave a molten spot, J.
-    pub melt_energy_j: f64,
+    /// Rebound energy the second impact loses on the molten pool the first melting arc of the make
+    /// leaves, per unit of the pool's depth factor `I / I_m - I_m / I`, J: the pool's depth under a
+    /// root of radius `a` is `(a / 2)(I / I_m - I_m / I)` (the steady on-axis temperature of a
+    /// uniform disc heat source on a half-space reaches the melting point there), and squeezing it
+    /// and tearing the weld it leaves (Erk and Finke's dynamic weld) costs work in proportion to its
+    /// volume under the root. Fitted to T'_e = T'_m - 0.3 ms at 12 A (figs 5.15/5.16) and T'_e of
+    /// Table 5.3; it predicts the cut at other currents and forces.
+    pub molten_loss_j: f64,
+    /// Arc current below which the arc root's heat is conducted away without melting the surface, A:
+    /// the disc source's centre reaches the melting point at `I_m = pi a k dT_m / U_e` (Holm's spot
+    /// balance; root radius `a` 40 um, the load-bearing radius at 1-2 N; electrode heating voltage
+    /// `U_e` half the minimum arc voltage). Rivet Ag/Ni (k 300 W/m K, dT_m 940 K, U_e 7 V): 5.1 A;
+    /// the blade's fine silver (k 420, U_e 7.5 V): 6.6 A. One value for both, as the thesis finds
+    /// one relation for both pairs at 12 A. Derived, not fitted.
+    pub melt_current_a: f64,
     /// Probability of a pre-strike arc before the first touch of a loaded make (5.2.3).
     pub prestrike_probability: f64,
     /// Longest pre-strike arc, s ("typically less than ten microseconds").
@@ -432,8 +440,8 @@ impl ArcParams {
             arc_voltage_per_m: 18.4e3,
             min_arc_current_a: 0.4,
             arc_force_n_per_a: 0.004,
-            weld_energy_j_per_a: 1.0e-6,
-            melt_energy_j: 0.15,
+            molten_loss_j: 0.6e-5,
+            melt_current_a: 5.0,
             prestrike_probability: 0.3,
             prestrike_max_s: 8e-6,
             prestrike_min_voltage_v: 50.0,

@@ -3,7 +3,7 @@
 //! `RIG_PARAMS_JSON=/path/params.json cargo test -p hal-sim --test model_sweep -- --ignored --nocapture`
 //! loads a `ModelParams` (serde JSON) instead of the calibrated defaults; used to fit the defaults.
 
-use hal_sim::calibration::{mean, Harness, OpKind};
+use hal_sim::calibration::{fit_subsequent_cut, mean, mode2_cycle_means, Harness, OpKind};
 use hal_sim::{ContactKind, ModelParams, RigConfig, SupplyConfig};
 
 fn params() -> ModelParams {
@@ -285,4 +285,52 @@ fn print_objective() {
         }
     }
     println!("OBJ {worst:.2} {line}");
+}
+
+/// The cut fitted as a user fits it: 14 Experiment 1 campaigns (rivets and pivots, h 0.25..3 mm),
+/// 12 cycles of 5:5, the first 4 dropped, cycle means with T'_m up to 2.5 ms, each campaign with
+/// its own seed; 3 replicates at each current (12, 20, 30 A) and force (2.7, 1.4 N).
+/// `RIG_CUT_REPLICATES` sets the replicates, `RIG_CUT_FORCES` and `RIG_CUT_CURRENTS` (comma lists)
+/// the conditions.
+#[test]
+#[ignore]
+fn print_cut_fit() {
+    let p = params();
+    let reps: u64 = std::env::var("RIG_CUT_REPLICATES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(3);
+    let list = |key: &str, default: &[f64]| -> Vec<f64> {
+        std::env::var(key)
+            .ok()
+            .map(|s| s.split(',').filter_map(|x| x.trim().parse().ok()).collect())
+            .unwrap_or_else(|| default.to_vec())
+    };
+    for f in list("RIG_CUT_FORCES", &[2.7, 1.4]) {
+        for i in list("RIG_CUT_CURRENTS", &[12.0, 20.0, 30.0]) {
+            let mut cuts = vec![];
+            for rep in 0..reps {
+                let jobs: Vec<_> = [ContactKind::Rivet, ContactKind::Pivot]
+                    .into_iter()
+                    .flat_map(|k| [0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0].map(|h| (k, h)))
+                    .enumerate()
+                    .map(|(n, (k, h))| {
+                        let p = p.clone();
+                        let seed = 10_000 + rep * 100 + n as u64;
+                        std::thread::spawn(move || {
+                            mode2_cycle_means(cfg(&p, k, h, f, i), (12, 4), seed)
+                        })
+                    })
+                    .collect();
+                let points: Vec<(f64, f64)> = jobs
+                    .into_iter()
+                    .flat_map(|j| j.join().expect("campaign thread"))
+                    .filter(|(m, _)| *m <= 2.5)
+                    .collect();
+                cuts.push(fit_subsequent_cut(&points));
+            }
+            let s: Vec<String> = cuts.iter().map(|c| format!("{c:.3}")).collect();
+            println!("F {f} N, {i:>4} A: c = {} ms", s.join(" "));
+        }
+    }
 }
