@@ -16,9 +16,10 @@
 //! support at rest, and the lower `restitution_max` for the later ones). `v_a` is the adhesion of the
 //! cold-welded spots: they cover the Holm load-bearing area `F / (xi H)`, so the work to part them
 //! grows with the static force, `v_a(F) = v_a,ref sqrt(F / F_ref)`. With an arc the bounce
-//! flight feels the arc's repulsion, and a re-closure onto a spot the previous arc melted spends the
-//! work to tear the molten bridge apart at the next parting:
-//! `v = sqrt((e w)^2 - v_a^2 - 2 kappa_w I / M_b)` (bridge energy proportional to the arc current).
+//! flight feels the arc's repulsion, and the second impact, onto the pool the first melting arc
+//! left, loses the work to squeeze the pool and tear the weld it leaves at the next parting:
+//! `v = sqrt((e w)^2 - v_a^2 - 2 W(I) / M_b)`, `W(I) = W_0 (I / I_m - I_m / I)` above the melting
+//! current `I_m` (the pool's depth under a disc heat source at its steady state).
 //!
 //! **Bounce flight.** Free flight under the return force: the tip (mass `M_b`) decelerates at
 //! `(F - F_arc) / M_b`. The fixed contact's support is a damped oscillator (frequency `f_s`, decay
