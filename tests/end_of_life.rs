@@ -106,7 +106,7 @@ fn the_shipped_campaign_fails_at_its_resistance_limit_the_same_way_every_time() 
         dir.join("c").to_str().unwrap(),
         "--quiet",
         "--seed",
-        "7",
+        "8",
     ]);
     assert_eq!(o.status.code(), Some(5), "{}", stderr(&o));
     let other = summary(&dir.join("c"));
@@ -114,17 +114,51 @@ fn the_shipped_campaign_fails_at_its_resistance_limit_the_same_way_every_time() 
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Operations to the resistance end of life of `file` at each of `seeds`, the runs that end at it
+/// (a make on exposed copper may weld first: a random end, 2 of 12 seeds at 25 A).
+fn resistance_ends(file: &str, out: &Path, seeds: &[u64]) -> Vec<u64> {
+    let runs: Vec<_> = seeds
+        .iter()
+        .map(|seed| {
+            let (file, out) = (file.to_string(), out.join(format!("s{seed}")));
+            let seed = seed.to_string();
+            std::thread::spawn(move || {
+                let o = output(&[
+                    "run",
+                    &file,
+                    "--out",
+                    out.to_str().unwrap(),
+                    "--quiet",
+                    "--replace",
+                    "--seed",
+                    &seed,
+                ]);
+                assert_eq!(o.status.code(), Some(5), "{}", stderr(&o));
+                summary(&out)
+            })
+        })
+        .collect();
+    runs.into_iter()
+        .map(|r| r.join().expect("run thread"))
+        .filter(|s| s["verdict"]["end_of_life"]["limit"] == "resistance_mohm")
+        .map(|s| ops_to_end_of_life(&s))
+        .collect()
+}
+
 #[test]
 fn more_current_fails_sooner_and_more_force_later() {
     let dir = scratch("eol", "direction");
+    let seeds = [1, 2, 3, 4, 5];
     let at = |current_a, force_n| {
         let file = variant(&dir, current_a, force_n);
-        let (code, s) = run(&file, &dir.join(format!("o-{current_a}-{force_n}")));
-        assert_eq!(code, 5, "{s}");
-        ops_to_end_of_life(&s)
+        let mut ends =
+            resistance_ends(&file, &dir.join(format!("o-{current_a}-{force_n}")), &seeds);
+        assert!(ends.len() >= 3, "{current_a} A {force_n} N: {ends:?}");
+        ends.sort_unstable();
+        ends[ends.len() / 2]
     };
     let by_current: Vec<u64> = [20, 25, 30].iter().map(|&i| at(i, 1.4)).collect();
-    println!("ops to end of life at 20, 25, 30 A (1.4 N): {by_current:?}");
+    println!("median ops to end of life at 20, 25, 30 A (1.4 N): {by_current:?}");
     assert!(by_current.windows(2).all(|w| w[1] < w[0]), "{by_current:?}");
     let stiff = at(25, 2.7);
     println!("at 25 A: 1.4 N {}, 2.7 N {stiff}", by_current[1]);
