@@ -1,10 +1,16 @@
-"""Result CSVs as pandas DataFrames, parsed in Rust (``_native.read_csv``) into typed buffers."""
+"""Result CSVs as pandas DataFrames, parsed in Rust (``_native.read_table``) into blocks.
+
+The native parser hands the columns of one dtype (every float, every int, every bool column)
+as one 2-D buffer laid out as pandas' block manager keeps it, so a DataFrame is assembled from
+its blocks (``pandas.api.internals.create_dataframe_from_blocks``) with no copy and no pass per
+column. A pandas without that function gets the same DataFrame from a dict of the blocks' rows.
+"""
 
 from __future__ import annotations
 
 import functools
 import os
-from typing import Mapping, Tuple, Union
+from typing import Dict, List, Mapping, Tuple, Union
 
 import numpy as np
 import pandas as pd
@@ -13,14 +19,36 @@ from . import _native
 
 PathLike = Union[str, "os.PathLike[str]"]
 
-
 _FAST_CODES = tuple(int(x) for x in pd.__version__.split(".")[:2]) >= (2, 1)
+
+try:
+    from pandas.api.internals import create_dataframe_from_blocks as _from_blocks
+except ImportError:  # pandas before 3.0
+    _from_blocks = None
+
+_NUMPY = {"int": np.int64, "float": np.float64, "bool": np.bool_}
+
+# The dtype the DataFrame constructor gives a column of str: object, or pandas 3's str.
+_STR = pd.DataFrame({"s": np.array([""], dtype=object)})["s"].dtype
 
 
 @functools.lru_cache(maxsize=4096)
 def _category(categories: Tuple[str, ...]) -> pd.CategoricalDtype:
     # A CategoricalDtype costs ~0.1 ms to make; the files' word columns have few, recurring sets.
     return pd.CategoricalDtype(list(categories))
+
+
+@functools.lru_cache(maxsize=256)
+def _header(names: Tuple[str, ...]) -> pd.Index:
+    # An Index is immutable: frames with the same header share one.
+    return pd.Index(names)
+
+
+@functools.lru_cache(maxsize=256)
+def _placement(positions: Tuple[int, ...]) -> np.ndarray:
+    p = np.array(positions, dtype=np.intp)
+    p.flags.writeable = False
+    return p
 
 
 def _categorical(codes, categories) -> pd.Categorical:
@@ -30,29 +58,44 @@ def _categorical(codes, categories) -> pd.Categorical:
     return pd.Categorical.from_codes(codes, dtype=dtype)
 
 
-def _array(kind: str, data, extra):
-    if kind == "int":
-        return np.frombuffer(bytearray(data), dtype="<i8")
-    if kind == "int?":
-        values = np.frombuffer(bytearray(data), dtype="<i8")
-        mask = np.frombuffer(bytearray(extra), dtype=np.bool_)
-        return pd.arrays.IntegerArray(values, mask)
-    if kind == "float":
-        return np.frombuffer(bytearray(data), dtype="<f8")
-    if kind == "bool":
-        return np.frombuffer(bytearray(data), dtype=np.bool_)
+def _block(kind: str, width: int, rows: int, data, extra):
+    """A block's values: a (width, rows) numpy array, or a 1-D pandas extension array."""
+    if kind in _NUMPY:
+        return np.frombuffer(data, dtype=_NUMPY[kind]).reshape(width, rows)
     if kind == "cat":
-        return _categorical(np.frombuffer(data, dtype="<i4"), extra)
-    return np.array(data, dtype=object)
+        return _categorical(np.frombuffer(data, dtype=np.int32), extra)
+    if kind == "int?":
+        values = np.frombuffer(data, dtype=np.int64)
+        return pd.arrays.IntegerArray(values, np.frombuffer(extra, dtype=np.bool_))
+    values = np.array(data, dtype=object)
+    return values.reshape(1, rows) if _STR == object else pd.array(values, dtype=_STR)
 
 
-def columns(path: PathLike, schema: Mapping[str, str]) -> dict:
+def _blocks(path: PathLike, schema: Mapping[str, str]) -> Tuple[List[str], int, list]:
+    names, rows, parsed = _native.read_table(os.fspath(path), dict(schema))
+    blocks = [(_block(kind, len(positions), rows, data, extra), tuple(positions)) for kind, positions, data, extra in parsed]
+    return names, rows, blocks
+
+
+def _by_name(names: List[str], blocks: list) -> Dict[str, object]:
+    found: Dict[int, object] = {}
+    for values, positions in blocks:
+        for k, j in enumerate(positions):
+            found[j] = values[k] if isinstance(values, np.ndarray) else values
+    return {names[j]: found[j] for j in range(len(names))}
+
+
+def columns(path: PathLike, schema: Mapping[str, str]) -> Dict[str, object]:
     """The columns of the CSV at ``path`` as numpy arrays or pandas extension arrays, by name, in
     the file's order."""
-    parsed = _native.read_csv(os.fspath(path), dict(schema))
-    return {name: _array(kind, data, extra) for name, kind, data, extra in parsed}
+    names, _, blocks = _blocks(path, schema)
+    return _by_name(names, blocks)
 
 
 def frame(path: PathLike, schema: Mapping[str, str]) -> pd.DataFrame:
     """The CSV at ``path`` as a DataFrame with the file's column names and the schema's dtypes."""
-    return pd.DataFrame(columns(path, schema), copy=False)
+    names, rows, blocks = _blocks(path, schema)
+    if _from_blocks is None or not names:
+        return pd.DataFrame(_by_name(names, blocks), copy=False)
+    placed = [(values, _placement(positions)) for values, positions in blocks]
+    return _from_blocks(placed, pd.RangeIndex(rows), _header(tuple(names)))

@@ -15,6 +15,7 @@
 
 use pyo3::prelude::*;
 
+mod csvparse;
 mod errors;
 mod rocker;
 mod run;
@@ -30,7 +31,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(source::default_campaign, m)?)?;
     m.add_function(wrap_pyfunction!(run::check, m)?)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
-    m.add_function(wrap_pyfunction!(table::read_csv, m)?)?;
+    m.add_function(wrap_pyfunction!(table::read_table, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_point, m)?)?;
     m.add_class::<sweep::SweepJob>()?;
     m.add_function(wrap_pyfunction!(rocker::rocker, m)?)?;
