@@ -76,18 +76,29 @@ def _point(index: int, text: str, file: str, out: str) -> str:
     return _native.sweep_point(text, file, index, out)
 
 
+# How often the calling thread looks for Ctrl-C while the campaigns run.
+_LOOK_EVERY_S = 0.05
+
+
 def _on_threads(job, indices: List[int], jobs: Optional[int], tick) -> List[str]:
     outcomes: Dict[int, str] = {}
     pool = cf.ThreadPoolExecutor(max_workers=jobs or os.cpu_count() or 1)
     futures = {pool.submit(job.run_point, i): i for i in indices}
+    pending = set(futures)
     try:
-        for f in cf.as_completed(futures):
-            outcomes[futures[f]] = f.result()
-            tick(len(outcomes))
+        while pending:
+            # A wait with a timeout: Ctrl-C is seen within one look even without a signal.
+            done, pending = cf.wait(pending, timeout=_LOOK_EVERY_S, return_when=cf.FIRST_COMPLETED)
+            for f in done:
+                outcomes[futures[f]] = f.result()
+            if done:
+                tick(len(outcomes))
     except BaseException:
-        # Ctrl-C or a failed point: no new campaign starts; those running end first.
+        # Ctrl-C or a failed point: no new campaign starts, and the running ones stop at their
+        # next operation boundary with their results up to there, as a run does at Ctrl-C.
         for f in futures:
             f.cancel()
+        job.stop()
         pool.shutdown(wait=True)
         raise
     pool.shutdown(wait=True)
@@ -127,8 +138,11 @@ def sweep(
     system: one machine, or a cluster file system); ``jobs`` is then the cluster's business.
     Either way each point is seeded from its grid position, and the table is the one
     ``station sweep`` writes. ``out``, ``replace`` and ``progress`` (campaigns done) as for
-    ``run``. Ctrl-C starts no more campaigns, waits for the running ones and raises
-    ``KeyboardInterrupt``.
+    ``run``. Ctrl-C starts no more campaigns, stops the running ones at their next operation
+    boundary (each writes its results up to the stop into its directory, as ``run`` does) and
+    raises ``KeyboardInterrupt``: a sweep's table and summary need every point, so there is no
+    partial ``Sweep``. On Dask, tasks not yet started are cancelled and running ones end on their
+    workers.
     """
     path, text = split(sweep, "sweep")
     if path is None and text is None:

@@ -1,26 +1,29 @@
 //! Sweeps whose points another engine runs: the Python side's thread pool, or Dask workers.
 //!
 //! `SweepJob` opens the sweep's output directory ([`Sweep::open`]), hands out its points, and
-//! writes the sweep's files from their outcomes ([`Sweep::finish`]); [`sweep_point`] runs one
+//! writes the sweep's files from their outcomes ([`Sweep::finish`]); its stop ([`SweepJob::stop`])
+//! stops every point running on its threads as Ctrl-C stops a run. [`sweep_point`] runs one
 //! point from the sweep's text alone, so a worker on another process or machine needs nothing
 //! else (it writes into the point's directory under `out`, which the workers share).
 
 use crate::errors::sweep_error;
 use crate::source::{Source, DICT_FILE};
 use contact_station::outdir::OutDir;
+use contact_station::stop::{watch, Control};
 use contact_station::sweep::{Outcome, Sweep};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::path::PathBuf;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
-/// A sweep being run: the sweep and its locked output directory.
+/// A sweep being run: the sweep, its locked output directory and the stop its points share.
 #[pyclass(frozen, module = "contact_station._native")]
 pub struct SweepJob {
     sweep: Sweep,
     out: Mutex<Option<OutDir>>,
     dir: PathBuf,
     positions: bool,
+    control: Arc<Control>,
 }
 
 fn load(py: Python<'_>, source: &Source) -> PyResult<Sweep> {
@@ -54,6 +57,7 @@ impl SweepJob {
             out: Mutex::new(Some(dir)),
             dir: out,
             positions: source.positions(),
+            control: Arc::new(Control::default()),
         })
     }
 
@@ -75,9 +79,14 @@ impl SweepJob {
             .collect()
     }
 
-    /// Runs point `index` into its directory (GIL released); its outcome as JSON.
+    /// Runs point `index` into its directory (GIL released); its outcome as JSON. Once the
+    /// sweep's stop is pressed the point ends at its next operation boundary with its results
+    /// up to there, as a run does at Ctrl-C.
     fn run_point(&self, py: Python<'_>, index: usize) -> PyResult<String> {
-        let r = py.detach(|| self.sweep.run_one(index, &self.dir, false));
+        let r = py.detach(|| {
+            let _watched = watch(self.control.clone());
+            self.sweep.run_one(index, &self.dir, false)
+        });
         let outcome = r.map_err(|e| sweep_error(py, &e, self.positions))?;
         serde_json::to_string(&outcome).map_err(|e| PyValueError::new_err(e.to_string()))
     }
@@ -99,6 +108,11 @@ impl SweepJob {
             .ok_or_else(|| PyValueError::new_err("the sweep is finished already"))?;
         let r = py.detach(|| self.sweep.finish(&mut out, &done, wall_time_s));
         r.map(|_| ()).map_err(|e| sweep_error(py, &e, true))
+    }
+
+    /// Presses the stop of every point running or still to run on this job.
+    fn stop(&self) {
+        self.control.press_stop();
     }
 
     /// Releases the directory without writing the sweep's files (a sweep given up).
