@@ -92,6 +92,16 @@ def columns(path: PathLike, schema: Mapping[str, str]) -> Dict[str, object]:
     return _by_name(names, blocks)
 
 
+def records(path: PathLike, schema: Mapping[str, str]) -> np.recarray:
+    """The CSV at ``path`` as a numpy record array, one field per column."""
+    names, rows, blocks = _blocks(path, schema)
+    cols = _by_name(names, blocks)
+    out = np.empty(rows, dtype=[(n, np.asarray(cols[n]).dtype) for n in names])
+    for n in names:
+        out[n] = cols[n]
+    return out.view(np.recarray)
+
+
 def frame(path: PathLike, schema: Mapping[str, str]) -> pd.DataFrame:
     """The CSV at ``path`` as a DataFrame with the file's column names and the schema's dtypes."""
     names, rows, blocks = _blocks(path, schema)

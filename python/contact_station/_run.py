@@ -89,8 +89,7 @@ class Run:
                 found.append((int(m.group(1)), p))
         out: Dict[int, np.ndarray] = {}
         for op, p in sorted(found):
-            cols = _frames.columns(p, _schema.TRACE)
-            out[op] = np.rec.fromarrays(list(cols.values()), names=list(cols))
+            out[op] = _frames.records(p, _schema.TRACE)
         return out
 
     @property

@@ -140,9 +140,79 @@ fn ends(b: &[u8], at: usize) -> bool {
     matches!(b.get(at), None | Some(b',' | b'\n'))
 }
 
-/// Splits off and parses the number cell at `at` in one pass: its value (NaN when empty, `None`
-/// when it is not a number) and where it ends.
-fn scan_f64(b: &[u8], at: usize) -> (Option<f64>, usize) {
+/// The low `k` bytes of a word set (`k` up to 8).
+fn low_bytes(k: usize) -> u64 {
+    if k >= 8 {
+        u64::MAX
+    } else {
+        (1u64 << (8 * k)) - 1
+    }
+}
+
+/// Per byte of `z`, 0x80 where the byte is not zero (exact: no carry crosses bytes).
+fn nonzero(z: u64) -> u64 {
+    const LOW7: u64 = 0x7F7F_7F7F_7F7F_7F7F;
+    (((z & LOW7).wrapping_add(LOW7)) | z) & 0x8080_8080_8080_8080
+}
+
+/// Per byte of `w`, 0x80 where the byte is not an ASCII digit: a digit's high nibble is 3 and
+/// stays 3 when 6 is added. (Adding 6 to a byte of 0xFA or more carries into the next byte,
+/// which is then past a non-digit and not looked at.)
+fn non_digits(w: u64) -> u64 {
+    const HIGH: u64 = 0xF0F0_F0F0_F0F0_F0F0;
+    const THREES: u64 = 0x3030_3030_3030_3030;
+    nonzero((w & HIGH) ^ THREES) | nonzero((w.wrapping_add(0x0606_0606_0606_0606) & HIGH) ^ THREES)
+}
+
+/// The value of the 8 ASCII digits of `w`, the first in its lowest byte.
+fn eight_digits(w: u64) -> u64 {
+    let w = (w & 0x0F0F_0F0F_0F0F_0F0F).wrapping_mul(2561) >> 8;
+    let w = (w & 0x00FF_00FF_00FF_00FF).wrapping_mul(6_553_601) >> 16;
+    (w & 0x0000_FFFF_0000_FFFF).wrapping_mul(42_949_672_960_001) >> 32
+}
+
+/// A fixed-point number cell of at most 7 characters after its sign (every number the station
+/// writes but the longest) parsed from one 8-byte word without a loop: its digits as a signed
+/// integer, the count of them after the point, and where it ends; `None` for any other cell.
+fn word_f64(b: &[u8], at: usize) -> Option<(Decimal, usize)> {
+    let neg = b.get(at) == Some(&b'-');
+    let s = at + usize::from(neg);
+    let w = u64::from_le_bytes(b.get(s..s + 8)?.try_into().ok()?);
+    let nd = non_digits(w);
+    let first = (nd.trailing_zeros() / 8) as usize;
+    let (digits, n, frac, end) = if first < 8 && b[s + first] == b'.' {
+        let rest = nd & !low_bytes(first + 1);
+        let second = (rest.trailing_zeros() / 8) as usize;
+        let frac = second.min(8) - first - 1;
+        let fraction = w.checked_shr(8 * (first as u32 + 1)).unwrap_or(0) & low_bytes(frac);
+        let digits = (w & low_bytes(first)) | (fraction << (8 * first));
+        (digits, first + frac, frac, s + second)
+    } else {
+        (w & low_bytes(first), first, 0, s + first)
+    };
+    if n == 0 || end >= s + 8 || !ends(b, end) {
+        return None;
+    }
+    // Leading zeros make it 8 digits.
+    let padded = (digits << (8 * (8 - n))) | (0x3030_3030_3030_3030 & low_bytes(8 - n));
+    let v = eight_digits(padded) as i64 as f64;
+    Some(((if neg { -v } else { v }, frac), end))
+}
+
+/// A number as its digits (an exact f64) and the count of them after the point: the value is
+/// `digits / 10^scale`, which one correctly rounded division gives.
+type Decimal = (f64, usize);
+
+/// Splits off and parses the number cell at `at` in one pass: the number (NaN when empty; a
+/// scale of 0 for a value the standard library parsed), `None` when it is not a number, and
+/// where the cell ends.
+fn scan_f64(b: &[u8], at: usize) -> (Option<Decimal>, usize) {
+    if ends(b, at) {
+        return (Some((f64::NAN, 0)), at);
+    }
+    if let Some((d, end)) = word_f64(b, at) {
+        return (Some(d), end);
+    }
     let neg = matches!(b.get(at), Some(b'-'));
     let first = at + usize::from(neg || matches!(b.get(at), Some(b'+')));
     let (mut mantissa, mut i) = digits(b, first, 0);
@@ -154,17 +224,64 @@ fn scan_f64(b: &[u8], at: usize) -> (Option<f64>, usize) {
         count += frac;
         i = end;
     }
-    if ends(b, i) {
-        if i == at {
-            return (Some(f64::NAN), i);
-        }
-        if count > 0 && count <= 15 {
-            let v = mantissa as f64 / POW10[frac];
-            return (Some(if neg { -v } else { v }), i);
-        }
+    if ends(b, i) && count > 0 && count <= 15 {
+        let v = mantissa as i64 as f64;
+        return (Some((if neg { -v } else { v }, frac)), i);
     }
     let end = cell_end(b, i);
-    (parse_f64(cell(b, at, end)), end)
+    (parse_f64(cell(b, at, end)).map(|v| (v, 0)), end)
+}
+
+/// A number column: while every number has had the same scale, the digits wait for one
+/// division pass at the end (which the compiler runs on vectors); at the first other scale the
+/// numbers so far are divided and every later one on its own.
+pub struct Floats {
+    values: Vec<f64>,
+    scale: Option<usize>,
+    settled: bool,
+}
+
+impl Floats {
+    fn new(rows: usize) -> Floats {
+        Floats {
+            values: Vec::with_capacity(rows),
+            scale: None,
+            settled: false,
+        }
+    }
+
+    #[inline]
+    fn push(&mut self, (digits, scale): Decimal) {
+        if self.settled || digits.is_nan() {
+            self.values.push(digits / POW10[scale]);
+            return;
+        }
+        match self.scale {
+            Some(s) if s != scale => {
+                self.settle();
+                self.values.push(digits / POW10[scale]);
+            }
+            _ => {
+                self.scale = Some(scale);
+                self.values.push(digits);
+            }
+        }
+    }
+
+    /// Divides the numbers waiting for their scale.
+    fn settle(&mut self) {
+        if !self.settled {
+            let p = POW10[self.scale.unwrap_or(0)];
+            self.values.iter_mut().for_each(|v| *v /= p);
+            self.settled = true;
+        }
+    }
+
+    /// The values, each the f64 nearest its cell.
+    pub fn values(&self) -> &[f64] {
+        debug_assert!(self.settled);
+        &self.values
+    }
 }
 
 /// Splits off and parses the integer cell at `at` in one pass: its value (`Some(None)` when
@@ -205,7 +322,7 @@ fn is_cell(b: &[u8], at: usize, text: &[u8]) -> bool {
 pub enum Builder {
     /// Values and a missing-mask (1 = missing; a missing value is 0).
     Int(Vec<i64>, Vec<u8>),
-    Float(Vec<f64>),
+    Float(Floats),
     Bool(Vec<u8>),
     /// Codes (-1 for an empty cell), the categories in order of appearance, the last code.
     Cat(Vec<i32>, Vec<Vec<u8>>, i32),
@@ -219,7 +336,7 @@ impl Builder {
             Some(Kind::Int | Kind::NullableInt) => {
                 Builder::Int(Vec::with_capacity(rows), Vec::with_capacity(rows))
             }
-            Some(Kind::Float) => Builder::Float(Vec::with_capacity(rows)),
+            Some(Kind::Float) => Builder::Float(Floats::new(rows)),
             Some(Kind::Bool) => Builder::Bool(Vec::with_capacity(rows)),
             Some(Kind::Cat) => Builder::Cat(Vec::with_capacity(rows), Vec::new(), -1),
             Some(Kind::Str) => Builder::Str(Vec::with_capacity(rows)),
@@ -236,9 +353,9 @@ impl Builder {
                 mask.push(u8::from(missing));
             }
             Builder::Float(v) => v.push(if c.is_empty() {
-                f64::NAN
+                (f64::NAN, 0)
             } else {
-                parse_f64(c)?
+                (parse_f64(c)?, 0)
             }),
             Builder::Bool(v) => v.push(match c {
                 b"true" => 1,
@@ -296,11 +413,18 @@ impl Builder {
         }
     }
 
+    /// Ends the column's parse: a number column divides the numbers still waiting.
+    fn settle(&mut self) {
+        if let Builder::Float(f) = self {
+            f.settle();
+        }
+    }
+
     /// The number of rows so far.
     pub fn len(&self) -> usize {
         match self {
             Builder::Int(v, _) => v.len(),
-            Builder::Float(v) => v.len(),
+            Builder::Float(v) => v.values.len(),
             Builder::Bool(v) => v.len(),
             Builder::Cat(v, _, _) => v.len(),
             Builder::Str(v) => v.len(),
@@ -396,6 +520,7 @@ fn parse_chunk(c: &Chunk<'_>, kinds: &[Option<Kind>], quoted: bool) -> Result<Ve
     } else {
         scan_chunk(c.text, &mut cols, c.before)?;
     }
+    cols.iter_mut().for_each(Builder::settle);
     Ok(cols)
 }
 
@@ -466,6 +591,7 @@ fn typed(parts: Vec<Builder>) -> Vec<Builder> {
         // The inferred kind fits every cell.
         let _ = b.push(c);
     }
+    b.settle();
     vec![b]
 }
 
@@ -490,19 +616,31 @@ fn parse_chunks(
     })
 }
 
+/// The column names of a header line: split at its commas, or, when it has a quote, read by the
+/// CSV reader (whose set-up costs more than parsing a small file).
+fn header(line: &[u8]) -> Result<Vec<String>, csv::Error> {
+    if memchr::memchr(b'"', line).is_some() {
+        let mut r = csv::ReaderBuilder::new().from_reader(line);
+        return Ok(r.headers()?.iter().map(String::from).collect());
+    }
+    let line = line.strip_suffix(b"\n").unwrap_or(line);
+    let line = line.strip_suffix(b"\r").unwrap_or(line);
+    if line.is_empty() {
+        return Ok(Vec::new());
+    }
+    Ok(line
+        .split(|&b| b == b',')
+        .map(|c| String::from_utf8_lossy(c).into_owned())
+        .collect())
+}
+
 /// Reads and parses the CSV at `path`, each column as `kind_of` its name says (`None`: told from
 /// its values); a file of 1 MB or more in chunks on every core.
 pub fn parse_file(path: &Path, kind_of: impl Fn(&str) -> Option<Kind>) -> Result<Parsed, String> {
     let name = path.display();
     let bytes = std::fs::read(path).map_err(|e| format!("{name}: cannot read the file: {e}"))?;
     let header_end = memchr::memchr(b'\n', &bytes).map_or(bytes.len(), |i| i + 1);
-    let mut r = csv::ReaderBuilder::new().from_reader(&bytes[..header_end]);
-    let names: Vec<String> = r
-        .headers()
-        .map_err(|e| format!("{name}: {e}"))?
-        .iter()
-        .map(String::from)
-        .collect();
+    let names = header(&bytes[..header_end]).map_err(|e| format!("{name}: {e}"))?;
     let kinds: Vec<Option<Kind>> = names.iter().map(|n| kind_of(n)).collect();
     let body = &bytes[header_end..];
     let quoted = memchr::memchr(b'"', body).is_some();
@@ -565,6 +703,28 @@ mod tests {
             );
         }
         assert_eq!(parse_f64(b""), None);
+        for s in [
+            "0.7550,",
+            "-0.4610\n",
+            "120.000,",
+            "5,",
+            "12,",
+            "7.,",
+            ".5,",
+            "0.00000,",
+            "-1234567,",
+            "1234567,",
+            "99.9,",
+            "-0,",
+            "3.14159,",
+        ] {
+            let want: f64 = s[..s.len() - 1].parse().unwrap();
+            let padded = format!("{s}xxxxxxxx");
+            let (got, end) = scan_f64(padded.as_bytes(), 0);
+            let got = got.map(|(digits, scale)| (digits / POW10[scale]).to_bits());
+            assert_eq!(got, Some(want.to_bits()), "{s}");
+            assert_eq!(end, s.len() - 1, "{s}");
+        }
         assert_eq!(parse_f64(b"ok"), None);
     }
 }

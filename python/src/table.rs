@@ -110,7 +110,7 @@ fn put_floats(dst: &mut [u8], parts: &[Builder]) -> usize {
     let mut at = 0;
     for b in parts {
         if let Builder::Float(v) = b {
-            at += put(&mut dst[at..], v, f64::to_ne_bytes);
+            at += put(&mut dst[at..], v.values(), f64::to_ne_bytes);
         }
     }
     at
