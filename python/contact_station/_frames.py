@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import functools
 import os
-from typing import Dict, List, Mapping, Tuple, Union
+from typing import Any, Dict, List, Mapping, Tuple, Union
 
 import numpy as np
 import pandas as pd
@@ -40,15 +40,23 @@ def _category(categories: Tuple[str, ...]) -> pd.CategoricalDtype:
 
 @functools.lru_cache(maxsize=256)
 def _header(names: Tuple[str, ...]) -> pd.Index:
-    # An Index is immutable: frames with the same header share one.
+    # Making an Index of 20 names costs ~35 us, a view of one 1 us; each frame gets its own
+    # view, so setting one frame's ``columns.name`` leaves the others alone.
     return pd.Index(names)
 
 
-@functools.lru_cache(maxsize=256)
-def _placement(positions: Tuple[int, ...]) -> np.ndarray:
-    p = np.array(positions, dtype=np.intp)
-    p.flags.writeable = False
-    return p
+# The native form of each schema in use, by identity (the schemas are module constants).
+_NATIVE_SCHEMAS: Dict[int, Tuple[Mapping[str, str], Any]] = {}
+
+
+def _native_schema(schema: Mapping[str, str]):
+    hit = _NATIVE_SCHEMAS.get(id(schema))
+    if hit is None or hit[0] is not schema:
+        if len(_NATIVE_SCHEMAS) >= 64:
+            _NATIVE_SCHEMAS.clear()
+        hit = (schema, _native.Schema(dict(schema)))
+        _NATIVE_SCHEMAS[id(schema)] = hit
+    return hit[1]
 
 
 def _categorical(codes, categories) -> pd.Categorical:
@@ -72,7 +80,7 @@ def _block(kind: str, width: int, rows: int, data, extra):
 
 
 def _blocks(path: PathLike, schema: Mapping[str, str]) -> Tuple[List[str], int, list]:
-    names, rows, parsed = _native.read_table(os.fspath(path), dict(schema))
+    names, rows, parsed = _native.read_table(os.fspath(path), _native_schema(schema))
     blocks = [(_block(kind, len(positions), rows, data, extra), tuple(positions)) for kind, positions, data, extra in parsed]
     return names, rows, blocks
 
@@ -85,27 +93,29 @@ def _by_name(names: List[str], blocks: list) -> Dict[str, object]:
     return {names[j]: found[j] for j in range(len(names))}
 
 
-def columns(path: PathLike, schema: Mapping[str, str]) -> Dict[str, object]:
-    """The columns of the CSV at ``path`` as numpy arrays or pandas extension arrays, by name, in
-    the file's order."""
-    names, _, blocks = _blocks(path, schema)
-    return _by_name(names, blocks)
+@functools.lru_cache(maxsize=64)
+def _record(names: Tuple[str, ...]) -> np.dtype:
+    return np.dtype((np.record, [(n, np.float64) for n in names]))
 
 
 def records(path: PathLike, schema: Mapping[str, str]) -> np.recarray:
-    """The CSV at ``path`` as a numpy record array, one field per column."""
-    names, rows, blocks = _blocks(path, schema)
-    cols = _by_name(names, blocks)
-    out = np.empty(rows, dtype=[(n, np.asarray(cols[n]).dtype) for n in names])
-    for n in names:
-        out[n] = cols[n]
-    return out.view(np.recarray)
+    """The CSV at ``path``, every column a number, as a numpy record array of float64 fields."""
+    names, rows, data = _native.read_records(os.fspath(path), _native_schema(schema))
+    if not names:
+        return np.recarray(0, dtype=[])
+    return np.frombuffer(data, dtype=_record(tuple(names))).view(np.recarray)
 
 
 def frame(path: PathLike, schema: Mapping[str, str]) -> pd.DataFrame:
     """The CSV at ``path`` as a DataFrame with the file's column names and the schema's dtypes."""
-    names, rows, blocks = _blocks(path, schema)
-    if _from_blocks is None or not names:
+    if _from_blocks is None:
+        names, rows, blocks = _blocks(path, schema)
         return pd.DataFrame(_by_name(names, blocks), copy=False)
-    placed = [(values, _placement(positions)) for values, positions in blocks]
-    return _from_blocks(placed, pd.RangeIndex(rows), _header(tuple(names)))
+    names, rows, parsed = _native.read_table(os.fspath(path), _native_schema(schema))
+    if not names:
+        return pd.DataFrame()
+    placed = [
+        (_block(kind, len(positions), rows, data, extra), np.array(positions, dtype=np.intp))
+        for kind, positions, data, extra in parsed
+    ]
+    return _from_blocks(placed, pd.RangeIndex(rows), _header(tuple(names)).view())

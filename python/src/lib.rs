@@ -32,6 +32,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::check, m)?)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(table::read_table, m)?)?;
+    m.add_function(wrap_pyfunction!(table::read_records, m)?)?;
+    m.add_class::<table::Schema>()?;
     m.add_function(wrap_pyfunction!(sweep::sweep_point, m)?)?;
     m.add_class::<sweep::SweepJob>()?;
     m.add_function(wrap_pyfunction!(rocker::rocker, m)?)?;

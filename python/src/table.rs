@@ -192,21 +192,36 @@ fn entry<'py>(
     )
 }
 
+/// A schema, converted once: column names to kinds.
+#[pyclass(frozen, module = "contact_station._native")]
+pub struct Schema {
+    kinds: HashMap<String, Kind>,
+}
+
+#[pymethods]
+impl Schema {
+    /// `schema` maps column names to kinds (`int`, `int?`, `float`, `bool`, `cat`, `str`).
+    #[new]
+    fn new(schema: HashMap<String, String>) -> PyResult<Schema> {
+        let mut kinds = HashMap::new();
+        for (k, v) in schema {
+            let kind = Kind::of(&v)
+                .ok_or_else(|| PyValueError::new_err(format!("column {k}: no kind {v}")))?;
+            kinds.insert(k, kind);
+        }
+        Ok(Schema { kinds })
+    }
+}
+
 /// Parses the CSV at `path` into `(names, rows, blocks)`, each block `(kind, positions, data,
-/// extra)` as the module's table says; `schema` maps column names to kinds (`int`, `int?`,
-/// `float`, `bool`, `cat`, `str`).
+/// extra)` as the module's table says, each column of the kind `schema` gives its name.
 #[pyfunction]
 pub fn read_table<'py>(
     py: Python<'py>,
     path: PathBuf,
-    schema: HashMap<String, String>,
+    schema: PyRef<'py, Schema>,
 ) -> PyResult<(Vec<String>, usize, Bound<'py, PyList>)> {
-    let mut kinds = HashMap::new();
-    for (k, v) in schema {
-        let kind = Kind::of(&v)
-            .ok_or_else(|| PyValueError::new_err(format!("column {k}: no kind {v}")))?;
-        kinds.insert(k, kind);
-    }
+    let kinds = &schema.kinds;
     let parsed = py
         .detach(|| parse_file(&path, |name| kinds.get(name).copied()))
         .map_err(PyValueError::new_err)?;
@@ -266,4 +281,47 @@ pub fn read_table<'py>(
         )?)?;
     }
     Ok((parsed.names, rows, out))
+}
+
+/// Parses the CSV at `path`, every column a number, into `(names, rows, records)`: the values
+/// row after row, as a numpy record array of f64 fields holds them.
+#[pyfunction]
+pub fn read_records<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    schema: PyRef<'py, Schema>,
+) -> PyResult<(Vec<String>, usize, Bound<'py, PyByteArray>)> {
+    let kinds = &schema.kinds;
+    let parsed = py
+        .detach(|| parse_file(&path, |name| kinds.get(name).copied()))
+        .map_err(PyValueError::new_err)?;
+    let mut columns = Vec::with_capacity(parsed.columns.len());
+    for (name, parts) in parsed.names.iter().zip(&parsed.columns) {
+        let values: Option<Vec<&[f64]>> = parts
+            .iter()
+            .map(|b| match b {
+                Builder::Float(v) => Some(v.values()),
+                _ => None,
+            })
+            .collect();
+        let values = values.ok_or_else(|| {
+            PyValueError::new_err(format!("{}: column {name} is not numbers", path.display()))
+        })?;
+        columns.push(values);
+    }
+    let chunks = columns.first().map_or(0, Vec::len);
+    let width = columns.len() * 8;
+    let data = PyByteArray::new_with(py, parsed.rows * width, |buf| {
+        let mut rows = buf.chunks_exact_mut(width.max(1));
+        for chunk in 0..chunks {
+            let n = columns[0][chunk].len();
+            for (r, row) in (0..n).zip(&mut rows) {
+                for (cell, col) in row.chunks_exact_mut(8).zip(&columns) {
+                    cell.copy_from_slice(&col[chunk][r].to_ne_bytes());
+                }
+            }
+        }
+        Ok(())
+    })?;
+    Ok((parsed.names, parsed.rows, data))
 }

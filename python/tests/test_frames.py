@@ -136,3 +136,11 @@ def test_a_file_parsed_in_chunks_equals_its_rows(tmp_path):
     assert df["x"].tolist() == [float(f"{x:.4f}") for x in xs]
     assert df["word"].cat.categories.tolist() == ["fail", "ok", "late"]
     assert_cells(df, p)
+
+
+def test_the_frame_from_a_dict_of_columns_equals_the_frame_from_blocks(tmp_path, monkeypatch):
+    # The route for a pandas without create_dataframe_from_blocks.
+    p = write(tmp_path, CORNERS)
+    blocks = _frames.frame(p, SCHEMA)
+    monkeypatch.setattr(_frames, "_from_blocks", None)
+    pd.testing.assert_frame_equal(_frames.frame(p, SCHEMA), blocks)
