@@ -4,8 +4,9 @@
                                  [--only overhead,table,shards]
 
 1. Overhead: `run()` of the default campaign with every table built (operations, truth, cycles,
-   resistance, faults, summary, traces), against the Rust run alone (`_native.run`, the work the
-   CLI does), the two alternating in one loop; the budget is 10 % of the run.
+   resistance, faults, summary, traces) and its temporary directory removed, against the Rust run
+   alone into a new directory (`_native.run`, the work `station run --out NEW` does), the two
+   alternating in one loop; the budget is 10 % of the run.
 2. A 10^5-row operations.csv (Experiment 1, 10,000 cycles of mode 2) to a DataFrame, alternating
    with pandas' own `read_csv` of the same file as the baseline; the budget is 50 ms.
 3. A sharded sweep: the thesis grid (84 campaigns, 10 cycles of 50 + 50 operations) as one
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -68,9 +70,12 @@ def load() -> str:
 
 def overhead(repeat: int) -> float:
     tmp = Path(tempfile.mkdtemp(prefix="bench-"))
+    runs = iter(range(10**9))
 
     def native():
-        _native.run(None, None, None, str(tmp / "native"), True, None)
+        # Into a new directory, as `station run --out NEW` and run() (a temporary one) write:
+        # creating a directory's files costs the file system more than rewriting them.
+        _native.run(None, None, None, str(tmp / f"native-{next(runs)}"), False, None)
 
     def package():
         r = cs.run()
@@ -81,6 +86,7 @@ def overhead(repeat: int) -> float:
     m = alternating({"native": native, "package": package}, repeat)
     (nw, nc), (pw, pc) = m["native"], m["package"]
     share, cpu_share = (pw - nw) / nw, (pc - nc) / nc
+    shutil.rmtree(tmp, ignore_errors=True)
     print(f"default campaign, medians of {repeat} ({before}, then {load()}): Rust run {nw * 1e3:.1f} ms "
           f"({nc * 1e3:.1f} ms CPU); run() with every table {pw * 1e3:.1f} ms ({pc * 1e3:.1f} ms CPU): "
           f"overhead {share:.1%} wall, {cpu_share:.1%} CPU (budget 10 %)")
