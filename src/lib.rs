@@ -6,6 +6,7 @@
 //! - [`rows`]: firmware records and rig truth to result-file rows.
 //! - [`output`]: the result files (CSV, JSON), written as the campaign runs.
 //! - [`plots`]: SVG plots of the results.
+//! - [`model_report`]: `station model-report`, every thesis figure of docs/model.md over independent seeds.
 //! - [`rocker`]: `station rocker`, the rocker-switch dynamics model (chapter 4) on switch files.
 //! - [`outdir`]: the output directory: one run at a time (a lock), no stale results (`--replace`),
 //!   never a file the station did not write removed or overwritten.
@@ -35,6 +36,7 @@ pub mod input;
 pub mod life;
 pub mod live;
 pub mod marker;
+pub mod model_report;
 pub mod outdir;
 pub mod output;
 pub mod path_error;
