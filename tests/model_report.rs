@@ -104,4 +104,13 @@ fn a_wrong_tolerance_or_spread_bound_fails() {
     assert!(value.stats == ok.stats, "the same campaigns");
     assert!(value.figure.tolerance == Tolerance::Relative(0.2));
     assert!(spread.mean_ok && !spread.spread_ok);
+    let json: serde_json::Value = serde_json::from_str(&output::json(&report).unwrap()).unwrap();
+    assert_eq!(json["figures"][1]["pass"], false);
+    assert_eq!(
+        json["figures"][0]["values"].as_array().map(Vec::len),
+        Some(8)
+    );
+    let csv = output::csv(&report).unwrap();
+    assert_eq!(csv.lines().count(), 4, "{csv}");
+    assert!(output::text(&report).contains("1 of 3 figures pass over 8 seeds"));
 }

@@ -127,10 +127,12 @@ struct Flat<'a> {
     spread_ok: bool,
     pass: bool,
     source: &'a str,
-    values: String,
+    /// The per-seed values joined by `;` (CSV; JSON has them as an array).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    values: Option<String>,
 }
 
-fn flat(row: &Row) -> Flat<'_> {
+fn flat(row: &Row, joined: bool) -> Flat<'_> {
     let f = row.figure;
     let values: Vec<String> = row.values.iter().map(|v| format!("{v}")).collect();
     Flat {
@@ -150,7 +152,7 @@ fn flat(row: &Row) -> Flat<'_> {
         spread_ok: row.spread_ok,
         pass: row.pass(),
         source: f.source,
-        values: values.join(";"),
+        values: joined.then(|| values.join(";")),
     }
 }
 
@@ -158,7 +160,7 @@ fn flat(row: &Row) -> Flat<'_> {
 pub fn csv(report: &Report) -> Result<String, String> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for row in &report.rows {
-        w.serialize(flat(row)).map_err(|e| e.to_string())?;
+        w.serialize(flat(row, true)).map_err(|e| e.to_string())?;
     }
     let bytes = w.into_inner().map_err(|e| e.to_string())?;
     String::from_utf8(bytes).map_err(|e| e.to_string())
@@ -167,17 +169,30 @@ pub fn csv(report: &Report) -> Result<String, String> {
 /// The report as one JSON document.
 pub fn json(report: &Report) -> Result<String, String> {
     #[derive(Serialize)]
+    struct Figure<'a> {
+        #[serde(flatten)]
+        flat: Flat<'a>,
+        values: &'a [f64],
+    }
+    #[derive(Serialize)]
     struct Doc<'a> {
         seeds: &'a [u64],
         wall_time_s: f64,
         passed: usize,
-        figures: Vec<Flat<'a>>,
+        figures: Vec<Figure<'a>>,
     }
     let doc = Doc {
         seeds: &report.seeds,
         wall_time_s: report.wall_time_s,
         passed: report.rows.iter().filter(|r| r.pass()).count(),
-        figures: report.rows.iter().map(flat).collect(),
+        figures: report
+            .rows
+            .iter()
+            .map(|r| Figure {
+                flat: flat(r, false),
+                values: &r.values,
+            })
+            .collect(),
     };
     serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())
 }

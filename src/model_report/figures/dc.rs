@@ -185,7 +185,7 @@ const fn t53(
 pub static SUBSEQUENT: [Figure; 7] = [
     relation(
         "relation.rivet-mode2",
-        "worst |T'_e - max(0, T'_m - 0.3)|, 12 A, rivet mode 2 (7 settings)",
+        "largest deviation of T'_e from max(0, T'_m - 0.3), 12 A, rivet mode 2 (7 settings)",
         &c::RELATION_RIVET_2,
         |o| m::relation(o, 0),
     ),
@@ -233,7 +233,7 @@ pub static SUBSEQUENT: [Figure; 7] = [
         name: "k1.mode1-less-mode2",
         label: "rivet K1, mode 1 less mode 2 (h 1)",
         thesis: 0.066 + 0.056,
-        thesis_text: "+0.066 - -0.056",
+        thesis_text: "+0.066 - (-0.056)",
         unit: "ms",
         tolerance: Tolerance::Above(0.03),
         spread: Spread::OfMargin(0.5),
