@@ -1,7 +1,7 @@
 //! `station model-report`: every thesis figure of docs/model.md's table, measured over a set of
 //! independent seeds, with its mean, spread, tolerance and verdict.
 //!
-//! Each figure ([`figures::FIGURES`]) names the conditions it is measured under
+//! Each figure ([`figures::all`]) names the conditions it is measured under
 //! ([`conditions`]): campaign files run through the firmware in process, as `station run` runs
 //! them, measured on the firmware's operation, cycle and resistance records; or, where a campaign
 //! file cannot express the conditions or the station does not measure the quantity, the rig
