@@ -156,10 +156,11 @@ enum Command {
     /// campaign without one). Prints `listening on ADDR:PORT` when ready; runs until killed.
     /// Commands, the rig I/O unit and the limits: docs/gateway.md.
     Gateway(GatewayArgs),
-    /// Every thesis figure of docs/model.md's table over independent seeds: mean, spread,
-    /// tolerance and result per figure, measured on the firmware's records (docs/model.md,
-    /// "Reproducing the figures").
-    #[command(name = "model-report", long_about = None)]
+    /// Every thesis figure of docs/model.md's table over independent seeds, with its result.
+    #[command(
+        name = "model-report",
+        long_about = contact_station::model_report::command::LONG_ABOUT
+    )]
     ModelReport(contact_station::model_report::command::ModelReportArgs),
     /// The rocker-switch dynamics model (thesis chapter 4): run switch files, optimise a design.
     Rocker {

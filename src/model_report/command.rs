@@ -5,19 +5,24 @@ use super::{default_seeds, figures, measure, Report};
 use crate::exit::Exit;
 use crate::{errln, outln};
 
-/// Every thesis figure of docs/model.md's table, measured over independent seeds.
-///
-/// Runs each figure's conditions as campaigns through the firmware in process (as `station run`
-/// does) and measures the figure on the firmware's records, or, where a campaign cannot express
-/// the conditions or the station does not measure the quantity, on the rig's truth (the table's
-/// `on` column says which). Prints per figure the thesis value, the mean ± standard deviation and
-/// range over the seeds, the tolerance, the bound on the standard deviation and the result: a
-/// figure passes when its mean is within the tolerance and its spread within the bound.
-///
-/// Seed s runs campaign k of a figure with the seed the sweep derives for grid point k of base
-/// seed s (SplitMix64), so every seed drives whole campaigns and no two seeds share one. The same
-/// seeds give the same report for any --jobs. Exit code 0 when the report is printed, whatever
-/// the figures' results (the last line counts them).
+/// `station model-report --help`: what the report measures, how seeds map to campaigns, and
+/// what a result means.
+pub const LONG_ABOUT: &str = "\
+Every thesis figure of docs/model.md's table, measured over independent seeds.
+
+Runs each figure's conditions as campaigns through the firmware in process (as `station run`
+does) and measures the figure on the firmware's records, or, where a campaign cannot express the
+conditions or the station does not measure the quantity, on the rig's truth (the `on` column says
+which). Prints per figure the thesis value, the mean +- standard deviation and the range over the
+seeds, the tolerance, the bound on the standard deviation and the result: a figure passes when its
+mean is within the tolerance and its standard deviation within the bound.
+
+Seed s runs campaign k of a figure with the seed `station sweep` gives grid point k of base seed s
+(SplitMix64), so each seed drives whole campaigns and no two seeds share one; the same seeds give
+the same report for any --jobs. Exit code 0 when the report is printed, whatever the figures'
+results (its last line counts them). See docs/model.md, \"Reproducing the figures\".";
+
+/// `station model-report`'s options.
 #[derive(clap::Args, Debug, Clone)]
 pub struct ModelReportArgs {
     /// Seeds 1 to N (2 to 1000).
