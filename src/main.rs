@@ -156,6 +156,12 @@ enum Command {
     /// campaign without one). Prints `listening on ADDR:PORT` when ready; runs until killed.
     /// Commands, the rig I/O unit and the limits: docs/gateway.md.
     Gateway(GatewayArgs),
+    /// Every thesis figure of docs/model.md's table over independent seeds, with its result.
+    #[command(
+        name = "model-report",
+        long_about = contact_station::model_report::command::LONG_ABOUT
+    )]
+    ModelReport(contact_station::model_report::command::ModelReportArgs),
     /// The rocker-switch dynamics model (thesis chapter 4): run switch files, optimise a design.
     Rocker {
         #[command(subcommand)]
@@ -307,6 +313,9 @@ fn command_line_end(e: &clap::Error) -> Exit {
 fn dispatch(command: Command) -> Exit {
     match command {
         Command::Rocker { cmd } => rocker(cmd),
+        Command::ModelReport(args) => {
+            contact_station::model_report::command::model_report_command(&args)
+        }
         Command::Check { campaign } => check(campaign),
         Command::Sweep {
             merge:
