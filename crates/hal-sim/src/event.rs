@@ -150,6 +150,7 @@ impl MakeEvent {
             arc_force_n_per_a: cp.arc.arc_force_n_per_a,
             molten_loss_j: cp.arc.molten_loss_j,
             melt_current_a: cp.arc.melt_current_a,
+            molten_absorption: cp.arc.molten_absorption,
         };
         let circuit = input.circuit;
         // The source at the first partings (most makes have one or two), read for the ignition

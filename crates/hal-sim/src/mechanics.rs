@@ -221,6 +221,8 @@ pub struct BounceInput {
     pub molten_loss_j: f64,
     /// Arc current below which the arc root does not melt the contact surface, A.
     pub melt_current_a: f64,
+    /// Share of the rebound an impact onto a molten pool absorbs per unit of its depth factor.
+    pub molten_absorption: f64,
 }
 
 /// Random numbers drawn once per make (kept so a recomputation is identical).
@@ -293,14 +295,15 @@ pub fn bounce_train(
     let mut support = Support::at_rest(p, draws);
     let mut t = 0.0; // current impact onset
     let mut w = inp.impact_velocity_m_s.max(1e-6);
-    let mut weld_loss = 0.0;
+    let mut pool = 0.0; // the depth factor of the pool the next impact lands on (0: none)
     let mut melted = false;
     let va = adhesion_velocity(p, inp.force_n);
     let max_imp = p.max_impacts.min(draws.restitution.len()).max(1);
     let force_factor = force_factor(p, inp.force_n);
     for k in 0..max_imp {
         let e = impact_restitution(p, inp, draws, k, (w, force_factor));
-        let v_rel = separation_velocity(e * w, va, weld_loss);
+        let (absorbed, weld_loss) = pool_losses(inp, pool, m_b);
+        let v_rel = separation_velocity(e * absorbed * w, va, weld_loss);
         if v_rel <= 0.0 {
             out.final_close_s = t;
             break;
@@ -326,7 +329,7 @@ pub fn bounce_train(
             closing_velocity_m_s: w_next,
             arc_current_a: drive.current_a,
         });
-        weld_loss = molten_loss(inp, drive.current_a, m_b, &mut melted);
+        pool = pool_depth_factor(inp, drive.current_a, &mut melted);
         out.impacts += 1;
         out.final_close_s = t_close;
         t = t_close;
@@ -393,19 +396,31 @@ fn rebound(
     (v_abs, flight)
 }
 
-/// The molten-pool loss (in velocity squared) at the parting after the re-closure onto the spot the
-/// first melting arc of the make left (`melted` records it; the later arcs burn on the torn,
-/// solidifying spot). An arc above the melting current `I_m` melts a pool whose depth under the root
-/// is `(a / 2)(I / I_m - I_m / I)` (the on-axis steady temperature of a uniform disc source on a
-/// half-space), and the impact onto it spends `W_0 (I / I_m - I_m / I)` of the rebound energy.
+/// The depth factor `I / I_m - I_m / I` of the pool the first melting arc of the make leaves for the
+/// next impact (0 without one; `melted` records it: the later arcs burn on the torn, solidifying
+/// spot). An arc above the melting current `I_m` melts a pool whose depth under the root is
+/// `(a / 2)(I / I_m - I_m / I)` (the on-axis steady temperature of a uniform disc source on a
+/// half-space).
 #[inline]
-fn molten_loss(inp: &BounceInput, current_a: f64, m_b: f64, melted: &mut bool) -> f64 {
+fn pool_depth_factor(inp: &BounceInput, current_a: f64, melted: &mut bool) -> f64 {
     let i_m = inp.melt_current_a;
     if *melted || i_m.is_nan() || i_m <= 0.0 || current_a <= i_m {
         return 0.0;
     }
     *melted = true;
-    2.0 * inp.molten_loss_j * (current_a / i_m - i_m / current_a) / m_b
+    current_a / i_m - i_m / current_a
+}
+
+/// What an impact onto a pool of depth factor `g` loses: the factor on its restitution (the molten
+/// and softened layer absorbs a share `eta_0 g` of the rebound, at most 90 %) and the work to tear the
+/// weld it leaves, in velocity squared (`2 W_0 g / M_b`).
+#[inline]
+fn pool_losses(inp: &BounceInput, g: f64, m_b: f64) -> (f64, f64) {
+    if g <= 0.0 {
+        return (1.0, 0.0);
+    }
+    let absorbed = 1.0 - (inp.molten_absorption * g).min(0.9);
+    (absorbed, 2.0 * inp.molten_loss_j * g / m_b)
 }
 
 /// How long impact `k` (0: the first) at approach velocity `w` keeps the contacts closed, s.
@@ -467,6 +482,7 @@ mod tests {
             arc_force_n_per_a: 0.0,
             molten_loss_j: 0.0,
             melt_current_a: 1.0e9,
+            molten_absorption: 0.0,
         }
     }
     const DRAWS: BounceDraws = BounceDraws {

@@ -193,6 +193,12 @@ pub struct ArcParams {
     /// volume under the root. Fitted to T'_e = T'_m - 0.3 ms at 12 A (figs 5.15/5.16) and T'_e of
     /// Table 5.3; it predicts the cut at other currents and forces.
     pub molten_loss_j: f64,
+    /// Share of the rebound the impact onto the pool absorbs per unit of its depth factor
+    /// `I / I_m - I_m / I`: the molten and softened layer deforms plastically under the impact (5.3.4:
+    /// the second impact's kinetic energy is "more easily absorbed"), a loss in proportion to the
+    /// impact's energy, beside the weld's fixed work `W_0`. Fitted with `W_0`: the two set the offset
+    /// and the slope of T'_e against T'_m at 12 A (figs 5.15/5.16).
+    pub molten_absorption: f64,
     /// Arc current below which the arc root's heat is conducted away without melting the surface, A:
     /// the disc source's centre reaches the melting point at `I_m = pi a k dT_m / U_e` (Holm's spot
     /// balance; root radius `a` 40 um, the load-bearing radius at 1-2 N; electrode heating voltage
@@ -440,8 +446,9 @@ impl ArcParams {
             arc_voltage_per_m: 18.4e3,
             min_arc_current_a: 0.4,
             arc_force_n_per_a: 0.004,
-            molten_loss_j: 0.6e-5,
+            molten_loss_j: 0.5e-5,
             melt_current_a: 5.0,
+            molten_absorption: 0.02,
             prestrike_probability: 0.3,
             prestrike_max_s: 8e-6,
             prestrike_min_voltage_v: 50.0,

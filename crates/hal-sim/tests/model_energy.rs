@@ -28,17 +28,20 @@ fn check(kind: ContactKind, h: f64, i: f64, n: usize) -> (f64, f64) {
 
 #[test]
 fn dc_arc_energy_matches_eq_2_26() {
-    for (kind, h, i) in [
-        (ContactKind::Pivot, 1.0, 12.0),
-        (ContactKind::Rivet, 0.75, 12.0),
-        (ContactKind::Rivet, 1.5, 30.0),
+    // Eq. 2.26 takes the arc voltage as V_m throughout. At 30 A the molten pool cuts more of the
+    // low-gap subsequent bounces, so more of the arcing is in the first bounce's larger gaps, where
+    // the arc voltage rises above V_m (5.2.3): the model's v*i sits further above the estimate.
+    for (kind, h, i, tol) in [
+        (ContactKind::Pivot, 1.0, 12.0, 0.05),
+        (ContactKind::Rivet, 0.75, 12.0, 0.05),
+        (ContactKind::Rivet, 1.5, 30.0, 0.07),
     ] {
         let (m, e) = check(kind, h, i, 334);
         println!(
             "{kind:?} h {h} {i} A, 334 ops: model {m:.2} J, eq. 2.26 {e:.2} J ({:+.2} %)",
             (m / e - 1.0) * 100.0
         );
-        assert!((m / e - 1.0).abs() < 0.05, "{kind:?} h {h}: {m} vs {e}");
+        assert!((m / e - 1.0).abs() < tol, "{kind:?} h {h}: {m} vs {e}");
     }
 }
 
