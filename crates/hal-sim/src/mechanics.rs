@@ -17,9 +17,9 @@
 //! cold-welded spots: they cover the Holm load-bearing area `F / (xi H)`, so the work to part them
 //! grows with the static force, `v_a(F) = v_a,ref sqrt(F / F_ref)`. With an arc the bounce
 //! flight feels the arc's repulsion, and the second impact, onto the pool the first melting arc
-//! left, loses the work to squeeze the pool and tear the weld it leaves at the next parting:
-//! `v = sqrt((e w)^2 - v_a^2 - 2 W(I) / M_b)`, `W(I) = W_0 (I / I_m - I_m / I)` above the melting
-//! current `I_m` (the pool's depth under a disc heat source at its steady state).
+//! left, loses a share of its rebound to the molten layer and the work to tear the weld it leaves:
+//! `v = sqrt(((1 - eta_0 g) e w)^2 - v_a^2 - 2 W_0 g / M_b)`, `g = I / I_m - I_m / I` above the
+//! melting current `I_m` (the pool's depth under a disc heat source at its steady state).
 //!
 //! **Bounce flight.** Free flight under the return force: the tip (mass `M_b`) decelerates at
 //! `(F - F_arc) / M_b`. The fixed contact's support is a damped oscillator (frequency `f_s`, decay

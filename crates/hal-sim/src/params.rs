@@ -185,13 +185,13 @@ pub struct ArcParams {
     /// Repulsive force of the arc (vapour pressure, electrodynamic blow-off) per ampere of arc current,
     /// N/A: lengthens the arcing first bounce. Fitted to K1 = +66 us (12 A, mode 1, fig 5.13).
     pub arc_force_n_per_a: f64,
-    /// Rebound energy the second impact loses on the molten pool the first melting arc of the make
-    /// leaves, per unit of the pool's depth factor `I / I_m - I_m / I`, J: the pool's depth under a
-    /// root of radius `a` is `(a / 2)(I / I_m - I_m / I)` (the steady on-axis temperature of a
-    /// uniform disc heat source on a half-space reaches the melting point there), and squeezing it
-    /// and tearing the weld it leaves (Erk and Finke's dynamic weld) costs work in proportion to its
-    /// volume under the root. Fitted to T'_e = T'_m - 0.3 ms at 12 A (figs 5.15/5.16) and T'_e of
-    /// Table 5.3; it predicts the cut at other currents and forces.
+    /// Work to tear the weld the molten pool of the make's first melting arc leaves at the second
+    /// impact (Erk and Finke's dynamic weld), per unit of the pool's depth factor
+    /// `I / I_m - I_m / I`, J: the pool's depth under a root of radius `a` is
+    /// `(a / 2)(I / I_m - I_m / I)` (the steady on-axis temperature of a uniform disc heat source on a
+    /// half-space reaches the melting point there). Fitted with `molten_absorption` to
+    /// T'_e = T'_m - 0.3 ms at 12 A (figs 5.15/5.16) over 8 seeds and T'_e of Table 5.3; it predicts
+    /// the cut at other currents and forces.
     pub molten_loss_j: f64,
     /// Share of the rebound the impact onto the pool absorbs per unit of its depth factor
     /// `I / I_m - I_m / I`: the molten and softened layer deforms plastically under the impact (5.3.4:
