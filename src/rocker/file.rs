@@ -20,7 +20,10 @@
 //!   `spring.stack_mm` are alternatives, refused together; a key or table given twice is named
 //!   with both lines; a sweep holds at most [`MAX_RUNS`] runs, counted without overflow.
 
-use rocker::{Actuator, Drive, Param, ParamError, Settings, SpringSeat, Switch, TipArm};
+pub use super::keys::apply;
+use super::keys::blame;
+use super::load::{Load, LoadKind};
+use rocker::{Actuator, Drive, Param, ParamError, Settings, Switch, TipArm};
 use std::collections::BTreeMap;
 use std::fmt;
 use std::ops::Range;
@@ -46,6 +49,12 @@ pub enum Target {
     TMax,
     /// `solver.output_dt_ms`.
     OutputDt,
+    /// `load.voltage_v`.
+    LoadVoltage,
+    /// `load.current_a`.
+    LoadCurrent,
+    /// `load.frequency_hz`.
+    LoadFrequency,
 }
 
 /// One numeric key of the file format.
@@ -124,6 +133,9 @@ pub fn key_defs() -> Vec<KeyDef> {
         ("solver.rtol", 1.0, 1e-12, 1e-4, Target::Rtol),
         ("solver.t_max_ms", 1e-3, 0.1, 100.0, Target::TMax),
         ("solver.output_dt_ms", 1e-3, 0.0, 1.0, Target::OutputDt),
+        ("load.voltage_v", 1.0, 1.0, 1000.0, Target::LoadVoltage),
+        ("load.current_a", 1.0, 0.01, 100.0, Target::LoadCurrent),
+        ("load.frequency_hz", 1.0, 0.0, 1000.0, Target::LoadFrequency),
     ];
     for (name, to_si, min, max, target) in extra {
         out.push(KeyDef {
@@ -209,6 +221,10 @@ pub enum FileErrorKind {
     Duplicate(Box<crate::campaign::value::Duplicate>),
     /// The sweep has more than [`MAX_RUNS`] points (`None`: more than `usize` counts).
     TooManyRuns(Option<usize>),
+    /// A key the `[load]` table needs is missing.
+    Missing,
+    /// A `[load]` value that does not fit the load's kind (why).
+    LoadMismatch(&'static str),
 }
 
 /// The largest switch file read: 1 MiB, as a campaign file ([`crate::input::MAX_BYTES`]).
@@ -276,6 +292,11 @@ impl fmt::Display for FileError {
             FileErrorKind::TooManyRuns(Some(n)) => {
                 write!(f, "the sweep has {n} runs; at most {MAX_RUNS} are allowed")
             }
+            FileErrorKind::Missing => write!(
+                f,
+                "is missing: a [load] table needs kind, voltage_v and current_a"
+            ),
+            FileErrorKind::LoadMismatch(why) => write!(f, "{why}"),
             FileErrorKind::TooManyRuns(None) => write!(
                 f,
                 "the sweep has more than {:.1e} runs; at most {MAX_RUNS} are allowed",
@@ -296,6 +317,8 @@ pub struct Case {
     pub drive: Drive,
     /// Solver settings.
     pub settings: Settings,
+    /// The `[load]` table, if any.
+    pub load: Option<Load>,
 }
 
 /// One swept key and its values (file units).
@@ -322,6 +345,7 @@ pub struct SwitchFile {
     file: String,
     text: String,
     spans: BTreeMap<&'static str, Range<usize>>,
+    load_table_start: Option<usize>,
 }
 
 type RawSection = BTreeMap<String, Spanned<toml::Value>>;
@@ -337,6 +361,7 @@ struct RawFile {
     drive: Option<RawSection>,
     model: Option<RawSection>,
     solver: Option<RawSection>,
+    load: Option<RawSection>,
     optimise: Option<RawSection>,
 }
 
@@ -430,12 +455,14 @@ impl SwitchFile {
                     output_dt_s: 10e-6,
                     ..Settings::default()
                 },
+                load: None,
             },
             axes: Vec::new(),
             bounds: Vec::new(),
             file: file.to_string(),
             text: text.to_string(),
             spans: BTreeMap::new(),
+            load_table_start: None,
         };
         if let Some(n) = &raw.name {
             // The name makes the default output directory out/rocker-<name>: one plain component.
@@ -453,13 +480,24 @@ impl SwitchFile {
             ("drive", &raw.drive),
             ("model", &raw.model),
             ("solver", &raw.solver),
+            ("load", &raw.load),
         ];
+        if let Some(table) = &raw.load {
+            out.base.load = Some(Load {
+                kind: LoadKind::Dc,
+                voltage_v: 0.0,
+                current_a: 0.0,
+                frequency_hz: 0.0,
+            });
+            out.load_table_start = table.values().map(|v| v.span().start).min();
+        }
         for (sec, table) in sections {
             for (k, v) in table.iter().flatten() {
                 out.key(&defs, sec, k, v)?;
             }
         }
         out.alternatives("spring.e_mm", "spring.stack_mm")?;
+        out.check_load()?;
         for (k, v) in raw.optimise.iter().flatten() {
             out.bound(&defs, k, v)?;
         }
@@ -560,12 +598,13 @@ impl SwitchFile {
         let allowed = match full {
             "drive.actuator" => "\"hand\", \"free\", \"prescribed\"",
             "model.tip_arm" => "\"listing\", \"eq45\"",
+            "load.kind" => "\"dc\", \"ac\"",
             _ => return Ok(false),
         };
-        let key: &'static str = if full == "drive.actuator" {
-            "drive.actuator"
-        } else {
-            "model.tip_arm"
+        let key: &'static str = match full {
+            "drive.actuator" => "drive.actuator",
+            "load.kind" => "load.kind",
+            _ => "model.tip_arm",
         };
         let span = v.span();
         let Some(s) = v.get_ref().as_str() else {
@@ -593,10 +632,55 @@ impl SwitchFile {
             ("drive.actuator", "prescribed") => self.base.drive.actuator = Actuator::Prescribed,
             ("model.tip_arm", "listing") => self.base.switch.tip_arm = TipArm::Listing,
             ("model.tip_arm", "eq45") => self.base.switch.tip_arm = TipArm::Eq45,
+            ("load.kind", "dc" | "ac") => {
+                if let Some(l) = &mut self.base.load {
+                    l.kind = if s == "dc" {
+                        LoadKind::Dc
+                    } else {
+                        LoadKind::Ac
+                    };
+                }
+            }
             _ => return Err(self.err(Some(&span), full, bad())),
         }
         self.spans.insert(key, span);
         Ok(true)
+    }
+
+    /// A `[load]` table names its kind, voltage and current; an a.c. load gets 50 Hz unless it says
+    /// otherwise, a d.c. load takes no frequency.
+    fn check_load(&mut self) -> Result<(), FileError> {
+        let Some(load) = self.base.load else {
+            return Ok(());
+        };
+        for key in ["load.kind", "load.voltage_v", "load.current_a"] {
+            if !self.spans.contains_key(key) {
+                let at = self.load_table_start.map(|s| s..s);
+                return Err(self.err(at.as_ref(), key, FileErrorKind::Missing));
+            }
+        }
+        let freq = self.spans.get("load.frequency_hz").cloned();
+        let swept_freq = self.axes.iter().find(|a| a.key == "load.frequency_hz");
+        let freqs: Vec<f64> = swept_freq.map_or(vec![load.frequency_hz], |a| a.values.clone());
+        match (load.kind, freq) {
+            (LoadKind::Dc, Some(span)) if freqs.iter().any(|&f| f != 0.0) => Err(self.err(
+                Some(&span),
+                "load.frequency_hz",
+                FileErrorKind::LoadMismatch("must be 0 (or left out) for a d.c. load"),
+            )),
+            (LoadKind::Ac, Some(span)) if freqs.iter().any(|&f| f < 1.0) => Err(self.err(
+                Some(&span),
+                "load.frequency_hz",
+                FileErrorKind::LoadMismatch("must be at least 1 Hz for an a.c. load"),
+            )),
+            (LoadKind::Ac, None) => {
+                if let Some(l) = &mut self.base.load {
+                    l.frequency_hz = 50.0;
+                }
+                Ok(())
+            }
+            _ => Ok(()),
+        }
     }
 
     fn bound(
@@ -681,88 +765,4 @@ impl SwitchFile {
     pub fn file(&self) -> &str {
         &self.file
     }
-}
-
-/// A value at a bound of its key in file units, moved onto the SI bound it stands for when the
-/// unit conversion rounded it just outside (by at most a few units in the last place).
-fn onto_range(p: Param, si: f64) -> f64 {
-    let r = rocker::params::range_of(p);
-    let near = |b: f64| (si - b).abs() <= 1e-12 * b.abs().max(f64::MIN_POSITIVE);
-    if si < r.min && near(r.min) {
-        r.min
-    } else if si > r.max && near(r.max) {
-        r.max
-    } else {
-        si
-    }
-}
-
-/// Sets one numeric key on a case.
-pub fn apply(c: &mut Case, d: &KeyDef, v: f64) {
-    let si = match d.target {
-        Target::Switch(p) => onto_range(p, v * d.to_si),
-        Target::EFixed => onto_range(Param::SpringLengthAtZero, v * d.to_si),
-        _ => v * d.to_si,
-    };
-    let s = &mut c.switch;
-    match d.target {
-        Target::Switch(p) => match p {
-            Param::H => s.h_m = si,
-            Param::BladeThickness => s.blade_thickness_m = si,
-            Param::TipRadius => s.tip_radius_m = si,
-            Param::K => s.k_n_per_m = si,
-            Param::FreeLength => s.free_length_m = si,
-            Param::SpringLengthAtZero => s.seat = SpringSeat::Fixed { e_m: si },
-            Param::Bmax => s.bmax_rad = si,
-            Param::Beta0 => s.beta0_rad = si,
-            Param::MuBlade => s.mu_blade = si,
-            Param::MuBore => s.mu_bore = si,
-            Param::BladeInertia => s.blade_inertia_kg_m2 = si,
-            Param::ActuatorInertia => s.actuator_inertia_kg_m2 = si,
-            Param::RockerInertia => s.rocker_inertia_kg_m2 = si,
-            Param::PlungerMass => s.plunger_mass_kg = si,
-            Param::PlungerCg => s.plunger_cg_m = si,
-            Param::ContactArm => s.contact_arm_m = si,
-            Param::StaticAngle => s.static_angle_rad = si,
-        },
-        Target::EFixed => s.seat = SpringSeat::Fixed { e_m: si },
-        Target::Stack => s.seat = SpringSeat::FollowsH { stack_m: si },
-        Target::AlphaDot => c.drive.alpha_dot_rad_s = si,
-        Target::HandFactor => {
-            if let Actuator::Hand { inertia_factor } = &mut c.drive.actuator {
-                *inertia_factor = si;
-            }
-        }
-        Target::Rtol => c.settings.rtol = si,
-        Target::TMax => c.settings.t_max_s = si,
-        Target::OutputDt => c.settings.output_dt_s = si,
-    }
-}
-
-/// The file key most likely responsible for a combination error.
-fn blame(e: &ParamError, spans: &BTreeMap<&'static str, Range<usize>>) -> Option<&'static str> {
-    let candidates: &[&'static str] = match e {
-        ParamError::OutOfRange { param, .. } => match param {
-            Param::SpringLengthAtZero => &["spring.e_mm", "spring.stack_mm", "geometry.h_mm"],
-            _ => &[],
-        },
-        ParamError::RockerTooLow { .. } => &["geometry.h_mm", "geometry.tip_radius_mm"],
-        ParamError::NoStartGeometry => &[
-            "geometry.beta0_rad",
-            "geometry.h_mm",
-            "geometry.tip_radius_mm",
-        ],
-        ParamError::PlungerCgOutside => &["inertia.plunger_cg_mm", "geometry.h_mm"],
-        ParamError::SpringNotCompressed { .. } => &[
-            "spring.free_length_mm",
-            "spring.e_mm",
-            "spring.stack_mm",
-            "geometry.h_mm",
-        ],
-    };
-    candidates
-        .iter()
-        .copied()
-        .find(|k| spans.contains_key(k))
-        .or_else(|| spans.keys().next().copied())
 }

@@ -26,6 +26,8 @@
 
 pub mod dir;
 pub mod file;
+mod keys;
+pub mod load;
 pub mod optimise;
 pub mod output;
 pub mod plots;
@@ -33,6 +35,7 @@ pub mod plots;
 use crate::{errln, outln};
 use file::SwitchFile;
 use output::Row;
+use rocker::bounce::{self, BounceParams};
 use rocker::{run, statics, Sample, Start};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -163,11 +166,20 @@ pub fn run_cases(f: &SwitchFile) -> Result<(Vec<Row>, String), file::FileError> 
             .zip(f.indices(i))
             .map(|(a, j)| a.values[j])
             .collect();
+        let forces = statics::forces(&c.switch).ok();
+        let post =
+            bounce::post_impact(&c.switch, &result, &BounceParams::standard(), &mut |_| {}).ok();
+        let under = match (&c.load, &post, &forces) {
+            (Some(l), Some(p), Some(f)) => Some(load::under_load(l, p, f.f1_pivot_n, f.f2_main_n)),
+            _ => None,
+        };
         rows.push(Row {
             case: *c,
             swept,
             result,
-            forces: statics::forces(&c.switch).ok(),
+            forces,
+            post,
+            under,
         });
     }
     Ok((rows, traj))
@@ -177,7 +189,8 @@ fn run_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<(), Box<dyn std::e
     let t0 = Instant::now();
     let (rows, traj) = run_cases(f)?;
     let axes: Vec<&str> = f.axes.iter().map(|a| a.key).collect();
-    output::write(out, "runs.csv", &output::runs_csv(&axes, &rows))?;
+    let loaded = f.base.load.is_some();
+    output::write(out, "runs.csv", &output::runs_csv(&axes, &rows, loaded))?;
     output::write(out, "trajectory.csv", &traj)?;
     plots::figures(&f.base, out)?;
     let wall = t0.elapsed().as_secs_f64();

@@ -14,7 +14,9 @@
 //! - Write errors name the path ([`OutputError`]).
 
 use super::file::Case;
+use super::load::{ContactLoad, LoadResult};
 use super::optimise::{Design, Optimised};
+use rocker::bounce::PostImpact;
 use rocker::{Actuator, Drive, RunResult, Sample, SpringSeat, StaticForces, Switch, TipArm};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -62,26 +64,81 @@ pub struct Row {
     pub result: RunResult,
     /// Static forces at rest (None when the rest geometry does not exist).
     pub forces: Option<StaticForces>,
+    /// The post-impact motion (None without an impact).
+    pub post: Option<PostImpact>,
+    /// The make under the file's `[load]` (None without one).
+    pub under: Option<LoadResult>,
 }
 
 fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or(String::new(), |x| format!("{x:.digits$}"))
 }
 
-/// `runs.csv`.
-pub fn runs_csv(axes: &[&str], rows: &[Row]) -> String {
+/// The post-impact columns of `runs.csv`.
+pub const BOUNCE_COLUMNS: &str = ",pivot_separation_ms,pivot_bounce_ms,pivot_first_bounce_ms,pivot_subsequent_bounce_ms,pivot_lift_mm,main_bounce_ms,main_lift_mm";
+
+/// The `[load]` columns of `runs.csv`: the pivot's, then the main contact's.
+pub const LOAD_COLUMNS: &str = ",electrical_pivot_bounce_ms,arc_energy_j,arc_energy_eq226_j,erosion_mm3_per_make,makes_to_wear_through,main_electrical_bounce_ms,main_arc_energy_j,main_arc_energy_eq226_j,main_erosion_mm3_per_make,main_makes_to_wear_through";
+
+fn bounce_cells(s: &mut String, p: Option<&PostImpact>) {
+    match p {
+        Some(p) => {
+            let _ = write!(
+                s,
+                ",{},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5}",
+                opt(p.pivot_separation_s.map(|t| t * 1e3), 5),
+                p.pivot_bounce_s() * 1e3,
+                p.pivot_first_bounce_s() * 1e3,
+                p.pivot_subsequent_bounce_s() * 1e3,
+                p.pivot_lift_m * 1e3,
+                p.main_bounce_s() * 1e3,
+                p.main_lift_m * 1e3,
+            );
+        }
+        None => s.push_str(",,,,,,,"),
+    }
+}
+
+fn load_cells(s: &mut String, l: Option<&ContactLoad>) {
+    match l {
+        Some(l) => {
+            let makes = if l.makes_to_wear_through.is_finite() {
+                format!("{:.0}", l.makes_to_wear_through)
+            } else {
+                String::new()
+            };
+            let _ = write!(
+                s,
+                ",{:.5},{:.6e},{:.6e},{:.6e},{makes}",
+                l.electrical_bounce_s * 1e3,
+                l.arc_energy_j,
+                l.arc_energy_eq226_j,
+                l.erosion_m3_per_make * 1e9,
+            );
+        }
+        None => s.push_str(",,,,,"),
+    }
+}
+
+/// `runs.csv`; `loaded` adds the `[load]` columns.
+pub fn runs_csv(axes: &[&str], rows: &[Row], loaded: bool) -> String {
     let mut s = String::from("run");
     for a in axes {
         let _ = write!(s, ",{}", a.replace('.', "_"));
     }
-    s.push_str(",k_n_per_mm,alpha_dot_rad_s,time_to_make_ms,beta_dot_impact_rad_s,ke_impact_j,outcome,end_t_ms,alpha_end_rad,alpha_dot_end_rad_s,f1_pivot_n,f2_main_n,f3_total_n\n");
+    s.push_str(",k_n_per_mm,alpha_dot_rad_s,time_to_make_ms,beta_dot_impact_rad_s,ke_impact_j,outcome,end_t_ms,alpha_end_rad,alpha_dot_end_rad_s,f1_pivot_n,f2_main_n,f3_total_n");
+    s.push_str(BOUNCE_COLUMNS);
+    if loaded {
+        s.push_str(LOAD_COLUMNS);
+    }
+    s.push('\n');
     for (i, r) in rows.iter().enumerate() {
         let _ = write!(s, "{}", i + 1);
         for v in &r.swept {
             let _ = write!(s, ",{v}");
         }
         let res = &r.result;
-        let _ = writeln!(
+        let _ = write!(
             s,
             ",{},{},{},{},{},{},{:.5},{:.6},{:.4},{},{},{}",
             r.case.switch.k_n_per_m / 1e3,
@@ -98,6 +155,12 @@ pub fn runs_csv(axes: &[&str], rows: &[Row]) -> String {
             opt(r.forces.map(|f| f.f2_main_n), 4),
             opt(r.forces.map(|f| f.f3_total_n), 4),
         );
+        bounce_cells(&mut s, r.post.as_ref());
+        if loaded {
+            load_cells(&mut s, r.under.as_ref().map(|u| &u.pivot));
+            load_cells(&mut s, r.under.as_ref().map(|u| &u.main));
+        }
+        s.push('\n');
     }
     s
 }

@@ -35,6 +35,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod blade;
+pub mod bounce;
 pub mod dopri;
 pub mod dynamics;
 pub mod geometry;

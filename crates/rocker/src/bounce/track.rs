@@ -1,0 +1,177 @@
+//! The integration loop of the post-impact motion: steps, the contacts' openings and closings located
+//! on the dense output, the peak gaps, the trajectory samples and the energy book.
+
+use super::{Blade, BounceError, BounceSample, EnergyBook, Interval, Intervals, PostImpact, H_MAX};
+use crate::dopri::{Dopri5, Tolerance};
+
+/// Trajectory sample interval, s.
+const SAMPLE_DT: f64 = 5e-6;
+/// Interior points per step at which the peak gaps are read.
+const PEAK_POINTS: usize = 4;
+
+/// A contact's open/closed state and the interval being built.
+struct Contact {
+    open: Option<Interval>,
+    done: Intervals,
+    peak: f64,
+}
+
+impl Contact {
+    fn new() -> Self {
+        Contact {
+            open: None,
+            done: Intervals::default(),
+            peak: 0.0,
+        }
+    }
+
+    /// Updates the state with the gap at `t`; `t_cross` is where the gap changed sign.
+    fn update(&mut self, gap: f64, t_cross: f64) {
+        match (&mut self.open, gap > 0.0) {
+            (None, true) => {
+                self.open = Some(Interval {
+                    open_s: t_cross,
+                    close_s: t_cross,
+                    peak_gap_m: gap,
+                })
+            }
+            (Some(iv), false) => {
+                iv.close_s = t_cross.max(iv.open_s);
+                let done = *iv;
+                self.done.push(done);
+                self.open = None;
+            }
+            _ => {}
+        }
+        self.watch(gap);
+    }
+
+    fn watch(&mut self, gap: f64) {
+        if let Some(iv) = &mut self.open {
+            iv.peak_gap_m = iv.peak_gap_m.max(gap);
+        }
+        self.peak = self.peak.max(gap);
+    }
+
+    fn finish(&mut self, t_end: f64) {
+        if let Some(mut iv) = self.open.take() {
+            iv.close_s = t_end;
+            self.done.push(iv);
+        }
+    }
+
+    fn is_open(&self) -> bool {
+        self.open.is_some()
+    }
+}
+
+/// Time in the last step where `gap(dense(t))` changes sign, by bisection.
+fn crossing(integ: &Dopri5<7>, gap: &dyn Fn(&[f64; 7]) -> f64, was_open: bool) -> f64 {
+    let (mut lo, mut hi) = (integ.t_prev(), integ.t());
+    for _ in 0..50 {
+        let mid = 0.5 * (lo + hi);
+        if (gap(&integ.dense(mid)) > 0.0) == was_open {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo <= 1e-13 {
+            break;
+        }
+    }
+    hi
+}
+
+fn tolerance(b: &Blade) -> Tolerance<7> {
+    let rtol = b.p.rtol;
+    let ke = 0.5 * b.sw.blade_inertia_kg_m2 * 1e4;
+    let gap = 1e-6;
+    Tolerance {
+        rtol,
+        atol: [
+            rtol * gap * 10.0,
+            rtol * gap * 1e3,
+            rtol * 0.1,
+            rtol * 10.0,
+            rtol * ke,
+            rtol * ke,
+            rtol * ke,
+        ],
+    }
+}
+
+pub(super) fn integrate(
+    b: &Blade,
+    z0: [f64; 7],
+    observe: &mut dyn FnMut(&BounceSample),
+) -> Result<PostImpact, BounceError> {
+    let f = |t: f64, z: &[f64; 7]| b.deriv(t, z);
+    let mut integ = Dopri5::new(0.0, z0, 1e-7, &f)?;
+    let tol = tolerance(b);
+    let pivot_gap = |z: &[f64; 7]| z[0];
+    let main_gap = |z: &[f64; 7]| (z[0] - b.y0) - b.sw.contact_arm_m * z[1];
+    let (mut pivot, mut main) = (Contact::new(), Contact::new());
+    let mut main_touched = false;
+    let mut separation = None;
+    let mut steps = 0u32;
+    let mut next_sample = 0.0;
+    let window = b.p.window_s;
+    while integ.t() < window {
+        let h = integ.next_h().min(H_MAX).min(window - integ.t());
+        match integ.step(h.max(1e-12), &tol, &f) {
+            Err(_) => return Err(BounceError::Solver),
+            Ok(false) => continue,
+            Ok(true) => steps += 1,
+        }
+        while next_sample <= integ.t() {
+            observe(&b.sample(next_sample, &integ.dense(next_sample)));
+            next_sample += SAMPLE_DT;
+        }
+        for i in 1..=PEAK_POINTS {
+            let t = integ.t_prev() + (integ.t() - integ.t_prev()) * i as f64 / PEAK_POINTS as f64;
+            let z = integ.dense(t);
+            pivot.watch(pivot_gap(&z));
+            if main_touched {
+                main.watch(main_gap(&z));
+            }
+        }
+        let z = *integ.y();
+        if !z.iter().all(|v| v.is_finite()) {
+            return Err(BounceError::Solver);
+        }
+        let pg = pivot_gap(&z);
+        if (pg > 0.0) != pivot.is_open() {
+            let tc = crossing(&integ, &pivot_gap, pivot.is_open());
+            if separation.is_none() && pg > 0.0 {
+                separation = Some(tc);
+            }
+            pivot.update(pg, tc);
+        }
+        let mg = main_gap(&z);
+        if !main_touched {
+            main_touched = mg < 0.0;
+        } else if (mg > 0.0) != main.is_open() {
+            let tc = crossing(&integ, &main_gap, main.is_open());
+            main.update(mg, tc);
+        }
+    }
+    pivot.finish(integ.t());
+    main.finish(integ.t());
+    let z = *integ.y();
+    let energy = EnergyBook {
+        initial_j: b.energy(&z0),
+        plunger_work_j: z[4],
+        pivot_loss_j: z[5],
+        main_loss_j: z[6],
+        final_j: b.energy(&z),
+    };
+    Ok(PostImpact {
+        pivot: pivot.done,
+        main: main.done,
+        pivot_separation_s: separation,
+        pivot_lift_m: pivot.peak.max(0.0),
+        main_lift_m: main.peak.max(0.0),
+        energy,
+        steps,
+    })
+}
