@@ -18,6 +18,7 @@ pub fn run_files() -> Vec<String> {
         .map(String::from)
         .to_vec();
     v.extend(super::plots::FIGURES.map(String::from));
+    v.extend(super::plots_bounce::FIGURES.map(String::from));
     v
 }
 

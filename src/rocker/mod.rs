@@ -14,7 +14,9 @@
 //!
 //! - [`file`](mod@file): switch files (TOML), validated with file:line:col errors; lists make sweeps.
 //! - [`output`]: runs.csv, trajectory.csv, summary.json, optimised.toml, optimise.json.
-//! - [`plots`]: the figure families (figs 4.16, 4.20-4.23, app. 1 fig 5).
+//! - [`plots`]: the figure families (figs 4.16, 4.20-4.23, app. 1 fig 5); [`plots_bounce`]: the
+//!   motion after impact (fig 3.8, 4.1) and the pivot bounce against KE_i (fig 4.27).
+//! - [`load`]: the make under a `[load]` table (electrical bounce, arc energy, erosion, wear).
 //! - [`optimise`]: lowest KE_i under the standard switch's static contact forces.
 //!
 //! # Contract
@@ -25,12 +27,14 @@
 //!   (every file is still written) and the CLI reports a full one once at the end.
 
 pub mod dir;
+mod errors;
 pub mod file;
 mod keys;
 pub mod load;
 pub mod optimise;
 pub mod output;
 pub mod plots;
+pub mod plots_bounce;
 
 use crate::{errln, outln};
 use file::SwitchFile;
@@ -59,8 +63,10 @@ pub enum RockerCommand {
         #[arg(long)]
         replace: bool,
     },
-    /// Search spring, geometry and blade inertia for the lowest KE_i at the file's hand speed, keeping the
-    /// standard switch's static pivot and main-contact forces; writes optimised.toml and optimise.json.
+    /// Search spring, geometry and blade inertia for the lowest KE_i (or, with `optimise.objective` and a
+    /// `[load]`, the lowest pivot arc energy or the most makes to wear through) at the file's hand speed,
+    /// keeping the standard switch's static pivot and main-contact forces; writes optimised.toml and
+    /// optimise.json.
     Optimise {
         /// The switch file; its `[optimise]` table sets the bounds.
         file: PathBuf,
@@ -193,6 +199,7 @@ fn run_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<(), Box<dyn std::e
     output::write(out, "runs.csv", &output::runs_csv(&axes, &rows, loaded))?;
     output::write(out, "trajectory.csv", &traj)?;
     plots::figures(&f.base, out)?;
+    plots_bounce::figures(&f.base, out)?;
     let wall = t0.elapsed().as_secs_f64();
     output::write(
         out,
@@ -253,6 +260,22 @@ fn optimise_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<u8, Box<dyn s
             (1.0 - b.ke_j / s.ke_j) * 100.0,
             b.bm_s * 1e3,
             s.bm_s * 1e3
+        );
+        let show = |d: &optimise::Design| match (d.post, d.under) {
+            (Some(p), Some(u)) => format!(
+                "T_m(P) {:.3} ms, pivot arc {:.3e} J/make, {:.0} makes to wear through",
+                p.pivot_bounce_s() * 1e3,
+                u.pivot.arc_energy_j,
+                u.pivot.makes_to_wear_through
+            ),
+            (Some(p), None) => format!("T_m(P) {:.3} ms", p.pivot_bounce_s() * 1e3),
+            _ => String::new(),
+        };
+        outln!(
+            "objective {}: {} (standard {})",
+            o.objective.name(),
+            show(b),
+            show(s)
         );
         outln!(
             "forces F1 pivot {:.3} N (>= {:.3}), F2 main {:.3} N (>= {:.3}), F3 {:.3} N",

@@ -1,6 +1,8 @@
 //! Design optimisation: the switch with the lowest impact energy `KE_i` at a given hand speed whose rest
 //! position keeps the static contact forces of the standard switch (pivot force `F1` and main-contact
-//! force `F2` no lower), the thesis' criterion of chapter 4.7.
+//! force `F2` no lower), the thesis' criterion of chapter 4.7; or, with a `[load]` table and
+//! `optimise.objective`, the lowest pivot arc energy per make or the most makes to wear through the
+//! pivot's silver inlay under the same constraints.
 //!
 //! Method (deterministic, no random numbers): a full grid of 4 levels per free variable over the bounds,
 //! then Nelder-Mead from the three best feasible grid points in coordinates scaled to the unit box
@@ -19,8 +21,10 @@
 //! - The result is feasible and no worse than the starting (base) design when that is feasible; the same
 //!   file gives the same result on every run.
 
-use super::file::{apply, key_defs, Case, KeyDef, SwitchFile};
-use rocker::{run, statics, NoTrace, Outcome, Settings, Start, StaticForces, Switch};
+use super::file::{apply, key_defs, Case, KeyDef, Objective, SwitchFile};
+use super::load::{under_load, LoadResult};
+use rocker::bounce::{post_impact, BounceParams, PostImpact};
+use rocker::{run, statics, NoTrace, Outcome, RunResult, Settings, Start, StaticForces, Switch};
 
 /// Default bounds (file units) when `[optimise]` gives none.
 pub const DEFAULT_BOUNDS: [(&str, f64, f64); 5] = [
@@ -44,6 +48,36 @@ pub struct Design {
     pub ke_j: f64,
     /// Time to make, s (infinite without impact).
     pub bm_s: f64,
+    /// The motion after impact (computed when the objective or the report needs it).
+    pub post: Option<PostImpact>,
+    /// The make under the file's load.
+    pub under: Option<LoadResult>,
+}
+
+impl Design {
+    /// The pivot's arc energy per make under the load (infinite without one).
+    pub fn pivot_arc_energy_j(&self) -> f64 {
+        self.under.map_or(f64::INFINITY, |u| u.pivot.arc_energy_j)
+    }
+
+    /// The pivot's makes to wear through under the load (0 without one).
+    pub fn makes_to_wear_through(&self) -> f64 {
+        self.under.map_or(0.0, |u| u.pivot.makes_to_wear_through)
+    }
+
+    /// Adds the post-impact motion and the make under load.
+    fn complete(&mut self, r: &RunResult) {
+        self.post = post_impact(&self.case.switch, r, &BounceParams::standard(), &mut |_| {}).ok();
+        self.under = match (&self.case.load, &self.post) {
+            (Some(l), Some(p)) => Some(under_load(
+                l,
+                p,
+                self.forces.f1_pivot_n,
+                self.forces.f2_main_n,
+            )),
+            _ => None,
+        };
+    }
 }
 
 /// The optimisation result.
@@ -59,6 +93,8 @@ pub struct Optimised {
     pub values: Vec<f64>,
     /// Designs evaluated.
     pub evaluations: usize,
+    /// What was minimised.
+    pub objective: Objective,
 }
 
 /// Why optimisation could not run.
@@ -79,8 +115,8 @@ impl std::fmt::Display for OptimiseError {
 
 impl std::error::Error for OptimiseError {}
 
-/// Evaluates one case.
-pub fn evaluate(case: &Case) -> Option<Design> {
+/// Evaluates one case; `full` adds the post-impact motion and the make under load.
+pub fn evaluate(case: &Case, full: bool) -> Option<Design> {
     case.switch.validate().ok()?;
     let forces = statics::forces(&case.switch).ok()?;
     let settings = Settings {
@@ -95,13 +131,19 @@ pub fn evaluate(case: &Case) -> Option<Design> {
         &mut NoTrace,
     )
     .ok()?;
-    Some(Design {
+    let mut d = Design {
         case: *case,
         forces,
         outcome: r.outcome,
         ke_j: r.ke_impact_j().unwrap_or(f64::INFINITY),
         bm_s: r.time_to_make_s().unwrap_or(f64::INFINITY),
-    })
+        post: None,
+        under: None,
+    };
+    if full {
+        d.complete(&r);
+    }
+    Some(d)
 }
 
 struct Problem<'a> {
@@ -111,6 +153,10 @@ struct Problem<'a> {
     f1_min: f64,
     f2_min: f64,
     ke_ref: f64,
+    objective: Objective,
+    /// The standard design's arc energy and makes to wear through, the objective's scale.
+    arc_ref: f64,
+    makes_ref: f64,
     evaluations: usize,
 }
 
@@ -126,7 +172,7 @@ impl Problem<'_> {
     /// Score: `KE_i / KE_ref` when feasible, otherwise above 10 by the size of the miss.
     fn score(&mut self, u: &[f64]) -> (f64, Option<Design>) {
         self.evaluations += 1;
-        let Some(d) = evaluate(&self.case(u)) else {
+        let Some(d) = evaluate(&self.case(u), self.objective != Objective::Ke) else {
             return (1e6, None);
         };
         let miss = (self.f1_min - d.forces.f1_pivot_n).max(0.0) / self.f1_min
@@ -136,7 +182,18 @@ impl Problem<'_> {
         } else if miss > 0.0 {
             (10.0 + 100.0 * miss, Some(d))
         } else {
-            (d.ke_j / self.ke_ref, Some(d))
+            (self.objective_value(&d), Some(d))
+        }
+    }
+
+    /// The objective of a feasible design, about 1 at the standard switch; the arc and wear
+    /// objectives break ties (designs whose pivot never opens) by `KE_i`.
+    fn objective_value(&self, d: &Design) -> f64 {
+        let ke = d.ke_j / self.ke_ref;
+        match self.objective {
+            Objective::Ke => ke,
+            Objective::PivotArcEnergy => d.pivot_arc_energy_j() / self.arc_ref + 1e-3 * ke,
+            Objective::MakesToWearThrough => self.makes_ref / d.makes_to_wear_through() + 1e-3 * ke,
         }
     }
 }
@@ -216,7 +273,14 @@ pub fn optimise(file: &SwitchFile) -> Result<Optimised, OptimiseError> {
         switch: Switch::standard(),
         ..file.base
     };
-    let standard = evaluate(&std_case).ok_or(OptimiseError::NoFeasibleDesign)?;
+    let standard = evaluate(&std_case, true).ok_or(OptimiseError::NoFeasibleDesign)?;
+    let positive = |v: f64, fallback: f64| {
+        if v.is_finite() && v > 0.0 {
+            v
+        } else {
+            fallback
+        }
+    };
     let mut p = Problem {
         base: file.base,
         defs,
@@ -228,6 +292,9 @@ pub fn optimise(file: &SwitchFile) -> Result<Optimised, OptimiseError> {
         } else {
             1e-3
         },
+        objective: file.objective,
+        arc_ref: positive(standard.pivot_arc_energy_j(), 1e-3),
+        makes_ref: positive(standard.makes_to_wear_through(), 1e4),
         evaluations: 0,
     };
     let n = bounds.len();
@@ -258,7 +325,9 @@ pub fn optimise(file: &SwitchFile) -> Result<Optimised, OptimiseError> {
         return Err(OptimiseError::NoFeasibleDesign);
     }
     let (_, design) = p.score(&u);
-    let best = design.ok_or(OptimiseError::NoFeasibleDesign)?;
+    let best = design
+        .and_then(|d| evaluate(&d.case, true))
+        .ok_or(OptimiseError::NoFeasibleDesign)?;
     let values = bounds
         .iter()
         .zip(&u)
@@ -270,5 +339,6 @@ pub fn optimise(file: &SwitchFile) -> Result<Optimised, OptimiseError> {
         bounds,
         values,
         evaluations: p.evaluations,
+        objective: file.objective,
     })
 }

@@ -253,8 +253,13 @@ pub fn summary_json(name: &str, file: &str, axes: &[&str], rows: &[Row], wall_s:
 }
 
 fn design_json(d: &Design) -> serde_json::Value {
+    let finite = |v: f64| v.is_finite().then_some(v);
     json!({
         "ke_impact_j": d.ke_j, "time_to_make_ms": d.bm_s * 1e3, "outcome": d.outcome.name(),
+        "pivot_bounce_ms": d.post.map(|p| p.pivot_bounce_s() * 1e3),
+        "pivot_lift_mm": d.post.map(|p| p.pivot_lift_m * 1e3),
+        "pivot_arc_energy_j": d.under.map(|u| u.pivot.arc_energy_j),
+        "makes_to_wear_through": d.under.and_then(|u| finite(u.pivot.makes_to_wear_through)),
         "f1_pivot_n": d.forces.f1_pivot_n, "f2_main_n": d.forces.f2_main_n, "f3_total_n": d.forces.f3_total_n,
         "parameters": case_json(&d.case),
     })
@@ -269,7 +274,7 @@ pub fn optimise_json(o: &Optimised, wall_s: f64) -> String {
         .map(|(&(k, lo, hi), v)| json!({ "key": k, "min": lo, "max": hi, "value": v }))
         .collect();
     let v = json!({
-        "objective": "lowest KE_i at the file's hand speed",
+        "objective": o.objective.name(),
         "constraints": { "f1_pivot_n_min": o.standard.forces.f1_pivot_n, "f2_main_n_min": o.standard.forces.f2_main_n },
         "standard": design_json(&o.standard), "optimised": design_json(&o.best),
         "ke_reduction_percent": (1.0 - o.best.ke_j / o.standard.ke_j) * 100.0,

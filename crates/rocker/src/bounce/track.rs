@@ -6,6 +6,8 @@ use crate::dopri::{Dopri5, Tolerance};
 
 /// Trajectory sample interval, s.
 const SAMPLE_DT: f64 = 5e-6;
+/// Step attempts before the integrator is taken to have stalled (a run takes about 1,200).
+const MAX_TRIES: u32 = 200_000;
 /// Interior points per step at which the peak gaps are read.
 const PEAK_POINTS: usize = 4;
 
@@ -116,9 +118,18 @@ pub(super) fn integrate(
     let mut steps = 0u32;
     let mut next_sample = 0.0;
     let window = b.p.window_s;
+    let mut tries = 0u32;
     while integ.t() < window {
-        let h = integ.next_h().min(H_MAX).min(window - integ.t());
-        match integ.step(h.max(1e-12), &tol, &f) {
+        tries += 1;
+        if tries > MAX_TRIES {
+            return Err(BounceError::Solver);
+        }
+        let rest = window - integ.t();
+        if rest < 1e-12 {
+            break;
+        }
+        let h = integ.next_h().min(H_MAX).min(rest);
+        match integ.step(h, &tol, &f) {
             Err(_) => return Err(BounceError::Solver),
             Ok(false) => continue,
             Ok(true) => steps += 1,

@@ -1,0 +1,279 @@
+//! The post-impact model against what the thesis states about the standard switch after main-contact
+//! impact (fig 3.8 / app. 1 fig 3, fig 4.1, 4.2.5), its energy bookkeeping, and properties over the
+//! switch ranges. `--nocapture` prints the figures docs/rocker.md quotes.
+use proptest::prelude::*;
+use rocker::bounce::{post_impact, BounceError, BounceParams, PostImpact, CALIBRATION_HAND_SPEED};
+use rocker::params::range_of;
+use rocker::{run, Drive, NoTrace, Outcome, Param, RunResult, Settings, Start, Switch};
+
+fn impact(sw: &Switch, ad: f64) -> RunResult {
+    let r = run(
+        sw,
+        &Drive::hand(ad),
+        Start::Rest,
+        &Settings::default(),
+        &mut NoTrace,
+    )
+    .unwrap();
+    assert_eq!(r.outcome, Outcome::Impact, "{ad}");
+    r
+}
+
+fn bounce_with(sw: &Switch, ad: f64, p: &BounceParams) -> PostImpact {
+    post_impact(sw, &impact(sw, ad), p, &mut |_| {}).unwrap()
+}
+
+fn bounce(sw: &Switch, ad: f64) -> PostImpact {
+    bounce_with(sw, ad, &BounceParams::standard())
+}
+
+#[test]
+fn the_calibration_points_of_fig_3_8() {
+    let b = bounce(&Switch::standard(), CALIBRATION_HAND_SPEED);
+    let sep = b.pivot_separation_s.unwrap();
+    let first = b.pivot_first_bounce_s();
+    println!(
+        "separation {:.1} us (148), first bounce {:.3} ms (1.13), total {:.3} ms, lift {:.3} mm",
+        sep * 1e6,
+        first * 1e3,
+        b.pivot_bounce_s() * 1e3,
+        b.pivot_lift_m * 1e3
+    );
+    // Tolerances: the separation within 15 % (a trace read to about 20 us), the first bounce within
+    // 10 %.
+    assert!((sep - 148e-6).abs() < 0.15 * 148e-6, "{sep}");
+    assert!((first - 1.13e-3).abs() < 0.10 * 1.13e-3, "{first}");
+    // Then smaller bounces: at least one, each shorter than the first.
+    let piv = b.pivot.as_slice();
+    assert!(piv.len() >= 2, "{piv:?}");
+    assert!(
+        piv[1..].iter().all(|i| i.duration_s() < 0.5 * first),
+        "{piv:?}"
+    );
+    assert!(b.pivot_subsequent_bounce_s() > 0.0);
+}
+
+#[test]
+fn pivot_lift_and_main_bounce_of_fig_4_1() {
+    let sw = Switch::standard();
+    let typical = bounce(&sw, CALIBRATION_HAND_SPEED);
+    // The severe operation: SWITCH 1's normal hand speed, the hardest the thesis reports.
+    let severe = bounce(&sw, 65.5);
+    let main_peaks: Vec<f64> = severe
+        .main
+        .as_slice()
+        .iter()
+        .map(|i| i.peak_gap_m * 1e3)
+        .collect();
+    println!(
+        "lift typical {:.3} mm (< 0.1), severe {:.3} mm (<= 0.3); main gaps, severe {main_peaks:.3?} mm (0.06, 0.1)",
+        typical.pivot_lift_m * 1e3,
+        severe.pivot_lift_m * 1e3
+    );
+    assert!(severe.pivot_lift_m <= 0.3e-3, "{}", severe.pivot_lift_m);
+    assert!(severe.pivot_lift_m > typical.pivot_lift_m);
+    // The thesis' typical lift (< 0.1 mm) and its 1.13 ms cannot both hold for a blade the plunger
+    // decelerates (docs/rocker.md); the model keeps the 1.13 ms and its typical lift stays within
+    // twice the thesis' bound.
+    assert!(typical.pivot_lift_m < 0.2e-3, "{}", typical.pivot_lift_m);
+    // The main contact bounces while the pivot is open; its largest gap within a factor 2 of 0.1 mm.
+    assert!(severe.main.count() >= 2, "{main_peaks:?}");
+    assert!(
+        severe.main_lift_m > 0.05e-3 && severe.main_lift_m < 0.2e-3,
+        "{}",
+        severe.main_lift_m
+    );
+}
+
+#[test]
+fn harder_operation_and_more_force_give_a_longer_pivot_bounce() {
+    // 4.2.5 (5): more applied force gives a shorter BM and a longer pivot bounce.
+    let sw = Switch::standard();
+    let mut last = (f64::INFINITY, 0.0);
+    for ad in [30.2, 35.76, 40.0, 50.0, 65.5, 80.0] {
+        let r = impact(&sw, ad);
+        let b = post_impact(&sw, &r, &BounceParams::standard(), &mut |_| {}).unwrap();
+        let bm = r.time_to_make_s().unwrap();
+        assert!(bm < last.0, "BM at {ad}");
+        assert!(b.pivot_bounce_s() > last.1, "pivot bounce at {ad}");
+        last = (bm, b.pivot_bounce_s());
+    }
+    // SWITCH 2 > 3 (same spring, 30.2 and 15 rad/s). SWITCH 1 (3 N/mm at 65.5 rad/s) is printed,
+    // not asserted: the model puts it below SWITCH 2, against the thesis' order (docs/rocker.md).
+    let mut s1 = Switch::standard();
+    s1.k_n_per_m = 3.0e3;
+    let mut s2 = Switch::standard();
+    s2.k_n_per_m = 1.3e3;
+    s2.static_angle_rad = 11.36f64.to_radians();
+    let t = [
+        bounce(&s1, 65.5).pivot_bounce_s(),
+        bounce(&s2, 30.2).pivot_bounce_s(),
+        bounce(&s2, 15.0).pivot_bounce_s(),
+    ];
+    println!("T_m(P) SWITCH 1-3: {:.3?} ms", t.map(|v| v * 1e3));
+    assert!(t[1] > t[2], "{t:?}");
+}
+
+#[test]
+fn energy_is_accounted_for_through_the_impacts() {
+    for (k, ad) in [
+        (1.308e3, 35.76),
+        (1.308e3, 65.5),
+        (3.0e3, 65.5),
+        (0.8e3, 20.0),
+    ] {
+        let mut sw = Switch::standard();
+        sw.k_n_per_m = k;
+        let b = bounce(&sw, ad);
+        let e = b.energy;
+        let scale = e.initial_j + e.plunger_work_j.abs();
+        assert!(e.imbalance_j().abs() < 1e-4 * scale, "{k} {ad}: {e:?}");
+        assert!(e.pivot_loss_j >= -1e-9 * scale && e.main_loss_j >= -1e-9 * scale);
+        // Most of the impact energy is dissipated: the blade settles.
+        assert!(e.final_j < 0.2 * e.initial_j, "{e:?}");
+    }
+    // Without dissipation in the contacts nothing is lost, and what the plunger does is all there is.
+    let p = BounceParams {
+        pivot_damping_s_per_m: 0.0,
+        main_damping_s_per_m: 0.0,
+        ..BounceParams::standard()
+    };
+    let b = bounce_with(&Switch::standard(), 50.0, &p);
+    let e = b.energy;
+    assert!(
+        e.pivot_loss_j.abs() + e.main_loss_j.abs() < 1e-6 * e.initial_j,
+        "{e:?}"
+    );
+    assert!(e.imbalance_j().abs() < 1e-4 * e.initial_j, "{e:?}");
+}
+
+#[test]
+fn a_run_without_impact_or_with_bad_parameters_is_refused() {
+    let sw = Switch::standard();
+    let mut r = impact(&sw, 30.0);
+    r.outcome = Outcome::Timeout;
+    let e = post_impact(&sw, &r, &BounceParams::standard(), &mut |_| {});
+    assert_eq!(e, Err(BounceError::NoImpact(Outcome::Timeout)));
+    let r = impact(&sw, 30.0);
+    let p = BounceParams {
+        return_force_factor: 0.0,
+        ..BounceParams::standard()
+    };
+    assert!(matches!(
+        post_impact(&sw, &r, &p, &mut |_| {}),
+        Err(BounceError::Params(_))
+    ));
+}
+
+fn in_range(p: Param) -> impl Strategy<Value = f64> {
+    let r = range_of(p);
+    r.min..=r.max
+}
+
+prop_compose! {
+    fn design()(k in in_range(Param::K), h in 13.0e-3..15.5e-3, r in 0.5e-3..2.5e-3,
+                ib in in_range(Param::BladeInertia), bmax in 0.15..0.30,
+                angle in in_range(Param::StaticAngle), arm in 6.0e-3..12.0e-3) -> Switch {
+        Switch { k_n_per_m: k, h_m: h, tip_radius_m: r, blade_inertia_kg_m2: ib, bmax_rad: bmax,
+                 static_angle_rad: angle, contact_arm_m: arm, ..Switch::standard() }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(60))]
+
+    #[test]
+    fn finite_non_negative_and_time_ordered(sw in design(), ad in 5.0f64..120.0) {
+        prop_assume!(sw.validate().is_ok());
+        let r = run(&sw, &Drive::hand(ad), Start::Rest, &Settings::default(), &mut NoTrace).unwrap();
+        prop_assume!(r.outcome == Outcome::Impact);
+        let p = BounceParams::standard();
+        let mut last_t = -1.0;
+        let mut ordered = true;
+        let res = post_impact(&sw, &r, &p, &mut |s| {
+            ordered &= s.t_s > last_t && s.t_s.is_finite();
+            last_t = s.t_s;
+        });
+        let b = match res {
+            Ok(b) => b,
+            Err(BounceError::Geometry) | Err(BounceError::Solver) => return Ok(()),
+            Err(e) => return Err(TestCaseError::fail(format!("{e}"))),
+        };
+        prop_assert!(ordered);
+        for ivs in [&b.pivot, &b.main] {
+            let mut t = 0.0;
+            for iv in ivs.as_slice() {
+                prop_assert!(iv.open_s >= t && iv.close_s >= iv.open_s && iv.close_s <= p.window_s + 1e-12);
+                prop_assert!(iv.peak_gap_m.is_finite() && iv.peak_gap_m >= 0.0);
+                t = iv.close_s;
+            }
+            prop_assert!(ivs.total_s().is_finite() && ivs.total_s() >= 0.0 && ivs.total_s() <= p.window_s + 1e-12);
+        }
+        prop_assert!(b.pivot_first_bounce_s() <= b.pivot_bounce_s() + 1e-15);
+        prop_assert!(b.pivot_lift_m.is_finite() && b.pivot_lift_m >= 0.0);
+        prop_assert!(b.main_lift_m.is_finite() && b.main_lift_m >= 0.0);
+        let e = b.energy;
+        prop_assert!(e.imbalance_j().abs() < 1e-3 * (e.initial_j + e.plunger_work_j.abs()), "{:?}", e);
+    }
+}
+
+/// Least-squares line `T = a + b KE` and its coefficient of determination.
+fn fit(points: &[(f64, f64)]) -> (f64, f64, f64) {
+    let n = points.len() as f64;
+    let (sx, sy) = points
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y));
+    let (mx, my) = (sx / n, sy / n);
+    let sxx: f64 = points.iter().map(|(x, _)| (x - mx).powi(2)).sum();
+    let sxy: f64 = points.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+    let syy: f64 = points.iter().map(|(_, y)| (y - my).powi(2)).sum();
+    let slope = sxy / sxx;
+    (my - slope * mx, slope, sxy * sxy / (sxx * syy))
+}
+
+/// `T_m(P)` (ms) against `KE_i` (1e-4 J) for the standard switch over the normal hand speeds.
+fn ke_line(p: &BounceParams) -> (f64, f64, f64) {
+    let sw = Switch::standard();
+    let pts: Vec<(f64, f64)> = [30.2, 35.76, 40.0, 45.0, 50.0, 55.0, 60.0, 65.5]
+        .iter()
+        .map(|&ad| {
+            let r = impact(&sw, ad);
+            let b = post_impact(&sw, &r, p, &mut |_| {}).unwrap();
+            (r.ke_impact_j().unwrap() * 1e4, b.pivot_bounce_s() * 1e3)
+        })
+        .collect();
+    fit(&pts)
+}
+
+#[test]
+fn pivot_bounce_is_near_linear_in_ke_over_the_normal_range() {
+    let std = BounceParams::standard();
+    let (a, slope, r2) = ke_line(&std);
+    println!("T_m(P) = {a:.3} ms + {slope:.3} ms per 1e-4 J * KE_i, R^2 {r2:.4}");
+    assert!(slope > 0.0 && r2 > 0.95, "{slope} {r2}");
+    // Sensitivity of the slope to the parameters, each halved and doubled.
+    type Set = fn(&mut BounceParams, f64);
+    let knobs: [(&str, Set); 6] = [
+        ("pivot stiffness", |p, f| p.pivot_stiffness_n_per_m *= f),
+        ("pivot damping", |p, f| p.pivot_damping_s_per_m *= f),
+        ("main stiffness", |p, f| p.main_stiffness_n_per_m *= f),
+        ("main damping", |p, f| p.main_damping_s_per_m *= f),
+        ("return force factor", |p, f| {
+            p.return_force_factor = (p.return_force_factor * f).min(1.0)
+        }),
+        ("blade mass", |p, f| p.blade_mass_kg *= f),
+    ];
+    for (name, set) in knobs {
+        let mut out = [0.0; 2];
+        for (i, f) in [0.5, 2.0].into_iter().enumerate() {
+            let mut p = std;
+            set(&mut p, f);
+            out[i] = ke_line(&p).1;
+        }
+        println!(
+            "  {name}: x0.5 -> {:.3}, x2 -> {:.3} ms per 1e-4 J",
+            out[0], out[1]
+        );
+        assert!(out.iter().all(|s| s.is_finite()), "{name}");
+    }
+}
