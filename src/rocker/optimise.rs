@@ -257,6 +257,35 @@ fn nelder_mead(p: &mut Problem, start: &[f64], iters: usize) -> (f64, Vec<f64>) 
     (vals[best], pts[best].clone())
 }
 
+/// Every point of a 4-level grid over the unit box in `n` variables, scored, best first.
+fn grid_scores(p: &mut Problem, n: usize) -> Vec<(f64, Vec<f64>)> {
+    let levels = 4usize;
+    let mut grid: Vec<(f64, Vec<f64>)> = Vec::new();
+    for i in 0..levels.pow(n as u32) {
+        let mut k = i;
+        let u: Vec<f64> = (0..n)
+            .map(|_| {
+                let l = k % levels;
+                k /= levels;
+                l as f64 / (levels - 1) as f64
+            })
+            .collect();
+        let s = p.score(&u).0;
+        grid.push((s, u));
+    }
+    grid.sort_by(|a, b| a.0.total_cmp(&b.0));
+    grid
+}
+
+/// `v` when it is finite and positive, else `fallback`.
+fn positive_or(v: f64, fallback: f64) -> f64 {
+    if v.is_finite() && v > 0.0 {
+        v
+    } else {
+        fallback
+    }
+}
+
 /// Runs the optimisation for a switch file (its base case gives the hand speed and the fixed values).
 pub fn optimise(file: &SwitchFile) -> Result<Optimised, OptimiseError> {
     let defs_all = key_defs();
@@ -274,13 +303,6 @@ pub fn optimise(file: &SwitchFile) -> Result<Optimised, OptimiseError> {
         ..file.base
     };
     let standard = evaluate(&std_case, true).ok_or(OptimiseError::NoFeasibleDesign)?;
-    let positive = |v: f64, fallback: f64| {
-        if v.is_finite() && v > 0.0 {
-            v
-        } else {
-            fallback
-        }
-    };
     let mut p = Problem {
         base: file.base,
         defs,
@@ -293,26 +315,11 @@ pub fn optimise(file: &SwitchFile) -> Result<Optimised, OptimiseError> {
             1e-3
         },
         objective: file.objective,
-        arc_ref: positive(standard.pivot_arc_energy_j(), 1e-3),
-        makes_ref: positive(standard.makes_to_wear_through(), 1e4),
+        arc_ref: positive_or(standard.pivot_arc_energy_j(), 1e-3),
+        makes_ref: positive_or(standard.makes_to_wear_through(), 1e4),
         evaluations: 0,
     };
-    let n = bounds.len();
-    let levels = 4usize;
-    let mut grid: Vec<(f64, Vec<f64>)> = Vec::new();
-    for i in 0..levels.pow(n as u32) {
-        let mut k = i;
-        let u: Vec<f64> = (0..n)
-            .map(|_| {
-                let l = k % levels;
-                k /= levels;
-                l as f64 / (levels - 1) as f64
-            })
-            .collect();
-        let s = p.score(&u).0;
-        grid.push((s, u));
-    }
-    grid.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let grid = grid_scores(&mut p, bounds.len());
     let mut best: Option<(f64, Vec<f64>)> = None;
     for (_, u) in grid.iter().take(3) {
         let (s, v) = nelder_mead(&mut p, u, 150);

@@ -19,7 +19,8 @@
 //! Modules, one concept each: [`params`] (the switch, its documented ranges), [`geometry`] (the contact
 //! constraint, Eqs 4.10/4.11), [`dynamics`] (the four-state equations of motion), [`dopri`] (the
 //! Dormand-Prince integrator), [`simulate`] (one run with event location and named outcomes),
-//! [`statics`] (Table 4.4), [`blade`] (Eq 4.20, Table 4.5), [`report`] (the impact values as the thesis'
+//! [`statics`] (Table 4.4), [`blade`] (Eq 4.20, Table 4.5), [`bounce`] (after impact: the blade
+//! leaving the pivot and bouncing on both contacts, the pivot bounce `T_m(P)`), [`report`] (the impact values as the thesis'
 //! programme ENERGY reported them, on its 25-µs output grid, for comparisons with its tables), and the
 //! private `validate` ([`Switch::validate`]: the ranges and the start geometry together).
 //!

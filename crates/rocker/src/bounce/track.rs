@@ -102,6 +102,55 @@ fn tolerance(b: &Blade) -> Tolerance<7> {
     }
 }
 
+/// Both contacts' state during the integration.
+struct Watch<'a> {
+    b: &'a Blade,
+    pivot: Contact,
+    main: Contact,
+    main_touched: bool,
+    separation: Option<f64>,
+}
+
+impl Watch<'_> {
+    fn pivot_gap(z: &[f64; 7]) -> f64 {
+        z[0]
+    }
+
+    fn main_gap(&self, z: &[f64; 7]) -> f64 {
+        (z[0] - self.b.y0) - self.b.sw.contact_arm_m * z[1]
+    }
+}
+
+/// The peak gaps inside the last step, and the openings and closings at its end.
+fn watch_step(integ: &Dopri5<7>, s: &mut Watch) {
+    for i in 1..=PEAK_POINTS {
+        let t = integ.t_prev() + (integ.t() - integ.t_prev()) * i as f64 / PEAK_POINTS as f64;
+        let z = integ.dense(t);
+        s.pivot.watch(Watch::pivot_gap(&z));
+        if s.main_touched {
+            let g = s.main_gap(&z);
+            s.main.watch(g);
+        }
+    }
+    let z = *integ.y();
+    let pg = Watch::pivot_gap(&z);
+    if (pg > 0.0) != s.pivot.is_open() {
+        let tc = crossing(integ, &Watch::pivot_gap, s.pivot.is_open());
+        if s.separation.is_none() && pg > 0.0 {
+            s.separation = Some(tc);
+        }
+        s.pivot.update(pg, tc);
+    }
+    let mg = s.main_gap(&z);
+    if !s.main_touched {
+        s.main_touched = mg < 0.0;
+    } else if (mg > 0.0) != s.main.is_open() {
+        let main_gap = |z: &[f64; 7]| s.main_gap(z);
+        let tc = crossing(integ, &main_gap, s.main.is_open());
+        s.main.update(mg, tc);
+    }
+}
+
 pub(super) fn integrate(
     b: &Blade,
     z0: [f64; 7],
@@ -110,11 +159,13 @@ pub(super) fn integrate(
     let f = |t: f64, z: &[f64; 7]| b.deriv(t, z);
     let mut integ = Dopri5::new(0.0, z0, 1e-7, &f)?;
     let tol = tolerance(b);
-    let pivot_gap = |z: &[f64; 7]| z[0];
-    let main_gap = |z: &[f64; 7]| (z[0] - b.y0) - b.sw.contact_arm_m * z[1];
-    let (mut pivot, mut main) = (Contact::new(), Contact::new());
-    let mut main_touched = false;
-    let mut separation = None;
+    let mut s = Watch {
+        b,
+        pivot: Contact::new(),
+        main: Contact::new(),
+        main_touched: false,
+        separation: None,
+    };
     let mut steps = 0u32;
     let mut next_sample = 0.0;
     let window = b.p.window_s;
@@ -138,34 +189,18 @@ pub(super) fn integrate(
             observe(&b.sample(next_sample, &integ.dense(next_sample)));
             next_sample += SAMPLE_DT;
         }
-        for i in 1..=PEAK_POINTS {
-            let t = integ.t_prev() + (integ.t() - integ.t_prev()) * i as f64 / PEAK_POINTS as f64;
-            let z = integ.dense(t);
-            pivot.watch(pivot_gap(&z));
-            if main_touched {
-                main.watch(main_gap(&z));
-            }
-        }
         let z = *integ.y();
         if !z.iter().all(|v| v.is_finite()) {
             return Err(BounceError::Solver);
         }
-        let pg = pivot_gap(&z);
-        if (pg > 0.0) != pivot.is_open() {
-            let tc = crossing(&integ, &pivot_gap, pivot.is_open());
-            if separation.is_none() && pg > 0.0 {
-                separation = Some(tc);
-            }
-            pivot.update(pg, tc);
-        }
-        let mg = main_gap(&z);
-        if !main_touched {
-            main_touched = mg < 0.0;
-        } else if (mg > 0.0) != main.is_open() {
-            let tc = crossing(&integ, &main_gap, main.is_open());
-            main.update(mg, tc);
-        }
+        watch_step(&integ, &mut s);
     }
+    let Watch {
+        mut pivot,
+        mut main,
+        separation,
+        ..
+    } = s;
     pivot.finish(integ.t());
     main.finish(integ.t());
     let z = *integ.y();
