@@ -240,11 +240,11 @@ fn optimise_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<u8, Box<dyn s
         }
     };
     let name = format!("{}-optimised", f.name);
-    output::write(
-        out,
-        "optimised.toml",
-        &output::switch_toml(&o.best.case.switch, &o.best.case.drive, &name),
-    )?;
+    let mut toml = output::switch_toml(&o.best.case.switch, &o.best.case.drive, &name);
+    if let Some(l) = &o.best.case.load {
+        toml.push_str(&output::load_toml(l));
+    }
+    output::write(out, "optimised.toml", &toml)?;
     output::write(
         out,
         "optimise.json",

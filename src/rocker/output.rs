@@ -14,7 +14,7 @@
 //! - Write errors name the path ([`OutputError`]).
 
 use super::file::Case;
-use super::load::{ContactLoad, LoadResult};
+use super::load::{ContactLoad, Load, LoadKind, LoadResult};
 use super::optimise::{Design, Optimised};
 use rocker::bounce::PostImpact;
 use rocker::{Actuator, Drive, RunResult, Sample, SpringSeat, StaticForces, Switch, TipArm};
@@ -243,6 +243,9 @@ pub fn summary_json(name: &str, file: &str, axes: &[&str], rows: &[Row], wall_s:
         "time_to_make_ms": stats(&get(&|r| r.time_to_make_s().map(|t| t * 1e3))),
         "beta_dot_impact_rad_s": stats(&get(&|r| r.beta_dot_impact_rad_s())),
         "ke_impact_j": stats(&get(&|r| r.ke_impact_j())),
+        "pivot_bounce_ms": stats(&rows.iter().filter_map(|r| r.post.map(|p| p.pivot_bounce_s() * 1e3)).collect::<Vec<_>>()),
+        "pivot_lift_mm": stats(&rows.iter().filter_map(|r| r.post.map(|p| p.pivot_lift_m * 1e3)).collect::<Vec<_>>()),
+        "pivot_arc_energy_j": stats(&rows.iter().filter_map(|r| r.under.map(|u| u.pivot.arc_energy_j)).collect::<Vec<_>>()),
         "lowest_ke": best.map(|(i, r)| json!({ "run": i + 1, "ke_impact_j": r.result.end.ke_j,
             "time_to_make_ms": r.result.end.t_s * 1e3, "parameters": case_json(&r.case) })),
         "base": rows.first().map(|r| case_json(&r.case)),
@@ -290,6 +293,20 @@ pub fn tidy(v: f64) -> f64 {
     }
     let mag = 10f64.powi(8 - v.abs().log10().floor() as i32);
     (v * mag).round() / mag
+}
+
+/// The `[load]` table of a switch file.
+pub fn load_toml(l: &Load) -> String {
+    let kind = match l.kind {
+        LoadKind::Dc => "dc",
+        LoadKind::Ac => "ac",
+    };
+    format!(
+        "\n[load]\nkind = \"{kind}\"\nvoltage_v = {}\ncurrent_a = {}\nfrequency_hz = {}\n",
+        tidy(l.voltage_v),
+        tidy(l.current_a),
+        tidy(l.frequency_hz)
+    )
 }
 
 /// A complete switch file for a switch and drive.
