@@ -30,8 +30,8 @@ pub struct BounceParams {
     /// Hunt-Crossley dissipation of the main contact, s/m (see `pivot_damping_s_per_m`).
     pub main_damping_s_per_m: f64,
     /// Share of the plunger's normal force that holds the blade down while it bounces. The rigid blade
-    /// under the whole force makes the first pivot bounce 0.4-0.5 ms; fig 3.8's 1.13 ms needs about a
-    /// third of it (the thesis' own pair, 1.13 ms with a lift under 0.1 mm, bounds the blade's mean
+    /// under the whole force makes the first pivot bounce 0.4-0.5 ms; fig 3.8's 1.13 ms needs about
+    /// half of it (the thesis' own pair, 1.13 ms with a lift under 0.1 mm, bounds the blade's mean
     /// deceleration at the pivot by 630 m/s², a quarter of what the whole force gives). Fitted to the
     /// 1.13 ms; the least physical parameter of the model.
     pub return_force_factor: f64,
