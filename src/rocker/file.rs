@@ -20,9 +20,12 @@
 //!   `spring.stack_mm` are alternatives, refused together; a key or table given twice is named
 //!   with both lines; a sweep holds at most [`MAX_RUNS`] runs, counted without overflow.
 
-use rocker::{Actuator, Drive, Param, ParamError, Settings, SpringSeat, Switch, TipArm};
+pub use super::errors::{FileError, FileErrorKind};
+pub use super::keys::apply;
+use super::keys::blame;
+use super::load::{Load, LoadKind};
+use rocker::{Actuator, Drive, Param, Settings, Switch, TipArm};
 use std::collections::BTreeMap;
-use std::fmt;
 use std::ops::Range;
 use std::path::Path;
 use toml::Spanned;
@@ -46,6 +49,12 @@ pub enum Target {
     TMax,
     /// `solver.output_dt_ms`.
     OutputDt,
+    /// `load.voltage_v`.
+    LoadVoltage,
+    /// `load.current_a`.
+    LoadCurrent,
+    /// `load.frequency_hz`.
+    LoadFrequency,
 }
 
 /// One numeric key of the file format.
@@ -124,6 +133,9 @@ pub fn key_defs() -> Vec<KeyDef> {
         ("solver.rtol", 1.0, 1e-12, 1e-4, Target::Rtol),
         ("solver.t_max_ms", 1e-3, 0.1, 100.0, Target::TMax),
         ("solver.output_dt_ms", 1e-3, 0.0, 1.0, Target::OutputDt),
+        ("load.voltage_v", 1.0, 1.0, 1000.0, Target::LoadVoltage),
+        ("load.current_a", 1.0, 0.01, 100.0, Target::LoadCurrent),
+        ("load.frequency_hz", 1.0, 0.0, 1000.0, Target::LoadFrequency),
     ];
     for (name, to_si, min, max, target) in extra {
         out.push(KeyDef {
@@ -147,68 +159,26 @@ pub const OPTIMISE_KEYS: [&str; 6] = [
     "spring.free_length_mm",
 ];
 
-/// A switch-file error.
-#[derive(Debug)]
-pub struct FileError {
-    /// The file as named by the caller.
-    pub file: String,
-    /// 1-based line and column, when known.
-    pub position: Option<(usize, usize)>,
-    /// `section.key` (or the section, or empty for syntax errors).
-    pub key: String,
-    /// What is wrong.
-    pub kind: FileErrorKind,
+/// What `station rocker optimise` minimises.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Objective {
+    /// The impact energy `KE_i` (the thesis' criterion, 4.7.2).
+    Ke,
+    /// The pivot's arc energy per make under the file's load.
+    PivotArcEnergy,
+    /// The pivot's makes to wear through its silver inlay under the file's load (maximised).
+    MakesToWearThrough,
 }
 
-/// What is wrong in a switch file.
-#[derive(Debug)]
-pub enum FileErrorKind {
-    /// The file could not be read: missing, not a regular file, too large (the reason).
-    Read(String),
-    /// The file is not UTF-8 text.
-    NotText,
-    /// A `name` that is not one plain path component (it names the output directory).
-    BadName(String),
-    /// Not valid TOML.
-    Syntax(Box<toml::de::Error>),
-    /// A section or key the format does not have.
-    UnknownKey,
-    /// A value of the wrong type.
-    WrongType {
-        /// What was expected.
-        expected: &'static str,
-    },
-    /// A number outside its range.
-    OutOfRange {
-        /// The value.
-        value: f64,
-        /// Smallest accepted.
-        min: f64,
-        /// Largest accepted.
-        max: f64,
-    },
-    /// A string that is not one of the choices.
-    BadChoice {
-        /// The value.
-        value: String,
-        /// The choices.
-        allowed: &'static str,
-    },
-    /// The values are each in range but together not a valid switch (first failing sweep point).
-    Invalid(ParamError),
-    /// An `[optimise]` bound that is not `[min, max]` with min < max inside the key's range.
-    BadBounds,
-    /// A key given with another that is its alternative (`spring.e_mm` and `spring.stack_mm`).
-    Alternatives {
-        /// The other key, given first.
-        first: &'static str,
-        /// Its line.
-        line: usize,
-    },
-    /// A key or table given twice (the message names both lines).
-    Duplicate(Box<crate::campaign::value::Duplicate>),
-    /// The sweep has more than [`MAX_RUNS`] points (`None`: more than `usize` counts).
-    TooManyRuns(Option<usize>),
+impl Objective {
+    /// The switch-file spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::Ke => "ke",
+            Objective::PivotArcEnergy => "pivot_arc_energy",
+            Objective::MakesToWearThrough => "makes_to_wear_through",
+        }
+    }
 }
 
 /// The largest switch file read: 1 MiB, as a campaign file ([`crate::input::MAX_BYTES`]).
@@ -216,76 +186,6 @@ pub const MAX_FILE_BYTES: u64 = crate::input::MAX_BYTES;
 
 /// Largest sweep accepted.
 pub const MAX_RUNS: usize = 100_000;
-
-impl fmt::Display for FileError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file)?;
-        if let Some((l, c)) = self.position {
-            write!(f, ":{l}:{c}")?;
-        }
-        write!(f, ": ")?;
-        if !self.key.is_empty() {
-            write!(f, "{} ", self.key)?;
-        }
-        match &self.kind {
-            FileErrorKind::Read(e) => write!(f, "{e}"),
-            FileErrorKind::NotText => write!(f, "the file is not UTF-8 text"),
-            FileErrorKind::BadName(v) => write!(
-                f,
-                "value {:?} is not a valid name ({})",
-                crate::campaign::value::short(v),
-                crate::campaign::name::RULE
-            ),
-            FileErrorKind::Syntax(e) if e.message().starts_with("unknown field") => {
-                write!(
-                    f,
-                    "unknown section or top-level key: {}",
-                    e.message().replace("field", "name")
-                )
-            }
-            FileErrorKind::Syntax(e) => write!(f, "is not valid TOML: {}", e.message()),
-            FileErrorKind::Alternatives { first, line } => write!(
-                f,
-                "and {first} (line {line}) are alternatives (spring.e_mm fixes e, spring.stack_mm \
-                 makes it follow h: e = h - b - stack); give one"
-            ),
-            FileErrorKind::Duplicate(d) if d.table => {
-                write!(f, "is defined twice as a table, {}", d.lines())
-            }
-            FileErrorKind::Duplicate(d) => write!(f, "is given twice, {}", d.lines()),
-            FileErrorKind::UnknownKey => write!(f, "is not a known key (see docs/rocker.md)"),
-            FileErrorKind::WrongType { expected } => write!(f, "must be {expected}"),
-            FileErrorKind::OutOfRange { value, min, max } => {
-                let show = crate::show::num;
-                write!(
-                    f,
-                    "= {} is outside the allowed range [{}, {}]",
-                    show(*value),
-                    show(*min),
-                    show(*max)
-                )
-            }
-            FileErrorKind::BadChoice { value, allowed } => {
-                write!(f, "= \"{value}\" is not one of {allowed}")
-            }
-            FileErrorKind::Invalid(p) => write!(f, "gives an invalid switch: {p}"),
-            FileErrorKind::BadBounds => write!(
-                f,
-                "must be [min, max] with min < max, both inside the key's allowed range"
-            ),
-            FileErrorKind::TooManyRuns(Some(n)) => {
-                write!(f, "the sweep has {n} runs; at most {MAX_RUNS} are allowed")
-            }
-            FileErrorKind::TooManyRuns(None) => write!(
-                f,
-                "the sweep has more than {:.1e} runs; at most {MAX_RUNS} are allowed",
-                usize::MAX as f64
-            ),
-        }
-    }
-}
-
-impl std::error::Error for FileError {}
 
 /// One point of a sweep: everything a run needs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -296,6 +196,8 @@ pub struct Case {
     pub drive: Drive,
     /// Solver settings.
     pub settings: Settings,
+    /// The `[load]` table, if any.
+    pub load: Option<Load>,
 }
 
 /// One swept key and its values (file units).
@@ -319,9 +221,12 @@ pub struct SwitchFile {
     pub axes: Vec<Axis>,
     /// `[optimise]` bounds, file units.
     pub bounds: Vec<(&'static str, f64, f64)>,
+    /// `optimise.objective`.
+    pub objective: Objective,
     file: String,
     text: String,
     spans: BTreeMap<&'static str, Range<usize>>,
+    load_table_start: Option<usize>,
 }
 
 type RawSection = BTreeMap<String, Spanned<toml::Value>>;
@@ -337,6 +242,7 @@ struct RawFile {
     drive: Option<RawSection>,
     model: Option<RawSection>,
     solver: Option<RawSection>,
+    load: Option<RawSection>,
     optimise: Option<RawSection>,
 }
 
@@ -430,12 +336,15 @@ impl SwitchFile {
                     output_dt_s: 10e-6,
                     ..Settings::default()
                 },
+                load: None,
             },
             axes: Vec::new(),
             bounds: Vec::new(),
+            objective: Objective::Ke,
             file: file.to_string(),
             text: text.to_string(),
             spans: BTreeMap::new(),
+            load_table_start: None,
         };
         if let Some(n) = &raw.name {
             // The name makes the default output directory out/rocker-<name>: one plain component.
@@ -453,13 +362,24 @@ impl SwitchFile {
             ("drive", &raw.drive),
             ("model", &raw.model),
             ("solver", &raw.solver),
+            ("load", &raw.load),
         ];
+        if let Some(table) = &raw.load {
+            out.base.load = Some(Load {
+                kind: LoadKind::Dc,
+                voltage_v: 0.0,
+                current_a: 0.0,
+                frequency_hz: 0.0,
+            });
+            out.load_table_start = table.values().map(|v| v.span().start).min();
+        }
         for (sec, table) in sections {
             for (k, v) in table.iter().flatten() {
                 out.key(&defs, sec, k, v)?;
             }
         }
         out.alternatives("spring.e_mm", "spring.stack_mm")?;
+        out.check_load()?;
         for (k, v) in raw.optimise.iter().flatten() {
             out.bound(&defs, k, v)?;
         }
@@ -560,12 +480,13 @@ impl SwitchFile {
         let allowed = match full {
             "drive.actuator" => "\"hand\", \"free\", \"prescribed\"",
             "model.tip_arm" => "\"listing\", \"eq45\"",
+            "load.kind" => "\"dc\", \"ac\"",
             _ => return Ok(false),
         };
-        let key: &'static str = if full == "drive.actuator" {
-            "drive.actuator"
-        } else {
-            "model.tip_arm"
+        let key: &'static str = match full {
+            "drive.actuator" => "drive.actuator",
+            "load.kind" => "load.kind",
+            _ => "model.tip_arm",
         };
         let span = v.span();
         let Some(s) = v.get_ref().as_str() else {
@@ -593,10 +514,89 @@ impl SwitchFile {
             ("drive.actuator", "prescribed") => self.base.drive.actuator = Actuator::Prescribed,
             ("model.tip_arm", "listing") => self.base.switch.tip_arm = TipArm::Listing,
             ("model.tip_arm", "eq45") => self.base.switch.tip_arm = TipArm::Eq45,
+            ("load.kind", "dc" | "ac") => {
+                if let Some(l) = &mut self.base.load {
+                    l.kind = if s == "dc" {
+                        LoadKind::Dc
+                    } else {
+                        LoadKind::Ac
+                    };
+                }
+            }
             _ => return Err(self.err(Some(&span), full, bad())),
         }
         self.spans.insert(key, span);
         Ok(true)
+    }
+
+    /// A `[load]` table names its kind, voltage and current; an a.c. load gets 50 Hz unless it says
+    /// otherwise, a d.c. load takes no frequency.
+    fn check_load(&mut self) -> Result<(), FileError> {
+        let Some(load) = self.base.load else {
+            return Ok(());
+        };
+        for key in ["load.kind", "load.voltage_v", "load.current_a"] {
+            if !self.spans.contains_key(key) {
+                let at = self.load_table_start.map(|s| s..s);
+                return Err(self.err(at.as_ref(), key, FileErrorKind::Missing));
+            }
+        }
+        let freq = self.spans.get("load.frequency_hz").cloned();
+        let swept_freq = self.axes.iter().find(|a| a.key == "load.frequency_hz");
+        let freqs: Vec<f64> = swept_freq.map_or(vec![load.frequency_hz], |a| a.values.clone());
+        match (load.kind, freq) {
+            (LoadKind::Dc, Some(span)) if freqs.iter().any(|&f| f != 0.0) => Err(self.err(
+                Some(&span),
+                "load.frequency_hz",
+                FileErrorKind::LoadMismatch("must be 0 (or left out) for a d.c. load"),
+            )),
+            (LoadKind::Ac, Some(span)) if freqs.iter().any(|&f| f < 1.0) => Err(self.err(
+                Some(&span),
+                "load.frequency_hz",
+                FileErrorKind::LoadMismatch("must be at least 1 Hz for an a.c. load"),
+            )),
+            (LoadKind::Ac, None) => {
+                if let Some(l) = &mut self.base.load {
+                    l.frequency_hz = 50.0;
+                }
+                Ok(())
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// `optimise.objective`: what the optimiser minimises; the arc and wear objectives need a
+    /// `[load]` table.
+    fn objective(&mut self, v: &Spanned<toml::Value>) -> Result<(), FileError> {
+        let span = v.span();
+        let key = "optimise.objective";
+        let allowed = "\"ke\", \"pivot_arc_energy\", \"makes_to_wear_through\"";
+        let o = match v.get_ref().as_str() {
+            Some("ke") => Objective::Ke,
+            Some("pivot_arc_energy") => Objective::PivotArcEnergy,
+            Some("makes_to_wear_through") => Objective::MakesToWearThrough,
+            Some(s) => {
+                let kind = FileErrorKind::BadChoice {
+                    value: s.to_string(),
+                    allowed,
+                };
+                return Err(self.err(Some(&span), key, kind));
+            }
+            None => {
+                let kind = FileErrorKind::WrongType {
+                    expected: "a string",
+                };
+                return Err(self.err(Some(&span), key, kind));
+            }
+        };
+        if o != Objective::Ke && self.base.load.is_none() {
+            let kind = FileErrorKind::LoadMismatch(
+                "needs a [load] table: the arc energy and the wear are those of the load",
+            );
+            return Err(self.err(Some(&span), key, kind));
+        }
+        self.objective = o;
+        Ok(())
     }
 
     fn bound(
@@ -607,6 +607,9 @@ impl SwitchFile {
     ) -> Result<(), FileError> {
         let full = format!("optimise.{k}");
         let span = v.span();
+        if k == "objective" {
+            return self.objective(v);
+        }
         let Some(name) = OPTIMISE_KEYS
             .iter()
             .find(|n| n.rsplit('.').next() == Some(k))
@@ -681,88 +684,4 @@ impl SwitchFile {
     pub fn file(&self) -> &str {
         &self.file
     }
-}
-
-/// A value at a bound of its key in file units, moved onto the SI bound it stands for when the
-/// unit conversion rounded it just outside (by at most a few units in the last place).
-fn onto_range(p: Param, si: f64) -> f64 {
-    let r = rocker::params::range_of(p);
-    let near = |b: f64| (si - b).abs() <= 1e-12 * b.abs().max(f64::MIN_POSITIVE);
-    if si < r.min && near(r.min) {
-        r.min
-    } else if si > r.max && near(r.max) {
-        r.max
-    } else {
-        si
-    }
-}
-
-/// Sets one numeric key on a case.
-pub fn apply(c: &mut Case, d: &KeyDef, v: f64) {
-    let si = match d.target {
-        Target::Switch(p) => onto_range(p, v * d.to_si),
-        Target::EFixed => onto_range(Param::SpringLengthAtZero, v * d.to_si),
-        _ => v * d.to_si,
-    };
-    let s = &mut c.switch;
-    match d.target {
-        Target::Switch(p) => match p {
-            Param::H => s.h_m = si,
-            Param::BladeThickness => s.blade_thickness_m = si,
-            Param::TipRadius => s.tip_radius_m = si,
-            Param::K => s.k_n_per_m = si,
-            Param::FreeLength => s.free_length_m = si,
-            Param::SpringLengthAtZero => s.seat = SpringSeat::Fixed { e_m: si },
-            Param::Bmax => s.bmax_rad = si,
-            Param::Beta0 => s.beta0_rad = si,
-            Param::MuBlade => s.mu_blade = si,
-            Param::MuBore => s.mu_bore = si,
-            Param::BladeInertia => s.blade_inertia_kg_m2 = si,
-            Param::ActuatorInertia => s.actuator_inertia_kg_m2 = si,
-            Param::RockerInertia => s.rocker_inertia_kg_m2 = si,
-            Param::PlungerMass => s.plunger_mass_kg = si,
-            Param::PlungerCg => s.plunger_cg_m = si,
-            Param::ContactArm => s.contact_arm_m = si,
-            Param::StaticAngle => s.static_angle_rad = si,
-        },
-        Target::EFixed => s.seat = SpringSeat::Fixed { e_m: si },
-        Target::Stack => s.seat = SpringSeat::FollowsH { stack_m: si },
-        Target::AlphaDot => c.drive.alpha_dot_rad_s = si,
-        Target::HandFactor => {
-            if let Actuator::Hand { inertia_factor } = &mut c.drive.actuator {
-                *inertia_factor = si;
-            }
-        }
-        Target::Rtol => c.settings.rtol = si,
-        Target::TMax => c.settings.t_max_s = si,
-        Target::OutputDt => c.settings.output_dt_s = si,
-    }
-}
-
-/// The file key most likely responsible for a combination error.
-fn blame(e: &ParamError, spans: &BTreeMap<&'static str, Range<usize>>) -> Option<&'static str> {
-    let candidates: &[&'static str] = match e {
-        ParamError::OutOfRange { param, .. } => match param {
-            Param::SpringLengthAtZero => &["spring.e_mm", "spring.stack_mm", "geometry.h_mm"],
-            _ => &[],
-        },
-        ParamError::RockerTooLow { .. } => &["geometry.h_mm", "geometry.tip_radius_mm"],
-        ParamError::NoStartGeometry => &[
-            "geometry.beta0_rad",
-            "geometry.h_mm",
-            "geometry.tip_radius_mm",
-        ],
-        ParamError::PlungerCgOutside => &["inertia.plunger_cg_mm", "geometry.h_mm"],
-        ParamError::SpringNotCompressed { .. } => &[
-            "spring.free_length_mm",
-            "spring.e_mm",
-            "spring.stack_mm",
-            "geometry.h_mm",
-        ],
-    };
-    candidates
-        .iter()
-        .copied()
-        .find(|k| spans.contains_key(k))
-        .or_else(|| spans.keys().next().copied())
 }

@@ -14,7 +14,9 @@
 //!
 //! - [`file`](mod@file): switch files (TOML), validated with file:line:col errors; lists make sweeps.
 //! - [`output`]: runs.csv, trajectory.csv, summary.json, optimised.toml, optimise.json.
-//! - [`plots`]: the figure families (figs 4.16, 4.20-4.23, app. 1 fig 5).
+//! - [`plots`]: the figure families (figs 4.16, 4.20-4.23, app. 1 fig 5); [`plots_bounce`]: the
+//!   motion after impact (fig 3.8, 4.1) and the pivot bounce against KE_i (fig 4.27).
+//! - [`load`]: the make under a `[load]` table (electrical bounce, arc energy, erosion, wear).
 //! - [`optimise`]: lowest KE_i under the standard switch's static contact forces.
 //!
 //! # Contract
@@ -25,14 +27,19 @@
 //!   (every file is still written) and the CLI reports a full one once at the end.
 
 pub mod dir;
+mod errors;
 pub mod file;
+mod keys;
+pub mod load;
 pub mod optimise;
 pub mod output;
 pub mod plots;
+pub mod plots_bounce;
 
 use crate::{errln, outln};
 use file::SwitchFile;
 use output::Row;
+use rocker::bounce::{self, BounceParams};
 use rocker::{run, statics, Sample, Start};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -56,8 +63,10 @@ pub enum RockerCommand {
         #[arg(long)]
         replace: bool,
     },
-    /// Search spring, geometry and blade inertia for the lowest KE_i at the file's hand speed, keeping the
-    /// standard switch's static pivot and main-contact forces; writes optimised.toml and optimise.json.
+    /// Search spring, geometry and blade inertia for the lowest KE_i (or, with `optimise.objective` and a
+    /// `[load]`, the lowest pivot arc energy or the most makes to wear through) at the file's hand speed,
+    /// keeping the standard switch's static pivot and main-contact forces; writes optimised.toml and
+    /// optimise.json.
     Optimise {
         /// The switch file; its `[optimise]` table sets the bounds.
         file: PathBuf,
@@ -163,11 +172,20 @@ pub fn run_cases(f: &SwitchFile) -> Result<(Vec<Row>, String), file::FileError> 
             .zip(f.indices(i))
             .map(|(a, j)| a.values[j])
             .collect();
+        let forces = statics::forces(&c.switch).ok();
+        let post =
+            bounce::post_impact(&c.switch, &result, &BounceParams::standard(), &mut |_| {}).ok();
+        let under = match (&c.load, &post, &forces) {
+            (Some(l), Some(p), Some(f)) => Some(load::under_load(l, p, f.f1_pivot_n, f.f2_main_n)),
+            _ => None,
+        };
         rows.push(Row {
             case: *c,
             swept,
             result,
-            forces: statics::forces(&c.switch).ok(),
+            forces,
+            post,
+            under,
         });
     }
     Ok((rows, traj))
@@ -177,9 +195,11 @@ fn run_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<(), Box<dyn std::e
     let t0 = Instant::now();
     let (rows, traj) = run_cases(f)?;
     let axes: Vec<&str> = f.axes.iter().map(|a| a.key).collect();
-    output::write(out, "runs.csv", &output::runs_csv(&axes, &rows))?;
+    let loaded = f.base.load.is_some();
+    output::write(out, "runs.csv", &output::runs_csv(&axes, &rows, loaded))?;
     output::write(out, "trajectory.csv", &traj)?;
     plots::figures(&f.base, out)?;
+    plots_bounce::figures(&f.base, out)?;
     let wall = t0.elapsed().as_secs_f64();
     output::write(
         out,
@@ -220,11 +240,11 @@ fn optimise_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<u8, Box<dyn s
         }
     };
     let name = format!("{}-optimised", f.name);
-    output::write(
-        out,
-        "optimised.toml",
-        &output::switch_toml(&o.best.case.switch, &o.best.case.drive, &name),
-    )?;
+    let mut toml = output::switch_toml(&o.best.case.switch, &o.best.case.drive, &name);
+    if let Some(l) = &o.best.case.load {
+        toml.push_str(&output::load_toml(l));
+    }
+    output::write(out, "optimised.toml", &toml)?;
     output::write(
         out,
         "optimise.json",
@@ -240,6 +260,22 @@ fn optimise_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<u8, Box<dyn s
             (1.0 - b.ke_j / s.ke_j) * 100.0,
             b.bm_s * 1e3,
             s.bm_s * 1e3
+        );
+        let show = |d: &optimise::Design| match (d.post, d.under) {
+            (Some(p), Some(u)) => format!(
+                "T_m(P) {:.3} ms, pivot arc {:.3e} J/make, {:.0} makes to wear through",
+                p.pivot_bounce_s() * 1e3,
+                u.pivot.arc_energy_j,
+                u.pivot.makes_to_wear_through
+            ),
+            (Some(p), None) => format!("T_m(P) {:.3} ms", p.pivot_bounce_s() * 1e3),
+            _ => String::new(),
+        };
+        outln!(
+            "objective {}: {} (standard {})",
+            o.objective.name(),
+            show(b),
+            show(s)
         );
         outln!(
             "forces F1 pivot {:.3} N (>= {:.3}), F2 main {:.3} N (>= {:.3}), F3 {:.3} N",

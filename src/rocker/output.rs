@@ -14,7 +14,9 @@
 //! - Write errors name the path ([`OutputError`]).
 
 use super::file::Case;
+use super::load::{ContactLoad, Load, LoadKind, LoadResult};
 use super::optimise::{Design, Optimised};
+use rocker::bounce::PostImpact;
 use rocker::{Actuator, Drive, RunResult, Sample, SpringSeat, StaticForces, Switch, TipArm};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -62,26 +64,81 @@ pub struct Row {
     pub result: RunResult,
     /// Static forces at rest (None when the rest geometry does not exist).
     pub forces: Option<StaticForces>,
+    /// The post-impact motion (None without an impact).
+    pub post: Option<PostImpact>,
+    /// The make under the file's `[load]` (None without one).
+    pub under: Option<LoadResult>,
 }
 
 fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or(String::new(), |x| format!("{x:.digits$}"))
 }
 
-/// `runs.csv`.
-pub fn runs_csv(axes: &[&str], rows: &[Row]) -> String {
+/// The post-impact columns of `runs.csv`.
+pub const BOUNCE_COLUMNS: &str = ",pivot_separation_ms,pivot_bounce_ms,pivot_first_bounce_ms,pivot_subsequent_bounce_ms,pivot_lift_mm,main_bounce_ms,main_lift_mm";
+
+/// The `[load]` columns of `runs.csv`: the pivot's, then the main contact's.
+pub const LOAD_COLUMNS: &str = ",electrical_pivot_bounce_ms,arc_energy_j,arc_energy_eq226_j,erosion_mm3_per_make,makes_to_wear_through,main_electrical_bounce_ms,main_arc_energy_j,main_arc_energy_eq226_j,main_erosion_mm3_per_make,main_makes_to_wear_through";
+
+fn bounce_cells(s: &mut String, p: Option<&PostImpact>) {
+    match p {
+        Some(p) => {
+            let _ = write!(
+                s,
+                ",{},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5}",
+                opt(p.pivot_separation_s.map(|t| t * 1e3), 5),
+                p.pivot_bounce_s() * 1e3,
+                p.pivot_first_bounce_s() * 1e3,
+                p.pivot_subsequent_bounce_s() * 1e3,
+                p.pivot_lift_m * 1e3,
+                p.main_bounce_s() * 1e3,
+                p.main_lift_m * 1e3,
+            );
+        }
+        None => s.push_str(",,,,,,,"),
+    }
+}
+
+fn load_cells(s: &mut String, l: Option<&ContactLoad>) {
+    match l {
+        Some(l) => {
+            let makes = if l.makes_to_wear_through.is_finite() {
+                format!("{:.0}", l.makes_to_wear_through)
+            } else {
+                String::new()
+            };
+            let _ = write!(
+                s,
+                ",{:.5},{:.6e},{:.6e},{:.6e},{makes}",
+                l.electrical_bounce_s * 1e3,
+                l.arc_energy_j,
+                l.arc_energy_eq226_j,
+                l.erosion_m3_per_make * 1e9,
+            );
+        }
+        None => s.push_str(",,,,,"),
+    }
+}
+
+/// `runs.csv`; `loaded` adds the `[load]` columns.
+pub fn runs_csv(axes: &[&str], rows: &[Row], loaded: bool) -> String {
     let mut s = String::from("run");
     for a in axes {
         let _ = write!(s, ",{}", a.replace('.', "_"));
     }
-    s.push_str(",k_n_per_mm,alpha_dot_rad_s,time_to_make_ms,beta_dot_impact_rad_s,ke_impact_j,outcome,end_t_ms,alpha_end_rad,alpha_dot_end_rad_s,f1_pivot_n,f2_main_n,f3_total_n\n");
+    s.push_str(",k_n_per_mm,alpha_dot_rad_s,time_to_make_ms,beta_dot_impact_rad_s,ke_impact_j,outcome,end_t_ms,alpha_end_rad,alpha_dot_end_rad_s,f1_pivot_n,f2_main_n,f3_total_n");
+    s.push_str(BOUNCE_COLUMNS);
+    if loaded {
+        s.push_str(LOAD_COLUMNS);
+    }
+    s.push('\n');
     for (i, r) in rows.iter().enumerate() {
         let _ = write!(s, "{}", i + 1);
         for v in &r.swept {
             let _ = write!(s, ",{v}");
         }
         let res = &r.result;
-        let _ = writeln!(
+        let _ = write!(
             s,
             ",{},{},{},{},{},{},{:.5},{:.6},{:.4},{},{},{}",
             r.case.switch.k_n_per_m / 1e3,
@@ -98,6 +155,12 @@ pub fn runs_csv(axes: &[&str], rows: &[Row]) -> String {
             opt(r.forces.map(|f| f.f2_main_n), 4),
             opt(r.forces.map(|f| f.f3_total_n), 4),
         );
+        bounce_cells(&mut s, r.post.as_ref());
+        if loaded {
+            load_cells(&mut s, r.under.as_ref().map(|u| &u.pivot));
+            load_cells(&mut s, r.under.as_ref().map(|u| &u.main));
+        }
+        s.push('\n');
     }
     s
 }
@@ -180,6 +243,9 @@ pub fn summary_json(name: &str, file: &str, axes: &[&str], rows: &[Row], wall_s:
         "time_to_make_ms": stats(&get(&|r| r.time_to_make_s().map(|t| t * 1e3))),
         "beta_dot_impact_rad_s": stats(&get(&|r| r.beta_dot_impact_rad_s())),
         "ke_impact_j": stats(&get(&|r| r.ke_impact_j())),
+        "pivot_bounce_ms": stats(&rows.iter().filter_map(|r| r.post.map(|p| p.pivot_bounce_s() * 1e3)).collect::<Vec<_>>()),
+        "pivot_lift_mm": stats(&rows.iter().filter_map(|r| r.post.map(|p| p.pivot_lift_m * 1e3)).collect::<Vec<_>>()),
+        "pivot_arc_energy_j": stats(&rows.iter().filter_map(|r| r.under.map(|u| u.pivot.arc_energy_j)).collect::<Vec<_>>()),
         "lowest_ke": best.map(|(i, r)| json!({ "run": i + 1, "ke_impact_j": r.result.end.ke_j,
             "time_to_make_ms": r.result.end.t_s * 1e3, "parameters": case_json(&r.case) })),
         "base": rows.first().map(|r| case_json(&r.case)),
@@ -190,8 +256,13 @@ pub fn summary_json(name: &str, file: &str, axes: &[&str], rows: &[Row], wall_s:
 }
 
 fn design_json(d: &Design) -> serde_json::Value {
+    let finite = |v: f64| v.is_finite().then_some(v);
     json!({
         "ke_impact_j": d.ke_j, "time_to_make_ms": d.bm_s * 1e3, "outcome": d.outcome.name(),
+        "pivot_bounce_ms": d.post.map(|p| p.pivot_bounce_s() * 1e3),
+        "pivot_lift_mm": d.post.map(|p| p.pivot_lift_m * 1e3),
+        "pivot_arc_energy_j": d.under.map(|u| u.pivot.arc_energy_j),
+        "makes_to_wear_through": d.under.and_then(|u| finite(u.pivot.makes_to_wear_through)),
         "f1_pivot_n": d.forces.f1_pivot_n, "f2_main_n": d.forces.f2_main_n, "f3_total_n": d.forces.f3_total_n,
         "parameters": case_json(&d.case),
     })
@@ -206,7 +277,7 @@ pub fn optimise_json(o: &Optimised, wall_s: f64) -> String {
         .map(|(&(k, lo, hi), v)| json!({ "key": k, "min": lo, "max": hi, "value": v }))
         .collect();
     let v = json!({
-        "objective": "lowest KE_i at the file's hand speed",
+        "objective": o.objective.name(),
         "constraints": { "f1_pivot_n_min": o.standard.forces.f1_pivot_n, "f2_main_n_min": o.standard.forces.f2_main_n },
         "standard": design_json(&o.standard), "optimised": design_json(&o.best),
         "ke_reduction_percent": (1.0 - o.best.ke_j / o.standard.ke_j) * 100.0,
@@ -222,6 +293,20 @@ pub fn tidy(v: f64) -> f64 {
     }
     let mag = 10f64.powi(8 - v.abs().log10().floor() as i32);
     (v * mag).round() / mag
+}
+
+/// The `[load]` table of a switch file.
+pub fn load_toml(l: &Load) -> String {
+    let kind = match l.kind {
+        LoadKind::Dc => "dc",
+        LoadKind::Ac => "ac",
+    };
+    format!(
+        "\n[load]\nkind = \"{kind}\"\nvoltage_v = {}\ncurrent_a = {}\nfrequency_hz = {}\n",
+        tidy(l.voltage_v),
+        tidy(l.current_a),
+        tidy(l.frequency_hz)
+    )
 }
 
 /// A complete switch file for a switch and drive.
