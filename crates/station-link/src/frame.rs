@@ -101,8 +101,19 @@ pub fn encode<'b, M: Serialize>(
     seq: u16,
     buf: &'b mut [u8; MAX_FRAME],
 ) -> Result<&'b [u8], FrameError> {
+    encode_as(PROTOCOL_VERSION, msg, seq, buf)
+}
+
+/// [`encode`] with another protocol's `version` byte (a link of other messages in the same
+/// frames: `station_board::link`).
+pub fn encode_as<'b, M: Serialize>(
+    version: u8,
+    msg: &M,
+    seq: u16,
+    buf: &'b mut [u8; MAX_FRAME],
+) -> Result<&'b [u8], FrameError> {
     let mut raw = [0u8; MAX_BODY + OVERHEAD];
-    raw[0] = PROTOCOL_VERSION;
+    raw[0] = version;
     raw[1..3].copy_from_slice(&seq.to_le_bytes());
     let body_len = postcard::to_slice(msg, &mut raw[3..3 + MAX_BODY])
         .map_err(|_| FrameError::TooLong)?
@@ -119,6 +130,14 @@ pub fn encode<'b, M: Serialize>(
 /// Checks one frame (without its terminating zero) in place: COBS, length, CRC, version. Returns
 /// the sequence number and where the postcard body lies in `frame` afterwards.
 pub fn unframe(frame: &mut [u8]) -> Result<(u16, core::ops::Range<usize>), FrameError> {
+    unframe_as(PROTOCOL_VERSION, frame)
+}
+
+/// [`unframe`] for the protocol whose first byte is `version`.
+pub fn unframe_as(
+    version: u8,
+    frame: &mut [u8],
+) -> Result<(u16, core::ops::Range<usize>), FrameError> {
     if frame.len() > MAX_FRAME {
         return Err(FrameError::TooLong);
     }
@@ -133,7 +152,7 @@ pub fn unframe(frame: &mut [u8]) -> Result<(u16, core::ops::Range<usize>), Frame
     if got != computed {
         return Err(FrameError::Crc { got, computed });
     }
-    if contents[0] != PROTOCOL_VERSION {
+    if contents[0] != version {
         return Err(FrameError::Version { got: contents[0] });
     }
     Ok((u16::from_le_bytes([contents[1], contents[2]]), 3..n - 4))
