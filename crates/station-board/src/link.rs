@@ -145,6 +145,14 @@ impl<T: Read + Write> BoardLink<T> {
         }
     }
 
+    /// Starts the link over after a loss (a host that went away and is back): the next call
+    /// sends again, its answers parsed from a clean buffer.
+    pub fn reconnect(&mut self) {
+        self.lost = None;
+        self.stop = false;
+        self.rx.clear();
+    }
+
     /// Whether the operator's stop has come (in any answer so far).
     pub fn stop_requested(&self) -> bool {
         self.stop
