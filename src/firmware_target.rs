@@ -47,6 +47,24 @@ pub enum FirmwareTarget {
     Tcp(String),
     /// A board on this serial device.
     Serial(PathBuf),
+    /// A board at this target (`tcp:` or `serial:`) that drives the rig with its own
+    /// peripherals: only the start, the records and the operator's stop cross the link
+    /// (`--board-peripherals`, [`crate::board_run`]).
+    BoardPeripherals(Box<FirmwareTarget>),
+}
+
+impl FirmwareTarget {
+    /// This target with the board's own peripherals (`--board-peripherals`): only a real
+    /// board's link (`tcp:` or `serial:`) has them.
+    pub fn with_board_peripherals(self) -> Result<FirmwareTarget, String> {
+        match self {
+            FirmwareTarget::Tcp(_) | FirmwareTarget::Serial(_) => {
+                Ok(FirmwareTarget::BoardPeripherals(Box::new(self)))
+            }
+            FirmwareTarget::BoardPeripherals(_) => Ok(self),
+            _ => Err("--board-peripherals needs a board's link: --firmware serial:DEVICE or tcp:HOST:PORT".into()),
+        }
+    }
 }
 
 /// A `--firmware` value that is none of the forms, by the form it fails.
@@ -244,6 +262,7 @@ pub fn connect(target: &FirmwareTarget) -> Result<Option<Connection>, String> {
             let s = TcpStream::connect(addr).map_err(|e| format!("connecting to {addr}: {e}"))?;
             Ok(Some((tcp(s)?, None)))
         }
+        FirmwareTarget::BoardPeripherals(inner) => connect(inner),
         FirmwareTarget::Serial(dev) => {
             let port = serialport::new(dev.to_string_lossy(), 115_200)
                 .timeout(LINK_TIMEOUT)

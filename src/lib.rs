@@ -24,6 +24,7 @@
 #![warn(missing_docs)]
 
 pub mod aggregate;
+pub mod board_run;
 pub mod campaign;
 pub mod checkpoint;
 pub mod console;

@@ -88,6 +88,12 @@ enum Command {
             conflicts_with = "hardware"
         )]
         firmware: contact_station::firmware_target::FirmwareTarget,
+        /// With --firmware serial:DEVICE or tcp:HOST:PORT: the board drives the real rig with
+        /// its own pins, load cell, GP-IB and clock (ports/nucleo-f446re); only the campaign's
+        /// start, the records and the operator stop cross the link. Writes the same result files,
+        /// without the rig's truth (docs/boards/nucleo-f446re.md).
+        #[arg(long)]
+        board_peripherals: bool,
         /// Serve a live view of the run to the browser on ADDR [default: 127.0.0.1:0, loopback on
         /// a free port]; prints `live view: URL` (with the run's token) on stderr. The page's
         /// Stop button is the operator stop, as SIGINT. Give FILE before it, or write
@@ -263,6 +269,7 @@ fn main() -> ExitCode {
         checkpoint_every: 100_000,
         checkpoint_secs: 5.0,
         firmware: contact_station::firmware_target::FirmwareTarget::Native,
+        board_peripherals: false,
         serve: None,
         serve_public: false,
     });
@@ -350,6 +357,7 @@ fn dispatch(command: Command) -> Exit {
             checkpoint_every,
             checkpoint_secs,
             firmware,
+            board_peripherals,
             serve,
             serve_public,
         } => {
@@ -359,6 +367,16 @@ fn dispatch(command: Command) -> Exit {
                     errln!("error: {e}");
                     return Exit::BadInput;
                 }
+            };
+            let firmware = match (board_peripherals, firmware) {
+                (true, f) => match f.with_board_peripherals() {
+                    Ok(f) => f,
+                    Err(e) => {
+                        errln!("error: {e}");
+                        return Exit::BadInput;
+                    }
+                },
+                (false, f) => f,
             };
             let how = How {
                 table,

@@ -329,6 +329,11 @@ fn finish(
     )?);
     files.extend(tally.trace_files());
     files.push("summary.json".into());
+    if let Source::Board(b) = &sim {
+        if let Some(e) = b.link_error() {
+            return Err(RunError::Link(e.to_string()));
+        }
+    }
     if let Source::Sim(s) = &sim {
         if let Some(e) = s.link_error() {
             return Err(RunError::Link(e.to_string()));

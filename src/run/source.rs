@@ -9,6 +9,7 @@ use station_sim::runner::{Polled, Simulation};
 pub(super) enum Source {
     Sim(Box<Simulation>),
     Hardware(Box<crate::hardware::runner::HardwareRun>),
+    Board(Box<crate::board_run::BoardRun>),
 }
 
 impl Source {
@@ -17,6 +18,7 @@ impl Source {
         match self {
             Source::Sim(s) => s.poll_event(),
             Source::Hardware(h) => h.next_event().map(Polled::Event),
+            Source::Board(b) => b.next_event().map(Polled::Event),
         }
     }
 
@@ -25,6 +27,7 @@ impl Source {
         match self {
             Source::Sim(s) => s.stop(),
             Source::Hardware(h) => h.stop(),
+            Source::Board(b) => b.stop(),
         }
     }
 
@@ -33,6 +36,7 @@ impl Source {
         match self {
             Source::Sim(s) => s.now(),
             Source::Hardware(h) => h.now(),
+            Source::Board(b) => b.now(),
         }
     }
 
@@ -41,6 +45,7 @@ impl Source {
         match self {
             Source::Sim(s) => s.progress(),
             Source::Hardware(h) => h.progress(),
+            Source::Board(b) => b.progress(),
         }
     }
 }
@@ -56,6 +61,14 @@ pub(super) fn source(
         let run = crate::hardware::runner::HardwareRun::connect(&spec.campaign, target)
             .map_err(|e| RunError::Hardware(e.to_string()))?;
         return Ok((Source::Hardware(Box::new(run)), None));
+    }
+    if let crate::firmware_target::FirmwareTarget::BoardPeripherals(_) = &opts.firmware {
+        let link = crate::firmware_target::connect(&opts.firmware)
+            .map_err(RunError::Link)?
+            .ok_or_else(|| RunError::Link("no board link".into()))?;
+        let run =
+            crate::board_run::BoardRun::connect(&spec.campaign, link.0).map_err(RunError::Link)?;
+        return Ok((Source::Board(Box::new(run)), None));
     }
     match crate::firmware_target::connect(&opts.firmware).map_err(RunError::Link)? {
         None => {

@@ -36,6 +36,7 @@ pub mod host;
 pub mod link;
 pub mod outputs;
 pub mod position;
+pub mod session;
 #[cfg(feature = "sim")]
 pub mod sim;
 pub mod station;

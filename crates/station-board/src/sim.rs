@@ -331,3 +331,65 @@ where
         resumed,
     })
 }
+
+/// `std::io` as the board link's `embedded_io` transport (a socket or a pipe in host tests).
+#[derive(Debug)]
+pub struct StdIo<T>(pub T);
+
+/// A transport error.
+#[derive(Debug)]
+pub struct StdIoError;
+
+impl embedded_io::Error for StdIoError {
+    fn kind(&self) -> embedded_io::ErrorKind {
+        embedded_io::ErrorKind::Other
+    }
+}
+
+impl<T> embedded_io::ErrorType for StdIo<T> {
+    type Error = StdIoError;
+}
+
+impl<T: std::io::Read> embedded_io::Read for StdIo<T> {
+    fn read(&mut self, buf: &mut [u8]) -> Result<usize, StdIoError> {
+        self.0.read(buf).map_err(|_| StdIoError)
+    }
+}
+
+impl<T: std::io::Write> embedded_io::Write for StdIo<T> {
+    fn write(&mut self, buf: &[u8]) -> Result<usize, StdIoError> {
+        self.0.write(buf).map_err(|_| StdIoError)
+    }
+    fn flush(&mut self) -> Result<(), StdIoError> {
+        self.0.flush().map_err(|_| StdIoError)
+    }
+}
+
+/// The simulated board of `spec`'s rig as a host sees it: one campaign over `transport`
+/// through the glue ([`crate::session::run`]), its records sent over the link. The campaign
+/// itself is the one the host sends.
+pub fn serve<T: std::io::Read + std::io::Write>(
+    spec: &SimSpec,
+    transport: T,
+) -> Result<Option<crate::station::End>, String> {
+    let link = RefCell::new(crate::link::BoardLink::new(StdIo(transport)));
+    let world = World::new(spec)?;
+    let clock = clock();
+    let edges = ContactEdges::new();
+    let mut io = world.io(crate::link::LinkSink::new(&link))?;
+    let mut slot = None;
+    let mut nv = crate::position::NvPosition::new(
+        hal_sim::flash::SimFlash::<1, 131_072>::new(2),
+        0..262_144,
+        10,
+    );
+    let parts = crate::session::Parts {
+        clock: &clock,
+        edges: &edges,
+        sleep: SimSleep::new(world.clone(), &clock, &edges),
+        host: &link,
+        nv: Some(&mut nv),
+    };
+    crate::session::run(&link, "simulated board", &mut slot, &mut io, parts)
+        .map_err(|e| format!("{e:?}"))
+}

@@ -25,10 +25,10 @@ use panic_probe as _;
 use static_cell::StaticCell;
 use station_board::contact::ContactInput;
 use station_board::force::{Calibration, LoadCell};
-use station_board::link::{hello, BoardLink, LinkSink, Up, READ_TIMEOUT_MS};
+use station_board::link::{BoardLink, LinkSink, READ_TIMEOUT_MS};
 use station_board::outputs::Stage;
 use station_board::position::NvPosition;
-use station_board::station::{self, Station};
+use station_board::session;
 use station_core::board::Io;
 use station_core::machine::Machine;
 use station_core::safety::Outputs;
@@ -195,52 +195,30 @@ fn main() -> ! {
     cortex_m::peripheral::SCB::sys_reset()
 }
 
-/// One campaign: `Hello` until a host answers, the machine built (or resumed from `nv`), the
-/// loop, and the end reported.
+/// One campaign through the glue's session: `Hello` until a host answers, the machine built (or
+/// resumed from `nv`) into a `static`, the loop, the end reported.
 fn session<B: station_core::board::Board, T: embedded_io::Read + embedded_io::Write>(
     link: &RefCell<BoardLink<T>>,
     io: &mut B,
     nv: &mut NvPosition<flash::Flash>,
 ) {
-    // No host yet: say Hello again after each read timeout, the outputs off meanwhile.
-    let start = loop {
-        let r = hello(&mut link.borrow_mut(), "nucleo-f446re");
-        match r {
-            Ok(s) => break s,
-            Err(_) => link.borrow_mut().reconnect(),
-        }
-    };
     // The machine (about 10 KiB with its channel stores) in `.bss`.
     static SLOT: StaticCell<Option<Machine>> = StaticCell::new();
     let slot = SLOT.init(None);
-    let (store, resumed) = match station::build(slot, &start.spec, Some(&mut *nv)) {
-        Ok(x) => x,
-        Err(field) => {
-            let _ = link.borrow_mut().call(&Up::SetupFailed { field });
-            return;
-        }
+    let parts = session::Parts {
+        clock: &timer::CLOCK,
+        edges: &sleep::EDGES,
+        sleep: sleep::BoardSleep,
+        host: inputs::PortHost { link },
+        nv: Some(nv),
     };
-    let Some(machine) = slot.as_mut() else { return };
-    let fw = station::firmware(machine);
-    let host = inputs::PortHost { link };
-    let parts = store.map(|s| (nv, s));
-    let mut st = Station::new(
-        &timer::CLOCK,
-        &sleep::EDGES,
-        sleep::BoardSleep,
-        host,
-        parts,
-        Duration::from_secs(1),
-    );
-    let beat = st.beat_of(fw, None, 0);
-    if link
-        .borrow_mut()
-        .notify(&Up::Ready { resumed, beat })
-        .is_err()
-    {
-        return;
+    match session::run(link, "nucleo-f446re", slot, io, parts) {
+        Ok(Some(end)) => defmt::info!(
+            "campaign ended: {} operations, link lost: {}",
+            end.beat.report.ops_done,
+            end.link_lost
+        ),
+        Ok(None) => defmt::warn!("the board refused the campaign"),
+        Err(_) => defmt::warn!("the link was lost"),
     }
-    defmt::info!("campaign started (resumed at {})", resumed.unwrap_or(0));
-    let end = st.run(fw, io);
-    let _ = link.borrow_mut().notify(&Up::Ended(end.beat));
 }
