@@ -361,22 +361,14 @@ fn dispatch(command: Command) -> Exit {
             serve,
             serve_public,
         } => {
-            let checkpoints = match cadence(checkpoint_every, checkpoint_secs) {
+            let given = cadence(checkpoint_every, checkpoint_secs)
+                .and_then(|c| Ok((c, firmware_of(firmware, board_peripherals)?)));
+            let (checkpoints, firmware) = match given {
                 Ok(c) => c,
                 Err(e) => {
                     errln!("error: {e}");
                     return Exit::BadInput;
                 }
-            };
-            let firmware = match (board_peripherals, firmware) {
-                (true, f) => match f.with_board_peripherals() {
-                    Ok(f) => f,
-                    Err(e) => {
-                        errln!("error: {e}");
-                        return Exit::BadInput;
-                    }
-                },
-                (false, f) => f,
             };
             let how = How {
                 table,
@@ -507,6 +499,18 @@ struct How {
     firmware: contact_station::firmware_target::FirmwareTarget,
     /// `--serve ADDR` and `--serve-public`.
     serve: Option<(std::net::SocketAddr, bool)>,
+}
+
+/// `--firmware` with `--board-peripherals` when given (only a board's link has them).
+fn firmware_of(
+    firmware: contact_station::firmware_target::FirmwareTarget,
+    board_peripherals: bool,
+) -> Result<contact_station::firmware_target::FirmwareTarget, String> {
+    if board_peripherals {
+        firmware.with_board_peripherals()
+    } else {
+        Ok(firmware)
+    }
 }
 
 /// The checkpoint cadence of `--checkpoint-every` and `--checkpoint-secs`.

@@ -29,8 +29,7 @@ use embedded_io::{Read, Write};
 use serde::{Deserialize, Serialize};
 use station_core::hal::{self, ErrorKind, RecordSink};
 use station_link::frame::{self, Accumulator, Fed, FrameError, MAX_FRAME};
-use station_link::msg::{NakReason, Report, Start};
-use station_time::{Duration, Instant};
+use station_link::msg::{NakReason, Start};
 
 /// The first byte of every frame of this link (`station_link`'s full-peripheral link is 3).
 pub const VERSION: u8 = 0x42;
@@ -41,22 +40,7 @@ pub const STALE: u32 = 8;
 /// How long the board's transport waits for a byte of an answer.
 pub const READ_TIMEOUT_MS: u32 = 5_000;
 
-/// Where the board's campaign is: sent with every beat, at the start and at the end.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Beat {
-    /// The board's campaign time (zero at the start).
-    pub now: Instant,
-    /// The machine's state after its last poll.
-    pub report: Report,
-    /// Contact-input edges the interrupt saw.
-    pub edges: u32,
-    /// The latest poll after a contact edge, behind the edge's timestamp.
-    pub wake_late_max: Duration,
-    /// Positions saved to flash.
-    pub saves: u32,
-    /// Position saves that failed.
-    pub save_errors: u32,
-}
+pub use crate::station::Beat;
 
 /// A message of the board.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

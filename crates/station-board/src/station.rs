@@ -19,10 +19,10 @@
 
 use crate::clock::Clock;
 use crate::contact::ContactEdges;
-use crate::link::Beat;
 use crate::position::{Begin, NvPosition};
 use core::borrow::BorrowMut;
 use embedded_storage::nor_flash::NorFlash;
+use serde::{Deserialize, Serialize};
 use station_core::board::Board;
 use station_core::campaign::{Campaign, Firmware, Wake};
 use station_core::capture::Stores;
@@ -33,6 +33,23 @@ use station_core::position::PositionStore;
 use station_core::spec::CampaignSpec;
 use station_link::msg::{PollResult, Report};
 use station_time::{Duration, Instant};
+
+/// Where the board's campaign is: sent with every beat, at the start and at the end.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Beat {
+    /// The board's campaign time (zero at the start).
+    pub now: Instant,
+    /// The machine's state after its last poll.
+    pub report: Report,
+    /// Contact-input edges the interrupt saw.
+    pub edges: u32,
+    /// The latest poll after a contact edge, behind the edge's timestamp.
+    pub wake_late_max: Duration,
+    /// Positions saved to flash.
+    pub saves: u32,
+    /// Position saves that failed.
+    pub save_errors: u32,
+}
 
 /// What woke the board.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -1,4 +1,4 @@
-//! The inputs: the contact status on PB3 (D3, EXTI3, both edges), the Nucleo's button B1 on
+//! The inputs: the contact status on PB6 (D10, EXTI9_5, both edges), the Nucleo's button B1 on
 //! PC13 (EXTI15_10, pressed = low) and the E-stop's auxiliary contact on PA4 (A2, EXTI4,
 //! normally closed to ground: open = stop), both local stops; the HX711 on PA0/PA1 (A0/A1);
 //! the host as the loop sees it (the link's stop or a local one).
@@ -10,20 +10,20 @@ use embedded_hal::digital::{ErrorType, InputPin};
 use station_board::clock::Clock;
 use station_board::force::Adc24;
 use station_board::link::{Beat, BoardLink, LinkError};
-use stm32f4xx_hal::gpio::{Edge, ExtiPin, Input, Output, PA0, PA1, PA4, PB3, PC13};
+use stm32f4xx_hal::gpio::{Edge, ExtiPin, Input, Output, PA0, PA1, PA4, PB6, PC13};
 use stm32f4xx_hal::pac::{self, interrupt, EXTI};
 use stm32f4xx_hal::syscfg::SysCfg;
 
 use crate::sleep::{EDGES, LOCAL_STOP};
 
-static CONTACT: Mutex<RefCell<Option<PB3<Input>>>> = Mutex::new(RefCell::new(None));
+static CONTACT: Mutex<RefCell<Option<PB6<Input>>>> = Mutex::new(RefCell::new(None));
 static BUTTON: Mutex<RefCell<Option<PC13<Input>>>> = Mutex::new(RefCell::new(None));
 static ESTOP: Mutex<RefCell<Option<PA4<Input>>>> = Mutex::new(RefCell::new(None));
 
 /// The input pins.
 pub struct Pins {
     /// The contact status (high = closed).
-    pub contact: PB3<Input>,
+    pub contact: PB6<Input>,
     /// B1.
     pub button: PC13<Input>,
     /// The E-stop's auxiliary contact.
@@ -49,13 +49,13 @@ pub fn start(mut p: Pins, syscfg: &mut SysCfg, exti: &mut EXTI) {
         *BUTTON.borrow_ref_mut(cs) = Some(p.button);
         *ESTOP.borrow_ref_mut(cs) = Some(p.estop);
     });
-    crate::timer::unmask(pac::Interrupt::EXTI3);
+    crate::timer::unmask(pac::Interrupt::EXTI9_5);
     crate::timer::unmask(pac::Interrupt::EXTI4);
     crate::timer::unmask(pac::Interrupt::EXTI15_10);
 }
 
 #[interrupt]
-fn EXTI3() {
+fn EXTI9_5() {
     let at = crate::timer::CLOCK.now();
     critical_section::with(|cs| {
         if let Some(pin) = CONTACT.borrow_ref_mut(cs).as_mut() {

@@ -34,7 +34,7 @@ use station_core::machine::Machine;
 use station_core::safety::Outputs;
 use station_time::Duration;
 use stm32f4xx_hal::flash::LockedFlash;
-use stm32f4xx_hal::gpio::PinState;
+use stm32f4xx_hal::gpio::{Output, PinState, PA6, PA8, PB10, PB5};
 use stm32f4xx_hal::pac;
 use stm32f4xx_hal::prelude::*;
 use stm32f4xx_hal::rcc::Config;
@@ -50,6 +50,45 @@ const LOAD_CELL: Calibration = Calibration {
     newtons_per_count: 1.0e-5,
 };
 
+/// A bus line: the pin in open drain, released (high).
+#[cfg(feature = "gpib-bitbang")]
+macro_rules! od {
+    ($p:expr) => {
+        $p.into_open_drain_output_in_state(PinState::High).erase()
+    };
+}
+
+/// The bit-bang option's 16 lines (open drain, released) and TE (low: listening), from the
+/// split GPIOB and GPIOC.
+#[cfg(feature = "gpib-bitbang")]
+macro_rules! bitbang_bus {
+    ($b:ident, $c:ident) => {{
+        bus::bitbang(
+            bus::Lines {
+                dio: [
+                    od!($c.pc0),
+                    od!($c.pc1),
+                    od!($c.pc2),
+                    od!($c.pc3),
+                    od!($c.pc4),
+                    od!($c.pc5),
+                    od!($c.pc6),
+                    od!($c.pc7),
+                ],
+                eoi: od!($b.pb12),
+                dav: od!($b.pb13),
+                nrfd: od!($b.pb14),
+                ndac: od!($b.pb15),
+                ifc: od!($b.pb1),
+                srq: od!($b.pb2),
+                atn: od!($c.pc8),
+                ren: od!($c.pc9),
+            },
+            $c.pc10.into_push_pull_output_in_state(PinState::Low),
+        )
+    }};
+}
+
 #[cortex_m_rt::entry]
 fn main() -> ! {
     let dp = pac::Peripherals::take().unwrap();
@@ -62,10 +101,7 @@ fn main() -> ! {
     let gpiob = dp.GPIOB.split(&mut rcc);
     let gpioc = dp.GPIOC.split(&mut rcc);
     // The outputs first, each written off before it becomes an output (the safe state).
-    let solenoid = gpioa.pa8.into_push_pull_output_in_state(PinState::Low);
-    let load = gpiob.pb10.into_push_pull_output_in_state(PinState::Low);
-    let change_over = gpiob.pb4.into_push_pull_output_in_state(PinState::Low);
-    let probe = gpiob.pb5.into_push_pull_output_in_state(PinState::Low);
+    let outputs = outputs(gpioa.pa8, gpiob.pb10, gpioa.pa6, gpiob.pb5);
     let mut watchdog = IndependentWatchdog::new(dp.IWDG);
     watchdog.start(4_000.millis());
     sleep::keep_watchdog(watchdog);
@@ -74,7 +110,7 @@ fn main() -> ! {
     let mut exti = dp.EXTI;
     inputs::start(
         inputs::Pins {
-            contact: gpiob.pb3.into_pull_down_input(),
+            contact: gpiob.pb6.into_pull_down_input(),
             button: gpioc.pc13.into_floating_input(),
             estop: gpioa.pa4.into_pull_up_input(),
         },
@@ -82,11 +118,11 @@ fn main() -> ! {
         &mut exti,
     );
     defmt::info!("nucleo-f446re: outputs off, clock running");
-    let serial = dp
+    let (tx, rx) = dp
         .USART2
         .serial((gpioa.pa2, gpioa.pa3), 115_200.bps(), &mut rcc)
-        .unwrap();
-    let (tx, rx) = serial.split();
+        .unwrap()
+        .split();
     let timeout = Duration::from_millis(READ_TIMEOUT_MS as u64);
     let link = RefCell::new(BoardLink::new(vcp::Vcp::new(rx, tx, timeout)));
     let mut delay = dp.TIM5.delay_us(&mut rcc);
@@ -99,84 +135,7 @@ fn main() -> ! {
     #[cfg(feature = "gpib-prologix")]
     let bus = bus::prologix(dp.USART1, gpioa.pa9, gpioa.pa10, &mut rcc);
     #[cfg(feature = "gpib-bitbang")]
-    let bus = bus::bitbang(
-        bus::Lines {
-            dio: [
-                gpioc
-                    .pc0
-                    .into_open_drain_output_in_state(PinState::High)
-                    .erase(),
-                gpioc
-                    .pc1
-                    .into_open_drain_output_in_state(PinState::High)
-                    .erase(),
-                gpioc
-                    .pc2
-                    .into_open_drain_output_in_state(PinState::High)
-                    .erase(),
-                gpioc
-                    .pc3
-                    .into_open_drain_output_in_state(PinState::High)
-                    .erase(),
-                gpioc
-                    .pc4
-                    .into_open_drain_output_in_state(PinState::High)
-                    .erase(),
-                gpioc
-                    .pc5
-                    .into_open_drain_output_in_state(PinState::High)
-                    .erase(),
-                gpioc
-                    .pc6
-                    .into_open_drain_output_in_state(PinState::High)
-                    .erase(),
-                gpioc
-                    .pc7
-                    .into_open_drain_output_in_state(PinState::High)
-                    .erase(),
-            ],
-            eoi: gpiob
-                .pb12
-                .into_open_drain_output_in_state(PinState::High)
-                .erase(),
-            dav: gpiob
-                .pb13
-                .into_open_drain_output_in_state(PinState::High)
-                .erase(),
-            nrfd: gpiob
-                .pb14
-                .into_open_drain_output_in_state(PinState::High)
-                .erase(),
-            ndac: gpiob
-                .pb15
-                .into_open_drain_output_in_state(PinState::High)
-                .erase(),
-            ifc: gpiob
-                .pb1
-                .into_open_drain_output_in_state(PinState::High)
-                .erase(),
-            srq: gpiob
-                .pb2
-                .into_open_drain_output_in_state(PinState::High)
-                .erase(),
-            atn: gpioc
-                .pc8
-                .into_open_drain_output_in_state(PinState::High)
-                .erase(),
-            ren: gpioc
-                .pc9
-                .into_open_drain_output_in_state(PinState::High)
-                .erase(),
-        },
-        gpioc.pc10.into_push_pull_output_in_state(PinState::Low),
-    );
-    let outputs = Outputs::new(
-        Stage::active_high(solenoid),
-        Stage::active_high(load),
-        Stage::active_high(change_over),
-        Stage::active_high(probe),
-    )
-    .unwrap();
+    let bus = bitbang_bus!(gpiob, gpioc);
     let address = gpib::Address::new(RECORDER_ADDRESS).unwrap();
     let mut io = Io {
         outputs,
@@ -193,6 +152,24 @@ fn main() -> ! {
     session(&link, &mut io, &mut nv);
     defmt::info!("campaign over, outputs off: reset");
     cortex_m::peripheral::SCB::sys_reset()
+}
+
+/// The four outputs through their driver stages, each pin written low before it becomes an
+/// output, then driven off by the firmware's guard (load first).
+fn outputs(
+    solenoid: PA8,
+    load: PB10,
+    change_over: PA6,
+    probe: PB5,
+) -> Outputs<Stage<PA8<Output>>, Stage<PB10<Output>>, Stage<PA6<Output>>, Stage<PB5<Output>>> {
+    let off = PinState::Low;
+    Outputs::new(
+        Stage::active_high(solenoid.into_push_pull_output_in_state(off)),
+        Stage::active_high(load.into_push_pull_output_in_state(off)),
+        Stage::active_high(change_over.into_push_pull_output_in_state(off)),
+        Stage::active_high(probe.into_push_pull_output_in_state(off)),
+    )
+    .unwrap()
 }
 
 /// One campaign through the glue's session: `Hello` until a host answers, the machine built (or
