@@ -8,12 +8,12 @@
 //! | contact-status input | [`contact`] | a GPIO, its EXTI interrupt timestamped by the clock |
 //! | the clock | [`clock`] | a 32-bit timer and its half-period interrupt: a 64-bit monotonic `Instant` |
 //! | the static load cell | [`force`] | an HX711 through the `hx711` crate |
-//! | GP-IB | [`gpib_uart`] (feature `prologix`), [`gpib_pins`] (feature `bitbang`) | a UART to a Prologix or AR488 adapter, or 16 GPIOs through SN75160B/SN75161B |
+//! | GP-IB | `gpib_uart` (feature `prologix`), `gpib_pins` (feature `bitbang`) | a UART to a Prologix or AR488 adapter, or 16 GPIOs through SN75160B/SN75161B |
 //! | the campaign position | [`position`] | two sectors of the MCU's flash (`NorFlash`) |
 //! | the host link | [`link`] | the campaign's start, its records and the operator's stop over the ST-LINK's virtual COM port |
-//! | the main loop | [`station`] | polls the machine, sleeps until its wake or a contact edge, saves the position |
+//! | the main loop | [`station`], [`session`] | polls the machine, sleeps until its wake or a contact edge, saves the position |
 //!
-//! [`host`] (feature `std`) is the host's end of the link; [`sim`] (feature `sim`) the simulated
+//! `host` (feature `std`) is the host's end of the link; `sim` (feature `sim`) the simulated
 //! board the host tests run this glue on, byte for byte the native run.
 //!
 //! # Contract

@@ -10,7 +10,7 @@
 //! The loop polls at the instants the firmware asks for ([`Firmware::idle`] lets it sleep
 //! through timed waits) and when the sleeper reports an event; the once-a-second beat to the
 //! host does not poll. That is the native runner's rule, so the simulated board
-//! ([`crate::sim`]) gives the native run's records byte for byte.
+//! (module `sim`, feature `sim`) gives the native run's records byte for byte.
 //!
 //! # Contract
 //! - Returns when the campaign has finished or stopped, outputs off; an operator stop from the
