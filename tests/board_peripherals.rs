@@ -50,7 +50,9 @@ fn same_as_native(campaign: &str) {
         &board,
     );
     assert!(st.success(), "{campaign}: {st}");
-    let end = thread.join().unwrap().unwrap().unwrap();
+    let served = thread.join().unwrap().unwrap();
+    assert!(served.outputs_off);
+    let end = served.session.unwrap().unwrap();
     assert!(!end.link_lost);
     for f in COMPARED {
         let a = std::fs::read(native.join(f)).unwrap();

@@ -286,6 +286,8 @@ pub struct SimRun {
     pub now: Instant,
     /// Operations done when the machine resumed from the flash (`None`: fresh).
     pub resumed: Option<u64>,
+    /// Every output line of the rig's port was off at the end.
+    pub outputs_off: bool,
 }
 
 /// Runs the campaign of `spec` through the glue on a fresh simulated board, its records into
@@ -329,6 +331,7 @@ where
         clock_errors: sleep.clock_errors(),
         now: world.clock.now(),
         resumed,
+        outputs_off: world.pins.outputs() == hal_sim::rig::RigOutputs::default(),
     })
 }
 
@@ -365,13 +368,22 @@ impl<T: std::io::Write> embedded_io::Write for StdIo<T> {
     }
 }
 
+/// What [`serve`] gave: the session's end, and whether every output was off after it.
+#[derive(Debug)]
+pub struct Served {
+    /// The session ([`crate::session::run`]): its end, or the link's failure.
+    pub session: Result<Option<crate::station::End>, crate::link::LinkError>,
+    /// Every output line of the rig's port was off when the session returned.
+    pub outputs_off: bool,
+}
+
 /// The simulated board of `spec`'s rig as a host sees it: one campaign over `transport`
 /// through the glue ([`crate::session::run`]), its records sent over the link. The campaign
 /// itself is the one the host sends.
 pub fn serve<T: std::io::Read + std::io::Write>(
     spec: &SimSpec,
     transport: T,
-) -> Result<Option<crate::station::End>, String> {
+) -> Result<Served, String> {
     let link = RefCell::new(crate::link::BoardLink::new(StdIo(transport)));
     let world = World::new(spec)?;
     let clock = clock();
@@ -390,6 +402,9 @@ pub fn serve<T: std::io::Read + std::io::Write>(
         host: &link,
         nv: Some(&mut nv),
     };
-    crate::session::run(&link, "simulated board", &mut slot, &mut io, parts)
-        .map_err(|e| format!("{e:?}"))
+    let session = crate::session::run(&link, "simulated board", &mut slot, &mut io, parts);
+    Ok(Served {
+        session,
+        outputs_off: world.pins.outputs() == hal_sim::rig::RigOutputs::default(),
+    })
 }
