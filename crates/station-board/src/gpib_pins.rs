@@ -8,7 +8,8 @@
 //! - **TE** (talk enable, both chips, one GPIO): high while this controller drives DIO, DAV and
 //!   EOI (commands with ATN, data it writes); low while it listens (it drives NRFD and NDAC).
 //!   [`Transceivers`] raises TE before it drives DIO, DAV or EOI and lowers it before it drives
-//!   NRFD or NDAC, so a line is never driven from both sides.
+//!   NRFD or NDAC, so a line is never driven from both sides. Between transfers TE stays as the
+//!   last one left it (high after the commands that end a read: the lines released, high).
 //! - **PE** (SN75160B pull-up enable) is wired to TE: totem-pole data while talking, open
 //!   collector otherwise.
 //! - **DC** (SN75161B direction control) is tied to the level that makes the board the system
