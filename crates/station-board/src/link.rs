@@ -11,7 +11,7 @@
 //! | `Hello { board }` (at boot) | `Start(Start)`: the campaign's description, as the full-peripheral link sends it |
 //! | `Ready { resumed, beat }` / `SetupFailed { field }` | `Ack { stop }` |
 //! | `Record { frame }` (each record frame, as the firmware writes it) | `Ack { stop }` |
-//! | `Beat(Beat)` (every second of board time, and before a stopped poll) | `Ack { stop }` |
+//! | `Beat(Beat)` (once a second of board time) | `Ack { stop }` |
 //! | `Ended(Beat)` (the campaign finished or stopped; outputs off) | `Ack { stop }` |
 //!
 //! `stop: true` is the operator's stop: the board's next poll drives every output safe and ends
