@@ -49,13 +49,16 @@ impl Sleep for BoardSleep {
             if now >= at {
                 return Woke::Alarm;
             }
-            crate::timer::set_alarm(at.min(now + MAX_SLEEP_TICKS));
+            let alarm = at.min(now + MAX_SLEEP_TICKS);
+            crate::timer::set_alarm(alarm);
             // Interrupts masked around the last check and WFI: an edge or the alarm that comes
-            // after the check still wakes it (pending), and its handler runs after.
+            // after the check still wakes it (pending), and its handler runs after. The check
+            // comes after the alarm is set, so an alarm the counter has already passed (which
+            // would not match until the wrap) is never slept on.
             cortex_m::interrupt::free(|_| {
                 let quiet = !LOCAL_STOP.load(Ordering::Acquire)
                     && (!events || EDGES.count() == edges)
-                    && clock.ticks() < at;
+                    && clock.ticks() < alarm;
                 if quiet {
                     cortex_m::asm::wfi();
                 }
