@@ -154,14 +154,13 @@ fn main() -> ! {
     cortex_m::peripheral::SCB::sys_reset()
 }
 
+/// The solenoid, load, change-over and probe outputs, each through its driver stage.
+type BoardOutputs =
+    Outputs<Stage<PA8<Output>>, Stage<PB10<Output>>, Stage<PA6<Output>>, Stage<PB5<Output>>>;
+
 /// The four outputs through their driver stages, each pin written low before it becomes an
 /// output, then driven off by the firmware's guard (load first).
-fn outputs(
-    solenoid: PA8,
-    load: PB10,
-    change_over: PA6,
-    probe: PB5,
-) -> Outputs<Stage<PA8<Output>>, Stage<PB10<Output>>, Stage<PA6<Output>>, Stage<PB5<Output>>> {
+fn outputs(solenoid: PA8, load: PB10, change_over: PA6, probe: PB5) -> BoardOutputs {
     let off = PinState::Low;
     Outputs::new(
         Stage::active_high(solenoid.into_push_pull_output_in_state(off)),
