@@ -215,14 +215,17 @@ impl<'a, C: Clock, S: Sleep, H: Host, F: NorFlash> Station<'a, C, S, H, F> {
     pub fn run<B: Board>(&mut self, fw: &mut dyn Firmware<B>, io: &mut B) -> End {
         let mut next_beat = self.now();
         let mut due = true;
+        let mut stopping = false;
         loop {
             let now = self.now();
             if now >= next_beat {
                 next_beat = self.send_beat(fw, io, now);
-                due |= self.host.stop_requested() || self.link_lost;
             }
-            if self.host.stop_requested() || self.link_lost {
+            // A stop (or a lost link) is pressed once and polled at once: outputs off now.
+            if !stopping && (self.host.stop_requested() || self.link_lost) {
+                stopping = true;
                 fw.stop();
+                due = true;
             }
             if due {
                 let r = self.poll(fw, io, now);
