@@ -88,6 +88,12 @@ enum Command {
             conflicts_with = "hardware"
         )]
         firmware: contact_station::firmware_target::FirmwareTarget,
+        /// With --firmware serial:DEVICE or tcp:HOST:PORT: the board drives the real rig with
+        /// its own pins, load cell, GP-IB and clock (ports/nucleo-f446re); only the campaign's
+        /// start, the records and the operator stop cross the link. Writes the same result files,
+        /// without the rig's truth (docs/boards/nucleo-f446re.md).
+        #[arg(long)]
+        board_peripherals: bool,
         /// Serve a live view of the run to the browser on ADDR [default: 127.0.0.1:0, loopback on
         /// a free port]; prints `live view: URL` (with the run's token) on stderr. The page's
         /// Stop button is the operator stop, as SIGINT. Give FILE before it, or write
@@ -269,6 +275,7 @@ fn main() -> ExitCode {
         checkpoint_every: 100_000,
         checkpoint_secs: 5.0,
         firmware: contact_station::firmware_target::FirmwareTarget::Native,
+        board_peripherals: false,
         serve: None,
         serve_public: false,
     });
@@ -359,10 +366,13 @@ fn dispatch(command: Command) -> Exit {
             checkpoint_every,
             checkpoint_secs,
             firmware,
+            board_peripherals,
             serve,
             serve_public,
         } => {
-            let checkpoints = match cadence(checkpoint_every, checkpoint_secs) {
+            let given = cadence(checkpoint_every, checkpoint_secs)
+                .and_then(|c| Ok((c, firmware_of(firmware, board_peripherals)?)));
+            let (checkpoints, firmware) = match given {
                 Ok(c) => c,
                 Err(e) => {
                     errln!("error: {e}");
@@ -498,6 +508,18 @@ struct How {
     firmware: contact_station::firmware_target::FirmwareTarget,
     /// `--serve ADDR` and `--serve-public`.
     serve: Option<(std::net::SocketAddr, bool)>,
+}
+
+/// `--firmware` with `--board-peripherals` when given (only a board's link has them).
+fn firmware_of(
+    firmware: contact_station::firmware_target::FirmwareTarget,
+    board_peripherals: bool,
+) -> Result<contact_station::firmware_target::FirmwareTarget, String> {
+    if board_peripherals {
+        firmware.with_board_peripherals()
+    } else {
+        Ok(firmware)
+    }
 }
 
 /// The checkpoint cadence of `--checkpoint-every` and `--checkpoint-secs`.
