@@ -96,8 +96,7 @@ enum Command {
             long,
             value_name = "ADDR",
             num_args = 0..=1,
-            default_missing_value = contact_station::live::DEFAULT_ADDR,
-            conflicts_with = "resume"
+            default_missing_value = contact_station::live::DEFAULT_ADDR
         )]
         serve: Option<std::net::SocketAddr>,
         /// Let --serve listen on an address that is not loopback (the view is then open to the
@@ -545,7 +544,27 @@ fn resume_command(campaign: Option<PathBuf>, dir: PathBuf, seed: Option<u64>, ho
         checkpoints: how.checkpoints,
         firmware: how.firmware.clone(),
     };
-    match contact_station::resume::resume_dir(&dir, given, &opts) {
+    let live = match how.serve.and_then(|(addr, public)| {
+        let c = contact_station::resume::campaign_to_resume(&dir, given.as_ref())?;
+        Some(contact_station::live::start_for_run(addr, public, &c, &dir))
+    }) {
+        Some(Ok(l)) => Some(l),
+        Some(Err(e)) => return e,
+        None => None,
+    };
+    let resumed = match live {
+        Some((live, mut feed)) => {
+            let r =
+                contact_station::resume::resume_dir_observed(&dir, given, &opts, Some(&mut feed));
+            drop(feed);
+            if r.is_ok() {
+                live.finish();
+            }
+            r
+        }
+        None => contact_station::resume::resume_dir(&dir, given, &opts),
+    };
+    match resumed {
         Ok((_, summary)) => {
             if !how.quiet {
                 let _ = print_summary(&summary, &dir, &mut console::Stdout);

@@ -118,6 +118,18 @@ fn differing(first: &str, second: &str) -> String {
         .map_or_else(|| "the same settings".into(), |d| d.to_string())
 }
 
+/// The campaign a resume of `dir` runs: `given`, or the one the directory's marker names (`None`
+/// when there is none: [`resume_dir`] then says why).
+pub fn campaign_to_resume(dir: &Path, given: Option<&CampaignFile>) -> Option<CampaignFile> {
+    match given {
+        Some(c) => Some(c.clone()),
+        None => {
+            let marker = crate::marker::Marker::read(dir).ok()??;
+            serde_json::from_str(&marker.identity).ok()
+        }
+    }
+}
+
 /// Resumes the run in `dir` (`opts.out` is `dir`). `given` is the campaign named on the command
 /// line (with `--seed` applied), checked against the directory's; without one the directory's own
 /// campaign is run. Returns the campaign and the summary.
@@ -125,6 +137,17 @@ pub fn resume_dir(
     dir: &Path,
     given: Option<CampaignFile>,
     opts: &RunOptions,
+) -> Result<(CampaignFile, Summary), ResumeError> {
+    resume_dir_observed(dir, given, opts, None)
+}
+
+/// [`resume_dir`], with `observer` watching the resumed run (the live view: it is first shown
+/// the records from before the resume, [`crate::run::Observer::resumed`]).
+pub fn resume_dir_observed(
+    dir: &Path,
+    given: Option<CampaignFile>,
+    opts: &RunOptions,
+    observer: Option<&mut dyn crate::run::Observer>,
 ) -> Result<(CampaignFile, Summary), ResumeError> {
     let Some(mut out_dir) = OutDir::lock_existing(dir).map_err(ResumeError::OutDir)? else {
         return Err(ResumeError::NoRun(dir.to_path_buf()));
@@ -183,6 +206,7 @@ pub fn resume_dir(
     {
         return Err(ResumeError::Finished(summary));
     }
-    let summary = crate::run::resume(&campaign, opts, out_dir, cp).map_err(ResumeError::Run)?;
+    let summary =
+        crate::run::resume(&campaign, opts, out_dir, cp, observer).map_err(ResumeError::Run)?;
     Ok((campaign, summary))
 }

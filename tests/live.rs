@@ -339,11 +339,26 @@ fn station_serve_follows_a_run_another_process_writes() {
     };
     let ops = |v: &serde_json::Value| v["progress"]["ops_done"].as_u64().unwrap();
     let mut seen = Vec::new();
+    let mut clocks = Vec::new();
     while seen.len() < 3 || seen.first() == seen.last() {
-        seen.push(ops(&state()));
+        let v = state();
+        seen.push(ops(&v));
+        clocks.push(v["progress"].clone());
         assert!(t.elapsed() < Duration::from_secs(60), "{seen:?}");
         std::thread::sleep(Duration::from_millis(600));
     }
+    // The clocks come from the run's status file, as the run's own view has them.
+    let p = clocks.last().unwrap();
+    assert_eq!(p["timed"], true, "{p}");
+    assert!(p["simulated_s"].as_f64().unwrap() > 0.0, "{p}");
+    assert!(p["eta_s"].as_f64().unwrap() > 0.0, "{p}");
+    let wall = |p: &serde_json::Value| p["wall_s"].as_f64().unwrap();
+    assert!(wall(p) > 0.0 && wall(p) < t.elapsed().as_secs_f64(), "{p}");
+    assert!(
+        wall(p) > wall(&clocks[0]),
+        "the wall clock runs: {clocks:?}"
+    );
+    assert!(out.join(".station-progress").is_file());
     signal(&run, "INT");
     assert_eq!(run.wait().unwrap().code(), Some(3));
     let end = loop {
@@ -356,6 +371,175 @@ fn station_serve_follows_a_run_another_process_writes() {
     };
     assert_eq!(end["status"], "stopped: stopped by the operator");
     assert!(ops(&end) >= *seen.last().unwrap());
+    assert!(
+        !out.join(".station-progress").exists(),
+        "removed at the end"
+    );
     signal(&s.child, "INT");
     assert_eq!(s.wait(20).0, Some(0));
+}
+
+/// A finished ci-short run in `base/out` made to look as if it still ran: no summary, and
+/// `status` as its status file.
+fn seemingly_running(base: &std::path::Path, status: &str) -> std::path::PathBuf {
+    let out = base.join("out");
+    let o = run_into(&campaign("ci-short.toml"), &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::remove_file(out.join("summary.json")).unwrap();
+    std::fs::write(out.join(".station-progress"), status).unwrap();
+    out
+}
+
+#[test]
+fn station_serve_takes_the_clocks_from_the_status_file_and_stops_them_when_it_goes_quiet() {
+    let base = scratch("live", "status");
+    let out = seemingly_running(
+        &base,
+        r#"{"ops_done":20,"ops_total":40,"ops_start":10,"simulated_s":1234.5,"wall_s":30.0}"#,
+    );
+    let mut cmd = station();
+    cmd.args(["serve", out.to_str().unwrap()]);
+    let s = spawn_served(cmd);
+    let progress = |pred: &dyn Fn(&serde_json::Value) -> bool| {
+        let t = Instant::now();
+        loop {
+            let (code, body) = request(&s.addr, "GET", &s.with_token("/state"), &[]);
+            assert_eq!(code, 200);
+            let v: serde_json::Value = serde_json::from_str(&body).unwrap();
+            if pred(&v["progress"]) {
+                return v["progress"].clone();
+            }
+            assert!(t.elapsed() < Duration::from_secs(20), "{v}");
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    };
+    let p = progress(&|p| p["timed"] == true);
+    assert_eq!(p["ops_total"], 40);
+    assert_eq!(p["simulated_s"], 1234.5);
+    assert_eq!(p["quiet"], false);
+    let wall = p["wall_s"].as_f64().unwrap();
+    assert!((30.0..40.0).contains(&wall), "{p}");
+    // 10 operations in 30 s, 20 to go: about a minute left.
+    let eta = p["eta_s"].as_f64().unwrap();
+    assert!((55.0..80.0).contains(&eta), "{p}");
+    // The writer is gone: the file is not rewritten.
+    let ok = std::process::Command::new("touch")
+        .args(["-d", "2 minutes ago"])
+        .arg(out.join(".station-progress"))
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let p = progress(&|p| p["quiet"] == true);
+    assert_eq!(p["wall_s"], 30.0, "the clock stopped: {p}");
+    assert!(p["eta_s"].is_null(), "{p}");
+    assert!(p["quiet_s"].as_f64().unwrap() >= 119.0, "{p}");
+    signal(&s.child, "INT");
+    assert_eq!(s.wait(20).0, Some(0));
+}
+
+/// The trace operations of `LONG_EXP1`.
+const KEPT: [u64; 9] = [6, 16, 26, 36, 46, 106, 206, 306, 406];
+
+/// The files of a finished run in `dir`, summary.json without its wall-clock fields (the marker,
+/// which hashes those, and the lock left out).
+fn results(dir: &std::path::Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let mut files = common::snapshot(dir);
+    files.remove(".station.lock");
+    files.remove(".station-results");
+    let summary = files.get_mut("summary.json").expect("summary.json");
+    *summary = String::from_utf8_lossy(summary)
+        .lines()
+        .filter(|l| {
+            let key = l.trim_start();
+            !(key.starts_with("\"wall_time_s\":") || key.starts_with("\"speedup\":"))
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+        .into_bytes();
+    files
+}
+
+#[test]
+fn a_served_run_shows_its_latest_make_and_writes_what_an_unserved_run_writes() {
+    let base = scratch("live", "same");
+    let file = long_campaign(&base, 500);
+    let o = run_into(&file, &base.join("plain"), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = served_run(&base, &file, &[]);
+    let mut events = Events::open(&s);
+    let mut read_back = Vec::new();
+    while let Some(snap) = events.next() {
+        let tr = &snap["trace"];
+        if tr["kept"] == false {
+            assert!(tr["volts"].as_array().unwrap().len() > 100, "{tr}");
+            read_back.push(tr["op"].as_u64().unwrap());
+        }
+        if snap["finished"].as_bool().unwrap() {
+            break;
+        }
+    }
+    assert_eq!(s.wait(60).0, Some(0));
+    read_back.dedup();
+    assert!(
+        read_back.len() >= 3,
+        "the trace follows the run: {read_back:?}"
+    );
+    assert!(read_back.windows(2).all(|w| w[0] < w[1]), "{read_back:?}");
+    assert!(
+        read_back.iter().all(|op| !KEPT.contains(op)),
+        "{read_back:?}"
+    );
+    let (plain, served) = (results(&base.join("plain")), results(&base.join("out")));
+    assert_eq!(
+        plain.keys().collect::<Vec<_>>(),
+        served.keys().collect::<Vec<_>>()
+    );
+    for (name, bytes) in &plain {
+        assert!(served[name] == *bytes, "{name} differs");
+    }
+}
+
+#[test]
+fn a_resumed_run_serves_its_view_with_the_records_from_before_the_resume() {
+    let base = scratch("live", "resume");
+    let out = base.join("out");
+    let file = long_campaign(&base, 600);
+    let mut run = station()
+        .args(["run", &file, "--out", out.to_str().unwrap(), "-q"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t = Instant::now();
+    let rows =
+        || std::fs::read_to_string(out.join("operations.csv")).map_or(0, |t| t.lines().count());
+    while rows() < 1500 {
+        assert!(
+            t.elapsed() < Duration::from_secs(60),
+            "the run never got far"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    signal(&run, "INT");
+    assert_eq!(run.wait().unwrap().code(), Some(3));
+    let stopped = summary(&out)["operations"].as_u64().unwrap();
+    assert!(stopped < 5000, "{stopped}");
+    let mut cmd = station();
+    cmd.args(["run", "--resume", out.to_str().unwrap(), "-q", "--serve"]);
+    let s = spawn_served(cmd);
+    let (counts, last) = follow_to_end(&s);
+    assert_eq!(s.wait(60).0, Some(0));
+    assert_eq!(last["status"], "completed", "{counts:?}");
+    assert_eq!(last["progress"]["ops_done"], 6000);
+    // Before its first update a page sees nothing yet; from then on, the operations before the
+    // resume are counted.
+    assert!(
+        counts.iter().all(|&c| c == 0 || c >= stopped),
+        "{stopped}: {counts:?}"
+    );
+    // Every cycle's point, those before the resume included.
+    assert_eq!(last["cycles"].as_array().unwrap().len(), 600);
+    let first_op = last["bounce"]["mechanical"][0][0].as_f64().unwrap();
+    assert_eq!(first_op, 1.0);
+    assert_eq!(summary(&out)["operations"], 6000);
 }

@@ -248,6 +248,30 @@ fn the_page_follows_a_run_and_its_stop_button_stops_it() {
     assert_ne!(plot1, plot2, "the bounce plot is redrawn with new points");
     let trace = "return document.querySelectorAll('#plot-trace path').length >= 2";
     browser.wait_for(trace, 30);
+    // The trace is the latest make's, read back for the view: it follows the run, past the
+    // campaign's last kept trace (operation 406).
+    let trace_op = "return +document.getElementById('trace-op').dataset.op || 0";
+    browser.wait_for(
+        &format!(
+            "{{ {} }}",
+            trace_op.replace("return ", "return (") + ") > 406"
+        ),
+        30,
+    );
+    let (op1, svg1) = (
+        browser.js(trace_op),
+        browser.js("return document.getElementById('plot-trace').innerHTML"),
+    );
+    std::thread::sleep(Duration::from_millis(1500));
+    let (op2, svg2) = (
+        browser.js(trace_op),
+        browser.js("return document.getElementById('plot-trace').innerHTML"),
+    );
+    assert!(
+        op2.as_u64() > op1.as_u64(),
+        "the trace follows the run: operation {op1} then {op2}"
+    );
+    assert_ne!(svg1, svg2, "the trace plot is redrawn");
     let cycles = "return document.querySelectorAll('#plot-cycles path').length >= 2";
     browser.wait_for(cycles, 30);
     // A stop without the token is refused, from the page itself; the run goes on.

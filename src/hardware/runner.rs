@@ -2,7 +2,8 @@
 //! pins the rig I/O unit's port and its recorder the DL1080, both through one Prologix adapter.
 //!
 //! Gives the same [`SimEvent`]s as the simulation (without the rig's truth and traces: a real rig
-//! has none), so `station run` writes the same result files.
+//! has none), so `station run` writes the same result files. A watcher may have a recorded make's
+//! trace read back from the capture the firmware analysed ([`HardwareRun::watch_traces`]).
 //!
 //! # Contract
 //! - The loop sleeps until the firmware's `poll_at` (at most 20 ms at a time) and polls it; records
@@ -20,10 +21,12 @@ use station_core::dl1080::Dl1080;
 use station_core::record::{FrameDecoder, Record};
 use station_core::safety::Outputs;
 use station_core::spec::CampaignSpec;
-use station_sim::runner::{FinishStatus, Progress, SimEvent, RECORDER_ADDRESS};
+use station_sim::runner::{FinishStatus, LiveTrace, Progress, SimEvent, RECORDER_ADDRESS};
 use station_sim::sink::SimSink;
 use station_time::Instant;
 use std::collections::VecDeque;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 type HwIo = Io<
     super::rig_port::PortPin,
@@ -48,6 +51,8 @@ pub struct HardwareRun {
     finished: Option<FinishStatus>,
     done: bool,
     stop_mm: f64,
+    trace_wanted: Option<Arc<AtomicBool>>,
+    live_trace: Option<LiveTrace>,
 }
 
 impl std::fmt::Debug for HardwareRun {
@@ -107,7 +112,37 @@ impl HardwareRun {
             finished: None,
             done: false,
             stop_mm: first,
+            trace_wanted: None,
+            live_trace: None,
         })
+    }
+
+    /// Reads back the trace of the next recorded make after `wanted` is set, and clears it
+    /// ([`HardwareRun::take_live_trace`]): the firmware's own copy of the capture it analysed,
+    /// so no more is asked of the recorder.
+    pub fn watch_traces(&mut self, wanted: Arc<AtomicBool>) {
+        self.trace_wanted = Some(wanted);
+    }
+
+    /// The latest trace read back for the watcher since the last call.
+    pub fn take_live_trace(&mut self) -> Option<LiveTrace> {
+        self.live_trace.take()
+    }
+
+    fn offer_live_trace(&mut self, op: u32) {
+        let Some(wanted) = self
+            .trace_wanted
+            .as_ref()
+            .filter(|w| w.load(Ordering::Relaxed))
+        else {
+            return;
+        };
+        wanted.store(false, Ordering::Relaxed);
+        let Some(settings) = self.io.recorder.settings() else {
+            return;
+        };
+        let trace = station_sim::runner::trace_of(settings, self.fw.stores());
+        self.live_trace = Some(LiveTrace { op, trace });
     }
 
     /// Wall time since the start.
@@ -181,12 +216,15 @@ impl HardwareRun {
         let mut rest = &bytes[..];
         while let Some(r) = self.decoder.next_record(&mut rest) {
             let ev = match r {
-                Ok(Record::Operation(record)) => SimEvent::Operation {
-                    record,
-                    truth: None,
-                    stop_mm: self.stop_mm,
-                    trace: None,
-                },
+                Ok(Record::Operation(record)) => {
+                    self.offer_live_trace(record.op);
+                    SimEvent::Operation {
+                        record,
+                        truth: None,
+                        stop_mm: self.stop_mm,
+                        trace: None,
+                    }
+                }
                 Ok(Record::Cycle(c)) => SimEvent::Cycle(c),
                 Ok(Record::Resistance(record)) => SimEvent::Resistance {
                     record,

@@ -7,7 +7,9 @@
 //! - The CSVs are read as they grow, complete lines only, every [`POLL_EVERY`]; a file that
 //!   shrinks (the run replaced, or resumed and cut back) starts the view again from the top.
 //! - `summary.json`, written last and whole, says the run has ended; the newest `trace_<op>.csv`
-//!   is the trace shown.
+//!   is the trace shown (a run keeps no others).
+//! - The run's status file ([`crate::run::status`]) gives the operations done, the simulated and
+//!   the wall time; one not rewritten for [`super::state::STATUS_QUIET_S`] stops the clocks.
 
 use super::{Access, Hub, Live, LiveError, Update};
 use crate::campaign::CampaignFile;
@@ -77,6 +79,8 @@ struct Files {
     dir: PathBuf,
     tails: Vec<Tail>,
     trace: Option<(u32, std::time::SystemTime)>,
+    /// The status file read last: when it was written, and whether it was fresh then.
+    status: Option<(std::time::SystemTime, bool)>,
     ended: bool,
 }
 
@@ -93,6 +97,7 @@ impl Files {
             .map(Tail::new)
             .into(),
             trace: None,
+            status: None,
             ended: false,
         }
     }
@@ -110,6 +115,9 @@ impl Files {
         if let Some(t) = self.newest_trace() {
             out.push(t);
         }
+        if let Some(s) = self.status() {
+            out.push(s);
+        }
         if !self.ended {
             let summary = std::fs::read_to_string(self.dir.join("summary.json")).ok();
             if let Some(s) = summary.and_then(|t| serde_json::from_str(&t).ok()) {
@@ -118,6 +126,24 @@ impl Files {
             }
         }
         Some(out)
+    }
+
+    /// The status file, when it is there and newer than the one read last.
+    fn status(&mut self) -> Option<Update> {
+        if self.ended {
+            return None;
+        }
+        let path = self.dir.join(crate::run::status::STATUS_FILE);
+        let modified = std::fs::metadata(&path).ok()?.modified().ok()?;
+        let age_s = modified.elapsed().map_or(0.0, |d| d.as_secs_f64());
+        // An unchanged file is read again only to tell that it has gone quiet.
+        let fresh = age_s <= super::state::STATUS_QUIET_S;
+        if self.status == Some((modified, fresh)) {
+            return None;
+        }
+        let status = crate::run::status::Status::read(&self.dir)?;
+        self.status = Some((modified, fresh));
+        Some(Update::Status { status, age_s })
     }
 
     /// The newest trace when it is not the one shown.
@@ -149,10 +175,35 @@ impl Files {
             })
             .collect();
         self.trace = Some(newest);
-        Some(Update::trace(newest.0, rows.len(), |i| {
+        Some(Update::trace(newest.0, true, rows.len(), |i| {
             (rows[i][0], rows[i][1], rows[i][2])
         }))
     }
+}
+
+/// The updates of the rows the CSVs of `dir` hold in their first `lengths` bytes (of
+/// [`crate::checkpoint::CSV_FILES`]: a resumed run's rows from before the resume), and of its
+/// newest kept trace.
+pub(super) fn earlier(dir: &Path, lengths: &[u64; 5]) -> Vec<Update> {
+    let mut files = Files::new(dir);
+    for tail in &mut files.tails {
+        let at = crate::checkpoint::CSV_FILES
+            .iter()
+            .position(|f| *f == tail.name);
+        tail.limit = at.map(|i| lengths[i]);
+    }
+    let mut out = Vec::new();
+    for tail in &mut files.tails {
+        let Some((header, rows)) = tail.read(dir) else {
+            continue;
+        };
+        out.extend(
+            rows.iter()
+                .filter_map(|r| row_update(tail.name, &header, r)),
+        );
+    }
+    out.extend(files.newest_trace());
+    out
 }
 
 /// One CSV read as it grows.
@@ -160,6 +211,8 @@ struct Tail {
     name: &'static str,
     offset: u64,
     header: Option<StringRecord>,
+    /// Read no further than this many bytes.
+    limit: Option<u64>,
 }
 
 impl Tail {
@@ -168,6 +221,7 @@ impl Tail {
             name,
             offset: 0,
             header: None,
+            limit: None,
         }
     }
 
@@ -183,7 +237,12 @@ impl Tail {
             return None;
         }
         let mut bytes = Vec::new();
-        if f.seek(SeekFrom::Start(self.offset)).is_err() || f.read_to_end(&mut bytes).is_err() {
+        let left = self
+            .limit
+            .map_or(u64::MAX, |l| l.saturating_sub(self.offset));
+        let read = f.seek(SeekFrom::Start(self.offset)).is_ok()
+            && (&mut f).take(left).read_to_end(&mut bytes).is_ok();
+        if !read {
             return Some((self.header.clone().unwrap_or_default(), rows));
         }
         let whole = bytes.iter().rposition(|b| *b == b'\n').map_or(0, |i| i + 1);

@@ -7,11 +7,15 @@
 //!   [`PROGRESS_EVERY`], so it never fills the channel by itself.
 //! - The rows of an update are the rows the run writes ([`crate::rows`]): the page shows what
 //!   the files hold.
+//! - Traces: the kept ones (`trace_<op>.csv`) as the run writes them, and the latest recorded
+//!   make's, read back for the view whenever the hub sets the flag the feed hands the run
+//!   ([`LiveFeed::wanting_traces`]).
 
 use crate::rows;
 use crate::run::{Observer, RunProgress, Summary};
-use station_sim::runner::SimEvent;
-use std::sync::atomic::{AtomicU64, Ordering};
+use station_sim::runner::{LiveTrace, SimEvent, Trace};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{SyncSender, TrySendError};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -76,10 +80,12 @@ pub enum Update {
         /// `attempt/budget` for a retried call, empty otherwise.
         retry: String,
     },
-    /// A kept trace (`trace_<op>.csv`), thinned to [`TRACE_POINTS`].
+    /// A recorded make's trace, thinned to [`TRACE_POINTS`].
     Trace {
         /// Operation number.
         op: u32,
+        /// Whether the run keeps it (`trace_<op>.csv`), or it was read back for the view only.
+        kept: bool,
         /// Sample times from the trigger, ms.
         t_ms: Vec<f64>,
         /// Contact volts.
@@ -89,6 +95,24 @@ pub enum Update {
     },
     /// Where the run is.
     Progress(RunProgress),
+    /// Where a run another process writes is, from its status file (`station serve`).
+    Status {
+        /// The status file.
+        status: crate::run::status::Status,
+        /// Wall time since it was written, s.
+        age_s: f64,
+    },
+    /// The run continues the results in `dir` from its checkpoint after `ops_done` operations;
+    /// the CSVs there hold their first `lengths` bytes ([`crate::checkpoint::CSV_FILES`]). The
+    /// hub reads those rows before what comes after.
+    Earlier {
+        /// The run's directory.
+        dir: PathBuf,
+        /// The CSVs' lengths at the checkpoint.
+        lengths: [u64; 5],
+        /// Operations done at the checkpoint.
+        ops_done: u64,
+    },
     /// The firmware's verdict (as `summary.json` has it).
     Verdict(serde_json::Value),
     /// The run has ended: its `summary.json`.
@@ -104,16 +128,7 @@ impl Update {
             ..
         } = event
         {
-            let dt_ms = tr.sample_period_s * 1e3;
-            let t0 = tr.pretrigger as f64;
-            let n = tr.volts.len().min(tr.amps.len());
-            emit(Update::trace(record.op, n, |i| {
-                (
-                    (i as f64 - t0) * dt_ms,
-                    tr.volts[i].into(),
-                    tr.amps[i].into(),
-                )
-            }));
+            emit(Update::of_trace(record.op, tr, true));
         }
         if let Some(u) = Update::of_event(event) {
             emit(u);
@@ -173,9 +188,28 @@ impl Update {
         }
     }
 
+    /// The update of operation `op`'s trace `tr` (`kept`: the run writes it).
+    pub fn of_trace(op: u32, tr: &Trace, kept: bool) -> Update {
+        let dt_ms = tr.sample_period_s * 1e3;
+        let t0 = tr.pretrigger as f64;
+        let n = tr.volts.len().min(tr.amps.len());
+        Update::trace(op, kept, n, |i| {
+            (
+                (i as f64 - t0) * dt_ms,
+                tr.volts[i].into(),
+                tr.amps[i].into(),
+            )
+        })
+    }
+
     /// A trace of `n` samples, sample `i` being `(t_ms, volts, amps)`, thinned to
     /// [`TRACE_POINTS`].
-    pub fn trace(op: u32, n: usize, sample: impl Fn(usize) -> (f64, f64, f64)) -> Update {
+    pub fn trace(
+        op: u32,
+        kept: bool,
+        n: usize,
+        sample: impl Fn(usize) -> (f64, f64, f64),
+    ) -> Update {
         let stride = n.div_ceil(TRACE_POINTS).max(1);
         let (mut t_ms, mut volts, mut amps) = (Vec::new(), Vec::new(), Vec::new());
         // Rounded as the trace's CSV is (a shorter snapshot).
@@ -188,6 +222,7 @@ impl Update {
         }
         Update::Trace {
             op,
+            kept,
             t_ms,
             volts,
             amps,
@@ -200,6 +235,7 @@ pub struct LiveFeed {
     tx: SyncSender<Update>,
     dropped: Arc<AtomicU64>,
     last_progress: Option<Instant>,
+    trace_wanted: Option<Arc<AtomicBool>>,
 }
 
 impl LiveFeed {
@@ -209,6 +245,16 @@ impl LiveFeed {
             tx,
             dropped,
             last_progress: None,
+            trace_wanted: None,
+        }
+    }
+
+    /// The same feed, handing the run `wanted`: when it is set, the run reads the next recorded
+    /// make's trace back for the view.
+    pub fn wanting_traces(self, wanted: Arc<AtomicBool>) -> Self {
+        LiveFeed {
+            trace_wanted: Some(wanted),
+            ..self
         }
     }
 
@@ -234,6 +280,22 @@ impl Observer for LiveFeed {
             self.last_progress = Some(now);
             self.offer(Update::Progress(progress));
         }
+    }
+
+    fn resumed(&mut self, dir: &Path, lengths: &[u64; 5], ops_done: u64) {
+        self.offer(Update::Earlier {
+            dir: dir.to_path_buf(),
+            lengths: *lengths,
+            ops_done,
+        });
+    }
+
+    fn trace_wanted(&self) -> Option<Arc<AtomicBool>> {
+        self.trace_wanted.clone()
+    }
+
+    fn trace(&mut self, trace: &LiveTrace) {
+        self.offer(Update::of_trace(trace.op, &trace.trace, false));
     }
 
     fn ended(&mut self, summary: &Summary) {
@@ -278,7 +340,8 @@ mod tests {
 
     #[test]
     fn a_trace_is_thinned_to_its_cap() {
-        let Update::Trace { t_ms, .. } = Update::trace(1, 4096, |i| (i as f64, 0.0, 0.0)) else {
+        let Update::Trace { t_ms, .. } = Update::trace(1, true, 4096, |i| (i as f64, 0.0, 0.0))
+        else {
             panic!()
         };
         assert_eq!(t_ms.len(), TRACE_POINTS);

@@ -6,12 +6,16 @@
 //! - A snapshot is rendered at most every [`RENDER_EVERY`] while updates come (and every
 //!   [`CLOCK_EVERY`] while the run goes, for its clocks), and at once when the run ends; each
 //!   rendering has a version, one higher than the last.
+//! - The pump asks the run for a recorded make's trace at most every [`TRACE_EVERY`] (a flag the
+//!   run reads when it records a make: [`crate::run::Observer::trace_wanted`]).
+//! - A resumed run's earlier rows ([`Update::Earlier`]) are read from its files by the pump,
+//!   outside the lock, before the updates that follow them.
 
 use super::state::LiveState;
 use super::{Update, CHANNEL_CAPACITY};
 use crate::campaign::CampaignFile;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::mpsc::{self, Receiver, SyncSender, TryRecvError};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
@@ -24,6 +28,9 @@ pub const CLOCK_EVERY: Duration = Duration::from_secs(1);
 
 /// How often the pump drains the channel.
 pub const DRAIN_EVERY: Duration = Duration::from_millis(20);
+
+/// The least wall time between two asks for a recorded make's trace.
+pub const TRACE_EVERY: Duration = Duration::from_millis(250);
 
 struct Inner {
     state: LiveState,
@@ -46,6 +53,8 @@ pub struct Hub {
     can_stop: bool,
     /// Event-stream clients connected now.
     streams: AtomicUsize,
+    /// Set to ask the run for the next recorded make's trace.
+    trace_wanted: Arc<AtomicBool>,
 }
 
 impl Hub {
@@ -77,6 +86,7 @@ impl Hub {
             files,
             can_stop,
             streams: AtomicUsize::new(0),
+            trace_wanted: Arc::new(AtomicBool::new(false)),
         };
         let hub = Arc::new(hub);
         hub.render();
@@ -96,6 +106,11 @@ impl Hub {
     /// The count of updates the channel dropped.
     pub fn dropped(&self) -> Arc<AtomicU64> {
         Arc::clone(&self.dropped)
+    }
+
+    /// The flag that asks the run for a recorded make's trace (the pump sets it).
+    pub fn trace_wanted(&self) -> Arc<AtomicBool> {
+        Arc::clone(&self.trace_wanted)
     }
 
     /// Whether `POST /stop` stops a run of this process.
@@ -127,8 +142,13 @@ impl Hub {
     /// Drains the channel every [`DRAIN_EVERY`], never waiting on it: a receiver parked on the
     /// channel would have every send of the run wake it.
     fn pump_loop(&self, rx: &Receiver<Update>) {
+        let mut asked = Instant::now();
         loop {
             std::thread::sleep(DRAIN_EVERY);
+            if asked.elapsed() >= TRACE_EVERY {
+                asked = Instant::now();
+                self.trace_wanted.store(true, Ordering::Relaxed);
+            }
             let mut updates = Vec::new();
             let gone = loop {
                 match rx.try_recv() {
@@ -146,10 +166,18 @@ impl Hub {
         }
     }
 
-    /// Takes in `updates` (rendered later: [`Hub::render_if_due`]).
+    /// Takes in `updates` (rendered later: [`Hub::render_if_due`]); a resumed run's earlier rows
+    /// ([`Update::Earlier`]) are read first, outside the lock.
     pub fn apply(&self, updates: impl IntoIterator<Item = Update>) {
-        let mut inner = self.lock();
+        let mut all = Vec::new();
         for u in updates {
+            if let Update::Earlier { dir, lengths, .. } = &u {
+                all.extend(super::dir::earlier(dir, lengths));
+            }
+            all.push(u);
+        }
+        let mut inner = self.lock();
+        for u in all {
             let finished = matches!(u, Update::Finished(_));
             inner.state.apply(u);
             inner.dirty = true;

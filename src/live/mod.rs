@@ -20,7 +20,9 @@
 //! - The run loop hands each event to a [`LiveFeed`] ([`crate::run::Observer`]), which turns it
 //!   into a small [`Update`] and offers it to a bounded channel with `try_send`: when the channel
 //!   is full the update is dropped and counted, so the run never waits for the view. Progress is
-//!   offered at most every 100 ms.
+//!   offered at most every 100 ms. At most every [`TRACE_EVERY`] the view asks the run for the
+//!   next recorded make's trace, which the run reads back for the view alone (its files are those
+//!   of a run nobody watches).
 //! - One pump thread (`hub`) drains the channel every 20 ms, never waiting on it, into the view's
 //!   state ([`state::LiveState`]) and, while a page is open, renders it as one JSON snapshot at
 //!   most every 250 ms (and every second while the run goes, for the clocks); every client is sent
@@ -31,7 +33,8 @@
 //!   events: a `snapshot` event whenever the state changes), `/state` (the snapshot once),
 //!   `/files/NAME` (the run's own result files, by name from a fixed list), `POST /stop`.
 //! - `station serve DIR` feeds the same state from the directory's files (`dir`), tailing them
-//!   while another process writes them, until `summary.json` says the run has ended.
+//!   while another process writes them, until `summary.json` says the run has ended; the run's
+//!   status file ([`crate::run::status`]) gives its clocks.
 //!
 //! # Contract
 //! - [`Access::check`] refuses an address that is not loopback unless `public` is set.
@@ -53,7 +56,7 @@ pub mod state;
 pub use cli::{serve_dir_command, start_for_run};
 pub use dir::{serve_dir, POLL_EVERY};
 pub use feed::{LiveFeed, Update, CHANNEL_CAPACITY, PROGRESS_EVERY, TRACE_POINTS};
-pub use hub::{Hub, CLOCK_EVERY, DRAIN_EVERY, RENDER_EVERY};
+pub use hub::{Hub, CLOCK_EVERY, DRAIN_EVERY, RENDER_EVERY, TRACE_EVERY};
 
 use crate::campaign::CampaignFile;
 use std::fmt;
@@ -148,7 +151,8 @@ impl Live {
         out: &Path,
     ) -> Result<(Live, LiveFeed), LiveError> {
         let (hub, rx) = Hub::new(campaign, out, true);
-        let feed = LiveFeed::new(hub.feed_sender(), hub.dropped());
+        let feed =
+            LiveFeed::new(hub.feed_sender(), hub.dropped()).wanting_traces(hub.trace_wanted());
         let live = Live::start(access, hub, rx)?;
         Ok((live, feed))
     }

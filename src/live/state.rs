@@ -15,6 +15,8 @@
 //! - Memory stays bounded whatever the run's length: each plotted series keeps at most
 //!   [`SERIES_POINTS`] points, thinned evenly over the whole run ([`Thinned`]); the fault list
 //!   keeps the last [`FAULTS_KEPT`] (with the total counted); one trace is kept, the latest.
+//! - The time left is the wall time so far times the operations left over the operations done
+//!   since the run (or its resume) began.
 
 use super::Update;
 use crate::campaign::CampaignFile;
@@ -29,6 +31,9 @@ pub const SERIES_POINTS: usize = 1000;
 /// Faults and retries listed (the latest ones).
 pub const FAULTS_KEPT: usize = 200;
 
+/// A status file older than this is no longer being written (`station serve`): its clocks stop.
+pub const STATUS_QUIET_S: f64 = 5.0;
+
 /// What the page shows (see the module docs).
 pub struct LiveState {
     campaign: Value,
@@ -39,6 +44,13 @@ pub struct LiveState {
     can_stop: bool,
     started: Instant,
     progress: Option<RunProgress>,
+    /// Operations done when the run (or its resume) began.
+    ops_start: u64,
+    /// The wall time of another process's run, s, when it was learned, and whether its clock
+    /// still runs (its status file is being written).
+    wall: Option<(f64, Instant, bool)>,
+    /// How long that run's status file had not been written, s, when it was learned.
+    quiet: Option<(f64, Instant)>,
     last_op: u32,
     last_cycle: u32,
     mech: Thinned<[f64; 3]>,
@@ -74,6 +86,9 @@ impl LiveState {
             can_stop,
             started: Instant::now(),
             progress: None,
+            ops_start: 0,
+            wall: None,
+            quiet: None,
             last_op: 0,
             last_cycle: 0,
             mech: Thinned::new(SERIES_POINTS),
@@ -146,11 +161,17 @@ impl LiveState {
                 "fault": fault, "stopped": stopped, "retry": retry})),
             Update::Trace {
                 op,
+                kept,
                 t_ms,
                 volts,
                 amps,
-            } => self.trace = Some(json!({"op": op, "t_ms": t_ms, "volts": volts, "amps": amps})),
+            } => {
+                self.trace = Some(json!({"op": op, "kept": kept, "t_ms": t_ms, "volts": volts,
+                    "amps": amps}))
+            }
             Update::Progress(p) => self.progress = Some(p),
+            Update::Status { status, age_s } => self.status(status, age_s),
+            Update::Earlier { ops_done, .. } => self.ops_start = ops_done,
             Update::Verdict(v) => self.verdict = Some(v),
             Update::Finished(s) => {
                 if let Some(v) = s.get("verdict").filter(|v| !v.is_null()) {
@@ -159,6 +180,20 @@ impl LiveState {
                 self.summary = Some(s);
             }
         }
+    }
+
+    /// Takes in another process's status file, written `age_s` ago.
+    fn status(&mut self, status: crate::run::status::Status, age_s: f64) {
+        self.progress = Some(RunProgress {
+            ops_done: status.ops_done,
+            ops_total: status.ops_total,
+            simulated_s: status.simulated_s,
+        });
+        self.ops_start = status.ops_start;
+        let writing = age_s <= STATUS_QUIET_S;
+        let wall_s = status.wall_s + if writing { age_s } else { 0.0 };
+        self.wall = Some((wall_s, Instant::now(), writing));
+        self.quiet = (!writing).then(|| (age_s, Instant::now()));
     }
 
     fn fault(&mut self, row: Value) {
@@ -192,13 +227,25 @@ impl LiveState {
         }
     }
 
-    /// The snapshot the page renders; `dropped`: updates the channel dropped so far.
-    pub fn snapshot(&self, dropped: u64) -> Value {
-        let wall_s = self
+    /// The run's wall time now, s, and whether its clock runs.
+    fn wall_s(&self) -> (f64, bool) {
+        if let Some(w) = self
             .summary
             .as_ref()
             .and_then(|s| s["wall_time_s"].as_f64())
-            .unwrap_or_else(|| self.started.elapsed().as_secs_f64());
+        {
+            return (w, false);
+        }
+        match self.wall {
+            Some((w, at, true)) => (w + at.elapsed().as_secs_f64(), true),
+            Some((w, _, false)) => (w, false),
+            None => (self.started.elapsed().as_secs_f64(), true),
+        }
+    }
+
+    /// The snapshot the page renders; `dropped`: updates the channel dropped so far.
+    pub fn snapshot(&self, dropped: u64) -> Value {
+        let (wall_s, ticking) = self.wall_s();
         let p = self.progress.unwrap_or(RunProgress {
             ops_done: u64::from(self.last_op),
             ops_total: self.ops_total,
@@ -213,8 +260,9 @@ impl LiveState {
             .as_ref()
             .and_then(|s| s["simulated_time_s"].as_f64())
             .unwrap_or(p.simulated_s);
-        let eta_s = (self.summary.is_none() && ops_done > 0 && self.progress.is_some())
-            .then(|| wall_s * (p.ops_total.saturating_sub(ops_done)) as f64 / ops_done as f64);
+        let since = ops_done.saturating_sub(self.ops_start);
+        let eta_s = (ticking && since > 0 && self.progress.is_some())
+            .then(|| wall_s * (p.ops_total.saturating_sub(ops_done)) as f64 / since as f64);
         let status = match &self.summary {
             Some(s) => s["status"].clone(),
             None => json!("running"),
@@ -235,6 +283,8 @@ impl LiveState {
                 "wall_s": wall_s,
                 "eta_s": eta_s,
                 "timed": self.progress.is_some() || self.summary.is_some(),
+                "quiet": self.summary.is_none() && !ticking,
+                "quiet_s": self.quiet.map(|(age, at)| age + at.elapsed().as_secs_f64()),
             },
             "bounce": {"mechanical": self.mech.points(), "electrical": self.elec.points()},
             "cycles": self.cycles.points(),

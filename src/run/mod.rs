@@ -6,8 +6,9 @@
 //! builder ([`crate::tally::Tally`]); at operation boundaries `checkpointer` writes checkpoints;
 //! when the campaign ends the plots ([`crate::plots::campaign_plots`]) and `summary.json`
 //! ([`Summary`], [`crate::summary`]) are written. `spec` makes the simulator's campaign
-//! description; `progress` is the progress bar. An [`Observer`] ([`run_observed`]) watches the
-//! run as it goes (the live view, [`crate::live`]).
+//! description; `progress` is the progress bar; `status` the status file a watching process reads.
+//! An [`Observer`] ([`run_observed`], [`resume`]) watches the run as it goes (the live view,
+//! [`crate::live`]).
 //!
 //! # Contract
 //! - Rows reach the files as the simulation produces them ([`crate::output`]); plots and `summary.json`
@@ -32,7 +33,7 @@ use crate::tally::{RunEnd, Tally};
 use checkpointer::Checkpointer;
 use source::Source;
 use station_sim::remote::HostError;
-use station_sim::runner::{Polled, Simulation};
+use station_sim::runner::{Polled, SimEvent, Simulation};
 use std::fmt;
 use std::path::PathBuf;
 use std::time::Instant as WallInstant;
@@ -44,6 +45,7 @@ mod print;
 mod progress;
 mod source;
 mod spec;
+pub mod status;
 
 pub use crate::summary::Stat;
 pub use crate::summary::{
@@ -187,12 +189,31 @@ pub fn run_observed(
 }
 
 /// Continues the interrupted run of `campaign` in `out_dir` (locked; its marker names
-/// `campaign`) from its checkpoint, or from scratch when it has none.
+/// `campaign`) from its checkpoint, or from scratch when it has none; `observer` watches.
 pub fn resume(
+    campaign: &CampaignFile,
+    opts: &RunOptions,
+    out_dir: OutDir,
+    checkpoint: Option<crate::checkpoint::Checkpoint>,
+    mut observer: Option<&mut dyn Observer>,
+) -> Result<Summary, RunError> {
+    let watching: Option<&mut dyn Observer> = match observer {
+        Some(ref mut o) => Some(&mut **o),
+        None => None,
+    };
+    let summary = resume_watched(campaign, opts, out_dir, checkpoint, watching)?;
+    if let Some(o) = observer {
+        o.ended(&summary);
+    }
+    Ok(summary)
+}
+
+fn resume_watched(
     campaign: &CampaignFile,
     opts: &RunOptions,
     mut out_dir: OutDir,
     checkpoint: Option<crate::checkpoint::Checkpoint>,
+    observer: Option<&mut dyn Observer>,
 ) -> Result<Summary, RunError> {
     match checkpoint {
         None => {
@@ -205,14 +226,14 @@ pub fn resume(
                 &run_opts(opts),
                 out_dir,
                 sim,
-                (Start::Fresh, None),
+                (Start::Fresh, observer),
             )
         }
         Some(cp) => {
             let sim = Simulation::restore(spec_of(campaign), &cp.sim)
                 .map_err(|e| RunError::Setup(e.to_string()))?;
             let sim = Source::Sim(Box::new(sim));
-            let start = (Start::Resume(Box::new(cp)), None);
+            let start = (Start::Resume(Box::new(cp)), observer);
             drive(campaign, opts, out_dir, sim, start)
         }
     }
@@ -231,33 +252,47 @@ fn run_opts(opts: &RunOptions) -> std::borrow::Cow<'_, RunOptions> {
     }
 }
 
+/// The result files and the tally a run starts from: new ones, or a resume's (its CSVs cut back
+/// to the checkpoint, which the observer is then told).
+fn open_results<'o>(
+    start: Start,
+    out_dir: &mut OutDir,
+    observer: Option<&mut (dyn Observer + 'o)>,
+) -> Result<(Results, Tally), RunError> {
+    Ok(match start {
+        Start::Fresh => {
+            out_dir.expect(&crate::checkpoint::CSV_FILES.map(String::from))?;
+            (Results::create(out_dir.path())?, Tally::new())
+        }
+        Start::Resume(cp) => {
+            let results = Results::reopen(out_dir.path(), &cp.header.csv_lengths)?;
+            if let Some(o) = observer {
+                o.resumed(out_dir.path(), &cp.header.csv_lengths, cp.header.ops_done);
+            }
+            (results, cp.tally)
+        }
+    })
+}
+
 /// Runs the campaign from `start` (an observer watching) to its end, then writes its plots and summary.
 fn drive(
     campaign: &CampaignFile,
     opts: &RunOptions,
     mut out_dir: OutDir,
     mut sim: Source,
-    (start, observer): (Start, Option<&mut dyn Observer>),
+    (start, mut observer): (Start, Option<&mut dyn Observer>),
 ) -> Result<Summary, RunError> {
     let wall = WallInstant::now();
     let description = campaign.description();
-    let (mut results, mut tally) = match start {
-        Start::Fresh => {
-            out_dir.expect(&crate::checkpoint::CSV_FILES.map(String::from))?;
-            (Results::create(out_dir.path())?, Tally::new())
-        }
-        Start::Resume(cp) => (
-            Results::reopen(out_dir.path(), &cp.header.csv_lengths)?,
-            cp.tally,
-        ),
-    };
+    let (mut results, mut tally) = open_results(start, &mut out_dir, observer.as_deref_mut())?;
     checkpointer::record_csvs(&mut out_dir, &results)?;
     let cadence = matches!(sim, Source::Sim(_))
         .then_some(opts.checkpoints)
         .flatten();
     let mut checkpoints =
         Checkpointer::new(cadence, identity_of(campaign), sim.progress().ops_done);
-    let mut progress = progress::Progress::new(opts.progress, &sim, observer);
+    let status = status::StatusFile::new(out_dir.path(), sim.progress().ops_done);
+    let mut progress = progress::Progress::new(opts.progress, &mut sim, observer, status);
     if opts.table {
         print::table_header();
     }
@@ -267,15 +302,21 @@ fn drive(
     while let Some(polled) = sim.poll_event() {
         let boundary = matches!(polled, Polled::Boundary);
         match polled {
-            Polled::Event(event) => events::EventSink {
-                out_dir: &mut out_dir,
-                results: &mut results,
-                tally: &mut tally,
-                opts,
-                progress: &mut progress,
-                description: &description,
+            Polled::Event(event) => {
+                let operation = matches!(event, SimEvent::Operation { .. });
+                events::EventSink {
+                    out_dir: &mut out_dir,
+                    results: &mut results,
+                    tally: &mut tally,
+                    opts,
+                    progress: &mut progress,
+                    description: &description,
+                }
+                .take(event)?;
+                if let Some(trace) = sim.take_live_trace().filter(|_| operation) {
+                    progress.observe_trace(&trace);
+                }
             }
-            .take(event)?,
             Polled::Boundary => {
                 if let Source::Sim(s) = &sim {
                     checkpoints.at_boundary(s, &results, &tally, &mut out_dir)?;
@@ -348,7 +389,6 @@ fn finish(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use station_sim::runner::SimEvent;
 
     #[test]
     fn the_stop_schedule_gives_each_cycle_the_stop_its_operations_ran_at() {

@@ -1,9 +1,10 @@
 //! The progress bar on stderr (`RunOptions::progress`; hidden anyway when stderr is not a
 //! terminal) and the notes printed beside it; the run's [`Observer`] is told the events and the
-//! progress with it.
+//! progress with it, and the status file ([`super::status`]) is written beside it.
 
 use super::print::hms;
 use super::source::Source;
+use super::status::StatusFile;
 use super::{Observer, RunProgress};
 use crate::errln;
 use std::time::Instant as WallInstant;
@@ -16,18 +17,24 @@ pub(super) struct Progress<'o> {
     last_tick: WallInstant,
     observer: Option<&'o mut dyn Observer>,
     last_observed: WallInstant,
+    status: StatusFile,
 }
 
 /// How often the observer is told where the run is.
 const OBSERVE_EVERY_MS: u128 = 50;
 
 impl<'o> Progress<'o> {
-    /// A bar over the operations of `source` when `shown`; `observer` watches.
+    /// A bar over the operations of `source` when `shown`; `observer` watches (the source reads
+    /// traces back when its flag is set); `status` is the run's status file.
     pub(super) fn new(
         shown: bool,
-        source: &Source,
+        source: &mut Source,
         observer: Option<&'o mut dyn Observer>,
+        status: StatusFile,
     ) -> Self {
+        if let Some(wanted) = observer.as_deref().and_then(|o| o.trace_wanted()) {
+            source.watch_traces(wanted);
+        }
         let bar = shown.then(|| {
             let bar = indicatif::ProgressBar::new(source.progress().ops_total);
             bar.set_style(
@@ -44,6 +51,7 @@ impl<'o> Progress<'o> {
             last_tick: WallInstant::now(),
             observer,
             last_observed: WallInstant::now(),
+            status,
         }
     }
 
@@ -54,19 +62,30 @@ impl<'o> Progress<'o> {
         }
     }
 
-    /// Reports the progress to the thread's [`crate::stop::Control`], tells the observer where the
-    /// run is every 50 ms, and redraws the bar when 100 ms have passed since the last time.
+    /// Shows the observer a trace read back for it.
+    pub(super) fn observe_trace(&mut self, trace: &station_sim::runner::LiveTrace) {
+        if let Some(o) = self.observer.as_deref_mut() {
+            o.trace(trace);
+        }
+    }
+
+    /// Reports the progress to the thread's [`crate::stop::Control`], tells the observer (and the
+    /// status file) where the run is every 50 ms, and redraws the bar when 100 ms have passed
+    /// since the last time.
     pub(super) fn tick(&mut self, source: &Source) {
         let p = source.progress();
         crate::stop::report(p.ops_done, p.ops_total);
-        let due = self.last_observed.elapsed().as_millis() >= OBSERVE_EVERY_MS;
-        if let Some(o) = self.observer.as_deref_mut().filter(|_| due) {
+        if self.last_observed.elapsed().as_millis() >= OBSERVE_EVERY_MS {
             self.last_observed = WallInstant::now();
-            o.progress(RunProgress {
+            let at = RunProgress {
                 ops_done: p.ops_done,
                 ops_total: p.ops_total,
                 simulated_s: source.now().since_epoch().as_secs_f64(),
-            });
+            };
+            self.status.tick(at);
+            if let Some(o) = self.observer.as_deref_mut() {
+                o.progress(at);
+            }
         }
         let Some(bar) = &self.bar else { return };
         if self.last_tick.elapsed().as_millis() < 100 {

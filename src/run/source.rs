@@ -36,6 +36,23 @@ impl Source {
         }
     }
 
+    /// Has the source read a recorded make's trace back when `wanted` is set (and clear it), for
+    /// [`Source::take_live_trace`].
+    pub(super) fn watch_traces(&mut self, wanted: std::sync::Arc<std::sync::atomic::AtomicBool>) {
+        match self {
+            Source::Sim(s) => s.watch_traces(wanted),
+            Source::Hardware(h) => h.watch_traces(wanted),
+        }
+    }
+
+    /// The latest trace read back for the watcher since the last call.
+    pub(super) fn take_live_trace(&mut self) -> Option<station_sim::runner::LiveTrace> {
+        match self {
+            Source::Sim(s) => s.take_live_trace(),
+            Source::Hardware(h) => h.take_live_trace(),
+        }
+    }
+
     /// Operations done and planned.
     pub(super) fn progress(&self) -> station_sim::runner::Progress {
         match self {

@@ -49,13 +49,15 @@
 
 use std::collections::VecDeque;
 use std::fmt;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use gpib::sim::{BusTiming, SharedBus, SimBus};
 use gpib::Address;
 use station_core::analysis::MeasurementChain;
 use station_core::board::Io;
 use station_core::campaign::Wake;
-use station_core::capture::Channel;
+use station_core::capture::{Channel, Settings, Stores};
 use station_core::dl1080::Dl1080 as Dl1080Driver;
 use station_core::operation::Idle;
 use station_core::record::{FrameDecoder, OperationRecord, Record};
@@ -89,6 +91,35 @@ pub struct Progress {
     pub ops_done: u64,
     /// Operations of the whole campaign.
     pub ops_total: u64,
+}
+
+/// A recorded make's trace read back for a watcher (the live view), apart from the kept ones
+/// ([`Simulation::watch_traces`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LiveTrace {
+    /// The operation.
+    pub op: u32,
+    /// Its trace, as [`SimEvent::Operation`] carries a kept one.
+    pub trace: Trace,
+}
+
+/// The trace of a capture: the recorder's `settings` and its two channel `stores`, scaled back to
+/// the contacts as the firmware scales them (its nominal chain), not with the simulated rig's true
+/// divider and shunt: the trace is the station's view.
+pub fn trace_of(settings: &Settings, [ch1, ch2]: &Stores) -> Trace {
+    let chain = MeasurementChain::RIG;
+    Trace {
+        sample_period_s: settings.sample_period.as_secs_f64(),
+        pretrigger: settings.pretrigger_samples as usize,
+        volts: ch1
+            .iter()
+            .map(|c| settings.volts(Channel::One, *c) / chain.divider)
+            .collect(),
+        amps: ch2
+            .iter()
+            .map(|c| settings.volts(Channel::Two, *c) / chain.shunt_ohm)
+            .collect(),
+    }
 }
 
 /// Interlock counters.
@@ -143,6 +174,9 @@ pub struct Simulation {
     decode_errors: u64,
     unsafe_after_fault: u64,
     boundary_ops: Option<u64>,
+    /// Set by a watcher that wants the next recorded make's trace ([`Simulation::watch_traces`]).
+    trace_wanted: Option<Arc<AtomicBool>>,
+    live_trace: Option<LiveTrace>,
 }
 
 impl fmt::Debug for Simulation {
@@ -315,6 +349,8 @@ impl Simulation {
             decode_errors: 0,
             unsafe_after_fault: 0,
             boundary_ops: None,
+            trace_wanted: None,
+            live_trace: None,
         })
     }
 
@@ -406,6 +442,19 @@ impl Simulation {
     /// What a remote board measured on itself (`Simulation::remote` with `measure`, after the end).
     pub fn board_stats(&self) -> Option<&station_link::msg::BoardStats> {
         self.fw.remote().and_then(|r| r.stats())
+    }
+
+    /// Reads back the trace of the next recorded make after `wanted` is set, and clears it
+    /// ([`Simulation::take_live_trace`]): the capture the firmware analysed, which the
+    /// recorder's stores still hold. Reading it changes nothing: the events, kept traces and
+    /// snapshots are those of a simulation nobody watches.
+    pub fn watch_traces(&mut self, wanted: Arc<AtomicBool>) {
+        self.trace_wanted = Some(wanted);
+    }
+
+    /// The latest trace read back for the watcher since the last call.
+    pub fn take_live_trace(&mut self) -> Option<LiveTrace> {
+        self.live_trace.take()
     }
 
     /// Presses the operator stop now (takes effect at the next step).
@@ -588,32 +637,39 @@ impl Simulation {
         }
     }
 
+    /// The kept trace of `record`: for the operations of `trace_ops`.
     fn trace(&self, record: &OperationRecord) -> Option<Trace> {
         if !self.spec.trace_ops.contains(&record.op) {
             return None;
         }
-        // The profile the recorder holds is the one this record was captured with: the records of
-        // an operation are collected in the poll that analysed it, before any other profile loads.
-        // Scaled back to the contacts as the firmware scales them (its nominal chain), not with the
-        // simulated rig's true divider and shunt: the trace is the station's view.
-        let chain = MeasurementChain::RIG;
-        let (settings, [ch1, ch2]) = match self.fw.stores() {
+        self.capture()
+    }
+
+    /// The trace of the capture the recorder holds. It is the one of the record just decoded:
+    /// the records of an operation are collected in the poll that analysed it, before any other
+    /// profile loads.
+    fn capture(&self) -> Option<Trace> {
+        let (settings, stores) = match self.fw.stores() {
             Some(stores) => (*self.io.recorder.settings()?, *stores),
             // A remote board keeps its stores: the recorder's own hold the same capture.
             None => crate::remote::recorder_capture(&self.bus, self.io.recorder.settings())?,
         };
-        Some(Trace {
-            sample_period_s: settings.sample_period.as_secs_f64(),
-            pretrigger: settings.pretrigger_samples as usize,
-            volts: ch1
-                .iter()
-                .map(|c| settings.volts(Channel::One, *c) / chain.divider)
-                .collect(),
-            amps: ch2
-                .iter()
-                .map(|c| settings.volts(Channel::Two, *c) / chain.shunt_ohm)
-                .collect(),
-        })
+        Some(trace_of(&settings, &stores))
+    }
+
+    /// Reads `record`'s trace for the watcher when it wants one and the trace is not kept anyway.
+    fn offer_live_trace(&mut self, record: &OperationRecord, kept: bool) {
+        let Some(wanted) = &self.trace_wanted else {
+            return;
+        };
+        if kept || !wanted.load(Ordering::Relaxed) {
+            return;
+        }
+        wanted.store(false, Ordering::Relaxed);
+        self.live_trace = self.capture().map(|trace| LiveTrace {
+            op: record.op,
+            trace,
+        });
     }
 
     /// The rig's truth of the last resistance pulse.
@@ -646,6 +702,7 @@ impl Simulation {
             let staged = match rec {
                 Record::Operation(record) => {
                     let trace = self.trace(&record);
+                    self.offer_live_trace(&record, trace.is_some());
                     Staged {
                         ev: SimEvent::Operation {
                             record,

@@ -107,13 +107,14 @@
   const css = getComputedStyle(document.documentElement);
   const color = (v) => css.getPropertyValue(v).trim();
   function drawTrace(tr) {
-    text("trace-op", tr ? "(operation " + tr.op + ")" : "");
+    text("trace-op", !tr ? "" : "(operation " + tr.op + (tr.kept ? ", kept in trace_" + tr.op + ".csv)" : ")"));
+    $("trace-op").dataset.op = tr ? tr.op : "";
     const pts = (ys) => tr.t_ms.map((t, i) => [t, ys[i]]);
     plot($("plot-trace"), tr ? {
       xlabel: "time from trigger (ms)", ylabel: "contact voltage (V)", ylabel2: "load current (A)",
       series: [{ pts: pts(tr.volts), color: color("--elec"), line: true, label: "voltage" },
         { pts: pts(tr.amps), color: color("--mech"), line: true, label: "current", y2: true }],
-    } : { series: [], empty: "no trace yet (the campaign keeps those of [output] trace_ops)" });
+    } : { series: [], empty: "no recorded make yet" });
   }
   function drawBounce(b) {
     const s = (pts, i, c, label, line) => ({ pts: pts.map((p) => [p[0], p[i]]), color: c, label });
@@ -200,7 +201,7 @@
     $("ops").dataset.done = p.ops_done;
     text("cycles", p.cycle.toLocaleString("en") + " of " + p.cycles_total.toLocaleString("en"));
     $("bar-fill").style.width = (p.ops_total ? (100 * p.ops_done) / p.ops_total : 0) + "%";
-    text("eta", s.finished ? "ended" : hms(p.eta_s));
+    text("eta", s.finished ? "ended" : p.quiet ? "no news from the run for " + hms(p.quiet_s) : hms(p.eta_s));
     text("simulated", p.timed ? hms(p.simulated_s) : "-");
     text("wall", p.timed ? hms(p.wall_s) : "-");
     $("dropped").hidden = !s.dropped;
