@@ -108,8 +108,10 @@ impl<'o> Progress<'o> {
         }
     }
 
-    /// Clears the bar at the end of the run; tells the observer where the run ended.
+    /// Clears the bar at the end of the run and removes the status file; tells the observer
+    /// where the run ended.
     pub(super) fn finish(&mut self, source: &Source) {
+        self.status.remove();
         if let Some(o) = self.observer.as_deref_mut() {
             o.progress(RunProgress {
                 ops_done: source.progress().ops_done,

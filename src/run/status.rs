@@ -8,8 +8,9 @@
 //! # Contract
 //! - Written at most every [`STATUS_EVERY`] of wall time and replaced atomically (a temporary
 //!   `.station-progress.tmp` renamed over it), so a reader sees a whole one or none.
-//! - Removed when the run ends, however it ends (the run's files then say it all): a finished
-//!   run's directory holds no status file. A killed run's stays, no longer rewritten.
+//! - Removed when the campaign ends, before its plots and `summary.json` are written, and on
+//!   any error that ends the run: a finished run's directory holds no status file. A killed
+//!   run's stays, no longer rewritten.
 //! - `ops_start` is where the run began (the checkpoint's operations of a resumed run); `wall_s`
 //!   counts from then.
 //! - Writing it never fails the run: it is a view, not a result.
@@ -55,6 +56,7 @@ pub(super) struct StatusFile {
     started: Instant,
     last: Option<Instant>,
     ops_start: u64,
+    removed: bool,
 }
 
 impl StatusFile {
@@ -66,15 +68,17 @@ impl StatusFile {
             started: Instant::now(),
             last: None,
             ops_start,
+            removed: false,
         }
     }
 
     /// Writes `p` when [`STATUS_EVERY`] has passed since the last write.
     pub(super) fn tick(&mut self, p: RunProgress) {
         let now = Instant::now();
-        if self
-            .last
-            .is_some_and(|t| now.duration_since(t) < STATUS_EVERY)
+        if self.removed
+            || self
+                .last
+                .is_some_and(|t| now.duration_since(t) < STATUS_EVERY)
         {
             return;
         }
@@ -95,9 +99,17 @@ impl StatusFile {
     }
 }
 
-impl Drop for StatusFile {
-    fn drop(&mut self) {
+impl StatusFile {
+    /// Removes the file (the campaign has ended: its files say the rest); none is written after.
+    pub(super) fn remove(&mut self) {
         let _ = std::fs::remove_file(&self.tmp);
         let _ = std::fs::remove_file(&self.path);
+        self.removed = true;
+    }
+}
+
+impl Drop for StatusFile {
+    fn drop(&mut self) {
+        self.remove();
     }
 }
