@@ -3,7 +3,8 @@
 # following its event stream as a browser does), alternately, N times each, in one run (this
 # machine is noisy: only times taken side by side compare). Prints the median wall time of each
 # (summary.json's wall_time_s, the campaign's own time, and the process's) and the ratio
-# served/unserved, and checks that both write identical CSVs.
+# served/unserved, and checks that both write identical result files (summary.json, with its
+# wall-clock fields, aside).
 #
 # Usage: scripts/live-bench.sh [N] [CAMPAIGN.toml]
 #   default N = 7; default campaign: the default Experiment 1 campaign at 3,000 cycles (30,000
@@ -54,7 +55,9 @@ print(f"runs of each: {len(u)}")
 print(f"campaign wall time (summary.json), median: unserved {mu:.3f} s, served {ms:.3f} s, ratio {ms/mu:.3f}")
 print(f"process wall time, median:                 unserved {pu:.3f} s, served {ps:.3f} s, ratio {ps/pu:.3f}")
 PY
-for f in operations.csv truth.csv cycles.csv resistance.csv faults.csv; do
-  cmp -s "$tmp/ou/$f" "$tmp/os/$f" || { echo "$f differs between the served and the unserved run"; exit 1; }
+for p in "$tmp"/ou/*; do
+  f=$(basename "$p")
+  [ "$f" = summary.json ] && continue  # its wall-clock fields differ
+  cmp -s "$p" "$tmp/os/$f" || { echo "$f differs between the served and the unserved run"; exit 1; }
 done
-echo "the CSVs of both are identical"
+echo "the result files of both are identical (summary.json aside)"

@@ -244,14 +244,20 @@ fn station_serve_shows_a_finished_run() {
     assert_eq!(o.status.code(), Some(2), "no run there: {}", stderr(&o));
 }
 
-/// Follows the event stream of `s` to its final snapshot: the operation counts seen, and it.
-fn follow_to_end(s: &Served) -> (Vec<u64>, serde_json::Value) {
+/// Follows the event stream of `s` to its final snapshot: the operation counts seen, it, and the
+/// operations of the traces read back for the view (not kept by the run) it showed.
+fn follow_to_end(s: &Served) -> (Vec<u64>, serde_json::Value, Vec<u64>) {
     let mut events = Events::open(s);
-    let mut counts = Vec::new();
+    let (mut counts, mut read_back) = (Vec::new(), Vec::new());
     while let Some(snap) = events.next() {
         counts.push(snap["progress"]["ops_done"].as_u64().unwrap());
+        let tr = &snap["trace"];
+        if tr["kept"] == false && read_back.last() != tr["op"].as_u64().as_ref() {
+            assert!(tr["volts"].as_array().unwrap().len() > 100, "{tr}");
+            read_back.push(tr["op"].as_u64().unwrap());
+        }
         if snap["finished"].as_bool().unwrap() {
-            return (counts, snap);
+            return (counts, snap, read_back);
         }
     }
     panic!("the stream ended before the run: {counts:?}");
@@ -276,13 +282,15 @@ fn a_hardware_run_feeds_the_same_view() {
     let base = scratch("live", "hardware");
     let url = format!("prologix://127.0.0.1:{port}");
     let s = served_run(&base, &file, &["--hardware", &url]);
-    let (counts, last) = follow_to_end(&s);
+    let (counts, last, read_back) = follow_to_end(&s);
     let _ = gw.kill();
     let _ = gw.wait();
     assert_eq!(last["status"], "completed", "{counts:?}");
     assert_eq!(last["progress"]["ops_done"], 4);
     assert_eq!(last["bounce"]["electrical"].as_array().unwrap().len(), 2);
     assert!(counts.first() < counts.last(), "rising: {counts:?}");
+    // The firmware's copy of the captures it read from the DL1080, each make's in real time.
+    assert!(read_back.len() >= 2, "{read_back:?}");
     assert_eq!(s.wait(60).0, Some(0));
 }
 
@@ -305,11 +313,13 @@ fn a_firmware_under_qemu_feeds_the_same_view() {
         &campaign("ci-short.toml"),
         &["--firmware", &firmware],
     );
-    let (counts, last) = follow_to_end(&s);
+    let (counts, last, read_back) = follow_to_end(&s);
     assert_eq!(last["status"], "completed", "{counts:?}");
     assert_eq!(last["progress"]["ops_done"], 20);
     assert_eq!(last["cycles"].as_array().unwrap().len(), 2);
-    assert_eq!(last["trace"]["op"], 6);
+    // The board keeps its stores; the host's simulated recorder holds the same captures.
+    assert!(!read_back.is_empty(), "{read_back:?}");
+    assert!(read_back.iter().all(|&op| op != 6), "{read_back:?}");
     assert_eq!(s.wait(60).0, Some(0));
 }
 
@@ -466,20 +476,8 @@ fn a_served_run_shows_its_latest_make_and_writes_what_an_unserved_run_writes() {
     let o = run_into(&file, &base.join("plain"), &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     let s = served_run(&base, &file, &[]);
-    let mut events = Events::open(&s);
-    let mut read_back = Vec::new();
-    while let Some(snap) = events.next() {
-        let tr = &snap["trace"];
-        if tr["kept"] == false {
-            assert!(tr["volts"].as_array().unwrap().len() > 100, "{tr}");
-            read_back.push(tr["op"].as_u64().unwrap());
-        }
-        if snap["finished"].as_bool().unwrap() {
-            break;
-        }
-    }
+    let (_, _, read_back) = follow_to_end(&s);
     assert_eq!(s.wait(60).0, Some(0));
-    read_back.dedup();
     assert!(
         read_back.len() >= 3,
         "the trace follows the run: {read_back:?}"
@@ -527,7 +525,7 @@ fn a_resumed_run_serves_its_view_with_the_records_from_before_the_resume() {
     let mut cmd = station();
     cmd.args(["run", "--resume", out.to_str().unwrap(), "-q", "--serve"]);
     let s = spawn_served(cmd);
-    let (counts, last) = follow_to_end(&s);
+    let (counts, last, _) = follow_to_end(&s);
     assert_eq!(s.wait(60).0, Some(0));
     assert_eq!(last["status"], "completed", "{counts:?}");
     assert_eq!(last["progress"]["ops_done"], 6000);
