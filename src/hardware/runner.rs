@@ -1,9 +1,10 @@
 //! A campaign in real time on real hardware (or the gateway): the firmware on the wall clock, its
 //! pins the rig I/O unit's port and its recorder the DL1080, both through one Prologix adapter.
 //!
-//! Gives the same [`SimEvent`]s as the simulation (without the rig's truth and traces: a real rig
-//! has none), so `station run` writes the same result files. A watcher may have a recorded make's
-//! trace read back from the capture the firmware analysed ([`HardwareRun::watch_traces`]).
+//! Gives the same [`SimEvent`]s as the simulation (without the rig's truth, which a real rig does
+//! not have, and with no trace in them), so `station run` writes the same result files. A watcher
+//! may have a recorded make's trace read back from the capture the firmware analysed
+//! ([`HardwareRun::watch_traces`]).
 //!
 //! # Contract
 //! - The loop sleeps until the firmware's `poll_at` (at most 20 ms at a time) and polls it; records
@@ -129,6 +130,7 @@ impl HardwareRun {
         self.live_trace.take()
     }
 
+    /// Reads operation `op`'s trace for the watcher when it wants one.
     fn offer_live_trace(&mut self, op: u32) {
         let Some(wanted) = self
             .trace_wanted
