@@ -324,33 +324,14 @@ fn dispatch(command: Command) -> Exit {
         }
         Command::Check { campaign } => check(campaign),
         Command::Sweep {
-            merge:
-                Some(SweepCommand::Merge {
-                    parts,
-                    out,
-                    quiet,
-                    replace,
-                }),
-            ..
-        } => contact_station::sweep::command::merge_command(&parts, out, quiet, replace),
-        Command::Sweep {
+            merge,
             file,
             out,
             jobs,
             quiet,
             replace,
             shard,
-            ..
-        } => contact_station::sweep::command::sweep_command(
-            contact_station::sweep::command::SweepArgs {
-                file: file.unwrap_or_default(),
-                out,
-                jobs: jobs.map(usize::from),
-                quiet,
-                replace,
-                shard,
-            },
-        ),
+        } => sweep(merge, (file, out, jobs, shard), quiet, replace),
         Command::Gateway(args) => gateway(args),
         Command::Serve(args) => serve_command(args),
         Command::Run {
@@ -396,6 +377,37 @@ fn dispatch(command: Command) -> Exit {
                 None => run_command(campaign, out, seed, how),
             }
         }
+    }
+}
+
+/// `station sweep FILE` (its whole grid or, with `--shard`, one part) or `station sweep merge`.
+fn sweep(
+    merge: Option<SweepCommand>,
+    (file, out, jobs, shard): (
+        Option<PathBuf>,
+        Option<PathBuf>,
+        Option<u16>,
+        Option<contact_station::sweep::Shard>,
+    ),
+    quiet: bool,
+    replace: bool,
+) -> Exit {
+    use contact_station::sweep::command::{merge_command, sweep_command, SweepArgs};
+    match merge {
+        Some(SweepCommand::Merge {
+            parts,
+            out,
+            quiet,
+            replace,
+        }) => merge_command(&parts, out, quiet, replace),
+        None => sweep_command(SweepArgs {
+            file: file.unwrap_or_default(),
+            out,
+            jobs: jobs.map(usize::from),
+            quiet,
+            replace,
+            shard,
+        }),
     }
 }
 

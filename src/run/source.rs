@@ -46,6 +46,8 @@ impl Source {
         match self {
             Source::Sim(s) => s.watch_traces(wanted),
             Source::Hardware(h) => h.watch_traces(wanted),
+            // Only the start, the records and the stop cross a board's own-peripherals link.
+            Source::Board(_) => {}
         }
     }
 
@@ -54,6 +56,7 @@ impl Source {
         match self {
             Source::Sim(s) => s.take_live_trace(),
             Source::Hardware(h) => h.take_live_trace(),
+            Source::Board(_) => None,
         }
     }
 
