@@ -115,7 +115,7 @@ fn the_thesis_grid_fits_a_reduction_that_grows_with_the_current() {
         .map(|f| f["current_a"].as_f64().unwrap())
         .collect();
     assert_eq!(currents, [12.0, 20.0, 30.0]);
-    // The arc's molten bridge grows with the current: so does the cut of the subsequent bounce.
+    // The arc's molten pool deepens with the current: so does the cut of the subsequent bounce.
     assert!(c[0] > 0.1 && c[0] < c[1] && c[1] < c[2], "{c:?}");
     for f in fits {
         let sd = f["c_sd_ms"].as_f64().unwrap();
