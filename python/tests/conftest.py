@@ -39,11 +39,14 @@ current_a = [12, 30]
 
 
 def endurance(tmp_path: Path, makes: int) -> Path:
-    """An Experiment 2 endurance campaign of `makes` makes (about 1 s per 100,000), one in 50
-    recorded."""
+    """An Experiment 2 endurance campaign of `makes` makes (about 0.6 s per 100,000), one in 50
+    recorded, at 0.3 A: below the minimum arc current, so no arc wears the contacts through and
+    the campaign runs its whole length (at 16 A the rivets weld on exposed copper after about
+    100,000 makes)."""
     text = (ROOT / "campaigns/exp2-rivet-endurance.toml").read_text()
     p = tmp_path / f"endurance-{makes}.toml"
-    p.write_text(text.replace("cycles = 10000", f"cycles = {makes}"))
+    text = text.replace("cycles = 10000", f"cycles = {makes}")
+    p.write_text(text.replace("current_a = 16", "current_a = 0.3"))
     return p
 
 

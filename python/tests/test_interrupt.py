@@ -59,12 +59,14 @@ def test_sigint_to_a_python_process_stops_the_run(tmp_path):
 
 
 def endurance_sweep(tmp_path, makes: int) -> str:
-    """Two Experiment 2 endurance campaigns of `makes` makes each, as a sweep over the current."""
-    return endurance(tmp_path, makes).read_text() + "\n[sweep]\ncurrent_a = [12, 16]\n"
+    """Two Experiment 2 endurance campaigns of `makes` makes each, one in 5 recorded (about 1.7 s
+    per 100,000), as a sweep over the current."""
+    text = endurance(tmp_path, makes).read_text().replace("record_every = 50", "record_every = 5")
+    return text + "\n[sweep]\ncurrent_a = [0.2, 0.3]\n"
 
 
 def test_ctrl_c_stops_the_running_campaigns_of_a_sweep(tmp_path):
-    # Each campaign would take about 10 s; Ctrl-C at 0.5 s stops both at an operation boundary.
+    # Each campaign would take about 17 s; Ctrl-C at 0.5 s stops both at an operation boundary.
     p = tmp_path / "sweep.toml"
     p.write_text(endurance_sweep(tmp_path, 1_000_000))
     timer = threading.Timer(0.5, _thread.interrupt_main)
