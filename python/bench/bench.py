@@ -7,7 +7,8 @@
    resistance, faults, summary, traces) and its temporary directory removed, against the Rust run
    alone into a new directory (`_native.run`, the work `station run --out NEW` does), the two
    alternating in one loop; the budget is 10 % of the run.
-2. A 10^5-row operations.csv (Experiment 1, 10,000 cycles of mode 2) to a DataFrame, alternating
+2. A 10^5-row operations.csv (Experiment 1, 10,000 cycles of mode 2 at 0.3 A, below the minimum
+   arc current, so no weld ends it early) to a DataFrame, alternating
    with pandas' own `read_csv` of the same file as the baseline; the budget is 50 ms.
 3. A sharded sweep: the thesis grid (84 campaigns, 10 cycles of 50 + 50 operations) as one
    process, then as 1, 2, 4 and 8 parts one after another (`station sweep --shard K/N --jobs 1`)
@@ -99,7 +100,7 @@ def big_operations(repeat: int) -> float:
         "experiment": "exp1",
         "seed": 1,
         "rig": {"stop_mm": 0.75, "force_n": 2.7},
-        "supply": {"kind": "dc", "voltage_v": 120, "current_a": 12},
+        "supply": {"kind": "dc", "voltage_v": 120, "current_a": 0.3},
         "sequence": {"cycles": 10_000, "mechanical_per_cycle": 5, "electrical_per_cycle": 5, "cooldown_s": 0},
     }
     r = cs.run(d)
