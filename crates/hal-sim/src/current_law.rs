@@ -47,11 +47,7 @@ const FORCE_EXPONENT: f64 = 1.2;
 /// The depth factor `I / I_m - I_m / I` of the pool an arc of `current_a` melts (0 at or below
 /// the melting current `I_m`): the pool's depth under the root in units of half its radius.
 pub fn pool_depth_factor(p: &ModelParams, contacts: ContactKind, current_a: f64) -> f64 {
-    let (i, i_m) = (current_a.abs(), p.contact(contacts).arc.melt_current_a);
-    if i_m.is_nan() || i_m <= 0.0 || i <= i_m {
-        return 0.0;
-    }
-    i / i_m - i_m / i
+    crate::mechanics::pool_depth_factor(current_a.abs(), p.contact(contacts).arc.melt_current_a)
 }
 
 /// The cut `c(I, F)` of the subsequent bounce time, s, for an arc current `current_a` (A) and a

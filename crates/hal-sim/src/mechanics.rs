@@ -216,7 +216,7 @@ pub struct BounceInput {
     pub impact_duration_factor: f64,
     /// Arc force per ampere, N/A.
     pub arc_force_n_per_a: f64,
-    /// Rebound energy the impact onto a molten pool absorbs per unit of the pool's depth factor
+    /// Work to tear the weld a molten pool leaves, per unit of the pool's depth factor
     /// `I / I_m - I_m / I`, J.
     pub molten_loss_j: f64,
     /// Arc current below which the arc root does not melt the contact surface, A.
@@ -329,7 +329,7 @@ pub fn bounce_train(
             closing_velocity_m_s: w_next,
             arc_current_a: drive.current_a,
         });
-        pool = pool_depth_factor(inp, drive.current_a, &mut melted);
+        pool = first_pool(inp, drive.current_a, &mut melted);
         out.impacts += 1;
         out.final_close_s = t_close;
         t = t_close;
@@ -396,19 +396,29 @@ fn rebound(
     (v_abs, flight)
 }
 
-/// The depth factor `I / I_m - I_m / I` of the pool the first melting arc of the make leaves for the
-/// next impact (0 without one; `melted` records it: the later arcs burn on the torn, solidifying
-/// spot). An arc above the melting current `I_m` melts a pool whose depth under the root is
-/// `(a / 2)(I / I_m - I_m / I)` (the on-axis steady temperature of a uniform disc source on a
-/// half-space).
-#[inline]
-fn pool_depth_factor(inp: &BounceInput, current_a: f64, melted: &mut bool) -> f64 {
-    let i_m = inp.melt_current_a;
-    if *melted || i_m.is_nan() || i_m <= 0.0 || current_a <= i_m {
+/// The depth factor `I / I_m - I_m / I` of the pool an arc of `current_a` (its magnitude, A) melts
+/// above the melting current `melt_current_a` (0 at or below it): an arc above `I_m` melts a pool
+/// whose depth under the root is `(a / 2)(I / I_m - I_m / I)` (the on-axis steady temperature of a
+/// uniform disc source on a half-space). The one formula of the pool, for the bounce train and for
+/// `current_law`.
+pub fn pool_depth_factor(current_a: f64, melt_current_a: f64) -> f64 {
+    let i_m = melt_current_a;
+    if i_m.is_nan() || i_m <= 0.0 || current_a <= i_m {
         return 0.0;
     }
-    *melted = true;
     current_a / i_m - i_m / current_a
+}
+
+/// The depth factor of the pool the first melting arc of the make leaves for the next impact (0
+/// without one; `melted` records it: the later arcs burn on the torn, solidifying spot).
+#[inline]
+fn first_pool(inp: &BounceInput, current_a: f64, melted: &mut bool) -> f64 {
+    if *melted {
+        return 0.0;
+    }
+    let g = pool_depth_factor(current_a, inp.melt_current_a);
+    *melted = g > 0.0;
+    g
 }
 
 /// What an impact onto a pool of depth factor `g` loses: the factor on its restitution (the molten
