@@ -162,8 +162,13 @@ impl<K: Copy + PartialEq> Shared<K> {
                 self.wake = None;
                 return Ok(Wake::Finished);
             }
-            // Once the campaign end is queued only the draining is left: a stop changes nothing.
             None if self.stop_requested && !self.end_written => Err(Fault::OperatorStop),
+            // Once the campaign end is queued only the draining is left: the campaign completed,
+            // and the stop drives every output safe at once while its last records go out.
+            None if self.stop_requested => {
+                let _ = io.io().outputs.safe_state();
+                self.transitions(x, stores, now, io)
+            }
             None => self.transitions(x, stores, now, io),
         };
         match r {

@@ -55,8 +55,9 @@ pub enum Rule {
     /// order, and no operation is recorded twice.
     EveryMakeRecordedOnce,
     /// "After any fault all outputs are safe within one poll": at the end of every poll that
-    /// reports a fault every output is low, the first poll after a stop request reports one, and
-    /// no output is energised after a fault.
+    /// reports a fault every output is low; the first poll after a stop request reports one or,
+    /// when the campaign had completed and only its last records were going out, ends with every
+    /// output low; no output is energised after a fault or such a stop.
     SafeWithinOnePollOfFault,
     /// "The load is never on longer than `max`".
     LoadOnAtMost {
@@ -255,6 +256,7 @@ fn solenoid_with_probe(log: &EventLog) -> Option<(usize, String)> {
 fn unsafe_after_fault(log: &EventLog) -> Option<(usize, String)> {
     let mut faulted = false;
     let mut stop_asked = false;
+    let mut stopped = false;
     walk(log, |_, out, e| match *e {
         Ev::Poll(Some(fault)) if !out.is_safe() => Some(format!(
             "the poll reporting \"{fault}\" ended with {}",
@@ -264,14 +266,23 @@ fn unsafe_after_fault(log: &EventLog) -> Option<(usize, String)> {
             (faulted, stop_asked) = (true, false);
             None
         }
+        Ev::Poll(None) if stop_asked && !out.is_safe() => Some(format!(
+            "the first poll after the stop request went on with {}",
+            energised(out)
+        )),
         Ev::Poll(None) if stop_asked => {
-            Some("the first poll after the stop request went on".into())
+            // The campaign had completed and was sending its last records: it ends completed.
+            (stopped, stop_asked) = (true, false);
+            None
         }
         Ev::StopRequested => {
             stop_asked = true;
             None
         }
         Ev::Set(line, true) if faulted => Some(format!("the {line} was energised after the fault")),
+        Ev::Set(line, true) if stopped => {
+            Some(format!("the {line} was energised after the stop request"))
+        }
         _ => None,
     })
 }

@@ -148,8 +148,32 @@ fn outputs_left_on_after_a_fault_fail() {
         .unwrap_err()
         .what
         .contains("after the fault"));
-    let ignored = log(&[(1, Ev::StopRequested), (2, Ev::Poll(None))]);
-    assert!(ignored.check(rule).unwrap_err().what.contains("went on"));
+    // A stop the firmware does not act on: the next poll leaves an output on ...
+    let ignored = log(&[
+        (0, Ev::Set(Line::ChangeOver, true)),
+        (1, Ev::StopRequested),
+        (2, Ev::Poll(None)),
+    ]);
+    let v = ignored.check(rule).unwrap_err();
+    assert!(v.what.contains("went on with the change-over relay"), "{v}");
+    // ... or leaves none on but goes on to the next operation.
+    let carried_on = log(&[
+        (1, Ev::StopRequested),
+        (2, Ev::Poll(None)),
+        (3, Ev::Set(Line::Solenoid, true)),
+    ]);
+    let v = carried_on.check(rule).unwrap_err();
+    assert!(v.what.contains("energised after the stop request"), "{v}");
+    // A stop while a completed campaign sends its last records: every output low at once, the
+    // campaign ends completed.
+    let completed = log(&[
+        (0, Ev::Set(Line::ChangeOver, true)),
+        (1, Ev::StopRequested),
+        (1, Ev::Set(Line::ChangeOver, false)),
+        (2, Ev::Poll(None)),
+        (3, Ev::Poll(None)),
+    ]);
+    assert_eq!(completed.check(rule), Ok(()));
 }
 
 #[test]
