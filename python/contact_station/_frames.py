@@ -49,7 +49,7 @@ def _header(names: Tuple[str, ...]) -> pd.Index:
 _NATIVE_SCHEMAS: Dict[int, Tuple[Mapping[str, str], Any]] = {}
 
 
-def _native_schema(schema: Mapping[str, str]):
+def native_schema(schema: Mapping[str, str]):
     hit = _NATIVE_SCHEMAS.get(id(schema))
     if hit is None or hit[0] is not schema:
         if len(_NATIVE_SCHEMAS) >= 64:
@@ -79,8 +79,8 @@ def _block(kind: str, width: int, rows: int, data, extra):
     return values.reshape(1, rows) if _STR == object else pd.array(values, dtype=_STR)
 
 
-def _blocks(path: PathLike, schema: Mapping[str, str]) -> Tuple[List[str], int, list]:
-    names, rows, parsed = _native.read_table(os.fspath(path), _native_schema(schema))
+def _blocks(table: Any) -> Tuple[List[str], int, list]:
+    names, rows, parsed = table
     blocks = [(_block(kind, len(positions), rows, data, extra), tuple(positions)) for kind, positions, data, extra in parsed]
     return names, rows, blocks
 
@@ -98,20 +98,26 @@ def _record(names: Tuple[str, ...]) -> np.dtype:
     return np.dtype((np.record, [(n, np.float64) for n in names]))
 
 
-def records(path: PathLike, schema: Mapping[str, str]) -> np.recarray:
-    """The CSV at ``path``, every column a number, as a numpy record array of float64 fields."""
-    names, rows, data = _native.read_records(os.fspath(path), _native_schema(schema))
+def records(path: PathLike, schema: Mapping[str, str], parsed: Any = None) -> np.recarray:
+    """The CSV at ``path``, every column a number, as a numpy record array of float64 fields
+    (from ``parsed``, ``read_records``' result for it, when given)."""
+    if parsed is None:
+        parsed = _native.read_records(os.fspath(path), native_schema(schema))
+    names, rows, data = parsed
     if not names:
         return np.recarray(0, dtype=[])
     return np.frombuffer(data, dtype=_record(tuple(names))).view(np.recarray)
 
 
-def frame(path: PathLike, schema: Mapping[str, str]) -> pd.DataFrame:
-    """The CSV at ``path`` as a DataFrame with the file's column names and the schema's dtypes."""
+def frame(path: PathLike, schema: Mapping[str, str], parsed: Any = None) -> pd.DataFrame:
+    """The CSV at ``path`` as a DataFrame with the file's column names and the schema's dtypes
+    (from ``parsed``, ``read_table``'s result for it, when given)."""
+    if parsed is None:
+        parsed = _native.read_table(os.fspath(path), native_schema(schema))
     if _from_blocks is None:
-        names, rows, blocks = _blocks(path, schema)
+        names, rows, blocks = _blocks(parsed)
         return pd.DataFrame(_by_name(names, blocks), copy=False)
-    names, rows, parsed = _native.read_table(os.fspath(path), _native_schema(schema))
+    names, rows, parsed = parsed
     if not names:
         return pd.DataFrame()
     placed = [

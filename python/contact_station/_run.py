@@ -19,21 +19,40 @@ from ._source import Source, out_dir, split
 
 MAX_SEED = 2**63 - 1
 
-_TRACE = re.compile(r"trace_(\d+)\.csv$")
+_TRACE = re.compile(r"trace_(\d+)\.csv")
 
 
 class Run:
     """The results of one campaign: the files ``station run`` writes, read as pandas and numpy.
 
-    Each table is read from its file the first time it is asked for. ``directory`` is where the
-    files are (a temporary directory, removed with the ``Run``, when ``run()`` had no ``out=``).
+    Each table is built the first time it is asked for. After ``run()`` a thread has parsed the
+    files ahead (each up to 4 MB), so building a DataFrame is mostly pandas' assembly; a ``Run``
+    of ``from_dir`` reads each file when asked for. ``directory`` is where the files are (a
+    temporary directory, removed with the ``Run``, when ``run()`` had no ``out=``).
     """
 
-    def __init__(self, directory: Union[str, "os.PathLike[str]"], *, interrupted: bool = False, _keep: Any = None) -> None:
+    def __init__(
+        self,
+        directory: Union[str, "os.PathLike[str]"],
+        *,
+        interrupted: bool = False,
+        _keep: Any = None,
+        _prefetch: Any = None,
+    ) -> None:
         self.directory = Path(directory)
         #: Whether Ctrl-C stopped the run (its results go up to the stop).
         self.interrupted = interrupted
         self._keep = _keep
+        self._prefetch = _prefetch
+
+    def _parsed(self, file: str) -> Any:
+        """The prefetched parse of ``file``, or None (then the file is read when asked for)."""
+        if self._prefetch is None:
+            return None
+        try:
+            return self._prefetch.take(file)
+        except KeyError:
+            return None
 
     @classmethod
     def from_dir(cls, directory: Union[str, "os.PathLike[str]"]) -> "Run":
@@ -45,7 +64,7 @@ class Run:
 
     def _table(self, name: str) -> pd.DataFrame:
         file, schema = _schema.FILES[name]
-        return _frames.frame(self.directory / file, schema)
+        return _frames.frame(self.directory / file, schema, self._parsed(file))
 
     @cached_property
     def operations(self) -> pd.DataFrame:
@@ -75,21 +94,27 @@ class Run:
     @cached_property
     def summary(self) -> Dict[str, Any]:
         """summary.json as a dict."""
-        with open(self.directory / "summary.json", encoding="utf-8") as f:
-            return json.load(f)
+        text = self._parsed("summary.json")
+        if text is None:
+            with open(self.directory / "summary.json", "rb") as f:
+                text = f.read()
+        return json.loads(text)
 
     @cached_property
     def traces(self) -> Dict[int, np.ndarray]:
         """The kept traces (``[output] trace_ops``) by operation: structured arrays with the
         fields ``t_ms``, ``volts`` and ``amps`` of trace_<op>.csv."""
+        # summary.json lists the files the run wrote; a directory without the list is looked at.
+        listed = self.summary.get("files")
+        names = listed if isinstance(listed, list) else os.listdir(self.directory)
         found = []
-        for p in self.directory.glob("trace_*.csv"):
-            m = _TRACE.search(p.name)
+        for name in names:
+            m = _TRACE.fullmatch(name) if isinstance(name, str) else None
             if m:
-                found.append((int(m.group(1)), p))
+                found.append((int(m.group(1)), name))
         out: Dict[int, np.ndarray] = {}
-        for op, p in sorted(found):
-            out[op] = _frames.records(p, _schema.TRACE)
+        for op, name in sorted(found):
+            out[op] = _frames.records(os.path.join(self.directory, name), _schema.TRACE, self._parsed(name))
         return out
 
     @property
@@ -107,6 +132,18 @@ class Run:
         s = self.summary
         name = s.get("campaign", {}).get("name", "?")
         return f"<Run {name}: {s.get('status')}, {s.get('operations')} operations, in {self.directory}>"
+
+
+#: Files larger than this are parsed when asked for, not ahead (docs/python.md, "Speed").
+PREFETCH_LIMIT_BYTES = 4 << 20
+
+#: What the run's thread parses once the run has ended: the tables, then summary.json, then the
+#: kept traces, while the caller builds the DataFrames of those already parsed.
+_PREFETCH = (
+    [(file, _frames.native_schema(schema)) for file, schema in _schema.FILES.values()],
+    _frames.native_schema(_schema.TRACE),
+    PREFETCH_LIMIT_BYTES,
+)
 
 
 def _seed(seed: Optional[int]) -> Optional[int]:
@@ -151,10 +188,10 @@ def run(
     directory, keep = out_dir(out, "contact-station-")
     callback, close = _progress.make(progress, "op", "campaign")
     try:
-        interrupted = _native.run(path, text, seed, directory, bool(replace), callback)
+        interrupted, ahead = _native.run(path, text, seed, directory, bool(replace), callback, _PREFETCH)
     finally:
         close()
-    result = Run(directory, interrupted=interrupted, _keep=keep)
+    result = Run(directory, interrupted=interrupted, _keep=keep, _prefetch=ahead)
     if interrupted:
         warnings.warn(
             f"Ctrl-C stopped the run at an operation boundary; the Run holds the results up to the "

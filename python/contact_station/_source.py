@@ -3,9 +3,11 @@ mapping with the file's keys."""
 
 from __future__ import annotations
 
+import atexit
 import json
 import os
 import tempfile
+import weakref
 from typing import Any, Mapping, Optional, Tuple, Union
 
 from . import _native
@@ -38,10 +40,33 @@ def split(source: Source, what: str = "campaign") -> Tuple[Optional[str], Option
     raise TypeError(f"a {what} is a path to its file or a dict with its keys, not {type(source).__name__}")
 
 
+class Scratch:
+    """A temporary directory that lives as long as this object. When the object goes, the
+    directory is handed to a background thread that removes it (``_native.remove_later``), so
+    dropping a ``Run`` costs the caller no file system work. At interpreter exit the package waits
+    until every such directory is gone."""
+
+    def __init__(self, prefix: str) -> None:
+        self.name = tempfile.mkdtemp(prefix=prefix)
+        self._finalizer = weakref.finalize(self, _native.remove_later, self.name)
+
+    def cleanup(self) -> None:
+        """Hands the directory over for removal now."""
+        self._finalizer()
+
+    def __repr__(self) -> str:
+        return f"<Scratch {self.name}>"
+
+
+# At exit: every directory handed over is waited for, and a finalizer that runs later (weakref's
+# own exit hook may come after this one) removes its directory before it returns.
+atexit.register(_native.finish_removals)
+
+
 def out_dir(out: Union[str, "os.PathLike[str]", None], prefix: str) -> Tuple[str, Any]:
     """The directory a command writes into, and what keeps it: ``out``, or a temporary directory
     that lives as long as the object kept (its results)."""
     if out is not None:
         return os.fspath(out), None
-    keep = tempfile.TemporaryDirectory(prefix=prefix)
+    keep = Scratch(prefix)
     return keep.name, keep

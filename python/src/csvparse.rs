@@ -40,7 +40,7 @@ impl Kind {
 }
 
 /// Powers of ten that f64 holds exactly.
-const POW10: [f64; 23] = [
+pub(crate) const POW10: [f64; 23] = [
     1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
@@ -201,12 +201,12 @@ fn word_f64(b: &[u8], at: usize) -> Option<(Decimal, usize)> {
 
 /// A number as its digits (an exact f64) and the count of them after the point: the value is
 /// `digits / 10^scale`, which one correctly rounded division gives.
-type Decimal = (f64, usize);
+pub(crate) type Decimal = (f64, usize);
 
 /// Splits off and parses the number cell at `at` in one pass: the number (NaN when empty; a
 /// scale of 0 for a value the standard library parsed), `None` when it is not a number, and
 /// where the cell ends.
-fn scan_f64(b: &[u8], at: usize) -> (Option<Decimal>, usize) {
+pub(crate) fn scan_f64(b: &[u8], at: usize) -> (Option<Decimal>, usize) {
     if ends(b, at) {
         return (Some((f64::NAN, 0)), at);
     }
@@ -618,7 +618,7 @@ fn parse_chunks(
 
 /// The column names of a header line: split at its commas, or, when it has a quote, read by the
 /// CSV reader (whose set-up costs more than parsing a small file).
-fn header(line: &[u8]) -> Result<Vec<String>, csv::Error> {
+pub(crate) fn header(line: &[u8]) -> Result<Vec<String>, csv::Error> {
     if memchr::memchr(b'"', line).is_some() {
         let mut r = csv::ReaderBuilder::new().from_reader(line);
         return Ok(r.headers()?.iter().map(String::from).collect());

@@ -5,8 +5,10 @@
 //! things only Rust can: campaign files read and checked as the CLI reads them (errors raise
 //! `contact_station.CampaignError` with the CLI's file, line, key and message), runs on a thread
 //! of their own with the GIL released (Ctrl-C presses the run's stop, progress goes to a
-//! callable), sweep points run one at a time for another engine (a thread pool, Dask), and the
-//! result CSVs parsed into typed column buffers that become numpy arrays without a copy per cell.
+//! callable), sweep points run one at a time for another engine (a thread pool, Dask), the
+//! result CSVs parsed into typed column buffers that become numpy arrays without a copy per cell
+//! (after a run, ahead on the run's own thread while the caller builds DataFrames), and the
+//! temporary result directories removed off the calling thread.
 //!
 //! # Contract
 //! - Every run writes the files `station run` writes, into the directory it is given; the Python
@@ -17,8 +19,11 @@ use pyo3::prelude::*;
 
 mod csvparse;
 mod errors;
+mod prefetch;
+mod records;
 mod rocker;
 mod run;
+mod scratch;
 mod source;
 mod sweep;
 mod table;
@@ -34,6 +39,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(table::read_table, m)?)?;
     m.add_function(wrap_pyfunction!(table::read_records, m)?)?;
     m.add_class::<table::Schema>()?;
+    m.add_class::<prefetch::Prefetch>()?;
+    m.add_function(wrap_pyfunction!(scratch::remove_later, m)?)?;
+    m.add_function(wrap_pyfunction!(scratch::finish_removals, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_point, m)?)?;
     m.add_class::<sweep::SweepJob>()?;
     m.add_function(wrap_pyfunction!(rocker::rocker, m)?)?;

@@ -2,7 +2,9 @@
 //! watches for Ctrl-C and reports progress, with the GIL released between looks.
 
 use crate::errors::run_error;
+use crate::prefetch::{Plan, Prefetch, Shared};
 use crate::source::Source;
+use crate::table::Schema;
 use contact_station::exit::Exit;
 use contact_station::run::{Cadence, RunOptions};
 use contact_station::stop::{watch, Control};
@@ -43,24 +45,29 @@ pub fn check<'py>(
 }
 
 /// Runs a campaign into `out` as `station run CAMPAIGN --out OUT [--seed N]` does (with
-/// `replace`: `--replace`); whether Ctrl-C stopped it. `progress(done, total)` is called every
-/// 50 ms; an exception it raises stops the run and is raised once the results are written.
+/// `replace`: `--replace`): whether Ctrl-C stopped it, and, with `prefetch = (tables, traces,
+/// limit_bytes)`, the [`Prefetch`] of its files, which the run's thread goes on to parse once the
+/// run has ended. `progress(done, total)` is called every 50 ms; an exception it raises stops the
+/// run and is raised once the results are written.
 #[pyfunction]
-#[pyo3(signature = (path, text, seed, out, replace, progress=None))]
-pub fn run(
-    py: Python<'_>,
+#[pyo3(signature = (path, text, seed, out, replace, progress=None, prefetch=None))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+pub fn run<'py>(
+    py: Python<'py>,
     path: Option<PathBuf>,
     text: Option<String>,
     seed: Option<u64>,
     out: PathBuf,
     replace: bool,
-    progress: Option<Bound<'_, PyAny>>,
-) -> PyResult<bool> {
+    progress: Option<Bound<'py, PyAny>>,
+    prefetch: Option<(Vec<(String, PyRef<'py, Schema>)>, PyRef<'py, Schema>, u64)>,
+) -> PyResult<(bool, Option<Prefetch>)> {
     let source = Source::of(path, text)?;
     let mut campaign = source.campaign(py)?;
     if let Some(s) = seed {
         campaign.seed = s;
     }
+    let plan = prefetch.map(|(tables, traces, limit)| Plan::of(tables, &traces, limit));
     let opts = RunOptions {
         out,
         progress: false,
@@ -76,8 +83,8 @@ pub fn run(
     };
     let control = Arc::new(Control::default());
     let watched = control.clone();
-    let (tx, rx) = mpsc::channel::<()>();
-    let worker = std::thread::Builder::new()
+    let (tx, rx) = mpsc::channel::<Ended>();
+    std::thread::Builder::new()
         .name("station-run".into())
         .spawn(move || {
             let _watched = watch(watched);
@@ -85,32 +92,44 @@ pub fn run(
             let r = contact_station::run::run(&campaign, &opts)
                 .map(|_| ())
                 .map_err(|e| (e.to_string(), Exit::from(&e).code()));
-            let _ = tx.send(());
-            r
+            let ahead = plan.filter(|_| r.is_ok()).map(|p| p.start(&opts.out));
+            let _ = tx.send((r, ahead.clone()));
+            // The thread that ran the campaign parses its files while the caller builds frames.
+            // It yields first: the scheduler tends to wake the caller on this thread's core, and
+            // the caller must not wait behind the parse for a core of its own.
+            if let Some(work) = ahead {
+                std::thread::yield_now();
+                work.work();
+            }
         })
         .map_err(|e| run_error(py, format!("cannot start the run's thread: {e}"), 1))?;
-    let (interrupted, failure) = watch_run(py, &control, rx, progress.as_ref());
-    let ended = py.detach(move || worker.join());
-    let result =
-        ended.map_err(|_| run_error(py, "the run panicked (a bug in station)".into(), 1))?;
+    let (interrupted, failure, ended) = watch_run(py, &control, rx, progress.as_ref());
+    // A thread that ends without a word has panicked.
+    let (result, ahead) =
+        ended.ok_or_else(|| run_error(py, "the run panicked (a bug in station)".into(), 1))?;
     if let Some(e) = failure {
         return Err(e);
     }
     match result {
-        Ok(()) => Ok(interrupted),
+        Ok(()) => Ok((interrupted, ahead.map(Prefetch::of))),
         Err((message, exit)) => Err(run_error(py, message, exit)),
     }
 }
 
+/// What the run's thread sends when the run has ended: its result (the error as its message
+/// and exit code) and the parse ahead it goes on with.
+type Ended = (Result<(), (String, u8)>, Option<Arc<Shared>>);
+
 /// Waits for the run that signals on `rx`, looking for Ctrl-C and reporting progress every
-/// [`LOOK_EVERY`] with the GIL held only for the look: whether Ctrl-C pressed the stop, and the
-/// exception the progress callable raised (which pressed it too).
-fn watch_run(
+/// [`LOOK_EVERY`] with the GIL held only for the look: whether Ctrl-C pressed the stop, the
+/// exception the progress callable raised (which pressed it too), and what the run's thread sent
+/// (`None` when it ended without a word).
+fn watch_run<T: Send>(
     py: Python<'_>,
     control: &Control,
-    rx: mpsc::Receiver<()>,
+    rx: mpsc::Receiver<T>,
     progress: Option<&Bound<'_, PyAny>>,
-) -> (bool, Option<PyErr>) {
+) -> (bool, Option<PyErr>, Option<T>) {
     let mut interrupted = false;
     let mut failure: Option<PyErr> = None;
     let mut rx = Some(rx);
@@ -118,11 +137,13 @@ fn watch_run(
         let waiting = rx.take().expect("the receiver is put back after each wait");
         let (ended, waiting) = py.detach(move || {
             let r = waiting.recv_timeout(LOOK_EVERY);
-            (!matches!(r, Err(mpsc::RecvTimeoutError::Timeout)), waiting)
+            (r, waiting)
         });
         rx = Some(waiting);
-        if ended {
-            return (interrupted, failure);
+        match ended {
+            Ok(sent) => return (interrupted, failure, Some(sent)),
+            Err(mpsc::RecvTimeoutError::Disconnected) => return (interrupted, failure, None),
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
         }
         if control.stop_pressed() {
             continue;

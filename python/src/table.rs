@@ -21,12 +21,13 @@
 //! - The cells are those of [`crate::csvparse`]: a number is the f64 nearest its decimal text.
 //! - A cell that does not fit its column's kind raises `ValueError` naming file, row and column.
 
-use crate::csvparse::{parse_file, Builder, Kind};
+use crate::csvparse::{parse_file, Builder, Kind, Parsed};
+use crate::records::{parse_records, Records};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyList, PyTuple};
 use std::collections::HashMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A column's parts (one per chunk of the file), by what it becomes.
 enum Group {
@@ -195,7 +196,7 @@ fn entry<'py>(
 /// A schema, converted once: column names to kinds.
 #[pyclass(frozen, module = "contact_station._native")]
 pub struct Schema {
-    kinds: HashMap<String, Kind>,
+    pub(crate) kinds: HashMap<String, Kind>,
 }
 
 #[pymethods]
@@ -220,11 +221,26 @@ pub fn read_table<'py>(
     py: Python<'py>,
     path: PathBuf,
     schema: PyRef<'py, Schema>,
-) -> PyResult<(Vec<String>, usize, Bound<'py, PyList>)> {
+) -> PyResult<Table<'py>> {
     let kinds = &schema.kinds;
     let parsed = py
         .detach(|| parse_file(&path, |name| kinds.get(name).copied()))
         .map_err(PyValueError::new_err)?;
+    table_of(py, parsed, kinds)
+}
+
+/// What `read_table` returns: `(names, rows, blocks)`.
+pub type Table<'py> = (Vec<String>, usize, Bound<'py, PyList>);
+
+/// What `read_records` returns: `(names, rows, records)`.
+pub type RecordsOut<'py> = (Vec<String>, usize, Bound<'py, PyByteArray>);
+
+/// A parsed table as `read_table` returns it: the blocks handed to Python.
+pub fn table_of<'py>(
+    py: Python<'py>,
+    parsed: Parsed,
+    kinds: &HashMap<String, Kind>,
+) -> PyResult<Table<'py>> {
     let rows = parsed.rows;
     let (mut ints, mut floats, mut bools) = (Vec::new(), Vec::new(), Vec::new());
     let out = PyList::empty(py);
@@ -284,17 +300,54 @@ pub fn read_table<'py>(
 }
 
 /// Parses the CSV at `path`, every column a number, into `(names, rows, records)`: the values
-/// row after row, as a numpy record array of f64 fields holds them.
+/// row after row, as a numpy record array of f64 fields holds them. A file without a quote is
+/// parsed straight into rows ([`crate::records`]); one with a quote column by column, then laid
+/// out in rows.
 #[pyfunction]
 pub fn read_records<'py>(
     py: Python<'py>,
     path: PathBuf,
     schema: PyRef<'py, Schema>,
-) -> PyResult<(Vec<String>, usize, Bound<'py, PyByteArray>)> {
+) -> PyResult<RecordsOut<'py>> {
     let kinds = &schema.kinds;
     let parsed = py
-        .detach(|| parse_file(&path, |name| kinds.get(name).copied()))
+        .detach(|| records_of_file(&path, kinds))
         .map_err(PyValueError::new_err)?;
+    records_out(py, parsed)
+}
+
+/// The rows of a numbers-only CSV, parsed directly or, for a file with a quote, column by column.
+pub enum ParsedRecords {
+    Rows(Records),
+    Columns(PathBuf, Parsed),
+}
+
+/// Parses the numbers-only CSV at `path` (no GIL needed).
+pub fn records_of_file(
+    path: &Path,
+    kinds: &HashMap<String, Kind>,
+) -> Result<ParsedRecords, String> {
+    Ok(match parse_records(path)? {
+        Some(r) => ParsedRecords::Rows(r),
+        None => ParsedRecords::Columns(
+            path.to_path_buf(),
+            parse_file(path, |name| kinds.get(name).copied())?,
+        ),
+    })
+}
+
+/// Parsed rows as `read_records` returns them.
+pub fn records_out(py: Python<'_>, parsed: ParsedRecords) -> PyResult<RecordsOut<'_>> {
+    let (path, parsed) = match parsed {
+        ParsedRecords::Rows(r) => {
+            let data = PyByteArray::new_with(py, r.values.len() * 8, |buf| {
+                put(buf, &r.values, f64::to_ne_bytes);
+                Ok(())
+            })?;
+            return Ok((r.names, r.rows, data));
+        }
+        ParsedRecords::Columns(path, parsed) => (path, parsed),
+    };
     let mut columns = Vec::with_capacity(parsed.columns.len());
     for (name, parts) in parsed.names.iter().zip(&parsed.columns) {
         let values: Option<Vec<&[f64]>> = parts
