@@ -4,9 +4,11 @@
                                  [--only overhead,table,shards]
 
 1. Overhead: `run()` of the default campaign with every table built (operations, truth, cycles,
-   resistance, faults, summary, traces) and its temporary directory removed, against the Rust run
-   alone into a new directory (`_native.run`, the work `station run --out NEW` does), the two
-   alternating in one loop; the budget is 10 % of the run.
+   resistance, faults, summary, traces) and the `Run` dropped, against the Rust run alone into a
+   new directory (`_native.run`, the work `station run --out NEW` does), the two alternating in
+   one loop; the budget is 10 % of the run. The dropped `Run`'s temporary directory is removed
+   by a background thread between the calls (untimed: no call pays for another's removal); that
+   removal is timed on its own.
 2. A 10^5-row operations.csv (Experiment 1, 10,000 cycles of mode 2 at 0.3 A, below the minimum
    arc current, so no weld ends it early) to a DataFrame, alternating
    with pandas' own `read_csv` of the same file as the baseline; the budget is 50 ms.
@@ -51,9 +53,10 @@ def timed(f) -> tuple[float, float]:
     return time.perf_counter() - w, time.process_time() - c
 
 
-def alternating(fs: dict, repeat: int) -> dict:
+def alternating(fs: dict, repeat: int, between=None) -> dict:
     """Each function of `fs` called `repeat` times, in turn: the medians of its wall and CPU
-    times, so the machine's load falls on every function alike."""
+    times, so the machine's load falls on every function alike; `between` (untimed) after each
+    call."""
     runs: dict = {name: ([], []) for name in fs}
     for f in fs.values():
         f()
@@ -62,6 +65,8 @@ def alternating(fs: dict, repeat: int) -> dict:
             w, c = timed(f)
             runs[name][0].append(w)
             runs[name][1].append(c)
+            if between is not None:
+                between()
     return {name: (statistics.median(w), statistics.median(c)) for name, (w, c) in runs.items()}
 
 
@@ -83,14 +88,25 @@ def overhead(repeat: int) -> float:
         for t in TABLES:
             getattr(r, t)
 
+    def removal():
+        # What the background thread does once a Run goes: its directory removed.
+        r = cs.run()
+        d = r.directory
+        return lambda: (r._keep.cleanup(), _native.wait_removals(), d)
+
     before = load()
-    m = alternating({"native": native, "package": package}, repeat)
+    # The temporary directory is removed off the calling thread once the Run goes; the next call
+    # starts after it is gone, so no call pays for another's removal.
+    m = alternating({"native": native, "package": package}, repeat, between=_native.wait_removals)
     (nw, nc), (pw, pc) = m["native"], m["package"]
     share, cpu_share = (pw - nw) / nw, (pc - nc) / nc
+    rm = [timed(removal()) for _ in range(max(repeat // 3, 3))]
+    rw, rc = statistics.median(w for w, _ in rm), statistics.median(c for _, c in rm)
     shutil.rmtree(tmp, ignore_errors=True)
     print(f"default campaign, medians of {repeat} ({before}, then {load()}): Rust run {nw * 1e3:.1f} ms "
           f"({nc * 1e3:.1f} ms CPU); run() with every table {pw * 1e3:.1f} ms ({pc * 1e3:.1f} ms CPU): "
-          f"overhead {share:.1%} wall, {cpu_share:.1%} CPU (budget 10 %)")
+          f"overhead {share:.1%} wall, {cpu_share:.1%} CPU (budget 10 %); then, on the background "
+          f"thread, the temporary directory's removal {rw * 1e3:.2f} ms ({rc * 1e3:.2f} ms CPU)")
     return share
 
 

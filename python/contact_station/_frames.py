@@ -98,22 +98,33 @@ def _record(names: Tuple[str, ...]) -> np.dtype:
     return np.dtype((np.record, [(n, np.float64) for n in names]))
 
 
-def records(path: PathLike, schema: Mapping[str, str], parsed: Any = None) -> np.recarray:
-    """The CSV at ``path``, every column a number, as a numpy record array of float64 fields
-    (from ``parsed``, ``read_records``' result for it, when given)."""
-    if parsed is None:
-        parsed = _native.read_records(os.fspath(path), native_schema(schema))
-    names, rows, data = parsed
+def records(path: PathLike, schema: Mapping[str, str]) -> np.recarray:
+    """The CSV at ``path``, every column a number, as a numpy record array of float64 fields."""
+    names, rows, data = _native.read_records(os.fspath(path), native_schema(schema))
     if not names:
         return np.recarray(0, dtype=[])
     return np.frombuffer(data, dtype=_record(tuple(names))).view(np.recarray)
 
 
-def frame(path: PathLike, schema: Mapping[str, str], parsed: Any = None) -> pd.DataFrame:
-    """The CSV at ``path`` as a DataFrame with the file's column names and the schema's dtypes
-    (from ``parsed``, ``read_table``'s result for it, when given)."""
-    if parsed is None:
-        parsed = _native.read_table(os.fspath(path), native_schema(schema))
+# Empty frames by schema and header: an empty table (faults.csv of most runs, resistance.csv of
+# Experiment 1) is a copy of the first one built, at a third of the cost of building it.
+_EMPTY: Dict[Tuple[int, Tuple[str, ...]], pd.DataFrame] = {}
+
+
+def frame(path: PathLike, schema: Mapping[str, str]) -> pd.DataFrame:
+    """The CSV at ``path`` as a DataFrame with the file's column names and the schema's dtypes."""
+    parsed = _native.read_table(os.fspath(path), native_schema(schema))
+    names, rows = parsed[0], parsed[1]
+    if rows == 0 and names:
+        key = (id(native_schema(schema)), tuple(names))
+        empty = _EMPTY.get(key)
+        if empty is None:
+            empty = _EMPTY.setdefault(key, _assemble(parsed))
+        return empty.copy()
+    return _assemble(parsed)
+
+
+def _assemble(parsed: Any) -> pd.DataFrame:
     if _from_blocks is None:
         names, rows, blocks = _blocks(parsed)
         return pd.DataFrame(_by_name(names, blocks), copy=False)

@@ -8,7 +8,7 @@ import re
 import warnings
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Dict, Optional, Union
+from typing import Any, Dict, List, Optional, Union
 
 import numpy as np
 import pandas as pd
@@ -25,10 +25,11 @@ _TRACE = re.compile(r"trace_(\d+)\.csv")
 class Run:
     """The results of one campaign: the files ``station run`` writes, read as pandas and numpy.
 
-    Each table is built the first time it is asked for. After ``run()`` a thread has parsed the
-    files ahead (each up to 4 MB), so building a DataFrame is mostly pandas' assembly; a ``Run``
-    of ``from_dir`` reads each file when asked for. ``directory`` is where the files are (a
-    temporary directory, removed with the ``Run``, when ``run()`` had no ``out=``).
+    Each table is read from its file the first time it is asked for, except after ``run()``:
+    there the tables and traces (files of up to 4 MB in all) are read while the run draws its
+    plots and writes its summary, so they are ready when ``run()`` returns. ``directory`` is
+    where the files are (a temporary directory, removed with the ``Run``, when ``run()`` had no
+    ``out=``).
     """
 
     def __init__(
@@ -37,22 +38,27 @@ class Run:
         *,
         interrupted: bool = False,
         _keep: Any = None,
-        _prefetch: Any = None,
     ) -> None:
         self.directory = Path(directory)
         #: Whether Ctrl-C stopped the run (its results go up to the stop).
         self.interrupted = interrupted
         self._keep = _keep
-        self._prefetch = _prefetch
 
-    def _parsed(self, file: str) -> Any:
-        """The prefetched parse of ``file``, or None (then the file is read when asked for)."""
-        if self._prefetch is None:
-            return None
+    def _read_ahead(self) -> None:
+        """Builds every table and the traces now, when their files are small (the summary is
+        not written yet: the traces are found in the directory). A file that cannot be read is
+        left to be read, and to raise, when asked for."""
+        files = [file for file, _ in _schema.FILES.values()]
         try:
-            return self._prefetch.take(file)
-        except KeyError:
-            return None
+            names = os.listdir(self.directory)
+            size = sum(os.stat(os.path.join(self.directory, n)).st_size for n in files)
+            if size > READ_AHEAD_BYTES:
+                return
+            for name in _schema.FILES:
+                self.__dict__[name] = self._table(name)
+            self.__dict__["traces"] = self._traces(names)
+        except (OSError, ValueError):
+            pass
 
     @classmethod
     def from_dir(cls, directory: Union[str, "os.PathLike[str]"]) -> "Run":
@@ -64,7 +70,7 @@ class Run:
 
     def _table(self, name: str) -> pd.DataFrame:
         file, schema = _schema.FILES[name]
-        return _frames.frame(self.directory / file, schema, self._parsed(file))
+        return _frames.frame(self.directory / file, schema)
 
     @cached_property
     def operations(self) -> pd.DataFrame:
@@ -94,11 +100,14 @@ class Run:
     @cached_property
     def summary(self) -> Dict[str, Any]:
         """summary.json as a dict."""
-        text = self._parsed("summary.json")
-        if text is None:
-            with open(self.directory / "summary.json", "rb") as f:
-                text = f.read()
-        return json.loads(text)
+        path = self.directory / "summary.json"
+        try:
+            return _native.read_json(os.fspath(path))
+        except ValueError:
+            # Text serde_json refuses (NaN, an integer beyond 64 bits) but json takes, or the
+            # error json gives.
+            with open(path, "rb") as f:
+                return json.loads(f.read())
 
     @cached_property
     def traces(self) -> Dict[int, np.ndarray]:
@@ -106,7 +115,9 @@ class Run:
         fields ``t_ms``, ``volts`` and ``amps`` of trace_<op>.csv."""
         # summary.json lists the files the run wrote; a directory without the list is looked at.
         listed = self.summary.get("files")
-        names = listed if isinstance(listed, list) else os.listdir(self.directory)
+        return self._traces(listed if isinstance(listed, list) else os.listdir(self.directory))
+
+    def _traces(self, names: List[Any]) -> Dict[int, np.ndarray]:
         found = []
         for name in names:
             m = _TRACE.fullmatch(name) if isinstance(name, str) else None
@@ -114,7 +125,7 @@ class Run:
                 found.append((int(m.group(1)), name))
         out: Dict[int, np.ndarray] = {}
         for op, name in sorted(found):
-            out[op] = _frames.records(os.path.join(self.directory, name), _schema.TRACE, self._parsed(name))
+            out[op] = _frames.records(os.path.join(self.directory, name), _schema.TRACE)
         return out
 
     @property
@@ -134,16 +145,8 @@ class Run:
         return f"<Run {name}: {s.get('status')}, {s.get('operations')} operations, in {self.directory}>"
 
 
-#: Files larger than this are parsed when asked for, not ahead (docs/python.md, "Speed").
-PREFETCH_LIMIT_BYTES = 4 << 20
-
-#: What the run's thread parses once the run has ended: the tables, then summary.json, then the
-#: kept traces, while the caller builds the DataFrames of those already parsed.
-_PREFETCH = (
-    [(file, _frames.native_schema(schema)) for file, schema in _schema.FILES.values()],
-    _frames.native_schema(_schema.TRACE),
-    PREFETCH_LIMIT_BYTES,
-)
+#: Above this size in all, the five tables are read when asked for, not while the run draws.
+READ_AHEAD_BYTES = 4 << 20
 
 
 def _seed(seed: Optional[int]) -> Optional[int]:
@@ -188,10 +191,12 @@ def run(
     directory, keep = out_dir(out, "contact-station-")
     callback, close = _progress.make(progress, "op", "campaign")
     try:
-        interrupted, ahead = _native.run(path, text, seed, directory, bool(replace), callback, _PREFETCH)
+        result = Run(directory, _keep=keep)
+        # The tables are read on this thread while the run's thread draws the plots.
+        result.interrupted = _native.run(path, text, seed, directory, bool(replace), callback, result._read_ahead)
     finally:
         close()
-    result = Run(directory, interrupted=interrupted, _keep=keep, _prefetch=ahead)
+    interrupted = result.interrupted
     if interrupted:
         warnings.warn(
             f"Ctrl-C stopped the run at an operation boundary; the Run holds the results up to the "

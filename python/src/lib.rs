@@ -17,9 +17,10 @@
 
 use pyo3::prelude::*;
 
+mod background;
 mod csvparse;
 mod errors;
-mod prefetch;
+mod json;
 mod records;
 mod rocker;
 mod run;
@@ -38,9 +39,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(table::read_table, m)?)?;
     m.add_function(wrap_pyfunction!(table::read_records, m)?)?;
+    m.add_function(wrap_pyfunction!(json::read_json, m)?)?;
     m.add_class::<table::Schema>()?;
-    m.add_class::<prefetch::Prefetch>()?;
     m.add_function(wrap_pyfunction!(scratch::remove_later, m)?)?;
+    m.add_function(wrap_pyfunction!(scratch::wait_removals, m)?)?;
     m.add_function(wrap_pyfunction!(scratch::finish_removals, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_point, m)?)?;
     m.add_class::<sweep::SweepJob>()?;

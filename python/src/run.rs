@@ -2,11 +2,9 @@
 //! watches for Ctrl-C and reports progress, with the GIL released between looks.
 
 use crate::errors::run_error;
-use crate::prefetch::{Plan, Prefetch, Shared};
 use crate::source::Source;
-use crate::table::Schema;
 use contact_station::exit::Exit;
-use contact_station::run::{Cadence, RunOptions};
+use contact_station::run::{Cadence, Observer, RunOptions};
 use contact_station::stop::{watch, Control};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -45,29 +43,29 @@ pub fn check<'py>(
 }
 
 /// Runs a campaign into `out` as `station run CAMPAIGN --out OUT [--seed N]` does (with
-/// `replace`: `--replace`): whether Ctrl-C stopped it, and, with `prefetch = (tables, traces,
-/// limit_bytes)`, the [`Prefetch`] of its files, which the run's thread goes on to parse once the
-/// run has ended. `progress(done, total)` is called every 50 ms; an exception it raises stops the
-/// run and is raised once the results are written.
+/// `replace`: `--replace`); whether Ctrl-C stopped it. `progress(done, total)` is called every
+/// 50 ms; an exception it raises stops the run and is raised once the results are written.
+/// `tables()` is called once, as soon as every row is written (the CSVs and kept traces are
+/// complete), while the run goes on to draw its plots and write its summary: the caller reads
+/// the tables on this thread while the run's thread draws.
 #[pyfunction]
-#[pyo3(signature = (path, text, seed, out, replace, progress=None, prefetch=None))]
-#[allow(clippy::too_many_arguments, clippy::type_complexity)]
-pub fn run<'py>(
-    py: Python<'py>,
+#[pyo3(signature = (path, text, seed, out, replace, progress=None, tables=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn run(
+    py: Python<'_>,
     path: Option<PathBuf>,
     text: Option<String>,
     seed: Option<u64>,
     out: PathBuf,
     replace: bool,
-    progress: Option<Bound<'py, PyAny>>,
-    prefetch: Option<(Vec<(String, PyRef<'py, Schema>)>, PyRef<'py, Schema>, u64)>,
-) -> PyResult<(bool, Option<Prefetch>)> {
+    progress: Option<Bound<'_, PyAny>>,
+    tables: Option<Bound<'_, PyAny>>,
+) -> PyResult<bool> {
     let source = Source::of(path, text)?;
     let mut campaign = source.campaign(py)?;
     if let Some(s) = seed {
         campaign.seed = s;
     }
-    let plan = prefetch.map(|(tables, traces, limit)| Plan::of(tables, &traces, limit));
     let opts = RunOptions {
         out,
         progress: false,
@@ -83,85 +81,105 @@ pub fn run<'py>(
     };
     let control = Arc::new(Control::default());
     let watched = control.clone();
-    let (tx, rx) = mpsc::channel::<Ended>();
-    std::thread::Builder::new()
+    let (tx, rx) = mpsc::channel::<Said>();
+    let rows_tx = tables.is_some().then(|| tx.clone());
+    let worker = std::thread::Builder::new()
         .name("station-run".into())
         .spawn(move || {
             let _watched = watch(watched);
+            let mut rows = rows_tx.map(RowsWritten);
+            let observer = rows.as_mut().map(|o| o as &mut dyn Observer);
             // The error as its message and exit code: a run's error need not be Send.
-            let r = contact_station::run::run(&campaign, &opts)
+            let r = contact_station::run::run_observed(&campaign, &opts, observer)
                 .map(|_| ())
                 .map_err(|e| (e.to_string(), Exit::from(&e).code()));
-            let ahead = plan.filter(|_| r.is_ok()).map(|p| p.start(&opts.out));
-            let _ = tx.send((r, ahead.clone()));
-            // The thread that ran the campaign parses its files while the caller builds frames.
-            // It yields first: the scheduler tends to wake the caller on this thread's core, and
-            // the caller must not wait behind the parse for a core of its own.
-            if let Some(work) = ahead {
-                std::thread::yield_now();
-                work.work();
-            }
+            let _ = tx.send(Said::Ended);
+            r
         })
         .map_err(|e| run_error(py, format!("cannot start the run's thread: {e}"), 1))?;
-    let (interrupted, failure, ended) = watch_run(py, &control, rx, progress.as_ref());
-    // A thread that ends without a word has panicked.
-    let (result, ahead) =
-        ended.ok_or_else(|| run_error(py, "the run panicked (a bug in station)".into(), 1))?;
+    let looks = Looks {
+        control: &control,
+        progress: progress.as_ref(),
+        tables: tables.as_ref(),
+    };
+    let (interrupted, failure) = looks.watch(py, rx);
+    let ended = py.detach(move || worker.join());
+    let result =
+        ended.map_err(|_| run_error(py, "the run panicked (a bug in station)".into(), 1))?;
     if let Some(e) = failure {
         return Err(e);
     }
     match result {
-        Ok(()) => Ok((interrupted, ahead.map(Prefetch::of))),
+        Ok(()) => Ok(interrupted),
         Err((message, exit)) => Err(run_error(py, message, exit)),
     }
 }
 
-/// What the run's thread sends when the run has ended: its result (the error as its message
-/// and exit code) and the parse ahead it goes on with.
-type Ended = (Result<(), (String, u8)>, Option<Arc<Shared>>);
+/// What the run's thread tells the caller.
+enum Said {
+    /// Every row is written ([`Observer::tables_written`]).
+    Rows,
+    /// The run has ended.
+    Ended,
+}
 
-/// Waits for the run that signals on `rx`, looking for Ctrl-C and reporting progress every
-/// [`LOOK_EVERY`] with the GIL held only for the look: whether Ctrl-C pressed the stop, the
-/// exception the progress callable raised (which pressed it too), and what the run's thread sent
-/// (`None` when it ended without a word).
-fn watch_run<T: Send>(
-    py: Python<'_>,
-    control: &Control,
-    rx: mpsc::Receiver<T>,
-    progress: Option<&Bound<'_, PyAny>>,
-) -> (bool, Option<PyErr>, Option<T>) {
-    let mut interrupted = false;
-    let mut failure: Option<PyErr> = None;
-    let mut rx = Some(rx);
-    loop {
-        let waiting = rx.take().expect("the receiver is put back after each wait");
-        let (ended, waiting) = py.detach(move || {
-            let r = waiting.recv_timeout(LOOK_EVERY);
-            (r, waiting)
-        });
-        rx = Some(waiting);
-        match ended {
-            Ok(sent) => return (interrupted, failure, Some(sent)),
-            Err(mpsc::RecvTimeoutError::Disconnected) => return (interrupted, failure, None),
-            Err(mpsc::RecvTimeoutError::Timeout) => {}
-        }
-        if control.stop_pressed() {
-            continue;
-        }
-        if py.check_signals().is_err() {
-            // Ctrl-C: the run stops at its next operation boundary and writes its results.
-            interrupted = true;
-            control.press_stop();
-        } else if let Some(cb) = progress {
-            let (done, total) = control.progress();
-            if let Err(e) = cb.call1((done, total)) {
-                // Ctrl-C while the callable ran is Ctrl-C all the same.
+/// The observer that tells the caller when every row is written.
+struct RowsWritten(mpsc::Sender<Said>);
+
+impl Observer for RowsWritten {
+    fn tables_written(&mut self) {
+        let _ = self.0.send(Said::Rows);
+    }
+}
+
+/// What the caller looks at while the run goes on: the stop, the progress callable and the
+/// callable told when every row is written.
+struct Looks<'a, 'py> {
+    control: &'a Control,
+    progress: Option<&'a Bound<'py, PyAny>>,
+    tables: Option<&'a Bound<'py, PyAny>>,
+}
+
+impl Looks<'_, '_> {
+    /// Waits for the run that reports on `rx`, looking for Ctrl-C and reporting progress every
+    /// [`LOOK_EVERY`] with the GIL held only for the look: whether Ctrl-C pressed the stop, and
+    /// the exception a callable raised (which pressed it too).
+    fn watch(&self, py: Python<'_>, rx: mpsc::Receiver<Said>) -> (bool, Option<PyErr>) {
+        let mut interrupted = false;
+        let mut failure: Option<PyErr> = None;
+        let mut rx = Some(rx);
+        loop {
+            let waiting = rx.take().expect("the receiver is put back after each wait");
+            let (said, waiting) = py.detach(move || (waiting.recv_timeout(LOOK_EVERY), waiting));
+            rx = Some(waiting);
+            let call = match said {
+                Ok(Said::Ended) | Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    return (interrupted, failure)
+                }
+                Ok(Said::Rows) => self.tables.map(|f| f.call0()),
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    if self.control.stop_pressed() {
+                        continue;
+                    }
+                    if py.check_signals().is_err() {
+                        // Ctrl-C: the run stops at its next operation boundary and writes its
+                        // results.
+                        interrupted = true;
+                        self.control.press_stop();
+                        continue;
+                    }
+                    let (done, total) = self.control.progress();
+                    self.progress.map(|f| f.call1((done, total)))
+                }
+            };
+            if let Some(Err(e)) = call {
+                // Ctrl-C while a callable ran is Ctrl-C all the same.
                 if e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py) {
                     interrupted = true;
-                } else {
+                } else if failure.is_none() {
                     failure = Some(e);
                 }
-                control.press_stop();
+                self.control.press_stop();
             }
         }
     }

@@ -4,6 +4,7 @@
 //! its `Run` or `Sweep`. Removing it (a dozen files for a campaign, thousands for a sweep) is file
 //! system work the caller need not wait for: [`remove_later`] hands the path to one background
 //! thread, which removes the directories in the order they come, without the GIL.
+//! [`wait_removals`] blocks until the directories handed over so far are gone;
 //! [`finish_removals`] blocks until every directory handed over is gone and makes every later
 //! removal run at once where it is asked for; the package calls it at interpreter exit, so no
 //! directory outlives the process that made it (unless the process is killed), whichever of the
@@ -40,17 +41,15 @@ fn remover() -> &'static Remover {
     };
     REMOVER.get_or_init(|| {
         let (tx, rx) = mpsc::channel::<PathBuf>();
-        let started = std::thread::Builder::new()
-            .name("contact-station-cleanup".into())
-            .spawn(move || {
-                for dir in rx {
-                    let _ = std::fs::remove_dir_all(&dir);
-                    done(&PENDING);
-                }
-            });
+        let started = crate::background::spawn("contact-station-cleanup", move || {
+            for dir in rx {
+                let _ = std::fs::remove_dir_all(&dir);
+                done(&PENDING);
+            }
+        });
         Remover {
             // Without a thread the queue is absent and each removal runs where it is asked for.
-            queue: Mutex::new(started.ok().map(|_| tx)),
+            queue: Mutex::new(started.then_some(tx)),
             pending: &PENDING,
         }
     })
@@ -68,6 +67,13 @@ pub fn remove_later(py: Python<'_>, path: PathBuf) {
     if let Some(path) = hand_over(path) {
         py.detach(|| remove_now(path));
     }
+}
+
+/// Blocks, without the GIL, until every directory handed to [`remove_later`] so far is removed
+/// (a benchmark's pause between calls; the background thread goes on taking new ones).
+#[pyfunction]
+pub fn wait_removals(py: Python<'_>) {
+    py.detach(wait_all);
 }
 
 /// Blocks, without the GIL, until every directory handed to [`remove_later`] is removed; from

@@ -4,7 +4,9 @@
 //! # Contract
 //! - The run calls [`Observer::event`] with every event before it writes the event's rows,
 //!   [`Observer::progress`] about every 50 ms of wall time and once more when the campaign has
-//!   ended, and [`Observer::ended`] once with the summary written to `summary.json`.
+//!   ended, [`Observer::tables_written`] once every row is written (the CSVs and kept traces
+//!   complete, the plots, `summary.json` and the marker still to come), and [`Observer::ended`]
+//!   once with the summary written to `summary.json`.
 //! - A resumed run calls [`Observer::resumed`] first, once its CSVs are cut back to the
 //!   checkpoint, so the observer can take in what they held before the resume.
 //! - An observer that sets the flag of [`Observer::trace_wanted`] is handed the trace of the next
@@ -31,14 +33,24 @@ pub struct RunProgress {
     pub simulated_s: f64,
 }
 
-/// Something that watches a run (see the module docs).
+/// Something that watches a run (see the module docs); each call does nothing unless the
+/// observer says otherwise.
 pub trait Observer {
     /// An event of the run, before its rows are written.
-    fn event(&mut self, event: &SimEvent);
+    fn event(&mut self, event: &SimEvent) {
+        let _ = event;
+    }
     /// Where the run is now.
-    fn progress(&mut self, progress: RunProgress);
+    fn progress(&mut self, progress: RunProgress) {
+        let _ = progress;
+    }
+    /// Every row of the run is written: the CSVs and the kept traces are complete (the plots,
+    /// `summary.json` and the marker follow). A reader may parse them while the run draws.
+    fn tables_written(&mut self) {}
     /// The run has ended and written `summary`.
-    fn ended(&mut self, summary: &Summary);
+    fn ended(&mut self, summary: &Summary) {
+        let _ = summary;
+    }
     /// The run continues the results in `dir` from its checkpoint after `ops_done` operations;
     /// the CSVs there ([`crate::checkpoint::CSV_FILES`]) hold their first `lengths` bytes.
     fn resumed(&mut self, dir: &Path, lengths: &[u64; 5], ops_done: u64) {

@@ -109,7 +109,7 @@ impl<'o> Progress<'o> {
     }
 
     /// Clears the bar at the end of the run and removes the status file; tells the observer
-    /// where the run ended.
+    /// where the run ended and that its rows are all written.
     pub(super) fn finish(&mut self, source: &Source) {
         self.status.remove();
         if let Some(o) = self.observer.as_deref_mut() {
@@ -118,6 +118,7 @@ impl<'o> Progress<'o> {
                 ops_total: source.progress().ops_total,
                 simulated_s: source.now().since_epoch().as_secs_f64(),
             });
+            o.tables_written();
         }
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
