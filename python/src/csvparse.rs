@@ -439,6 +439,36 @@ pub type Bad = (usize, usize);
 
 /// Parses a chunk without quotes in one pass; rows counted from `first`.
 fn scan_chunk(body: &[u8], cols: &mut [Builder], first: usize) -> Result<(), Bad> {
+    struct Columns<'c>(&'c mut [Builder]);
+    impl Cells for Columns<'_> {
+        fn cell(&mut self, body: &[u8], j: usize, at: usize) -> Option<usize> {
+            self.0[j].scan(body, at)
+        }
+        fn missing(&mut self, j: usize) -> Option<()> {
+            self.0[j].push(b"")
+        }
+    }
+    let width = cols.len();
+    scan_rows(body, width, first, &mut Columns(cols)).map(|_| ())
+}
+
+/// What takes the cells [`scan_rows`] walks over (`None`: the cell does not fit).
+pub(crate) trait Cells {
+    /// Splits off and takes cell `j` of a line, which starts at `at`; where it ends.
+    fn cell(&mut self, body: &[u8], j: usize, at: usize) -> Option<usize>;
+    /// Takes the empty cell `j` of a line that ends before it.
+    fn missing(&mut self, j: usize) -> Option<()>;
+}
+
+/// Walks the records of `body` (no quotes), `width` cells each, into `cells`, rows counted from
+/// `first`: empty lines are skipped, a line may end in `\r\n`, cells past `width` are skipped.
+/// The last row's number, or the row and column of a cell that does not fit.
+pub(crate) fn scan_rows(
+    body: &[u8],
+    width: usize,
+    first: usize,
+    cells: &mut impl Cells,
+) -> Result<usize, Bad> {
     let mut row = first;
     let mut i = 0;
     while i < body.len() {
@@ -455,12 +485,12 @@ fn scan_chunk(body: &[u8], cols: &mut [Builder], first: usize) -> Result<(), Bad
         }
         row += 1;
         let mut at_end = false;
-        for (j, col) in cols.iter_mut().enumerate() {
+        for j in 0..width {
             if at_end {
-                col.push(b"").ok_or((row, j))?;
+                cells.missing(j).ok_or((row, j))?;
                 continue;
             }
-            i = col.scan(body, i).ok_or((row, j))?;
+            i = cells.cell(body, j, i).ok_or((row, j))?;
             if body.get(i) == Some(&b',') {
                 i += 1;
             } else {
@@ -473,7 +503,7 @@ fn scan_chunk(body: &[u8], cols: &mut [Builder], first: usize) -> Result<(), Bad
         }
         i += 1;
     }
-    Ok(())
+    Ok(row)
 }
 
 /// Parses a chunk with quoted cells through the CSV reader; rows counted from `first`.

@@ -8,7 +8,7 @@
 //! - A cell that is not a number is an error naming its row (from 1 after the header) and column.
 //! - A file with a quote is not parsed here (`Ok(None)`): its cells go through the CSV reader.
 
-use crate::csvparse::{header, scan_f64, POW10};
+use crate::csvparse::{header, scan_f64, scan_rows, Cells, POW10};
 use std::path::Path;
 
 /// The rows of a numbers-only CSV.
@@ -49,45 +49,26 @@ fn rows_of(body: &[u8], width: usize) -> Result<(usize, Vec<f64>), (usize, usize
         return Ok((0, Vec::new()));
     }
     let lines = memchr::memchr_iter(b'\n', body).count() + 1;
-    let mut values = Vec::with_capacity(lines * width);
-    let mut row = 0;
-    let mut i = 0;
-    while i < body.len() {
-        match body[i] {
-            b'\n' => {
-                i += 1;
-                continue;
-            }
-            b'\r' if body.get(i + 1) == Some(&b'\n') => {
-                i += 2;
-                continue;
-            }
-            _ => {}
-        }
-        row += 1;
-        let mut at_end = false;
-        for j in 0..width {
-            if at_end {
-                values.push(f64::NAN);
-                continue;
-            }
-            let (number, end) = scan_f64(body, i);
-            let (digits, scale) = number.ok_or((row, j))?;
-            values.push(digits / POW10[scale]);
-            i = end;
-            if body.get(i) == Some(&b',') {
-                i += 1;
-            } else {
-                at_end = true;
-            }
-        }
-        if !at_end {
-            // Cells past the header's: skipped.
-            i += memchr::memchr(b'\n', &body[i..]).unwrap_or(body.len() - i);
-        }
-        i += 1;
+    let mut values = Values(Vec::with_capacity(lines * width));
+    let rows = scan_rows(body, width, 0, &mut values)?;
+    Ok((rows, values.0))
+}
+
+/// The values of the rows, one after the other.
+struct Values(Vec<f64>);
+
+impl Cells for Values {
+    fn cell(&mut self, body: &[u8], _: usize, at: usize) -> Option<usize> {
+        let (number, end) = scan_f64(body, at);
+        let (digits, scale) = number?;
+        self.0.push(digits / POW10[scale]);
+        Some(end)
     }
-    Ok((row, values))
+
+    fn missing(&mut self, _: usize) -> Option<()> {
+        self.0.push(f64::NAN);
+        Some(())
+    }
 }
 
 #[cfg(test)]
