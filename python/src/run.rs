@@ -117,8 +117,8 @@ pub fn run(
 
 /// What the run's thread tells the caller.
 enum Said {
-    /// Every row is written ([`Observer::tables_written`]).
-    Rows,
+    /// Every row is written ([`Observer::tables_written`]); the CPU the run's thread is on.
+    Rows(Option<usize>),
     /// The run has ended.
     Ended,
 }
@@ -128,7 +128,7 @@ struct RowsWritten(mpsc::Sender<Said>);
 
 impl Observer for RowsWritten {
     fn tables_written(&mut self) {
-        let _ = self.0.send(Said::Rows);
+        let _ = self.0.send(Said::Rows(crate::background::current_cpu()));
     }
 }
 
@@ -156,7 +156,12 @@ impl Looks<'_, '_> {
                 Ok(Said::Ended) | Err(mpsc::RecvTimeoutError::Disconnected) => {
                     return (interrupted, failure)
                 }
-                Ok(Said::Rows) => self.tables.map(|f| f.call0()),
+                Ok(Said::Rows(cpu)) => self.tables.map(|f| {
+                    // Woken on the run's CPU, this thread would read while the run waits (or the
+                    // other way round) until the scheduler rebalances: it reads elsewhere.
+                    let _away = cpu.and_then(crate::background::AwayFrom::cpu);
+                    f.call0()
+                }),
                 Err(mpsc::RecvTimeoutError::Timeout) => {
                     if self.control.stop_pressed() {
                         continue;

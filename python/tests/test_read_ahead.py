@@ -3,6 +3,7 @@ calling thread: the same tables as reading the files, and no directory left behi
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import time
@@ -38,6 +39,15 @@ def test_the_tables_read_while_the_run_draws_equal_the_files(tmp_path):
     assert set(TABLES) | {"traces"} <= set(r.__dict__)
     assert sorted(r.traces) == [2, 5, 11]
     _assert_same_run(r, cs.Run.from_dir(tmp_path / "r"))
+
+
+@pytest.mark.skipif(not hasattr(os, "sched_getaffinity"), reason="CPU affinity is Linux's")
+def test_the_callers_cpus_are_its_own_again_after_run():
+    # run() reads the tables off the run thread's CPU and gives the caller its CPUs back.
+    before = os.sched_getaffinity(0)
+    for _ in range(5):
+        cs.run()
+        assert os.sched_getaffinity(0) == before
 
 
 def test_over_the_size_limit_the_tables_are_read_when_asked_for(tmp_path, monkeypatch):
