@@ -1,7 +1,7 @@
 """The package's speed, as docs/python.md reports it.
 
-    python python/bench/bench.py [--station target/release/station] [--repeat 41] [--check]
-                                 [--only overhead,table,shards]
+    python python/bench/bench.py [--station target/release/station] [--repeat 41]
+                                 [--shard-repeat N] [--check] [--only overhead,table,shards]
 
 1. Overhead: `run()` of the default campaign with every table built (operations, truth, cycles,
    resistance, faults, summary, traces) and the `Run` dropped, against the Rust run alone into a
@@ -207,7 +207,9 @@ def shards(station: str, repeat: int) -> bool:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--station", default=os.environ.get("STATION_BIN", str(ROOT / "target/release/station")))
-    ap.add_argument("--repeat", type=int, default=41, help="repetitions of the overhead; of the rest a third")
+    ap.add_argument("--repeat", type=int, default=41, help="repetitions of the overhead; of the table a third")
+    ap.add_argument("--shard-repeat", type=int, default=None,
+                    help="repetitions of the sharded sweep (default: a thirteenth of --repeat, at least 1)")
     ap.add_argument("--only", default="overhead,table,shards")
     ap.add_argument("--check", action="store_true")
     a = ap.parse_args()
@@ -218,7 +220,7 @@ def main() -> int:
     if "table" in only:
         ok &= big_operations(max(5, a.repeat // 3)) <= 0.050
     if "shards" in only:
-        ok &= shards(a.station, max(1, a.repeat // 13))
+        ok &= shards(a.station, a.shard_repeat or max(1, a.repeat // 13))
     return 0 if ok or not a.check else 1
 
 
