@@ -11,9 +11,10 @@
 //!   `None`. A lost link ends the run with [`BoardRun::link_error`] set.
 //! - A stop signal ([`crate::stop`]) is the operator's stop at once: the next answer carries it.
 
+use crate::hardware::stream::event_of;
 use station_board::host::{BoardHost, FromBoard};
 use station_board::link::Beat;
-use station_core::record::{FrameDecoder, Record};
+use station_core::record::FrameDecoder;
 use station_core::spec::CampaignSpec;
 use station_link::msg::{PollResult, Start};
 use station_sim::remote::Transport;
@@ -45,15 +46,7 @@ impl std::fmt::Debug for BoardRun {
 impl BoardRun {
     /// Sends `spec` to the board at the other end of `link` and waits until it is ready.
     pub fn connect(spec: &CampaignSpec, link: Box<dyn Transport>) -> Result<BoardRun, String> {
-        // The real rig's stop is a micrometer set by hand: one stop height per campaign.
-        let first = spec.stops.first();
-        if spec.stops.as_slice().iter().any(|&s| s != first) {
-            return Err(
-                "rig.stop_mm: a list of stop heights runs only on the simulated rig; \
-                 the real rig's stop is set by hand: run one campaign per stop height"
-                    .into(),
-            );
-        }
+        let first = crate::hardware::stream::single_stop(spec)?;
         let spec = spec.with_capacity().map_err(|e| format!("{e}"))?;
         let start = Start {
             spec,
@@ -136,26 +129,9 @@ impl BoardRun {
     fn decode(&mut self, frame: &[u8]) {
         let mut rest = frame;
         while let Some(r) = self.decoder.next_record(&mut rest) {
-            let ev = match r {
-                Ok(Record::Operation(record)) => SimEvent::Operation {
-                    record,
-                    truth: None,
-                    stop_mm: self.stop_mm,
-                    trace: None,
-                },
-                Ok(Record::Cycle(c)) => SimEvent::Cycle(c),
-                Ok(Record::Resistance(record)) => SimEvent::Resistance {
-                    record,
-                    truth: None,
-                },
-                Ok(Record::Range(r)) => SimEvent::Range(r),
-                Ok(Record::Fault(f)) => SimEvent::Fault(f),
-                Ok(Record::Timebase(t)) => SimEvent::Timebase(t),
-                Ok(Record::Retry(r)) => SimEvent::Retry(r),
-                Ok(Record::Verdict(v)) => SimEvent::Verdict(v),
-                Ok(Record::CampaignEnd(_)) | Err(_) => continue,
-            };
-            self.staged.push_back(ev);
+            if let Some(ev) = r.ok().and_then(|r| event_of(r, self.stop_mm)) {
+                self.staged.push_back(ev);
+            }
         }
     }
 }

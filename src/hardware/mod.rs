@@ -5,6 +5,7 @@
 //! - [`Target`]: the adapter, parsed from `prologix://HOST:PORT` or `prologix-serial:///dev/ttyUSB0`.
 //! - [`rig_port`]: the rig I/O unit's port as the firmware's pins, the adapter shared with the DL1080 driver.
 //! - [`runner`]: the real-time loop, giving the simulation's events.
+//! - [`stream`]: the one stop height and the records as events, which a board of its own gives too.
 //!
 //! ```
 //! use contact_station::hardware::{Link, Target};
@@ -15,6 +16,7 @@
 
 pub mod rig_port;
 pub mod runner;
+pub mod stream;
 
 use gpib::prologix::controller::Config;
 use gpib::prologix::link::ThreadLink;

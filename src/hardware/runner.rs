@@ -19,7 +19,7 @@ use station_core::board::Io;
 use station_core::campaign::Firmware;
 use station_core::campaign::Wake;
 use station_core::dl1080::Dl1080;
-use station_core::record::{FrameDecoder, Record};
+use station_core::record::FrameDecoder;
 use station_core::safety::Outputs;
 use station_core::spec::CampaignSpec;
 use station_sim::runner::{FinishStatus, LiveTrace, Progress, SimEvent, RECORDER_ADDRESS};
@@ -68,16 +68,7 @@ impl std::fmt::Debug for HardwareRun {
 impl HardwareRun {
     /// Connects to `target` and sets the firmware of `spec` up on it.
     pub fn connect(spec: &CampaignSpec, target: &Target) -> Result<HardwareRun, HardwareError> {
-        // The real rig's stop is a micrometer set by hand before the run: a schedule of several
-        // stop heights cannot be followed (and the rows could not say which one a make had).
-        let first = spec.stops.first();
-        if spec.stops.as_slice().iter().any(|&s| s != first) {
-            return Err(HardwareError::Setup(
-                "rig.stop_mm: a list of stop heights (a stop sweep) runs only on the simulated \
-                 rig; the real rig's stop is set by hand: run one campaign per stop height"
-                    .into(),
-            ));
-        }
+        let first = super::stream::single_stop(spec).map_err(HardwareError::Setup)?;
         let link = target.open().map_err(HardwareError::Connect)?;
         let clock = WallClock::start();
         let adapter = SharedAdapter::new(link, target.config);
@@ -217,28 +208,15 @@ impl HardwareRun {
         }
         let mut rest = &bytes[..];
         while let Some(r) = self.decoder.next_record(&mut rest) {
-            let ev = match r {
-                Ok(Record::Operation(record)) => {
-                    self.offer_live_trace(record.op);
-                    SimEvent::Operation {
-                        record,
-                        truth: None,
-                        stop_mm: self.stop_mm,
-                        trace: None,
-                    }
-                }
-                Ok(Record::Cycle(c)) => SimEvent::Cycle(c),
-                Ok(Record::Resistance(record)) => SimEvent::Resistance {
-                    record,
-                    truth: None,
-                },
-                Ok(Record::Range(r)) => SimEvent::Range(r),
-                Ok(Record::Fault(f)) => SimEvent::Fault(f),
-                Ok(Record::Timebase(t)) => SimEvent::Timebase(t),
-                Ok(Record::Retry(r)) => SimEvent::Retry(r),
-                Ok(Record::Verdict(v)) => SimEvent::Verdict(v),
-                Ok(Record::CampaignEnd(_)) | Err(_) => continue,
+            let Some(ev) = r
+                .ok()
+                .and_then(|r| super::stream::event_of(r, self.stop_mm))
+            else {
+                continue;
             };
+            if let SimEvent::Operation { record, .. } = &ev {
+                self.offer_live_trace(record.op);
+            }
             self.staged.push_back(ev);
         }
     }
