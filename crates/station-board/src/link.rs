@@ -30,13 +30,12 @@ use serde::{Deserialize, Serialize};
 use station_core::hal::{self, ErrorKind, RecordSink};
 use station_link::frame::{self, Accumulator, Fed, FrameError, MAX_FRAME};
 use station_link::msg::{NakReason, Start};
+// The retry bounds and the failures are those of the full-peripheral link: one exchange, resent
+// after a bad or missing answer, as there.
+pub use station_link::board::{LinkError, RESENDS, STALE};
 
 /// The first byte of every frame of this link (`station_link`'s full-peripheral link is 3).
 pub const VERSION: u8 = 0x42;
-/// Times a message is sent again after a bad or missing answer.
-pub const RESENDS: u32 = 3;
-/// Answers of other sequence numbers skipped before the exchange fails.
-pub const STALE: u32 = 8;
 /// How long the board's transport waits for a byte of an answer.
 pub const READ_TIMEOUT_MS: u32 = 5_000;
 
@@ -87,23 +86,6 @@ pub enum Down {
     },
     /// The host could not use the frame: send it again.
     Nak(NakReason),
-}
-
-/// Why the link failed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LinkError {
-    /// The transport failed or timed out.
-    Io,
-    /// The answer did not decode, after every resend.
-    Frame(FrameError),
-    /// The host refused the message, after every resend.
-    Nak(NakReason),
-    /// Too many answers to other messages.
-    Stale,
-    /// An answer that does not fit the message.
-    Unexpected,
-    /// The message does not fit a frame.
-    TooLong,
 }
 
 /// The board's end of the link.
