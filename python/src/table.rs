@@ -196,7 +196,7 @@ fn entry<'py>(
 /// A schema, converted once: column names to kinds.
 #[pyclass(frozen, module = "contact_station._native")]
 pub struct Schema {
-    pub(crate) kinds: HashMap<String, Kind>,
+    kinds: HashMap<String, Kind>,
 }
 
 #[pymethods]
@@ -230,13 +230,13 @@ pub fn read_table<'py>(
 }
 
 /// What `read_table` returns: `(names, rows, blocks)`.
-pub type Table<'py> = (Vec<String>, usize, Bound<'py, PyList>);
+type Table<'py> = (Vec<String>, usize, Bound<'py, PyList>);
 
 /// What `read_records` returns: `(names, rows, records)`.
-pub type RecordsOut<'py> = (Vec<String>, usize, Bound<'py, PyByteArray>);
+type RecordsOut<'py> = (Vec<String>, usize, Bound<'py, PyByteArray>);
 
 /// A parsed table as `read_table` returns it: the blocks handed to Python.
-pub fn table_of<'py>(
+fn table_of<'py>(
     py: Python<'py>,
     parsed: Parsed,
     kinds: &HashMap<String, Kind>,
@@ -317,16 +317,13 @@ pub fn read_records<'py>(
 }
 
 /// The rows of a numbers-only CSV, parsed directly or, for a file with a quote, column by column.
-pub enum ParsedRecords {
+enum ParsedRecords {
     Rows(Records),
     Columns(PathBuf, Parsed),
 }
 
 /// Parses the numbers-only CSV at `path` (no GIL needed).
-pub fn records_of_file(
-    path: &Path,
-    kinds: &HashMap<String, Kind>,
-) -> Result<ParsedRecords, String> {
+fn records_of_file(path: &Path, kinds: &HashMap<String, Kind>) -> Result<ParsedRecords, String> {
     Ok(match parse_records(path)? {
         Some(r) => ParsedRecords::Rows(r),
         None => ParsedRecords::Columns(
@@ -337,7 +334,7 @@ pub fn records_of_file(
 }
 
 /// Parsed rows as `read_records` returns them.
-pub fn records_out(py: Python<'_>, parsed: ParsedRecords) -> PyResult<RecordsOut<'_>> {
+fn records_out(py: Python<'_>, parsed: ParsedRecords) -> PyResult<RecordsOut<'_>> {
     let (path, parsed) = match parsed {
         ParsedRecords::Rows(r) => {
             let data = PyByteArray::new_with(py, r.values.len() * 8, |buf| {
