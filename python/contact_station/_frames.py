@@ -49,7 +49,7 @@ def _header(names: Tuple[str, ...]) -> pd.Index:
 _NATIVE_SCHEMAS: Dict[int, Tuple[Mapping[str, str], Any]] = {}
 
 
-def native_schema(schema: Mapping[str, str]):
+def _native_schema(schema: Mapping[str, str]):
     hit = _NATIVE_SCHEMAS.get(id(schema))
     if hit is None or hit[0] is not schema:
         if len(_NATIVE_SCHEMAS) >= 64:
@@ -100,7 +100,7 @@ def _record(names: Tuple[str, ...]) -> np.dtype:
 
 def records(path: PathLike, schema: Mapping[str, str]) -> np.recarray:
     """The CSV at ``path``, every column a number, as a numpy record array of float64 fields."""
-    names, rows, data = _native.read_records(os.fspath(path), native_schema(schema))
+    names, rows, data = _native.read_records(os.fspath(path), _native_schema(schema))
     if not names:
         return np.recarray(0, dtype=[])
     return np.frombuffer(data, dtype=_record(tuple(names))).view(np.recarray)
@@ -113,10 +113,11 @@ _EMPTY: Dict[Tuple[int, Tuple[str, ...]], pd.DataFrame] = {}
 
 def frame(path: PathLike, schema: Mapping[str, str]) -> pd.DataFrame:
     """The CSV at ``path`` as a DataFrame with the file's column names and the schema's dtypes."""
-    parsed = _native.read_table(os.fspath(path), native_schema(schema))
+    native = _native_schema(schema)
+    parsed = _native.read_table(os.fspath(path), native)
     names, rows = parsed[0], parsed[1]
     if rows == 0 and names:
-        key = (id(native_schema(schema)), tuple(names))
+        key = (id(native), tuple(names))
         empty = _EMPTY.get(key)
         if empty is None:
             empty = _EMPTY.setdefault(key, _assemble(parsed))
