@@ -72,12 +72,14 @@ fn pivot_lift_and_main_bounce_of_fig_4_1() {
     );
     assert!(severe.pivot_lift_m <= 0.3e-3, "{}", severe.pivot_lift_m);
     assert!(severe.pivot_lift_m > typical.pivot_lift_m);
-    // The thesis' typical lift (< 0.1 mm) and its 1.13 ms cannot both hold for a blade the plunger
-    // decelerates (docs/rocker.md); the model keeps the 1.13 ms and its typical lift stays within
-    // twice the thesis' bound.
+    // The thesis' typical lift (< 0.1 mm) and its 1.13 ms cannot both hold at the lift-off speed the
+    // blade's angular momentum gives (`the_typical_lift_is_bounded_by_the_lift_off_speed`); the model
+    // keeps the 1.13 ms and its typical lift stays within twice the thesis' bound.
     assert!(typical.pivot_lift_m < 0.2e-3, "{}", typical.pivot_lift_m);
-    // The main contact bounces while the pivot is open; its largest gap within a factor 2 of 0.1 mm.
-    assert!(severe.main.count() >= 2, "{main_peaks:?}");
+    // The main contact opens while the pivot is open; its largest gap within a factor 2 of 0.1 mm.
+    // The standard set shows one bounce the film would resolve (over 0.03 mm), not fig 4.1's two
+    // (`fig_4_1s_two_main_bounces_trade_against_fig_3_8`).
+    assert_eq!(visible(&severe.main), 1, "{main_peaks:?}");
     assert!(
         severe.main_lift_m > 0.05e-3 && severe.main_lift_m < 0.2e-3,
         "{}",
@@ -85,19 +87,167 @@ fn pivot_lift_and_main_bounce_of_fig_4_1() {
     );
 }
 
+/// Bounces of a contact larger than 0.03 mm, half fig 4.1's smaller one: what its film resolves.
+fn visible(c: &rocker::bounce::Intervals) -> usize {
+    c.as_slice()
+        .iter()
+        .filter(|i| i.peak_gap_m > 0.03e-3)
+        .count()
+}
+
+/// The post-impact motion of the calibration operation with the pivot's upward speed when it
+/// separates, m/s (from the samples either side of the separation).
+fn with_lift_off_speed(p: &BounceParams) -> (PostImpact, f64) {
+    let sw = Switch::standard();
+    let r = impact(&sw, CALIBRATION_HAND_SPEED);
+    let (mut prev, mut v_sep) = ((0.0, -1.0), None);
+    let b = post_impact(&sw, &r, p, &mut |s| {
+        if v_sep.is_none() && prev.1 <= 0.0 && s.pivot_gap_m > 0.0 {
+            v_sep = Some((s.pivot_gap_m - prev.1) / (s.t_s - prev.0));
+        }
+        prev = (s.t_s, s.pivot_gap_m);
+    })
+    .unwrap();
+    (b, v_sep.unwrap())
+}
+
+#[test]
+fn the_typical_lift_is_bounded_by_the_lift_off_speed() {
+    // A flight under a return load that does not fall with the lift rises at least `T v / 4` (a
+    // constant load gives exactly that, eqs 2.17-2.23). The lift-off speed `v` is what the blade's
+    // angular momentum about the main contact gives its centre in a plastic impact,
+    // `IB R2 beta_dot_i / (IB + M R2^2)`, less what the pivot support takes back before it lets go.
+    let p = BounceParams::standard();
+    let sw = Switch::standard();
+    let (ib, m, r2) = (sw.blade_inertia_kg_m2, p.blade_mass_kg, sw.contact_arm_m);
+    let bd = impact(&sw, CALIBRATION_HAND_SPEED)
+        .beta_dot_impact_rad_s()
+        .unwrap();
+    let v_plastic = ib * r2 * bd / (ib + m * r2 * r2);
+    let (b, v_sep) = with_lift_off_speed(&p);
+    let bound = 1.13e-3 * v_sep / 4.0;
+    println!(
+        "lift-off: beta_dot_i {bd:.1} rad/s, plastic {v_plastic:.3} m/s, at separation {v_sep:.3} m/s; \
+         1.13 ms x v / 4 = {:.3} mm (app. 1's u 0.2 m/s: {:.3} mm); model lift {:.3} mm, T_1 v / 4 = {:.3} mm",
+        bound * 1e3,
+        1.13e-3 * 0.2 / 4.0 * 1e3,
+        b.pivot_lift_m * 1e3,
+        b.pivot_first_bounce_s() * v_sep / 4.0 * 1e3
+    );
+    // The lift-off speed is the angular momentum's, within 30 %.
+    assert!((v_sep / v_plastic - 1.0).abs() < 0.3, "{v_sep} {v_plastic}");
+    // At that speed the thesis' 1.13 ms needs a lift above its typical 0.1 mm: the two statements
+    // conflict under a rigid blade (app. 1's 0.2 m/s, printed, would meet both).
+    assert!(bound > 0.1e-3, "{bound}");
+    // The model's flight is close to one under a constant load.
+    let ballistic = b.pivot_first_bounce_s() * v_sep / 4.0;
+    assert!(
+        (b.pivot_lift_m / ballistic - 1.0).abs() < 0.15,
+        "{}",
+        b.pivot_lift_m
+    );
+}
+
+/// Restitution of the contact law `f = k p (1 + lambda p_dot) >= 0` at approach speed `w`: it depends
+/// on `lambda w` only (RK4 on the dimensionless equation `P'' = -P (1 + a P')`).
+fn hunt_crossley_restitution(lambda: f64, w: f64) -> f64 {
+    let a = lambda * w;
+    let acc = |p: f64, v: f64| {
+        if 1.0 + a * v > 0.0 {
+            -p * (1.0 + a * v)
+        } else {
+            0.0
+        }
+    };
+    let (mut p, mut v, h) = (0.0, 1.0, 1e-4);
+    loop {
+        let (k1p, k1v) = (v, acc(p, v));
+        let (k2p, k2v) = (v + h / 2.0 * k1v, acc(p + h / 2.0 * k1p, v + h / 2.0 * k1v));
+        let (k3p, k3v) = (v + h / 2.0 * k2v, acc(p + h / 2.0 * k2p, v + h / 2.0 * k2v));
+        let (k4p, k4v) = (v + h * k3v, acc(p + h * k3p, v + h * k3v));
+        p += h / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p);
+        v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+        if p <= 0.0 || 1.0 + a * v <= 0.0 {
+            return -v;
+        }
+    }
+}
+
+#[test]
+fn fig_4_1s_two_main_bounces_trade_against_fig_3_8() {
+    let std = BounceParams::standard();
+    let w_main = Switch::standard().contact_arm_m
+        * impact(&Switch::standard(), CALIBRATION_HAND_SPEED)
+            .beta_dot_impact_rad_s()
+            .unwrap();
+    // A livelier main contact, the pivot support and the factor refitted to 148 us and 1.13 ms.
+    let lively = BounceParams {
+        pivot_stiffness_n_per_m: 1.4017e4,
+        return_force_factor: 0.4451,
+        main_stiffness_n_per_m: 1.0e7,
+        main_damping_s_per_m: 1.8,
+        ..std
+    };
+    let e = |l: f64, w: f64| hunt_crossley_restitution(l, w);
+    println!(
+        "restitution: pivot {:.3} at 0.2 m/s; main at its {w_main:.2} m/s impact {:.3} (standard), {:.3} (lively)",
+        e(std.pivot_damping_s_per_m, 0.2),
+        e(std.main_damping_s_per_m, w_main),
+        e(lively.main_damping_s_per_m, w_main)
+    );
+    assert!((e(std.pivot_damping_s_per_m, 0.2) - 0.77).abs() < 0.01);
+    assert!(e(std.main_damping_s_per_m, w_main) < 0.1);
+    let sw = Switch::standard();
+    let cal = bounce_with(&sw, CALIBRATION_HAND_SPEED, &lively);
+    let severe = bounce_with(&sw, 65.5, &lively);
+    let peaks: Vec<f64> = severe
+        .main
+        .as_slice()
+        .iter()
+        .map(|i| i.peak_gap_m * 1e3)
+        .filter(|g| *g > 0.005)
+        .collect();
+    println!(
+        "lively main contact: separation {:.1} us, first bounce {:.3} ms, subsequent {:.3} ms, lift {:.3} mm; severe main gaps {peaks:.3?} mm",
+        cal.pivot_separation_s.unwrap() * 1e6,
+        cal.pivot_first_bounce_s() * 1e3,
+        cal.pivot_subsequent_bounce_s() * 1e3,
+        cal.pivot_lift_m * 1e3
+    );
+    assert!((cal.pivot_separation_s.unwrap() / 148e-6 - 1.0).abs() < 0.15);
+    assert!((cal.pivot_first_bounce_s() / 1.13e-3 - 1.0).abs() < 0.10);
+    // Fig 4.1's two bounces, the first 0.06 mm, the second larger ...
+    let big: Vec<f64> = peaks.iter().copied().filter(|g| *g > 0.03).collect();
+    assert_eq!(big.len(), 2, "{peaks:?}");
+    assert!(
+        (big[0] / 0.06 - 1.0).abs() < 0.25 && big[1] > big[0] && big[1] < 0.15,
+        "{big:?}"
+    );
+    // ... but fig 3.8's smaller pivot bounces are gone from the calibration operation.
+    assert_eq!(cal.pivot.count(), 1, "{:?}", cal.pivot.as_slice());
+    assert!(bounce(&sw, CALIBRATION_HAND_SPEED).pivot.count() >= 2);
+}
+
 #[test]
 fn harder_operation_and_more_force_give_a_longer_pivot_bounce() {
     // 4.2.5 (5): more applied force gives a shorter BM and a longer pivot bounce.
     let sw = Switch::standard();
     let mut last = (f64::INFINITY, 0.0);
-    for ad in [30.2, 35.76, 40.0, 50.0, 65.5, 80.0] {
+    let mut line = String::new();
+    for ad in [30.2, 35.76, 40.0, 45.0, 50.0, 55.0, 65.5, 80.0] {
         let r = impact(&sw, ad);
         let b = post_impact(&sw, &r, &BounceParams::standard(), &mut |_| {}).unwrap();
         let bm = r.time_to_make_s().unwrap();
         assert!(bm < last.0, "BM at {ad}");
         assert!(b.pivot_bounce_s() > last.1, "pivot bounce at {ad}");
         last = (bm, b.pivot_bounce_s());
+        line += &format!(
+            " {ad}: {:.2} + {:.2}",
+            b.pivot_first_bounce_s() * 1e3,
+            b.pivot_subsequent_bounce_s() * 1e3
+        );
     }
+    println!("T_m(P) first + subsequent (ms) at rad/s:{line}");
     // SWITCH 2 > 3 (same spring, 30.2 and 15 rad/s). SWITCH 1 (3 N/mm at 65.5 rad/s) is printed,
     // not asserted: the model puts it below SWITCH 2, against the thesis' order (docs/rocker.md).
     let mut s1 = Switch::standard();

@@ -20,14 +20,17 @@ pub struct BounceParams {
     pub pivot_stiffness_n_per_m: f64,
     /// Hunt-Crossley dissipation of the pivot contact, s/m: the contact force is
     /// `k p (1 + lambda p_dot)` at penetration `p`, which gives a restitution of about
-    /// `1 - 2 lambda w / 3` at approach speed `w`. 2.25 s/m: `e = 0.7` at `u = 0.2 m/s`, the pivot
-    /// bounce figures of app. 1 §4.1.
+    /// `1 - 2 lambda w / 3` at approach speed `w` while `lambda w` is small. 2.25 s/m: that form gives
+    /// `e = 0.7` at `u = 0.2 m/s`, the pivot bounce figures of app. 1 §4.1 (the law's exact
+    /// restitution there is 0.77).
     pub pivot_damping_s_per_m: f64,
-    /// Stiffness of the main (fixed) contact and its terminal, N/m. Fitted with
-    /// `main_damping_s_per_m` to fig 4.1's main-contact bounces (0.06 and 0.1 mm on the severe
-    /// operation).
+    /// Stiffness of the main (fixed) contact and its terminal, N/m. The pivot's figures hardly
+    /// depend on it.
     pub main_stiffness_n_per_m: f64,
-    /// Hunt-Crossley dissipation of the main contact, s/m (see `pivot_damping_s_per_m`).
+    /// Hunt-Crossley dissipation of the main contact, s/m (see `pivot_damping_s_per_m`). 10 s/m: a
+    /// nearly plastic main impact (restitution 0.05 at the calibration operation's 1.9 m/s), which
+    /// keeps fig 3.8's smaller pivot bounce after the first. Fig 4.1's two main-contact bounces
+    /// (0.06 and 0.1 mm) need about 1.8 s/m and then lose it (docs/rocker.md, "After impact").
     pub main_damping_s_per_m: f64,
     /// Share of the plunger's normal force that holds the blade down while it bounces. The rigid blade
     /// under the whole force makes the first pivot bounce 0.4-0.5 ms; fig 3.8's 1.13 ms needs about
