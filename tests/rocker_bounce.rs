@@ -68,6 +68,68 @@ fn the_standard_switch_gets_its_bounce_columns_and_figures() {
     );
     assert!(num(r, "pivot_lift_mm") > 0.0 && num(r, "pivot_lift_mm") < 0.3);
     assert!(num(r, "main_bounce_ms") > 0.0);
+    assert_eq!(r["post_impact"], "followed");
+}
+
+#[test]
+fn a_blade_thrown_clear_of_the_plunger_is_reported_not_left_blank() {
+    // A 4.3 mm contact arm operated at 355 rad/s: the blade leaves the plunger's reach 2.7 ms after
+    // impact. The run still gives its snap results; the bounce and load cells are empty and say why.
+    let text = "[spring]\nk_n_per_mm = 1.545\n[geometry]\ncontact_arm_mm = 4.29\nstatic_angle_deg = 19.59\n\
+                h_mm = 12.57\ntip_radius_mm = 0.35\n[drive]\nalpha_dot_rad_s = [50, 355.2]\n\
+                [load]\nkind = \"ac\"\nvoltage_v = 240\ncurrent_a = 16\n";
+    let out = scratch("rocker-bounce", "thrown");
+    let f = out.join("thrown.toml");
+    std::fs::write(&f, text).unwrap();
+    let o = station()
+        .args(["rocker", "run"])
+        .arg(&f)
+        .arg("--out")
+        .arg(out.join("o"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        said.contains("after impact: the blade was thrown out of the plunger's reach"),
+        "{said}"
+    );
+    let rows = runs(&out.join("o"));
+    assert_eq!(rows[0]["post_impact"], "followed");
+    assert!(num(&rows[0], "arc_energy_j") > 0.0);
+    assert_eq!(rows[1]["outcome"], "impact");
+    assert_eq!(rows[1]["post_impact"], "thrown");
+    for key in [
+        "pivot_bounce_ms",
+        "pivot_lift_mm",
+        "arc_energy_j",
+        "makes_to_wear_through",
+    ] {
+        assert_eq!(rows[1][key], "", "{key}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("o/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["post_impact"]["thrown"], 1);
+    assert_eq!(summary["post_impact"]["followed"], 1);
+}
+
+#[test]
+fn a_design_whose_plunger_rests_beyond_the_main_contact_is_refused() {
+    // At a static angle of 20 degrees the standard tip rests 4.14 mm from the pivot: a 4 mm contact
+    // arm (each value in range on its own) would leave the pivot without load, and the blade would
+    // tip off it.
+    let (o, _dir) = run_file(
+        "offpivot",
+        "[geometry]\ncontact_arm_mm = 4.0\nstatic_angle_deg = 20\n",
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("offpivot.toml:2:18: geometry.contact_arm_mm"),
+        "{err}"
+    );
+    assert!(err.contains("tip off its pivot"), "{err}");
 }
 
 #[test]

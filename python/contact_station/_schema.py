@@ -90,7 +90,7 @@ SWEEP = {
     },
 }
 
-ROCKER_RUNS = {"outcome": _CAT}
+ROCKER_RUNS = {"outcome": _CAT, "post_impact": _CAT}
 
 FILES = {
     "operations": ("operations.csv", OPERATIONS),

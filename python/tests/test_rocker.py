@@ -12,7 +12,7 @@ def test_rocker_run_gives_the_clis_runs_csv(station, tmp_path):
         df = cs.rocker.run(ROOT / "switches" / switch)
         assert_frame_is_csv(df, tmp_path / switch / "runs.csv")
         assert df.attrs["summary"]["name"]
-    assert {"k_n_per_mm", "alpha_dot_rad_s", "time_to_make_ms", "ke_impact_j", "outcome"} <= set(df.columns)
+    assert {"k_n_per_mm", "alpha_dot_rad_s", "time_to_make_ms", "ke_impact_j", "outcome", "post_impact"} <= set(df.columns)
 
 
 def test_rocker_run_takes_a_dict():

@@ -655,7 +655,7 @@ impl SwitchFile {
                     apply(&mut c, d, ax.values[idx]);
                 }
             }
-            if let Err(e) = c.switch.validate() {
+            if let Err(e) = c.switch.validate_design() {
                 let key = blame(&e, &self.spans);
                 let span = key.and_then(|k| self.spans.get(k));
                 return Err(self.err(span, key.unwrap_or(""), FileErrorKind::Invalid(e)));

@@ -93,6 +93,13 @@ pub(super) fn blame(
             "spring.stack_mm",
             "geometry.h_mm",
         ],
+        ParamError::NotHeldOnPivot { .. } => &[
+            "geometry.contact_arm_mm",
+            "geometry.static_angle_deg",
+            "geometry.bmax_rad",
+            "geometry.h_mm",
+            "geometry.tip_radius_mm",
+        ],
     };
     candidates
         .iter()

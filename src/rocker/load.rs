@@ -217,3 +217,63 @@ pub fn wear_through_m3(w: &WearParams) -> f64 {
     }
     hi
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use rocker::bounce::{post_impact, BounceParams};
+    use rocker::{run, statics, Drive, NoTrace, Settings, Start, Switch};
+
+    fn load() -> impl Strategy<Value = Load> {
+        let dc = (1.0..=1000.0f64, 0.01..=100.0f64).prop_map(|(v, i)| Load {
+            kind: LoadKind::Dc,
+            voltage_v: v,
+            current_a: i,
+            frequency_hz: 0.0,
+        });
+        let ac = (1.0..=1000.0f64, 0.01..=100.0f64, 1.0..=1000.0f64).prop_map(|(v, i, f)| Load {
+            kind: LoadKind::Ac,
+            voltage_v: v,
+            current_a: i,
+            frequency_hz: f,
+        });
+        prop_oneof![dc, ac]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(96))]
+
+        /// Over the `[load]` ranges a switch file allows, and hand speeds from a gentle to a hard
+        /// operation of a soft and a stiff spring: every figure finite and non-negative, the
+        /// electrical bounce within the mechanical one, wear-through positive (infinite only
+        /// without erosion).
+        #[test]
+        fn figures_are_finite_and_within_the_mechanics(l in load(), ad in 15.0..120.0f64, stiff in any::<bool>()) {
+            let mut sw = Switch::standard();
+            if stiff {
+                sw.k_n_per_m = 3.0e3;
+            }
+            let r = run(&sw, &Drive::hand(ad), Start::Rest, &Settings::default(), &mut NoTrace).unwrap();
+            let post = post_impact(&sw, &r, &BounceParams::standard(), &mut |_| {}).unwrap();
+            let f = statics::forces(&sw).unwrap();
+            let res = under_load(&l, &post, f.f1_pivot_n, f.f2_main_n);
+            let p = ModelParams::default();
+            for (c, mech, kind) in [
+                (res.pivot, &post.pivot, ContactKind::Pivot),
+                (res.main, &post.main, ContactKind::Rivet),
+            ] {
+                for v in [c.electrical_bounce_s, c.arc_energy_j, c.arc_energy_eq226_j, c.erosion_m3_per_make] {
+                    prop_assert!(v.is_finite() && v >= 0.0, "{c:?}");
+                }
+                prop_assert!(c.electrical_bounce_s <= mech.total_s() + 1e-12, "{c:?}");
+                prop_assert!(c.makes_to_wear_through > 0.0, "{c:?}");
+                prop_assert_eq!(c.makes_to_wear_through.is_infinite(), c.erosion_m3_per_make == 0.0);
+                // Eq. 2.26 holds no arc on a supply at or below the minimum arc voltage.
+                if l.voltage_v <= p.contact(kind).arc.min_arc_voltage_v {
+                    prop_assert_eq!(c.arc_energy_eq226_j, 0.0);
+                }
+            }
+        }
+    }
+}

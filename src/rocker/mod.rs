@@ -40,7 +40,7 @@ use crate::{errln, outln};
 use file::SwitchFile;
 use output::Row;
 use rocker::bounce::{self, BounceParams};
-use rocker::{run, statics, Sample, Start};
+use rocker::{run, statics, Outcome, Sample, Start};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -173,8 +173,12 @@ pub fn run_cases(f: &SwitchFile) -> Result<(Vec<Row>, String), file::FileError> 
             .map(|(a, j)| a.values[j])
             .collect();
         let forces = statics::forces(&c.switch).ok();
-        let post =
-            bounce::post_impact(&c.switch, &result, &BounceParams::standard(), &mut |_| {}).ok();
+        let followed =
+            bounce::post_impact(&c.switch, &result, &BounceParams::standard(), &mut |_| {});
+        let (post, post_error) = match followed {
+            Ok(p) => (Some(p), None),
+            Err(e) => (None, Some(e)),
+        };
         let under = match (&c.load, &post, &forces) {
             (Some(l), Some(p), Some(f)) => Some(load::under_load(l, p, f.f1_pivot_n, f.f2_main_n)),
             _ => None,
@@ -185,6 +189,7 @@ pub fn run_cases(f: &SwitchFile) -> Result<(Vec<Row>, String), file::FileError> 
             result,
             forces,
             post,
+            post_error,
             under,
         });
     }
@@ -221,6 +226,9 @@ fn run_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<(), Box<dyn std::e
                     ke
                 ),
                 _ => outln!("  run {:>3}: {} at {:.3} ms", i + 1, res.outcome, res.end.t_s * 1e3),
+            }
+            if let (Some(e), Outcome::Impact) = (&r.post_error, res.outcome) {
+                outln!("           after impact: {e}; its bounce columns are empty");
             }
         }
         if rows.len() > 20 {

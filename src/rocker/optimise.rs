@@ -117,7 +117,7 @@ impl std::error::Error for OptimiseError {}
 
 /// Evaluates one case; `full` adds the post-impact motion and the make under load.
 pub fn evaluate(case: &Case, full: bool) -> Option<Design> {
-    case.switch.validate().ok()?;
+    case.switch.validate_design().ok()?;
     let forces = statics::forces(&case.switch).ok()?;
     let settings = Settings {
         output_dt_s: 0.0,

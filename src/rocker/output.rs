@@ -16,7 +16,7 @@
 use super::file::Case;
 use super::load::{ContactLoad, Load, LoadKind, LoadResult};
 use super::optimise::{Design, Optimised};
-use rocker::bounce::PostImpact;
+use rocker::bounce::{BounceError, PostImpact};
 use rocker::{Actuator, Drive, RunResult, Sample, SpringSeat, StaticForces, Switch, TipArm};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -64,8 +64,10 @@ pub struct Row {
     pub result: RunResult,
     /// Static forces at rest (None when the rest geometry does not exist).
     pub forces: Option<StaticForces>,
-    /// The post-impact motion (None without an impact).
+    /// The post-impact motion (None without an impact, or when it could not be followed).
     pub post: Option<PostImpact>,
+    /// Why the post-impact motion is missing after an impact.
+    pub post_error: Option<BounceError>,
     /// The make under the file's `[load]` (None without one).
     pub under: Option<LoadResult>,
 }
@@ -75,13 +77,26 @@ fn opt(v: Option<f64>, digits: usize) -> String {
 }
 
 /// The post-impact columns of `runs.csv`.
-pub const BOUNCE_COLUMNS: &str = ",pivot_separation_ms,pivot_bounce_ms,pivot_first_bounce_ms,pivot_subsequent_bounce_ms,pivot_lift_mm,main_bounce_ms,main_lift_mm";
+pub const BOUNCE_COLUMNS: &str = ",post_impact,pivot_separation_ms,pivot_bounce_ms,pivot_first_bounce_ms,pivot_subsequent_bounce_ms,pivot_lift_mm,main_bounce_ms,main_lift_mm";
 
 /// The `[load]` columns of `runs.csv`: the pivot's, then the main contact's.
 pub const LOAD_COLUMNS: &str = ",electrical_pivot_bounce_ms,arc_energy_j,arc_energy_eq226_j,erosion_mm3_per_make,makes_to_wear_through,main_electrical_bounce_ms,main_arc_energy_j,main_arc_energy_eq226_j,main_erosion_mm3_per_make,main_makes_to_wear_through";
 
-fn bounce_cells(s: &mut String, p: Option<&PostImpact>) {
-    match p {
+/// The `post_impact` cell: `followed`, or why the motion after impact is missing.
+fn post_impact_cell(r: &Row) -> &'static str {
+    match (&r.post, &r.post_error) {
+        (Some(_), _) => "followed",
+        (None, Some(BounceError::Thrown { .. })) => "thrown",
+        (None, Some(BounceError::Solver)) => "stalled",
+        (None, Some(BounceError::Geometry | BounceError::Params(_))) => "no_geometry",
+        (None, Some(BounceError::NoImpact(_)) | None) => "no_impact",
+    }
+}
+
+fn bounce_cells(s: &mut String, r: &Row) {
+    s.push(',');
+    s.push_str(post_impact_cell(r));
+    match r.post.as_ref() {
         Some(p) => {
             let _ = write!(
                 s,
@@ -155,7 +170,7 @@ pub fn runs_csv(axes: &[&str], rows: &[Row], loaded: bool) -> String {
             opt(r.forces.map(|f| f.f2_main_n), 4),
             opt(r.forces.map(|f| f.f3_total_n), 4),
         );
-        bounce_cells(&mut s, r.post.as_ref());
+        bounce_cells(&mut s, r);
         if loaded {
             load_cells(&mut s, r.under.as_ref().map(|u| &u.pivot));
             load_cells(&mut s, r.under.as_ref().map(|u| &u.main));
@@ -226,9 +241,14 @@ fn actuator_name(a: &Actuator) -> &'static str {
 /// `summary.json` of a run command.
 pub fn summary_json(name: &str, file: &str, axes: &[&str], rows: &[Row], wall_s: f64) -> String {
     let mut outcomes = serde_json::Map::new();
+    let mut after_impact = serde_json::Map::new();
     for r in rows {
         let e = outcomes.entry(r.result.outcome.name()).or_insert(json!(0));
         *e = json!(e.as_u64().unwrap_or(0) + 1);
+        if r.result.outcome == rocker::Outcome::Impact {
+            let e = after_impact.entry(post_impact_cell(r)).or_insert(json!(0));
+            *e = json!(e.as_u64().unwrap_or(0) + 1);
+        }
     }
     let get = |f: &dyn Fn(&RunResult) -> Option<f64>| -> Vec<f64> {
         rows.iter().filter_map(|r| f(&r.result)).collect()
@@ -240,6 +260,7 @@ pub fn summary_json(name: &str, file: &str, axes: &[&str], rows: &[Row], wall_s:
         .min_by(|a, b| a.1.result.end.ke_j.total_cmp(&b.1.result.end.ke_j));
     let v = json!({
         "name": name, "file": file, "runs": rows.len(), "swept": axes, "outcomes": outcomes,
+        "post_impact": after_impact,
         "time_to_make_ms": stats(&get(&|r| r.time_to_make_s().map(|t| t * 1e3))),
         "beta_dot_impact_rad_s": stats(&get(&|r| r.beta_dot_impact_rad_s())),
         "ke_impact_j": stats(&get(&|r| r.ke_impact_j())),

@@ -1,5 +1,8 @@
-//! One run of the model (standard switch, thesis hand drive): must stay well under 1 ms.
+//! One run of the snap model (standard switch, thesis hand drive): must stay well under 1 ms. And
+//! the post-impact motion of the calibration operation (10 ms of bouncing) beside the snap run
+//! that precedes it, for the ratio docs/rocker.md quotes.
 use criterion::{criterion_group, criterion_main, Criterion};
+use rocker::bounce::{post_impact, BounceParams, CALIBRATION_HAND_SPEED};
 use rocker::{run, Drive, NoTrace, Settings, Start, Switch};
 use std::hint::black_box;
 
@@ -27,6 +30,15 @@ fn bench(c: &mut Criterion) {
                 &mut NoTrace,
             )
         })
+    });
+    let drive = Drive::hand(CALIBRATION_HAND_SPEED);
+    c.bench_function("rocker_run_hand_50", |b| {
+        b.iter(|| run(black_box(&sw), &drive, Start::Rest, &st, &mut NoTrace))
+    });
+    let impact = run(&sw, &drive, Start::Rest, &st, &mut NoTrace).unwrap();
+    let p = BounceParams::standard();
+    c.bench_function("rocker_post_impact_50", |b| {
+        b.iter(|| post_impact(black_box(&sw), black_box(&impact), &p, &mut |_| {}))
     });
 }
 

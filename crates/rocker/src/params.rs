@@ -322,6 +322,15 @@ pub enum ParamError {
         /// Spring force at the start, N.
         force_n: f64,
     },
+    /// At rest (the actuator at `alpha_s`, the blade at `B_MAX`) the plunger does not hold the blade
+    /// on its pivot: its tip has no contact with the blade there, or presses it at or beyond the
+    /// main contact, so the pivot force `F1` is not positive and the blade would tip off the pivot.
+    NotHeldOnPivot {
+        /// Where the tip presses the blade at rest, from the pivot, m (NaN without a contact).
+        s_m: f64,
+        /// `R2`.
+        contact_arm_m: f64,
+    },
 }
 
 impl fmt::Display for ParamError {
@@ -353,6 +362,17 @@ impl fmt::Display for ParamError {
             ParamError::SpringNotCompressed { force_n } => write!(
                 f,
                 "the spring is not compressed at the start (force {force_n:.3} N): shorten e or lengthen l"
+            ),
+            ParamError::NotHeldOnPivot { s_m, contact_arm_m } if s_m.is_nan() => write!(
+                f,
+                "at rest the plunger tip does not touch the blade (R2 = {:.3} mm): the blade is not held on its pivot",
+                contact_arm_m * 1e3
+            ),
+            ParamError::NotHeldOnPivot { s_m, contact_arm_m } => write!(
+                f,
+                "at rest the plunger presses the blade {:.3} mm from the pivot, not inside the main contact's R2 = {:.3} mm: the blade would tip off its pivot (lengthen R2 or change alpha_s, h, r)",
+                s_m * 1e3,
+                contact_arm_m * 1e3
             ),
         }
     }

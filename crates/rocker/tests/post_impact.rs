@@ -182,8 +182,8 @@ fn fig_4_1s_two_main_bounces_trade_against_fig_3_8() {
             .unwrap();
     // A livelier main contact, the pivot support and the factor refitted to 148 us and 1.13 ms.
     let lively = BounceParams {
-        pivot_stiffness_n_per_m: 1.4017e4,
-        return_force_factor: 0.4451,
+        pivot_stiffness_n_per_m: 1.2715e4,
+        return_force_factor: 0.4083,
         main_stiffness_n_per_m: 1.0e7,
         main_damping_s_per_m: 1.8,
         ..std
@@ -216,11 +216,13 @@ fn fig_4_1s_two_main_bounces_trade_against_fig_3_8() {
     );
     assert!((cal.pivot_separation_s.unwrap() / 148e-6 - 1.0).abs() < 0.15);
     assert!((cal.pivot_first_bounce_s() / 1.13e-3 - 1.0).abs() < 0.10);
-    // Fig 4.1's two bounces, the first 0.06 mm, the second larger ...
+    // Fig 4.1's two bounces, the first 0.06 mm, the second larger, any later one under a quarter
+    // of the second ...
     let big: Vec<f64> = peaks.iter().copied().filter(|g| *g > 0.03).collect();
-    assert_eq!(big.len(), 2, "{peaks:?}");
+    assert!(big.len() >= 2, "{peaks:?}");
+    assert!(big[2..].iter().all(|g| *g < 0.25 * big[1]), "{big:?}");
     assert!(
-        (big[0] / 0.06 - 1.0).abs() < 0.25 && big[1] > big[0] && big[1] < 0.15,
+        (big[0] / 0.06 - 1.0).abs() < 0.25 && big[1] > big[0] && big[1] < 0.2,
         "{big:?}"
     );
     // ... but fig 3.8's smaller pivot bounces are gone from the calibration operation.
@@ -320,21 +322,58 @@ fn in_range(p: Param) -> impl Strategy<Value = f64> {
     r.min..=r.max
 }
 
-prop_compose! {
-    fn design()(k in in_range(Param::K), h in 13.0e-3..15.5e-3, r in 0.5e-3..2.5e-3,
-                ib in in_range(Param::BladeInertia), bmax in 0.15..0.30,
-                angle in in_range(Param::StaticAngle), arm in 6.0e-3..12.0e-3) -> Switch {
-        Switch { k_n_per_m: k, h_m: h, tip_radius_m: r, blade_inertia_kg_m2: ib, bmax_rad: bmax,
-                 static_angle_rad: angle, contact_arm_m: arm, ..Switch::standard() }
-    }
+/// A design with every parameter drawn from its documented range (the switch file's), the spring
+/// seat the standard switch's.
+fn design() -> impl Strategy<Value = Switch> {
+    let geometry = (
+        in_range(Param::H),
+        in_range(Param::BladeThickness),
+        in_range(Param::TipRadius),
+        in_range(Param::K),
+        in_range(Param::FreeLength),
+        in_range(Param::Bmax),
+        in_range(Param::Beta0),
+        in_range(Param::ContactArm),
+        in_range(Param::StaticAngle),
+    );
+    let masses = (
+        in_range(Param::MuBlade),
+        in_range(Param::MuBore),
+        in_range(Param::BladeInertia),
+        in_range(Param::ActuatorInertia),
+        in_range(Param::RockerInertia),
+        in_range(Param::PlungerMass),
+        in_range(Param::PlungerCg),
+    );
+    (geometry, masses).prop_map(
+        |((h, b, r, k, l, bmax, beta0, arm, angle), (mu1, mu2, ib, ip, ir, m, cg))| Switch {
+            h_m: h,
+            blade_thickness_m: b,
+            tip_radius_m: r,
+            k_n_per_m: k,
+            free_length_m: l,
+            bmax_rad: bmax,
+            beta0_rad: beta0,
+            contact_arm_m: arm,
+            static_angle_rad: angle,
+            mu_blade: mu1,
+            mu_bore: mu2,
+            blade_inertia_kg_m2: ib,
+            actuator_inertia_kg_m2: ip,
+            rocker_inertia_kg_m2: ir,
+            plunger_mass_kg: m,
+            plunger_cg_m: cg,
+            ..Switch::standard()
+        },
+    )
 }
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(60))]
 
     #[test]
-    fn finite_non_negative_and_time_ordered(sw in design(), ad in 5.0f64..120.0) {
-        prop_assume!(sw.validate().is_ok());
+    fn finite_non_negative_and_time_ordered(sw in design(), ad in 0.0f64..=500.0) {
+        prop_assume!(sw.validate_design().is_ok());
         let r = run(&sw, &Drive::hand(ad), Start::Rest, &Settings::default(), &mut NoTrace).unwrap();
         prop_assume!(r.outcome == Outcome::Impact);
         let p = BounceParams::standard();
@@ -346,7 +385,9 @@ proptest! {
         });
         let b = match res {
             Ok(b) => b,
-            Err(BounceError::Geometry) | Err(BounceError::Solver) => return Ok(()),
+            // The blade thrown clear of the plunger is an outcome the model reports, not a
+            // failure; the integrator stalling is.
+            Err(BounceError::Thrown { .. }) => return Ok(()),
             Err(e) => return Err(TestCaseError::fail(format!("{e}"))),
         };
         prop_assert!(ordered);

@@ -33,10 +33,9 @@ pub struct BounceParams {
     /// (0.06 and 0.1 mm) need about 1.8 s/m and then lose it (docs/rocker.md, "After impact").
     pub main_damping_s_per_m: f64,
     /// Share of the plunger's normal force that holds the blade down while it bounces. The rigid blade
-    /// under the whole force makes the first pivot bounce 0.4-0.5 ms; fig 3.8's 1.13 ms needs about
-    /// half of it (the thesis' own pair, 1.13 ms with a lift under 0.1 mm, bounds the blade's mean
-    /// deceleration at the pivot by 630 m/s², a quarter of what the whole force gives). Fitted to the
-    /// 1.13 ms; the least physical parameter of the model.
+    /// under the whole force makes the first pivot bounce 0.4-0.5 ms; fig 3.8's 1.13 ms needs less
+    /// than half of it. Fitted to the 1.13 ms with the pivot support stiffness; the least physical
+    /// parameter of the model.
     pub return_force_factor: f64,
     /// Blade mass with its contacts, kg: 0.82 g (appendix-5 listing, Table 4.5, X2 = 1).
     pub blade_mass_kg: f64,
@@ -51,11 +50,11 @@ impl BounceParams {
     /// The calibrated set.
     pub const fn standard() -> Self {
         BounceParams {
-            pivot_stiffness_n_per_m: 1.75e4,
+            pivot_stiffness_n_per_m: 1.55e4,
             pivot_damping_s_per_m: 2.25,
             main_stiffness_n_per_m: 1.0e6,
             main_damping_s_per_m: 10.0,
-            return_force_factor: 0.45,
+            return_force_factor: 0.42,
             blade_mass_kg: 0.82e-3,
             window_s: 10e-3,
             rtol: 1e-7,

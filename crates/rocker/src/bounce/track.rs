@@ -151,6 +151,17 @@ fn watch_step(integ: &Dopri5<7>, s: &mut Watch) {
     }
 }
 
+/// Why the step size underflowed at the integrator's state: the blade leaving the plunger's reach
+/// (its geometry ends within a nanosecond's motion ahead), or a stall.
+fn why_stalled(b: &Blade, integ: &Dopri5<7>) -> BounceError {
+    let (t, z) = (integ.t(), integ.y());
+    let dt = 1e-9;
+    match b.plunger(t + dt, z[1] + z[3] * dt, z[0] + z[2] * dt) {
+        Err(BounceError::Geometry) => BounceError::Thrown { t_s: t },
+        _ => BounceError::Solver,
+    }
+}
+
 pub(super) fn integrate(
     b: &Blade,
     z0: [f64; 7],
@@ -181,7 +192,7 @@ pub(super) fn integrate(
         }
         let h = integ.next_h().min(H_MAX).min(rest);
         match integ.step(h, &tol, &f) {
-            Err(_) => return Err(BounceError::Solver),
+            Err(_) => return Err(why_stalled(b, &integ)),
             Ok(false) => continue,
             Ok(true) => steps += 1,
         }
