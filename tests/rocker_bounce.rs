@@ -26,11 +26,22 @@ fn num(row: &HashMap<String, String>, key: &str) -> f64 {
 }
 
 fn run_file(name: &str, text: &str) -> (std::process::Output, common::Scratch) {
+    run_file_with(name, text, &["-q"])
+}
+
+/// `station rocker run` of a switch file written from `text`, with `flags`, into `o/` of a scratch
+/// directory.
+fn run_file_with(
+    name: &str,
+    text: &str,
+    flags: &[&str],
+) -> (std::process::Output, common::Scratch) {
     let out = scratch("rocker-bounce", name);
     let f = out.join(format!("{name}.toml"));
     std::fs::write(&f, text).unwrap();
     let o = station()
-        .args(["rocker", "run", "-q"])
+        .args(["rocker", "run"])
+        .args(flags)
         .arg(&f)
         .arg("--out")
         .arg(out.join("o"))
@@ -78,16 +89,7 @@ fn a_blade_thrown_clear_of_the_plunger_is_reported_not_left_blank() {
     let text = "[spring]\nk_n_per_mm = 1.545\n[geometry]\ncontact_arm_mm = 4.29\nstatic_angle_deg = 19.59\n\
                 h_mm = 12.57\ntip_radius_mm = 0.35\n[drive]\nalpha_dot_rad_s = [50, 355.2]\n\
                 [load]\nkind = \"ac\"\nvoltage_v = 240\ncurrent_a = 16\n";
-    let out = scratch("rocker-bounce", "thrown");
-    let f = out.join("thrown.toml");
-    std::fs::write(&f, text).unwrap();
-    let o = station()
-        .args(["rocker", "run"])
-        .arg(&f)
-        .arg("--out")
-        .arg(out.join("o"))
-        .output()
-        .unwrap();
+    let (o, out) = run_file_with("thrown", text, &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let said = String::from_utf8_lossy(&o.stdout);
     assert!(

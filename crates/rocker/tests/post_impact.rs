@@ -468,3 +468,44 @@ fn pivot_bounce_is_near_linear_in_ke_over_the_normal_range() {
         assert!(out.iter().all(|s| s.is_finite()), "{name}");
     }
 }
+
+#[test]
+fn over_the_switch_ranges_the_integrator_never_stalls() {
+    // A census of fixed draws over every switch-file range and 0-500 rad/s: the only outcome after an
+    // impact other than a followed motion is a blade thrown out of the plunger's reach, and that is rare.
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::TestRunner;
+    let mut runner = TestRunner::deterministic();
+    let (mut working, mut impacts, mut thrown) = (0, 0, 0);
+    let draws = 2000;
+    for _ in 0..draws {
+        let sw = design().new_tree(&mut runner).unwrap().current();
+        let ad = (0.0f64..=500.0).new_tree(&mut runner).unwrap().current();
+        if sw.validate_design().is_err() {
+            continue;
+        }
+        working += 1;
+        let r = run(
+            &sw,
+            &Drive::hand(ad),
+            Start::Rest,
+            &Settings::default(),
+            &mut NoTrace,
+        )
+        .unwrap();
+        if r.outcome != Outcome::Impact {
+            continue;
+        }
+        impacts += 1;
+        match post_impact(&sw, &r, &BounceParams::standard(), &mut |_| {}) {
+            Ok(_) => {}
+            Err(BounceError::Thrown { .. }) => thrown += 1,
+            Err(e) => panic!("{e} at {ad} rad/s: {sw:?}"),
+        }
+    }
+    println!(
+        "census of {draws} draws: {working} working switches, {impacts} impacts, {thrown} thrown"
+    );
+    assert!(impacts > draws / 5, "{impacts}");
+    assert!(thrown * 100 < impacts, "{thrown} of {impacts}");
+}

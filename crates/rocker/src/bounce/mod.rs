@@ -14,8 +14,8 @@
 //! ```
 //!
 //! `R` is the plunger's normal force on the blade times [`BounceParams::return_force_factor`], from
-//! the snap geometry at the current blade angle with the actuator still turning at its impact speed
-//! until it reaches its rest angle (the right stop); `s` is where it acts (Eq 4.11). `y_0 = -R/k_p`
+//! the snap geometry at the current blade angle and lift with the actuator still turning at its
+//! impact speed until it reaches its rest angle (the right stop); `s` is where it acts (Eq 4.11). `y_0 = -R/k_p`
 //! is the pivot's deflection under that load at impact. Each contact's Hunt-Crossley law is a
 //! restitution that falls with the approach speed, as chapter 2's impacts do (2.4.3; the rig model's
 //! `e` falls with `w` too); in a flight of constant load it gives eq. 2.17-2.23 (`T_n = 2 u_n M / F`,
