@@ -32,8 +32,8 @@ pub struct BounceParams {
     /// keeps fig 3.8's smaller pivot bounce after the first. Fig 4.1's two main-contact bounces
     /// (0.06 and 0.1 mm) need about 1.8 s/m and then lose it (docs/rocker.md, "After impact").
     pub main_damping_s_per_m: f64,
-    /// Share of the plunger's normal force that holds the blade down while it bounces. The rigid blade
-    /// under the whole force makes the first pivot bounce 0.4-0.5 ms; fig 3.8's 1.13 ms needs less
+    /// Share of the plunger's normal force that holds the blade down while it bounces. Under the whole
+    /// force the rigid blade leaves the pivot for at most about 0.5 ms; fig 3.8's 1.13 ms needs less
     /// than half of it. Fitted to the 1.13 ms with the pivot support stiffness; the least physical
     /// parameter of the model.
     pub return_force_factor: f64,
