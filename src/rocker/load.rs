@@ -223,7 +223,7 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
     use rocker::bounce::{post_impact, BounceParams};
-    use rocker::{run, statics, Drive, NoTrace, Settings, Start, Switch};
+    use rocker::{run, statics, Drive, NoTrace, Outcome, Settings, Start, Switch};
 
     fn load() -> impl Strategy<Value = Load> {
         let dc = (1.0..=1000.0f64, 0.01..=100.0f64).prop_map(|(v, i)| Load {
@@ -255,6 +255,8 @@ mod tests {
                 sw.k_n_per_m = 3.0e3;
             }
             let r = run(&sw, &Drive::hand(ad), Start::Rest, &Settings::default(), &mut NoTrace).unwrap();
+            // The stiff spring overtakes a gentle hand: no impact, nothing under load.
+            prop_assume!(r.outcome == Outcome::Impact);
             let post = post_impact(&sw, &r, &BounceParams::standard(), &mut |_| {}).unwrap();
             let f = statics::forces(&sw).unwrap();
             let res = under_load(&l, &post, f.f1_pivot_n, f.f2_main_n);

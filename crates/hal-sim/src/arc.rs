@@ -6,7 +6,9 @@
 //! at the 0.122 mm top of its first bounce), and the current is what the circuit leaves,
 //! `i = (v_s(t) - sgn(i) V_arc) / R_s`. On d.c. at 120 V the arc burns until the contacts re-close;
 //! on a.c. it goes out when `|i|` falls below `I_m` near a current zero, after which the gap holds the
-//! supply voltage (no re-strike at these voltages and gaps). A pre-strike arc (breakdown of the
+//! supply voltage (no re-strike at these voltages and gaps). On either supply it also goes out where
+//! the arc voltage's rise with the gap leaves the source too little to drive `I_m` (a d.c. supply a
+//! few volts above `V_m` across a wide gap). A pre-strike arc (breakdown of the
 //! closing gap or vaporised asperities) may burn for a few microseconds before the first touch.
 //!
 //! The arc energy `E = int v i dt` (eq. 2.10) over each arcing interval is worked out in closed
@@ -81,7 +83,7 @@ pub struct ArcSpan {
     pub ignited: bool,
     /// Polarity of the arc current (+1 / -1).
     pub sign: f64,
-    /// End of the arc, s since first touch: the re-closure, or the a.c. extinction.
+    /// End of the arc, s since first touch: the re-closure, or the extinction.
     pub end_s: f64,
     /// True if the arc went out before the re-closure (a.c. current zero).
     pub extinguished: bool,
@@ -158,14 +160,18 @@ pub fn integrate(a: f64, b: f64, piece: f64, mut f: impl FnMut(f64) -> f64) -> f
     sum * 0.5 * h
 }
 
-/// An upper bound of how fast the arc current of bounce `b` on the a.c. `circuit` can change, A/s
-/// (infinite, so nothing is skipped, when the circuit is not a.c. or the bound is not finite).
-fn ac_current_slope(p: &ArcParams, circuit: &CircuitModel, b: &Bounce) -> f64 {
-    let Waveform::Ac { peak, hz } = circuit.waveform else {
-        return f64::INFINITY;
+/// An upper bound of how fast the arc current of bounce `b` on `circuit` can change, A/s: the
+/// source's slope (an a.c. wave's, a ripple's, none on d.c.) plus the arc voltage's rise with the
+/// gap, over `R` (infinite, so nothing is skipped, when the bound is not finite).
+fn current_slope(p: &ArcParams, circuit: &CircuitModel, b: &Bounce) -> f64 {
+    let source = match circuit.waveform {
+        Waveform::Ac { peak, hz } => peak.abs() * core::f64::consts::TAU * hz.abs(),
+        Waveform::RippleDc { volts, ripple, hz } => {
+            (volts * ripple).abs() * core::f64::consts::TAU * hz.abs()
+        }
+        Waveform::Dc { .. } | Waveform::Off => 0.0,
     };
-    let slope = (peak.abs() * core::f64::consts::TAU * hz.abs()
-        + p.arc_voltage_per_m.abs() * b.separation_velocity_m_s.abs())
+    let slope = (source + p.arc_voltage_per_m.abs() * b.separation_velocity_m_s.abs())
         / circuit.series_ohm.abs();
     if slope.is_finite() && slope > 0.0 {
         slope
@@ -283,22 +289,40 @@ impl LocalSine {
     }
 }
 
-/// The a.c. arc's extinction before the re-closure of bounce `b`, if it goes out: a scan in 20 us
-/// steps for the current falling below `I_m`, then [`extinction_between`].
-fn ac_extinction(
+/// True when a d.c. source at its lowest still drives `I_m` through the arc at its highest voltage,
+/// the bounce's peak gap `v_sep T / 4`: the arc burns to the re-closure and nothing needs scanning.
+fn steady_enough(p: &ArcParams, circuit: &CircuitModel, b: &Bounce, sign: f64) -> bool {
+    let lowest = match circuit.waveform {
+        Waveform::Dc { volts } => sign * volts,
+        Waveform::RippleDc { volts, ripple, .. } => sign * volts - (volts * ripple).abs(),
+        Waveform::Ac { .. } | Waveform::Off => return false,
+    };
+    let peak_gap = b.separation_velocity_m_s.max(0.0) * b.duration_s() / 4.0;
+    let margin = (lowest - arc_voltage(p, peak_gap)) / circuit.series_ohm - p.min_arc_current_a;
+    margin >= 0.0
+}
+
+/// The arc's extinction before the re-closure of bounce `b`, if it goes out: a scan in 20 us steps
+/// for the current falling below `I_m` (at an a.c. current zero, or on either supply where the
+/// arc voltage's rise with the gap leaves the source too little to drive `I_m`), then
+/// [`extinction_between`].
+fn extinction(
     p: &ArcParams,
     circuit: &CircuitModel,
     b: &Bounce,
     sign: f64,
     t0_abs: f64,
 ) -> Option<f64> {
+    if steady_enough(p, circuit, b, sign) {
+        return None;
+    }
     let burning = |t: f64| burning_exact(p, circuit, b, sign, t, t0_abs);
-    // The current cannot fall faster than the wave's slope plus the arc voltage's rise with the gap
+    // The current cannot fall faster than the source's slope plus the arc voltage's rise with the gap
     // (at most its slope times the separation speed), over R: a step whose current is well above
     // I_m proves the steps it cannot reach I_m in burning, so they are not evaluated (their times
     // are still formed one by one; the outcome is the same). The same proof covers the last check
     // just before the re-closure.
-    let fall_rate = ac_current_slope(p, circuit, b);
+    let fall_rate = current_slope(p, circuit, b);
     let (mut proven_from, mut proven_until) = (f64::INFINITY, f64::NEG_INFINITY);
     let step = 20e-6;
     let mut lo = b.open_s;
@@ -364,11 +388,7 @@ pub(crate) fn arc_span_parted(
         return no_arc;
     }
     let sign = if v_open >= 0.0 { 1.0 } else { -1.0 };
-    let out = if circuit.is_ac() {
-        ac_extinction(p, circuit, b, sign, t0_abs)
-    } else {
-        None
-    };
+    let out = extinction(p, circuit, b, sign, t0_abs);
     let end = out.unwrap_or(b.close_s);
     let energy_j = energy::energy(
         circuit,
@@ -577,6 +597,34 @@ mod tests {
             }
         }
         assert!(checked > 1000, "{checked} arcs");
+    }
+
+    /// On d.c. the arc also goes out where its voltage, rising with the gap, leaves the source too
+    /// little to drive `I_m`: a supply a little above `V_m` starves it before the re-closure, with
+    /// the energy positive and the instant the full scan's; at 120 V it burns to the re-closure.
+    #[test]
+    fn a_dc_arc_starved_by_its_gap_goes_out() {
+        let p = ModelParams::default();
+        let arc = &p.contact(crate::params::ContactKind::Rivet).arc;
+        for (volts, amps, starves) in [(15.0, 20.0, true), (16.0, 5.0, true), (120.0, 12.0, false)]
+        {
+            let c = CircuitModel::load(&SupplyConfig::dc(volts, amps), &CircuitParams::default());
+            // A 0.19 mm top: 3.4 V over the plateau.
+            let b = Bounce {
+                separation_velocity_m_s: 0.5,
+                ..bounce(1e-4, 1.6e-3)
+            };
+            let span = arc_span(arc, &c, &b, 1.0);
+            assert!(span.ignited, "{volts} V");
+            assert_eq!(span.extinguished, starves, "{volts} V");
+            assert!(span.energy_j > 0.0, "{volts} V: {}", span.energy_j);
+            let want = extinction_by_every_step(arc, &c, &b, 1.0);
+            assert_eq!(
+                span.end_s.to_bits(),
+                want.unwrap_or(b.close_s).to_bits(),
+                "{volts} V"
+            );
+        }
     }
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
