@@ -369,7 +369,8 @@ fn design() -> impl Strategy<Value = Switch> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(60))]
+    // About a third of the draws are working switches that reach an impact: room for the rest.
+    #![proptest_config(ProptestConfig { max_global_rejects: 1 << 20, ..ProptestConfig::with_cases(60) })]
 
     #[test]
     fn finite_non_negative_and_time_ordered(sw in design(), ad in 0.0f64..=500.0) {
