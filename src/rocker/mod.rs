@@ -173,14 +173,9 @@ pub fn run_cases(f: &SwitchFile) -> Result<(Vec<Row>, String), file::FileError> 
             .map(|(a, j)| a.values[j])
             .collect();
         let forces = statics::forces(&c.switch).ok();
-        let followed =
-            bounce::post_impact(&c.switch, &result, &BounceParams::standard(), &mut |_| {});
-        let (post, post_error) = match followed {
-            Ok(p) => (Some(p), None),
-            Err(e) => (None, Some(e)),
-        };
+        let post = bounce::post_impact(&c.switch, &result, &BounceParams::standard(), &mut |_| {});
         let under = match (&c.load, &post, &forces) {
-            (Some(l), Some(p), Some(f)) => Some(load::under_load(l, p, f.f1_pivot_n, f.f2_main_n)),
+            (Some(l), Ok(p), Some(f)) => Some(load::under_load(l, p, f.f1_pivot_n, f.f2_main_n)),
             _ => None,
         };
         rows.push(Row {
@@ -189,7 +184,6 @@ pub fn run_cases(f: &SwitchFile) -> Result<(Vec<Row>, String), file::FileError> 
             result,
             forces,
             post,
-            post_error,
             under,
         });
     }
@@ -227,7 +221,7 @@ fn run_cmd(f: &SwitchFile, out: &Path, quiet: bool) -> Result<(), Box<dyn std::e
                 ),
                 _ => outln!("  run {:>3}: {} at {:.3} ms", i + 1, res.outcome, res.end.t_s * 1e3),
             }
-            if let (Some(e), Outcome::Impact) = (&r.post_error, res.outcome) {
+            if let (Err(e), Outcome::Impact) = (&r.post, res.outcome) {
                 outln!("           after impact: {e}; its bounce columns are empty");
             }
         }

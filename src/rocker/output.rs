@@ -64,10 +64,8 @@ pub struct Row {
     pub result: RunResult,
     /// Static forces at rest (None when the rest geometry does not exist).
     pub forces: Option<StaticForces>,
-    /// The post-impact motion (None without an impact, or when it could not be followed).
-    pub post: Option<PostImpact>,
-    /// Why the post-impact motion is missing after an impact.
-    pub post_error: Option<BounceError>,
+    /// The post-impact motion, or why it is missing (no impact, or it could not be followed).
+    pub post: Result<PostImpact, BounceError>,
     /// The make under the file's `[load]` (None without one).
     pub under: Option<LoadResult>,
 }
@@ -84,20 +82,20 @@ pub const LOAD_COLUMNS: &str = ",electrical_pivot_bounce_ms,arc_energy_j,arc_ene
 
 /// The `post_impact` cell: `followed`, or why the motion after impact is missing.
 fn post_impact_cell(r: &Row) -> &'static str {
-    match (&r.post, &r.post_error) {
-        (Some(_), _) => "followed",
-        (None, Some(BounceError::Thrown { .. })) => "thrown",
-        (None, Some(BounceError::Solver)) => "stalled",
-        (None, Some(BounceError::Geometry | BounceError::Params(_))) => "no_geometry",
-        (None, Some(BounceError::NoImpact(_)) | None) => "no_impact",
+    match &r.post {
+        Ok(_) => "followed",
+        Err(BounceError::Thrown { .. }) => "thrown",
+        Err(BounceError::Solver) => "stalled",
+        Err(BounceError::Geometry | BounceError::Params(_)) => "no_geometry",
+        Err(BounceError::NoImpact(_)) => "no_impact",
     }
 }
 
 fn bounce_cells(s: &mut String, r: &Row) {
     s.push(',');
     s.push_str(post_impact_cell(r));
-    match r.post.as_ref() {
-        Some(p) => {
+    match &r.post {
+        Ok(p) => {
             let _ = write!(
                 s,
                 ",{},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5}",
@@ -110,7 +108,7 @@ fn bounce_cells(s: &mut String, r: &Row) {
                 p.main_lift_m * 1e3,
             );
         }
-        None => s.push_str(",,,,,,,"),
+        Err(_) => s.push_str(",,,,,,,"),
     }
 }
 
@@ -240,14 +238,15 @@ fn actuator_name(a: &Actuator) -> &'static str {
 
 /// `summary.json` of a run command.
 pub fn summary_json(name: &str, file: &str, axes: &[&str], rows: &[Row], wall_s: f64) -> String {
-    let mut outcomes = serde_json::Map::new();
-    let mut after_impact = serde_json::Map::new();
-    for r in rows {
-        let e = outcomes.entry(r.result.outcome.name()).or_insert(json!(0));
+    let (mut outcomes, mut after_impact) = (serde_json::Map::new(), serde_json::Map::new());
+    let count = |m: &mut serde_json::Map<String, serde_json::Value>, key: &str| {
+        let e = m.entry(key).or_insert(json!(0));
         *e = json!(e.as_u64().unwrap_or(0) + 1);
+    };
+    for r in rows {
+        count(&mut outcomes, r.result.outcome.name());
         if r.result.outcome == rocker::Outcome::Impact {
-            let e = after_impact.entry(post_impact_cell(r)).or_insert(json!(0));
-            *e = json!(e.as_u64().unwrap_or(0) + 1);
+            count(&mut after_impact, post_impact_cell(r));
         }
     }
     let get = |f: &dyn Fn(&RunResult) -> Option<f64>| -> Vec<f64> {
@@ -264,8 +263,8 @@ pub fn summary_json(name: &str, file: &str, axes: &[&str], rows: &[Row], wall_s:
         "time_to_make_ms": stats(&get(&|r| r.time_to_make_s().map(|t| t * 1e3))),
         "beta_dot_impact_rad_s": stats(&get(&|r| r.beta_dot_impact_rad_s())),
         "ke_impact_j": stats(&get(&|r| r.ke_impact_j())),
-        "pivot_bounce_ms": stats(&rows.iter().filter_map(|r| r.post.map(|p| p.pivot_bounce_s() * 1e3)).collect::<Vec<_>>()),
-        "pivot_lift_mm": stats(&rows.iter().filter_map(|r| r.post.map(|p| p.pivot_lift_m * 1e3)).collect::<Vec<_>>()),
+        "pivot_bounce_ms": stats(&rows.iter().filter_map(|r| r.post.as_ref().ok().map(|p| p.pivot_bounce_s() * 1e3)).collect::<Vec<_>>()),
+        "pivot_lift_mm": stats(&rows.iter().filter_map(|r| r.post.as_ref().ok().map(|p| p.pivot_lift_m * 1e3)).collect::<Vec<_>>()),
         "pivot_arc_energy_j": stats(&rows.iter().filter_map(|r| r.under.map(|u| u.pivot.arc_energy_j)).collect::<Vec<_>>()),
         "lowest_ke": best.map(|(i, r)| json!({ "run": i + 1, "ke_impact_j": r.result.end.ke_j,
             "time_to_make_ms": r.result.end.t_s * 1e3, "parameters": case_json(&r.case) })),

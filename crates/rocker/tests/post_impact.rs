@@ -95,13 +95,11 @@ fn visible(c: &rocker::bounce::Intervals) -> usize {
         .count()
 }
 
-/// The post-impact motion of the calibration operation with the pivot's upward speed when it
+/// The post-impact motion after `r`, a run of `sw`, with the pivot's upward speed when it
 /// separates, m/s (from the samples either side of the separation).
-fn with_lift_off_speed(p: &BounceParams) -> (PostImpact, f64) {
-    let sw = Switch::standard();
-    let r = impact(&sw, CALIBRATION_HAND_SPEED);
+fn with_lift_off_speed(sw: &Switch, r: &RunResult, p: &BounceParams) -> (PostImpact, f64) {
     let (mut prev, mut v_sep) = ((0.0, -1.0), None);
-    let b = post_impact(&sw, &r, p, &mut |s| {
+    let b = post_impact(sw, r, p, &mut |s| {
         if v_sep.is_none() && prev.1 <= 0.0 && s.pivot_gap_m > 0.0 {
             v_sep = Some((s.pivot_gap_m - prev.1) / (s.t_s - prev.0));
         }
@@ -120,11 +118,10 @@ fn the_typical_lift_is_bounded_by_the_lift_off_speed() {
     let p = BounceParams::standard();
     let sw = Switch::standard();
     let (ib, m, r2) = (sw.blade_inertia_kg_m2, p.blade_mass_kg, sw.contact_arm_m);
-    let bd = impact(&sw, CALIBRATION_HAND_SPEED)
-        .beta_dot_impact_rad_s()
-        .unwrap();
+    let r = impact(&sw, CALIBRATION_HAND_SPEED);
+    let bd = r.beta_dot_impact_rad_s().unwrap();
     let v_plastic = ib * r2 * bd / (ib + m * r2 * r2);
-    let (b, v_sep) = with_lift_off_speed(&p);
+    let (b, v_sep) = with_lift_off_speed(&sw, &r, &p);
     let bound = 1.13e-3 * v_sep / 4.0;
     println!(
         "lift-off: beta_dot_i {bd:.1} rad/s, plastic {v_plastic:.3} m/s, at separation {v_sep:.3} m/s; \
